@@ -1,0 +1,91 @@
+#pragma once
+// Experiment configuration: a schema of typed keys (default, unit, help, allowed range), INI files
+// read with Boost.Program_options, `--set section.key=value` overrides, a [sweep] section of value
+// lists, and one clear InputError per problem (file, line where known, key, what is allowed).
+// io knows nothing of what the keys mean; the farm declares them.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace headstart::io {
+
+enum class KeyType { kInt, kDouble, kBool, kString };
+
+struct KeySpec {
+  std::string name;            // "section.key"
+  KeyType type = KeyType::kDouble;
+  std::string default_value;   // as INI text; validated like any other value
+  std::string unit;            // "m", "Hz", "1" (dimensionless), "" for strings and bools
+  std::string help;            // one sentence
+  std::optional<double> min;   // inclusive, numbers only
+  std::optional<double> max;   // inclusive
+  std::vector<std::string> choices;  // strings only; empty means any string
+};
+
+class ConfigSchema {
+ public:
+  /// Adds a key; throws InternalError on a duplicate name or a default that fails validation.
+  ConfigSchema& Add(KeySpec spec);
+  const KeySpec* Find(const std::string& name) const;
+  const std::vector<KeySpec>& keys() const { return keys_; }
+  /// The keys grouped by section with type, default, unit, range and help: `headstart run --help`.
+  std::string HelpText() const;
+
+ private:
+  std::vector<KeySpec> keys_;
+  std::map<std::string, std::size_t> index_;
+};
+
+/// One swept key and its values (INI text, each validated against the key's spec).
+struct SweepAxis {
+  std::string key;
+  std::vector<std::string> values;
+};
+
+/// Resolved values of every schema key. Getters throw InternalError for an unknown key or a type
+/// mismatch (a programming error, not the user's).
+class Config {
+ public:
+  std::int64_t GetInt(const std::string& key) const;
+  double GetDouble(const std::string& key) const;
+  bool GetBool(const std::string& key) const;
+  const std::string& GetString(const std::string& key) const;
+  /// The value as normalised INI text.
+  const std::string& GetText(const std::string& key) const;
+  /// Where the value came from: "default", "FILE:LINE" or "--set".
+  const std::string& Origin(const std::string& key) const;
+  const std::vector<SweepAxis>& sweep() const { return sweep_; }
+
+  /// A copy with `key` set to `value` (validated; throws InputError naming `origin`).
+  Config With(const std::string& key, const std::string& value, const std::string& origin) const;
+  /// The fully resolved configuration as INI text, sections and keys sorted, [sweep] last: feeding
+  /// it back to LoadConfig gives an equal Config.
+  std::string ToIni() const;
+  /// Keys whose values differ (used to refuse a resume with a changed config).
+  std::vector<std::string> Differences(const Config& other) const;
+
+ private:
+  friend Config LoadConfig(const ConfigSchema&, const std::vector<std::string>&,
+                           const std::vector<std::string>&);
+  friend Config DefaultConfig(const ConfigSchema&);
+  const ConfigSchema* schema_ = nullptr;
+  std::map<std::string, std::string> values_;   // normalised text
+  std::map<std::string, std::string> origins_;
+  std::vector<SweepAxis> sweep_;
+};
+
+/// All defaults.
+Config DefaultConfig(const ConfigSchema& schema);
+
+/// Reads the files in order (later ones override earlier ones), then applies `set_overrides`
+/// ("section.key=value"). Throws InputError for a missing or unreadable file, a syntax error, an
+/// unknown section or key, a value of the wrong type, a non-finite number, an out-of-range value
+/// or a string outside its choices: the message names the file (and line where known), the key and
+/// what is allowed. The schema must outlive the Config.
+Config LoadConfig(const ConfigSchema& schema, const std::vector<std::string>& files,
+                  const std::vector<std::string>& set_overrides);
+
+}  // namespace headstart::io

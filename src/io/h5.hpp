@@ -1,0 +1,83 @@
+#pragma once
+// A small, checked layer over the HDF5 C API for results and checkpoint files. Every call's return
+// is checked and turned into an exception naming the file and the object. Object time tracking is
+// off so that identical results give identical files. HDF5 is not thread-safe: one writer per
+// process at a time, used from one thread (the farm's result writer).
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace headstart::io {
+
+using AttributeValue = std::variant<std::int64_t, double, std::string>;
+
+/// A column of a compound table: all columns of a table have the same length.
+struct Column {
+  std::string name;
+  std::variant<std::vector<std::int64_t>, std::vector<double>, std::vector<std::string>> values;
+};
+
+struct Table {
+  std::vector<Column> columns;
+  std::size_t rows() const;
+  const Column* Find(const std::string& name) const;
+};
+
+class H5File {
+ public:
+  enum class Mode { kCreate /* truncates */, kReadOnly, kReadWrite };
+  /// Opens or creates a file. Throws InputError for a file that is missing, not HDF5, or whose
+  /// directory cannot be written; the message names the path.
+  H5File(const std::string& path, Mode mode);
+  ~H5File();
+  H5File(H5File&&) noexcept;
+  H5File& operator=(H5File&&) noexcept;
+
+  const std::string& path() const;
+
+  // Paths are absolute inside the file ("/jobs/x/episodes"); parent groups are created as needed.
+  void CreateGroup(const std::string& path);
+  bool Exists(const std::string& path) const;
+  /// Names of the direct children of a group, sorted.
+  std::vector<std::string> Children(const std::string& group) const;
+
+  void SetAttribute(const std::string& object_path, const std::string& name, const AttributeValue& value);
+  AttributeValue GetAttribute(const std::string& object_path, const std::string& name) const;
+  std::vector<std::string> AttributeNames(const std::string& object_path) const;
+
+  /// Chunked, extendible 2-D float64 dataset (a vector is written as n x 1).
+  void WriteMatrix(const std::string& path, const Eigen::MatrixXd& values);
+  Eigen::MatrixXd ReadMatrix(const std::string& path) const;
+  void WriteInts(const std::string& path, const std::vector<std::int64_t>& values);
+  std::vector<std::int64_t> ReadInts(const std::string& path) const;
+  void WriteStrings(const std::string& path, const std::vector<std::string>& values);
+  std::vector<std::string> ReadStrings(const std::string& path) const;
+
+  /// Compound dataset, one row per entry, chunked and extendible; strings are fixed-length fields
+  /// sized to the longest value.
+  void WriteTable(const std::string& path, const Table& table);
+  Table ReadTable(const std::string& path) const;
+
+  /// Flushes to the OS and closes; throws on any failure (a full disk shows up here, not in the
+  /// writes). The destructor closes without throwing.
+  void Close();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Writes `path` through a temporary file in the same directory: `fill` writes the file, which is
+/// then closed, reopened and checked by `verify` (if given), fsynced, renamed over `path`, and the
+/// directory fsynced. Existing content at `path` is untouched unless every step succeeds. Throws
+/// InputError when the directory is not writable or the disk is full.
+void WriteFileAtomically(const std::string& path, const std::function<void(H5File&)>& fill,
+                         const std::function<void(const H5File&)>& verify = {});
+
+}  // namespace headstart::io
