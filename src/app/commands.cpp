@@ -1,0 +1,111 @@
+#include "app/commands.hpp"
+
+#include <boost/program_options.hpp>
+#include <filesystem>
+#include <iostream>
+
+#include "core/error.hpp"
+#include "farm/experiment.hpp"
+#include "farm/runner.hpp"
+#include "io/config.hpp"
+#include "io/report.hpp"
+
+namespace headstart::app {
+
+namespace po = boost::program_options;
+
+namespace {
+
+po::variables_map Parse(const std::vector<std::string>& args, const po::options_description& options,
+                        const po::positional_options_description& positional) {
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(options).positional(positional).run(), vm);
+  po::notify(vm);
+  return vm;
+}
+
+}  // namespace
+
+int RunCommand(const std::vector<std::string>& args) {
+  po::options_description options("headstart run CONFIG.ini... [options]");
+  options.add_options()
+      ("help,h", "show this help and every config key")
+      ("config", po::value<std::vector<std::string>>()->multitoken(), "config files; later ones override earlier ones")
+      ("set", po::value<std::vector<std::string>>()->composing(), "override a key: --set section.key=value (repeatable)")
+      ("threads", po::value<int>(), "worker threads (0 = all cores); overrides run.threads; results do not depend on it")
+      ("out", po::value<std::string>(), "output folder (default runs/<run.name>-<UTC time>)")
+      ("resume", "continue an interrupted run in --out from its checkpoints")
+      ("dry-run", "print the jobs and what they would run, then stop")
+      ("quiet,q", "no progress and no report");
+  po::positional_options_description positional;
+  positional.add("config", -1);
+  const po::variables_map vm = Parse(args, options, positional);
+  if (vm.count("help")) {
+    std::cout << options << "\nConfig keys (INI sections; every key has a default):\n\n"
+              << farm::ExperimentSchema().HelpText();
+    return farm::kExitDone;
+  }
+  farm::RunOptions run;
+  if (vm.count("threads")) {
+    run.threads = vm["threads"].as<int>();
+    if (run.threads < 0 || run.threads > 1024) {
+      throw InputError("--threads " + std::to_string(run.threads) + " is out of range: allowed 0 .. 1024 (0 = all cores)");
+    }
+  }
+  if (vm.count("out")) run.out_dir = vm["out"].as<std::string>();
+  run.resume = vm.count("resume") > 0;
+  run.dry_run = vm.count("dry-run") > 0;
+  run.quiet = vm.count("quiet") > 0;
+  if (run.resume && run.out_dir.empty()) throw InputError("--resume needs --out DIR, the run to continue");
+  std::vector<std::string> files;
+  if (vm.count("config")) files = vm["config"].as<std::vector<std::string>>();
+  if (files.empty()) throw InputError("run needs at least one CONFIG.ini (see headstart run --help)");
+  std::vector<std::string> sets;
+  if (vm.count("set")) sets = vm["set"].as<std::vector<std::string>>();
+  auto config = std::make_shared<const io::Config>(io::LoadConfig(farm::ExperimentSchema(), files, sets));
+  const farm::ExperimentSpec experiment = farm::BuildExperiment(config);
+  farm::InstallStopSignals();
+  return farm::RunExperiment(experiment, run);
+}
+
+int ReportCommand(const std::vector<std::string>& args) {
+  po::options_description options("headstart report DIR [options]");
+  options.add_options()
+      ("help,h", "show this help")
+      ("dir", po::value<std::string>(), "a run folder (or its results.h5)")
+      ("format", po::value<std::string>()->default_value("text"), "text | markdown | csv | json");
+  po::positional_options_description positional;
+  positional.add("dir", 1);
+  const po::variables_map vm = Parse(args, options, positional);
+  if (vm.count("help")) {
+    std::cout << options;
+    return farm::kExitDone;
+  }
+  if (!vm.count("dir")) throw InputError("report needs a run folder: headstart report DIR");
+  std::string path = vm["dir"].as<std::string>();
+  if (std::filesystem::is_directory(path)) path = (std::filesystem::path(path) / "results.h5").string();
+  std::cout << io::ReportText(path, io::ParseReportFormat(vm["format"].as<std::string>()));
+  return farm::kExitDone;
+}
+
+int ExportCommand(const std::vector<std::string>& args) {
+  (void)args;
+  throw InputError("export: not available in this build yet");
+}
+
+int InspectCommand(const std::vector<std::string>& args) {
+  po::options_description options("headstart inspect FILE");
+  options.add_options()("help,h", "show this help")("file", po::value<std::string>(), "a results.h5 or a .policy file");
+  po::positional_options_description positional;
+  positional.add("file", 1);
+  const po::variables_map vm = Parse(args, options, positional);
+  if (vm.count("help")) {
+    std::cout << options;
+    return farm::kExitDone;
+  }
+  if (!vm.count("file")) throw InputError("inspect needs a file: headstart inspect FILE");
+  std::cout << io::InspectResultsText(vm["file"].as<std::string>());
+  return farm::kExitDone;
+}
+
+}  // namespace headstart::app

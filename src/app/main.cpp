@@ -1,0 +1,69 @@
+// headstart: the farm's command line. Subcommands run, report, export, inspect; exit codes
+// 0 done, 2 bad input, 1 internal error, 130 interrupted.
+
+#include <boost/program_options.hpp>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "app/commands.hpp"
+#include "core/error.hpp"
+#include "farm/runner.hpp"
+
+#ifndef HEADSTART_VERSION
+#define HEADSTART_VERSION "0.0.0"
+#endif
+
+namespace po = boost::program_options;
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: headstart <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  run CONFIG.ini... [--set section.key=value]... [--threads N] [--out DIR] [--resume]\n"
+    "                    [--dry-run] [--quiet]     train and evaluate the configured jobs\n"
+    "  report DIR [--format text|markdown|csv|json]  print the summary tables of a run\n"
+    "  export DIR/results.h5 --job ID --out FILE.policy   write a job's values for a robot\n"
+    "  inspect FILE                                  describe a results.h5 or a .policy file\n"
+    "\n"
+    "  headstart --help | --version; every command has --help.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace headstart;
+  try {
+    if (argc < 2) {
+      std::cerr << kUsage;
+      return farm::kExitBadInput;
+    }
+    const std::string command = argv[1];
+    if (command == "--help" || command == "-h" || command == "help") {
+      std::cout << kUsage;
+      return farm::kExitDone;
+    }
+    if (command == "--version") {
+      std::cout << "headstart " << HEADSTART_VERSION << "\n";
+      return farm::kExitDone;
+    }
+    std::vector<std::string> args(argv + 2, argv + argc);
+    if (command == "run") return app::RunCommand(args);
+    if (command == "report") return app::ReportCommand(args);
+    if (command == "export") return app::ExportCommand(args);
+    if (command == "inspect") return app::InspectCommand(args);
+    std::cerr << "headstart: unknown command '" << command << "'\n\n" << kUsage;
+    return farm::kExitBadInput;
+  } catch (const InputError& error) {
+    std::cerr << "headstart: error: " << error.what() << "\n";
+    return farm::kExitBadInput;
+  } catch (const po::error& error) {
+    std::cerr << "headstart: error: " << error.what() << " (see --help)\n";
+    return farm::kExitBadInput;
+  } catch (const std::exception& error) {
+    std::cerr << "headstart: " << error.what() << "\n";
+    return farm::kExitInternal;
+  }
+}

@@ -1,0 +1,284 @@
+#include "farm/experiment.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "tasks/scripted_play.hpp"
+
+#ifndef HEADSTART_ASSETS_DIR
+#define HEADSTART_ASSETS_DIR "assets"
+#endif
+
+namespace headstart::farm {
+
+namespace {
+
+using io::KeySpec;
+using io::KeyType;
+
+KeySpec Num(const std::string& name, double value, const std::string& unit, double min, double max,
+            const std::string& help) {
+  std::ostringstream text;
+  text.precision(17);
+  text << value;
+  return {name, KeyType::kDouble, text.str(), unit, help, min, max, {}};
+}
+
+KeySpec Int(const std::string& name, std::int64_t value, const std::string& unit, double min,
+            double max, const std::string& help) {
+  return {name, KeyType::kInt, std::to_string(value), unit, help, min, max, {}};
+}
+
+KeySpec Bool(const std::string& name, bool value, const std::string& help) {
+  return {name, KeyType::kBool, value ? "true" : "false", "", help, std::nullopt, std::nullopt, {}};
+}
+
+KeySpec Str(const std::string& name, const std::string& value, const std::string& help,
+            std::vector<std::string> choices = {}) {
+  return {name, KeyType::kString, value, "", help, std::nullopt, std::nullopt, std::move(choices)};
+}
+
+void AddRunKeys(io::ConfigSchema& s) {
+  s.Add(Str("run.name", "headstart", "Name of the experiment; the default output folder is runs/<name>-<UTC time>."));
+  s.Add(Int("run.seed", 1, "1", 0, 9.0e15, "Base seed: every random stream is derived from it, the seed index, the job and its purpose."));
+  s.Add(Int("run.seeds", 1, "1", 1, 10000, "Number of seeds (independent repetitions) of every job; --set run.seeds=3 shrinks any experiment for a quick look."));
+  s.Add(Int("run.threads", 0, "1", 0, 1024, "Worker threads (0 = all cores). Results do not depend on it."));
+  s.Add(Str("run.assets", "", "Folder holding robots/*.urdf; empty means the project's assets/ folder."));
+}
+
+void AddFieldKeys(io::ConfigSchema& s) {
+  const FieldSpec f;
+  s.Add(Num("field.length", f.length_m, "m", 1, 30, "Touchline length, goal line to goal line (2012 KidSize field: 6 m)."));
+  s.Add(Num("field.width", f.width_m, "m", 1, 20, "Goal line length (2012 KidSize field: 4 m)."));
+  s.Add(Num("field.border", f.border_m, "m", 0.1, 5, "Carpet beyond the lines, up to the boundary wall."));
+  s.Add(Num("field.goal_width", f.goal_width_m, "m", 0.2, 10, "Inner distance between the goal posts (2012 KidSize: 1.5 m)."));
+  s.Add(Num("field.goal_height", f.goal_height_m, "m", 0.1, 5, "Crossbar height (2012 KidSize: 0.8 m)."));
+  s.Add(Num("field.goal_depth", f.goal_depth_m, "m", 0.1, 2, "Depth of the goal behind its line (the net)."));
+  s.Add(Num("field.post_diameter", f.post_diameter_m, "m", 0.01, 0.5, "Diameter of posts and crossbar."));
+  s.Add(Num("field.ball_radius", f.ball_radius_m, "m", 0.02, 0.5, "Ball radius."));
+  s.Add(Num("field.ball_mass", f.ball_mass_kg, "kg", 0.01, 5, "Ball mass."));
+  s.Add(Num("field.wall_height", f.wall_height_m, "m", 0.05, 2, "Height of the boundary wall around the carpet."));
+}
+
+void AddPhysicsKeys(io::ConfigSchema& s) {
+  const sim::PhysicsSpec p;
+  s.Add(Num("physics.hz", p.physics_hz, "Hz", 30, 10000, "Fixed physics step rate (one Bullet internal step per step)."));
+  s.Add(Int("physics.solver_iterations", p.solver_iterations, "1", 1, 500, "Sequential-impulse solver iterations per step."));
+  s.Add(Num("physics.gravity", p.gravity_mps2, "m/s^2", 0, 100, "Gravity."));
+  s.Add(Num("physics.ground_friction", p.ground_friction, "1", 0, 5, "Coulomb friction of the carpet."));
+  s.Add(Num("physics.ball_restitution", p.ball_restitution, "1", 0, 1, "Bounce of the ball off posts, walls and robots."));
+  s.Add(Num("physics.ball_rolling_friction", p.ball_rolling_friction, "1", 0, 1, "Bullet rolling friction of the ball (slows a rolling ball)."));
+  s.Add(Num("physics.ball_spinning_friction", p.ball_spinning_friction, "1", 0, 1, "Bullet spinning friction of the ball."));
+  s.Add(Num("physics.ball_linear_damping", p.ball_linear_damping, "1/s", 0, 10, "Linear damping of the ball (air drag and carpet pile)."));
+}
+
+void AddRobotKeys(io::ConfigSchema& s) {
+  s.Add(Str("humanoid.urdf", "robots/kidsize.urdf", "URDF of the KidSize humanoid, relative to run.assets (or absolute)."));
+  s.Add(Str("robosapien.urdf", "robots/robosapien.urdf", "URDF of the RoboSapien, relative to run.assets (or absolute)."));
+}
+
+void AddScriptedKeys(io::ConfigSchema& s) {
+  const tasks::ScriptedPlaySpec d;
+  s.Add(Bool("scripted.enabled", false, "Run scripted-play jobs (both robots follow a fixed behaviour; no learning)."));
+  s.Add(Str("scripted.agents", "chase,wander", "Comma-separated behaviours, one job each: chase (walk at the ball), wander (random waypoints)."));
+  s.Add(Int("scripted.episodes", 4, "1", 1, 1000000, "Episodes per scripted job."));
+  s.Add(Num("scripted.episode_seconds", d.episode_seconds, "s", 0.1, 3600, "Simulated seconds per scripted episode."));
+  s.Add(Num("scripted.decision_hz", d.decision_hz, "Hz", 0.1, 240, "Behaviour updates per simulated second."));
+}
+
+std::string SanitiseForId(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_') out += c;
+    else if (c == '-') out += 'm';
+  }
+  return out;
+}
+
+// Sections whose keys affect every task; a sweep over one of them multiplies every task's jobs.
+bool IsSharedSection(const std::string& section) {
+  return section == "field" || section == "physics" || section == "humanoid" ||
+         section == "robosapien" || section == "camera" || section == "perception";
+}
+
+std::string SectionOf(const std::string& key) { return key.substr(0, key.find('.')); }
+
+// The sweep points that apply to `task`: the grid over axes in the task's own section or a shared one.
+std::vector<std::vector<std::pair<std::string, std::string>>> SweepPoints(const io::Config& config,
+                                                                          const std::string& task) {
+  std::vector<std::vector<std::pair<std::string, std::string>>> points{{}};
+  for (const io::SweepAxis& axis : config.sweep()) {
+    const std::string section = SectionOf(axis.key);
+    if (section != task && !IsSharedSection(section)) continue;
+    std::vector<std::vector<std::pair<std::string, std::string>>> grown;
+    for (const auto& point : points) {
+      for (const std::string& value : axis.values) {
+        auto next = point;
+        next.emplace_back(axis.key, value);
+        grown.push_back(std::move(next));
+      }
+    }
+    points = std::move(grown);
+  }
+  return points;
+}
+
+std::string ResolveAsset(const std::string& assets_dir, const std::string& path) {
+  if (std::filesystem::path(path).is_absolute()) return path;
+  return (std::filesystem::path(assets_dir) / path).string();
+}
+
+}  // namespace
+
+const io::ConfigSchema& ExperimentSchema() {
+  static const io::ConfigSchema schema = [] {
+    io::ConfigSchema s;
+    AddRunKeys(s);
+    AddFieldKeys(s);
+    AddPhysicsKeys(s);
+    AddRobotKeys(s);
+    AddScriptedKeys(s);
+    return s;
+  }();
+  return schema;
+}
+
+std::vector<std::string> ListValue(const io::Config& config, const std::string& key,
+                                   const std::vector<std::string>& allowed) {
+  std::vector<std::string> items;
+  std::stringstream text(config.GetString(key));
+  std::string item;
+  while (std::getline(text, item, ',')) {
+    const auto begin = item.find_first_not_of(" \t");
+    const auto end = item.find_last_not_of(" \t");
+    if (begin == std::string::npos) continue;
+    item = item.substr(begin, end - begin + 1);
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), item) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw InputError(config.Origin(key) + ": " + key + " lists '" + item + "': allowed " + list);
+    }
+    items.push_back(item);
+  }
+  if (items.empty()) throw InputError(config.Origin(key) + ": " + key + " is empty: list at least one item");
+  return items;
+}
+
+std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
+  auto spec = std::make_shared<sim::WorldSpec>();
+  FieldSpec& f = spec->field;
+  f.length_m = c.GetDouble("field.length");
+  f.width_m = c.GetDouble("field.width");
+  f.border_m = c.GetDouble("field.border");
+  f.goal_width_m = c.GetDouble("field.goal_width");
+  f.goal_height_m = c.GetDouble("field.goal_height");
+  f.goal_depth_m = c.GetDouble("field.goal_depth");
+  f.post_diameter_m = c.GetDouble("field.post_diameter");
+  f.ball_radius_m = c.GetDouble("field.ball_radius");
+  f.ball_mass_kg = c.GetDouble("field.ball_mass");
+  f.wall_height_m = c.GetDouble("field.wall_height");
+  if (f.goal_width_m + 2 * f.post_diameter_m >= f.width_m) {
+    throw InputError(c.Origin("field.goal_width") + ": field.goal_width = " + c.GetText("field.goal_width") +
+                     " does not fit on a goal line of field.width = " + c.GetText("field.width"));
+  }
+  sim::PhysicsSpec& p = spec->physics;
+  p.physics_hz = c.GetDouble("physics.hz");
+  p.solver_iterations = static_cast<int>(c.GetInt("physics.solver_iterations"));
+  p.gravity_mps2 = c.GetDouble("physics.gravity");
+  p.ground_friction = c.GetDouble("physics.ground_friction");
+  p.ball_restitution = c.GetDouble("physics.ball_restitution");
+  p.ball_rolling_friction = c.GetDouble("physics.ball_rolling_friction");
+  p.ball_spinning_friction = c.GetDouble("physics.ball_spinning_friction");
+  p.ball_linear_damping = c.GetDouble("physics.ball_linear_damping");
+  std::string assets = c.GetString("run.assets");
+  if (assets.empty()) assets = HEADSTART_ASSETS_DIR;
+  spec->humanoid = sim::LoadRobotModel(ResolveAsset(assets, c.GetString("humanoid.urdf")),
+                                       sim::RobotKind::kHumanoid);
+  spec->robosapien = sim::LoadRobotModel(ResolveAsset(assets, c.GetString("robosapien.urdf")),
+                                         sim::RobotKind::kRoboSapien);
+  return spec;
+}
+
+std::int64_t ExperimentSpec::total_episodes() const {
+  std::int64_t total = 0;
+  for (const auto& job : jobs) total += job.episodes;
+  return total;
+}
+
+const JobSpec* ExperimentSpec::FindJob(const std::string& id) const {
+  for (const auto& job : jobs) if (job.id == id) return &job;
+  return nullptr;
+}
+
+namespace {
+
+// Appends seeds x sweep points x agents jobs of one task.
+void ExpandTask(ExperimentSpec& spec, const std::string& task, const std::vector<std::string>& agents,
+                const std::function<void(JobSpec&)>& fill) {
+  for (const auto& point : SweepPoints(*spec.config, task)) {
+    io::Config point_config = *spec.config;
+    for (const auto& [key, value] : point) point_config = point_config.With(key, value, "[sweep] " + key);
+    auto shared = std::make_shared<const io::Config>(std::move(point_config));
+    for (const std::string& agent : agents) {
+      for (std::int64_t s = 0; s < spec.seeds; ++s) {
+        JobSpec job;
+        job.task = task;
+        job.agent = agent;
+        job.seed_index = s;
+        job.sweep_point = point;
+        job.config = shared;
+        std::ostringstream id;
+        id << task << "-" << agent;
+        for (const auto& [key, value] : point) id << "-" << key.substr(key.find('.') + 1) << SanitiseForId(value);
+        id << "-s" << (s < 10 ? "0" : "") << s;
+        job.id = id.str();
+        fill(job);
+        spec.jobs.push_back(std::move(job));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
+  ExperimentSpec spec;
+  const io::Config& c = *config;
+  spec.config = config;
+  spec.name = c.GetString("run.name");
+  if (spec.name.empty() || spec.name.find('/') != std::string::npos) {
+    throw InputError(c.Origin("run.name") + ": run.name = '" + spec.name +
+                     "' must be a non-empty name without '/'");
+  }
+  spec.seed = static_cast<std::uint64_t>(c.GetInt("run.seed"));
+  spec.seeds = c.GetInt("run.seeds");
+  spec.threads = static_cast<int>(c.GetInt("run.threads"));
+  spec.assets_dir = c.GetString("run.assets").empty() ? HEADSTART_ASSETS_DIR : c.GetString("run.assets");
+  spec.world = BuildWorldSpec(c);
+
+  if (c.GetBool("scripted.enabled")) {
+    const auto agents = ListValue(c, "scripted.agents", {"chase", "wander"});
+    ExpandTask(spec, "scripted", agents, [](JobSpec& job) {
+      job.robot = "both";
+      job.episodes = job.config->GetInt("scripted.episodes");
+      job.cost_estimate = static_cast<double>(job.episodes) * job.config->GetDouble("scripted.episode_seconds");
+    });
+  }
+  if (spec.jobs.empty()) {
+    throw InputError("the config enables no task: set at least one of scripted.enabled (true) "
+                     "and give it at least one agent");
+  }
+  // Ids must be unique for results and checkpoints to find their jobs.
+  std::vector<std::string> ids;
+  for (const auto& job : spec.jobs) ids.push_back(job.id);
+  std::sort(ids.begin(), ids.end());
+  const auto dup = std::adjacent_find(ids.begin(), ids.end());
+  HEADSTART_DEMAND(dup == ids.end(), "duplicate job id " + (dup == ids.end() ? std::string() : *dup));
+  return spec;
+}
+
+}  // namespace headstart::farm

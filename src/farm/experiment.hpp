@@ -1,0 +1,45 @@
+#pragma once
+// The experiment: every config key the farm understands (the schema), and the validated
+// ExperimentSpec built from a Config: run settings, the shared world spec, and the job list
+// expanded over tasks x agents x sweep points x seeds.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "farm/job.hpp"
+#include "io/config.hpp"
+#include "sim/world.hpp"
+
+namespace headstart::farm {
+
+/// The schema of every key, built once (static storage: Configs point into it).
+const io::ConfigSchema& ExperimentSchema();
+
+struct ExperimentSpec {
+  std::shared_ptr<const io::Config> config;  // as loaded (before sweep expansion)
+  std::string name;
+  std::uint64_t seed = 1;
+  std::int64_t seeds = 1;
+  int threads = 0;
+  std::string assets_dir;
+  std::shared_ptr<const sim::WorldSpec> world;
+  std::vector<JobSpec> jobs;  // in a fixed, readable order; dependencies point backwards
+
+  std::int64_t total_episodes() const;
+  const JobSpec* FindJob(const std::string& id) const;
+};
+
+/// Builds the world spec from a config (loads and validates the URDFs: InputError on a bad one).
+std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& config);
+
+/// Validates cross-key constraints and expands the jobs. Throws InputError naming the key.
+ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config);
+
+/// Splits a comma-separated list key into trimmed items; each must be one of `allowed` (if not
+/// empty). Throws InputError naming the key, its origin and the allowed items.
+std::vector<std::string> ListValue(const io::Config& config, const std::string& key,
+                                   const std::vector<std::string>& allowed);
+
+}  // namespace headstart::farm

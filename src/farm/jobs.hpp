@@ -1,0 +1,20 @@
+#pragma once
+// The job factory: turns a JobSpec into the Job that runs it.
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "farm/experiment.hpp"
+#include "farm/job.hpp"
+
+namespace headstart::farm {
+
+/// Results of finished jobs that a new job may read (its dependencies), by id.
+using FinishedJobs = std::map<std::string, const JobResults*>;
+
+/// Throws InputError when a job's parameters cannot be honoured.
+std::unique_ptr<Job> MakeJob(const JobSpec& job, const ExperimentSpec& experiment,
+                             const FinishedJobs& dependencies);
+
+}  // namespace headstart::farm

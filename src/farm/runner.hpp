@@ -1,0 +1,38 @@
+#pragma once
+// `headstart run`: output folder, resolved config, the job graph on worker threads, progress,
+// results.h5, and the report at the end.
+
+#include <atomic>
+#include <string>
+
+#include "farm/experiment.hpp"
+
+namespace headstart::farm {
+
+struct RunOptions {
+  std::string out_dir;     // empty: runs/<name>-<UTC time>
+  int threads = -1;        // -1: from the config (run.threads)
+  bool quiet = false;      // no progress, no report
+  bool resume = false;
+  bool dry_run = false;    // print the jobs and an estimate, run nothing
+};
+
+/// Exit codes of a run (design: 0 done, 2 bad input, 1 internal error, 130 interrupted).
+inline constexpr int kExitDone = 0;
+inline constexpr int kExitInternal = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitInterrupted = 130;
+
+/// Set by SIGINT/SIGTERM (installed by InstallStopSignals); jobs stop at their next episode boundary.
+std::atomic<bool>& StopRequested();
+/// First SIGINT/SIGTERM requests a stop; a second one ends the process at once.
+void InstallStopSignals();
+
+/// Runs the experiment and returns the exit code. Throws InputError for bad input (existing
+/// output folder without --resume, unwritable folder, ...).
+int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options);
+
+/// The default output folder for a run started now.
+std::string DefaultOutDir(const std::string& name);
+
+}  // namespace headstart::farm

@@ -1,0 +1,86 @@
+// Runs the executable on small configs and reads back the results.h5 it wrote.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "cli.hpp"
+#include "io/h5.hpp"
+
+namespace headstart::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(RunIntegration, SmokeConfigWritesEveryJobWithItsEpisodes) {
+  const fs::path out = FreshDir("smoke");
+  const CommandResult run = RunHeadstart(Config("smoke.ini") + " --quiet --out " + out.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ASSERT_TRUE(fs::exists(out / "config.ini"));
+  io::H5File file((out / "results.h5").string(), io::H5File::Mode::kReadOnly);
+  EXPECT_EQ(std::get<std::int64_t>(file.GetAttribute("/", "format_version")), 1);
+  const auto jobs = file.Children("/jobs");
+  ASSERT_EQ(jobs.size(), 4u);  // chase and wander x 2 seeds
+  for (const auto& job : jobs) {
+    const std::string group = "/jobs/" + job;
+    EXPECT_EQ(std::get<std::string>(file.GetAttribute(group, "task")), "scripted");
+    const io::Table episodes = file.ReadTable(group + "/episodes");
+    ASSERT_EQ(episodes.rows(), 3u) << job;
+    const auto& sim_seconds = std::get<std::vector<double>>(episodes.Find("sim_seconds")->values);
+    for (double s : sim_seconds) EXPECT_NEAR(s, 10.0, 0.25);
+    // The robots really walked: every episode moves each robot a plausible distance.
+    const auto& walked = std::get<std::vector<double>>(episodes.Find("robosapien_walked_m")->values);
+    for (double w : walked) {
+      EXPECT_GT(w, 0.2) << job;
+      EXPECT_LT(w, 10.0 * 0.5) << job;  // no faster than 0.5 m/s
+    }
+    const auto& diverged = std::get<std::vector<double>>(episodes.Find("diverged_count")->values);
+    for (double d : diverged) EXPECT_EQ(d, 0.0);
+  }
+  EXPECT_TRUE(file.Exists("/summary/scripted_episodes"));
+  EXPECT_EQ(file.ReadTable("/summary/scripted_episodes").rows(), 2u);
+}
+
+TEST(RunIntegration, ResultsAreIdenticalForOneAndTwoThreads) {
+  const fs::path out = FreshDir("threads");
+  const std::string config = Config("smoke.ini") + " --set scripted.episodes=2 --quiet";
+  ASSERT_EQ(RunHeadstart(config + " --threads 1 --out " + (out / "t1").string()).exit_code, 0);
+  ASSERT_EQ(RunHeadstart(config + " --threads 2 --out " + (out / "t2").string()).exit_code, 0);
+  // h5diff compares every object and attribute; wall-clock figures live under timing groups.
+  std::string excludes = " --exclude-path /timing";
+  io::H5File file((out / "t1/results.h5").string(), io::H5File::Mode::kReadOnly);
+  for (const auto& job : file.Children("/jobs")) excludes += " --exclude-path /jobs/" + job + "/timing";
+  const CommandResult diff = RunCommand("h5diff -r" + excludes + " " + (out / "t1/results.h5").string() +
+                                        " " + (out / "t2/results.h5").string());
+  EXPECT_EQ(diff.exit_code, 0) << diff.output;
+}
+
+TEST(RunIntegration, AFinishedRunIsNeverOverwritten) {
+  const fs::path out = FreshDir("no_overwrite");
+  const std::string args = Config("smoke.ini") + " --set run.seeds=1 --set scripted.episodes=1 --quiet --out " + out.string();
+  ASSERT_EQ(RunHeadstart(args).exit_code, 0);
+  const auto before = fs::last_write_time(out / "results.h5");
+  const CommandResult again = RunHeadstart(args);
+  EXPECT_EQ(again.exit_code, 2) << again.output;
+  EXPECT_NE(again.output.find("results.h5"), std::string::npos) << again.output;
+  EXPECT_EQ(fs::last_write_time(out / "results.h5"), before);
+}
+
+TEST(RunIntegration, DryRunListsJobsAndRunsNothing) {
+  const fs::path out = FreshDir("dry");
+  const CommandResult run = RunHeadstart(Config("smoke.ini") + " --dry-run --out " + (out / "x").string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("scripted-chase-s00"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(out / "x"));
+}
+
+TEST(RunIntegration, HelpListsConfigKeysBySection) {
+  const CommandResult help = RunHeadstart("run --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("physics.hz"), std::string::npos);
+  EXPECT_NE(help.output.find("[scripted]"), std::string::npos) << help.output;
+  EXPECT_EQ(RunHeadstart("--version").exit_code, 0);
+}
+
+}  // namespace
+}  // namespace headstart::testing
