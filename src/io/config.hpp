@@ -43,6 +43,7 @@ class ConfigSchema {
 struct SweepAxis {
   std::string key;
   std::vector<std::string> values;
+  bool operator==(const SweepAxis&) const = default;
 };
 
 /// Resolved values of every schema key. Getters throw InternalError for an unknown key or a type
@@ -64,8 +65,11 @@ class Config {
   /// The fully resolved configuration as INI text, sections and keys sorted, [sweep] last: feeding
   /// it back to LoadConfig gives an equal Config.
   std::string ToIni() const;
-  /// Keys whose values differ (used to refuse a resume with a changed config).
+  /// Keys whose values differ, and "sweep.KEY" for sweep axes that differ, sorted (used to refuse a
+  /// resume with a changed config).
   std::vector<std::string> Differences(const Config& other) const;
+  /// Equal values and sweep axes; origins are not compared.
+  bool operator==(const Config& other) const;
 
  private:
   friend Config LoadConfig(const ConfigSchema&, const std::vector<std::string>&,

@@ -1,0 +1,5 @@
+add_library(headstart_io config.cpp h5.cpp)
+add_library(headstart::io ALIAS headstart_io)
+target_link_libraries(headstart_io
+  PUBLIC headstart::core Eigen3::Eigen
+  PRIVATE Boost::program_options headstart_hdf5 headstart::warnings)
