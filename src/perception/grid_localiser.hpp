@@ -1,0 +1,97 @@
+#pragma once
+// Grid (Markov) localiser over (x, y, theta), as the RoboSapien of the imitative paper uses: a
+// histogram over the carpet, shifted and blurred by odometry, multiplied by the likelihood of post
+// sightings (a mixture over both posts of a goal when the side is unknown), and normalised.
+
+#include <vector>
+
+#include "core/field.hpp"
+#include "core/observation.hpp"
+#include "perception/estimate.hpp"
+#include "perception/landmarks.hpp"
+#include "perception/localisation_reward.hpp"
+#include "perception/ukf.hpp"
+
+namespace headstart::perception {
+
+/// Grid and noise. The coarse defaults (0.2 m, 16 headings: 37 x 27 x 16 cells on the default
+/// carpet) keep one update well under a millisecond; the odometry noise matches PoseFilterParams.
+struct GridLocaliserParams {
+  double cell_size_m = 0.2;
+  int heading_bins = 16;
+  double translation_noise_per_m = 0.10;  // m of error per m walked
+  double rotation_noise_per_rad = 0.10;   // rad per rad turned
+  double rotation_noise_per_m = 0.05;     // rad per m walked
+  // Odometry accumulates until it reaches this fraction of a cell (or of a heading bin), so that
+  // small steps are not lost to rounding; sightings meanwhile use the not-yet-shifted grid.
+  double motion_apply_fraction = 0.5;
+  // Likelihood floor relative to a perfect match: robustness against false positives.
+  double outlier_weight = 0.02;
+  DetectionNoiseFloor noise_floor;
+};
+
+/// Throws InputError naming the parameter when a value is out of range.
+void ValidateGridLocaliserParams(const GridLocaliserParams& params);
+
+struct GridLocaliserCounters {
+  int motion_updates = 0;       // odometry applied to the grid
+  int accepted = 0;             // sightings multiplied in
+  int ignored_detections = 0;   // ball and robots
+  int rejected_non_finite = 0;  // NaN/inf sightings or odometry
+  int resets = 0;               // the mass vanished or became non-finite: back to uniform
+};
+
+class GridLocaliser {
+ public:
+  /// A uniform belief over the carpet (field plus border). Throws InputError on bad params.
+  explicit GridLocaliser(const FieldSpec& field, GridLocaliserParams params = {});
+
+  /// Accumulates odometry and shifts + blurs the grid once it is large enough.
+  void Predict(const Odometry& odometry);
+  /// Multiplies in the likelihood of a post sighting; other objects are ignored.
+  UpdateStatus Update(const Detection& detection);
+  void Update(const CameraFrame& frame);
+
+  /// Unknown pose (kidnapped): uniform belief.
+  void ResetUniform();
+  /// Known pose up to a Gaussian of the given sigmas (clamped to the cell size and bin width).
+  void Reset(const Pose2& pose, double sigma_xy_m, double sigma_phi_rad);
+
+  /// Shannon entropy of the cell probabilities, nats; log(CellCount()) when uniform.
+  double Entropy() const;
+  /// The centre of the most probable cell.
+  Pose2 MapPose() const;
+  /// Mean (circular in theta) and covariance, including the spread within one cell.
+  PoseEstimate Estimate() const;
+  PoseVariances Variances() const;
+  /// c_r(s_x^2 + s_y^2) + c_phi s_phi^2 of Estimate().
+  double Uncertainty(const UncertaintyWeights& weights) const;
+  /// Probability mass of the cell that contains pose (0 outside the grid).
+  double CellProbability(const Pose2& pose) const;
+
+  int cells_x() const { return nx_; }
+  int cells_y() const { return ny_; }
+  int heading_bins() const { return nh_; }
+  int CellCount() const { return nx_ * ny_ * nh_; }
+  const GridLocaliserCounters& counters() const { return counters_; }
+  void ClearCounters() { counters_ = {}; }
+  const GridLocaliserParams& params() const { return params_; }
+
+ private:
+  int Index(int ix, int iy, int ih) const { return (ih * ny_ + iy) * nx_ + ix; }
+  void ApplyMotion();
+  void Blur(double var_xy_cells, double var_heading_bins);
+  bool Normalise();
+
+  GridLocaliserParams params_;
+  std::vector<Vec2> posts_;
+  int nx_ = 0, ny_ = 0, nh_ = 0;
+  double x0_ = 0.0, y0_ = 0.0;  // lower corner of the grid
+  double bin_ = 0.0;            // heading bin width, rad
+  std::vector<double> xs_, ys_, cos_, sin_;
+  std::vector<double> p_, scratch_;
+  Pose2 pending_;               // odometry not yet applied, body frame at its start
+  GridLocaliserCounters counters_;
+};
+
+}  // namespace headstart::perception

@@ -1,0 +1,188 @@
+#include "perception/pose_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace headstart::perception {
+namespace {
+
+VecX PoseVector(const Pose2& pose) { return Vec3(pose.x, pose.y, WrapAngle(pose.phi)); }
+
+MatX Diagonal3(double sx, double sy, double sphi) {
+  return Vec3(sx * sx, sy * sy, sphi * sphi).asDiagonal();
+}
+
+// Odometry is the motion in the body frame at the previous reading.
+VecX MoveByOdometry(const VecX& x, const VecX& u, double /*dt*/) {
+  const double c = std::cos(x[2]), s = std::sin(x[2]);
+  return Vec3(x[0] + c * u[0] - s * u[1], x[1] + s * u[0] + c * u[1], x[2] + u[2]);
+}
+
+void CheckNonNegative(const char* key, double value) {
+  if (std::isfinite(value) && value >= 0.0) return;
+  std::ostringstream error;
+  error << "pose filter parameter " << key << " must be finite and >= 0, got " << value;
+  throw InputError(error.str());
+}
+
+void CheckPositive(const char* key, double value) {
+  if (std::isfinite(value) && value > 0.0) return;
+  std::ostringstream error;
+  error << "pose filter parameter " << key << " must be finite and > 0, got " << value;
+  throw InputError(error.str());
+}
+
+MatX WidePrior(const FieldSpec& field, const PoseFilterParams& params) {
+  return Diagonal3(0.5 * field.length_m, 0.5 * field.width_m, params.wide_sigma_phi_rad);
+}
+
+}  // namespace
+
+void ValidatePoseFilterParams(const PoseFilterParams& params) {
+  CheckNonNegative("translation_noise_per_m", params.translation_noise_per_m);
+  CheckNonNegative("rotation_noise_per_rad", params.rotation_noise_per_rad);
+  CheckNonNegative("rotation_noise_per_m", params.rotation_noise_per_m);
+  CheckPositive("position_diffusion_m", params.position_diffusion_m);
+  CheckPositive("heading_diffusion_rad", params.heading_diffusion_rad);
+  CheckPositive("gate", params.gate);
+  CheckPositive("prior_sigma_xy_m", params.prior_sigma_xy_m);
+  CheckPositive("prior_sigma_phi_rad", params.prior_sigma_phi_rad);
+  CheckPositive("wide_sigma_phi_rad", params.wide_sigma_phi_rad);
+  CheckPositive("noise_floor.range_sigma_m", params.noise_floor.range_sigma_m);
+  CheckPositive("noise_floor.bearing_sigma_rad", params.noise_floor.bearing_sigma_rad);
+  if (params.lost_after_rejections < 0) {
+    throw InputError("pose filter parameter lost_after_rejections must be >= 0 (0 = never)");
+  }
+  ValidateSigmaPointParams(params.sigma_points, 3);
+}
+
+PoseFilter::PoseFilter(const FieldSpec& field, PoseFilterParams params, Pose2 start)
+    : field_(field),
+      params_((ValidatePoseFilterParams(params), params)),
+      ukf_(Vec3::Zero(), WidePrior(field, params), {2}, params.sigma_points) {
+  ukf_.SetState(PoseVector(start),
+                Diagonal3(params_.prior_sigma_xy_m, params_.prior_sigma_xy_m,
+                          params_.prior_sigma_phi_rad));
+}
+
+Eigen::Matrix3d PoseFilter::OdometryNoise(const Odometry& odometry, double dt_s) const {
+  const double distance = std::hypot(odometry.dx_m, odometry.dy_m);
+  const double dt = std::max(dt_s, 0.0);
+  const double sx = params_.translation_noise_per_m * std::abs(odometry.dx_m);
+  const double sy = params_.translation_noise_per_m * std::abs(odometry.dy_m);
+  const double sphi = params_.rotation_noise_per_rad * std::abs(odometry.dphi_rad) +
+                      params_.rotation_noise_per_m * distance;
+  const double diffusion_xy = params_.position_diffusion_m * params_.position_diffusion_m * dt;
+  const double diffusion_phi = params_.heading_diffusion_rad * params_.heading_diffusion_rad * dt;
+  return Vec3(sx * sx + diffusion_xy, sy * sy + diffusion_xy, sphi * sphi + diffusion_phi)
+      .asDiagonal();
+}
+
+void PoseFilter::Predict(const Odometry& odometry, double dt_s) {
+  if (!std::isfinite(odometry.dx_m) || !std::isfinite(odometry.dy_m) ||
+      !std::isfinite(odometry.dphi_rad) || !std::isfinite(dt_s)) {
+    ++counters_.rejected_odometry;
+    return;
+  }
+  // The body-frame noise rotated into the field frame at the current heading estimate. A dt of 0
+  // with no motion would add no noise at all; the diffusion term keeps Q positive definite.
+  const double phi = ukf_.mean()[2];
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  rotation.topLeftCorner<2, 2>() << std::cos(phi), -std::sin(phi), std::sin(phi), std::cos(phi);
+  Eigen::Matrix3d body_noise = OdometryNoise(odometry, std::max(dt_s, 1e-3));
+  const MatX process_noise = rotation * body_noise * rotation.transpose();
+  ukf_.Predict(MoveByOdometry, Vec3(odometry.dx_m, odometry.dy_m, odometry.dphi_rad), dt_s,
+               process_noise);
+}
+
+MeasurementModel PoseFilter::PostModel(int post) const {
+  const Vec2 landmark = field_.PostPosition(post);
+  return {2, {1}, [landmark](const VecX& x) -> VecX {
+            const double dx = landmark.x() - x[0], dy = landmark.y() - x[1];
+            return Vec2(std::hypot(dx, dy), std::atan2(dy, dx) - x[2]);
+          }};
+}
+
+SightingResult PoseFilter::Update(const Detection& detection) {
+  const std::vector<int> candidates = PostCandidates(detection);
+  if (candidates.empty()) {
+    ++counters_.ignored_detections;
+    return {};
+  }
+  const Vec2 z(detection.range_m, detection.bearing_rad);
+  const MatX noise = RangeBearingNoise(detection, params_.noise_floor);
+
+  // Association: the candidate post with the smaller Mahalanobis distance; the gate decides after.
+  std::optional<Innovation> best;
+  int best_post = -1;
+  for (const int post : candidates) {
+    std::optional<Innovation> innovation = ukf_.Innovate(PostModel(post), z, noise);
+    if (innovation && (!best || innovation->mahalanobis_sq < best->mahalanobis_sq)) {
+      best = std::move(innovation);
+      best_post = post;
+    }
+  }
+  if (!best) {
+    // Reuse the UKF's own accounting of a rejected non-finite measurement.
+    ukf_.Update(PostModel(candidates.front()), z, noise, params_.gate);
+    return {UpdateStatus::kRejectedNonFinite, -1};
+  }
+  const UpdateStatus status = ukf_.Update(*best, params_.gate);
+  if (status == UpdateStatus::kRejectedGate) {
+    ++consecutive_rejections_;
+    if (params_.lost_after_rejections > 0 &&
+        consecutive_rejections_ >= params_.lost_after_rejections) {
+      ResetWide();
+      ++counters_.lost_resets;
+    }
+    return {status, -1};
+  }
+  consecutive_rejections_ = 0;
+  return {status, status == UpdateStatus::kAccepted ? best_post : -1};
+}
+
+void PoseFilter::Update(const CameraFrame& frame) {
+  for (const Detection& detection : frame.detections) Update(detection);
+}
+
+void PoseFilter::ResetWide() {
+  ukf_.ResetToPrior();
+  consecutive_rejections_ = 0;
+}
+
+void PoseFilter::Reset(const Pose2& pose, const Eigen::Matrix3d& covariance) {
+  ukf_.SetState(PoseVector(pose), covariance);
+  consecutive_rejections_ = 0;
+}
+
+PoseEstimate PoseFilter::Estimate() const { return {pose(), covariance()}; }
+
+Pose2 PoseFilter::pose() const {
+  const VecX& m = ukf_.mean();
+  return {m[0], m[1], m[2]};
+}
+
+Eigen::Matrix3d PoseFilter::covariance() const { return ukf_.covariance(); }
+
+PoseVariances PoseFilter::Variances() const { return VariancesOf(Estimate()); }
+
+double PoseFilter::Uncertainty(const UncertaintyWeights& weights) const {
+  return RobotUncertainty(weights, Variances());
+}
+
+PoseFilterCounters PoseFilter::counters() const {
+  PoseFilterCounters counters = counters_;
+  counters.ukf = ukf_.counters();
+  return counters;
+}
+
+void PoseFilter::ClearCounters() {
+  counters_ = {};
+  ukf_.ClearCounters();
+}
+
+}  // namespace headstart::perception

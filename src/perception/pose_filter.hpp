@@ -1,0 +1,94 @@
+#pragma once
+// Robot pose filter (x, y, phi) on the generic UKF: walk odometry predicts, range/bearing sightings
+// of goal posts correct, with data association for posts whose side is unknown. Detections of the
+// ball and of robots are ignored.
+
+#include <Eigen/Core>
+
+#include "core/field.hpp"
+#include "core/observation.hpp"
+#include "perception/estimate.hpp"
+#include "perception/landmarks.hpp"
+#include "perception/localisation_reward.hpp"
+#include "perception/ukf.hpp"
+
+namespace headstart::perception {
+
+/// Noise model and priors. Odometry noise per prediction, body frame: sigma_x = k_t |dx|,
+/// sigma_y = k_t |dy|, sigma_phi = k_r |dphi| + k_rt |d|, plus a constant diffusion per sqrt(second)
+/// (sway, slips). The defaults are typical of humanoid walk odometry (10 % of the motion, as in the
+/// motion models of Thrun, Burgard & Fox, Probabilistic Robotics, ch. 5), not fitted to our sim.
+struct PoseFilterParams {
+  double translation_noise_per_m = 0.10;     // k_t, m of error per m walked, per axis
+  double rotation_noise_per_rad = 0.10;      // k_r, rad of error per rad turned
+  double rotation_noise_per_m = 0.05;        // k_rt, rad of heading drift per m walked
+  double position_diffusion_m = 0.005;       // m per sqrt(s), also when standing
+  double heading_diffusion_rad = 0.005;      // rad per sqrt(s)
+  double gate = kChiSquare2Dof999;           // squared Mahalanobis distance, 2 dof
+  int lost_after_rejections = 10;            // consecutive gated sightings before a wide reset; 0 = never
+  double prior_sigma_xy_m = 0.5;             // initial prior around the start pose
+  double prior_sigma_phi_rad = 0.3;
+  double wide_sigma_phi_rad = kPi;           // kidnapped prior heading sigma (position: half the field)
+  DetectionNoiseFloor noise_floor;
+  SigmaPointParams sigma_points;
+};
+
+/// Throws InputError naming the parameter when a noise, sigma or gate is negative or not finite.
+void ValidatePoseFilterParams(const PoseFilterParams& params);
+
+struct PoseFilterCounters {
+  FilterCounters ukf;           // accepted, gated, non-finite sightings and automatic resets
+  int ignored_detections = 0;   // ball and robot detections
+  int rejected_odometry = 0;    // non-finite odometry readings skipped
+  int lost_resets = 0;          // automatic wide resets after lost_after_rejections gated sightings
+};
+
+/// Outcome of one sighting; post is the index (0..3) it was associated with, -1 if none.
+struct SightingResult {
+  UpdateStatus status = UpdateStatus::kIgnored;
+  int post = -1;
+};
+
+class PoseFilter {
+ public:
+  /// Starts at start with the params' prior sigmas; throws InputError on invalid params.
+  explicit PoseFilter(const FieldSpec& field, PoseFilterParams params = {}, Pose2 start = {});
+
+  /// Applies odometry (body-frame motion since the last reading) over dt_s seconds. Non-finite
+  /// odometry is skipped and counted; the state is untouched.
+  void Predict(const Odometry& odometry, double dt_s);
+
+  /// Corrects with one detection; posts with an unknown side go to the post of their goal with the
+  /// smaller Mahalanobis distance. Non-post detections are ignored.
+  SightingResult Update(const Detection& detection);
+  void Update(const CameraFrame& frame);
+
+  /// Kidnapped robot: unknown pose, a wide prior centred on the field centre.
+  void ResetWide();
+  /// Known pose: throws InputError when the covariance is not SPD.
+  void Reset(const Pose2& pose, const Eigen::Matrix3d& covariance);
+
+  PoseEstimate Estimate() const;
+  Pose2 pose() const;
+  Eigen::Matrix3d covariance() const;
+  PoseVariances Variances() const;
+  /// c_r(s_x^2 + s_y^2) + c_phi s_phi^2.
+  double Uncertainty(const UncertaintyWeights& weights) const;
+  /// The body-frame odometry noise covariance (dx, dy, dphi) the filter assumes for one reading.
+  Eigen::Matrix3d OdometryNoise(const Odometry& odometry, double dt_s) const;
+
+  PoseFilterCounters counters() const;
+  void ClearCounters();
+  const PoseFilterParams& params() const { return params_; }
+
+ private:
+  MeasurementModel PostModel(int post) const;
+
+  FieldSpec field_;
+  PoseFilterParams params_;
+  UnscentedKalmanFilter ukf_;
+  PoseFilterCounters counters_;
+  int consecutive_rejections_ = 0;
+};
+
+}  // namespace headstart::perception

@@ -1,0 +1,252 @@
+#include "perception/ukf.hpp"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+#include "core/error.hpp"
+
+namespace headstart::perception {
+namespace {
+
+bool AllFinite(const MatX& m) { return m.allFinite(); }
+
+void Symmetrise(MatX& m) { m = 0.5 * (m + m.transpose()).eval(); }
+
+}  // namespace
+
+void ValidateSigmaPointParams(const SigmaPointParams& params, int state_dim) {
+  std::ostringstream error;
+  if (!(params.alpha > 0.0 && params.alpha <= 1.0)) {
+    error << "ukf.alpha must be in (0, 1], got " << params.alpha;
+  } else if (!(params.beta >= 0.0 && std::isfinite(params.beta))) {
+    error << "ukf.beta must be finite and >= 0, got " << params.beta;
+  } else if (!(state_dim + params.kappa > 0.0 && std::isfinite(params.kappa))) {
+    error << "ukf.kappa must be finite with n + kappa > 0 (n = " << state_dim << "), got "
+          << params.kappa;
+  } else {
+    return;
+  }
+  throw InputError(error.str());
+}
+
+VecX AngleAwareDifference(const VecX& a, const VecX& b, const std::vector<int>& angles) {
+  VecX d = a - b;
+  for (const int i : angles) d[i] = WrapAngle(d[i]);
+  return d;
+}
+
+bool IsSymmetricPositiveDefinite(const MatX& m) {
+  if (m.rows() != m.cols() || !AllFinite(m)) return false;
+  const double scale = m.cwiseAbs().maxCoeff();
+  if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + scale)) return false;
+  Eigen::LLT<MatX> llt(m);
+  return llt.info() == Eigen::Success;
+}
+
+UnscentedKalmanFilter::UnscentedKalmanFilter(VecX prior_mean, MatX prior_covariance,
+                                             std::vector<int> angle_components,
+                                             SigmaPointParams params)
+    : angles_(std::move(angle_components)) {
+  const int n = static_cast<int>(prior_mean.size());
+  if (n == 0) throw InputError("ukf: the state must have at least one component");
+  for (const int i : angles_) {
+    if (i < 0 || i >= n) {
+      std::ostringstream error;
+      error << "ukf: angle component " << i << " is outside the state (size " << n << ")";
+      throw InputError(error.str());
+    }
+  }
+  ValidateSigmaPointParams(params, n);
+  CheckState(prior_mean, prior_covariance, "prior");
+  prior_mean_ = std::move(prior_mean);
+  prior_covariance_ = std::move(prior_covariance);
+  mean_ = prior_mean_;
+  covariance_ = prior_covariance_;
+
+  lambda_ = params.alpha * params.alpha * (n + params.kappa) - n;
+  const int count = 2 * n + 1;
+  weights_mean_ = VecX::Constant(count, 0.5 / (n + lambda_));
+  weights_cov_ = weights_mean_;
+  weights_mean_[0] = lambda_ / (n + lambda_);
+  weights_cov_[0] = weights_mean_[0] + (1.0 - params.alpha * params.alpha + params.beta);
+}
+
+void UnscentedKalmanFilter::CheckState(const VecX& mean, const MatX& covariance,
+                                       const char* what) const {
+  const int n = static_cast<int>(mean.size());
+  if ((mean_.size() != 0 && n != state_dim()) || covariance.rows() != n || covariance.cols() != n) {
+    std::ostringstream error;
+    error << "ukf: " << what << " has mean size " << n << " and covariance " << covariance.rows()
+          << "x" << covariance.cols() << "; they must agree with the state size";
+    throw InputError(error.str());
+  }
+  if (!mean.allFinite()) throw InputError(std::string("ukf: ") + what + " mean is not finite");
+  if (!IsSymmetricPositiveDefinite(covariance)) {
+    throw InputError(std::string("ukf: ") + what +
+                     " covariance must be symmetric positive definite");
+  }
+}
+
+void UnscentedKalmanFilter::SetState(const VecX& mean, const MatX& covariance) {
+  CheckState(mean, covariance, "state");
+  mean_ = mean;
+  for (const int i : angles_) mean_[i] = WrapAngle(mean_[i]);
+  covariance_ = covariance;
+}
+
+void UnscentedKalmanFilter::SetPrior(const VecX& mean, const MatX& covariance) {
+  CheckState(mean, covariance, "prior");
+  prior_mean_ = mean;
+  prior_covariance_ = covariance;
+}
+
+void UnscentedKalmanFilter::ResetToPrior() {
+  mean_ = prior_mean_;
+  covariance_ = prior_covariance_;
+}
+
+bool UnscentedKalmanFilter::SigmaPoints(MatX& points) const {
+  const int n = state_dim();
+  Eigen::LLT<MatX> llt((n + lambda_) * covariance_);
+  if (llt.info() != Eigen::Success) return false;
+  const MatX root = llt.matrixL();
+  points.resize(n, 2 * n + 1);
+  points.col(0) = mean_;
+  for (int i = 0; i < n; ++i) {
+    points.col(1 + i) = mean_ + root.col(i);
+    points.col(1 + n + i) = mean_ - root.col(i);
+  }
+  return true;
+}
+
+VecX UnscentedKalmanFilter::WeightedMean(const MatX& points, const std::vector<int>& angles) const {
+  VecX mean = points * weights_mean_;
+  for (const int i : angles) {
+    // Circular mean: the weighted sums of sines and cosines are immune to the wrap at +-pi.
+    double sum_sin = 0.0, sum_cos = 0.0;
+    for (int k = 0; k < points.cols(); ++k) {
+      sum_sin += weights_mean_[k] * std::sin(points(i, k));
+      sum_cos += weights_mean_[k] * std::cos(points(i, k));
+    }
+    mean[i] = std::atan2(sum_sin, sum_cos);
+  }
+  return mean;
+}
+
+bool UnscentedKalmanFilter::KeepHealthy() {
+  if (mean_.allFinite() && AllFinite(covariance_)) {
+    Symmetrise(covariance_);
+    for (const int i : angles_) mean_[i] = WrapAngle(mean_[i]);
+    Eigen::LLT<MatX> llt(covariance_);
+    if (llt.info() == Eigen::Success) return true;
+  }
+  ResetToPrior();
+  ++counters_.resets;
+  return false;
+}
+
+void UnscentedKalmanFilter::Predict(const ProcessFunction& f, const VecX& u, double dt,
+                                    const MatX& process_noise) {
+  const int n = state_dim();
+  HEADSTART_DEMAND(process_noise.rows() == n && process_noise.cols() == n,
+                   "process noise must be n x n");
+  ++counters_.predictions;
+  if (!u.allFinite() || !std::isfinite(dt) || !AllFinite(process_noise)) {
+    ResetToPrior();
+    ++counters_.resets;
+    return;
+  }
+  MatX points;
+  if (!SigmaPoints(points)) {
+    KeepHealthy();
+    return;
+  }
+  MatX propagated(n, points.cols());
+  for (int k = 0; k < points.cols(); ++k) {
+    const VecX x = points.col(k);
+    const VecX next = f(x, u, dt);
+    HEADSTART_DEMAND(next.size() == n, "process model returned a state of the wrong size");
+    propagated.col(k) = next;
+  }
+  if (!AllFinite(propagated)) {
+    ResetToPrior();
+    ++counters_.resets;
+    return;
+  }
+  const VecX mean = WeightedMean(propagated, angles_);
+  MatX covariance = process_noise;
+  for (int k = 0; k < propagated.cols(); ++k) {
+    const VecX d = AngleAwareDifference(propagated.col(k), mean, angles_);
+    covariance.noalias() += weights_cov_[k] * d * d.transpose();
+  }
+  mean_ = mean;
+  covariance_ = covariance;
+  KeepHealthy();
+}
+
+std::optional<Innovation> UnscentedKalmanFilter::Innovate(const MeasurementModel& model,
+                                                          const VecX& z, const MatX& r) const {
+  const int m = model.dimension;
+  HEADSTART_DEMAND(z.size() == m && r.rows() == m && r.cols() == m,
+                   "measurement and its noise must match the model's dimension");
+  if (!z.allFinite() || !AllFinite(r)) return std::nullopt;
+  MatX points;
+  if (!SigmaPoints(points)) return std::nullopt;
+  MatX predicted(m, points.cols());
+  for (int k = 0; k < points.cols(); ++k) {
+    const VecX x = points.col(k);
+    const VecX zk = model.h(x);
+    HEADSTART_DEMAND(zk.size() == m, "measurement model returned the wrong size");
+    predicted.col(k) = zk;
+  }
+  if (!AllFinite(predicted)) return std::nullopt;
+  const VecX z_mean = WeightedMean(predicted, model.angle_components);
+
+  Innovation innovation;
+  innovation.covariance = r;
+  innovation.cross_covariance = MatX::Zero(state_dim(), m);
+  for (int k = 0; k < points.cols(); ++k) {
+    const VecX dz = AngleAwareDifference(predicted.col(k), z_mean, model.angle_components);
+    const VecX dx = AngleAwareDifference(points.col(k), mean_, angles_);
+    innovation.covariance.noalias() += weights_cov_[k] * dz * dz.transpose();
+    innovation.cross_covariance.noalias() += weights_cov_[k] * dx * dz.transpose();
+  }
+  Symmetrise(innovation.covariance);
+  Eigen::LLT<MatX> llt(innovation.covariance);
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  innovation.residual = AngleAwareDifference(z, z_mean, model.angle_components);
+  innovation.mahalanobis_sq = innovation.residual.dot(llt.solve(innovation.residual));
+  if (!std::isfinite(innovation.mahalanobis_sq)) return std::nullopt;
+  return innovation;
+}
+
+UpdateStatus UnscentedKalmanFilter::Update(const MeasurementModel& model, const VecX& z,
+                                           const MatX& r, double gate) {
+  const std::optional<Innovation> innovation = Innovate(model, z, r);
+  if (!innovation) {
+    ++counters_.rejected_non_finite;
+    return UpdateStatus::kRejectedNonFinite;
+  }
+  return Update(*innovation, gate);
+}
+
+UpdateStatus UnscentedKalmanFilter::Update(const Innovation& innovation, double gate) {
+  HEADSTART_DEMAND(innovation.cross_covariance.rows() == state_dim(),
+                   "innovation computed for another state size");
+  if (!(innovation.mahalanobis_sq <= gate)) {
+    ++counters_.rejected_gate;
+    return UpdateStatus::kRejectedGate;
+  }
+  // K = Pxz S^-1 through the Cholesky factor of S (S is SPD by construction in Innovate).
+  const Eigen::LLT<MatX> llt(innovation.covariance);
+  const MatX gain = llt.solve(innovation.cross_covariance.transpose()).transpose();
+  mean_ += gain * innovation.residual;
+  covariance_ -= gain * innovation.covariance * gain.transpose();
+  if (!KeepHealthy()) return UpdateStatus::kReset;
+  ++counters_.accepted;
+  return UpdateStatus::kAccepted;
+}
+
+}  // namespace headstart::perception
