@@ -385,6 +385,47 @@ SweepAxis ParseSweep(const ConfigSchema& schema, const std::string& key, const s
 
 }  // namespace
 
+KeySpec IntKey(std::string name, std::int64_t default_value, std::string unit, std::string help,
+               std::optional<double> min, std::optional<double> max) {
+  KeySpec spec;
+  spec.name = std::move(name);
+  spec.type = KeyType::kInt;
+  spec.default_value = std::to_string(default_value);
+  spec.unit = std::move(unit);
+  spec.help = std::move(help);
+  spec.min = min;
+  spec.max = max;
+  return spec;
+}
+
+KeySpec DoubleKey(std::string name, double default_value, std::string unit, std::string help,
+                  std::optional<double> min, std::optional<double> max) {
+  KeySpec spec = IntKey(std::move(name), 0, std::move(unit), std::move(help), min, max);
+  spec.type = KeyType::kDouble;
+  spec.default_value = FormatDouble(default_value);
+  return spec;
+}
+
+KeySpec BoolKey(std::string name, bool default_value, std::string help) {
+  KeySpec spec;
+  spec.name = std::move(name);
+  spec.type = KeyType::kBool;
+  spec.default_value = default_value ? "true" : "false";
+  spec.help = std::move(help);
+  return spec;
+}
+
+KeySpec StringKey(std::string name, std::string default_value, std::string help,
+                  std::vector<std::string> choices) {
+  KeySpec spec;
+  spec.name = std::move(name);
+  spec.type = KeyType::kString;
+  spec.default_value = std::move(default_value);
+  spec.help = std::move(help);
+  spec.choices = std::move(choices);
+  return spec;
+}
+
 ConfigSchema& ConfigSchema::Add(KeySpec spec) {
   const std::string section = SectionOf(spec.name);
   HEADSTART_DEMAND(!section.empty() && section != kSweepSection && !KeyPartOf(spec.name).empty() &&

@@ -25,6 +25,15 @@ struct KeySpec {
   std::vector<std::string> choices;  // strings only; empty means any string
 };
 
+/// Shorthands for declaring keys (GCC 12 warns on designated initializers that omit members).
+KeySpec IntKey(std::string name, std::int64_t default_value, std::string unit, std::string help,
+               std::optional<double> min = {}, std::optional<double> max = {});
+KeySpec DoubleKey(std::string name, double default_value, std::string unit, std::string help,
+                  std::optional<double> min = {}, std::optional<double> max = {});
+KeySpec BoolKey(std::string name, bool default_value, std::string help);
+KeySpec StringKey(std::string name, std::string default_value, std::string help,
+                  std::vector<std::string> choices = {});
+
 class ConfigSchema {
  public:
   /// Adds a key; throws InternalError on a duplicate name or a default that fails validation.

@@ -360,12 +360,26 @@ H5File::H5File(const std::string& path, Mode mode) : impl_(std::make_unique<Impl
   struct stat info {};
   if (::stat(path.c_str(), &info) != 0) RaiseErrno(errno, path + ": cannot open HDF5 file");
   if (S_ISDIR(info.st_mode)) throw InputError(path + ": cannot open HDF5 file: is a directory");
+  // libhdf5 1.10 opens an empty file for writing by creating a superblock in it.
+  if (info.st_size == 0) throw InputError(path + ": cannot open HDF5 file: the file is empty");
   errno = 0;
   impl_->file = H5Fopen(path.c_str(), mode == Mode::kReadOnly ? H5F_ACC_RDONLY : H5F_ACC_RDWR,
                         access.get());
   if (impl_->file < 0) {
-    Raise(CaptureFailure(true), path,
-          "cannot open HDF5 file: not an HDF5 file, or truncated or damaged", true);
+    const Failure failure = CaptureFailure(true);
+    const auto mentions = [&](const char* text) {
+      return std::any_of(failure.stack.begin(), failure.stack.end(), [&](const std::string& line) {
+        return line.find(text) != std::string::npos;
+      });
+    };
+    if (mentions("already open")) {
+      Raise(failure, path, "cannot open HDF5 file: it is already open in this process", false);
+    }
+    Raise(failure, path,
+          mentions("signature not found") ? "cannot open HDF5 file: not an HDF5 file"
+          : mentions("truncated")         ? "cannot open HDF5 file: the file is truncated"
+                                          : "cannot open HDF5 file: damaged or unreadable",
+          true);
   }
 }
 
@@ -598,7 +612,7 @@ std::vector<std::string> H5File::ReadStrings(const std::string& path) const {
     if (count > 0) {
       Handle space = impl_->Own(H5Dget_space(opened.dataset.get()), H5Sclose, path,
                                 "cannot read shape", true);
-      H5Treclaim(memory.get(), space.get(), H5P_DEFAULT, pointers.data());
+      H5Dvlen_reclaim(memory.get(), space.get(), H5P_DEFAULT, pointers.data());
     }
     return values;
   }
