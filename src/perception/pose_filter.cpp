@@ -36,8 +36,9 @@ void CheckPositive(const char* key, double value) {
   throw InputError(error.str());
 }
 
-MatX WidePrior(const FieldSpec& field, const PoseFilterParams& params) {
-  return Diagonal3(0.5 * field.length_m, 0.5 * field.width_m, params.wide_sigma_phi_rad);
+// The UKF's own prior, used only for the instant between a numerical failure and BecomeLost().
+MatX WidePrior(const FieldSpec& field) {
+  return Diagonal3(0.5 * field.length_m, 0.5 * field.width_m, kPi);
 }
 
 }  // namespace
@@ -51,7 +52,9 @@ void ValidatePoseFilterParams(const PoseFilterParams& params) {
   CheckPositive("gate", params.gate);
   CheckPositive("prior_sigma_xy_m", params.prior_sigma_xy_m);
   CheckPositive("prior_sigma_phi_rad", params.prior_sigma_phi_rad);
-  CheckPositive("wide_sigma_phi_rad", params.wide_sigma_phi_rad);
+  CheckPositive("handoff_sigma_xy_m", params.handoff_sigma_xy_m);
+  CheckPositive("handoff_sigma_phi_rad", params.handoff_sigma_phi_rad);
+  ValidateGridLocaliserParams(params.lost_grid);
   CheckPositive("noise_floor.range_sigma_m", params.noise_floor.range_sigma_m);
   CheckPositive("noise_floor.bearing_sigma_rad", params.noise_floor.bearing_sigma_rad);
   if (params.lost_after_rejections < 0) {
@@ -63,7 +66,7 @@ void ValidatePoseFilterParams(const PoseFilterParams& params) {
 PoseFilter::PoseFilter(const FieldSpec& field, PoseFilterParams params, Pose2 start)
     : field_(field),
       params_((ValidatePoseFilterParams(params), params)),
-      ukf_(Vec3::Zero(), WidePrior(field, params), {2}, params.sigma_points) {
+      ukf_(Vec3::Zero(), WidePrior(field), {2}, params.sigma_points) {
   ukf_.SetState(PoseVector(start),
                 Diagonal3(params_.prior_sigma_xy_m, params_.prior_sigma_xy_m,
                           params_.prior_sigma_phi_rad));
@@ -88,6 +91,11 @@ void PoseFilter::Predict(const Odometry& odometry, double dt_s) {
     ++counters_.rejected_odometry;
     return;
   }
+  if (lost_) {
+    grid_->Predict(odometry);
+    lost_estimate_ = grid_->Estimate();
+    return;
+  }
   // The body-frame noise rotated into the field frame at the current heading estimate. A dt of 0
   // with no motion would add no noise at all; the diffusion term keeps Q positive definite.
   const double phi = ukf_.mean()[2];
@@ -95,8 +103,31 @@ void PoseFilter::Predict(const Odometry& odometry, double dt_s) {
   rotation.topLeftCorner<2, 2>() << std::cos(phi), -std::sin(phi), std::sin(phi), std::cos(phi);
   Eigen::Matrix3d body_noise = OdometryNoise(odometry, std::max(dt_s, 1e-3));
   const MatX process_noise = rotation * body_noise * rotation.transpose();
+  const int resets_before = ukf_.counters().resets;
   ukf_.Predict(MoveByOdometry, Vec3(odometry.dx_m, odometry.dy_m, odometry.dphi_rad), dt_s,
                process_noise);
+  CheckNumericalReset(resets_before);
+}
+
+void PoseFilter::CheckNumericalReset(int resets_before) {
+  if (ukf_.counters().resets != resets_before) BecomeLost();
+}
+
+void PoseFilter::BecomeLost() {
+  if (!grid_) grid_.emplace(field_, params_.lost_grid);
+  grid_->ResetUniform();
+  lost_estimate_ = grid_->Estimate();
+  lost_ = true;
+  consecutive_rejections_ = 0;
+}
+
+void PoseFilter::HandOffIfTight() {
+  const Eigen::Matrix3d& cov = lost_estimate_.covariance;
+  const double sxy = params_.handoff_sigma_xy_m, sphi = params_.handoff_sigma_phi_rad;
+  if (cov(0, 0) > sxy * sxy || cov(1, 1) > sxy * sxy || cov(2, 2) > sphi * sphi) return;
+  ukf_.SetState(PoseVector(lost_estimate_.mean), cov);
+  lost_ = false;
+  ++counters_.handoffs;
 }
 
 MeasurementModel PoseFilter::PostModel(int post) const {
@@ -112,6 +143,12 @@ SightingResult PoseFilter::Update(const Detection& detection) {
   if (candidates.empty()) {
     ++counters_.ignored_detections;
     return {};
+  }
+  if (lost_) {
+    const UpdateStatus status = grid_->Update(detection);
+    lost_estimate_ = grid_->Estimate();
+    HandOffIfTight();
+    return {status, -1};
   }
   const Vec2 z(detection.range_m, detection.bearing_rad);
   const MatX noise = RangeBearingNoise(detection, params_.noise_floor);
@@ -131,7 +168,9 @@ SightingResult PoseFilter::Update(const Detection& detection) {
     ukf_.Update(PostModel(candidates.front()), z, noise, params_.gate);
     return {UpdateStatus::kRejectedNonFinite, -1};
   }
+  const int resets_before = ukf_.counters().resets;
   const UpdateStatus status = ukf_.Update(*best, params_.gate);
+  CheckNumericalReset(resets_before);
   if (status == UpdateStatus::kRejectedGate) {
     ++consecutive_rejections_;
     if (params_.lost_after_rejections > 0 &&
@@ -149,24 +188,23 @@ void PoseFilter::Update(const CameraFrame& frame) {
   for (const Detection& detection : frame.detections) Update(detection);
 }
 
-void PoseFilter::ResetWide() {
-  ukf_.ResetToPrior();
-  consecutive_rejections_ = 0;
-}
+void PoseFilter::ResetWide() { BecomeLost(); }
 
 void PoseFilter::Reset(const Pose2& pose, const Eigen::Matrix3d& covariance) {
   ukf_.SetState(PoseVector(pose), covariance);
   consecutive_rejections_ = 0;
+  lost_ = false;
 }
 
-PoseEstimate PoseFilter::Estimate() const { return {pose(), covariance()}; }
-
-Pose2 PoseFilter::pose() const {
+PoseEstimate PoseFilter::Estimate() const {
+  if (lost_) return lost_estimate_;
   const VecX& m = ukf_.mean();
-  return {m[0], m[1], m[2]};
+  return {Pose2{m[0], m[1], m[2]}, ukf_.covariance()};
 }
 
-Eigen::Matrix3d PoseFilter::covariance() const { return ukf_.covariance(); }
+Pose2 PoseFilter::pose() const { return Estimate().mean; }
+
+Eigen::Matrix3d PoseFilter::covariance() const { return Estimate().covariance; }
 
 PoseVariances PoseFilter::Variances() const { return VariancesOf(Estimate()); }
 

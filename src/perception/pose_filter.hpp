@@ -2,12 +2,19 @@
 // Robot pose filter (x, y, phi) on the generic UKF: walk odometry predicts, range/bearing sightings
 // of goal posts correct, with data association for posts whose side is unknown. Detections of the
 // ball and of robots are ignored.
+//
+// A kidnapped robot's belief is multimodal, which no Gaussian can hold (from a heading prior of
+// sigma = pi the UKF diverges). So after a wide reset the filter is "lost": a coarse grid localiser
+// carries the belief until its estimate is unimodal and tight, then seeds the UKF with its mean and
+// covariance. A UKF that gates sighting after sighting, or fails numerically, becomes lost too.
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "core/field.hpp"
 #include "core/observation.hpp"
 #include "perception/estimate.hpp"
+#include "perception/grid_localiser.hpp"
 #include "perception/landmarks.hpp"
 #include "perception/localisation_reward.hpp"
 #include "perception/ukf.hpp"
@@ -28,7 +35,9 @@ struct PoseFilterParams {
   int lost_after_rejections = 10;            // consecutive gated sightings before a wide reset; 0 = never
   double prior_sigma_xy_m = 0.5;             // initial prior around the start pose
   double prior_sigma_phi_rad = 0.3;
-  double wide_sigma_phi_rad = kPi;           // kidnapped prior heading sigma (position: half the field)
+  GridLocaliserParams lost_grid;             // the grid that carries a lost robot's belief
+  double handoff_sigma_xy_m = 0.25;          // grid estimate tight enough to hand to the UKF
+  double handoff_sigma_phi_rad = 0.25;
   DetectionNoiseFloor noise_floor;
   SigmaPointParams sigma_points;
 };
@@ -41,6 +50,7 @@ struct PoseFilterCounters {
   int ignored_detections = 0;   // ball and robot detections
   int rejected_odometry = 0;    // non-finite odometry readings skipped
   int lost_resets = 0;          // automatic wide resets after lost_after_rejections gated sightings
+  int handoffs = 0;             // grid estimates handed to the UKF after a wide reset
 };
 
 /// Outcome of one sighting; post is the index (0..3) it was associated with, -1 if none.
@@ -63,8 +73,10 @@ class PoseFilter {
   SightingResult Update(const Detection& detection);
   void Update(const CameraFrame& frame);
 
-  /// Kidnapped robot: unknown pose, a wide prior centred on the field centre.
+  /// Kidnapped robot: unknown pose, a uniform belief (mean at the field centre, wide covariance).
   void ResetWide();
+  /// True between a wide reset and the hand-off of the grid's estimate to the UKF.
+  bool lost() const { return lost_; }
   /// Known pose: throws InputError when the covariance is not SPD.
   void Reset(const Pose2& pose, const Eigen::Matrix3d& covariance);
 
@@ -83,12 +95,18 @@ class PoseFilter {
 
  private:
   MeasurementModel PostModel(int post) const;
+  void BecomeLost();
+  void CheckNumericalReset(int resets_before);
+  void HandOffIfTight();
 
   FieldSpec field_;
   PoseFilterParams params_;
   UnscentedKalmanFilter ukf_;
   PoseFilterCounters counters_;
   int consecutive_rejections_ = 0;
+  bool lost_ = false;
+  std::optional<GridLocaliser> grid_;    // built on the first wide reset
+  PoseEstimate lost_estimate_;           // the grid's estimate while lost
 };
 
 }  // namespace headstart::perception
