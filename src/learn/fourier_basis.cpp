@@ -2,11 +2,40 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <string>
 
 #include "core/error.hpp"
 
 namespace headstart::learn {
+namespace {
+
+// Decoupled features of dimensions first .. first + kGroup - 1 (already clamped to [0, tau]).
+template <int kGroup>
+void CosineGroup(const double* x, int first, int order, double scale, double* out) {
+  // Chebyshev recurrence cos(j t) = 2 cos t cos((j-1) t) - cos((j-2) t), run for kGroup dimensions
+  // side by side: each chain is serial, so interleaving several hides the multiply latency.
+  double two_c1[kGroup], before[kGroup], last[kGroup];
+  double* rows[kGroup];
+  for (int g = 0; g < kGroup; ++g) {
+    const double c1 = std::cos(scale * x[first + g]);
+    two_c1[g] = 2.0 * c1;
+    before[g] = 1.0;
+    last[g] = c1;
+    rows[g] = out + 1 + static_cast<std::ptrdiff_t>(first + g) * order;
+    rows[g][0] = c1;
+  }
+  for (int j = 1; j < order; ++j) {
+    for (int g = 0; g < kGroup; ++g) {
+      const double next = two_c1[g] * last[g] - before[g];
+      rows[g][j] = next;
+      before[g] = last[g];
+      last[g] = next;
+    }
+  }
+}
+
+}  // namespace
 
 FourierBasis::FourierBasis(int dims, int order, double tau, FourierSet set)
     : dims_(dims), order_(order), tau_(tau), set_(set) {
@@ -65,21 +94,19 @@ void FourierBasis::Evaluate(const Eigen::Ref<const VecX>& x, Eigen::Ref<VecX> ou
     EvaluateDirect(x, out);
     return;
   }
+  // Clamp into a small stack buffer in chunks so nothing is allocated.
+  constexpr int kChunk = 16;
   const double scale = kPi / tau_;
   out[0] = 1.0;
-  for (int i = 0; i < dims_; ++i) {
-    double* row = out.data() + 1 + static_cast<Eigen::Index>(i) * order_;
-    const double c1 = std::cos(scale * Clamp(x[i]));
-    const double two_c1 = 2.0 * c1;
-    // Chebyshev recurrence cos(j t) = 2 cos t cos((j-1) t) - cos((j-2) t).
-    double before = 1.0, last = c1;
-    row[0] = c1;
-    for (int j = 1; j < order_; ++j) {
-      const double next = two_c1 * last - before;
-      row[j] = next;
-      before = last;
-      last = next;
-    }
+  for (int chunk = 0; chunk < dims_; chunk += kChunk) {
+    double clamped[kChunk];
+    const int count = std::min(kChunk, dims_ - chunk);
+    for (int g = 0; g < count; ++g) clamped[g] = Clamp(x[chunk + g]);
+    double* chunk_out = out.data() + static_cast<std::ptrdiff_t>(chunk) * order_;
+    int first = 0;
+    for (; first + 4 <= count; first += 4) CosineGroup<4>(clamped, first, order_, scale, chunk_out);
+    for (; first + 2 <= count; first += 2) CosineGroup<2>(clamped, first, order_, scale, chunk_out);
+    for (; first < count; ++first) CosineGroup<1>(clamped, first, order_, scale, chunk_out);
   }
 }
 

@@ -56,7 +56,8 @@ class LinearQ {
                 const Eigen::Ref<const VecX>& next_phi, const ActionMask& next_allowed,
                 bool terminal, double alpha, double gamma);
 
-  const MatX& weights() const { return weights_; }
+  /// A copy of the weights [action, feature] (stored row-major for fast per-action access).
+  MatX weights() const { return weights_; }
   /// Throws InputError on a shape mismatch.
   void SetWeights(const MatX& weights);
   const VecX& step_scale() const { return step_scale_; }
@@ -65,7 +66,7 @@ class LinearQ {
   void CheckAction(int action) const;
   void CheckFeatures(Eigen::Index size) const;
 
-  MatX weights_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> weights_;
   VecX step_scale_;
 };
 

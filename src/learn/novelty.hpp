@@ -34,8 +34,9 @@ class NoveltyModel {
   double Step(const Eigen::Ref<const VecX>& phi, int action,
               const Eigen::Ref<const VecX>& next_state);
 
-  /// Rows action * state_dims + i predict entry i of the next state after `action`.
-  const MatX& weights() const { return weights_; }
+  /// A copy of the weights: rows action * state_dims + i predict entry i of the next state after
+  /// `action` (stored row-major, so one action's rows are contiguous).
+  MatX weights() const { return weights_; }
   /// Throws InputError on a shape mismatch.
   void SetWeights(const MatX& weights);
   const VecX& step_scale() const { return step_scale_; }
@@ -46,7 +47,7 @@ class NoveltyModel {
   int actions_;
   int state_dims_;
   double alpha_;
-  MatX weights_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> weights_;
   VecX step_scale_;
   // Scratch for the learning calls, so they do not allocate.
   VecX error_;

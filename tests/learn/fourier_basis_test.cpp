@@ -73,6 +73,19 @@ TEST(FourierBasis, RecurrenceMatchesDirectCosineAtPaperSize) {
   }
 }
 
+TEST(FourierBasis, RecurrenceMatchesDirectCosineForOddAndLargeDimensionCounts) {
+  RandomStream random(12);
+  for (const int dims : {1, 3, 7, 21}) {
+    const FourierBasis basis(dims, 9, 3.0);
+    VecX x(dims);
+    for (int i = 0; i < dims; ++i) x[i] = random.Uniform(-1.0, 4.0);
+    VecX fast(basis.size()), direct(basis.size());
+    basis.Evaluate(x, fast);
+    basis.EvaluateDirect(x, direct);
+    EXPECT_LT((fast - direct).cwiseAbs().maxCoeff(), 1e-12) << dims << " dimensions";
+  }
+}
+
 TEST(FourierBasis, InputsOutsideTheRangeAreClamped) {
   const FourierBasis basis(2, 4, 2.0);
   EXPECT_EQ(basis.Evaluate(Vec2(-3.0, 5.0)), basis.Evaluate(Vec2(0.0, 2.0)));
