@@ -40,7 +40,8 @@ void CosineGroup(const double* x, int first, int order, double scale, double* ou
 FourierBasis::FourierBasis(int dims, int order, double tau, FourierSet set)
     : dims_(dims), order_(order), tau_(tau), set_(set) {
   if (dims < 1) throw InputError("Fourier basis: dims must be >= 1, got " + std::to_string(dims));
-  if (order < 1) throw InputError("Fourier basis: order must be >= 1, got " + std::to_string(order));
+  if (order < 1)
+    throw InputError("Fourier basis: order must be >= 1, got " + std::to_string(order));
   if (!(tau > 0.0) || !std::isfinite(tau)) {
     throw InputError("Fourier basis: tau must be a positive finite number, got " +
                      std::to_string(tau));

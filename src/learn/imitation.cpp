@@ -44,8 +44,7 @@ VecX ImitativePolicy::Values(const TabularQ& learner, int state) const {
                      std::to_string(expert_->actions()));
   }
   const double lambda = Lambda(learner, state);
-  return lambda * learner.Values(state) +
-         (1.0 - lambda) * expert_->values().row(state).transpose();
+  return lambda * learner.Values(state) + (1.0 - lambda) * expert_->values().row(state).transpose();
 }
 
 int ImitativePolicy::Select(const TabularQ& learner, int state, const ActionMask& allowed,

@@ -21,9 +21,8 @@ VecX CheckedStepScale(VecX step_scale, Eigen::Index features) {
 
 void CheckSize(Eigen::Index size, Eigen::Index features, const char* what) {
   if (size != features) {
-    throw InputError(std::string("linear approximator: ") + what + " has " +
-                     std::to_string(size) + " entries for " + std::to_string(features) +
-                     " features");
+    throw InputError(std::string("linear approximator: ") + what + " has " + std::to_string(size) +
+                     " entries for " + std::to_string(features) + " features");
   }
 }
 
@@ -42,8 +41,7 @@ double LinearApproximator::Value(const Eigen::Ref<const VecX>& phi) const {
   return weights_.dot(phi);
 }
 
-double LinearApproximator::Update(const Eigen::Ref<const VecX>& phi, double target,
-                                  double alpha) {
+double LinearApproximator::Update(const Eigen::Ref<const VecX>& phi, double target, double alpha) {
   const double error = target - Value(phi);
   weights_.array() += (alpha * error) * step_scale_.array() * phi.array();
   return error;

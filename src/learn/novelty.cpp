@@ -9,12 +9,11 @@
 
 namespace headstart::learn {
 
-NoveltyModel::NoveltyModel(int actions, int state_dims, int features, double alpha,
-                           VecX step_scale)
-    : NoveltyModel(MatX::Zero(static_cast<Eigen::Index>(std::max(actions, 0)) *
-                                  std::max(state_dims, 0),
-                              std::max(features, 0)),
-                   state_dims, alpha, std::move(step_scale)) {}
+NoveltyModel::NoveltyModel(int actions, int state_dims, int features, double alpha, VecX step_scale)
+    : NoveltyModel(
+          MatX::Zero(static_cast<Eigen::Index>(std::max(actions, 0)) * std::max(state_dims, 0),
+                     std::max(features, 0)),
+          state_dims, alpha, std::move(step_scale)) {}
 
 NoveltyModel::NoveltyModel(MatX weights, int state_dims, double alpha, VecX step_scale)
     : actions_(0), state_dims_(state_dims), alpha_(alpha), weights_(std::move(weights)) {
@@ -57,7 +56,8 @@ void NoveltyModel::Check(const Eigen::Ref<const VecX>& phi, int action,
 void NoveltyModel::Predict(const Eigen::Ref<const VecX>& phi, int action, VecX& out) const {
   Check(phi, action, state_dims_);
   if (out.size() != state_dims_) out.resize(state_dims_);
-  out.noalias() = weights_.middleRows(static_cast<Eigen::Index>(action) * state_dims_, state_dims_) * phi;
+  out.noalias() =
+      weights_.middleRows(static_cast<Eigen::Index>(action) * state_dims_, state_dims_) * phi;
 }
 
 double NoveltyModel::Novelty(const Eigen::Ref<const VecX>& phi, int action,

@@ -84,7 +84,8 @@ int TabularQ::ArgMax(int state, const ActionMask& allowed) const {
   CheckMask(allowed, values_.cols());
   int best = -1;
   for (int a = 0; a < values_.cols(); ++a) {
-    if (allowed[static_cast<std::size_t>(a)] && (best < 0 || values_(state, a) > values_(state, best))) {
+    if (allowed[static_cast<std::size_t>(a)] &&
+        (best < 0 || values_(state, a) > values_(state, best))) {
       best = a;
     }
   }

@@ -29,7 +29,8 @@ class TabularQ {
   /// states or actions < 1.
   TabularQ(int states, int actions, double initial_value = 0.0);
   /// Restores saved data: values [state, action], state_visits (one per state) and pair_visits
-  /// (row-major [state * actions + action]). Throws InputError on shape mismatch or a negative count.
+  /// (row-major [state * actions + action]). Throws InputError on shape mismatch or a negative
+  /// count.
   TabularQ(MatX values, std::vector<std::int64_t> state_visits,
            std::vector<std::int64_t> pair_visits);
   /// Q-value initialisation: a copy of `values` with zero counters (the paper's baseline).

@@ -25,7 +25,8 @@ double Wundt(const WundtParams& params, double novelty) {
 
 double Quantile(std::vector<double> sample, double q) {
   if (sample.empty()) throw InputError("quantile of an empty sample");
-  if (!(q >= 0.0 && q <= 1.0)) throw InputError("quantile must be in [0, 1], got " + std::to_string(q));
+  if (!(q >= 0.0 && q <= 1.0))
+    throw InputError("quantile must be in [0, 1], got " + std::to_string(q));
   std::sort(sample.begin(), sample.end());
   const double position = q * static_cast<double>(sample.size() - 1);
   const auto lower = static_cast<std::size_t>(std::floor(position));

@@ -23,8 +23,8 @@ double Wundt(const WundtParams& params, double novelty);
 
 /// How CalibrateWundt places the curve on a sample of warm-up novelty values.
 struct WundtCalibration {
-  double low_quantile = 0.25;   // N1: a quarter of the warm-up novelties are boringly low
-  double high_quantile = 0.9;   // N2: the top tenth is too novel
+  double low_quantile = 0.25;  // N1: a quarter of the warm-up novelties are boringly low
+  double high_quantile = 0.9;  // N2: the top tenth is too novel
   // rho (N2 - N1): 15 reproduces the paper (rho 0.1 with N1 = 50, N2 = 200): each sigmoid's
   // 10 %..90 % rise (width 2 ln 9 / rho) spans 0.29 of the gap between N1 and N2.
   double sharpness = 15.0;

@@ -67,7 +67,8 @@ TEST(SelectSoftmax, FrequenciesMatchBoltzmannProbabilities) {
   RandomStream random(21);
   const int draws = 100000;
   VecX frequency = VecX::Zero(4);
-  for (int n = 0; n < draws; ++n) frequency[SelectSoftmax(values, allowed, temperature, random)] += 1;
+  for (int n = 0; n < draws; ++n)
+    frequency[SelectSoftmax(values, allowed, temperature, random)] += 1;
   frequency /= draws;
   EXPECT_EQ(frequency[3], 0.0);
   for (int a = 0; a < 3; ++a) {
@@ -77,8 +78,7 @@ TEST(SelectSoftmax, FrequenciesMatchBoltzmannProbabilities) {
 }
 
 TEST(SelectSoftmax, IsStableForLargeValuesAndRejectsBadTemperature) {
-  const VecX probabilities =
-      SoftmaxProbabilities(Values({1000.0, 1001.0}), AllowAll(2), 1.0);
+  const VecX probabilities = SoftmaxProbabilities(Values({1000.0, 1001.0}), AllowAll(2), 1.0);
   EXPECT_TRUE(probabilities.allFinite());
   EXPECT_NEAR(probabilities[1], 1.0 / (1.0 + std::exp(-1.0)), 1e-12);
   const VecX tiny = SoftmaxProbabilities(Values({0.0, 1.0}), AllowAll(2), 1e-6);
@@ -98,7 +98,8 @@ TEST(SelectUniform, IsUniformOverAllowedAndRepeatsForTheSameSeed) {
   }
   EXPECT_EQ(counts[0] + counts[3], 0);
   const double sigma = std::sqrt((1.0 / 3) * (2.0 / 3) / draws);
-  for (const int a : {1, 2, 4}) EXPECT_NEAR(counts[static_cast<std::size_t>(a)] / double(draws), 1.0 / 3, 5 * sigma);
+  for (const int a : {1, 2, 4})
+    EXPECT_NEAR(counts[static_cast<std::size_t>(a)] / double(draws), 1.0 / 3, 5 * sigma);
 }
 
 TEST(SelectionRule, DispatchesOnKindWithScheduledParameter) {

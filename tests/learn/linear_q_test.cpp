@@ -113,8 +113,8 @@ TEST(LinearQ, FourierQLearnsKnownTwoDimensionalValueFunction) {
 TEST(LinearQ, TerminalTransitionsIgnoreTheNextStateAndMasksLimitTheMax) {
   LinearQ q(2, 2);
   MatX weights(2, 2);
-  weights << 1.0, 0.0,   // Q(., 0) = phi_0
-      0.0, 10.0;         // Q(., 1) = 10 phi_1
+  weights << 1.0, 0.0,  // Q(., 0) = phi_0
+      0.0, 10.0;        // Q(., 1) = 10 phi_1
   q.SetWeights(weights);
   const VecX phi = Vec2(1.0, 0.0);
   const VecX next = Vec2(0.0, 1.0);

@@ -28,7 +28,8 @@ TEST(SquashEncoder, SigmoidAndGrowthFollowTheirFormulas) {
 
   EXPECT_THROW(growth.Apply(kNaN), InputError);
   EXPECT_THROW((SquashEncoder{SquashEncoder::Kind::kGrowth, 0.0, 1.0, 0.0}.Apply(1.0)), InputError);
-  EXPECT_THROW((SquashEncoder{SquashEncoder::Kind::kSigmoid, 1.0, -1.0, 0.0}.Apply(1.0)), InputError);
+  EXPECT_THROW((SquashEncoder{SquashEncoder::Kind::kSigmoid, 1.0, -1.0, 0.0}.Apply(1.0)),
+               InputError);
 }
 
 TEST(ContinuousEncoding, AppliesOneEncoderPerDimension) {
