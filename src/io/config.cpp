@@ -436,9 +436,9 @@ ConfigSchema& ConfigSchema::Add(KeySpec spec) {
                    "config key '" + spec.name + "' has min > max");
   HEADSTART_DEMAND(spec.choices.empty() || spec.type == KeyType::kString,
                    "config key '" + spec.name + "' has choices but is not a string");
-  HEADSTART_DEMAND((!spec.min && !spec.max) ||
-                       spec.type == KeyType::kInt || spec.type == KeyType::kDouble,
-                   "config key '" + spec.name + "' has a range but is not a number");
+  HEADSTART_DEMAND(
+      (!spec.min && !spec.max) || spec.type == KeyType::kInt || spec.type == KeyType::kDouble,
+      "config key '" + spec.name + "' has a range but is not a number");
   const Checked checked = CheckValue(spec, spec.default_value);
   HEADSTART_DEMAND(checked.problem.empty(), "default of " + checked.problem);
   spec.default_value = checked.text;

@@ -15,13 +15,13 @@ namespace headstart::io {
 enum class KeyType { kInt, kDouble, kBool, kString };
 
 struct KeySpec {
-  std::string name;            // "section.key"
+  std::string name;  // "section.key"
   KeyType type = KeyType::kDouble;
-  std::string default_value;   // as INI text; validated like any other value
-  std::string unit;            // "m", "Hz", "1" (dimensionless), "" for strings and bools
-  std::string help;            // one sentence
-  std::optional<double> min;   // inclusive, numbers only
-  std::optional<double> max;   // inclusive
+  std::string default_value;         // as INI text; validated like any other value
+  std::string unit;                  // "m", "Hz", "1" (dimensionless), "" for strings and bools
+  std::string help;                  // one sentence
+  std::optional<double> min;         // inclusive, numbers only
+  std::optional<double> max;         // inclusive
   std::vector<std::string> choices;  // strings only; empty means any string
 };
 
@@ -85,7 +85,7 @@ class Config {
                            const std::vector<std::string>&);
   friend Config DefaultConfig(const ConfigSchema&);
   const ConfigSchema* schema_ = nullptr;
-  std::map<std::string, std::string> values_;   // normalised text
+  std::map<std::string, std::string> values_;  // normalised text
   std::map<std::string, std::string> origins_;
   std::vector<SweepAxis> sweep_;
 };

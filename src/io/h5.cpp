@@ -77,8 +77,8 @@ std::string UserReason(int error_number) {
   }
 }
 
-[[noreturn]] void Raise(const Failure& failure, const std::string& what, const std::string& fallback,
-                        bool input_error) {
+[[noreturn]] void Raise(const Failure& failure, const std::string& what,
+                        const std::string& fallback, bool input_error) {
   const std::string reason = UserReason(failure.error_number);
   std::string message = what + ": " + (reason.empty() ? fallback : reason);
   if (reason.empty() && !failure.stack.empty()) {
@@ -127,7 +127,8 @@ class Handle {
 };
 
 std::vector<std::string> SplitPath(const std::string& path) {
-  HEADSTART_DEMAND(!path.empty() && path.front() == '/', "HDF5 path '" + path + "' is not absolute");
+  HEADSTART_DEMAND(!path.empty() && path.front() == '/',
+                   "HDF5 path '" + path + "' is not absolute");
   std::vector<std::string> parts;
   std::size_t start = 1;
   while (start <= path.size()) {
@@ -199,7 +200,8 @@ struct H5File::Impl {
     std::string prefix;
     for (const auto& part : SplitPath(object)) {
       prefix += "/" + part;
-      if (Check(H5Lexists(file, prefix.c_str(), H5P_DEFAULT), prefix, "cannot look up", true) == 0) {
+      if (Check(H5Lexists(file, prefix.c_str(), H5P_DEFAULT), prefix, "cannot look up", true) ==
+          0) {
         return false;
       }
     }
@@ -219,7 +221,8 @@ struct H5File::Impl {
   }
 
   Handle GroupCreationList() const {
-    Handle list = Own(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, "", "cannot create property list", false);
+    Handle list =
+        Own(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, "", "cannot create property list", false);
     Check(H5Pset_obj_track_times(list.get(), false), "", "cannot disable time tracking", false);
     return list;
   }
@@ -231,7 +234,8 @@ struct H5File::Impl {
     std::string prefix;
     for (const auto& part : SplitPath(group)) {
       prefix += "/" + part;
-      if (Check(H5Lexists(file, prefix.c_str(), H5P_DEFAULT), prefix, "cannot look up", false) > 0) {
+      if (Check(H5Lexists(file, prefix.c_str(), H5P_DEFAULT), prefix, "cannot look up", false) >
+          0) {
         Handle existing =
             Own(H5Oopen(file, prefix.c_str(), H5P_DEFAULT), H5Oclose, prefix, "cannot open", false);
         HEADSTART_DEMAND(H5Iget_type(existing.get()) == H5I_GROUP,
@@ -288,18 +292,22 @@ struct H5File::Impl {
     if (H5Iget_type(opened.dataset.get()) != H5I_DATASET) {
       throw InputError(What(object) + ": not a dataset");
     }
-    opened.type = Own(H5Dget_type(opened.dataset.get()), H5Tclose, object, "cannot read type", true);
+    opened.type =
+        Own(H5Dget_type(opened.dataset.get()), H5Tclose, object, "cannot read type", true);
     opened.type_class =
         Check(H5Tget_class(opened.type.get()), object, "cannot read type class", true);
-    Handle space = Own(H5Dget_space(opened.dataset.get()), H5Sclose, object, "cannot read shape", true);
-    const int rank = Check(H5Sget_simple_extent_ndims(space.get()), object, "cannot read rank", true);
+    Handle space =
+        Own(H5Dget_space(opened.dataset.get()), H5Sclose, object, "cannot read shape", true);
+    const int rank =
+        Check(H5Sget_simple_extent_ndims(space.get()), object, "cannot read rank", true);
     opened.dims.resize(static_cast<std::size_t>(rank));
     Check(H5Sget_simple_extent_dims(space.get(), opened.dims.data(), nullptr), object,
           "cannot read shape", true);
     return opened;
   }
 
-  void ReadAll(const Opened& opened, const std::string& object, hid_t memory_type, void* data) const {
+  void ReadAll(const Opened& opened, const std::string& object, hid_t memory_type,
+               void* data) const {
     hsize_t count = 1;
     for (const hsize_t dim : opened.dims) count *= dim;
     if (count == 0) return;
@@ -323,9 +331,11 @@ struct H5File::Impl {
   }
 };
 
-std::size_t Table::rows() const { return columns.empty() ? 0 : std::visit([](const auto& values) {
-                                                               return values.size();
-                                                             }, columns.front().values); }
+std::size_t Table::rows() const {
+  return columns.empty()
+             ? 0
+             : std::visit([](const auto& values) { return values.size(); }, columns.front().values);
+}
 
 const Column* Table::Find(const std::string& name) const {
   for (const auto& column : columns) {
@@ -336,8 +346,8 @@ const Column* Table::Find(const std::string& name) const {
 
 H5File::H5File(const std::string& path, Mode mode) : impl_(std::make_unique<Impl>()) {
   // HDF5 would print its error stack to stderr itself; our exceptions carry it instead.
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   impl_->path = path;
+  impl_->Check(H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr), "", "cannot silence HDF5", false);
   impl_->mode = mode;
   Handle access =
       impl_->Own(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "", "cannot create property list", false);
@@ -363,8 +373,8 @@ H5File::H5File(const std::string& path, Mode mode) : impl_(std::make_unique<Impl
   // libhdf5 1.10 opens an empty file for writing by creating a superblock in it.
   if (info.st_size == 0) throw InputError(path + ": cannot open HDF5 file: the file is empty");
   errno = 0;
-  impl_->file = H5Fopen(path.c_str(), mode == Mode::kReadOnly ? H5F_ACC_RDONLY : H5F_ACC_RDWR,
-                        access.get());
+  impl_->file =
+      H5Fopen(path.c_str(), mode == Mode::kReadOnly ? H5F_ACC_RDONLY : H5F_ACC_RDWR, access.get());
   if (impl_->file < 0) {
     const Failure failure = CaptureFailure(true);
     const auto mentions = [&](const char* text) {
@@ -458,12 +468,12 @@ void H5File::SetAttribute(const std::string& object_path, const std::string& nam
   if (impl_->Check(H5Aexists(object.get(), name.c_str()), what, "cannot look up", false) > 0) {
     impl_->Check(H5Adelete(object.get(), name.c_str()), what, "cannot replace", false);
   }
-  Handle space = impl_->Own(H5Screate(H5S_SCALAR), H5Sclose, what, "cannot create dataspace", false);
+  Handle space =
+      impl_->Own(H5Screate(H5S_SCALAR), H5Sclose, what, "cannot create dataspace", false);
   const auto write = [&](hid_t file_type, hid_t memory_type, const void* data) {
-    Handle attribute =
-        impl_->Own(H5Acreate2(object.get(), name.c_str(), file_type, space.get(), H5P_DEFAULT,
-                              H5P_DEFAULT),
-                   H5Aclose, what, "cannot create", false);
+    Handle attribute = impl_->Own(
+        H5Acreate2(object.get(), name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+        H5Aclose, what, "cannot create", false);
     impl_->Check(H5Awrite(attribute.get(), memory_type, data), what, "cannot write", false);
     impl_->CheckClose(attribute, what);
   };
@@ -489,8 +499,10 @@ AttributeValue H5File::GetAttribute(const std::string& object_path, const std::s
   }
   Handle attribute = impl_->Own(H5Aopen(object.get(), name.c_str(), H5P_DEFAULT), H5Aclose, what,
                                 "cannot open", true);
-  Handle space = impl_->Own(H5Aget_space(attribute.get()), H5Sclose, what, "cannot read shape", true);
-  if (impl_->Check(H5Sget_simple_extent_npoints(space.get()), what, "cannot read shape", true) != 1) {
+  Handle space =
+      impl_->Own(H5Aget_space(attribute.get()), H5Sclose, what, "cannot read shape", true);
+  if (impl_->Check(H5Sget_simple_extent_npoints(space.get()), what, "cannot read shape", true) !=
+      1) {
     throw InputError(impl_->What(what) + ": not a single value");
   }
   Handle type = impl_->Own(H5Aget_type(attribute.get()), H5Tclose, what, "cannot read type", true);
@@ -518,7 +530,8 @@ AttributeValue H5File::GetAttribute(const std::string& object_path, const std::s
       if (size == 0) throw InputError(impl_->What(what) + ": cannot read string size");
       Handle memory = impl_->FixedStringType(size, what);
       std::vector<char> buffer(size, '\0');
-      impl_->Check(H5Aread(attribute.get(), memory.get(), buffer.data()), what, "cannot read", true);
+      impl_->Check(H5Aread(attribute.get(), memory.get(), buffer.data()), what, "cannot read",
+                   true);
       return FixedString(buffer.data(), size);
     }
     default:
@@ -547,7 +560,8 @@ void H5File::WriteMatrix(const std::string& path, const Eigen::MatrixXd& values)
   const hsize_t chunk_rows = ChunkLength(rows, sizeof(double) * chunk_cols);
   // HDF5 is row-major, Eigen column-major.
   const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> row_major = values;
-  Handle dataset = impl_->CreateDataset(path, H5T_IEEE_F64LE, {rows, cols}, {chunk_rows, chunk_cols});
+  Handle dataset =
+      impl_->CreateDataset(path, H5T_IEEE_F64LE, {rows, cols}, {chunk_rows, chunk_cols});
   impl_->WriteAll(dataset, path, H5T_NATIVE_DOUBLE, row_major.data(), values.size() == 0);
 }
 
@@ -588,7 +602,8 @@ void H5File::WriteStrings(const std::string& path, const std::vector<std::string
   const std::size_t size = LongestString(values);
   std::vector<char> buffer(values.size() * size, '\0');
   for (std::size_t i = 0; i < values.size(); ++i) {
-    std::copy(values[i].begin(), values[i].end(), buffer.begin() + static_cast<std::ptrdiff_t>(i * size));
+    std::copy(values[i].begin(), values[i].end(),
+              buffer.begin() + static_cast<std::ptrdiff_t>(i * size));
   }
   Handle type = impl_->FixedStringType(size, path);
   const auto count = static_cast<hsize_t>(values.size());
@@ -610,9 +625,10 @@ std::vector<std::string> H5File::ReadStrings(const std::string& path) const {
     impl_->ReadAll(opened, path, memory.get(), pointers.data());
     for (char* pointer : pointers) values.emplace_back(pointer == nullptr ? "" : pointer);
     if (count > 0) {
-      Handle space = impl_->Own(H5Dget_space(opened.dataset.get()), H5Sclose, path,
-                                "cannot read shape", true);
-      H5Dvlen_reclaim(memory.get(), space.get(), H5P_DEFAULT, pointers.data());
+      Handle space =
+          impl_->Own(H5Dget_space(opened.dataset.get()), H5Sclose, path, "cannot read shape", true);
+      impl_->Check(H5Dvlen_reclaim(memory.get(), space.get(), H5P_DEFAULT, pointers.data()), path,
+                   "cannot free strings", false);
     }
     return values;
   }
@@ -681,8 +697,8 @@ void H5File::WriteTable(const std::string& path, const Table& table) {
       string_types.push_back(impl_->FixedStringType(field.size, path));
       memory_member = file_member = string_types.back().get();
     }
-    impl_->Check(H5Tinsert(memory_type.get(), field.name.c_str(), field.offset, memory_member), path,
-                 "cannot add column " + field.name, false);
+    impl_->Check(H5Tinsert(memory_type.get(), field.name.c_str(), field.offset, memory_member),
+                 path, "cannot add column " + field.name, false);
     impl_->Check(H5Tinsert(file_type.get(), field.name.c_str(), field.offset, file_member), path,
                  "cannot add column " + field.name, false);
   }
@@ -714,7 +730,8 @@ Table H5File::ReadTable(const std::string& path) const {
   if (opened.type_class != H5T_COMPOUND || opened.dims.size() != 1) {
     throw InputError(impl_->What(path) + ": not a table (1-D compound dataset)");
   }
-  const int members = impl_->Check(H5Tget_nmembers(opened.type.get()), path, "cannot read type", true);
+  const int members =
+      impl_->Check(H5Tget_nmembers(opened.type.get()), path, "cannot read type", true);
   std::vector<Field> fields;
   std::size_t row_bytes = 0;
   for (int m = 0; m < members; ++m) {
@@ -725,7 +742,8 @@ Table H5File::ReadTable(const std::string& path) const {
     H5free_memory(raw_name);
     Handle member = impl_->Own(H5Tget_member_type(opened.type.get(), index), H5Tclose, path,
                                "cannot read column " + field.name, true);
-    switch (impl_->Check(H5Tget_class(member.get()), path, "cannot read column " + field.name, true)) {
+    switch (
+        impl_->Check(H5Tget_class(member.get()), path, "cannot read column " + field.name, true)) {
       case H5T_INTEGER:
         field.kind = FieldKind::kInt;
         field.size = sizeof(std::int64_t);

@@ -3,15 +3,17 @@
 // is checked and turned into an exception naming the file and the object. Object time tracking is
 // off so that identical results give identical files. HDF5 is not thread-safe: one writer per
 // process at a time, used from one thread (the farm's result writer).
+// Errors: a missing object or one of the wrong kind when reading is an InputError (the file is the
+// user's input); a failed write is an InternalError, or an InputError when the disk or the user is
+// the cause (no space, quota, file size limit, read-only file system, permission, not a directory).
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
 #include <variant>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace headstart::io {
 
@@ -47,15 +49,20 @@ class H5File {
   /// Names of the direct children of a group, sorted.
   std::vector<std::string> Children(const std::string& group) const;
 
-  void SetAttribute(const std::string& object_path, const std::string& name, const AttributeValue& value);
+  /// Replaces any attribute of that name. Strings are variable-length UTF-8 scalars: h5py reads
+  /// them as str.
+  void SetAttribute(const std::string& object_path, const std::string& name,
+                    const AttributeValue& value);
   AttributeValue GetAttribute(const std::string& object_path, const std::string& name) const;
   std::vector<std::string> AttributeNames(const std::string& object_path) const;
 
-  /// Chunked, extendible 2-D float64 dataset (a vector is written as n x 1).
+  /// Chunked, extendible 2-D float64 dataset (a vector is written as n x 1). Every Write replaces
+  /// an existing dataset at `path`.
   void WriteMatrix(const std::string& path, const Eigen::MatrixXd& values);
   Eigen::MatrixXd ReadMatrix(const std::string& path) const;
   void WriteInts(const std::string& path, const std::vector<std::int64_t>& values);
   std::vector<std::int64_t> ReadInts(const std::string& path) const;
+  /// Fixed-length, NUL-padded UTF-8 strings sized to the longest (h5py: bytes, `.asstr()` for str).
   void WriteStrings(const std::string& path, const std::vector<std::string>& values);
   std::vector<std::string> ReadStrings(const std::string& path) const;
 

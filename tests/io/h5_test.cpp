@@ -79,7 +79,8 @@ class H5Test : public ::testing::Test {
 
   std::string WriteOld(const std::string& name) const {
     const std::string path = Path(name);
-    WriteFileAtomically(path, [](H5File& file) { file.SetAttribute("/", "generation", std::int64_t{1}); });
+    WriteFileAtomically(
+        path, [](H5File& file) { file.SetAttribute("/", "generation", std::int64_t{1}); });
     return path;
   }
 
@@ -351,7 +352,8 @@ TEST_F(H5Test, FullDeviceIsInputErrorAtClose) {
   const rlimit limit{256 * 1024, 256 * 1024};
   if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) std::_Exit(3);
   Eigen::MatrixXd big(400, 1000);
-  for (Eigen::Index i = 0; i < big.size(); ++i) big.data()[i] = std::sin(0.001 * static_cast<double>(i));
+  for (Eigen::Index i = 0; i < big.size(); ++i)
+    big.data()[i] = std::sin(0.001 * static_cast<double>(i));
   try {
     WriteFileAtomically(path, [&](H5File& file) { file.WriteMatrix("/big", big); });
   } catch (const InputError& error) {
