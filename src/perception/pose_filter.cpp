@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -52,6 +53,7 @@ void ValidatePoseFilterParams(const PoseFilterParams& params) {
   CheckPositive("gate", params.gate);
   CheckPositive("prior_sigma_xy_m", params.prior_sigma_xy_m);
   CheckPositive("prior_sigma_phi_rad", params.prior_sigma_phi_rad);
+  CheckNonNegative("association_margin", params.association_margin);
   CheckPositive("handoff_sigma_xy_m", params.handoff_sigma_xy_m);
   CheckPositive("handoff_sigma_phi_rad", params.handoff_sigma_phi_rad);
   ValidateGridLocaliserParams(params.lost_grid);
@@ -118,7 +120,7 @@ void PoseFilter::BecomeLost() {
   grid_->ResetUniform();
   lost_estimate_ = grid_->Estimate();
   lost_ = true;
-  consecutive_rejections_ = 0;
+  rejection_score_ = 0.0;
 }
 
 void PoseFilter::HandOffIfTight() {
@@ -156,11 +158,16 @@ SightingResult PoseFilter::Update(const Detection& detection) {
   // Association: the candidate post with the smaller Mahalanobis distance; the gate decides after.
   std::optional<Innovation> best;
   int best_post = -1;
+  double runner_up = std::numeric_limits<double>::infinity();
   for (const int post : candidates) {
     std::optional<Innovation> innovation = ukf_.Innovate(PostModel(post), z, noise);
-    if (innovation && (!best || innovation->mahalanobis_sq < best->mahalanobis_sq)) {
+    if (!innovation) continue;
+    if (!best || innovation->mahalanobis_sq < best->mahalanobis_sq) {
+      if (best) runner_up = best->mahalanobis_sq;
       best = std::move(innovation);
       best_post = post;
+    } else {
+      runner_up = std::min(runner_up, innovation->mahalanobis_sq);
     }
   }
   if (!best) {
@@ -168,19 +175,23 @@ SightingResult PoseFilter::Update(const Detection& detection) {
     ukf_.Update(PostModel(candidates.front()), z, noise, params_.gate);
     return {UpdateStatus::kRejectedNonFinite, -1};
   }
+  // Both posts fit: taking either risks locking onto a wrong pose that explains itself.
+  if (runner_up <= params_.gate && runner_up - best->mahalanobis_sq < params_.association_margin) {
+    ++counters_.ambiguous;
+    return {UpdateStatus::kRejectedGate, -1, true};
+  }
   const int resets_before = ukf_.counters().resets;
   const UpdateStatus status = ukf_.Update(*best, params_.gate);
   CheckNumericalReset(resets_before);
   if (status == UpdateStatus::kRejectedGate) {
-    ++consecutive_rejections_;
-    if (params_.lost_after_rejections > 0 &&
-        consecutive_rejections_ >= params_.lost_after_rejections) {
+    rejection_score_ += 1.0;
+    if (params_.lost_after_rejections > 0 && rejection_score_ >= params_.lost_after_rejections) {
       ResetWide();
       ++counters_.lost_resets;
     }
     return {status, -1};
   }
-  consecutive_rejections_ = 0;
+  if (status == UpdateStatus::kAccepted) rejection_score_ = std::max(0.0, rejection_score_ - 0.5);
   return {status, status == UpdateStatus::kAccepted ? best_post : -1};
 }
 
@@ -192,7 +203,7 @@ void PoseFilter::ResetWide() { BecomeLost(); }
 
 void PoseFilter::Reset(const Pose2& pose, const Eigen::Matrix3d& covariance) {
   ukf_.SetState(PoseVector(pose), covariance);
-  consecutive_rejections_ = 0;
+  rejection_score_ = 0.0;
   lost_ = false;
 }
 

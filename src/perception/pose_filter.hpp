@@ -32,7 +32,13 @@ struct PoseFilterParams {
   double position_diffusion_m = 0.005;       // m per sqrt(s), also when standing
   double heading_diffusion_rad = 0.005;      // rad per sqrt(s)
   double gate = kChiSquare2Dof999;           // squared Mahalanobis distance, 2 dof
-  int lost_after_rejections = 10;            // consecutive gated sightings before a wide reset; 0 = never
+  // Lost when a leaky count (+1 per gated sighting, -0.5 per accepted one) reaches this: a run of
+  // rejections, or a rejection rate above 1/3 (a filter locked onto a wrong pose). 0 = never.
+  int lost_after_rejections = 10;
+  // A side-unknown post is associated only if the other post's squared Mahalanobis distance exceeds
+  // the best one's by this margin (4: likelihood ratio e^2 ~ 7); otherwise it is ambiguous and
+  // rejected. 0 takes the nearer post whenever it passes the gate.
+  double association_margin = 4.0;
   double prior_sigma_xy_m = 0.5;             // initial prior around the start pose
   double prior_sigma_phi_rad = 0.3;
   GridLocaliserParams lost_grid;             // the grid that carries a lost robot's belief
@@ -51,12 +57,15 @@ struct PoseFilterCounters {
   int rejected_odometry = 0;    // non-finite odometry readings skipped
   int lost_resets = 0;          // automatic wide resets after lost_after_rejections gated sightings
   int handoffs = 0;             // grid estimates handed to the UKF after a wide reset
+  int ambiguous = 0;            // side-unknown posts that fitted both posts of their goal
 };
 
-/// Outcome of one sighting; post is the index (0..3) it was associated with, -1 if none.
+/// Outcome of one sighting; post is the index (0..3) it was associated with, -1 if none (an
+/// ambiguous association is reported as kRejectedGate with ambiguous set).
 struct SightingResult {
   UpdateStatus status = UpdateStatus::kIgnored;
   int post = -1;
+  bool ambiguous = false;
 };
 
 class PoseFilter {
@@ -103,7 +112,7 @@ class PoseFilter {
   PoseFilterParams params_;
   UnscentedKalmanFilter ukf_;
   PoseFilterCounters counters_;
-  int consecutive_rejections_ = 0;
+  double rejection_score_ = 0.0;
   bool lost_ = false;
   std::optional<GridLocaliser> grid_;    // built on the first wide reset
   PoseEstimate lost_estimate_;           // the grid's estimate while lost

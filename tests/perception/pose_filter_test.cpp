@@ -134,25 +134,30 @@ TEST(PoseFilter, ConvergesFromAWrongPriorWhenItSeesPosts) {
 
 TEST(PoseFilter, KidnappedRobotRelocalisesAfterAWideReset) {
   const FieldSpec field;
-  Pose2 truth{-1.0, 1.0, 0.0};
-  PoseFilter filter(field, {}, truth);
-  RandomStream random(5);
-  for (int i = 0; i < 20; ++i) filter.Update(SeePost(field, truth, i % kPostCount, random));
-  const double settled = filter.Uncertainty({});
-  truth = {1.8, -0.7, 2.5};  // teleported
-  filter.ResetWide();
-  EXPECT_GT(filter.Uncertainty({}), 100.0 * settled);
-  EXPECT_TRUE(filter.lost());
-  EXPECT_NEAR(filter.pose().x, 0.0, 1e-9);
-  for (int i = 0; i < 60; ++i) {
-    filter.Predict({}, 0.1);
-    filter.Update(SeePost(field, truth, i % kPostCount, random, i % 3 != 0));
+  for (int trial = 0; trial < 20; ++trial) {
+    RandomStream random(DeriveSeed(5, "kidnap", trial));
+    Pose2 truth{-1.0, 1.0, 0.0};
+    PoseFilter filter(field, {}, truth);
+    for (int i = 0; i < 20; ++i) filter.Update(SeePost(field, truth, i % kPostCount, random));
+    const double settled = filter.Uncertainty({});
+    // Teleported anywhere on the field, facing anywhere.
+    truth = {random.Uniform(-2.8, 2.8), random.Uniform(-1.8, 1.8), random.Uniform(-kPi, kPi)};
+    filter.ResetWide();
+    ASSERT_TRUE(filter.lost());
+    EXPECT_GT(filter.Uncertainty({}), 100.0 * settled);
+    EXPECT_NEAR(filter.pose().x, 0.0, 1e-9);
+    EXPECT_NEAR(filter.pose().y, 0.0, 1e-9);
+    for (int i = 0; i < 60; ++i) {
+      filter.Predict({}, 0.1);
+      // The head scans the posts; a third of them the camera cannot tell left from right.
+      filter.Update(SeePost(field, truth, i % kPostCount, random, i % 3 != 0));
+    }
+    EXPECT_FALSE(filter.lost()) << "trial " << trial;
+    EXPECT_EQ(filter.counters().handoffs, 1) << "trial " << trial;
+    const Eigen::Vector3d error = PoseError(truth, filter.pose());
+    EXPECT_LT(error.head<2>().norm(), 0.2) << "trial " << trial;
+    EXPECT_LT(std::abs(error[2]), 0.1) << "trial " << trial;
   }
-  EXPECT_FALSE(filter.lost());
-  EXPECT_EQ(filter.counters().handoffs, 1);
-  const Eigen::Vector3d error = PoseError(truth, filter.pose());
-  EXPECT_LT(error.head<2>().norm(), 0.2);
-  EXPECT_LT(std::abs(error[2]), 0.1);
 }
 
 TEST(PoseFilter, UnannouncedKidnappingIsDetectedByRepeatedGatingAndRecovers) {
