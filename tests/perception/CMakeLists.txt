@@ -1,3 +1,3 @@
 headstart_add_test(perception_test
-  SOURCES ukf_test.cpp landmarks_test.cpp localisation_reward_test.cpp pose_filter_test.cpp
+  SOURCES ukf_test.cpp landmarks_test.cpp localisation_reward_test.cpp pose_filter_test.cpp ball_filter_test.cpp
   LIBS headstart::perception)
