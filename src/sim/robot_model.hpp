@@ -21,6 +21,8 @@ struct LinkModel {
   enum class Shape { kBox, kCylinder, kSphere } shape = Shape::kBox;
   Vec3 size_m{0, 0, 0};            // box: full extents; cylinder: (radius, radius, length); sphere: (r, r, r)
   Vec3 origin_m{0, 0, 0};          // visual/collision origin in the link frame
+  Vec3 origin_rpy{0, 0, 0};        // collision frame rotation (URDF roll, pitch, yaw)
+  Vec3 com_m{0, 0, 0};             // centre of mass in the link frame
 };
 
 struct JointModel {
@@ -59,6 +61,8 @@ struct LocomotionModel {
   double turn_rate_radps = 0.0;   // on the spot
   double max_accel_mps2 = 0.0;    // how fast the commanded velocity is reached
   double odometry_noise_fraction = 0.1;  // sigma of odometry error per unit of motion
+  double max_backward_mps = 0.0;  // humanoid walking backwards; 0 for RoboSapien
+  double max_turn_accel_radps2 = 0.0;  // how fast the commanded turn rate is reached
 };
 
 struct RobotModel {
@@ -71,11 +75,23 @@ struct RobotModel {
   CameraModel camera;
   double total_mass_kg() const;
   const JointModel* FindJoint(const std::string& name) const;
+  const LinkModel* FindLink(const std::string& name) const;
 };
 
 /// Parses and validates a URDF with urdfdom. Throws InputError naming the file and the element on
 /// a parse failure, non-positive mass, inertia that is not positive definite, non-finite numbers,
 /// a revolute joint without limits, or links that do not form a tree.
+/// Locomotion and camera are the kind's defaults; the URDF must have a link named "camera" and,
+/// for the humanoid, revolute joints "head_pan" and "head_tilt".
 RobotModel LoadRobotModel(const std::string& urdf_path, RobotKind kind);
+
+/// The URDF of a robot kind relative to the assets directory ("robots/kidsize.urdf", ...).
+std::string RobotUrdfFile(RobotKind kind);
+/// Walk and camera parameters of a robot kind (URDF cannot say them); sources in robot_model.cpp.
+LocomotionModel DefaultLocomotion(RobotKind kind);
+CameraModel DefaultCamera(RobotKind kind);
+/// Loads assets_dir/RobotUrdfFile(kind) with the default locomotion and camera. Throws InputError
+/// like LoadRobotModel.
+RobotModel DefaultRobotModel(RobotKind kind, const std::string& assets_dir);
 
 }  // namespace headstart::sim

@@ -4,6 +4,7 @@
 // see Eigen, our poses and ids only. A world is built for one episode and thrown away; in-place
 // resets of a Bullet world are not deterministic, fresh worlds are.
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -23,8 +24,8 @@ struct PhysicsSpec {
   double gravity_mps2 = 9.81;       // m/s^2
   double ground_friction = 0.8;     // carpet, Coulomb coefficient
   double ball_restitution = 0.5;    // bounce of the ball off posts and robots
-  double ball_rolling_friction = 0.02;   // m (Bullet's rolling friction is a length scale x radius)
-  double ball_spinning_friction = 0.01;
+  double ball_rolling_friction = 0.02;   // rolling-resistance coefficient (Bullet gets it x radius, m)
+  double ball_spinning_friction = 0.01;  // the same for spin about the vertical (x radius, m)
   double ball_linear_damping = 0.1;      // 1/s, air drag and carpet pile
 };
 
@@ -74,9 +75,18 @@ struct WorldStats {
   int tip_overs = 0;            // a robot's up axis leaned past 45 degrees
 };
 
+/// Throws InputError naming the field (e.g. "physics.physics_hz") and what is allowed when a value
+/// of the spec cannot make a world.
+void ValidateWorldSpec(const WorldSpec& spec);
+
+/// Default field and physics with both robots from assets_dir/robots/*.urdf. Throws InputError
+/// like LoadRobotModel.
+WorldSpec DefaultWorldSpec(const std::string& assets_dir);
+
 class World {
  public:
-  /// Builds the world. seed drives odometry noise and camera noise.
+  /// Builds the world. seed drives odometry noise and camera noise. Throws InputError when
+  /// ValidateWorldSpec does.
   World(std::shared_ptr<const WorldSpec> spec, const WorldStart& start, std::uint64_t seed);
   ~World();
   World(const World&) = delete;
@@ -109,8 +119,16 @@ class World {
 
   /// Teleports a robot (kidnapping, fixed-position training) and clears its velocity.
   void PlaceRobot(RobotKind robot, const Pose2& pose);
-  /// Moves the ball and sets its velocity.
+  /// Moves the ball onto the carpet and sets its velocity; it starts rolling without slipping.
   void PlaceBall(const Vec2& position, const Vec2& velocity = Vec2::Zero());
+  /// Moves the ball's centre anywhere (e.g. in the air) with a velocity and no spin.
+  void PlaceBall3(const Vec3& position, const Vec3& velocity = Vec3::Zero());
+
+  bool present(RobotKind robot) const;
+  /// The camera frame (x optical axis, y left, z up) in the field frame, from the head or body.
+  Eigen::Isometry3d CameraPose(RobotKind robot) const;
+  /// Number of physics steps taken.
+  std::int64_t steps() const;
 
   const WorldSpec& spec() const;
 

@@ -1,0 +1,108 @@
+#include "sim/kinematics.hpp"
+
+#include "core/error.hpp"
+
+namespace headstart::sim {
+
+Eigen::Matrix3d RotationFromRpy(const Vec3& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+      .toRotationMatrix();
+}
+
+namespace {
+Eigen::Isometry3d OriginTransform(const Vec3& xyz, const Vec3& rpy) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = RotationFromRpy(rpy);
+  t.translation() = xyz;
+  return t;
+}
+}  // namespace
+
+Eigen::Isometry3d JointTransform(const JointModel& joint, double position_rad) {
+  Eigen::Isometry3d t = OriginTransform(joint.origin_m, joint.origin_rpy);
+  if (joint.type == JointModel::Type::kRevolute) {
+    t.linear() = t.linear() * Eigen::AngleAxisd(position_rad, joint.axis.normalized()).toRotationMatrix();
+  }
+  return t;
+}
+
+KinematicTree::KinematicTree(const RobotModel& model) {
+  const int link_count = static_cast<int>(model.links.size());
+  for (const LinkModel& link : model.links) {
+    link_names_.push_back(link.name);
+    collision_in_link_.push_back(OriginTransform(link.origin_m, link.origin_rpy));
+  }
+  for (const JointModel& joint : model.joints) joint_names_.push_back(joint.name);
+  link_in_base_.assign(link_count, Eigen::Isometry3d::Identity());
+  link_moves_.assign(link_count, false);
+
+  const int root = LinkIndex(model.base_link);
+  if (root < 0) {
+    throw InputError(model.urdf_path + ": base link '" + model.base_link + "' is not a link");
+  }
+  // Breadth-first from the root so that parents come before children.
+  std::vector<bool> reached(link_count, false);
+  reached[root] = true;
+  std::vector<int> frontier{root};
+  for (std::size_t next = 0; next < frontier.size(); ++next) {
+    const int parent = frontier[next];
+    for (int j = 0; j < static_cast<int>(model.joints.size()); ++j) {
+      const JointModel& joint = model.joints[j];
+      if (joint.parent != link_names_[parent]) continue;
+      const int child = LinkIndex(joint.child);
+      if (child < 0 || reached[child]) {
+        throw InputError(model.urdf_path + ": joint '" + joint.name +
+                         "' does not extend the link tree (child '" + joint.child +
+                         "' is missing or already has a parent)");
+      }
+      reached[child] = true;
+      const bool revolute = joint.type == JointModel::Type::kRevolute;
+      order_.push_back({j, parent, child, revolute, OriginTransform(joint.origin_m, joint.origin_rpy),
+                        joint.axis.normalized()});
+      link_moves_[child] = link_moves_[parent] || revolute;
+      frontier.push_back(child);
+    }
+  }
+  for (int l = 0; l < link_count; ++l) {
+    if (!reached[l]) {
+      throw InputError(model.urdf_path + ": link '" + link_names_[l] +
+                       "' is not connected to the root link '" + model.base_link + "'");
+    }
+  }
+  const std::vector<double> zeros(model.joints.size(), 0.0);
+  Update(zeros);
+}
+
+void KinematicTree::Update(std::span<const double> joint_positions) {
+  HEADSTART_DEMAND(joint_positions.size() == joint_names_.size(),
+                   "one position per joint is needed");
+  for (const Edge& edge : order_) {
+    Eigen::Isometry3d joint_in_parent = edge.origin;
+    if (edge.revolute) {
+      joint_in_parent.linear() =
+          edge.origin.linear() * Eigen::AngleAxisd(joint_positions[edge.joint], edge.axis).toRotationMatrix();
+    }
+    link_in_base_[edge.child_link] = link_in_base_[edge.parent_link] * joint_in_parent;
+  }
+}
+
+Eigen::Isometry3d KinematicTree::CollisionInBase(int link) const {
+  return link_in_base_[link] * collision_in_link_[link];
+}
+
+int KinematicTree::LinkIndex(const std::string& name) const {
+  for (int i = 0; i < static_cast<int>(link_names_.size()); ++i) {
+    if (link_names_[i] == name) return i;
+  }
+  return -1;
+}
+
+int KinematicTree::JointIndex(const std::string& name) const {
+  for (int i = 0; i < static_cast<int>(joint_names_.size()); ++i) {
+    if (joint_names_[i] == name) return i;
+  }
+  return -1;
+}
+
+}  // namespace headstart::sim
