@@ -281,7 +281,12 @@ Pose2 GridLocaliser::MapPose() const {
   const int i = static_cast<int>(best % nx_);
   const int j = static_cast<int>((best / nx_) % ny_);
   const int h = static_cast<int>(best / (static_cast<std::ptrdiff_t>(nx_) * ny_));
-  return {xs_[i], ys_[j], WrapAngle(h * bin_)};
+  return WithPending(Pose2{xs_[i], ys_[j], WrapAngle(h * bin_)});
+}
+
+Pose2 GridLocaliser::WithPending(const Pose2& pose) const {
+  const Vec2 p = pose.ToParent(Vec2(pending_.x, pending_.y));
+  return {p.x(), p.y(), WrapAngle(pose.phi + pending_.phi)};
 }
 
 PoseEstimate GridLocaliser::Estimate() const {
@@ -315,7 +320,7 @@ PoseEstimate GridLocaliser::Estimate() const {
   // The spread within one cell: a belief in a single cell still leaves its extent uncertain.
   const double cell = params_.cell_size_m;
   cov += Vec3(cell * cell / 12.0, cell * cell / 12.0, bin_ * bin_ / 12.0).asDiagonal();
-  return {Pose2{mx, my, mphi}, cov};
+  return {WithPending(Pose2{mx, my, mphi}), cov};
 }
 
 PoseVariances GridLocaliser::Variances() const { return VariancesOf(Estimate()); }

@@ -59,9 +59,10 @@ class GridLocaliser {
 
   /// Shannon entropy of the cell probabilities, nats; log(CellCount()) when uniform.
   double Entropy() const;
-  /// The centre of the most probable cell.
+  /// The centre of the most probable cell, moved by the odometry not yet applied to the grid.
   Pose2 MapPose() const;
-  /// Mean (circular in theta) and covariance, including the spread within one cell.
+  /// Mean (circular in theta, moved by pending odometry) and covariance, including the spread
+  /// within one cell.
   PoseEstimate Estimate() const;
   PoseVariances Variances() const;
   /// c_r(s_x^2 + s_y^2) + c_phi s_phi^2 of Estimate().
@@ -82,6 +83,7 @@ class GridLocaliser {
   void ApplyMotion();
   void Blur(double var_xy_cells, double var_heading_bins);
   bool Normalise();
+  Pose2 WithPending(const Pose2& pose) const;
 
   GridLocaliserParams params_;
   std::vector<Vec2> posts_;
