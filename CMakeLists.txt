@@ -47,7 +47,7 @@ target_link_libraries(headstart_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
 target_compile_definitions(headstart_hdf5 INTERFACE ${HDF5_DEFINITIONS})
 
 # Libraries in dependency order (see README "Architecture").
-foreach(lib core sim perception learn tasks agents io farm app)
+foreach(lib core sim perception learn io tasks agents farm app)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${lib}/CMakeLists.txt)
     add_subdirectory(src/${lib})
   endif()

@@ -6,7 +6,7 @@ function(headstart_add_test name)
   target_compile_definitions(${name} PRIVATE
     HEADSTART_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     HEADSTART_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
 foreach(dir core sim perception learn tasks agents io farm app integration)

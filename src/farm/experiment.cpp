@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "tasks/scripted_play.hpp"
+#include "farm/task_kinds.hpp"
 
 #ifndef HEADSTART_ASSETS_DIR
 #define HEADSTART_ASSETS_DIR "assets"
@@ -17,77 +17,43 @@ namespace headstart::farm {
 
 namespace {
 
-using io::KeySpec;
-using io::KeyType;
-
-KeySpec Num(const std::string& name, double value, const std::string& unit, double min, double max,
-            const std::string& help) {
-  std::ostringstream text;
-  text.precision(17);
-  text << value;
-  return {name, KeyType::kDouble, text.str(), unit, help, min, max, {}};
-}
-
-KeySpec Int(const std::string& name, std::int64_t value, const std::string& unit, double min,
-            double max, const std::string& help) {
-  return {name, KeyType::kInt, std::to_string(value), unit, help, min, max, {}};
-}
-
-KeySpec Bool(const std::string& name, bool value, const std::string& help) {
-  return {name, KeyType::kBool, value ? "true" : "false", "", help, std::nullopt, std::nullopt, {}};
-}
-
-KeySpec Str(const std::string& name, const std::string& value, const std::string& help,
-            std::vector<std::string> choices = {}) {
-  return {name, KeyType::kString, value, "", help, std::nullopt, std::nullopt, std::move(choices)};
-}
-
 void AddRunKeys(io::ConfigSchema& s) {
-  s.Add(Str("run.name", "headstart", "Name of the experiment; the default output folder is runs/<name>-<UTC time>."));
-  s.Add(Int("run.seed", 1, "1", 0, 9.0e15, "Base seed: every random stream is derived from it, the seed index, the job and its purpose."));
-  s.Add(Int("run.seeds", 1, "1", 1, 10000, "Number of seeds (independent repetitions) of every job; --set run.seeds=3 shrinks any experiment for a quick look."));
-  s.Add(Int("run.threads", 0, "1", 0, 1024, "Worker threads (0 = all cores). Results do not depend on it."));
-  s.Add(Str("run.assets", "", "Folder holding robots/*.urdf; empty means the project's assets/ folder."));
+  s.Add(io::StringKey("run.name", "headstart", "Name of the experiment; the default output folder is runs/<name>-<UTC time>."));
+  s.Add(io::IntKey("run.seed", 1, "1", "Base seed: every random stream is derived from it, the seed index, the job and its purpose.", 0, 9.0e15));
+  s.Add(io::IntKey("run.seeds", 1, "1", "Number of seeds (independent repetitions) of every job; --set run.seeds=3 shrinks any experiment for a quick look.", 1, 10000));
+  s.Add(io::IntKey("run.threads", 0, "1", "Worker threads (0 = all cores). Results do not depend on it.", 0, 1024));
+  s.Add(io::StringKey("run.assets", "", "Folder holding robots/*.urdf; empty means the project's assets/ folder."));
 }
 
 void AddFieldKeys(io::ConfigSchema& s) {
   const FieldSpec f;
-  s.Add(Num("field.length", f.length_m, "m", 1, 30, "Touchline length, goal line to goal line (2012 KidSize field: 6 m)."));
-  s.Add(Num("field.width", f.width_m, "m", 1, 20, "Goal line length (2012 KidSize field: 4 m)."));
-  s.Add(Num("field.border", f.border_m, "m", 0.1, 5, "Carpet beyond the lines, up to the boundary wall."));
-  s.Add(Num("field.goal_width", f.goal_width_m, "m", 0.2, 10, "Inner distance between the goal posts (2012 KidSize: 1.5 m)."));
-  s.Add(Num("field.goal_height", f.goal_height_m, "m", 0.1, 5, "Crossbar height (2012 KidSize: 0.8 m)."));
-  s.Add(Num("field.goal_depth", f.goal_depth_m, "m", 0.1, 2, "Depth of the goal behind its line (the net)."));
-  s.Add(Num("field.post_diameter", f.post_diameter_m, "m", 0.01, 0.5, "Diameter of posts and crossbar."));
-  s.Add(Num("field.ball_radius", f.ball_radius_m, "m", 0.02, 0.5, "Ball radius."));
-  s.Add(Num("field.ball_mass", f.ball_mass_kg, "kg", 0.01, 5, "Ball mass."));
-  s.Add(Num("field.wall_height", f.wall_height_m, "m", 0.05, 2, "Height of the boundary wall around the carpet."));
+  s.Add(io::DoubleKey("field.length", f.length_m, "m", "Touchline length, goal line to goal line (2012 KidSize field: 6 m).", 1, 30));
+  s.Add(io::DoubleKey("field.width", f.width_m, "m", "Goal line length (2012 KidSize field: 4 m).", 1, 20));
+  s.Add(io::DoubleKey("field.border", f.border_m, "m", "Carpet beyond the lines, up to the boundary wall.", 0.1, 5));
+  s.Add(io::DoubleKey("field.goal_width", f.goal_width_m, "m", "Inner distance between the goal posts (2012 KidSize: 1.5 m).", 0.2, 10));
+  s.Add(io::DoubleKey("field.goal_height", f.goal_height_m, "m", "Crossbar height (2012 KidSize: 0.8 m).", 0.1, 5));
+  s.Add(io::DoubleKey("field.goal_depth", f.goal_depth_m, "m", "Depth of the goal behind its line (the net).", 0.1, 2));
+  s.Add(io::DoubleKey("field.post_diameter", f.post_diameter_m, "m", "Diameter of posts and crossbar.", 0.01, 0.5));
+  s.Add(io::DoubleKey("field.ball_radius", f.ball_radius_m, "m", "Ball radius.", 0.02, 0.5));
+  s.Add(io::DoubleKey("field.ball_mass", f.ball_mass_kg, "kg", "Ball mass.", 0.01, 5));
+  s.Add(io::DoubleKey("field.wall_height", f.wall_height_m, "m", "Height of the boundary wall around the carpet.", 0.05, 2));
 }
 
 void AddPhysicsKeys(io::ConfigSchema& s) {
   const sim::PhysicsSpec p;
-  s.Add(Num("physics.hz", p.physics_hz, "Hz", 30, 10000, "Fixed physics step rate (one Bullet internal step per step)."));
-  s.Add(Int("physics.solver_iterations", p.solver_iterations, "1", 1, 500, "Sequential-impulse solver iterations per step."));
-  s.Add(Num("physics.gravity", p.gravity_mps2, "m/s^2", 0, 100, "Gravity."));
-  s.Add(Num("physics.ground_friction", p.ground_friction, "1", 0, 5, "Coulomb friction of the carpet."));
-  s.Add(Num("physics.ball_restitution", p.ball_restitution, "1", 0, 1, "Bounce of the ball off posts, walls and robots."));
-  s.Add(Num("physics.ball_rolling_friction", p.ball_rolling_friction, "1", 0, 1, "Bullet rolling friction of the ball (slows a rolling ball)."));
-  s.Add(Num("physics.ball_spinning_friction", p.ball_spinning_friction, "1", 0, 1, "Bullet spinning friction of the ball."));
-  s.Add(Num("physics.ball_linear_damping", p.ball_linear_damping, "1/s", 0, 10, "Linear damping of the ball (air drag and carpet pile)."));
+  s.Add(io::DoubleKey("physics.hz", p.physics_hz, "Hz", "Fixed physics step rate (one Bullet internal step per step).", 30, 10000));
+  s.Add(io::IntKey("physics.solver_iterations", p.solver_iterations, "1", "Sequential-impulse solver iterations per step.", 1, 500));
+  s.Add(io::DoubleKey("physics.gravity", p.gravity_mps2, "m/s^2", "Gravity.", 0, 100));
+  s.Add(io::DoubleKey("physics.ground_friction", p.ground_friction, "1", "Coulomb friction of the carpet.", 0, 5));
+  s.Add(io::DoubleKey("physics.ball_restitution", p.ball_restitution, "1", "Bounce of the ball off posts, walls and robots.", 0, 1));
+  s.Add(io::DoubleKey("physics.ball_rolling_friction", p.ball_rolling_friction, "1", "Bullet rolling friction of the ball (slows a rolling ball).", 0, 1));
+  s.Add(io::DoubleKey("physics.ball_spinning_friction", p.ball_spinning_friction, "1", "Bullet spinning friction of the ball.", 0, 1));
+  s.Add(io::DoubleKey("physics.ball_linear_damping", p.ball_linear_damping, "1/s", "Linear damping of the ball (air drag and carpet pile).", 0, 10));
 }
 
 void AddRobotKeys(io::ConfigSchema& s) {
-  s.Add(Str("humanoid.urdf", "robots/kidsize.urdf", "URDF of the KidSize humanoid, relative to run.assets (or absolute)."));
-  s.Add(Str("robosapien.urdf", "robots/robosapien.urdf", "URDF of the RoboSapien, relative to run.assets (or absolute)."));
-}
-
-void AddScriptedKeys(io::ConfigSchema& s) {
-  const tasks::ScriptedPlaySpec d;
-  s.Add(Bool("scripted.enabled", false, "Run scripted-play jobs (both robots follow a fixed behaviour; no learning)."));
-  s.Add(Str("scripted.agents", "chase,wander", "Comma-separated behaviours, one job each: chase (walk at the ball), wander (random waypoints)."));
-  s.Add(Int("scripted.episodes", 4, "1", 1, 1000000, "Episodes per scripted job."));
-  s.Add(Num("scripted.episode_seconds", d.episode_seconds, "s", 0.1, 3600, "Simulated seconds per scripted episode."));
-  s.Add(Num("scripted.decision_hz", d.decision_hz, "Hz", 0.1, 240, "Behaviour updates per simulated second."));
+  s.Add(io::StringKey("humanoid.urdf", "robots/kidsize.urdf", "URDF of the KidSize humanoid, relative to run.assets (or absolute)."));
+  s.Add(io::StringKey("robosapien.urdf", "robots/robosapien.urdf", "URDF of the RoboSapien, relative to run.assets (or absolute)."));
 }
 
 std::string SanitiseForId(const std::string& text) {
@@ -141,7 +107,7 @@ const io::ConfigSchema& ExperimentSchema() {
     AddFieldKeys(s);
     AddPhysicsKeys(s);
     AddRobotKeys(s);
-    AddScriptedKeys(s);
+    for (const TaskKind& kind : TaskKinds()) kind.add_keys(s);
     return s;
   }();
   return schema;
@@ -214,9 +180,6 @@ const JobSpec* ExperimentSpec::FindJob(const std::string& id) const {
   return nullptr;
 }
 
-namespace {
-
-// Appends seeds x sweep points x agents jobs of one task.
 void ExpandTask(ExperimentSpec& spec, const std::string& task, const std::vector<std::string>& agents,
                 const std::function<void(JobSpec&)>& fill) {
   for (const auto& point : SweepPoints(*spec.config, task)) {
@@ -243,8 +206,6 @@ void ExpandTask(ExperimentSpec& spec, const std::string& task, const std::vector
   }
 }
 
-}  // namespace
-
 ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
   ExperimentSpec spec;
   const io::Config& c = *config;
@@ -260,17 +221,10 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
   spec.assets_dir = c.GetString("run.assets").empty() ? HEADSTART_ASSETS_DIR : c.GetString("run.assets");
   spec.world = BuildWorldSpec(c);
 
-  if (c.GetBool("scripted.enabled")) {
-    const auto agents = ListValue(c, "scripted.agents", {"chase", "wander"});
-    ExpandTask(spec, "scripted", agents, [](JobSpec& job) {
-      job.robot = "both";
-      job.episodes = job.config->GetInt("scripted.episodes");
-      job.cost_estimate = static_cast<double>(job.episodes) * job.config->GetDouble("scripted.episode_seconds");
-    });
-  }
+  for (const TaskKind& kind : TaskKinds()) kind.expand(spec);
   if (spec.jobs.empty()) {
-    throw InputError("the config enables no task: set at least one of scripted.enabled (true) "
-                     "and give it at least one agent");
+    throw InputError("the config enables no task: set at least one of scripted.enabled, head.enabled, "
+                     "dribble.enabled to true");
   }
   // Ids must be unique for results and checkpoints to find their jobs.
   std::vector<std::string> ids;

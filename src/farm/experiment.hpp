@@ -4,6 +4,7 @@
 // expanded over tasks x agents x sweep points x seeds.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +37,12 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& config);
 
 /// Validates cross-key constraints and expands the jobs. Throws InputError naming the key.
 ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config);
+
+/// Appends the jobs of one task: sweep points (the grid over [sweep] axes in the task's section or a
+/// shared one: field, physics, humanoid, robosapien, camera, perception) x agents x seeds, with
+/// ids task-agent[-key value...]-sNN. `fill` sets robot, episodes, cost and dependencies.
+void ExpandTask(ExperimentSpec& spec, const std::string& task, const std::vector<std::string>& agents,
+                const std::function<void(JobSpec&)>& fill);
 
 /// Splits a comma-separated list key into trimmed items; each must be one of `allowed` (if not
 /// empty). Throws InputError naming the key, its origin and the allowed items.

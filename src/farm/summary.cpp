@@ -4,6 +4,7 @@
 #include <set>
 
 #include "farm/results_file.hpp"
+#include "farm/task_kinds.hpp"
 #include "farm/statistics.hpp"
 
 namespace headstart::farm {
@@ -83,6 +84,10 @@ std::vector<SummaryTable> BuildSummaries(const ExperimentSpec& experiment,
   std::set<std::string> tasks_seen;
   for (const auto& job : experiment.jobs) {
     if (tasks_seen.insert(job.task).second) tables.push_back(EpisodeSummary(experiment, results, job.task));
+  }
+  for (const std::string& task : tasks_seen) {
+    const TaskKind* kind = FindTaskKind(task);
+    if (kind && kind->add_summaries) kind->add_summaries(experiment, results, tables);
   }
   return tables;
 }

@@ -1,0 +1,66 @@
+// Scripted play as a farm task: the smoke job, and the world/camera/filter figures without learning.
+
+#include "core/error.hpp"
+#include "farm/task_kinds.hpp"
+#include "tasks/scripted_play.hpp"
+
+namespace headstart::farm {
+
+namespace {
+
+class ScriptedJob final : public Job {
+ public:
+  ScriptedJob(const JobSpec& job, const ExperimentSpec& experiment)
+      : world_(experiment.world), run_seed_(experiment.seed), seed_index_(job.seed_index) {
+    spec_.behaviour = tasks::ParseScriptedBehaviour(job.agent);
+    spec_.episode_seconds = job.config->GetDouble("scripted.episode_seconds");
+    spec_.decision_hz = job.config->GetDouble("scripted.decision_hz");
+  }
+
+  tasks::EpisodeRecord RunEpisode(std::int64_t episode) override {
+    return tasks::RunScriptedEpisode(world_, spec_, run_seed_, seed_index_, episode);
+  }
+
+  void CollectResults(JobResults&) const override {}
+
+ private:
+  std::shared_ptr<const sim::WorldSpec> world_;
+  tasks::ScriptedPlaySpec spec_;
+  std::uint64_t run_seed_;
+  std::int64_t seed_index_;
+};
+
+void AddScriptedKeys(io::ConfigSchema& s) {
+  const tasks::ScriptedPlaySpec d;
+  s.Add(io::BoolKey("scripted.enabled", false, "Run scripted-play jobs (both robots follow a fixed behaviour; no learning)."));
+  s.Add(io::StringKey("scripted.agents", "chase,wander", "Comma-separated behaviours, one job each: chase (walk at the ball), wander (random waypoints)."));
+  s.Add(io::IntKey("scripted.episodes", 4, "1", "Episodes per scripted job.", 1, 1000000));
+  s.Add(io::DoubleKey("scripted.episode_seconds", d.episode_seconds, "s", "Simulated seconds per scripted episode.", 0.1, 3600));
+  s.Add(io::DoubleKey("scripted.decision_hz", d.decision_hz, "Hz", "Behaviour updates per simulated second.", 0.1, 240));
+}
+
+void ExpandScripted(ExperimentSpec& spec) {
+  const io::Config& c = *spec.config;
+  if (!c.GetBool("scripted.enabled")) return;
+  ExpandTask(spec, "scripted", ListValue(c, "scripted.agents", {"chase", "wander"}), [](JobSpec& job) {
+    job.robot = "both";
+    job.episodes = job.config->GetInt("scripted.episodes");
+    job.cost_estimate = static_cast<double>(job.episodes) * job.config->GetDouble("scripted.episode_seconds");
+  });
+}
+
+}  // namespace
+
+TaskKind ScriptedTaskKind() {
+  TaskKind kind;
+  kind.name = "scripted";
+  kind.add_keys = AddScriptedKeys;
+  kind.expand = ExpandScripted;
+  kind.make_job = [](const JobSpec& job, const ExperimentSpec& experiment, const FinishedJobs&) {
+    return std::unique_ptr<Job>(std::make_unique<ScriptedJob>(job, experiment));
+  };
+  kind.add_summaries = nullptr;
+  return kind;
+}
+
+}  // namespace headstart::farm

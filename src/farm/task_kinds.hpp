@@ -1,0 +1,35 @@
+#pragma once
+// The tasks the farm can run. Each kind declares its config keys, expands its jobs when enabled,
+// makes a job from a JobSpec, and adds its summary tables: the farm's core knows no task by name.
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "farm/experiment.hpp"
+#include "farm/jobs.hpp"
+#include "farm/summary.hpp"
+
+namespace headstart::farm {
+
+struct TaskKind {
+  std::string name;  // also the config section and the job id prefix
+  std::function<void(io::ConfigSchema&)> add_keys;
+  // Appends this task's jobs to the experiment when the config enables it.
+  std::function<void(ExperimentSpec&)> expand;
+  std::function<std::unique_ptr<Job>(const JobSpec&, const ExperimentSpec&, const FinishedJobs&)> make_job;
+  // Appends summary tables beyond the generic per-episode one (may be empty).
+  std::function<void(const ExperimentSpec&, const std::vector<JobResults>&, std::vector<SummaryTable>&)>
+      add_summaries;
+};
+
+TaskKind ScriptedTaskKind();  // farm/scripted_kind.cpp
+TaskKind HeadTaskKind();      // farm/head_kind.cpp
+TaskKind DribbleTaskKind();   // farm/dribble_kind.cpp
+
+/// Every task kind, in the order their jobs are listed.
+const std::vector<TaskKind>& TaskKinds();
+const TaskKind* FindTaskKind(const std::string& name);
+
+}  // namespace headstart::farm

@@ -1,0 +1,2 @@
+headstart_add_test(integration_test SOURCES run_test.cpp bad_input_test.cpp LIBS headstart::io)
+add_dependencies(integration_test headstart)
