@@ -77,10 +77,12 @@ std::string UserReason(int error_number) {
   }
 }
 
-[[noreturn]] void Raise(const Failure& failure, const std::string& what,
-                        const std::string& fallback, bool input_error) {
+// "what: action: reason", the reason from errno, else `detail` and the HDF5 stack.
+[[noreturn]] void Raise(const Failure& failure, const std::string& what, const std::string& action,
+                        bool input_error, const std::string& detail = "") {
   const std::string reason = UserReason(failure.error_number);
-  std::string message = what + ": " + (reason.empty() ? fallback : reason);
+  std::string message = what + ": " + action;
+  if (!reason.empty() || !detail.empty()) message += ": " + (reason.empty() ? detail : reason);
   if (reason.empty() && !failure.stack.empty()) {
     message += " (HDF5: " + failure.stack.front();
     if (failure.stack.size() > 1) message += "; " + failure.stack[1];
@@ -383,13 +385,12 @@ H5File::H5File(const std::string& path, Mode mode) : impl_(std::make_unique<Impl
       });
     };
     if (mentions("already open")) {
-      Raise(failure, path, "cannot open HDF5 file: it is already open in this process", false);
+      Raise(failure, path, "cannot open HDF5 file", false, "it is already open in this process");
     }
-    Raise(failure, path,
-          mentions("signature not found") ? "cannot open HDF5 file: not an HDF5 file"
-          : mentions("truncated")         ? "cannot open HDF5 file: the file is truncated"
-                                          : "cannot open HDF5 file: damaged or unreadable",
-          true);
+    Raise(failure, path, "cannot open HDF5 file", true,
+          mentions("signature not found") ? "not an HDF5 file"
+          : mentions("truncated")         ? "the file is truncated"
+                                          : "damaged or unreadable");
   }
 }
 

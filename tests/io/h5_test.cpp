@@ -9,6 +9,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <thread>
 
@@ -331,31 +332,12 @@ TEST_F(H5Test, UnwritableDirectoryIsInputError) {
   EXPECT_EQ(Others("regular_file"), (std::vector<std::string>{}));
 }
 
-TEST_F(H5Test, FullDeviceIsInputErrorAtClose) {
-  // /dev/full accepts the open and fails every write with ENOSPC, as a full disk does.
-  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this system";
+// Reports how a write ended on stderr and exits: 0 for InputError, 1 for another error, 2 for none.
+// Run in death-test children: libhdf5 1.10 leaks a buffer when a file whose writes failed is
+// closed, which LeakSanitizer would report against the test.
+[[noreturn]] void ExitWithOutcome(const std::function<void()>& write) {
   try {
-    H5File file("/dev/full", H5File::Mode::kCreate);
-    file.WriteMatrix("/m", Eigen::MatrixXd::Ones(100, 100));
-    file.Close();
-    FAIL() << "expected InputError";
-  } catch (const InputError& error) {
-    const std::string message = error.what();
-    EXPECT_NE(message.find("/dev/full"), std::string::npos) << message;
-    EXPECT_NE(message.find("no space left on device"), std::string::npos) << message;
-  }
-}
-
-// Runs in a death-test child: writes more than RLIMIT_FSIZE allows, as when a disk fills.
-[[noreturn]] void WriteBeyondFileSizeLimit(const std::string& path) {
-  std::signal(SIGXFSZ, SIG_IGN);  // write(2) then fails with EFBIG instead of killing us
-  const rlimit limit{256 * 1024, 256 * 1024};
-  if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) std::_Exit(3);
-  Eigen::MatrixXd big(400, 1000);
-  for (Eigen::Index i = 0; i < big.size(); ++i)
-    big.data()[i] = std::sin(0.001 * static_cast<double>(i));
-  try {
-    WriteFileAtomically(path, [&](H5File& file) { file.WriteMatrix("/big", big); });
+    write();
   } catch (const InputError& error) {
     std::fprintf(stderr, "InputError: %s\n", error.what());
     std::_Exit(0);
@@ -367,15 +349,79 @@ TEST_F(H5Test, FullDeviceIsInputErrorAtClose) {
   std::_Exit(2);
 }
 
-TEST_F(H5Test, FileSizeLimitIsInputErrorAndKeepsOldFile) {
+TEST_F(H5Test, FullDeviceIsInputError) {
+  // /dev/full accepts the open and fails every write with ENOSPC, as a full disk does.
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this system";
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(ExitWithOutcome([] {
+                H5File file("/dev/full", H5File::Mode::kCreate);
+                file.WriteMatrix("/m", Eigen::MatrixXd::Ones(100, 100));
+                file.Close();
+              }),
+              ::testing::ExitedWithCode(0),
+              "InputError: /dev/full: cannot .*: no space left on device");
+}
+
+Eigen::MatrixXd Wavy(Eigen::Index rows, Eigen::Index cols) {
+  Eigen::MatrixXd values(rows, cols);
+  for (Eigen::Index i = 0; i < values.size(); ++i) {
+    values.data()[i] = std::sin(0.001 * static_cast<double>(i));
+  }
+  return values;
+}
+
+// A disk filling up, simulated with RLIMIT_FSIZE in a child: write(2) fails with EFBIG beyond the
+// limit. Each fill makes libhdf5 notice at another step: in H5Dwrite (more data than the chunk
+// cache holds), in H5Dclose (the cached chunks), or only in H5Fflush (metadata alone).
+struct SizeLimitCase {
+  std::string name;
+  rlim_t limit_bytes;
+  std::function<void(H5File&)> fill;
+  std::string failing_step;
+};
+
+void PrintTo(const SizeLimitCase& input, std::ostream* out) { *out << input.name; }
+
+class H5SizeLimitTest : public H5Test, public ::testing::WithParamInterface<SizeLimitCase> {};
+
+TEST_P(H5SizeLimitTest, IsInputErrorAndKeepsOldFile) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   const std::string path = WriteOld("run.h5");
   const std::string before = ReadBytes(path);
-  EXPECT_EXIT(WriteBeyondFileSizeLimit(path), ::testing::ExitedWithCode(0),
-              "InputError: .*run\\.h5.*file too large");
+  EXPECT_EXIT(
+      ExitWithOutcome([&] {
+        std::signal(SIGXFSZ, SIG_IGN);  // write(2) then fails instead of killing us
+        const rlimit limit{GetParam().limit_bytes, GetParam().limit_bytes};
+        if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) std::_Exit(3);
+        WriteFileAtomically(path, GetParam().fill);
+      }),
+      ::testing::ExitedWithCode(0),
+      "InputError: .*run\\.h5\\.tmp-[0-9]+: .*" + GetParam().failing_step + ": file too large");
   EXPECT_EQ(ReadBytes(path), before);
   EXPECT_TRUE(Others("run.h5").empty());
 }
+
+INSTANTIATE_TEST_SUITE_P(
+    Fills, H5SizeLimitTest,
+    ::testing::Values(SizeLimitCase{"BeyondChunkCache", 256 * 1024,
+                                    [](H5File& file) { file.WriteMatrix("/big", Wavy(400, 1000)); },
+                                    "cannot write dataset"},
+                      SizeLimitCase{
+                          "WithinChunkCache", 64 * 1024,
+                          [](H5File& file) { file.WriteMatrix("/cached", Wavy(100, 100)); },
+                          "cannot close"},
+                      SizeLimitCase{"MetadataOnly", 4 * 1024,
+                                    [](H5File& file) {
+                                      for (int i = 0; i < 20; ++i) {
+                                        const std::string group = "/jobs/" + std::to_string(i);
+                                        file.CreateGroup(group);
+                                        file.SetAttribute(group, "note", std::string(100, 'x'));
+                                      }
+                                    },
+                                    "cannot flush HDF5 file"}),
+    [](const ::testing::TestParamInfo<SizeLimitCase>& param_info) {
+      return param_info.param.name;
+    });
 
 }  // namespace
 }  // namespace headstart::io
