@@ -46,7 +46,8 @@ void ValidateBallFilterParams(const BallFilterParams& params) {
   CheckPositive("noise_floor.range_sigma_m", params.noise_floor.range_sigma_m);
   CheckPositive("noise_floor.bearing_sigma_rad", params.noise_floor.bearing_sigma_rad);
   if (params.reinitialise_after_rejections < 0) {
-    throw InputError("ball filter parameter reinitialise_after_rejections must be >= 0 (0 = never)");
+    throw InputError(
+        "ball filter parameter reinitialise_after_rejections must be >= 0 (0 = never)");
   }
   ValidateSigmaPointParams(params.sigma_points, 4);
 }
@@ -94,10 +95,9 @@ void BallFilter::Predict(double dt_s) {
     return;
   }
   const int resets = ukf_.counters().resets;
-  ukf_.Predict([this](const VecX& x, const VecX& /*u*/, double dt) -> VecX {
-                 return Roll(Vec4(x), dt);
-               },
-               VecX(), dt_s, ProcessNoise(dt_s));
+  ukf_.Predict(
+      [this](const VecX& x, const VecX& /*u*/, double dt) -> VecX { return Roll(Vec4(x), dt); },
+      VecX(), dt_s, ProcessNoise(dt_s));
   if (ukf_.counters().resets != resets) initialised_ = false;
 }
 

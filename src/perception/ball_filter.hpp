@@ -3,9 +3,9 @@
 // rolling friction, corrected by robot-relative range/bearing sightings mapped through the robot's
 // pose estimate.
 //
-// Pose uncertainty: each sighting uses the pose mean, and its noise is inflated by J P_pose J^T with
-// J the Jacobian of (range, bearing) with respect to the pose at the predicted ball position. We
-// chose the Jacobian over a second unscented transform because it is exact for the pose's
+// Pose uncertainty: each sighting uses the pose mean, and its noise is inflated by J P_pose J^T
+// with J the Jacobian of (range, bearing) with respect to the pose at the predicted ball position.
+// We chose the Jacobian over a second unscented transform because it is exact for the pose's
 // translation part, costs nothing, and the heading enters the bearing linearly. The correlation
 // between successive sightings through a shared pose error is ignored (the filters are separate).
 
@@ -25,10 +25,10 @@ namespace headstart::perception {
 struct BallFilterParams {
   double rolling_deceleration_mps2 = 0.4;  // slows the ball toward zero, never reverses it
   double acceleration_noise = 0.3;         // m/s^2 per sqrt(Hz): Q = q^2 [dt^3/3 dt^2/2; dt^2/2 dt]
-  double initial_velocity_sigma_mps = 0.5; // velocity sigma when a sighting (re)initialises
-  double unseen_position_sigma_m = 3.0;    // prior before the first sighting
-  double gate = kChiSquare2Dof999;         // squared Mahalanobis distance, 2 dof
-  int reinitialise_after_rejections = 3;   // gated sightings in a row: the ball was moved; 0 = never
+  double initial_velocity_sigma_mps = 0.5;  // velocity sigma when a sighting (re)initialises
+  double unseen_position_sigma_m = 3.0;     // prior before the first sighting
+  double gate = kChiSquare2Dof999;          // squared Mahalanobis distance, 2 dof
+  int reinitialise_after_rejections = 3;  // gated sightings in a row: the ball was moved; 0 = never
   DetectionNoiseFloor noise_floor;
   SigmaPointParams sigma_points;
 };
@@ -38,9 +38,9 @@ void ValidateBallFilterParams(const BallFilterParams& params);
 
 struct BallFilterCounters {
   FilterCounters ukf;
-  int ignored_detections = 0;   // detections that are not the ball
-  int rejected_inputs = 0;      // non-finite dt or robot pose
-  int reinitialisations = 0;    // from a sighting: the first one, or after repeated gating
+  int ignored_detections = 0;  // detections that are not the ball
+  int rejected_inputs = 0;     // non-finite dt or robot pose
+  int reinitialisations = 0;   // from a sighting: the first one, or after repeated gating
 };
 
 class BallFilter {

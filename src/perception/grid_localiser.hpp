@@ -92,7 +92,7 @@ class GridLocaliser {
   double bin_ = 0.0;            // heading bin width, rad
   std::vector<double> xs_, ys_, cos_, sin_;
   std::vector<double> p_, scratch_;
-  Pose2 pending_;               // odometry not yet applied, body frame at its start
+  Pose2 pending_;  // odometry not yet applied, body frame at its start
   GridLocaliserCounters counters_;
 };
 

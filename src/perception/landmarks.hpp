@@ -22,8 +22,8 @@ inline bool IsPost(ObjectId id) {
          id == ObjectId::kPost4;
 }
 
-/// Post indices (0..3) a post detection may be: its own when the side is known, otherwise both posts
-/// of its goal (posts 1,2 are goal A, 3,4 goal B). Empty for the ball and robots.
+/// Post indices (0..3) a post detection may be: its own when the side is known, otherwise both
+/// posts of its goal (posts 1,2 are goal A, 3,4 goal B). Empty for the ball and robots.
 std::vector<int> PostCandidates(const Detection& detection);
 
 /// diag(range sigma^2, bearing sigma^2) with the sigmas raised to the floor; a NaN sigma stays NaN

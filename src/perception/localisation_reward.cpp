@@ -33,8 +33,8 @@ double BallUncertainty(const UncertaintyWeights& weights, const BallVariances& b
 
 double LocalisationReward(const UncertaintyWeights& weights, const PoseVariances& pose,
                           const BallVariances& ball) {
-  return 0.5 * (std::exp(-BallUncertainty(weights, ball)) +
-                std::exp(-RobotUncertainty(weights, pose)));
+  return 0.5 *
+         (std::exp(-BallUncertainty(weights, ball)) + std::exp(-RobotUncertainty(weights, pose)));
 }
 
 }  // namespace headstart::perception

@@ -69,9 +69,8 @@ PoseFilter::PoseFilter(const FieldSpec& field, PoseFilterParams params, Pose2 st
     : field_(field),
       params_((ValidatePoseFilterParams(params), params)),
       ukf_(Vec3::Zero(), WidePrior(field), {2}, params.sigma_points) {
-  ukf_.SetState(PoseVector(start),
-                Diagonal3(params_.prior_sigma_xy_m, params_.prior_sigma_xy_m,
-                          params_.prior_sigma_phi_rad));
+  ukf_.SetState(PoseVector(start), Diagonal3(params_.prior_sigma_xy_m, params_.prior_sigma_xy_m,
+                                             params_.prior_sigma_phi_rad));
 }
 
 Eigen::Matrix3d PoseFilter::OdometryNoise(const Odometry& odometry, double dt_s) const {

@@ -22,16 +22,17 @@
 namespace headstart::perception {
 
 /// Noise model and priors. Odometry noise per prediction, body frame: sigma_x = k_t |dx|,
-/// sigma_y = k_t |dy|, sigma_phi = k_r |dphi| + k_rt |d|, plus a constant diffusion per sqrt(second)
-/// (sway, slips). The defaults are typical of humanoid walk odometry (10 % of the motion, as in the
-/// motion models of Thrun, Burgard & Fox, Probabilistic Robotics, ch. 5), not fitted to our sim.
+/// sigma_y = k_t |dy|, sigma_phi = k_r |dphi| + k_rt |d|, plus a constant diffusion per
+/// sqrt(second) (sway, slips). The defaults are typical of humanoid walk odometry (10 % of the
+/// motion, as in the motion models of Thrun, Burgard & Fox, Probabilistic Robotics, ch. 5), not
+/// fitted to our sim.
 struct PoseFilterParams {
-  double translation_noise_per_m = 0.10;     // k_t, m of error per m walked, per axis
-  double rotation_noise_per_rad = 0.10;      // k_r, rad of error per rad turned
-  double rotation_noise_per_m = 0.05;        // k_rt, rad of heading drift per m walked
-  double position_diffusion_m = 0.005;       // m per sqrt(s), also when standing
-  double heading_diffusion_rad = 0.005;      // rad per sqrt(s)
-  double gate = kChiSquare2Dof999;           // squared Mahalanobis distance, 2 dof
+  double translation_noise_per_m = 0.10;  // k_t, m of error per m walked, per axis
+  double rotation_noise_per_rad = 0.10;   // k_r, rad of error per rad turned
+  double rotation_noise_per_m = 0.05;     // k_rt, rad of heading drift per m walked
+  double position_diffusion_m = 0.005;    // m per sqrt(s), also when standing
+  double heading_diffusion_rad = 0.005;   // rad per sqrt(s)
+  double gate = kChiSquare2Dof999;        // squared Mahalanobis distance, 2 dof
   // Lost when a leaky count (+1 per gated sighting, -0.5 per accepted one) reaches this: a run of
   // rejections, or a rejection rate above 1/3 (a filter locked onto a wrong pose). 0 = never.
   int lost_after_rejections = 10;
@@ -39,10 +40,10 @@ struct PoseFilterParams {
   // the best one's by this margin (4: likelihood ratio e^2 ~ 7); otherwise it is ambiguous and
   // rejected. 0 takes the nearer post whenever it passes the gate.
   double association_margin = 4.0;
-  double prior_sigma_xy_m = 0.5;             // initial prior around the start pose
+  double prior_sigma_xy_m = 0.5;  // initial prior around the start pose
   double prior_sigma_phi_rad = 0.3;
-  GridLocaliserParams lost_grid;             // the grid that carries a lost robot's belief
-  double handoff_sigma_xy_m = 0.25;          // grid estimate tight enough to hand to the UKF
+  GridLocaliserParams lost_grid;     // the grid that carries a lost robot's belief
+  double handoff_sigma_xy_m = 0.25;  // grid estimate tight enough to hand to the UKF
   double handoff_sigma_phi_rad = 0.25;
   DetectionNoiseFloor noise_floor;
   SigmaPointParams sigma_points;
@@ -52,12 +53,12 @@ struct PoseFilterParams {
 void ValidatePoseFilterParams(const PoseFilterParams& params);
 
 struct PoseFilterCounters {
-  FilterCounters ukf;           // accepted, gated, non-finite sightings and automatic resets
-  int ignored_detections = 0;   // ball and robot detections
-  int rejected_odometry = 0;    // non-finite odometry readings skipped
-  int lost_resets = 0;          // automatic wide resets after lost_after_rejections gated sightings
-  int handoffs = 0;             // grid estimates handed to the UKF after a wide reset
-  int ambiguous = 0;            // side-unknown posts that fitted both posts of their goal
+  FilterCounters ukf;          // accepted, gated, non-finite sightings and automatic resets
+  int ignored_detections = 0;  // ball and robot detections
+  int rejected_odometry = 0;   // non-finite odometry readings skipped
+  int lost_resets = 0;         // automatic wide resets after lost_after_rejections gated sightings
+  int handoffs = 0;            // grid estimates handed to the UKF after a wide reset
+  int ambiguous = 0;           // side-unknown posts that fitted both posts of their goal
 };
 
 /// Outcome of one sighting; post is the index (0..3) it was associated with, -1 if none (an
@@ -114,8 +115,8 @@ class PoseFilter {
   PoseFilterCounters counters_;
   double rejection_score_ = 0.0;
   bool lost_ = false;
-  std::optional<GridLocaliser> grid_;    // built on the first wide reset
-  PoseEstimate lost_estimate_;           // the grid's estimate while lost
+  std::optional<GridLocaliser> grid_;  // built on the first wide reset
+  PoseEstimate lost_estimate_;         // the grid's estimate while lost
 };
 
 }  // namespace headstart::perception

@@ -69,8 +69,8 @@ inline constexpr double kChiSquare2Dof999 = 13.8155;
 
 class UnscentedKalmanFilter {
  public:
-  /// Starts at the prior. Throws InputError when sizes disagree, an angle index is out of range, the
-  /// prior is not finite or not SPD, or the sigma-point parameters are invalid.
+  /// Starts at the prior. Throws InputError when sizes disagree, an angle index is out of range,
+  /// the prior is not finite or not SPD, or the sigma-point parameters are invalid.
   UnscentedKalmanFilter(VecX prior_mean, MatX prior_covariance, std::vector<int> angle_components,
                         SigmaPointParams params = {});
 
@@ -86,7 +86,8 @@ class UnscentedKalmanFilter {
   /// Innovate, gate (reject when the squared Mahalanobis distance exceeds gate) and correct.
   UpdateStatus Update(const MeasurementModel& model, const VecX& z, const MatX& r,
                       double gate = kNoGate);
-  /// Corrects with an innovation computed by Innovate from the current state (for data association).
+  /// Corrects with an innovation computed by Innovate from the current state (for data
+  /// association).
   UpdateStatus Update(const Innovation& innovation, double gate = kNoGate);
 
   /// Sets the state; throws InputError when it is not finite, not SPD or of the wrong size.

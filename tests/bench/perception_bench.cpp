@@ -33,8 +33,8 @@ std::vector<Detection> PostSightings(const FieldSpec& field, const Pose2& robot,
   std::vector<Detection> table;
   for (int i = 0; i < kTable; ++i) {
     const int post = i % kPostCount;
-    table.push_back(Sighting(static_cast<ObjectId>(post), robot, field.PostPosition(post), random,
-                             side_known));
+    table.push_back(
+        Sighting(static_cast<ObjectId>(post), robot, field.PostPosition(post), random, side_known));
   }
   return table;
 }

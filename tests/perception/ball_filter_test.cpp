@@ -73,7 +73,8 @@ TEST(BallFilter, MonteCarloNeesOfARollingBallLiesInsideTheChiSquareBand) {
   const Vec4 nominal(-1.5, -0.8, 1.4, 0.5);
   const Mat4 prior = Vec4(0.1 * 0.1, 0.1 * 0.1, 0.15 * 0.15, 0.15 * 0.15).asDiagonal();
   const Pose2 robot{-2.0, -1.0, 0.5};
-  const Eigen::Matrix3d pose_cov = Eigen::Vector3d(0.05 * 0.05, 0.05 * 0.05, 0.03 * 0.03).asDiagonal();
+  const Eigen::Matrix3d pose_cov =
+      Eigen::Vector3d(0.05 * 0.05, 0.05 * 0.05, 0.03 * 0.03).asDiagonal();
   std::vector<double> nees_sum(steps, 0.0);
   double blind_growth = 0.0;
   int rolling = 0;
@@ -92,7 +93,8 @@ TEST(BallFilter, MonteCarloNeesOfARollingBallLiesInsideTheChiSquareBand) {
         // The robot's pose estimate is off by an error drawn from the covariance it reports.
         const Eigen::Vector3d pose_error = Sample<3>(pose_cov, random);
         const PoseEstimate estimate{
-            {robot.x + pose_error[0], robot.y + pose_error[1], robot.phi + pose_error[2]}, pose_cov};
+            {robot.x + pose_error[0], robot.y + pose_error[1], robot.phi + pose_error[2]},
+            pose_cov};
         filter.Update(SeeBall(robot, truth.head<2>(), random), estimate);
       }
       const Vec4 error = truth - filter.mean();

@@ -13,8 +13,9 @@
 namespace headstart::perception {
 namespace {
 
-// Two-sided 95% band of the run-averaged NEES: chi-square(runs * dof) / runs, by the Wilson-Hilferty
-// approximation (accurate to ~0.1% for the hundreds of degrees of freedom used here).
+// Two-sided 95% band of the run-averaged NEES: chi-square(runs * dof) / runs, by the
+// Wilson-Hilferty approximation (accurate to ~0.1% for the hundreds of degrees of freedom used
+// here).
 std::pair<double, double> NeesBand(int runs, int dof) {
   const double k = static_cast<double>(runs) * dof;
   const auto quantile = [k](double z) {
@@ -86,8 +87,8 @@ TEST(PoseFilter, MonteCarloNeesLiesInsideTheChiSquareBand) {
     for (int step = 0; step < steps; ++step) {
       // The robot moves by the command plus body-frame noise from the filter's own noise model.
       const Eigen::Vector3d noise = Sample(filter.OdometryNoise(command, dt), random);
-      truth = Move(truth, {command.dx_m + noise[0], command.dy_m + noise[1],
-                           command.dphi_rad + noise[2]});
+      truth = Move(truth,
+                   {command.dx_m + noise[0], command.dy_m + noise[1], command.dphi_rad + noise[2]});
       filter.Predict(command, dt);
       const std::vector<int> visible = VisiblePosts(field, truth);
       if (!visible.empty() && step % 2 == 0) {
@@ -185,6 +186,16 @@ TEST(PoseFilter, DataAssociationPicksThePostOfTheGoalThatFits) {
     const SightingResult result = filter.Update(SeePost(field, truth, post, random, false));
     EXPECT_EQ(result.status, UpdateStatus::kAccepted);
     EXPECT_EQ(result.post, post);
+  }
+  // With a heading doubt wider than the posts' angular separation both fit: ambiguous, rejected.
+  {
+    PoseFilter unsure(field);
+    unsure.Reset(truth, Eigen::Vector3d(0.05, 0.05, 0.5).asDiagonal());
+    const SightingResult result = unsure.Update(SeePost(field, truth, 0, random, false));
+    EXPECT_TRUE(result.ambiguous);
+    EXPECT_EQ(result.post, -1);
+    EXPECT_EQ(unsure.counters().ambiguous, 1);
+    EXPECT_EQ(unsure.Update(SeePost(field, truth, 0, random, true)).post, 0);
   }
   // A post of goal A seen where neither of its posts can be: rejected by the gate.
   PoseFilter filter(field);
