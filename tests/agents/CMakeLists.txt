@@ -2,5 +2,5 @@
 file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(_test ${_tests})
   get_filename_component(_name ${_test} NAME_WE)
-  headstart_add_test(${_name} SOURCES ${_test} LIBS headstart::farm)
+  headstart_add_test(agents_${_name} SOURCES ${_test} LIBS headstart::farm)
 endforeach()
