@@ -300,6 +300,9 @@ World::Impl::Impl(std::shared_ptr<const WorldSpec> world_spec, const WorldStart&
                                                     configuration.get());
   world->setGravity(btVector3(0, 0, btScalar(-physics.gravity_mps2)));
   world->getDispatchInfo().m_deterministicOverlappingPairs = true;
+  // Bullet ignores a continuous-collision hit when the step's motion into the surface is below this
+  // (default 4 cm, i.e. 9.6 m/s at 240 Hz); 1 mm lets the ball's sweep act at kicking speeds.
+  world->getDispatchInfo().m_allowedCcdPenetration = btScalar(0.001);
   btContactSolverInfo& solver_info = world->getSolverInfo();
   solver_info.m_numIterations = physics.solver_iterations;
   solver_info.m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
@@ -404,8 +407,8 @@ void World::Impl::BuildBall(const WorldStart& start) {
   ball->setActivationState(DISABLE_DEACTIVATION);
   // Continuous collision: sweep a slightly smaller sphere whenever the ball moves more than half
   // its radius in a step, so that a hard shot cannot pass a post or a wall.
-  ball->setCcdMotionThreshold(btScalar(0.5 * f.ball_radius_m));
-  ball->setCcdSweptSphereRadius(btScalar(0.9 * f.ball_radius_m));
+  ball->setCcdMotionThreshold(btScalar(0.1 * f.ball_radius_m));
+  ball->setCcdSweptSphereRadius(btScalar(0.97 * f.ball_radius_m));
   ball->setUserIndex(static_cast<int>(ObjectId::kBall));
   shapes.push_back(std::move(sphere));
   world->addRigidBody(ball.get(), kGroupBall, kMaskBall);
@@ -832,6 +835,10 @@ void World::PlaceBall3(const Vec3& position, const Vec3& velocity) {
 }
 
 bool World::present(RobotKind robot) const { return impl_->robots[static_cast<int>(robot)] != nullptr; }
+
+Eigen::Isometry3d World::BodyPose3(RobotKind robot) const {
+  return Eig(impl_->GetRobot(robot).body->getWorldTransform());
+}
 
 Eigen::Isometry3d World::CameraPose(RobotKind robot) const {
   return impl_->CameraPose(impl_->GetRobot(robot));

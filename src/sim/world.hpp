@@ -125,6 +125,8 @@ class World {
   void PlaceBall3(const Vec3& position, const Vec3& velocity = Vec3::Zero());
 
   bool present(RobotKind robot) const;
+  /// The robot's root link frame (its body) in the field frame, in 3D.
+  Eigen::Isometry3d BodyPose3(RobotKind robot) const;
   /// The camera frame (x optical axis, y left, z up) in the field frame, from the head or body.
   Eigen::Isometry3d CameraPose(RobotKind robot) const;
   /// Number of physics steps taken.
