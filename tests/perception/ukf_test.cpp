@@ -16,29 +16,31 @@ namespace {
 // that mixes position and velocity: the UKF must reproduce the exact Kalman filter here.
 struct LinearModel {
   double dt = 0.1;
-  MatX F = MatX::Identity(4, 4);
-  MatX B = MatX::Zero(4, 2);
-  MatX H = MatX::Zero(3, 4);
-  MatX Q = MatX::Zero(4, 4);
-  MatX R = MatX::Zero(3, 3);
+  MatX transition = MatX::Identity(4, 4);
+  MatX input = MatX::Zero(4, 2);
+  MatX sensor = MatX::Zero(3, 4);
+  MatX process_noise = MatX::Zero(4, 4);
+  MatX sensor_noise = MatX::Zero(3, 3);
 
   LinearModel() {
-    F(0, 2) = F(1, 3) = dt;
-    B(0, 0) = B(1, 1) = 0.5 * dt * dt;
-    B(2, 0) = B(3, 1) = dt;
-    H << 1, 0, 0, 0, 0, 1, 0, 0, 0.3, -0.2, 1.0, 0.5;
+    transition(0, 2) = transition(1, 3) = dt;
+    input(0, 0) = input(1, 1) = 0.5 * dt * dt;
+    input(2, 0) = input(3, 1) = dt;
+    sensor << 1, 0, 0, 0, 0, 1, 0, 0, 0.3, -0.2, 1.0, 0.5;
     const double q = 0.4;
-    Q(0, 0) = Q(1, 1) = q * dt * dt * dt / 3;
-    Q(2, 2) = Q(3, 3) = q * dt;
-    Q(0, 2) = Q(2, 0) = Q(1, 3) = Q(3, 1) = q * dt * dt / 2;
-    R.diagonal() << 0.04, 0.09, 0.01;
-    R(0, 1) = R(1, 0) = 0.01;
+    process_noise(0, 0) = process_noise(1, 1) = q * dt * dt * dt / 3;
+    process_noise(2, 2) = process_noise(3, 3) = q * dt;
+    process_noise(0, 2) = process_noise(2, 0) = process_noise(1, 3) = process_noise(3, 1) =
+        q * dt * dt / 2;
+    sensor_noise.diagonal() << 0.04, 0.09, 0.01;
+    sensor_noise(0, 1) = sensor_noise(1, 0) = 0.01;
   }
   ProcessFunction Process() const {
-    return [this](const VecX& x, const VecX& u, double) -> VecX { return F * x + B * u; };
+    return
+        [this](const VecX& x, const VecX& u, double) -> VecX { return transition * x + input * u; };
   }
   MeasurementModel Measurement() const {
-    return {3, {}, [this](const VecX& x) -> VecX { return H * x; }};
+    return {3, {}, [this](const VecX& x) -> VecX { return sensor * x; }};
   }
 };
 
@@ -71,19 +73,19 @@ TEST_P(UkfLinear, EqualsTheExactKalmanFilterOnALinearGaussianModel) {
   double worst_mean = 0.0, worst_cov = 0.0;
   for (int step = 0; step < 300; ++step) {
     const VecX u = Draw(random, 2, 1.0);
-    ukf.Predict(f, u, model.dt, model.Q);
-    x = model.F * x + model.B * u;
-    p = model.F * p * model.F.transpose() + model.Q;
+    ukf.Predict(f, u, model.dt, model.process_noise);
+    x = model.transition * x + model.input * u;
+    p = model.transition * p * model.transition.transpose() + model.process_noise;
     worst_mean = std::max(worst_mean, (ukf.mean() - x).cwiseAbs().maxCoeff());
     worst_cov = std::max(worst_cov, (ukf.covariance() - p).cwiseAbs().maxCoeff());
 
     if (step % 3 != 2) {  // not every step, so the filters also predict twice in a row
-      const VecX z = model.H * x + Draw(random, 3, 0.2);
-      ASSERT_EQ(ukf.Update(h, z, model.R), UpdateStatus::kAccepted);
-      const MatX s = model.H * p * model.H.transpose() + model.R;
-      const MatX k = p * model.H.transpose() * s.inverse();
-      x = x + k * (z - model.H * x);
-      p = (MatX::Identity(4, 4) - k * model.H) * p;
+      const VecX z = model.sensor * x + Draw(random, 3, 0.2);
+      ASSERT_EQ(ukf.Update(h, z, model.sensor_noise), UpdateStatus::kAccepted);
+      const MatX s = model.sensor * p * model.sensor.transpose() + model.sensor_noise;
+      const MatX k = p * model.sensor.transpose() * s.inverse();
+      x = x + k * (z - model.sensor * x);
+      p = (MatX::Identity(4, 4) - k * model.sensor) * p;
       worst_mean = std::max(worst_mean, (ukf.mean() - x).cwiseAbs().maxCoeff());
       worst_cov = std::max(worst_cov, (ukf.covariance() - p).cwiseAbs().maxCoeff());
     }
@@ -104,9 +106,9 @@ TEST(Ukf, NanMeasurementIsRejectedWithoutTouchingTheState) {
   UnscentedKalmanFilter ukf(VecX::Zero(4), MatX::Identity(4, 4), {});
   const VecX mean = ukf.mean();
   const MatX cov = ukf.covariance();
-  EXPECT_EQ(ukf.Update(model.Measurement(), Eigen::Vector3d(0.1, NAN, 0.0), model.R),
+  EXPECT_EQ(ukf.Update(model.Measurement(), Eigen::Vector3d(0.1, NAN, 0.0), model.sensor_noise),
             UpdateStatus::kRejectedNonFinite);
-  MatX bad_noise = model.R;
+  MatX bad_noise = model.sensor_noise;
   bad_noise(1, 1) = INFINITY;
   EXPECT_EQ(ukf.Update(model.Measurement(), Eigen::Vector3d(0.1, 0.2, 0.0), bad_noise),
             UpdateStatus::kRejectedNonFinite);
