@@ -30,10 +30,10 @@ std::atomic<bool>& StopRequested() {
 
 namespace {
 
-volatile std::sig_atomic_t g_signals = 0;
+std::atomic<int> g_signals{0};  // lock-free, so safe to touch in a signal handler
 
 void OnStopSignal(int) {
-  if (g_signals++ > 0) _exit(kExitInterrupted);  // second signal: stop at once
+  if (g_signals.fetch_add(1) > 0) _exit(kExitInterrupted);  // second signal: stop at once
   StopRequested().store(true);
 }
 

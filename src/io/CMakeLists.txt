@@ -1,4 +1,4 @@
-add_library(headstart_io config.cpp h5.cpp)
+add_library(headstart_io config.cpp h5.cpp report.cpp)
 add_library(headstart::io ALIAS headstart_io)
 target_link_libraries(headstart_io
   PUBLIC headstart::core Eigen3::Eigen

@@ -441,6 +441,14 @@ void H5File::CreateGroup(const std::string& path) { impl_->EnsureGroup(path); }
 
 bool H5File::Exists(const std::string& path) const { return impl_->Exists(path); }
 
+bool H5File::IsGroup(const std::string& path) const {
+  if (!impl_->Exists(path)) return false;
+  H5O_info_t info{};
+  impl_->Check(H5Oget_info_by_name(impl_->file, path.c_str(), &info, H5P_DEFAULT), path,
+               "cannot look up", true);
+  return info.type == H5O_TYPE_GROUP;
+}
+
 std::vector<std::string> H5File::Children(const std::string& group) const {
   Handle opened = impl_->OpenGroup(group);
   H5G_info_t info{};

@@ -46,6 +46,8 @@ class H5File {
   // Paths are absolute inside the file ("/jobs/x/episodes"); parent groups are created as needed.
   void CreateGroup(const std::string& path);
   bool Exists(const std::string& path) const;
+  /// True for an existing group (false for a dataset or nothing).
+  bool IsGroup(const std::string& path) const;
   /// Names of the direct children of a group, sorted.
   std::vector<std::string> Children(const std::string& group) const;
 

@@ -239,7 +239,7 @@ std::string InspectResultsText(const std::string& results_path) {
       if (child == "episodes") {
         out << "    episodes: " << file.ReadTable(path).rows() << " rows\n";
       } else {
-        out << "    " << child << (file.Children(path).empty() ? "" : ": " + std::to_string(file.Children(path).size()) + " entries") << "\n";
+        out << "    " << child << (file.IsGroup(path) ? ": " + std::to_string(file.Children(path).size()) + " entries" : "") << "\n";
       }
     }
   }

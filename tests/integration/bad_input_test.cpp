@@ -49,7 +49,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"bad_threads", kOk, "--threads -3", {"--threads"}},
         BadInput{"missing_urdf", kOk + "[humanoid]\nurdf = /nonexistent/robot.urdf\n", "", {"/nonexistent/robot.urdf"}},
         BadInput{"no_task", "[run]\nseeds = 2\n", "", {"scripted.enabled"}}),
-    [](const ::testing::TestParamInfo<BadInput>& info) { return info.param.name; });
+    [](const ::testing::TestParamInfo<BadInput>& param_info) { return param_info.param.name; });
 
 }  // namespace
 }  // namespace headstart::testing

@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 TEST(RunIntegration, SmokeConfigWritesEveryJobWithItsEpisodes) {
   const fs::path out = FreshDir("smoke");
-  const CommandResult run = RunHeadstart(Config("smoke.ini") + " --quiet --out " + out.string());
+  const CommandResult run = RunHeadstart("run " + Config("smoke.ini") + " --quiet --out " + out.string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   ASSERT_TRUE(fs::exists(out / "config.ini"));
   io::H5File file((out / "results.h5").string(), io::H5File::Mode::kReadOnly);
@@ -44,8 +44,8 @@ TEST(RunIntegration, SmokeConfigWritesEveryJobWithItsEpisodes) {
 TEST(RunIntegration, ResultsAreIdenticalForOneAndTwoThreads) {
   const fs::path out = FreshDir("threads");
   const std::string config = Config("smoke.ini") + " --set scripted.episodes=2 --quiet";
-  ASSERT_EQ(RunHeadstart(config + " --threads 1 --out " + (out / "t1").string()).exit_code, 0);
-  ASSERT_EQ(RunHeadstart(config + " --threads 2 --out " + (out / "t2").string()).exit_code, 0);
+  ASSERT_EQ(RunHeadstart("run " + config + " --threads 1 --out " + (out / "t1").string()).exit_code, 0);
+  ASSERT_EQ(RunHeadstart("run " + config + " --threads 2 --out " + (out / "t2").string()).exit_code, 0);
   // h5diff compares every object and attribute; wall-clock figures live under timing groups.
   std::string excludes = " --exclude-path /timing";
   io::H5File file((out / "t1/results.h5").string(), io::H5File::Mode::kReadOnly);
@@ -58,9 +58,9 @@ TEST(RunIntegration, ResultsAreIdenticalForOneAndTwoThreads) {
 TEST(RunIntegration, AFinishedRunIsNeverOverwritten) {
   const fs::path out = FreshDir("no_overwrite");
   const std::string args = Config("smoke.ini") + " --set run.seeds=1 --set scripted.episodes=1 --quiet --out " + out.string();
-  ASSERT_EQ(RunHeadstart(args).exit_code, 0);
+  ASSERT_EQ(RunHeadstart("run " + args).exit_code, 0);
   const auto before = fs::last_write_time(out / "results.h5");
-  const CommandResult again = RunHeadstart(args);
+  const CommandResult again = RunHeadstart("run " + args);
   EXPECT_EQ(again.exit_code, 2) << again.output;
   EXPECT_NE(again.output.find("results.h5"), std::string::npos) << again.output;
   EXPECT_EQ(fs::last_write_time(out / "results.h5"), before);
@@ -68,7 +68,7 @@ TEST(RunIntegration, AFinishedRunIsNeverOverwritten) {
 
 TEST(RunIntegration, DryRunListsJobsAndRunsNothing) {
   const fs::path out = FreshDir("dry");
-  const CommandResult run = RunHeadstart(Config("smoke.ini") + " --dry-run --out " + (out / "x").string());
+  const CommandResult run = RunHeadstart("run " + Config("smoke.ini") + " --dry-run --out " + (out / "x").string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("scripted-chase-s00"), std::string::npos) << run.output;
   EXPECT_FALSE(fs::exists(out / "x"));
