@@ -51,6 +51,13 @@ void AddPhysicsKeys(io::ConfigSchema& s) {
   s.Add(io::DoubleKey("physics.ball_linear_damping", p.ball_linear_damping, "1/s", "Linear damping of the ball (air drag and carpet pile).", 0, 10));
 }
 
+void AddPerceptionKeys(io::ConfigSchema& s) {
+  const perception::UncertaintyWeights w;
+  s.Add(io::DoubleKey("perception.c_r", w.c_r, "1/m^2", "Weight of the robot position variance in the uncertainty terms and the localisation reward (eq. 2).", 0, 1e6));
+  s.Add(io::DoubleKey("perception.c_phi", w.c_phi, "1/rad^2", "Weight of the robot heading variance (eq. 2).", 0, 1e6));
+  s.Add(io::DoubleKey("perception.c_b", w.c_b, "1/m^2", "Weight of the ball position variance (eq. 2).", 0, 1e6));
+}
+
 void AddRobotKeys(io::ConfigSchema& s) {
   s.Add(io::StringKey("humanoid.urdf", "robots/kidsize.urdf", "URDF of the KidSize humanoid, relative to run.assets (or absolute)."));
   s.Add(io::StringKey("robosapien.urdf", "robots/robosapien.urdf", "URDF of the RoboSapien, relative to run.assets (or absolute)."));
@@ -107,6 +114,7 @@ const io::ConfigSchema& ExperimentSchema() {
     AddFieldKeys(s);
     AddPhysicsKeys(s);
     AddRobotKeys(s);
+    AddPerceptionKeys(s);
     for (const TaskKind& kind : TaskKinds()) kind.add_keys(s);
     return s;
   }();
@@ -132,6 +140,10 @@ std::vector<std::string> ListValue(const io::Config& config, const std::string& 
   }
   if (items.empty()) throw InputError(config.Origin(key) + ": " + key + " is empty: list at least one item");
   return items;
+}
+
+perception::UncertaintyWeights UncertaintyWeightsFrom(const io::Config& c) {
+  return {c.GetDouble("perception.c_r"), c.GetDouble("perception.c_phi"), c.GetDouble("perception.c_b")};
 }
 
 std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {

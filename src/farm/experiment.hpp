@@ -11,6 +11,7 @@
 
 #include "farm/job.hpp"
 #include "io/config.hpp"
+#include "perception/localisation_reward.hpp"
 #include "sim/world.hpp"
 
 namespace headstart::farm {
@@ -31,6 +32,9 @@ struct ExperimentSpec {
   std::int64_t total_episodes() const;
   const JobSpec* FindJob(const std::string& id) const;
 };
+
+/// The eq. 2 weights from the [perception] keys (shared by every task).
+perception::UncertaintyWeights UncertaintyWeightsFrom(const io::Config& config);
 
 /// Builds the world spec from a config (loads and validates the URDFs: InputError on a bad one).
 std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& config);

@@ -15,6 +15,7 @@ class ScriptedJob final : public Job {
     spec_.behaviour = tasks::ParseScriptedBehaviour(job.agent);
     spec_.episode_seconds = job.config->GetDouble("scripted.episode_seconds");
     spec_.decision_hz = job.config->GetDouble("scripted.decision_hz");
+    spec_.weights = UncertaintyWeightsFrom(*job.config);
   }
 
   tasks::EpisodeRecord RunEpisode(std::int64_t episode) override {

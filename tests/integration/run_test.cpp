@@ -36,6 +36,17 @@ TEST(RunIntegration, SmokeConfigWritesEveryJobWithItsEpisodes) {
     }
     const auto& diverged = std::get<std::vector<double>>(episodes.Find("diverged_count")->values);
     for (double d : diverged) EXPECT_EQ(d, 0.0);
+    // Cameras and filters ran: eq. 2 stays in [0, 1] and the humanoid's pose filter tracks the
+    // truth (it starts at the true pose and sees posts while it walks).
+    const auto& reward = std::get<std::vector<double>>(episodes.Find("localisation_reward")->values);
+    const auto& pose_error = std::get<std::vector<double>>(episodes.Find("pose_error_m")->values);
+    const auto& detections = std::get<std::vector<double>>(episodes.Find("detections_per_frame")->values);
+    for (std::size_t e = 0; e < reward.size(); ++e) {
+      EXPECT_GE(reward[e], 0.0);
+      EXPECT_LE(reward[e], 1.0);
+      EXPECT_LT(pose_error[e], 0.5) << job;
+      EXPECT_GT(detections[e], 0.0) << job;
+    }
   }
   EXPECT_TRUE(file.Exists("/summary/scripted_episodes"));
   EXPECT_EQ(file.ReadTable("/summary/scripted_episodes").rows(), 2u);
