@@ -1,5 +1,5 @@
-add_library(headstart_io config.cpp h5.cpp report.cpp)
+add_library(headstart_io config.cpp h5.cpp policy_file.cpp report.cpp)
 add_library(headstart::io ALIAS headstart_io)
 target_link_libraries(headstart_io
-  PUBLIC headstart::core Eigen3::Eigen
+  PUBLIC headstart::core headstart::learn Eigen3::Eigen
   PRIVATE Boost::program_options headstart_hdf5 headstart::warnings)

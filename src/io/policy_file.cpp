@@ -1,0 +1,750 @@
+#include "io/policy_file.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/h5.hpp"
+#include "learn/state_encoding.hpp"
+
+namespace headstart::io {
+namespace {
+
+constexpr std::array<std::uint8_t, 8> kMagic = {'H', 'S', 'P', 'O', 'L', 'I', 'C', 'Y'};
+constexpr std::size_t kHeaderBytes = 24;
+constexpr std::size_t kChecksumBytes = 8;
+constexpr std::uint32_t kKindTabular = 1, kKindFourier = 2;
+constexpr std::uint32_t kEncoderBins = 1, kEncoderSigmoid = 2, kEncoderGrowth = 3;
+constexpr std::uint32_t kSetDecoupled = 1, kSetFull = 2;
+
+// ---- writing -------------------------------------------------------------------------------
+
+class ByteWriter {
+ public:
+  void U32(std::uint32_t value) { Unsigned(value, 4); }
+  void U64(std::uint64_t value) { Unsigned(value, 8); }
+  void I64(std::int64_t value) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &value, sizeof bits);
+    U64(bits);
+  }
+  void F64(double value) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &value, sizeof bits);
+    U64(bits);
+  }
+  void Str(const std::string& text) {
+    if (text.size() > std::numeric_limits<std::uint32_t>::max()) {
+      throw InputError("policy: a string of " + std::to_string(text.size()) + " bytes is too long");
+    }
+    U32(static_cast<std::uint32_t>(text.size()));
+    bytes_.insert(bytes_.end(), text.begin(), text.end());
+  }
+  void Raw(const std::uint8_t* data, std::size_t size) { bytes_.insert(bytes_.end(), data, data + size); }
+  void PatchU64(std::size_t at, std::uint64_t value) {
+    for (int i = 0; i < 8; ++i) bytes_[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(value >> (8 * i));
+  }
+  std::vector<std::uint8_t>& bytes() { return bytes_; }
+
+ private:
+  void Unsigned(std::uint64_t value, int count) {
+    for (int i = 0; i < count; ++i) bytes_.push_back(static_cast<std::uint8_t>(value >> (8 * i)));
+  }
+  std::vector<std::uint8_t> bytes_;
+};
+
+void CheckFinite(const MatX& values, const std::string& what) {
+  for (Eigen::Index r = 0; r < values.rows(); ++r) {
+    for (Eigen::Index c = 0; c < values.cols(); ++c) {
+      if (!std::isfinite(values(r, c))) {
+        throw InputError(what + "(" + std::to_string(r) + ", " + std::to_string(c) + ") is not finite");
+      }
+    }
+  }
+}
+
+std::uint32_t Count32(std::size_t count, const std::string& what) {
+  if (count > std::numeric_limits<std::uint32_t>::max()) throw InputError("policy: too many " + what);
+  return static_cast<std::uint32_t>(count);
+}
+
+// Checks a policy as the farm would build it (learn's own validations plus shapes and values).
+void ValidatePolicy(const PolicyData& p) {
+  if (p.actions.empty()) throw InputError("policy: needs at least one action");
+  for (const auto& name : p.actions) {
+    if (name.empty()) throw InputError("policy: action names must not be empty");
+  }
+  const learn::ParsedEncoding& e = p.encoding;
+  const std::size_t dims = p.kind == PolicyData::Kind::kTabular ? e.bins.size() : e.squashes.size();
+  if (dims == 0) throw InputError("policy: the state encoding has no dimension of the right kind");
+  if ((p.kind == PolicyData::Kind::kTabular ? e.squashes.size() : e.bins.size()) != 0) {
+    throw InputError(std::string("policy: a ") + (p.kind == PolicyData::Kind::kTabular ? "tabular" : "Fourier") +
+                     " policy needs " + (p.kind == PolicyData::Kind::kTabular ? "bins" : "sigmoid/growth") +
+                     " encoders only");
+  }
+  if (e.names.size() != dims) {
+    throw InputError("policy: " + std::to_string(e.names.size()) + " dimension names for " +
+                     std::to_string(dims) + " dimensions");
+  }
+  for (const auto& name : e.names) {
+    if (name.empty()) throw InputError("policy: dimension names must not be empty");
+  }
+  const auto actions = static_cast<Eigen::Index>(p.actions.size());
+  if (p.kind == PolicyData::Kind::kTabular) {
+    const learn::TabularEncoding encoding(e.bins);
+    if (p.q.rows() != encoding.states() || p.q.cols() != actions) {
+      throw InputError("policy: Q table is " + std::to_string(p.q.rows()) + " x " + std::to_string(p.q.cols()) +
+                       ", the encoding and actions need " + std::to_string(encoding.states()) + " x " +
+                       std::to_string(actions));
+    }
+    CheckFinite(p.q, "policy: Q");
+    if (p.visits.size() != static_cast<std::size_t>(encoding.states())) {
+      throw InputError("policy: " + std::to_string(p.visits.size()) + " visit counts for " +
+                       std::to_string(encoding.states()) + " states");
+    }
+    for (const std::int64_t v : p.visits) {
+      if (v < 0) throw InputError("policy: negative visit count");
+    }
+  } else {
+    for (const auto& s : e.squashes) s.Validate();
+    const learn::FourierBasis basis(static_cast<int>(dims), p.order, p.tau, p.basis);
+    if (p.weights.rows() != actions || p.weights.cols() != basis.size()) {
+      throw InputError("policy: Fourier weights are " + std::to_string(p.weights.rows()) + " x " +
+                       std::to_string(p.weights.cols()) + ", the actions and basis need " +
+                       std::to_string(actions) + " x " + std::to_string(basis.size()));
+    }
+    CheckFinite(p.weights, "policy: weight");
+  }
+}
+
+// ---- reading -------------------------------------------------------------------------------
+
+// Bounds-checked little-endian cursor; every failure names the source and the byte offset.
+class ByteReader {
+ public:
+  ByteReader(const std::vector<std::uint8_t>& bytes, std::size_t begin, std::size_t end, const std::string& source)
+      : bytes_(bytes), at_(begin), end_(end), source_(source) {}
+
+  std::size_t remaining() const { return end_ - at_; }
+  [[noreturn]] void Fail(const std::string& what) const {
+    throw InputError(source_ + ": " + what + " (at byte " + std::to_string(at_) + ")");
+  }
+  void Need(std::uint64_t count, const std::string& what) const {
+    if (count > remaining()) {
+      Fail("truncated or corrupt: " + what + " needs " + std::to_string(count) + " bytes, only " +
+           std::to_string(remaining()) + " remain");
+    }
+  }
+  std::uint64_t Unsigned(int count, const std::string& what) {
+    Need(static_cast<std::uint64_t>(count), what);
+    std::uint64_t value = 0;
+    for (int i = 0; i < count; ++i) value |= std::uint64_t{bytes_[at_ + static_cast<std::size_t>(i)]} << (8 * i);
+    at_ += static_cast<std::size_t>(count);
+    return value;
+  }
+  std::uint32_t U32(const std::string& what) { return static_cast<std::uint32_t>(Unsigned(4, what)); }
+  std::uint64_t U64(const std::string& what) { return Unsigned(8, what); }
+  std::int64_t I64(const std::string& what) {
+    const std::uint64_t bits = U64(what);
+    std::int64_t value = 0;
+    std::memcpy(&value, &bits, sizeof value);
+    return value;
+  }
+  double F64(const std::string& what) {
+    const std::uint64_t bits = U64(what);
+    double value = 0.0;
+    std::memcpy(&value, &bits, sizeof value);
+    if (!std::isfinite(value)) Fail(what + " is not a finite number");
+    return value;
+  }
+  std::string Str(const std::string& what) {
+    const std::uint64_t length = U32(what + " length");
+    Need(length, what);
+    const auto first = bytes_.begin() + static_cast<std::ptrdiff_t>(at_);
+    std::string text(first, first + static_cast<std::ptrdiff_t>(length));
+    at_ += static_cast<std::size_t>(length);
+    return text;
+  }
+  // A count of items of at least `bytes_each` bytes, bounded by what remains (no huge allocation).
+  std::size_t Count(std::uint64_t count, std::uint64_t bytes_each, const std::string& what) const {
+    if (bytes_each > 0 && count > remaining() / bytes_each) {
+      Fail("truncated or corrupt: " + std::to_string(count) + " " + what + " need at least " +
+           std::to_string(bytes_each) + " bytes each, only " + std::to_string(remaining()) + " remain");
+    }
+    return static_cast<std::size_t>(count);
+  }
+
+ private:
+  const std::vector<std::uint8_t>& bytes_;
+  std::size_t at_;
+  std::size_t end_;
+  const std::string& source_;
+};
+
+std::string Hex(std::uint64_t value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "0x%016llx", static_cast<unsigned long long>(value));
+  return buffer;
+}
+
+// Reruns a learn validation with the source and the field in the message.
+template <typename F>
+void Validated(const std::string& source, const std::string& what, F&& check) {
+  try {
+    check();
+  } catch (const InputError& error) {
+    throw InputError(source + ": " + what + ": " + error.what());
+  }
+}
+
+// ---- file system ---------------------------------------------------------------------------
+
+[[noreturn]] void RaiseErrno(int error_number, const std::string& what) {
+  switch (error_number) {
+    case ENOSPC: case EDQUOT: case EFBIG: case EACCES: case EPERM: case EROFS: case ENOTDIR:
+    case ENOENT: case EISDIR:
+      throw InputError(what + ": " + std::strerror(error_number));
+    default:
+      throw InternalError(what + ": " + std::strerror(error_number));
+  }
+}
+
+std::vector<std::uint8_t> ReadBytes(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a policy file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open (no such file or not readable)");
+  std::vector<std::uint8_t> bytes;
+  std::vector<char> buffer(1 << 16);
+  while (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0) {
+    bytes.insert(bytes.end(), buffer.begin(), buffer.begin() + in.gcount());
+  }
+  if (in.bad()) throw InputError(path + ": cannot read");
+  return bytes;
+}
+
+void SyncPath(const std::string& path, int flags, const std::string& what) {
+  const int descriptor = ::open(path.c_str(), flags);
+  if (descriptor < 0) RaiseErrno(errno, path + ": cannot open to sync " + what);
+  if (::fsync(descriptor) != 0) {
+    const int error_number = errno;
+    ::close(descriptor);
+    RaiseErrno(error_number, path + ": cannot sync " + what);
+  }
+  if (::close(descriptor) != 0) RaiseErrno(errno, path + ": cannot close after sync");
+}
+
+// ---- results.h5 ----------------------------------------------------------------------------
+
+bool HasAttribute(const H5File& file, const std::string& object, const std::string& name) {
+  const auto names = file.AttributeNames(object);
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+std::string StringAttribute(const H5File& file, const std::string& object, const std::string& name) {
+  const AttributeValue value = file.GetAttribute(object, name);
+  if (const auto* text = std::get_if<std::string>(&value)) return *text;
+  throw InputError(file.path() + ": " + object + " attribute " + name + " is not a string");
+}
+
+std::string OptionalString(const H5File& file, const std::string& object, const std::string& name) {
+  return HasAttribute(file, object, name) ? StringAttribute(file, object, name) : std::string();
+}
+
+double NumberAttribute(const H5File& file, const std::string& object, const std::string& name) {
+  const AttributeValue value = file.GetAttribute(object, name);
+  if (const auto* number = std::get_if<double>(&value)) return *number;
+  if (const auto* integer = std::get_if<std::int64_t>(&value)) return static_cast<double>(*integer);
+  throw InputError(file.path() + ": " + object + " attribute " + name + " is not a number");
+}
+
+std::vector<std::string> SplitActions(const std::string& text, const std::string& where) {
+  std::vector<std::string> names;
+  std::stringstream in(text);
+  for (std::string name; std::getline(in, name, ',');) {
+    const auto first = name.find_first_not_of(" \t");
+    const auto last = name.find_last_not_of(" \t");
+    name = first == std::string::npos ? std::string() : name.substr(first, last - first + 1);
+    if (name.empty()) throw InputError(where + ": empty action name in '" + text + "'");
+    names.push_back(name);
+  }
+  if (names.empty()) throw InputError(where + ": no action names");
+  return names;
+}
+
+learn::ParsedEncoding ParseEncodingAt(const H5File& file, const std::string& group) {
+  const std::string text = StringAttribute(file, group, "state_encoding");
+  try {
+    return learn::ParseEncodingText(text);
+  } catch (const InputError& error) {
+    throw InputError(file.path() + ": " + group + " attribute state_encoding: " + error.what());
+  }
+}
+
+std::string JobList(const std::vector<std::string>& jobs) {
+  constexpr std::size_t kShown = 8;
+  std::string text;
+  for (std::size_t i = 0; i < jobs.size() && i < kShown; ++i) text += (i ? ", " : "") + jobs[i];
+  if (jobs.size() > kShown) text += ", ... (" + std::to_string(jobs.size()) + " in all)";
+  return jobs.empty() ? "none" : text;
+}
+
+std::string Range(const double* values, std::size_t count) {
+  if (count == 0) return "none";
+  double low = values[0], high = values[0], sum = 0.0;
+  for (std::size_t i = 0; i < count; ++i) {
+    low = std::min(low, values[i]);
+    high = std::max(high, values[i]);
+    sum += values[i];
+  }
+  std::ostringstream out;
+  out.precision(6);
+  out << "min " << low << ", max " << high << ", mean " << sum / static_cast<double>(count);
+  return out.str();
+}
+
+std::string Number(double value) {
+  std::ostringstream out;
+  out.precision(17);
+  out << value;
+  return out.str();
+}
+
+}  // namespace
+
+std::uint64_t Fnv1a64(const std::uint8_t* data, std::size_t size) {
+  std::uint64_t hash = 0xcbf29ce484222325ULL;
+  for (std::size_t i = 0; i < size; ++i) {
+    hash ^= data[i];
+    hash *= 0x100000001b3ULL;
+  }
+  return hash;
+}
+
+std::vector<std::uint8_t> EncodePolicy(const PolicyData& p) {
+  ValidatePolicy(p);
+  const bool tabular = p.kind == PolicyData::Kind::kTabular;
+  ByteWriter out;
+  out.Raw(kMagic.data(), kMagic.size());
+  out.U32(kPolicyFormatVersion);
+  out.U32(tabular ? kKindTabular : kKindFourier);
+  out.U64(0);  // file size, patched below
+  out.Str(p.robot);
+  out.Str(p.task);
+  out.Str(p.job);
+  out.U32(Count32(p.actions.size(), "actions"));
+  for (const auto& name : p.actions) out.Str(name);
+  const std::size_t dims = p.encoding.names.size();
+  out.U32(Count32(dims, "dimensions"));
+  for (std::size_t i = 0; i < dims; ++i) {
+    out.Str(p.encoding.names[i]);
+    if (tabular) {
+      const learn::BinEncoder& bins = p.encoding.bins[i];
+      out.U32(kEncoderBins);
+      out.U32(bins.has_not_seen_bin ? 1 : 0);
+      out.U32(Count32(bins.edges.size(), "bin edges"));
+      for (const double edge : bins.edges) out.F64(edge);
+    } else {
+      const learn::SquashEncoder& s = p.encoding.squashes[i];
+      const bool sigmoid = s.kind == learn::SquashEncoder::Kind::kSigmoid;
+      out.U32(sigmoid ? kEncoderSigmoid : kEncoderGrowth);
+      out.F64(s.tau);
+      out.F64(s.a);
+      if (sigmoid) out.F64(s.b);
+    }
+  }
+  if (tabular) {
+    out.U64(static_cast<std::uint64_t>(p.q.rows()));
+    for (Eigen::Index s = 0; s < p.q.rows(); ++s) {
+      for (Eigen::Index a = 0; a < p.q.cols(); ++a) out.F64(p.q(s, a));
+    }
+    for (const std::int64_t v : p.visits) out.I64(v);
+  } else {
+    out.U32(p.basis == learn::FourierSet::kDecoupled ? kSetDecoupled : kSetFull);
+    out.U32(static_cast<std::uint32_t>(p.order));
+    out.F64(p.tau);
+    out.U64(static_cast<std::uint64_t>(p.weights.cols()));
+    for (Eigen::Index a = 0; a < p.weights.rows(); ++a) {
+      for (Eigen::Index f = 0; f < p.weights.cols(); ++f) out.F64(p.weights(a, f));
+    }
+  }
+  out.PatchU64(16, static_cast<std::uint64_t>(out.bytes().size() + kChecksumBytes));
+  out.U64(Fnv1a64(out.bytes().data(), out.bytes().size()));
+  return std::move(out.bytes());
+}
+
+PolicyData DecodePolicy(const std::vector<std::uint8_t>& bytes, const std::string& source) {
+  const std::size_t size = bytes.size();
+  if (size < kMagic.size() || !std::equal(kMagic.begin(), kMagic.end(), bytes.begin())) {
+    throw InputError(source + ": not a headstart policy file (it does not start with HSPOLICY)");
+  }
+  if (size < kHeaderBytes + kChecksumBytes) {
+    throw InputError(source + ": truncated policy file: " + std::to_string(size) +
+                     " bytes, even an empty policy has " + std::to_string(kHeaderBytes + kChecksumBytes));
+  }
+  ByteReader header(bytes, kMagic.size(), kHeaderBytes, source);
+  const std::uint32_t version = header.U32("format version");
+  if (version != kPolicyFormatVersion) {
+    throw InputError(source + ": policy format version " + std::to_string(version) +
+                     " is not supported (this build reads version " + std::to_string(kPolicyFormatVersion) + ")");
+  }
+  const std::uint32_t kind = header.U32("kind");
+  const std::uint64_t declared = header.U64("file size");
+  if (declared != size) {
+    throw InputError(source + (size < declared ? ": truncated policy file: " : ": policy file has ") +
+                     std::to_string(size) + " bytes, its header says " + std::to_string(declared) +
+                     (size < declared ? "" : " (trailing bytes after the checksum)"));
+  }
+  ByteReader tail(bytes, size - kChecksumBytes, size, source);
+  const std::uint64_t stored = tail.U64("checksum");
+  const std::uint64_t computed = Fnv1a64(bytes.data(), size - kChecksumBytes);
+  if (stored != computed) {
+    throw InputError(source + ": checksum mismatch (stored " + Hex(stored) + ", computed " + Hex(computed) +
+                     "): the file is damaged");
+  }
+  if (kind != kKindTabular && kind != kKindFourier) {
+    throw InputError(source + ": unknown policy kind " + std::to_string(kind) + " (1 = tabular, 2 = fourier)");
+  }
+  PolicyData p;
+  p.kind = kind == kKindTabular ? PolicyData::Kind::kTabular : PolicyData::Kind::kFourier;
+  const bool tabular = p.kind == PolicyData::Kind::kTabular;
+
+  ByteReader in(bytes, kHeaderBytes, size - kChecksumBytes, source);
+  p.robot = in.Str("robot");
+  p.task = in.Str("task");
+  p.job = in.Str("job id");
+  const std::size_t actions = in.Count(in.U32("action count"), 5, "action names");
+  if (actions < 1) in.Fail("a policy needs at least one action");
+  for (std::size_t a = 0; a < actions; ++a) {
+    p.actions.push_back(in.Str("action name " + std::to_string(a)));
+    if (p.actions.back().empty()) in.Fail("action name " + std::to_string(a) + " is empty");
+  }
+  const std::size_t dims = in.Count(in.U32("dimension count"), 13, "dimensions");
+  if (dims < 1) in.Fail("a policy needs at least one state dimension");
+  for (std::size_t i = 0; i < dims; ++i) {
+    const std::string where = "dimension " + std::to_string(i);
+    std::string name = in.Str(where + " name");
+    if (name.empty()) in.Fail(where + " has an empty name");
+    const std::string what = where + " ('" + name + "')";
+    p.encoding.names.push_back(std::move(name));
+    const std::uint32_t encoder = in.U32(what + " encoder");
+    if (encoder != kEncoderBins && encoder != kEncoderSigmoid && encoder != kEncoderGrowth) {
+      in.Fail(what + ": unknown encoder " + std::to_string(encoder) + " (1 = bins, 2 = sigmoid, 3 = growth)");
+    }
+    if ((encoder == kEncoderBins) != tabular) {
+      in.Fail(what + ": encoder " + std::to_string(encoder) + " does not fit a " +
+              (tabular ? "tabular" : "fourier") + " policy");
+    }
+    if (encoder == kEncoderBins) {
+      learn::BinEncoder bins;
+      const std::uint32_t not_seen = in.U32(what + " not-seen flag");
+      if (not_seen > 1) in.Fail(what + ": not-seen flag must be 0 or 1");
+      bins.has_not_seen_bin = not_seen == 1;
+      const std::size_t edges = in.Count(in.U32(what + " edge count"), 8, what + " edges");
+      for (std::size_t e = 0; e < edges; ++e) bins.edges.push_back(in.F64(what + " edge " + std::to_string(e)));
+      Validated(source, what, [&] { bins.Validate(); });
+      p.encoding.bins.push_back(std::move(bins));
+    } else {
+      learn::SquashEncoder s;
+      s.kind = encoder == kEncoderSigmoid ? learn::SquashEncoder::Kind::kSigmoid : learn::SquashEncoder::Kind::kGrowth;
+      s.tau = in.F64(what + " tau");
+      s.a = in.F64(what + " a");
+      if (encoder == kEncoderSigmoid) s.b = in.F64(what + " b");
+      Validated(source, what, [&] { s.Validate(); });
+      p.encoding.squashes.push_back(s);
+    }
+  }
+  if (tabular) {
+    int states = 0;
+    Validated(source, "state encoding", [&] { states = learn::TabularEncoding(p.encoding.bins).states(); });
+    const std::uint64_t count = in.U64("state count");
+    if (count != static_cast<std::uint64_t>(states)) {
+      in.Fail("state count " + std::to_string(count) + " does not match the encoding's " + std::to_string(states) +
+              " states");
+    }
+    in.Count(count, (actions + 1) * 8, "states");
+    p.q.resize(states, static_cast<Eigen::Index>(actions));
+    for (Eigen::Index s = 0; s < p.q.rows(); ++s) {
+      for (Eigen::Index a = 0; a < p.q.cols(); ++a) {
+        p.q(s, a) = in.F64("Q(" + std::to_string(s) + ", " + p.actions[static_cast<std::size_t>(a)] + ")");
+      }
+    }
+    p.visits.resize(static_cast<std::size_t>(states));
+    for (std::size_t s = 0; s < p.visits.size(); ++s) {
+      p.visits[s] = in.I64("visits");
+      if (p.visits[s] < 0) in.Fail("visit count of state " + std::to_string(s) + " is negative");
+    }
+  } else {
+    const std::uint32_t set = in.U32("Fourier set");
+    if (set != kSetDecoupled && set != kSetFull) {
+      in.Fail("unknown Fourier set " + std::to_string(set) + " (1 = decoupled, 2 = full)");
+    }
+    p.basis = set == kSetDecoupled ? learn::FourierSet::kDecoupled : learn::FourierSet::kFull;
+    const std::uint32_t order = in.U32("Fourier order");
+    if (order < 1 || order > static_cast<std::uint32_t>(std::numeric_limits<int>::max())) {
+      in.Fail("Fourier order " + std::to_string(order) + " is out of range");
+    }
+    p.order = static_cast<int>(order);
+    p.tau = in.F64("Fourier tau");
+    // Decoupled features m k + 1 must fit what remains before the basis is built (no huge matrix).
+    if (p.basis == learn::FourierSet::kDecoupled) {
+      in.Count(static_cast<std::uint64_t>(dims) * order + 1, 8 * actions, "features");
+    }
+    int features = 0;
+    Validated(source, "Fourier basis", [&] {
+      features = learn::FourierBasis(static_cast<int>(dims), p.order, p.tau, p.basis).size();
+    });
+    const std::uint64_t count = in.U64("feature count");
+    if (count != static_cast<std::uint64_t>(features)) {
+      in.Fail("feature count " + std::to_string(count) + " does not match the basis's " + std::to_string(features));
+    }
+    in.Count(count, 8 * actions, "features");
+    p.weights.resize(static_cast<Eigen::Index>(actions), features);
+    for (Eigen::Index a = 0; a < p.weights.rows(); ++a) {
+      for (Eigen::Index f = 0; f < p.weights.cols(); ++f) {
+        p.weights(a, f) = in.F64("weight(" + p.actions[static_cast<std::size_t>(a)] + ", " + std::to_string(f) + ")");
+      }
+    }
+  }
+  if (in.remaining() != 0) in.Fail(std::to_string(in.remaining()) + " unexpected bytes before the checksum");
+  return p;
+}
+
+bool IsPolicyFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::array<char, 8> head{};
+  if (!in.read(head.data(), static_cast<std::streamsize>(head.size()))) return false;
+  return std::equal(kMagic.begin(), kMagic.end(), head.begin(),
+                    [](std::uint8_t m, char c) { return m == static_cast<std::uint8_t>(c); });
+}
+
+PolicyData ReadPolicyFile(const std::string& path) { return DecodePolicy(ReadBytes(path), path); }
+
+void WritePolicyFile(const std::string& path, const PolicyData& policy) {
+  const std::vector<std::uint8_t> bytes = EncodePolicy(policy);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory; give a file name for the policy");
+  const std::string temp = path + ".tmp-" + std::to_string(::getpid());
+  std::string directory = std::filesystem::path(path).parent_path().string();
+  if (directory.empty()) directory = ".";
+  try {
+    const int descriptor = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (descriptor < 0) RaiseErrno(errno, path + ": cannot create " + temp);
+    std::size_t written = 0;
+    while (written < bytes.size()) {
+      const ssize_t n = ::write(descriptor, bytes.data() + written, bytes.size() - written);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        const int error_number = n < 0 ? errno : EIO;
+        ::close(descriptor);
+        RaiseErrno(error_number, path + ": cannot write " + temp);
+      }
+      written += static_cast<std::size_t>(n);
+    }
+    if (::fsync(descriptor) != 0) {
+      const int error_number = errno;
+      ::close(descriptor);
+      RaiseErrno(error_number, path + ": cannot sync " + temp);
+    }
+    if (::close(descriptor) != 0) RaiseErrno(errno, path + ": cannot close " + temp);
+    // Reading back proves the bytes on disk are a valid policy, whatever the writes reported.
+    const std::vector<std::uint8_t> check = ReadBytes(temp);
+    if (check != bytes) throw InternalError(path + ": " + temp + " does not read back as written");
+    DecodePolicy(check, temp);
+    if (std::rename(temp.c_str(), path.c_str()) != 0) RaiseErrno(errno, path + ": cannot rename " + temp + " over it");
+  } catch (...) {
+    ::unlink(temp.c_str());
+    throw;
+  }
+  SyncPath(directory, O_RDONLY | O_DIRECTORY, "directory");
+}
+
+PolicyData PolicyFromResults(const std::string& results_path, const std::string& job) {
+  const H5File file(results_path, H5File::Mode::kReadOnly);
+  if (!file.IsGroup("/jobs")) throw InputError(results_path + ": not a headstart results file (no /jobs group)");
+  const std::vector<std::string> jobs = file.Children("/jobs");
+  const std::string group = "/jobs/" + job;
+  if (job.empty() || job.find('/') != std::string::npos || job == "." || job == ".." ||
+      std::find(jobs.begin(), jobs.end(), job) == jobs.end() || !file.IsGroup(group)) {
+    throw InputError(results_path + ": no job '" + job + "'; jobs in this file: " + JobList(jobs));
+  }
+  PolicyData p;
+  p.job = job;
+  p.task = OptionalString(file, group, "task");
+  p.robot = OptionalString(file, group, "robot");
+  const std::string where = results_path + ": " + group;
+  const bool has_q = file.IsGroup(group + "/q");
+  const bool has_fourier = file.IsGroup(group + "/fourier");
+  if (has_q && has_fourier) throw InputError(where + " holds both q and fourier values; cannot tell which to export");
+  if (!has_q && !has_fourier) {
+    const std::string agent = OptionalString(file, group, "agent");
+    std::string holds;
+    for (const auto& child : file.Children(group)) holds += (holds.empty() ? "" : ", ") + child;
+    throw InputError("job '" + job + "' in " + results_path + " has no learned values to export (no q or fourier group" +
+                     (agent.empty() ? "" : "; agent " + agent) + "); it holds: " + (holds.empty() ? "nothing" : holds));
+  }
+  const std::string values = group + (has_q ? "/q" : "/fourier");
+  p.actions = SplitActions(StringAttribute(file, values, "actions"), where + (has_q ? "/q" : "/fourier") + " attribute actions");
+  p.encoding = ParseEncodingAt(file, values);
+  const auto actions = static_cast<Eigen::Index>(p.actions.size());
+  if (has_q) {
+    p.kind = PolicyData::Kind::kTabular;
+    if (!p.encoding.tabular()) throw InputError(where + "/q: state_encoding has no bins lines (a tabular Q needs bins)");
+    if (HasAttribute(file, values, "robot")) p.robot = StringAttribute(file, values, "robot");
+    p.q = file.ReadMatrix(values + "/q");
+    p.visits = file.ReadInts(values + "/visits");
+    const learn::TabularEncoding encoding(p.encoding.bins);
+    if (p.q.rows() != encoding.states() || p.q.cols() != actions) {
+      throw InputError(where + "/q/q is " + std::to_string(p.q.rows()) + " x " + std::to_string(p.q.cols()) +
+                       ", but the state encoding has " + std::to_string(encoding.states()) + " states and there are " +
+                       std::to_string(actions) + " actions");
+    }
+    if (p.visits.size() != static_cast<std::size_t>(encoding.states())) {
+      throw InputError(where + "/q/visits has " + std::to_string(p.visits.size()) + " entries for " +
+                       std::to_string(encoding.states()) + " states");
+    }
+  } else {
+    p.kind = PolicyData::Kind::kFourier;
+    if (p.encoding.tabular()) {
+      throw InputError(where + "/fourier: state_encoding has bins lines (a Fourier basis needs sigmoid/growth)");
+    }
+    p.tau = NumberAttribute(file, values, "tau");
+    const double order = NumberAttribute(file, values, "order");
+    if (!(order >= 1.0 && order <= 1e6) || order != std::floor(order)) {
+      throw InputError(where + "/fourier attribute order must be a whole number >= 1, got " + Number(order));
+    }
+    p.order = static_cast<int>(order);
+    const std::string set = StringAttribute(file, values, "basis");
+    if (set != "decoupled" && set != "full") {
+      throw InputError(where + "/fourier attribute basis is '" + set + "': allowed decoupled, full");
+    }
+    p.basis = set == "decoupled" ? learn::FourierSet::kDecoupled : learn::FourierSet::kFull;
+    const auto dims = static_cast<int>(p.encoding.squashes.size());
+    const learn::FourierBasis basis = [&] {
+      try {
+        return learn::FourierBasis(dims, p.order, p.tau, p.basis);
+      } catch (const InputError& error) {
+        throw InputError(where + "/fourier: " + error.what());
+      }
+    }();
+    p.weights = file.ReadMatrix(values + "/weights");
+    const MatX coefficients = file.ReadMatrix(values + "/coefficients");
+    if (coefficients.rows() != basis.size() || coefficients.cols() != dims || coefficients != basis.coefficients()) {
+      throw InputError(where + "/fourier/coefficients (" + std::to_string(coefficients.rows()) + " x " +
+                       std::to_string(coefficients.cols()) + ") are not the " + set + " basis of order " +
+                       std::to_string(p.order) + " in " + std::to_string(dims) + " dimensions (" +
+                       std::to_string(basis.size()) + " x " + std::to_string(dims) +
+                       "), the only coefficient sets a policy file can describe");
+    }
+    if (p.weights.rows() != actions || p.weights.cols() != basis.size()) {
+      throw InputError(where + "/fourier/weights is " + std::to_string(p.weights.rows()) + " x " +
+                       std::to_string(p.weights.cols()) + ", expected " + std::to_string(actions) + " actions x " +
+                       std::to_string(basis.size()) + " features");
+    }
+  }
+  try {
+    ValidatePolicy(p);
+  } catch (const InputError& error) {
+    throw InputError(where + ": " + error.what());
+  }
+  return p;
+}
+
+void ExportPolicy(const std::string& results_path, const std::string& job, const std::string& out_path) {
+  std::error_code ec;
+  if (std::filesystem::exists(out_path, ec) && std::filesystem::equivalent(results_path, out_path, ec)) {
+    throw InputError(out_path + ": is the results file itself; choose another --out");
+  }
+  WritePolicyFile(out_path, PolicyFromResults(results_path, job));
+}
+
+std::string ExportableJobsText(const std::string& results_path) {
+  const H5File file(results_path, H5File::Mode::kReadOnly);
+  if (!file.IsGroup("/jobs")) throw InputError(results_path + ": not a headstart results file (no /jobs group)");
+  std::ostringstream out;
+  std::size_t count = 0;
+  for (const std::string& job : file.Children("/jobs")) {
+    const std::string group = "/jobs/" + job;
+    if (!file.IsGroup(group)) continue;
+    const std::string agent = OptionalString(file, group, "agent");
+    if (file.IsGroup(group + "/q") && file.Exists(group + "/q/q")) {
+      const MatX q = file.ReadMatrix(group + "/q/q");
+      out << "    " << job << ": tabular Q, " << q.rows() << " states x " << q.cols() << " actions"
+          << (agent.empty() ? "" : " (agent " + agent + ")") << "\n";
+      ++count;
+    } else if (file.IsGroup(group + "/fourier") && file.Exists(group + "/fourier/weights")) {
+      const MatX w = file.ReadMatrix(group + "/fourier/weights");
+      out << "    " << job << ": Fourier linear Q, " << w.rows() << " actions x " << w.cols() << " features"
+          << (agent.empty() ? "" : " (agent " + agent + ")") << "\n";
+      ++count;
+    }
+  }
+  if (count == 0) return "  exportable policies: none (no job holds q or fourier values)\n";
+  return "  exportable policies (headstart export " + results_path + " --job ID --out FILE.policy):\n" + out.str();
+}
+
+std::string InspectPolicyText(const std::string& path) {
+  const std::vector<std::uint8_t> bytes = ReadBytes(path);
+  const PolicyData p = DecodePolicy(bytes, path);
+  const bool tabular = p.kind == PolicyData::Kind::kTabular;
+  std::ostringstream out;
+  out << path << ": headstart policy, format version " << kPolicyFormatVersion << ", " << bytes.size()
+      << " bytes, checksum " << Hex(Fnv1a64(bytes.data(), bytes.size() - kChecksumBytes)) << " (valid)\n";
+  out << "  kind: " << (tabular ? "tabular Q with visit counts" : "Fourier linear Q") << "\n";
+  out << "  robot: " << (p.robot.empty() ? "-" : p.robot) << ", task: " << (p.task.empty() ? "-" : p.task)
+      << ", job: " << (p.job.empty() ? "-" : p.job) << "\n";
+  out << "  actions (" << p.actions.size() << "):";
+  for (const auto& name : p.actions) out << " " << name;
+  out << "\n";
+  const std::size_t dims = p.encoding.names.size();
+  out << "  state: " << dims << " raw values, in this order\n";
+  for (std::size_t i = 0; i < dims; ++i) {
+    out << "    " << p.encoding.names[i] << ": ";
+    if (tabular) {
+      const learn::BinEncoder& bins = p.encoding.bins[i];
+      out << bins.Bins() << " bins, edges";
+      for (const double edge : bins.edges) out << " " << Number(edge);
+      if (bins.has_not_seen_bin) out << ", NaN = not seen";
+    } else {
+      const learn::SquashEncoder& s = p.encoding.squashes[i];
+      if (s.kind == learn::SquashEncoder::Kind::kSigmoid) {
+        out << "sigmoid tau / (1 + exp(-a (x - b))), tau " << Number(s.tau) << ", a " << Number(s.a) << ", b "
+            << Number(s.b);
+      } else {
+        out << "growth tau (1 - exp(-a max(x, 0))), tau " << Number(s.tau) << ", a " << Number(s.a);
+      }
+    }
+    out << "\n";
+  }
+  if (tabular) {
+    std::int64_t total = 0;
+    std::size_t visited = 0;
+    for (const std::int64_t v : p.visits) {
+      total += v;
+      visited += v > 0 ? 1 : 0;
+    }
+    out << "  table: " << p.q.rows() << " states x " << p.q.cols() << " actions; Q " << Range(p.q.data(), static_cast<std::size_t>(p.q.size()))
+        << "\n";
+    out << "  visits: " << visited << " of " << p.visits.size() << " states visited, " << total << " in all\n";
+  } else {
+    out << "  basis: " << (p.basis == learn::FourierSet::kDecoupled ? "decoupled" : "full") << ", order " << p.order
+        << ", tau " << Number(p.tau) << ", " << p.weights.cols() << " features\n";
+    out << "  weights: " << p.weights.rows() << " actions x " << p.weights.cols() << " features; "
+        << Range(p.weights.data(), static_cast<std::size_t>(p.weights.size())) << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace headstart::io
