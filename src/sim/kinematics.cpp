@@ -71,13 +71,17 @@ KinematicTree::KinematicTree(const RobotModel& model) {
     }
   }
   const std::vector<double> zeros(model.joints.size(), 0.0);
-  Update(zeros);
+  Compute(zeros, true);
 }
 
-void KinematicTree::Update(std::span<const double> joint_positions) {
+void KinematicTree::Update(std::span<const double> joint_positions) { Compute(joint_positions, false); }
+
+void KinematicTree::Compute(std::span<const double> joint_positions, bool all_links) {
   HEADSTART_DEMAND(joint_positions.size() == joint_names_.size(),
                    "one position per joint is needed");
   for (const Edge& edge : order_) {
+    // Links with no revolute joint above them never move: computed once, in the constructor.
+    if (!all_links && !link_moves_[edge.child_link]) continue;
     Eigen::Isometry3d joint_in_parent = edge.origin;
     if (edge.revolute) {
       joint_in_parent.linear() =

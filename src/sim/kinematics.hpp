@@ -39,6 +39,8 @@ class KinematicTree {
   int link_count() const { return static_cast<int>(link_in_base_.size()); }
 
  private:
+  void Compute(std::span<const double> joint_positions, bool all_links);
+
   struct Edge {
     int joint, parent_link, child_link;
     bool revolute;

@@ -104,7 +104,9 @@ constexpr int kGroupGround = 1 << 1;
 constexpr int kGroupObstacle = 1 << 2;
 constexpr int kGroupBall = 1 << 3;
 constexpr int kGroupRobot = 1 << 4;
-constexpr int kMaskGround = kGroupBall | kGroupRay;
+// Camera rays run between points above the carpet, so they skip the ground plane (whose ray test
+// is the costliest of all the shapes).
+constexpr int kMaskGround = kGroupBall;
 constexpr int kMaskObstacle = kGroupBall | kGroupRobot | kGroupRay;
 constexpr int kMaskBall = kGroupGround | kGroupObstacle | kGroupRobot | kGroupRay;
 constexpr int kMaskRobot = kGroupObstacle | kGroupBall | kGroupRobot | kGroupRay;
@@ -181,6 +183,24 @@ std::unique_ptr<btCollisionShape> MakeLinkShape(const LinkModel& link) {
   return shape;
 }
 
+// A robot's compound whose local AABB is fixed once to cover every head pose: moving the head
+// then costs a few child-transform updates, not an AABB pass over every link per step.
+class RobotCompound : public btCompoundShape {
+ public:
+  explicit RobotCompound(int children) : btCompoundShape(false, children) {}
+  void FreezeAabb(const btVector3& lo, const btVector3& hi) {
+    m_localAabbMin = lo;
+    m_localAabbMax = hi;
+    frozen_ = true;
+  }
+  void recalculateLocalAabb() override {
+    if (!frozen_) btCompoundShape::recalculateLocalAabb();
+  }
+
+ private:
+  bool frozen_ = false;
+};
+
 // Closest hit along a ray, skipping one body (the observing robot sees past its own shell).
 struct RayIgnoringBody : public btCollisionWorld::ClosestRayResultCallback {
   RayIgnoringBody(const btVector3& from, const btVector3& to, const btCollisionObject* ignore)
@@ -204,7 +224,7 @@ struct World::Impl {
   struct Robot {
     RobotKind kind = RobotKind::kHumanoid;
     const RobotModel* model = nullptr;
-    std::unique_ptr<btCompoundShape> compound;
+    std::unique_ptr<RobotCompound> compound;
     std::unique_ptr<btRigidBody> body;
     std::unique_ptr<KinematicTree> tree;
     std::vector<int> child_link;      // compound child -> link index
@@ -268,6 +288,7 @@ struct World::Impl {
   void BuildField();
   void BuildBall(const WorldStart& start);
   void BuildRobot(RobotKind kind, const Pose2& pose, std::uint64_t seed);
+  void FreezeHeadSweep(Robot& r);
 
   void PlaceRobot(Robot& robot, const Pose2& pose);
   void DriveRobot(Robot& robot);
@@ -436,7 +457,7 @@ void World::Impl::BuildRobot(RobotKind kind, const Pose2& pose, std::uint64_t se
   HEADSTART_DEMAND(r.camera_link >= 0, "camera link checked by ValidateWorldSpec");
 
   // The base body is one compound of every link's collision shape in the root link's frame.
-  r.compound = std::make_unique<btCompoundShape>(false, static_cast<int>(model.links.size()));
+  r.compound = std::make_unique<RobotCompound>(static_cast<int>(model.links.size()));
   double min_z = 0.0;
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
   for (int l = 0; l < static_cast<int>(model.links.size()); ++l) {
@@ -459,6 +480,7 @@ void World::Impl::BuildRobot(RobotKind kind, const Pose2& pose, std::uint64_t se
                link.mass_kg * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
   }
   r.stance_z = -min_z + kStanceGap;
+  if (!r.moving_children.empty()) FreezeHeadSweep(r);
 
   // Upright by construction: rotation only about the vertical (angular factor 0,0,1) and no
   // vertical motion (linear factor 1,1,0) at stance height, so a robot cannot tip over, bounce or
@@ -495,6 +517,46 @@ void World::Impl::BuildRobot(RobotKind kind, const Pose2& pose, std::uint64_t se
   r.ref_x = r.x;
   r.ref_y = r.y;
   r.ref_heading = r.heading;
+}
+
+// Union of the compound's AABB over a grid of head poses (30 degree steps), padded by what a point
+// 0.15 m from the joints can swing out between grid points (2 x 0.15 (1 - cos 15 deg) < 1.5 cm);
+// then the head is put back at rest.
+void World::Impl::FreezeHeadSweep(Robot& r) {
+  const RobotModel& model = *r.model;
+  btVector3 lo, hi;
+  r.compound->getAabb(btTransform::getIdentity(), lo, hi);
+  std::vector<double> q(model.joints.size(), 0.0);
+  std::vector<int> revolute;
+  for (int j = 0; j < static_cast<int>(model.joints.size()); ++j) {
+    if (model.joints[j].type == JointModel::Type::kRevolute) revolute.push_back(j);
+  }
+  std::vector<int> grid(revolute.size(), 0);
+  const auto samples = [&](int j) {
+    const JointModel& joint = model.joints[j];
+    return 1 + static_cast<int>(std::ceil((joint.upper_rad - joint.lower_rad) / DegToRad(30.0)));
+  };
+  while (true) {
+    for (std::size_t k = 0; k < revolute.size(); ++k) {
+      const JointModel& joint = model.joints[revolute[k]];
+      q[revolute[k]] = joint.lower_rad + (joint.upper_rad - joint.lower_rad) * grid[k] / (samples(revolute[k]) - 1);
+    }
+    r.tree->Update(q);
+    for (const int child : r.moving_children) {
+      btVector3 child_lo, child_hi;
+      r.compound->getChildShape(child)->getAabb(Bt(r.tree->CollisionInBase(r.child_link[child])), child_lo,
+                                                child_hi);
+      lo.setMin(child_lo);
+      hi.setMax(child_hi);
+    }
+    std::size_t k = 0;
+    while (k < revolute.size() && ++grid[k] == samples(revolute[k])) grid[k++] = 0;
+    if (k == revolute.size()) break;
+  }
+  const btVector3 pad(0.015f, 0.015f, 0.015f);
+  r.compound->FreezeAabb(lo - pad, hi + pad);
+  std::fill(q.begin(), q.end(), 0.0);
+  r.tree->Update(q);
 }
 
 void World::Impl::PlaceRobot(Robot& r, const Pose2& pose) {

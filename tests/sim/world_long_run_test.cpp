@@ -15,7 +15,11 @@
 namespace headstart::sim {
 namespace {
 
-constexpr double kTolerance = 0.01;  // allowed penetration of any two bodies, m
+// Allowed penetration of any two bodies, m. Bullet sweeps the ball (continuous collision) against
+// static objects only: against a robot a fast ball may sink in by up to one step's travel before
+// the contact pushes it out, so that pair also allows speed x dt (no tunnelling: a robot's links
+// are thicker than that).
+constexpr double kTolerance = 0.01;
 
 struct Box {
   Eigen::Isometry3d frame;
@@ -83,6 +87,7 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
   const double hx = 0.5 * f.length_m + f.border_m, hy = 0.5 * f.width_m + f.border_m;
   Vec2 waypoint{0, 0}, last_check{0, 0};
   bool wedged = false;
+  int out_steps = 0, throw_ins = 0;
   double worst_ball_robot = 1e9, worst_ball_post = 1e9, worst_robot_robot = -1e9, worst_robot_post = 1e9;
   double worst_wall = -1e9, worst_ball_wall = -1e9;
   const int steps = static_cast<int>(180.0 / world.dt_s());
@@ -103,24 +108,42 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
                                            backing ? 0.0 : 2.0 * rb.bearing});
       world.SetHeadTarget(rb.bearing, std::atan2(0.35, std::max(rb.range, 0.1)));
     }
-    // RoboSapien: a random waypoint every 15 s, or the ball half of the time.
+    // RoboSapien: in turns of 20 s it walks into a post, at a point beyond the wall, after the ball
+    // and into the humanoid.
     {
-      if (step % static_cast<int>(15.0 / world.dt_s()) == 0) {
-        waypoint = {random.Uniform(-3.3, 3.3), random.Uniform(-2.3, 2.3)};
+      const int phase = static_cast<int>(t / 20.0) % 4;
+      if (step % static_cast<int>(20.0 / world.dt_s()) == 0) {
+        const double angle = random.Uniform(-kPi, kPi);
+        waypoint = phase == 0 ? f.PostPosition(static_cast<int>(t / 80.0) % kPostCount)
+                              : Vec2(5.0 * std::cos(angle), 5.0 * std::sin(angle));
       }
-      const Vec2 goal = (static_cast<int>(t / 30.0) % 2 == 0) ? waypoint : ball;
+      const Vec2 goal = phase < 2 ? waypoint : phase == 2 ? ball : world.RobotPose(RobotKind::kHumanoid).position();
       const RangeBearing rb = ToRangeBearing(world.RobotPose(RobotKind::kRoboSapien), goal);
       world.SetWalk(RobotKind::kRoboSapien, {rb.range > 0.5 ? 0.2 : 0.1, 0.0, std::abs(rb.bearing) > 0.4 ? rb.bearing : 0.0});
+    }
+    // The referee puts a ball that has been out (or in a goal) for a second back on a random spot,
+    // as the ball handler does in a game; robots would otherwise squeeze it into a corner.
+    out_steps = f.InsideLines(ball) ? 0 : out_steps + 1;
+    if (out_steps > static_cast<int>(1.0 / world.dt_s())) {
+      Vec2 spot;
+      do {
+        spot = {random.Uniform(-2.5, 2.5), random.Uniform(-1.7, 1.7)};
+      } while ((spot - world.RobotPose(RobotKind::kHumanoid).position()).norm() < 0.5 ||
+               (spot - world.RobotPose(RobotKind::kRoboSapien).position()).norm() < 0.5);
+      world.PlaceBall(spot);
+      out_steps = 0;
+      ++throw_ins;
     }
     // A hard kick in a random direction every 8 s (up to 4 m/s, at posts and walls alike).
     if (step % static_cast<int>(8.0 / world.dt_s()) == 0) {
       const double angle = random.Uniform(-kPi, kPi), speed = random.Uniform(1.0, 4.0);
-      world.PlaceBall(ball, speed * Vec2(std::cos(angle), std::sin(angle)));  // where it lies
+      world.PlaceBall3(world.BallPosition3(), speed * Vec3(std::cos(angle), std::sin(angle), 0.0));
     }
     world.Step();
     ASSERT_FALSE(world.stats().diverged) << "t = " << t;
 
     const Vec3 b = world.BallPosition3();
+    const double step_travel = (b.head<2>() - ball).norm();
     worst_ball_wall = std::max({worst_ball_wall, std::abs(b.x()) + r - hx, std::abs(b.y()) + r - hy});
     // Back net: the ball is in front of it or behind it, never in it.
     if (std::abs(b.y()) < 0.5 * f.goal_width_m && b.z() < f.goal_height_m) {
@@ -135,7 +158,7 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
     const std::vector<Box> s = RobotBoxes(world, RobotKind::kRoboSapien);
     for (const std::vector<Box>* boxes : {&h, &s}) {
       for (const Box& box : *boxes) {
-        worst_ball_robot = std::min(worst_ball_robot, PointToBox(box, b) - r);
+        worst_ball_robot = std::min(worst_ball_robot, PointToBox(box, b) - r + step_travel);
         for (int p = 0; p < kPostCount; ++p) {
           const Vec2 post = f.PostPosition(p);
           if ((box.frame.translation().head<2>() - post).norm() > 0.4) continue;
@@ -160,13 +183,22 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
     ASSERT_GT(worst_robot_post, -kTolerance) << "robot inside a post at t = " << t;
     ASSERT_LT(worst_robot_robot, kTolerance) << "robots inside each other at t = " << t;
     ASSERT_LT(worst_wall, kTolerance) << "a robot left the carpet at t = " << t;
-    ASSERT_LT(worst_ball_wall, kTolerance) << "the ball went into a wall or net at t = " << t;
+    ASSERT_LT(worst_ball_wall, kTolerance) << "the ball went into a wall or net at t = " << t << " ball " << b.transpose() << " v " << world.BallVelocity().transpose() << " h " << world.RobotPose(RobotKind::kHumanoid).position().transpose() << " s " << world.RobotPose(RobotKind::kRoboSapien).position().transpose();
   }
   EXPECT_EQ(world.stats().tip_overs, 0);
   EXPECT_GT(world.RobotUpAxis(RobotKind::kHumanoid).z(), 0.999);
   EXPECT_GT(world.stats().humanoid_walked_m, 10.0);
   EXPECT_GT(world.stats().robosapien_walked_m, 5.0);
   EXPECT_GT(world.stats().ball_travel_m, 20.0);
+  // The script made every kind of contact happen (within 1 cm).
+  EXPECT_LT(worst_ball_robot, kTolerance);
+  EXPECT_LT(worst_ball_post, kTolerance);
+  EXPECT_LT(worst_robot_post, kTolerance);
+  EXPECT_GT(worst_robot_robot, -kTolerance);
+  EXPECT_GT(worst_wall, -kTolerance);
+  EXPECT_GT(worst_ball_wall, -kTolerance);
+  EXPECT_GT(throw_ins, 0);
+  RecordProperty("throw_ins", throw_ins);
   RecordProperty("worst_ball_robot_gap_mm", std::to_string(1000 * worst_ball_robot));
   RecordProperty("worst_ball_post_gap_mm", std::to_string(1000 * worst_ball_post));
   RecordProperty("worst_robot_post_gap_mm", std::to_string(1000 * worst_robot_post));
