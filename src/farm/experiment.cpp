@@ -51,6 +51,11 @@ void AddPhysicsKeys(io::ConfigSchema& s) {
   s.Add(io::DoubleKey("physics.ball_linear_damping", p.ball_linear_damping, "1/s", "Linear damping of the ball (air drag and carpet pile).", 0, 10));
 }
 
+void AddCheckpointKeys(io::ConfigSchema& s) {
+  s.Add(io::IntKey("checkpoint.episodes", 20, "1", "A job writes its checkpoint (DIR/jobs/ID.h5) after this many episodes.", 1, 1e9));
+  s.Add(io::DoubleKey("checkpoint.seconds", 60, "s", "... or after this much wall-clock time, whichever comes first.", 0.1, 86400));
+}
+
 void AddPerceptionKeys(io::ConfigSchema& s) {
   const perception::UncertaintyWeights w;
   s.Add(io::DoubleKey("perception.c_r", w.c_r, "1/m^2", "Weight of the robot position variance in the uncertainty terms and the localisation reward (eq. 2).", 0, 1e6));
@@ -115,6 +120,7 @@ const io::ConfigSchema& ExperimentSchema() {
     AddPhysicsKeys(s);
     AddRobotKeys(s);
     AddPerceptionKeys(s);
+    AddCheckpointKeys(s);
     for (const TaskKind& kind : TaskKinds()) kind.add_keys(s);
     return s;
   }();

@@ -42,8 +42,16 @@ io::Table EpisodesTable(const std::vector<tasks::EpisodeRecord>& episodes) {
   return table;
 }
 
+bool AffectsResults(const std::string& key) {
+  return key != "run.threads" && key.rfind("checkpoint.", 0) != 0;
+}
+
 std::string ResultsConfigText(const io::Config& config) {
-  return config.With("run.threads", "0", "results").ToIni();
+  io::Config normalised = config;
+  for (const io::KeySpec& key : ExperimentSchema().keys()) {
+    if (!AffectsResults(key.name)) normalised = normalised.With(key.name, key.default_value, "results");
+  }
+  return normalised.ToIni();
 }
 
 namespace {

@@ -30,8 +30,12 @@ void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
                       const std::vector<JobResults>& results, const std::vector<JobTiming>& timing,
                       const RunTiming& run_timing);
 
-/// The resolved config text stored in results: run.threads normalised, since it never changes
-/// results and files from different thread counts must compare equal.
+/// False for keys that never change results (run.threads, checkpoint.*): they may differ between
+/// a run and its resumption, and files from different thread counts must compare equal.
+bool AffectsResults(const std::string& key);
+
+/// The resolved config text stored in results, with the keys that do not affect results at their
+/// defaults.
 std::string ResultsConfigText(const io::Config& config);
 
 }  // namespace headstart::farm

@@ -15,6 +15,7 @@ struct RunOptions {
   bool quiet = false;      // no progress, no report
   bool resume = false;
   bool dry_run = false;    // print the jobs and an estimate, run nothing
+  std::string resume_hint; // the command that resumes this run, printed when interrupted
 };
 
 /// Exit codes of a run (design: 0 done, 2 bad input, 1 internal error, 130 interrupted).

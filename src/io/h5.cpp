@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <mutex>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -169,7 +170,17 @@ std::size_t LongestString(const std::vector<std::string>& values) {
 
 }  // namespace
 
+namespace {
+// The HDF5 library is built without thread safety: every open file holds this lock for its whole
+// life, so the farm's worker threads take turns (recursive: one thread may hold several files).
+std::recursive_mutex& LibraryMutex() {
+  static std::recursive_mutex mutex;
+  return mutex;
+}
+}  // namespace
+
 struct H5File::Impl {
+  std::unique_lock<std::recursive_mutex> library_lock{LibraryMutex()};  // first: released last
   std::string path;
   Mode mode = Mode::kReadOnly;
   hid_t file = -1;
@@ -347,6 +358,11 @@ const Column* Table::Find(const std::string& name) const {
 }
 
 H5File::H5File(const std::string& path, Mode mode) : impl_(std::make_unique<Impl>()) {
+  // HDF5 1.10 crashes in its exit handler when a file whose flush failed (a full disk) is still
+  // registered; every file is closed explicitly, so the handler is not needed. Must come before
+  // the library initialises, hence here, under the library lock, on the first open.
+  static const bool no_atexit = [] { return H5dont_atexit() >= 0; }();
+  (void)no_atexit;
   // HDF5 would print its error stack to stderr itself; our exceptions carry it instead.
   impl_->path = path;
   impl_->Check(H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr), "", "cannot silence HDF5", false);
