@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <ctime>
@@ -61,18 +63,42 @@ void WriteTextAtomically(const fs::path& path, const std::string& text) {
   if (error) throw InputError(path.string() + ": cannot write: " + error.message());
 }
 
-void PrintDryRun(const ExperimentSpec& experiment, int threads) {
-  std::printf("%-48s %-10s %-12s %-10s %6s %9s\n", "job", "task", "agent", "robot", "seed", "episodes");
-  double cost = 0;
-  for (const auto& job : experiment.jobs) {
-    std::printf("%-48s %-10s %-12s %-10s %6lld %9lld\n", job.id.c_str(), job.task.c_str(),
-                job.agent.c_str(), job.robot.c_str(), static_cast<long long>(job.seed_index),
-                static_cast<long long>(job.episodes));
-    cost += job.cost_estimate;
+// Seconds per unit of cost_estimate for each task, from timing the first episode of the task's
+// first job that needs no other job's results.
+std::map<std::string, double> MeasureCostRates(const ExperimentSpec& experiment) {
+  std::map<std::string, double> rates;
+  for (const JobSpec& job : experiment.jobs) {
+    if (rates.count(job.task) || !job.depends_on.empty() || job.episodes == 0) continue;
+    const auto start = std::chrono::steady_clock::now();
+    MakeJob(job, experiment, {})->RunEpisode(0);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    rates[job.task] = seconds / (job.cost_estimate / static_cast<double>(job.episodes));
   }
-  std::printf("%zu jobs, %lld episodes, on %d threads\n", experiment.jobs.size(),
-              static_cast<long long>(experiment.total_episodes()), threads);
-  (void)cost;
+  return rates;
+}
+
+void PrintDryRun(const ExperimentSpec& experiment, int threads) {
+  const std::map<std::string, double> rates = MeasureCostRates(experiment);
+  std::printf("%-52s %-9s %-10s %-10s %5s %9s %10s\n", "job", "task", "agent", "robot", "seed",
+              "episodes", "estimate");
+  double total = 0.0, longest = 0.0;
+  for (const auto& job : experiment.jobs) {
+    const auto rate = rates.find(job.task);
+    const double seconds = rate == rates.end() ? NAN : rate->second * job.cost_estimate;
+    if (std::isfinite(seconds)) {
+      total += seconds;
+      longest = std::max(longest, seconds);
+    }
+    std::printf("%-52s %-9s %-10s %-10s %5lld %9lld %10s\n", job.id.c_str(), job.task.c_str(),
+                job.agent.c_str(), job.robot.c_str(), static_cast<long long>(job.seed_index),
+                static_cast<long long>(job.episodes), ProgressReporter::FormatDuration(seconds).c_str());
+  }
+  // Work spread over the threads, but never shorter than the longest job.
+  const double wall = std::max(total / threads, longest);
+  std::printf("%zu jobs, %lld episodes, %d threads: about %s of work, %s wall time "
+              "(from timing one episode per task on this machine)\n",
+              experiment.jobs.size(), static_cast<long long>(experiment.total_episodes()), threads,
+              ProgressReporter::FormatDuration(total).c_str(), ProgressReporter::FormatDuration(wall).c_str());
 }
 
 }  // namespace

@@ -1,0 +1,36 @@
+// Decisions per second of a scripted job (world, cameras, filters, behaviour), one episode per
+// iteration, as the farm runs it.
+
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "sim/world.hpp"
+#include "tasks/scripted_play.hpp"
+
+namespace headstart {
+namespace {
+
+void BM_ScriptedEpisode(benchmark::State& state) {
+  const auto world = std::make_shared<const sim::WorldSpec>(
+      sim::DefaultWorldSpec(std::string(HEADSTART_SOURCE_DIR) + "/assets"));
+  tasks::ScriptedPlaySpec spec;
+  spec.behaviour = state.range(0) == 0 ? tasks::ScriptedBehaviour::kChase : tasks::ScriptedBehaviour::kWander;
+  spec.episode_seconds = 10.0;
+  std::int64_t episode = 0, decisions = 0;
+  double sim_seconds = 0.0;
+  for (auto _ : state) {
+    const tasks::EpisodeRecord record = tasks::RunScriptedEpisode(world, spec, 1, 0, episode++);
+    decisions += record.decisions;
+    sim_seconds += record.sim_seconds;
+    benchmark::DoNotOptimize(record.mean_reward);
+  }
+  state.counters["decisions/s"] = benchmark::Counter(static_cast<double>(decisions), benchmark::Counter::kIsRate);
+  state.counters["sim_s/s"] = benchmark::Counter(sim_seconds, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ScriptedEpisode)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace headstart
+
+BENCHMARK_MAIN();
