@@ -1,0 +1,52 @@
+// The head-actuation protocol end to end on a reduced config: every /summary table, the per-job
+// curves and weights, and the report beside the paper's numbers.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "cli.hpp"
+#include "io/h5.hpp"
+
+namespace headstart::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(HeadIntegration, ReducedProtocolWritesEverySummaryTable) {
+  const fs::path out = FreshDir("head");
+  const std::string sets =
+      " --set run.seeds=2 --set head.order=8 --set head.soccer_episodes=1 --set head.soccer_decisions=6"
+      " --set head.fixed_episodes=2 --set head.fixed_decisions=4 --set head.test_positions=3"
+      " --set head.test_decisions=5 --set head.wundt_calibrate=true --set head.calibration_decisions=8";
+  const CommandResult run = RunHeadstart("run " + Config("head_actuation.ini") + sets + " --quiet --out " + out.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  io::H5File file((out / "results.h5").string(), io::H5File::Mode::kReadOnly);
+  EXPECT_EQ(file.Children("/jobs").size(), 8u);  // 4 agents x 2 seeds
+  for (const char* table : {"/summary/head_episodes", "/summary/head_table2", "/summary/head_curve"}) {
+    EXPECT_TRUE(file.Exists(table)) << table;
+  }
+  EXPECT_EQ(file.ReadTable("/summary/head_table2").rows(), 4u);
+  EXPECT_EQ(file.ReadTable("/summary/head_curve").rows(), 4u * 5u);
+  const Eigen::MatrixXd curves = file.ReadMatrix("/jobs/head-rl-s00/curves/reward");
+  EXPECT_EQ(curves.rows(), 3);
+  EXPECT_EQ(curves.cols(), 5);
+  EXPECT_TRUE(file.Exists("/jobs/head-rl-s00/fourier/weights"));
+  EXPECT_EQ(file.ReadMatrix("/jobs/head-rl-s00/fourier/coefficients").rows(), 10 * 8 + 1);
+  EXPECT_EQ(std::get<std::string>(file.GetAttribute("/jobs/head-rl-s00/fourier", "actions")),
+            "post1,post2,post3,post4,ball");
+  EXPECT_NE(std::get<std::string>(file.GetAttribute("/jobs/head-rl-s00/fourier", "state_encoding")).find("priority_ball"),
+            std::string::npos);
+  EXPECT_TRUE(file.Exists("/jobs/head-combined-s01/novelty/weights"));
+  EXPECT_EQ(std::get<std::int64_t>(file.GetAttribute("/jobs/head-combined-s01/novelty", "wundt_calibrated")), 1);
+  EXPECT_FALSE(file.Exists("/jobs/head-uniform-s00/novelty"));
+
+  const CommandResult report = RunHeadstart("report " + out.string());
+  ASSERT_EQ(report.exit_code, 0) << report.output;
+  EXPECT_NE(report.output.find("Table 2"), std::string::npos) << report.output;
+  EXPECT_NE(report.output.find("paper_actions"), std::string::npos) << report.output;
+  EXPECT_NE(report.output.find("Fig. 2"), std::string::npos) << report.output;
+}
+
+}  // namespace
+}  // namespace headstart::testing
