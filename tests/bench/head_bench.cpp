@@ -1,0 +1,114 @@
+// Head actuation: decisions per second of each agent in the full task (physics, camera, filters,
+// Fourier), and the parts alone, to see where the time of a decision goes.
+
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "agents/head_agents.hpp"
+#include "tasks/head_actuation.hpp"
+
+namespace headstart {
+namespace {
+
+std::shared_ptr<const sim::WorldSpec> Spec() {
+  static const auto spec = std::make_shared<const sim::WorldSpec>(
+      sim::DefaultWorldSpec(std::string(HEADSTART_SOURCE_DIR) + "/assets"));
+  return spec;
+}
+
+constexpr int kDecisionsPerEpisode = 20;
+
+// One decision per iteration: choose, look (physics, camera, filters), learn. A fresh episode at a
+// kidnapped position every 20 decisions, as in the test; building it is not timed.
+void BM_HeadDecision(benchmark::State& state) {
+  agents::HeadAgentParams params;
+  params.kind = static_cast<agents::HeadAgentKind>(state.range(0));
+  agents::HeadAgent agent(params);
+  const tasks::HeadTaskParams task;
+  const auto positions = tasks::KidnappedPositions(Spec()->field, 1, 0, 15);
+  std::unique_ptr<tasks::HeadEpisode> episode;
+  RandomStream random(1);
+  std::int64_t decisions = 0, steps = 0, n = 0;
+  for (auto _ : state) {
+    if (n % kDecisionsPerEpisode == 0) {
+      state.PauseTiming();
+      if (episode) steps += episode->stats().physics_steps;
+      episode = std::make_unique<tasks::HeadEpisode>(Spec(), task, positions[static_cast<std::size_t>((n / kDecisionsPerEpisode) % 15)],
+                                                     static_cast<std::uint64_t>(n));
+      state.ResumeTiming();
+    }
+    const VecX s = episode->state();
+    const int a = agent.Choose(s, episode->allowed(), false, random);
+    const double r = episode->Act(a);
+    agent.Learn(s, a, r, episode->state(), episode->allowed());
+    ++decisions;
+    ++n;
+  }
+  steps += episode ? episode->stats().physics_steps : 0;
+  state.SetItemsProcessed(decisions);
+  state.counters["steps_per_decision"] = static_cast<double>(steps) / static_cast<double>(decisions);
+  state.SetLabel(agents::HeadAgentName(params.kind));
+}
+BENCHMARK(BM_HeadDecision)->DenseRange(0, 3)->ArgName("agent")->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The learning part alone (Fourier features, Q values, T' novelty and updates), no physics.
+void BM_HeadAgentOnly(benchmark::State& state) {
+  agents::HeadAgentParams params;
+  params.kind = static_cast<agents::HeadAgentKind>(state.range(0));
+  agents::HeadAgent agent(params);
+  RandomStream noise(2), random(3);
+  std::vector<VecX> states(64, VecX(10));
+  for (auto& s : states) for (int i = 0; i < 10; ++i) s[i] = noise.Uniform(0, 10);
+  const learn::ActionMask all = learn::AllowAll(5);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const VecX& s = states[k % 64];
+    const int a = agent.Choose(s, all, false, random);
+    benchmark::DoNotOptimize(agent.Learn(s, a, 0.5, states[(k + 1) % 64], all));
+    ++k;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(k));
+  state.SetLabel(agents::HeadAgentName(params.kind));
+}
+BENCHMARK(BM_HeadAgentOnly)->DenseRange(0, 3)->ArgName("agent");
+
+// One physics step of the humanoid-only world with a standing robot and a resting ball.
+void BM_HeadWorldStep(benchmark::State& state) {
+  sim::WorldStart start;
+  start.robosapien_present = state.range(0) != 0;
+  sim::World world(Spec(), start, 1);
+  for (auto _ : state) world.Step();
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_HeadWorldStep)->Arg(0)->Arg(1)->ArgName("opponent");
+
+// One camera frame (ray tests, noise) of the humanoid looking at goal B.
+void BM_HeadCapture(benchmark::State& state) {
+  sim::WorldStart start;
+  start.robosapien_present = false;
+  start.humanoid_pose = {0.0, 0.0, 0.0};
+  sim::World world(Spec(), start, 1);
+  world.SetHeadTarget(0.3, 0.1);
+  world.Advance(1.0);
+  for (auto _ : state) benchmark::DoNotOptimize(world.Capture(sim::RobotKind::kHumanoid));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_HeadCapture);
+
+// Building the fresh world and filters of one episode.
+void BM_HeadEpisodeBuild(benchmark::State& state) {
+  const tasks::HeadTaskParams task;
+  const auto positions = tasks::KidnappedPositions(Spec()->field, 1, 0, 1);
+  for (auto _ : state) {
+    tasks::HeadEpisode episode(Spec(), task, positions[0], 1);
+    benchmark::DoNotOptimize(episode.state());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_HeadEpisodeBuild)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace headstart
+
+BENCHMARK_MAIN();
