@@ -447,16 +447,8 @@ class Policy {
     }
     const std::size_t dims = in.Count(in.U32("dimension count"), 13, "dimensions");
     if (dims < 1) in.Fail("a policy needs at least one state dimension");
-    for (std::size_t i = 0; i < dims; ++i) dims_.push_back(ReadDimension(in, i));
+    for (std::size_t i = 0; i < dims; ++i) dims_.push_back(ReadDimension(in, i, kind_));
 
-    const std::string kind_name = kind_ == Kind::kTabular ? "tabular" : "fourier";
-    for (const Dimension& d : dims_) {
-      if ((d.kind == EncoderKind::kBins) != (kind_ == Kind::kTabular)) {
-        in.Fail("dimension '" + d.name + "' has a " +
-                (d.kind == EncoderKind::kBins ? "bins" : "squashing") + " encoder in a " +
-                kind_name + " policy");
-      }
-    }
     if (kind_ == Kind::kTabular) {
       std::uint64_t expected = 1;
       for (const Dimension& d : dims_) {
@@ -532,14 +524,25 @@ class Policy {
     }
   }
 
-  static Dimension ReadDimension(detail::Cursor& in, std::size_t index) {
+  static Dimension ReadDimension(detail::Cursor& in, std::size_t index, Kind policy_kind) {
     const std::string where = "dimension " + std::to_string(index);
     Dimension d;
     d.name = in.Str(where + " name");
     if (d.name.empty()) in.Fail(where + " has an empty name");
     const std::string what = where + " ('" + d.name + "')";
     const std::uint32_t kind = in.U32(what + " encoder");
-    if (kind == static_cast<std::uint32_t>(EncoderKind::kBins)) {
+    const bool bins = kind == static_cast<std::uint32_t>(EncoderKind::kBins);
+    const bool squash = kind == static_cast<std::uint32_t>(EncoderKind::kSigmoid) ||
+                        kind == static_cast<std::uint32_t>(EncoderKind::kGrowth);
+    if (!bins && !squash) {
+      in.Fail(what + ": unknown encoder " + std::to_string(kind) +
+              " (1 = bins, 2 = sigmoid, 3 = growth)");
+    }
+    if (bins != (policy_kind == Kind::kTabular)) {
+      in.Fail(what + ": a " + (bins ? "bins" : "squashing") + " encoder does not fit a " +
+              (policy_kind == Kind::kTabular ? "tabular" : "fourier") + " policy");
+    }
+    if (bins) {
       d.kind = EncoderKind::kBins;
       const std::uint32_t not_seen = in.U32(what + " not-seen flag");
       if (not_seen > 1) in.Fail(what + ": not-seen flag must be 0 or 1");
@@ -552,17 +555,13 @@ class Policy {
           in.Fail(what + ": bin edges must be strictly ascending (edge " + std::to_string(e) + ")");
         }
       }
-    } else if (kind == static_cast<std::uint32_t>(EncoderKind::kSigmoid) ||
-               kind == static_cast<std::uint32_t>(EncoderKind::kGrowth)) {
+    } else {
       d.kind = static_cast<EncoderKind>(kind);
       d.tau = in.F64(what + " tau");
       d.a = in.F64(what + " a");
       if (d.kind == EncoderKind::kSigmoid) d.b = in.F64(what + " b");
       if (!(d.tau > 0.0)) in.Fail(what + ": tau must be positive");
       if (!(d.a > 0.0)) in.Fail(what + ": a must be positive");
-    } else {
-      in.Fail(what + ": unknown encoder " + std::to_string(kind) +
-              " (1 = bins, 2 = sigmoid, 3 = growth)");
     }
     return d;
   }
