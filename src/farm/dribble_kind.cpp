@@ -1,16 +1,613 @@
-// Placeholder until the dribble task lands: declares no keys and expands no jobs.
+// The dribble task as a farm task (methods.md, method 2): expert jobs (fsm, rl) run first and
+// hand their Q-table and visit counts to the learner jobs of the same seed (scratch, qinit,
+// imitative), or a learner reads an expert from an earlier results.h5. Summaries: the learners'
+// table (episodes to 80% of the expert, final goal rate, surpassing, area under the curve), the
+// experts' evaluation and the learning curves.
 
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "agents/dribble_agents.hpp"
+#include "core/error.hpp"
+#include "farm/statistics.hpp"
 #include "farm/task_kinds.hpp"
+#include "learn/encoding_text.hpp"
 
 namespace headstart::farm {
+
+namespace {
+
+constexpr const char* kExpertStart = "dribble-expert-start";  // experts train on their own starts
+constexpr const char* kLearnerStart = "dribble-start";        // learners and expert evaluation
+
+bool IsExpertAgent(const std::string& agent) { return agent == "fsm" || agent == "rl"; }
+
+// Swept keys a kind of agent does not read: its jobs are not multiplied by them.
+const std::vector<std::string>& IgnoredKeys(const std::string& agent) {
+  static const std::vector<std::string> expert = {"dribble.beta", "dribble.expert", "dribble.expert_robot",
+                                                  "dribble.expert_file", "dribble.expert_job",
+                                                  "dribble.episodes"};
+  static const std::vector<std::string> baseline = {"dribble.beta"};
+  static const std::vector<std::string> none;
+  if (IsExpertAgent(agent)) return expert;
+  if (agent == "scratch" || agent == "qinit") return baseline;
+  return none;
+}
+
+bool Contains(const std::vector<std::string>& items, const std::string& item) {
+  return std::find(items.begin(), items.end(), item) != items.end();
+}
+
+// The same id format as ExpandTask: task-agent[-key value...]-sNN.
+std::string SanitiseForId(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_') out += c;
+    else if (c == '-') out += 'm';
+  }
+  return out;
+}
+
+std::string JobId(const std::string& agent, const std::vector<std::pair<std::string, std::string>>& point,
+                  std::int64_t seed_index) {
+  std::ostringstream id;
+  id << "dribble-" << agent;
+  for (const auto& [key, value] : point) id << "-" << key.substr(key.find('.') + 1) << SanitiseForId(value);
+  id << "-s" << (seed_index < 10 ? "0" : "") << seed_index;
+  return id.str();
+}
+
+std::vector<double> NumberList(const io::Config& c, const std::string& key, double scale) {
+  std::vector<double> values;
+  std::stringstream text(c.GetString(key));
+  std::string item;
+  while (std::getline(text, item, ',')) {
+    if (item.find_first_not_of(" \t") == std::string::npos) continue;
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || item.find_first_not_of(" \t", item.find_first_not_of(" \t") + used) != std::string::npos) {
+      throw InputError(c.Origin(key) + ": " + key + " lists '" + item + "': give comma-separated numbers");
+    }
+    values.push_back(value * scale);
+  }
+  return values;
+}
+
+tasks::DribbleSpec SpecFromConfig(const io::Config& c) {
+  tasks::DribbleSpec s;
+  s.robot = tasks::ParseDribbleRobot(c.GetString("dribble.robot"));
+  s.state_source = tasks::ParseDribbleStateSource(c.GetString("dribble.state_source"));
+  s.action_set = tasks::ParseDribbleActionSet(c.GetString("dribble.actions"));
+  s.humanoid_side_steps = c.GetBool("dribble.humanoid_side_steps");
+  s.starts = tasks::ParseDribbleStarts(c.GetString("dribble.starts"));
+  s.decision_hz = c.GetDouble("dribble.decision_hz");
+  s.macro_hz = c.GetDouble("dribble.macro_hz");
+  s.episode_seconds = c.GetDouble("dribble.episode_seconds");
+  s.goal_reward = c.GetDouble("dribble.goal_reward");
+  s.out_reward = c.GetDouble("dribble.out_reward");
+  s.shaping_weight = c.GetDouble("dribble.shaping");
+  s.gamma = c.GetDouble("dribble.gamma");
+  s.memory_s = c.GetDouble("dribble.memory");
+  s.goal_memory_s = c.GetDouble("dribble.goal_memory");
+  s.ball_memory_s = c.GetDouble("dribble.ball_memory");
+  s.humanoid_ball_tilt_rad = DegToRad(c.GetDouble("dribble.humanoid_ball_tilt"));
+  s.humanoid_goal_tilt_rad = DegToRad(c.GetDouble("dribble.humanoid_goal_tilt"));
+  s.ball_bearing_edges_rad = NumberList(c, "dribble.ball_bearing_edges", kPi / 180.0);
+  s.ball_distance_edges_m = NumberList(c, "dribble.ball_distance_edges", 1.0);
+  s.goal_bearing_edges_rad = NumberList(c, "dribble.goal_bearing_edges", kPi / 180.0);
+  if (c.GetString("dribble.goal_distance_edges").find_first_not_of(" \t") != std::string::npos) {
+    s.goal_distance_edges_m = NumberList(c, "dribble.goal_distance_edges", 1.0);
+  }
+  tasks::ValidateDribbleSpec(s);
+  return s;
+}
+
+agents::DribbleLearningParams LearningFromConfig(const io::Config& c) {
+  agents::DribbleLearningParams p;
+  p.gamma = c.GetDouble("dribble.gamma");
+  p.step_rule = c.GetString("dribble.alpha_rule") == "inverse_count" ? learn::StepRule::kInverseCount
+                                                                      : learn::StepRule::kConstant;
+  const std::int64_t decay = c.GetInt("dribble.decay_episodes");
+  p.alpha = learn::Schedule::Linear(c.GetDouble("dribble.alpha"), c.GetDouble("dribble.alpha_final"), decay);
+  p.epsilon = learn::Schedule::Linear(c.GetDouble("dribble.epsilon"), c.GetDouble("dribble.epsilon_final"), decay);
+  return p;
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : ",") + item;
+  return out;
+}
+
+double GoalRate(const std::vector<tasks::EpisodeRecord>& episodes, const std::string& phase) {
+  double goals = 0.0, count = 0.0;
+  for (const auto& e : episodes) {
+    if (e.phase != phase) continue;
+    goals += static_cast<double>(e.goals > 0);
+    count += 1.0;
+  }
+  return count > 0 ? goals / count : std::nan("");
+}
+
+// What a learner takes from its expert.
+struct ExpertData {
+  std::shared_ptr<const learn::ExpertSnapshot> snapshot;
+  double goal_rate = std::nan("");
+  std::string source;  // expert job id, or FILE:ID
+};
+
+void CheckCompatible(const std::string& what, const std::string& encoding, const std::string& actions,
+                     const tasks::DribbleEncoding& own_encoding, const std::vector<std::string>& own_actions) {
+  if (encoding != own_encoding.Text()) {
+    throw InputError(what + ": the expert's state encoding differs from this learner's (dribble.*_edges must match):\n" +
+                     encoding + "\nvs\n" + own_encoding.Text());
+  }
+  if (actions != Join(own_actions)) {
+    throw InputError(what + ": the expert's actions (" + actions + ") differ from this learner's (" +
+                     Join(own_actions) + "); dribble.actions and dribble.humanoid_side_steps must match");
+  }
+}
+
+std::string TextAttribute(const JobResults& r, const std::string& object, const std::string& name) {
+  for (const auto& [o, n, v] : r.attributes) {
+    if (o == object && n == name && std::holds_alternative<std::string>(v)) return std::get<std::string>(v);
+  }
+  return "";
+}
+
+ExpertData ExpertFromJob(const std::string& id, const FinishedJobs& finished, const tasks::DribbleEncoding& encoding,
+                         const std::vector<std::string>& actions) {
+  const auto it = finished.find(id);
+  HEADSTART_DEMAND(it != finished.end() && it->second, "expert job " + id + " has not finished");
+  const JobResults& r = *it->second;
+  const Eigen::MatrixXd* q = nullptr;
+  const std::vector<std::int64_t>* visits = nullptr;
+  for (const auto& [name, m] : r.matrices) if (name == "q/q") q = &m;
+  for (const auto& [name, v] : r.int_arrays) if (name == "q/visits") visits = &v;
+  HEADSTART_DEMAND(q && visits, "expert job " + id + " wrote no q/q and q/visits");
+  CheckCompatible("dribble.expert (job " + id + ")", TextAttribute(r, "q", "state_encoding"),
+                  TextAttribute(r, "q", "actions"), encoding, actions);
+  ExpertData data;
+  data.snapshot = std::make_shared<const learn::ExpertSnapshot>(*q, *visits);
+  data.goal_rate = GoalRate(r.episodes, "test");
+  data.source = id;
+  return data;
+}
+
+ExpertData ExpertFromFile(const io::Config& c, const tasks::DribbleEncoding& encoding,
+                          const std::vector<std::string>& actions) {
+  const std::string path = c.GetString("dribble.expert_file");
+  const std::string id = c.GetString("dribble.expert_job");
+  if (path.empty()) {
+    throw InputError(c.Origin("dribble.expert_file") + ": dribble.expert = file needs dribble.expert_file (a results.h5)");
+  }
+  std::optional<io::H5File> file;
+  try {
+    file.emplace(path, io::H5File::Mode::kReadOnly);
+  } catch (const InputError& e) {
+    throw InputError(c.Origin("dribble.expert_file") + ": dribble.expert_file = " + path + ": " + e.what());
+  }
+  const std::string group = "/jobs/" + id;
+  if (id.empty() || !file->Exists(group + "/q/q") || !file->Exists(group + "/q/visits")) {
+    throw InputError(c.Origin("dribble.expert_job") + ": dribble.expert_job = '" + id + "': " + path +
+                     " has no tabular job of that id (need " + group + "/q/q and /q/visits)");
+  }
+  const auto text = [&](const std::string& name) {
+    const io::AttributeValue v = file->GetAttribute(group + "/q", name);
+    return std::holds_alternative<std::string>(v) ? std::get<std::string>(v) : std::string();
+  };
+  CheckCompatible("dribble.expert_job = " + id, text("state_encoding"), text("actions"), encoding, actions);
+  ExpertData data;
+  data.snapshot = std::make_shared<const learn::ExpertSnapshot>(file->ReadMatrix(group + "/q/q"),
+                                                               file->ReadInts(group + "/q/visits"));
+  data.source = path + ":" + id;
+  if (file->Exists(group + "/episodes")) {
+    const io::Table table = file->ReadTable(group + "/episodes");
+    const io::Column* phase = table.Find("phase");
+    const io::Column* goals = table.Find("goals");
+    if (phase && goals) {
+      const auto& p = std::get<std::vector<std::string>>(phase->values);
+      const auto& g = std::get<std::vector<std::int64_t>>(goals->values);
+      double n = 0, k = 0;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        if (p[i] != "test") continue;
+        n += 1;
+        k += static_cast<double>(g[i] > 0);
+      }
+      if (n > 0) data.goal_rate = k / n;
+    }
+  }
+  return data;
+}
+
+class DribbleJob final : public Job {
+ public:
+  DribbleJob(const JobSpec& job, const ExperimentSpec& experiment, const FinishedJobs& finished)
+      : world_(experiment.world),
+        run_seed_(experiment.seed),
+        seed_index_(job.seed_index),
+        job_hash_(HashString(job.id)),
+        spec_(SpecFromConfig(*job.config)),
+        encoding_(spec_),
+        actions_(tasks::DribbleActionNames(spec_)) {
+    const io::Config& c = *job.config;
+    const agents::DribbleLearningParams params = LearningFromConfig(c);
+    const int states = encoding_.states();
+    const int actions = static_cast<int>(actions_.size());
+    if (IsExpertAgent(job.agent)) {
+      training_episodes_ = c.GetInt("dribble.expert_episodes");
+      if (job.agent == "fsm") {
+        agent_ = std::make_unique<agents::FsmExpert>(spec_, states, params, c.GetDouble("dribble.fsm_explore"));
+      } else {
+        agent_ = std::make_unique<agents::QLearner>(states, actions, params);
+      }
+    } else {
+      training_episodes_ = job.episodes;
+      if (job.agent == "scratch") {
+        agent_ = std::make_unique<agents::QLearner>(states, actions, params);
+      }
+      if (c.GetString("dribble.expert") == "file") {
+        expert_ = ExpertFromFile(c, encoding_, actions_);
+      } else {
+        HEADSTART_DEMAND(job.depends_on.size() == 1, "a dribble learner depends on one expert job");
+        expert_ = ExpertFromJob(job.depends_on.front(), finished, encoding_, actions_);
+      }
+      if (expert_.snapshot->states() != states || expert_.snapshot->actions() != actions) {
+        throw InputError("dribble.expert: the expert's table is " + std::to_string(expert_.snapshot->states()) +
+                         " x " + std::to_string(expert_.snapshot->actions()) + ", this learner's " +
+                         std::to_string(states) + " x " + std::to_string(actions));
+      }
+      if (job.agent == "qinit") agent_ = std::make_unique<agents::QLearner>(*expert_.snapshot, params);
+      if (job.agent == "imitative") {
+        agent_ = std::make_unique<agents::ImitativeLearner>(expert_.snapshot, c.GetDouble("dribble.beta"), params);
+      }
+    }
+    HEADSTART_DEMAND(agent_ != nullptr, "unknown dribble agent " + job.agent);
+  }
+
+  tasks::EpisodeRecord RunEpisode(std::int64_t episode) override {
+    const bool train = episode < training_episodes_;
+    const bool expert = expert_.snapshot == nullptr;
+    tasks::DribbleEpisodeSeeds seeds;
+    seeds.run_seed = run_seed_;
+    seeds.seed_index = seed_index_;
+    // Experts train on their own starts, then are evaluated greedily on the learners' starts.
+    seeds.episode = train ? episode : episode - training_episodes_;
+    seeds.start_purpose = expert && train ? kExpertStart : kLearnerStart;
+    seeds.agent_seed = DeriveSeed(run_seed_, "dribble-agent", job_hash_, static_cast<std::uint64_t>(episode));
+    agent_->SetEpisode(std::min(episode, training_episodes_));
+    agent_->SetGreedy(!train);
+    tasks::EpisodeRecord record = tasks::RunDribbleEpisode(world_, spec_, encoding_, *agent_, seeds, train);
+    record.episode = episode;
+    return record;
+  }
+
+  void CollectResults(JobResults& results) const override {
+    const learn::TabularQ& q = agent_->table();
+    results.matrices.emplace_back("q/q", q.values());
+    results.int_arrays.emplace_back("q/visits", q.state_visits());
+    results.int_arrays.emplace_back("q/pair_visits", q.pair_visits());
+    results.attributes.emplace_back("q", "state_encoding", encoding_.Text());
+    results.attributes.emplace_back("q", "actions", Join(actions_));
+    results.attributes.emplace_back("q", "robot", sim::RobotName(spec_.robot));
+    if (expert_.snapshot) {
+      results.attributes.emplace_back("", "expert", expert_.source);
+      results.attributes.emplace_back("", "expert_goal_rate", expert_.goal_rate);
+    }
+  }
+
+  void SaveState(JobState& state) const override {
+    const learn::TabularQ& q = agent_->table();
+    state.matrices.emplace_back("q", q.values());
+    state.int_arrays.emplace_back("visits", q.state_visits());
+    state.int_arrays.emplace_back("pair_visits", q.pair_visits());
+  }
+
+  void LoadState(const JobState& state) override {
+    const Eigen::MatrixXd* q = state.FindMatrix("q");
+    const std::vector<std::int64_t>* visits = state.FindInts("visits");
+    const std::vector<std::int64_t>* pairs = state.FindInts("pair_visits");
+    if (!q || !visits || !pairs) throw InputError("dribble job state: needs q, visits and pair_visits");
+    agent_->SetTable(learn::TabularQ(*q, *visits, *pairs));
+  }
+
+  const learn::ExpertSnapshot* expert() const { return expert_.snapshot.get(); }
+
+ private:
+  std::shared_ptr<const sim::WorldSpec> world_;
+  std::uint64_t run_seed_;
+  std::int64_t seed_index_;
+  std::uint64_t job_hash_;
+  tasks::DribbleSpec spec_;
+  tasks::DribbleEncoding encoding_;
+  std::vector<std::string> actions_;
+  std::int64_t training_episodes_ = 0;
+  ExpertData expert_;
+  std::unique_ptr<agents::TabularDribbleAgent> agent_;
+};
+
+void AddDribbleKeys(io::ConfigSchema& s) {
+  const tasks::DribbleSpec d;
+  s.Add(io::BoolKey("dribble.enabled", false, "Run dribble jobs: experts first, then the learners that read them."));
+  s.Add(io::StringKey("dribble.agents", "fsm,rl,scratch,qinit,imitative",
+                      "Comma-separated agents, one job each per seed: fsm and rl (experts), scratch (Q-learning), qinit (Q initialised from the expert's Qhat), imitative (lambda-mixed with the expert)."));
+  s.Add(io::StringKey("dribble.robot", "robosapien", "The dribbling robot.", {"robosapien", "humanoid"}));
+  s.Add(io::StringKey("dribble.state_source", "vision", "Where the state comes from: vision (ego memory of sightings, with not-seen bins) or localisation (the pose filter's estimate for the goal).", {"vision", "localisation"}));
+  s.Add(io::StringKey("dribble.actions", "primitive", "Action set: primitive (walk_slow, walk_fast, turn_left, turn_right, stop) or macro (behind_ball, to_goal, turn_left, turn_right).", {"primitive", "macro"}));
+  s.Add(io::BoolKey("dribble.humanoid_side_steps", false, "The humanoid's own primitive set: adds side_left and side_right (not transferable to the RoboSapien)."));
+  s.Add(io::StringKey("dribble.starts", "attacking_half", "Start states: easy (behind the ball in front of goal B), attacking_half (ball in goal B's half, robot 0.5-1.2 m from it, any heading), field.", {"easy", "attacking_half", "field"}));
+  s.Add(io::IntKey("dribble.episodes", 300, "1", "Training episodes of every learner job.", 1, 1000000));
+  s.Add(io::IntKey("dribble.expert_episodes", 400, "1", "Training episodes of an expert (the RL expert learns; the FSM collects transitions for its off-policy Qhat).", 1, 1000000));
+  s.Add(io::IntKey("dribble.eval_episodes", 50, "1", "Greedy evaluation episodes of an expert after training, on the learners' starts: the expert goal rate.", 1, 1000000));
+  s.Add(io::IntKey("dribble.block", 25, "1", "Episodes per block of the learning curves.", 1, 100000));
+  s.Add(io::DoubleKey("dribble.decision_hz", d.decision_hz, "Hz", "Decisions per simulated second.", 0.1, 60));
+  s.Add(io::DoubleKey("dribble.macro_hz", d.macro_hz, "Hz", "Controller updates inside a macro-action.", 0.5, 240));
+  s.Add(io::DoubleKey("dribble.episode_seconds", d.episode_seconds, "s", "Time limit of an episode (simulated).", 1, 3600));
+  s.Add(io::DoubleKey("dribble.goal_reward", d.goal_reward, "1", "Reward for a goal in goal B.", -1000, 1000));
+  s.Add(io::DoubleKey("dribble.out_reward", d.out_reward, "1", "Reward when the ball leaves the field or enters goal A.", -1000, 1000));
+  s.Add(io::DoubleKey("dribble.shaping", d.shaping_weight, "1/m", "Weight of potential-based ball-to-goal distance shaping (0 = goal reward only).", 0, 100));
+  s.Add(io::DoubleKey("dribble.gamma", d.gamma, "1", "Discount per decision.", 0, 1));
+  s.Add(io::DoubleKey("dribble.alpha", 0.2, "1", "Step size at episode 0 (constant rule) or unused (inverse_count).", 0.0001, 1));
+  s.Add(io::DoubleKey("dribble.alpha_final", 0.1, "1", "Step size reached after dribble.decay_episodes (linear schedule).", 0, 1));
+  s.Add(io::StringKey("dribble.alpha_rule", "constant", "Step-size rule: constant (the alpha schedule) or inverse_count (1/n(s,a)).", {"constant", "inverse_count"}));
+  s.Add(io::DoubleKey("dribble.epsilon", 0.2, "1", "Exploration rate at episode 0.", 0, 1));
+  s.Add(io::DoubleKey("dribble.epsilon_final", 0.02, "1", "Exploration rate reached after dribble.decay_episodes (linear schedule).", 0, 1));
+  s.Add(io::IntKey("dribble.decay_episodes", 200, "1", "Episodes over which alpha and epsilon move linearly to their final values.", 1, 1000000));
+  s.Add(io::DoubleKey("dribble.fsm_explore", 0.2, "1", "Probability that the FSM expert takes a uniform action while collecting transitions (so its Qhat rates the other actions too).", 0, 1));
+  s.Add(io::DoubleKey("dribble.beta", 0.5, "1", "Imitation rate beta of lambda = c/(1 + c + beta chat): how similar the learner is to its expert.", 0, 1));
+  s.Add(io::StringKey("dribble.expert", "fsm", "The learners' expert: the fsm or rl job of the same seed, or file (dribble.expert_file, dribble.expert_job).", {"fsm", "rl", "file"}));
+  s.Add(io::StringKey("dribble.expert_robot", "same", "same: the expert job of the learner's robot; other: of the other robot (needs [sweep] dribble.robot = robosapien, humanoid).", {"same", "other"}));
+  s.Add(io::StringKey("dribble.expert_file", "", "results.h5 of an earlier run holding the expert (dribble.expert = file)."));
+  s.Add(io::StringKey("dribble.expert_job", "", "Job id of the expert in dribble.expert_file."));
+  s.Add(io::DoubleKey("dribble.memory", d.memory_s, "s", "Vision: how long a ball sighting stays in the ego-centric memory.", 0.01, 600));
+  s.Add(io::DoubleKey("dribble.goal_memory", d.goal_memory_s, "s", "Vision: how long a goal-post sighting stays in the ego-centric memory.", 0.01, 600));
+  s.Add(io::DoubleKey("dribble.ball_memory", d.ball_memory_s, "s", "Localisation: how long the last ball sighting is kept.", 0.01, 600));
+  s.Add(io::DoubleKey("dribble.humanoid_ball_tilt", RadToDeg(d.humanoid_ball_tilt_rad), "deg", "Humanoid head tilt (down) while looking for the ball.", -90, 90));
+  s.Add(io::DoubleKey("dribble.humanoid_goal_tilt", RadToDeg(d.humanoid_goal_tilt_rad), "deg", "Humanoid head tilt (down) while looking for the goal.", -90, 90));
+  s.Add(io::StringKey("dribble.ball_bearing_edges", "-180,-45,-15,15,45,180", "Bin edges of the ball bearing (deg, ascending); a not-seen bin is added."));
+  s.Add(io::StringKey("dribble.ball_distance_edges", "0,0.35,1.0,20", "Bin edges of the ball distance (m, ascending); a not-seen bin is added."));
+  s.Add(io::StringKey("dribble.goal_bearing_edges", "-180,-40,-10,10,40,180", "Bin edges of the goal bearing (deg, ascending); a not-seen bin is added."));
+  s.Add(io::StringKey("dribble.goal_distance_edges", "", "Bin edges of the goal distance (m); empty leaves it out of the state."));
+}
+
+void ExpandDribble(ExperimentSpec& spec) {
+  const io::Config& c = *spec.config;
+  if (!c.GetBool("dribble.enabled")) return;
+  const std::vector<std::string> agents =
+      ListValue(c, "dribble.agents", {"fsm", "rl", "scratch", "qinit", "imitative"});
+  std::map<std::string, std::string> first_value;  // of every sweep axis
+  for (const io::SweepAxis& axis : c.sweep()) first_value[axis.key] = axis.values.front();
+
+  ExperimentSpec grid = spec;
+  grid.jobs.clear();
+  ExpandTask(grid, "dribble", agents, [](JobSpec& job) {
+    const io::Config& jc = *job.config;
+    job.robot = jc.GetString("dribble.robot");
+    job.episodes = IsExpertAgent(job.agent) ? jc.GetInt("dribble.expert_episodes") + jc.GetInt("dribble.eval_episodes")
+                                            : jc.GetInt("dribble.episodes");
+    job.cost_estimate = static_cast<double>(job.episodes) * jc.GetDouble("dribble.episode_seconds");
+  });
+  std::vector<JobSpec> experts, learners;
+  std::set<std::string> expert_ids;
+  for (JobSpec& job : grid.jobs) {
+    const std::vector<std::string>& ignored = IgnoredKeys(job.agent);
+    bool duplicate = false;
+    std::vector<std::pair<std::string, std::string>> point;
+    for (const auto& [key, value] : job.sweep_point) {
+      if (!Contains(ignored, key)) point.emplace_back(key, value);
+      else if (value != first_value[key]) duplicate = true;
+    }
+    if (duplicate) continue;
+    job.sweep_point = point;
+    job.id = JobId(job.agent, point, job.seed_index);
+    if (IsExpertAgent(job.agent)) {
+      expert_ids.insert(job.id);
+      experts.push_back(std::move(job));
+    } else {
+      learners.push_back(std::move(job));
+    }
+  }
+  for (JobSpec& job : learners) {
+    const io::Config& jc = *job.config;
+    const std::string expert = jc.GetString("dribble.expert");
+    if (expert == "file") continue;
+    std::vector<std::pair<std::string, std::string>> point;
+    bool robot_swept = false;
+    for (const auto& [key, value] : job.sweep_point) {
+      if (Contains(IgnoredKeys(expert), key)) continue;
+      std::string v = value;
+      if (key == "dribble.robot") {
+        robot_swept = true;
+        if (jc.GetString("dribble.expert_robot") == "other") v = v == "humanoid" ? "robosapien" : "humanoid";
+      }
+      point.emplace_back(key, v);
+    }
+    if (jc.GetString("dribble.expert_robot") == "other" && !robot_swept) {
+      throw InputError(jc.Origin("dribble.expert_robot") +
+                       ": dribble.expert_robot = other needs [sweep] dribble.robot = robosapien, humanoid");
+    }
+    const std::string id = JobId(expert, point, job.seed_index);
+    if (!expert_ids.count(id)) {
+      throw InputError(jc.Origin("dribble.expert") + ": dribble.expert = " + expert + " but dribble.agents (" +
+                       c.GetString("dribble.agents") + ") makes no expert job " + id +
+                       ": add " + expert + " to dribble.agents, or set dribble.expert = file");
+    }
+    job.depends_on.push_back(id);
+  }
+  for (auto& job : experts) spec.jobs.push_back(std::move(job));
+  for (auto& job : learners) spec.jobs.push_back(std::move(job));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Summaries
+
+double AttributeNumber(const JobResults& r, const std::string& name) {
+  for (const auto& [o, n, v] : r.attributes) {
+    if (o.empty() && n == name && std::holds_alternative<double>(v)) return std::get<double>(v);
+  }
+  return std::nan("");
+}
+
+std::vector<double> BlockRates(const std::vector<tasks::EpisodeRecord>& episodes, std::int64_t block) {
+  std::vector<double> rates;
+  double goals = 0.0;
+  std::int64_t n = 0;
+  for (const auto& e : episodes) {
+    if (e.phase != "train") continue;
+    goals += static_cast<double>(e.goals > 0);
+    if (++n == block) {
+      rates.push_back(goals / static_cast<double>(block));
+      goals = 0.0;
+      n = 0;
+    }
+  }
+  if (n > 0) rates.push_back(goals / static_cast<double>(n));
+  return rates;
+}
+
+void AddDribbleSummaries(const ExperimentSpec& experiment, const std::vector<JobResults>& results,
+                         std::vector<SummaryTable>& tables) {
+  std::vector<std::string> labels;
+  std::map<std::string, std::vector<std::size_t>> members;
+  for (std::size_t i = 0; i < experiment.jobs.size(); ++i) {
+    const JobSpec& job = experiment.jobs[i];
+    if (job.task != "dribble" || results[i].episodes.empty()) continue;
+    const std::string label = GroupLabel(job);
+    if (!members.count(label)) labels.push_back(label);
+    members[label].push_back(i);
+  }
+
+  // Experts: greedy evaluation goal rate.
+  SummaryTable experts;
+  experts.name = "dribble_experts";
+  experts.title = "dribble: experts' greedy goal rate on the learners' starts (mean ± 95% CI over seeds)";
+  std::vector<std::string> e_group;
+  std::vector<std::int64_t> e_seeds;
+  std::vector<double> e_mean, e_ci, t_mean, t_ci;
+  // Learners.
+  SummaryTable learners;
+  learners.name = "dribble_learners";
+  learners.title = "dribble: learners (mean ± 95% CI over seeds; episodes to 80% of the expert censored at the run's episodes)";
+  std::vector<std::string> l_group;
+  std::vector<std::int64_t> l_seeds;
+  std::map<std::string, std::vector<double>> l_cols;
+  const std::vector<std::string> figures = {"episodes_to_80pct_expert", "reached_80pct", "final_goal_rate",
+                                            "expert_goal_rate", "surpassed_expert", "auc", "expert_weight_final"};
+  // Curves.
+  SummaryTable curve;
+  curve.name = "dribble_curve";
+  curve.title = "dribble: goal rate per block of training episodes (mean ± 95% CI over seeds)";
+  std::vector<std::string> c_group;
+  std::vector<std::int64_t> c_block, c_end;
+  std::vector<double> c_mean, c_ci;
+
+  for (const std::string& label : labels) {
+    const std::vector<std::size_t>& jobs = members[label];
+    const JobSpec& first = experiment.jobs[jobs.front()];
+    const std::int64_t block = first.config->GetInt("dribble.block");
+    std::vector<std::vector<double>> rates;
+    for (const std::size_t i : jobs) rates.push_back(BlockRates(results[i].episodes, block));
+    std::size_t blocks = rates.front().size();
+    for (const auto& r : rates) blocks = std::min(blocks, r.size());
+    std::int64_t train_episodes = 0;
+    for (const auto& e : results[jobs.front()].episodes) train_episodes += e.phase == "train";
+    for (std::size_t b = 0; b < blocks; ++b) {
+      std::vector<double> values;
+      for (const auto& r : rates) values.push_back(r[b]);
+      const MeanCi stat = MeanWithCi(values);
+      c_group.push_back(label);
+      c_block.push_back(static_cast<std::int64_t>(b));
+      c_end.push_back(std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
+      c_mean.push_back(stat.mean);
+      c_ci.push_back(stat.half_width);
+    }
+    if (IsExpertAgent(first.agent)) {
+      std::vector<double> eval, train;
+      for (const std::size_t i : jobs) {
+        eval.push_back(GoalRate(results[i].episodes, "test"));
+        train.push_back(GoalRate(results[i].episodes, "train"));
+      }
+      const MeanCi e = MeanWithCi(eval), t = MeanWithCi(train);
+      e_group.push_back(label);
+      e_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
+      e_mean.push_back(e.mean);
+      e_ci.push_back(e.half_width);
+      t_mean.push_back(t.mean);
+      t_ci.push_back(t.half_width);
+      continue;
+    }
+    std::map<std::string, std::vector<double>> per_seed;
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+      const JobResults& r = results[jobs[k]];
+      const double expert = AttributeNumber(r, "expert_goal_rate");
+      const std::vector<double>& rate = rates[k];
+      double reached = std::nan("");
+      for (std::size_t b = 0; b < rate.size() && std::isnan(reached); ++b) {
+        if (rate[b] >= 0.8 * expert) reached = static_cast<double>(std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
+      }
+      // The final goal rate: the last fifth of training (at least one block).
+      std::vector<const tasks::EpisodeRecord*> train;
+      for (const auto& e : r.episodes) if (e.phase == "train") train.push_back(&e);
+      const std::size_t tail = std::max<std::size_t>(static_cast<std::size_t>(block), train.size() / 5);
+      double goals = 0.0, weight = 0.0, auc = 0.0;
+      std::size_t counted = 0;
+      for (std::size_t j = train.size() > tail ? train.size() - tail : 0; j < train.size(); ++j, ++counted) {
+        goals += static_cast<double>(train[j]->goals > 0);
+        for (const auto& [name, value] : train[j]->measurements) if (name == "expert_weight_mean") weight += value;
+      }
+      for (const auto* e : train) auc += static_cast<double>(e->goals > 0);
+      const double final_rate = counted ? goals / static_cast<double>(counted) : std::nan("");
+      per_seed["episodes_to_80pct_expert"].push_back(std::isnan(reached) ? static_cast<double>(train_episodes) : reached);
+      per_seed["reached_80pct"].push_back(std::isnan(reached) ? 0.0 : 1.0);
+      per_seed["final_goal_rate"].push_back(final_rate);
+      per_seed["expert_goal_rate"].push_back(expert);
+      per_seed["surpassed_expert"].push_back(final_rate > expert ? 1.0 : 0.0);
+      per_seed["auc"].push_back(train.empty() ? std::nan("") : auc / static_cast<double>(train.size()));
+      per_seed["expert_weight_final"].push_back(counted ? weight / static_cast<double>(counted) : std::nan(""));
+    }
+    l_group.push_back(label);
+    l_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
+    for (const std::string& f : figures) {
+      const MeanCi stat = MeanWithCi(per_seed[f]);
+      l_cols[f + "_mean"].push_back(stat.mean);
+      l_cols[f + "_ci95"].push_back(stat.half_width);
+    }
+  }
+  learners.table.columns.push_back({"group", l_group});
+  learners.table.columns.push_back({"seeds", l_seeds});
+  for (const std::string& f : figures) {
+    learners.table.columns.push_back({f + "_mean", l_cols[f + "_mean"]});
+    learners.table.columns.push_back({f + "_ci95", l_cols[f + "_ci95"]});
+  }
+  experts.table.columns = {{"group", e_group},          {"seeds", e_seeds},          {"goal_rate_mean", e_mean},
+                           {"goal_rate_ci95", e_ci},    {"train_goal_rate_mean", t_mean},
+                           {"train_goal_rate_ci95", t_ci}};
+  curve.table.columns = {{"group", c_group}, {"block", c_block},        {"episode_end", c_end},
+                         {"goal_rate_mean", c_mean}, {"goal_rate_ci95", c_ci}};
+  if (!e_group.empty()) tables.push_back(std::move(experts));
+  if (!l_group.empty()) tables.push_back(std::move(learners));
+  if (!c_group.empty()) tables.push_back(std::move(curve));
+}
+
+}  // namespace
 
 TaskKind DribbleTaskKind() {
   TaskKind kind;
   kind.name = "dribble";
-  kind.add_keys = [](io::ConfigSchema&) {};
-  kind.expand = [](ExperimentSpec&) {};
-  kind.make_job = nullptr;
-  kind.add_summaries = nullptr;
+  kind.add_keys = AddDribbleKeys;
+  kind.expand = ExpandDribble;
+  kind.make_job = [](const JobSpec& job, const ExperimentSpec& experiment, const FinishedJobs& finished) {
+    return std::unique_ptr<Job>(std::make_unique<DribbleJob>(job, experiment, finished));
+  };
+  kind.add_summaries = AddDribbleSummaries;
   return kind;
 }
 

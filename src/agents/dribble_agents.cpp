@@ -1,0 +1,87 @@
+#include "agents/dribble_agents.hpp"
+
+#include <cmath>
+#include <utility>
+
+#include "core/error.hpp"
+
+namespace headstart::agents {
+
+TabularDribbleAgent::TabularDribbleAgent(learn::TabularQ table, DribbleLearningParams params)
+    : table_(std::move(table)), params_(std::move(params)), all_(learn::AllowAll(table_.actions())) {
+  params_.alpha.Validate();
+  params_.epsilon.Validate();
+}
+
+double TabularDribbleAgent::Epsilon() const { return greedy_ ? 0.0 : params_.epsilon.Value(episode_); }
+
+void TabularDribbleAgent::Learn(const tasks::DribbleTransition& t) {
+  learn::QLearningParams q;
+  q.alpha = params_.alpha.Value(episode_);
+  q.gamma = params_.gamma;
+  q.step_rule = params_.step_rule;
+  table_.Update(t.state, t.action, t.reward, t.next_state, all_, t.terminal, q);
+}
+
+void TabularDribbleAgent::SetTable(learn::TabularQ table) {
+  if (table.states() != table_.states() || table.actions() != table_.actions()) {
+    throw InputError("dribble agent: saved table is " + std::to_string(table.states()) + " x " +
+                     std::to_string(table.actions()) + ", this job's is " + std::to_string(table_.states()) +
+                     " x " + std::to_string(table_.actions()));
+  }
+  table_ = std::move(table);
+}
+
+FsmExpert::FsmExpert(const tasks::DribbleSpec& spec, int states, DribbleLearningParams params, double explore,
+                     tasks::DribbleSkillParams skills)
+    : TabularDribbleAgent(learn::TabularQ(states, static_cast<int>(tasks::DribbleActionNames(spec).size())),
+                          std::move(params)),
+      action_set_(spec.action_set),
+      explore_(explore),
+      skills_(skills) {
+  if (!(explore >= 0.0 && explore <= 1.0)) {
+    throw InputError("dribble.fsm_explore = " + std::to_string(explore) + ": must be in [0, 1]");
+  }
+}
+
+int FsmExpert::Choose(const tasks::DribbleObservation& o) {
+  // Hysteresis: keep dribbling while the ball stays close and roughly ahead.
+  if (tasks::BehindBallFacingGoal(o, skills_)) dribbling_ = true;
+  if (dribbling_ && (!o.ball_known() || o.ball_range_m > 1.6 * skills_.near_ball_m ||
+                     std::abs(o.ball_bearing_rad) > 2.0 * skills_.aligned_rad)) {
+    dribbling_ = false;
+  }
+  if (action_set_ == tasks::DribbleActionSet::kMacro) {
+    return static_cast<int>(dribbling_ ? tasks::Macro::kToGoal : tasks::Macro::kBehindBall);
+  }
+  return static_cast<int>(dribbling_ ? tasks::ToGoalStep(o, skills_) : tasks::BehindBallStep(o, skills_));
+}
+
+int FsmExpert::Act(int /*state*/, const tasks::DribbleObservation& observation, RandomStream& random) {
+  const int chosen = Choose(observation);
+  if (!greedy_ && random.Bernoulli(explore_)) return learn::SelectUniform(all_, random);
+  return chosen;
+}
+
+QLearner::QLearner(int states, int actions, DribbleLearningParams params)
+    : TabularDribbleAgent(learn::TabularQ(states, actions), std::move(params)) {}
+
+QLearner::QLearner(const learn::ExpertSnapshot& expert, DribbleLearningParams params)
+    : TabularDribbleAgent(learn::TabularQ::InitialisedFrom(expert.values()), std::move(params)) {}
+
+int QLearner::Act(int state, const tasks::DribbleObservation&, RandomStream& random) {
+  return learn::SelectEpsilonGreedy(table_.Values(state), all_, Epsilon(), random);
+}
+
+ImitativeLearner::ImitativeLearner(std::shared_ptr<const learn::ExpertSnapshot> expert, double beta,
+                                   DribbleLearningParams params)
+    : TabularDribbleAgent(learn::TabularQ(expert ? expert->states() : 1, expert ? expert->actions() : 1),
+                          std::move(params)),
+      policy_(std::move(expert), beta) {}
+
+int ImitativeLearner::Act(int state, const tasks::DribbleObservation&, RandomStream& random) {
+  last_expert_weight_ = 1.0 - policy_.Lambda(table_, state);
+  return policy_.Select(table_, state, all_, Epsilon(), random);
+}
+
+}  // namespace headstart::agents

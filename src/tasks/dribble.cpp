@@ -1,0 +1,337 @@
+#include "tasks/dribble.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "learn/encoding_text.hpp"
+#include "tasks/dribble_perception.hpp"
+#include "tasks/dribble_skills.hpp"
+
+namespace headstart::tasks {
+
+DribbleStateSource ParseDribbleStateSource(const std::string& name) {
+  if (name == "vision") return DribbleStateSource::kVision;
+  if (name == "localisation") return DribbleStateSource::kLocalisation;
+  throw InputError("dribble.state_source = '" + name + "': allowed vision, localisation");
+}
+
+DribbleActionSet ParseDribbleActionSet(const std::string& name) {
+  if (name == "primitive") return DribbleActionSet::kPrimitive;
+  if (name == "macro") return DribbleActionSet::kMacro;
+  throw InputError("dribble.actions = '" + name + "': allowed primitive, macro");
+}
+
+DribbleStarts ParseDribbleStarts(const std::string& name) {
+  if (name == "easy") return DribbleStarts::kEasy;
+  if (name == "attacking_half") return DribbleStarts::kAttackingHalf;
+  if (name == "field") return DribbleStarts::kField;
+  throw InputError("dribble.starts = '" + name + "': allowed easy, attacking_half, field");
+}
+
+sim::RobotKind ParseDribbleRobot(const std::string& name) {
+  if (name == "robosapien") return sim::RobotKind::kRoboSapien;
+  if (name == "humanoid") return sim::RobotKind::kHumanoid;
+  throw InputError("dribble.robot = '" + name + "': allowed robosapien, humanoid");
+}
+
+Vec2 DribbleObservation::ball() const {
+  return {ball_range_m * std::cos(ball_bearing_rad), ball_range_m * std::sin(ball_bearing_rad)};
+}
+Vec2 DribbleObservation::goal() const {
+  return {goal_range_m * std::cos(goal_bearing_rad), goal_range_m * std::sin(goal_bearing_rad)};
+}
+
+namespace {
+
+learn::BinEncoder Bins(const std::vector<double>& edges, const std::string& key) {
+  learn::BinEncoder encoder{edges, true};
+  try {
+    encoder.Validate();
+  } catch (const InputError& e) {
+    throw InputError(key + ": " + e.what() + " (give at least two ascending edges)");
+  }
+  return encoder;
+}
+
+std::vector<learn::BinEncoder> DribbleBins(const DribbleSpec& spec) {
+  std::vector<learn::BinEncoder> dims = {
+      Bins(spec.ball_bearing_edges_rad, "dribble.ball_bearing_edges"),
+      Bins(spec.ball_distance_edges_m, "dribble.ball_distance_edges"),
+      Bins(spec.goal_bearing_edges_rad, "dribble.goal_bearing_edges")};
+  if (!spec.goal_distance_edges_m.empty()) {
+    dims.push_back(Bins(spec.goal_distance_edges_m, "dribble.goal_distance_edges"));
+  }
+  return dims;
+}
+
+}  // namespace
+
+DribbleEncoding::DribbleEncoding(const DribbleSpec& spec)
+    : encoding_(DribbleBins(spec)), goal_distance_(!spec.goal_distance_edges_m.empty()) {
+  names_ = {"ball_bearing", "ball_distance", "goal_bearing"};
+  if (goal_distance_) names_.push_back("goal_distance");
+}
+
+std::vector<double> DribbleEncoding::Raw(const DribbleObservation& o) const {
+  std::vector<double> raw = {o.ball_bearing_rad, o.ball_range_m, o.goal_bearing_rad};
+  if (goal_distance_) raw.push_back(o.goal_range_m);
+  return raw;
+}
+
+int DribbleEncoding::Encode(const DribbleObservation& observation) const {
+  const std::vector<double> raw = Raw(observation);
+  return encoding_.Encode(raw);
+}
+
+DribbleObservation DribbleEncoding::Representative(int state) const {
+  const std::vector<double> r = encoding_.Representatives(state);
+  DribbleObservation o;
+  o.ball_bearing_rad = r[0];
+  o.ball_range_m = r[1];
+  o.goal_bearing_rad = r[2];
+  if (goal_distance_) o.goal_range_m = r[3];
+  else if (!std::isnan(r[2])) o.goal_range_m = 1.0;  // not in the state: any known distance
+  return o;
+}
+
+std::string DribbleEncoding::Text() const { return learn::EncodingText(encoding_, names_); }
+
+std::string PrimitiveName(Primitive p) {
+  switch (p) {
+    case Primitive::kWalkSlow: return "walk_slow";
+    case Primitive::kWalkFast: return "walk_fast";
+    case Primitive::kTurnLeft: return "turn_left";
+    case Primitive::kTurnRight: return "turn_right";
+    case Primitive::kStop: return "stop";
+    case Primitive::kSideLeft: return "side_left";
+    case Primitive::kSideRight: return "side_right";
+  }
+  return "?";
+}
+
+std::string MacroName(Macro m) {
+  switch (m) {
+    case Macro::kBehindBall: return "behind_ball";
+    case Macro::kToGoal: return "to_goal";
+    case Macro::kTurnLeft: return "turn_left";
+    case Macro::kTurnRight: return "turn_right";
+  }
+  return "?";
+}
+
+namespace {
+
+int PrimitiveCount(const DribbleSpec& spec) {
+  return spec.robot == sim::RobotKind::kHumanoid && spec.humanoid_side_steps ? 7 : 5;
+}
+
+}  // namespace
+
+std::vector<std::string> DribbleActionNames(const DribbleSpec& spec) {
+  std::vector<std::string> names;
+  if (spec.action_set == DribbleActionSet::kMacro) {
+    for (int m = 0; m < 4; ++m) names.push_back(MacroName(static_cast<Macro>(m)));
+  } else {
+    for (int p = 0; p < PrimitiveCount(spec); ++p) names.push_back(PrimitiveName(static_cast<Primitive>(p)));
+  }
+  return names;
+}
+
+void ValidateDribbleSpec(const DribbleSpec& spec) {
+  const auto positive = [](double value, const char* key) {
+    if (!(value > 0.0) || !std::isfinite(value)) {
+      throw InputError(std::string(key) + " = " + std::to_string(value) + ": must be positive and finite");
+    }
+  };
+  positive(spec.decision_hz, "dribble.decision_hz");
+  positive(spec.macro_hz, "dribble.macro_hz");
+  positive(spec.episode_seconds, "dribble.episode_seconds");
+  positive(spec.memory_s, "dribble.memory");
+  if (!(spec.gamma >= 0.0 && spec.gamma <= 1.0)) {
+    throw InputError("dribble.gamma = " + std::to_string(spec.gamma) + ": must be in [0, 1]");
+  }
+  if (spec.humanoid_side_steps && spec.robot != sim::RobotKind::kHumanoid) {
+    throw InputError("dribble.humanoid_side_steps = true needs dribble.robot = humanoid (the RoboSapien cannot side-step)");
+  }
+  DribbleEncoding check(spec);  // throws for bad edges, naming the key
+  (void)check;
+}
+
+namespace {
+
+bool Inside(const FieldSpec& field, const Vec2& p, double margin) {
+  return std::abs(p.x()) <= 0.5 * field.length_m - margin && std::abs(p.y()) <= 0.5 * field.width_m - margin;
+}
+
+}  // namespace
+
+sim::WorldStart DrawDribbleStart(const FieldSpec& field, const DribbleSpec& spec, std::uint64_t run_seed,
+                                 std::int64_t seed_index, std::int64_t episode, std::string_view purpose) {
+  RandomStream rng(DeriveSeed(run_seed, purpose, static_cast<std::uint64_t>(seed_index),
+                              static_cast<std::uint64_t>(episode)));
+  sim::WorldStart start;
+  start.humanoid_present = spec.robot == sim::RobotKind::kHumanoid;
+  start.robosapien_present = !start.humanoid_present;
+  const double half_l = 0.5 * field.length_m, half_w = 0.5 * field.width_m;
+  const Vec2 goal = field.GoalCentre(1);
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    Vec2 ball;
+    Pose2 robot;
+    if (spec.starts == DribbleStarts::kEasy) {
+      // Ball 0.6-1.2 m in front of goal B, robot right behind it facing the goal.
+      ball = {rng.Uniform(half_l - 1.2, half_l - 0.6), rng.Uniform(-0.3, 0.3) * field.goal_width_m};
+      const Vec2 away = (ball - goal).normalized();
+      const Vec2 at = ball + rng.Uniform(0.25, 0.35) * away;
+      robot = {at.x(), at.y(), std::atan2(-away.y(), -away.x()) + rng.Uniform(-0.15, 0.15)};
+    } else {
+      const bool half = spec.starts == DribbleStarts::kAttackingHalf;
+      ball = {half ? rng.Uniform(0.3, half_l - 0.6) : rng.Uniform(-half_l + 0.5, half_l - 0.6),
+              rng.Uniform(-half_w + 0.5, half_w - 0.5)};
+      const double distance = half ? rng.Uniform(0.5, 1.2) : rng.Uniform(0.5, 2.0);
+      const double direction = rng.Uniform(-kPi, kPi);
+      const Vec2 at = ball + distance * Vec2(std::cos(direction), std::sin(direction));
+      robot = {at.x(), at.y(), rng.Uniform(-kPi, kPi)};
+    }
+    if (!Inside(field, robot.position(), 0.3) || !Inside(field, ball, 0.3)) continue;
+    start.ball_position = ball;
+    (start.humanoid_present ? start.humanoid_pose : start.robosapien_pose) = robot;
+    // The absent robot's pose is irrelevant but kept away from everything.
+    return start;
+  }
+  HEADSTART_DEMAND(false, "no dribble start found; the field is too small");
+}
+
+namespace {
+
+sim::WalkCommand PrimitiveCommand(const sim::RobotModel& robot, Primitive p) {
+  const sim::LocomotionModel& m = robot.locomotion;
+  sim::WalkCommand c;
+  const bool humanoid = robot.kind == sim::RobotKind::kHumanoid;
+  switch (p) {
+    // The humanoid has one forward limit: "slow" is half of it.
+    case Primitive::kWalkSlow: c.forward_mps = humanoid ? 0.5 * m.fast_speed_mps : m.slow_speed_mps; break;
+    case Primitive::kWalkFast: c.forward_mps = m.fast_speed_mps; break;
+    case Primitive::kTurnLeft: c.turn_radps = m.turn_rate_radps; break;
+    case Primitive::kTurnRight: c.turn_radps = -m.turn_rate_radps; break;
+    case Primitive::kStop: break;
+    case Primitive::kSideLeft: c.left_mps = m.max_left_mps; break;
+    case Primitive::kSideRight: c.left_mps = -m.max_left_mps; break;
+  }
+  return c;
+}
+
+Primitive MacroStep(Macro macro, const DribbleObservation& o) {
+  switch (macro) {
+    case Macro::kBehindBall: return BehindBallStep(o);
+    case Macro::kToGoal: return ToGoalStep(o);
+    case Macro::kTurnLeft: return Primitive::kTurnLeft;
+    case Macro::kTurnRight: return Primitive::kTurnRight;
+  }
+  return Primitive::kStop;
+}
+
+std::int64_t StepsOf(double hz, double physics_hz) {
+  return std::max<std::int64_t>(1, std::llround(physics_hz / hz));
+}
+
+}  // namespace
+
+EpisodeRecord RunDribbleEpisode(const std::shared_ptr<const sim::WorldSpec>& world_spec,
+                                const DribbleSpec& spec, const DribbleEncoding& encoding,
+                                DribbleAgent& agent, const DribbleEpisodeSeeds& seeds, bool learn) {
+  const FieldSpec& field = world_spec->field;
+  const sim::RobotKind robot = spec.robot;
+  const sim::RobotModel& model = robot == sim::RobotKind::kHumanoid ? world_spec->humanoid : world_spec->robosapien;
+  const sim::WorldStart start =
+      DrawDribbleStart(field, spec, seeds.run_seed, seeds.seed_index, seeds.episode, seeds.start_purpose);
+  sim::World world(world_spec, start,
+                   DeriveSeed(seeds.run_seed, seeds.start_purpose + "-world", static_cast<std::uint64_t>(seeds.seed_index),
+                              static_cast<std::uint64_t>(seeds.episode)));
+  const bool humanoid = robot == sim::RobotKind::kHumanoid;
+  if (humanoid) world.SetHeadTarget(0.0, spec.humanoid_ball_tilt_rad);
+  DribblePerception perception(
+      spec, field, robot == sim::RobotKind::kHumanoid ? start.humanoid_pose : start.robosapien_pose);
+  RandomStream random(seeds.agent_seed);
+
+  const double physics_hz = world_spec->physics.physics_hz;
+  const std::int64_t frame_steps = StepsOf(model.camera.rate_hz, physics_hz);
+  const std::int64_t decision_steps = StepsOf(spec.decision_hz, physics_hz);
+  const std::int64_t macro_steps = StepsOf(spec.macro_hz, physics_hz);
+  const auto max_steps = static_cast<std::int64_t>(std::ceil(spec.episode_seconds * physics_hz - 1e-9));
+  const Vec2 goal = field.GoalCentre(1);
+
+  std::int64_t steps_since_frame = 0;
+  const auto sense = [&] {
+    const Odometry odometry = world.TakeOdometry(robot);
+    perception.Update(odometry, static_cast<double>(steps_since_frame) * world.dt_s(), world.Capture(robot));
+    steps_since_frame = 0;
+  };
+  const auto ended = [&] {
+    const sim::WorldStats& s = world.stats();
+    return s.goals_b > 0 || s.goals_a > 0 || s.ball_out || s.diverged;
+  };
+
+  sense();
+  DribbleObservation observation = perception.Observe(world.time_s());
+  int state = encoding.Encode(observation);
+  double distance = (world.BallPosition() - goal).norm();
+  EpisodeRecord record;
+  record.episode = seeds.episode;
+  record.phase = learn ? "train" : "test";
+  double expert_weight = 0.0;
+  int ball_known = 0;
+  bool terminal = false;
+  agent.BeginEpisode();
+  while (!terminal && world.steps() < max_steps) {
+    ball_known += observation.ball_known() ? 1 : 0;
+    const int action = agent.Act(state, observation, random);
+    expert_weight += agent.LastExpertWeight();
+    const bool macro = spec.action_set == DribbleActionSet::kMacro;
+    if (humanoid) {
+      world.SetHeadTarget(0.0, record.decisions % 2 == 0 ? spec.humanoid_ball_tilt_rad : spec.humanoid_goal_tilt_rad);
+    }
+    for (std::int64_t k = 0; k < decision_steps && world.steps() < max_steps; ++k) {
+      if (k % macro_steps == 0) {
+        const Primitive p = macro ? MacroStep(static_cast<Macro>(action), perception.Observe(world.time_s()))
+                                  : static_cast<Primitive>(action);
+        world.SetWalk(robot, PrimitiveCommand(model, p));
+      }
+      world.Step();
+      ++steps_since_frame;
+      if (ended()) break;
+      if (steps_since_frame >= frame_steps) sense();
+    }
+    const sim::WorldStats& s = world.stats();
+    terminal = ended();
+    observation = perception.Observe(world.time_s());
+    const int next_state = encoding.Encode(observation);
+    double reward = 0.0;
+    if (s.goals_b > 0) reward = spec.goal_reward;
+    else if (terminal) reward = spec.out_reward;
+    // Potential-based shaping, Phi = -w d and Phi(terminal) = 0: it leaves the optimal policy as is.
+    const double next_distance = (world.BallPosition() - goal).norm();
+    reward += spec.shaping_weight * (distance - (terminal ? 0.0 : spec.gamma * next_distance));
+    distance = next_distance;
+    if (learn) agent.Learn({state, action, reward, next_state, terminal});
+    state = next_state;
+    record.return_value += reward;
+    record.final_reward = reward;
+    ++record.decisions;
+  }
+  const sim::WorldStats& s = world.stats();
+  const double decisions = static_cast<double>(std::max<std::int64_t>(1, record.decisions));
+  record.mean_reward = record.return_value / decisions;
+  record.goals = s.goals_b > 0 ? 1 : 0;
+  record.sim_seconds = world.time_s();
+  record.Measure("ball_out_count", s.ball_out ? 1.0 : 0.0);
+  record.Measure("own_goal_count", s.goals_a > 0 ? 1.0 : 0.0);
+  record.Measure("timeout_count", terminal ? 0.0 : 1.0);
+  record.Measure("diverged_count", s.diverged ? 1.0 : 0.0);
+  record.Measure("final_ball_goal_m", distance);
+  record.Measure("ball_known_fraction", ball_known / decisions);
+  record.Measure("expert_weight_mean", expert_weight / decisions);
+  return record;
+}
+
+}  // namespace headstart::tasks

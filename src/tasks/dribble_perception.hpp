@@ -1,0 +1,44 @@
+#pragma once
+// The dribbling robot's beliefs: camera frames and walk odometry in, a DribbleObservation out.
+//   vision:       an ego-centric memory: each sighting of the ball or goal B is kept in the
+//                 odometry frame (dead reckoning) for memory_s, then forgotten (not seen).
+//   localisation: the robot's pose filter (GridLocaliser for the RoboSapien, as in the paper;
+//                 PoseFilter for the humanoid); goal B from the estimate, the ball's last sighting
+//                 kept in the field frame for ball_memory_s.
+
+#include <memory>
+#include <optional>
+
+#include "core/field.hpp"
+#include "core/observation.hpp"
+#include "perception/grid_localiser.hpp"
+#include "perception/pose_filter.hpp"
+#include "tasks/dribble.hpp"
+
+namespace headstart::tasks {
+
+class DribblePerception {
+ public:
+  /// start_pose seeds the localisation filter (the robot is placed, not kidnapped).
+  DribblePerception(const DribbleSpec& spec, const FieldSpec& field, const Pose2& start_pose);
+
+  /// Odometry since the previous update (over dt_s), then the frame taken at time_s.
+  void Update(const Odometry& odometry, double dt_s, const CameraFrame& frame);
+  DribbleObservation Observe(double time_s) const;
+
+ private:
+  struct Memory {
+    Vec2 point{0.0, 0.0};      // odometry frame (vision) or field frame (localisation)
+    double time_s = -1.0e9;
+  };
+  Pose2 Estimate() const;
+
+  DribbleSpec spec_;
+  FieldSpec field_;
+  Pose2 odometry_pose_{};  // dead-reckoned pose in the frame of the first reading
+  Memory ball_, posts_[2];  // posts 3 and 4 of goal B
+  std::optional<perception::GridLocaliser> grid_;
+  std::optional<perception::PoseFilter> filter_;
+};
+
+}  // namespace headstart::tasks
