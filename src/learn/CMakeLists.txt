@@ -1,5 +1,6 @@
 add_library(headstart_learn
   action_selection.cpp
+  encoding_text.cpp
   fourier_basis.cpp
   imitation.cpp
   linear_q.cpp
