@@ -8,6 +8,7 @@
 #include "farm/experiment.hpp"
 #include "farm/runner.hpp"
 #include "io/config.hpp"
+#include "io/policy_file.hpp"
 #include "io/report.hpp"
 
 namespace headstart::app {
@@ -64,6 +65,9 @@ int RunCommand(const std::vector<std::string>& args) {
   if (vm.count("set")) sets = vm["set"].as<std::vector<std::string>>();
   auto config = std::make_shared<const io::Config>(io::LoadConfig(farm::ExperimentSchema(), files, sets));
   const farm::ExperimentSpec experiment = farm::BuildExperiment(config);
+  run.resume_hint = "headstart run";
+  for (const auto& file : files) run.resume_hint += " " + file;
+  for (const auto& set : sets) run.resume_hint += " --set " + set;
   farm::InstallStopSignals();
   return farm::RunExperiment(experiment, run);
 }
@@ -89,8 +93,31 @@ int ReportCommand(const std::vector<std::string>& args) {
 }
 
 int ExportCommand(const std::vector<std::string>& args) {
-  (void)args;
-  throw InputError("export: not available in this build yet");
+  po::options_description options("headstart export DIR/results.h5 --job ID --out FILE.policy");
+  options.add_options()
+      ("help,h", "show this help")
+      ("results", po::value<std::string>(), "a results.h5 (or the run folder holding it)")
+      ("job", po::value<std::string>(), "the job whose learned values to export (see headstart inspect)")
+      ("out", po::value<std::string>(), "the policy file to write (replaced atomically)");
+  po::positional_options_description positional;
+  positional.add("results", 1);
+  const po::variables_map vm = Parse(args, options, positional);
+  if (vm.count("help")) {
+    std::cout << options
+              << "\nWrites one job's Q table (with visit counts) or Fourier weights, its actions and its full state\n"
+                 "encoding into a checksummed policy file that include/headstart/policy.hpp reads on a robot.\n";
+    return farm::kExitDone;
+  }
+  if (!vm.count("results")) throw InputError("export needs a results file: headstart export DIR/results.h5 --job ID --out FILE.policy");
+  if (!vm.count("job")) throw InputError("export needs --job ID (headstart inspect FILE lists the exportable jobs)");
+  if (!vm.count("out")) throw InputError("export needs --out FILE.policy");
+  std::string path = vm["results"].as<std::string>();
+  if (std::filesystem::is_directory(path)) path = (std::filesystem::path(path) / "results.h5").string();
+  if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
+  const std::string out = vm["out"].as<std::string>();
+  io::ExportPolicy(path, vm["job"].as<std::string>(), out);
+  std::cout << "wrote " << out << "\n" << io::InspectPolicyText(out);
+  return farm::kExitDone;
 }
 
 int InspectCommand(const std::vector<std::string>& args) {
@@ -104,7 +131,16 @@ int InspectCommand(const std::vector<std::string>& args) {
     return farm::kExitDone;
   }
   if (!vm.count("file")) throw InputError("inspect needs a file: headstart inspect FILE");
-  std::cout << io::InspectResultsText(vm["file"].as<std::string>());
+  std::string path = vm["file"].as<std::string>();
+  if (std::filesystem::is_directory(path)) path = (std::filesystem::path(path) / "results.h5").string();
+  if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
+  // Chosen by content, not by the file name: a policy starts with its magic, anything else must
+  // be a results.h5 (H5File names the file when it is not HDF5).
+  if (io::IsPolicyFile(path)) {
+    std::cout << io::InspectPolicyText(path);
+  } else {
+    std::cout << io::InspectResultsText(path) << io::ExportableJobsText(path);
+  }
   return farm::kExitDone;
 }
 
