@@ -1,0 +1,101 @@
+// The hand-coded dribbling expert scores from a large share of easy starts (measured: 45-65% for
+// the RoboSapien; the humanoid's alternating head view is not yet good enough to test), with either action set,
+// and its off-policy Qhat ranks the behaviour's own actions first in the states it visits.
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+
+#include "agents/dribble_agents.hpp"
+#include "core/random.hpp"
+#include "sim/world.hpp"
+
+namespace headstart::agents {
+namespace {
+
+std::shared_ptr<const sim::WorldSpec> Spec() {
+  static const auto spec = std::make_shared<const sim::WorldSpec>(
+      sim::DefaultWorldSpec(std::string(HEADSTART_SOURCE_DIR) + "/assets"));
+  return spec;
+}
+
+struct Outcome {
+  int goals = 0;
+  int episodes = 0;
+  double seconds = 0.0;
+};
+
+Outcome RunFsm(tasks::DribbleSpec spec, int episodes, std::uint64_t seed, FsmExpert* keep = nullptr) {
+  const tasks::DribbleEncoding encoding(spec);
+  FsmExpert fsm(spec, encoding.states(), DribbleLearningParams{}, 0.0);
+  FsmExpert& agent = keep ? *keep : fsm;
+  agent.SetGreedy(keep == nullptr);
+  Outcome out;
+  for (int e = 0; e < episodes; ++e) {
+    tasks::DribbleEpisodeSeeds seeds;
+    seeds.run_seed = seed;
+    seeds.episode = e;
+    seeds.agent_seed = DeriveSeed(seed, "fsm-test", 0, static_cast<std::uint64_t>(e));
+    const tasks::EpisodeRecord r = tasks::RunDribbleEpisode(Spec(), spec, encoding, agent, seeds, keep != nullptr);
+    out.goals += static_cast<int>(r.goals);
+    out.seconds += r.sim_seconds;
+    ++out.episodes;
+  }
+  return out;
+}
+
+struct Case {
+  sim::RobotKind robot;
+  tasks::DribbleActionSet actions;
+  tasks::DribbleStarts starts;
+  int episodes;
+  int min_goals;
+};
+
+class FsmScores : public ::testing::TestWithParam<Case> {};
+
+TEST_P(FsmScores, FromMostStarts) {
+  const Case c = GetParam();
+  tasks::DribbleSpec spec;
+  spec.robot = c.robot;
+  spec.action_set = c.actions;
+  spec.starts = c.starts;
+  const auto t0 = std::chrono::steady_clock::now();
+  const Outcome out = RunFsm(spec, c.episodes, 11);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("robot %s actions %d starts %d: %d/%d goals, mean %.1f sim s, %.1f episodes/s\n",
+              sim::RobotName(c.robot).c_str(), static_cast<int>(c.actions), static_cast<int>(c.starts),
+              out.goals, out.episodes, out.seconds / out.episodes, out.episodes / wall);
+  EXPECT_GE(out.goals, c.min_goals);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Dribble, FsmScores,
+    ::testing::Values(Case{sim::RobotKind::kRoboSapien, tasks::DribbleActionSet::kPrimitive, tasks::DribbleStarts::kEasy, 20, 8},
+                      Case{sim::RobotKind::kRoboSapien, tasks::DribbleActionSet::kMacro, tasks::DribbleStarts::kEasy, 20, 8},
+                      Case{sim::RobotKind::kRoboSapien, tasks::DribbleActionSet::kPrimitive, tasks::DribbleStarts::kAttackingHalf, 30, 1}));
+
+TEST(FsmExpert, OffPolicyQhatPrefersItsOwnActions) {
+  tasks::DribbleSpec spec;
+  spec.starts = tasks::DribbleStarts::kEasy;
+  const tasks::DribbleEncoding encoding(spec);
+  DribbleLearningParams params;
+  params.epsilon = learn::Schedule::Constant(0.0);
+  FsmExpert fsm(spec, encoding.states(), params, 0.0);
+  RunFsm(spec, 15, 5, &fsm);
+  // Without exploration only the FSM's actions get values: in the states it visited often and
+  // scored from, the greedy action of its Qhat is one the FSM took.
+  int checked = 0;
+  for (int s = 0; s < encoding.states(); ++s) {
+    if (fsm.table().StateVisits(s) < 20) continue;
+    const int best = fsm.table().ArgMax(s, learn::AllowAll(fsm.table().actions()));
+    if (fsm.table().Value(s, best) <= 0.0) continue;  // no goal reached from here yet: all ties
+    EXPECT_GT(fsm.table().PairVisits(s, best), 0) << "state " << s;
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
+}  // namespace
+}  // namespace headstart::agents

@@ -1,0 +1,194 @@
+// The dribble farm kind: job expansion (experts first, learners depending on the expert of their
+// seed, sweep axes a job does not read not multiplying it), the expert handed over from finished
+// results or an earlier results.h5 (with errors naming the key), and save -> load -> next episode
+// equal to an uninterrupted run bit for bit.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "farm/experiment.hpp"
+#include "farm/jobs.hpp"
+#include "io/config.hpp"
+
+namespace headstart::farm {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string WriteIni(const std::string& name, const std::string& text) {
+  const fs::path path = fs::path(::testing::TempDir()) / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+ExperimentSpec Build(const std::string& ini, const std::vector<std::string>& sets = {}) {
+  auto config = std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {ini}, sets));
+  return BuildExperiment(config);
+}
+
+const std::string kBase =
+    "[run]\nseeds = 2\n[dribble]\nenabled = true\nepisode_seconds = 4\nexpert_episodes = 2\n"
+    "eval_episodes = 2\nepisodes = 3\nblock = 2\nstarts = easy\n";
+
+TEST(DribbleExpand, ExpertsFirstLearnersDependOnTheirSeedsExpert) {
+  const ExperimentSpec spec =
+      Build(WriteIni("expand.ini", kBase + "[sweep]\ndribble.beta = 0.25, 1\ndribble.expert = fsm, rl\n"));
+  std::vector<std::string> ids;
+  for (const auto& job : spec.jobs) ids.push_back(job.id);
+  // 2 experts + (scratch + qinit) x 2 experts + imitative x 2 betas x 2 experts = 10 per seed.
+  ASSERT_EQ(spec.jobs.size(), 20u);
+  EXPECT_EQ(ids[0], "dribble-fsm-s00");
+  EXPECT_EQ(ids[3], "dribble-rl-s01");
+  const JobSpec* imitative = spec.FindJob("dribble-imitative-beta1-expertrl-s01");
+  ASSERT_NE(imitative, nullptr);
+  EXPECT_EQ(imitative->depends_on, (std::vector<std::string>{"dribble-rl-s01"}));
+  const JobSpec* scratch = spec.FindJob("dribble-scratch-expertfsm-s00");
+  ASSERT_NE(scratch, nullptr);
+  EXPECT_EQ(scratch->depends_on, (std::vector<std::string>{"dribble-fsm-s00"}));
+  EXPECT_EQ(spec.FindJob("dribble-scratch-beta0.25-expertfsm-s00"), nullptr);
+  // Dependencies point backwards.
+  for (std::size_t i = 0; i < spec.jobs.size(); ++i) {
+    for (const auto& dep : spec.jobs[i].depends_on) {
+      bool before = false;
+      for (std::size_t j = 0; j < i; ++j) before = before || spec.jobs[j].id == dep;
+      EXPECT_TRUE(before) << spec.jobs[i].id;
+    }
+  }
+}
+
+TEST(DribbleExpand, TransferTakesTheOtherRobotsExpert) {
+  const ExperimentSpec spec = Build(WriteIni(
+      "transfer.ini", kBase + "agents = rl, imitative\nexpert = rl\nexpert_robot = other\n"
+                              "[sweep]\ndribble.robot = robosapien, humanoid\n"));
+  const JobSpec* learner = spec.FindJob("dribble-imitative-robotrobosapien-s00");
+  ASSERT_NE(learner, nullptr);
+  EXPECT_EQ(learner->depends_on, (std::vector<std::string>{"dribble-rl-robothumanoid-s00"}));
+  EXPECT_EQ(learner->robot, "robosapien");
+}
+
+TEST(DribbleExpand, BadExpertChoicesNameTheKey) {
+  try {
+    Build(WriteIni("noexpert.ini", kBase + "agents = scratch\n"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("dribble.expert"), std::string::npos) << e.what();
+  }
+  try {
+    Build(WriteIni("other.ini", kBase + "expert_robot = other\n"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("dribble.expert_robot"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DribbleExpertFile, MissingFileOrJobIsAnInputErrorNamingTheKey) {
+  const std::string ini = WriteIni("file.ini", kBase + "agents = imitative\nexpert = file\n");
+  const ExperimentSpec missing_file =
+      Build(ini, {"dribble.expert_file=/nonexistent/results.h5", "dribble.expert_job=dribble-fsm-s00"});
+  try {
+    MakeJob(missing_file.jobs.front(), missing_file, {});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("dribble.expert_file"), std::string::npos) << e.what();
+  }
+  // A real results file without that job.
+  const fs::path results = fs::path(::testing::TempDir()) / "empty_results.h5";
+  { io::H5File file(results.string(), io::H5File::Mode::kCreate); file.CreateGroup("/jobs"); file.Close(); }
+  const ExperimentSpec missing_job =
+      Build(ini, {"dribble.expert_file=" + results.string(), "dribble.expert_job=dribble-fsm-s07"});
+  try {
+    MakeJob(missing_job.jobs.front(), missing_job, {});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("dribble.expert_job"), std::string::npos) << e.what();
+  }
+}
+
+// Runs a job to the end and returns its results.
+JobResults RunAll(const JobSpec& job, const ExperimentSpec& spec, const FinishedJobs& finished) {
+  auto j = MakeJob(job, spec, finished);
+  JobResults results;
+  for (std::int64_t e = 0; e < job.episodes; ++e) results.episodes.push_back(j->RunEpisode(e));
+  j->CollectResults(results);
+  return results;
+}
+
+const Eigen::MatrixXd& Matrix(const JobResults& r, const std::string& name) {
+  for (const auto& [n, m] : r.matrices) if (n == name) return m;
+  throw std::runtime_error("no matrix " + name);
+}
+
+TEST(DribbleJob, SaveLoadThenNextEpisodeEqualsAnUninterruptedRun) {
+  const ExperimentSpec spec = Build(WriteIni("resume.ini", kBase + "agents = rl\n"), {"run.seeds=1"});
+  const JobSpec& job = spec.jobs.front();
+  auto whole = MakeJob(job, spec, {});
+  std::vector<tasks::EpisodeRecord> uninterrupted;
+  for (std::int64_t e = 0; e < job.episodes; ++e) uninterrupted.push_back(whole->RunEpisode(e));
+
+  auto first = MakeJob(job, spec, {});
+  first->RunEpisode(0);
+  JobState state;
+  first->SaveState(state);
+  auto resumed = MakeJob(job, spec, {});
+  resumed->LoadState(state);
+  for (std::int64_t e = 1; e < job.episodes; ++e) {
+    const tasks::EpisodeRecord r = resumed->RunEpisode(e);
+    EXPECT_EQ(r.decisions, uninterrupted[e].decisions) << e;
+    EXPECT_EQ(r.return_value, uninterrupted[e].return_value) << e;
+    EXPECT_EQ(r.sim_seconds, uninterrupted[e].sim_seconds) << e;
+    EXPECT_EQ(r.measurements, uninterrupted[e].measurements) << e;
+  }
+  JobResults a, b;
+  whole->CollectResults(a);
+  resumed->CollectResults(b);
+  EXPECT_EQ(Matrix(a, "q/q"), Matrix(b, "q/q"));
+  JobState bad;
+  bad.matrices.emplace_back("q", Eigen::MatrixXd::Zero(2, 2));
+  bad.int_arrays.emplace_back("visits", std::vector<std::int64_t>(2, 0));
+  bad.int_arrays.emplace_back("pair_visits", std::vector<std::int64_t>(4, 0));
+  EXPECT_THROW(resumed->LoadState(bad), InputError);
+}
+
+TEST(DribbleJob, EveryLearnerGetsTheSameExpertAndCannotChangeIt) {
+  const ExperimentSpec spec =
+      Build(WriteIni("share.ini", kBase + "agents = fsm, qinit, imitative\n"), {"run.seeds=1"});
+  ASSERT_EQ(spec.jobs.size(), 3u);
+  const JobResults expert = RunAll(spec.jobs[0], spec, {});
+  const Eigen::MatrixXd q_before = Matrix(expert, "q/q");
+  FinishedJobs finished{{spec.jobs[0].id, &expert}};
+  const JobResults qinit = RunAll(spec.jobs[1], spec, finished);
+  const JobResults imitative = RunAll(spec.jobs[2], spec, finished);
+  EXPECT_EQ(Matrix(expert, "q/q"), q_before);  // the finished expert's results are untouched
+  for (const JobResults* r : {&qinit, &imitative}) {
+    bool named = false;
+    for (const auto& [object, name, value] : r->attributes) {
+      if (name == "expert") named = std::get<std::string>(value) == spec.jobs[0].id;
+    }
+    EXPECT_TRUE(named);
+  }
+  // The imitative learner's first decision of a new state follows the expert: weight 1.
+  const auto& m = imitative.episodes.front().measurements;
+  bool found = false;
+  for (const auto& [name, value] : m) {
+    if (name == "expert_weight_mean") {
+      found = true;
+      EXPECT_GT(value, 0.0);
+      EXPECT_LE(value, 1.0);
+    }
+  }
+  EXPECT_TRUE(found);
+}
+
+TEST(DribbleJob, DeterministicAcrossRepeats) {
+  const ExperimentSpec spec = Build(WriteIni("repeat.ini", kBase + "agents = fsm\n"), {"run.seeds=1"});
+  const JobResults a = RunAll(spec.jobs[0], spec, {});
+  const JobResults b = RunAll(spec.jobs[0], spec, {});
+  EXPECT_EQ(Matrix(a, "q/q"), Matrix(b, "q/q"));
+  for (std::size_t e = 0; e < a.episodes.size(); ++e) EXPECT_EQ(a.episodes[e].return_value, b.episodes[e].return_value);
+}
+
+}  // namespace
+}  // namespace headstart::farm

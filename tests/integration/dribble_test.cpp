@@ -1,0 +1,61 @@
+// An integration run of a reduced dribble config produces every report table.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "cli.hpp"
+#include "io/h5.hpp"
+
+namespace headstart::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(DribbleIntegration, ReducedConfigWritesEveryTable) {
+  const fs::path out = FreshDir("dribble");
+  const CommandResult run = RunHeadstart(
+      "run " + Config("dribble_imitation.ini") +
+      " --set run.seeds=2 --set dribble.expert_episodes=6 --set dribble.eval_episodes=4"
+      " --set dribble.episodes=6 --set dribble.block=3 --set dribble.episode_seconds=8 --out " + out.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("dribble: learners"), std::string::npos) << run.output;
+  io::H5File file((out / "results.h5").string(), io::H5File::Mode::kReadOnly);
+  for (const char* table : {"dribble_episodes", "dribble_experts", "dribble_learners", "dribble_curve"}) {
+    ASSERT_TRUE(file.Exists(std::string("/summary/") + table)) << table;
+  }
+  const io::Table learners = file.ReadTable("/summary/dribble_learners");
+  // scratch and qinit per expert, imitative per expert and beta.
+  EXPECT_EQ(learners.rows(), 2u * 2u + 2u * 3u);
+  for (const char* column : {"episodes_to_80pct_expert_mean", "final_goal_rate_ci95", "expert_goal_rate_mean",
+                             "surpassed_expert_mean", "auc_mean"}) {
+    EXPECT_NE(learners.Find(column), nullptr) << column;
+  }
+  const io::Table curve = file.ReadTable("/summary/dribble_curve");
+  EXPECT_EQ(curve.rows(), (2u + 10u) * 2u);  // every group x 2 blocks
+  // The expert's table and counts, with the encoding and actions a robot needs.
+  ASSERT_TRUE(file.Exists("/jobs/dribble-fsm-s00/q/q"));
+  const Eigen::MatrixXd q = file.ReadMatrix("/jobs/dribble-fsm-s00/q/q");
+  EXPECT_EQ(q.cols(), 5);
+  EXPECT_EQ(file.ReadInts("/jobs/dribble-fsm-s00/q/visits").size(), static_cast<std::size_t>(q.rows()));
+  EXPECT_EQ(std::get<std::string>(file.GetAttribute("/jobs/dribble-fsm-s00/q", "actions")),
+            "walk_slow,walk_fast,turn_left,turn_right,stop");
+
+  // A learner of a later run takes that expert from the file by path and job id.
+  const fs::path again = FreshDir("dribble_file_expert");
+  const CommandResult from_file = RunHeadstart(
+      "run " + Config("dribble_imitation.ini") +
+      " --set run.seeds=1 --set dribble.agents=imitative --set dribble.expert=file --set dribble.expert_file=" +
+      (out / "results.h5").string() + " --set dribble.expert_job=dribble-fsm-s00 --set dribble.episodes=3"
+      " --set dribble.episode_seconds=5 --quiet --out " + again.string());
+  ASSERT_EQ(from_file.exit_code, 0) << from_file.output;
+  const CommandResult bad = RunHeadstart(
+      "run " + Config("dribble_imitation.ini") +
+      " --set run.seeds=1 --set dribble.agents=imitative --set dribble.expert=file --set dribble.expert_file=" +
+      (out / "results.h5").string() + " --set dribble.expert_job=nope --quiet --out " + FreshDir("dribble_bad").string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("dribble.expert_job"), std::string::npos) << bad.output;
+}
+
+}  // namespace
+}  // namespace headstart::testing

@@ -1,0 +1,107 @@
+// The dribble state encoding maps observations to bins and back consistently, with not-seen bins,
+// and the episode's start states depend on (run seed, seed index, episode) only.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "core/error.hpp"
+#include "learn/encoding_text.hpp"
+#include "tasks/dribble.hpp"
+
+namespace headstart::tasks {
+namespace {
+
+TEST(DribbleEncoding, RepresentativesEncodeToTheirOwnState) {
+  for (const bool goal_distance : {false, true}) {
+    DribbleSpec spec;
+    if (goal_distance) spec.goal_distance_edges_m = {0.0, 1.5, 10.0};
+    const DribbleEncoding encoding(spec);
+    EXPECT_EQ(encoding.states(), goal_distance ? 6 * 4 * 6 * 3 : 6 * 4 * 6);
+    for (int s = 0; s < encoding.states(); ++s) {
+      EXPECT_EQ(encoding.Encode(encoding.Representative(s)), s) << "state " << s;
+    }
+  }
+}
+
+TEST(DribbleEncoding, NotSeenGoesToTheNotSeenBins) {
+  const DribbleSpec spec;
+  const DribbleEncoding encoding(spec);
+  DribbleObservation nothing;
+  const std::vector<int> bins = encoding.tabular().BinsOf(encoding.Encode(nothing));
+  EXPECT_EQ(bins, (std::vector<int>{5, 3, 5}));
+  DribbleObservation ball_only;
+  ball_only.ball_range_m = 0.2;
+  ball_only.ball_bearing_rad = 0.0;
+  const std::vector<int> b = encoding.tabular().BinsOf(encoding.Encode(ball_only));
+  EXPECT_EQ(b, (std::vector<int>{2, 0, 5}));  // ahead, near, goal not seen
+}
+
+TEST(DribbleEncoding, BinsFollowTheEdges) {
+  const DribbleSpec spec;
+  const DribbleEncoding encoding(spec);
+  DribbleObservation o;
+  o.ball_range_m = 0.5;              // 0.35..1.0 -> bin 1
+  o.ball_bearing_rad = DegToRad(30);  // 15..45 deg -> bin 3
+  o.goal_range_m = 2.0;
+  o.goal_bearing_rad = DegToRad(-20);  // -40..-10 deg -> bin 1
+  EXPECT_EQ(encoding.tabular().BinsOf(encoding.Encode(o)), (std::vector<int>{3, 1, 1}));
+  // Beyond the last edge is clamped into the last regular bin, never into not-seen.
+  o.ball_range_m = 100.0;
+  EXPECT_EQ(encoding.tabular().BinsOf(encoding.Encode(o))[1], 2);
+}
+
+TEST(DribbleEncoding, TextNamesTheDimensionsAndRoundTrips) {
+  const DribbleSpec spec;
+  const DribbleEncoding encoding(spec);
+  const learn::ParsedEncoding parsed = learn::ParseEncodingText(encoding.Text());
+  EXPECT_EQ(parsed.names, (std::vector<std::string>{"ball_bearing", "ball_distance", "goal_bearing"}));
+  ASSERT_EQ(parsed.bins.size(), 3u);
+  EXPECT_EQ(parsed.bins[1].edges, spec.ball_distance_edges_m);
+  EXPECT_TRUE(parsed.bins[1].has_not_seen_bin);
+}
+
+TEST(DribbleEncoding, BadEdgesNameTheKey) {
+  DribbleSpec spec;
+  spec.ball_distance_edges_m = {1.0, 0.5};
+  try {
+    ValidateDribbleSpec(spec);
+    FAIL() << "descending edges accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("dribble.ball_distance_edges"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DribbleActions, SharedNamesForBothRobots) {
+  DribbleSpec spec;
+  const auto robosapien = DribbleActionNames(spec);
+  spec.robot = sim::RobotKind::kHumanoid;
+  EXPECT_EQ(DribbleActionNames(spec), robosapien);
+  EXPECT_EQ(robosapien, (std::vector<std::string>{"walk_slow", "walk_fast", "turn_left", "turn_right", "stop"}));
+  spec.humanoid_side_steps = true;
+  EXPECT_EQ(DribbleActionNames(spec).size(), 7u);
+  spec.action_set = DribbleActionSet::kMacro;
+  EXPECT_EQ(DribbleActionNames(spec), (std::vector<std::string>{"behind_ball", "to_goal", "turn_left", "turn_right"}));
+}
+
+TEST(DribbleStarts, DependOnSeedIndexAndEpisodeOnly) {
+  const FieldSpec field;
+  for (const DribbleStarts starts : {DribbleStarts::kEasy, DribbleStarts::kAttackingHalf, DribbleStarts::kField}) {
+    DribbleSpec spec;
+    spec.starts = starts;
+    const sim::WorldStart a = DrawDribbleStart(field, spec, 3, 1, 7);
+    const sim::WorldStart b = DrawDribbleStart(field, spec, 3, 1, 7);
+    const sim::WorldStart c = DrawDribbleStart(field, spec, 3, 1, 8);
+    EXPECT_EQ(a.ball_position, b.ball_position);
+    EXPECT_EQ(a.robosapien_pose.x, b.robosapien_pose.x);
+    EXPECT_NE(a.ball_position, c.ball_position);
+    EXPECT_TRUE(a.robosapien_present);
+    EXPECT_FALSE(a.humanoid_present);
+    EXPECT_TRUE(field.InsideLines(a.ball_position));
+    EXPECT_TRUE(field.InsideLines(a.robosapien_pose.position()));
+  }
+}
+
+}  // namespace
+}  // namespace headstart::tasks
