@@ -43,16 +43,16 @@ TEST(DribbleIntegration, ReducedConfigWritesEveryTable) {
 
   // A learner of a later run takes that expert from the file by path and job id.
   const fs::path again = FreshDir("dribble_file_expert");
-  const CommandResult from_file = RunHeadstart(
-      "run " + Config("dribble_imitation.ini") +
-      " --set run.seeds=1 --set dribble.agents=imitative --set dribble.expert=file --set dribble.expert_file=" +
-      (out / "results.h5").string() + " --set dribble.expert_job=dribble-fsm-s00 --set dribble.episodes=3"
-      " --set dribble.episode_seconds=5 --quiet --out " + again.string());
+  const std::string ini = WriteFile(again / "file.ini",
+                                    "[dribble]\nenabled = true\nagents = imitative\nexpert = file\nstarts = easy\n"
+                                    "episodes = 3\nepisode_seconds = 5\n");
+  const std::string expert_file = " --set dribble.expert_file=" + (out / "results.h5").string();
+  const CommandResult from_file = RunHeadstart("run " + ini + expert_file +
+                                               " --set dribble.expert_job=dribble-fsm-s00 --quiet --out " +
+                                               (again / "run").string());
   ASSERT_EQ(from_file.exit_code, 0) << from_file.output;
-  const CommandResult bad = RunHeadstart(
-      "run " + Config("dribble_imitation.ini") +
-      " --set run.seeds=1 --set dribble.agents=imitative --set dribble.expert=file --set dribble.expert_file=" +
-      (out / "results.h5").string() + " --set dribble.expert_job=nope --quiet --out " + FreshDir("dribble_bad").string());
+  const CommandResult bad = RunHeadstart("run " + ini + expert_file + " --set dribble.expert_job=nope --quiet --out " +
+                                         (again / "bad").string());
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("dribble.expert_job"), std::string::npos) << bad.output;
 }
