@@ -29,19 +29,32 @@ CommandResult CompareResults(const fs::path& a, const fs::path& b) {
   return RunCommand("h5diff -q" + excludes + " " + a.string() + " " + b.string());
 }
 
+// A learning job whose state (Fourier weights, novelty model, calibrated Wundt curve) must survive.
+std::string HeadArgs() {
+  return Config("head_actuation.ini") +
+         " --set run.seeds=2 --set head.agents=rl,combined --set head.order=8"
+         " --set head.soccer_episodes=2 --set head.soccer_decisions=6 --set head.fixed_episodes=8"
+         " --set head.fixed_decisions=4 --set head.test_positions=3 --set head.test_decisions=5"
+         " --set head.wundt_calibrate=true --set head.calibration_decisions=8"
+         " --set checkpoint.episodes=1 --quiet";
+}
+
+fs::path UninterruptedRun(const std::string& args, const std::string& name) {
+  const fs::path dir = FreshDir(name + "_reference_" + std::to_string(getpid()));
+  const CommandResult run = RunHeadstart("run " + args + " --threads 2 --out " + dir.string());
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  return dir;
+}
+
 fs::path Uninterrupted() {
-  static const fs::path out = [] {
-    const fs::path dir = FreshDir("resume_reference_" + std::to_string(getpid()));
-    const CommandResult run = RunHeadstart("run " + Args() + " --threads 2 --out " + dir.string());
-    EXPECT_EQ(run.exit_code, 0) << run.output;
-    return dir;
-  }();
+  static const fs::path out = UninterruptedRun(Args(), "resume");
   return out;
 }
 
 // Starts a run in the background, sends `signal` after `seconds`, waits, and returns its exit code.
-int RunAndSignal(const fs::path& out, const std::string& signal, double seconds, int threads) {
-  const std::string command = HeadstartExecutable() + " run " + Args() + " --threads " +
+int RunAndSignal(const fs::path& out, const std::string& signal, double seconds, int threads,
+                 const std::string& args = Args()) {
+  const std::string command = HeadstartExecutable() + " run " + args + " --threads " +
                               std::to_string(threads) + " --out " + out.string();
   const CommandResult run = RunCommand("bash -c '" + command + " & pid=$!; sleep " +
                                        std::to_string(seconds) + "; kill -" + signal +
@@ -79,6 +92,22 @@ INSTANTIATE_TEST_SUITE_P(Moments, SignalResumeTest,
                            return std::get<0>(param_info.param) + "_" +
                                   std::to_string(static_cast<int>(std::get<1>(param_info.param) * 100)) + "cs";
                          });
+
+TEST(Resume, ALearningJobResumesToTheSameWeightsAndCurves) {
+  const fs::path reference = UninterruptedRun(HeadArgs(), "head_resume");
+  for (const double seconds : {0.15, 0.35}) {
+    for (const std::string signal : {"TERM", "KILL"}) {
+      const fs::path out = FreshDir("head_resume_" + signal + std::to_string(static_cast<int>(seconds * 10)));
+      RunAndSignal(out, signal, seconds, 2, HeadArgs());
+      if (!fs::exists(out / "results.h5")) {
+        const CommandResult resume = RunHeadstart("run " + HeadArgs() + " --threads 1 --resume --out " + out.string());
+        ASSERT_EQ(resume.exit_code, 0) << resume.output;
+      }
+      const CommandResult diff = CompareResults(reference / "results.h5", out / "results.h5");
+      EXPECT_EQ(diff.exit_code, 0) << signal << " at " << seconds << " s: " << diff.output;
+    }
+  }
+}
 
 TEST(Resume, AHalfWrittenCheckpointFromAKillIsIgnored) {
   const fs::path out = FreshDir("resume_partial");
