@@ -36,6 +36,8 @@ KinematicTree::KinematicTree(const RobotModel& model) {
   for (const JointModel& joint : model.joints) joint_names_.push_back(joint.name);
   link_in_base_.assign(link_count, Eigen::Isometry3d::Identity());
   link_moves_.assign(link_count, false);
+  parent_link_.assign(link_count, -1);
+  parent_joint_.assign(link_count, -1);
 
   const int root = LinkIndex(model.base_link);
   if (root < 0) {
@@ -61,6 +63,8 @@ KinematicTree::KinematicTree(const RobotModel& model) {
       order_.push_back({j, parent, child, revolute, OriginTransform(joint.origin_m, joint.origin_rpy),
                         joint.axis.normalized()});
       link_moves_[child] = link_moves_[parent] || revolute;
+      parent_link_[child] = parent;
+      parent_joint_[child] = j;
       frontier.push_back(child);
     }
   }

@@ -34,6 +34,9 @@ class KinematicTree {
   Eigen::Isometry3d CollisionInBase(int link) const;
   /// True when a revolute joint lies between the root and this link.
   bool LinkMoves(int link) const { return link_moves_[link]; }
+  /// The link's parent link and the joint between them (-1 for the root).
+  int ParentLink(int link) const { return parent_link_[link]; }
+  int ParentJoint(int link) const { return parent_joint_[link]; }
   int LinkIndex(const std::string& name) const;   // -1 if absent
   int JointIndex(const std::string& name) const;  // -1 if absent
   int link_count() const { return static_cast<int>(link_in_base_.size()); }
@@ -52,6 +55,7 @@ class KinematicTree {
   std::vector<Eigen::Isometry3d> collision_in_link_;
   std::vector<Eigen::Isometry3d> link_in_base_;
   std::vector<bool> link_moves_;
+  std::vector<int> parent_link_, parent_joint_;
 };
 
 }  // namespace headstart::sim

@@ -183,11 +183,57 @@ std::unique_ptr<btCollisionShape> MakeLinkShape(const LinkModel& link) {
   return shape;
 }
 
+// Half extents of a link's shape in its collision frame.
+Vec3 ShapeHalfExtents(const LinkModel& link) {
+  switch (link.shape) {
+    case LinkModel::Shape::kBox: return 0.5 * link.size_m;
+    case LinkModel::Shape::kCylinder: return {link.size_m.x(), link.size_m.x(), 0.5 * link.size_m.z()};
+    case LinkModel::Shape::kSphere: break;
+  }
+  return Vec3::Constant(link.size_m.x());
+}
+
+// A link rigidly fixed inside its parent's box (a camera in a head) adds nothing to collisions, and
+// leaving it out saves a child per contact test and, when the head moves, per step.
+bool InsideFixedParentBox(const RobotModel& model, const KinematicTree& tree, int link) {
+  const int joint = tree.ParentJoint(link), parent = tree.ParentLink(link);
+  if (joint < 0 || model.joints[joint].type != JointModel::Type::kFixed) return false;
+  if (model.links[parent].shape != LinkModel::Shape::kBox) return false;
+  const Eigen::Isometry3d in_parent = tree.CollisionInBase(parent).inverse() * tree.CollisionInBase(link);
+  const Vec3 half = ShapeHalfExtents(model.links[link]), parent_half = ShapeHalfExtents(model.links[parent]);
+  for (int corner = 0; corner < 8; ++corner) {
+    const Vec3 sign((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1, (corner & 4) ? 1 : -1);
+    const Vec3 p = in_parent * Vec3(sign.cwiseProduct(half));
+    if ((p.cwiseAbs() - parent_half).maxCoeff() > 1e-9) return false;
+  }
+  return true;
+}
+
+// A cylinder or sphere centred on the axes of every revolute joint above it (the neck on the pan
+// axis) looks the same in every pose, so its collision child needs no update when the joints move.
+bool SymmetricUnderItsJoints(const RobotModel& model, const KinematicTree& tree, int link) {
+  const LinkModel& shape = model.links[link];
+  if (shape.shape == LinkModel::Shape::kBox) return false;
+  const Eigen::Isometry3d frame = tree.CollisionInBase(link);
+  for (int at = link; tree.ParentJoint(at) >= 0; at = tree.ParentLink(at)) {
+    const JointModel& joint = model.joints[tree.ParentJoint(at)];
+    if (joint.type != JointModel::Type::kRevolute) continue;
+    const Vec3 axis = tree.LinkInBase(at).linear() * joint.axis;
+    const Vec3 offset = frame.translation() - tree.LinkInBase(at).translation();
+    if (offset.cross(axis).norm() > 1e-9) return false;  // centre off the axis
+    if (shape.shape == LinkModel::Shape::kCylinder && frame.linear().col(2).cross(axis).norm() > 1e-9) {
+      return false;
+    }
+  }
+  return true;
+}
+
 // A robot's compound whose local AABB is fixed once to cover every head pose: moving the head
-// then costs a few child-transform updates, not an AABB pass over every link per step.
+// then costs a few child-transform updates, not an AABB pass over every link per step. Its AABB
+// tree of children lets camera rays skip the links they miss (half the cost of a frame).
 class RobotCompound : public btCompoundShape {
  public:
-  explicit RobotCompound(int children) : btCompoundShape(false, children) {}
+  explicit RobotCompound(int children) : btCompoundShape(true, children) {}
   void FreezeAabb(const btVector3& lo, const btVector3& hi) {
     m_localAabbMin = lo;
     m_localAabbMax = hi;
@@ -227,8 +273,8 @@ struct World::Impl {
     std::unique_ptr<RobotCompound> compound;
     std::unique_ptr<btRigidBody> body;
     std::unique_ptr<KinematicTree> tree;
-    std::vector<int> child_link;      // compound child -> link index
-    std::vector<int> moving_children;  // children behind a revolute joint
+    std::vector<int> child_link;       // compound child -> link index
+    std::vector<int> moving_children;  // children whose shape changes with the joints
     std::vector<double> joint_positions;
     double stance_z = 0.0;
     int camera_link = -1;
@@ -320,6 +366,8 @@ World::Impl::Impl(std::shared_ptr<const WorldSpec> world_spec, const WorldStart&
   world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), broadphase.get(), solver.get(),
                                                     configuration.get());
   world->setGravity(btVector3(0, 0, btScalar(-physics.gravity_mps2)));
+  // Static colliders never move: only moving bodies get their AABB recomputed each step.
+  world->setForceUpdateAllAabbs(false);
   world->getDispatchInfo().m_deterministicOverlappingPairs = true;
   // Bullet ignores a continuous-collision hit when the step's motion into the surface is below this
   // (default 4 cm, i.e. 9.6 m/s at 240 Hz); 1 mm lets the ball's sweep act at kicking speeds.
@@ -467,10 +515,15 @@ void World::Impl::BuildRobot(RobotKind kind, const Pose2& pose, std::uint64_t se
     btVector3 lo, hi;
     shape->getAabb(child, lo, hi);
     min_z = l == 0 ? double(lo.z()) : std::min(min_z, double(lo.z()));
-    r.compound->addChildShape(child, shape.get());
-    r.child_link.push_back(l);
-    if (r.tree->LinkMoves(l)) r.moving_children.push_back(l);
-    shapes.push_back(std::move(shape));
+    if (!InsideFixedParentBox(model, *r.tree, l)) {
+      r.compound->addChildShape(child, shape.get());
+      const int index = r.compound->getNumChildShapes() - 1;
+      r.child_link.push_back(l);
+      if (r.tree->LinkMoves(l) && !SymmetricUnderItsJoints(model, *r.tree, l)) {
+        r.moving_children.push_back(index);
+      }
+      shapes.push_back(std::move(shape));
+    }
     // Inertia about the root origin: each link's principal inertia (axes taken as the link's) moved
     // by the parallel-axis theorem.
     const Eigen::Isometry3d& link_in_base = r.tree->LinkInBase(l);
@@ -519,44 +572,37 @@ void World::Impl::BuildRobot(RobotKind kind, const Pose2& pose, std::uint64_t se
   r.ref_heading = r.heading;
 }
 
-// Union of the compound's AABB over a grid of head poses (30 degree steps), padded by what a point
-// 0.15 m from the joints can swing out between grid points (2 x 0.15 (1 - cos 15 deg) < 1.5 cm);
-// then the head is put back at rest.
+// Bounds every pose of the moving links without sampling: a point of a link moved by revolute
+// joints J1 (topmost) .. Jk stays within |J1 - J2| + ... + |Jk-1 - Jk| + |point - Jk| of J1's
+// origin, since each joint rotates about its own origin. The compound's AABB becomes the union of
+// the resting links and those spheres.
 void World::Impl::FreezeHeadSweep(Robot& r) {
   const RobotModel& model = *r.model;
+  const KinematicTree& tree = *r.tree;
   btVector3 lo, hi;
   r.compound->getAabb(btTransform::getIdentity(), lo, hi);
-  std::vector<double> q(model.joints.size(), 0.0);
-  std::vector<int> revolute;
-  for (int j = 0; j < static_cast<int>(model.joints.size()); ++j) {
-    if (model.joints[j].type == JointModel::Type::kRevolute) revolute.push_back(j);
-  }
-  std::vector<int> grid(revolute.size(), 0);
-  const auto samples = [&](int j) {
-    const JointModel& joint = model.joints[j];
-    return 1 + static_cast<int>(std::ceil((joint.upper_rad - joint.lower_rad) / DegToRad(30.0)));
-  };
-  while (true) {
-    for (std::size_t k = 0; k < revolute.size(); ++k) {
-      const JointModel& joint = model.joints[revolute[k]];
-      q[revolute[k]] = joint.lower_rad + (joint.upper_rad - joint.lower_rad) * grid[k] / (samples(revolute[k]) - 1);
+  for (const int child : r.moving_children) {
+    const int link = r.child_link[child];
+    std::vector<Vec3> joints;  // revolute joint origins from this link up to the root
+    for (int at = link; tree.ParentJoint(at) >= 0; at = tree.ParentLink(at)) {
+      if (model.joints[tree.ParentJoint(at)].type == JointModel::Type::kRevolute) {
+        joints.push_back(tree.LinkInBase(at).translation());  // a joint's frame is its child's frame
+      }
     }
-    r.tree->Update(q);
-    for (const int child : r.moving_children) {
-      btVector3 child_lo, child_hi;
-      r.compound->getChildShape(child)->getAabb(Bt(r.tree->CollisionInBase(r.child_link[child])), child_lo,
-                                                child_hi);
-      lo.setMin(child_lo);
-      hi.setMax(child_hi);
+    btVector3 child_lo, child_hi;
+    r.compound->getChildShape(child)->getAabb(Bt(tree.CollisionInBase(link)), child_lo, child_hi);
+    double radius = 0.0;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Vec3 p((corner & 1) ? child_hi.x() : child_lo.x(), (corner & 2) ? child_hi.y() : child_lo.y(),
+                   (corner & 4) ? child_hi.z() : child_lo.z());
+      radius = std::max(radius, (p - joints.front()).norm());
     }
-    std::size_t k = 0;
-    while (k < revolute.size() && ++grid[k] == samples(revolute[k])) grid[k++] = 0;
-    if (k == revolute.size()) break;
+    for (std::size_t k = 1; k < joints.size(); ++k) radius += (joints[k] - joints[k - 1]).norm();
+    const Vec3 centre = joints.back();
+    lo.setMin(Bt(Vec3(centre.array() - radius)));
+    hi.setMax(Bt(Vec3(centre.array() + radius)));
   }
-  const btVector3 pad(0.015f, 0.015f, 0.015f);
-  r.compound->FreezeAabb(lo - pad, hi + pad);
-  std::fill(q.begin(), q.end(), 0.0);
-  r.tree->Update(q);
+  r.compound->FreezeAabb(lo, hi);
 }
 
 void World::Impl::PlaceRobot(Robot& r, const Pose2& pose) {

@@ -63,18 +63,20 @@ struct BareWorld {
     bodies.push_back(std::make_unique<btRigidBody>(ci));
     shapes.push_back(std::move(shape));
     btRigidBody* body = bodies.back().get();
-    body->setActivationState(DISABLE_DEACTIVATION);
+    if (mass > 0) body->setActivationState(DISABLE_DEACTIVATION);  // statics sleep, as in World
     world->addRigidBody(body, group, mask);
     return body;
   }
   btRigidBody* AddBox(const Vec3& centre, const Vec3& half) {
     btTransform at(btQuaternion::getIdentity(), Bt(centre));
-    return Add(std::make_unique<btBoxShape>(Bt(half)), 0, btVector3(0, 0, 0), at, 0.5, 1.0, 4, 1 | 8 | 16);
+    auto box = std::make_unique<btBoxShape>(Bt(half));
+    box->setMargin(btScalar(std::min(0.004, 0.2 * half.minCoeff())));
+    return Add(std::move(box), 0, btVector3(0, 0, 0), at, 0.5, 1.0, 4, 1 | 8 | 16);
   }
 
   btRigidBody* AddRobot(const RobotModel& model, const Pose2& pose) {
     KinematicTree tree(model);
-    auto compound = std::make_unique<btCompoundShape>(false);
+    auto compound = std::make_unique<btCompoundShape>(true);
     double min_z = 0;
     for (int l = 0; l < tree.link_count(); ++l) {
       const LinkModel& link = model.links[l];
@@ -120,6 +122,7 @@ struct BareWorld {
     world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), broadphase.get(), solver.get(),
                                                       configuration.get());
     world->setGravity(btVector3(0, 0, btScalar(-p.gravity_mps2)));
+    world->setForceUpdateAllAabbs(false);
     world->getSolverInfo().m_numIterations = p.solver_iterations;
     world->getDispatchInfo().m_deterministicOverlappingPairs = true;
     world->getDispatchInfo().m_allowedCcdPenetration = btScalar(0.001);
@@ -138,13 +141,16 @@ struct BareWorld {
       const double side = goal == 0 ? -1.0 : 1.0;
       for (int k = 0; k < 2; ++k) {
         const Vec2 at = f.PostPosition(2 * goal + k);
-        Add(std::make_unique<btCylinderShapeZ>(btVector3(btScalar(pr), btScalar(pr), btScalar(0.5 * post_h))), 0,
+        auto post = std::make_unique<btCylinderShapeZ>(btVector3(btScalar(pr), btScalar(pr), btScalar(0.5 * post_h)));
+        post->setMargin(btScalar(std::min(0.004, 0.2 * pr)));
+        Add(std::move(post), 0,
             btVector3(0, 0, 0), btTransform(btQuaternion::getIdentity(), Bt(Vec3(at.x(), at.y(), 0.5 * post_h))),
             0.5, 1.0, 4, 1 | 8 | 16);
       }
       const double x = side * 0.5 * f.length_m;
-      Add(std::make_unique<btCylinderShape>(btVector3(btScalar(pr), btScalar(0.5 * f.goal_width_m + f.post_diameter_m), btScalar(pr))),
-          0, btVector3(0, 0, 0), btTransform(btQuaternion::getIdentity(), Bt(Vec3(x, 0, f.goal_height_m + pr))), 0.5,
+      auto bar = std::make_unique<btCylinderShape>(btVector3(btScalar(pr), btScalar(0.5 * f.goal_width_m + f.post_diameter_m), btScalar(pr)));
+      bar->setMargin(btScalar(std::min(0.004, 0.2 * pr)));
+      Add(std::move(bar), 0, btVector3(0, 0, 0), btTransform(btQuaternion::getIdentity(), Bt(Vec3(x, 0, f.goal_height_m + pr))), 0.5,
           1.0, 4, 1 | 8 | 16);
       const double inner_y = 0.5 * f.goal_width_m + pr, half_x = 0.5 * (f.goal_depth_m - pr);
       const double mid_x = side * (0.5 * f.length_m + pr + half_x), nz = 0.5 * f.goal_height_m;
