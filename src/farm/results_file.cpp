@@ -1,5 +1,7 @@
 #include "farm/results_file.hpp"
 
+#include <algorithm>
+
 #include "core/error.hpp"
 #include "farm/summary.hpp"
 
@@ -116,9 +118,16 @@ void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
       file.SetAttribute(group + "/timing", "episodes_per_second", timing[i].episodes_per_second);
     }
     file.CreateGroup("/summary");
-    for (const SummaryTable& summary : BuildSummaries(experiment, results)) {
-      file.WriteTable("/summary/" + summary.name, summary.table);
-      file.SetAttribute("/summary/" + summary.name, "title", summary.title);
+    // Task tables first (Table 2 before its curve), the generic per-episode tables last.
+    std::vector<SummaryTable> summaries = BuildSummaries(experiment, results);
+    std::stable_partition(summaries.begin(), summaries.end(), [](const SummaryTable& t) {
+      return t.name.size() < 9 || t.name.compare(t.name.size() - 9, 9, "_episodes") != 0;
+    });
+    for (std::size_t i = 0; i < summaries.size(); ++i) {
+      const std::string table_path = "/summary/" + summaries[i].name;
+      file.WriteTable(table_path, summaries[i].table);
+      file.SetAttribute(table_path, "title", summaries[i].title);
+      file.SetAttribute(table_path, "order", static_cast<std::int64_t>(i));
     }
   });
 }

@@ -198,7 +198,15 @@ std::string ReportText(const std::string& results_path, ReportFormat format) {
   const H5File file(results_path, H5File::Mode::kReadOnly);
   RequireResultsFile(file);
   std::ostringstream out;
-  const std::vector<std::string> names = file.Exists("/summary") ? file.Children("/summary") : std::vector<std::string>{};
+  std::vector<std::string> names = file.Exists("/summary") ? file.Children("/summary") : std::vector<std::string>{};
+  // Tables carry the order the farm wants them read in; without it, by name.
+  const auto order_of = [&](const std::string& name) -> std::int64_t {
+    const auto attributes = file.AttributeNames("/summary/" + name);
+    if (std::find(attributes.begin(), attributes.end(), "order") == attributes.end()) return INT64_MAX;
+    return std::get<std::int64_t>(file.GetAttribute("/summary/" + name, "order"));
+  };
+  std::stable_sort(names.begin(), names.end(),
+                   [&](const std::string& a, const std::string& b) { return order_of(a) < order_of(b); });
   if (format == ReportFormat::kJson) out << "[";
   bool first = true;
   for (const std::string& name : names) {
