@@ -106,15 +106,14 @@ struct Dimension {
   double tau = 0.0, a = 0.0, b = 0.0;  // kSigmoid, kGrowth (b unused by kGrowth)
 
   /// Regular bins plus the not-seen bin if any (kBins only).
-  int Bins() const {
-    return static_cast<int>(edges.size()) - 1 + (has_not_seen_bin ? 1 : 0);
-  }
+  int Bins() const { return static_cast<int>(edges.size()) - 1 + (has_not_seen_bin ? 1 : 0); }
   /// The bin of a raw value; throws PolicyError for NaN without a not-seen bin.
   int Bin(double x) const {
     const int regular = static_cast<int>(edges.size()) - 1;
     if (std::isnan(x)) {
       if (!has_not_seen_bin) {
-        throw PolicyError("policy: dimension '" + name + "' is NaN (not seen) but has no not-seen bin");
+        throw PolicyError("policy: dimension '" + name +
+                          "' is NaN (not seen) but has no not-seen bin");
       }
       return regular;
     }
@@ -163,17 +162,26 @@ class Cursor {
     return static_cast<std::uint32_t>(Unsigned(4, what));
   }
   std::uint64_t U64(const std::string& what) { return Unsigned(8, what); }
-  std::int64_t I64(const std::string& what) {
-    const std::uint64_t bits = U64(what);
-    std::int64_t value = 0;
-    std::memcpy(&value, &bits, sizeof value);
-    return value;
-  }
   double F64(const std::string& what) {
     const std::uint64_t bits = U64(what);
     double value = 0.0;
     std::memcpy(&value, &bits, sizeof value);
     if (!std::isfinite(value)) Fail(what + " is not a finite number");
+    return value;
+  }
+  // For the value arrays: no message text is built unless the read fails.
+  double RawF64() {
+    static const std::string kWhat = "a value";
+    const std::uint64_t bits = Unsigned(8, kWhat);
+    double value = 0.0;
+    std::memcpy(&value, &bits, sizeof value);
+    return value;
+  }
+  std::int64_t RawI64() {
+    static const std::string kWhat = "a visit count";
+    const std::uint64_t bits = Unsigned(8, kWhat);
+    std::int64_t value = 0;
+    std::memcpy(&value, &bits, sizeof value);
     return value;
   }
   std::string Str(const std::string& what) {
@@ -272,7 +280,7 @@ class Policy {
   std::vector<double> StateValues(int state) const {
     CheckState(state);
     const auto first = values_.begin() + static_cast<std::ptrdiff_t>(
-                                              static_cast<std::size_t>(state) * actions_.size());
+                                             static_cast<std::size_t>(state) * actions_.size());
     return std::vector<double>(first, first + static_cast<std::ptrdiff_t>(actions_.size()));
   }
   /// The expert's visit count c(s) of a table state.
@@ -414,10 +422,10 @@ class Policy {
     const std::uint32_t kind = header.U32("kind");
     const std::uint64_t declared = header.U64("file size");
     if (declared != size) {
-      throw PolicyError(source + (size < declared ? ": truncated policy file: " : ": policy file has ") +
-                        std::to_string(size) + " bytes, its header says " +
-                        std::to_string(declared) +
-                        (size < declared ? "" : " (trailing bytes after the checksum)"));
+      throw PolicyError(
+          source + (size < declared ? ": truncated policy file: " : ": policy file has ") +
+          std::to_string(size) + " bytes, its header says " + std::to_string(declared) +
+          (size < declared ? "" : " (trailing bytes after the checksum)"));
     }
     detail::Cursor tail(bytes.data(), size - kChecksum, size, source);
     const std::uint64_t stored = tail.U64("checksum");
@@ -466,11 +474,15 @@ class Policy {
       in.Count(states_, (actions + 1) * 8, "states");
       values_.resize(static_cast<std::size_t>(states_) * actions);
       for (std::size_t k = 0; k < values_.size(); ++k) {
-        values_[k] = in.F64("Q(" + std::to_string(k / actions) + ", " + actions_[k % actions] + ")");
+        values_[k] = in.RawF64();
+        if (!std::isfinite(values_[k])) {
+          in.Fail("Q(" + std::to_string(k / actions) + ", " + actions_[k % actions] +
+                  ") is not a finite number");
+        }
       }
       visits_.resize(static_cast<std::size_t>(states_));
       for (std::size_t s = 0; s < visits_.size(); ++s) {
-        visits_[s] = in.I64("visits");
+        visits_[s] = in.RawI64();
         if (visits_[s] < 0) in.Fail("visit count of state " + std::to_string(s) + " is negative");
       }
     } else {
@@ -505,8 +517,11 @@ class Policy {
       features_ = in.Count(features, 8 * actions, "features");
       values_.resize(actions * features_);
       for (std::size_t k = 0; k < values_.size(); ++k) {
-        values_[k] = in.F64("weight(" + actions_[k / features_] + ", " +
-                            std::to_string(k % features_) + ")");
+        values_[k] = in.RawF64();
+        if (!std::isfinite(values_[k])) {
+          in.Fail("weight(" + actions_[k / features_] + ", " + std::to_string(k % features_) +
+                  ") is not a finite number");
+        }
       }
       if (set_ == FourierSet::kFull) {
         coefficients_.resize(features_ * dims);

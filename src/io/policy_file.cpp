@@ -53,9 +53,12 @@ class ByteWriter {
     U32(static_cast<std::uint32_t>(text.size()));
     bytes_.insert(bytes_.end(), text.begin(), text.end());
   }
-  void Raw(const std::uint8_t* data, std::size_t size) { bytes_.insert(bytes_.end(), data, data + size); }
+  void Raw(const std::uint8_t* data, std::size_t size) {
+    bytes_.insert(bytes_.end(), data, data + size);
+  }
   void PatchU64(std::size_t at, std::uint64_t value) {
-    for (int i = 0; i < 8; ++i) bytes_[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(value >> (8 * i));
+    for (int i = 0; i < 8; ++i)
+      bytes_[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(value >> (8 * i));
   }
   std::vector<std::uint8_t>& bytes() { return bytes_; }
 
@@ -70,14 +73,16 @@ void CheckFinite(const MatX& values, const std::string& what) {
   for (Eigen::Index r = 0; r < values.rows(); ++r) {
     for (Eigen::Index c = 0; c < values.cols(); ++c) {
       if (!std::isfinite(values(r, c))) {
-        throw InputError(what + "(" + std::to_string(r) + ", " + std::to_string(c) + ") is not finite");
+        throw InputError(what + "(" + std::to_string(r) + ", " + std::to_string(c) +
+                         ") is not finite");
       }
     }
   }
 }
 
 std::uint32_t Count32(std::size_t count, const std::string& what) {
-  if (count > std::numeric_limits<std::uint32_t>::max()) throw InputError("policy: too many " + what);
+  if (count > std::numeric_limits<std::uint32_t>::max())
+    throw InputError("policy: too many " + what);
   return static_cast<std::uint32_t>(count);
 }
 
@@ -91,9 +96,10 @@ void ValidatePolicy(const PolicyData& p) {
   const std::size_t dims = p.kind == PolicyData::Kind::kTabular ? e.bins.size() : e.squashes.size();
   if (dims == 0) throw InputError("policy: the state encoding has no dimension of the right kind");
   if ((p.kind == PolicyData::Kind::kTabular ? e.squashes.size() : e.bins.size()) != 0) {
-    throw InputError(std::string("policy: a ") + (p.kind == PolicyData::Kind::kTabular ? "tabular" : "Fourier") +
-                     " policy needs " + (p.kind == PolicyData::Kind::kTabular ? "bins" : "sigmoid/growth") +
-                     " encoders only");
+    throw InputError(
+        std::string("policy: a ") + (p.kind == PolicyData::Kind::kTabular ? "tabular" : "Fourier") +
+        " policy needs " + (p.kind == PolicyData::Kind::kTabular ? "bins" : "sigmoid/growth") +
+        " encoders only");
   }
   if (e.names.size() != dims) {
     throw InputError("policy: " + std::to_string(e.names.size()) + " dimension names for " +
@@ -106,9 +112,9 @@ void ValidatePolicy(const PolicyData& p) {
   if (p.kind == PolicyData::Kind::kTabular) {
     const learn::TabularEncoding encoding(e.bins);
     if (p.q.rows() != encoding.states() || p.q.cols() != actions) {
-      throw InputError("policy: Q table is " + std::to_string(p.q.rows()) + " x " + std::to_string(p.q.cols()) +
-                       ", the encoding and actions need " + std::to_string(encoding.states()) + " x " +
-                       std::to_string(actions));
+      throw InputError("policy: Q table is " + std::to_string(p.q.rows()) + " x " +
+                       std::to_string(p.q.cols()) + ", the encoding and actions need " +
+                       std::to_string(encoding.states()) + " x " + std::to_string(actions));
     }
     CheckFinite(p.q, "policy: Q");
     if (p.visits.size() != static_cast<std::size_t>(encoding.states())) {
@@ -135,7 +141,8 @@ void ValidatePolicy(const PolicyData& p) {
 // Bounds-checked little-endian cursor; every failure names the source and the byte offset.
 class ByteReader {
  public:
-  ByteReader(const std::vector<std::uint8_t>& bytes, std::size_t begin, std::size_t end, const std::string& source)
+  ByteReader(const std::vector<std::uint8_t>& bytes, std::size_t begin, std::size_t end,
+             const std::string& source)
       : bytes_(bytes), at_(begin), end_(end), source_(source) {}
 
   std::size_t remaining() const { return end_ - at_; }
@@ -151,23 +158,35 @@ class ByteReader {
   std::uint64_t Unsigned(int count, const std::string& what) {
     Need(static_cast<std::uint64_t>(count), what);
     std::uint64_t value = 0;
-    for (int i = 0; i < count; ++i) value |= std::uint64_t{bytes_[at_ + static_cast<std::size_t>(i)]} << (8 * i);
+    for (int i = 0; i < count; ++i)
+      value |= std::uint64_t{bytes_[at_ + static_cast<std::size_t>(i)]} << (8 * i);
     at_ += static_cast<std::size_t>(count);
     return value;
   }
-  std::uint32_t U32(const std::string& what) { return static_cast<std::uint32_t>(Unsigned(4, what)); }
-  std::uint64_t U64(const std::string& what) { return Unsigned(8, what); }
-  std::int64_t I64(const std::string& what) {
-    const std::uint64_t bits = U64(what);
-    std::int64_t value = 0;
-    std::memcpy(&value, &bits, sizeof value);
-    return value;
+  std::uint32_t U32(const std::string& what) {
+    return static_cast<std::uint32_t>(Unsigned(4, what));
   }
+  std::uint64_t U64(const std::string& what) { return Unsigned(8, what); }
   double F64(const std::string& what) {
     const std::uint64_t bits = U64(what);
     double value = 0.0;
     std::memcpy(&value, &bits, sizeof value);
     if (!std::isfinite(value)) Fail(what + " is not a finite number");
+    return value;
+  }
+  // For the value arrays: no message text is built unless the read fails.
+  double RawF64() {
+    static const std::string kWhat = "a value";
+    const std::uint64_t bits = Unsigned(8, kWhat);
+    double value = 0.0;
+    std::memcpy(&value, &bits, sizeof value);
+    return value;
+  }
+  std::int64_t RawI64() {
+    static const std::string kWhat = "a visit count";
+    const std::uint64_t bits = Unsigned(8, kWhat);
+    std::int64_t value = 0;
+    std::memcpy(&value, &bits, sizeof value);
     return value;
   }
   std::string Str(const std::string& what) {
@@ -182,7 +201,8 @@ class ByteReader {
   std::size_t Count(std::uint64_t count, std::uint64_t bytes_each, const std::string& what) const {
     if (bytes_each > 0 && count > remaining() / bytes_each) {
       Fail("truncated or corrupt: " + std::to_string(count) + " " + what + " need at least " +
-           std::to_string(bytes_each) + " bytes each, only " + std::to_string(remaining()) + " remain");
+           std::to_string(bytes_each) + " bytes each, only " + std::to_string(remaining()) +
+           " remain");
     }
     return static_cast<std::size_t>(count);
   }
@@ -214,8 +234,15 @@ void Validated(const std::string& source, const std::string& what, F&& check) {
 
 [[noreturn]] void RaiseErrno(int error_number, const std::string& what) {
   switch (error_number) {
-    case ENOSPC: case EDQUOT: case EFBIG: case EACCES: case EPERM: case EROFS: case ENOTDIR:
-    case ENOENT: case EISDIR:
+    case ENOSPC:
+    case EDQUOT:
+    case EFBIG:
+    case EACCES:
+    case EPERM:
+    case EROFS:
+    case ENOTDIR:
+    case ENOENT:
+    case EISDIR:
       throw InputError(what + ": " + std::strerror(error_number));
     default:
       throw InternalError(what + ": " + std::strerror(error_number));
@@ -224,7 +251,8 @@ void Validated(const std::string& source, const std::string& what, F&& check) {
 
 std::vector<std::uint8_t> ReadBytes(const std::string& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a policy file");
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path + ": is a directory, not a policy file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open (no such file or not readable)");
   std::vector<std::uint8_t> bytes;
@@ -254,7 +282,8 @@ bool HasAttribute(const H5File& file, const std::string& object, const std::stri
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 
-std::string StringAttribute(const H5File& file, const std::string& object, const std::string& name) {
+std::string StringAttribute(const H5File& file, const std::string& object,
+                            const std::string& name) {
   const AttributeValue value = file.GetAttribute(object, name);
   if (const auto* text = std::get_if<std::string>(&value)) return *text;
   throw InputError(file.path() + ": " + object + " attribute " + name + " is not a string");
@@ -393,18 +422,21 @@ PolicyData DecodePolicy(const std::vector<std::uint8_t>& bytes, const std::strin
   }
   if (size < kHeaderBytes + kChecksumBytes) {
     throw InputError(source + ": truncated policy file: " + std::to_string(size) +
-                     " bytes, even an empty policy has " + std::to_string(kHeaderBytes + kChecksumBytes));
+                     " bytes, even an empty policy has " +
+                     std::to_string(kHeaderBytes + kChecksumBytes));
   }
   ByteReader header(bytes, kMagic.size(), kHeaderBytes, source);
   const std::uint32_t version = header.U32("format version");
   if (version != kPolicyFormatVersion) {
     throw InputError(source + ": policy format version " + std::to_string(version) +
-                     " is not supported (this build reads version " + std::to_string(kPolicyFormatVersion) + ")");
+                     " is not supported (this build reads version " +
+                     std::to_string(kPolicyFormatVersion) + ")");
   }
   const std::uint32_t kind = header.U32("kind");
   const std::uint64_t declared = header.U64("file size");
   if (declared != size) {
-    throw InputError(source + (size < declared ? ": truncated policy file: " : ": policy file has ") +
+    throw InputError(source +
+                     (size < declared ? ": truncated policy file: " : ": policy file has ") +
                      std::to_string(size) + " bytes, its header says " + std::to_string(declared) +
                      (size < declared ? "" : " (trailing bytes after the checksum)"));
   }
@@ -412,11 +444,12 @@ PolicyData DecodePolicy(const std::vector<std::uint8_t>& bytes, const std::strin
   const std::uint64_t stored = tail.U64("checksum");
   const std::uint64_t computed = Fnv1a64(bytes.data(), size - kChecksumBytes);
   if (stored != computed) {
-    throw InputError(source + ": checksum mismatch (stored " + Hex(stored) + ", computed " + Hex(computed) +
-                     "): the file is damaged");
+    throw InputError(source + ": checksum mismatch (stored " + Hex(stored) + ", computed " +
+                     Hex(computed) + "): the file is damaged");
   }
   if (kind != kKindTabular && kind != kKindFourier) {
-    throw InputError(source + ": unknown policy kind " + std::to_string(kind) + " (1 = tabular, 2 = fourier)");
+    throw InputError(source + ": unknown policy kind " + std::to_string(kind) +
+                     " (1 = tabular, 2 = fourier)");
   }
   PolicyData p;
   p.kind = kind == kKindTabular ? PolicyData::Kind::kTabular : PolicyData::Kind::kFourier;
@@ -442,7 +475,8 @@ PolicyData DecodePolicy(const std::vector<std::uint8_t>& bytes, const std::strin
     p.encoding.names.push_back(std::move(name));
     const std::uint32_t encoder = in.U32(what + " encoder");
     if (encoder != kEncoderBins && encoder != kEncoderSigmoid && encoder != kEncoderGrowth) {
-      in.Fail(what + ": unknown encoder " + std::to_string(encoder) + " (1 = bins, 2 = sigmoid, 3 = growth)");
+      in.Fail(what + ": unknown encoder " + std::to_string(encoder) +
+              " (1 = bins, 2 = sigmoid, 3 = growth)");
     }
     if ((encoder == kEncoderBins) != tabular) {
       in.Fail(what + ": encoder " + std::to_string(encoder) + " does not fit a " +
@@ -454,12 +488,14 @@ PolicyData DecodePolicy(const std::vector<std::uint8_t>& bytes, const std::strin
       if (not_seen > 1) in.Fail(what + ": not-seen flag must be 0 or 1");
       bins.has_not_seen_bin = not_seen == 1;
       const std::size_t edges = in.Count(in.U32(what + " edge count"), 8, what + " edges");
-      for (std::size_t e = 0; e < edges; ++e) bins.edges.push_back(in.F64(what + " edge " + std::to_string(e)));
+      for (std::size_t e = 0; e < edges; ++e)
+        bins.edges.push_back(in.F64(what + " edge " + std::to_string(e)));
       Validated(source, what, [&] { bins.Validate(); });
       p.encoding.bins.push_back(std::move(bins));
     } else {
       learn::SquashEncoder s;
-      s.kind = encoder == kEncoderSigmoid ? learn::SquashEncoder::Kind::kSigmoid : learn::SquashEncoder::Kind::kGrowth;
+      s.kind = encoder == kEncoderSigmoid ? learn::SquashEncoder::Kind::kSigmoid
+                                          : learn::SquashEncoder::Kind::kGrowth;
       s.tau = in.F64(what + " tau");
       s.a = in.F64(what + " a");
       if (encoder == kEncoderSigmoid) s.b = in.F64(what + " b");
@@ -469,22 +505,27 @@ PolicyData DecodePolicy(const std::vector<std::uint8_t>& bytes, const std::strin
   }
   if (tabular) {
     int states = 0;
-    Validated(source, "state encoding", [&] { states = learn::TabularEncoding(p.encoding.bins).states(); });
+    Validated(source, "state encoding",
+              [&] { states = learn::TabularEncoding(p.encoding.bins).states(); });
     const std::uint64_t count = in.U64("state count");
     if (count != static_cast<std::uint64_t>(states)) {
-      in.Fail("state count " + std::to_string(count) + " does not match the encoding's " + std::to_string(states) +
-              " states");
+      in.Fail("state count " + std::to_string(count) + " does not match the encoding's " +
+              std::to_string(states) + " states");
     }
     in.Count(count, (actions + 1) * 8, "states");
     p.q.resize(states, static_cast<Eigen::Index>(actions));
     for (Eigen::Index s = 0; s < p.q.rows(); ++s) {
       for (Eigen::Index a = 0; a < p.q.cols(); ++a) {
-        p.q(s, a) = in.F64("Q(" + std::to_string(s) + ", " + p.actions[static_cast<std::size_t>(a)] + ")");
+        p.q(s, a) = in.RawF64();
+        if (!std::isfinite(p.q(s, a))) {
+          in.Fail("Q(" + std::to_string(s) + ", " + p.actions[static_cast<std::size_t>(a)] +
+                  ") is not a finite number");
+        }
       }
     }
     p.visits.resize(static_cast<std::size_t>(states));
     for (std::size_t s = 0; s < p.visits.size(); ++s) {
-      p.visits[s] = in.I64("visits");
+      p.visits[s] = in.RawI64();
       if (p.visits[s] < 0) in.Fail("visit count of state " + std::to_string(s) + " is negative");
     }
   } else {
@@ -509,17 +550,23 @@ PolicyData DecodePolicy(const std::vector<std::uint8_t>& bytes, const std::strin
     });
     const std::uint64_t count = in.U64("feature count");
     if (count != static_cast<std::uint64_t>(features)) {
-      in.Fail("feature count " + std::to_string(count) + " does not match the basis's " + std::to_string(features));
+      in.Fail("feature count " + std::to_string(count) + " does not match the basis's " +
+              std::to_string(features));
     }
     in.Count(count, 8 * actions, "features");
     p.weights.resize(static_cast<Eigen::Index>(actions), features);
     for (Eigen::Index a = 0; a < p.weights.rows(); ++a) {
       for (Eigen::Index f = 0; f < p.weights.cols(); ++f) {
-        p.weights(a, f) = in.F64("weight(" + p.actions[static_cast<std::size_t>(a)] + ", " + std::to_string(f) + ")");
+        p.weights(a, f) = in.RawF64();
+        if (!std::isfinite(p.weights(a, f))) {
+          in.Fail("weight(" + p.actions[static_cast<std::size_t>(a)] + ", " + std::to_string(f) +
+                  ") is not a finite number");
+        }
       }
     }
   }
-  if (in.remaining() != 0) in.Fail(std::to_string(in.remaining()) + " unexpected bytes before the checksum");
+  if (in.remaining() != 0)
+    in.Fail(std::to_string(in.remaining()) + " unexpected bytes before the checksum");
   return p;
 }
 
@@ -536,7 +583,8 @@ PolicyData ReadPolicyFile(const std::string& path) { return DecodePolicy(ReadByt
 void WritePolicyFile(const std::string& path, const PolicyData& policy) {
   const std::vector<std::uint8_t> bytes = EncodePolicy(policy);
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory; give a file name for the policy");
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path + ": is a directory; give a file name for the policy");
   const std::string temp = path + ".tmp-" + std::to_string(::getpid());
   std::string directory = std::filesystem::path(path).parent_path().string();
   if (directory.empty()) directory = ".";
@@ -564,7 +612,8 @@ void WritePolicyFile(const std::string& path, const PolicyData& policy) {
     const std::vector<std::uint8_t> check = ReadBytes(temp);
     if (check != bytes) throw InternalError(path + ": " + temp + " does not read back as written");
     DecodePolicy(check, temp);
-    if (std::rename(temp.c_str(), path.c_str()) != 0) RaiseErrno(errno, path + ": cannot rename " + temp + " over it");
+    if (std::rename(temp.c_str(), path.c_str()) != 0)
+      RaiseErrno(errno, path + ": cannot rename " + temp + " over it");
   } catch (...) {
     ::unlink(temp.c_str());
     throw;
@@ -574,7 +623,8 @@ void WritePolicyFile(const std::string& path, const PolicyData& policy) {
 
 PolicyData PolicyFromResults(const std::string& results_path, const std::string& job) {
   const H5File file(results_path, H5File::Mode::kReadOnly);
-  if (!file.IsGroup("/jobs")) throw InputError(results_path + ": not a headstart results file (no /jobs group)");
+  if (!file.IsGroup("/jobs"))
+    throw InputError(results_path + ": not a headstart results file (no /jobs group)");
   const std::vector<std::string> jobs = file.Children("/jobs");
   const std::string group = "/jobs/" + job;
   if (job.empty() || job.find('/') != std::string::npos || job == "." || job == ".." ||
@@ -588,48 +638,57 @@ PolicyData PolicyFromResults(const std::string& results_path, const std::string&
   const std::string where = results_path + ": " + group;
   const bool has_q = file.IsGroup(group + "/q");
   const bool has_fourier = file.IsGroup(group + "/fourier");
-  if (has_q && has_fourier) throw InputError(where + " holds both q and fourier values; cannot tell which to export");
+  if (has_q && has_fourier)
+    throw InputError(where + " holds both q and fourier values; cannot tell which to export");
   if (!has_q && !has_fourier) {
     const std::string agent = OptionalString(file, group, "agent");
     std::string holds;
     for (const auto& child : file.Children(group)) holds += (holds.empty() ? "" : ", ") + child;
-    throw InputError("job '" + job + "' in " + results_path + " has no learned values to export (no q or fourier group" +
-                     (agent.empty() ? "" : "; agent " + agent) + "); it holds: " + (holds.empty() ? "nothing" : holds));
+    throw InputError("job '" + job + "' in " + results_path +
+                     " has no learned values to export (no q or fourier group" +
+                     (agent.empty() ? "" : "; agent " + agent) +
+                     "); it holds: " + (holds.empty() ? "nothing" : holds));
   }
   const std::string values = group + (has_q ? "/q" : "/fourier");
-  p.actions = SplitActions(StringAttribute(file, values, "actions"), where + (has_q ? "/q" : "/fourier") + " attribute actions");
+  p.actions = SplitActions(StringAttribute(file, values, "actions"),
+                           where + (has_q ? "/q" : "/fourier") + " attribute actions");
   p.encoding = ParseEncodingAt(file, values);
   const auto actions = static_cast<Eigen::Index>(p.actions.size());
   if (has_q) {
     p.kind = PolicyData::Kind::kTabular;
-    if (!p.encoding.tabular()) throw InputError(where + "/q: state_encoding has no bins lines (a tabular Q needs bins)");
+    if (!p.encoding.tabular())
+      throw InputError(where + "/q: state_encoding has no bins lines (a tabular Q needs bins)");
     if (HasAttribute(file, values, "robot")) p.robot = StringAttribute(file, values, "robot");
     p.q = file.ReadMatrix(values + "/q");
     p.visits = file.ReadInts(values + "/visits");
     const learn::TabularEncoding encoding(p.encoding.bins);
     if (p.q.rows() != encoding.states() || p.q.cols() != actions) {
-      throw InputError(where + "/q/q is " + std::to_string(p.q.rows()) + " x " + std::to_string(p.q.cols()) +
-                       ", but the state encoding has " + std::to_string(encoding.states()) + " states and there are " +
+      throw InputError(where + "/q/q is " + std::to_string(p.q.rows()) + " x " +
+                       std::to_string(p.q.cols()) + ", but the state encoding has " +
+                       std::to_string(encoding.states()) + " states and there are " +
                        std::to_string(actions) + " actions");
     }
     if (p.visits.size() != static_cast<std::size_t>(encoding.states())) {
-      throw InputError(where + "/q/visits has " + std::to_string(p.visits.size()) + " entries for " +
-                       std::to_string(encoding.states()) + " states");
+      throw InputError(where + "/q/visits has " + std::to_string(p.visits.size()) +
+                       " entries for " + std::to_string(encoding.states()) + " states");
     }
   } else {
     p.kind = PolicyData::Kind::kFourier;
     if (p.encoding.tabular()) {
-      throw InputError(where + "/fourier: state_encoding has bins lines (a Fourier basis needs sigmoid/growth)");
+      throw InputError(
+          where + "/fourier: state_encoding has bins lines (a Fourier basis needs sigmoid/growth)");
     }
     p.tau = NumberAttribute(file, values, "tau");
     const double order = NumberAttribute(file, values, "order");
     if (!(order >= 1.0 && order <= 1e6) || order != std::floor(order)) {
-      throw InputError(where + "/fourier attribute order must be a whole number >= 1, got " + Number(order));
+      throw InputError(where + "/fourier attribute order must be a whole number >= 1, got " +
+                       Number(order));
     }
     p.order = static_cast<int>(order);
     const std::string set = StringAttribute(file, values, "basis");
     if (set != "decoupled" && set != "full") {
-      throw InputError(where + "/fourier attribute basis is '" + set + "': allowed decoupled, full");
+      throw InputError(where + "/fourier attribute basis is '" + set +
+                       "': allowed decoupled, full");
     }
     p.basis = set == "decoupled" ? learn::FourierSet::kDecoupled : learn::FourierSet::kFull;
     const auto dims = static_cast<int>(p.encoding.squashes.size());
@@ -642,17 +701,19 @@ PolicyData PolicyFromResults(const std::string& results_path, const std::string&
     }();
     p.weights = file.ReadMatrix(values + "/weights");
     const MatX coefficients = file.ReadMatrix(values + "/coefficients");
-    if (coefficients.rows() != basis.size() || coefficients.cols() != dims || coefficients != basis.coefficients()) {
-      throw InputError(where + "/fourier/coefficients (" + std::to_string(coefficients.rows()) + " x " +
-                       std::to_string(coefficients.cols()) + ") are not the " + set + " basis of order " +
-                       std::to_string(p.order) + " in " + std::to_string(dims) + " dimensions (" +
-                       std::to_string(basis.size()) + " x " + std::to_string(dims) +
+    if (coefficients.rows() != basis.size() || coefficients.cols() != dims ||
+        coefficients != basis.coefficients()) {
+      throw InputError(where + "/fourier/coefficients (" + std::to_string(coefficients.rows()) +
+                       " x " + std::to_string(coefficients.cols()) + ") are not the " + set +
+                       " basis of order " + std::to_string(p.order) + " in " +
+                       std::to_string(dims) + " dimensions (" + std::to_string(basis.size()) +
+                       " x " + std::to_string(dims) +
                        "), the only coefficient sets a policy file can describe");
     }
     if (p.weights.rows() != actions || p.weights.cols() != basis.size()) {
       throw InputError(where + "/fourier/weights is " + std::to_string(p.weights.rows()) + " x " +
-                       std::to_string(p.weights.cols()) + ", expected " + std::to_string(actions) + " actions x " +
-                       std::to_string(basis.size()) + " features");
+                       std::to_string(p.weights.cols()) + ", expected " + std::to_string(actions) +
+                       " actions x " + std::to_string(basis.size()) + " features");
     }
   }
   try {
@@ -663,9 +724,11 @@ PolicyData PolicyFromResults(const std::string& results_path, const std::string&
   return p;
 }
 
-void ExportPolicy(const std::string& results_path, const std::string& job, const std::string& out_path) {
+void ExportPolicy(const std::string& results_path, const std::string& job,
+                  const std::string& out_path) {
   std::error_code ec;
-  if (std::filesystem::exists(out_path, ec) && std::filesystem::equivalent(results_path, out_path, ec)) {
+  if (std::filesystem::exists(out_path, ec) &&
+      std::filesystem::equivalent(results_path, out_path, ec)) {
     throw InputError(out_path + ": is the results file itself; choose another --out");
   }
   WritePolicyFile(out_path, PolicyFromResults(results_path, job));
@@ -673,7 +736,8 @@ void ExportPolicy(const std::string& results_path, const std::string& job, const
 
 std::string ExportableJobsText(const std::string& results_path) {
   const H5File file(results_path, H5File::Mode::kReadOnly);
-  if (!file.IsGroup("/jobs")) throw InputError(results_path + ": not a headstart results file (no /jobs group)");
+  if (!file.IsGroup("/jobs"))
+    throw InputError(results_path + ": not a headstart results file (no /jobs group)");
   std::ostringstream out;
   std::size_t count = 0;
   for (const std::string& job : file.Children("/jobs")) {
@@ -687,13 +751,14 @@ std::string ExportableJobsText(const std::string& results_path) {
       ++count;
     } else if (file.IsGroup(group + "/fourier") && file.Exists(group + "/fourier/weights")) {
       const MatX w = file.ReadMatrix(group + "/fourier/weights");
-      out << "    " << job << ": Fourier linear Q, " << w.rows() << " actions x " << w.cols() << " features"
-          << (agent.empty() ? "" : " (agent " + agent + ")") << "\n";
+      out << "    " << job << ": Fourier linear Q, " << w.rows() << " actions x " << w.cols()
+          << " features" << (agent.empty() ? "" : " (agent " + agent + ")") << "\n";
       ++count;
     }
   }
   if (count == 0) return "  exportable policies: none (no job holds q or fourier values)\n";
-  return "  exportable policies (headstart export " + results_path + " --job ID --out FILE.policy):\n" + out.str();
+  return "  exportable policies (headstart export " + results_path +
+         " --job ID --out FILE.policy):\n" + out.str();
 }
 
 std::string InspectPolicyText(const std::string& path) {
@@ -701,11 +766,13 @@ std::string InspectPolicyText(const std::string& path) {
   const PolicyData p = DecodePolicy(bytes, path);
   const bool tabular = p.kind == PolicyData::Kind::kTabular;
   std::ostringstream out;
-  out << path << ": headstart policy, format version " << kPolicyFormatVersion << ", " << bytes.size()
-      << " bytes, checksum " << Hex(Fnv1a64(bytes.data(), bytes.size() - kChecksumBytes)) << " (valid)\n";
+  out << path << ": headstart policy, format version " << kPolicyFormatVersion << ", "
+      << bytes.size() << " bytes, checksum "
+      << Hex(Fnv1a64(bytes.data(), bytes.size() - kChecksumBytes)) << " (valid)\n";
   out << "  kind: " << (tabular ? "tabular Q with visit counts" : "Fourier linear Q") << "\n";
-  out << "  robot: " << (p.robot.empty() ? "-" : p.robot) << ", task: " << (p.task.empty() ? "-" : p.task)
-      << ", job: " << (p.job.empty() ? "-" : p.job) << "\n";
+  out << "  robot: " << (p.robot.empty() ? "-" : p.robot)
+      << ", task: " << (p.task.empty() ? "-" : p.task) << ", job: " << (p.job.empty() ? "-" : p.job)
+      << "\n";
   out << "  actions (" << p.actions.size() << "):";
   for (const auto& name : p.actions) out << " " << name;
   out << "\n";
@@ -721,8 +788,8 @@ std::string InspectPolicyText(const std::string& path) {
     } else {
       const learn::SquashEncoder& s = p.encoding.squashes[i];
       if (s.kind == learn::SquashEncoder::Kind::kSigmoid) {
-        out << "sigmoid tau / (1 + exp(-a (x - b))), tau " << Number(s.tau) << ", a " << Number(s.a) << ", b "
-            << Number(s.b);
+        out << "sigmoid tau / (1 + exp(-a (x - b))), tau " << Number(s.tau) << ", a " << Number(s.a)
+            << ", b " << Number(s.b);
       } else {
         out << "growth tau (1 - exp(-a max(x, 0))), tau " << Number(s.tau) << ", a " << Number(s.a);
       }
@@ -736,12 +803,14 @@ std::string InspectPolicyText(const std::string& path) {
       total += v;
       visited += v > 0 ? 1 : 0;
     }
-    out << "  table: " << p.q.rows() << " states x " << p.q.cols() << " actions; Q " << Range(p.q.data(), static_cast<std::size_t>(p.q.size()))
-        << "\n";
-    out << "  visits: " << visited << " of " << p.visits.size() << " states visited, " << total << " in all\n";
+    out << "  table: " << p.q.rows() << " states x " << p.q.cols() << " actions; Q "
+        << Range(p.q.data(), static_cast<std::size_t>(p.q.size())) << "\n";
+    out << "  visits: " << visited << " of " << p.visits.size() << " states visited, " << total
+        << " in all\n";
   } else {
-    out << "  basis: " << (p.basis == learn::FourierSet::kDecoupled ? "decoupled" : "full") << ", order " << p.order
-        << ", tau " << Number(p.tau) << ", " << p.weights.cols() << " features\n";
+    out << "  basis: " << (p.basis == learn::FourierSet::kDecoupled ? "decoupled" : "full")
+        << ", order " << p.order << ", tau " << Number(p.tau) << ", " << p.weights.cols()
+        << " features\n";
     out << "  weights: " << p.weights.rows() << " actions x " << p.weights.cols() << " features; "
         << Range(p.weights.data(), static_cast<std::size_t>(p.weights.size())) << "\n";
   }

@@ -1,5 +1,5 @@
-// `headstart export` and `headstart inspect` end to end on a synthetic results.h5: both policy kinds
-// are written and described, and every bad input exits 2 with a message naming the problem.
+// `headstart export` and `headstart inspect` end to end on a synthetic results.h5: both policy
+// kinds are written and described, and every bad input exits 2 with a message naming the problem.
 
 #include <gtest/gtest.h>
 
@@ -18,22 +18,26 @@ namespace fs = std::filesystem;
 class ExportIntegration : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = FreshDir(std::string("export_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = FreshDir(std::string("export_") +
+                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
     results_ = (dir_ / "results.h5").string();
-    WriteSyntheticResults(results_, MakeTabularJob(1), MakeFourierJob(2), MakeFourierJob(3, learn::FourierSet::kFull));
+    WriteSyntheticResults(results_, MakeTabularJob(1), MakeFourierJob(2),
+                          MakeFourierJob(3, learn::FourierSet::kFull));
   }
   CommandResult Export(const std::string& job, const std::string& out) {
     return RunHeadstart("export " + results_ + " --job " + job + " --out " + out);
   }
   static void ExpectParts(const CommandResult& result, const std::vector<std::string>& parts) {
-    for (const auto& part : parts) EXPECT_NE(result.output.find(part), std::string::npos) << part << " in:\n" << result.output;
+    for (const auto& part : parts)
+      EXPECT_NE(result.output.find(part), std::string::npos) << part << " in:\n" << result.output;
   }
   fs::path dir_;
   std::string results_;
 };
 
 TEST_F(ExportIntegration, ExportsBothKindsAndInspectDescribesThem) {
-  const std::string table = (dir_ / "dribble.policy").string(), head = (dir_ / "head.policy").string();
+  const std::string table = (dir_ / "dribble.policy").string(),
+                    head = (dir_ / "head.policy").string();
   const CommandResult t = Export("dribble-q-s0", table);
   ASSERT_EQ(t.exit_code, 0) << t.output;
   ExpectParts(t, {"wrote " + table});
@@ -44,13 +48,14 @@ TEST_F(ExportIntegration, ExportsBothKindsAndInspectDescribesThem) {
 
   const CommandResult ti = RunHeadstart("inspect " + table);
   ASSERT_EQ(ti.exit_code, 0) << ti.output;
-  ExpectParts(ti, {"headstart policy, format version 1", "tabular Q", "robot: robosapien", "task: dribble",
-                   "job: dribble-q-s0", "walk_slow walk_fast turn_left turn_right stop", "ball_bearing: 6 bins",
-                   "120 states x 5 actions"});
+  ExpectParts(
+      ti, {"headstart policy, format version 1", "tabular Q", "robot: robosapien", "task: dribble",
+           "job: dribble-q-s0", "walk_slow walk_fast turn_left turn_right stop",
+           "ball_bearing: 6 bins", "120 states x 5 actions"});
   const CommandResult hi = RunHeadstart("inspect " + head);
   ASSERT_EQ(hi.exit_code, 0) << hi.output;
-  ExpectParts(hi, {"Fourier linear Q", "robot: kidsize", "post1 post2 post3 post4 ball", "goal_a_distance: sigmoid",
-                   "decoupled, order 30, tau 10, 301 features"});
+  ExpectParts(hi, {"Fourier linear Q", "robot: kidsize", "post1 post2 post3 post4 ball",
+                   "goal_a_distance: sigmoid", "decoupled, order 30, tau 10, 301 features"});
   // The name does not decide: a policy without the .policy suffix is still recognised.
   fs::copy_file(head, dir_ / "head.bin");
   const CommandResult renamed = RunHeadstart("inspect " + (dir_ / "head.bin").string());
@@ -62,9 +67,11 @@ TEST_F(ExportIntegration, InspectOfResultsListsJobsAgentsAndExportableValues) {
   for (const std::string& target : {results_, dir_.string()}) {
     const CommandResult r = RunHeadstart("inspect " + target);
     ASSERT_EQ(r.exit_code, 0) << r.output;
-    ExpectParts(r, {"headstart results", "4 jobs", "dribble-q-s0: task dribble, agent q, robot robosapien",
-                    "head-uniform-s0: task head_actuation, agent uniform", "exportable policies",
-                    "dribble-q-s0: tabular Q, 120 states x 5 actions", "head-full-s0: Fourier linear Q, 5 actions x 125 features"});
+    ExpectParts(
+        r, {"headstart results", "4 jobs", "dribble-q-s0: task dribble, agent q, robot robosapien",
+            "head-uniform-s0: task head_actuation, agent uniform", "exportable policies",
+            "dribble-q-s0: tabular Q, 120 states x 5 actions",
+            "head-full-s0: Fourier linear Q, 5 actions x 125 features"});
   }
 }
 
@@ -75,14 +82,18 @@ TEST_F(ExportIntegration, BadInputExitsTwoWithAClearMessage) {
     std::vector<std::string> parts;
   };
   const std::vector<Case> cases = {
-      {"export /nonexistent/results.h5 --job a --out " + out, {"/nonexistent/results.h5", "no such file"}},
-      {"export " + results_ + " --job dribble-q-s7 --out " + out, {"no job 'dribble-q-s7'", "dribble-q-s0", "head-rl-s0"}},
-      {"export " + results_ + " --job head-uniform-s0 --out " + out, {"head-uniform-s0", "no learned values", "curves"}},
+      {"export /nonexistent/results.h5 --job a --out " + out,
+       {"/nonexistent/results.h5", "no such file"}},
+      {"export " + results_ + " --job dribble-q-s7 --out " + out,
+       {"no job 'dribble-q-s7'", "dribble-q-s0", "head-rl-s0"}},
+      {"export " + results_ + " --job head-uniform-s0 --out " + out,
+       {"head-uniform-s0", "no learned values", "curves"}},
       {"export " + results_ + " --out " + out, {"--job"}},
       {"export " + results_ + " --job dribble-q-s0", {"--out"}},
       {"export --job dribble-q-s0 --out " + out, {"results"}},
       {"export " + results_ + " --job dribble-q-s0 --out " + results_, {"results file itself"}},
-      {"export " + results_ + " --job dribble-q-s0 --out /nonexistent-dir/x.policy", {"/nonexistent-dir/x.policy"}},
+      {"export " + results_ + " --job dribble-q-s0 --out /nonexistent-dir/x.policy",
+       {"/nonexistent-dir/x.policy"}},
       {"inspect /nonexistent/file.policy", {"/nonexistent/file.policy"}},
       {"inspect", {"inspect needs a file"}},
   };

@@ -32,8 +32,9 @@ std::vector<std::uint8_t> ReadAll(const fs::path& path) {
 }
 
 void WriteAll(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-                                              static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
 }
 
 std::string InputErrorOf(const std::function<void()>& action) {
@@ -45,13 +46,13 @@ std::string InputErrorOf(const std::function<void()>& action) {
   return "";
 }
 
-#define EXPECT_INPUT_ERROR(action, ...)                                                          \
-  do {                                                                                           \
-    const std::string message_ = InputErrorOf([&] { action; });                                 \
-    EXPECT_FALSE(message_.empty()) << #action " did not throw InputError";                       \
-    for (const std::string& part_ : std::vector<std::string>{__VA_ARGS__}) {                     \
+#define EXPECT_INPUT_ERROR(action, ...)                                                           \
+  do {                                                                                            \
+    const std::string message_ = InputErrorOf([&] { action; });                                   \
+    EXPECT_FALSE(message_.empty()) << #action " did not throw InputError";                        \
+    for (const std::string& part_ : std::vector<std::string>{__VA_ARGS__}) {                      \
       EXPECT_NE(message_.find(part_), std::string::npos) << "'" << part_ << "' in: " << message_; \
-    }                                                                                            \
+    }                                                                                             \
   } while (false)
 
 class PolicyFileTest : public ::testing::Test {
@@ -122,7 +123,8 @@ TEST_F(PolicyFileTest, EncodeDecodeRoundTripsExactlyAndEncodingIsDeterministic) 
     // The size field and the checksum are where the format says.
     std::uint64_t size = 0, checksum = 0;
     for (int i = 7; i >= 0; --i) size = (size << 8) | bytes[16 + static_cast<std::size_t>(i)];
-    for (int i = 7; i >= 0; --i) checksum = (checksum << 8) | bytes[bytes.size() - 8 + static_cast<std::size_t>(i)];
+    for (int i = 7; i >= 0; --i)
+      checksum = (checksum << 8) | bytes[bytes.size() - 8 + static_cast<std::size_t>(i)];
     EXPECT_EQ(size, bytes.size());
     EXPECT_EQ(checksum, io::Fnv1a64(bytes.data(), bytes.size() - 8));
     EXPECT_EQ(std::string(bytes.begin(), bytes.begin() + 8), "HSPOLICY");
@@ -147,15 +149,15 @@ TEST_F(PolicyFileTest, ExportWritesAtomicallyAndReplacesAnOldFile) {
 }
 
 TEST_F(PolicyFileTest, UnknownJobListsJobsThatExist) {
-  EXPECT_INPUT_ERROR(io::PolicyFromResults(results_, "dribble-q-s9"), results_, "no job 'dribble-q-s9'",
-                     tabular_.id, fourier_.id);
+  EXPECT_INPUT_ERROR(io::PolicyFromResults(results_, "dribble-q-s9"), results_,
+                     "no job 'dribble-q-s9'", tabular_.id, fourier_.id);
   EXPECT_INPUT_ERROR(io::PolicyFromResults(results_, ""), "no job");
   EXPECT_INPUT_ERROR(io::PolicyFromResults(results_, "head-rl-s0/fourier"), "no job");
 }
 
 TEST_F(PolicyFileTest, JobWithoutValuesNamesTheJobAndWhatItHolds) {
-  EXPECT_INPUT_ERROR(io::PolicyFromResults(results_, "head-uniform-s0"), "head-uniform-s0", "no learned values",
-                     "curves", "uniform");
+  EXPECT_INPUT_ERROR(io::PolicyFromResults(results_, "head-uniform-s0"), "head-uniform-s0",
+                     "no learned values", "curves", "uniform");
 }
 
 TEST_F(PolicyFileTest, MissingOrNonResultsFilesAreInputErrors) {
@@ -168,7 +170,8 @@ TEST_F(PolicyFileTest, MissingOrNonResultsFilesAreInputErrors) {
   EXPECT_INPUT_ERROR(io::ReadPolicyFile(dir_.string()), "directory");
   EXPECT_INPUT_ERROR(io::ExportPolicy(results_, tabular_.id, results_), "results file itself");
   EXPECT_INPUT_ERROR(io::ExportPolicy(results_, tabular_.id, dir_.string()), "directory");
-  EXPECT_INPUT_ERROR(io::ExportPolicy(results_, tabular_.id, "/nonexistent-dir/x.policy"), "/nonexistent-dir/x.policy");
+  EXPECT_INPUT_ERROR(io::ExportPolicy(results_, tabular_.id, "/nonexistent-dir/x.policy"),
+                     "/nonexistent-dir/x.policy");
 }
 
 TEST_F(PolicyFileTest, InconsistentJobsAreRefusedWithTheReason) {
@@ -181,41 +184,80 @@ TEST_F(PolicyFileTest, InconsistentJobsAreRefusedWithTheReason) {
     std::vector<std::string> parts;
   };
   const std::vector<Case> cases = {
-      {"table rows", tabular_.id, [&](io::H5File& h) { h.WriteMatrix(q + "/q", MatX::Zero(7, 5)); }, {"q/q is 7 x 5", "120 states"}},
-      {"action count", tabular_.id, [&](io::H5File& h) { h.SetAttribute(q, "actions", std::string("a,b")); }, {"2 actions"}},
-      {"empty action", tabular_.id, [&](io::H5File& h) { h.SetAttribute(q, "actions", std::string("a,,b")); }, {"empty action name"}},
-      {"visits", tabular_.id, [&](io::H5File& h) { h.WriteInts(q + "/visits", {1, 2}); }, {"visits", "2 entries"}},
-      {"negative visits", tabular_.id,
+      {"table rows",
+       tabular_.id,
+       [&](io::H5File& h) { h.WriteMatrix(q + "/q", MatX::Zero(7, 5)); },
+       {"q/q is 7 x 5", "120 states"}},
+      {"action count",
+       tabular_.id,
+       [&](io::H5File& h) { h.SetAttribute(q, "actions", std::string("a,b")); },
+       {"2 actions"}},
+      {"empty action",
+       tabular_.id,
+       [&](io::H5File& h) { h.SetAttribute(q, "actions", std::string("a,,b")); },
+       {"empty action name"}},
+      {"visits",
+       tabular_.id,
+       [&](io::H5File& h) {
+         h.WriteInts(q + "/visits", {1, 2});
+       },
+       {"visits", "2 entries"}},
+      {"negative visits",
+       tabular_.id,
        [&](io::H5File& h) {
          std::vector<std::int64_t> v(120, 1);
          v[3] = -1;
          h.WriteInts(q + "/visits", v);
        },
        {"negative"}},
-      {"NaN value", tabular_.id,
+      {"NaN value",
+       tabular_.id,
        [&](io::H5File& h) {
          MatX values = tabular_.table.values();
          values(4, 2) = std::nan("");
          h.WriteMatrix(q + "/q", values);
        },
        {"Q(4, 2) is not finite"}},
-      {"bad encoding", tabular_.id, [&](io::H5File& h) { h.SetAttribute(q, "state_encoding", std::string("bins x 2 1\n")); }, {"state_encoding", "ascending"}},
-      {"squashes in a table", tabular_.id, [&](io::H5File& h) { h.SetAttribute(q, "state_encoding", std::string("growth x 10 1\n")); }, {"bins"}},
-      {"both groups", tabular_.id, [&](io::H5File& h) { h.CreateGroup("/jobs/" + tabular_.id + "/fourier"); }, {"both"}},
-      {"weights shape", fourier_.id, [&](io::H5File& h) { h.WriteMatrix(f + "/weights", MatX::Zero(5, 300)); }, {"weights is 5 x 300", "301 features"}},
-      {"coefficients", fourier_.id,
+      {"bad encoding",
+       tabular_.id,
+       [&](io::H5File& h) { h.SetAttribute(q, "state_encoding", std::string("bins x 2 1\n")); },
+       {"state_encoding", "ascending"}},
+      {"squashes in a table",
+       tabular_.id,
+       [&](io::H5File& h) { h.SetAttribute(q, "state_encoding", std::string("growth x 10 1\n")); },
+       {"bins"}},
+      {"both groups",
+       tabular_.id,
+       [&](io::H5File& h) { h.CreateGroup("/jobs/" + tabular_.id + "/fourier"); },
+       {"both"}},
+      {"weights shape",
+       fourier_.id,
+       [&](io::H5File& h) { h.WriteMatrix(f + "/weights", MatX::Zero(5, 300)); },
+       {"weights is 5 x 300", "301 features"}},
+      {"coefficients",
+       fourier_.id,
        [&](io::H5File& h) {
          MatX c = fourier_.basis.coefficients();
          c(5, 0) = 2.5;
          h.WriteMatrix(f + "/coefficients", c);
        },
        {"coefficients", "decoupled basis of order 30"}},
-      {"basis name", fourier_.id, [&](io::H5File& h) { h.SetAttribute(f, "basis", std::string("radial")); }, {"radial", "decoupled, full"}},
+      {"basis name",
+       fourier_.id,
+       [&](io::H5File& h) { h.SetAttribute(f, "basis", std::string("radial")); },
+       {"radial", "decoupled, full"}},
       {"order", fourier_.id, [&](io::H5File& h) { h.SetAttribute(f, "order", 2.5); }, {"order"}},
       {"tau", fourier_.id, [&](io::H5File& h) { h.SetAttribute(f, "tau", -1.0); }, {"tau"}},
-      {"bins in a basis", fourier_.id, [&](io::H5File& h) { h.SetAttribute(f, "state_encoding", std::string("bins x 0 1\n")); }, {"sigmoid/growth"}},
-      {"actions not text", fourier_.id, [&](io::H5File& h) { h.SetAttribute(f, "actions", std::int64_t{3}); }, {"actions", "not a string"}},
-      {"infinite weight", fourier_.id,
+      {"bins in a basis",
+       fourier_.id,
+       [&](io::H5File& h) { h.SetAttribute(f, "state_encoding", std::string("bins x 0 1\n")); },
+       {"sigmoid/growth"}},
+      {"actions not text",
+       fourier_.id,
+       [&](io::H5File& h) { h.SetAttribute(f, "actions", std::int64_t{3}); },
+       {"actions", "not a string"}},
+      {"infinite weight",
+       fourier_.id,
        [&](io::H5File& h) {
          MatX w = fourier_.q.weights();
          w(1, 7) = std::numeric_limits<double>::infinity();
@@ -230,19 +272,23 @@ TEST_F(PolicyFileTest, InconsistentJobsAreRefusedWithTheReason) {
     const std::string message = InputErrorOf([&] { io::PolicyFromResults(results_, c.job); });
     ASSERT_FALSE(message.empty());
     EXPECT_NE(message.find(results_), std::string::npos) << message;
-    for (const auto& part : c.parts) EXPECT_NE(message.find(part), std::string::npos) << part << " in: " << message;
+    for (const auto& part : c.parts)
+      EXPECT_NE(message.find(part), std::string::npos) << part << " in: " << message;
   }
 }
 
 TEST_F(PolicyFileTest, DecoderRejectsDamageAndTruncation) {
-  const std::vector<std::uint8_t> good = io::EncodePolicy(io::PolicyFromResults(results_, fourier_.id));
+  const std::vector<std::uint8_t> good =
+      io::EncodePolicy(io::PolicyFromResults(results_, fourier_.id));
   auto reseal = [](std::vector<std::uint8_t>& b) {
     const std::uint64_t h = io::Fnv1a64(b.data(), b.size() - 8);
-    for (int i = 0; i < 8; ++i) b[b.size() - 8 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(h >> (8 * i));
+    for (int i = 0; i < 8; ++i)
+      b[b.size() - 8 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(h >> (8 * i));
   };
   auto bytes = good;
   bytes[3] = 'x';
-  EXPECT_INPUT_ERROR(io::DecodePolicy(bytes, "a.policy"), "a.policy", "not a headstart policy file");
+  EXPECT_INPUT_ERROR(io::DecodePolicy(bytes, "a.policy"), "a.policy",
+                     "not a headstart policy file");
   bytes = good;
   bytes[8] = 9;
   EXPECT_INPUT_ERROR(io::DecodePolicy(bytes, "a.policy"), "format version 9");
@@ -253,12 +299,14 @@ TEST_F(PolicyFileTest, DecoderRejectsDamageAndTruncation) {
   bytes.push_back(0);
   EXPECT_INPUT_ERROR(io::DecodePolicy(bytes, "a.policy"), "trailing bytes");
   for (std::size_t size = 8; size < good.size(); size += 7) {
-    const std::vector<std::uint8_t> part(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(size));
+    const std::vector<std::uint8_t> part(good.begin(),
+                                         good.begin() + static_cast<std::ptrdiff_t>(size));
     EXPECT_INPUT_ERROR(io::DecodePolicy(part, "a.policy"), "truncated");
   }
   // A huge action count behind a valid checksum: a clear error, not an allocation.
   bytes = good;
-  const std::size_t at = 24 + 4 + 7 + 4 + std::string("head_actuation").size() + 4 + fourier_.id.size();
+  const std::size_t at =
+      24 + 4 + 7 + 4 + std::string("head_actuation").size() + 4 + fourier_.id.size();
   for (int i = 0; i < 4; ++i) bytes[at + static_cast<std::size_t>(i)] = 0xff;
   reseal(bytes);
   EXPECT_INPUT_ERROR(io::DecodePolicy(bytes, "a.policy"), "truncated or corrupt", "4294967295");
@@ -285,7 +333,8 @@ TEST_F(PolicyFileTest, EncoderRefusesInvalidPolicies) {
   bad = f;
   bad.encoding.squashes[2].a = -1.0;
   EXPECT_INPUT_ERROR(io::EncodePolicy(bad), "a must be positive");
-  EXPECT_INPUT_ERROR(io::WritePolicyFile((dir_ / "bad.policy").string(), bad), "a must be positive");
+  EXPECT_INPUT_ERROR(io::WritePolicyFile((dir_ / "bad.policy").string(), bad),
+                     "a must be positive");
   EXPECT_FALSE(fs::exists(dir_ / "bad.policy"));
 }
 
@@ -294,19 +343,22 @@ TEST_F(PolicyFileTest, InspectDescribesKindRobotActionsEncodingAndValues) {
   io::ExportPolicy(results_, tabular_.id, table.string());
   io::ExportPolicy(results_, fourier_.id, head.string());
   const std::string t = io::InspectPolicyText(table.string());
-  for (const std::string part : {"headstart policy, format version 1", "tabular", "robosapien", "dribble",
-                                 "walk_slow", "ball_distance: 4 bins, edges 0 0.35 1 20, NaN = not seen",
-                                 "120 states x 5 actions", "visits"}) {
+  for (const std::string part :
+       {"headstart policy, format version 1", "tabular", "robosapien", "dribble", "walk_slow",
+        "ball_distance: 4 bins, edges 0 0.35 1 20, NaN = not seen", "120 states x 5 actions",
+        "visits"}) {
     EXPECT_NE(t.find(part), std::string::npos) << part << " in:\n" << t;
   }
   const std::string h = io::InspectPolicyText(head.string());
-  for (const std::string part : {"Fourier", "kidsize", "head_actuation", "post1", "goal_a_distance: sigmoid",
-                                 "b 4", "priority_ball: growth", "decoupled, order 30, tau 10, 301 features"}) {
+  for (const std::string part :
+       {"Fourier", "kidsize", "head_actuation", "post1", "goal_a_distance: sigmoid", "b 4",
+        "priority_ball: growth", "decoupled, order 30, tau 10, 301 features"}) {
     EXPECT_NE(h.find(part), std::string::npos) << part << " in:\n" << h;
   }
   const std::string r = io::ExportableJobsText(results_);
   EXPECT_NE(r.find(tabular_.id + ": tabular Q, 120 states x 5 actions"), std::string::npos) << r;
-  EXPECT_NE(r.find(fourier_.id + ": Fourier linear Q, 5 actions x 301 features"), std::string::npos) << r;
+  EXPECT_NE(r.find(fourier_.id + ": Fourier linear Q, 5 actions x 301 features"), std::string::npos)
+      << r;
   EXPECT_EQ(r.find("head-uniform-s0"), std::string::npos) << r;
 }
 

@@ -74,12 +74,14 @@ int main(int argc, char** argv) {
   }
 
   // Fourier: the farm's greedy action, for observations not within rounding of a tie.
-  std::ofstream fourier_obs(dir / "fourier_obs.txt"), fourier_expected(dir / "fourier_expected_actions.txt");
+  std::ofstream fourier_obs(dir / "fourier_obs.txt"),
+      fourier_expected(dir / "fourier_expected_actions.txt");
   for (const auto& raw : testing::FourierObservations(fourier, 200, 36)) {
     const VecX values = fourier.q.Values(fourier.basis.Evaluate(fourier.encoding.Apply(raw)));
     const int best = learn::SelectGreedy(values, learn::AllowAll(static_cast<int>(values.size())));
     bool near_tie = false;
-    for (Eigen::Index a = 0; a < values.size(); ++a) near_tie |= a != best && values[best] - values[a] < 1e-9;
+    for (Eigen::Index a = 0; a < values.size(); ++a)
+      near_tie |= a != best && values[best] - values[a] < 1e-9;
     if (near_tie) continue;
     fourier_obs << Line(raw) << "\n";
     fourier_expected << fourier.actions[static_cast<std::size_t>(best)] << "\n";

@@ -36,7 +36,7 @@ struct TabularJob {
 /// A head-like Fourier job: 10 squashed dimensions (2 sigmoid, 8 growth), decoupled order 30.
 struct FourierJob {
   std::string id = "head-rl-s0";
-  std::vector<std::string> names = {"goal_a_distance", "goal_b_distance", "robot_uncertainty",
+  std::vector<std::string> names = {"goal_a_distance", "goal_b_distance",  "robot_uncertainty",
                                     "ball_distance",   "ball_uncertainty", "priority_post1",
                                     "priority_post2",  "priority_post3",   "priority_post4",
                                     "priority_ball"};
@@ -74,7 +74,8 @@ inline TabularJob MakeTabularJob(std::uint64_t seed) {
   return job;
 }
 
-inline FourierJob MakeFourierJob(std::uint64_t seed, learn::FourierSet set = learn::FourierSet::kDecoupled) {
+inline FourierJob MakeFourierJob(std::uint64_t seed,
+                                 learn::FourierSet set = learn::FourierSet::kDecoupled) {
   FourierJob job;
   using K = learn::SquashEncoder::Kind;
   job.encoding.dims.push_back({K::kSigmoid, 10.0, 0.8, 4.0});
@@ -93,7 +94,8 @@ inline FourierJob MakeFourierJob(std::uint64_t seed, learn::FourierSet set = lea
   RandomStream random(seed);
   MatX weights(static_cast<Eigen::Index>(job.actions.size()), job.basis.size());
   for (Eigen::Index a = 0; a < weights.rows(); ++a) {
-    for (Eigen::Index f = 0; f < weights.cols(); ++f) weights(a, f) = random.Normal(0.0, 1.0 / (1.0 + static_cast<double>(f)));
+    for (Eigen::Index f = 0; f < weights.cols(); ++f)
+      weights(a, f) = random.Normal(0.0, 1.0 / (1.0 + static_cast<double>(f)));
   }
   job.q = learn::LinearQ(weights, job.basis.step_scale());
   return job;
@@ -126,15 +128,17 @@ inline void WriteFourierJob(io::H5File& file, const FourierJob& job) {
   file.WriteMatrix(group + "/coefficients", job.basis.coefficients());
   file.SetAttribute(group, "tau", job.basis.tau());
   file.SetAttribute(group, "order", static_cast<std::int64_t>(job.basis.order()));
-  file.SetAttribute(group, "basis", std::string(job.basis.set() == learn::FourierSet::kDecoupled ? "decoupled" : "full"));
+  file.SetAttribute(
+      group, "basis",
+      std::string(job.basis.set() == learn::FourierSet::kDecoupled ? "decoupled" : "full"));
   file.SetAttribute(group, "actions", JoinActions(job.actions));
   file.SetAttribute(group, "state_encoding", learn::EncodingText(job.encoding, job.names));
 }
 
 /// A results.h5 with the tabular job, the decoupled and full Fourier jobs and a job without values
 /// ("head-uniform-s0", holding only curves).
-inline void WriteSyntheticResults(const std::string& path, const TabularJob& tabular, const FourierJob& fourier,
-                                  const FourierJob& full) {
+inline void WriteSyntheticResults(const std::string& path, const TabularJob& tabular,
+                                  const FourierJob& fourier, const FourierJob& full) {
   io::H5File file(path, io::H5File::Mode::kCreate);
   file.SetAttribute("/", "format_version", std::int64_t{1});
   file.SetAttribute("/", "seed", std::int64_t{7});
@@ -148,7 +152,8 @@ inline void WriteSyntheticResults(const std::string& path, const TabularJob& tab
 
 /// Raw dribble observations: angles and distances beyond the edges, exact edges, NaN (not seen)
 /// where the dimension has a not-seen bin, and infinities.
-inline std::vector<std::vector<double>> TabularObservations(const TabularJob& job, int count, std::uint64_t seed) {
+inline std::vector<std::vector<double>> TabularObservations(const TabularJob& job, int count,
+                                                            std::uint64_t seed) {
   RandomStream random(seed);
   std::vector<std::vector<double>> out;
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -158,10 +163,14 @@ inline std::vector<std::vector<double>> TabularObservations(const TabularJob& jo
     for (std::size_t i = 0; i < raw.size(); ++i) {
       const learn::BinEncoder& bins = job.encoding.encoders()[i];
       const double pick = random.Uniform();
-      if (pick < 0.15 && bins.has_not_seen_bin) raw[i] = nan;
-      else if (pick < 0.3) raw[i] = bins.edges[random.Index(bins.edges.size())];
-      else if (pick < 0.33) raw[i] = random.Bernoulli(0.5) ? inf : -inf;
-      else raw[i] = random.Uniform(bins.edges.front() - 1.0, bins.edges.back() + 1.0);
+      if (pick < 0.15 && bins.has_not_seen_bin)
+        raw[i] = nan;
+      else if (pick < 0.3)
+        raw[i] = bins.edges[random.Index(bins.edges.size())];
+      else if (pick < 0.33)
+        raw[i] = random.Bernoulli(0.5) ? inf : -inf;
+      else
+        raw[i] = random.Uniform(bins.edges.front() - 1.0, bins.edges.back() + 1.0);
     }
     out.push_back(raw);
   }
@@ -169,7 +178,8 @@ inline std::vector<std::vector<double>> TabularObservations(const TabularJob& jo
 }
 
 /// Raw head features: negative, small, large and infinite values, and the sigmoid centres.
-inline std::vector<std::vector<double>> FourierObservations(const FourierJob& job, int count, std::uint64_t seed) {
+inline std::vector<std::vector<double>> FourierObservations(const FourierJob& job, int count,
+                                                            std::uint64_t seed) {
   RandomStream random(seed);
   std::vector<std::vector<double>> out;
   const double inf = std::numeric_limits<double>::infinity();
@@ -177,10 +187,14 @@ inline std::vector<std::vector<double>> FourierObservations(const FourierJob& jo
     std::vector<double> raw(job.names.size());
     for (std::size_t i = 0; i < raw.size(); ++i) {
       const double pick = random.Uniform();
-      if (pick < 0.05) raw[i] = random.Bernoulli(0.5) ? inf : -inf;
-      else if (pick < 0.1) raw[i] = job.encoding.dims[i].b;
-      else if (pick < 0.2) raw[i] = -random.Uniform(0.0, 3.0);
-      else raw[i] = random.Uniform(0.0, 25.0);
+      if (pick < 0.05)
+        raw[i] = random.Bernoulli(0.5) ? inf : -inf;
+      else if (pick < 0.1)
+        raw[i] = job.encoding.dims[i].b;
+      else if (pick < 0.2)
+        raw[i] = -random.Uniform(0.0, 3.0);
+      else
+        raw[i] = random.Uniform(0.0, 25.0);
     }
     out.push_back(raw);
   }
