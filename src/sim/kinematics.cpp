@@ -1,5 +1,8 @@
 #include "sim/kinematics.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/error.hpp"
 
 namespace headstart::sim {
@@ -111,6 +114,57 @@ int KinematicTree::JointIndex(const std::string& name) const {
     if (joint_names_[i] == name) return i;
   }
   return -1;
+}
+
+double StanceHeight(const RobotModel& model) {
+  const KinematicTree tree(model);
+  double lowest = 0.0;
+  for (int l = 0; l < tree.link_count(); ++l) {
+    const LinkModel& link = model.links[l];
+    const Vec3 half = link.shape == LinkModel::Shape::kBox        ? Vec3(0.5 * link.size_m)
+                      : link.shape == LinkModel::Shape::kCylinder ? Vec3(link.size_m.x(), link.size_m.x(), 0.5 * link.size_m.z())
+                                                                  : Vec3::Constant(link.size_m.x());
+    const Eigen::Isometry3d frame = tree.CollisionInBase(l);
+    double z = frame.translation().z() - (frame.linear().cwiseAbs() * half).z();
+    if (link.shape == LinkModel::Shape::kSphere) z = frame.translation().z() - link.size_m.x();
+    if (l == 0 || z < lowest) lowest = z;
+  }
+  return -lowest + kStanceGapM;
+}
+
+HeadAim AimHead(const RobotModel& model, const Pose2& body, const Vec3& point_field) {
+  KinematicTree tree(model);
+  const int pan = tree.JointIndex("head_pan"), tilt = tree.JointIndex("head_tilt");
+  const int camera = tree.LinkIndex(model.camera.link);
+  if (pan < 0 || tilt < 0 || camera < 0) {
+    throw InputError(model.urdf_path + ": joints 'head_pan', 'head_tilt' and link '" +
+                     model.camera.link + "' are needed to aim a head");
+  }
+  const Vec2 local = body.ToLocal(point_field.head<2>());
+  const Vec3 target(local.x(), local.y(), point_field.z() - StanceHeight(model));
+  const JointModel& pan_joint = model.joints[pan];
+  const JointModel& tilt_joint = model.joints[tilt];
+  std::vector<double> q(model.joints.size(), 0.0);
+  HeadAim aim;
+  // Newton-like steps: turn each joint by the target's angle off the optical axis.
+  for (int iteration = 0; iteration < 12; ++iteration) {
+    q[pan] = aim.pan_rad;
+    q[tilt] = aim.tilt_rad;
+    tree.Update(q);
+    Eigen::Isometry3d camera_in_base = tree.LinkInBase(camera);
+    camera_in_base.translation() += camera_in_base.linear() * model.camera.offset_m;
+    const Vec3 p = camera_in_base.inverse() * target;
+    const double azimuth = std::atan2(p.y(), p.x());
+    const double elevation = std::atan2(p.z(), std::hypot(p.x(), p.y()));
+    aim.pan_rad = WrapAngle(aim.pan_rad + azimuth);
+    aim.tilt_rad -= elevation;
+    if (std::abs(azimuth) < 1e-9 && std::abs(elevation) < 1e-9) break;
+  }
+  aim.reachable = aim.pan_rad >= pan_joint.lower_rad && aim.pan_rad <= pan_joint.upper_rad &&
+                  aim.tilt_rad >= tilt_joint.lower_rad && aim.tilt_rad <= tilt_joint.upper_rad;
+  aim.pan_rad = std::clamp(aim.pan_rad, pan_joint.lower_rad, pan_joint.upper_rad);
+  aim.tilt_rad = std::clamp(aim.tilt_rad, tilt_joint.lower_rad, tilt_joint.upper_rad);
+  return aim;
 }
 
 }  // namespace headstart::sim

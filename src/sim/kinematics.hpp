@@ -58,4 +58,23 @@ class KinematicTree {
   std::vector<int> parent_link_, parent_joint_;
 };
 
+/// Robots in the world hover this far above the carpet (they do not touch it, see world.cpp).
+inline constexpr double kStanceGapM = 0.001;
+
+/// Height of the root link's origin above the carpet in the world: the lowest collision point (all
+/// joints at zero) kStanceGapM above it.
+double StanceHeight(const RobotModel& model);
+
+/// Head angles that put a field point on the humanoid camera's optical axis.
+struct HeadAim {
+  double pan_rad = 0.0;
+  double tilt_rad = 0.0;   // positive looks down
+  bool reachable = false;  // false: the point needs angles beyond the joint limits (then clamped)
+};
+
+/// Aims the head_pan / head_tilt joints of `model` at a field point seen from a body pose standing
+/// at StanceHeight. Exact to 1e-6 rad for points in front of the camera (a few Newton steps on
+/// the kinematic tree). Throws InputError when the model has no head joints.
+HeadAim AimHead(const RobotModel& model, const Pose2& body, const Vec3& point_field);
+
 }  // namespace headstart::sim

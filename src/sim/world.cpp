@@ -120,7 +120,6 @@ constexpr double kNeutralRestitution = 1.0;  // posts, walls, robots: pair value
 
 constexpr double kWallThickness = 0.1;
 constexpr double kNetThickness = 0.02;
-constexpr double kStanceGap = 0.001;  // robots hover this far above the carpet
 constexpr double kTipOverCos = 0.70710678118654752;  // cos 45 deg
 
 btVector3 Bt(const Vec3& v) { return btVector3(btScalar(v.x()), btScalar(v.y()), btScalar(v.z())); }
@@ -506,15 +505,11 @@ void World::Impl::BuildRobot(RobotKind kind, const Pose2& pose, std::uint64_t se
 
   // The base body is one compound of every link's collision shape in the root link's frame.
   r.compound = std::make_unique<RobotCompound>(static_cast<int>(model.links.size()));
-  double min_z = 0.0;
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
   for (int l = 0; l < static_cast<int>(model.links.size()); ++l) {
     const LinkModel& link = model.links[l];
     std::unique_ptr<btCollisionShape> shape = MakeLinkShape(link);
     const btTransform child = Bt(r.tree->CollisionInBase(l));
-    btVector3 lo, hi;
-    shape->getAabb(child, lo, hi);
-    min_z = l == 0 ? double(lo.z()) : std::min(min_z, double(lo.z()));
     if (!InsideFixedParentBox(model, *r.tree, l)) {
       r.compound->addChildShape(child, shape.get());
       const int index = r.compound->getNumChildShapes() - 1;
@@ -532,7 +527,7 @@ void World::Impl::BuildRobot(RobotKind kind, const Pose2& pose, std::uint64_t se
     inertia += rot * link.inertia_diagonal.asDiagonal() * rot.transpose() +
                link.mass_kg * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
   }
-  r.stance_z = -min_z + kStanceGap;
+  r.stance_z = StanceHeight(model);
   if (!r.moving_children.empty()) FreezeHeadSweep(r);
 
   // Upright by construction: rotation only about the vertical (angular factor 0,0,1) and no

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sim/world.hpp"
 #include "sim_test_util.hpp"
 
 namespace headstart::sim {
@@ -50,6 +51,37 @@ TEST(Kinematics, HumanoidHeadJointsMoveTheCamera) {
   q[tree.JointIndex("head_tilt")] = 0.5;
   tree.Update(q);
   EXPECT_LT(tree.LinkInBase(camera).linear().col(0).z(), -0.4);  // positive tilt looks down
+}
+
+TEST(Kinematics, StanceHeightPutsTheFeetOnTheCarpet) {
+  const auto spec = testing::DefaultSpec();
+  // Foot soles: humanoid torso centre 0.29 m up, RoboSapien 0.20 m (the URDF comments).
+  EXPECT_NEAR(StanceHeight(spec->humanoid), 0.29 + kStanceGapM, 1e-9);
+  EXPECT_NEAR(StanceHeight(spec->robosapien), 0.20 + kStanceGapM, 1e-9);
+  World world(spec, WorldStart{}, 1);
+  EXPECT_NEAR(world.BodyPose3(RobotKind::kHumanoid).translation().z(), StanceHeight(spec->humanoid), 1e-6);
+}
+
+TEST(Kinematics, AimHeadPutsThePointOnTheOpticalAxis) {
+  const auto spec = testing::DefaultSpec();
+  World world(spec, WorldStart{}, 1);
+  const Pose2 body{-1.0, 0.5, 0.4};
+  world.PlaceRobot(RobotKind::kHumanoid, body);
+  for (const Vec3& point : {Vec3(0.5, -0.5, 0.065), Vec3(3.0, 0.8, 0.4), Vec3(-0.6, 0.9, 0.065),
+                            Vec3(-1.5, 1.5, 0.065)}) {
+    const HeadAim aim = AimHead(spec->humanoid, body, point);
+    ASSERT_TRUE(aim.reachable) << point.transpose();
+    world.SetHeadTarget(aim.pan_rad, aim.tilt_rad);
+    world.Advance(1.5);
+    const Vec3 p = world.CameraPose(RobotKind::kHumanoid).inverse() * point;
+    EXPECT_GT(p.x(), 0.0);
+    EXPECT_NEAR(std::atan2(p.y(), p.x()), 0.0, 1e-5) << point.transpose();
+    EXPECT_NEAR(std::atan2(p.z(), p.x()), 0.0, 1e-5) << point.transpose();
+  }
+  // Straight behind: beyond the +-135 deg pan limit.
+  const HeadAim behind = AimHead(spec->humanoid, body, {body.x - 2.0 * std::cos(body.phi), body.y - 2.0 * std::sin(body.phi), 0.4});
+  EXPECT_FALSE(behind.reachable);
+  EXPECT_LE(std::abs(behind.pan_rad), DegToRad(135) + 1e-9);
 }
 
 }  // namespace
