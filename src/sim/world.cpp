@@ -20,7 +20,7 @@ namespace headstart::sim {
 // - ground_friction 0.8: rubber-soled feet and a rubber ball on needle-felt carpet.
 // - ball_restitution 0.5: a size-1 style plastic/foam ball dropped on a post or a robot shell.
 // - ball_rolling_friction 0.02: rolling-resistance coefficient of a light ball on carpet (0.01 for
-//   billiard cloth, 0.05+ for long grass). A ball pushed at 1 m/s rolls about 3 m.
+//   billiard cloth, 0.05+ for long grass). A ball pushed at 1 m/s rolls about 2.4 m.
 // - ball_linear_damping 0.1 1/s: Bullet's damping multiplies velocity by (1 - d) each second.
 
 void ValidateWorldSpec(const WorldSpec& spec) {
@@ -473,8 +473,10 @@ void World::Impl::BuildBall(const WorldStart& start) {
   info.m_angularDamping = btScalar(p.ball_linear_damping);
   ball = std::make_unique<btRigidBody>(info);
   ball->setActivationState(DISABLE_DEACTIVATION);
-  // Continuous collision: sweep a slightly smaller sphere whenever the ball moves more than half
-  // its radius in a step, so that a hard shot cannot pass a post or a wall.
+  // Continuous collision: whenever the ball moves more than a tenth of its radius in a step
+  // (1.6 m/s), sweep a sphere 3% smaller than it against the static colliders, so that a hard shot
+  // neither passes a post, net or wall nor sinks into one by more than 2 mm. (The sweep must be a
+  // little smaller than the ball, or it would stop on the carpet it rolls on.)
   ball->setCcdMotionThreshold(btScalar(0.1 * f.ball_radius_m));
   ball->setCcdSweptSphereRadius(btScalar(0.97 * f.ball_radius_m));
   ball->setUserIndex(static_cast<int>(ObjectId::kBall));
