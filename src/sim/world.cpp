@@ -475,8 +475,8 @@ void World::Impl::BuildBall(const WorldStart& start) {
   ball->setActivationState(DISABLE_DEACTIVATION);
   // Continuous collision: whenever the ball moves more than a tenth of its radius in a step
   // (1.6 m/s), sweep a sphere 3% smaller than it against the static colliders, so that a hard shot
-  // neither passes a post, net or wall nor sinks into one by more than 2 mm. (The sweep must be a
-  // little smaller than the ball, or it would stop on the carpet it rolls on.)
+  // neither passes a post, net or wall nor sinks into one by more than 2 mm. (A sweep inside the
+  // ball keeps resting contacts, the carpet under it, from counting as hits.)
   ball->setCcdMotionThreshold(btScalar(0.1 * f.ball_radius_m));
   ball->setCcdSweptSphereRadius(btScalar(0.97 * f.ball_radius_m));
   ball->setUserIndex(static_cast<int>(ObjectId::kBall));
