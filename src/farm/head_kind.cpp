@@ -10,6 +10,7 @@
 #include "core/random.hpp"
 #include "farm/statistics.hpp"
 #include "farm/task_kinds.hpp"
+#include "tasks/filter_tuning.hpp"
 #include "learn/encoding_text.hpp"
 #include "tasks/head_actuation.hpp"
 
@@ -52,9 +53,7 @@ tasks::HeadTaskParams ReadTaskParams(const io::Config& c) {
   p.tilt_limit_rad = DegToRad(c.GetDouble("head.tilt_limit"));
   p.decision_pause_seconds = c.GetDouble("head.decision_pause");
   p.opponent_present = c.GetBool("head.opponent");
-  p.weights.c_r = c.GetDouble("head.c_r");
-  p.weights.c_phi = c.GetDouble("head.c_phi");
-  p.weights.c_b = c.GetDouble("head.c_b");
+  p.weights = UncertaintyWeightsFrom(c);
   return p;
 }
 
@@ -111,6 +110,9 @@ class HeadJob final : public Job {
         schedule_(ReadSchedule(*job.config)),
         task_(ReadTaskParams(*job.config)),
         agent_(ReadAgentParams(*job.config, job.agent)) {
+    // Filters tuned to the humanoid's odometry and the world's ball (tasks/filter_tuning.hpp).
+    task_.pose_filter = tasks::PoseFilterParamsFor(world_->humanoid);
+    task_.ball_filter = tasks::BallFilterParamsFor(*world_);
     tasks::ValidateHeadTaskParams(task_);
     positions_ = tasks::KidnappedPositions(world_->field, run_seed_, seed_index_,
                                            static_cast<int>(schedule_.test_positions));
@@ -264,7 +266,6 @@ class HeadJob final : public Job {
 void AddHeadKeys(io::ConfigSchema& s) {
   const tasks::HeadTaskParams t;
   const agents::HeadAgentParams a;
-  const perception::UncertaintyWeights w;
   s.Add(io::BoolKey("head.enabled", false, "Run head-actuation jobs (method 1: which object the humanoid looks at)."));
   s.Add(io::StringKey("head.agents", "uniform,rl,motivated,combined", "Comma-separated agents, one job each per seed: uniform, rl, motivated, combined."));
   s.Add(io::IntKey("head.soccer_episodes", 5, "1", "Training episodes of soccer play (the robot walks after the ball).", 0, 100000));
@@ -288,9 +289,6 @@ void AddHeadKeys(io::ConfigSchema& s) {
   s.Add(io::DoubleKey("head.tilt_limit", RadToDeg(t.tilt_limit_rad), "deg", "Head tilt limit (KidSize rule: 90).", 1, 90));
   s.Add(io::DoubleKey("head.decision_pause", t.decision_pause_seconds, "s", "Extra simulated time between decisions.", 0, 60));
   s.Add(io::BoolKey("head.opponent", t.opponent_present, "Also build the RoboSapien (it walks at the ball and can occlude); off: a humanoid-only world."));
-  s.Add(io::DoubleKey("head.c_r", w.c_r, "1/m^2", "Reward weight c_r of the robot position variance (eq. 2).", 0, 1e4));
-  s.Add(io::DoubleKey("head.c_phi", w.c_phi, "1/rad^2", "Reward weight c_phi of the robot heading variance (eq. 2).", 0, 1e4));
-  s.Add(io::DoubleKey("head.c_b", w.c_b, "1/m^2", "Reward weight c_b of the ball position variance (eq. 2).", 0, 1e4));
   s.Add(io::IntKey("head.order", a.order, "1", "Fourier order k of the decoupled basis (m k + 1 features).", 1, 1000));
   s.Add(io::DoubleKey("head.alpha", a.alpha, "1", "Q-learning step size (scaled per feature by 1/||c||).", 1e-6, 1));
   s.Add(io::DoubleKey("head.gamma", a.gamma, "1", "Discount factor.", 0, 0.999));

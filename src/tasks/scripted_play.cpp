@@ -8,6 +8,7 @@
 #include "perception/ball_filter.hpp"
 #include "perception/grid_localiser.hpp"
 #include "perception/pose_filter.hpp"
+#include "tasks/filter_tuning.hpp"
 
 namespace headstart::tasks {
 
@@ -92,8 +93,8 @@ EpisodeRecord RunScriptedEpisode(const std::shared_ptr<const sim::WorldSpec>& wo
   const sim::RobotModel* models[2] = {&world_spec->humanoid, &world_spec->robosapien};
 
   // Both robots start where the referee put them, so their filters start at the true pose.
-  perception::PoseFilter pose_filter(field, {}, start.humanoid_pose);
-  perception::BallFilter ball_filter;
+  perception::PoseFilter pose_filter(field, PoseFilterParamsFor(world_spec->humanoid), start.humanoid_pose);
+  perception::BallFilter ball_filter(BallFilterParamsFor(*world_spec));
   perception::GridLocaliser grid(field);
   grid.Reset(start.robosapien_pose, 0.2, 0.2);
 

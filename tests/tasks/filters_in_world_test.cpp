@@ -1,0 +1,131 @@
+// Filter consistency in the simulated world: the humanoid walks the field looking around, its
+// Bullet camera and odometry feed the pose and ball UKFs, and over many Monte-Carlo runs the
+// average normalised estimation error squared (NEES) must lie in the 95% chi-square band. The
+// filters are tuned to the robot as the farm tunes them (tasks/filter_tuning.hpp); a filter that
+// over- or under-states its uncertainty fails here. Without the tuning (filter defaults) the ball
+// NEES is about 0.3, a filter four times too cautious.
+
+#include <gtest/gtest.h>
+
+#include <boost/math/distributions/chi_squared.hpp>
+#include <cmath>
+#include <memory>
+
+#include "core/random.hpp"
+#include "perception/ball_filter.hpp"
+#include "perception/pose_filter.hpp"
+#include "sim/kinematics.hpp"
+#include "sim/world.hpp"
+#include "tasks/filter_tuning.hpp"
+#include "tasks/scripted_play.hpp"
+
+namespace headstart {
+namespace {
+
+struct Band {
+  double low, high;
+};
+
+// Two-sided 95% band of the mean NEES of `runs` independent runs with `dof` degrees of freedom.
+Band NeesBand(int dof, int runs) {
+  const boost::math::chi_squared chi2(dof * runs);
+  return {boost::math::quantile(chi2, 0.025) / runs, boost::math::quantile(chi2, 0.975) / runs};
+}
+
+std::shared_ptr<const sim::WorldSpec> Spec() {
+  auto spec = std::make_shared<sim::WorldSpec>(sim::DefaultWorldSpec(std::string(HEADSTART_SOURCE_DIR) + "/assets"));
+  return spec;
+}
+
+perception::PoseFilterParams TestPoseParams(const sim::RobotModel& robot) {
+  perception::PoseFilterParams params = tasks::PoseFilterParamsFor(robot);
+  // A robot that knows roughly where it starts (a kick-off position): consistency, not recovery
+  // from a wrong prior, is what this test measures. Lost detection stays on, as in the farm.
+  params.prior_sigma_xy_m = 0.15;
+  params.prior_sigma_phi_rad = 0.1;
+  return params;
+}
+
+struct NeesSample {
+  double pose = 0.0;
+  double ball = 0.0;
+  bool ball_seen = false;
+};
+
+// One run: a random start, the humanoid walks to two waypoints while its head sweeps; the ball
+// rolls from a push. NEES of the final estimates against the truth.
+NeesSample RunOnce(const std::shared_ptr<const sim::WorldSpec>& spec, int run) {
+  sim::WorldStart start = tasks::DrawWorldStart(spec->field, 99, run, 0);
+  start.robosapien_present = false;
+  RandomStream rng(DeriveSeed(99, "nees", static_cast<std::uint64_t>(run)));
+  start.ball_velocity = Vec2(rng.Uniform(-0.4, 0.4), rng.Uniform(-0.4, 0.4));
+  sim::World world(spec, start, DeriveSeed(99, "nees-world", static_cast<std::uint64_t>(run)));
+  const sim::RobotModel& robot = spec->humanoid;
+  const perception::PoseFilterParams pose_params = TestPoseParams(robot);
+  // The prior is exact: the start pose is drawn from it.
+  const Pose2 believed_start{start.humanoid_pose.x + rng.Normal(0, pose_params.prior_sigma_xy_m),
+                             start.humanoid_pose.y + rng.Normal(0, pose_params.prior_sigma_xy_m),
+                             start.humanoid_pose.phi + rng.Normal(0, pose_params.prior_sigma_phi_rad)};
+  perception::PoseFilter pose_filter(spec->field, pose_params, believed_start);
+  const perception::BallFilterParams ball_params = tasks::BallFilterParamsFor(*spec);
+  perception::BallFilter ball_filter(ball_params);
+  const Vec2 waypoints[2] = {Vec2(rng.Uniform(-2, 2), rng.Uniform(-1.5, 1.5)), Vec2(rng.Uniform(-2, 2), rng.Uniform(-1.5, 1.5))};
+  const double period = 1.0 / robot.camera.rate_hz;
+  int target = 0;
+  while (world.time_s() < 15.0) {
+    const Pose2 truth = world.RobotPose(sim::RobotKind::kHumanoid);
+    if ((truth.position() - waypoints[target]).norm() < 0.3) target = 1 - target;
+    world.SetWalk(sim::RobotKind::kHumanoid, tasks::WalkToward(robot, truth, waypoints[target]));
+    // Slow pan sweep (below the blur threshold), tilted to the horizon and down to the ball.
+    const double t = world.time_s();
+    world.SetHeadTarget(1.8 * std::sin(0.35 * t), std::fmod(t, 6.0) < 3.0 ? 0.1 : 0.5);
+    world.Advance(period);
+    pose_filter.Predict(world.TakeOdometry(sim::RobotKind::kHumanoid), period);
+    ball_filter.Predict(period);
+    const CameraFrame frame = world.Capture(sim::RobotKind::kHumanoid);
+    pose_filter.Update(frame);
+    ball_filter.Update(frame, pose_filter.Estimate());
+  }
+  const Pose2 truth = world.RobotPose(sim::RobotKind::kHumanoid);
+  const perception::PoseEstimate estimate = pose_filter.Estimate();
+  const Eigen::Vector3d error(truth.x - estimate.mean.x, truth.y - estimate.mean.y,
+                              AngleDifference(truth.phi, estimate.mean.phi));
+  NeesSample sample;
+  sample.pose = error.dot(estimate.covariance.ldlt().solve(error));
+  if (ball_filter.initialised()) {
+    const Vec2 ball_error = world.BallPosition() - ball_filter.position();
+    const Eigen::Matrix2d p = ball_filter.covariance().topLeftCorner<2, 2>();
+    sample.ball = ball_error.dot(p.ldlt().solve(ball_error));
+    sample.ball_seen = true;
+  }
+  return sample;
+}
+
+TEST(FiltersInWorld, PoseAndBallNeesInsideTheChiSquareBand) {
+  const auto spec = Spec();
+  constexpr int kRuns = 150;
+  double pose_sum = 0.0, ball_sum = 0.0;
+  int ball_runs = 0;
+  for (int run = 0; run < kRuns; ++run) {
+    const NeesSample sample = RunOnce(spec, run);
+    pose_sum += sample.pose;
+    if (sample.ball_seen) {
+      ball_sum += sample.ball;
+      ++ball_runs;
+    }
+  }
+  const Band pose_band = NeesBand(3, kRuns);
+  const double pose_nees = pose_sum / kRuns;
+  std::printf("pose NEES %.3f in [%.3f, %.3f] over %d runs\n", pose_nees, pose_band.low, pose_band.high, kRuns);
+  EXPECT_GT(pose_nees, pose_band.low);
+  EXPECT_LT(pose_nees, pose_band.high);
+  ASSERT_GT(ball_runs, kRuns / 2);
+  const Band ball_band = NeesBand(2, ball_runs);
+  const double ball_nees = ball_sum / ball_runs;
+  std::printf("ball NEES %.3f in [%.3f, %.3f] over %d runs\n", ball_nees, ball_band.low, ball_band.high, ball_runs);
+  EXPECT_GT(ball_nees, ball_band.low);
+  EXPECT_LT(ball_nees, ball_band.high);
+}
+
+}  // namespace
+}  // namespace headstart
