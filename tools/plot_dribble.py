@@ -35,25 +35,49 @@ def main():
     for g in curve["group"]:
         if text(g) not in groups:
             groups.append(text(g))
-    fig, ax = plt.subplots(figsize=(10, 6))
+    # One panel per expert (the learners that read it, plus the expert's own training curve), so
+    # the comparison a reader makes, learner vs learner under the same expert, sits in one panel.
+    def expert_of(group):
+        for word in group.split():
+            if word.startswith("dribble.expert="):
+                return word.split("=", 1)[1]
+        return group if " " not in group else "other"
+
+    panels = []
     for group in groups:
-        rows = [r for r in curve if text(r["group"]) == group]
-        x = [r["episode_end"] for r in rows]
-        mean = [r["goal_rate_mean"] for r in rows]
-        ci = [0.0 if r["goal_rate_ci95"] != r["goal_rate_ci95"] else r["goal_rate_ci95"] for r in rows]
-        line, = ax.plot(x, mean, label=group)
-        ax.fill_between(x, [m - c for m, c in zip(mean, ci)], [m + c for m, c in zip(mean, ci)],
-                        color=line.get_color(), alpha=0.15)
+        if expert_of(group) not in panels:
+            panels.append(expert_of(group))
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.5 * len(panels), 5.5), squeeze=False,
+                             sharey=True)
+    colours = plt.get_cmap("tab10")
+    expert_rates = {}
     if experts is not None:
         for row in experts:
-            ax.axhline(row["goal_rate_mean"], linestyle="--", color="grey", linewidth=1)
-            ax.annotate(f"{text(row['group'])} (greedy)", (0, row["goal_rate_mean"]), fontsize=8,
-                        color="grey", va="bottom")
-    ax.set_xlabel("training episodes")
-    ax.set_ylabel("goal rate per block")
-    ax.set_ylim(-0.02, 1.02)
-    ax.set_title("dribble: learning curves, mean and 95% CI over seeds")
-    ax.legend(fontsize=7, loc="best")
+            expert_rates[text(row["group"])] = (row["goal_rate_mean"], row["goal_rate_ci95"])
+    for ax, panel in zip(axes[0], panels):
+        members = [g for g in groups if expert_of(g) == panel]
+        for k, group in enumerate(members):
+            rows = [r for r in curve if text(r["group"]) == group]
+            x = [r["episode_end"] for r in rows]
+            mean = [r["goal_rate_mean"] for r in rows]
+            ci = [0.0 if r["goal_rate_ci95"] != r["goal_rate_ci95"] else r["goal_rate_ci95"]
+                  for r in rows]
+            label = " ".join(w for w in group.split() if not w.startswith("dribble.expert="))
+            label = label.replace("dribble.", "")
+            line, = ax.plot(x, mean, label=label, color=colours(k % 10), marker=".")
+            ax.fill_between(x, [m - c for m, c in zip(mean, ci)], [m + c for m, c in zip(mean, ci)],
+                            color=line.get_color(), alpha=0.12)
+        if panel in expert_rates:
+            rate, ci = expert_rates[panel]
+            ax.axhline(rate, linestyle="--", color="black", linewidth=1,
+                       label=f"{panel} expert, greedy ({rate:.2f} ± {ci:.2f})")
+        ax.set_xlabel("training episodes")
+        ax.set_title(f"expert: {panel}")
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="upper left")
+    axes[0][0].set_ylabel("goal rate per block (mean, 95% CI over seeds)")
+    fig.suptitle("dribble: learning curves")
     out = args.out or os.path.join(args.dir, "dribble_curves.png")
     fig.tight_layout()
     fig.savefig(out, dpi=120)
