@@ -41,23 +41,10 @@ bool Contains(const std::vector<std::string>& items, const std::string& item) {
   return std::find(items.begin(), items.end(), item) != items.end();
 }
 
-// The same id format as ExpandTask: task-agent[-key value...]-sNN.
-std::string SanitiseForId(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    if (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_') out += c;
-    else if (c == '-') out += 'm';
-  }
-  return out;
-}
-
+// The same id format as ExpandTask.
 std::string JobId(const std::string& agent, const std::vector<std::pair<std::string, std::string>>& point,
                   std::int64_t seed_index) {
-  std::ostringstream id;
-  id << "dribble-" << agent;
-  for (const auto& [key, value] : point) id << "-" << key.substr(key.find('.') + 1) << SanitiseForId(value);
-  id << "-s" << (seed_index < 10 ? "0" : "") << seed_index;
-  return id.str();
+  return farm::JobId("dribble", agent, point, seed_index);
 }
 
 std::vector<double> NumberList(const io::Config& c, const std::string& key, double scale) {

@@ -198,6 +198,15 @@ const JobSpec* ExperimentSpec::FindJob(const std::string& id) const {
   return nullptr;
 }
 
+std::string JobId(const std::string& task, const std::string& agent,
+                  const std::vector<std::pair<std::string, std::string>>& sweep_point, std::int64_t seed_index) {
+  std::ostringstream id;
+  id << task << "-" << agent;
+  for (const auto& [key, value] : sweep_point) id << "-" << key.substr(key.find('.') + 1) << SanitiseForId(value);
+  id << "-s" << (seed_index < 10 ? "0" : "") << seed_index;
+  return id.str();
+}
+
 void ExpandTask(ExperimentSpec& spec, const std::string& task, const std::vector<std::string>& agents,
                 const std::function<void(JobSpec&)>& fill) {
   for (const auto& point : SweepPoints(*spec.config, task)) {
@@ -212,11 +221,7 @@ void ExpandTask(ExperimentSpec& spec, const std::string& task, const std::vector
         job.seed_index = s;
         job.sweep_point = point;
         job.config = shared;
-        std::ostringstream id;
-        id << task << "-" << agent;
-        for (const auto& [key, value] : point) id << "-" << key.substr(key.find('.') + 1) << SanitiseForId(value);
-        id << "-s" << (s < 10 ? "0" : "") << s;
-        job.id = id.str();
+        job.id = JobId(task, agent, point, s);
         fill(job);
         spec.jobs.push_back(std::move(job));
       }

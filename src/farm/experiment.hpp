@@ -42,6 +42,11 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& config);
 /// Validates cross-key constraints and expands the jobs. Throws InputError naming the key.
 ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config);
 
+/// The stable, readable id of a job: task-agent[-key value...]-sNN (the key without its section,
+/// the value with characters other than letters, digits, '.', '_' dropped and '-' written 'm').
+std::string JobId(const std::string& task, const std::string& agent,
+                  const std::vector<std::pair<std::string, std::string>>& sweep_point, std::int64_t seed_index);
+
 /// Appends the jobs of one task: sweep points (the grid over [sweep] axes in the task's section or a
 /// shared one: field, physics, humanoid, robosapien, camera, perception) x agents x seeds, with
 /// ids task-agent[-key value...]-sNN. `fill` sets robot, episodes, cost and dependencies.
