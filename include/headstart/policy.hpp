@@ -288,6 +288,8 @@ class Policy {
     CheckState(state);
     return visits_[static_cast<std::size_t>(state)];
   }
+  /// Every visit count c(s), in state order (empty for a Fourier policy).
+  const std::vector<std::int64_t>& visits() const { return visits_; }
 
   // Fourier policies.
   FourierSet fourier_set() const { return set_; }
@@ -338,6 +340,9 @@ class Policy {
   const std::vector<double>& weights() const { return values_; }
 
   // Both kinds.
+  /// The stored values as in the file: Q [state, action], state-major (tabular) or weights
+  /// [action, feature], action-major (Fourier).
+  const std::vector<double>& values() const { return values_; }
   /// Q values of every action for a raw observation (throws PolicyError as State / Encode do).
   std::vector<double> QValues(const std::vector<double>& raw) const {
     if (kind_ == Kind::kTabular) return StateValues(State(raw));

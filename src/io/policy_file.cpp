@@ -13,22 +13,29 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 
 #include "core/error.hpp"
+#include "headstart/policy.hpp"
 #include "io/h5.hpp"
 #include "learn/state_encoding.hpp"
 
 namespace headstart::io {
 namespace {
 
-constexpr std::array<std::uint8_t, 8> kMagic = {'H', 'S', 'P', 'O', 'L', 'I', 'C', 'Y'};
-constexpr std::size_t kHeaderBytes = 24;
+// The format's constants are the robot-side reader's (include/headstart/policy.hpp).
+static_assert(kPolicyFormatVersion == policy::kFormatVersion);
+static_assert(std::is_same_v<std::uint8_t, unsigned char>, "policy bytes are unsigned chars");
 constexpr std::size_t kChecksumBytes = 8;
-constexpr std::uint32_t kKindTabular = 1, kKindFourier = 2;
-constexpr std::uint32_t kEncoderBins = 1, kEncoderSigmoid = 2, kEncoderGrowth = 3;
-constexpr std::uint32_t kSetDecoupled = 1, kSetFull = 2;
+
+// The u32 code of a format enum (kind, encoder, Fourier set).
+template <typename Enum>
+constexpr std::uint32_t Code(Enum value) {
+  return static_cast<std::uint32_t>(value);
+}
 
 // ---- writing -------------------------------------------------------------------------------
 
@@ -136,98 +143,12 @@ void ValidatePolicy(const PolicyData& p) {
   }
 }
 
-// ---- reading -------------------------------------------------------------------------------
-
-// Bounds-checked little-endian cursor; every failure names the source and the byte offset.
-class ByteReader {
- public:
-  ByteReader(const std::vector<std::uint8_t>& bytes, std::size_t begin, std::size_t end,
-             const std::string& source)
-      : bytes_(bytes), at_(begin), end_(end), source_(source) {}
-
-  std::size_t remaining() const { return end_ - at_; }
-  [[noreturn]] void Fail(const std::string& what) const {
-    throw InputError(source_ + ": " + what + " (at byte " + std::to_string(at_) + ")");
-  }
-  void Need(std::uint64_t count, const std::string& what) const {
-    if (count > remaining()) {
-      Fail("truncated or corrupt: " + what + " needs " + std::to_string(count) + " bytes, only " +
-           std::to_string(remaining()) + " remain");
-    }
-  }
-  std::uint64_t Unsigned(int count, const std::string& what) {
-    Need(static_cast<std::uint64_t>(count), what);
-    std::uint64_t value = 0;
-    for (int i = 0; i < count; ++i)
-      value |= std::uint64_t{bytes_[at_ + static_cast<std::size_t>(i)]} << (8 * i);
-    at_ += static_cast<std::size_t>(count);
-    return value;
-  }
-  std::uint32_t U32(const std::string& what) {
-    return static_cast<std::uint32_t>(Unsigned(4, what));
-  }
-  std::uint64_t U64(const std::string& what) { return Unsigned(8, what); }
-  double F64(const std::string& what) {
-    const std::uint64_t bits = U64(what);
-    double value = 0.0;
-    std::memcpy(&value, &bits, sizeof value);
-    if (!std::isfinite(value)) Fail(what + " is not a finite number");
-    return value;
-  }
-  // For the value arrays: no message text is built unless the read fails.
-  double RawF64() {
-    static const std::string kWhat = "a value";
-    const std::uint64_t bits = Unsigned(8, kWhat);
-    double value = 0.0;
-    std::memcpy(&value, &bits, sizeof value);
-    return value;
-  }
-  std::int64_t RawI64() {
-    static const std::string kWhat = "a visit count";
-    const std::uint64_t bits = Unsigned(8, kWhat);
-    std::int64_t value = 0;
-    std::memcpy(&value, &bits, sizeof value);
-    return value;
-  }
-  std::string Str(const std::string& what) {
-    const std::uint64_t length = U32(what + " length");
-    Need(length, what);
-    const auto first = bytes_.begin() + static_cast<std::ptrdiff_t>(at_);
-    std::string text(first, first + static_cast<std::ptrdiff_t>(length));
-    at_ += static_cast<std::size_t>(length);
-    return text;
-  }
-  // A count of items of at least `bytes_each` bytes, bounded by what remains (no huge allocation).
-  std::size_t Count(std::uint64_t count, std::uint64_t bytes_each, const std::string& what) const {
-    if (bytes_each > 0 && count > remaining() / bytes_each) {
-      Fail("truncated or corrupt: " + std::to_string(count) + " " + what + " need at least " +
-           std::to_string(bytes_each) + " bytes each, only " + std::to_string(remaining()) +
-           " remain");
-    }
-    return static_cast<std::size_t>(count);
-  }
-
- private:
-  const std::vector<std::uint8_t>& bytes_;
-  std::size_t at_;
-  std::size_t end_;
-  const std::string& source_;
-};
+// ---- inspecting --------------------------------------------------------------------------
 
 std::string Hex(std::uint64_t value) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "0x%016llx", static_cast<unsigned long long>(value));
   return buffer;
-}
-
-// Reruns a learn validation with the source and the field in the message.
-template <typename F>
-void Validated(const std::string& source, const std::string& what, F&& check) {
-  try {
-    check();
-  } catch (const InputError& error) {
-    throw InputError(source + ": " + what + ": " + error.what());
-  }
 }
 
 // ---- file system ---------------------------------------------------------------------------
@@ -355,21 +276,16 @@ std::string Number(double value) {
 }  // namespace
 
 std::uint64_t Fnv1a64(const std::uint8_t* data, std::size_t size) {
-  std::uint64_t hash = 0xcbf29ce484222325ULL;
-  for (std::size_t i = 0; i < size; ++i) {
-    hash ^= data[i];
-    hash *= 0x100000001b3ULL;
-  }
-  return hash;
+  return policy::Fnv1a64(data, size);
 }
 
 std::vector<std::uint8_t> EncodePolicy(const PolicyData& p) {
   ValidatePolicy(p);
   const bool tabular = p.kind == PolicyData::Kind::kTabular;
   ByteWriter out;
-  out.Raw(kMagic.data(), kMagic.size());
+  out.Raw(reinterpret_cast<const std::uint8_t*>(policy::kMagic), sizeof policy::kMagic);
   out.U32(kPolicyFormatVersion);
-  out.U32(tabular ? kKindTabular : kKindFourier);
+  out.U32(Code(tabular ? policy::Kind::kTabular : policy::Kind::kFourier));
   out.U64(0);  // file size, patched below
   out.Str(p.robot);
   out.Str(p.task);
@@ -382,14 +298,14 @@ std::vector<std::uint8_t> EncodePolicy(const PolicyData& p) {
     out.Str(p.encoding.names[i]);
     if (tabular) {
       const learn::BinEncoder& bins = p.encoding.bins[i];
-      out.U32(kEncoderBins);
+      out.U32(Code(policy::EncoderKind::kBins));
       out.U32(bins.has_not_seen_bin ? 1 : 0);
       out.U32(Count32(bins.edges.size(), "bin edges"));
       for (const double edge : bins.edges) out.F64(edge);
     } else {
       const learn::SquashEncoder& s = p.encoding.squashes[i];
       const bool sigmoid = s.kind == learn::SquashEncoder::Kind::kSigmoid;
-      out.U32(sigmoid ? kEncoderSigmoid : kEncoderGrowth);
+      out.U32(Code(sigmoid ? policy::EncoderKind::kSigmoid : policy::EncoderKind::kGrowth));
       out.F64(s.tau);
       out.F64(s.a);
       if (sigmoid) out.F64(s.b);
@@ -402,7 +318,8 @@ std::vector<std::uint8_t> EncodePolicy(const PolicyData& p) {
     }
     for (const std::int64_t v : p.visits) out.I64(v);
   } else {
-    out.U32(p.basis == learn::FourierSet::kDecoupled ? kSetDecoupled : kSetFull);
+    out.U32(Code(p.basis == learn::FourierSet::kDecoupled ? policy::FourierSet::kDecoupled
+                                                          : policy::FourierSet::kFull));
     out.U32(static_cast<std::uint32_t>(p.order));
     out.F64(p.tau);
     out.U64(static_cast<std::uint64_t>(p.weights.cols()));
@@ -415,158 +332,66 @@ std::vector<std::uint8_t> EncodePolicy(const PolicyData& p) {
   return std::move(out.bytes());
 }
 
+// The robot-side reader is the format's specification: decode through it, then convert to the
+// farm's classes. It validates everything the farm would (counts, finiteness, encoders, state and
+// feature limits), so the conversion below cannot fail on a file it accepted.
 PolicyData DecodePolicy(const std::vector<std::uint8_t>& bytes, const std::string& source) {
-  const std::size_t size = bytes.size();
-  if (size < kMagic.size() || !std::equal(kMagic.begin(), kMagic.end(), bytes.begin())) {
-    throw InputError(source + ": not a headstart policy file (it does not start with HSPOLICY)");
-  }
-  if (size < kHeaderBytes + kChecksumBytes) {
-    throw InputError(source + ": truncated policy file: " + std::to_string(size) +
-                     " bytes, even an empty policy has " +
-                     std::to_string(kHeaderBytes + kChecksumBytes));
-  }
-  ByteReader header(bytes, kMagic.size(), kHeaderBytes, source);
-  const std::uint32_t version = header.U32("format version");
-  if (version != kPolicyFormatVersion) {
-    throw InputError(source + ": policy format version " + std::to_string(version) +
-                     " is not supported (this build reads version " +
-                     std::to_string(kPolicyFormatVersion) + ")");
-  }
-  const std::uint32_t kind = header.U32("kind");
-  const std::uint64_t declared = header.U64("file size");
-  if (declared != size) {
-    throw InputError(source +
-                     (size < declared ? ": truncated policy file: " : ": policy file has ") +
-                     std::to_string(size) + " bytes, its header says " + std::to_string(declared) +
-                     (size < declared ? "" : " (trailing bytes after the checksum)"));
-  }
-  ByteReader tail(bytes, size - kChecksumBytes, size, source);
-  const std::uint64_t stored = tail.U64("checksum");
-  const std::uint64_t computed = Fnv1a64(bytes.data(), size - kChecksumBytes);
-  if (stored != computed) {
-    throw InputError(source + ": checksum mismatch (stored " + Hex(stored) + ", computed " +
-                     Hex(computed) + "): the file is damaged");
-  }
-  if (kind != kKindTabular && kind != kKindFourier) {
-    throw InputError(source + ": unknown policy kind " + std::to_string(kind) +
-                     " (1 = tabular, 2 = fourier)");
-  }
+  const policy::Policy read = [&] {
+    try {
+      return policy::Policy::FromBytes(bytes, source);
+    } catch (const policy::PolicyError& error) {
+      throw InputError(error.what());  // the reader's messages already name the source
+    }
+  }();
   PolicyData p;
-  p.kind = kind == kKindTabular ? PolicyData::Kind::kTabular : PolicyData::Kind::kFourier;
-  const bool tabular = p.kind == PolicyData::Kind::kTabular;
-
-  ByteReader in(bytes, kHeaderBytes, size - kChecksumBytes, source);
-  p.robot = in.Str("robot");
-  p.task = in.Str("task");
-  p.job = in.Str("job id");
-  const std::size_t actions = in.Count(in.U32("action count"), 5, "action names");
-  if (actions < 1) in.Fail("a policy needs at least one action");
-  for (std::size_t a = 0; a < actions; ++a) {
-    p.actions.push_back(in.Str("action name " + std::to_string(a)));
-    if (p.actions.back().empty()) in.Fail("action name " + std::to_string(a) + " is empty");
-  }
-  const std::size_t dims = in.Count(in.U32("dimension count"), 13, "dimensions");
-  if (dims < 1) in.Fail("a policy needs at least one state dimension");
-  for (std::size_t i = 0; i < dims; ++i) {
-    const std::string where = "dimension " + std::to_string(i);
-    std::string name = in.Str(where + " name");
-    if (name.empty()) in.Fail(where + " has an empty name");
-    const std::string what = where + " ('" + name + "')";
-    p.encoding.names.push_back(std::move(name));
-    const std::uint32_t encoder = in.U32(what + " encoder");
-    if (encoder != kEncoderBins && encoder != kEncoderSigmoid && encoder != kEncoderGrowth) {
-      in.Fail(what + ": unknown encoder " + std::to_string(encoder) +
-              " (1 = bins, 2 = sigmoid, 3 = growth)");
-    }
-    if ((encoder == kEncoderBins) != tabular) {
-      in.Fail(what + ": encoder " + std::to_string(encoder) + " does not fit a " +
-              (tabular ? "tabular" : "fourier") + " policy");
-    }
-    if (encoder == kEncoderBins) {
+  const bool tabular = read.kind() == policy::Kind::kTabular;
+  p.kind = tabular ? PolicyData::Kind::kTabular : PolicyData::Kind::kFourier;
+  p.robot = read.robot();
+  p.task = read.task();
+  p.job = read.job();
+  p.actions = read.actions();
+  for (const policy::Dimension& d : read.dimensions()) {
+    p.encoding.names.push_back(d.name);
+    if (d.kind == policy::EncoderKind::kBins) {
       learn::BinEncoder bins;
-      const std::uint32_t not_seen = in.U32(what + " not-seen flag");
-      if (not_seen > 1) in.Fail(what + ": not-seen flag must be 0 or 1");
-      bins.has_not_seen_bin = not_seen == 1;
-      const std::size_t edges = in.Count(in.U32(what + " edge count"), 8, what + " edges");
-      for (std::size_t e = 0; e < edges; ++e)
-        bins.edges.push_back(in.F64(what + " edge " + std::to_string(e)));
-      Validated(source, what, [&] { bins.Validate(); });
+      bins.edges = d.edges;
+      bins.has_not_seen_bin = d.has_not_seen_bin;
       p.encoding.bins.push_back(std::move(bins));
     } else {
       learn::SquashEncoder s;
-      s.kind = encoder == kEncoderSigmoid ? learn::SquashEncoder::Kind::kSigmoid
-                                          : learn::SquashEncoder::Kind::kGrowth;
-      s.tau = in.F64(what + " tau");
-      s.a = in.F64(what + " a");
-      if (encoder == kEncoderSigmoid) s.b = in.F64(what + " b");
-      Validated(source, what, [&] { s.Validate(); });
+      const bool sigmoid = d.kind == policy::EncoderKind::kSigmoid;
+      s.kind = sigmoid ? learn::SquashEncoder::Kind::kSigmoid : learn::SquashEncoder::Kind::kGrowth;
+      s.tau = d.tau;
+      s.a = d.a;
+      if (sigmoid) s.b = d.b;
       p.encoding.squashes.push_back(s);
     }
   }
+  const auto actions = static_cast<Eigen::Index>(p.actions.size());
+  const std::vector<double>& values = read.values();
   if (tabular) {
-    int states = 0;
-    Validated(source, "state encoding",
-              [&] { states = learn::TabularEncoding(p.encoding.bins).states(); });
-    const std::uint64_t count = in.U64("state count");
-    if (count != static_cast<std::uint64_t>(states)) {
-      in.Fail("state count " + std::to_string(count) + " does not match the encoding's " +
-              std::to_string(states) + " states");
+    const auto states = static_cast<Eigen::Index>(read.states());
+    p.q.resize(states, actions);
+    for (Eigen::Index s = 0; s < states; ++s) {
+      for (Eigen::Index a = 0; a < actions; ++a)
+        p.q(s, a) = values[static_cast<std::size_t>(s * actions + a)];
     }
-    in.Count(count, (actions + 1) * 8, "states");
-    p.q.resize(states, static_cast<Eigen::Index>(actions));
-    for (Eigen::Index s = 0; s < p.q.rows(); ++s) {
-      for (Eigen::Index a = 0; a < p.q.cols(); ++a) {
-        p.q(s, a) = in.RawF64();
-        if (!std::isfinite(p.q(s, a))) {
-          in.Fail("Q(" + std::to_string(s) + ", " + p.actions[static_cast<std::size_t>(a)] +
-                  ") is not a finite number");
-        }
-      }
-    }
-    p.visits.resize(static_cast<std::size_t>(states));
-    for (std::size_t s = 0; s < p.visits.size(); ++s) {
-      p.visits[s] = in.RawI64();
-      if (p.visits[s] < 0) in.Fail("visit count of state " + std::to_string(s) + " is negative");
-    }
+    p.visits = read.visits();
   } else {
-    const std::uint32_t set = in.U32("Fourier set");
-    if (set != kSetDecoupled && set != kSetFull) {
-      in.Fail("unknown Fourier set " + std::to_string(set) + " (1 = decoupled, 2 = full)");
+    if (read.order() < 1) {  // an order beyond int: the reader's u32 does not fit learn's int
+      throw InputError(source + ": Fourier order is out of range");
     }
-    p.basis = set == kSetDecoupled ? learn::FourierSet::kDecoupled : learn::FourierSet::kFull;
-    const std::uint32_t order = in.U32("Fourier order");
-    if (order < 1 || order > static_cast<std::uint32_t>(std::numeric_limits<int>::max())) {
-      in.Fail("Fourier order " + std::to_string(order) + " is out of range");
-    }
-    p.order = static_cast<int>(order);
-    p.tau = in.F64("Fourier tau");
-    // Decoupled features m k + 1 must fit what remains before the basis is built (no huge matrix).
-    if (p.basis == learn::FourierSet::kDecoupled) {
-      in.Count(static_cast<std::uint64_t>(dims) * order + 1, 8 * actions, "features");
-    }
-    int features = 0;
-    Validated(source, "Fourier basis", [&] {
-      features = learn::FourierBasis(static_cast<int>(dims), p.order, p.tau, p.basis).size();
-    });
-    const std::uint64_t count = in.U64("feature count");
-    if (count != static_cast<std::uint64_t>(features)) {
-      in.Fail("feature count " + std::to_string(count) + " does not match the basis's " +
-              std::to_string(features));
-    }
-    in.Count(count, 8 * actions, "features");
-    p.weights.resize(static_cast<Eigen::Index>(actions), features);
-    for (Eigen::Index a = 0; a < p.weights.rows(); ++a) {
-      for (Eigen::Index f = 0; f < p.weights.cols(); ++f) {
-        p.weights(a, f) = in.RawF64();
-        if (!std::isfinite(p.weights(a, f))) {
-          in.Fail("weight(" + p.actions[static_cast<std::size_t>(a)] + ", " + std::to_string(f) +
-                  ") is not a finite number");
-        }
-      }
+    p.basis = read.fourier_set() == policy::FourierSet::kDecoupled ? learn::FourierSet::kDecoupled
+                                                                    : learn::FourierSet::kFull;
+    p.order = read.order();
+    p.tau = read.tau();
+    const auto features = static_cast<Eigen::Index>(read.features());
+    p.weights.resize(actions, features);
+    for (Eigen::Index a = 0; a < actions; ++a) {
+      for (Eigen::Index f = 0; f < features; ++f)
+        p.weights(a, f) = values[static_cast<std::size_t>(a * features + f)];
     }
   }
-  if (in.remaining() != 0)
-    in.Fail(std::to_string(in.remaining()) + " unexpected bytes before the checksum");
   return p;
 }
 
@@ -574,8 +399,7 @@ bool IsPolicyFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::array<char, 8> head{};
   if (!in.read(head.data(), static_cast<std::streamsize>(head.size()))) return false;
-  return std::equal(kMagic.begin(), kMagic.end(), head.begin(),
-                    [](std::uint8_t m, char c) { return m == static_cast<std::uint8_t>(c); });
+  return std::equal(std::begin(policy::kMagic), std::end(policy::kMagic), head.begin());
 }
 
 PolicyData ReadPolicyFile(const std::string& path) { return DecodePolicy(ReadBytes(path), path); }

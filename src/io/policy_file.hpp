@@ -2,7 +2,8 @@
 // Policy files: what a robot loads. `headstart export` turns one results.h5 job's learned values
 // (tabular Q with visit counts, or Fourier linear Q) into a self-describing binary file that the
 // header-only reader include/headstart/policy.hpp loads without HDF5, Boost or Bullet. This side
-// writes the files and reads them back for `headstart inspect` and the tests.
+// writes the files; it reads them back (`headstart inspect`, the tests, the check after a write)
+// through that same header, the one decoder of the format.
 //
 // File format, version 1 (the same text is at the top of include/headstart/policy.hpp). All
 // integers are unsigned little-endian unless marked i64 (two's complement little-endian); f64 is an
@@ -73,14 +74,15 @@ struct PolicyData {
   MatX weights;  // [action, feature]
 };
 
-/// FNV-1a 64 of `size` bytes (the policy file checksum).
+/// FNV-1a 64 of `size` bytes (the policy file checksum; headstart::policy::Fnv1a64).
 std::uint64_t Fnv1a64(const std::uint8_t* data, std::size_t size);
 
 /// The bytes of a policy file. Throws InputError when the data is not a valid policy (shapes,
 /// non-finite values, negative counts, invalid encodings, encoder kinds that do not fit the kind).
 std::vector<std::uint8_t> EncodePolicy(const PolicyData& policy);
-/// Parses and validates policy bytes; throws InputError naming `source` and what is wrong (magic,
-/// version, size, checksum, truncation, any invalid field).
+/// Parses and validates policy bytes with headstart::policy::Policy::FromBytes; throws InputError
+/// (the reader's PolicyError message) naming `source` and what is wrong (magic, version, size,
+/// checksum, truncation, any invalid field).
 PolicyData DecodePolicy(const std::vector<std::uint8_t>& bytes, const std::string& source);
 
 /// True when the file starts with the policy magic (false for a missing or short file).
