@@ -28,6 +28,8 @@ po::variables_map Parse(const std::vector<std::string>& args, const po::options_
 }  // namespace
 
 int RunCommand(const std::vector<std::string>& args) {
+  // First, so that a SIGTERM during start-up also stops cleanly (exit 130) instead of killing.
+  farm::InstallStopSignals();
   po::options_description options("headstart run CONFIG.ini... [options]");
   options.add_options()
       ("help,h", "show this help and every config key")
@@ -68,7 +70,6 @@ int RunCommand(const std::vector<std::string>& args) {
   run.resume_hint = "headstart run";
   for (const auto& file : files) run.resume_hint += " " + file;
   for (const auto& set : sets) run.resume_hint += " --set " + set;
-  farm::InstallStopSignals();
   return farm::RunExperiment(experiment, run);
 }
 

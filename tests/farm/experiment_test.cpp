@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -11,7 +13,9 @@ namespace headstart::farm {
 namespace {
 
 std::string WriteConfig(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / ("headstart_experiment_test_" + name + ".ini");
+  // ctest runs each test in its own process, in parallel: one file per process.
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("headstart_experiment_test_" + name + "_" + std::to_string(getpid()) + ".ini");
   std::ofstream(path) << text;
   return path.string();
 }

@@ -1,6 +1,7 @@
 // The head task kind: job expansion, paired kidnapped positions, resumable job state, summaries.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -21,7 +22,9 @@ constexpr const char* kReduced =
     "test_positions = 3\ntest_decisions = 4\n";
 
 ExperimentSpec Build(const std::string& text, const std::vector<std::string>& sets = {}) {
-  const auto path = std::filesystem::temp_directory_path() / "headstart_head_kind_test.ini";
+  // ctest runs each test in its own process, in parallel: one file per process.
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("headstart_head_kind_test_" + std::to_string(getpid()) + ".ini");
   std::ofstream(path) << text;
   std::vector<std::string> all = sets;
   all.push_back(std::string("run.assets=") + HEADSTART_SOURCE_DIR + "/assets");

@@ -56,7 +56,11 @@ int RunAndSignal(const fs::path& out, const std::string& signal, double seconds,
                  const std::string& args = Args()) {
   const std::string command = HeadstartExecutable() + " run " + args + " --threads " +
                               std::to_string(threads) + " --out " + out.string();
-  const CommandResult run = RunCommand("bash -c '" + command + " & pid=$!; sleep " +
+  // The moment counts from when the run has started (its config.ini exists), so a slow start-up
+  // (a sanitizer build) does not turn every case into a kill before anything was written.
+  const std::string started = "for i in $(seq 1 600); do [ -e " + (out / "config.ini").string() +
+                              " ] && break; sleep 0.05; done; ";
+  const CommandResult run = RunCommand("bash -c '" + command + " & pid=$!; " + started + "sleep " +
                                        std::to_string(seconds) + "; kill -" + signal +
                                        " $pid 2>/dev/null; wait $pid; echo rc=$?'");
   const auto at = run.output.rfind("rc=");
@@ -163,7 +167,9 @@ TEST(OutputFolder, AFullDiskExitsTwoAndLeavesNoResults) {
   // A file-size limit makes writes past it fail like a full disk (EFBIG); SIGXFSZ is ignored so
   // the write returns the error instead of killing the process.
   const fs::path out = FreshDir("full");
-  const CommandResult run = RunCommand("bash -c 'trap \"\" XFSZ; ulimit -f 16; " + HeadstartExecutable() +
+  // libhdf5 leaks the buffers of a file whose flush failed; that is the library's, not ours, so the
+  // leak checker of a sanitizer build is off for this one run.
+  const CommandResult run = RunCommand("bash -c 'trap \"\" XFSZ; ulimit -f 16; ASAN_OPTIONS=detect_leaks=0 " + HeadstartExecutable() +
                                        " run " + Args() + " --out " + out.string() + "'");
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_FALSE(fs::exists(out / "results.h5"));
