@@ -1,5 +1,6 @@
 #include "farm/runner.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -19,6 +20,7 @@
 #include "farm/checkpoint.hpp"
 #include "farm/jobs.hpp"
 #include "farm/progress.hpp"
+#include "io/file_system.hpp"
 #include "io/report.hpp"
 #include "farm/results_file.hpp"
 #include "farm/scheduler.hpp"
@@ -58,9 +60,12 @@ void WriteTextAtomically(const fs::path& path, const std::string& text) {
     out.flush();
     if (!out) throw InputError(tmp.string() + ": cannot write (disk full or not writable)");
   }
+  io::SyncPath(tmp.string(), O_RDONLY, "file");
   std::error_code error;
   fs::rename(tmp, path, error);
   if (error) throw InputError(path.string() + ": cannot write: " + error.message());
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  io::SyncPath(folder.string(), O_RDONLY | O_DIRECTORY, "directory");
 }
 
 // Seconds per unit of cost_estimate for each task, from timing the first episode of the task's

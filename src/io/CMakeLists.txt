@@ -1,4 +1,4 @@
-add_library(headstart_io config.cpp h5.cpp policy_file.cpp report.cpp)
+add_library(headstart_io config.cpp file_system.cpp h5.cpp policy_file.cpp report.cpp)
 add_library(headstart::io ALIAS headstart_io)
 target_link_libraries(headstart_io
   PUBLIC headstart::core headstart::learn Eigen3::Eigen

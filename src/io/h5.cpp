@@ -14,6 +14,7 @@
 #include <set>
 
 #include "core/error.hpp"
+#include "io/file_system.hpp"
 
 namespace headstart::io {
 namespace {
@@ -53,31 +54,6 @@ Failure CaptureFailure(bool errno_meaningful) {
   return failure;
 }
 
-// Causes that are the user's or the machine's, not ours: reported as InputError.
-std::string UserReason(int error_number) {
-  switch (error_number) {
-    case ENOSPC:
-      return "no space left on device";
-    case EDQUOT:
-      return "disk quota exceeded";
-    case EFBIG:
-      return "file too large (file size limit reached)";
-    case EACCES:
-    case EPERM:
-      return "permission denied";
-    case EROFS:
-      return "read-only file system";
-    case ENOTDIR:
-      return "not a directory";
-    case ENOENT:
-      return "no such file or directory";
-    case EISDIR:
-      return "is a directory";
-    default:
-      return "";
-  }
-}
-
 // "what: action: reason", the reason from errno, else `detail` and the HDF5 stack.
 [[noreturn]] void Raise(const Failure& failure, const std::string& what, const std::string& action,
                         bool input_error, const std::string& detail = "") {
@@ -91,12 +67,6 @@ std::string UserReason(int error_number) {
   }
   if (!reason.empty() || input_error) throw InputError(message);
   throw InternalError(message);
-}
-
-[[noreturn]] void RaiseErrno(int error_number, const std::string& what) {
-  const std::string reason = UserReason(error_number);
-  if (!reason.empty()) throw InputError(what + ": " + reason);
-  throw InternalError(what + ": " + std::strerror(error_number));
 }
 
 // Owns one HDF5 identifier.
@@ -829,22 +799,6 @@ Table H5File::ReadTable(const std::string& path) const {
   }
   return table;
 }
-
-namespace {
-
-// libhdf5 never fsyncs: without this a crash after rename could leave an empty or partial file.
-void SyncPath(const std::string& path, int flags, const std::string& what) {
-  const int descriptor = ::open(path.c_str(), flags);
-  if (descriptor < 0) RaiseErrno(errno, path + ": cannot open to sync " + what);
-  if (::fsync(descriptor) != 0) {
-    const int error_number = errno;
-    ::close(descriptor);
-    RaiseErrno(error_number, path + ": cannot sync " + what);
-  }
-  if (::close(descriptor) != 0) RaiseErrno(errno, path + ": cannot close after sync");
-}
-
-}  // namespace
 
 void WriteFileAtomically(const std::string& path, const std::function<void(H5File&)>& fill,
                          const std::function<void(const H5File&)>& verify) {

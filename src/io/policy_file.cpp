@@ -20,6 +20,7 @@
 
 #include "core/error.hpp"
 #include "headstart/policy.hpp"
+#include "io/file_system.hpp"
 #include "io/h5.hpp"
 #include "learn/state_encoding.hpp"
 
@@ -153,23 +154,6 @@ std::string Hex(std::uint64_t value) {
 
 // ---- file system ---------------------------------------------------------------------------
 
-[[noreturn]] void RaiseErrno(int error_number, const std::string& what) {
-  switch (error_number) {
-    case ENOSPC:
-    case EDQUOT:
-    case EFBIG:
-    case EACCES:
-    case EPERM:
-    case EROFS:
-    case ENOTDIR:
-    case ENOENT:
-    case EISDIR:
-      throw InputError(what + ": " + std::strerror(error_number));
-    default:
-      throw InternalError(what + ": " + std::strerror(error_number));
-  }
-}
-
 std::vector<std::uint8_t> ReadBytes(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
@@ -183,17 +167,6 @@ std::vector<std::uint8_t> ReadBytes(const std::string& path) {
   }
   if (in.bad()) throw InputError(path + ": cannot read");
   return bytes;
-}
-
-void SyncPath(const std::string& path, int flags, const std::string& what) {
-  const int descriptor = ::open(path.c_str(), flags);
-  if (descriptor < 0) RaiseErrno(errno, path + ": cannot open to sync " + what);
-  if (::fsync(descriptor) != 0) {
-    const int error_number = errno;
-    ::close(descriptor);
-    RaiseErrno(error_number, path + ": cannot sync " + what);
-  }
-  if (::close(descriptor) != 0) RaiseErrno(errno, path + ": cannot close after sync");
 }
 
 // ---- results.h5 ----------------------------------------------------------------------------
