@@ -11,14 +11,20 @@
 // and lines starting with # are skipped.
 // Output: per observation line, the greedy action's name and then every action's Q value (17
 // significant digits, in action order), separated by spaces.
-// Exit codes: 0 done, 1 bad policy file, 2 usage, 3 some observation lines were rejected (each is
-// reported on stderr with its line number and skipped).
+// Exit codes: 0 done, 1 bad policy file or an output write error (e.g. a full disk), 2 usage, 3
+// some observation lines were rejected (each is reported on stderr with its line number and
+// skipped): a word that is not a whole number (a NUL byte inside it included), a number beyond the
+// double range (1e999), a wrong count of values, NaN without a not-seen bin or an unknown action.
+//
+// It uses the header's error-code API only, so it builds with and without -fno-exceptions, and its
+// per-line loop reuses the same buffers: no allocation once they have grown to the line's size.
 
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <exception>
+#include <cstring>
 #include <iostream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -27,7 +33,6 @@
 namespace {
 
 using headstart::policy::Policy;
-using headstart::policy::PolicyError;
 
 void PrintInfo(const Policy& policy, std::ostream& out) {
   const bool tabular = policy.kind() == headstart::policy::Kind::kTabular;
@@ -40,32 +45,63 @@ void PrintInfo(const Policy& policy, std::ostream& out) {
   out << "\n";
 }
 
-// Parses "v v v [| action ...]"; throws PolicyError with what is wrong.
-void ParseLine(const Policy& policy, const std::string& line, std::vector<double>& raw,
-               std::vector<bool>& allowed) {
+bool IsSeparator(char c) { return c == ' ' || c == '\t' || c == '\r' || c == ','; }
+
+// Parses "v v v [| action ...]" into raw and allowed (one char flag per action, empty = all);
+// returns false with *error saying what is wrong.
+bool ParseLine(const Policy& policy, const std::string& line, std::vector<double>& raw,
+               std::vector<char>& allowed, std::string& word, std::string* error) {
   const std::size_t bar = line.find('|');
-  std::string values = line.substr(0, bar);
-  for (char& c : values) {
-    if (c == ',') c = ' ';
-  }
+  const std::size_t values_end = bar == std::string::npos ? line.size() : bar;
   raw.clear();
-  std::istringstream words(values);
-  for (std::string word; words >> word;) {
-    char* end = nullptr;
-    const double value = std::strtod(word.c_str(), &end);
-    if (end == word.c_str() || *end != '\0') throw PolicyError("'" + word + "' is not a number");
+  for (std::size_t at = 0; at < values_end;) {
+    if (IsSeparator(line[at])) {
+      ++at;
+      continue;
+    }
+    std::size_t end = at;
+    while (end < values_end && !IsSeparator(line[end])) ++end;
+    word.assign(line, at, end - at);
+    at = end;
+    errno = 0;
+    char* stop = nullptr;
+    const double value = std::strtod(word.c_str(), &stop);
+    // The whole word must be the number: strtod stops at a NUL byte inside the word.
+    if (stop == word.c_str() || stop != word.c_str() + word.size()) {
+      std::string shown;
+      for (const char c : word) shown += c == '\0' ? std::string("\\0") : std::string(1, c);
+      *error = "'" + shown + "' is not a number";
+      return false;
+    }
+    if (errno == ERANGE && std::isinf(value)) {
+      *error = "'" + word + "' is beyond the range of a double";
+      return false;
+    }
     raw.push_back(value);
   }
   allowed.clear();
   if (bar != std::string::npos) {
-    allowed.assign(policy.actions().size(), false);
-    std::istringstream names(line.substr(bar + 1));
-    for (std::string name; names >> name;) {
-      const int index = policy.ActionIndex(name);
-      if (index < 0) throw PolicyError("unknown action '" + name + "'");
-      allowed[static_cast<std::size_t>(index)] = true;
+    allowed.assign(policy.actions().size(), 0);
+    for (std::size_t at = bar + 1; at < line.size();) {
+      if (IsSeparator(line[at]) && line[at] != ',') {
+        ++at;
+        continue;
+      }
+      std::size_t end = at;
+      while (end < line.size() && line[end] != ' ' && line[end] != '\t' && line[end] != '\r') {
+        ++end;
+      }
+      word.assign(line, at, end - at);
+      at = end;
+      const int index = policy.ActionIndex(word);
+      if (index < 0) {
+        *error = "unknown action '" + word + "'";
+        return false;
+      }
+      allowed[static_cast<std::size_t>(index)] = 1;
     }
   }
+  return true;
 }
 
 }  // namespace
@@ -83,40 +119,53 @@ int main(int argc, char** argv) {
     std::cerr << "robot_policy: unknown option " << argv[2] << "\n";
     return 2;
   }
-  Policy policy = [&] {
-    try {
-      return Policy::Load(argv[1]);
-    } catch (const std::exception& error) {
-      std::cerr << "robot_policy: " << error.what() << "\n";
-      std::exit(1);
-    }
-  }();
+  Policy policy;
+  std::string error;
+  if (!policy.TryLoad(argv[1], &error)) {
+    std::cerr << "robot_policy: " << error << "\n";
+    return 1;
+  }
+  const auto write_failed = [] {
+    std::cerr << "robot_policy: cannot write the answers (standard output: " << std::strerror(errno)
+              << ")\n";
+    return 1;
+  };
   if (info_only) {
     PrintInfo(policy, std::cout);
-    return 0;
+    std::cout.flush();
+    return std::cout ? 0 : write_failed();
   }
   bool rejected = false;
-  std::string line;
+  std::string line, word;
   std::vector<double> raw;
-  std::vector<bool> allowed;
+  std::vector<char> allowed;
+  bool flags[headstart::policy::kMaxActions];
+  std::vector<double> q(policy.actions().size());
   char number[32];
   for (long line_number = 1; std::getline(std::cin, line); ++line_number) {
     const std::size_t start = line.find_first_not_of(" \t\r");
     if (start == std::string::npos || line[start] == '#') continue;
-    try {
-      ParseLine(policy, line, raw, allowed);
-      const std::vector<double> q = policy.QValues(raw);
-      std::cout << policy.actions()[static_cast<std::size_t>(policy.Greedy(q, allowed))];
-      for (const double value : q) {
-        std::snprintf(number, sizeof number, "%.17g", value);
-        std::cout << " " << number;
-      }
-      std::cout << "\n";
-    } catch (const std::exception& error) {
-      std::cerr << "robot_policy: line " << line_number << ": " << error.what() << "\n";
-      rejected = true;
+    int action = -1;
+    bool ok = ParseLine(policy, line, raw, allowed, word, &error);
+    if (ok) {
+      for (std::size_t a = 0; a < allowed.size(); ++a) flags[a] = allowed[a] != 0;
+      ok = policy.TryGreedyAction(raw.data(), raw.size(), allowed.empty() ? nullptr : flags,
+                                  q.data(), q.size(), &action, &error);
     }
+    if (!ok) {
+      std::cerr << "robot_policy: line " << line_number << ": " << error << "\n";
+      rejected = true;
+      continue;
+    }
+    std::cout << policy.actions()[static_cast<std::size_t>(action)];
+    for (const double value : q) {
+      std::snprintf(number, sizeof number, "%.17g", value);
+      std::cout << " " << number;
+    }
+    std::cout << "\n";
+    if (!std::cout) return write_failed();
   }
   std::cout.flush();
+  if (!std::cout) return write_failed();
   return rejected ? 3 : 0;
 }

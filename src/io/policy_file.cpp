@@ -22,6 +22,7 @@
 #include "headstart/policy.hpp"
 #include "io/file_system.hpp"
 #include "io/h5.hpp"
+#include "io/report.hpp"
 #include "learn/state_encoding.hpp"
 
 namespace headstart::io {
@@ -95,11 +96,27 @@ std::uint32_t Count32(std::size_t count, const std::string& what) {
 }
 
 // Checks a policy as the farm would build it (learn's own validations plus shapes and values).
+// Names a robot types in observation lines: the reader's rule (policy::NameProblem), unique.
+void CheckNames(const std::vector<std::string>& names, const std::string& what) {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (const char* problem = policy::NameProblem(names[i])) {
+      throw InputError("policy: " + what + " name '" + names[i] + "' " + problem +
+                       " (allowed: 1 to 256 printable ASCII characters other than space, '|' and ',')");
+    }
+    if (std::find(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(i), names[i]) !=
+        names.begin() + static_cast<std::ptrdiff_t>(i)) {
+      throw InputError("policy: " + what + " name '" + names[i] + "' is used twice");
+    }
+  }
+}
+
 void ValidatePolicy(const PolicyData& p) {
   if (p.actions.empty()) throw InputError("policy: needs at least one action");
-  for (const auto& name : p.actions) {
-    if (name.empty()) throw InputError("policy: action names must not be empty");
+  if (p.actions.size() > policy::kMaxActions) {
+    throw InputError("policy: " + std::to_string(p.actions.size()) + " actions, at most " +
+                     std::to_string(policy::kMaxActions));
   }
+  CheckNames(p.actions, "action");
   const learn::ParsedEncoding& e = p.encoding;
   const std::size_t dims = p.kind == PolicyData::Kind::kTabular ? e.bins.size() : e.squashes.size();
   if (dims == 0) throw InputError("policy: the state encoding has no dimension of the right kind");
@@ -113,9 +130,11 @@ void ValidatePolicy(const PolicyData& p) {
     throw InputError("policy: " + std::to_string(e.names.size()) + " dimension names for " +
                      std::to_string(dims) + " dimensions");
   }
-  for (const auto& name : e.names) {
-    if (name.empty()) throw InputError("policy: dimension names must not be empty");
+  if (dims > policy::kMaxDimensions) {
+    throw InputError("policy: " + std::to_string(dims) + " state dimensions, at most " +
+                     std::to_string(policy::kMaxDimensions));
   }
+  CheckNames(e.names, "dimension");
   const auto actions = static_cast<Eigen::Index>(p.actions.size());
   if (p.kind == PolicyData::Kind::kTabular) {
     const learn::TabularEncoding encoding(e.bins);
@@ -154,18 +173,29 @@ std::string Hex(std::uint64_t value) {
 
 // ---- file system ---------------------------------------------------------------------------
 
+// Sized before it is read: only a regular file of at most policy::kMaxFileBytes.
 std::vector<std::uint8_t> ReadBytes(const std::string& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
+  const auto status = std::filesystem::status(path, ec);
+  if (status.type() == std::filesystem::file_type::not_found)
+    throw InputError(path + ": cannot open (no such file)");
+  if (std::filesystem::is_directory(status))
     throw InputError(path + ": is a directory, not a policy file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open (no such file or not readable)");
-  std::vector<std::uint8_t> bytes;
-  std::vector<char> buffer(1 << 16);
-  while (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0) {
-    bytes.insert(bytes.end(), buffer.begin(), buffer.begin() + in.gcount());
+  if (!std::filesystem::is_regular_file(status))
+    throw InputError(path + ": not a regular file (a device, pipe or socket), not a policy file");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(path + ": cannot read (" + ec.message() + ")");
+  if (size > policy::kMaxFileBytes) {
+    throw InputError(path + ": " + std::to_string(size) +
+                     " bytes is more than a policy file may hold (" +
+                     std::to_string(policy::kMaxFileBytes) + ")");
   }
-  if (in.bad()) throw InputError(path + ": cannot read");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open (not readable)");
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  if (static_cast<std::uintmax_t>(in.gcount()) != size || in.peek() != std::ifstream::traits_type::eof())
+    throw InputError(path + ": cannot read (it changed while read)");
   return bytes;
 }
 
@@ -300,6 +330,11 @@ std::vector<std::uint8_t> EncodePolicy(const PolicyData& p) {
       for (Eigen::Index f = 0; f < p.weights.cols(); ++f) out.F64(p.weights(a, f));
     }
   }
+  if (out.bytes().size() + kChecksumBytes > policy::kMaxFileBytes) {
+    throw InputError("policy: the file would hold " +
+                     std::to_string(out.bytes().size() + kChecksumBytes) + " bytes, more than a robot's reader accepts (" +
+                     std::to_string(policy::kMaxFileBytes) + ")");
+  }
   out.PatchU64(16, static_cast<std::uint64_t>(out.bytes().size() + kChecksumBytes));
   out.U64(Fnv1a64(out.bytes().data(), out.bytes().size()));
   return std::move(out.bytes());
@@ -420,8 +455,7 @@ void WritePolicyFile(const std::string& path, const PolicyData& policy) {
 
 PolicyData PolicyFromResults(const std::string& results_path, const std::string& job) {
   const H5File file(results_path, H5File::Mode::kReadOnly);
-  if (!file.IsGroup("/jobs"))
-    throw InputError(results_path + ": not a headstart results file (no /jobs group)");
+  RequireResultsFile(file);
   const std::vector<std::string> jobs = file.Children("/jobs");
   const std::string group = "/jobs/" + job;
   if (job.empty() || job.find('/') != std::string::npos || job == "." || job == ".." ||
@@ -533,8 +567,7 @@ void ExportPolicy(const std::string& results_path, const std::string& job,
 
 std::string ExportableJobsText(const std::string& results_path) {
   const H5File file(results_path, H5File::Mode::kReadOnly);
-  if (!file.IsGroup("/jobs"))
-    throw InputError(results_path + ": not a headstart results file (no /jobs group)");
+  RequireResultsFile(file);
   std::ostringstream out;
   std::size_t count = 0;
   for (const std::string& job : file.Children("/jobs")) {

@@ -11,3 +11,6 @@ add_test(NAME policy_standalone_test
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/standalone -DFIXTURE=$<TARGET_FILE:policy_fixture>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/standalone_test.cmake)
 set_tests_properties(policy_standalone_test PROPERTIES TIMEOUT 300)
+
+headstart_add_test(policy_reader_limits_test SOURCES reader_limits_test.cpp LIBS headstart::io headstart::learn)
+target_include_directories(policy_reader_limits_test PRIVATE ${PROJECT_SOURCE_DIR}/include)

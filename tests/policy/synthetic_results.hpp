@@ -139,15 +139,16 @@ inline void WriteFourierJob(io::H5File& file, const FourierJob& job) {
 /// ("head-uniform-s0", holding only curves).
 inline void WriteSyntheticResults(const std::string& path, const TabularJob& tabular,
                                   const FourierJob& fourier, const FourierJob& full) {
-  io::H5File file(path, io::H5File::Mode::kCreate);
-  file.SetAttribute("/", "format_version", std::int64_t{1});
-  file.SetAttribute("/", "seed", std::int64_t{7});
-  WriteTabularJob(file, tabular);
-  WriteFourierJob(file, fourier);
-  WriteFourierJob(file, full);
-  WriteJobGroup(file, "head-uniform-s0", "head_actuation", "kidsize", "uniform");
-  file.WriteMatrix("/jobs/head-uniform-s0/curves/reward", MatX::Constant(3, 4, 0.5));
-  file.Close();
+  // As the farm writes results.h5: atomically, with its whole-file checksum.
+  io::WriteFileAtomically(path, [&](io::H5File& file) {
+    file.SetAttribute("/", "format_version", std::int64_t{1});
+    file.SetAttribute("/", "seed", std::int64_t{7});
+    WriteTabularJob(file, tabular);
+    WriteFourierJob(file, fourier);
+    WriteFourierJob(file, full);
+    WriteJobGroup(file, "head-uniform-s0", "head_actuation", "kidsize", "uniform");
+    file.WriteMatrix("/jobs/head-uniform-s0/curves/reward", MatX::Constant(3, 4, 0.5));
+  });
 }
 
 /// Raw dribble observations: angles and distances beyond the edges, exact edges, NaN (not seen)
