@@ -139,8 +139,13 @@ int InspectCommand(const std::vector<std::string>& args) {
   // be a results.h5 (H5File names the file when it is not HDF5).
   if (io::IsPolicyFile(path)) {
     std::cout << io::InspectPolicyText(path);
-  } else {
+    return farm::kExitDone;
+  }
+  try {
     std::cout << io::InspectResultsText(path) << io::ExportableJobsText(path);
+  } catch (const InputError& error) {
+    if (std::string(error.what()).find("not an HDF5 file") == std::string::npos) throw;
+    throw InputError(path + ": neither a headstart policy file (it does not start with HSPOLICY) nor a results.h5 (it is not an HDF5 file)");
   }
   return farm::kExitDone;
 }

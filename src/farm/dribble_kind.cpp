@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "farm/statistics.hpp"
 #include "farm/task_kinds.hpp"
+#include "io/report.hpp"
 #include "learn/encoding_text.hpp"
 
 namespace headstart::farm {
@@ -68,6 +69,30 @@ std::vector<double> NumberList(const io::Config& c, const std::string& key, doub
   return values;
 }
 
+// Bin edges checked in the key's own unit and named by its file:line (the task checks them again
+// in radians, where a message would mean nothing to the config's author).
+std::vector<double> EdgeList(const io::Config& c, const std::string& key, const char* unit,
+                             double scale) {
+  std::vector<double> edges = NumberList(c, key, 1.0);
+  const auto fail = [&](const std::string& what) {
+    throw InputError(c.Origin(key) + ": " + key + " = " + io::ShownValue(c.GetString(key)) + ": " +
+                     what + ": allowed at least two finite bin edges in strictly ascending order (" +
+                     unit + ")");
+  };
+  if (edges.size() < 2) fail(std::to_string(edges.size()) + " edge" + (edges.size() == 1 ? "" : "s"));
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    if (!std::isfinite(edges[i])) fail("edge " + std::to_string(i + 1) + " is not finite");
+    if (i > 0 && !(edges[i] > edges[i - 1])) {
+      std::ostringstream text;
+      text << "edge " << i + 1 << " (" << edges[i] << ") is not above edge " << i << " ("
+           << edges[i - 1] << ")";
+      fail(text.str());
+    }
+  }
+  for (double& edge : edges) edge *= scale;
+  return edges;
+}
+
 tasks::DribbleSpec SpecFromConfig(const io::Config& c) {
   tasks::DribbleSpec s;
   s.robot = tasks::ParseDribbleRobot(c.GetString("dribble.robot"));
@@ -87,11 +112,11 @@ tasks::DribbleSpec SpecFromConfig(const io::Config& c) {
   s.ball_memory_s = c.GetDouble("dribble.ball_memory");
   s.humanoid_ball_tilt_rad = DegToRad(c.GetDouble("dribble.humanoid_ball_tilt"));
   s.humanoid_goal_tilt_rad = DegToRad(c.GetDouble("dribble.humanoid_goal_tilt"));
-  s.ball_bearing_edges_rad = NumberList(c, "dribble.ball_bearing_edges", kPi / 180.0);
-  s.ball_distance_edges_m = NumberList(c, "dribble.ball_distance_edges", 1.0);
-  s.goal_bearing_edges_rad = NumberList(c, "dribble.goal_bearing_edges", kPi / 180.0);
+  s.ball_bearing_edges_rad = EdgeList(c, "dribble.ball_bearing_edges", "deg", kPi / 180.0);
+  s.ball_distance_edges_m = EdgeList(c, "dribble.ball_distance_edges", "m", 1.0);
+  s.goal_bearing_edges_rad = EdgeList(c, "dribble.goal_bearing_edges", "deg", kPi / 180.0);
   if (c.GetString("dribble.goal_distance_edges").find_first_not_of(" \t") != std::string::npos) {
-    s.goal_distance_edges_m = NumberList(c, "dribble.goal_distance_edges", 1.0);
+    s.goal_distance_edges_m = EdgeList(c, "dribble.goal_distance_edges", "m", 1.0);
   }
   tasks::ValidateDribbleSpec(s);
   return s;
@@ -179,6 +204,7 @@ ExpertData ExpertFromFile(const io::Config& c, const tasks::DribbleEncoding& enc
   std::optional<io::H5File> file;
   try {
     file.emplace(path, io::H5File::Mode::kReadOnly);
+    io::RequireResultsFile(*file);
   } catch (const InputError& e) {
     throw InputError(c.Origin("dribble.expert_file") + ": dribble.expert_file = " + path + ": " + e.what());
   }

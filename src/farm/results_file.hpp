@@ -6,10 +6,11 @@
 
 #include "farm/experiment.hpp"
 #include "farm/job.hpp"
+#include "io/report.hpp"
 
 namespace headstart::farm {
 
-inline constexpr std::int64_t kResultsFormatVersion = 1;
+inline constexpr std::int64_t kResultsFormatVersion = io::kResultsFormatVersion;
 
 struct JobTiming {
   double wall_seconds = 0.0;

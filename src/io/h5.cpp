@@ -14,12 +14,133 @@
 #include <set>
 
 #include "core/error.hpp"
+#include "headstart/policy.hpp"
 #include "io/file_system.hpp"
 
 namespace headstart::io {
 namespace {
 
 constexpr std::size_t kChunkBytes = 64 * 1024;
+
+// ---- checksum block ------------------------------------------------------------------------
+// Files written by WriteFileAtomically start with an HDF5 user block (which libhdf5 skips) that
+// holds a checksum of everything after it: "HSCHECK1", u64 LE byte count of the rest, u64 LE
+// FNV-1a 64 of the rest, zeros. A damaged file is refused before libhdf5 parses a byte of it (its
+// parser can crash on hostile metadata), and any flipped bit in a checkpoint or results file is
+// found. Files without the block (written by other tools) are read unchecked.
+constexpr hsize_t kUserBlockBytes = 512;
+constexpr char kSealMagic[8] = {'H', 'S', 'C', 'H', 'E', 'C', 'K', '1'};
+constexpr unsigned char kHdf5Signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+
+std::uint64_t LoadU64(const unsigned char* bytes) {
+  std::uint64_t value = 0;
+  for (int i = 0; i < 8; ++i) value |= static_cast<std::uint64_t>(bytes[i]) << (8 * i);
+  return value;
+}
+void StoreU64(unsigned char* bytes, std::uint64_t value) {
+  for (int i = 0; i < 8; ++i) bytes[i] = static_cast<unsigned char>(value >> (8 * i));
+}
+
+// Reads exactly `size` bytes at `offset` (false at end of file).
+bool ReadAt(int descriptor, unsigned char* data, std::size_t size, off_t offset) {
+  while (size > 0) {
+    const ssize_t n = ::pread(descriptor, data, size, offset);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    data += n;
+    size -= static_cast<std::size_t>(n);
+    offset += n;
+  }
+  return true;
+}
+
+// FNV-1a 64 of [kUserBlockBytes, end) of an open file; false when it cannot be read.
+bool HashContent(int descriptor, std::uint64_t content_bytes, std::uint64_t* hash) {
+  std::vector<unsigned char> buffer(1 << 20);
+  std::uint64_t h = policy::Fnv1a64(nullptr, 0);
+  for (std::uint64_t done = 0; done < content_bytes;) {
+    const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(buffer.size(), content_bytes - done));
+    if (!ReadAt(descriptor, buffer.data(), n, static_cast<off_t>(kUserBlockBytes + done))) return false;
+    h = policy::Fnv1a64(buffer.data(), n, h);
+    done += n;
+  }
+  *hash = h;
+  return true;
+}
+
+class Descriptor {
+ public:
+  Descriptor(const std::string& path, int flags) : fd_(::open(path.c_str(), flags | O_CLOEXEC)) {}
+  ~Descriptor() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  Descriptor(const Descriptor&) = delete;
+  Descriptor& operator=(const Descriptor&) = delete;
+  int get() const { return fd_; }
+  int Close() {
+    const int fd = fd_;
+    fd_ = -1;
+    return ::close(fd);
+  }
+
+ private:
+  int fd_;
+};
+
+// Writes the checksum block of a closed file created with a user block.
+void SealFile(const std::string& path) {
+  Descriptor file(path, O_RDWR);
+  if (file.get() < 0) RaiseErrno(errno, path + ": cannot open to seal");
+  struct stat info {};
+  if (::fstat(file.get(), &info) != 0) RaiseErrno(errno, path + ": cannot stat to seal");
+  HEADSTART_DEMAND(static_cast<hsize_t>(info.st_size) >= kUserBlockBytes, path + " has no user block");
+  const auto content = static_cast<std::uint64_t>(info.st_size) - kUserBlockBytes;
+  std::uint64_t hash = 0;
+  if (!HashContent(file.get(), content, &hash)) RaiseErrno(errno ? errno : EIO, path + ": cannot read to seal");
+  unsigned char block[24];
+  std::memcpy(block, kSealMagic, 8);
+  StoreU64(block + 8, content);
+  StoreU64(block + 16, hash);
+  if (::pwrite(file.get(), block, sizeof block, 0) != static_cast<ssize_t>(sizeof block)) {
+    RaiseErrno(errno ? errno : EIO, path + ": cannot write its checksum");
+  }
+  if (file.Close() != 0) RaiseErrno(errno, path + ": cannot close after sealing");
+}
+
+// Refuses a sealed file whose content does not match its checksum, and a file whose block was
+// overwritten; a file without a block passes unchecked.
+void VerifySeal(const std::string& path, std::uint64_t file_bytes) {
+  Descriptor file(path, O_RDONLY);
+  if (file.get() < 0) RaiseErrno(errno, path + ": cannot open HDF5 file");
+  unsigned char head[24] = {};
+  if (!ReadAt(file.get(), head, std::min<std::uint64_t>(sizeof head, file_bytes), 0)) {
+    RaiseErrno(errno ? errno : EIO, path + ": cannot read");
+  }
+  if (std::memcmp(head, kHdf5Signature, 8) == 0) return;  // no block: not written by headstart
+  if (std::memcmp(head, kSealMagic, 8) != 0) {
+    unsigned char signature[8] = {};
+    if (file_bytes >= kUserBlockBytes + 8 &&
+        ReadAt(file.get(), signature, 8, static_cast<off_t>(kUserBlockBytes)) &&
+        std::memcmp(signature, kHdf5Signature, 8) == 0) {
+      throw InputError(path + ": damaged: its checksum block is overwritten");
+    }
+    return;  // not HDF5 at all: H5Fopen says so
+  }
+  const std::uint64_t stored_bytes = LoadU64(head + 8), stored_hash = LoadU64(head + 16);
+  if (file_bytes < kUserBlockBytes || stored_bytes != file_bytes - kUserBlockBytes) {
+    throw InputError(path + ": damaged: " + std::to_string(file_bytes) + " bytes, its checksum block says " +
+                     std::to_string(stored_bytes + kUserBlockBytes) + " (truncated or extended)");
+  }
+  std::uint64_t hash = 0;
+  if (!HashContent(file.get(), stored_bytes, &hash)) RaiseErrno(errno ? errno : EIO, path + ": cannot read");
+  if (hash != stored_hash) {
+    char text[96];
+    std::snprintf(text, sizeof text, "stored 0x%016llx, computed 0x%016llx",
+                  static_cast<unsigned long long>(stored_hash), static_cast<unsigned long long>(hash));
+    throw InputError(path + ": checksum mismatch (" + text +
+                     "): the file is damaged or was changed after headstart wrote it");
+  }
+}
 
 // An HDF5 failure as it was reported: the error stack (innermost first) and the errno behind it.
 struct Failure {
@@ -154,6 +275,21 @@ struct H5File::Impl {
   std::string path;
   Mode mode = Mode::kReadOnly;
   hid_t file = -1;
+  bool sealed = false;           // reseal at Close (a checksummed file opened for writing)
+  std::uint64_t file_bytes = 0;  // size on disk when opened for reading (0: being created)
+
+  // Sizes claimed by a damaged file are refused before anything is allocated for them: nothing
+  // read from a file can hold more bytes than the file (no filters are used), plus slack for
+  // small fixed overheads.
+  void DemandFits(long double bytes, const std::string& object, const std::string& what) const {
+    if (file_bytes == 0) return;
+    if (bytes > static_cast<long double>(file_bytes) + (1 << 20)) {
+      throw InputError(What(object) + ": " + what + " of " +
+                       std::to_string(static_cast<unsigned long long>(std::min<long double>(bytes, 1e19L))) +
+                       " bytes does not fit in the file's " + std::to_string(file_bytes) +
+                       " bytes: the file is damaged");
+    }
+  }
 
   std::string What(const std::string& object) const {
     return object.empty() ? path : path + ": " + object;
@@ -283,9 +419,15 @@ struct H5File::Impl {
         Own(H5Dget_space(opened.dataset.get()), H5Sclose, object, "cannot read shape", true);
     const int rank =
         Check(H5Sget_simple_extent_ndims(space.get()), object, "cannot read rank", true);
+    if (rank > 32) throw InputError(What(object) + ": rank " + std::to_string(rank) + ": the file is damaged");
     opened.dims.resize(static_cast<std::size_t>(rank));
     Check(H5Sget_simple_extent_dims(space.get(), opened.dims.data(), nullptr), object,
           "cannot read shape", true);
+    const std::size_t element = H5Tget_size(opened.type.get());
+    if (element == 0) throw InputError(What(object) + ": cannot read element size");
+    long double bytes = std::max<std::size_t>(element, sizeof(double));
+    for (const hsize_t dim : opened.dims) bytes *= static_cast<long double>(dim);
+    DemandFits(bytes, object, "a dataset");
     return opened;
   }
 
@@ -342,9 +484,12 @@ H5File::H5File(const std::string& path, Mode mode) : impl_(std::make_unique<Impl
   // Closing the file closes every object still open in it, so Close() really writes everything.
   impl_->Check(H5Pset_fclose_degree(access.get(), H5F_CLOSE_STRONG), "", "cannot set close degree",
                false);
-  if (mode == Mode::kCreate) {
+  if (mode == Mode::kCreate || mode == Mode::kCreateChecksummed) {
     Handle creation =
         impl_->Own(H5Pcreate(H5P_FILE_CREATE), H5Pclose, "", "cannot create property list", false);
+    if (mode == Mode::kCreateChecksummed) {
+      impl_->Check(H5Pset_userblock(creation.get(), kUserBlockBytes), "", "cannot reserve the checksum block", false);
+    }
     // The root group is created from this list.
     impl_->Check(H5Pset_obj_track_times(creation.get(), false), "", "cannot disable time tracking",
                  false);
@@ -358,8 +503,20 @@ H5File::H5File(const std::string& path, Mode mode) : impl_(std::make_unique<Impl
   struct stat info {};
   if (::stat(path.c_str(), &info) != 0) RaiseErrno(errno, path + ": cannot open HDF5 file");
   if (S_ISDIR(info.st_mode)) throw InputError(path + ": cannot open HDF5 file: is a directory");
+  if (!S_ISREG(info.st_mode)) {
+    throw InputError(path + ": cannot open HDF5 file: not a regular file (a device, pipe or socket)");
+  }
   // libhdf5 1.10 opens an empty file for writing by creating a superblock in it.
   if (info.st_size == 0) throw InputError(path + ": cannot open HDF5 file: the file is empty");
+  impl_->file_bytes = static_cast<std::uint64_t>(info.st_size);
+  VerifySeal(path, impl_->file_bytes);
+  if (mode == Mode::kReadWrite) {
+    // Writes invalidate the checksum: Close() writes a new one (when the file had one).
+    unsigned char head[8] = {};
+    Descriptor file(path, O_RDONLY);
+    impl_->sealed = file.get() >= 0 && ReadAt(file.get(), head, 8, 0) && std::memcmp(head, kSealMagic, 8) == 0;
+    impl_->file_bytes = 0;  // it will grow
+  }
   errno = 0;
   impl_->file =
       H5Fopen(path.c_str(), mode == Mode::kReadOnly ? H5F_ACC_RDONLY : H5F_ACC_RDWR, access.get());
@@ -421,6 +578,7 @@ void H5File::Close() {
   }
   errno = 0;
   if (H5Fclose(file) < 0) Raise(CaptureFailure(true), impl_->path, "cannot close HDF5 file", false);
+  if (impl_->sealed) SealFile(impl_->path);
 }
 
 void H5File::CreateGroup(const std::string& path) { impl_->EnsureGroup(path); }
@@ -439,11 +597,13 @@ std::vector<std::string> H5File::Children(const std::string& group) const {
   Handle opened = impl_->OpenGroup(group);
   H5G_info_t info{};
   impl_->Check(H5Gget_info(opened.get(), &info), group, "cannot list group", true);
+  impl_->DemandFits(static_cast<long double>(info.nlinks), group, "a list of links");
   std::vector<std::string> names;
   for (hsize_t i = 0; i < info.nlinks; ++i) {
     const ssize_t size = impl_->Check(H5Lget_name_by_idx(opened.get(), ".", H5_INDEX_NAME,
                                                          H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT),
                                       group, "cannot list group", true);
+    impl_->DemandFits(static_cast<long double>(size), group, "a link name");
     std::string name(static_cast<std::size_t>(size) + 1, '\0');
     impl_->Check(H5Lget_name_by_idx(opened.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(),
                                     name.size(), H5P_DEFAULT),
@@ -523,6 +683,7 @@ AttributeValue H5File::GetAttribute(const std::string& object_path, const std::s
       }
       const std::size_t size = H5Tget_size(type.get());
       if (size == 0) throw InputError(impl_->What(what) + ": cannot read string size");
+      impl_->DemandFits(static_cast<long double>(size), what, "a string");
       Handle memory = impl_->FixedStringType(size, what);
       std::vector<char> buffer(size, '\0');
       impl_->Check(H5Aread(attribute.get(), memory.get(), buffer.data()), what, "cannot read",
@@ -536,10 +697,20 @@ AttributeValue H5File::GetAttribute(const std::string& object_path, const std::s
 
 std::vector<std::string> H5File::AttributeNames(const std::string& object_path) const {
   Handle object = impl_->OpenObject(object_path);
+  H5O_info_t info{};
+  impl_->Check(H5Oget_info(object.get(), &info), object_path, "cannot list attributes", true);
+  impl_->DemandFits(static_cast<long double>(info.num_attrs), object_path, "a list of attributes");
   std::vector<std::string> names;
+  // No exception may cross libhdf5's C frames: a failure stops the iteration (a negative return,
+  // reported as a damaged file below).
   const auto collect = [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
-    static_cast<std::vector<std::string>*>(data)->emplace_back(name);
-    return 0;
+    try {
+      if (name == nullptr) return -1;
+      static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+      return 0;
+    } catch (...) {
+      return -1;
+    }
   };
   hsize_t index = 0;
   impl_->Check(H5Aiterate2(object.get(), H5_INDEX_NAME, H5_ITER_INC, &index, collect, &names),
@@ -727,6 +898,7 @@ Table H5File::ReadTable(const std::string& path) const {
   }
   const int members =
       impl_->Check(H5Tget_nmembers(opened.type.get()), path, "cannot read type", true);
+  impl_->DemandFits(static_cast<long double>(members), path, "a list of columns");
   std::vector<Field> fields;
   std::size_t row_bytes = 0;
   for (int m = 0; m < members; ++m) {
@@ -753,6 +925,7 @@ Table H5File::ReadTable(const std::string& path) const {
         field.kind = FieldKind::kString;
         field.size = H5Tget_size(member.get());
         if (field.size == 0) throw InputError(impl_->What(path) + ": cannot read string size");
+        impl_->DemandFits(static_cast<long double>(field.size), path, "a column");
         break;
       default:
         throw InputError(impl_->What(path) + ": column " + field.name +
@@ -774,6 +947,7 @@ Table H5File::ReadTable(const std::string& path) const {
                  "cannot read column " + field.name, true);
   }
   const std::size_t rows = opened.dims[0];
+  impl_->DemandFits(static_cast<long double>(rows) * static_cast<long double>(row_bytes), path, "a table");
   std::vector<unsigned char> buffer(rows * row_bytes, 0);
   impl_->ReadAll(opened, path, memory_type.get(), buffer.data());
   Table table;
@@ -807,10 +981,11 @@ void WriteFileAtomically(const std::string& path, const std::function<void(H5Fil
   if (directory.empty()) directory = ".";
   try {
     {
-      H5File file(temp, H5File::Mode::kCreate);
+      H5File file(temp, H5File::Mode::kCreateChecksummed);
       fill(file);
       file.Close();
     }
+    SealFile(temp);
     {
       // Reopening proves the bytes on disk form a readable file, whatever the writes reported.
       H5File check(temp, H5File::Mode::kReadOnly);

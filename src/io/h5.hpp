@@ -33,9 +33,13 @@ struct Table {
 
 class H5File {
  public:
-  enum class Mode { kCreate /* truncates */, kReadOnly, kReadWrite };
-  /// Opens or creates a file. Throws InputError for a file that is missing, not HDF5, or whose
-  /// directory cannot be written; the message names the path.
+  /// kCreate truncates; kCreateChecksummed also reserves the checksum block that
+  /// WriteFileAtomically fills. kReadWrite of a checksummed file writes a new checksum at Close().
+  enum class Mode { kCreate, kCreateChecksummed, kReadOnly, kReadWrite };
+  /// Opens or creates a file. Throws InputError for a file that is missing, not HDF5, damaged
+  /// (a checksummed file whose bytes do not match its checksum) or whose directory cannot be
+  /// written; the message names the path. Nothing read from a file may claim more bytes than the
+  /// file holds (InputError "the file is damaged").
   H5File(const std::string& path, Mode mode);
   ~H5File();
   H5File(H5File&&) noexcept;
@@ -83,7 +87,8 @@ class H5File {
 };
 
 /// Writes `path` through a temporary file in the same directory: `fill` writes the file, which is
-/// then closed, reopened and checked by `verify` (if given), fsynced, renamed over `path`, and the
+/// then closed, given its whole-file checksum (HDF5 user block, see h5.cpp), reopened (which
+/// checks the checksum) and checked by `verify` (if given), fsynced, renamed over `path`, and the
 /// directory fsynced. Existing content at `path` is untouched unless every step succeeds. Throws
 /// InputError when the directory is not writable or the disk is full.
 void WriteFileAtomically(const std::string& path, const std::function<void(H5File&)>& fill,

@@ -175,12 +175,29 @@ std::string RenderTable(const std::string& title, const Table& table, ReportForm
   return out.str();
 }
 
+void RequireResultsFile(const H5File& file) {
+  const auto root = file.AttributeNames("/");
+  if (!file.IsGroup("/jobs") ||
+      std::find(root.begin(), root.end(), "format_version") == root.end()) {
+    throw InputError(file.path() + ": not a headstart results file (no " +
+                     (file.IsGroup("/jobs") ? "format_version attribute" : "/jobs group") + ")");
+  }
+  const AttributeValue version = file.GetAttribute("/", "format_version");
+  const auto* number = std::get_if<std::int64_t>(&version);
+  if (number == nullptr || *number != kResultsFormatVersion) {
+    const std::string shown = number ? std::to_string(*number) : "not an integer";
+    throw InputError(file.path() + ": results format_version " + shown +
+                     " is not supported (this build reads version " +
+                     std::to_string(kResultsFormatVersion) + ")");
+  }
+}
+
 namespace {
 
-void RequireResultsFile(const H5File& file) {
-  if (!file.Exists("/jobs")) {
-    throw InputError(file.path() + ": not a headstart results file (no /jobs group)");
-  }
+// Attributes of the wrong type in a file that passed RequireResultsFile: a damaged or foreign
+// file, not a bug.
+[[noreturn]] void WrongType(const std::string& path) {
+  throw InputError(path + ": not a headstart results file (an attribute of the wrong type)");
 }
 
 std::string AttributeText(const AttributeValue& value) {
@@ -194,7 +211,7 @@ std::string AttributeText(const AttributeValue& value) {
 
 }  // namespace
 
-std::string ReportText(const std::string& results_path, ReportFormat format) {
+std::string ReportText(const std::string& results_path, ReportFormat format) try {
   const H5File file(results_path, H5File::Mode::kReadOnly);
   RequireResultsFile(file);
   std::ostringstream out;
@@ -223,9 +240,11 @@ std::string ReportText(const std::string& results_path, ReportFormat format) {
   }
   if (format == ReportFormat::kJson) out << "]\n";
   return out.str();
+} catch (const std::bad_variant_access&) {
+  WrongType(results_path);
 }
 
-std::string InspectResultsText(const std::string& results_path) {
+std::string InspectResultsText(const std::string& results_path) try {
   const H5File file(results_path, H5File::Mode::kReadOnly);
   RequireResultsFile(file);
   std::ostringstream out;
@@ -257,6 +276,8 @@ std::string InspectResultsText(const std::string& results_path) {
     out << "\n";
   }
   return out.str();
+} catch (const std::bad_variant_access&) {
+  WrongType(results_path);
 }
 
 }  // namespace headstart::io

@@ -2,11 +2,19 @@
 // `headstart report` and `headstart inspect`: render the /summary tables of a results.h5 (computed
 // by the farm when it assembled the file) and describe what a results file holds.
 
+#include <cstdint>
 #include <string>
 
 #include "io/h5.hpp"
 
 namespace headstart::io {
+
+/// The results.h5 format this build reads and writes (README "results.h5").
+inline constexpr std::int64_t kResultsFormatVersion = 1;
+
+/// Throws InputError naming the file unless it is a headstart results file (a /jobs group and a
+/// root format_version attribute) of kResultsFormatVersion.
+void RequireResultsFile(const H5File& file);
 
 enum class ReportFormat { kText, kMarkdown, kCsv, kJson };
 

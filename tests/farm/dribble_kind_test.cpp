@@ -12,6 +12,7 @@
 #include "farm/experiment.hpp"
 #include "farm/jobs.hpp"
 #include "io/config.hpp"
+#include "io/h5.hpp"
 
 namespace headstart::farm {
 namespace {
@@ -96,7 +97,12 @@ TEST(DribbleExpertFile, MissingFileOrJobIsAnInputErrorNamingTheKey) {
   }
   // A real results file without that job.
   const fs::path results = fs::path(::testing::TempDir()) / "empty_results.h5";
-  { io::H5File file(results.string(), io::H5File::Mode::kCreate); file.CreateGroup("/jobs"); file.Close(); }
+  {
+    io::H5File file(results.string(), io::H5File::Mode::kCreate);
+    file.SetAttribute("/", "format_version", std::int64_t{1});
+    file.CreateGroup("/jobs");
+    file.Close();
+  }
   const ExperimentSpec missing_job =
       Build(ini, {"dribble.expert_file=" + results.string(), "dribble.expert_job=dribble-fsm-s07"});
   try {
@@ -104,6 +110,49 @@ TEST(DribbleExpertFile, MissingFileOrJobIsAnInputErrorNamingTheKey) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("dribble.expert_job"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DribbleExpertFile, AFileThatIsNoResultsFileIsRefusedNamingTheKey) {
+  const std::string ini = WriteIni("file2.ini", kBase + "agents = imitative\nexpert = file\n");
+  const fs::path foreign = fs::path(::testing::TempDir()) / "foreign.h5";
+  {
+    io::H5File file(foreign.string(), io::H5File::Mode::kCreate);
+    file.CreateGroup("/jobs/dribble-fsm-s00/q");
+    file.Close();
+  }
+  const ExperimentSpec spec =
+      Build(ini, {"dribble.expert_file=" + foreign.string(), "dribble.expert_job=dribble-fsm-s00"});
+  try {
+    MakeJob(spec.jobs.front(), spec, {});
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("dribble.expert_file"), std::string::npos) << message;
+    EXPECT_NE(message.find("not a headstart results file"), std::string::npos) << message;
+  }
+}
+
+TEST(DribbleEdges, BadEdgesAreReportedInTheKeysUnitWithFileAndLine) {
+  const std::string ini = WriteIni("edges.ini", kBase + "ball_bearing_edges = -180, 45, 15, 180\n");
+  try {
+    const ExperimentSpec spec = Build(ini);
+    MakeJob(spec.jobs.front(), spec, {});
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("edges.ini:11: dribble.ball_bearing_edges"), std::string::npos) << message;
+    EXPECT_NE(message.find("edge 3 (15) is not above edge 2 (45)"), std::string::npos) << message;
+    EXPECT_NE(message.find("(deg)"), std::string::npos) << message;
+  }
+  const std::string one = WriteIni("edge1.ini", kBase + "ball_distance_edges = 0.5\n");
+  try {
+    const ExperimentSpec spec = Build(one);
+    MakeJob(spec.jobs.front(), spec, {});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("edge1.ini:11"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("1 edge: allowed at least two"), std::string::npos) << e.what();
   }
 }
 

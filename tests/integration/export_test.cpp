@@ -8,6 +8,8 @@
 
 #include "../policy/synthetic_results.hpp"
 #include "cli.hpp"
+#include "core/random.hpp"
+#include "io/h5.hpp"
 #include "io/policy_file.hpp"
 
 namespace headstart::testing {
@@ -120,6 +122,60 @@ TEST_F(ExportIntegration, DamagedOrForeignFilesAreRefusedByInspect) {
   const CommandResult foreign = RunHeadstart("inspect " + text);
   EXPECT_EQ(foreign.exit_code, 2) << foreign.output;
   ExpectParts(foreign, {text});
+}
+
+TEST_F(ExportIntegration, RandomlyDamagedResultsExitTwoNamingTheFileAndNeverCrash) {
+  std::ifstream in(results_, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  RandomStream random(60);
+  for (int trial = 0; trial < 60; ++trial) {
+    std::string damaged = bytes;
+    const int count = 1 + static_cast<int>(random.Index(8));
+    for (int i = 0; i < count; ++i) {
+      const std::size_t at = random.Index(damaged.size());
+      damaged[at] = static_cast<char>(damaged[at] ^ (1 + random.Index(255)));
+    }
+    const std::string copy = (dir_ / ("damaged" + std::to_string(trial) + ".h5")).string();
+    std::ofstream(copy, std::ios::binary) << damaged;
+    const std::string command = trial % 3 == 0   ? "inspect " + copy
+                                : trial % 3 == 1 ? "report " + copy
+                                                 : "export " + copy + " --job dribble-q-s0 --out " +
+                                                       (dir_ / "x.policy").string();
+    const CommandResult r = RunHeadstart(command);
+    EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.output;
+    ExpectParts(r, {copy});
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "x.policy"));
+}
+
+TEST_F(ExportIntegration, ForeignHdf5AndUnknownFormatVersionsExitTwo) {
+  const std::string foreign = (dir_ / "foreign.h5").string();
+  io::WriteFileAtomically(foreign, [](io::H5File& file) {
+    file.SetAttribute("/", "title", std::string("someone else's data"));
+    file.WriteMatrix("/data", MatX::Constant(2, 2, 1.0));
+  });
+  const std::string future = (dir_ / "future.h5").string();
+  io::WriteFileAtomically(future, [](io::H5File& file) {
+    file.SetAttribute("/", "format_version", std::int64_t{99});
+    file.CreateGroup("/jobs/dribble-q-s0");
+  });
+  for (const auto& [file, part] : std::vector<std::pair<std::string, std::string>>{
+           {foreign, "not a headstart results file"}, {future, "format_version 99"}}) {
+    for (const std::string& command :
+         {"report " + file, "inspect " + file,
+          "export " + file + " --job dribble-q-s0 --out " + (dir_ / "x.policy").string()}) {
+      const CommandResult r = RunHeadstart(command);
+      EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.output;
+      ExpectParts(r, {file, part});
+    }
+  }
+}
+
+TEST_F(ExportIntegration, InspectOfAFileThatIsNeitherSaysWhatItExpected) {
+  const std::string text = WriteFile(dir_ / "notes.txt", "just some notes, long enough to be a file\n");
+  const CommandResult r = RunHeadstart("inspect " + text);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  ExpectParts(r, {text, "neither a headstart policy file", "nor a results.h5"});
 }
 
 TEST_F(ExportIntegration, HelpDescribesTheOptions) {

@@ -289,6 +289,68 @@ TEST_F(H5Test, AtomicWriteReplacesAfterVerify) {
   EXPECT_TRUE(Others("run.h5").empty());
 }
 
+// ---- whole-file checksum ---------------------------------------------------------------------
+
+std::string ErrorOpening(const std::string& path) {
+  try {
+    const H5File file(path, H5File::Mode::kReadOnly);
+    (void)file.AttributeNames("/");
+  } catch (const InputError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST_F(H5Test, AtomicFilesCarryAChecksumThatEveryFlippedBitBreaks) {
+  const std::string path = Path("sealed.h5");
+  WriteFileAtomically(path, WriteSample);
+  const std::string bytes = ReadBytes(path);
+  ASSERT_EQ(bytes.substr(0, 8), "HSCHECK1");
+  ASSERT_EQ(ErrorOpening(path), "");
+  // Flips in the checksum block, the HDF5 superblock, metadata and data: all refused by name.
+  std::srand(5);
+  for (int trial = 0; trial < 40; ++trial) {
+    std::string damaged = bytes;
+    const std::size_t at = trial < 3 ? static_cast<std::size_t>(trial * 9)
+                                     : static_cast<std::size_t>(std::rand()) % damaged.size();
+    damaged[at] = static_cast<char>(damaged[at] ^ (1 << (trial % 8)));
+    WriteBytes(Path("damaged.h5"), damaged);
+    const std::string error = ErrorOpening(Path("damaged.h5"));
+    EXPECT_NE(error.find(Path("damaged.h5")), std::string::npos) << at << ": " << error;
+    EXPECT_NE(error.find("damaged"), std::string::npos) << at << ": " << error;
+  }
+  WriteBytes(Path("short.h5"), bytes.substr(0, bytes.size() - 1));
+  EXPECT_NE(ErrorOpening(Path("short.h5")).find("truncated or extended"), std::string::npos);
+  std::string block = bytes;
+  std::fill(block.begin(), block.begin() + 8, 'x');
+  WriteBytes(Path("block.h5"), block);
+  EXPECT_NE(ErrorOpening(Path("block.h5")).find("checksum block is overwritten"),
+            std::string::npos);
+}
+
+TEST_F(H5Test, ReadWriteOfAChecksummedFileWritesANewChecksum) {
+  const std::string path = WriteOld("sealed.h5");
+  {
+    H5File file(path, H5File::Mode::kReadWrite);
+    file.SetAttribute("/", "generation", std::int64_t{3});
+    file.Close();
+  }
+  EXPECT_EQ(ErrorOpening(path), "");
+  const H5File file(path, H5File::Mode::kReadOnly);
+  EXPECT_EQ(std::get<std::int64_t>(file.GetAttribute("/", "generation")), 3);
+}
+
+TEST_F(H5Test, FilesWithoutAChecksumStillRead) {
+  const std::string path = Path("plain.h5");
+  {
+    H5File file(path, H5File::Mode::kCreate);
+    WriteSample(file);
+    file.Close();
+  }
+  EXPECT_EQ(ReadBytes(path).substr(1, 3), "HDF");
+  EXPECT_EQ(ErrorOpening(path), "");
+}
+
 TEST_F(H5Test, AtomicWriteKeepsOldFileWhenFillThrows) {
   const std::string path = WriteOld("run.h5");
   const std::string before = ReadBytes(path);
