@@ -6,7 +6,9 @@
 #include <boost/program_options/parsers.hpp>
 #include <boost/program_options/value_semantic.hpp>
 #include <charconv>
+#include <cstdio>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -30,6 +32,21 @@ std::string Trim(const std::string& text) {
   if (first == std::string::npos) return "";
   const auto last = text.find_last_not_of(kWhitespace);
   return text.substr(first, last - first + 1);
+}
+
+// A comma-separated list with the blanks around its elements removed: "a, b" and "a,b" hold the
+// same values (the readers of list keys trim each element).
+std::string ListCanonical(const std::string& value) {
+  if (value.find(',') == std::string::npos) return value;
+  std::string canonical, element;
+  std::istringstream in(value);
+  bool first = true;
+  while (std::getline(in, element, ',')) {
+    canonical += (first ? "" : ",") + Trim(element);
+    first = false;
+  }
+  if (value.back() == ',') canonical += ',';
+  return canonical;
 }
 
 std::string Lower(std::string text) {
@@ -114,7 +131,7 @@ std::string AllowedText(const KeySpec& spec) {
 }
 
 std::string OutOfRange(const KeySpec& spec, const std::string& value) {
-  return spec.name + " = " + value + " is out of range: allowed " + RangeText(spec) +
+  return spec.name + " = " + ShownValue(value) + " is out of range: allowed " + RangeText(spec) +
          UnitSuffix(spec);
 }
 
@@ -130,7 +147,8 @@ struct Checked {
 
 Checked CheckValue(const KeySpec& spec, const std::string& value) {
   const auto bad = [&](const std::string& what) {
-    return Checked{"", spec.name + " = " + value + " " + what + ": allowed " + AllowedText(spec)};
+    return Checked{"", spec.name + " = " + ShownValue(value) + " " + what + ": allowed " +
+                           AllowedText(spec)};
   };
   // from_chars takes no leading '+', INI users may write one.
   const std::string number = (!value.empty() && value[0] == '+') ? value.substr(1) : value;
@@ -167,7 +185,10 @@ Checked CheckValue(const KeySpec& spec, const std::string& value) {
     }
     case KeyType::kString: {
       // Such text would not survive a round trip through ToIni and the INI parser.
-      if (value.find_first_of("#\r\n") != std::string::npos || Trim(value) != value) {
+      const bool control = std::any_of(value.begin(), value.end(), [](char c) {
+        return static_cast<unsigned char>(c) < 0x20 && c != '\t';
+      });
+      if (control || value.find('#') != std::string::npos || Trim(value) != value) {
         return bad("cannot be written to an INI file");
       }
       if (!spec.choices.empty() &&
@@ -197,6 +218,7 @@ std::size_t EditDistance(const std::string& a, const std::string& b) {
 
 // The closest candidate when it is close enough to be a plausible typo, else "".
 std::string Closest(const std::string& word, const std::vector<std::string>& candidates) {
+  if (word.size() > 256) return "";  // no key is that long; the distance would take long
   std::string best;
   std::size_t best_distance = std::string::npos;
   for (const auto& candidate : candidates) {
@@ -295,6 +317,10 @@ ScannedLines ScanLines(const std::string& text) {
 }
 
 std::string ReadFileText(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError(path + ": is a directory, not a config file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open config file");
   std::ostringstream text;
@@ -329,7 +355,7 @@ std::vector<Entry> ParseFile(const ConfigSchema& schema, const std::string& path
       }
     }
     throw InputError(path + (line > 0 ? ":" + std::to_string(line) : "") + ": invalid line '" +
-                     error.tokens() + "': expected [section] or key = value");
+                     ShownValue(error.tokens()) + "': expected [section] or key = value");
   } catch (const po::error& error) {
     throw InputError(path + ": " + error.what());
   }
@@ -384,6 +410,23 @@ SweepAxis ParseSweep(const ConfigSchema& schema, const std::string& key, const s
 }
 
 }  // namespace
+
+std::string ShownValue(const std::string& value) {
+  constexpr std::size_t kShown = 80;
+  std::string shown;
+  for (std::size_t i = 0; i < value.size() && i < kShown; ++i) {
+    const auto c = static_cast<unsigned char>(value[i]);
+    if (c == '\t' || (c >= 0x20 && c != 0x7f)) {
+      shown += static_cast<char>(c);
+    } else {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\x%02x", c);
+      shown += escaped;
+    }
+  }
+  if (value.size() > kShown) shown += "... (" + std::to_string(value.size()) + " bytes)";
+  return shown;
+}
 
 KeySpec IntKey(std::string name, std::int64_t default_value, std::string unit, std::string help,
                std::optional<double> min, std::optional<double> max) {
@@ -562,7 +605,9 @@ std::vector<std::string> Config::Differences(const Config& other) const {
   std::set<std::string> differing;
   for (const auto& [key, value] : values_) {
     const auto found = other.values_.find(key);
-    if (found == other.values_.end() || found->second != value) differing.insert(key);
+    if (found == other.values_.end() || ListCanonical(found->second) != ListCanonical(value)) {
+      differing.insert(key);
+    }
   }
   for (const auto& [key, value] : other.values_) {
     if (values_.count(key) == 0) differing.insert(key);
@@ -581,7 +626,7 @@ std::vector<std::string> Config::Differences(const Config& other) const {
 }
 
 bool Config::operator==(const Config& other) const {
-  return values_ == other.values_ && sweep_ == other.sweep_;
+  return Differences(other).empty();
 }
 
 Config DefaultConfig(const ConfigSchema& schema) {
@@ -618,7 +663,7 @@ Config LoadConfig(const ConfigSchema& schema, const std::vector<std::string>& fi
     }
   }
   for (const auto& assignment : set_overrides) {
-    const std::string where = "--set " + assignment;
+    const std::string where = "--set " + ShownValue(assignment);
     const auto equals = assignment.find('=');
     const std::string name = Trim(assignment.substr(0, equals));
     if (equals == std::string::npos || name.empty()) {

@@ -90,6 +90,10 @@ class Config {
   std::vector<SweepAxis> sweep_;
 };
 
+/// A value as messages echo it: bytes below 0x20 (but tab) and 0x7f escaped as \xNN, cut to 80
+/// characters with the full length given, so a NUL or a megabyte value cannot garble a message.
+std::string ShownValue(const std::string& value);
+
 /// All defaults.
 Config DefaultConfig(const ConfigSchema& schema);
 

@@ -453,6 +453,15 @@ JointModel ConvertJoint(const std::string& path, const urdf::Joint& joint) {
          "limit lower " + Num(out.lower_rad) + " is not below upper " + Num(out.upper_rad) +
              " (allowed: lower < upper)");
   }
+  // A revolute joint turns at most one full turn either way from zero; wider "limits" (1e9 rad)
+  // are no limits and would let the joint controllers wind up without bound.
+  constexpr double kTurnRad = 2.0 * 3.14159265358979323846;
+  if (!(out.lower_rad >= -kTurnRad && out.upper_rad <= kTurnRad)) {
+    Fail(path, element,
+         "limit lower " + Num(out.lower_rad) + " / upper " + Num(out.upper_rad) +
+             " rad is beyond the joint's physical range (allowed: -6.2832 .. 6.2832 rad, one turn "
+             "either way)");
+  }
   if (!(out.max_speed_radps > 0.0)) {
     Fail(path, element, "limit velocity " + Num(out.max_speed_radps) + " is not allowed (must be > 0)");
   }

@@ -360,5 +360,59 @@ TEST_F(ConfigTest, RepeatedSweptValueIsRejected) {
   }
 }
 
+TEST_F(ConfigTest, ADirectoryGivenAsAConfigFileIsRefused) {
+  const std::string ok = Write("a.ini", "[physics]\nhz = 100\n");
+  for (const std::vector<std::string>& files :
+       {std::vector<std::string>{dir_.string()}, std::vector<std::string>{ok, dir_.string()}}) {
+    try {
+      (void)LoadConfig(schema_, files, {});
+      FAIL() << "expected InputError";
+    } catch (const InputError& error) {
+      EXPECT_NE(std::string(error.what()).find(dir_.string() + ": is a directory"),
+                std::string::npos)
+          << error.what();
+    }
+  }
+}
+
+TEST_F(ConfigTest, NulBytesAndHugeValuesAreEscapedAndCutInMessages) {
+  const std::string huge(1 << 20, '7');
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"run.name=ab" + std::string(1, '\0') + "cd"}, "run.name = ab\\x00cd"},
+      {{"physics.hz=" + huge}, "(1048576 bytes)"},
+      {{"agent.kind=" + std::string(1 << 20, 'x')}, "(1048576 bytes)"},
+  };
+  for (const auto& [sets, expected] : cases) {
+    try {
+      (void)LoadConfig(schema_, {}, sets);
+      FAIL() << "expected InputError";
+    } catch (const InputError& error) {
+      const std::string message = error.what();
+      EXPECT_NE(message.find(expected), std::string::npos) << message.substr(0, 300);
+      EXPECT_LT(message.size(), 1000u);
+      EXPECT_EQ(message.find('\0'), std::string::npos);
+    }
+  }
+  // A NUL inside a file's value: refused, message intact after it.
+  const std::string file = Write("nul.ini", std::string("[run]\nname = a\0b\n", 17));
+  try {
+    (void)LoadConfig(schema_, {file}, {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("nul.ini:2: run.name = a\\x00b"), std::string::npos) << message;
+    EXPECT_NE(message.find("allowed any text"), std::string::npos) << message;
+  }
+}
+
+TEST_F(ConfigTest, ListValuesCompareByTheirElements) {
+  const Config spaced = LoadConfig(schema_, {}, {"run.name=a, b"});
+  const Config tight = LoadConfig(schema_, {}, {"run.name=a,b"});
+  EXPECT_TRUE(spaced.Differences(tight).empty());
+  EXPECT_TRUE(spaced == tight);
+  const Config other = LoadConfig(schema_, {}, {"run.name=a,c"});
+  EXPECT_EQ(spaced.Differences(other), (std::vector<std::string>{"run.name"}));
+}
+
 }  // namespace
 }  // namespace headstart::io
