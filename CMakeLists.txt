@@ -12,6 +12,7 @@ endif()
 option(HEADSTART_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HEADSTART_BUILD_BENCHMARKS "Build the Google Benchmark programs under tests/bench" ON)
 set(HEADSTART_SANITIZERS "" CACHE STRING "Sanitizers to build with, e.g. address;undefined or thread")
+option(HEADSTART_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; the fuzz preset)" OFF)
 
 # Third-party packages, all from Debian.
 find_package(Threads REQUIRED)

@@ -1,0 +1,33 @@
+# Fuzz harnesses of the loaders (README "Development"). In the fuzz preset (clang, HEADSTART_FUZZ)
+# each NAME_fuzz is a libFuzzer program built from the few sources it needs (.ci/fuzz runs them);
+# in every other build each is a ctest that replays its seed corpus and every regression input.
+set(_fuzzers policy config urdf)
+set(_fuzz_dir ${CMAKE_CURRENT_SOURCE_DIR})
+
+if(HEADSTART_FUZZ)
+  set(_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1)
+  find_library(HEADSTART_FUZZ_TINYXML tinyxml REQUIRED)
+  foreach(name ${_fuzzers})
+    add_executable(${name}_fuzz ${name}_fuzz.cpp)
+    target_compile_options(${name}_fuzz PRIVATE ${_fuzz_flags})
+    target_link_options(${name}_fuzz PRIVATE ${_fuzz_flags})
+    target_include_directories(${name}_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
+  endforeach()
+  target_sources(config_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/src/io/config.cpp)
+  target_link_libraries(config_fuzz PRIVATE Boost::program_options)
+  target_sources(urdf_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/src/sim/robot_model.cpp)
+  target_link_libraries(urdf_fuzz PRIVATE Eigen3::Eigen headstart_urdfdom ${HEADSTART_FUZZ_TINYXML})
+  return()
+endif()
+
+set(_replay_libs_policy "")
+set(_replay_libs_config headstart::io)
+set(_replay_libs_urdf headstart::sim)
+foreach(name ${_fuzzers})
+  add_executable(${name}_fuzz_replay ${name}_fuzz.cpp replay_main.cpp)
+  target_include_directories(${name}_fuzz_replay PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(${name}_fuzz_replay PRIVATE headstart::core ${_replay_libs_${name}} headstart::warnings)
+  add_test(NAME fuzz_replay_${name}
+           COMMAND ${name}_fuzz_replay ${_fuzz_dir}/corpus/${name} ${_fuzz_dir}/regressions/${name})
+  set_tests_properties(fuzz_replay_${name} PROPERTIES TIMEOUT 120 LABELS fuzz)
+endforeach()

@@ -1,0 +1,1 @@
+<?xml version="1.0"?><robot name="t"><link name="body"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial><collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link><link name="camera"/><joint name="camera_mount" type="fixed"><parent link="body"/><child link="camera"/></joint></robot>
