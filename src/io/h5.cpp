@@ -24,8 +24,8 @@ constexpr std::size_t kChunkBytes = 64 * 1024;
 
 // ---- checksum block ------------------------------------------------------------------------
 // Files written by WriteFileAtomically start with an HDF5 user block (which libhdf5 skips) that
-// holds a checksum of everything after it: "HSCHECK1", u64 LE byte count of the rest, u64 LE
-// FNV-1a 64 of the rest, zeros. A damaged file is refused before libhdf5 parses a byte of it (its
+// holds a checksum of the file: "HSCHECK1", u64 LE byte count after the block, u64 LE FNV-1a 64
+// of every byte after these 24 (the zeros that fill the block, then the HDF5 data). A damaged file is refused before libhdf5 parses a byte of it (its
 // parser can crash on hostile metadata), and any flipped bit in a checkpoint or results file is
 // found. Files without the block (written by other tools) are read unchecked.
 constexpr hsize_t kUserBlockBytes = 512;
@@ -54,13 +54,17 @@ bool ReadAt(int descriptor, unsigned char* data, std::size_t size, off_t offset)
   return true;
 }
 
-// FNV-1a 64 of [kUserBlockBytes, end) of an open file; false when it cannot be read.
+constexpr hsize_t kSealBytes = 24;  // magic, byte count, checksum
+
+// FNV-1a 64 of every byte after the seal's 24 (the rest of the block included, so no flipped bit
+// goes unseen) up to the end of the `content_bytes` after the block; false when unreadable.
 bool HashContent(int descriptor, std::uint64_t content_bytes, std::uint64_t* hash) {
   std::vector<unsigned char> buffer(1 << 20);
   std::uint64_t h = policy::Fnv1a64(nullptr, 0);
-  for (std::uint64_t done = 0; done < content_bytes;) {
-    const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(buffer.size(), content_bytes - done));
-    if (!ReadAt(descriptor, buffer.data(), n, static_cast<off_t>(kUserBlockBytes + done))) return false;
+  const std::uint64_t hashed = kUserBlockBytes - kSealBytes + content_bytes;
+  for (std::uint64_t done = 0; done < hashed;) {
+    const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(buffer.size(), hashed - done));
+    if (!ReadAt(descriptor, buffer.data(), n, static_cast<off_t>(kSealBytes + done))) return false;
     h = policy::Fnv1a64(buffer.data(), n, h);
     done += n;
   }
@@ -122,13 +126,13 @@ void VerifySeal(const std::string& path, std::uint64_t file_bytes) {
     if (file_bytes >= kUserBlockBytes + 8 &&
         ReadAt(file.get(), signature, 8, static_cast<off_t>(kUserBlockBytes)) &&
         std::memcmp(signature, kHdf5Signature, 8) == 0) {
-      throw InputError(path + ": damaged: its checksum block is overwritten");
+      throw InputError(path + ": cannot open HDF5 file: damaged: its checksum block is overwritten");
     }
     return;  // not HDF5 at all: H5Fopen says so
   }
   const std::uint64_t stored_bytes = LoadU64(head + 8), stored_hash = LoadU64(head + 16);
   if (file_bytes < kUserBlockBytes || stored_bytes != file_bytes - kUserBlockBytes) {
-    throw InputError(path + ": damaged: " + std::to_string(file_bytes) + " bytes, its checksum block says " +
+    throw InputError(path + ": cannot open HDF5 file: damaged: " + std::to_string(file_bytes) + " bytes, its checksum block says " +
                      std::to_string(stored_bytes + kUserBlockBytes) + " (truncated or extended)");
   }
   std::uint64_t hash = 0;
@@ -137,7 +141,7 @@ void VerifySeal(const std::string& path, std::uint64_t file_bytes) {
     char text[96];
     std::snprintf(text, sizeof text, "stored 0x%016llx, computed 0x%016llx",
                   static_cast<unsigned long long>(stored_hash), static_cast<unsigned long long>(hash));
-    throw InputError(path + ": checksum mismatch (" + text +
+    throw InputError(path + ": cannot open HDF5 file: checksum mismatch (" + text +
                      "): the file is damaged or was changed after headstart wrote it");
   }
 }

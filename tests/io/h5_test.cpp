@@ -211,11 +211,7 @@ TEST_F(H5Test, MissingObjectsAreInputErrorsNamingFileAndObject) {
 
 TEST_F(H5Test, IdenticalContentGivesIdenticalBytes) {
   const std::time_t start = std::time(nullptr);
-  {
-    H5File file(Path("one.h5"), H5File::Mode::kCreate);
-    WriteSample(file);
-    file.Close();
-  }
+  WriteFileAtomically(Path("one.h5"), WriteSample);
   // Cross a second boundary so that any recorded timestamp would differ.
   while (std::time(nullptr) == start) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   WriteFileAtomically(Path("two.h5"), WriteSample);
