@@ -253,7 +253,8 @@ class Cursor {
                     const char* what) {
     if (!ok_) return 0;
     if (count > limit) {
-      Fail(std::to_string(count) + " " + what + " (at most " + std::to_string(limit) + ")");
+      Fail("truncated or corrupt: " + std::to_string(count) + " " + what + " (at most " +
+           std::to_string(limit) + ")");
       return 0;
     }
     if (bytes_each > 0 && count > remaining() / bytes_each) {
