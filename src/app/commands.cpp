@@ -3,9 +3,11 @@
 #include <boost/program_options.hpp>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "farm/experiment.hpp"
+#include "farm/provenance.hpp"
 #include "farm/runner.hpp"
 #include "io/config.hpp"
 #include "io/policy_file.hpp"
@@ -25,26 +27,110 @@ po::variables_map Parse(const std::vector<std::string>& args, const po::options_
   return vm;
 }
 
-}  // namespace
-
-int RunCommand(const std::vector<std::string>& args) {
-  // First, so that a SIGTERM during start-up also stops cleanly (exit 130) instead of killing.
-  farm::InstallStopSignals();
+po::options_description RunOptionsDescription() {
   po::options_description options("headstart run CONFIG.ini... [options]");
   options.add_options()
       ("help,h", "show this help and every config key")
       ("config", po::value<std::vector<std::string>>()->multitoken(), "config files; later ones override earlier ones")
       ("set", po::value<std::vector<std::string>>()->composing(), "override a key: --set section.key=value (repeatable)")
+      ("seed", po::value<std::string>(), "the run's base seed: an alias of --set run.seed=N")
       ("threads", po::value<int>(), "worker threads (0 = all cores); overrides run.threads; results do not depend on it")
       ("out", po::value<std::string>(), "output folder (default runs/<run.name>-<UTC time>)")
       ("resume", "continue an interrupted run in --out from its checkpoints")
       ("dry-run", "print the jobs and what they would run, then stop")
-      ("quiet,q", "no progress and no report");
+      ("force", "resume even when the run was started by a different build of headstart")
+      ("quiet,q", "no progress and no report (the results' path is still printed)");
+  return options;
+}
+
+po::options_description ReportOptionsDescription() {
+  po::options_description options("headstart report DIR [options]");
+  options.add_options()
+      ("help,h", "show this help")
+      ("dir", po::value<std::string>(), "a run folder (or its results.h5)")
+      ("format", po::value<std::string>()->default_value("text"), "text | markdown | csv | json")
+      ("table", po::value<std::vector<std::string>>()->composing(),
+       "show only this /summary table (repeatable; headstart inspect lists them)")
+      ("columns", po::value<std::string>(), "comma-separated columns to show besides the group's (agent, swept keys)")
+      ("width", po::value<int>(), "text: longest line in characters (default: the terminal's width, else 100)")
+      ("csv-dir", po::value<std::string>(), "write one CSV file per table, DIR/NAME.csv, and print their paths");
+  return options;
+}
+
+po::options_description ExportOptionsDescription() {
+  po::options_description options("headstart export DIR/results.h5 --job ID --out FILE.policy");
+  options.add_options()
+      ("help,h", "show this help")
+      ("results", po::value<std::string>(), "a results.h5 (or the run folder holding it)")
+      ("job", po::value<std::string>(), "the job whose learned values to export (see headstart inspect)")
+      ("out", po::value<std::string>(), "the policy file to write (replaced atomically)");
+  return options;
+}
+
+po::options_description InspectOptionsDescription() {
+  po::options_description options("headstart inspect FILE");
+  options.add_options()("help,h", "show this help")("file", po::value<std::string>(), "a results.h5 or a .policy file");
+  return options;
+}
+
+// Text for a roff no-fill block: backslashes escaped, lines that would read as requests guarded.
+std::string Roff(const std::string& text) {
+  std::string out;
+  bool line_start = true;
+  for (const char c : text) {
+    if (line_start && (c == '.' || c == '\'')) out += "\\&";
+    if (c == '\\') out += "\\e";
+    else if (c == '-') out += "\\-";
+    else out += c;
+    line_start = c == '\n';
+  }
+  return out;
+}
+
+std::string ToText(const po::options_description& options) {
+  std::ostringstream text;
+  text << options;
+  return text.str();
+}
+
+}  // namespace
+
+std::string ManPage(const std::string& usage, const std::string& version) {
+  std::ostringstream man;
+  man << ".TH HEADSTART 1 \"\" \"headstart " << version << "\" \"User Commands\"\n"
+      << ".SH NAME\nheadstart \\- a training farm for robot-soccer reinforcement learning\n"
+      << ".SH SYNOPSIS\n.nf\n" << Roff(usage) << ".fi\n"
+      << ".SH DESCRIPTION\nSteps Bullet worlds of a RoboCup KidSize field with a humanoid and a RoboSapien, trains and "
+         "evaluates agents for motivated RL of head actuation and imitative RL of dribbling, writes results.h5 "
+         "and prints its summary tables.\n";
+  const std::pair<const char*, po::options_description> commands[] = {
+      {"run", RunOptionsDescription()}, {"report", ReportOptionsDescription()},
+      {"export", ExportOptionsDescription()}, {"inspect", InspectOptionsDescription()}};
+  man << ".SH COMMANDS\n";
+  for (const auto& [name, options] : commands) man << ".SS " << name << "\n.nf\n" << Roff(ToText(options)) << ".fi\n";
+  man << ".SH CONFIG KEYS\nINI sections; every key has a default, later files override earlier ones, --set overrides "
+         "files.\n.nf\n" << Roff(farm::ExperimentSchema().HelpText()) << ".fi\n"
+      << ".SH EXIT STATUS\n.TP\n0\ndone\n.TP\n1\ninternal error\n.TP\n2\nbad input (usage, config, asset, file, full "
+         "disk); existing results are left as they were\n.TP\n130\ninterrupted after a checkpoint; the message prints "
+         "the command that resumes\n"
+      << ".SH ENVIRONMENT\n.TP\nHEADSTART_ASSETS\nfolder holding robots/*.urdf when run.assets is empty (default: "
+         "share/headstart/assets beside the installed executable)\n.TP\nCOLUMNS\nwidth of report tables when stdout "
+         "is not a terminal (default 100)\n"
+      << ".SH FILES\n.TP\nruns/NAME\\-TIME/\nconfig.ini, provenance.txt, results.h5 and, while running, jobs/ with one "
+         "checkpoint per job\n.TP\nshare/headstart/configs/\nthe example configs (smoke.ini, reproduce.ini, ...)\n";
+  return man.str();
+}
+
+int RunCommand(const std::vector<std::string>& args) {
+  // First, so that a SIGTERM during start-up also stops cleanly (exit 130) instead of killing.
+  farm::InstallStopSignals();
+  const po::options_description options = RunOptionsDescription();
   po::positional_options_description positional;
   positional.add("config", -1);
   const po::variables_map vm = Parse(args, options, positional);
   if (vm.count("help")) {
-    std::cout << options << "\nConfig keys (INI sections; every key has a default):\n\n"
+    std::cout << options << "\nExit codes: 0 done, 2 bad input, 1 internal error, 130 interrupted (resume with --resume).\n"
+              << "\nConfig keys (INI sections; every key has a default):\n\n"
               << farm::ExperimentSchema().HelpText();
     return farm::kExitDone;
   }
@@ -59,14 +145,22 @@ int RunCommand(const std::vector<std::string>& args) {
   run.resume = vm.count("resume") > 0;
   run.dry_run = vm.count("dry-run") > 0;
   run.quiet = vm.count("quiet") > 0;
+  run.force = vm.count("force") > 0;
   if (run.resume && run.out_dir.empty()) throw InputError("--resume needs --out DIR, the run to continue");
   std::vector<std::string> files;
   if (vm.count("config")) files = vm["config"].as<std::vector<std::string>>();
   if (files.empty()) throw InputError("run needs at least one CONFIG.ini (see headstart run --help)");
+  for (const auto& file : files) {
+    if (file.find('=') != std::string::npos && !std::filesystem::exists(file)) {
+      throw InputError(file + ": no such config file; did you mean --set " + file + "?");
+    }
+  }
   std::vector<std::string> sets;
   if (vm.count("set")) sets = vm["set"].as<std::vector<std::string>>();
+  if (vm.count("seed")) sets.push_back("run.seed=" + vm["seed"].as<std::string>());
   auto config = std::make_shared<const io::Config>(io::LoadConfig(farm::ExperimentSchema(), files, sets));
-  const farm::ExperimentSpec experiment = farm::BuildExperiment(config);
+  farm::ExperimentSpec experiment = farm::BuildExperiment(config);
+  if (!run.dry_run) experiment.provenance = farm::RunProvenance(experiment, files);
   run.resume_hint = "headstart run";
   for (const auto& file : files) run.resume_hint += " " + file;
   for (const auto& set : sets) run.resume_hint += " --set " + set;
@@ -74,11 +168,7 @@ int RunCommand(const std::vector<std::string>& args) {
 }
 
 int ReportCommand(const std::vector<std::string>& args) {
-  po::options_description options("headstart report DIR [options]");
-  options.add_options()
-      ("help,h", "show this help")
-      ("dir", po::value<std::string>(), "a run folder (or its results.h5)")
-      ("format", po::value<std::string>()->default_value("text"), "text | markdown | csv | json");
+  const po::options_description options = ReportOptionsDescription();
   po::positional_options_description positional;
   positional.add("dir", 1);
   const po::variables_map vm = Parse(args, options, positional);
@@ -89,17 +179,30 @@ int ReportCommand(const std::vector<std::string>& args) {
   if (!vm.count("dir")) throw InputError("report needs a run folder: headstart report DIR");
   std::string path = vm["dir"].as<std::string>();
   if (std::filesystem::is_directory(path)) path = (std::filesystem::path(path) / "results.h5").string();
-  std::cout << io::ReportText(path, io::ParseReportFormat(vm["format"].as<std::string>()));
+  io::ReportOptions report;
+  report.format = io::ParseReportFormat(vm["format"].as<std::string>());
+  if (vm.count("table")) report.tables = vm["table"].as<std::vector<std::string>>();
+  if (vm.count("columns")) {
+    std::stringstream list(vm["columns"].as<std::string>());
+    for (std::string item; std::getline(list, item, ',');) {
+      if (!item.empty()) report.columns.push_back(item);
+    }
+  }
+  if (vm.count("width")) {
+    const int width = vm["width"].as<int>();
+    if (width < 20 || width > 10000) throw InputError("--width " + std::to_string(width) + " is out of range: allowed 20 .. 10000");
+    report.width = static_cast<std::size_t>(width);
+  }
+  if (vm.count("csv-dir")) {
+    for (const auto& written : io::WriteCsvTables(path, report, vm["csv-dir"].as<std::string>())) std::cout << written << "\n";
+    return farm::kExitDone;
+  }
+  std::cout << io::ReportText(path, report);
   return farm::kExitDone;
 }
 
 int ExportCommand(const std::vector<std::string>& args) {
-  po::options_description options("headstart export DIR/results.h5 --job ID --out FILE.policy");
-  options.add_options()
-      ("help,h", "show this help")
-      ("results", po::value<std::string>(), "a results.h5 (or the run folder holding it)")
-      ("job", po::value<std::string>(), "the job whose learned values to export (see headstart inspect)")
-      ("out", po::value<std::string>(), "the policy file to write (replaced atomically)");
+  const po::options_description options = ExportOptionsDescription();
   po::positional_options_description positional;
   positional.add("results", 1);
   const po::variables_map vm = Parse(args, options, positional);
@@ -122,8 +225,7 @@ int ExportCommand(const std::vector<std::string>& args) {
 }
 
 int InspectCommand(const std::vector<std::string>& args) {
-  po::options_description options("headstart inspect FILE");
-  options.add_options()("help,h", "show this help")("file", po::value<std::string>(), "a results.h5 or a .policy file");
+  const po::options_description options = InspectOptionsDescription();
   po::positional_options_description positional;
   positional.add("file", 1);
   const po::variables_map vm = Parse(args, options, positional);

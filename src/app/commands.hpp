@@ -11,4 +11,8 @@ int ReportCommand(const std::vector<std::string>& args);
 int ExportCommand(const std::vector<std::string>& args);
 int InspectCommand(const std::vector<std::string>& args);
 
+/// headstart(1) in roff: the usage, every command's options, the config keys, exit codes,
+/// environment and files (`headstart --man`, installed as share/man/man1/headstart.1).
+std::string ManPage(const std::string& usage, const std::string& version);
+
 }  // namespace headstart::app

@@ -10,6 +10,7 @@
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "farm/runner.hpp"
+#include "io/config.hpp"
 
 #ifndef HEADSTART_VERSION
 #define HEADSTART_VERSION "0.0.0"
@@ -23,13 +24,17 @@ constexpr const char* kUsage =
     "usage: headstart <command> [options]\n"
     "\n"
     "commands:\n"
-    "  run CONFIG.ini... [--set section.key=value]... [--threads N] [--out DIR] [--resume]\n"
-    "                    [--dry-run] [--quiet]     train and evaluate the configured jobs\n"
-    "  report DIR [--format text|markdown|csv|json]  print the summary tables of a run\n"
+    "  run CONFIG.ini... [--set section.key=value]... [--seed N] [--threads N] [--out DIR]\n"
+    "                    [--resume [--force]] [--dry-run] [--quiet]   train and evaluate the jobs\n"
+    "  report DIR [--format text|markdown|csv|json] [--table NAME]... [--columns A,B] [--width N]\n"
+    "             [--csv-dir DIR]                  print the summary tables of a run\n"
     "  export DIR/results.h5 --job ID --out FILE.policy   write a job's values for a robot\n"
     "  inspect FILE                                  describe a results.h5 or a .policy file\n"
     "\n"
-    "  headstart --help | --version; every command has --help.\n";
+    "  headstart --help | --version | --man; every command has --help (man headstart: all of them).\n"
+    "\n"
+    "exit codes: 0 done, 2 bad input, 1 internal error, 130 interrupted after a checkpoint.\n"
+    "environment: HEADSTART_ASSETS (robots/*.urdf when run.assets is empty), COLUMNS (report width off a terminal).\n";
 
 }  // namespace
 
@@ -45,6 +50,10 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return farm::kExitDone;
     }
+    if (command == "--man") {
+      std::cout << app::ManPage(kUsage, HEADSTART_VERSION);
+      return farm::kExitDone;
+    }
     if (command == "--version") {
       std::cout << "headstart " << HEADSTART_VERSION << "\n";
       return farm::kExitDone;
@@ -54,7 +63,9 @@ int main(int argc, char** argv) {
     if (command == "report") return app::ReportCommand(args);
     if (command == "export") return app::ExportCommand(args);
     if (command == "inspect") return app::InspectCommand(args);
-    std::cerr << "headstart: unknown command '" << command << "'\n\n" << kUsage;
+    const std::string suggestion = io::ClosestName(command, {"run", "report", "export", "inspect", "help"});
+    std::cerr << "headstart: unknown command '" << command << "'"
+              << (suggestion.empty() ? "" : ": did you mean '" + suggestion + "'?") << "\n\n" << kUsage;
     return farm::kExitBadInput;
   } catch (const InputError& error) {
     std::cerr << "headstart: error: " << error.what() << "\n";

@@ -595,6 +595,9 @@ TaskKind DribbleTaskKind() {
     return std::unique_ptr<Job>(std::make_unique<DribbleJob>(job, experiment, finished));
   };
   kind.add_summaries = AddDribbleSummaries;
+  kind.progress_signal = {"learners' goal rate", [](const JobSpec& job, const tasks::EpisodeRecord& e) {
+    return IsExpertAgent(job.agent) || e.phase != "train" ? std::nan("") : e.goals > 0 ? 1.0 : 0.0;
+  }};
   return kind;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <sstream>
@@ -22,7 +23,7 @@ void AddRunKeys(io::ConfigSchema& s) {
   s.Add(io::IntKey("run.seed", 1, "1", "Base seed: every random stream is derived from it, the seed index, the job and its purpose.", 0, 9.0e15));
   s.Add(io::IntKey("run.seeds", 1, "1", "Number of seeds (independent repetitions) of every job; --set run.seeds=3 shrinks any experiment for a quick look.", 1, 10000));
   s.Add(io::IntKey("run.threads", 0, "1", "Worker threads (0 = all cores). Results do not depend on it.", 0, 1024));
-  s.Add(io::StringKey("run.assets", "", "Folder holding robots/*.urdf; empty means the project's assets/ folder."));
+  s.Add(io::StringKey("run.assets", "", "Folder holding robots/*.urdf; empty means $HEADSTART_ASSETS, else the installed share/headstart/assets beside the executable, else the source tree's assets/."));
 }
 
 void AddFieldKeys(io::ConfigSchema& s) {
@@ -110,6 +111,10 @@ std::string ResolveAsset(const std::string& assets_dir, const std::string& path)
   return (std::filesystem::path(assets_dir) / path).string();
 }
 
+std::string AssetsDirOf(const io::Config& c) {
+  return c.GetString("run.assets").empty() ? DefaultAssetsDir() : c.GetString("run.assets");
+}
+
 }  // namespace
 
 const io::ConfigSchema& ExperimentSchema() {
@@ -178,13 +183,37 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
   p.ball_rolling_friction = c.GetDouble("physics.ball_rolling_friction");
   p.ball_spinning_friction = c.GetDouble("physics.ball_spinning_friction");
   p.ball_linear_damping = c.GetDouble("physics.ball_linear_damping");
-  std::string assets = c.GetString("run.assets");
-  if (assets.empty()) assets = HEADSTART_ASSETS_DIR;
+  const std::string assets = AssetsDirOf(c);
   spec->humanoid = sim::LoadRobotModel(ResolveAsset(assets, c.GetString("humanoid.urdf")),
                                        sim::RobotKind::kHumanoid);
   spec->robosapien = sim::LoadRobotModel(ResolveAsset(assets, c.GetString("robosapien.urdf")),
                                          sim::RobotKind::kRoboSapien);
   return spec;
+}
+
+std::string DefaultAssetsDir() {
+  if (const char* env = std::getenv("HEADSTART_ASSETS"); env && *env) return env;
+  // Installed: PREFIX/bin/headstart finds PREFIX/share/headstart/assets, wherever PREFIX is.
+  std::error_code error;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "headstart" / "assets";
+    if (std::filesystem::is_directory(installed / "robots", error)) return installed.string();
+  }
+  return HEADSTART_ASSETS_DIR;
+}
+
+std::vector<std::string> UsedUrdfFiles(const ExperimentSpec& experiment) {
+  std::vector<std::string> files;
+  const auto add = [&](const io::Config& c) {
+    for (const char* key : {"humanoid.urdf", "robosapien.urdf"}) {
+      const std::string path = ResolveAsset(AssetsDirOf(c), c.GetString(key));
+      if (std::find(files.begin(), files.end(), path) == files.end()) files.push_back(path);
+    }
+  };
+  add(*experiment.config);
+  for (const JobSpec& job : experiment.jobs) add(*job.config);
+  return files;
 }
 
 std::int64_t ExperimentSpec::total_episodes() const {
@@ -241,7 +270,7 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
   spec.seed = static_cast<std::uint64_t>(c.GetInt("run.seed"));
   spec.seeds = c.GetInt("run.seeds");
   spec.threads = static_cast<int>(c.GetInt("run.threads"));
-  spec.assets_dir = c.GetString("run.assets").empty() ? HEADSTART_ASSETS_DIR : c.GetString("run.assets");
+  spec.assets_dir = AssetsDirOf(c);
   spec.world = BuildWorldSpec(c);
 
   for (const TaskKind& kind : TaskKinds()) kind.expand(spec);

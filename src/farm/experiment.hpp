@@ -11,6 +11,7 @@
 
 #include "farm/job.hpp"
 #include "io/config.hpp"
+#include "io/provenance.hpp"
 #include "perception/localisation_reward.hpp"
 #include "sim/world.hpp"
 
@@ -28,10 +29,18 @@ struct ExperimentSpec {
   std::string assets_dir;
   std::shared_ptr<const sim::WorldSpec> world;
   std::vector<JobSpec> jobs;  // in a fixed, readable order; dependencies point backwards
+  io::Provenance provenance;  // the build and input files (set by the command line; empty in tests)
 
   std::int64_t total_episodes() const;
   const JobSpec* FindJob(const std::string& id) const;
 };
+
+/// Where robots/*.urdf are when run.assets is empty: $HEADSTART_ASSETS, else PREFIX/share/headstart/assets
+/// of an installed executable (PREFIX/bin/headstart), else the source tree's assets/.
+std::string DefaultAssetsDir();
+
+/// Every URDF the experiment's jobs load (resolved paths, each once).
+std::vector<std::string> UsedUrdfFiles(const ExperimentSpec& experiment);
 
 /// The eq. 2 weights from the [perception] keys (shared by every task).
 perception::UncertaintyWeights UncertaintyWeightsFrom(const io::Config& config);

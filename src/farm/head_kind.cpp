@@ -497,6 +497,7 @@ TaskKind HeadTaskKind() {
     return std::unique_ptr<Job>(std::make_unique<HeadJob>(job, experiment));
   };
   kind.add_summaries = AddHeadSummaries;
+  kind.progress_signal = {"mean R", [](const JobSpec&, const tasks::EpisodeRecord& e) { return e.mean_reward; }};
   return kind;
 }
 

@@ -20,6 +20,7 @@
 #include "farm/checkpoint.hpp"
 #include "farm/jobs.hpp"
 #include "farm/progress.hpp"
+#include "farm/provenance.hpp"
 #include "io/file_system.hpp"
 #include "io/report.hpp"
 #include "farm/results_file.hpp"
@@ -166,6 +167,7 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
   const fs::path jobs_dir = out_dir / "jobs";
   if (options.resume) {
     CheckResumeConfig(out_dir, *experiment.config);
+    CheckResumeBuild(out_dir.string(), experiment, options.force);
     if (fs::exists(results_path)) {
       if (!options.quiet) std::cout << io::ReportText(results_path.string(), io::ReportFormat::kText);
       std::cerr << "headstart: " << results_path.string() << " is already complete; nothing to resume\n";
@@ -185,6 +187,7 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
                      (error ? error.message() : "not a directory"));
   }
   if (!options.resume) WriteTextAtomically(out_dir / "config.ini", experiment.config->ToIni());
+  if (!options.resume) WriteRunProvenance(out_dir.string(), experiment);
   RemoveStaleTemporaries(jobs_dir);
 
   const std::size_t n = experiment.jobs.size();
@@ -207,6 +210,7 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
       resumed[i] = ReadJobCheckpoint(checkpoint_path(i), experiment.jobs[i].id);
       if (!resumed[i]) continue;
       counters.episodes_done.fetch_add(static_cast<std::int64_t>(resumed[i]->episodes.size()));
+      counters.episodes_resumed.fetch_add(static_cast<std::int64_t>(resumed[i]->episodes.size()));
       if (resumed[i]->finished) counters.jobs_done.fetch_add(1);
     }
   }
@@ -259,6 +263,7 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
         return;
       }
       checkpoint.episodes.push_back(job->RunEpisode(e));
+      counters.RecordEpisode(spec, checkpoint.episodes.back());
       counters.episodes_done.fetch_add(1);
       ++since_save;
       const double since_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_save).count();
@@ -280,6 +285,7 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
     try {
       run_job_unguarded(i);
     } catch (...) {
+      counters.jobs_failed.fetch_add(1);
       failed.store(true);
       throw;
     }
@@ -307,10 +313,8 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
   WriteResultsFile(results_path.string(), experiment, results, timing, run_timing);
   // results.h5 holds everything now; the checkpoints are no longer needed.
   fs::remove_all(jobs_dir, error);
-  if (!options.quiet) {
-    std::cout << io::ReportText(results_path.string(), io::ReportFormat::kText);
-    std::cerr << "results: " << results_path.string() << "\n";
-  }
+  if (!options.quiet) std::cout << io::ReportText(results_path.string(), io::ReportFormat::kText);
+  std::cerr << "results: " << results_path.string() << "\n";
   return kExitDone;
 }
 

@@ -14,6 +14,7 @@ struct RunOptions {
   int threads = -1;        // -1: from the config (run.threads)
   bool quiet = false;      // no progress, no report
   bool resume = false;
+  bool force = false;      // resume even when the run was started by a different build
   bool dry_run = false;    // print the jobs and an estimate, run nothing
   std::string resume_hint; // the command that resumes this run, printed when interrupted
 };

@@ -13,6 +13,13 @@
 
 namespace headstart::farm {
 
+/// What the progress line shows of a task's learning: a name and each episode's value, averaged over
+/// the task's recent episodes (NaN: the episode does not count, e.g. an expert's).
+struct ProgressSignal {
+  std::string name;
+  std::function<double(const JobSpec&, const tasks::EpisodeRecord&)> value;
+};
+
 struct TaskKind {
   std::string name;  // also the config section and the job id prefix
   std::function<void(io::ConfigSchema&)> add_keys;
@@ -22,6 +29,7 @@ struct TaskKind {
   // Appends summary tables beyond the generic per-episode one (may be empty).
   std::function<void(const ExperimentSpec&, const std::vector<JobResults>&, std::vector<SummaryTable>&)>
       add_summaries;
+  ProgressSignal progress_signal;  // empty: the task shows none
 };
 
 TaskKind ScriptedTaskKind();  // farm/scripted_kind.cpp

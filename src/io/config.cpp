@@ -210,6 +210,14 @@ std::string Closest(const std::string& word, const std::vector<std::string>& can
   return best_distance <= limit ? best : "";
 }
 
+}  // namespace
+
+std::string ClosestName(const std::string& word, const std::vector<std::string>& candidates) {
+  return Closest(word, candidates);
+}
+
+namespace {
+
 std::vector<std::string> Sections(const ConfigSchema& schema) {
   std::set<std::string> sections;
   for (const auto& spec : schema.keys()) sections.insert(SectionOf(spec.name));
@@ -635,6 +643,14 @@ Config LoadConfig(const ConfigSchema& schema, const std::vector<std::string>& fi
     }
     config = config.With(name, value, where);
     config.origins_[name] = "--set";
+  }
+  // A swept key takes its values from the sweep, so a plain --set of it would be ignored.
+  for (const auto& assignment : set_overrides) {
+    const std::string name = Trim(assignment.substr(0, assignment.find('=')));
+    if (sweep.count(name)) {
+      throw InputError("--set " + assignment + ": " + name + " is swept by sweep." + name +
+                       " (in [sweep]), so this value would be ignored: pin it with --set sweep." + name + "=VALUE");
+    }
   }
   for (auto& [key, axis] : sweep) config.sweep_.push_back(std::move(axis));
   return config;

@@ -101,4 +101,7 @@ Config DefaultConfig(const ConfigSchema& schema);
 Config LoadConfig(const ConfigSchema& schema, const std::vector<std::string>& files,
                   const std::vector<std::string>& set_overrides);
 
+/// The candidate within a plausible typo's distance of `word` (case-insensitive), else "".
+std::string ClosestName(const std::string& word, const std::vector<std::string>& candidates);
+
 }  // namespace headstart::io

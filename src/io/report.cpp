@@ -1,9 +1,19 @@
 #include "io/report.hpp"
 
+#include <sys/ioctl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
 #include <iomanip>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -18,7 +28,27 @@ ReportFormat ParseReportFormat(const std::string& name) {
   throw InputError("--format " + name + " is unknown: allowed text, markdown, csv, json");
 }
 
+std::size_t TerminalWidth() {
+  winsize size{};
+  if (isatty(STDOUT_FILENO) && ioctl(STDOUT_FILENO, TIOCGWINSZ, &size) == 0 && size.ws_col >= 20) {
+    return size.ws_col;
+  }
+  if (const char* columns = std::getenv("COLUMNS")) {
+    const long value = std::strtol(columns, nullptr, 10);
+    if (value >= 20 && value <= 10000) return static_cast<std::size_t>(value);
+  }
+  return 100;
+}
+
 namespace {
+
+bool EndsWith(const std::string& text, const std::string& suffix) {
+  return text.size() >= suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+std::string Strip(const std::string& text, const std::string& suffix) {
+  return EndsWith(text, suffix) ? text.substr(0, text.size() - suffix.size()) : text;
+}
 
 std::string FormatNumber(double value, int significant = 4) {
   if (std::isnan(value)) return "-";
@@ -28,12 +58,31 @@ std::string FormatNumber(double value, int significant = 4) {
   return out.str();
 }
 
+// Decimals that show `spread` with two significant digits (none for spreads of 10 or more).
+int DecimalsFor(double spread) {
+  const int magnitude = static_cast<int>(std::floor(std::log10(spread)));
+  return std::clamp(1 - magnitude, 0, 9);
+}
+
+std::string Fixed(double value, int decimals) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(decimals) << value;
+  std::string text = out.str();
+  if (text.find_first_not_of("-0.") == std::string::npos && text[0] == '-') text.erase(0, 1);  // no "-0.00"
+  return text;
+}
+
+bool IsNoise(double spread, double value) {
+  return !(spread > 1e-9 * std::max(1.0, std::fabs(value)));
+}
+
 std::string ShortestNumber(double value) {
-  if (!std::isfinite(value)) return "null";
   char buffer[64];
   const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
   return std::string(buffer, result.ptr);
 }
+
+bool IsMissingText(const std::string& text) { return text.empty() || text == "-"; }
 
 std::string JsonString(const std::string& text) {
   std::string out = "\"";
@@ -51,18 +100,33 @@ std::string JsonString(const std::string& text) {
 }
 
 std::string CsvField(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
   std::string out = "\"";
   for (const char c : text) out += (c == '"') ? std::string("\"\"") : std::string(1, c);
   return out + "\"";
 }
 
-// A cell of column `c` at `row` as display text (text/markdown) or raw text (csv).
-std::string Cell(const Column& column, std::size_t row, bool raw) {
+// A cell as machine text: CSV (missing = empty) or JSON (missing = null, strings quoted).
+std::string RawCell(const Column& column, std::size_t row, bool json) {
   return std::visit([&](const auto& values) -> std::string {
     using T = typename std::decay_t<decltype(values)>::value_type;
-    if constexpr (std::is_same_v<T, std::string>) return values[row];
-    else if constexpr (std::is_same_v<T, double>) return raw ? ShortestNumber(values[row]) : FormatNumber(values[row]);
+    if constexpr (std::is_same_v<T, std::string>) {
+      if (IsMissingText(values[row])) return json ? "null" : "";
+      return json ? JsonString(values[row]) : CsvField(values[row]);
+    } else if constexpr (std::is_same_v<T, double>) {
+      if (!std::isfinite(values[row])) return json ? "null" : "";
+      return ShortestNumber(values[row]);
+    } else {
+      return std::to_string(values[row]);
+    }
+  }, column.values);
+}
+
+std::string DisplayCell(const Column& column, std::size_t row) {
+  return std::visit([&](const auto& values) -> std::string {
+    using T = typename std::decay_t<decltype(values)>::value_type;
+    if constexpr (std::is_same_v<T, std::string>) return IsMissingText(values[row]) ? "-" : values[row];
+    else if constexpr (std::is_same_v<T, double>) return FormatNumber(values[row]);
     else return std::to_string(values[row]);
   }, column.values);
 }
@@ -75,72 +139,98 @@ double NumberAt(const Column& column, std::size_t row) {
   }, column.values);
 }
 
+bool ParseNumber(const std::string& text, double& value) {
+  if (text.empty()) return false;
+  const auto result = std::from_chars(text.data(), text.data() + text.size(), value);
+  return result.ec == std::errc() && result.ptr == text.data() + text.size();
+}
+
+// Names of the columns TidyTable made from the group (empty when there was none).
+std::vector<std::string> GroupColumns(const Table& raw, const Table& tidy) {
+  if (!raw.Find("group")) return {};
+  std::vector<std::string> names;
+  const std::size_t count = tidy.columns.size() + 1 - raw.columns.size();  // agent and the keys
+  for (std::size_t c = 0; c < count; ++c) names.push_back(tidy.columns[c].name);
+  return names;
+}
+
 struct DisplayColumn {
   std::string header;
+  std::vector<std::string> stored;  // the stored columns it shows
   std::vector<std::string> cells;
 };
 
 std::vector<DisplayColumn> DisplayColumns(const Table& table) {
   std::vector<DisplayColumn> columns;
+  std::set<std::string> shown;
   const std::size_t rows = table.rows();
-  for (std::size_t c = 0; c < table.columns.size(); ++c) {
-    const Column& column = table.columns[c];
+  for (const Column& column : table.columns) {
     const std::string& name = column.name;
-    const bool is_mean = name.size() > 5 && name.compare(name.size() - 5, 5, "_mean") == 0;
-    const Column* ci = is_mean ? table.Find(name.substr(0, name.size() - 5) + "_ci95") : nullptr;
-    if (name.size() > 5 && name.compare(name.size() - 5, 5, "_ci95") == 0 &&
-        table.Find(name.substr(0, name.size() - 5) + "_mean")) {
-      continue;  // shown with its mean
-    }
+    if (shown.count(name)) continue;
     DisplayColumn display;
-    display.header = ci ? name.substr(0, name.size() - 5) : name;
-    for (std::size_t r = 0; r < rows; ++r) {
-      if (ci) {
-        const double half = NumberAt(*ci, r);
-        display.cells.push_back(FormatNumber(NumberAt(column, r)) +
-                                (std::isnan(half) ? "" : " ± " + FormatNumber(half, 2)));
-      } else {
-        display.cells.push_back(Cell(column, r, false));
+    const Column* ci = EndsWith(name, "_mean") ? table.Find(Strip(name, "_mean") + "_ci95") : nullptr;
+    const Column* lo = table.Find(name + "_lo");
+    const Column* hi = table.Find(name + "_hi");
+    if (lo && hi) {
+      display.header = Strip(name, "_mean");
+      display.stored = {name, lo->name, hi->name};
+      for (std::size_t r = 0; r < rows; ++r) {
+        display.cells.push_back(FormatInterval(NumberAt(column, r), NumberAt(*lo, r), NumberAt(*hi, r)));
       }
+    } else if (ci) {
+      display.header = Strip(name, "_mean");
+      display.stored = {name, ci->name};
+      for (std::size_t r = 0; r < rows; ++r) display.cells.push_back(FormatMeanCi(NumberAt(column, r), NumberAt(*ci, r)));
+    } else {
+      display.header = name;
+      display.stored = {name};
+      for (std::size_t r = 0; r < rows; ++r) display.cells.push_back(DisplayCell(column, r));
     }
+    for (const auto& stored : display.stored) shown.insert(stored);
     columns.push_back(std::move(display));
   }
   return columns;
 }
 
-}  // namespace
+std::size_t TextWidth(const std::string& s) {
+  std::size_t n = 0;
+  for (const unsigned char c : s) n += (c & 0xC0) != 0x80;  // UTF-8: "±" counts as one
+  return n;
+}
 
-std::string RenderTable(const std::string& title, const Table& table, ReportFormat format) {
+std::string WrapWords(const std::string& text, std::size_t width) {
+  std::istringstream words(text);
+  std::string word, line, out;
+  while (words >> word) {
+    if (!line.empty() && TextWidth(line) + 1 + TextWidth(word) > width) {
+      out += line + "\n";
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+  }
+  return out + line + "\n";
+}
+
+// Which display columns to keep: the group's, then those asked for (by display or stored name).
+std::vector<DisplayColumn> SelectColumns(std::vector<DisplayColumn> columns, const std::vector<std::string>& group,
+                                         const std::vector<std::string>& wanted) {
+  if (wanted.empty()) return columns;
+  std::vector<DisplayColumn> kept;
+  for (auto& column : columns) {
+    const bool is_group = std::find(group.begin(), group.end(), column.header) != group.end();
+    bool asked = std::find(wanted.begin(), wanted.end(), column.header) != wanted.end();
+    for (const auto& stored : column.stored) asked = asked || std::find(wanted.begin(), wanted.end(), stored) != wanted.end();
+    if (is_group || asked) kept.push_back(std::move(column));
+  }
+  return kept;
+}
+
+std::string RenderText(const NamedTable& named, const std::vector<DisplayColumn>& columns, std::size_t group_count,
+                       std::size_t width, bool markdown) {
   std::ostringstream out;
-  const std::size_t rows = table.rows();
-  if (format == ReportFormat::kCsv) {
-    out << "# " << title << "\n";
-    for (std::size_t c = 0; c < table.columns.size(); ++c) out << (c ? "," : "") << CsvField(table.columns[c].name);
-    out << "\n";
-    for (std::size_t r = 0; r < rows; ++r) {
-      for (std::size_t c = 0; c < table.columns.size(); ++c) out << (c ? "," : "") << CsvField(Cell(table.columns[c], r, true));
-      out << "\n";
-    }
-    return out.str();
-  }
-  if (format == ReportFormat::kJson) {
-    out << "{\"title\": " << JsonString(title) << ", \"rows\": [";
-    for (std::size_t r = 0; r < rows; ++r) {
-      out << (r ? ", " : "") << "{";
-      for (std::size_t c = 0; c < table.columns.size(); ++c) {
-        const Column& column = table.columns[c];
-        out << (c ? ", " : "") << JsonString(column.name) << ": ";
-        if (std::holds_alternative<std::vector<std::string>>(column.values)) out << JsonString(Cell(column, r, true));
-        else out << Cell(column, r, true);
-      }
-      out << "}";
-    }
-    out << "]}";
-    return out.str();
-  }
-  const std::vector<DisplayColumn> columns = DisplayColumns(table);
-  if (format == ReportFormat::kMarkdown) {
-    out << "**" << title << "**\n\n|";
+  const std::size_t rows = named.table.rows();
+  if (markdown) {
+    out << "**" << named.title << "** (`" << named.name << "`)\n\n|";
     for (const auto& column : columns) out << " " << column.header << " |";
     out << "\n|";
     for (std::size_t c = 0; c < columns.size(); ++c) out << " --- |";
@@ -152,27 +242,195 @@ std::string RenderTable(const std::string& title, const Table& table, ReportForm
     }
     return out.str();
   }
-  // Plain text: columns padded to their widest cell ("±" counts as one character).
-  const auto width = [](const std::string& s) {
-    std::size_t n = 0;
-    for (const unsigned char c : s) n += (c & 0xC0) != 0x80;
-    return n;
-  };
   std::vector<std::size_t> widths;
   for (const auto& column : columns) {
-    std::size_t w = width(column.header);
-    for (const auto& cell : column.cells) w = std::max(w, width(cell));
+    std::size_t w = TextWidth(column.header);
+    for (const auto& cell : column.cells) w = std::max(w, TextWidth(cell));
     widths.push_back(w);
   }
-  const auto pad = [&](const std::string& s, std::size_t w) { return s + std::string(w - width(s), ' '); };
-  out << title << "\n";
-  for (std::size_t c = 0; c < columns.size(); ++c) out << (c ? "  " : "  ") << pad(columns[c].header, widths[c]);
+  // Parts that fit the width; each repeats the group's columns so that its rows stay readable.
+  std::size_t fixed = 0;
+  for (std::size_t c = 0; c < group_count; ++c) fixed += 2 + widths[c];
+  std::vector<std::vector<std::size_t>> parts;
+  std::vector<std::size_t> part;
+  std::size_t used = fixed;
+  for (std::size_t c = group_count; c < columns.size(); ++c) {
+    if (!part.empty() && used + 2 + widths[c] > width) {
+      parts.push_back(part);
+      part.clear();
+      used = fixed;
+    }
+    part.push_back(c);
+    used += 2 + widths[c];
+  }
+  if (!part.empty() || parts.empty()) parts.push_back(part);
+  const auto pad = [&](const std::string& s, std::size_t w) { return s + std::string(w - TextWidth(s), ' '); };
+  out << WrapWords(named.title + " [" + named.name + "]", width);
+  for (std::size_t p = 0; p < parts.size(); ++p) {
+    std::vector<std::size_t> shown;
+    for (std::size_t c = 0; c < group_count; ++c) shown.push_back(c);
+    shown.insert(shown.end(), parts[p].begin(), parts[p].end());
+    if (parts.size() > 1) out << "(part " << p + 1 << " of " << parts.size() << ")\n";
+    const auto line = [&](const std::function<std::string(std::size_t)>& text) {
+      std::string row;
+      for (const std::size_t c : shown) row += "  " + pad(text(c), widths[c]);
+      while (!row.empty() && row.back() == ' ') row.pop_back();
+      out << row << "\n";
+    };
+    line([&](std::size_t c) { return columns[c].header; });
+    for (std::size_t r = 0; r < rows; ++r) line([&](std::size_t c) { return columns[c].cells[r]; });
+  }
+  return out.str();
+}
+
+// Stored (tidy) columns to keep for csv and json.
+std::vector<const Column*> SelectStored(const Table& tidy, const std::vector<std::string>& group,
+                                        const std::vector<std::string>& wanted) {
+  std::vector<const Column*> kept;
+  if (wanted.empty()) {
+    for (const auto& column : tidy.columns) kept.push_back(&column);
+    return kept;
+  }
+  const std::vector<DisplayColumn> display = SelectColumns(DisplayColumns(tidy), group, wanted);
+  for (const auto& column : display) {
+    for (const auto& stored : column.stored) kept.push_back(tidy.Find(stored));
+  }
+  return kept;
+}
+
+std::string RenderCsv(const Table& tidy, const std::vector<const Column*>& columns) {
+  std::ostringstream out;
+  for (std::size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << CsvField(columns[c]->name);
   out << "\n";
-  for (std::size_t r = 0; r < rows; ++r) {
-    for (std::size_t c = 0; c < columns.size(); ++c) out << "  " << pad(columns[c].cells[r], widths[c]);
+  for (std::size_t r = 0; r < tidy.rows(); ++r) {
+    for (std::size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << RawCell(*columns[c], r, false);
     out << "\n";
   }
   return out.str();
+}
+
+std::string RenderJson(const NamedTable& named, const Table& tidy, const std::vector<const Column*>& columns) {
+  std::ostringstream out;
+  out << "{\"name\": " << JsonString(named.name) << ", \"title\": " << JsonString(named.title) << ", \"columns\": [";
+  for (std::size_t c = 0; c < columns.size(); ++c) out << (c ? ", " : "") << JsonString(columns[c]->name);
+  out << "], \"rows\": [";
+  for (std::size_t r = 0; r < tidy.rows(); ++r) {
+    out << (r ? ",\n    " : "\n    ") << "{";
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      out << (c ? ", " : "") << JsonString(columns[c]->name) << ": " << RawCell(*columns[c], r, true);
+    }
+    out << "}";
+  }
+  out << "]}";
+  return out.str();
+}
+
+void RequireColumns(const std::vector<NamedTable>& tables, const std::vector<std::string>& wanted) {
+  for (const std::string& name : wanted) {
+    bool found = false;
+    std::set<std::string> allowed;
+    for (const auto& named : tables) {
+      const Table tidy = TidyTable(named.table);
+      for (const auto& display : DisplayColumns(tidy)) {
+        allowed.insert(display.header);
+        found = found || display.header == name ||
+                std::find(display.stored.begin(), display.stored.end(), name) != display.stored.end();
+      }
+    }
+    if (!found) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw InputError("--columns " + name + ": no selected table has that column; allowed " + list);
+    }
+  }
+}
+
+}  // namespace
+
+std::string FormatMeanCi(double mean, double half_width) {
+  if (std::isnan(mean)) return "-";
+  if (!std::isfinite(mean) || std::isnan(half_width) || IsNoise(half_width, mean)) return FormatNumber(mean);
+  const int decimals = DecimalsFor(half_width);
+  if (decimals > 6) return FormatNumber(mean, 3) + " ± " + FormatNumber(half_width, 2);  // tiny: 1.9e-08 ± 3e-09
+  return Fixed(mean, decimals) + " ± " + Fixed(half_width, decimals);
+}
+
+std::string FormatInterval(double value, double lo, double hi) {
+  if (std::isnan(value)) return "-";
+  if (!std::isfinite(value) || std::isnan(lo) || std::isnan(hi) || IsNoise(hi - lo, value)) return FormatNumber(value);
+  const int decimals = DecimalsFor((hi - lo) / 2);
+  if (decimals > 6) return FormatNumber(value, 3) + " [" + FormatNumber(lo, 3) + ", " + FormatNumber(hi, 3) + "]";
+  return Fixed(value, decimals) + " [" + Fixed(lo, decimals) + ", " + Fixed(hi, decimals) + "]";
+}
+
+Table TidyTable(const Table& table) {
+  const Column* group = table.Find("group");
+  if (!group || !std::holds_alternative<std::vector<std::string>>(group->values)) return table;
+  const auto& labels = std::get<std::vector<std::string>>(group->values);
+  // Labels are "agent key=value key=value ..." (farm::GroupLabel).
+  std::vector<std::string> agents;
+  std::vector<std::string> keys;
+  std::vector<std::map<std::string, std::string>> values(labels.size());
+  for (std::size_t r = 0; r < labels.size(); ++r) {
+    std::istringstream words(labels[r]);
+    std::string word;
+    words >> word;
+    agents.push_back(word);
+    while (words >> word) {
+      const auto eq = word.find('=');
+      if (eq == std::string::npos) continue;
+      const std::string key = word.substr(0, eq);
+      if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
+      values[r][key] = word.substr(eq + 1);
+    }
+  }
+  Table tidy;
+  tidy.columns.push_back({"agent", agents});
+  std::set<std::string> names = {"agent"};
+  for (const auto& column : table.columns) names.insert(column.name);
+  std::map<std::string, int> short_uses;
+  for (const auto& key : keys) ++short_uses[key.substr(key.rfind('.') + 1)];
+  for (const auto& key : keys) {
+    std::string name = key.substr(key.rfind('.') + 1);
+    if (short_uses[name] > 1 || names.count(name)) name = key;
+    std::vector<std::string> text;
+    bool numeric = true;
+    std::vector<double> numbers;
+    for (std::size_t r = 0; r < labels.size(); ++r) {
+      const auto found = values[r].find(key);
+      text.push_back(found == values[r].end() ? "" : found->second);
+      double number = std::nan("");
+      if (!text.back().empty() && !ParseNumber(text.back(), number)) numeric = false;
+      numbers.push_back(number);
+    }
+    if (numeric) tidy.columns.push_back({name, numbers});
+    else tidy.columns.push_back({name, text});
+  }
+  for (const auto& column : table.columns) {
+    if (&column != group) tidy.columns.push_back(column);
+  }
+  return tidy;
+}
+
+std::string RenderTable(const NamedTable& named, const ReportOptions& options) {
+  const Table tidy = TidyTable(named.table);
+  const std::vector<std::string> group = GroupColumns(named.table, tidy);
+  if (options.format == ReportFormat::kCsv) return RenderCsv(tidy, SelectStored(tidy, group, options.columns));
+  if (options.format == ReportFormat::kJson) return RenderJson(named, tidy, SelectStored(tidy, group, options.columns));
+  const auto columns = SelectColumns(DisplayColumns(tidy), group, options.columns);
+  std::size_t group_count = 0;
+  while (group_count < columns.size() && group_count < group.size() && columns[group_count].header == group[group_count]) {
+    ++group_count;
+  }
+  if (group.empty() && !columns.empty()) group_count = 1;  // the first column names the row
+  const std::size_t width = options.width ? options.width : TerminalWidth();
+  return RenderText(named, columns, group_count, width, options.format == ReportFormat::kMarkdown);
+}
+
+std::string RenderTable(const std::string& title, const Table& table, ReportFormat format) {
+  ReportOptions options;
+  options.format = format;
+  return RenderTable(NamedTable{title, title, table}, options);
 }
 
 namespace {
@@ -192,37 +450,110 @@ std::string AttributeText(const AttributeValue& value) {
   }, value);
 }
 
+bool HasAttribute(const H5File& file, const std::string& path, const std::string& name) {
+  const auto names = file.AttributeNames(path);
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+std::vector<NamedTable> SelectTables(const std::string& results_path, const ReportOptions& options) {
+  std::vector<NamedTable> all = ReadSummaryTables(results_path);
+  if (options.tables.empty()) {
+    RequireColumns(all, options.columns);
+    return all;
+  }
+  std::vector<NamedTable> selected;
+  for (const std::string& name : options.tables) {
+    const auto found = std::find_if(all.begin(), all.end(), [&](const NamedTable& t) { return t.name == name; });
+    if (found == all.end()) {
+      std::string list;
+      for (const auto& t : all) list += (list.empty() ? "" : ", ") + t.name;
+      throw InputError(results_path + ": --table " + name + " is not in the file: allowed " +
+                       (list.empty() ? "(none: the file has no summary tables)" : list));
+    }
+    selected.push_back(*found);
+  }
+  RequireColumns(selected, options.columns);
+  return selected;
+}
+
 }  // namespace
 
-std::string ReportText(const std::string& results_path, ReportFormat format) {
+std::vector<NamedTable> ReadSummaryTables(const std::string& results_path) {
   const H5File file(results_path, H5File::Mode::kReadOnly);
   RequireResultsFile(file);
-  std::ostringstream out;
   std::vector<std::string> names = file.Exists("/summary") ? file.Children("/summary") : std::vector<std::string>{};
   // Tables carry the order the farm wants them read in; without it, by name.
   const auto order_of = [&](const std::string& name) -> std::int64_t {
-    const auto attributes = file.AttributeNames("/summary/" + name);
-    if (std::find(attributes.begin(), attributes.end(), "order") == attributes.end()) return INT64_MAX;
+    if (!HasAttribute(file, "/summary/" + name, "order")) return INT64_MAX;
     return std::get<std::int64_t>(file.GetAttribute("/summary/" + name, "order"));
   };
   std::stable_sort(names.begin(), names.end(),
                    [&](const std::string& a, const std::string& b) { return order_of(a) < order_of(b); });
-  if (format == ReportFormat::kJson) out << "[";
-  bool first = true;
+  std::vector<NamedTable> tables;
   for (const std::string& name : names) {
     const std::string path = "/summary/" + name;
-    std::string title = name;
-    const auto attributes = file.AttributeNames(path);
-    if (std::find(attributes.begin(), attributes.end(), "title") != attributes.end()) {
-      title = std::get<std::string>(file.GetAttribute(path, "title"));
-    }
-    if (format == ReportFormat::kJson) out << (first ? "" : ",\n ");
-    out << RenderTable(title, file.ReadTable(path), format);
-    if (format != ReportFormat::kJson) out << "\n";
-    first = false;
+    NamedTable table{name, name, file.ReadTable(path)};
+    if (HasAttribute(file, path, "title")) table.title = std::get<std::string>(file.GetAttribute(path, "title"));
+    tables.push_back(std::move(table));
   }
-  if (format == ReportFormat::kJson) out << "]\n";
+  return tables;
+}
+
+std::string ReportText(const std::string& results_path, const ReportOptions& options) {
+  const std::vector<NamedTable> tables = SelectTables(results_path, options);
+  std::ostringstream out;
+  if (options.format == ReportFormat::kJson) {
+    out << "{\"tables\": [";
+    for (std::size_t t = 0; t < tables.size(); ++t) out << (t ? ",\n  " : "\n  ") << RenderTable(tables[t], options);
+    out << "\n]}\n";
+    return out.str();
+  }
+  if (options.format == ReportFormat::kCsv && tables.size() != 1) {
+    // Long format: one file for every table, loadable with one read_csv.
+    out << "table,row,column,value\n";
+    for (const auto& named : tables) {
+      const Table tidy = TidyTable(named.table);
+      const auto columns = SelectStored(tidy, GroupColumns(named.table, tidy), options.columns);
+      for (std::size_t r = 0; r < tidy.rows(); ++r) {
+        for (const Column* column : columns) {
+          out << CsvField(named.name) << "," << r << "," << CsvField(column->name) << "," << RawCell(*column, r, false)
+              << "\n";
+        }
+      }
+    }
+    return out.str();
+  }
+  for (std::size_t t = 0; t < tables.size(); ++t) {
+    out << RenderTable(tables[t], options);
+    if (options.format != ReportFormat::kCsv && t + 1 < tables.size()) out << "\n";
+  }
   return out.str();
+}
+
+std::string ReportText(const std::string& results_path, ReportFormat format) {
+  ReportOptions options;
+  options.format = format;
+  return ReportText(results_path, options);
+}
+
+std::vector<std::string> WriteCsvTables(const std::string& results_path, const ReportOptions& options,
+                                        const std::string& dir) {
+  const std::vector<NamedTable> tables = SelectTables(results_path, options);
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) throw InputError(dir + ": cannot create the folder: " + error.message());
+  ReportOptions csv = options;
+  csv.format = ReportFormat::kCsv;
+  std::vector<std::string> written;
+  for (const auto& named : tables) {
+    const std::string path = (std::filesystem::path(dir) / (named.name + ".csv")).string();
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out << RenderTable(named, csv);
+    out.flush();
+    if (!out) throw InputError(path + ": cannot write (disk full or not writable)");
+    written.push_back(path);
+  }
+  return written;
 }
 
 std::string InspectResultsText(const std::string& results_path) {
@@ -233,6 +564,12 @@ std::string InspectResultsText(const std::string& results_path) {
   for (const std::string& name : file.AttributeNames("/")) {
     if (name == "config") continue;
     out << "  " << name << " = " << AttributeText(file.GetAttribute("/", name)) << "\n";
+  }
+  if (file.Exists("/provenance")) {
+    out << "  provenance (the build and inputs that made this file):\n";
+    for (const std::string& name : file.AttributeNames("/provenance")) {
+      out << "    " << name << " = " << AttributeText(file.GetAttribute("/provenance", name)) << "\n";
+    }
   }
   const auto jobs = file.Children("/jobs");
   out << "  " << jobs.size() << " jobs\n";

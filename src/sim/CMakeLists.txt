@@ -1,6 +1,6 @@
 find_library(HEADSTART_TINYXML_LIBRARY tinyxml REQUIRED)
 
-add_library(headstart_sim robot_model.cpp kinematics.cpp camera.cpp world.cpp)
+add_library(headstart_sim robot_model.cpp kinematics.cpp camera.cpp world.cpp bullet_version.cpp)
 add_library(headstart::sim ALIAS headstart_sim)
 target_link_libraries(headstart_sim
   PUBLIC headstart::core

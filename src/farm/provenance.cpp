@@ -1,0 +1,60 @@
+#include "farm/provenance.hpp"
+
+#include <fcntl.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/file_system.hpp"
+#include "sim/bullet_version.hpp"
+
+namespace headstart::farm {
+
+namespace fs = std::filesystem;
+
+io::Provenance RunProvenance(const ExperimentSpec& experiment, const std::vector<std::string>& config_files) {
+  io::Provenance provenance = io::BuildProvenance();
+  provenance.build.insert(provenance.build.begin() + 4, {"bullet_version", sim::BulletVersion()});
+  for (const auto& path : config_files) io::AddFile(provenance, "config", path);
+  for (const auto& path : UsedUrdfFiles(experiment)) io::AddFile(provenance, "urdf", path);
+  return provenance;
+}
+
+void WriteRunProvenance(const std::string& out_dir, const ExperimentSpec& experiment) {
+  if (experiment.provenance.build.empty()) return;
+  const fs::path path = fs::path(out_dir) / "provenance.txt";
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << io::ProvenanceText(experiment.provenance);
+    out.flush();
+    if (!out) throw InputError(tmp.string() + ": cannot write (disk full or not writable)");
+  }
+  io::SyncPath(tmp.string(), O_RDONLY, "file");
+  std::error_code error;
+  fs::rename(tmp, path, error);
+  if (error) throw InputError(path.string() + ": cannot write: " + error.message());
+}
+
+void CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment, bool force) {
+  const fs::path path = fs::path(out_dir) / "provenance.txt";
+  if (!fs::exists(path) || experiment.provenance.build.empty()) return;
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  const io::Provenance before = io::ParseProvenanceText(text.str(), path.string());
+  const std::vector<std::string> differences = io::BuildDifferences(before, experiment.provenance);
+  if (differences.empty()) return;
+  std::string list;
+  for (const auto& d : differences) list += "\n  " + d;
+  if (!force) {
+    throw InputError(path.string() + ": the run was started by a different build of headstart, so resuming could "
+                     "mix results of two programs; resume with that build, or add --force to resume anyway:" + list);
+  }
+  std::cerr << "headstart: warning: resuming a run started by a different build (--force):" << list << "\n";
+}
+
+}  // namespace headstart::farm

@@ -1,0 +1,26 @@
+#pragma once
+// The provenance of a run (io/provenance.hpp): the build, the Bullet version, and the checksums
+// of the config files and URDFs it read; stored in the run folder so that a resume with a
+// different build is refused.
+
+#include <string>
+#include <vector>
+
+#include "farm/experiment.hpp"
+#include "io/provenance.hpp"
+
+namespace headstart::farm {
+
+/// The build's provenance plus the Bullet version and a SHA-256 of each config file and of every
+/// URDF the experiment's jobs load.
+io::Provenance RunProvenance(const ExperimentSpec& experiment, const std::vector<std::string>& config_files);
+
+/// Writes DIR/provenance.txt (atomically) from experiment.provenance.
+void WriteRunProvenance(const std::string& out_dir, const ExperimentSpec& experiment);
+
+/// Before resuming: throws InputError listing what differs when DIR/provenance.txt names another
+/// build (commit, dirty flag, build type, compiler, library versions, executable checksum) unless
+/// `force`, in which case it warns on stderr. A folder without the file (an older run) passes.
+void CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment, bool force);
+
+}  // namespace headstart::farm
