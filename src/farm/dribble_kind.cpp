@@ -475,26 +475,34 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const std::vector<Job
   // Experts: greedy evaluation goal rate.
   SummaryTable experts;
   experts.name = "dribble_experts";
-  experts.title = "dribble: experts' greedy goal rate on the learners' starts (mean ± 95% CI over seeds)";
+  experts.title = "dribble: experts' greedy goal rate on the learners' starts (mean with 95% percentile bootstrap "
+                  "interval over seeds; IQM: interquartile mean over seeds, bootstrap interval)";
   std::vector<std::string> e_group;
   std::vector<std::int64_t> e_seeds;
-  std::vector<double> e_mean, e_ci, t_mean, t_ci;
+  SeedFigureColumns e_rate("goal_rate", FigureKind::kRate), t_rate("train_goal_rate", FigureKind::kRate);
   // Learners.
   SummaryTable learners;
   learners.name = "dribble_learners";
-  learners.title = "dribble: learners (mean ± 95% CI over seeds; episodes to 80% of the expert censored at the run's episodes)";
+  learners.title = "dribble: learners over seeds: episodes to 80% of the expert (censored at the run's episodes) mean ± "
+                   "95% Student-t CI; shares of seeds (reached, surpassed) with 95% Wilson intervals; rates (goal rates, "
+                   "auc, expert weight) with 95% percentile bootstrap intervals; IQM: interquartile mean over seeds with "
+                   "a 95% percentile bootstrap interval";
   std::vector<std::string> l_group;
   std::vector<std::int64_t> l_seeds;
-  std::map<std::string, std::vector<double>> l_cols;
-  const std::vector<std::string> figures = {"episodes_to_80pct_expert", "reached_80pct", "final_goal_rate",
-                                            "expert_goal_rate", "surpassed_expert", "auc", "expert_weight_final"};
+  const std::vector<std::pair<std::string, FigureKind>> figures = {
+      {"episodes_to_80pct_expert", FigureKind::kMeasure}, {"reached_80pct", FigureKind::kShare},
+      {"final_goal_rate", FigureKind::kRate},             {"expert_goal_rate", FigureKind::kRate},
+      {"surpassed_expert", FigureKind::kShare},           {"auc", FigureKind::kRate},
+      {"expert_weight_final", FigureKind::kRate}};
+  std::vector<SeedFigureColumns> l_figures;
+  for (const auto& [name, kind] : figures) l_figures.emplace_back(name, kind);
   // Curves.
   SummaryTable curve;
   curve.name = "dribble_curve";
-  curve.title = "dribble: goal rate per block of training episodes (mean ± 95% CI over seeds)";
+  curve.title = "dribble: goal rate per block of training episodes (mean with 95% percentile bootstrap interval over seeds)";
   std::vector<std::string> c_group;
   std::vector<std::int64_t> c_block, c_end;
-  std::vector<double> c_mean, c_ci;
+  SeedFigureColumns c_rate("goal_rate", FigureKind::kRate, /*with_iqm=*/false);
 
   for (const std::string& label : labels) {
     const std::vector<std::size_t>& jobs = members[label];
@@ -509,12 +517,10 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const std::vector<Job
     for (std::size_t b = 0; b < blocks; ++b) {
       std::vector<double> values;
       for (const auto& r : rates) values.push_back(r[b]);
-      const MeanCi stat = MeanWithCi(values);
       c_group.push_back(label);
       c_block.push_back(static_cast<std::int64_t>(b));
       c_end.push_back(std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
-      c_mean.push_back(stat.mean);
-      c_ci.push_back(stat.half_width);
+      c_rate.AddRow(values, label + " block " + std::to_string(b));
     }
     if (IsExpertAgent(first.agent)) {
       std::vector<double> eval, train;
@@ -522,13 +528,10 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const std::vector<Job
         eval.push_back(GoalRate(results[i].episodes, "test"));
         train.push_back(GoalRate(results[i].episodes, "train"));
       }
-      const MeanCi e = MeanWithCi(eval), t = MeanWithCi(train);
       e_group.push_back(label);
       e_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
-      e_mean.push_back(e.mean);
-      e_ci.push_back(e.half_width);
-      t_mean.push_back(t.mean);
-      t_ci.push_back(t.half_width);
+      e_rate.AddRow(eval, label);
+      t_rate.AddRow(train, label);
       continue;
     }
     std::map<std::string, std::vector<double>> per_seed;
@@ -562,23 +565,16 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const std::vector<Job
     }
     l_group.push_back(label);
     l_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
-    for (const std::string& f : figures) {
-      const MeanCi stat = MeanWithCi(per_seed[f]);
-      l_cols[f + "_mean"].push_back(stat.mean);
-      l_cols[f + "_ci95"].push_back(stat.half_width);
-    }
+    for (std::size_t f = 0; f < figures.size(); ++f) l_figures[f].AddRow(per_seed[figures[f].first], label);
   }
   learners.table.columns.push_back({"group", l_group});
   learners.table.columns.push_back({"seeds", l_seeds});
-  for (const std::string& f : figures) {
-    learners.table.columns.push_back({f + "_mean", l_cols[f + "_mean"]});
-    learners.table.columns.push_back({f + "_ci95", l_cols[f + "_ci95"]});
-  }
-  experts.table.columns = {{"group", e_group},          {"seeds", e_seeds},          {"goal_rate_mean", e_mean},
-                           {"goal_rate_ci95", e_ci},    {"train_goal_rate_mean", t_mean},
-                           {"train_goal_rate_ci95", t_ci}};
-  curve.table.columns = {{"group", c_group}, {"block", c_block},        {"episode_end", c_end},
-                         {"goal_rate_mean", c_mean}, {"goal_rate_ci95", c_ci}};
+  for (const auto& columns : l_figures) columns.AppendTo(learners.table);
+  experts.table.columns = {{"group", e_group}, {"seeds", e_seeds}};
+  e_rate.AppendTo(experts.table);
+  t_rate.AppendTo(experts.table);
+  curve.table.columns = {{"group", c_group}, {"block", c_block}, {"episode_end", c_end}};
+  c_rate.AppendTo(curve.table);
   if (!e_group.empty()) tables.push_back(std::move(experts));
   if (!l_group.empty()) tables.push_back(std::move(learners));
   if (!c_group.empty()) tables.push_back(std::move(curve));

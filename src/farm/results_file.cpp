@@ -90,6 +90,9 @@ void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
     file.SetAttribute("/", "seed", static_cast<std::int64_t>(experiment.seed));
     file.SetAttribute("/", "seeds", experiment.seeds);
     file.SetAttribute("/", "name", experiment.name);
+    // Which build, machine and inputs made the file (differs between builds: excluded like /timing
+    // when comparing runs of two builds).
+    if (!experiment.provenance.build.empty()) io::WriteProvenance(file, experiment.provenance);
     file.CreateGroup("/timing");
     file.SetAttribute("/timing", "created", run_timing.created_utc);
     file.SetAttribute("/timing", "wall_seconds", run_timing.wall_seconds);

@@ -1,7 +1,9 @@
 #include "farm/summary.hpp"
 
 #include <map>
+#include <cstdlib>
 #include <set>
+#include <sstream>
 
 #include "farm/results_file.hpp"
 #include "farm/task_kinds.hpp"
@@ -29,7 +31,7 @@ SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const std::vector<
   }
   SummaryTable summary;
   summary.name = task + "_episodes";
-  summary.title = task + ": per-episode figures, mean over each job's episodes, then mean +- 95% CI over seeds";
+  summary.title = task + ": per-episode figures, mean over each job's episodes, then mean ± 95% Student-t CI over seeds";
   if (labels.empty()) return summary;
 
   // Numeric columns of the episodes table, in its order (phase and episode index are not figures).
@@ -78,6 +80,69 @@ SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const std::vector<
   return summary;
 }
 
+namespace {
+
+bool ParseNumber(const std::string& text, double& value) {
+  char* end = nullptr;
+  value = std::strtod(text.c_str(), &end);
+  return !text.empty() && end == text.c_str() + text.size();
+}
+
+// Sweep values compare as numbers when both are numbers (beta=0.25 before beta=1), else as text.
+bool ValueLess(const std::string& a, const std::string& b) {
+  double x = 0.0, y = 0.0;
+  if (ParseNumber(a, x) && ParseNumber(b, y)) return x < y;
+  return a < b;
+}
+
+}  // namespace
+
+void OrderGroups(io::Table& table) {
+  const io::Column* group = table.Find("group");
+  if (!group || !std::holds_alternative<std::vector<std::string>>(group->values)) return;
+  const auto labels = std::get<std::vector<std::string>>(group->values);
+  struct Key {
+    std::string expert;
+    std::size_t agent_rank = 0;
+    std::vector<std::pair<std::string, std::string>> others;  // (key, value) in the label's order
+  };
+  std::map<std::string, std::size_t> agent_rank;
+  std::vector<Key> keys;
+  for (const std::string& label : labels) {
+    std::istringstream words(label);
+    std::string agent, word;
+    words >> agent;
+    Key key;
+    key.agent_rank = agent_rank.emplace(agent, agent_rank.size()).first->second;
+    while (words >> word) {
+      const auto eq = word.find('=');
+      const std::string name = word.substr(0, eq), value = eq == std::string::npos ? "" : word.substr(eq + 1);
+      if (name.size() >= 7 && name.compare(name.size() - 7, 7, ".expert") == 0) key.expert = value;
+      else key.others.emplace_back(name, value);
+    }
+    keys.push_back(std::move(key));
+  }
+  std::vector<std::size_t> order(labels.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const Key &x = keys[a], &y = keys[b];
+    if (x.expert != y.expert) return x.expert < y.expert;
+    if (x.agent_rank != y.agent_rank) return x.agent_rank < y.agent_rank;
+    for (std::size_t k = 0; k < std::min(x.others.size(), y.others.size()); ++k) {
+      if (x.others[k].first != y.others[k].first) return x.others[k].first < y.others[k].first;
+      if (x.others[k].second != y.others[k].second) return ValueLess(x.others[k].second, y.others[k].second);
+    }
+    return x.others.size() < y.others.size();
+  });
+  for (io::Column& column : table.columns) {
+    std::visit([&](auto& values) {
+      auto sorted = values;
+      for (std::size_t i = 0; i < order.size(); ++i) sorted[i] = values[order[i]];
+      values = std::move(sorted);
+    }, column.values);
+  }
+}
+
 std::vector<SummaryTable> BuildSummaries(const ExperimentSpec& experiment,
                                          const std::vector<JobResults>& results) {
   std::vector<SummaryTable> tables;
@@ -89,6 +154,7 @@ std::vector<SummaryTable> BuildSummaries(const ExperimentSpec& experiment,
     const TaskKind* kind = FindTaskKind(task);
     if (kind && kind->add_summaries) kind->add_summaries(experiment, results, tables);
   }
+  for (SummaryTable& table : tables) OrderGroups(table.table);
   return tables;
 }
 

@@ -25,7 +25,12 @@ std::string GroupLabel(const JobSpec& job);
 SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const std::vector<JobResults>& results,
                             const std::string& task);
 
-/// Every summary table of the experiment.
+/// Orders a table's rows by group: by the value of a swept "*.expert" key, then by agent (in the
+/// order agents first appear), then by the other swept keys (numbers as numbers). Rows of one group
+/// keep their order.
+void OrderGroups(io::Table& table);
+
+/// Every summary table of the experiment (rows ordered by OrderGroups).
 std::vector<SummaryTable> BuildSummaries(const ExperimentSpec& experiment,
                                          const std::vector<JobResults>& results);
 

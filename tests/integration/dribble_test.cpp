@@ -27,10 +27,25 @@ TEST(DribbleIntegration, ReducedConfigWritesEveryTable) {
   const io::Table learners = file.ReadTable("/summary/dribble_learners");
   // scratch and qinit per expert, imitative per expert and beta.
   EXPECT_EQ(learners.rows(), 2u * 2u + 2u * 3u);
-  for (const char* column : {"episodes_to_80pct_expert_mean", "final_goal_rate_ci95", "expert_goal_rate_mean",
-                             "surpassed_expert_mean", "auc_mean"}) {
+  for (const char* column : {"episodes_to_80pct_expert_mean", "episodes_to_80pct_expert_ci95", "final_goal_rate_mean_lo",
+                             "expert_goal_rate_mean", "surpassed_expert_mean", "auc_mean", "final_goal_rate_iqm_hi"}) {
     EXPECT_NE(learners.Find(column), nullptr) << column;
   }
+  // Shares and rates keep their intervals inside [0, 1] (Wilson, bootstrap).
+  for (const char* figure : {"reached_80pct", "surpassed_expert", "final_goal_rate", "auc"}) {
+    const auto& lo = std::get<std::vector<double>>(learners.Find(std::string(figure) + "_mean_lo")->values);
+    const auto& hi = std::get<std::vector<double>>(learners.Find(std::string(figure) + "_mean_hi")->values);
+    for (std::size_t r = 0; r < lo.size(); ++r) {
+      EXPECT_GE(lo[r], 0.0) << figure;
+      EXPECT_LE(hi[r], 1.0) << figure;
+      EXPECT_LE(lo[r], hi[r]) << figure;
+    }
+  }
+  // Ordered by expert, then learner (config order), then beta.
+  const auto& groups = std::get<std::vector<std::string>>(learners.Find("group")->values);
+  const std::vector<std::string> expected_head = {
+      "scratch dribble.expert=fsm", "qinit dribble.expert=fsm", "imitative dribble.beta=0.25 dribble.expert=fsm"};
+  for (std::size_t r = 0; r < expected_head.size(); ++r) EXPECT_EQ(groups[r], expected_head[r]) << r;
   const io::Table curve = file.ReadTable("/summary/dribble_curve");
   EXPECT_EQ(curve.rows(), (2u + 10u) * 2u);  // every group x 2 blocks
   // The expert's table and counts, with the encoding and actions a robot needs.
