@@ -54,6 +54,8 @@ foreach(lib core sim perception learn io tasks agents farm app)
   endif()
 endforeach()
 
+include(cmake/packaging.cmake)
+
 if(HEADSTART_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -7,7 +7,7 @@ HEADSTART_PACKAGES=(
   libbullet-dev libeigen3-dev libboost-program-options-dev
   libhdf5-dev hdf5-tools liburdfdom-dev liburdfdom-headers-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-h5py python3-matplotlib python3-numpy python3-pandas libssl-dev
+  python3 python3-h5py python3-matplotlib python3-numpy python3-pandas libssl-dev dpkg-dev file
 )
 
 headstart_install_missing() {
