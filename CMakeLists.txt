@@ -21,6 +21,7 @@ find_package(Bullet REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of input files for provenance
 
 # Warnings for our own code only; third-party headers come in as SYSTEM.
 add_library(headstart_warnings INTERFACE)
@@ -53,6 +54,8 @@ foreach(lib core sim perception learn io tasks agents farm app)
     add_subdirectory(src/${lib})
   endif()
 endforeach()
+
+include(cmake/packaging.cmake)
 
 if(HEADSTART_BUILD_TESTS)
   enable_testing()
