@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Draws the head-actuation Fig. 2 (mean localisation reward R after each action of the
-kidnapped-robot test, one line per agent, 95% CI bands over seeds) from /summary/head_curve of a
-run's results.h5. It reads the stored summary and recomputes nothing.
+kidnapped-robot test, one line per agent, 95% CI bands over seeds; the farm-side baselines
+rules and infogain dashed) from /summary/head_curve of a run's results.h5. It reads the stored
+summary and recomputes nothing.
 
 usage: tools/plot_head.py RUN_DIR [--out FILE.png]
 """
@@ -42,7 +43,10 @@ def main():
         action = curve["action"][rows]
         mean = curve["reward_mean"][rows]
         ci = np.nan_to_num(curve["reward_ci95"][rows])
-        (line,) = ax.plot(action, mean, marker="o", markersize=3, label=group)
+        # The farm-side baselines (no learning) dashed, the learners and Uniform solid.
+        baseline = group.split(" ")[0] in ("rules", "infogain")
+        (line,) = ax.plot(action, mean, marker="o", markersize=3, label=group,
+                          linestyle="--" if baseline else "-")
         ax.fill_between(action, mean - ci, mean + ci, color=line.get_color(), alpha=0.2, linewidth=0)
     ax.axhline(0.8, color="grey", linestyle=":", linewidth=1)
     ax.set_xlabel("action number")

@@ -8,7 +8,7 @@
 namespace headstart::agents {
 
 const std::vector<std::string>& HeadAgentNames() {
-  static const std::vector<std::string> names = {"uniform", "rl", "motivated", "combined"};
+  static const std::vector<std::string> names = {"uniform", "rl", "motivated", "combined", "rules", "infogain"};
   return names;
 }
 
@@ -17,7 +17,9 @@ HeadAgentKind ParseHeadAgentKind(const std::string& name) {
   if (name == "rl") return HeadAgentKind::kRl;
   if (name == "motivated") return HeadAgentKind::kMotivated;
   if (name == "combined") return HeadAgentKind::kCombined;
-  throw InputError("head agent '" + name + "' is unknown: allowed uniform, rl, motivated, combined");
+  if (name == "rules") return HeadAgentKind::kRules;
+  if (name == "infogain") return HeadAgentKind::kInfogain;
+  throw InputError("head agent '" + name + "' is unknown: allowed uniform, rl, motivated, combined, rules, infogain");
 }
 
 std::string HeadAgentName(HeadAgentKind kind) { return HeadAgentNames()[static_cast<std::size_t>(kind)]; }
@@ -41,6 +43,8 @@ void ValidateHeadAgentParams(const HeadAgentParams& p) {
     need(std::isfinite(v), "wundt", "parameters must be finite");
   }
   need(w.rho1 > 0 && w.rho2 > 0, "wundt_rho1/wundt_rho2", "must be > 0");
+  ValidateRulesParams(p.rules);
+  ValidateInfogainParams(p.infogain);
 }
 
 HeadAgent::HeadAgent(const HeadAgentParams& params)
@@ -57,8 +61,16 @@ HeadAgent::HeadAgent(const HeadAgentParams& params)
 
 bool HeadAgent::warming_up() const { return motivated() && params_.calibrate && !calibrated_; }
 
+int HeadAgent::Choose(const VecX& state, const tasks::HeadBelief& belief, const learn::ActionMask& allowed,
+                      bool training, RandomStream& random) {
+  if (params_.kind == HeadAgentKind::kRules) return ChooseByRules(params_.rules, belief, allowed, random);
+  if (params_.kind == HeadAgentKind::kInfogain) return ChooseByInfogain(params_.infogain, belief, allowed, random);
+  return Choose(state, allowed, training, random);
+}
+
 int HeadAgent::Choose(const VecX& state, const learn::ActionMask& allowed, bool training,
                       RandomStream& random) {
+  HEADSTART_DEMAND(!reads_filters(), "the " + HeadAgentName(params_.kind) + " head agent decides from the filters' belief");
   learn::CheckMask(allowed, params_.actions);
   if (!learns() || warming_up()) return learn::SelectUniform(allowed, random);
   basis_.Evaluate(state, phi_);

@@ -3,7 +3,9 @@
 // RL (reward R, softmax or epsilon-greedy exploration while training), Motivated (reward M, the
 // Wundt curve of the novelty of a learned transition model) and Combined (R + M - 0.5). The
 // learners keep one decoupled Fourier approximator per action for Q and, when motivated, one per
-// action and state entry for T'. All act greedily outside training and keep learning.
+// action and state entry for T'. All act greedily outside training and keep learning. Two
+// farm-side baselines that do not learn, Rules and Infogain (head_baselines.hpp), decide from the
+// filters (a tasks::HeadBelief) instead of the squashed state.
 //
 // Inputs: the squashed state in [0, tau]^m, the allowed mask, the localisation reward R after an
 // action, and a RandomStream per call. Outputs: the action, and the learned weights.
@@ -14,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "agents/head_baselines.hpp"
 #include "core/geometry.hpp"
 #include "core/random.hpp"
 #include "learn/action_selection.hpp"
@@ -24,8 +27,9 @@
 
 namespace headstart::agents {
 
-enum class HeadAgentKind { kUniform, kRl, kMotivated, kCombined };
-/// "uniform", "rl", "motivated", "combined"; Parse throws InputError naming the allowed ones.
+enum class HeadAgentKind { kUniform, kRl, kMotivated, kCombined, kRules, kInfogain };
+/// "uniform", "rl", "motivated", "combined", "rules", "infogain"; Parse throws InputError naming
+/// the allowed ones.
 HeadAgentKind ParseHeadAgentKind(const std::string& name);
 std::string HeadAgentName(HeadAgentKind kind);
 const std::vector<std::string>& HeadAgentNames();
@@ -47,6 +51,8 @@ struct HeadAgentParams {
   bool calibrate = false;              // set N1, N2 (and rho) from a warm-up's novelty
   int calibration_decisions = 50;      // warm-up decisions (uniform actions, T' learns, Q does not)
   learn::WundtCalibration calibration;
+  RulesParams rules;                   // the rules baseline's thresholds
+  InfogainParams infogain;             // the information-gain baseline's decision length
 };
 
 /// Throws InputError naming the parameter (as head.<name>) when a value is out of range.
@@ -67,6 +73,10 @@ class HeadAgent {
   /// Chooses among the allowed actions. Greedy (ties broken uniformly) unless training the RL
   /// agent, uniform for Uniform and during the calibration warm-up.
   int Choose(const VecX& state, const learn::ActionMask& allowed, bool training, RandomStream& random);
+  /// The same, with the filters' belief that Rules and Infogain decide from (the learners ignore
+  /// it). The overload without a belief is an internal error for those two.
+  int Choose(const VecX& state, const tasks::HeadBelief& belief, const learn::ActionMask& allowed, bool training,
+             RandomStream& random);
 
   /// Learns from one transition with environmental reward R (eq. 2) and returns what it used.
   HeadLearnStep Learn(const VecX& state, int action, double localisation_reward, const VecX& next_state,
@@ -74,7 +84,13 @@ class HeadAgent {
 
   HeadAgentKind kind() const { return params_.kind; }
   const HeadAgentParams& params() const { return params_; }
-  bool learns() const { return params_.kind != HeadAgentKind::kUniform; }
+  bool learns() const {
+    return params_.kind != HeadAgentKind::kUniform && !reads_filters();
+  }
+  /// Rules and Infogain: farm-side baselines that decide from the filters (not exportable).
+  bool reads_filters() const {
+    return params_.kind == HeadAgentKind::kRules || params_.kind == HeadAgentKind::kInfogain;
+  }
   bool motivated() const {
     return params_.kind == HeadAgentKind::kMotivated || params_.kind == HeadAgentKind::kCombined;
   }

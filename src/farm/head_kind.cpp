@@ -8,6 +8,7 @@
 #include "agents/head_agents.hpp"
 #include "core/error.hpp"
 #include "core/random.hpp"
+#include "farm/head_baselines_config.hpp"
 #include "farm/statistics.hpp"
 #include "farm/task_kinds.hpp"
 #include "tasks/filter_tuning.hpp"
@@ -97,6 +98,7 @@ agents::HeadAgentParams ReadAgentParams(const io::Config& c, const std::string& 
     throw InputError(c.Origin("head.calibration_high_quantile") + ": head.calibration_high_quantile must exceed "
                      "head.calibration_low_quantile");
   }
+  ReadHeadBaselineParams(c, p);
   return p;
 }
 
@@ -153,7 +155,7 @@ class HeadJob final : public Job {
       const VecX state = run.state();
       const learn::ActionMask allowed = run.allowed();
       allowed_sum += learn::CountAllowed(allowed);
-      const int action = agent_.Choose(state, allowed, training, random);
+      const int action = agent_.Choose(state, run.belief(), allowed, training, random);
       const double reward = run.Act(action);
       const agents::HeadLearnStep learned = agent_.Learn(state, action, reward, run.state(), run.allowed());
       if (!std::isnan(learned.novelty)) {
@@ -202,6 +204,12 @@ class HeadJob final : public Job {
     out.matrices.emplace_back("curves/reward", curves_);
     out.attributes.emplace_back("curves/reward", "dims", std::string("position,decision"));
     out.attributes.emplace_back("curves/reward", "unit", std::string("1 (eq. 2 reward after each decision)"));
+    if (agent_.reads_filters()) {
+      // Read by headstart export to refuse the job with the reason.
+      out.attributes.emplace_back("", "not_exportable",
+                                  std::string("a farm-side baseline: it decides from the pose and ball UKFs, which the "
+                                              "robot-side policy header cannot run"));
+    }
     if (agent_.learns()) {
       out.matrices.emplace_back("fourier/weights", agent_.q_weights());
       out.matrices.emplace_back("fourier/coefficients", agent_.basis().coefficients());
@@ -267,7 +275,7 @@ void AddHeadKeys(io::ConfigSchema& s) {
   const tasks::HeadTaskParams t;
   const agents::HeadAgentParams a;
   s.Add(io::BoolKey("head.enabled", false, "Run head-actuation jobs (method 1: which object the humanoid looks at)."));
-  s.Add(io::StringKey("head.agents", "uniform,rl,motivated,combined", "Comma-separated agents, one job each per seed: uniform, rl, motivated, combined."));
+  s.Add(io::StringKey("head.agents", "uniform,rl,motivated,combined", "Comma-separated agents, one job each per seed: uniform, rl, motivated, combined, and the farm-side baselines rules, infogain."));
   s.Add(io::IntKey("head.soccer_episodes", 5, "1", "Training episodes of soccer play (the robot walks after the ball).", 0, 100000));
   s.Add(io::IntKey("head.soccer_decisions", 50, "1", "Head decisions per soccer-play episode.", 1, 100000));
   s.Add(io::IntKey("head.fixed_episodes", 25, "1", "Fixed-position training episodes (robot carried to a position, ball placed).", 0, 100000));
@@ -310,6 +318,7 @@ void AddHeadKeys(io::ConfigSchema& s) {
   s.Add(io::DoubleKey("head.calibration_low_quantile", a.calibration.low_quantile, "1", "Novelty quantile that sets N1.", 0.001, 0.999));
   s.Add(io::DoubleKey("head.calibration_high_quantile", a.calibration.high_quantile, "1", "Novelty quantile that sets N2.", 0.001, 0.999));
   s.Add(io::DoubleKey("head.calibration_sharpness", a.calibration.sharpness, "1", "rho (N2 - N1) of the calibrated curve (15 reproduces the paper's shape).", 0.1, 1000));
+  AddHeadBaselineKeys(s);
 }
 
 void ExpandHead(ExperimentSpec& spec) {

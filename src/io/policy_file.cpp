@@ -439,6 +439,11 @@ PolicyData PolicyFromResults(const std::string& results_path, const std::string&
     throw InputError(where + " holds both q and fourier values; cannot tell which to export");
   if (!has_q && !has_fourier) {
     const std::string agent = OptionalString(file, group, "agent");
+    const std::string not_exportable = OptionalString(file, group, "not_exportable");
+    if (!not_exportable.empty()) {
+      throw InputError("job '" + job + "' in " + results_path + " cannot be exported" +
+                       (agent.empty() ? "" : " (agent " + agent + ")") + ": " + not_exportable);
+    }
     std::string holds;
     for (const auto& child : file.Children(group)) holds += (holds.empty() ? "" : ", ") + child;
     throw InputError("job '" + job + "' in " + results_path +

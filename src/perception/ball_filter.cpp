@@ -101,28 +101,79 @@ void BallFilter::Predict(double dt_s) {
   if (ukf_.counters().resets != resets) initialised_ = false;
 }
 
-void BallFilter::InitialiseFrom(const Detection& detection, const Eigen::Matrix2d& noise,
-                                const PoseEstimate& robot) {
+void BallFilter::InitialState(const Detection& detection, const Eigen::Matrix2d& noise,
+                              const PoseEstimate& robot, Vec4& mean, Mat4& covariance) const {
   const double theta = robot.mean.phi + detection.bearing_rad;
   const double r = detection.range_m;
   const Vec2 direction(std::cos(theta), std::sin(theta));
   const Vec2 normal(-std::sin(theta), std::cos(theta));
-  Vec4 mean = Vec4::Zero();
+  mean = Vec4::Zero();
   mean.head<2>() = robot.mean.position() + r * direction;
   // Ball position = robot position + r (cos, sin)(phi + bearing): linearised in z and in the pose.
   Eigen::Matrix2d j_z;
   j_z << direction, r * normal;
   Eigen::Matrix<double, 2, 3> j_pose;
   j_pose << Eigen::Matrix2d::Identity(), r * normal;
-  Mat4 covariance = Mat4::Zero();
+  covariance = Mat4::Zero();
   covariance.topLeftCorner<2, 2>() =
       j_z * noise * j_z.transpose() + j_pose * robot.covariance * j_pose.transpose();
   const double sv = params_.initial_velocity_sigma_mps;
   covariance(2, 2) = covariance(3, 3) = sv * sv;
+}
+
+void BallFilter::InitialiseFrom(const Detection& detection, const Eigen::Matrix2d& noise,
+                                const PoseEstimate& robot) {
+  Vec4 mean;
+  Mat4 covariance;
+  InitialState(detection, noise, robot, mean, covariance);
   ukf_.SetState(mean, covariance);
   initialised_ = true;
   consecutive_rejections_ = 0;
   ++counters_.reinitialisations;
+}
+
+MeasurementModel BallFilter::SightingModel(const Pose2& p) {
+  return {2, {1}, [p](const VecX& x) -> VecX {
+            const double dx = x[0] - p.x, dy = x[1] - p.y;
+            return Vec2(std::hypot(dx, dy), std::atan2(dy, dx) - p.phi);
+          }};
+}
+
+Eigen::Matrix2d BallFilter::InflatedNoise(const Eigen::Matrix2d& noise, const PoseEstimate& robot) const {
+  // Pose covariance mapped into (range, bearing) at the predicted ball position.
+  const Vec2 d = ukf_.mean().head<2>() - robot.mean.position();
+  const double r = std::max(d.norm(), kMinRange);
+  Eigen::Matrix<double, 2, 3> j_pose;
+  j_pose << -d.x() / r, -d.y() / r, 0.0, d.y() / (r * r), -d.x() / (r * r), -1.0;
+  return noise + j_pose * robot.covariance * j_pose.transpose();
+}
+
+Mat4 BallFilter::CovarianceAfterSighting(const PoseEstimate& robot, double range_sigma_m,
+                                         double bearing_sigma_rad) const {
+  const Mat4 now = ukf_.covariance();
+  const RangeBearing predicted_z = ToRangeBearing(robot.mean, position());
+  Detection predicted;
+  predicted.object = ObjectId::kBall;
+  predicted.range_m = predicted_z.range;
+  predicted.bearing_rad = predicted_z.bearing;
+  predicted.range_sigma_m = range_sigma_m;
+  predicted.bearing_sigma_rad = bearing_sigma_rad;
+  const Eigen::Matrix2d noise = RangeBearingNoise(predicted, params_.noise_floor);
+  if (!noise.allFinite() || !robot.covariance.allFinite() ||
+      !std::isfinite(predicted_z.range) || !std::isfinite(predicted_z.bearing)) {
+    return now;
+  }
+  if (!initialised_) {
+    Vec4 mean;
+    Mat4 covariance;
+    InitialState(predicted, noise, robot, mean, covariance);
+    return covariance;
+  }
+  UnscentedKalmanFilter ukf = ukf_;
+  const MeasurementModel model = SightingModel(robot.mean);
+  const VecX z = model.h(ukf.mean());
+  if (ukf.Update(model, z, MatX(InflatedNoise(noise, robot))) != UpdateStatus::kAccepted) return now;
+  return ukf.covariance();
 }
 
 UpdateStatus BallFilter::Update(const Detection& detection, const PoseEstimate& robot) {
@@ -138,11 +189,7 @@ UpdateStatus BallFilter::Update(const Detection& detection, const PoseEstimate& 
     ++counters_.rejected_inputs;
     return UpdateStatus::kRejectedNonFinite;
   }
-  const Pose2 p = robot.mean;
-  const MeasurementModel model{2, {1}, [p](const VecX& x) -> VecX {
-                                 const double dx = x[0] - p.x, dy = x[1] - p.y;
-                                 return Vec2(std::hypot(dx, dy), std::atan2(dy, dx) - p.phi);
-                               }};
+  const MeasurementModel model = SightingModel(robot.mean);
   if (!z.allFinite() || !noise.allFinite()) {
     return ukf_.Update(model, z, MatX(noise));  // rejected and counted, state untouched
   }
@@ -150,12 +197,7 @@ UpdateStatus BallFilter::Update(const Detection& detection, const PoseEstimate& 
     InitialiseFrom(detection, noise, robot);
     return UpdateStatus::kAccepted;
   }
-  // Pose covariance mapped into (range, bearing) at the predicted ball position.
-  const Vec2 d = ukf_.mean().head<2>() - p.position();
-  const double r = std::max(d.norm(), kMinRange);
-  Eigen::Matrix<double, 2, 3> j_pose;
-  j_pose << -d.x() / r, -d.y() / r, 0.0, d.y() / (r * r), -d.x() / (r * r), -1.0;
-  const MatX inflated = noise + j_pose * robot.covariance * j_pose.transpose();
+  const MatX inflated = InflatedNoise(noise, robot);
 
   const UpdateStatus status = ukf_.Update(model, z, inflated, params_.gate);
   if (status == UpdateStatus::kRejectedGate) {

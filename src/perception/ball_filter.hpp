@@ -72,6 +72,13 @@ class BallFilter {
   /// False until the first sighting after construction or Reset().
   bool initialised() const { return initialised_; }
 
+  /// For planning where to look (the filter is unchanged): the covariance a ball sighting from
+  /// `robot` with these sigmas would leave, placed where the estimate predicts it: the UKF update's
+  /// covariance, or the initialising covariance when the ball is not known yet. Returns the
+  /// current covariance when the update cannot be formed.
+  Eigen::Matrix4d CovarianceAfterSighting(const PoseEstimate& robot, double range_sigma_m,
+                                          double bearing_sigma_rad) const;
+
   /// The process noise covariance the filter adds over dt_s.
   Eigen::Matrix4d ProcessNoise(double dt_s) const;
   /// The deterministic rolling motion over dt_s (what f does to one state).
@@ -84,6 +91,13 @@ class BallFilter {
  private:
   void InitialiseFrom(const Detection& detection, const Eigen::Matrix2d& noise,
                       const PoseEstimate& robot);
+  // The state a sighting initialises: position from the sighting, its covariance from the
+  // sighting noise and the pose covariance, velocity at rest with the initial sigma.
+  void InitialState(const Detection& detection, const Eigen::Matrix2d& noise, const PoseEstimate& robot,
+                    Eigen::Vector4d& mean, Eigen::Matrix4d& covariance) const;
+  // The sighting's noise inflated by the pose covariance at the predicted ball position.
+  Eigen::Matrix2d InflatedNoise(const Eigen::Matrix2d& noise, const PoseEstimate& robot) const;
+  static MeasurementModel SightingModel(const Pose2& robot);
 
   BallFilterParams params_;
   UnscentedKalmanFilter ukf_;

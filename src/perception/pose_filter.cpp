@@ -139,6 +139,27 @@ MeasurementModel PoseFilter::PostModel(int post) const {
           }};
 }
 
+Eigen::Matrix3d PoseFilter::CovarianceAfterSighting(int post, double range_sigma_m,
+                                                    double bearing_sigma_rad) const {
+  const PoseEstimate now = Estimate();
+  if (post < 0 || post >= kPostCount) return now.covariance;
+  UnscentedKalmanFilter ukf = ukf_;
+  if (lost_) {
+    if (!IsSymmetricPositiveDefinite(now.covariance)) return now.covariance;
+    ukf.SetState(PoseVector(now.mean), now.covariance);
+  }
+  Detection predicted;
+  predicted.object = static_cast<ObjectId>(post);
+  predicted.range_sigma_m = range_sigma_m;
+  predicted.bearing_sigma_rad = bearing_sigma_rad;
+  const MeasurementModel model = PostModel(post);
+  const VecX z = model.h(ukf.mean());
+  if (ukf.Update(model, z, RangeBearingNoise(predicted, params_.noise_floor)) != UpdateStatus::kAccepted) {
+    return now.covariance;
+  }
+  return ukf.covariance();
+}
+
 SightingResult PoseFilter::Update(const Detection& detection) {
   const std::vector<int> candidates = PostCandidates(detection);
   if (candidates.empty()) {

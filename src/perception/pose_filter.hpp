@@ -99,6 +99,12 @@ class PoseFilter {
   /// The body-frame odometry noise covariance (dx, dy, dphi) the filter assumes for one reading.
   Eigen::Matrix3d OdometryNoise(const Odometry& odometry, double dt_s) const;
 
+  /// For planning where to look (the filter is unchanged): the covariance the UKF update would
+  /// leave after a sighting of `post` (0..3) with these sigmas, placed where the estimate predicts
+  /// it (the residual does not enter a Kalman covariance). While lost, the grid's Gaussian stands
+  /// in for the belief. Returns the current covariance when the update cannot be formed.
+  Eigen::Matrix3d CovarianceAfterSighting(int post, double range_sigma_m, double bearing_sigma_rad) const;
+
   PoseFilterCounters counters() const;
   void ClearCounters();
   const PoseFilterParams& params() const { return params_; }

@@ -427,4 +427,32 @@ double HeadEpisode::Act(int action) {
   return reward();
 }
 
+// ---------------------------------------------------------------------------------------------
+// The read-only belief handed to model-based agents.
+
+HeadBelief HeadEpisode::belief() const {
+  HeadBelief b;
+  b.field = &spec_->field;
+  b.pose_filter = &pose_filter_;
+  b.ball_filter = &ball_filter_;
+  b.camera = &spec_->humanoid.camera;
+  b.weights = params_.weights;
+  b.pan_limit_rad = params_.pan_limit_rad;
+  const double now = world_->time_s();
+  const sim::JointModel* pan = spec_->humanoid.FindJoint("head_pan");
+  const sim::JointModel* tilt = spec_->humanoid.FindJoint("head_tilt");
+  const sim::HeadState head = world_->head();  // the servos' own angles, not ground truth of the world
+  for (int o = 0; o < kHeadActions; ++o) {
+    const auto i = static_cast<std::size_t>(o);
+    b.unseen_s[i] = InView(o) ? 0.0 : std::min(now - last_seen_s_[i], kNeverSeenSeconds);
+    b.head_turn_rad[i] = HeadRotationTo(o);
+    const LookTarget target = Predict(o);
+    // The servos move independently at their URDF speeds; an unknown target needs a scan's turn.
+    const double pan_turn = target.known ? std::abs(target.pan - head.pan_rad) : params_.pan_limit_rad;
+    const double tilt_turn = target.known ? std::abs(target.tilt - head.tilt_rad) : 0.0;
+    b.travel_s[i] = std::max(pan_turn / pan->max_speed_radps, tilt_turn / tilt->max_speed_radps);
+  }
+  return b;
+}
+
 }  // namespace headstart::tasks

@@ -114,6 +114,21 @@ struct HeadEpisodeStats {
   std::int64_t physics_steps = 0;
 };
 
+/// What a model-based head agent (the farm-side baselines) reads before a decision: the robot's
+/// filters through their public interface, its camera model and what the task tracks about the
+/// head; never the world or its ground truth. Valid while the episode it came from lives.
+struct HeadBelief {
+  const FieldSpec* field = nullptr;
+  const perception::PoseFilter* pose_filter = nullptr;
+  const perception::BallFilter* ball_filter = nullptr;
+  const sim::CameraModel* camera = nullptr;
+  perception::UncertaintyWeights weights;
+  double pan_limit_rad = DegToRad(135.0);
+  std::array<double, kHeadActions> unseen_s{};       // since each object was last identified, s
+  std::array<double, kHeadActions> head_turn_rad{};  // pan/tilt distance to look at it (c of the priority)
+  std::array<double, kHeadActions> travel_s{};       // time the head servos need for that turn
+};
+
 /// One episode in a fresh world: state, Lambda, reward, and the look-at action.
 class HeadEpisode {
  public:
@@ -140,6 +155,8 @@ class HeadEpisode {
   const perception::PoseFilter& pose_filter() const { return pose_filter_; }
   const perception::BallFilter& ball_filter() const { return ball_filter_; }
   const sim::World& world() const { return *world_; }
+  /// The belief a model-based agent decides from (see HeadBelief).
+  HeadBelief belief() const;
 
  private:
   struct LookTarget {

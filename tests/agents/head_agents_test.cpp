@@ -20,7 +20,7 @@ HeadAgentParams Params(HeadAgentKind kind) {
 
 VecX State(double value) { return VecX::Constant(10, value); }
 
-TEST(HeadAgents, ParseKnowsTheFourAgents) {
+TEST(HeadAgents, ParseKnowsEveryAgent) {
   for (const auto& name : HeadAgentNames()) EXPECT_EQ(HeadAgentName(ParseHeadAgentKind(name)), name);
   EXPECT_THROW(ParseHeadAgentKind("greedy"), InputError);
 }
@@ -29,6 +29,7 @@ TEST(HeadAgents, EveryAgentChoosesOnlyAllowedActions) {
   const learn::ActionMask allowed = {false, true, false, true, false};
   for (const auto& name : HeadAgentNames()) {
     HeadAgent agent(Params(ParseHeadAgentKind(name)));
+    if (agent.reads_filters()) continue;  // the baselines need a belief (head_baselines_test.cpp)
     RandomStream random(3);
     for (int i = 0; i < 50; ++i) {
       const VecX s = State(0.2 * i);

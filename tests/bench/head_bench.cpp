@@ -1,9 +1,12 @@
 // Head actuation: decisions per second of each agent in the full task (physics, camera, filters,
-// Fourier), and the parts alone, to see where the time of a decision goes.
+// Fourier, or the baselines' filter predictions), and the parts alone, to see where the time of a
+// decision goes.
 
 #include <benchmark/benchmark.h>
 
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "agents/head_agents.hpp"
 #include "tasks/head_actuation.hpp"
@@ -39,7 +42,7 @@ void BM_HeadDecision(benchmark::State& state) {
       state.ResumeTiming();
     }
     const VecX s = episode->state();
-    const int a = agent.Choose(s, episode->allowed(), false, random);
+    const int a = agent.Choose(s, episode->belief(), episode->allowed(), false, random);
     const double r = episode->Act(a);
     agent.Learn(s, a, r, episode->state(), episode->allowed());
     ++decisions;
@@ -50,7 +53,7 @@ void BM_HeadDecision(benchmark::State& state) {
   state.counters["steps_per_decision"] = static_cast<double>(steps) / static_cast<double>(decisions);
   state.SetLabel(agents::HeadAgentName(params.kind));
 }
-BENCHMARK(BM_HeadDecision)->DenseRange(0, 3)->ArgName("agent")->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_HeadDecision)->DenseRange(0, 5)->ArgName("agent")->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 // The learning part alone (Fourier features, Q values, T' novelty and updates), no physics.
 void BM_HeadAgentOnly(benchmark::State& state) {
@@ -72,6 +75,42 @@ void BM_HeadAgentOnly(benchmark::State& state) {
   state.SetLabel(agents::HeadAgentName(params.kind));
 }
 BENCHMARK(BM_HeadAgentOnly)->DenseRange(0, 3)->ArgName("agent");
+
+// The decision of a farm-side baseline alone (rules: thresholds; infogain: five predicted UKF
+// updates), no physics: on the beliefs met along kidnapped-robot episodes (lost at first, then
+// localised), recorded once and not timed.
+void BM_HeadBaselineOnly(benchmark::State& state) {
+  agents::HeadAgentParams params;
+  params.kind = static_cast<agents::HeadAgentKind>(state.range(0));
+  agents::HeadAgent agent(params);
+  const tasks::HeadTaskParams task;
+  const auto positions = tasks::KidnappedPositions(Spec()->field, 1, 0, 4);
+  std::vector<std::unique_ptr<tasks::HeadEpisode>> episodes;
+  std::vector<std::pair<tasks::HeadBelief, learn::ActionMask>> beliefs;
+  RandomStream random(3);
+  for (std::size_t p = 0; p < positions.size(); ++p) {
+    // Several live episodes hold beliefs after 0, 1, 2, 4 and 8 decisions of the infogain agent.
+    for (const int decisions : {0, 1, 2, 4, 8}) {
+      episodes.push_back(std::make_unique<tasks::HeadEpisode>(Spec(), task, positions[p], p + 1));
+      tasks::HeadEpisode& e = *episodes.back();
+      agents::HeadAgentParams infogain;
+      infogain.kind = agents::HeadAgentKind::kInfogain;
+      agents::HeadAgent driver(infogain);
+      for (int d = 0; d < decisions; ++d) e.Act(driver.Choose(e.state(), e.belief(), e.allowed(), false, random));
+      beliefs.emplace_back(e.belief(), e.allowed());
+    }
+  }
+  const VecX unused = VecX::Zero(tasks::kHeadStateDims);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& [belief, allowed] = beliefs[k % beliefs.size()];
+    benchmark::DoNotOptimize(agent.Choose(unused, belief, allowed, false, random));
+    ++k;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(k));
+  state.SetLabel(agents::HeadAgentName(params.kind));
+}
+BENCHMARK(BM_HeadBaselineOnly)->DenseRange(4, 5)->ArgName("agent")->Unit(benchmark::kMicrosecond);
 
 // One physics step of the humanoid-only world with a standing robot and a resting ball.
 void BM_HeadWorldStep(benchmark::State& state) {

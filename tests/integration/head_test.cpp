@@ -22,12 +22,12 @@ TEST(HeadIntegration, ReducedProtocolWritesEverySummaryTable) {
   const CommandResult run = RunHeadstart("run " + Config("head_actuation.ini") + sets + " --quiet --out " + out.string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   io::H5File file((out / "results.h5").string(), io::H5File::Mode::kReadOnly);
-  EXPECT_EQ(file.Children("/jobs").size(), 8u);  // 4 agents x 2 seeds
+  EXPECT_EQ(file.Children("/jobs").size(), 12u);  // 6 agents x 2 seeds
   for (const char* table : {"/summary/head_episodes", "/summary/head_table2", "/summary/head_curve"}) {
     EXPECT_TRUE(file.Exists(table)) << table;
   }
-  EXPECT_EQ(file.ReadTable("/summary/head_table2").rows(), 4u);
-  EXPECT_EQ(file.ReadTable("/summary/head_curve").rows(), 4u * 5u);
+  EXPECT_EQ(file.ReadTable("/summary/head_table2").rows(), 6u);
+  EXPECT_EQ(file.ReadTable("/summary/head_curve").rows(), 6u * 5u);
   const Eigen::MatrixXd curves = file.ReadMatrix("/jobs/head-rl-s00/curves/reward");
   EXPECT_EQ(curves.rows(), 3);
   EXPECT_EQ(curves.cols(), 5);
@@ -40,6 +40,18 @@ TEST(HeadIntegration, ReducedProtocolWritesEverySummaryTable) {
   EXPECT_TRUE(file.Exists("/jobs/head-combined-s01/novelty/weights"));
   EXPECT_EQ(std::get<std::int64_t>(file.GetAttribute("/jobs/head-combined-s01/novelty", "wundt_calibrated")), 1);
   EXPECT_FALSE(file.Exists("/jobs/head-uniform-s00/novelty"));
+  // The farm-side baselines learn nothing, say why they cannot be exported, and export refuses them.
+  for (const char* job : {"head-rules-s00", "head-infogain-s01"}) {
+    const std::string group = std::string("/jobs/") + job;
+    EXPECT_FALSE(file.Exists(group + "/fourier")) << job;
+    EXPECT_EQ(file.ReadMatrix(group + "/curves/reward").cols(), 5) << job;
+    const CommandResult exported =
+        RunHeadstart("export " + (out / "results.h5").string() + " --job " + job + " --out " + (out / "x.policy").string());
+    EXPECT_EQ(exported.exit_code, 2) << exported.output;
+    EXPECT_NE(exported.output.find("cannot be exported"), std::string::npos) << exported.output;
+    EXPECT_NE(exported.output.find("farm-side baseline"), std::string::npos) << exported.output;
+    EXPECT_FALSE(fs::exists(out / "x.policy"));
+  }
 
   const CommandResult report = RunHeadstart("report " + out.string());
   ASSERT_EQ(report.exit_code, 0) << report.output;

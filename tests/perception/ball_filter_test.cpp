@@ -226,5 +226,36 @@ TEST(BallFilter, InvalidParametersThrowInputError) {
   EXPECT_THROW(BallFilter{params}, InputError);
 }
 
+TEST(BallFilter, CovarianceAfterSightingIsTheUpdateAtThePredictedMeasurement) {
+  const PoseEstimate robot{{0.5, -0.2, 0.4}, Eigen::Vector3d(0.01, 0.01, 0.004).asDiagonal()};
+  const auto predicted_detection = [&](const BallFilter& filter) {
+    const RangeBearing z = ToRangeBearing(robot.mean, filter.position());
+    Detection d;
+    d.object = ObjectId::kBall;
+    d.range_m = z.range;
+    d.bearing_rad = z.bearing;
+    d.range_sigma_m = 0.08;
+    d.bearing_sigma_rad = 0.03;
+    return d;
+  };
+  // Unknown ball: the first sighting initialises, with the covariance it would give.
+  BallFilter unknown;
+  const Mat4 init = unknown.CovarianceAfterSighting(robot, 0.08, 0.03);
+  BallFilter first = unknown;
+  ASSERT_EQ(first.Update(predicted_detection(unknown), robot), UpdateStatus::kAccepted);
+  EXPECT_LT((init - first.covariance()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_FALSE(unknown.initialised());
+
+  BallFilter known;
+  known.Reset(Vec4(1.5, 0.7, 0.1, 0.0), Vec4(0.2, 0.2, 0.1, 0.1).asDiagonal().toDenseMatrix());
+  const Mat4 before = known.covariance();
+  const Mat4 predicted = known.CovarianceAfterSighting(robot, 0.08, 0.03);
+  EXPECT_EQ(known.covariance(), before);
+  BallFilter updated = known;
+  ASSERT_EQ(updated.Update(predicted_detection(known), robot), UpdateStatus::kAccepted);
+  EXPECT_LT((predicted - updated.covariance()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT(predicted(0, 0) + predicted(1, 1), before(0, 0) + before(1, 1));
+}
+
 }  // namespace
 }  // namespace headstart::perception

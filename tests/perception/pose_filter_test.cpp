@@ -288,5 +288,32 @@ TEST(PoseFilter, InvalidParametersThrowInputError) {
   EXPECT_THROW(filter.Reset({}, -Eigen::Matrix3d::Identity()), InputError);
 }
 
+TEST(PoseFilter, CovarianceAfterSightingIsTheUpdateAtThePredictedMeasurement) {
+  const FieldSpec field;
+  PoseFilter filter(field, {}, {1.0, 0.5, 0.3});
+  filter.Reset({1.0, 0.5, 0.3}, Eigen::Vector3d(0.2, 0.3, 0.05).asDiagonal().toDenseMatrix());
+  const Eigen::Matrix3d before = filter.covariance();
+  const RangeBearing z = ToRangeBearing(filter.pose(), field.PostPosition(2));
+  const Eigen::Matrix3d predicted = filter.CovarianceAfterSighting(2, 0.1, 0.03);
+  EXPECT_EQ(filter.covariance(), before);  // the filter is unchanged
+  // The real update with a sighting exactly where predicted leaves the same covariance.
+  Detection d;
+  d.object = ObjectId::kPost3;
+  d.range_m = z.range;
+  d.bearing_rad = z.bearing;
+  d.range_sigma_m = 0.1;
+  d.bearing_sigma_rad = 0.03;
+  PoseFilter updated = filter;
+  ASSERT_EQ(updated.Update(d).status, UpdateStatus::kAccepted);
+  EXPECT_LT((predicted - updated.covariance()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT(predicted.trace(), before.trace());
+  // Out-of-range post index: nothing predicted.
+  EXPECT_EQ(filter.CovarianceAfterSighting(7, 0.1, 0.03), before);
+  // While lost, the grid's Gaussian stands in: one sighting narrows it.
+  filter.ResetWide();
+  const Eigen::Matrix3d wide = filter.covariance();
+  EXPECT_LT(filter.CovarianceAfterSighting(2, 0.1, 0.03).trace(), wide.trace());
+}
+
 }  // namespace
 }  // namespace headstart::perception
