@@ -309,22 +309,6 @@ std::string RenderCsv(const Table& tidy, const std::vector<const Column*>& colum
   return out.str();
 }
 
-void RequireResultsFile(const H5File& file) {
-  const auto root = file.AttributeNames("/");
-  if (!file.IsGroup("/jobs") ||
-      std::find(root.begin(), root.end(), "format_version") == root.end()) {
-    throw InputError(file.path() + ": not a headstart results file (no " +
-                     (file.IsGroup("/jobs") ? "format_version attribute" : "/jobs group") + ")");
-  }
-  const AttributeValue version = file.GetAttribute("/", "format_version");
-  const auto* number = std::get_if<std::int64_t>(&version);
-  if (number == nullptr || *number != kResultsFormatVersion) {
-    const std::string shown = number ? std::to_string(*number) : "not an integer";
-    throw InputError(file.path() + ": results format_version " + shown +
-                     " is not supported (this build reads version " +
-                     std::to_string(kResultsFormatVersion) + ")");
-  }
-}
 
 std::string RenderJson(const NamedTable& named, const Table& tidy, const std::vector<const Column*>& columns) {
   std::ostringstream out;
@@ -363,6 +347,23 @@ void RequireColumns(const std::vector<NamedTable>& tables, const std::vector<std
 }
 
 }  // namespace
+
+void RequireResultsFile(const H5File& file) {
+  const auto root = file.AttributeNames("/");
+  if (!file.IsGroup("/jobs") ||
+      std::find(root.begin(), root.end(), "format_version") == root.end()) {
+    throw InputError(file.path() + ": not a headstart results file (no " +
+                     (file.IsGroup("/jobs") ? "format_version attribute" : "/jobs group") + ")");
+  }
+  const AttributeValue version = file.GetAttribute("/", "format_version");
+  const auto* number = std::get_if<std::int64_t>(&version);
+  if (number == nullptr || *number != kResultsFormatVersion) {
+    const std::string shown = number ? std::to_string(*number) : "not an integer";
+    throw InputError(file.path() + ": results format_version " + shown +
+                     " is not supported (this build reads version " +
+                     std::to_string(kResultsFormatVersion) + ")");
+  }
+}
 
 std::string FormatMeanCi(double mean, double half_width) {
   if (std::isnan(mean)) return "-";
