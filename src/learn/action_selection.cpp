@@ -8,7 +8,7 @@
 namespace headstart::learn {
 
 ActionMask AllowAll(int actions) {
-  if (actions < 1) throw InputError("action mask: need at least one action");
+  if (actions < 1) throw InternalError("action mask: need at least one action");
   return ActionMask(static_cast<std::size_t>(actions), true);
 }
 
@@ -20,10 +20,10 @@ int CountAllowed(const ActionMask& allowed) {
 
 void CheckMask(const ActionMask& allowed, Eigen::Index actions) {
   if (static_cast<Eigen::Index>(allowed.size()) != actions) {
-    throw InputError("action mask has " + std::to_string(allowed.size()) + " entries for " +
+    throw InternalError("action mask has " + std::to_string(allowed.size()) + " entries for " +
                      std::to_string(actions) + " actions");
   }
-  if (CountAllowed(allowed) == 0) throw InputError("action mask allows no action");
+  if (CountAllowed(allowed) == 0) throw InternalError("action mask allows no action");
 }
 
 int SelectGreedy(const VecX& values, const ActionMask& allowed) {
@@ -43,7 +43,7 @@ double MaxAllowed(const VecX& values, const ActionMask& allowed) {
 
 int SelectUniform(const ActionMask& allowed, RandomStream& random) {
   const int count = CountAllowed(allowed);
-  if (count == 0) throw InputError("action mask allows no action");
+  if (count == 0) throw InternalError("action mask allows no action");
   auto pick = static_cast<int>(random.Index(static_cast<std::uint64_t>(count)));
   for (std::size_t a = 0; a < allowed.size(); ++a) {
     if (allowed[a] && pick-- == 0) return static_cast<int>(a);

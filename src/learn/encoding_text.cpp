@@ -18,12 +18,12 @@ std::string Number(double value) {
 
 void CheckNames(const std::vector<std::string>& names, std::size_t dims) {
   if (names.size() != dims) {
-    throw InputError("state encoding: " + std::to_string(names.size()) + " names for " +
+    throw InternalError("state encoding: " + std::to_string(names.size()) + " names for " +
                      std::to_string(dims) + " dimensions");
   }
   for (const auto& name : names) {
     if (name.empty() || name.find_first_of(" \t\n") != std::string::npos) {
-      throw InputError("state encoding: dimension name '" + name + "' must be one word");
+      throw InternalError("state encoding: dimension name '" + name + "' must be one word");
     }
   }
 }

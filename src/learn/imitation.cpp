@@ -27,7 +27,7 @@ double ImitationWeight(double visits, double expert_visits, double beta) {
 
 ImitativePolicy::ImitativePolicy(std::shared_ptr<const ExpertSnapshot> expert, double beta)
     : expert_(std::move(expert)), beta_(beta) {
-  if (!expert_) throw InputError("imitation: no expert snapshot given");
+  if (!expert_) throw InternalError("imitation: no expert snapshot given");
   CheckBeta(beta);
 }
 
@@ -38,7 +38,7 @@ double ImitativePolicy::Lambda(const TabularQ& learner, int state) const {
 
 VecX ImitativePolicy::Values(const TabularQ& learner, int state) const {
   if (learner.states() != expert_->states() || learner.actions() != expert_->actions()) {
-    throw InputError("imitation: the learner's table is " + std::to_string(learner.states()) +
+    throw InternalError("imitation: the learner's table is " + std::to_string(learner.states()) +
                      " x " + std::to_string(learner.actions()) + " but the expert's is " +
                      std::to_string(expert_->states()) + " x " +
                      std::to_string(expert_->actions()));

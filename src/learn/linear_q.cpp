@@ -10,10 +10,10 @@ namespace headstart::learn {
 namespace {
 
 VecX CheckedStepScale(VecX step_scale, Eigen::Index features) {
-  if (features < 1) throw InputError("linear approximator: need at least one feature");
+  if (features < 1) throw InternalError("linear approximator: need at least one feature");
   if (step_scale.size() == 0) return VecX::Ones(features);
   if (step_scale.size() != features) {
-    throw InputError("linear approximator: step_scale has " + std::to_string(step_scale.size()) +
+    throw InternalError("linear approximator: step_scale has " + std::to_string(step_scale.size()) +
                      " entries for " + std::to_string(features) + " features");
   }
   return step_scale;
@@ -21,7 +21,7 @@ VecX CheckedStepScale(VecX step_scale, Eigen::Index features) {
 
 void CheckSize(Eigen::Index size, Eigen::Index features, const char* what) {
   if (size != features) {
-    throw InputError(std::string("linear approximator: ") + what + " has " + std::to_string(size) +
+    throw InternalError(std::string("linear approximator: ") + what + " has " + std::to_string(size) +
                      " entries for " + std::to_string(features) + " features");
   }
 }
@@ -58,12 +58,12 @@ LinearQ::LinearQ(int actions, int features, VecX step_scale)
 LinearQ::LinearQ(MatX weights, VecX step_scale)
     : weights_(std::move(weights)),
       step_scale_(CheckedStepScale(std::move(step_scale), weights_.cols())) {
-  if (weights_.rows() < 1) throw InputError("linear Q: need at least one action");
+  if (weights_.rows() < 1) throw InternalError("linear Q: need at least one action");
 }
 
 void LinearQ::CheckAction(int action) const {
   if (action < 0 || action >= weights_.rows()) {
-    throw InputError("linear Q: action " + std::to_string(action) + " out of range [0, " +
+    throw InternalError("linear Q: action " + std::to_string(action) + " out of range [0, " +
                      std::to_string(weights_.rows()) + ")");
   }
 }
@@ -119,7 +119,7 @@ double LinearQ::Update(const Eigen::Ref<const VecX>& phi, int action, double rew
 
 void LinearQ::SetWeights(const MatX& weights) {
   if (weights.rows() != weights_.rows() || weights.cols() != weights_.cols()) {
-    throw InputError("linear Q: weights are " + std::to_string(weights.rows()) + " x " +
+    throw InternalError("linear Q: weights are " + std::to_string(weights.rows()) + " x " +
                      std::to_string(weights.cols()) + ", expected " +
                      std::to_string(weights_.rows()) + " x " + std::to_string(weights_.cols()));
   }

@@ -17,10 +17,10 @@ NoveltyModel::NoveltyModel(int actions, int state_dims, int features, double alp
 
 NoveltyModel::NoveltyModel(MatX weights, int state_dims, double alpha, VecX step_scale)
     : actions_(0), state_dims_(state_dims), alpha_(alpha), weights_(std::move(weights)) {
-  if (state_dims < 1) throw InputError("novelty model: need at least one state dimension");
-  if (weights_.cols() < 1) throw InputError("novelty model: need at least one feature");
+  if (state_dims < 1) throw InternalError("novelty model: need at least one state dimension");
+  if (weights_.cols() < 1) throw InternalError("novelty model: need at least one feature");
   if (weights_.rows() < 1 || weights_.rows() % state_dims != 0) {
-    throw InputError("novelty model: " + std::to_string(weights_.rows()) +
+    throw InternalError("novelty model: " + std::to_string(weights_.rows()) +
                      " weight rows is not a positive multiple of " + std::to_string(state_dims) +
                      " state dimensions");
   }
@@ -35,7 +35,7 @@ NoveltyModel::NoveltyModel(MatX weights, int state_dims, double alpha, VecX step
   } else if (step_scale.size() == weights_.cols()) {
     step_scale_ = std::move(step_scale);
   } else {
-    throw InputError("novelty model: step_scale has " + std::to_string(step_scale.size()) +
+    throw InternalError("novelty model: step_scale has " + std::to_string(step_scale.size()) +
                      " entries for " + std::to_string(weights_.cols()) + " features");
   }
 }
@@ -43,11 +43,11 @@ NoveltyModel::NoveltyModel(MatX weights, int state_dims, double alpha, VecX step
 void NoveltyModel::Check(const Eigen::Ref<const VecX>& phi, int action,
                          Eigen::Index next_size) const {
   if (action < 0 || action >= actions_) {
-    throw InputError("novelty model: action " + std::to_string(action) + " out of range [0, " +
+    throw InternalError("novelty model: action " + std::to_string(action) + " out of range [0, " +
                      std::to_string(actions_) + ")");
   }
   if (phi.size() != weights_.cols() || next_size != state_dims_) {
-    throw InputError("novelty model: expected " + std::to_string(weights_.cols()) +
+    throw InternalError("novelty model: expected " + std::to_string(weights_.cols()) +
                      " features and a " + std::to_string(state_dims_) + "-entry state, got " +
                      std::to_string(phi.size()) + " and " + std::to_string(next_size));
   }
@@ -93,7 +93,7 @@ double NoveltyModel::Step(const Eigen::Ref<const VecX>& phi, int action,
 
 void NoveltyModel::SetWeights(const MatX& weights) {
   if (weights.rows() != weights_.rows() || weights.cols() != weights_.cols()) {
-    throw InputError("novelty model: weights are " + std::to_string(weights.rows()) + " x " +
+    throw InternalError("novelty model: weights are " + std::to_string(weights.rows()) + " x " +
                      std::to_string(weights.cols()) + ", expected " +
                      std::to_string(weights_.rows()) + " x " + std::to_string(weights_.cols()));
   }

@@ -67,7 +67,7 @@ void Schedule::Validate() const {
 
 double Schedule::Value(std::int64_t n) const {
   Validate();
-  if (n < 0) throw InputError("schedule: step must be >= 0, got " + std::to_string(n));
+  if (n < 0) throw InternalError("schedule: step must be >= 0, got " + std::to_string(n));
   const double step = static_cast<double>(n);
   switch (kind) {
     case Kind::kConstant:

@@ -22,14 +22,14 @@ void SquashEncoder::Validate() const {
 
 double SquashEncoder::Apply(double x) const {
   Validate();
-  if (std::isnan(x)) throw InputError("squash encoder: input is NaN");
+  if (std::isnan(x)) throw InternalError("squash encoder: input is NaN");
   if (kind == Kind::kSigmoid) return tau / (1.0 + std::exp(-a * (x - b)));
   return tau * (1.0 - std::exp(-a * std::max(x, 0.0)));
 }
 
 void ContinuousEncoding::Apply(std::span<const double> raw, VecX& out) const {
   if (raw.size() != dims.size()) {
-    throw InputError("continuous encoding: " + std::to_string(raw.size()) + " values for " +
+    throw InternalError("continuous encoding: " + std::to_string(raw.size()) + " values for " +
                      std::to_string(dims.size()) + " dimensions");
   }
   const auto size = static_cast<Eigen::Index>(dims.size());
@@ -67,7 +67,7 @@ int BinEncoder::Bin(double x) const {
   Validate();
   const int regular = static_cast<int>(edges.size()) - 1;
   if (std::isnan(x)) {
-    if (!has_not_seen_bin) throw InputError("bin encoder: NaN (not seen) but no not-seen bin");
+    if (!has_not_seen_bin) throw InternalError("bin encoder: NaN (not seen) but no not-seen bin");
     return regular;
   }
   // The number of interior edges e_1..e_{n-1} that are <= x.
@@ -79,7 +79,7 @@ double BinEncoder::Representative(int bin) const {
   Validate();
   const int regular = static_cast<int>(edges.size()) - 1;
   if (bin < 0 || bin >= Bins()) {
-    throw InputError("bin encoder: bin " + std::to_string(bin) + " out of range [0, " +
+    throw InternalError("bin encoder: bin " + std::to_string(bin) + " out of range [0, " +
                      std::to_string(Bins()) + ")");
   }
   if (bin == regular) return std::numeric_limits<double>::quiet_NaN();
@@ -106,7 +106,7 @@ TabularEncoding::TabularEncoding(std::vector<BinEncoder> dims) : dims_(std::move
 
 std::vector<int> TabularEncoding::Bins(std::span<const double> raw) const {
   if (raw.size() != dims_.size()) {
-    throw InputError("tabular encoding: " + std::to_string(raw.size()) + " values for " +
+    throw InternalError("tabular encoding: " + std::to_string(raw.size()) + " values for " +
                      std::to_string(dims_.size()) + " dimensions");
   }
   std::vector<int> bins(dims_.size());
@@ -116,14 +116,14 @@ std::vector<int> TabularEncoding::Bins(std::span<const double> raw) const {
 
 int TabularEncoding::Index(std::span<const int> bins) const {
   if (bins.size() != dims_.size()) {
-    throw InputError("tabular encoding: " + std::to_string(bins.size()) + " bins for " +
+    throw InternalError("tabular encoding: " + std::to_string(bins.size()) + " bins for " +
                      std::to_string(dims_.size()) + " dimensions");
   }
   int index = 0;
   for (std::size_t i = 0; i < dims_.size(); ++i) {
     const int radix = dims_[i].Bins();
     if (bins[i] < 0 || bins[i] >= radix) {
-      throw InputError("tabular encoding: bin " + std::to_string(bins[i]) + " of dimension " +
+      throw InternalError("tabular encoding: bin " + std::to_string(bins[i]) + " of dimension " +
                        std::to_string(i) + " out of range [0, " + std::to_string(radix) + ")");
     }
     index = index * radix + bins[i];
@@ -138,7 +138,7 @@ int TabularEncoding::Encode(std::span<const double> raw) const {
 
 std::vector<int> TabularEncoding::BinsOf(int index) const {
   if (index < 0 || index >= states_) {
-    throw InputError("tabular encoding: state " + std::to_string(index) + " out of range [0, " +
+    throw InternalError("tabular encoding: state " + std::to_string(index) + " out of range [0, " +
                      std::to_string(states_) + ")");
   }
   std::vector<int> bins(dims_.size());

@@ -20,7 +20,7 @@ void CheckCounts(const std::vector<std::int64_t>& counts, std::size_t expected, 
 
 void CheckIndex(int index, Eigen::Index count, const char* what) {
   if (index < 0 || index >= count) {
-    throw InputError(std::string("tabular Q: ") + what + " " + std::to_string(index) +
+    throw InternalError(std::string("tabular Q: ") + what + " " + std::to_string(index) +
                      " out of range [0, " + std::to_string(count) + ")");
   }
 }
@@ -29,7 +29,7 @@ void CheckIndex(int index, Eigen::Index count, const char* what) {
 
 TabularQ::TabularQ(int states, int actions, double initial_value) {
   if (states < 1 || actions < 1) {
-    throw InputError("tabular Q: need at least one state and one action, got " +
+    throw InternalError("tabular Q: need at least one state and one action, got " +
                      std::to_string(states) + " x " + std::to_string(actions));
   }
   values_ = MatX::Constant(states, actions, initial_value);
@@ -121,7 +121,7 @@ std::int64_t TabularQ::PairVisits(int state, int action) const {
 
 void TabularQ::SetValues(const MatX& values) {
   if (values.rows() != values_.rows() || values.cols() != values_.cols()) {
-    throw InputError("tabular Q: values are " + std::to_string(values.rows()) + " x " +
+    throw InternalError("tabular Q: values are " + std::to_string(values.rows()) + " x " +
                      std::to_string(values.cols()) + ", expected " +
                      std::to_string(values_.rows()) + " x " + std::to_string(values_.cols()));
   }

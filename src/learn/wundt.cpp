@@ -24,9 +24,9 @@ double Wundt(const WundtParams& params, double novelty) {
 }
 
 double Quantile(std::vector<double> sample, double q) {
-  if (sample.empty()) throw InputError("quantile of an empty sample");
+  if (sample.empty()) throw InternalError("quantile of an empty sample");
   if (!(q >= 0.0 && q <= 1.0))
-    throw InputError("quantile must be in [0, 1], got " + std::to_string(q));
+    throw InternalError("quantile must be in [0, 1], got " + std::to_string(q));
   std::sort(sample.begin(), sample.end());
   const double position = q * static_cast<double>(sample.size() - 1);
   const auto lower = static_cast<std::size_t>(std::floor(position));
@@ -38,12 +38,12 @@ double Quantile(std::vector<double> sample, double q) {
 WundtParams CalibrateWundt(const std::vector<double>& novelty_sample,
                            const WundtCalibration& calibration, const WundtParams& base) {
   if (novelty_sample.size() < 2) {
-    throw InputError("Wundt calibration needs at least 2 novelty values, got " +
+    throw InternalError("Wundt calibration needs at least 2 novelty values, got " +
                      std::to_string(novelty_sample.size()));
   }
   for (const double value : novelty_sample) {
     if (!(value >= 0.0) || !std::isfinite(value)) {
-      throw InputError("Wundt calibration: novelty values must be finite and >= 0, got " +
+      throw InternalError("Wundt calibration: novelty values must be finite and >= 0, got " +
                        std::to_string(value));
     }
   }

@@ -26,9 +26,9 @@ TEST(SelectGreedy, BreaksTiesByLowestIndexAndSkipsDisallowed) {
 }
 
 TEST(SelectGreedy, RejectsBadMasks) {
-  EXPECT_THROW(SelectGreedy(Values({1, 2}), ActionMask{false, false}), InputError);
-  EXPECT_THROW(SelectGreedy(Values({1, 2}), ActionMask{true}), InputError);
-  EXPECT_THROW(AllowAll(0), InputError);
+  EXPECT_THROW(SelectGreedy(Values({1, 2}), ActionMask{false, false}), InternalError);
+  EXPECT_THROW(SelectGreedy(Values({1, 2}), ActionMask{true}), InternalError);
+  EXPECT_THROW(AllowAll(0), InternalError);
 }
 
 TEST(SelectEpsilonGreedy, NeverPicksADisallowedActionAndExploresAtRateEpsilon) {

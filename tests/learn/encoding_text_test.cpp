@@ -50,8 +50,8 @@ TEST(EncodingText, MalformedTextIsRefusedNamingTheLine) {
 
 TEST(EncodingText, NamesMustMatchAndBeWords) {
   const TabularEncoding encoding({BinEncoder{{0.0, 1.0}, false}});
-  EXPECT_THROW(EncodingText(encoding, {}), InputError);
-  EXPECT_THROW(EncodingText(encoding, {"two words"}), InputError);
+  EXPECT_THROW(EncodingText(encoding, {}), InternalError);
+  EXPECT_THROW(EncodingText(encoding, {"two words"}), InternalError);
 }
 
 }  // namespace

@@ -34,7 +34,7 @@ TEST(FourierBasis, FullSetHasKPlusOneToTheMFeaturesInMixedRadixOrder) {
 }
 
 TEST(FourierBasis, RefusesBadParametersAndOversizedFullSets) {
-  EXPECT_THROW(FourierBasis(0, 3, 1.0), InputError);
+  EXPECT_THROW(FourierBasis(0, 3, 1.0), InternalError);
   EXPECT_THROW(FourierBasis(2, 0, 1.0), InputError);
   EXPECT_THROW(FourierBasis(2, 3, 0.0), InputError);
   EXPECT_THROW(FourierBasis(2, 3, std::nan("")), InputError);
@@ -133,9 +133,9 @@ TEST(FourierBasis, GradientMatchesClosedFormAndFiniteDifferences) {
 TEST(FourierBasis, SizeMismatchThrows) {
   const FourierBasis basis(2, 3, 1.0);
   VecX out(basis.size() + 1);
-  EXPECT_THROW(basis.Evaluate(Vec2(0.1, 0.2), out), InputError);
-  EXPECT_THROW(basis.Evaluate(Vec3(0.1, 0.2, 0.3)), InputError);
-  EXPECT_THROW(basis.Gradient(Vec2(0.1, 0.2), VecX::Zero(3)), InputError);
+  EXPECT_THROW(basis.Evaluate(Vec2(0.1, 0.2), out), InternalError);
+  EXPECT_THROW(basis.Evaluate(Vec3(0.1, 0.2, 0.3)), InternalError);
+  EXPECT_THROW(basis.Gradient(Vec2(0.1, 0.2), VecX::Zero(3)), InternalError);
 }
 
 }  // namespace

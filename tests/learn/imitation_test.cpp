@@ -71,11 +71,11 @@ TEST(ImitativePolicy, SharesTheExpertAndChecksShapes) {
   const ImitativePolicy a(f.expert, 0.5), b(f.expert, 0.2);
   EXPECT_EQ(&a.expert(), &b.expert());
   EXPECT_EQ(f.expert.use_count(), 3);
-  EXPECT_THROW(ImitativePolicy(nullptr, 0.5), InputError);
+  EXPECT_THROW(ImitativePolicy(nullptr, 0.5), InternalError);
   EXPECT_THROW(ImitativePolicy(f.expert, -0.1), InputError);
   const TabularQ wrong(3, 2);
-  EXPECT_THROW(a.Values(wrong, 0), InputError);
-  EXPECT_THROW(a.Values(f.learner, 2), InputError);
+  EXPECT_THROW(a.Values(wrong, 0), InternalError);
+  EXPECT_THROW(a.Values(f.learner, 2), InternalError);
 }
 
 }  // namespace

@@ -148,12 +148,12 @@ TEST(LinearQ, WeightsRoundTripAndShapesAreChecked) {
   VecX values;
   restored.Values(VecX::Ones(4), values);
   EXPECT_EQ(values, Vec3(10, 26, 42));
-  EXPECT_THROW(q.SetWeights(MatX::Zero(4, 3)), InputError);
-  EXPECT_THROW(q.Value(VecX::Ones(3), 0), InputError);
-  EXPECT_THROW(q.Value(VecX::Ones(4), 3), InputError);
-  EXPECT_THROW(LinearQ(0, 4), InputError);
-  EXPECT_THROW(LinearQ(2, 4, VecX::Ones(3)), InputError);
-  EXPECT_THROW(q.MaxValue(VecX::Ones(4), ActionMask{false, false, false}), InputError);
+  EXPECT_THROW(q.SetWeights(MatX::Zero(4, 3)), InternalError);
+  EXPECT_THROW(q.Value(VecX::Ones(3), 0), InternalError);
+  EXPECT_THROW(q.Value(VecX::Ones(4), 3), InternalError);
+  EXPECT_THROW(LinearQ(0, 4), InternalError);
+  EXPECT_THROW(LinearQ(2, 4, VecX::Ones(3)), InternalError);
+  EXPECT_THROW(q.MaxValue(VecX::Ones(4), ActionMask{false, false, false}), InternalError);
 }
 
 TEST(LinearApproximator, ConvergesToATargetAndReportsTheError) {
@@ -164,7 +164,7 @@ TEST(LinearApproximator, ConvergesToATargetAndReportsTheError) {
   EXPECT_NEAR(approximator.Value(phi), 2.0, 1e-9);
   const LinearApproximator restored(approximator.weights());
   EXPECT_EQ(restored.Value(phi), approximator.Value(phi));
-  EXPECT_THROW(approximator.SetWeights(VecX::Zero(2)), InputError);
+  EXPECT_THROW(approximator.SetWeights(VecX::Zero(2)), InternalError);
 }
 
 }  // namespace

@@ -71,13 +71,13 @@ TEST(NoveltyModel, WeightsRoundTripAndShapesAreChecked) {
   // Rows 4 and 5 (action 2) learned, the others did not.
   EXPECT_GT(model.weights().row(4).norm(), 0.0);
   EXPECT_EQ(model.weights().topRows(4).norm(), 0.0);
-  EXPECT_THROW(NoveltyModel(MatX::Zero(5, 4), 2, 0.1), InputError);
+  EXPECT_THROW(NoveltyModel(MatX::Zero(5, 4), 2, 0.1), InternalError);
   EXPECT_THROW(NoveltyModel(2, 2, 4, 0.0), InputError);
-  EXPECT_THROW(NoveltyModel(0, 2, 4, 0.1), InputError);
-  EXPECT_THROW(model.Novelty(VecX::Ones(4), 3, Vec2(0.0, 0.0)), InputError);
-  EXPECT_THROW(model.Novelty(VecX::Ones(3), 0, Vec2(0.0, 0.0)), InputError);
-  EXPECT_THROW(model.Step(VecX::Ones(4), 0, Vec3(0.0, 0.0, 0.0)), InputError);
-  EXPECT_THROW(model.SetWeights(MatX::Zero(6, 3)), InputError);
+  EXPECT_THROW(NoveltyModel(0, 2, 4, 0.1), InternalError);
+  EXPECT_THROW(model.Novelty(VecX::Ones(4), 3, Vec2(0.0, 0.0)), InternalError);
+  EXPECT_THROW(model.Novelty(VecX::Ones(3), 0, Vec2(0.0, 0.0)), InternalError);
+  EXPECT_THROW(model.Step(VecX::Ones(4), 0, Vec3(0.0, 0.0, 0.0)), InternalError);
+  EXPECT_THROW(model.SetWeights(MatX::Zero(6, 3)), InternalError);
 }
 
 }  // namespace

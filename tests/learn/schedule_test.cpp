@@ -34,7 +34,7 @@ TEST(Schedule, RejectsBadParametersAndNegativeSteps) {
   EXPECT_THROW(Schedule::Exponential(1.0, 0.0).Value(0), InputError);
   EXPECT_THROW(Schedule::Inverse(1.0, -1.0).Value(0), InputError);
   EXPECT_THROW(Schedule::Constant(std::nan("")).Value(0), InputError);
-  EXPECT_THROW(Schedule::Constant(1.0).Value(-1), InputError);
+  EXPECT_THROW(Schedule::Constant(1.0).Value(-1), InternalError);
 }
 
 }  // namespace

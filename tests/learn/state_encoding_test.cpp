@@ -26,7 +26,7 @@ TEST(SquashEncoder, SigmoidAndGrowthFollowTheirFormulas) {
   EXPECT_DOUBLE_EQ(growth.Apply(2.0), 10.0 * (1.0 - std::exp(-1.0)));
   EXPECT_LE(growth.Apply(1e9), 10.0);
 
-  EXPECT_THROW(growth.Apply(kNaN), InputError);
+  EXPECT_THROW(growth.Apply(kNaN), InternalError);
   EXPECT_THROW((SquashEncoder{SquashEncoder::Kind::kGrowth, 0.0, 1.0, 0.0}.Apply(1.0)), InputError);
   EXPECT_THROW((SquashEncoder{SquashEncoder::Kind::kSigmoid, 1.0, -1.0, 0.0}.Apply(1.0)),
                InputError);
@@ -37,7 +37,7 @@ TEST(ContinuousEncoding, AppliesOneEncoderPerDimension) {
                                      {SquashEncoder::Kind::kGrowth, 10.0, 1.0, 0.0}}};
   const VecX out = encoding.Apply(std::vector<double>{0.0, 0.0});
   EXPECT_EQ(out, Vec2(5.0, 0.0));
-  EXPECT_THROW(encoding.Apply(std::vector<double>{1.0}), InputError);
+  EXPECT_THROW(encoding.Apply(std::vector<double>{1.0}), InternalError);
 }
 
 TEST(BinEncoder, BinsByAscendingEdgesAndClampsOutside) {
@@ -52,8 +52,8 @@ TEST(BinEncoder, BinsByAscendingEdgesAndClampsOutside) {
   EXPECT_EQ(bins.Bin(50.0), 2);
   EXPECT_EQ(bins.Bin(std::numeric_limits<double>::infinity()), 2);
   EXPECT_DOUBLE_EQ(bins.Representative(1), 0.75);
-  EXPECT_THROW(bins.Bin(kNaN), InputError);
-  EXPECT_THROW(bins.Representative(3), InputError);
+  EXPECT_THROW(bins.Bin(kNaN), InternalError);
+  EXPECT_THROW(bins.Representative(3), InternalError);
 }
 
 TEST(BinEncoder, NaNGoesToTheNotSeenBin) {
@@ -86,10 +86,10 @@ TEST(TabularEncoding, MixedRadixIndexWithFirstDimensionMostSignificant) {
   EXPECT_EQ(encoding.Index(std::vector<int>{1, 0, 0}), 8);
   EXPECT_EQ(encoding.Index(std::vector<int>{4, 3, 1}), 39);
   EXPECT_EQ(encoding.Encode(std::vector<double>{0.5, kNaN, -0.1}), (2 * 4 + 3) * 2 + 0);
-  EXPECT_THROW(encoding.Index(std::vector<int>{5, 0, 0}), InputError);
-  EXPECT_THROW(encoding.Index(std::vector<int>{0, 0}), InputError);
-  EXPECT_THROW(encoding.BinsOf(40), InputError);
-  EXPECT_THROW(encoding.Encode(std::vector<double>{0.5, 0.5, kNaN}), InputError);
+  EXPECT_THROW(encoding.Index(std::vector<int>{5, 0, 0}), InternalError);
+  EXPECT_THROW(encoding.Index(std::vector<int>{0, 0}), InternalError);
+  EXPECT_THROW(encoding.BinsOf(40), InternalError);
+  EXPECT_THROW(encoding.Encode(std::vector<double>{0.5, 0.5, kNaN}), InternalError);
 }
 
 TEST(TabularEncoding, RoundTripsEveryState) {

@@ -121,11 +121,11 @@ TEST(TabularQ, RestoresFromPlainDataAndRejectsBadShapes) {
   EXPECT_THROW(TabularQ(MatX::Zero(3, 2), {0, 0}, std::vector<std::int64_t>(6, 0)), InputError);
   EXPECT_THROW(TabularQ(MatX::Zero(3, 2), {0, 0, -1}, std::vector<std::int64_t>(6, 0)), InputError);
   EXPECT_THROW(TabularQ(MatX::Zero(3, 2), {0, 0, 0}, std::vector<std::int64_t>(5, 0)), InputError);
-  EXPECT_THROW(TabularQ(0, 2), InputError);
-  EXPECT_THROW(q.Value(3, 0), InputError);
-  EXPECT_THROW(q.Value(0, -1), InputError);
-  EXPECT_THROW(q.Update(0, 0, 0.0, 7, AllowAll(2), false, {}), InputError);
-  EXPECT_THROW(q.SetValues(MatX::Zero(2, 2)), InputError);
+  EXPECT_THROW(TabularQ(0, 2), InternalError);
+  EXPECT_THROW(q.Value(3, 0), InternalError);
+  EXPECT_THROW(q.Value(0, -1), InternalError);
+  EXPECT_THROW(q.Update(0, 0, 0.0, 7, AllowAll(2), false, {}), InternalError);
+  EXPECT_THROW(q.SetValues(MatX::Zero(2, 2)), InternalError);
 }
 
 TEST(ExpertSnapshot, IsConstSharedAndFrozen) {
@@ -145,7 +145,7 @@ TEST(ExpertSnapshot, IsConstSharedAndFrozen) {
   EXPECT_DOUBLE_EQ(snapshot->Value(1, 0), 2.0);
   EXPECT_EQ(snapshot->StateVisits(1), 1);
   EXPECT_EQ(snapshot->StateVisits(0), 0);
-  EXPECT_THROW(snapshot->Value(2, 0), InputError);
+  EXPECT_THROW(snapshot->Value(2, 0), InternalError);
   EXPECT_THROW(ExpertSnapshot(MatX::Zero(2, 2), {1}), InputError);
 }
 

@@ -43,8 +43,8 @@ TEST(Quantile, InterpolatesBetweenOrderStatistics) {
   EXPECT_DOUBLE_EQ(Quantile({3.0, 1.0, 2.0, 4.0}, 0.5), 2.5);
   EXPECT_DOUBLE_EQ(Quantile({3.0, 1.0, 2.0, 4.0}, 0.0), 1.0);
   EXPECT_DOUBLE_EQ(Quantile({3.0, 1.0, 2.0, 4.0}, 1.0), 4.0);
-  EXPECT_THROW(Quantile({}, 0.5), InputError);
-  EXPECT_THROW(Quantile({1.0}, 1.5), InputError);
+  EXPECT_THROW(Quantile({}, 0.5), InternalError);
+  EXPECT_THROW(Quantile({1.0}, 1.5), InternalError);
 }
 
 TEST(CalibrateWundt, PlacesN1AndN2AtTheRequestedQuantiles) {
@@ -100,10 +100,10 @@ TEST(CalibrateWundt, ReproducesThePaperAndIsScaleFree) {
 }
 
 TEST(CalibrateWundt, RejectsUnusableSamples) {
-  EXPECT_THROW(CalibrateWundt({1.0}), InputError);
+  EXPECT_THROW(CalibrateWundt({1.0}), InternalError);
   EXPECT_THROW(CalibrateWundt(std::vector<double>(50, 3.0)), InputError);
-  EXPECT_THROW(CalibrateWundt({1.0, -2.0, 3.0}), InputError);
-  EXPECT_THROW(CalibrateWundt({1.0, std::nan(""), 3.0}), InputError);
+  EXPECT_THROW(CalibrateWundt({1.0, -2.0, 3.0}), InternalError);
+  EXPECT_THROW(CalibrateWundt({1.0, std::nan(""), 3.0}), InternalError);
   WundtCalibration reversed;
   reversed.low_quantile = 0.9;
   reversed.high_quantile = 0.2;
