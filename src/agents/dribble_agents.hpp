@@ -1,5 +1,5 @@
 #pragma once
-// Agents of the dribble task (methods.md, method 2):
+// Agents of the dribble task (docs/methods.md, method 2):
 //   FsmExpert         the hand-coded behaviour (get behind the ball facing the goal, then walk to
 //                     the goal); learns Qhat and chat off-policy from its own transitions.
 //   QLearner          epsilon-greedy tabular Q-learning: from scratch (the RL expert and the

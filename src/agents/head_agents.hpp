@@ -1,5 +1,5 @@
 #pragma once
-// The head-actuation agents (methods.md, method 1): Uniform (uniform over Lambda(s), the baseline),
+// The head-actuation agents (docs/methods.md, method 1): Uniform (uniform over Lambda(s), the baseline),
 // RL (reward R, softmax or epsilon-greedy exploration while training), Motivated (reward M, the
 // Wundt curve of the novelty of a learned transition model) and Combined (R + M - 0.5). The
 // learners keep one decoupled Fourier approximator per action for Q and, when motivated, one per

@@ -1,6 +1,6 @@
 #pragma once
 // What the filters hand to tasks: a pose estimate with its covariance, and the variances that
-// methods.md's uncertainty terms and reward use.
+// docs/methods.md's uncertainty terms and reward use.
 
 #include <Eigen/Core>
 

@@ -1,5 +1,5 @@
 #pragma once
-// The uncertainty terms and the localisation reward of the head-actuation method (methods.md,
+// The uncertainty terms and the localisation reward of the head-actuation method (docs/methods.md,
 // eq. 2): R = 1/2 [exp(-c_b(s_bx^2 + s_by^2)) + exp(-c_r(s_rx^2 + s_ry^2) - c_phi s_rphi^2)].
 
 #include "perception/estimate.hpp"

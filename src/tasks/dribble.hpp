@@ -1,5 +1,5 @@
 #pragma once
-// The dribble MDP of the imitative-RL method (methods.md, method 2): one robot (the RoboSapien or
+// The dribble MDP of the imitative-RL method (docs/methods.md, method 2): one robot (the RoboSapien or
 // the humanoid) dribbles the ball into the empty goal B (x > 0).
 //   Inputs: a shared WorldSpec, a DribbleSpec, a DribbleAgent that picks actions and learns.
 //   State: bins of ball bearing, ball distance, goal bearing (and optionally goal distance), from

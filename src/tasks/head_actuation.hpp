@@ -1,5 +1,5 @@
 #pragma once
-// The head-actuation MDP (methods.md, method 1) on the humanoid world. An action is an object to
+// The head-actuation MDP (docs/methods.md, method 1) on the humanoid world. An action is an object to
 // look at (posts 1..4, the ball); taking it turns the head to where the filters predict the object
 // and scans that region for a fixed time or until the object is seen. The state is 10-D, squashed
 // into [0, tau]; the reward is eq. 2 of the filter variances after the action.
