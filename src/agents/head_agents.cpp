@@ -35,6 +35,8 @@ void ValidateHeadAgentParams(const HeadAgentParams& p) {
        "must be in (0, 1]");
   need(std::isfinite(p.combined_bias), "combined_bias", "must be finite");
   need(p.calibration_decisions >= 4, "calibration_decisions", "must be >= 4 (half of them are kept)");
+  need(!p.calibrate || p.calibration.low_quantile < p.calibration.high_quantile, "calibration_low_quantile",
+       "must be below head.calibration_high_quantile (N1 below N2)");
   p.rl_training.parameter.Validate();
   const learn::WundtParams& w = p.wundt;
   for (const double v : {w.n1, w.n2, w.m0, w.m1, w.m2, w.rho1, w.rho2}) {

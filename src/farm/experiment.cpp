@@ -4,9 +4,11 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <set>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "farm/jobs.hpp"
 #include "farm/task_kinds.hpp"
 
 #ifndef HEADSTART_ASSETS_DIR
@@ -48,7 +50,7 @@ void AddPhysicsKeys(io::ConfigSchema& s) {
   s.Add(io::DoubleKey("physics.ball_restitution", p.ball_restitution, "1", "Bounce of the ball off posts, walls and robots.", 0, 1));
   s.Add(io::DoubleKey("physics.ball_rolling_friction", p.ball_rolling_friction, "1", "Bullet rolling friction of the ball (slows a rolling ball).", 0, 1));
   s.Add(io::DoubleKey("physics.ball_spinning_friction", p.ball_spinning_friction, "1", "Bullet spinning friction of the ball.", 0, 1));
-  s.Add(io::DoubleKey("physics.ball_linear_damping", p.ball_linear_damping, "1/s", "Linear damping of the ball (air drag and carpet pile).", 0, 10));
+  s.Add(io::DoubleKey("physics.ball_linear_damping", p.ball_linear_damping, "1/s", "Linear damping of the ball (air drag and carpet pile): the fraction of its speed lost per second.", 0, 1));
 }
 
 void AddCheckpointKeys(io::ConfigSchema& s) {
@@ -165,9 +167,21 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
   f.ball_radius_m = c.GetDouble("field.ball_radius");
   f.ball_mass_kg = c.GetDouble("field.ball_mass");
   f.wall_height_m = c.GetDouble("field.wall_height");
+  // The constraints between keys, checked here with their origins so that the world never
+  // rejects a config (sim::ValidateWorldSpec holds the same rules for code that builds a WorldSpec).
+  // "key = value (origin)": a constraint between two keys names where both values came from.
+  const auto value = [&](const std::string& key) { return key + " = " + c.GetText(key) + " (" + c.Origin(key) + ")"; };
   if (f.goal_width_m + 2 * f.post_diameter_m >= f.width_m) {
-    throw InputError(c.Origin("field.goal_width") + ": field.goal_width = " + c.GetText("field.goal_width") +
-                     " does not fit on a goal line of field.width = " + c.GetText("field.width"));
+    throw InputError(c.Origin("field.goal_width") + ": " + value("field.goal_width") + " plus two posts (" +
+                     value("field.post_diameter") + ") does not fit on a goal line of " + value("field.width"));
+  }
+  if (f.border_m <= f.goal_depth_m) {
+    throw InputError(c.Origin("field.border") + ": " + value("field.border") + " must exceed " +
+                     value("field.goal_depth") + " (the goals stand on the carpet inside the wall)");
+  }
+  if (f.goal_depth_m <= f.post_diameter_m) {
+    throw InputError(c.Origin("field.goal_depth") + ": " + value("field.goal_depth") + " must exceed " +
+                     value("field.post_diameter"));
   }
   sim::PhysicsSpec& p = spec->physics;
   p.physics_hz = c.GetDouble("physics.hz");
@@ -229,6 +243,50 @@ void ExpandTask(ExperimentSpec& spec, const std::string& task, const std::vector
   }
 }
 
+namespace {
+
+// Tasks, agents and the world check their parameters without knowing where the values came from:
+// name the origin (file:line or --set) of every key such a message mentions.
+std::string WithOrigins(const std::string& message, const io::Config& config) {
+  std::string origins;
+  for (const io::KeySpec& key : ExperimentSchema().keys()) {
+    for (auto at = message.find(key.name); at != std::string::npos; at = message.find(key.name, at + 1)) {
+      const auto end = at + key.name.size();
+      const bool whole = (at == 0 || !(std::isalnum(static_cast<unsigned char>(message[at - 1])) || message[at - 1] == '_')) &&
+                         (end == message.size() || !(std::isalnum(static_cast<unsigned char>(message[end])) || message[end] == '_'));
+      if (!whole) continue;
+      origins += (origins.empty() ? "" : ", ") + config.Origin(key.name) + " (" + key.name + " = " +
+                 config.GetText(key.name).substr(0, 60) + ")";
+      break;
+    }
+  }
+  return origins.empty() ? message : origins + ": " + message;
+}
+
+// Makes one job of every task, agent and sweep point that needs no other job's results, so that
+// every value their constructors reject is reported now, once, before any folder is touched.
+void ValidateJobsAtConfigTime(const ExperimentSpec& spec) {
+  std::set<std::string> seen;
+  for (const JobSpec& job : spec.jobs) {
+    if (!job.depends_on.empty()) continue;
+    std::string point = job.task + "|" + job.agent;
+    for (const auto& [key, value] : job.sweep_point) point += "|" + key + "=" + value;
+    if (!seen.insert(point).second) continue;
+    try {
+      MakeJob(job, spec, {});
+    } catch (const InputError& error) {
+      throw InputError(WithOrigins(error.what(), *job.config));
+    }
+  }
+  try {
+    sim::ValidateWorldSpec(*spec.world);
+  } catch (const InputError& error) {
+    throw InputError(WithOrigins(error.what(), *spec.config));
+  }
+}
+
+}  // namespace
+
 ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
   ExperimentSpec spec;
   const io::Config& c = *config;
@@ -237,6 +295,12 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
   if (spec.name.empty() || spec.name.find('/') != std::string::npos) {
     throw InputError(c.Origin("run.name") + ": run.name = '" + spec.name +
                      "' must be a non-empty name without '/'");
+  }
+  // It names the default output folder, runs/<name>-<UTC time>, which must fit a file name.
+  if (spec.name.size() > kMaxRunNameLength) {
+    throw InputError(c.Origin("run.name") + ": run.name is " + std::to_string(spec.name.size()) +
+                     " characters long; at most " + std::to_string(kMaxRunNameLength) +
+                     " (it becomes a folder name, runs/<name>-<UTC time>)");
   }
   spec.seed = static_cast<std::uint64_t>(c.GetInt("run.seed"));
   spec.seeds = c.GetInt("run.seeds");
@@ -249,6 +313,7 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
     throw InputError("the config enables no task: set at least one of scripted.enabled, head.enabled, "
                      "dribble.enabled to true");
   }
+  ValidateJobsAtConfigTime(spec);
   // Ids must be unique for results and checkpoints to find their jobs.
   std::vector<std::string> ids;
   for (const auto& job : spec.jobs) ids.push_back(job.id);

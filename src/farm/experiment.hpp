@@ -16,6 +16,9 @@
 
 namespace headstart::farm {
 
+/// Longest run.name: runs/<name>-<UTC time> must fit the 255 bytes of a file name.
+inline constexpr std::size_t kMaxRunNameLength = 200;
+
 /// The schema of every key, built once (static storage: Configs point into it).
 const io::ConfigSchema& ExperimentSchema();
 

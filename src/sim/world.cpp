@@ -44,8 +44,8 @@ void ValidateWorldSpec(const WorldSpec& spec) {
            p.ball_spinning_friction <= 1.0,
        "physics.ball_spinning_friction", "must be in [0, 1]");
   need(std::isfinite(p.ball_linear_damping) && p.ball_linear_damping >= 0.0 &&
-           p.ball_linear_damping < 1.0,
-       "physics.ball_linear_damping", "must be in [0, 1) (fraction of velocity lost per second)");
+           p.ball_linear_damping <= 1.0,
+       "physics.ball_linear_damping", "must be in [0, 1] (fraction of velocity lost per second)");
   const FieldSpec& f = spec.field;
   const auto positive = [&](double v, const std::string& key) {
     need(std::isfinite(v) && v > 0.0, key, "must be > 0");
