@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "farm/experiment.hpp"
 #include "farm/runner.hpp"
+#include "farm/shard.hpp"
 #include "io/config.hpp"
 #include "io/policy_file.hpp"
 #include "io/report.hpp"
@@ -38,6 +39,8 @@ int RunCommand(const std::vector<std::string>& args) {
       ("threads", po::value<int>(), "worker threads (0 = all cores); overrides run.threads; results do not depend on it")
       ("out", po::value<std::string>(), "output folder (default runs/<run.name>-<UTC time>)")
       ("resume", "continue an interrupted run in --out from its checkpoints")
+      ("resume-if-present", "resume when --out holds this run, else start it (for requeued cluster jobs)")
+      ("shard", po::value<std::string>(), "run shard K of N (K/N) into DIR/shard-K-of-N; headstart merge DIR joins them")
       ("dry-run", "print the jobs and what they would run, then stop")
       ("quiet,q", "no progress and no report");
   po::positional_options_description positional;
@@ -57,9 +60,14 @@ int RunCommand(const std::vector<std::string>& args) {
   }
   if (vm.count("out")) run.out_dir = vm["out"].as<std::string>();
   run.resume = vm.count("resume") > 0;
+  run.resume_if_present = vm.count("resume-if-present") > 0;
+  if (run.resume && run.resume_if_present) throw InputError("give one of --resume and --resume-if-present");
+  if (vm.count("shard")) run.shard = farm::ParseShard(vm["shard"].as<std::string>(), "--shard");
   run.dry_run = vm.count("dry-run") > 0;
   run.quiet = vm.count("quiet") > 0;
-  if (run.resume && run.out_dir.empty()) throw InputError("--resume needs --out DIR, the run to continue");
+  if ((run.resume || run.resume_if_present) && run.out_dir.empty()) {
+    throw InputError(std::string(run.resume ? "--resume" : "--resume-if-present") + " needs --out DIR, the run to continue");
+  }
   std::vector<std::string> files;
   if (vm.count("config")) files = vm["config"].as<std::vector<std::string>>();
   if (files.empty()) throw InputError("run needs at least one CONFIG.ini (see headstart run --help)");
@@ -71,6 +79,30 @@ int RunCommand(const std::vector<std::string>& args) {
   for (const auto& file : files) run.resume_hint += " " + file;
   for (const auto& set : sets) run.resume_hint += " --set " + set;
   return farm::RunExperiment(experiment, run);
+}
+
+int MergeCommand(const std::vector<std::string>& args) {
+  po::options_description options("headstart merge DIR [--out DIR]");
+  options.add_options()
+      ("help,h", "show this help")
+      ("dir", po::value<std::string>(), "the --out folder of the shards (holding shard-K-of-N/)")
+      ("out", po::value<std::string>(), "folder for results.h5 (default DIR)")
+      ("quiet,q", "no report");
+  po::positional_options_description positional;
+  positional.add("dir", 1);
+  const po::variables_map vm = Parse(args, options, positional);
+  if (vm.count("help")) {
+    std::cout << options
+              << "\nChecks that every shard of one run (same config, same headstart version, same N) is there and\n"
+                 "finished, then writes results.h5 with the summaries, equal to a one-process run's.\n";
+    return farm::kExitDone;
+  }
+  if (!vm.count("dir")) throw InputError("merge needs the shards' folder: headstart merge DIR");
+  const std::string out = vm.count("out") ? vm["out"].as<std::string>() : std::string();
+  const std::filesystem::path results = farm::MergeShards(vm["dir"].as<std::string>(), out);
+  if (!vm.count("quiet")) std::cout << io::ReportText(results.string(), io::ReportFormat::kText);
+  std::cerr << "results: " << results.string() << "\n";
+  return farm::kExitDone;
 }
 
 int ReportCommand(const std::vector<std::string>& args) {

@@ -7,6 +7,7 @@
 namespace headstart::app {
 
 int RunCommand(const std::vector<std::string>& args);
+int MergeCommand(const std::vector<std::string>& args);
 int ReportCommand(const std::vector<std::string>& args);
 int ExportCommand(const std::vector<std::string>& args);
 int InspectCommand(const std::vector<std::string>& args);

@@ -1,4 +1,4 @@
-// headstart: the farm's command line. Subcommands run, report, export, inspect; exit codes
+// headstart: the farm's command line. Subcommands run, merge, report, export, inspect; exit codes
 // 0 done, 2 bad input, 1 internal error, 130 interrupted.
 
 #include <boost/program_options.hpp>
@@ -24,7 +24,9 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  run CONFIG.ini... [--set section.key=value]... [--threads N] [--out DIR] [--resume]\n"
-    "                    [--dry-run] [--quiet]     train and evaluate the configured jobs\n"
+    "                    [--resume-if-present] [--shard K/N] [--dry-run] [--quiet]\n"
+    "                                                train and evaluate the configured jobs\n"
+    "  merge DIR [--out DIR]                         join the shards of a run into results.h5\n"
     "  report DIR [--format text|markdown|csv|json]  print the summary tables of a run\n"
     "  export DIR/results.h5 --job ID --out FILE.policy   write a job's values for a robot\n"
     "  inspect FILE                                  describe a results.h5 or a .policy file\n"
@@ -51,6 +53,7 @@ int main(int argc, char** argv) {
     }
     std::vector<std::string> args(argv + 2, argv + argc);
     if (command == "run") return app::RunCommand(args);
+    if (command == "merge") return app::MergeCommand(args);
     if (command == "report") return app::ReportCommand(args);
     if (command == "export") return app::ExportCommand(args);
     if (command == "inspect") return app::InspectCommand(args);

@@ -1,4 +1,4 @@
-// The dribble task as a farm task (methods.md, method 2): expert jobs (fsm, rl) run first and
+// The dribble task as a farm task (docs/methods.md, method 2): expert jobs (fsm, rl) run first and
 // hand their Q-table and visit counts to the learner jobs of the same seed (scratch, qinit,
 // imitative), or a learner reads an expert from an earlier results.h5. Summaries: the learners'
 // table (episodes to 80% of the expert, final goal rate, surpassing, area under the curve), the
@@ -460,7 +460,7 @@ std::vector<double> BlockRates(const std::vector<tasks::EpisodeRecord>& episodes
   return rates;
 }
 
-void AddDribbleSummaries(const ExperimentSpec& experiment, const std::vector<JobResults>& results,
+void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView& results,
                          std::vector<SummaryTable>& tables) {
   std::vector<std::string> labels;
   std::map<std::string, std::vector<std::size_t>> members;

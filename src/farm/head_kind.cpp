@@ -1,4 +1,4 @@
-// The head-actuation task as a farm task kind (methods.md, method 1): keys, job expansion, the job
+// The head-actuation task as a farm task kind (docs/methods.md, method 1): keys, job expansion, the job
 // (training schedule then the kidnapped-robot test), and the summaries Table 2 and Fig. 2.
 
 #include <algorithm>
@@ -360,7 +360,7 @@ const MatX* FindCurves(const JobResults& r) {
   return nullptr;
 }
 
-// Paper's Table 2 (methods.md), for comparison only.
+// Paper's Table 2 (docs/methods.md), for comparison only.
 struct PaperRow {
   const char* cases;
   const char* actions;
@@ -374,7 +374,7 @@ PaperRow PaperValues(const std::string& agent) {
   return {"-", "-", "-"};
 }
 
-void AddHeadSummaries(const ExperimentSpec& experiment, const std::vector<JobResults>& results,
+void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& results,
                       std::vector<SummaryTable>& tables) {
   std::vector<std::string> labels;
   std::map<std::string, std::vector<std::size_t>> members;

@@ -79,7 +79,7 @@ void WriteJobParameters(io::H5File& file, const std::string& group, const JobSpe
 }  // namespace
 
 void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
-                      const std::vector<JobResults>& results, const std::vector<JobTiming>& timing,
+                      const JobResultsView& results, const std::vector<JobTiming>& timing,
                       const RunTiming& run_timing) {
   HEADSTART_DEMAND(results.size() == experiment.jobs.size() && timing.size() == results.size(),
                    "one result per job");

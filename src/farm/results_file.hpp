@@ -6,6 +6,7 @@
 
 #include "farm/experiment.hpp"
 #include "farm/job.hpp"
+#include "farm/summary.hpp"
 
 namespace headstart::farm {
 
@@ -25,9 +26,10 @@ struct RunTiming {
 /// The episodes as a table: fixed columns first, then the task's measurements.
 io::Table EpisodesTable(const std::vector<tasks::EpisodeRecord>& episodes);
 
-/// Writes the whole file atomically (temporary file, verify, fsync, rename).
+/// Writes the whole file atomically (temporary file, verify, fsync, rename), reading the jobs'
+/// results one at a time from `results`.
 void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
-                      const std::vector<JobResults>& results, const std::vector<JobTiming>& timing,
+                      const JobResultsView& results, const std::vector<JobTiming>& timing,
                       const RunTiming& run_timing);
 
 /// False for keys that never change results (run.threads, checkpoint.*): they may differ between

@@ -8,11 +8,13 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <numeric>
 #include <mutex>
 #include <optional>
 
@@ -23,7 +25,14 @@
 #include "io/file_system.hpp"
 #include "io/report.hpp"
 #include "farm/results_file.hpp"
+#include "farm/run_folder.hpp"
+#include "farm/run_job.hpp"
 #include "farm/scheduler.hpp"
+#include "farm/shard.hpp"
+
+#ifndef HEADSTART_VERSION
+#define HEADSTART_VERSION "0.0.0"
+#endif
 
 namespace headstart::farm {
 
@@ -38,9 +47,48 @@ namespace {
 
 std::atomic<int> g_signals{0};  // lock-free, so safe to touch in a signal handler
 
+// What a second signal prints before ending the process at once: a handler may only write(2), so
+// the text is prepared when the run folder is known ("interrupted: " COUNT kInterruptTail).
+constexpr std::size_t kInterruptTextSize = 16384;
+char g_interrupt_tail[kInterruptTextSize] = " jobs finished before the run started\n";
+std::atomic<std::size_t> g_interrupt_tail_length{38};
+std::atomic<const std::atomic<std::int64_t>*> g_jobs_done{nullptr};
+
+void WriteAll(const char* text, std::size_t length) {
+  while (length > 0) {
+    const ssize_t written = ::write(STDERR_FILENO, text, length);
+    if (written <= 0) return;
+    text += written;
+    length -= static_cast<std::size_t>(written);
+  }
+}
+
 void OnStopSignal(int) {
-  if (g_signals.fetch_add(1) > 0) _exit(kExitInterrupted);  // second signal: stop at once
+  if (g_signals.fetch_add(1) > 0) {
+    // Second signal: stop at once (the last checkpoints stay valid), saying so like the first.
+    char count[24];
+    std::size_t at = sizeof count;
+    const std::atomic<std::int64_t>* done = g_jobs_done.load();
+    std::int64_t value = done ? done->load() : 0;
+    do {
+      count[--at] = static_cast<char>('0' + value % 10);
+      value /= 10;
+    } while (value > 0 && at > 0);
+    WriteAll("\ninterrupted: ", 14);
+    WriteAll(count + at, sizeof count - at);
+    WriteAll(g_interrupt_tail, g_interrupt_tail_length.load());
+    _exit(kExitInterrupted);
+  }
   StopRequested().store(true);
+}
+
+// Called before the jobs start, while no signal handler can be reading the text.
+void PrepareInterruptText(const std::string& tail, const std::atomic<std::int64_t>* jobs_done) {
+  const std::size_t length = std::min(tail.size(), kInterruptTextSize);
+  g_interrupt_tail_length.store(0);
+  std::memcpy(g_interrupt_tail, tail.data(), length);
+  g_interrupt_tail_length.store(length);
+  g_jobs_done.store(jobs_done);
 }
 
 std::string UtcNow(const char* format) {
@@ -50,22 +98,6 @@ std::string UtcNow(const char* format) {
   char text[64];
   std::strftime(text, sizeof text, format, &utc);
   return text;
-}
-
-void WriteTextAtomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw InputError(tmp.string() + ": cannot write (disk full or not writable)");
-  }
-  io::SyncPath(tmp.string(), O_RDONLY, "file");
-  std::error_code error;
-  fs::rename(tmp, path, error);
-  if (error) throw InputError(path.string() + ": cannot write: " + error.message());
-  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  io::SyncPath(folder.string(), O_RDONLY | O_DIRECTORY, "directory");
 }
 
 // Seconds per unit of cost_estimate for each task, from timing the first episode of the task's
@@ -82,28 +114,47 @@ std::map<std::string, double> MeasureCostRates(const ExperimentSpec& experiment)
   return rates;
 }
 
-void PrintDryRun(const ExperimentSpec& experiment, int threads) {
+void PrintDryRun(const ExperimentSpec& experiment, int threads, const ShardId& shard) {
   const std::map<std::string, double> rates = MeasureCostRates(experiment);
+  std::vector<std::size_t> listed;
+  if (shard.sharded()) {
+    listed = ShardJobs(experiment, shard);
+  } else {
+    for (std::size_t i = 0; i < experiment.jobs.size(); ++i) listed.push_back(i);
+  }
   std::printf("%-52s %-9s %-10s %-10s %5s %9s %10s\n", "job", "task", "agent", "robot", "seed",
               "episodes", "estimate");
   double total = 0.0, longest = 0.0;
-  for (const auto& job : experiment.jobs) {
+  std::int64_t episodes = 0;
+  for (const std::size_t i : listed) {
+    const JobSpec& job = experiment.jobs[i];
     const auto rate = rates.find(job.task);
     const double seconds = rate == rates.end() ? NAN : rate->second * job.cost_estimate;
     if (std::isfinite(seconds)) {
       total += seconds;
       longest = std::max(longest, seconds);
     }
+    episodes += job.episodes;
     std::printf("%-52s %-9s %-10s %-10s %5lld %9lld %10s\n", job.id.c_str(), job.task.c_str(),
                 job.agent.c_str(), job.robot.c_str(), static_cast<long long>(job.seed_index),
                 static_cast<long long>(job.episodes), ProgressReporter::FormatDuration(seconds).c_str());
   }
   // Work spread over the threads, but never shorter than the longest job.
   const double wall = std::max(total / threads, longest);
-  std::printf("%zu jobs, %lld episodes, %d threads: about %s of work, %s wall time "
+  std::printf("%s%zu jobs, %lld episodes, %d threads: about %s of work, %s wall time "
               "(from timing one episode per task on this machine)\n",
-              experiment.jobs.size(), static_cast<long long>(experiment.total_episodes()), threads,
-              ProgressReporter::FormatDuration(total).c_str(), ProgressReporter::FormatDuration(wall).c_str());
+              shard.sharded() ? ("shard " + shard.text() + ": ").c_str() : "", listed.size(),
+              static_cast<long long>(episodes), threads, ProgressReporter::FormatDuration(total).c_str(),
+              ProgressReporter::FormatDuration(wall).c_str());
+  if (shard.sharded()) {
+    const std::vector<int> partition = PartitionJobs(experiment, shard.count);
+    const std::vector<double> work = ShardWork(experiment, partition, shard.count, rates);
+    const double mean = std::accumulate(work.begin(), work.end(), 0.0) / shard.count;
+    std::printf("%d shards: estimated work per shard %s (mean) to %s (costliest), %.3f x the mean\n", shard.count,
+                ProgressReporter::FormatDuration(mean).c_str(),
+                ProgressReporter::FormatDuration(*std::max_element(work.begin(), work.end())).c_str(),
+                mean > 0 ? *std::max_element(work.begin(), work.end()) / mean : 1.0);
+  }
 }
 
 }  // namespace
@@ -114,6 +165,7 @@ void InstallStopSignals() {
   sigemptyset(&action.sa_mask);
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGUSR1, &action, nullptr);  // the warning many Slurm sites send before preempting
 }
 
 std::string DefaultOutDir(const std::string& name) {
@@ -122,191 +174,194 @@ std::string DefaultOutDir(const std::string& name) {
 
 namespace {
 
-// Refuses to resume with a config whose results-affecting keys differ from the run's.
-void CheckResumeConfig(const fs::path& out_dir, const io::Config& config) {
-  const fs::path stored = out_dir / "config.ini";
-  if (!fs::exists(stored)) {
-    throw InputError(out_dir.string() + ": no config.ini, so there is no run to resume here");
-  }
-  const io::Config previous = io::LoadConfig(ExperimentSchema(), {stored.string()}, {});
-  std::vector<std::string> differing;
-  for (const std::string& key : config.Differences(previous)) {
-    if (AffectsResults(key)) differing.push_back(key);
-  }
-  if (!differing.empty()) {
-    std::string list;
-    for (const auto& key : differing) {
-      list += "\n  " + key;
-      if (key.rfind("sweep.", 0) != 0) list += ": run has " + previous.GetText(key) + ", now " + config.GetText(key);
-    }
-    throw InputError(stored.string() + ": the config differs from the run's in " +
-                     std::to_string(differing.size()) + " key(s); resume with the same config or start a new --out:" + list);
-  }
+// The longest file name a run creates in its folders: a checkpoint's temporary.
+std::size_t LongestFileName(const ExperimentSpec& experiment) {
+  std::size_t longest = std::string("results.h5.tmp-4194304").size();
+  for (const JobSpec& job : experiment.jobs) longest = std::max(longest, job.id.size() + std::string(".h5.tmp-4194304").size());
+  return longest;
 }
 
-void RemoveStaleTemporaries(const fs::path& jobs_dir) {
-  std::error_code error;
-  if (!fs::is_directory(jobs_dir, error)) return;
-  for (const auto& entry : fs::directory_iterator(jobs_dir, error)) {
-    if (entry.path().filename().string().find(".tmp-") != std::string::npos) fs::remove(entry.path(), error);
+struct GraphOutcome {
+  std::vector<JobTiming> timing;  // by index into experiment.jobs
+  bool stopped = false;           // a stop request left some job unfinished
+};
+
+// Runs `selected` (indices into experiment.jobs, dependencies included) on `executor`, each job
+// from its checkpoint in `folder`. A finished job's results live only in its checkpoint: a
+// learner reads its expert from there, and the results file is assembled from there, so memory
+// holds the running jobs and nothing of the finished ones.
+GraphOutcome RunJobGraph(const ExperimentSpec& experiment, const std::vector<std::size_t>& selected,
+                         const RunFolder& folder, Executor& executor, ProgressCounters& counters,
+                         const CheckpointCadence& cadence) {
+  std::map<std::string, std::size_t> local_of;
+  for (std::size_t k = 0; k < selected.size(); ++k) local_of[experiment.jobs[selected[k]].id] = k;
+  std::vector<WorkItem> items(selected.size());
+  for (std::size_t k = 0; k < selected.size(); ++k) {
+    const JobSpec& job = experiment.jobs[selected[k]];
+    items[k].cost = job.cost_estimate;
+    for (const auto& dep : job.depends_on) {
+      const auto it = local_of.find(dep);
+      HEADSTART_DEMAND(it != local_of.end(), "job " + job.id + " depends on " + dep + ", which this run does not hold");
+      items[k].dependencies.push_back(it->second);
+    }
   }
+  GraphOutcome outcome;
+  outcome.timing.resize(experiment.jobs.size());
+  std::atomic<bool>& stop = StopRequested();
+  // After a job fails (a full disk, a bad expert file) the others stop at their next episode
+  // without writing more: the run exits with the first error.
+  std::atomic<bool> failed{false};
+  std::atomic<bool> unfinished{false};
+  RunJobHooks hooks;
+  hooks.cadence = cadence;
+  hooks.stop = &stop;
+  hooks.abandon = &failed;
+  hooks.episode_done = [&] { counters.episodes_done.fetch_add(1); };
+  const auto run_unguarded = [&](std::size_t k) {
+    const std::size_t i = selected[k];
+    const JobSpec& spec = experiment.jobs[i];
+    JobCheckpoint checkpoint;
+    checkpoint.job_id = spec.id;
+    if (folder.resuming()) {
+      if (auto saved = ReadJobCheckpoint(folder.checkpoint_path(spec.id).string(), spec.id)) checkpoint = std::move(*saved);
+    }
+    const bool was_finished = checkpoint.finished;
+    const auto make_job = [&] {
+      // Dependencies finished before this job started (the executor guarantees it).
+      std::vector<JobResults> storage;
+      storage.reserve(spec.depends_on.size());
+      FinishedJobs dependencies;
+      for (const std::string& dep : spec.depends_on) {
+        auto saved = ReadJobCheckpoint(folder.checkpoint_path(dep).string(), dep);
+        HEADSTART_DEMAND(saved && saved->finished, "job " + dep + " has not finished before " + spec.id);
+        storage.push_back(ResultsOf(std::move(*saved)));
+        dependencies[dep] = &storage.back();
+      }
+      return MakeJob(spec, experiment, dependencies);
+    };
+    RunJobHooks job_hooks = hooks;
+    const std::string path = folder.checkpoint_path(spec.id).string();
+    job_hooks.save = [&path](const JobCheckpoint& c) { WriteJobCheckpoint(path, c); };
+    const JobOutcome result = RunJob(spec, make_job, checkpoint, job_hooks);
+    if (result != JobOutcome::kFinished) {
+      unfinished.store(true);
+      return;
+    }
+    const double wall = checkpoint.wall_seconds;
+    outcome.timing[i] = {wall, wall > 0 ? static_cast<double>(spec.episodes) / wall : 0.0};
+    if (!was_finished) counters.jobs_done.fetch_add(1);
+  };
+  const auto run = [&](std::size_t k) {
+    try {
+      run_unguarded(k);
+    } catch (...) {
+      failed.store(true);
+      throw;
+    }
+  };
+  const std::size_t completed = executor.Run(items, run, stop);
+  outcome.stopped = unfinished.load() || completed < items.size();
+  return outcome;
 }
 
 }  // namespace
 
 int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
   const int threads = ResolveThreadCount(options.threads >= 0 ? options.threads : experiment.threads);
+  const ShardId& shard = options.shard;
+  if (shard.sharded() && options.out_dir.empty()) {
+    throw InputError("--shard " + shard.text() + " needs --out DIR, the folder every shard and the merge share");
+  }
   if (options.dry_run) {
-    PrintDryRun(experiment, threads);
+    PrintDryRun(experiment, threads, shard);
     return kExitDone;
   }
   const fs::path out_dir = options.out_dir.empty() ? fs::path(DefaultOutDir(experiment.name))
                                                    : fs::path(options.out_dir);
-  const fs::path results_path = out_dir / "results.h5";
-  const fs::path jobs_dir = out_dir / "jobs";
-  if (options.resume) {
-    CheckResumeConfig(out_dir, *experiment.config);
-    if (fs::exists(results_path)) {
+  const FolderMode mode = options.resume              ? FolderMode::kResume
+                          : options.resume_if_present ? FolderMode::kResumeIfPresent
+                                                      : FolderMode::kStart;
+  const RunFolder folder(shard.sharded() ? out_dir / ShardFolderName(shard) : out_dir, *experiment.config, mode,
+                         LongestFileName(experiment), shard.sharded() ? kShardManifest : "results.h5");
+  const fs::path results_path = folder.results_path();
+  if (folder.complete()) {
+    if (shard.sharded()) {
+      std::cerr << "headstart: shard " << shard.text() << " in " << folder.dir().string() << " has finished; nothing to resume\n";
+    } else {
       if (!options.quiet) std::cout << io::ReportText(results_path.string(), io::ReportFormat::kText);
       std::cerr << "headstart: " << results_path.string() << " is already complete; nothing to resume\n";
-      return kExitDone;
     }
-  } else if (fs::exists(results_path)) {
-    throw InputError(results_path.string() +
-                     ": a finished run is already there; choose another --out (nothing was changed)");
-  } else if (fs::exists(jobs_dir) && !fs::is_empty(jobs_dir)) {
-    throw InputError(jobs_dir.string() + ": an unfinished run is there; add --resume to continue it "
-                     "or choose another --out (nothing was changed)");
+    return kExitDone;
   }
-  std::error_code error;
-  fs::create_directories(jobs_dir, error);
-  if (error || !fs::is_directory(jobs_dir)) {
-    throw InputError(out_dir.string() + ": cannot create the output folder: " +
-                     (error ? error.message() : "not a directory"));
+  std::vector<std::size_t> selected;
+  if (shard.sharded()) {
+    selected = ShardJobs(experiment, shard);
+  } else {
+    selected.resize(experiment.jobs.size());
+    for (std::size_t i = 0; i < selected.size(); ++i) selected[i] = i;
   }
-  if (!options.resume) WriteTextAtomically(out_dir / "config.ini", experiment.config->ToIni());
-  RemoveStaleTemporaries(jobs_dir);
+  const std::size_t n = selected.size();
+  std::int64_t episodes = 0;
+  for (const std::size_t i : selected) episodes += experiment.jobs[i].episodes;
 
-  const std::size_t n = experiment.jobs.size();
-  std::vector<WorkItem> items(n);
-  std::map<std::string, std::size_t> index_of;
-  for (std::size_t i = 0; i < n; ++i) index_of[experiment.jobs[i].id] = i;
-  for (std::size_t i = 0; i < n; ++i) {
-    items[i].cost = experiment.jobs[i].cost_estimate;
-    for (const auto& dep : experiment.jobs[i].depends_on) items[i].dependencies.push_back(index_of.at(dep));
-  }
-  const auto checkpoint_path = [&](std::size_t i) {
-    return (jobs_dir / (experiment.jobs[i].id + ".h5")).string();
-  };
-  std::vector<JobResults> results(n);
-  std::vector<JobTiming> timing(n);
-  std::vector<std::optional<JobCheckpoint>> resumed(n);
   ProgressCounters counters;
-  if (options.resume) {
-    for (std::size_t i = 0; i < n; ++i) {
-      resumed[i] = ReadJobCheckpoint(checkpoint_path(i), experiment.jobs[i].id);
-      if (!resumed[i]) continue;
-      counters.episodes_done.fetch_add(static_cast<std::int64_t>(resumed[i]->episodes.size()));
-      if (resumed[i]->finished) counters.jobs_done.fetch_add(1);
+  if (folder.resuming()) {
+    for (const std::size_t i : selected) {
+      const auto saved = ReadJobCheckpoint(folder.checkpoint_path(experiment.jobs[i].id).string(), experiment.jobs[i].id);
+      if (!saved) continue;
+      counters.episodes_done.fetch_add(static_cast<std::int64_t>(saved->episodes.size()));
+      if (saved->finished) counters.jobs_done.fetch_add(1);
     }
   }
-  ProgressReporter progress(static_cast<std::int64_t>(n), experiment.total_episodes(), options.quiet);
-  std::atomic<bool>& stop = StopRequested();
+  const std::string resume_command =
+      (options.resume_hint.empty() ? std::string("headstart run CONFIG...") : options.resume_hint) +
+      (shard.sharded() ? " --shard " + shard.text() : std::string()) + " --resume --out " + out_dir.string();
+  PrepareInterruptText(" of " + std::to_string(n) + " jobs finished, the others keep their last checkpoints in " +
+                           folder.jobs_dir().string() + "\nresume with: " + resume_command + "\n",
+                       &counters.jobs_done);
+  ProgressReporter progress(static_cast<std::int64_t>(n), episodes, options.quiet);
   const auto started = std::chrono::steady_clock::now();
-  const std::int64_t checkpoint_episodes = experiment.config->GetInt("checkpoint.episodes");
-  const double checkpoint_seconds = experiment.config->GetDouble("checkpoint.seconds");
-
-  // After a job fails (a full disk, a bad expert file) the others stop at their next episode
-  // without writing more: the run exits with the first error.
-  std::atomic<bool> failed{false};
-  const auto run_job_unguarded = [&](std::size_t i) {
-    const JobSpec& spec = experiment.jobs[i];
-    JobResults& out = results[i];
-    JobCheckpoint checkpoint;
-    checkpoint.job_id = spec.id;
-    if (resumed[i]) checkpoint = std::move(*resumed[i]);
-    const auto finish_timing = [&] {
-      timing[i] = {checkpoint.wall_seconds,
-                   checkpoint.wall_seconds > 0 ? static_cast<double>(spec.episodes) / checkpoint.wall_seconds : 0.0};
-    };
-    if (checkpoint.finished) {
-      out = std::move(checkpoint.results);
-      out.episodes = std::move(checkpoint.episodes);
-      finish_timing();
-      return;
-    }
-    FinishedJobs dependencies;
-    // Dependencies finished before this job started (the scheduler guarantees it), and their
-    // slots are never written again, so reading them without a lock is safe.
-    for (const std::size_t d : items[i].dependencies) dependencies[experiment.jobs[d].id] = &results[d];
-    auto session_start = std::chrono::steady_clock::now();
-    std::unique_ptr<Job> job = MakeJob(spec, experiment, dependencies);
-    if (!checkpoint.episodes.empty()) job->LoadState(checkpoint.state);
-    const auto save = [&] {
-      const auto now = std::chrono::steady_clock::now();
-      checkpoint.wall_seconds += std::chrono::duration<double>(now - session_start).count();
-      session_start = now;
-      checkpoint.state = {};
-      job->SaveState(checkpoint.state);
-      WriteJobCheckpoint(checkpoint_path(i), checkpoint);
-    };
-    auto last_save = std::chrono::steady_clock::now();
-    std::int64_t since_save = 0;
-    for (auto e = static_cast<std::int64_t>(checkpoint.episodes.size()); e < spec.episodes; ++e) {
-      if (failed.load()) return;
-      if (stop.load()) {
-        if (since_save > 0) save();
-        return;
-      }
-      checkpoint.episodes.push_back(job->RunEpisode(e));
-      counters.episodes_done.fetch_add(1);
-      ++since_save;
-      const double since_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_save).count();
-      if (e + 1 < spec.episodes && (since_save >= checkpoint_episodes || since_seconds >= checkpoint_seconds)) {
-        save();
-        since_save = 0;
-        last_save = std::chrono::steady_clock::now();
-      }
-    }
-    job->CollectResults(checkpoint.results);
-    checkpoint.finished = true;
-    save();
-    out = checkpoint.results;
-    out.episodes = checkpoint.episodes;
-    finish_timing();
-    counters.jobs_done.fetch_add(1);
-  };
-  const auto run_job = [&](std::size_t i) {
-    try {
-      run_job_unguarded(i);
-    } catch (...) {
-      failed.store(true);
-      throw;
-    }
-  };
+  CheckpointCadence cadence;
+  cadence.episodes = experiment.config->GetInt("checkpoint.episodes");
+  cadence.seconds = experiment.config->GetDouble("checkpoint.seconds");
 
   SchedulerOptions scheduler;
   scheduler.threads = threads;
   scheduler.poll = [&] { progress.Update(counters); };
-  RunWorkItems(items, run_job, scheduler, stop);
+  ThreadPoolExecutor executor(scheduler);
+  const GraphOutcome outcome = RunJobGraph(experiment, selected, folder, executor, counters, cadence);
   progress.Finish(counters);
 
-  if (stop.load() && counters.jobs_done.load() < static_cast<std::int64_t>(n)) {
+  if (outcome.stopped) {
     std::fprintf(stderr,
                  "interrupted: %lld of %zu jobs finished, the others checkpointed in %s\n"
                  "resume with: %s\n",
-                 static_cast<long long>(counters.jobs_done.load()), n, jobs_dir.string().c_str(),
-                 ((options.resume_hint.empty() ? std::string("headstart run CONFIG...") : options.resume_hint) +
-                  " --resume --out " + out_dir.string()).c_str());
+                 static_cast<long long>(counters.jobs_done.load()), n, folder.jobs_dir().string().c_str(),
+                 resume_command.c_str());
     return kExitInterrupted;
+  }
+  const double wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (shard.sharded()) {
+    // The shard's finished checkpoints are its results; the manifest says they are all there.
+    WriteShardManifest(folder.dir(), {shard, HEADSTART_VERSION, static_cast<std::int64_t>(n), wall_seconds, threads});
+    std::cerr << "shard " << shard.text() << ": " << n << " jobs finished in " << folder.dir().string()
+              << "\nonce every shard has finished: headstart merge " << out_dir.string() << "\n";
+    return kExitDone;
   }
   RunTiming run_timing;
   run_timing.created_utc = UtcNow("%Y-%m-%dT%H:%M:%SZ");
-  run_timing.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  run_timing.wall_seconds = wall_seconds;
   run_timing.threads = threads;
-  WriteResultsFile(results_path.string(), experiment, results, timing, run_timing);
+  const JobResultsView results(experiment.jobs.size(), [&](std::size_t i) {
+    const JobSpec& job = experiment.jobs[i];
+    auto saved = ReadJobCheckpoint(folder.checkpoint_path(job.id).string(), job.id);
+    HEADSTART_DEMAND(saved && saved->finished, "job " + job.id + " has no finished checkpoint");
+    return ResultsOf(std::move(*saved));
+  });
+  WriteResultsFile(results_path.string(), experiment, results, outcome.timing, run_timing);
   // results.h5 holds everything now; the checkpoints are no longer needed.
-  fs::remove_all(jobs_dir, error);
+  std::error_code error;
+  fs::remove_all(folder.jobs_dir(), error);
   if (!options.quiet) {
     std::cout << io::ReportText(results_path.string(), io::ReportFormat::kText);
     std::cerr << "results: " << results_path.string() << "\n";

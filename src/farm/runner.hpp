@@ -6,6 +6,7 @@
 #include <string>
 
 #include "farm/experiment.hpp"
+#include "farm/shard.hpp"
 
 namespace headstart::farm {
 
@@ -14,6 +15,8 @@ struct RunOptions {
   int threads = -1;        // -1: from the config (run.threads)
   bool quiet = false;      // no progress, no report
   bool resume = false;
+  bool resume_if_present = false;  // resume when --out holds this run, else start (requeued cluster jobs)
+  ShardId shard;           // run only this shard's jobs, in DIR/shard-K-of-N (see farm/shard.hpp)
   bool dry_run = false;    // print the jobs and an estimate, run nothing
   std::string resume_hint; // the command that resumes this run, printed when interrupted
 };
@@ -24,9 +27,11 @@ inline constexpr int kExitInternal = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitInterrupted = 130;
 
-/// Set by SIGINT/SIGTERM (installed by InstallStopSignals); jobs stop at their next episode boundary.
+/// Set by SIGINT/SIGTERM/SIGUSR1 (installed by InstallStopSignals); jobs stop at their next
+/// episode boundary.
 std::atomic<bool>& StopRequested();
-/// First SIGINT/SIGTERM requests a stop; a second one ends the process at once.
+/// First SIGINT/SIGTERM/SIGUSR1 requests a stop; a second one ends the process at once, printing
+/// the same "interrupted" and "resume with:" lines (the last checkpoints stay valid).
 void InstallStopSignals();
 
 /// Runs the experiment and returns the exit code. Throws InputError for bad input (existing

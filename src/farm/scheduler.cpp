@@ -126,4 +126,18 @@ std::size_t RunWorkItems(const std::vector<WorkItem>& items, const std::function
   return completed;
 }
 
+std::size_t InlineExecutor::Run(const std::vector<WorkItem>& items, const std::function<void(std::size_t)>& run,
+                                const std::atomic<bool>& stop) {
+  std::size_t completed = 0;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    for (const std::size_t d : items[i].dependencies) {
+      HEADSTART_DEMAND(d < i, "inline executor: a work item must come after its dependencies");
+    }
+    if (stop.load()) break;
+    run(i);
+    ++completed;
+  }
+  return completed;
+}
+
 }  // namespace headstart::farm

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstddef>
 #include <functional>
+#include <utility>
 #include <vector>
 
 namespace headstart::farm {
@@ -31,5 +32,37 @@ std::size_t RunWorkItems(const std::vector<WorkItem>& items, const std::function
 
 /// Worker threads for `requested` (0 = all cores, at least 1).
 int ResolveThreadCount(int requested);
+
+/// Where a run's job graph executes. The runner hands its work items to one of these and does not
+/// care which; every implementation keeps RunWorkItems' contract (dependencies first, the first
+/// exception rethrown once running items return, nothing new started after `stop`).
+class Executor {
+ public:
+  virtual ~Executor() = default;
+  /// Returns the number of items that ran to completion.
+  virtual std::size_t Run(const std::vector<WorkItem>& items, const std::function<void(std::size_t)>& run,
+                          const std::atomic<bool>& stop) = 0;
+};
+
+/// Worker threads on this machine (RunWorkItems).
+class ThreadPoolExecutor final : public Executor {
+ public:
+  explicit ThreadPoolExecutor(SchedulerOptions options) : options_(std::move(options)) {}
+  std::size_t Run(const std::vector<WorkItem>& items, const std::function<void(std::size_t)>& run,
+                  const std::atomic<bool>& stop) override {
+    return RunWorkItems(items, run, options_, stop);
+  }
+
+ private:
+  SchedulerOptions options_;
+};
+
+/// Every item on the calling thread, in index order (items list their dependencies before
+/// themselves): for tests and for tools that need no threads.
+class InlineExecutor final : public Executor {
+ public:
+  std::size_t Run(const std::vector<WorkItem>& items, const std::function<void(std::size_t)>& run,
+                  const std::atomic<bool>& stop) override;
+};
 
 }  // namespace headstart::farm

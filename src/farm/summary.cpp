@@ -3,6 +3,7 @@
 #include <map>
 #include <set>
 
+#include "core/error.hpp"
 #include "farm/results_file.hpp"
 #include "farm/task_kinds.hpp"
 #include "farm/statistics.hpp"
@@ -15,7 +16,21 @@ std::string GroupLabel(const JobSpec& job) {
   return label;
 }
 
-SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const std::vector<JobResults>& results,
+const JobResults& JobResultsView::operator[](std::size_t index) const {
+  HEADSTART_DEMAND(index < size_, "job results index out of range");
+  if (memory_) return (*memory_)[index];
+  for (auto it = cache_.begin(); it != cache_.end(); ++it) {
+    if (it->first == index) {
+      cache_.splice(cache_.begin(), cache_, it);
+      return cache_.front().second;
+    }
+  }
+  cache_.emplace_front(index, load_(index));
+  if (cache_.size() > kCachedJobs) cache_.pop_back();
+  return cache_.front().second;
+}
+
+SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const JobResultsView& results,
                             const std::string& task) {
   // Group jobs by label, keeping the order in which groups first appear.
   std::vector<std::string> labels;
@@ -45,10 +60,11 @@ SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const std::vector<
   for (const std::string& label : labels) {
     group_column.push_back(label);
     seeds_column.push_back(static_cast<std::int64_t>(members[label].size()));
-    for (std::size_t f = 0; f < figures.size(); ++f) {
-      std::vector<double> per_job;
-      for (const std::size_t i : members[label]) {
-        const io::Table table = EpisodesTable(results[i].episodes);
+    // Job by job (each read once), then figure by figure over the seeds.
+    std::vector<std::vector<double>> per_job(figures.size());
+    for (const std::size_t i : members[label]) {
+      const io::Table table = EpisodesTable(results[i].episodes);
+      for (std::size_t f = 0; f < figures.size(); ++f) {
         const io::Column* column = table.Find(figures[f]);
         double sum = 0.0;
         std::size_t count = 0;
@@ -62,9 +78,11 @@ SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const std::vector<
             }
           }, column->values);
         }
-        per_job.push_back(count ? sum / static_cast<double>(count) : std::nan(""));
+        per_job[f].push_back(count ? sum / static_cast<double>(count) : std::nan(""));
       }
-      const MeanCi stat = MeanWithCi(per_job);
+    }
+    for (std::size_t f = 0; f < figures.size(); ++f) {
+      const MeanCi stat = MeanWithCi(per_job[f]);
       means[f].push_back(stat.mean);
       cis[f].push_back(stat.half_width);
     }
@@ -78,8 +96,7 @@ SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const std::vector<
   return summary;
 }
 
-std::vector<SummaryTable> BuildSummaries(const ExperimentSpec& experiment,
-                                         const std::vector<JobResults>& results) {
+std::vector<SummaryTable> BuildSummaries(const ExperimentSpec& experiment, const JobResultsView& results) {
   std::vector<SummaryTable> tables;
   std::set<std::string> tasks_seen;
   for (const auto& job : experiment.jobs) {

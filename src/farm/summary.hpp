@@ -2,6 +2,9 @@
 // The report's tables, computed once when results are assembled and stored under /summary so that
 // `headstart report` and the plot tools need not recompute them.
 
+#include <cstddef>
+#include <functional>
+#include <list>
 #include <string>
 #include <utility>
 #include <vector>
@@ -11,6 +14,27 @@
 #include "io/h5.hpp"
 
 namespace headstart::farm {
+
+/// The finished jobs' results by index into experiment.jobs, read on demand and only a few at a
+/// time, so that assembling a run needs the memory of a few jobs, not of the whole run. A reference
+/// from operator[] stays valid until kCachedJobs other jobs have been asked for. Not thread-safe.
+class JobResultsView {
+ public:
+  static constexpr std::size_t kCachedJobs = 4;
+  using Loader = std::function<JobResults(std::size_t)>;
+  JobResultsView(std::size_t size, Loader load) : size_(size), load_(std::move(load)) {}
+  /// Results held in memory (tests, small tools).
+  JobResultsView(const std::vector<JobResults>& results)  // NOLINT(google-explicit-constructor)
+      : size_(results.size()), memory_(&results) {}
+  std::size_t size() const { return size_; }
+  const JobResults& operator[](std::size_t index) const;
+
+ private:
+  std::size_t size_ = 0;
+  Loader load_;
+  const std::vector<JobResults>* memory_ = nullptr;
+  mutable std::list<std::pair<std::size_t, JobResults>> cache_;  // most recently used first
+};
 
 struct SummaryTable {
   std::string name;     // stored as /summary/<name>
@@ -22,11 +46,10 @@ struct SummaryTable {
 std::string GroupLabel(const JobSpec& job);
 
 /// Per task: every episode figure, per-job mean over episodes, then mean and 95% CI over seeds.
-SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const std::vector<JobResults>& results,
+SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const JobResultsView& results,
                             const std::string& task);
 
 /// Every summary table of the experiment.
-std::vector<SummaryTable> BuildSummaries(const ExperimentSpec& experiment,
-                                         const std::vector<JobResults>& results);
+std::vector<SummaryTable> BuildSummaries(const ExperimentSpec& experiment, const JobResultsView& results);
 
 }  // namespace headstart::farm

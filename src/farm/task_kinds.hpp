@@ -20,7 +20,7 @@ struct TaskKind {
   std::function<void(ExperimentSpec&)> expand;
   std::function<std::unique_ptr<Job>(const JobSpec&, const ExperimentSpec&, const FinishedJobs&)> make_job;
   // Appends summary tables beyond the generic per-episode one (may be empty).
-  std::function<void(const ExperimentSpec&, const std::vector<JobResults>&, std::vector<SummaryTable>&)>
+  std::function<void(const ExperimentSpec&, const JobResultsView&, std::vector<SummaryTable>&)>
       add_summaries;
 };
 

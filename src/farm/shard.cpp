@@ -1,0 +1,299 @@
+#include "farm/shard.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <map>
+#include <numeric>
+#include <regex>
+
+#include "core/error.hpp"
+#include "farm/checkpoint.hpp"
+#include "farm/results_file.hpp"
+#include "farm/run_folder.hpp"
+#include "farm/run_job.hpp"
+#include "io/h5.hpp"
+
+#ifndef HEADSTART_VERSION
+#define HEADSTART_VERSION "0.0.0"
+#endif
+
+namespace headstart::farm {
+
+namespace fs = std::filesystem;
+
+ShardId ParseShard(const std::string& text, const std::string& what) {
+  static const std::regex pattern("([0-9]{1,6})/([0-9]{1,6})");
+  std::smatch match;
+  ShardId shard;
+  if (std::regex_match(text, match, pattern)) {
+    shard.index = std::stoi(match[1]);
+    shard.count = std::stoi(match[2]);
+    if (shard.index >= 1 && shard.index <= shard.count && shard.count <= kMaxShards) return shard;
+  }
+  throw InputError(what + " '" + text.substr(0, 40) + "': expected K/N with 1 <= K <= N <= " +
+                   std::to_string(kMaxShards) + " (shard K of N, e.g. 1/3)");
+}
+
+std::string ShardFolderName(const ShardId& shard) {
+  return "shard-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count);
+}
+
+std::vector<int> PartitionJobs(const ExperimentSpec& experiment, int count) {
+  HEADSTART_DEMAND(count >= 1, "partition into at least one shard");
+  const std::size_t n = experiment.jobs.size();
+  // Union-find over "depends on": a component is an expert with every learner that reads it.
+  std::vector<std::size_t> parent(n);
+  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  const auto find = [&](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::map<std::string, std::size_t> index_of;
+  for (std::size_t i = 0; i < n; ++i) index_of[experiment.jobs[i].id] = i;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const std::string& dep : experiment.jobs[i].depends_on) {
+      const std::size_t a = find(i), b = find(index_of.at(dep));
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the root is the component's first job
+    }
+  }
+  struct Component {
+    std::size_t first = 0;
+    double cost = 0.0;
+    std::vector<std::size_t> jobs;
+  };
+  std::map<std::size_t, Component> components;
+  for (std::size_t i = 0; i < n; ++i) {
+    Component& c = components[find(i)];
+    c.first = find(i);
+    c.cost += experiment.jobs[i].cost_estimate;
+    c.jobs.push_back(i);
+  }
+  // Tasks in the order they first appear; a component belongs to its first job's task.
+  std::vector<std::string> tasks;
+  std::map<std::string, std::vector<const Component*>> by_task;
+  std::map<std::string, double> task_total;
+  for (const auto& [root, c] : components) {
+    const std::string& task = experiment.jobs[c.first].task;
+    if (!by_task.count(task)) tasks.push_back(task);
+    by_task[task].push_back(&c);
+    task_total[task] += c.cost;
+  }
+  std::vector<int> shard_of(n, 0);
+  std::vector<double> earlier(static_cast<std::size_t>(count), 0.0);  // share of the tasks dealt so far
+  for (const std::string& task : tasks) {
+    std::vector<const Component*>& list = by_task[task];
+    std::stable_sort(list.begin(), list.end(), [](const Component* a, const Component* b) { return a->cost > b->cost; });
+    std::vector<double> load(static_cast<std::size_t>(count), 0.0);
+    for (const Component* c : list) {
+      std::size_t best = 0;
+      for (std::size_t s = 1; s < load.size(); ++s) {
+        if (load[s] < load[best] || (load[s] == load[best] && earlier[s] < earlier[best])) best = s;
+      }
+      load[best] += c->cost;
+      for (const std::size_t j : c->jobs) shard_of[j] = static_cast<int>(best);
+    }
+    const double total = task_total[task] > 0 ? task_total[task] : 1.0;
+    for (std::size_t s = 0; s < load.size(); ++s) earlier[s] += load[s] / total;
+  }
+  return shard_of;
+}
+
+std::vector<std::size_t> ShardJobs(const ExperimentSpec& experiment, const ShardId& shard) {
+  const std::vector<int> partition = PartitionJobs(experiment, shard.count);
+  std::vector<std::size_t> jobs;
+  for (std::size_t i = 0; i < partition.size(); ++i) {
+    if (partition[i] == shard.index - 1) jobs.push_back(i);
+  }
+  return jobs;
+}
+
+std::vector<double> ShardWork(const ExperimentSpec& experiment, const std::vector<int>& partition, int count,
+                              const std::map<std::string, double>& rates) {
+  std::vector<double> work(static_cast<std::size_t>(count), 0.0);
+  for (std::size_t i = 0; i < partition.size(); ++i) {
+    const auto rate = rates.find(experiment.jobs[i].task);
+    work[static_cast<std::size_t>(partition[i])] +=
+        experiment.jobs[i].cost_estimate * (rate == rates.end() ? 1.0 : rate->second);
+  }
+  return work;
+}
+
+void WriteShardManifest(const fs::path& shard_dir, const ShardManifest& manifest) {
+  io::WriteFileAtomically((shard_dir / kShardManifest).string(), [&](io::H5File& file) {
+    file.SetAttribute("/", "format_version", kResultsFormatVersion);
+    file.SetAttribute("/", "headstart_version", manifest.headstart_version);
+    file.SetAttribute("/", "shard_index", static_cast<std::int64_t>(manifest.shard.index));
+    file.SetAttribute("/", "shard_count", static_cast<std::int64_t>(manifest.shard.count));
+    file.SetAttribute("/", "jobs", manifest.jobs);
+    file.SetAttribute("/", "wall_seconds", manifest.wall_seconds);
+    file.SetAttribute("/", "threads", static_cast<std::int64_t>(manifest.threads));
+  });
+}
+
+namespace {
+
+ShardManifest ReadShardManifest(const fs::path& path) {
+  const io::H5File file(path.string(), io::H5File::Mode::kReadOnly);
+  ShardManifest m;
+  try {
+    m.headstart_version = std::get<std::string>(file.GetAttribute("/", "headstart_version"));
+    m.shard.index = static_cast<int>(std::get<std::int64_t>(file.GetAttribute("/", "shard_index")));
+    m.shard.count = static_cast<int>(std::get<std::int64_t>(file.GetAttribute("/", "shard_count")));
+    m.jobs = std::get<std::int64_t>(file.GetAttribute("/", "jobs"));
+    m.wall_seconds = std::get<double>(file.GetAttribute("/", "wall_seconds"));
+    m.threads = static_cast<int>(std::get<std::int64_t>(file.GetAttribute("/", "threads")));
+  } catch (const std::bad_variant_access&) {
+    throw InputError(path.string() + ": not a headstart shard manifest (attributes of the wrong type)");
+  } catch (const InternalError& error) {
+    throw InputError(path.string() + ": damaged shard manifest: " + error.what());
+  }
+  return m;
+}
+
+std::string UtcNowIso() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : ", ") + item;
+  return out;
+}
+
+}  // namespace
+
+fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) throw InputError(dir.string() + ": no such folder (merge needs the --out of the shards)");
+  // Every shard folder, by count and index.
+  static const std::regex pattern("shard-([0-9]{1,6})-of-([0-9]{1,6})");
+  std::map<int, std::map<int, fs::path>> found;  // count -> index -> folder
+  std::vector<std::string> problems;
+  for (const auto& entry : fs::directory_iterator(dir, error)) {
+    std::smatch match;
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_directory() || !std::regex_match(name, match, pattern)) continue;
+    const int index = std::stoi(match[1]), count = std::stoi(match[2]);
+    if (found[count].count(index)) {
+      problems.push_back("shard " + std::to_string(index) + "/" + std::to_string(count) + " is there twice (" +
+                         found[count][index].filename().string() + ", " + name + ")");
+    }
+    found[count][index] = entry.path();
+  }
+  if (found.empty()) {
+    throw InputError(dir.string() + ": holds no shard-K-of-N folders; run the shards first "
+                     "(headstart run CONFIG... --shard K/N --out " + dir.string() + ")");
+  }
+  if (found.size() > 1) {
+    std::vector<std::string> counts;
+    for (const auto& [count, shards] : found) counts.push_back(std::to_string(shards.size()) + " of N = " + std::to_string(count));
+    throw InputError(dir.string() + ": holds shards of different runs (" + Join(counts) +
+                     "); merge the shards of one N only (nothing was written)");
+  }
+  const int count = found.begin()->first;
+  const std::map<int, fs::path>& shards = found.begin()->second;
+  std::vector<std::string> missing, unfinished, other_version;
+  for (int k = 1; k <= count; ++k) {
+    const auto it = shards.find(k);
+    if (it == shards.end()) {
+      missing.push_back(std::to_string(k) + "/" + std::to_string(count));
+      continue;
+    }
+    if (!fs::exists(it->second / kShardManifest)) {
+      unfinished.push_back(it->second.filename().string());
+      continue;
+    }
+    const ShardManifest m = ReadShardManifest(it->second / kShardManifest);
+    if (m.shard.index != k || m.shard.count != count) {
+      problems.push_back(it->second.filename().string() + " holds the manifest of shard " + m.shard.text());
+    }
+    if (m.headstart_version != HEADSTART_VERSION) {
+      other_version.push_back(it->second.filename().string() + " (" + m.headstart_version + ")");
+    }
+  }
+  for (const auto& [k, folder] : shards) {
+    if (k < 1 || k > count) problems.push_back(folder.filename().string() + " is not a shard of " + std::to_string(count));
+  }
+  if (!missing.empty()) problems.push_back("missing shards " + Join(missing));
+  if (!unfinished.empty()) {
+    problems.push_back("unfinished shards " + Join(unfinished) +
+                       " (no " + kShardManifest + ": still running or interrupted; continue them with --resume-if-present)");
+  }
+  if (!other_version.empty()) {
+    problems.push_back("shards of another headstart version than this one (" + std::string(HEADSTART_VERSION) +
+                       "): " + Join(other_version));
+  }
+  const auto fail = [&] {
+    std::string text;
+    for (const auto& p : problems) text += "\n  " + p;
+    throw InputError(dir.string() + ": cannot merge (nothing was written):" + text);
+  };
+  if (!problems.empty()) fail();
+
+  // One config for all: the first shard's, and every other's results-affecting keys equal to it.
+  const fs::path first_config = shards.begin()->second / "config.ini";
+  if (!fs::exists(first_config)) throw InputError(first_config.string() + ": missing (nothing was written)");
+  auto config = std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {first_config.string()}, {}));
+  for (const auto& [k, folder] : shards) {
+    try {
+      if (!fs::exists(folder / "config.ini")) throw InputError((folder / "config.ini").string() + ": missing");
+      CheckSameConfig(folder / "config.ini", *config, "the shards were not run with one config:");
+    } catch (const InputError& e) {
+      problems.push_back(folder.filename().string() + ": " + e.what());
+    }
+  }
+  if (!problems.empty()) fail();
+  const ExperimentSpec experiment = BuildExperiment(config);
+  const std::vector<int> partition = PartitionJobs(experiment, count);
+  const auto checkpoint_of = [&](std::size_t i) {
+    return shards.at(partition[i] + 1) / "jobs" / (experiment.jobs[i].id + ".h5");
+  };
+  std::vector<std::string> absent;
+  for (std::size_t i = 0; i < experiment.jobs.size(); ++i) {
+    if (!fs::exists(checkpoint_of(i))) absent.push_back(shards.at(partition[i] + 1).filename().string() + "/jobs/" + experiment.jobs[i].id + ".h5");
+  }
+  if (!absent.empty()) {
+    problems.push_back(std::to_string(absent.size()) + " finished job file(s) missing: " +
+                       Join(std::vector<std::string>(absent.begin(), absent.begin() + std::min<std::size_t>(absent.size(), 5))) +
+                       (absent.size() > 5 ? ", ..." : ""));
+    fail();
+  }
+
+  const fs::path out = out_dir.empty() ? dir : out_dir;
+  fs::create_directories(out, error);
+  if (!fs::is_directory(out)) throw InputError(out.string() + ": cannot create the output folder: " + error.message());
+  const FolderLock lock(out);
+  const fs::path results_path = out / "results.h5";
+  if (fs::exists(results_path)) {
+    throw InputError(results_path.string() + ": already there; merge into another --out (nothing was written)");
+  }
+  RemoveStaleTemporaries(out);
+  // Timing of the merged run: the shards' wall times are separate processes; keep the longest.
+  RunTiming run_timing;
+  run_timing.created_utc = UtcNowIso();
+  std::vector<JobTiming> timing(experiment.jobs.size());
+  for (const auto& [k, folder] : shards) {
+    const ShardManifest m = ReadShardManifest(folder / kShardManifest);
+    run_timing.wall_seconds = std::max(run_timing.wall_seconds, m.wall_seconds);
+    run_timing.threads = std::max(run_timing.threads, m.threads);
+  }
+  const JobResultsView results(experiment.jobs.size(), [&](std::size_t i) {
+    auto saved = ReadJobCheckpoint(checkpoint_of(i).string(), experiment.jobs[i].id);
+    if (!saved || !saved->finished) throw InputError(checkpoint_of(i).string() + ": the job has not finished");
+    const double wall = saved->wall_seconds;
+    timing[i] = {wall, wall > 0 ? static_cast<double>(experiment.jobs[i].episodes) / wall : 0.0};
+    return ResultsOf(std::move(*saved));
+  });
+  // Timing is read while the jobs are written: WriteResultsFile reads job i before writing its timing.
+  WriteResultsFile(results_path.string(), experiment, results, timing, run_timing);
+  if (!fs::exists(out / "config.ini")) WriteTextAtomically(out / "config.ini", config->ToIni());
+  return results_path;
+}
+
+}  // namespace headstart::farm

@@ -1,0 +1,139 @@
+#!/bin/bash
+# A sweep on a real single-node Slurm: starts munged (if needed), slurmctld and slurmd with a
+# slurm.conf generated into a temporary folder (loopback only), submits a small sweep with
+# tools/slurm/submit as a 3-task array plus the merge job, waits (bounded), and compares the merged
+# results.h5 with a one-process run under h5diff.
+#   slurm_test.sh HEADSTART SOURCE_DIR sweep     plain sweep
+#   slurm_test.sh HEADSTART SOURCE_DIR preempt   one task requeued mid-run, one warned with USR1
+# Exit 77 (ctest: skipped) only when Slurm cannot be installed or run here.
+set -u
+headstart=$(realpath "$1")
+source_dir=$(realpath "$2")
+mode=$3
+skip() { echo "SKIPPED: $*" >&2; exit 77; }
+fail() { echo "FAILED: $*" >&2; for f in "$tmp"/*.log "$tmp"/run/slurm-*.out; do [ -f "$f" ] && { echo "== $f" >&2; tail -n 20 "$f" >&2; }; done; exit 1; }
+
+for tool in slurmctld slurmd sbatch squeue sinfo scontrol munge munged h5diff; do
+  command -v "$tool" > /dev/null || skip "$tool is not installed (tools/setup.sh installs slurm-wlm and munge)"
+done
+[ "$(id -u)" -eq 0 ] || skip "a single-node Slurm needs root (slurmd, munged)"
+
+tmp=$(mktemp -d /tmp/headstart_slurm_XXXXXX)
+started_munge=""
+cleanup() {
+  for pidfile in "$tmp/slurmd.pid" "$tmp/slurmctld.pid" $started_munge; do
+    [ -f "$pidfile" ] || continue
+    pid=$(cat "$pidfile")
+    kill "$pid" 2> /dev/null
+    for _ in $(seq 1 50); do kill -0 "$pid" 2> /dev/null || break; sleep 0.1; done
+  done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+
+if ! munge -n > /dev/null 2>&1; then
+  [ -f /etc/munge/munge.key ] || skip "no /etc/munge/munge.key (reinstall munge)"
+  mkdir -p /run/munge && chown munge:munge /run/munge && chmod 755 /run/munge
+  su -s /bin/sh munge -c /usr/sbin/munged || skip "munged does not start here"
+  started_munge=/run/munge/munged.pid
+  for _ in $(seq 1 50); do munge -n > /dev/null 2>&1 && break; sleep 0.1; done
+  munge -n > /dev/null 2>&1 || fail "munged started but munge -n fails"
+fi
+
+host=$(hostname -s)
+cpus=$(nproc)
+memory=$(awk '/MemAvailable/ { print int($2 / 1024 / 2) }' /proc/meminfo)
+port=$((20000 + RANDOM % 20000))
+cat > "$tmp/slurm.conf" <<CONF
+ClusterName=headstart-test
+SlurmctldHost=$host(127.0.0.1)
+SlurmctldPort=$port
+SlurmdPort=$((port + 1))
+CommunicationParameters=NoInAddrAny
+AuthType=auth/munge
+SlurmUser=root
+SlurmdUser=root
+ReturnToService=2
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+MpiDefault=none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+SchedulerType=sched/backfill
+SchedulerParameters=sched_interval=1
+KillWait=10
+MinJobAge=300
+StateSaveLocation=$tmp/state
+SlurmdSpoolDir=$tmp/spool
+SlurmctldPidFile=$tmp/slurmctld.pid
+SlurmdPidFile=$tmp/slurmd.pid
+SlurmctldLogFile=$tmp/slurmctld.log
+SlurmdLogFile=$tmp/slurmd.log
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$memory State=UNKNOWN
+PartitionName=debug Nodes=$host Default=YES MaxTime=INFINITE State=UP
+CONF
+mkdir -p "$tmp/state" "$tmp/spool"
+export SLURM_CONF=$tmp/slurm.conf
+slurmctld -f "$SLURM_CONF" || fail "slurmctld does not start"
+slurmd -f "$SLURM_CONF" || fail "slurmd does not start"
+for _ in $(seq 1 300); do
+  [ "$(sinfo -h -o %t 2> /dev/null)" = "idle" ] && break
+  sleep 0.1
+done
+[ "$(sinfo -h -o %t)" = "idle" ] || fail "the node did not come up: $(sinfo -h -o %t)"
+
+# A small sweep: scripted play over two friction values x 3 seeds (6 jobs), dealt to 3 shards.
+args=("$source_dir/configs/smoke.ini" --set run.seeds=3 --set scripted.episodes=4 --set checkpoint.episodes=1
+      --set "sweep.physics.ground_friction=0.6,0.8")
+if [ "$mode" = preempt ]; then
+  # Long enough per shard to be caught mid-run.
+  args+=(--set scripted.episodes=16 --set scripted.episode_seconds=5)
+fi
+"$headstart" run "${args[@]}" --threads 2 --quiet --out "$tmp/reference" > "$tmp/reference.log" 2>&1 ||
+  fail "the one-process run failed"
+
+submitted=$("$source_dir/tools/slurm/submit" --shards 3 --out "$tmp/run" --headstart "$headstart" "${args[@]}") ||
+  fail "submit failed: $submitted"
+echo "$submitted"
+array=$(sed -n 's/.*job array \([0-9]*\).*/\1/p' <<< "$submitted")
+merge=$(sed -n 's/.*merge: job \([0-9]*\).*/\1/p' <<< "$submitted")
+[ -n "$array" ] && [ -n "$merge" ] || fail "no job ids in: $submitted"
+
+if [ "$mode" = preempt ]; then
+  # Wait until task 2 and task 3 have checkpointed, then requeue task 2 as a preemption would and
+  # send task 3 the warning signal a site sends before its time limit.
+  for _ in $(seq 1 600); do
+    n2=$(ls "$tmp/run/shard-2-of-3/jobs" 2> /dev/null | wc -l)
+    n3=$(ls "$tmp/run/shard-3-of-3/jobs" 2> /dev/null | wc -l)
+    [ "$n2" -gt 0 ] && [ "$n3" -gt 0 ] && break
+    sleep 0.05
+  done
+  [ "$n2" -gt 0 ] && [ "$n3" -gt 0 ] || fail "the shards did not start"
+  [ -f "$tmp/run/shard-2-of-3/shard.h5" ] && fail "shard 2 finished before it could be preempted"
+  scontrol requeue "${array}_2" || fail "scontrol requeue failed"
+  scancel --batch --signal=USR1 "${array}_3" || fail "scancel --signal=USR1 failed"
+fi
+
+# Bounded wait for the merge job to leave the queue.
+for _ in $(seq 1 1200); do
+  [ -z "$(squeue -h -j "$array,$merge" 2> /dev/null)" ] && break
+  sleep 0.1
+done
+[ -z "$(squeue -h -j "$array,$merge")" ] && [ -f "$tmp/run/results.h5" ] || {
+  squeue >&2
+  fail "the sweep did not finish within 120 s"
+}
+if [ "$mode" = preempt ]; then
+  grep -q "interrupted:" "$tmp"/run/slurm-"${array}"_2.out || fail "task 2 was not interrupted"
+  grep -q "requeueing" "$tmp"/run/slurm-"${array}"_3.out || fail "task 3 did not requeue itself after USR1"
+fi
+
+excludes=(--exclude-path /timing)
+for job in $(h5ls "$tmp/reference/results.h5/jobs" | awk '{ print $1 }'); do
+  excludes+=(--exclude-path "/jobs/$job/timing")
+done
+h5diff -q "${excludes[@]}" "$tmp/reference/results.h5" "$tmp/run/results.h5" ||
+  fail "the merged results.h5 differs from the one-process run's"
+echo "PASSED: $mode: the merged results.h5 equals the one-process run's"
