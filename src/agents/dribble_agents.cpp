@@ -1,11 +1,27 @@
 #include "agents/dribble_agents.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
 #include "core/error.hpp"
 
 namespace headstart::agents {
+
+const std::vector<std::string>& DribbleAgentNames() {
+  static const std::vector<std::string> names = {"fsm", "rl", "scratch", "qinit", "imitative"};
+  return names;
+}
+
+DribbleAgentKind ParseDribbleAgentKind(const std::string& name) {
+  const std::vector<std::string>& names = DribbleAgentNames();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return static_cast<DribbleAgentKind>(i);
+  }
+  throw InputError("dribble agent '" + name + "' is unknown: allowed fsm, rl, scratch, qinit, imitative");
+}
+
+std::string DribbleAgentName(DribbleAgentKind kind) { return DribbleAgentNames()[static_cast<std::size_t>(kind)]; }
 
 TabularDribbleAgent::TabularDribbleAgent(learn::TabularQ table, DribbleLearningParams params)
     : table_(std::move(table)), params_(std::move(params)), all_(learn::AllowAll(table_.actions())) {
@@ -21,6 +37,38 @@ void TabularDribbleAgent::Learn(const tasks::DribbleTransition& t) {
   q.gamma = params_.gamma;
   q.step_rule = params_.step_rule;
   table_.Update(t.state, t.action, t.reward, t.next_state, all_, t.terminal, q);
+}
+
+void TabularDribbleAgent::BeginEpisode(const tasks::EpisodeKey& /*key*/) {
+  expert_weight_sum_ = 0.0;
+  decisions_ = 0;
+  ResetMode();
+}
+
+tasks::Action TabularDribbleAgent::Act(const tasks::Observation& observation, RandomStream& random) {
+  tasks::Action action;
+  action.index = Decide(observation.state_index, tasks::DribbleObservationFromRaw(observation.raw), random);
+  expert_weight_sum_ += LastExpertWeight();
+  ++decisions_;
+  last_state_ = observation.state_index;
+  return action;
+}
+
+void TabularDribbleAgent::Learn(const tasks::Transition& t) {
+  Learn(tasks::DribbleTransition{t.before.state_index, t.action.index, t.reward, t.after.state_index, t.terminal});
+}
+
+void TabularDribbleAgent::EndEpisode(tasks::Columns& columns) {
+  columns.emplace_back("expert_weight_mean",
+                       expert_weight_sum_ / static_cast<double>(std::max<std::int64_t>(1, decisions_)));
+}
+
+void TabularDribbleAgent::Describe(tasks::AgentExtras& extras) const {
+  if (last_state_ >= 0) {
+    const VecX q = table_.Values(last_state_);
+    extras.q_values.assign(q.data(), q.data() + q.size());
+  }
+  extras.expert_weight = LastExpertWeight();
 }
 
 void TabularDribbleAgent::SetTable(learn::TabularQ table) {
@@ -57,7 +105,7 @@ int FsmExpert::Choose(const tasks::DribbleObservation& o) {
   return static_cast<int>(dribbling_ ? tasks::ToGoalStep(o, skills_) : tasks::BehindBallStep(o, skills_));
 }
 
-int FsmExpert::Act(int /*state*/, const tasks::DribbleObservation& observation, RandomStream& random) {
+int FsmExpert::Decide(int /*state*/, const tasks::DribbleObservation& observation, RandomStream& random) {
   const int chosen = Choose(observation);
   if (!greedy_ && random.Bernoulli(explore_)) return learn::SelectUniform(all_, random);
   return chosen;
@@ -69,7 +117,7 @@ QLearner::QLearner(int states, int actions, DribbleLearningParams params)
 QLearner::QLearner(const learn::ExpertSnapshot& expert, DribbleLearningParams params)
     : TabularDribbleAgent(learn::TabularQ::InitialisedFrom(expert.values()), std::move(params)) {}
 
-int QLearner::Act(int state, const tasks::DribbleObservation&, RandomStream& random) {
+int QLearner::Decide(int state, const tasks::DribbleObservation&, RandomStream& random) {
   return learn::SelectEpsilonGreedy(table_.Values(state), all_, Epsilon(), random);
 }
 
@@ -79,7 +127,7 @@ ImitativeLearner::ImitativeLearner(std::shared_ptr<const learn::ExpertSnapshot> 
                           std::move(params)),
       policy_(std::move(expert), beta) {}
 
-int ImitativeLearner::Act(int state, const tasks::DribbleObservation&, RandomStream& random) {
+int ImitativeLearner::Decide(int state, const tasks::DribbleObservation&, RandomStream& random) {
   last_expert_weight_ = 1.0 - policy_.Lambda(table_, state);
   return policy_.Select(table_, state, all_, Epsilon(), random);
 }

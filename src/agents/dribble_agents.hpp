@@ -11,6 +11,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "learn/imitation.hpp"
 #include "learn/schedule.hpp"
@@ -20,6 +22,16 @@
 
 namespace headstart::agents {
 
+/// The dribble agents of a job (config dribble.agents): experts fsm and rl, learners scratch, qinit
+/// and imitative.
+enum class DribbleAgentKind { kFsm, kRl, kScratch, kQInit, kImitative };
+/// "fsm", "rl", "scratch", "qinit", "imitative"; Parse throws InputError naming the allowed ones.
+DribbleAgentKind ParseDribbleAgentKind(const std::string& name);
+std::string DribbleAgentName(DribbleAgentKind kind);
+const std::vector<std::string>& DribbleAgentNames();
+/// Experts learn on their own and hand their table to learners.
+inline bool IsExpert(DribbleAgentKind kind) { return kind == DribbleAgentKind::kFsm || kind == DribbleAgentKind::kRl; }
+
 /// Learning parameters; the schedules are evaluated at the episode index.
 struct DribbleLearningParams {
   double gamma = 0.95;
@@ -28,12 +40,28 @@ struct DribbleLearningParams {
   learn::Schedule epsilon = learn::Schedule::Linear(0.3, 0.05, 200);
 };
 
-/// The shared part: a TabularQ learned by Q-learning, an episode index and a greedy switch.
-class TabularDribbleAgent : public tasks::DribbleAgent {
+/// The shared part: a TabularQ learned by Q-learning, an episode index and a greedy switch. As an
+/// Agent of tasks::DribbleEnv it reads the observation's state index (and, for hand-coded
+/// behaviours, its raw values) and adds expert_weight_mean (mean 1 - lambda of its decisions, 0
+/// for non-imitative agents) to the episode's columns.
+class TabularDribbleAgent : public tasks::Agent {
  public:
   TabularDribbleAgent(learn::TabularQ table, DribbleLearningParams params);
 
-  void Learn(const tasks::DribbleTransition& transition) override;
+  /// Picks an action index for a state; the observation is there for hand-coded behaviours.
+  virtual int Decide(int state, const tasks::DribbleObservation& observation, RandomStream& random) = 0;
+  /// One Q-learning step.
+  void Learn(const tasks::DribbleTransition& transition);
+  /// 1 - lambda of the last decision for imitative agents, 0 for the others.
+  virtual double LastExpertWeight() const { return 0.0; }
+
+  // The step interface (tasks/env.hpp).
+  void BeginEpisode(const tasks::EpisodeKey& key) override;
+  tasks::Action Act(const tasks::Observation& observation, RandomStream& random) override;
+  void Learn(const tasks::Transition& transition) override;
+  void EndEpisode(tasks::Columns& columns) override;
+  void Describe(tasks::AgentExtras& extras) const override;
+
   /// Episode index for the schedules (set before each episode).
   void SetEpisode(std::int64_t episode) { episode_ = episode; }
   /// Greedy: no exploration (evaluation episodes; the job then also does not learn).
@@ -50,6 +78,13 @@ class TabularDribbleAgent : public tasks::DribbleAgent {
   learn::ActionMask all_;
   std::int64_t episode_ = 0;
   bool greedy_ = false;
+
+ private:
+  /// Hand-coded behaviours reset their mode here (before every episode).
+  virtual void ResetMode() {}
+  double expert_weight_sum_ = 0.0;  // the current episode's
+  std::int64_t decisions_ = 0;
+  int last_state_ = -1;
 };
 
 /// The hand-coded expert. With probability `explore` (when not greedy) it takes a uniform action
@@ -58,8 +93,7 @@ class FsmExpert final : public TabularDribbleAgent {
  public:
   FsmExpert(const tasks::DribbleSpec& spec, int states, DribbleLearningParams params, double explore,
             tasks::DribbleSkillParams skills = {});
-  void BeginEpisode() override { dribbling_ = false; }
-  int Act(int state, const tasks::DribbleObservation& observation, RandomStream& random) override;
+  int Decide(int state, const tasks::DribbleObservation& observation, RandomStream& random) override;
   /// The behaviour's own choice, without exploration (advances the dribbling mode).
   int Choose(const tasks::DribbleObservation& observation);
 
@@ -68,6 +102,7 @@ class FsmExpert final : public TabularDribbleAgent {
   double explore_;
   tasks::DribbleSkillParams skills_;
   bool dribbling_ = false;
+  void ResetMode() override { dribbling_ = false; }
 };
 
 /// Epsilon-greedy Q-learning on its own table.
@@ -77,7 +112,7 @@ class QLearner final : public TabularDribbleAgent {
   QLearner(int states, int actions, DribbleLearningParams params);
   /// Q-value initialisation: Q starts as the expert's Qhat, counters at zero.
   QLearner(const learn::ExpertSnapshot& expert, DribbleLearningParams params);
-  int Act(int state, const tasks::DribbleObservation& observation, RandomStream& random) override;
+  int Decide(int state, const tasks::DribbleObservation& observation, RandomStream& random) override;
 };
 
 /// The imitative learner; the expert snapshot is shared with other learners and never changed.
@@ -86,7 +121,7 @@ class ImitativeLearner final : public TabularDribbleAgent {
   /// Throws InputError for a null expert or beta outside [0, 1].
   ImitativeLearner(std::shared_ptr<const learn::ExpertSnapshot> expert, double beta,
                    DribbleLearningParams params);
-  int Act(int state, const tasks::DribbleObservation& observation, RandomStream& random) override;
+  int Decide(int state, const tasks::DribbleObservation& observation, RandomStream& random) override;
   double LastExpertWeight() const override { return last_expert_weight_; }
   const learn::ImitativePolicy& policy() const { return policy_; }
 

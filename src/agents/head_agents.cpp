@@ -149,4 +149,45 @@ void HeadAgent::Load(const std::vector<std::pair<std::string, MatX>>& matrices) 
   sample_.assign(sample.data(), sample.data() + sample.rows());
 }
 
+void HeadAgent::BeginEpisode(const tasks::EpisodeKey& /*key*/) {
+  novelty_sum_ = motivation_sum_ = 0.0;
+  novelty_count_ = motivation_count_ = 0;
+  last_ = HeadLearnStep{};
+}
+
+tasks::Action HeadAgent::Act(const tasks::Observation& observation, RandomStream& random) {
+  tasks::Action action;
+  action.index = Choose(observation.state, observation.allowed, training_, random);
+  last_state_ = observation.state;
+  return action;
+}
+
+void HeadAgent::Learn(const tasks::Transition& t) {
+  last_ = Learn(t.before.state, t.action.index, t.reward, t.after.state, t.after.allowed);
+  if (!std::isnan(last_.novelty)) {
+    novelty_sum_ += last_.novelty;
+    ++novelty_count_;
+  }
+  if (!std::isnan(last_.motivation)) {
+    motivation_sum_ += last_.motivation;
+    ++motivation_count_;
+  }
+}
+
+void HeadAgent::EndEpisode(tasks::Columns& columns) {
+  columns.emplace_back("mean_novelty", novelty_count_ ? novelty_sum_ / novelty_count_ : std::nan(""));
+  columns.emplace_back("mean_motivation", motivation_count_ ? motivation_sum_ / motivation_count_ : std::nan(""));
+}
+
+void HeadAgent::Describe(tasks::AgentExtras& extras) const {
+  extras.novelty = last_.novelty;
+  extras.motivation = last_.motivation;
+  if (q_ && last_state_.size() == params_.state_dims) {
+    VecX phi(basis_.size());
+    basis_.Evaluate(last_state_, phi);
+    const VecX q = q_->Values(phi);
+    extras.q_values.assign(q.data(), q.data() + q.size());
+  }
+}
+
 }  // namespace headstart::agents

@@ -21,6 +21,7 @@
 #include "learn/linear_q.hpp"
 #include "learn/novelty.hpp"
 #include "learn/wundt.hpp"
+#include "tasks/env.hpp"
 
 namespace headstart::agents {
 
@@ -59,7 +60,9 @@ struct HeadLearnStep {
   double motivation = std::numeric_limits<double>::quiet_NaN();  // NaN before calibration / none
 };
 
-class HeadAgent {
+/// A head agent is an Agent of the head task (tasks::HeadEnv): Act chooses (greedy unless
+/// training, see SetTraining), Learn learns, EndEpisode adds mean_novelty and mean_motivation.
+class HeadAgent final : public tasks::Agent {
  public:
   /// Throws InputError like ValidateHeadAgentParams.
   explicit HeadAgent(const HeadAgentParams& params);
@@ -71,6 +74,14 @@ class HeadAgent {
   /// Learns from one transition with environmental reward R (eq. 2) and returns what it used.
   HeadLearnStep Learn(const VecX& state, int action, double localisation_reward, const VecX& next_state,
                       const learn::ActionMask& next_allowed);
+
+  // The step interface (tasks/env.hpp).
+  void SetTraining(bool training) { training_ = training; }
+  void BeginEpisode(const tasks::EpisodeKey& key) override;
+  tasks::Action Act(const tasks::Observation& observation, RandomStream& random) override;
+  void Learn(const tasks::Transition& transition) override;
+  void EndEpisode(tasks::Columns& columns) override;
+  void Describe(tasks::AgentExtras& extras) const override;
 
   HeadAgentKind kind() const { return params_.kind; }
   const HeadAgentParams& params() const { return params_; }
@@ -109,6 +120,12 @@ class HeadAgent {
   std::vector<double> sample_;
   std::int64_t decisions_ = 0;   // learning steps taken (also the training step count)
   VecX phi_, next_phi_, values_;
+  // The current episode (step interface).
+  bool training_ = true;
+  double novelty_sum_ = 0.0, motivation_sum_ = 0.0;
+  int novelty_count_ = 0, motivation_count_ = 0;
+  HeadLearnStep last_;
+  VecX last_state_;
 };
 
 }  // namespace headstart::agents

@@ -4,6 +4,7 @@
 
 #include "core/error.hpp"
 #include "farm/results_file.hpp"
+#include "io/results_layout.hpp"
 
 namespace headstart::farm {
 
@@ -47,14 +48,15 @@ void WriteIntArrays(io::H5File& file, const std::string& group,
 
 std::vector<tasks::EpisodeRecord> EpisodesFromTable(const io::Table& table) {
   std::vector<tasks::EpisodeRecord> episodes(table.rows());
-  const auto& episode = ColumnValues<std::int64_t>(table, "episode");
-  const auto& phase = ColumnValues<std::string>(table, "phase");
-  const auto& decisions = ColumnValues<std::int64_t>(table, "decisions");
-  const auto& return_value = ColumnValues<double>(table, "return");
-  const auto& mean_reward = ColumnValues<double>(table, "mean_reward");
-  const auto& final_reward = ColumnValues<double>(table, "final_reward");
-  const auto& goals = ColumnValues<std::int64_t>(table, "goals");
-  const auto& sim_seconds = ColumnValues<double>(table, "sim_seconds");
+  namespace l = io::layout;
+  const auto& episode = ColumnValues<std::int64_t>(table, l::kEpisodeColumn);
+  const auto& phase = ColumnValues<std::string>(table, l::kPhaseColumn);
+  const auto& decisions = ColumnValues<std::int64_t>(table, l::kDecisionsColumn);
+  const auto& return_value = ColumnValues<double>(table, l::kReturnColumn);
+  const auto& mean_reward = ColumnValues<double>(table, l::kMeanRewardColumn);
+  const auto& final_reward = ColumnValues<double>(table, l::kFinalRewardColumn);
+  const auto& goals = ColumnValues<std::int64_t>(table, l::kGoalsColumn);
+  const auto& sim_seconds = ColumnValues<double>(table, l::kSimSecondsColumn);
   for (std::size_t r = 0; r < episodes.size(); ++r) {
     tasks::EpisodeRecord& e = episodes[r];
     e.episode = episode[r];
@@ -66,7 +68,7 @@ std::vector<tasks::EpisodeRecord> EpisodesFromTable(const io::Table& table) {
     e.goals = goals[r];
     e.sim_seconds = sim_seconds[r];
   }
-  for (std::size_t c = 8; c < table.columns.size(); ++c) {
+  for (std::size_t c = l::kFixedEpisodeColumns; c < table.columns.size(); ++c) {
     const auto& values = ColumnValues<double>(table, table.columns[c].name);
     for (std::size_t r = 0; r < episodes.size(); ++r) episodes[r].Measure(table.columns[c].name, values[r]);
   }

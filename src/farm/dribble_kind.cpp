@@ -14,16 +14,18 @@
 #include "core/error.hpp"
 #include "farm/statistics.hpp"
 #include "farm/task_kinds.hpp"
+#include "io/results_layout.hpp"
 #include "learn/encoding_text.hpp"
+#include "tasks/episode_loop.hpp"
 
 namespace headstart::farm {
 
 namespace {
 
-constexpr const char* kExpertStart = "dribble-expert-start";  // experts train on their own starts
-constexpr const char* kLearnerStart = "dribble-start";        // learners and expert evaluation
+using agents::DribbleAgentKind;
+namespace layout = io::layout;
 
-bool IsExpertAgent(const std::string& agent) { return agent == "fsm" || agent == "rl"; }
+bool IsExpertAgent(const std::string& agent) { return agents::IsExpert(agents::ParseDribbleAgentKind(agent)); }
 
 // Swept keys a kind of agent does not read: its jobs are not multiplied by them.
 const std::vector<std::string>& IgnoredKeys(const std::string& agent) {
@@ -33,7 +35,8 @@ const std::vector<std::string>& IgnoredKeys(const std::string& agent) {
   static const std::vector<std::string> baseline = {"dribble.beta"};
   static const std::vector<std::string> none;
   if (IsExpertAgent(agent)) return expert;
-  if (agent == "scratch" || agent == "qinit") return baseline;
+  const DribbleAgentKind kind = agents::ParseDribbleAgentKind(agent);
+  if (kind == DribbleAgentKind::kScratch || kind == DribbleAgentKind::kQInit) return baseline;
   return none;
 }
 
@@ -157,11 +160,11 @@ ExpertData ExpertFromJob(const std::string& id, const FinishedJobs& finished, co
   const JobResults& r = *it->second;
   const Eigen::MatrixXd* q = nullptr;
   const std::vector<std::int64_t>* visits = nullptr;
-  for (const auto& [name, m] : r.matrices) if (name == "q/q") q = &m;
-  for (const auto& [name, v] : r.int_arrays) if (name == "q/visits") visits = &v;
-  HEADSTART_DEMAND(q && visits, "expert job " + id + " wrote no q/q and q/visits");
-  CheckCompatible("dribble.expert (job " + id + ")", TextAttribute(r, "q", "state_encoding"),
-                  TextAttribute(r, "q", "actions"), encoding, actions);
+  for (const auto& [name, m] : r.matrices) if (name == layout::kQValues) q = &m;
+  for (const auto& [name, v] : r.int_arrays) if (name == layout::kQVisits) visits = &v;
+  HEADSTART_DEMAND(q && visits, "expert job " + id + " wrote no " + layout::kQValues + " and " + layout::kQVisits);
+  CheckCompatible("dribble.expert (job " + id + ")", TextAttribute(r, layout::kQGroup, layout::kStateEncodingAttribute),
+                  TextAttribute(r, layout::kQGroup, layout::kActionsAttribute), encoding, actions);
   ExpertData data;
   data.snapshot = std::make_shared<const learn::ExpertSnapshot>(*q, *visits);
   data.goal_rate = GoalRate(r.episodes, "test");
@@ -183,23 +186,24 @@ ExpertData ExpertFromFile(const io::Config& c, const tasks::DribbleEncoding& enc
     throw InputError(c.Origin("dribble.expert_file") + ": dribble.expert_file = " + path + ": " + e.what());
   }
   const std::string group = "/jobs/" + id;
-  if (id.empty() || !file->Exists(group + "/q/q") || !file->Exists(group + "/q/visits")) {
+  const std::string q_path = group + "/" + layout::kQValues, visits_path = group + "/" + layout::kQVisits;
+  if (id.empty() || !file->Exists(q_path) || !file->Exists(visits_path)) {
     throw InputError(c.Origin("dribble.expert_job") + ": dribble.expert_job = '" + id + "': " + path +
-                     " has no tabular job of that id (need " + group + "/q/q and /q/visits)");
+                     " has no tabular job of that id (need " + q_path + " and " + visits_path + ")");
   }
   const auto text = [&](const std::string& name) {
-    const io::AttributeValue v = file->GetAttribute(group + "/q", name);
+    const io::AttributeValue v = file->GetAttribute(group + "/" + layout::kQGroup, name);
     return std::holds_alternative<std::string>(v) ? std::get<std::string>(v) : std::string();
   };
-  CheckCompatible("dribble.expert_job = " + id, text("state_encoding"), text("actions"), encoding, actions);
+  CheckCompatible("dribble.expert_job = " + id, text(layout::kStateEncodingAttribute), text(layout::kActionsAttribute),
+                  encoding, actions);
   ExpertData data;
-  data.snapshot = std::make_shared<const learn::ExpertSnapshot>(file->ReadMatrix(group + "/q/q"),
-                                                               file->ReadInts(group + "/q/visits"));
+  data.snapshot = std::make_shared<const learn::ExpertSnapshot>(file->ReadMatrix(q_path), file->ReadInts(visits_path));
   data.source = path + ":" + id;
-  if (file->Exists(group + "/episodes")) {
-    const io::Table table = file->ReadTable(group + "/episodes");
-    const io::Column* phase = table.Find("phase");
-    const io::Column* goals = table.Find("goals");
+  if (file->Exists(group + "/" + layout::kEpisodes)) {
+    const io::Table table = file->ReadTable(group + "/" + layout::kEpisodes);
+    const io::Column* phase = table.Find(layout::kPhaseColumn);
+    const io::Column* goals = table.Find(layout::kGoalsColumn);
     if (phase && goals) {
       const auto& p = std::get<std::vector<std::string>>(phase->values);
       const auto& g = std::get<std::vector<std::int64_t>>(goals->values);
@@ -229,16 +233,17 @@ class DribbleJob final : public Job {
     const agents::DribbleLearningParams params = LearningFromConfig(c);
     const int states = encoding_.states();
     const int actions = static_cast<int>(actions_.size());
-    if (IsExpertAgent(job.agent)) {
+    const DribbleAgentKind kind = agents::ParseDribbleAgentKind(job.agent);
+    if (agents::IsExpert(kind)) {
       training_episodes_ = c.GetInt("dribble.expert_episodes");
-      if (job.agent == "fsm") {
+      if (kind == DribbleAgentKind::kFsm) {
         agent_ = std::make_unique<agents::FsmExpert>(spec_, states, params, c.GetDouble("dribble.fsm_explore"));
       } else {
         agent_ = std::make_unique<agents::QLearner>(states, actions, params);
       }
     } else {
       training_episodes_ = job.episodes;
-      if (job.agent == "scratch") {
+      if (kind == DribbleAgentKind::kScratch) {
         agent_ = std::make_unique<agents::QLearner>(states, actions, params);
       }
       if (c.GetString("dribble.expert") == "file") {
@@ -252,39 +257,34 @@ class DribbleJob final : public Job {
                          " x " + std::to_string(expert_.snapshot->actions()) + ", this learner's " +
                          std::to_string(states) + " x " + std::to_string(actions));
       }
-      if (job.agent == "qinit") agent_ = std::make_unique<agents::QLearner>(*expert_.snapshot, params);
-      if (job.agent == "imitative") {
+      if (kind == DribbleAgentKind::kQInit) agent_ = std::make_unique<agents::QLearner>(*expert_.snapshot, params);
+      if (kind == DribbleAgentKind::kImitative) {
         agent_ = std::make_unique<agents::ImitativeLearner>(expert_.snapshot, c.GetDouble("dribble.beta"), params);
       }
     }
     HEADSTART_DEMAND(agent_ != nullptr, "unknown dribble agent " + job.agent);
+    env_ = std::make_unique<tasks::DribbleEnv>(world_, spec_,
+                                               tasks::DribbleProtocol{training_episodes_, expert_.snapshot == nullptr});
   }
 
   tasks::EpisodeRecord RunEpisode(std::int64_t episode) override {
+    // Training episodes learn; the rest evaluate greedily (tasks::DribbleProtocol picks the starts).
     const bool train = episode < training_episodes_;
-    const bool expert = expert_.snapshot == nullptr;
-    tasks::DribbleEpisodeSeeds seeds;
-    seeds.run_seed = run_seed_;
-    seeds.seed_index = seed_index_;
-    // Experts train on their own starts, then are evaluated greedily on the learners' starts.
-    seeds.episode = train ? episode : episode - training_episodes_;
-    seeds.start_purpose = expert && train ? kExpertStart : kLearnerStart;
-    seeds.agent_seed = DeriveSeed(run_seed_, "dribble-agent", job_hash_, static_cast<std::uint64_t>(episode));
+    tasks::AgentSlot slot{agent_.get(), RandomStream(DeriveSeed(run_seed_, "dribble-agent", job_hash_,
+                                                                static_cast<std::uint64_t>(episode)))};
     agent_->SetEpisode(std::min(episode, training_episodes_));
     agent_->SetGreedy(!train);
-    tasks::EpisodeRecord record = tasks::RunDribbleEpisode(world_, spec_, encoding_, *agent_, seeds, train);
-    record.episode = episode;
-    return record;
+    return tasks::RunEpisode(*env_, {run_seed_, seed_index_, episode}, {&slot, 1}, train);
   }
 
   void CollectResults(JobResults& results) const override {
     const learn::TabularQ& q = agent_->table();
-    results.matrices.emplace_back("q/q", q.values());
-    results.int_arrays.emplace_back("q/visits", q.state_visits());
-    results.int_arrays.emplace_back("q/pair_visits", q.pair_visits());
-    results.attributes.emplace_back("q", "state_encoding", encoding_.Text());
-    results.attributes.emplace_back("q", "actions", Join(actions_));
-    results.attributes.emplace_back("q", "robot", sim::RobotName(spec_.robot));
+    results.matrices.emplace_back(layout::kQValues, q.values());
+    results.int_arrays.emplace_back(layout::kQVisits, q.state_visits());
+    results.int_arrays.emplace_back(layout::kQPairVisits, q.pair_visits());
+    results.attributes.emplace_back(layout::kQGroup, layout::kStateEncodingAttribute, encoding_.Text());
+    results.attributes.emplace_back(layout::kQGroup, layout::kActionsAttribute, Join(actions_));
+    results.attributes.emplace_back(layout::kQGroup, layout::kRobotAttribute, sim::RobotName(spec_.robot));
     if (expert_.snapshot) {
       results.attributes.emplace_back("", "expert", expert_.source);
       results.attributes.emplace_back("", "expert_goal_rate", expert_.goal_rate);
@@ -319,6 +319,7 @@ class DribbleJob final : public Job {
   std::int64_t training_episodes_ = 0;
   ExpertData expert_;
   std::unique_ptr<agents::TabularDribbleAgent> agent_;
+  std::unique_ptr<tasks::DribbleEnv> env_;
 };
 
 void AddDribbleKeys(io::ConfigSchema& s) {
@@ -369,7 +370,7 @@ void ExpandDribble(ExperimentSpec& spec) {
   const io::Config& c = *spec.config;
   if (!c.GetBool("dribble.enabled")) return;
   const std::vector<std::string> agents =
-      ListValue(c, "dribble.agents", {"fsm", "rl", "scratch", "qinit", "imitative"});
+      ListValue(c, "dribble.agents", agents::DribbleAgentNames());
   std::map<std::string, std::string> first_value;  // of every sweep axis
   for (const io::SweepAxis& axis : c.sweep()) first_value[axis.key] = axis.values.front();
 

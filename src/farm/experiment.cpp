@@ -66,6 +66,41 @@ void AddPerceptionKeys(io::ConfigSchema& s) {
 void AddRobotKeys(io::ConfigSchema& s) {
   s.Add(io::StringKey("humanoid.urdf", "robots/kidsize.urdf", "URDF of the KidSize humanoid, relative to run.assets (or absolute)."));
   s.Add(io::StringKey("robosapien.urdf", "robots/robosapien.urdf", "URDF of the RoboSapien, relative to run.assets (or absolute)."));
+  s.Add(io::StringKey("robots.extra", "", "Extra robots on the field in every task's world, after the task's own: comma-separated 'KIND X_M Y_M PHI_DEG [TEAM]' (kind humanoid or robosapien, a pose inside the carpet, team 0 or 1, default 1), e.g. 'robosapien 1.5 -1 180, humanoid -2 1 0 0'. Scripted play drives them like its own robots; other tasks leave them standing (obstacles, opponents)."));
+}
+
+// robots.extra: one placement per comma-separated item.
+std::vector<sim::RobotPlacement> ExtraRobots(const io::Config& c, const FieldSpec& field) {
+  std::vector<sim::RobotPlacement> robots;
+  std::stringstream text(c.GetString("robots.extra"));
+  std::string item;
+  while (std::getline(text, item, ',')) {
+    if (item.find_first_not_of(" \t") == std::string::npos) continue;
+    std::istringstream in(item);
+    std::string kind, rest;
+    double x = 0, y = 0, phi_deg = 0;
+    int team = 1;
+    const auto bad = [&](const std::string& why) {
+      return InputError(c.Origin("robots.extra") + ": robots.extra lists '" + item + "': " + why +
+                        " (give 'KIND X_M Y_M PHI_DEG [TEAM]', kind humanoid or robosapien, team 0 or 1)");
+    };
+    if (!(in >> kind >> x >> y >> phi_deg)) throw bad("not a kind and three numbers");
+    if (!(in >> std::ws).eof() && !(in >> team)) throw bad("the team is not a number");
+    if (in >> rest) throw bad("too many values");
+    sim::RobotPlacement r;
+    if (kind == "humanoid") r.kind = sim::RobotKind::kHumanoid;
+    else if (kind == "robosapien") r.kind = sim::RobotKind::kRoboSapien;
+    else throw bad("unknown kind '" + kind + "'");
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(phi_deg)) throw bad("numbers must be finite");
+    if (std::abs(x) > 0.5 * field.length_m + field.border_m || std::abs(y) > 0.5 * field.width_m + field.border_m) {
+      throw bad("the position is off the carpet");
+    }
+    if (team != 0 && team != 1) throw bad("team must be 0 or 1");
+    r.pose = {x, y, DegToRad(phi_deg)};
+    r.team = team;
+    robots.push_back(r);
+  }
+  return robots;
 }
 
 std::string SanitiseForId(const std::string& text) {
@@ -184,6 +219,7 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
                                        sim::RobotKind::kHumanoid);
   spec->robosapien = sim::LoadRobotModel(ResolveAsset(assets, c.GetString("robosapien.urdf")),
                                          sim::RobotKind::kRoboSapien);
+  spec->extra_robots = ExtraRobots(c, f);
   return spec;
 }
 

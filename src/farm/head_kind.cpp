@@ -11,19 +11,16 @@
 #include "farm/statistics.hpp"
 #include "farm/task_kinds.hpp"
 #include "tasks/filter_tuning.hpp"
+#include "io/results_layout.hpp"
 #include "learn/encoding_text.hpp"
+#include "tasks/episode_loop.hpp"
 #include "tasks/head_actuation.hpp"
 
 namespace headstart::farm {
 
 namespace {
 
-struct HeadSchedule {
-  std::int64_t soccer_episodes = 5, soccer_decisions = 50;
-  std::int64_t fixed_episodes = 25, fixed_decisions = 10;
-  std::int64_t test_positions = 15, test_decisions = 20;
-  std::int64_t total() const { return soccer_episodes + fixed_episodes + test_positions; }
-};
+using tasks::HeadSchedule;
 
 HeadSchedule ReadSchedule(const io::Config& c) {
   HeadSchedule s;
@@ -57,6 +54,14 @@ tasks::HeadTaskParams ReadTaskParams(const io::Config& c) {
   return p;
 }
 
+// Filters tuned to the humanoid's odometry and the world's ball (tasks/filter_tuning.hpp).
+tasks::HeadTaskParams TunedTaskParams(const io::Config& c, const sim::WorldSpec& world) {
+  tasks::HeadTaskParams p = ReadTaskParams(c);
+  p.pose_filter = tasks::PoseFilterParamsFor(world.humanoid);
+  p.ball_filter = tasks::BallFilterParamsFor(world);
+  return p;
+}
+
 agents::HeadAgentParams ReadAgentParams(const io::Config& c, const std::string& agent) {
   agents::HeadAgentParams p;
   p.kind = agents::ParseHeadAgentKind(agent);
@@ -72,8 +77,7 @@ agents::HeadAgentParams ReadAgentParams(const io::Config& c, const std::string& 
     // Annealed over the training decisions: Q starts at zero for every action, so a low early
     // temperature would lock onto the first action that earned a positive reward.
     const HeadSchedule s = ReadSchedule(c);
-    const std::int64_t training = std::max<std::int64_t>(1, s.soccer_episodes * s.soccer_decisions +
-                                                                s.fixed_episodes * s.fixed_decisions);
+    const std::int64_t training = std::max<std::int64_t>(1, s.training_decisions());
     p.rl_training = {learn::SelectionRule::Kind::kSoftmax,
                      learn::Schedule::Linear(c.GetDouble("head.softmax_temperature"),
                                              c.GetDouble("head.softmax_temperature_final"), training)};
@@ -103,134 +107,63 @@ agents::HeadAgentParams ReadAgentParams(const io::Config& c, const std::string& 
 class HeadJob final : public Job {
  public:
   HeadJob(const JobSpec& job, const ExperimentSpec& experiment)
-      : world_(experiment.world),
-        run_seed_(experiment.seed),
+      : run_seed_(experiment.seed),
         seed_index_(job.seed_index),
         job_hash_(HashString(job.id)),
         schedule_(ReadSchedule(*job.config)),
-        task_(ReadTaskParams(*job.config)),
+        task_(TunedTaskParams(*job.config, *experiment.world)),
+        env_(experiment.world, task_, schedule_),
         agent_(ReadAgentParams(*job.config, job.agent)) {
-    // Filters tuned to the humanoid's odometry and the world's ball (tasks/filter_tuning.hpp).
-    task_.pose_filter = tasks::PoseFilterParamsFor(world_->humanoid);
-    task_.ball_filter = tasks::BallFilterParamsFor(*world_);
-    tasks::ValidateHeadTaskParams(task_);
-    positions_ = tasks::KidnappedPositions(world_->field, run_seed_, seed_index_,
-                                           static_cast<int>(schedule_.test_positions));
     curves_ = MatX::Constant(schedule_.test_positions, schedule_.test_decisions, std::nan(""));
   }
 
   tasks::EpisodeRecord RunEpisode(std::int64_t episode) override {
-    const HeadSchedule& s = schedule_;
-    tasks::HeadEpisodeStart start;
-    std::int64_t decisions = 0;
-    std::int64_t test_index = -1;
-    if (episode < s.soccer_episodes) {
-      start = tasks::DrawHeadStart(world_->field, tasks::HeadPhase::kSoccer, run_seed_, seed_index_, episode);
-      decisions = s.soccer_decisions;
-    } else if (episode < s.soccer_episodes + s.fixed_episodes) {
-      start = tasks::DrawHeadStart(world_->field, tasks::HeadPhase::kFixed, run_seed_, seed_index_, episode);
-      decisions = s.fixed_decisions;
-    } else {
-      test_index = episode - s.soccer_episodes - s.fixed_episodes;
-      HEADSTART_DEMAND(test_index < s.test_positions, "head episode beyond the schedule");
-      start = positions_[static_cast<std::size_t>(test_index)];
-      decisions = s.test_decisions;
+    // The agent's own draws from the job; the world's from (run seed, seed index, episode).
+    tasks::AgentSlot slot{&agent_, RandomStream(DeriveSeed(run_seed_, "head-agent", job_hash_,
+                                                           static_cast<std::uint64_t>(episode)))};
+    agent_.SetTraining(schedule_.training(episode));
+    tasks::EpisodeRecord record = tasks::RunEpisode(env_, {run_seed_, seed_index_, episode}, {&slot, 1}, true);
+    if (env_.test_index() >= 0) {
+      const std::vector<double>& rewards = env_.decision_rewards();
+      for (std::size_t d = 0; d < rewards.size(); ++d) curves_(env_.test_index(), static_cast<Eigen::Index>(d)) = rewards[d];
     }
-    const bool training = test_index < 0;
-    // World noise from (run seed, seed index, episode): paired agents of a seed share it; the
-    // agent's own draws from the job.
-    tasks::HeadEpisode run(world_, task_, start,
-                           DeriveSeed(run_seed_, "head-world", static_cast<std::uint64_t>(seed_index_),
-                                      static_cast<std::uint64_t>(episode)));
-    RandomStream random(DeriveSeed(run_seed_, "head-agent", job_hash_, static_cast<std::uint64_t>(episode)));
-
-    tasks::EpisodeRecord record;
-    record.episode = episode;
-    record.phase = training ? "train" : "test";
-    double novelty_sum = 0.0, motivation_sum = 0.0;
-    int novelty_count = 0, motivation_count = 0, allowed_sum = 0;
-    for (std::int64_t d = 0; d < decisions && !run.stats().diverged; ++d) {
-      const VecX state = run.state();
-      const learn::ActionMask allowed = run.allowed();
-      allowed_sum += learn::CountAllowed(allowed);
-      const int action = agent_.Choose(state, allowed, training, random);
-      const double reward = run.Act(action);
-      const agents::HeadLearnStep learned = agent_.Learn(state, action, reward, run.state(), run.allowed());
-      if (!std::isnan(learned.novelty)) {
-        novelty_sum += learned.novelty;
-        ++novelty_count;
-      }
-      if (!std::isnan(learned.motivation)) {
-        motivation_sum += learned.motivation;
-        ++motivation_count;
-      }
-      if (!training) curves_(test_index, d) = reward;
-      record.return_value += reward;
-      record.final_reward = reward;
-      ++record.decisions;
-    }
-    const tasks::HeadEpisodeStats& st = run.stats();
-    record.mean_reward = record.decisions ? record.return_value / static_cast<double>(record.decisions) : 0.0;
-    record.sim_seconds = st.sim_seconds;
-    record.Measure("soccer_play_count", start.phase == tasks::HeadPhase::kSoccer ? 1.0 : 0.0);
-    record.Measure("start_x_m", start.robot.x);
-    record.Measure("start_y_m", start.robot.y);
-    record.Measure("start_phi_rad", start.robot.phi);
-    record.Measure("ball_start_x_m", start.ball.x());
-    record.Measure("ball_start_y_m", start.ball.y());
-    record.Measure("pose_error_m", st.pose_error_m);
-    record.Measure("heading_error_rad", st.heading_error_rad);
-    record.Measure("ball_error_m", st.ball_error_m);
-    record.Measure("filter_resets_count", st.filter_resets);
-    record.Measure("relocalisations_count", st.handoffs);
-    for (int a = 0; a < tasks::kHeadActions; ++a) {
-      record.Measure("chose_" + tasks::HeadActionNames()[static_cast<std::size_t>(a)] + "_count",
-                     st.chosen[static_cast<std::size_t>(a)]);
-    }
-    record.Measure("seen_target_count", st.seen_target);
-    record.Measure("full_scans_count", st.full_scans);
-    record.Measure("mean_allowed_count", record.decisions ? allowed_sum / static_cast<double>(record.decisions) : 0.0);
-    record.Measure("mean_novelty", novelty_count ? novelty_sum / novelty_count : std::nan(""));
-    record.Measure("mean_motivation", motivation_count ? motivation_sum / motivation_count : std::nan(""));
-    record.Measure("walked_m", st.walked_m);
-    record.Measure("physics_steps_count", static_cast<double>(st.physics_steps));
-    record.Measure("diverged_count", st.diverged ? 1.0 : 0.0);
     return record;
   }
 
   void CollectResults(JobResults& out) const override {
-    out.matrices.emplace_back("curves/reward", curves_);
-    out.attributes.emplace_back("curves/reward", "dims", std::string("position,decision"));
-    out.attributes.emplace_back("curves/reward", "unit", std::string("1 (eq. 2 reward after each decision)"));
+    namespace layout = io::layout;
+    out.matrices.emplace_back(layout::kCurvesReward, curves_);
+    out.attributes.emplace_back(layout::kCurvesReward, "dims", std::string("position,decision"));
+    out.attributes.emplace_back(layout::kCurvesReward, "unit", std::string("1 (eq. 2 reward after each decision)"));
     if (agent_.learns()) {
-      out.matrices.emplace_back("fourier/weights", agent_.q_weights());
-      out.matrices.emplace_back("fourier/coefficients", agent_.basis().coefficients());
+      out.matrices.emplace_back(layout::kFourierWeights, agent_.q_weights());
+      out.matrices.emplace_back(layout::kFourierCoefficients, agent_.basis().coefficients());
       std::string actions;
       for (const auto& name : tasks::HeadActionNames()) actions += (actions.empty() ? "" : ",") + name;
-      out.attributes.emplace_back("fourier", "tau", agent_.basis().tau());
-      out.attributes.emplace_back("fourier", "order", static_cast<std::int64_t>(agent_.basis().order()));
-      out.attributes.emplace_back("fourier", "basis", std::string(agent_.params().basis == learn::FourierSet::kDecoupled ? "decoupled" : "full"));
-      out.attributes.emplace_back("fourier", "actions", actions);
-      out.attributes.emplace_back("fourier", "state_encoding",
+      out.attributes.emplace_back(layout::kFourierGroup, "tau", agent_.basis().tau());
+      out.attributes.emplace_back(layout::kFourierGroup, "order", static_cast<std::int64_t>(agent_.basis().order()));
+      out.attributes.emplace_back(layout::kFourierGroup, "basis", std::string(agent_.params().basis == learn::FourierSet::kDecoupled ? "decoupled" : "full"));
+      out.attributes.emplace_back(layout::kFourierGroup, layout::kActionsAttribute, actions);
+      out.attributes.emplace_back(layout::kFourierGroup, layout::kStateEncodingAttribute,
                                   learn::EncodingText(tasks::HeadStateEncoding(task_), tasks::HeadStateNames()));
     }
     if (agent_.motivated()) {
-      out.matrices.emplace_back("novelty/weights", agent_.novelty_weights());
+      out.matrices.emplace_back(layout::kNoveltyWeights, agent_.novelty_weights());
       const learn::WundtParams& w = agent_.wundt();
       const std::vector<std::pair<std::string, double>> values = {
           {"wundt_n1", w.n1}, {"wundt_n2", w.n2}, {"wundt_m0", w.m0}, {"wundt_m1", w.m1},
           {"wundt_m2", w.m2}, {"wundt_rho1", w.rho1}, {"wundt_rho2", w.rho2}};
-      for (const auto& [name, value] : values) out.attributes.emplace_back("novelty", name, value);
-      out.attributes.emplace_back("novelty", "wundt_calibrated", static_cast<std::int64_t>(agent_.calibrated()));
+      for (const auto& [name, value] : values) out.attributes.emplace_back(layout::kNoveltyGroup, name, value);
+      out.attributes.emplace_back(layout::kNoveltyGroup, "wundt_calibrated", static_cast<std::int64_t>(agent_.calibrated()));
       if (agent_.params().calibrate) {
         const auto& c = agent_.params().calibration;
-        out.attributes.emplace_back("novelty", "calibration_low_quantile", c.low_quantile);
-        out.attributes.emplace_back("novelty", "calibration_high_quantile", c.high_quantile);
-        out.attributes.emplace_back("novelty", "calibration_sharpness", c.sharpness);
-        out.attributes.emplace_back("novelty", "calibration_sample_size",
+        out.attributes.emplace_back(layout::kNoveltyGroup, "calibration_low_quantile", c.low_quantile);
+        out.attributes.emplace_back(layout::kNoveltyGroup, "calibration_high_quantile", c.high_quantile);
+        out.attributes.emplace_back(layout::kNoveltyGroup, "calibration_sharpness", c.sharpness);
+        out.attributes.emplace_back(layout::kNoveltyGroup, "calibration_sample_size",
                                     static_cast<std::int64_t>(agent_.calibration_sample().size()));
         const auto& sample = agent_.calibration_sample();
-        out.matrices.emplace_back("novelty/calibration_sample",
+        out.matrices.emplace_back(layout::kNoveltyCalibrationSample,
                                   Eigen::Map<const MatX>(sample.data(), static_cast<Eigen::Index>(sample.size()), 1));
       }
     }
@@ -252,14 +185,13 @@ class HeadJob final : public Job {
   }
 
  private:
-  std::shared_ptr<const sim::WorldSpec> world_;
   std::uint64_t run_seed_;
   std::int64_t seed_index_;
   std::uint64_t job_hash_;
   HeadSchedule schedule_;
   tasks::HeadTaskParams task_;
+  tasks::HeadEnv env_;
   agents::HeadAgent agent_;
-  std::vector<tasks::HeadEpisodeStart> positions_;
   MatX curves_;  // [test position, decision]
 };
 
@@ -356,7 +288,7 @@ SeedFigures Figures(const MatX& curves) {
 }
 
 const MatX* FindCurves(const JobResults& r) {
-  for (const auto& [name, m] : r.matrices) if (name == "curves/reward") return &m;
+  for (const auto& [name, m] : r.matrices) if (name == io::layout::kCurvesReward) return &m;
   return nullptr;
 }
 

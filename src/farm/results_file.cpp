@@ -4,6 +4,7 @@
 
 #include "core/error.hpp"
 #include "farm/summary.hpp"
+#include "io/results_layout.hpp"
 
 #ifndef HEADSTART_VERSION
 #define HEADSTART_VERSION "0.0.0"
@@ -34,10 +35,11 @@ io::Table EpisodesTable(const std::vector<tasks::EpisodeRecord>& episodes) {
     }
   }
   io::Table table;
-  table.columns = {{"episode", episode},         {"phase", phase},
-                   {"decisions", decisions},     {"return", return_value},
-                   {"mean_reward", mean_reward}, {"final_reward", final_reward},
-                   {"goals", goals},             {"sim_seconds", sim_seconds}};
+  namespace l = io::layout;
+  table.columns = {{l::kEpisodeColumn, episode},         {l::kPhaseColumn, phase},
+                   {l::kDecisionsColumn, decisions},     {l::kReturnColumn, return_value},
+                   {l::kMeanRewardColumn, mean_reward}, {l::kFinalRewardColumn, final_reward},
+                   {l::kGoalsColumn, goals},             {l::kSimSecondsColumn, sim_seconds}};
   for (std::size_t m = 0; m < extra; ++m) {
     table.columns.push_back({episodes.front().measurements[m].first, std::move(measurements[m])});
   }

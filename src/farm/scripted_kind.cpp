@@ -2,38 +2,53 @@
 
 #include "core/error.hpp"
 #include "farm/task_kinds.hpp"
+#include "agents/scripted_agents.hpp"
+#include "tasks/episode_loop.hpp"
 #include "tasks/scripted_play.hpp"
 
 namespace headstart::farm {
 
 namespace {
 
+tasks::ScriptedPlaySpec SpecFromConfig(const JobSpec& job) {
+  tasks::ScriptedPlaySpec spec;
+  spec.behaviour = tasks::ParseScriptedBehaviour(job.agent);
+  spec.episode_seconds = job.config->GetDouble("scripted.episode_seconds");
+  spec.decision_hz = job.config->GetDouble("scripted.decision_hz");
+  spec.weights = UncertaintyWeightsFrom(*job.config);
+  return spec;
+}
+
+// One behaviour agent drives every robot on the field.
 class ScriptedJob final : public Job {
  public:
   ScriptedJob(const JobSpec& job, const ExperimentSpec& experiment)
-      : world_(experiment.world), run_seed_(experiment.seed), seed_index_(job.seed_index) {
-    spec_.behaviour = tasks::ParseScriptedBehaviour(job.agent);
-    spec_.episode_seconds = job.config->GetDouble("scripted.episode_seconds");
-    spec_.decision_hz = job.config->GetDouble("scripted.decision_hz");
-    spec_.weights = UncertaintyWeightsFrom(*job.config);
+      : run_seed_(experiment.seed),
+        seed_index_(job.seed_index),
+        env_(experiment.world, SpecFromConfig(job)),
+        agent_(tasks::ParseScriptedBehaviour(job.agent), experiment.world->field,
+               tasks::ScriptedPlayEnv::RobotCount(*experiment.world)),
+        slots_(static_cast<std::size_t>(tasks::ScriptedPlayEnv::RobotCount(*experiment.world))) {
+    for (tasks::AgentSlot& slot : slots_) slot.agent = &agent_;
   }
 
   tasks::EpisodeRecord RunEpisode(std::int64_t episode) override {
-    return tasks::RunScriptedEpisode(world_, spec_, run_seed_, seed_index_, episode);
+    return tasks::RunEpisode(env_, {run_seed_, seed_index_, episode}, slots_, false);
   }
 
   void CollectResults(JobResults&) const override {}
 
  private:
-  std::shared_ptr<const sim::WorldSpec> world_;
-  tasks::ScriptedPlaySpec spec_;
   std::uint64_t run_seed_;
   std::int64_t seed_index_;
+  tasks::ScriptedPlayEnv env_;
+  agents::ScriptedAgent agent_;
+  std::vector<tasks::AgentSlot> slots_;
 };
 
 void AddScriptedKeys(io::ConfigSchema& s) {
   const tasks::ScriptedPlaySpec d;
-  s.Add(io::BoolKey("scripted.enabled", false, "Run scripted-play jobs (both robots follow a fixed behaviour; no learning)."));
+  s.Add(io::BoolKey("scripted.enabled", false, "Run scripted-play jobs (every robot on the field follows a fixed behaviour; no learning)."));
   s.Add(io::StringKey("scripted.agents", "chase,wander", "Comma-separated behaviours, one job each: chase (walk at the ball), wander (random waypoints)."));
   s.Add(io::IntKey("scripted.episodes", 4, "1", "Episodes per scripted job.", 1, 1000000));
   s.Add(io::DoubleKey("scripted.episode_seconds", d.episode_seconds, "s", "Simulated seconds per scripted episode.", 0.1, 3600));
@@ -43,7 +58,7 @@ void AddScriptedKeys(io::ConfigSchema& s) {
 void ExpandScripted(ExperimentSpec& spec) {
   const io::Config& c = *spec.config;
   if (!c.GetBool("scripted.enabled")) return;
-  ExpandTask(spec, "scripted", ListValue(c, "scripted.agents", {"chase", "wander"}), [](JobSpec& job) {
+  ExpandTask(spec, "scripted", ListValue(c, "scripted.agents", tasks::ScriptedBehaviourNames()), [](JobSpec& job) {
     job.robot = "both";
     job.episodes = job.config->GetInt("scripted.episodes");
     job.cost_estimate = static_cast<double>(job.episodes) * job.config->GetDouble("scripted.episode_seconds");

@@ -22,6 +22,7 @@
 #include "headstart/policy.hpp"
 #include "io/file_system.hpp"
 #include "io/h5.hpp"
+#include "io/results_layout.hpp"
 #include "learn/state_encoding.hpp"
 
 namespace headstart::io {
@@ -209,7 +210,7 @@ std::vector<std::string> SplitActions(const std::string& text, const std::string
 }
 
 learn::ParsedEncoding ParseEncodingAt(const H5File& file, const std::string& group) {
-  const std::string text = StringAttribute(file, group, "state_encoding");
+  const std::string text = StringAttribute(file, group, layout::kStateEncodingAttribute);
   try {
     return learn::ParseEncodingText(text);
   } catch (const InputError& error) {
@@ -433,8 +434,9 @@ PolicyData PolicyFromResults(const std::string& results_path, const std::string&
   p.task = OptionalString(file, group, "task");
   p.robot = OptionalString(file, group, "robot");
   const std::string where = results_path + ": " + group;
-  const bool has_q = file.IsGroup(group + "/q");
-  const bool has_fourier = file.IsGroup(group + "/fourier");
+  const std::string q_group = group + "/" + layout::kQGroup, fourier_group = group + "/" + layout::kFourierGroup;
+  const bool has_q = file.IsGroup(q_group);
+  const bool has_fourier = file.IsGroup(fourier_group);
   if (has_q && has_fourier)
     throw InputError(where + " holds both q and fourier values; cannot tell which to export");
   if (!has_q && !has_fourier) {
@@ -446,8 +448,8 @@ PolicyData PolicyFromResults(const std::string& results_path, const std::string&
                      (agent.empty() ? "" : "; agent " + agent) +
                      "); it holds: " + (holds.empty() ? "nothing" : holds));
   }
-  const std::string values = group + (has_q ? "/q" : "/fourier");
-  p.actions = SplitActions(StringAttribute(file, values, "actions"),
+  const std::string values = has_q ? q_group : fourier_group;
+  p.actions = SplitActions(StringAttribute(file, values, layout::kActionsAttribute),
                            where + (has_q ? "/q" : "/fourier") + " attribute actions");
   p.encoding = ParseEncodingAt(file, values);
   const auto actions = static_cast<Eigen::Index>(p.actions.size());
@@ -455,9 +457,9 @@ PolicyData PolicyFromResults(const std::string& results_path, const std::string&
     p.kind = PolicyData::Kind::kTabular;
     if (!p.encoding.tabular())
       throw InputError(where + "/q: state_encoding has no bins lines (a tabular Q needs bins)");
-    if (HasAttribute(file, values, "robot")) p.robot = StringAttribute(file, values, "robot");
-    p.q = file.ReadMatrix(values + "/q");
-    p.visits = file.ReadInts(values + "/visits");
+    if (HasAttribute(file, values, layout::kRobotAttribute)) p.robot = StringAttribute(file, values, layout::kRobotAttribute);
+    p.q = file.ReadMatrix(values + "/" + layout::kQValuesName);
+    p.visits = file.ReadInts(values + "/" + layout::kQVisitsName);
     const learn::TabularEncoding encoding(p.encoding.bins);
     if (p.q.rows() != encoding.states() || p.q.cols() != actions) {
       throw InputError(where + "/q/q is " + std::to_string(p.q.rows()) + " x " +
@@ -496,8 +498,8 @@ PolicyData PolicyFromResults(const std::string& results_path, const std::string&
         throw InputError(where + "/fourier: " + error.what());
       }
     }();
-    p.weights = file.ReadMatrix(values + "/weights");
-    const MatX coefficients = file.ReadMatrix(values + "/coefficients");
+    p.weights = file.ReadMatrix(values + "/" + layout::kFourierWeightsName);
+    const MatX coefficients = file.ReadMatrix(values + "/" + layout::kFourierCoefficientsName);
     if (coefficients.rows() != basis.size() || coefficients.cols() != dims ||
         coefficients != basis.coefficients()) {
       throw InputError(where + "/fourier/coefficients (" + std::to_string(coefficients.rows()) +
@@ -541,13 +543,13 @@ std::string ExportableJobsText(const std::string& results_path) {
     const std::string group = "/jobs/" + job;
     if (!file.IsGroup(group)) continue;
     const std::string agent = OptionalString(file, group, "agent");
-    if (file.IsGroup(group + "/q") && file.Exists(group + "/q/q")) {
-      const MatX q = file.ReadMatrix(group + "/q/q");
+    if (file.IsGroup(group + "/" + layout::kQGroup) && file.Exists(group + "/" + layout::kQValues)) {
+      const MatX q = file.ReadMatrix(group + "/" + layout::kQValues);
       out << "    " << job << ": tabular Q, " << q.rows() << " states x " << q.cols() << " actions"
           << (agent.empty() ? "" : " (agent " + agent + ")") << "\n";
       ++count;
-    } else if (file.IsGroup(group + "/fourier") && file.Exists(group + "/fourier/weights")) {
-      const MatX w = file.ReadMatrix(group + "/fourier/weights");
+    } else if (file.IsGroup(group + "/" + layout::kFourierGroup) && file.Exists(group + "/" + layout::kFourierWeights)) {
+      const MatX w = file.ReadMatrix(group + "/" + layout::kFourierWeights);
       out << "    " << job << ": Fourier linear Q, " << w.rows() << " actions x " << w.cols()
           << " features" << (agent.empty() ? "" : " (agent " + agent + ")") << "\n";
       ++count;

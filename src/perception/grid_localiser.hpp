@@ -74,6 +74,8 @@ class GridLocaliser {
   int cells_y() const { return ny_; }
   int heading_bins() const { return nh_; }
   int CellCount() const { return nx_ * ny_ * nh_; }
+  /// The belief, indexed (heading * cells_y + y) * cells_x + x (odometry not yet applied aside).
+  const std::vector<double>& probabilities() const { return p_; }
   const GridLocaliserCounters& counters() const { return counters_; }
   void ClearCounters() { counters_ = {}; }
   const GridLocaliserParams& params() const { return params_; }

@@ -86,6 +86,31 @@ void ValidateWorldSpec(const WorldSpec& spec) {
   }
   need(spec.humanoid.kind == RobotKind::kHumanoid && spec.robosapien.kind == RobotKind::kRoboSapien,
        "robots", "humanoid and robosapien must be models of their kind");
+  for (const RobotPlacement& extra : spec.extra_robots) {
+    need(std::isfinite(extra.pose.x) && std::isfinite(extra.pose.y) && std::isfinite(extra.pose.phi),
+         "robots.extra", "poses must be finite");
+    need(extra.team == 0 || extra.team == 1, "robots.extra", "teams must be 0 or 1");
+  }
+}
+
+std::vector<RobotPlacement> WorldStart::DefaultRobots() {
+  return {{RobotKind::kHumanoid, {-1.0, 0.0, 0.0}, 0}, {RobotKind::kRoboSapien, {1.0, 1.0, kPi}, 1}};
+}
+
+std::vector<std::string> RobotLabels(const std::vector<RobotPlacement>& robots) {
+  std::vector<std::string> labels;
+  int count[2] = {0, 0};
+  for (const RobotPlacement& r : robots) {
+    const int n = ++count[static_cast<int>(r.kind)];
+    labels.push_back(RobotName(r.kind) + (n > 1 ? std::to_string(n) : ""));
+  }
+  return labels;
+}
+
+std::vector<RobotPlacement> WorldRobots(const WorldSpec& spec, const WorldStart& start) {
+  std::vector<RobotPlacement> robots = start.robots;
+  robots.insert(robots.end(), spec.extra_robots.begin(), spec.extra_robots.end());
+  return robots;
 }
 
 WorldSpec DefaultWorldSpec(const std::string& assets_dir) {
@@ -268,6 +293,8 @@ double MoveToward(double current, double target, double max_step) {
 struct World::Impl {
   struct Robot {
     RobotKind kind = RobotKind::kHumanoid;
+    int team = 0;
+    std::string label;
     const RobotModel* model = nullptr;
     std::unique_ptr<RobotCompound> compound;
     std::unique_ptr<btRigidBody> body;
@@ -285,8 +312,14 @@ struct World::Impl {
     double ref_x = 0, ref_y = 0, ref_heading = 0;
     double path_m = 0, turned_rad = 0;
     double walked_m = 0;
+    int tip_overs = 0;
     bool tipped = false;
     RandomStream odometry_rng, camera_rng;
+    // Head (kinematic servos, see StepHead); only robots with head_pan and head_tilt joints.
+    int pan_joint = -1, tilt_joint = -1;
+    double pan_target = 0, tilt_target = 0;
+    HeadState head;
+    bool has_head() const { return pan_joint >= 0; }
   };
 
   std::shared_ptr<const WorldSpec> spec;
@@ -295,11 +328,6 @@ struct World::Impl {
   WorldStats stats;
   bool ball_in_goal = false;
   Vec2 ball_last{0, 0};
-
-  // Head of the humanoid (kinematic servos, see StepHead).
-  int pan_joint = -1, tilt_joint = -1;
-  double pan_target = 0, tilt_target = 0;
-  HeadState head;
 
   // Bullet objects. Declaration order matters: members are destroyed in reverse, so the dynamics
   // world goes first (it unregisters every object), then bodies, shapes and the world's parts.
@@ -311,20 +339,26 @@ struct World::Impl {
   std::vector<std::unique_ptr<btRigidBody>> statics;
   std::array<btRigidBody*, kPostCount> posts{};
   std::unique_ptr<btRigidBody> ball;
-  std::array<std::unique_ptr<Robot>, 2> robots;  // indexed by RobotKind
+  std::vector<std::unique_ptr<Robot>> robots;  // by RobotId
   std::unique_ptr<btDiscreteDynamicsWorld> world;
+  struct Candidate {
+    ObjectId id;
+    const btCollisionObject* object;
+    Vec3 point;
+  };
+  std::vector<Candidate> candidates;  // Capture's objects, sized once
 
   Impl(std::shared_ptr<const WorldSpec> world_spec, const WorldStart& start, std::uint64_t seed);
 
-  Robot& GetRobot(RobotKind kind) {
-    Robot* r = robots[static_cast<int>(kind)].get();
-    HEADSTART_DEMAND(r != nullptr, RobotName(kind) + " is not in this world");
-    return *r;
+  Robot& GetRobot(RobotId id) {
+    HEADSTART_DEMAND(id >= 0 && id < static_cast<int>(robots.size()),
+                     "robot " + std::to_string(id) + " is not in this world");
+    return *robots[static_cast<std::size_t>(id)];
   }
-  const Robot& GetRobot(RobotKind kind) const {
-    const Robot* r = robots[static_cast<int>(kind)].get();
-    HEADSTART_DEMAND(r != nullptr, RobotName(kind) + " is not in this world");
-    return *r;
+  const Robot& GetRobot(RobotId id) const {
+    HEADSTART_DEMAND(id >= 0 && id < static_cast<int>(robots.size()),
+                     "robot " + std::to_string(id) + " is not in this world");
+    return *robots[static_cast<std::size_t>(id)];
   }
 
   btRigidBody* AddStatic(std::unique_ptr<btCollisionShape> shape, const Vec3& position,
@@ -332,13 +366,14 @@ struct World::Impl {
   void AddBox(const Vec3& centre, const Vec3& half_extents);
   void BuildField();
   void BuildBall(const WorldStart& start);
-  void BuildRobot(RobotKind kind, const Pose2& pose, std::uint64_t seed);
+  void BuildRobot(const RobotPlacement& placement, int stream, const std::string& label,
+                  std::uint64_t seed);
   void FreezeHeadSweep(Robot& r);
 
   void PlaceRobot(Robot& robot, const Pose2& pose);
   void DriveRobot(Robot& robot);
   void AfterStepRobot(Robot& robot);
-  void StepHead();
+  void StepHead(Robot& robot);
   void AfterStepBall();
   void Step();
   Eigen::Isometry3d CameraPose(const Robot& robot) const;
@@ -377,8 +412,17 @@ World::Impl::Impl(std::shared_ptr<const WorldSpec> world_spec, const WorldStart&
 
   BuildField();
   BuildBall(start);
-  if (start.humanoid_present) BuildRobot(RobotKind::kHumanoid, start.humanoid_pose, seed);
-  if (start.robosapien_present) BuildRobot(RobotKind::kRoboSapien, start.robosapien_pose, seed);
+  const std::vector<RobotPlacement> placements = WorldRobots(*spec, start);
+  const std::vector<std::string> labels = RobotLabels(placements);
+  int of_kind[2] = {0, 0};
+  for (std::size_t i = 0; i < placements.size(); ++i) {
+    const int kind = static_cast<int>(placements[i].kind);
+    // Noise streams numbered kind + 2 x ordinal: a world of one humanoid and one RoboSapien draws
+    // what it always drew, whichever of them is present.
+    BuildRobot(placements[i], kind + 2 * of_kind[kind]++, labels[i], seed);
+  }
+  stats.robots.resize(robots.size());
+  candidates.resize(static_cast<std::size_t>(kPostCount) + robots.size());
 }
 
 btRigidBody* World::Impl::AddStatic(std::unique_ptr<btCollisionShape> shape, const Vec3& position,
@@ -494,11 +538,15 @@ void World::Impl::BuildBall(const WorldStart& start) {
   ball_last = start.ball_position;
 }
 
-void World::Impl::BuildRobot(RobotKind kind, const Pose2& pose, std::uint64_t seed) {
+void World::Impl::BuildRobot(const RobotPlacement& placement, int stream, const std::string& label,
+                             std::uint64_t seed) {
   auto robot = std::make_unique<Robot>();
   Robot& r = *robot;
+  const RobotKind kind = placement.kind;
   r.kind = kind;
-  r.model = kind == RobotKind::kHumanoid ? &spec->humanoid : &spec->robosapien;
+  r.team = placement.team;
+  r.label = label;
+  r.model = &spec->model(kind);
   const RobotModel& model = *r.model;
   r.tree = std::make_unique<KinematicTree>(model);
   r.joint_positions.assign(model.joints.size(), 0.0);
@@ -553,17 +601,16 @@ void World::Impl::BuildRobot(RobotKind kind, const Pose2& pose, std::uint64_t se
   r.body->setUserIndex(static_cast<int>(ObjectId::kRobot));
   world->addRigidBody(r.body.get(), kGroupRobot, kMaskRobot);
 
-  const int index = static_cast<int>(kind);
-  r.odometry_rng = RandomStream(DeriveSeed(seed, "sim.odometry", index));
-  r.camera_rng = RandomStream(DeriveSeed(seed, "sim.camera", index));
+  r.odometry_rng = RandomStream(DeriveSeed(seed, "sim.odometry", static_cast<std::uint64_t>(stream)));
+  r.camera_rng = RandomStream(DeriveSeed(seed, "sim.camera", static_cast<std::uint64_t>(stream)));
 
   if (kind == RobotKind::kHumanoid) {
-    pan_joint = r.tree->JointIndex("head_pan");
-    tilt_joint = r.tree->JointIndex("head_tilt");
-    HEADSTART_DEMAND(pan_joint >= 0 && tilt_joint >= 0, "head joints checked by LoadRobotModel");
+    r.pan_joint = r.tree->JointIndex("head_pan");
+    r.tilt_joint = r.tree->JointIndex("head_tilt");
+    HEADSTART_DEMAND(r.pan_joint >= 0 && r.tilt_joint >= 0, "head joints checked by LoadRobotModel");
   }
-  robots[index] = std::move(robot);
-  PlaceRobot(r, pose);
+  robots.push_back(std::move(robot));
+  PlaceRobot(r, placement.pose);
   r.ref_x = r.x;
   r.ref_y = r.y;
   r.ref_heading = r.heading;
@@ -657,7 +704,10 @@ void World::Impl::AfterStepRobot(Robot& r) {
   r.turned_rad += std::abs(turn);
   r.walked_m += step;
   const bool tipped = t.getBasis()[2][2] < kTipOverCos;
-  if (tipped && !r.tipped) ++stats.tip_overs;
+  if (tipped && !r.tipped) {
+    ++stats.tip_overs;
+    ++r.tip_overs;
+  }
   r.tipped = tipped;
 }
 
@@ -666,27 +716,25 @@ void World::Impl::AfterStepRobot(Robot& r) {
 // controlled, so this is what the real head does; a motorised btHingeConstraint would let impacts
 // push the joint past its limits (limits are soft in the solver) and would cost a constraint row
 // per joint per iteration on every step.
-void World::Impl::StepHead() {
-  Robot* r = robots[static_cast<int>(RobotKind::kHumanoid)].get();
-  if (!r) return;
-  const RobotModel& model = *r->model;
-  const JointModel& pan = model.joints[pan_joint];
-  const JointModel& tilt = model.joints[tilt_joint];
-  const double old_pan = r->joint_positions[pan_joint], old_tilt = r->joint_positions[tilt_joint];
-  const double new_pan = MoveToward(old_pan, pan_target, pan.max_speed_radps * dt);
-  const double new_tilt = MoveToward(old_tilt, tilt_target, tilt.max_speed_radps * dt);
-  head.pan_rate_radps = (new_pan - old_pan) / dt;
-  head.tilt_rate_radps = (new_tilt - old_tilt) / dt;
+void World::Impl::StepHead(Robot& r) {
+  const RobotModel& model = *r.model;
+  const JointModel& pan = model.joints[r.pan_joint];
+  const JointModel& tilt = model.joints[r.tilt_joint];
+  const double old_pan = r.joint_positions[r.pan_joint], old_tilt = r.joint_positions[r.tilt_joint];
+  const double new_pan = MoveToward(old_pan, r.pan_target, pan.max_speed_radps * dt);
+  const double new_tilt = MoveToward(old_tilt, r.tilt_target, tilt.max_speed_radps * dt);
+  r.head.pan_rate_radps = (new_pan - old_pan) / dt;
+  r.head.tilt_rate_radps = (new_tilt - old_tilt) / dt;
   if (new_pan == old_pan && new_tilt == old_tilt) return;
-  r->joint_positions[pan_joint] = new_pan;
-  r->joint_positions[tilt_joint] = new_tilt;
-  head.pan_rad = new_pan;
-  head.tilt_rad = new_tilt;
-  r->tree->Update(r->joint_positions);
-  for (const int child : r->moving_children) {
-    r->compound->updateChildTransform(child, Bt(r->tree->CollisionInBase(r->child_link[child])), false);
+  r.joint_positions[r.pan_joint] = new_pan;
+  r.joint_positions[r.tilt_joint] = new_tilt;
+  r.head.pan_rad = new_pan;
+  r.head.tilt_rad = new_tilt;
+  r.tree->Update(r.joint_positions);
+  for (const int child : r.moving_children) {
+    r.compound->updateChildTransform(child, Bt(r.tree->CollisionInBase(r.child_link[child])), false);
   }
-  r->compound->recalculateLocalAabb();
+  r.compound->recalculateLocalAabb();
 }
 
 void World::Impl::AfterStepBall() {
@@ -704,28 +752,26 @@ void World::Impl::AfterStepBall() {
 
 void World::Impl::Step() {
   if (stats.diverged) return;
+  for (auto& r : robots) DriveRobot(*r);
   for (auto& r : robots) {
-    if (r) DriveRobot(*r);
+    if (r->has_head()) StepHead(*r);
   }
-  StepHead();
   const btScalar step = btScalar(dt);
   world->stepSimulation(step, 1, step);
   ++step_count;
 
   bool finite = FiniteBody(*ball);
-  for (auto& r : robots) {
-    if (r) finite = finite && FiniteBody(*r->body);
-  }
+  for (auto& r : robots) finite = finite && FiniteBody(*r->body);
   if (!finite) {
     stats.diverged = true;
     return;
   }
-  for (auto& r : robots) {
-    if (r) AfterStepRobot(*r);
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    AfterStepRobot(*robots[i]);
+    stats.robots[i].walked_m = robots[i]->walked_m;
+    stats.robots[i].tip_overs = robots[i]->tip_overs;
   }
   AfterStepBall();
-  if (robots[0]) stats.humanoid_walked_m = robots[0]->walked_m;
-  if (robots[1]) stats.robosapien_walked_m = robots[1]->walked_m;
 }
 
 Eigen::Isometry3d World::Impl::CameraPose(const Robot& r) const {
@@ -739,8 +785,7 @@ CameraFrame World::Impl::Capture(Robot& r) {
   frame.time_s = double(step_count) * dt;
   if (stats.diverged) return frame;
   const CameraModel& camera = r.model->camera;
-  if (r.kind == RobotKind::kHumanoid &&
-      std::hypot(head.pan_rate_radps, head.tilt_rate_radps) > camera.blur_threshold_radps) {
+  if (r.has_head() && std::hypot(r.head.pan_rate_radps, r.head.tilt_rate_radps) > camera.blur_threshold_radps) {
     return frame;  // motion blur: nothing recognisable in this frame
   }
   const FieldSpec& f = spec->field;
@@ -749,28 +794,22 @@ CameraFrame World::Impl::Capture(Robot& r) {
   const Pose2 body{r.x, r.y, WrapAngle(r.heading)};
   const btVector3 from = Bt(Vec3(camera_in_world.translation()));
 
-  struct Candidate {
-    ObjectId id;
-    const btCollisionObject* object;
-    Vec3 point;
-  };
-  std::array<Candidate, kPostCount + 2> candidates;
   int count = 0;
   for (int i = 0; i < kPostCount; ++i) {
     const Vec2 at = f.PostPosition(i);
-    candidates[count++] = {static_cast<ObjectId>(i), posts[i], {at.x(), at.y(), 0.5 * f.goal_height_m}};
+    candidates[static_cast<std::size_t>(count++)] = {static_cast<ObjectId>(i), posts[i], {at.x(), at.y(), 0.5 * f.goal_height_m}};
   }
-  candidates[count++] = {ObjectId::kBall, ball.get(), Eig(ball->getWorldTransform().getOrigin())};
-  const Robot* other = robots[1 - static_cast<int>(r.kind)].get();
-  if (other) {
-    candidates[count++] = {ObjectId::kRobot, other->body.get(),
+  candidates[static_cast<std::size_t>(count++)] = {ObjectId::kBall, ball.get(), Eig(ball->getWorldTransform().getOrigin())};
+  for (const auto& other : robots) {
+    if (other.get() == &r) continue;
+    candidates[static_cast<std::size_t>(count++)] = {ObjectId::kRobot, other->body.get(),
                            Eig(other->body->getWorldTransform().getOrigin())};
   }
 
   frame.detections.reserve(8);
   std::array<bool, kPostCount> post_seen{};
   for (int i = 0; i < count; ++i) {
-    const Candidate& c = candidates[i];
+    const Candidate& c = candidates[static_cast<std::size_t>(i)];
     if (!InFieldOfView(camera, world_in_camera * c.point)) continue;
     RayIgnoringBody ray(from, Bt(c.point), r.body.get());
     world->rayTest(from, Bt(c.point), ray);
@@ -833,14 +872,33 @@ double World::time_s() const { return double(impl_->step_count) * impl_->dt; }
 double World::dt_s() const { return impl_->dt; }
 std::int64_t World::steps() const { return impl_->step_count; }
 
-void World::SetWalk(RobotKind robot, const WalkCommand& command) {
+int World::robot_count() const { return static_cast<int>(impl_->robots.size()); }
+RobotKind World::kind(RobotId robot) const { return impl_->GetRobot(robot).kind; }
+int World::team(RobotId robot) const { return impl_->GetRobot(robot).team; }
+const std::string& World::label(RobotId robot) const { return impl_->GetRobot(robot).label; }
+const RobotModel& World::model(RobotId robot) const { return *impl_->GetRobot(robot).model; }
+
+RobotId World::Find(RobotKind kind, int ordinal) const {
+  for (std::size_t i = 0; i < impl_->robots.size(); ++i) {
+    if (impl_->robots[i]->kind == kind && ordinal-- == 0) return static_cast<RobotId>(i);
+  }
+  return kNoRobot;
+}
+
+RobotId World::Need(RobotKind kind) const {
+  const RobotId id = Find(kind);
+  HEADSTART_DEMAND(id != kNoRobot, RobotName(kind) + " is not in this world");
+  return id;
+}
+
+void World::SetWalk(RobotId robot, const WalkCommand& command) {
   HEADSTART_DEMAND(std::isfinite(command.forward_mps) && std::isfinite(command.left_mps) &&
                        std::isfinite(command.turn_radps),
                    "walk command must be finite");
   Impl::Robot& r = impl_->GetRobot(robot);
   const LocomotionModel& m = r.model->locomotion;
   WalkCommand target;
-  if (robot == RobotKind::kHumanoid) {
+  if (r.kind == RobotKind::kHumanoid) {
     target.forward_mps = Clamp(command.forward_mps, -m.max_backward_mps,
                                std::max(m.slow_speed_mps, m.fast_speed_mps));
     target.left_mps = Clamp(command.left_mps, -m.max_left_mps, m.max_left_mps);
@@ -861,23 +919,25 @@ void World::SetWalk(RobotKind robot, const WalkCommand& command) {
   r.target = target;
 }
 
-void World::SetHeadTarget(double pan_rad, double tilt_rad) {
+void World::SetHeadTarget(RobotId robot, double pan_rad, double tilt_rad) {
   HEADSTART_DEMAND(!std::isnan(pan_rad) && !std::isnan(tilt_rad), "head target must not be NaN");
-  Impl::Robot& r = impl_->GetRobot(RobotKind::kHumanoid);
-  const JointModel& pan = r.model->joints[impl_->pan_joint];
-  const JointModel& tilt = r.model->joints[impl_->tilt_joint];
-  impl_->pan_target = Clamp(pan_rad, pan.lower_rad, pan.upper_rad);
-  impl_->tilt_target = Clamp(tilt_rad, tilt.lower_rad, tilt.upper_rad);
+  Impl::Robot& r = impl_->GetRobot(robot);
+  HEADSTART_DEMAND(r.has_head(), r.label + " has no head");
+  const JointModel& pan = r.model->joints[r.pan_joint];
+  const JointModel& tilt = r.model->joints[r.tilt_joint];
+  r.pan_target = Clamp(pan_rad, pan.lower_rad, pan.upper_rad);
+  r.tilt_target = Clamp(tilt_rad, tilt.lower_rad, tilt.upper_rad);
 }
 
-HeadState World::head() const { return impl_->head; }
+HeadState World::head(RobotId robot) const { return impl_->GetRobot(robot).head; }
+bool World::has_head(RobotId robot) const { return impl_->GetRobot(robot).has_head(); }
 
-Pose2 World::RobotPose(RobotKind robot) const {
+Pose2 World::RobotPose(RobotId robot) const {
   const btTransform& t = impl_->GetRobot(robot).body->getWorldTransform();
   return {t.getOrigin().x(), t.getOrigin().y(), Heading(t)};
 }
 
-Vec3 World::RobotUpAxis(RobotKind robot) const {
+Vec3 World::RobotUpAxis(RobotId robot) const {
   const btMatrix3x3& b = impl_->GetRobot(robot).body->getWorldTransform().getBasis();
   return {b[0][2], b[1][2], b[2][2]};
 }
@@ -887,7 +947,7 @@ Vec2 World::BallPosition() const { return BallPosition3().head<2>(); }
 Vec2 World::BallVelocity() const { return Eig(impl_->ball->getLinearVelocity()).head<2>(); }
 const WorldStats& World::stats() const { return impl_->stats; }
 
-Odometry World::TakeOdometry(RobotKind robot) {
+Odometry World::TakeOdometry(RobotId robot) {
   Impl::Robot& r = impl_->GetRobot(robot);
   const double c = std::cos(r.ref_heading), s = std::sin(r.ref_heading);
   const double dx = r.x - r.ref_x, dy = r.y - r.ref_y;
@@ -911,9 +971,9 @@ Odometry World::TakeOdometry(RobotKind robot) {
   return odo;
 }
 
-CameraFrame World::Capture(RobotKind robot) { return impl_->Capture(impl_->GetRobot(robot)); }
+CameraFrame World::Capture(RobotId robot) { return impl_->Capture(impl_->GetRobot(robot)); }
 
-void World::PlaceRobot(RobotKind robot, const Pose2& pose) {
+void World::PlaceRobot(RobotId robot, const Pose2& pose) {
   impl_->PlaceRobot(impl_->GetRobot(robot), pose);
 }
 
@@ -939,13 +999,11 @@ void World::PlaceBall3(const Vec3& position, const Vec3& velocity) {
   impl_->ball_in_goal = false;
 }
 
-bool World::present(RobotKind robot) const { return impl_->robots[static_cast<int>(robot)] != nullptr; }
-
-Eigen::Isometry3d World::BodyPose3(RobotKind robot) const {
+Eigen::Isometry3d World::BodyPose3(RobotId robot) const {
   return Eig(impl_->GetRobot(robot).body->getWorldTransform());
 }
 
-Eigen::Isometry3d World::CameraPose(RobotKind robot) const {
+Eigen::Isometry3d World::CameraPose(RobotId robot) const {
   return impl_->CameraPose(impl_->GetRobot(robot));
 }
 

@@ -7,6 +7,8 @@
 #include "learn/encoding_text.hpp"
 #include "tasks/dribble_perception.hpp"
 #include "tasks/dribble_skills.hpp"
+#include "tasks/snapshot.hpp"
+#include "tasks/snapshot_fill.hpp"
 
 namespace headstart::tasks {
 
@@ -171,8 +173,6 @@ sim::WorldStart DrawDribbleStart(const FieldSpec& field, const DribbleSpec& spec
   RandomStream rng(DeriveSeed(run_seed, purpose, static_cast<std::uint64_t>(seed_index),
                               static_cast<std::uint64_t>(episode)));
   sim::WorldStart start;
-  start.humanoid_present = spec.robot == sim::RobotKind::kHumanoid;
-  start.robosapien_present = !start.humanoid_present;
   const double half_l = 0.5 * field.length_m, half_w = 0.5 * field.width_m;
   const Vec2 goal = field.GoalCentre(1);
   for (int attempt = 0; attempt < 1000; ++attempt) {
@@ -195,8 +195,7 @@ sim::WorldStart DrawDribbleStart(const FieldSpec& field, const DribbleSpec& spec
     }
     if (!Inside(field, robot.position(), 0.3) || !Inside(field, ball, 0.3)) continue;
     start.ball_position = ball;
-    (start.humanoid_present ? start.humanoid_pose : start.robosapien_pose) = robot;
-    // The absent robot's pose is irrelevant but kept away from everything.
+    start.robots = {{spec.robot, robot, 0}};
     return start;
   }
   HEADSTART_DEMAND(false, "no dribble start found; the field is too small");
@@ -237,100 +236,179 @@ std::int64_t StepsOf(double hz, double physics_hz) {
 
 }  // namespace
 
-EpisodeRecord RunDribbleEpisode(const std::shared_ptr<const sim::WorldSpec>& world_spec,
-                                const DribbleSpec& spec, const DribbleEncoding& encoding,
-                                DribbleAgent& agent, const DribbleEpisodeSeeds& seeds, bool learn) {
-  const FieldSpec& field = world_spec->field;
-  const sim::RobotKind robot = spec.robot;
-  const sim::RobotModel& model = robot == sim::RobotKind::kHumanoid ? world_spec->humanoid : world_spec->robosapien;
+VecX DribbleRaw(const DribbleObservation& o) {
+  VecX raw(4);
+  raw << o.ball_range_m, o.ball_bearing_rad, o.goal_range_m, o.goal_bearing_rad;
+  return raw;
+}
+
+DribbleObservation DribbleObservationFromRaw(const VecX& raw) {
+  HEADSTART_DEMAND(raw.size() == 4, "a dribble observation has 4 raw values");
+  DribbleObservation o;
+  o.ball_range_m = raw[0];
+  o.ball_bearing_rad = raw[1];
+  o.goal_range_m = raw[2];
+  o.goal_bearing_rad = raw[3];
+  return o;
+}
+
+namespace {
+constexpr sim::RobotId kDribbler = 0;  // the spec's extra robots (robots.extra) follow it
+}  // namespace
+
+DribbleEnv::DribbleEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DribbleSpec& spec,
+                       DribbleProtocol protocol)
+    : world_spec_(std::move(world_spec)), spec_(spec), encoding_(spec), protocol_(protocol) {
+  HEADSTART_DEMAND(world_spec_ != nullptr, "dribbling needs a world spec");
+  ValidateDribbleSpec(spec_);
+  env_spec_.action_names = DribbleActionNames(spec_);
+  env_spec_.state_names = encoding_.names();
+  env_spec_.states = encoding_.states();
+  env_spec_.raw_names = {"ball_range_m", "ball_bearing_rad", "goal_range_m", "goal_bearing_rad"};
+  const double physics_hz = world_spec_->physics.physics_hz;
+  frame_steps_ = StepsOf(world_spec_->model(spec_.robot).camera.rate_hz, physics_hz);
+  decision_steps_ = StepsOf(spec_.decision_hz, physics_hz);
+  macro_steps_ = StepsOf(spec_.macro_hz, physics_hz);
+  max_steps_ = static_cast<std::int64_t>(std::ceil(spec_.episode_seconds * physics_hz - 1e-9));
+}
+
+DribbleEnv::~DribbleEnv() = default;
+
+const sim::World& DribbleEnv::world() const {
+  HEADSTART_DEMAND(world_ != nullptr, "dribbling: Reset first");
+  return *world_;
+}
+
+const Observation& DribbleEnv::Observe(int agent) const {
+  HEADSTART_DEMAND(agent == 0, "dribbling controls one robot");
+  return observation_;
+}
+
+void DribbleEnv::Reset(const EpisodeKey& key) {
+  key_ = key;
+  training_ = key.episode < protocol_.training_episodes;
+  // Experts train on their own starts, then are evaluated greedily on the learners' starts.
+  const std::int64_t start_index = training_ ? key.episode : key.episode - protocol_.training_episodes;
+  const std::string purpose = protocol_.expert && training_ ? kDribbleExpertStart : kDribbleLearnerStart;
+  const FieldSpec& field = world_spec_->field;
   const sim::WorldStart start =
-      DrawDribbleStart(field, spec, seeds.run_seed, seeds.seed_index, seeds.episode, seeds.start_purpose);
-  sim::World world(world_spec, start,
-                   DeriveSeed(seeds.run_seed, seeds.start_purpose + "-world", static_cast<std::uint64_t>(seeds.seed_index),
-                              static_cast<std::uint64_t>(seeds.episode)));
-  const bool humanoid = robot == sim::RobotKind::kHumanoid;
-  if (humanoid) world.SetHeadTarget(0.0, spec.humanoid_ball_tilt_rad);
-  DribblePerception perception(
-      spec, field, robot == sim::RobotKind::kHumanoid ? start.humanoid_pose : start.robosapien_pose);
-  RandomStream random(seeds.agent_seed);
+      DrawDribbleStart(field, spec_, key.run_seed, key.seed_index, start_index, purpose);
+  world_ = std::make_unique<sim::World>(world_spec_, start,
+                                        DeriveSeed(key.run_seed, purpose + "-world", static_cast<std::uint64_t>(key.seed_index),
+                                                   static_cast<std::uint64_t>(start_index)));
+  if (spec_.robot == sim::RobotKind::kHumanoid) world_->SetHeadTarget(kDribbler, 0.0, spec_.humanoid_ball_tilt_rad);
+  perception_ = std::make_unique<DribblePerception>(spec_, field, start.robots.front().pose);
+  frames_wanted_ = observer_ != nullptr && observer_->WantsFrames();
+  if (frames_wanted_ && !frame_snapshot_) frame_snapshot_ = std::make_unique<Snapshot>();
+  steps_since_frame_ = 0;
+  decisions_ = 0;
+  return_ = final_reward_ = 0.0;
+  ball_known_ = 0;
+  outcome_ = StepOutcome{};
+  outcome_.rewards.assign(1, 0.0);
+  Sense();
+  Refresh();
+  distance_ = (world_->BallPosition() - field.GoalCentre(1)).norm();
+}
 
-  const double physics_hz = world_spec->physics.physics_hz;
-  const std::int64_t frame_steps = StepsOf(model.camera.rate_hz, physics_hz);
-  const std::int64_t decision_steps = StepsOf(spec.decision_hz, physics_hz);
-  const std::int64_t macro_steps = StepsOf(spec.macro_hz, physics_hz);
-  const auto max_steps = static_cast<std::int64_t>(std::ceil(spec.episode_seconds * physics_hz - 1e-9));
-  const Vec2 goal = field.GoalCentre(1);
-
-  std::int64_t steps_since_frame = 0;
-  const auto sense = [&] {
-    const Odometry odometry = world.TakeOdometry(robot);
-    perception.Update(odometry, static_cast<double>(steps_since_frame) * world.dt_s(), world.Capture(robot));
-    steps_since_frame = 0;
-  };
-  const auto ended = [&] {
-    const sim::WorldStats& s = world.stats();
-    return s.goals_b > 0 || s.goals_a > 0 || s.ball_out || s.diverged;
-  };
-
-  sense();
-  DribbleObservation observation = perception.Observe(world.time_s());
-  int state = encoding.Encode(observation);
-  double distance = (world.BallPosition() - goal).norm();
-  EpisodeRecord record;
-  record.episode = seeds.episode;
-  record.phase = learn ? "train" : "test";
-  double expert_weight = 0.0;
-  int ball_known = 0;
-  bool terminal = false;
-  agent.BeginEpisode();
-  while (!terminal && world.steps() < max_steps) {
-    ball_known += observation.ball_known() ? 1 : 0;
-    const int action = agent.Act(state, observation, random);
-    expert_weight += agent.LastExpertWeight();
-    const bool macro = spec.action_set == DribbleActionSet::kMacro;
-    if (humanoid) {
-      world.SetHeadTarget(0.0, record.decisions % 2 == 0 ? spec.humanoid_ball_tilt_rad : spec.humanoid_goal_tilt_rad);
-    }
-    for (std::int64_t k = 0; k < decision_steps && world.steps() < max_steps; ++k) {
-      if (k % macro_steps == 0) {
-        const Primitive p = macro ? MacroStep(static_cast<Macro>(action), perception.Observe(world.time_s()))
-                                  : static_cast<Primitive>(action);
-        world.SetWalk(robot, PrimitiveCommand(model, p));
-      }
-      world.Step();
-      ++steps_since_frame;
-      if (ended()) break;
-      if (steps_since_frame >= frame_steps) sense();
-    }
-    const sim::WorldStats& s = world.stats();
-    terminal = ended();
-    observation = perception.Observe(world.time_s());
-    const int next_state = encoding.Encode(observation);
-    double reward = 0.0;
-    if (s.goals_b > 0) reward = spec.goal_reward;
-    else if (terminal) reward = spec.out_reward;
-    // Potential-based shaping, Phi = -w d and Phi(terminal) = 0: it leaves the optimal policy as is.
-    const double next_distance = (world.BallPosition() - goal).norm();
-    reward += spec.shaping_weight * (distance - (terminal ? 0.0 : spec.gamma * next_distance));
-    distance = next_distance;
-    if (learn) agent.Learn({state, action, reward, next_state, terminal});
-    state = next_state;
-    record.return_value += reward;
-    record.final_reward = reward;
-    ++record.decisions;
+void DribbleEnv::Sense() {
+  const Odometry odometry = world_->TakeOdometry(kDribbler);
+  frame_ = world_->Capture(kDribbler);
+  perception_->Update(odometry, static_cast<double>(steps_since_frame_) * world_->dt_s(), frame_);
+  steps_since_frame_ = 0;
+  if (frames_wanted_) {
+    Snapshot& snapshot = *frame_snapshot_;
+    snapshot.key = key_;
+    snapshot.decision = decisions_;
+    snapshot.decision_point = false;
+    FillSnapshot(snapshot);
+    observer_->OnSnapshot(snapshot);
   }
+}
+
+bool DribbleEnv::Ended() const {
+  const sim::WorldStats& s = world_->stats();
+  return s.goals_b > 0 || s.goals_a > 0 || s.ball_out || s.diverged;
+}
+
+void DribbleEnv::Refresh() {
+  belief_ = perception_->Observe(world_->time_s());
+  observation_.robot = kDribbler;
+  observation_.state_index = encoding_.Encode(belief_);
+  observation_.raw = DribbleRaw(belief_);
+  outcome_.terminal = Ended();
+  outcome_.truncated = !outcome_.terminal && world_->steps() >= max_steps_;
+}
+
+const StepOutcome& DribbleEnv::Step(std::span<const Action> actions) {
+  HEADSTART_DEMAND(actions.size() == 1, "dribbling takes one action");
+  HEADSTART_DEMAND(!done(), "dribbling: the episode is over");
+  const int action = actions[0].index;
+  HEADSTART_DEMAND(action >= 0 && action < static_cast<int>(env_spec_.action_names.size()),
+                   "dribble action out of range");
+  sim::World& world = *world_;
+  const sim::RobotModel& model = world_spec_->model(spec_.robot);
+  ball_known_ += belief_.ball_known() ? 1 : 0;
+  const bool macro = spec_.action_set == DribbleActionSet::kMacro;
+  if (spec_.robot == sim::RobotKind::kHumanoid) {
+    world.SetHeadTarget(kDribbler, 0.0,
+                        decisions_ % 2 == 0 ? spec_.humanoid_ball_tilt_rad : spec_.humanoid_goal_tilt_rad);
+  }
+  for (std::int64_t k = 0; k < decision_steps_ && world.steps() < max_steps_; ++k) {
+    if (k % macro_steps_ == 0) {
+      const Primitive p = macro ? MacroStep(static_cast<Macro>(action), perception_->Observe(world.time_s()))
+                                : static_cast<Primitive>(action);
+      world.SetWalk(kDribbler, PrimitiveCommand(model, p));
+    }
+    world.Step();
+    ++steps_since_frame_;
+    if (Ended()) break;
+    if (steps_since_frame_ >= frame_steps_) Sense();
+  }
+  Refresh();
+  const bool terminal = outcome_.terminal;
   const sim::WorldStats& s = world.stats();
-  const double decisions = static_cast<double>(std::max<std::int64_t>(1, record.decisions));
+  double reward = 0.0;
+  if (s.goals_b > 0) reward = spec_.goal_reward;
+  else if (terminal) reward = spec_.out_reward;
+  // Potential-based shaping, Phi = -w d and Phi(terminal) = 0: it leaves the optimal policy as is.
+  const double next_distance = (world.BallPosition() - world_spec_->field.GoalCentre(1)).norm();
+  reward += spec_.shaping_weight * (distance_ - (terminal ? 0.0 : spec_.gamma * next_distance));
+  distance_ = next_distance;
+  outcome_.rewards[0] = reward;
+  return_ += reward;
+  final_reward_ = reward;
+  ++decisions_;
+  return outcome_;
+}
+
+void DribbleEnv::FillSnapshot(Snapshot& snapshot) const {
+  FillWorldSnapshot(*world_, snapshot);
+  RobotSnapshot& robot = snapshot.robots[kDribbler];
+  robot.detections = frame_.detections;
+  if (const perception::PoseFilter* filter = perception_->pose_filter()) FillPoseBelief(*filter, robot);
+  if (const perception::GridLocaliser* grid = perception_->grid()) FillGridBelief(*grid, robot);
+}
+
+EpisodeRecord DribbleEnv::Finish(const Columns& agent_columns) {
+  const sim::WorldStats& s = world_->stats();
+  EpisodeRecord record;
+  record.episode = key_.episode;
+  record.phase = training_ ? "train" : "test";
+  record.decisions = decisions_;
+  record.return_value = return_;
+  record.final_reward = final_reward_;
+  const double decisions = static_cast<double>(std::max<std::int64_t>(1, decisions_));
   record.mean_reward = record.return_value / decisions;
   record.goals = s.goals_b > 0 ? 1 : 0;
-  record.sim_seconds = world.time_s();
+  record.sim_seconds = world_->time_s();
   record.Measure("ball_out_count", s.ball_out ? 1.0 : 0.0);
   record.Measure("own_goal_count", s.goals_a > 0 ? 1.0 : 0.0);
-  record.Measure("timeout_count", terminal ? 0.0 : 1.0);
+  record.Measure("timeout_count", outcome_.terminal ? 0.0 : 1.0);
   record.Measure("diverged_count", s.diverged ? 1.0 : 0.0);
-  record.Measure("final_ball_goal_m", distance);
-  record.Measure("ball_known_fraction", ball_known / decisions);
-  record.Measure("expert_weight_mean", expert_weight / decisions);
+  record.Measure("final_ball_goal_m", distance_);
+  record.Measure("ball_known_fraction", ball_known_ / decisions);
+  for (const auto& [name, value] : agent_columns) record.Measure(name, value);
   return record;
 }
 

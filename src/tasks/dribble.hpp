@@ -1,7 +1,8 @@
 #pragma once
 // The dribble MDP of the imitative-RL method (methods.md, method 2): one robot (the RoboSapien or
 // the humanoid) dribbles the ball into the empty goal B (x > 0).
-//   Inputs: a shared WorldSpec, a DribbleSpec, a DribbleAgent that picks actions and learns.
+//   Inputs: a shared WorldSpec, a DribbleSpec; agents (agents/dribble_agents.hpp) drive it
+//           through the Env interface (tasks/env.hpp).
 //   State: bins of ball bearing, ball distance, goal bearing (and optionally goal distance), from
 //          the robot's vision (ego-centric memory, with not-seen bins) or its localisation estimate.
 //   Actions: primitives (walk_slow, walk_fast, turn_left, turn_right, stop; the humanoid may add
@@ -21,6 +22,7 @@
 #include "core/random.hpp"
 #include "learn/state_encoding.hpp"
 #include "sim/world.hpp"
+#include "tasks/env.hpp"
 #include "tasks/episode.hpp"
 
 namespace headstart::tasks {
@@ -127,33 +129,74 @@ struct DribbleTransition {
   bool terminal = false;  // a goal or the ball out; a time-limit truncation is not terminal
 };
 
-/// What drives the robot: picks an action index for a state (the observation is there for
-/// hand-coded behaviours) and learns from transitions.
-class DribbleAgent {
+/// The raw observation an Env hands to dribble agents (Observation::raw) and back.
+VecX DribbleRaw(const DribbleObservation& observation);  // ball range, ball bearing, goal range, goal bearing
+DribbleObservation DribbleObservationFromRaw(const VecX& raw);
+
+/// Which starts a job's episodes use: a learner (and an expert's evaluation) uses the learners'
+/// starts; an expert trains on starts of its own first.
+struct DribbleProtocol {
+  std::int64_t training_episodes = 0;  // episodes [0, training) train, the rest are tests
+  bool expert = false;                 // training episodes use kDribbleExpertStart starts
+};
+inline constexpr const char* kDribbleLearnerStart = "dribble-start";        // learners, expert tests
+inline constexpr const char* kDribbleExpertStart = "dribble-expert-start";  // experts' training
+
+class DribblePerception;
+
+/// The dribble task as an Env with one controlled robot (id 0; the spec's extra robots stand on
+/// the field). Reset(key): episode e < training_episodes trains on start e (of the expert's starts
+/// for an expert), a later one tests on the learners' start e - training_episodes; the world's
+/// noise comes from the start's purpose + "-world". Observations: state_index is the encoded state,
+/// raw is DribbleRaw. Step(one action): the primitive or macro-action for one decision period.
+/// Rewards and termination as described at the top of this file. The record's goals is 1 for a
+/// goal in goal B; measurements: ball_out_count, own_goal_count, timeout_count, diverged_count,
+/// final_ball_goal_m, ball_known_fraction, then the agent's columns (expert_weight_mean).
+class DribbleEnv final : public Env {
  public:
-  virtual ~DribbleAgent() = default;
-  /// Called before the first decision of every episode (hand-coded behaviours reset their mode).
-  virtual void BeginEpisode() {}
-  virtual int Act(int state, const DribbleObservation& observation, RandomStream& random) = 0;
-  virtual void Learn(const DribbleTransition& transition) = 0;
-  /// 1 - lambda of the last decision for imitative agents, 0 for the others.
-  virtual double LastExpertWeight() const { return 0.0; }
-};
+  DribbleEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DribbleSpec& spec, DribbleProtocol protocol);
+  ~DribbleEnv() override;
 
-/// Seeds and start stream of one episode.
-struct DribbleEpisodeSeeds {
-  std::uint64_t run_seed = 1;
-  std::int64_t seed_index = 0;
-  std::int64_t episode = 0;        // start index and world-noise index
-  std::string start_purpose = "dribble-start";
-  std::uint64_t agent_seed = 0;    // the agent's exploration stream for this episode
-};
+  const EnvSpec& spec() const override { return env_spec_; }
+  void Reset(const EpisodeKey& key) override;
+  int controlled() const override { return 1; }
+  const Observation& Observe(int agent) const override;
+  const StepOutcome& Step(std::span<const Action> actions) override;
+  const StepOutcome& outcome() const override { return outcome_; }
+  EpisodeRecord Finish(const Columns& agent_columns) override;
+  const sim::World& world() const override;
+  void FillSnapshot(Snapshot& snapshot) const override;
 
-/// Runs one episode in a fresh world; the agent learns when `learn` is true. The record's goals is
-/// 1 for a goal in goal B; measurements: ball_out_count, own_goal_count, timeout_count,
-/// final_ball_goal_m, ball_known_fraction, expert_weight_mean, diverged_count.
-EpisodeRecord RunDribbleEpisode(const std::shared_ptr<const sim::WorldSpec>& world_spec,
-                                const DribbleSpec& spec, const DribbleEncoding& encoding,
-                                DribbleAgent& agent, const DribbleEpisodeSeeds& seeds, bool learn);
+  const DribbleEncoding& encoding() const { return encoding_; }
+  /// Training episode of the current episode (false: a greedy test).
+  bool training() const { return training_; }
+
+ private:
+  void Sense();
+  bool Ended() const;
+  void Refresh();
+
+  std::shared_ptr<const sim::WorldSpec> world_spec_;
+  DribbleSpec spec_;
+  DribbleEncoding encoding_;
+  DribbleProtocol protocol_;
+  EnvSpec env_spec_;
+  EpisodeKey key_;
+  bool training_ = true;
+  std::unique_ptr<sim::World> world_;
+  std::unique_ptr<DribblePerception> perception_;
+  Observation observation_;
+  DribbleObservation belief_;
+  StepOutcome outcome_;
+  CameraFrame frame_;
+  std::int64_t frame_steps_ = 1, decision_steps_ = 1, macro_steps_ = 1, max_steps_ = 1;
+  std::int64_t steps_since_frame_ = 0;
+  std::int64_t decisions_ = 0;
+  double distance_ = 0.0;  // ball to goal B, for the shaping
+  double return_ = 0.0, final_reward_ = 0.0;
+  int ball_known_ = 0;
+  bool frames_wanted_ = false;
+  std::unique_ptr<Snapshot> frame_snapshot_;
+};
 
 }  // namespace headstart::tasks

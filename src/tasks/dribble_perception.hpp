@@ -25,6 +25,10 @@ class DribblePerception {
   /// Odometry since the previous update (over dt_s), then the frame taken at time_s.
   void Update(const Odometry& odometry, double dt_s, const CameraFrame& frame);
   DribbleObservation Observe(double time_s) const;
+  /// The localisation belief behind the observation (for recorders): one of them, or neither
+  /// for vision without localisation.
+  const perception::GridLocaliser* grid() const { return grid_ ? &*grid_ : nullptr; }
+  const perception::PoseFilter* pose_filter() const { return filter_ ? &*filter_ : nullptr; }
 
  private:
   struct Memory {

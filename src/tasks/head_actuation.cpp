@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "tasks/snapshot.hpp"
+#include "tasks/snapshot_fill.hpp"
 #include "core/random.hpp"
 #include "perception/landmarks.hpp"
 #include "tasks/scripted_play.hpp"
@@ -192,12 +194,14 @@ constexpr double kMinRotationRad = 1.0e-3;   // c below this counts as "no rotat
 constexpr double kKickRange = 0.3;           // soccer play: the robot kicks when this close, m
 constexpr double kKickSpeed = 0.8;           // m/s, the ball rolls 1-2 m
 
+// The humanoid is robot 0, the opponent (when present) robot 1.
+constexpr sim::RobotId kMe = 0;
+constexpr sim::RobotId kOpponent = 1;
+
 sim::WorldStart MakeWorldStart(const HeadEpisodeStart& start, bool opponent) {
   sim::WorldStart w;
-  w.humanoid_present = true;
-  w.humanoid_pose = start.robot;
-  w.robosapien_present = opponent;
-  w.robosapien_pose = start.opponent;
+  w.robots = {{sim::RobotKind::kHumanoid, start.robot, 0}};
+  if (opponent) w.robots.push_back({sim::RobotKind::kRoboSapien, start.opponent, 1});
   w.ball_position = start.ball;
   return w;
 }
@@ -219,7 +223,7 @@ HeadEpisode::HeadEpisode(std::shared_ptr<const sim::WorldSpec> world, const Head
   const double rate = spec_->humanoid.camera.rate_hz > 0 ? spec_->humanoid.camera.rate_hz : 30.0;
   steps_per_frame_ = std::max(1, static_cast<int>(std::lround(1.0 / (rate * dt))));
   frame_seconds_ = steps_per_frame_ * dt;
-  camera_height_m_ = world_->CameraPose(sim::RobotKind::kHumanoid).translation().z();
+  camera_height_m_ = world_->CameraPose(kMe).translation().z();
   last_seen_s_.fill(-kNeverSeenSeconds);
   if (start.start_lost) {
     pose_filter_.ResetWide();  // kidnapped or carried: the robot does not know where it is
@@ -268,7 +272,7 @@ HeadEpisode::LookTarget HeadEpisode::Predict(int object) const {
 }
 
 void HeadEpisode::Frame() {
-  const sim::RobotKind me = sim::RobotKind::kHumanoid;
+  const sim::RobotId me = kMe;
   if (phase_ == HeadPhase::kSoccer || params_.opponent_present) {
     // The rest of the robot's behaviour (ground truth, it is not what we measure): walk at the
     // ball and kick it to a random point when close, so the robot's position changes often.
@@ -284,8 +288,7 @@ void HeadEpisode::Frame() {
       world_->SetWalk(me, WalkToward(spec_->humanoid, pose, world_->BallPosition()));
     }
     if (params_.opponent_present) {
-      world_->SetWalk(sim::RobotKind::kRoboSapien,
-                      WalkToward(spec_->robosapien, world_->RobotPose(sim::RobotKind::kRoboSapien), ball));
+      world_->SetWalk(kOpponent, WalkToward(spec_->robosapien, world_->RobotPose(kOpponent), ball));
     }
   }
   for (int i = 0; i < steps_per_frame_; ++i) world_->Step();
@@ -311,6 +314,7 @@ void HeadEpisode::Frame() {
       last_seen_s_[kPostCount] = now;
     }
   }
+  if (frame_hook_) frame_hook_();
 }
 
 bool HeadEpisode::FrameSees(int object) const {
@@ -323,7 +327,7 @@ bool HeadEpisode::FrameSees(int object) const {
 double HeadEpisode::HeadRotationTo(int object) const {
   const LookTarget target = Predict(object);
   if (!target.known) return params_.pan_limit_rad;  // a whole scan's worth of turning
-  const sim::HeadState head = world_->head();
+  const sim::HeadState head = world_->head(kMe);
   return std::hypot(target.pan - head.pan_rad, target.tilt - head.tilt_rad);
 }
 
@@ -371,14 +375,14 @@ double HeadEpisode::Act(int action) {
     high = std::min(limit, target.pan + sweep);
   }
   const double tilt = target.tilt;
-  const sim::HeadState head0 = world_->head();
+  const sim::HeadState head0 = world_->head(kMe);
   // Start at the end nearer to the head, sweep to the other end and back.
   double pan_command = std::abs(head0.pan_rad - low) <= std::abs(head0.pan_rad - high) ? low : high;
   double direction = pan_command == low ? 1.0 : -1.0;
   bool seen = false;
 
   // Travel: the servos turn at their full speed (the camera is blurred above its threshold).
-  world_->SetHeadTarget(pan_command, tilt);
+  world_->SetHeadTarget(kMe, pan_command, tilt);
   const double travel_limit = 2.0;  // s; a +-135 deg turn takes about 1 s at 5 rad/s
   for (double t = 0.0; t < travel_limit && !stats_.diverged; t += frame_seconds_) {
     Frame();
@@ -386,7 +390,7 @@ double HeadEpisode::Act(int action) {
       seen = true;
       break;
     }
-    const sim::HeadState h = world_->head();
+    const sim::HeadState h = world_->head(kMe);
     if (std::abs(h.pan_rad - pan_command) < 1e-3 && std::abs(h.tilt_rad - tilt) < 1e-3) break;
   }
   // Scan: fixate or sweep until the object is seen or the scan time is over.
@@ -401,7 +405,7 @@ double HeadEpisode::Act(int action) {
         pan_command = low;
         direction = 1.0;
       }
-      world_->SetHeadTarget(pan_command, tilt);
+      world_->SetHeadTarget(kMe, pan_command, tilt);
     }
     Frame();
     seen = FrameSees(action);
@@ -413,7 +417,7 @@ double HeadEpisode::Act(int action) {
   // Ground-truth errors after the action, for the episodes table.
   ++decisions_;
   const perception::PoseEstimate pose = pose_filter_.Estimate();
-  const Pose2 truth = world_->RobotPose(sim::RobotKind::kHumanoid);
+  const Pose2 truth = world_->RobotPose(kMe);
   const double n = static_cast<double>(decisions_);
   stats_.pose_error_m += ((pose.mean.position() - truth.position()).norm() - stats_.pose_error_m) / n;
   stats_.heading_error_rad += (std::abs(AngleDifference(pose.mean.phi, truth.phi)) - stats_.heading_error_rad) / n;
@@ -421,10 +425,145 @@ double HeadEpisode::Act(int action) {
   const perception::PoseFilterCounters pc = pose_filter_.counters();
   stats_.filter_resets = pc.lost_resets + pc.ukf.resets + ball_filter_.counters().ukf.resets;
   stats_.handoffs = pc.handoffs;
-  stats_.walked_m = world_->stats().humanoid_walked_m;
+  stats_.walked_m = world_->stats().robots[kMe].walked_m;
   stats_.sim_seconds = world_->time_s();
   stats_.physics_steps = world_->steps();
   return reward();
+}
+
+}  // namespace headstart::tasks
+
+namespace headstart::tasks {
+
+// ---------------------------------------------------------------------------------------------
+
+HeadEnv::HeadEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const HeadTaskParams& params,
+                 const HeadSchedule& schedule)
+    : world_spec_(std::move(world_spec)), params_(params), schedule_(schedule) {
+  HEADSTART_DEMAND(world_spec_ != nullptr, "the head task needs a world spec");
+  ValidateHeadTaskParams(params_);
+  env_spec_.action_names = HeadActionNames();
+  env_spec_.state_names = HeadStateNames();
+  env_spec_.raw_names = HeadStateNames();
+}
+
+HeadEnv::~HeadEnv() = default;
+
+void HeadEnv::Reset(const EpisodeKey& key) {
+  key_ = key;
+  const HeadSchedule& s = schedule_;
+  const FieldSpec& field = world_spec_->field;
+  test_index_ = -1;
+  if (key.episode < s.soccer_episodes) {
+    start_ = DrawHeadStart(field, HeadPhase::kSoccer, key.run_seed, key.seed_index, key.episode);
+    budget_ = s.soccer_decisions;
+  } else if (key.episode < s.training_episodes()) {
+    start_ = DrawHeadStart(field, HeadPhase::kFixed, key.run_seed, key.seed_index, key.episode);
+    budget_ = s.fixed_decisions;
+  } else {
+    test_index_ = key.episode - s.training_episodes();
+    HEADSTART_DEMAND(test_index_ < s.test_positions, "head episode beyond the schedule");
+    if (positions_index_ != key.seed_index || positions_seed_ != key.run_seed || positions_.empty()) {
+      positions_ = KidnappedPositions(field, key.run_seed, key.seed_index, static_cast<int>(s.test_positions));
+      positions_seed_ = key.run_seed;
+      positions_index_ = key.seed_index;
+    }
+    start_ = positions_[static_cast<std::size_t>(test_index_)];
+    budget_ = s.test_decisions;
+  }
+  // World noise from (run seed, seed index, episode): paired agents of a seed share it.
+  episode_ = std::make_unique<HeadEpisode>(world_spec_, params_, start_,
+                                           DeriveSeed(key.run_seed, "head-world", static_cast<std::uint64_t>(key.seed_index),
+                                                      static_cast<std::uint64_t>(key.episode)));
+  if (observer_ != nullptr && observer_->WantsFrames()) {
+    if (!frame_snapshot_) frame_snapshot_ = std::make_unique<Snapshot>();
+    episode_->SetFrameHook([this] {
+      Snapshot& snapshot = *frame_snapshot_;
+      snapshot.key = key_;
+      snapshot.decision = static_cast<std::int64_t>(rewards_.size());
+      snapshot.decision_point = false;
+      FillSnapshot(snapshot);
+      observer_->OnSnapshot(snapshot);
+    });
+  }
+  rewards_.clear();
+  allowed_sum_ = 0;
+  outcome_ = StepOutcome{};
+  outcome_.rewards.assign(1, 0.0);
+  Refresh();
+}
+
+const Observation& HeadEnv::Observe(int agent) const {
+  HEADSTART_DEMAND(agent == 0, "the head task controls one robot");
+  return observation_;
+}
+
+void HeadEnv::Refresh() {
+  observation_.robot = 0;
+  observation_.state = episode_->state();
+  const auto& raw = episode_->raw_state();
+  observation_.raw = Eigen::Map<const VecX>(raw.data(), static_cast<Eigen::Index>(raw.size()));
+  observation_.allowed = episode_->allowed();
+  outcome_.terminal = episode_->stats().diverged;
+  outcome_.truncated = !outcome_.terminal && static_cast<std::int64_t>(rewards_.size()) >= budget_;
+}
+
+const StepOutcome& HeadEnv::Step(std::span<const Action> actions) {
+  HEADSTART_DEMAND(actions.size() == 1, "the head task takes one action");
+  HEADSTART_DEMAND(!done(), "head task: the episode is over");
+  allowed_sum_ += learn::CountAllowed(episode_->allowed());
+  const double reward = episode_->Act(actions[0].index);
+  rewards_.push_back(reward);
+  outcome_.rewards[0] = reward;
+  Refresh();
+  return outcome_;
+}
+
+void HeadEnv::FillSnapshot(Snapshot& snapshot) const {
+  FillWorldSnapshot(episode_->world(), snapshot);
+  RobotSnapshot& robot = snapshot.robots[0];
+  robot.detections = episode_->last_frame().detections;
+  FillPoseBelief(episode_->pose_filter(), robot);
+  FillBallBelief(episode_->ball_filter(), robot);
+}
+
+EpisodeRecord HeadEnv::Finish(const Columns& agent_columns) {
+  EpisodeRecord record;
+  record.episode = key_.episode;
+  record.phase = test_index_ < 0 ? "train" : "test";
+  for (const double reward : rewards_) {
+    record.return_value += reward;
+    record.final_reward = reward;
+    ++record.decisions;
+  }
+  const HeadEpisodeStats& st = episode_->stats();
+  const HeadEpisodeStart& start = start_;
+  record.mean_reward = record.decisions ? record.return_value / static_cast<double>(record.decisions) : 0.0;
+  record.sim_seconds = st.sim_seconds;
+  record.Measure("soccer_play_count", start.phase == HeadPhase::kSoccer ? 1.0 : 0.0);
+  record.Measure("start_x_m", start.robot.x);
+  record.Measure("start_y_m", start.robot.y);
+  record.Measure("start_phi_rad", start.robot.phi);
+  record.Measure("ball_start_x_m", start.ball.x());
+  record.Measure("ball_start_y_m", start.ball.y());
+  record.Measure("pose_error_m", st.pose_error_m);
+  record.Measure("heading_error_rad", st.heading_error_rad);
+  record.Measure("ball_error_m", st.ball_error_m);
+  record.Measure("filter_resets_count", st.filter_resets);
+  record.Measure("relocalisations_count", st.handoffs);
+  for (int a = 0; a < kHeadActions; ++a) {
+    record.Measure("chose_" + HeadActionNames()[static_cast<std::size_t>(a)] + "_count",
+                   st.chosen[static_cast<std::size_t>(a)]);
+  }
+  record.Measure("seen_target_count", st.seen_target);
+  record.Measure("full_scans_count", st.full_scans);
+  record.Measure("mean_allowed_count",
+                 record.decisions ? allowed_sum_ / static_cast<double>(record.decisions) : 0.0);
+  for (const auto& [name, value] : agent_columns) record.Measure(name, value);
+  record.Measure("walked_m", st.walked_m);
+  record.Measure("physics_steps_count", static_cast<double>(st.physics_steps));
+  record.Measure("diverged_count", st.diverged ? 1.0 : 0.0);
+  return record;
 }
 
 }  // namespace headstart::tasks

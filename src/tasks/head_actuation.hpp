@@ -1,5 +1,6 @@
 #pragma once
-// The head-actuation MDP (methods.md, method 1) on the humanoid world. An action is an object to
+// The head-actuation MDP (methods.md, method 1) on the humanoid world, and HeadEnv, the task
+// behind the step interface (tasks/env.hpp). An action is an object to
 // look at (posts 1..4, the ball); taking it turns the head to where the filters predict the object
 // and scans that region for a fixed time or until the object is seen. The state is 10-D, squashed
 // into [0, tau]; the reward is eq. 2 of the filter variances after the action.
@@ -10,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,6 +25,8 @@
 #include "perception/localisation_reward.hpp"
 #include "perception/pose_filter.hpp"
 #include "sim/world.hpp"
+#include "tasks/env.hpp"
+#include "tasks/episode.hpp"
 
 namespace headstart::tasks {
 
@@ -140,6 +144,9 @@ class HeadEpisode {
   const perception::PoseFilter& pose_filter() const { return pose_filter_; }
   const perception::BallFilter& ball_filter() const { return ball_filter_; }
   const sim::World& world() const { return *world_; }
+  const CameraFrame& last_frame() const { return last_frame_; }
+  /// Called after every camera frame (recorders); empty: nothing is called.
+  void SetFrameHook(std::function<void()> hook) { frame_hook_ = std::move(hook); }
 
  private:
   struct LookTarget {
@@ -173,6 +180,72 @@ class HeadEpisode {
   learn::ActionMask allowed_;
   HeadEpisodeStats stats_;
   int decisions_ = 0;
+  std::function<void()> frame_hook_;
+};
+
+/// The method's training and test protocol: soccer-play episodes, then fixed-position episodes,
+/// then the kidnapped-robot test positions (config head.*).
+struct HeadSchedule {
+  std::int64_t soccer_episodes = 5, soccer_decisions = 50;
+  std::int64_t fixed_episodes = 25, fixed_decisions = 10;
+  std::int64_t test_positions = 15, test_decisions = 20;
+  std::int64_t total() const { return soccer_episodes + fixed_episodes + test_positions; }
+  std::int64_t training_episodes() const { return soccer_episodes + fixed_episodes; }
+  bool training(std::int64_t episode) const { return episode < training_episodes(); }
+  std::int64_t training_decisions() const {
+    return soccer_episodes * soccer_decisions + fixed_episodes * fixed_decisions;
+  }
+};
+
+/// The head task as an Env with one controlled robot (the humanoid, id 0; the opponent, when
+/// present, is id 1, then the spec's extra robots). Reset(key) picks the phase from the schedule:
+/// soccer and fixed starts drawn from the key, or kidnapped test position episode - training;
+/// the world's noise from (run seed, "head-world", seed index, episode). Observations: state is
+/// the squashed 10-D state, raw its raw values, allowed Lambda(s). Step(one action): look at an
+/// object (HeadEpisode::Act); the reward is eq. 2 after it. Terminal when the physics diverges,
+/// truncated after the phase's decisions.
+class HeadEnv final : public Env {
+ public:
+  HeadEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const HeadTaskParams& params,
+          const HeadSchedule& schedule);
+  ~HeadEnv() override;
+
+  const EnvSpec& spec() const override { return env_spec_; }
+  void Reset(const EpisodeKey& key) override;
+  int controlled() const override { return 1; }
+  const Observation& Observe(int agent) const override;
+  const StepOutcome& Step(std::span<const Action> actions) override;
+  const StepOutcome& outcome() const override { return outcome_; }
+  /// Agent columns (mean_novelty, mean_motivation) go after mean_allowed_count.
+  EpisodeRecord Finish(const Columns& agent_columns) override;
+  const sim::World& world() const override { return episode_->world(); }
+  void FillSnapshot(Snapshot& snapshot) const override;
+
+  /// The rewards of the current episode's decisions, in order (the Fig. 2 curves).
+  const std::vector<double>& decision_rewards() const { return rewards_; }
+  /// The test position of the current episode, -1 in training.
+  std::int64_t test_index() const { return test_index_; }
+
+ private:
+  void Refresh();
+
+  std::shared_ptr<const sim::WorldSpec> world_spec_;
+  HeadTaskParams params_;
+  HeadSchedule schedule_;
+  EnvSpec env_spec_;
+  EpisodeKey key_;
+  std::uint64_t positions_seed_ = 0;
+  std::int64_t positions_index_ = -1;
+  std::vector<HeadEpisodeStart> positions_;  // the kidnapped test of (run seed, seed index)
+  HeadEpisodeStart start_;
+  std::int64_t test_index_ = -1;
+  std::int64_t budget_ = 0;
+  std::unique_ptr<HeadEpisode> episode_;
+  Observation observation_;
+  StepOutcome outcome_;
+  std::vector<double> rewards_;
+  int allowed_sum_ = 0;
+  std::unique_ptr<Snapshot> frame_snapshot_;
 };
 
 }  // namespace headstart::tasks

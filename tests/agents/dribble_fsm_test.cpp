@@ -9,6 +9,7 @@
 
 #include "agents/dribble_agents.hpp"
 #include "core/random.hpp"
+#include "tasks/episode_loop.hpp"
 #include "sim/world.hpp"
 
 namespace headstart::agents {
@@ -32,12 +33,11 @@ Outcome RunFsm(tasks::DribbleSpec spec, int episodes, std::uint64_t seed, FsmExp
   FsmExpert& agent = keep ? *keep : fsm;
   agent.SetGreedy(keep == nullptr);
   Outcome out;
+  // Learning runs train on the learners' starts, greedy runs test on them.
+  tasks::DribbleEnv env(Spec(), spec, {keep != nullptr ? episodes : 0, false});
   for (int e = 0; e < episodes; ++e) {
-    tasks::DribbleEpisodeSeeds seeds;
-    seeds.run_seed = seed;
-    seeds.episode = e;
-    seeds.agent_seed = DeriveSeed(seed, "fsm-test", 0, static_cast<std::uint64_t>(e));
-    const tasks::EpisodeRecord r = tasks::RunDribbleEpisode(Spec(), spec, encoding, agent, seeds, keep != nullptr);
+    tasks::AgentSlot slot{&agent, RandomStream(DeriveSeed(seed, "fsm-test", 0, static_cast<std::uint64_t>(e)))};
+    const tasks::EpisodeRecord r = tasks::RunEpisode(env, {seed, 0, e}, {&slot, 1}, keep != nullptr);
     out.goals += static_cast<int>(r.goals);
     out.seconds += r.sim_seconds;
     ++out.episodes;

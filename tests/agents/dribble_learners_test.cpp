@@ -46,7 +46,7 @@ TEST(ExpertSnapshot, SharedAndUnchangedByLearning) {
   for (int i = 0; i < 200; ++i) {
     for (TabularDribbleAgent* agent : std::initializer_list<TabularDribbleAgent*>{&a, &b, &qinit}) {
       const int s = i % 4;
-      const int action = agent->Act(s, o, random);
+      const int action = agent->Decide(s, o, random);
       agent->Learn({s, action, -1.0, (s + 1) % 4, s == 3});
     }
   }
@@ -60,18 +60,18 @@ TEST(ImitativeLearner, FollowsTheExpertInNewStatesThenItsOwnValues) {
   ImitativeLearner learner(expert, 1.0, Greedy());
   RandomStream random(2);
   tasks::DribbleObservation o;
-  EXPECT_EQ(learner.Act(0, o, random), 2);
+  EXPECT_EQ(learner.Decide(0, o, random), 2);
   EXPECT_DOUBLE_EQ(learner.LastExpertWeight(), 1.0);
   // Action 2 in state 0 keeps failing; the learner's own visits outgrow beta chat = 50.
   double last_weight = 1.0;
   for (int i = 0; i < 400; ++i) {
     learner.Learn({0, 2, -1.0, 0, true});
-    learner.Act(0, o, random);
+    learner.Decide(0, o, random);
     EXPECT_LE(learner.LastExpertWeight(), last_weight);
     last_weight = learner.LastExpertWeight();
   }
   EXPECT_LT(last_weight, 0.15);
-  EXPECT_NE(learner.Act(0, o, random), 2);  // its own experience now outweighs the expert
+  EXPECT_NE(learner.Decide(0, o, random), 2);  // its own experience now outweighs the expert
 }
 
 TEST(QLearner, QInitStartsFromQhatWithZeroCounters) {
@@ -80,7 +80,7 @@ TEST(QLearner, QInitStartsFromQhatWithZeroCounters) {
   EXPECT_EQ(learner.table().values(), expert->values());
   for (int s = 0; s < 4; ++s) EXPECT_EQ(learner.table().StateVisits(s), 0);
   RandomStream random(3);
-  EXPECT_EQ(learner.Act(0, tasks::DribbleObservation{}, random), 2);
+  EXPECT_EQ(learner.Decide(0, tasks::DribbleObservation{}, random), 2);
 }
 
 TEST(TabularDribbleAgent, SetTableRejectsAnotherShape) {

@@ -3,7 +3,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <limits>
+
 #include "agents/dribble_agents.hpp"
+#include "tasks/episode_loop.hpp"
 
 namespace headstart {
 namespace {
@@ -34,12 +37,11 @@ void BM_DribbleEpisode(benchmark::State& state) {
   }
   std::int64_t episode = 0;
   double sim_seconds = 0.0;
+  tasks::DribbleEnv env(Spec(), spec, {std::numeric_limits<std::int64_t>::max(), false});
   for (auto _ : state) {
-    tasks::DribbleEpisodeSeeds seeds;
-    seeds.episode = episode;
-    seeds.agent_seed = DeriveSeed(1, "bench", 0, static_cast<std::uint64_t>(episode));
-    agent->SetEpisode(episode++);
-    const tasks::EpisodeRecord r = tasks::RunDribbleEpisode(Spec(), spec, encoding, *agent, seeds, true);
+    tasks::AgentSlot slot{agent.get(), RandomStream(DeriveSeed(1, "bench", 0, static_cast<std::uint64_t>(episode)))};
+    agent->SetEpisode(episode);
+    const tasks::EpisodeRecord r = tasks::RunEpisode(env, {1, 0, episode++}, {&slot, 1}, true);
     sim_seconds += r.sim_seconds;
     benchmark::DoNotOptimize(r.return_value);
   }

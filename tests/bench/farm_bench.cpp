@@ -6,6 +6,8 @@
 #include <memory>
 
 #include "sim/world.hpp"
+#include "agents/scripted_agents.hpp"
+#include "tasks/episode_loop.hpp"
 #include "tasks/scripted_play.hpp"
 
 namespace headstart {
@@ -19,8 +21,12 @@ void BM_ScriptedEpisode(benchmark::State& state) {
   spec.episode_seconds = 10.0;
   std::int64_t episode = 0, decisions = 0;
   double sim_seconds = 0.0;
+  tasks::ScriptedPlayEnv env(world, spec);
+  agents::ScriptedAgent agent(spec.behaviour, world->field, tasks::ScriptedPlayEnv::RobotCount(*world));
+  std::vector<tasks::AgentSlot> slots(2);
+  for (tasks::AgentSlot& slot : slots) slot.agent = &agent;
   for (auto _ : state) {
-    const tasks::EpisodeRecord record = tasks::RunScriptedEpisode(world, spec, 1, 0, episode++);
+    const tasks::EpisodeRecord record = tasks::RunEpisode(env, {1, 0, episode++}, slots, false);
     decisions += record.decisions;
     sim_seconds += record.sim_seconds;
     benchmark::DoNotOptimize(record.mean_reward);

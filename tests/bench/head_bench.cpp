@@ -76,7 +76,7 @@ BENCHMARK(BM_HeadAgentOnly)->DenseRange(0, 3)->ArgName("agent");
 // One physics step of the humanoid-only world with a standing robot and a resting ball.
 void BM_HeadWorldStep(benchmark::State& state) {
   sim::WorldStart start;
-  start.robosapien_present = state.range(0) != 0;
+  if (state.range(0) == 0) start.robots.resize(1);  // the humanoid alone
   sim::World world(Spec(), start, 1);
   for (auto _ : state) world.Step();
   state.SetItemsProcessed(state.iterations());
@@ -86,10 +86,10 @@ BENCHMARK(BM_HeadWorldStep)->Arg(0)->Arg(1)->ArgName("opponent");
 // One camera frame (ray tests, noise) of the humanoid looking at goal B.
 void BM_HeadCapture(benchmark::State& state) {
   sim::WorldStart start;
-  start.robosapien_present = false;
-  start.humanoid_pose = {0.0, 0.0, 0.0};
+  start.robots.resize(1);  // the humanoid alone
+  start.robots[0].pose = {0.0, 0.0, 0.0};
   sim::World world(Spec(), start, 1);
-  world.SetHeadTarget(0.3, 0.1);
+  world.SetHeadTarget(sim::RobotKind::kHumanoid, 0.3, 0.1);
   world.Advance(1.0);
   for (auto _ : state) benchmark::DoNotOptimize(world.Capture(sim::RobotKind::kHumanoid));
   state.SetItemsProcessed(state.iterations());

@@ -24,8 +24,8 @@ std::shared_ptr<const WorldSpec> Spec() {
 // spot, the ball rolls away and comes to rest.
 WorldStart BenchStart() {
   WorldStart start;
-  start.humanoid_pose = {-1.0, 0.0, 0.0};
-  start.robosapien_pose = {1.0, 1.0, kPi};
+  start.robots[0].pose = {-1.0, 0.0, 0.0};  // the humanoid
+  start.robots[1].pose = {1.0, 1.0, kPi};   // the RoboSapien
   start.ball_position = {0.5, -1.0};
   start.ball_velocity = {0.8, -0.3};
   return start;
@@ -170,8 +170,8 @@ struct BareWorld {
     ball->setCcdMotionThreshold(btScalar(0.1 * f.ball_radius_m));
     ball->setCcdSweptSphereRadius(btScalar(0.97 * f.ball_radius_m));
     ball->setLinearVelocity(Bt(Vec3(start.ball_velocity.x(), start.ball_velocity.y(), 0)));
-    humanoid = AddRobot(spec.humanoid, start.humanoid_pose);
-    robosapien = AddRobot(spec.robosapien, start.robosapien_pose);
+    humanoid = AddRobot(spec.humanoid, start.robots[0].pose);
+    robosapien = AddRobot(spec.robosapien, start.robots[1].pose);
   }
 
   static void Drive(btRigidBody* body, const WalkCommand& c) {
@@ -211,10 +211,10 @@ void BM_WorldStepHeadScanning(benchmark::State& state) {
   std::int64_t i = 0;
   for (auto _ : state) {
     // A new target every 0.25 s, alternating sides: the head is moving most of the time.
-    if (i++ % 60 == 0) world.SetHeadTarget((i / 60) % 2 ? 1.5 : -1.5, (i / 60) % 3 ? 0.4 : -0.2);
+    if (i++ % 60 == 0) world.SetHeadTarget(RobotKind::kHumanoid, (i / 60) % 2 ? 1.5 : -1.5, (i / 60) % 3 ? 0.4 : -0.2);
     world.Step();
   }
-  benchmark::DoNotOptimize(world.head());
+  benchmark::DoNotOptimize(world.head(RobotKind::kHumanoid));
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_WorldStepHeadScanning);
@@ -231,8 +231,8 @@ BENCHMARK(BM_BareBulletStep);
 // A scene where each camera has several objects in view.
 World CaptureScene() {
   WorldStart start;
-  start.humanoid_pose = {1.0, 0.0, 0.0};       // faces goal B: both posts, the ball, the RoboSapien
-  start.robosapien_pose = {2.3, -0.5, 2.6};    // faces the humanoid and the ball
+  start.robots[0].pose = {1.0, 0.0, 0.0};   // the humanoid faces goal B: both posts, the ball, the RoboSapien
+  start.robots[1].pose = {2.3, -0.5, 2.6};  // the RoboSapien faces the humanoid and the ball
   start.ball_position = {1.9, 0.3};
   return World(Spec(), start, 1);
 }

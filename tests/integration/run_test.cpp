@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "cli.hpp"
@@ -91,6 +92,36 @@ TEST(RunIntegration, HelpListsConfigKeysBySection) {
   EXPECT_NE(help.output.find("physics.hz"), std::string::npos);
   EXPECT_NE(help.output.find("[scripted]"), std::string::npos) << help.output;
   EXPECT_EQ(RunHeadstart("--version").exit_code, 0);
+}
+
+TEST(RunIntegration, ThreeRobotsOnTheFieldGivePerRobotColumns) {
+  const fs::path out = FreshDir("three_robots");
+  const CommandResult run = RunHeadstart("run " + std::string(HEADSTART_SOURCE_DIR) +
+                                         "/tests/configs/three_robots.ini --quiet --out " + out.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  io::H5File file((out / "results.h5").string(), io::H5File::Mode::kReadOnly);
+  const io::Table episodes = file.ReadTable("/jobs/scripted-chase-s00/episodes");
+  ASSERT_EQ(episodes.rows(), 1u);
+  // Every robot walks at the ball and keeps its own belief.
+  for (const char* column : {"humanoid_walked_m", "robosapien_walked_m", "robosapien2_walked_m"}) {
+    ASSERT_NE(episodes.Find(column), nullptr) << column;
+    EXPECT_GT(std::get<std::vector<double>>(episodes.Find(column)->values)[0], 0.1) << column;
+  }
+  for (const char* column : {"robosapien_grid_error_m", "robosapien2_grid_error_m", "robosapien2_grid_entropy_nats"}) {
+    ASSERT_NE(episodes.Find(column), nullptr) << column;
+    const double value = std::get<std::vector<double>>(episodes.Find(column)->values)[0];
+    EXPECT_TRUE(std::isfinite(value)) << column;
+    EXPECT_GE(value, 0.0) << column;
+  }
+}
+
+TEST(RunIntegration, BadExtraRobotIsReportedWithItsKey) {
+  const fs::path out = FreshDir("bad_extra");
+  const CommandResult run = RunHeadstart("run " + Config("smoke.ini") + " --set 'robots.extra=robosapien 1 2' --quiet --out " +
+                                         out.string());
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("robots.extra"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(out / "results.h5"));
 }
 
 }  // namespace

@@ -104,7 +104,7 @@ TEST(Camera, ObjectsOutsideTheFieldOfViewAreNotSeen) {
   // Ball 45 deg to the left: outside the 60 deg wide view, inside once the head pans to it.
   world.PlaceBall({1.0, 1.0});
   EXPECT_EQ(CountSeen(world, RobotKind::kHumanoid, ObjectId::kBall), 0);
-  world.SetHeadTarget(kPi / 4, 0.2);
+  world.SetHeadTarget(RobotKind::kHumanoid, kPi / 4, 0.2);
   world.Advance(1.0);
   EXPECT_GT(CountSeen(world, RobotKind::kHumanoid, ObjectId::kBall), kFrames / 2);
   // Bearings stay relative to the body, not the head.
@@ -150,19 +150,19 @@ TEST(Camera, RangeAndBearingErrorsHaveTheConfiguredSigmaAndDetectionRate) {
 TEST(Camera, NothingIsSeenWhileTheHeadTurnsFasterThanTheBlurThreshold) {
   World world(DefaultSpec(), WorldStart{}, 5);
   world.PlaceRobot(RobotKind::kHumanoid, {0.0, 0.8, 0.0});
-  world.SetHeadTarget(1.0, 0.0);
+  world.SetHeadTarget(RobotKind::kHumanoid, 1.0, 0.0);
   world.Advance(0.5);
-  world.SetHeadTarget(0.0, 0.0);
+  world.SetHeadTarget(RobotKind::kHumanoid, 0.0, 0.0);
   int blurred_frames = 0;
   for (int i = 0; i < 240; ++i) {
     world.Step();
-    if (world.head().pan_rate_radps == 0.0) break;
-    ASSERT_GT(std::abs(world.head().pan_rate_radps), DefaultSpec()->humanoid.camera.blur_threshold_radps);
+    if (world.head(RobotKind::kHumanoid).pan_rate_radps == 0.0) break;
+    ASSERT_GT(std::abs(world.head(RobotKind::kHumanoid).pan_rate_radps), DefaultSpec()->humanoid.camera.blur_threshold_radps);
     EXPECT_TRUE(world.Capture(RobotKind::kHumanoid).detections.empty());
     ++blurred_frames;
   }
   EXPECT_GT(blurred_frames, 10);  // 1 rad at 5 rad/s: about 48 steps
-  EXPECT_EQ(world.head().pan_rad, 0.0);
+  EXPECT_EQ(world.head(RobotKind::kHumanoid).pan_rad, 0.0);
   EXPECT_GT(CountSeen(world, RobotKind::kHumanoid, ObjectId::kPost3), kFrames / 2);
 }
 
@@ -171,7 +171,7 @@ TEST(Camera, FalsePositivesArriveAtTheConfiguredRateInsideTheView) {
   spec->humanoid.camera.false_positive_rate = 1.5;
   World world(spec, WorldStart{}, 5);
   world.PlaceRobot(RobotKind::kHumanoid, {0.0, 0.0, 0.5});
-  world.SetHeadTarget(-0.3, 0.0);
+  world.SetHeadTarget(RobotKind::kHumanoid, -0.3, 0.0);
   world.Advance(0.5);
   const CameraModel& camera = spec->humanoid.camera;
   const int frames = 4000;

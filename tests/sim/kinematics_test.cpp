@@ -71,7 +71,7 @@ TEST(Kinematics, AimHeadPutsThePointOnTheOpticalAxis) {
                             Vec3(-1.5, 1.5, 0.065)}) {
     const HeadAim aim = AimHead(spec->humanoid, body, point);
     ASSERT_TRUE(aim.reachable) << point.transpose();
-    world.SetHeadTarget(aim.pan_rad, aim.tilt_rad);
+    world.SetHeadTarget(RobotKind::kHumanoid, aim.pan_rad, aim.tilt_rad);
     world.Advance(1.5);
     const Vec3 p = world.CameraPose(RobotKind::kHumanoid).inverse() * point;
     EXPECT_GT(p.x(), 0.0);

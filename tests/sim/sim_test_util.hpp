@@ -20,11 +20,13 @@ inline std::shared_ptr<const WorldSpec> DefaultSpec() {
 /// A copy of the default spec to modify.
 inline std::shared_ptr<WorldSpec> MutableSpec() { return std::make_shared<WorldSpec>(*DefaultSpec()); }
 
-/// A start with only the listed parts placed; absent robots are not built.
+/// A start with only the listed robots (at the default start's poses); absent robots are not built.
 inline WorldStart Start(bool humanoid, bool robosapien) {
+  const WorldStart defaults;
   WorldStart start;
-  start.humanoid_present = humanoid;
-  start.robosapien_present = robosapien;
+  start.robots.clear();
+  if (humanoid) start.robots.push_back(defaults.robots[0]);
+  if (robosapien) start.robots.push_back(defaults.robots[1]);
   start.ball_position = {0.0, 0.0};
   return start;
 }

@@ -61,13 +61,33 @@ TEST(WorldAllocations, StepAllocatesNothingOnceWarm) {
   world.Advance(2.0);
   const long news = g_news, bullet = g_bullet_allocs;
   for (int i = 0; i < 2400; ++i) {
-    if (i % 60 == 0) world.SetHeadTarget(i % 120 ? 1.5 : -1.5, i % 180 ? 0.4 : -0.2);
+    if (i % 60 == 0) world.SetHeadTarget(RobotKind::kHumanoid, i % 120 ? 1.5 : -1.5, i % 180 ? 0.4 : -0.2);
     world.Step();
     if (i % 8 == 0) world.TakeOdometry(RobotKind::kHumanoid);
   }
   EXPECT_EQ(g_news - news, 0);
   EXPECT_LE(g_bullet_allocs - bullet, 2400);  // that one temporary, nothing more
   EXPECT_GT(g_bullet_allocs, 0);  // the counter works: building the world allocated
+}
+
+TEST(WorldAllocations, StepOfAWorldOfFiveRobotsAllocatesNothingOnceWarm) {
+  btAlignedAllocSetCustomAligned(BulletAlloc, BulletFree);
+  WorldStart start;
+  start.robots.push_back({RobotKind::kRoboSapien, {-2.0, -1.0, 0.0}, 1});
+  start.robots.push_back({RobotKind::kHumanoid, {2.0, 1.0, kPi}, 1});
+  start.robots.push_back({RobotKind::kRoboSapien, {0.0, 1.5, 0.0}, 0});
+  World world(testing::DefaultSpec(), start, 3);
+  for (RobotId r = 0; r < world.robot_count(); ++r) world.SetWalk(r, {0.2, 0.0, r % 2 ? 0.6 : 0.0});
+  world.PlaceBall({0.0, -1.0}, {0.5, 0.2});
+  world.Advance(2.0);
+  const long news = g_news, bullet = g_bullet_allocs;
+  for (int i = 0; i < 2400; ++i) {
+    if (i % 60 == 0) world.SetHeadTarget(3, i % 120 ? 1.5 : -1.5, 0.3);
+    world.Step();
+    if (i % 8 == 0) world.TakeOdometry(i % 5);
+  }
+  EXPECT_EQ(g_news - news, 0);
+  EXPECT_LE(g_bullet_allocs - bullet, 2400);
 }
 
 }  // namespace

@@ -33,8 +33,8 @@ std::vector<Box> RobotBoxes(const World& world, RobotKind kind) {
   KinematicTree tree(model);
   if (kind == RobotKind::kHumanoid) {
     std::vector<double> q(model.joints.size(), 0.0);
-    q[tree.JointIndex("head_pan")] = world.head().pan_rad;
-    q[tree.JointIndex("head_tilt")] = world.head().tilt_rad;
+    q[tree.JointIndex("head_pan")] = world.head(RobotKind::kHumanoid).pan_rad;
+    q[tree.JointIndex("head_tilt")] = world.head(RobotKind::kHumanoid).tilt_rad;
     tree.Update(q);
   }
   const Eigen::Isometry3d body = world.BodyPose3(kind);
@@ -106,7 +106,7 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
       const bool backing = wedged && step % 960 < 240;
       world.SetWalk(RobotKind::kHumanoid, {backing ? -0.1 : (std::abs(rb.bearing) < 0.6 ? 0.25 : 0.0), 0.0,
                                            backing ? 0.0 : 2.0 * rb.bearing});
-      world.SetHeadTarget(rb.bearing, std::atan2(0.35, std::max(rb.range, 0.1)));
+      world.SetHeadTarget(RobotKind::kHumanoid, rb.bearing, std::atan2(0.35, std::max(rb.range, 0.1)));
     }
     // RoboSapien: in turns of 20 s it walks into a post, at a point beyond the wall, after the ball
     // and into the humanoid.
@@ -187,8 +187,8 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
   }
   EXPECT_EQ(world.stats().tip_overs, 0);
   EXPECT_GT(world.RobotUpAxis(RobotKind::kHumanoid).z(), 0.999);
-  EXPECT_GT(world.stats().humanoid_walked_m, 10.0);
-  EXPECT_GT(world.stats().robosapien_walked_m, 5.0);
+  EXPECT_GT(world.stats().robots[0].walked_m, 10.0);  // the humanoid
+  EXPECT_GT(world.stats().robots[1].walked_m, 5.0);   // the RoboSapien
   EXPECT_GT(world.stats().ball_travel_m, 20.0);
   // The script made every kind of contact happen (within 1 cm).
   EXPECT_LT(worst_ball_robot, kTolerance);

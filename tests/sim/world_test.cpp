@@ -191,17 +191,17 @@ TEST(World, HeadJointsNeverExceedLimitsOrMaxSpeed) {
   World world(spec, Start(true, true), 3);
   RandomStream random(17);
   const double inf = std::numeric_limits<double>::infinity();
-  HeadState last = world.head();
+  HeadState last = world.head(RobotKind::kHumanoid);
   double max_pan = 0, max_tilt = 0;
   for (int command = 0; command < 400; ++command) {
     double p = random.Uniform(-10.0, 10.0), t = random.Uniform(-10.0, 10.0);
     if (command % 17 == 0) p = (command % 2 ? inf : -inf);
     if (command % 23 == 0) t = 1e9;
-    world.SetHeadTarget(p, t);
+    world.SetHeadTarget(RobotKind::kHumanoid, p, t);
     const int steps = 1 + static_cast<int>(random.Index(60));
     for (int i = 0; i < steps; ++i) {
       world.Step();
-      const HeadState h = world.head();
+      const HeadState h = world.head(RobotKind::kHumanoid);
       ASSERT_GE(h.pan_rad, pan.lower_rad);
       ASSERT_LE(h.pan_rad, pan.upper_rad);
       ASSERT_GE(h.tilt_rad, tilt.lower_rad);
@@ -217,12 +217,12 @@ TEST(World, HeadJointsNeverExceedLimitsOrMaxSpeed) {
   // Commands far outside the limits drive the joints onto them, not past.
   EXPECT_NEAR(max_pan, pan.upper_rad, 1e-9);
   EXPECT_NEAR(max_tilt, tilt.upper_rad, 1e-9);
-  world.SetHeadTarget(0.3, -0.2);
+  world.SetHeadTarget(RobotKind::kHumanoid, 0.3, -0.2);
   world.Advance(1.0);
-  EXPECT_NEAR(world.head().pan_rad, 0.3, 1e-12);
-  EXPECT_NEAR(world.head().tilt_rad, -0.2, 1e-12);
-  EXPECT_EQ(world.head().pan_rate_radps, 0.0);
-  EXPECT_THROW(world.SetHeadTarget(std::nan(""), 0.0), InternalError);
+  EXPECT_NEAR(world.head(RobotKind::kHumanoid).pan_rad, 0.3, 1e-12);
+  EXPECT_NEAR(world.head(RobotKind::kHumanoid).tilt_rad, -0.2, 1e-12);
+  EXPECT_EQ(world.head(RobotKind::kHumanoid).pan_rate_radps, 0.0);
+  EXPECT_THROW(world.SetHeadTarget(RobotKind::kHumanoid, std::nan(""), 0.0), InternalError);
 }
 
 TEST(World, WalkingRobotPushesTheBall) {
@@ -270,7 +270,7 @@ TEST(World, OdometryIsTheTrueMotionPlusNoiseProportionalToIt) {
     world.Advance(1.0);
     const Odometry odo = world.TakeOdometry(RobotKind::kHumanoid);
     const double truth = world.RobotPose(RobotKind::kHumanoid).x + 1.0;
-    path = world.stats().humanoid_walked_m;
+    path = world.stats().robots[0].walked_m;
     sum += odo.dx_m - truth;
     sum2 += (odo.dx_m - truth) * (odo.dx_m - truth);
   }
@@ -286,7 +286,7 @@ void Script(World& world, int step) {
   const double t = step * world.dt_s();
   world.SetWalk(RobotKind::kHumanoid, {0.25 * std::cos(0.3 * t), 0.05, 0.5 * std::sin(0.7 * t)});
   world.SetWalk(RobotKind::kRoboSapien, {step % 900 < 600 ? 0.2 : 0.0, 0.0, step % 900 < 600 ? 0.0 : 0.6});
-  world.SetHeadTarget(2.0 * std::sin(0.5 * t), 0.6 * std::sin(0.9 * t));
+  world.SetHeadTarget(RobotKind::kHumanoid, 2.0 * std::sin(0.5 * t), 0.6 * std::sin(0.9 * t));
   if (step == 500) world.PlaceBall({-0.5, 0.2}, {-0.8, 0.3});
 }
 
@@ -332,7 +332,7 @@ TEST(World, SameSeedIsBitIdenticalAndAnotherSeedDiffersInSensors) {
   }
   EXPECT_TRUE(sensors_differ);
   EXPECT_EQ(a.stats().ball_travel_m, b.stats().ball_travel_m);
-  EXPECT_GT(a.stats().humanoid_walked_m, 1.0);
+  EXPECT_GT(a.stats().robots[0].walked_m, 1.0);
 }
 
 TEST(World, NonFiniteStateSetsDivergedAndStopsStepping) {
@@ -351,6 +351,73 @@ TEST(World, NonFiniteStateSetsDivergedAndStopsStepping) {
   EXPECT_EQ(world.time_s(), t);
   EXPECT_EQ(world.RobotPose(RobotKind::kHumanoid).x, pose.x);
   EXPECT_TRUE(world.Capture(RobotKind::kHumanoid).detections.empty());
+}
+
+// Several robots of one kind: each has its id, label, team, head, camera and odometry, and the
+// noise of the first robot of each kind does not change when more robots join.
+TEST(World, HoldsAnyNumberOfRobotsEachWithItsOwnSensors) {
+  WorldStart start;
+  start.robots = {{RobotKind::kRoboSapien, {-1.0, 1.0, 0.0}, 0},
+                  {RobotKind::kHumanoid, {0.0, -1.0, kPi / 2}, 0},
+                  {RobotKind::kRoboSapien, {1.5, 1.0, kPi}, 1}};
+  start.ball_position = {0.3, 0.3};
+  World world(DefaultSpec(), start, 5);
+  ASSERT_EQ(world.robot_count(), 3);
+  EXPECT_EQ(world.kind(0), RobotKind::kRoboSapien);
+  EXPECT_EQ(world.kind(1), RobotKind::kHumanoid);
+  EXPECT_EQ(world.label(0), "robosapien");
+  EXPECT_EQ(world.label(1), "humanoid");
+  EXPECT_EQ(world.label(2), "robosapien2");
+  EXPECT_EQ(world.team(2), 1);
+  EXPECT_EQ(world.Find(RobotKind::kRoboSapien, 1), 2);
+  EXPECT_EQ(world.Find(RobotKind::kHumanoid, 1), kNoRobot);
+  EXPECT_TRUE(world.has_head(1));
+  EXPECT_FALSE(world.has_head(0));
+  EXPECT_THROW(world.SetHeadTarget(0, 0.1, 0.1), InternalError);
+  EXPECT_THROW(world.RobotPose(3), InternalError);
+  EXPECT_NEAR(world.RobotPose(2).x, 1.5, 1e-6);
+
+  // The two RoboSapiens face each other: each sees the other as a robot.
+  int seen_by_0 = 0, seen_by_2 = 0;
+  world.SetWalk(0, {0.1, 0.0, 0.0});
+  world.SetHeadTarget(1, 0.5, 0.3);
+  for (int frame = 0; frame < 30; ++frame) {
+    world.Advance(1.0 / 30.0);
+    for (const Detection& d : world.Capture(0).detections) seen_by_0 += d.object == ObjectId::kRobot;
+    for (const Detection& d : world.Capture(2).detections) seen_by_2 += d.object == ObjectId::kRobot;
+  }
+  EXPECT_GT(seen_by_0, 0);
+  EXPECT_GT(seen_by_2, 0);
+  EXPECT_GT(world.stats().robots[0].walked_m, 0.05);   // robot 0 walked
+  EXPECT_EQ(world.stats().robots[2].walked_m, 0.0);    // robot 2 stood
+  EXPECT_GT(world.head(1).pan_rad, 0.4);
+  EXPECT_GT(world.TakeOdometry(0).dx_m, 0.05);
+  EXPECT_EQ(world.TakeOdometry(2).dx_m, 0.0);
+
+  // Noise streams: the humanoid (the first of its kind) draws what it draws in a world without the
+  // RoboSapiens.
+  WorldStart alone;
+  alone.robots = {start.robots[1]};
+  alone.ball_position = start.ball_position;
+  World a(DefaultSpec(), start, 9), b(DefaultSpec(), alone, 9);
+  a.SetWalk(1, {0.2, 0.0, 0.0});
+  b.SetWalk(0, {0.2, 0.0, 0.0});
+  a.Advance(0.5);
+  b.Advance(0.5);
+  EXPECT_EQ(a.TakeOdometry(1).dx_m, b.TakeOdometry(0).dx_m);
+}
+
+TEST(World, ExtraRobotsOfTheSpecFollowTheStartsRobots) {
+  auto spec = MutableSpec();
+  spec->extra_robots = {{RobotKind::kRoboSapien, {2.0, -1.0, kPi}, 1}, {RobotKind::kHumanoid, {-2.0, 1.0, 0.0}, 1}};
+  World world(spec, WorldStart{}, 1);
+  ASSERT_EQ(world.robot_count(), 4);
+  EXPECT_EQ(world.label(2), "robosapien2");
+  EXPECT_EQ(world.label(3), "humanoid2");
+  EXPECT_NEAR(world.RobotPose(3).x, -2.0, 1e-6);
+  EXPECT_EQ(world.stats().robots.size(), 4u);
+  spec->extra_robots[0].pose.x = std::nan("");
+  EXPECT_THROW(ValidateWorldSpec(*spec), InputError);
 }
 
 }  // namespace

@@ -94,12 +94,12 @@ TEST(DribbleStarts, DependOnSeedIndexAndEpisodeOnly) {
     const sim::WorldStart b = DrawDribbleStart(field, spec, 3, 1, 7);
     const sim::WorldStart c = DrawDribbleStart(field, spec, 3, 1, 8);
     EXPECT_EQ(a.ball_position, b.ball_position);
-    EXPECT_EQ(a.robosapien_pose.x, b.robosapien_pose.x);
+    ASSERT_EQ(a.robots.size(), 1u);  // the dribbler alone
+    EXPECT_EQ(a.robots[0].kind, sim::RobotKind::kRoboSapien);
+    EXPECT_EQ(a.robots[0].pose.x, b.robots[0].pose.x);
     EXPECT_NE(a.ball_position, c.ball_position);
-    EXPECT_TRUE(a.robosapien_present);
-    EXPECT_FALSE(a.humanoid_present);
     EXPECT_TRUE(field.InsideLines(a.ball_position));
-    EXPECT_TRUE(field.InsideLines(a.robosapien_pose.position()));
+    EXPECT_TRUE(field.InsideLines(a.robots[0].pose.position()));
   }
 }
 

@@ -56,16 +56,17 @@ struct NeesSample {
 // rolls from a push. NEES of the final estimates against the truth.
 NeesSample RunOnce(const std::shared_ptr<const sim::WorldSpec>& spec, int run) {
   sim::WorldStart start = tasks::DrawWorldStart(spec->field, 99, run, 0);
-  start.robosapien_present = false;
+  start.robots.resize(1);  // the humanoid alone
   RandomStream rng(DeriveSeed(99, "nees", static_cast<std::uint64_t>(run)));
   start.ball_velocity = Vec2(rng.Uniform(-0.4, 0.4), rng.Uniform(-0.4, 0.4));
   sim::World world(spec, start, DeriveSeed(99, "nees-world", static_cast<std::uint64_t>(run)));
   const sim::RobotModel& robot = spec->humanoid;
   const perception::PoseFilterParams pose_params = TestPoseParams(robot);
   // The prior is exact: the start pose is drawn from it.
-  const Pose2 believed_start{start.humanoid_pose.x + rng.Normal(0, pose_params.prior_sigma_xy_m),
-                             start.humanoid_pose.y + rng.Normal(0, pose_params.prior_sigma_xy_m),
-                             start.humanoid_pose.phi + rng.Normal(0, pose_params.prior_sigma_phi_rad)};
+  const Pose2& truth_start = start.robots[0].pose;
+  const Pose2 believed_start{truth_start.x + rng.Normal(0, pose_params.prior_sigma_xy_m),
+                             truth_start.y + rng.Normal(0, pose_params.prior_sigma_xy_m),
+                             truth_start.phi + rng.Normal(0, pose_params.prior_sigma_phi_rad)};
   perception::PoseFilter pose_filter(spec->field, pose_params, believed_start);
   const perception::BallFilterParams ball_params = tasks::BallFilterParamsFor(*spec);
   perception::BallFilter ball_filter(ball_params);
@@ -78,7 +79,7 @@ NeesSample RunOnce(const std::shared_ptr<const sim::WorldSpec>& spec, int run) {
     world.SetWalk(sim::RobotKind::kHumanoid, tasks::WalkToward(robot, truth, waypoints[target]));
     // Slow pan sweep (below the blur threshold), tilted to the horizon and down to the ball.
     const double t = world.time_s();
-    world.SetHeadTarget(1.8 * std::sin(0.35 * t), std::fmod(t, 6.0) < 3.0 ? 0.1 : 0.5);
+    world.SetHeadTarget(sim::RobotKind::kHumanoid, 1.8 * std::sin(0.35 * t), std::fmod(t, 6.0) < 3.0 ? 0.1 : 0.5);
     world.Advance(period);
     pose_filter.Predict(world.TakeOdometry(sim::RobotKind::kHumanoid), period);
     ball_filter.Predict(period);

@@ -1,0 +1,173 @@
+// The step interface and the one episode loop: every task runs through tasks::RunEpisode; an
+// observer sees decisions (and frames when it asks) without changing the episode; worlds hold
+// extra robots with their own beliefs.
+
+#include "tasks/episode_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "agents/dribble_agents.hpp"
+#include "agents/head_agents.hpp"
+#include "agents/scripted_agents.hpp"
+#include "core/error.hpp"
+#include "tasks/dribble.hpp"
+#include "tasks/filter_tuning.hpp"
+#include "tasks/head_actuation.hpp"
+#include "tasks/scripted_play.hpp"
+#include "tasks/snapshot.hpp"
+
+namespace headstart::tasks {
+namespace {
+
+std::shared_ptr<const sim::WorldSpec> Spec() {
+  static const auto spec = std::make_shared<const sim::WorldSpec>(
+      sim::DefaultWorldSpec(std::string(HEADSTART_SOURCE_DIR) + "/assets"));
+  return spec;
+}
+
+// Two RoboSapiens and a humanoid: the scripted pair plus one extra robot.
+std::shared_ptr<const sim::WorldSpec> ThreeRobotSpec() {
+  auto spec = std::make_shared<sim::WorldSpec>(*Spec());
+  spec->extra_robots = {{sim::RobotKind::kRoboSapien, {1.5, -1.0, kPi}, 1}};
+  return spec;
+}
+
+class Counter final : public EpisodeObserver {
+ public:
+  explicit Counter(bool frames) : frames_(frames) {}
+  bool WantsFrames() const override { return frames_; }
+  void OnSnapshot(const Snapshot& s) override {
+    (s.decision_point ? decisions : frames) += 1;
+    last = s;
+  }
+  int decisions = 0, frames = 0;
+  Snapshot last;
+
+ private:
+  bool frames_;
+};
+
+// An observer that is attached but asks for nothing.
+class Idle final : public EpisodeObserver {
+ public:
+  bool WantsDecisions() const override { return false; }
+  void OnSnapshot(const Snapshot&) override { ++calls; }
+  int calls = 0;
+};
+
+void ExpectSameRecord(const EpisodeRecord& a, const EpisodeRecord& b) {
+  EXPECT_EQ(a.decisions, b.decisions);
+  EXPECT_EQ(a.return_value, b.return_value);
+  ASSERT_EQ(a.measurements.size(), b.measurements.size());
+  for (std::size_t i = 0; i < a.measurements.size(); ++i) {
+    EXPECT_EQ(a.measurements[i].first, b.measurements[i].first);
+    if (!std::isnan(a.measurements[i].second))
+      EXPECT_EQ(a.measurements[i].second, b.measurements[i].second) << a.measurements[i].first;
+  }
+}
+
+TEST(EpisodeLoop, ScriptedPlayWithThreeRobotsHasPerRobotColumnsAndSnapshots) {
+  const auto world = ThreeRobotSpec();
+  ScriptedPlaySpec spec;
+  spec.episode_seconds = 3.0;
+  ScriptedPlayEnv env(world, spec);
+  agents::ScriptedAgent agent(ScriptedBehaviour::kWander, world->field,
+                              ScriptedPlayEnv::RobotCount(*world));
+  std::vector<AgentSlot> slots(3);
+  for (AgentSlot& slot : slots) slot.agent = &agent;
+  const EpisodeRecord plain = RunEpisode(env, {5, 0, 2}, slots, false);
+  EXPECT_EQ(env.controlled(), 3);
+  EXPECT_EQ(plain.decisions, 15);  // 3 s at 5 Hz
+  const auto column = [&](const std::string& name) {
+    for (const auto& [n, v] : plain.measurements)
+      if (n == name) return v;
+    ADD_FAILURE() << "no column " << name;
+    return std::nan("");
+  };
+  EXPECT_GT(column("robosapien2_walked_m"), 0.05);
+  EXPECT_GE(column("robosapien2_grid_error_m"), 0.0);
+  EXPECT_GT(column("robosapien2_grid_entropy_nats"), 0.0);
+  EXPECT_GT(column("humanoid_walked_m"), 0.05);
+
+  Counter counter(true);
+  env.SetObserver(&counter);
+  const EpisodeRecord watched = RunEpisode(env, {5, 0, 2}, slots, false);
+  ExpectSameRecord(plain, watched);                   // watching changes nothing
+  EXPECT_EQ(counter.decisions, plain.decisions + 1);  // the reset and every step
+  EXPECT_NEAR(counter.frames, 90, 1);                 // 30 Hz camera frames over 3 s
+  const Snapshot& s = counter.last;
+  ASSERT_EQ(s.robots.size(), 3u);
+  EXPECT_TRUE(s.truncated);
+  EXPECT_EQ(s.robots[2].label, "robosapien2");
+  EXPECT_TRUE(s.robots[0].has_pose_belief && s.robots[0].has_ball_belief);
+  EXPECT_EQ(static_cast<int>(s.robots[2].grid_probabilities.size()),
+            s.robots[2].grid_cells_x * s.robots[2].grid_cells_y * s.robots[2].grid_heading_bins);
+  EXPECT_TRUE(s.robots[1].controlled);
+  EXPECT_TRUE(std::isfinite(s.robots[1].action.values[0]));
+  EXPECT_NEAR(s.time_s, 3.0, 0.05);
+  env.SetObserver(nullptr);
+}
+
+TEST(EpisodeLoop, HeadEpisodeThroughTheLoopRecordsQValuesAndNovelty) {
+  HeadTaskParams params;
+  params.pose_filter = PoseFilterParamsFor(Spec()->humanoid);
+  params.ball_filter = BallFilterParamsFor(*Spec());
+  HeadSchedule schedule;
+  schedule.soccer_episodes = 1;
+  schedule.soccer_decisions = 4;
+  schedule.fixed_episodes = 0;
+  schedule.test_positions = 1;
+  schedule.test_decisions = 3;
+  HeadEnv env(Spec(), params, schedule);
+  agents::HeadAgentParams agent_params;
+  agent_params.kind = agents::HeadAgentKind::kCombined;
+  agent_params.order = 3;
+  agents::HeadAgent a(agent_params), b(agent_params);
+  Counter counter(false);
+  Idle idle;
+  for (std::int64_t episode = 0; episode < schedule.total(); ++episode) {
+    AgentSlot slot_a{&a, RandomStream(episode)}, slot_b{&b, RandomStream(episode)};
+    a.SetTraining(schedule.training(episode));
+    b.SetTraining(schedule.training(episode));
+    env.SetObserver(&idle);
+    const EpisodeRecord ra = RunEpisode(env, {3, 1, episode}, {&slot_a, 1}, true);
+    env.SetObserver(&counter);
+    const EpisodeRecord rb = RunEpisode(env, {3, 1, episode}, {&slot_b, 1}, true);
+    ExpectSameRecord(ra, rb);
+    EXPECT_EQ(ra.phase, episode == 0 ? "train" : "test");
+    EXPECT_EQ(env.decision_rewards().size(), static_cast<std::size_t>(episode == 0 ? 4 : 3));
+  }
+  EXPECT_EQ(idle.calls, 0);
+  EXPECT_EQ(counter.decisions, 4 + 1 + 3 + 1);
+  EXPECT_EQ(counter.last.robots.size(), 1u);
+  EXPECT_EQ(counter.last.robots[0].agent.q_values.size(), 5u);
+  EXPECT_FALSE(std::isnan(counter.last.robots[0].agent.novelty));
+  EXPECT_TRUE(counter.last.robots[0].has_pose_belief);
+  EXPECT_GE(counter.last.robots[0].action.index, 0);
+}
+
+TEST(EpisodeLoop, DribbleEnvTerminatesOrTruncatesAndNamesItsSpaces) {
+  DribbleSpec spec;
+  spec.episode_seconds = 4.0;
+  DribbleEnv env(Spec(), spec, {1, true});
+  EXPECT_EQ(env.spec().action_names.size(), 5u);
+  EXPECT_EQ(env.spec().states, DribbleEncoding(spec).states());
+  agents::FsmExpert fsm(spec, env.spec().states, agents::DribbleLearningParams{}, 0.0);
+  AgentSlot slot{&fsm, RandomStream(1)};
+  const EpisodeRecord train = RunEpisode(env, {1, 0, 0}, {&slot, 1}, true);
+  EXPECT_EQ(train.phase, "train");
+  EXPECT_TRUE(env.done());
+  EXPECT_NE(env.outcome().terminal, env.outcome().truncated);
+  EXPECT_EQ(train.measurements.back().first, "expert_weight_mean");
+  const EpisodeRecord test = RunEpisode(env, {1, 0, 1}, {&slot, 1}, false);
+  EXPECT_EQ(test.phase, "test");
+  // One agent for a one-robot task.
+  std::vector<AgentSlot> two(2);
+  two[0].agent = two[1].agent = &fsm;
+  EXPECT_THROW(RunEpisode(env, {1, 0, 0}, two, false), InternalError);
+}
+
+}  // namespace
+}  // namespace headstart::tasks
