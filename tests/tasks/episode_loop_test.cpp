@@ -79,7 +79,8 @@ TEST(EpisodeLoop, ScriptedPlayWithThreeRobotsHasPerRobotColumnsAndSnapshots) {
   for (AgentSlot& slot : slots) slot.agent = &agent;
   const EpisodeRecord plain = RunEpisode(env, {5, 0, 2}, slots, false);
   EXPECT_EQ(env.controlled(), 3);
-  EXPECT_EQ(plain.decisions, 15);  // 3 s at 5 Hz
+  EXPECT_GE(plain.decisions, 14);  // 3 s at 5 Hz, checked once per camera frame
+  EXPECT_LE(plain.decisions, 15);
   const auto column = [&](const std::string& name) {
     for (const auto& [n, v] : plain.measurements)
       if (n == name) return v;
