@@ -10,5 +10,5 @@ add_dependencies(integration_shard_test headstart)
 foreach(_mode sweep preempt)
   add_test(NAME integration_slurm.${_mode}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:headstart> ${PROJECT_SOURCE_DIR} ${_mode})
-  set_tests_properties(integration_slurm.${_mode} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK slurm)
+  set_tests_properties(integration_slurm.${_mode} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RESOURCE_LOCK slurm)
 endforeach()

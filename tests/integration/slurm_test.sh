@@ -102,32 +102,36 @@ merge=$(sed -n 's/.*merge: job \([0-9]*\).*/\1/p' <<< "$submitted")
 [ -n "$array" ] && [ -n "$merge" ] || fail "no job ids in: $submitted"
 
 if [ "$mode" = preempt ]; then
-  # Wait until task 2 and task 3 have checkpointed, then requeue task 2 as a preemption would and
-  # send task 3 the warning signal a site sends before its time limit.
-  for _ in $(seq 1 600); do
+  # Tasks 1 and 2 start first (the node has room for two at a time). Once both have checkpointed,
+  # requeue task 2 as a preemption would, and send task 1 the warning a site sends before its
+  # time limit.
+  for _ in $(seq 1 2400); do
+    n1=$(ls "$tmp/run/shard-1-of-3/jobs" 2> /dev/null | wc -l)
     n2=$(ls "$tmp/run/shard-2-of-3/jobs" 2> /dev/null | wc -l)
-    n3=$(ls "$tmp/run/shard-3-of-3/jobs" 2> /dev/null | wc -l)
-    [ "$n2" -gt 0 ] && [ "$n3" -gt 0 ] && break
+    [ "$n1" -gt 0 ] && [ "$n2" -gt 0 ] && break
     sleep 0.05
   done
-  [ "$n2" -gt 0 ] && [ "$n3" -gt 0 ] || fail "the shards did not start"
-  [ -f "$tmp/run/shard-2-of-3/shard.h5" ] && fail "shard 2 finished before it could be preempted"
+  [ "$n1" -gt 0 ] && [ "$n2" -gt 0 ] || fail "the shards did not start within 120 s"
+  for k in 1 2; do
+    [ -f "$tmp/run/shard-$k-of-3/shard.h5" ] && fail "shard $k finished before it could be preempted"
+  done
   scontrol requeue "${array}_2" || fail "scontrol requeue failed"
-  scancel --batch --signal=USR1 "${array}_3" || fail "scancel --signal=USR1 failed"
+  scancel --batch --signal=USR1 "${array}_1" || fail "scancel --signal=USR1 failed"
 fi
 
 # Bounded wait for the merge job to leave the queue.
-for _ in $(seq 1 1200); do
+for _ in $(seq 1 3000); do
   [ -z "$(squeue -h -j "$array,$merge" 2> /dev/null)" ] && break
   sleep 0.1
 done
 [ -z "$(squeue -h -j "$array,$merge")" ] && [ -f "$tmp/run/results.h5" ] || {
   squeue >&2
-  fail "the sweep did not finish within 120 s"
+  fail "the sweep did not finish within 300 s"
 }
 if [ "$mode" = preempt ]; then
   grep -q "interrupted:" "$tmp"/run/slurm-"${array}"_2.out || fail "task 2 was not interrupted"
-  grep -q "requeueing" "$tmp"/run/slurm-"${array}"_3.out || fail "task 3 did not requeue itself after USR1"
+  grep -q "interrupted:" "$tmp"/run/slurm-"${array}"_1.out || fail "task 1 was not interrupted"
+  grep -q "requeueing" "$tmp"/run/slurm-"${array}"_1.out || fail "task 1 did not requeue itself after USR1"
 fi
 
 excludes=(--exclude-path /timing)
