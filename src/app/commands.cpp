@@ -145,7 +145,9 @@ int InspectCommand(const std::vector<std::string>& args) {
     std::cout << io::InspectResultsText(path) << io::ExportableJobsText(path);
   } catch (const InputError& error) {
     if (std::string(error.what()).find("not an HDF5 file") == std::string::npos) throw;
-    throw InputError(path + ": neither a headstart policy file (it does not start with HSPOLICY) nor a results.h5 (it is not an HDF5 file)");
+    throw InputError(path +
+                     ": neither a headstart policy file (it does not start with HSPOLICY) nor a "
+                     "results.h5 (it is not an HDF5 file)");
   }
   return farm::kExitDone;
 }

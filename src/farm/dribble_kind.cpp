@@ -75,11 +75,12 @@ std::vector<double> EdgeList(const io::Config& c, const std::string& key, const 
                              double scale) {
   std::vector<double> edges = NumberList(c, key, 1.0);
   const auto fail = [&](const std::string& what) {
-    throw InputError(c.Origin(key) + ": " + key + " = " + io::ShownValue(c.GetString(key)) + ": " +
-                     what + ": allowed at least two finite bin edges in strictly ascending order (" +
-                     unit + ")");
+    throw InputError(
+        c.Origin(key) + ": " + key + " = " + io::ShownValue(c.GetString(key)) + ": " + what +
+        ": allowed at least two finite bin edges in strictly ascending order (" + unit + ")");
   };
-  if (edges.size() < 2) fail(std::to_string(edges.size()) + " edge" + (edges.size() == 1 ? "" : "s"));
+  if (edges.size() < 2)
+    fail(std::to_string(edges.size()) + " edge" + (edges.size() == 1 ? "" : "s"));
   for (std::size_t i = 0; i < edges.size(); ++i) {
     if (!std::isfinite(edges[i])) fail("edge " + std::to_string(i + 1) + " is not finite");
     if (i > 0 && !(edges[i] > edges[i - 1])) {

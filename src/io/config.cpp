@@ -6,8 +6,8 @@
 #include <boost/program_options/parsers.hpp>
 #include <boost/program_options/value_semantic.hpp>
 #include <charconv>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -147,8 +147,8 @@ struct Checked {
 
 Checked CheckValue(const KeySpec& spec, const std::string& value) {
   const auto bad = [&](const std::string& what) {
-    return Checked{"", spec.name + " = " + ShownValue(value) + " " + what + ": allowed " +
-                           AllowedText(spec)};
+    return Checked{
+        "", spec.name + " = " + ShownValue(value) + " " + what + ": allowed " + AllowedText(spec)};
   };
   // from_chars takes no leading '+', INI users may write one.
   const std::string number = (!value.empty() && value[0] == '+') ? value.substr(1) : value;
@@ -625,9 +625,7 @@ std::vector<std::string> Config::Differences(const Config& other) const {
   return {differing.begin(), differing.end()};
 }
 
-bool Config::operator==(const Config& other) const {
-  return Differences(other).empty();
-}
+bool Config::operator==(const Config& other) const { return Differences(other).empty(); }
 
 Config DefaultConfig(const ConfigSchema& schema) {
   Config config;

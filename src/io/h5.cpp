@@ -6,11 +6,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <mutex>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 #include <set>
 
 #include "core/error.hpp"
@@ -25,9 +25,10 @@ constexpr std::size_t kChunkBytes = 64 * 1024;
 // ---- checksum block ------------------------------------------------------------------------
 // Files written by WriteFileAtomically start with an HDF5 user block (which libhdf5 skips) that
 // holds a checksum of the file: "HSCHECK1", u64 LE byte count after the block, u64 LE FNV-1a 64
-// of every byte after these 24 (the zeros that fill the block, then the HDF5 data). A damaged file is refused before libhdf5 parses a byte of it (its
-// parser can crash on hostile metadata), and any flipped bit in a checkpoint or results file is
-// found. Files without the block (written by other tools) are read unchecked.
+// of every byte after these 24 (the zeros that fill the block, then the HDF5 data). A damaged file
+// is refused before libhdf5 parses a byte of it (its parser can crash on hostile metadata), and any
+// flipped bit in a checkpoint or results file is found. Files without the block (written by other
+// tools) are read unchecked.
 constexpr hsize_t kUserBlockBytes = 512;
 constexpr char kSealMagic[8] = {'H', 'S', 'C', 'H', 'E', 'C', 'K', '1'};
 constexpr unsigned char kHdf5Signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
@@ -97,10 +98,12 @@ void SealFile(const std::string& path) {
   if (file.get() < 0) RaiseErrno(errno, path + ": cannot open to seal");
   struct stat info {};
   if (::fstat(file.get(), &info) != 0) RaiseErrno(errno, path + ": cannot stat to seal");
-  HEADSTART_DEMAND(static_cast<hsize_t>(info.st_size) >= kUserBlockBytes, path + " has no user block");
+  HEADSTART_DEMAND(static_cast<hsize_t>(info.st_size) >= kUserBlockBytes,
+                   path + " has no user block");
   const auto content = static_cast<std::uint64_t>(info.st_size) - kUserBlockBytes;
   std::uint64_t hash = 0;
-  if (!HashContent(file.get(), content, &hash)) RaiseErrno(errno ? errno : EIO, path + ": cannot read to seal");
+  if (!HashContent(file.get(), content, &hash))
+    RaiseErrno(errno ? errno : EIO, path + ": cannot read to seal");
   unsigned char block[24];
   std::memcpy(block, kSealMagic, 8);
   StoreU64(block + 8, content);
@@ -126,21 +129,25 @@ void VerifySeal(const std::string& path, std::uint64_t file_bytes) {
     if (file_bytes >= kUserBlockBytes + 8 &&
         ReadAt(file.get(), signature, 8, static_cast<off_t>(kUserBlockBytes)) &&
         std::memcmp(signature, kHdf5Signature, 8) == 0) {
-      throw InputError(path + ": cannot open HDF5 file: damaged: its checksum block is overwritten");
+      throw InputError(path +
+                       ": cannot open HDF5 file: damaged: its checksum block is overwritten");
     }
     return;  // not HDF5 at all: H5Fopen says so
   }
   const std::uint64_t stored_bytes = LoadU64(head + 8), stored_hash = LoadU64(head + 16);
   if (file_bytes < kUserBlockBytes || stored_bytes != file_bytes - kUserBlockBytes) {
-    throw InputError(path + ": cannot open HDF5 file: damaged: " + std::to_string(file_bytes) + " bytes, its checksum block says " +
+    throw InputError(path + ": cannot open HDF5 file: damaged: " + std::to_string(file_bytes) +
+                     " bytes, its checksum block says " +
                      std::to_string(stored_bytes + kUserBlockBytes) + " (truncated or extended)");
   }
   std::uint64_t hash = 0;
-  if (!HashContent(file.get(), stored_bytes, &hash)) RaiseErrno(errno ? errno : EIO, path + ": cannot read");
+  if (!HashContent(file.get(), stored_bytes, &hash))
+    RaiseErrno(errno ? errno : EIO, path + ": cannot read");
   if (hash != stored_hash) {
     char text[96];
     std::snprintf(text, sizeof text, "stored 0x%016llx, computed 0x%016llx",
-                  static_cast<unsigned long long>(stored_hash), static_cast<unsigned long long>(hash));
+                  static_cast<unsigned long long>(stored_hash),
+                  static_cast<unsigned long long>(hash));
     throw InputError(path + ": cannot open HDF5 file: checksum mismatch (" + text +
                      "): the file is damaged or was changed after headstart wrote it");
   }
@@ -288,10 +295,11 @@ struct H5File::Impl {
   void DemandFits(long double bytes, const std::string& object, const std::string& what) const {
     if (file_bytes == 0) return;
     if (bytes > static_cast<long double>(file_bytes) + (1 << 20)) {
-      throw InputError(What(object) + ": " + what + " of " +
-                       std::to_string(static_cast<unsigned long long>(std::min<long double>(bytes, 1e19L))) +
-                       " bytes does not fit in the file's " + std::to_string(file_bytes) +
-                       " bytes: the file is damaged");
+      throw InputError(
+          What(object) + ": " + what + " of " +
+          std::to_string(static_cast<unsigned long long>(std::min<long double>(bytes, 1e19L))) +
+          " bytes does not fit in the file's " + std::to_string(file_bytes) +
+          " bytes: the file is damaged");
     }
   }
 
@@ -423,7 +431,8 @@ struct H5File::Impl {
         Own(H5Dget_space(opened.dataset.get()), H5Sclose, object, "cannot read shape", true);
     const int rank =
         Check(H5Sget_simple_extent_ndims(space.get()), object, "cannot read rank", true);
-    if (rank > 32) throw InputError(What(object) + ": rank " + std::to_string(rank) + ": the file is damaged");
+    if (rank > 32)
+      throw InputError(What(object) + ": rank " + std::to_string(rank) + ": the file is damaged");
     opened.dims.resize(static_cast<std::size_t>(rank));
     Check(H5Sget_simple_extent_dims(space.get(), opened.dims.data(), nullptr), object,
           "cannot read shape", true);
@@ -492,7 +501,8 @@ H5File::H5File(const std::string& path, Mode mode) : impl_(std::make_unique<Impl
     Handle creation =
         impl_->Own(H5Pcreate(H5P_FILE_CREATE), H5Pclose, "", "cannot create property list", false);
     if (mode == Mode::kCreateChecksummed) {
-      impl_->Check(H5Pset_userblock(creation.get(), kUserBlockBytes), "", "cannot reserve the checksum block", false);
+      impl_->Check(H5Pset_userblock(creation.get(), kUserBlockBytes), "",
+                   "cannot reserve the checksum block", false);
     }
     // The root group is created from this list.
     impl_->Check(H5Pset_obj_track_times(creation.get(), false), "", "cannot disable time tracking",
@@ -508,7 +518,8 @@ H5File::H5File(const std::string& path, Mode mode) : impl_(std::make_unique<Impl
   if (::stat(path.c_str(), &info) != 0) RaiseErrno(errno, path + ": cannot open HDF5 file");
   if (S_ISDIR(info.st_mode)) throw InputError(path + ": cannot open HDF5 file: is a directory");
   if (!S_ISREG(info.st_mode)) {
-    throw InputError(path + ": cannot open HDF5 file: not a regular file (a device, pipe or socket)");
+    throw InputError(path +
+                     ": cannot open HDF5 file: not a regular file (a device, pipe or socket)");
   }
   // libhdf5 1.10 opens an empty file for writing by creating a superblock in it.
   if (info.st_size == 0) throw InputError(path + ": cannot open HDF5 file: the file is empty");
@@ -518,7 +529,8 @@ H5File::H5File(const std::string& path, Mode mode) : impl_(std::make_unique<Impl
     // Writes invalidate the checksum: Close() writes a new one (when the file had one).
     unsigned char head[8] = {};
     Descriptor file(path, O_RDONLY);
-    impl_->sealed = file.get() >= 0 && ReadAt(file.get(), head, 8, 0) && std::memcmp(head, kSealMagic, 8) == 0;
+    impl_->sealed =
+        file.get() >= 0 && ReadAt(file.get(), head, 8, 0) && std::memcmp(head, kSealMagic, 8) == 0;
     impl_->file_bytes = 0;  // it will grow
   }
   errno = 0;
@@ -951,7 +963,8 @@ Table H5File::ReadTable(const std::string& path) const {
                  "cannot read column " + field.name, true);
   }
   const std::size_t rows = opened.dims[0];
-  impl_->DemandFits(static_cast<long double>(rows) * static_cast<long double>(row_bytes), path, "a table");
+  impl_->DemandFits(static_cast<long double>(rows) * static_cast<long double>(row_bytes), path,
+                    "a table");
   std::vector<unsigned char> buffer(rows * row_bytes, 0);
   impl_->ReadAll(opened, path, memory_type.get(), buffer.data());
   Table table;

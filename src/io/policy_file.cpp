@@ -100,8 +100,9 @@ std::uint32_t Count32(std::size_t count, const std::string& what) {
 void CheckNames(const std::vector<std::string>& names, const std::string& what) {
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (const char* problem = policy::NameProblem(names[i])) {
-      throw InputError("policy: " + what + " name '" + names[i] + "' " + problem +
-                       " (allowed: 1 to 256 printable ASCII characters other than space, '|' and ',')");
+      throw InputError(
+          "policy: " + what + " name '" + names[i] + "' " + problem +
+          " (allowed: 1 to 256 printable ASCII characters other than space, '|' and ',')");
     }
     if (std::find(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(i), names[i]) !=
         names.begin() + static_cast<std::ptrdiff_t>(i)) {
@@ -194,7 +195,8 @@ std::vector<std::uint8_t> ReadBytes(const std::string& path) {
   if (!in) throw InputError(path + ": cannot open (not readable)");
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
   in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (static_cast<std::uintmax_t>(in.gcount()) != size || in.peek() != std::ifstream::traits_type::eof())
+  if (static_cast<std::uintmax_t>(in.gcount()) != size ||
+      in.peek() != std::ifstream::traits_type::eof())
     throw InputError(path + ": cannot read (it changed while read)");
   return bytes;
 }
@@ -332,7 +334,8 @@ std::vector<std::uint8_t> EncodePolicy(const PolicyData& p) {
   }
   if (out.bytes().size() + kChecksumBytes > policy::kMaxFileBytes) {
     throw InputError("policy: the file would hold " +
-                     std::to_string(out.bytes().size() + kChecksumBytes) + " bytes, more than a robot's reader accepts (" +
+                     std::to_string(out.bytes().size() + kChecksumBytes) +
+                     " bytes, more than a robot's reader accepts (" +
                      std::to_string(policy::kMaxFileBytes) + ")");
   }
   out.PatchU64(16, static_cast<std::uint64_t>(out.bytes().size() + kChecksumBytes));

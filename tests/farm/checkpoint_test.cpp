@@ -40,7 +40,8 @@ JobCheckpoint Sample() {
 }
 
 TEST(Checkpoint, EverySingleBitFlipIsRefusedNamingTheFile) {
-  const fs::path dir = fs::temp_directory_path() / ("headstart_checkpoint_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("headstart_checkpoint_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string path = (dir / "job.h5").string();
   WriteJobCheckpoint(path, Sample());

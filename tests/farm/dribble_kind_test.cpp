@@ -141,7 +141,8 @@ TEST(DribbleEdges, BadEdgesAreReportedInTheKeysUnitWithFileAndLine) {
     FAIL();
   } catch (const InputError& e) {
     const std::string message = e.what();
-    EXPECT_NE(message.find("edges.ini:11: dribble.ball_bearing_edges"), std::string::npos) << message;
+    EXPECT_NE(message.find("edges.ini:11: dribble.ball_bearing_edges"), std::string::npos)
+        << message;
     EXPECT_NE(message.find("edge 3 (15) is not above edge 2 (45)"), std::string::npos) << message;
     EXPECT_NE(message.find("(deg)"), std::string::npos) << message;
   }
@@ -152,7 +153,8 @@ TEST(DribbleEdges, BadEdgesAreReportedInTheKeysUnitWithFileAndLine) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("edge1.ini:11"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("1 edge: allowed at least two"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("1 edge: allowed at least two"), std::string::npos)
+        << e.what();
   }
 }
 

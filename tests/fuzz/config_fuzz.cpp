@@ -47,7 +47,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       start = end + 1;
     }
   }
-  static const std::string path = "/tmp/headstart_config_fuzz_" + std::to_string(::getpid()) + ".ini";
+  static const std::string path =
+      "/tmp/headstart_config_fuzz_" + std::to_string(::getpid()) + ".ini";
   if (FILE* file = std::fopen(path.c_str(), "wb")) {
     std::fwrite(ini.data(), 1, ini.size(), file);
     std::fclose(file);

@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
     std::vector<std::filesystem::path> files;
     if (std::filesystem::is_directory(argv[i])) {
       for (const auto& entry : std::filesystem::directory_iterator(argv[i])) {
-        if (entry.is_regular_file() && entry.path().filename() != ".gitkeep") files.push_back(entry.path());
+        if (entry.is_regular_file() && entry.path().filename() != ".gitkeep")
+          files.push_back(entry.path());
       }
     } else {
       files.emplace_back(argv[i]);

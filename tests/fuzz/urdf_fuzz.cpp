@@ -12,13 +12,14 @@
 #include "sim/robot_model.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const std::string path = "/tmp/headstart_urdf_fuzz_" + std::to_string(::getpid()) + ".urdf";
+  static const std::string path =
+      "/tmp/headstart_urdf_fuzz_" + std::to_string(::getpid()) + ".urdf";
   if (FILE* file = std::fopen(path.c_str(), "wb")) {
     std::fwrite(data, 1, size, file);
     std::fclose(file);
   }
-  const auto kind = size % 2 ? headstart::sim::RobotKind::kHumanoid
-                             : headstart::sim::RobotKind::kRoboSapien;
+  const auto kind =
+      size % 2 ? headstart::sim::RobotKind::kHumanoid : headstart::sim::RobotKind::kRoboSapien;
   try {
     (void)headstart::sim::LoadRobotModel(path, kind);
   } catch (const headstart::InputError& error) {

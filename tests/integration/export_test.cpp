@@ -172,7 +172,8 @@ TEST_F(ExportIntegration, ForeignHdf5AndUnknownFormatVersionsExitTwo) {
 }
 
 TEST_F(ExportIntegration, InspectOfAFileThatIsNeitherSaysWhatItExpected) {
-  const std::string text = WriteFile(dir_ / "notes.txt", "just some notes, long enough to be a file\n");
+  const std::string text =
+      WriteFile(dir_ / "notes.txt", "just some notes, long enough to be a file\n");
   const CommandResult r = RunHeadstart("inspect " + text);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   ExpectParts(r, {text, "neither a headstart policy file", "nor a results.h5"});

@@ -95,9 +95,12 @@ int main(int argc, char** argv) {
 
   // Lines robot_policy must reject (exit 3): a NUL byte inside a number, a number beyond the
   // double range; the good lines around them must still be answered.
-  std::ofstream(dir / "nul_obs.txt", std::ios::binary)
-      << "0.1 0.5 0.2\n" << std::string("0.1 0.5\0" "7 0.2\n", 14) << "0.1 1e999 0.2\n"
-      << "0.1 0.5 0.2\n";
+  std::string nul_line = "0.1 0.5";
+  nul_line += '\0';
+  nul_line += "7 0.2\n";
+  std::ofstream(dir / "nul_obs.txt", std::ios::binary) << "0.1 0.5 0.2\n"
+                                                       << nul_line << "0.1 1e999 0.2\n"
+                                                       << "0.1 0.5 0.2\n";
   // A 300 MB file that starts like a policy (sparse: nothing is written).
   { std::ofstream(dir / "huge.policy", std::ios::binary) << "HSPOLICY"; }
   std::filesystem::resize_file(dir / "huge.policy", 300'000'000);

@@ -159,7 +159,8 @@ TEST(ReaderMemory, LoadedPolicyHoldsAtMostTheFileSizeAndTheControlLoopAllocatesN
     const Tally loop = Measure([&] {
       for (int i = 0; i < 3; ++i) {
         raw[0] = 0.3 * i;
-        ASSERT_TRUE(p.TryGreedyAction(raw.data(), raw.size(), allowed, q.data(), q.size(), &action));
+        ASSERT_TRUE(
+            p.TryGreedyAction(raw.data(), raw.size(), allowed, q.data(), q.size(), &action));
         p.QValues(raw.data(), raw.size(), q.data(), q.size());
         action = p.Greedy(q.data(), q.size(), allowed);
       }
@@ -196,7 +197,8 @@ TEST(ReaderMemory, FullBasisFeaturesMatchTheFarmsBasis) {
   const learn::FourierBasis basis(8, 3, 1.0, learn::FourierSet::kFull);
   const std::vector<double> raw = {0.1, 0.9, 2.0, 0.0, 5.0, 0.3, 0.6, 1.2};
   VecX x(8);
-  for (Eigen::Index i = 0; i < 8; ++i) x[i] = data.encoding.squashes[0].Apply(raw[static_cast<std::size_t>(i)]);
+  for (Eigen::Index i = 0; i < 8; ++i)
+    x[i] = data.encoding.squashes[0].Apply(raw[static_cast<std::size_t>(i)]);
   const VecX phi = basis.Evaluate(x);
   const std::vector<double> features = p.Features(raw);
   ASSERT_EQ(features.size(), static_cast<std::size_t>(phi.size()));
@@ -269,8 +271,10 @@ TEST(ReaderNames, DuplicateAndUntypeableNamesAreRefusedByReaderAndExport) {
   EXPECT_NE(ErrorOf(Patched(good, "xb", std::string("x\0", 2))).find("not printable"),
             std::string::npos);
   for (const std::vector<std::string>& actions :
-       std::vector<std::vector<std::string>>{{"go", "go", "stop"}, {"go", "a b", "stop"},
-                                             {"go", "a|b", "stop"}, {"go", std::string("a\0", 2), "c"}}) {
+       std::vector<std::vector<std::string>>{{"go", "go", "stop"},
+                                             {"go", "a b", "stop"},
+                                             {"go", "a|b", "stop"},
+                                             {"go", std::string("a\0", 2), "c"}}) {
     io::PolicyData data = Table();
     data.actions = actions;
     EXPECT_THROW(io::EncodePolicy(data), InputError);

@@ -226,7 +226,8 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<BrokenCase>& param_info) { return param_info.param.name; });
 
 TEST(RobotModel, JointLimitsBeyondOneTurnAreRefused) {
-  const std::filesystem::path path = std::filesystem::temp_directory_path() / "headstart_wide_limits.urdf";
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / "headstart_wide_limits.urdf";
   std::ofstream(path) << Valid(Link("arm") +
                                Joint("shoulder", "body", "arm", "revolute",
                                      "<axis xyz=\"0 0 1\"/><limit lower=\"-1e9\" upper=\"1e9\" "
@@ -236,8 +237,9 @@ TEST(RobotModel, JointLimitsBeyondOneTurnAreRefused) {
     FAIL() << "limits of 1e9 rad were accepted";
   } catch (const InputError& e) {
     const std::string message = e.what();
-    for (const std::string part : {path.string(), std::string("joint 'shoulder'"),
-                                   std::string("physical range"), std::string("-6.2832 .. 6.2832 rad")}) {
+    for (const std::string part :
+         {path.string(), std::string("joint 'shoulder'"), std::string("physical range"),
+          std::string("-6.2832 .. 6.2832 rad")}) {
       EXPECT_NE(message.find(part), std::string::npos) << part << " not in: " << message;
     }
   }
