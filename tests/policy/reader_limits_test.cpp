@@ -116,10 +116,8 @@ io::PolicyData FullBasis() {
   io::PolicyData p;
   p.kind = io::PolicyData::Kind::kFourier;
   p.actions = {"left", "right"};
-  for (int i = 0; i < 8; ++i) {
-    p.encoding.names.push_back("d" + std::to_string(i));
-    p.encoding.squashes.push_back({learn::SquashEncoder::Kind::kGrowth, 1.0, 0.5, 0.0});
-  }
+  p.encoding.names = {"d0", "d1", "d2", "d3", "d4", "d5", "d6", "d7"};
+  p.encoding.squashes.assign(8, {learn::SquashEncoder::Kind::kGrowth, 1.0, 0.5, 0.0});
   p.basis = learn::FourierSet::kFull;
   p.order = 3;
   p.tau = 1.0;
@@ -214,7 +212,7 @@ TEST(ReaderFiles, DevicesAndHugeFilesAreRefusedBeforeReading) {
   const fs::path junk = dir / "junk.policy";
   { std::ofstream(junk) << "HSPOLICY"; }
   fs::resize_file(junk, 300'000'000);  // sparse: nothing is written
-  for (const std::string path : {std::string("/dev/zero"), junk.string(), dir.string()}) {
+  for (const std::string& path : {std::string("/dev/zero"), junk.string(), dir.string()}) {
     Policy p;
     const Tally tally = Measure([&] { EXPECT_THROW(p = Policy::Load(path), PolicyError); });
     EXPECT_LT(tally.peak, 64 * 1024u) << path << " was read";

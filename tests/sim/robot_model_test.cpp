@@ -237,7 +237,7 @@ TEST(RobotModel, JointLimitsBeyondOneTurnAreRefused) {
     FAIL() << "limits of 1e9 rad were accepted";
   } catch (const InputError& e) {
     const std::string message = e.what();
-    for (const std::string part :
+    for (const std::string& part :
          {path.string(), std::string("joint 'shoulder'"), std::string("physical range"),
           std::string("-6.2832 .. 6.2832 rad")}) {
       EXPECT_NE(message.find(part), std::string::npos) << part << " not in: " << message;
