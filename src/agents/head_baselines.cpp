@@ -23,11 +23,12 @@ void ValidateRulesParams(const RulesParams& p) {
   const auto need = [](bool ok, const std::string& key, const std::string& allowed) {
     if (!ok) throw InputError("head." + key + " " + allowed);
   };
-  need(std::isfinite(p.pose_uncertainty_max) && p.pose_uncertainty_max > 0, "rules_pose_uncertainty_max",
+  need(std::isfinite(p.pose_uncertainty_max) && p.pose_uncertainty_max > 0,
+       "rules_pose_uncertainty_max", "must be finite and > 0");
+  need(std::isfinite(p.ball_uncertainty_max) && p.ball_uncertainty_max > 0,
+       "rules_ball_uncertainty_max", "must be finite and > 0");
+  need(std::isfinite(p.post_interval_s) && p.post_interval_s > 0, "rules_post_interval",
        "must be finite and > 0");
-  need(std::isfinite(p.ball_uncertainty_max) && p.ball_uncertainty_max > 0, "rules_ball_uncertainty_max",
-       "must be finite and > 0");
-  need(std::isfinite(p.post_interval_s) && p.post_interval_s > 0, "rules_post_interval", "must be finite and > 0");
   need(std::isfinite(p.unseen_tolerance_s) && p.unseen_tolerance_s >= 0, "rules_unseen_tolerance",
        "must be finite and >= 0");
 }
@@ -43,15 +44,17 @@ namespace {
 constexpr int kBall = kPostCount;  // action index of the ball; posts are 0..3
 
 void CheckBelief(const tasks::HeadBelief& b) {
-  HEADSTART_DEMAND(b.field && b.pose_filter && b.ball_filter && b.camera, "head belief without filters");
+  HEADSTART_DEMAND(b.field && b.pose_filter && b.ball_filter && b.camera,
+                   "head belief without filters");
 }
 
 // The arg-max of score over the allowed actions, exact ties broken uniformly (as HeadAgent does).
-int BestAllowed(const std::array<double, tasks::kHeadActions>& score, const learn::ActionMask& allowed,
-                RandomStream& random) {
+int BestAllowed(const std::array<double, tasks::kHeadActions>& score,
+                const learn::ActionMask& allowed, RandomStream& random) {
   double best = -std::numeric_limits<double>::infinity();
   for (int a = 0; a < tasks::kHeadActions; ++a) {
-    if (allowed[static_cast<std::size_t>(a)]) best = std::max(best, score[static_cast<std::size_t>(a)]);
+    if (allowed[static_cast<std::size_t>(a)])
+      best = std::max(best, score[static_cast<std::size_t>(a)]);
   }
   learn::ActionMask ties(allowed.size(), false);
   int first = -1;
@@ -65,11 +68,12 @@ int BestAllowed(const std::array<double, tasks::kHeadActions>& score, const lear
 
 // The post a rules agent looks at: among the allowed posts, those unseen for longest (within the
 // tolerance), and of those the one nearest in pan/tilt distance from where the head is now.
-int LongestUnseenPost(const RulesParams& params, const tasks::HeadBelief& b, const learn::ActionMask& allowed,
-                      RandomStream& random) {
+int LongestUnseenPost(const RulesParams& params, const tasks::HeadBelief& b,
+                      const learn::ActionMask& allowed, RandomStream& random) {
   double longest = -1.0;
   for (int o = 0; o < kPostCount; ++o) {
-    if (allowed[static_cast<std::size_t>(o)]) longest = std::max(longest, b.unseen_s[static_cast<std::size_t>(o)]);
+    if (allowed[static_cast<std::size_t>(o)])
+      longest = std::max(longest, b.unseen_s[static_cast<std::size_t>(o)]);
   }
   std::array<double, tasks::kHeadActions> score{};
   learn::ActionMask candidates(allowed.size(), false);
@@ -83,8 +87,8 @@ int LongestUnseenPost(const RulesParams& params, const tasks::HeadBelief& b, con
 
 }  // namespace
 
-int ChooseByRules(const RulesParams& params, const tasks::HeadBelief& b, const learn::ActionMask& allowed,
-                  RandomStream& random) {
+int ChooseByRules(const RulesParams& params, const tasks::HeadBelief& b,
+                  const learn::ActionMask& allowed, RandomStream& random) {
   learn::CheckMask(allowed, tasks::kHeadActions);
   CheckBelief(b);
   const bool ball_allowed = allowed[kBall];
@@ -93,7 +97,8 @@ int ChooseByRules(const RulesParams& params, const tasks::HeadBelief& b, const l
   for (int o = 0; o < kPostCount; ++o) {
     if (!allowed[static_cast<std::size_t>(o)]) continue;
     post_allowed = true;
-    longest_post_unseen_s = std::max(longest_post_unseen_s, b.unseen_s[static_cast<std::size_t>(o)]);
+    longest_post_unseen_s =
+        std::max(longest_post_unseen_s, b.unseen_s[static_cast<std::size_t>(o)]);
   }
   // 0. Lambda(s) leaves only one kind of object: look at it.
   if (!post_allowed) return kBall;
@@ -107,10 +112,12 @@ int ChooseByRules(const RulesParams& params, const tasks::HeadBelief& b, const l
   // 2. Localised but the ball is unknown or uncertain: look for the ball. (Looking at a post
   //    here, as "track the ball while certain, else look at a post" would, never finds the ball.)
   const perception::BallFilter& ball = *b.ball_filter;
-  if (!ball.initialised() || ball.Uncertainty(b.weights) > params.ball_uncertainty_max) return kBall;
+  if (!ball.initialised() || ball.Uncertainty(b.weights) > params.ball_uncertainty_max)
+    return kBall;
   // 3. Both certain: track the ball, glancing at a post whenever the allowed post seen least
   //    recently has been unseen for longer than the interval.
-  if (longest_post_unseen_s > params.post_interval_s) return LongestUnseenPost(params, b, allowed, random);
+  if (longest_post_unseen_s > params.post_interval_s)
+    return LongestUnseenPost(params, b, allowed, random);
   return kBall;
 }
 
@@ -129,7 +136,8 @@ std::array<LookPrediction, tasks::kHeadActions> PredictLooks(const InfogainParam
   const double reach_rad = b.pan_limit_rad + 0.5 * camera.horizontal_fov_rad;
 
   std::array<LookPrediction, tasks::kHeadActions> looks{};
-  double best_gain = 0.0;  // doing nothing gains nothing: the cost of a lost decision is never negative
+  // Doing nothing gains nothing: the cost of a lost decision is never negative.
+  double best_gain = 0.0;
   for (int o = 0; o < tasks::kHeadActions; ++o) {
     const auto i = static_cast<std::size_t>(o);
     if (!allowed[i]) continue;
@@ -138,17 +146,23 @@ std::array<LookPrediction, tasks::kHeadActions> PredictLooks(const InfogainParam
     const RangeBearing z = ToRangeBearing(pose.mean, at);
     // Out of reach means beyond the camera's range or the pan limit plus half the view; a lost
     // robot (or an unknown ball) scans the whole view, so only the detection model applies.
-    const bool prediction_usable = !pose_filter.lost() && (o < kPostCount || ball_filter.initialised());
-    const bool reachable = !prediction_usable || (z.range <= camera.max_range_m && std::abs(z.bearing) <= reach_rad);
+    const bool prediction_usable =
+        !pose_filter.lost() && (o < kPostCount || ball_filter.initialised());
+    const bool reachable =
+        !prediction_usable || (z.range <= camera.max_range_m && std::abs(z.bearing) <= reach_rad);
     look.detection_probability = reachable ? sim::DetectionProbability(camera, z.range) : 0.0;
-    const double range_sigma = sim::RangeSigma(camera, z.range), bearing_sigma = sim::BearingSigma(camera, z.range);
+    const double range_sigma = sim::RangeSigma(camera, z.range),
+                 bearing_sigma = sim::BearingSigma(camera, z.range);
     if (o < kPostCount) {
-      const Eigen::Matrix3d after = pose_filter.CovarianceAfterSighting(o, range_sigma, bearing_sigma);
-      look.reward_if_seen =
-          perception::LocalisationReward(b.weights, {after(0, 0), after(1, 1), after(2, 2)}, ball_now);
+      const Eigen::Matrix3d after =
+          pose_filter.CovarianceAfterSighting(o, range_sigma, bearing_sigma);
+      look.reward_if_seen = perception::LocalisationReward(
+          b.weights, {after(0, 0), after(1, 1), after(2, 2)}, ball_now);
     } else {
-      const Eigen::Matrix4d after = ball_filter.CovarianceAfterSighting(pose, range_sigma, bearing_sigma);
-      look.reward_if_seen = perception::LocalisationReward(b.weights, pose_now, {after(0, 0), after(1, 1)});
+      const Eigen::Matrix4d after =
+          ball_filter.CovarianceAfterSighting(pose, range_sigma, bearing_sigma);
+      look.reward_if_seen =
+          perception::LocalisationReward(b.weights, pose_now, {after(0, 0), after(1, 1)});
     }
     look.expected_gain = look.detection_probability * (look.reward_if_seen - reward_now);
     look.decisions_lost = b.travel_s[i] / params.decision_seconds;
@@ -157,14 +171,16 @@ std::array<LookPrediction, tasks::kHeadActions> PredictLooks(const InfogainParam
   // Travel time is time not spent looking: each decision lost costs what the best look would gain.
   for (int o = 0; o < tasks::kHeadActions; ++o) {
     LookPrediction& look = looks[static_cast<std::size_t>(o)];
-    if (allowed[static_cast<std::size_t>(o)]) look.score = look.expected_gain - look.decisions_lost * best_gain;
+    if (allowed[static_cast<std::size_t>(o)])
+      look.score = look.expected_gain - look.decisions_lost * best_gain;
   }
   return looks;
 }
 
-int ChooseByInfogain(const InfogainParams& params, const tasks::HeadBelief& belief, const learn::ActionMask& allowed,
-                     RandomStream& random) {
-  const std::array<LookPrediction, tasks::kHeadActions> looks = PredictLooks(params, belief, allowed);
+int ChooseByInfogain(const InfogainParams& params, const tasks::HeadBelief& belief,
+                     const learn::ActionMask& allowed, RandomStream& random) {
+  const std::array<LookPrediction, tasks::kHeadActions> looks =
+      PredictLooks(params, belief, allowed);
   std::array<double, tasks::kHeadActions> score{};
   for (std::size_t i = 0; i < looks.size(); ++i) score[i] = looks[i].score;
   return BestAllowed(score, allowed, random);

@@ -25,15 +25,18 @@ namespace headstart::agents {
 
 /// Thresholds of the rules agent. Defaults and why are in head_baselines.cpp.
 struct RulesParams {
-  double pose_uncertainty_max = 0.22;  // c_r(s_x^2+s_y^2)+c_phi s_phi^2 above which the robot localises first
+  // c_r(s_x^2+s_y^2)+c_phi s_phi^2 above which the robot localises first
+  double pose_uncertainty_max = 0.22;
   double ball_uncertainty_max = 0.22;  // c_b(s_bx^2+s_by^2) above which the ball is looked for
   double post_interval_s = 2.0;        // longest a post may go unseen while the ball is tracked, s
-  double unseen_tolerance_s = 0.1;     // unseen times this close to the longest count as equally long, s
+  // unseen times this close to the longest count as equally long, s
+  double unseen_tolerance_s = 0.1;
 };
 
 /// Parameters of the information-gain agent.
 struct InfogainParams {
-  double decision_seconds = 0.5;  // typical simulated length of one decision, s: travel_s / this = decisions lost
+  // typical simulated length of one decision, s: travel_s / this = decisions lost
+  double decision_seconds = 0.5;
 };
 
 /// Throw InputError naming the parameter (as head.<name>) when a value is out of range.
@@ -41,8 +44,8 @@ void ValidateRulesParams(const RulesParams& params);
 void ValidateInfogainParams(const InfogainParams& params);
 
 /// The rules agent's choice among the allowed actions (ties uniformly at random).
-int ChooseByRules(const RulesParams& params, const tasks::HeadBelief& belief, const learn::ActionMask& allowed,
-                  RandomStream& random);
+int ChooseByRules(const RulesParams& params, const tasks::HeadBelief& belief,
+                  const learn::ActionMask& allowed, RandomStream& random);
 
 /// What the information-gain agent predicts for one object.
 struct LookPrediction {
@@ -59,7 +62,7 @@ std::array<LookPrediction, tasks::kHeadActions> PredictLooks(const InfogainParam
                                                              const learn::ActionMask& allowed);
 
 /// The information-gain agent's choice: the allowed action of the highest score, ties uniformly.
-int ChooseByInfogain(const InfogainParams& params, const tasks::HeadBelief& belief, const learn::ActionMask& allowed,
-                     RandomStream& random);
+int ChooseByInfogain(const InfogainParams& params, const tasks::HeadBelief& belief,
+                     const learn::ActionMask& allowed, RandomStream& random);
 
 }  // namespace headstart::agents

@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "agents/head_agents.hpp"
-#include "perception/localisation_reward.hpp"
 #include "core/error.hpp"
+#include "perception/localisation_reward.hpp"
 #include "sim/camera.hpp"
 #include "sim/robot_model.hpp"
 
@@ -31,7 +31,8 @@ struct Scene {
     ball.Reset(mean, Eigen::Vector4d(4e-4, 4e-4, 1e-4, 1e-4).asDiagonal().toDenseMatrix());
   }
   void SetPoseSigmas(double sx, double sy, double sphi) {
-    pose.Reset({1.5, 0.5, 0.5 * kPi}, Eigen::Vector3d(sx * sx, sy * sy, sphi * sphi).asDiagonal().toDenseMatrix());
+    pose.Reset({1.5, 0.5, 0.5 * kPi},
+               Eigen::Vector3d(sx * sx, sy * sy, sphi * sphi).asDiagonal().toDenseMatrix());
   }
   tasks::HeadBelief Belief() const {
     tasks::HeadBelief b;
@@ -46,8 +47,8 @@ struct Scene {
   }
   double RobotUncertaintyAfter(int post) const {
     const RangeBearing z = ToRangeBearing(pose.pose(), field.PostPosition(post));
-    const Eigen::Matrix3d after =
-        pose.CovarianceAfterSighting(post, sim::RangeSigma(camera, z.range), sim::BearingSigma(camera, z.range));
+    const Eigen::Matrix3d after = pose.CovarianceAfterSighting(
+        post, sim::RangeSigma(camera, z.range), sim::BearingSigma(camera, z.range));
     return perception::RobotUncertainty({}, {after(0, 0), after(1, 1), after(2, 2)});
   }
 };
@@ -88,7 +89,8 @@ TEST(Infogain, TravelTimeCostsTheBestGainPerDecisionLost) {
   const auto looks = PredictLooks({}, b, allowed);
   const double best = std::max(looks[kPost3].expected_gain, looks[kPost4].expected_gain);
   EXPECT_NEAR(looks[kPost4].decisions_lost, 0.46 / 0.5, 1e-12);
-  EXPECT_NEAR(looks[kPost4].score, looks[kPost4].expected_gain - looks[kPost4].decisions_lost * best, 1e-12);
+  EXPECT_NEAR(looks[kPost4].score,
+              looks[kPost4].expected_gain - looks[kPost4].decisions_lost * best, 1e-12);
   // Deterministic: the same belief gives the same choice whatever the random stream.
   RandomStream a(1), c(99);
   EXPECT_EQ(ChooseByInfogain({}, b, allowed, a), ChooseByInfogain({}, b, allowed, c));
@@ -147,7 +149,8 @@ TEST(Rules, LocalisedRobotLooksForAnUncertainBallThenTracksIt) {
   b.ball_filter = &unknown;
   EXPECT_EQ(ChooseByRules({}, b, all, random), kBall);
   perception::BallFilter uncertain;
-  uncertain.Reset(Eigen::Vector4d(1.5, 1.1, 0, 0), Eigen::Vector4d(0.1, 0.1, 0.1, 0.1).asDiagonal().toDenseMatrix());
+  uncertain.Reset(Eigen::Vector4d(1.5, 1.1, 0, 0),
+                  Eigen::Vector4d(0.1, 0.1, 0.1, 0.1).asDiagonal().toDenseMatrix());
   ASSERT_GT(uncertain.Uncertainty({}), RulesParams{}.ball_uncertainty_max);
   b.ball_filter = &uncertain;
   EXPECT_EQ(ChooseByRules({}, b, all, random), kBall);
@@ -178,8 +181,9 @@ TEST(HeadBaselines, AreHeadAgentKindsThatReadTheFilters) {
     scene.SetPoseSigmas(0.5, 0.5, 0.3);
     const learn::ActionMask all = learn::AllowAll(5);
     RandomStream random(1), same(1);
-    const int expected = agent.kind() == HeadAgentKind::kRules ? ChooseByRules({}, scene.Belief(), all, same)
-                                                               : ChooseByInfogain({}, scene.Belief(), all, same);
+    const int expected = agent.kind() == HeadAgentKind::kRules
+                             ? ChooseByRules({}, scene.Belief(), all, same)
+                             : ChooseByInfogain({}, scene.Belief(), all, same);
     EXPECT_EQ(agent.Choose(VecX::Zero(10), scene.Belief(), all, false, random), expected) << name;
     EXPECT_THROW(agent.Choose(VecX::Zero(10), all, false, random), InternalError) << name;
   }
