@@ -570,6 +570,13 @@ std::string InspectResultsText(const std::string& results_path) {
     for (const std::string& name : file.AttributeNames("/provenance")) {
       out << "    " << name << " = " << AttributeText(file.GetAttribute("/provenance", name)) << "\n";
     }
+    if (file.Exists("/provenance/files")) {
+      const Table files = file.ReadTable("/provenance/files");
+      for (std::size_t r = 0; r < files.rows(); ++r) {
+        out << "    " << DisplayCell(*files.Find("role"), r) << " " << DisplayCell(*files.Find("path"), r)
+            << " sha256 " << DisplayCell(*files.Find("sha256"), r) << "\n";
+      }
+    }
   }
   const auto jobs = file.Children("/jobs");
   out << "  " << jobs.size() << " jobs\n";
