@@ -1,7 +1,9 @@
 #!/usr/bin/python3
-"""Draws the dribble learning curves (goal rate per block, mean with 95% CI bands over seeds) from
-DIR/results.h5 /summary/dribble_curve, with the experts' greedy goal rates as dashed lines, to
-DIR/dribble_curves.png (or --out FILE)."""
+"""Draws the dribble learning curves from DIR/results.h5 /summary/dribble_curve (goal rate per
+block of training episodes, mean with 95% bootstrap bands over seeds): one panel per expert with the
+learners that read it and the expert's greedy goal rate as a dashed line, and the experts' own
+training curves in a panel of their own. Writes DIR/dribble_curves.png (200 dpi) and .pdf (or
+--out FILE.png). It reads the stored summary and recomputes nothing."""
 
 import argparse
 import os
@@ -13,15 +15,36 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_style  # noqa: E402
+
 
 def text(value):
     return value.decode() if isinstance(value, bytes) else str(value)
 
 
+def key_value(group, key):
+    for word in group.split()[1:]:
+        if word.startswith(key + "="):
+            return word.split("=", 1)[1]
+    return None
+
+
+def short_label(group, drop=("dribble.expert",)):
+    words = [group.split()[0]]
+    for word in group.split()[1:]:
+        key, value = word.split("=", 1)
+        if key in drop:
+            continue
+        key = key.split(".")[-1]
+        words.append(("β" if key == "beta" else key) + "=" + value)
+    return " ".join(words)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("dir", help="run folder holding results.h5")
-    parser.add_argument("--out", help="PNG to write (default DIR/dribble_curves.png)")
+    parser.add_argument("--out", help="PNG to write, a PDF beside it (default DIR/dribble_curves.png)")
     args = parser.parse_args()
     path = os.path.join(args.dir, "results.h5")
     if not os.path.exists(path):
@@ -31,57 +54,61 @@ def main():
             sys.exit(f"{path}: no /summary/dribble_curve (did the run enable dribble?)")
         curve = f["summary/dribble_curve"][()]
         experts = f["summary/dribble_experts"][()] if "summary/dribble_experts" in f else None
-    groups = []
-    for g in curve["group"]:
-        if text(g) not in groups:
-            groups.append(text(g))
-    # One panel per expert (the learners that read it, plus the expert's own training curve), so
-    # the comparison a reader makes, learner vs learner under the same expert, sits in one panel.
-    def expert_of(group):
-        for word in group.split():
-            if word.startswith("dribble.expert="):
-                return word.split("=", 1)[1]
-        return group if " " not in group else "other"
-
-    panels = []
-    for group in groups:
-        if expert_of(group) not in panels:
-            panels.append(expert_of(group))
-    fig, axes = plt.subplots(1, len(panels), figsize=(6.5 * len(panels), 5.5), squeeze=False,
-                             sharey=True)
-    colours = plt.get_cmap("tab10")
+        seeds = int(f.attrs.get("seeds", 0))
+    groups = list(dict.fromkeys(text(g) for g in curve["group"]))
+    expert_groups = [text(g) for g in experts["group"]] if experts is not None else []
     expert_rates = {}
     if experts is not None:
         for row in experts:
-            expert_rates[text(row["group"])] = (row["goal_rate_mean"], row["goal_rate_ci95"])
-    for ax, panel in zip(axes[0], panels):
-        members = [g for g in groups if expert_of(g) == panel]
+            expert_rates[text(row["group"])] = (row["goal_rate_mean"], row["goal_rate_mean_lo"],
+                                                row["goal_rate_mean_hi"])
+    learners = [g for g in groups if g not in expert_groups]
+    # One panel per expert a learner reads; learners that read none (scratch) appear in each as
+    # the baseline. The experts' training curves get their own panel.
+    panels = list(dict.fromkeys(key_value(g, "dribble.expert") for g in learners
+                                if key_value(g, "dribble.expert") is not None))
+    if not panels and learners:
+        panels = [None]
+    trained_experts = [g for g in groups if g in expert_groups]
+    count = len(panels) + (1 if trained_experts else 0)
+    fig, axes = plt.subplots(1, count, figsize=(5.2 * count, 4.6), squeeze=False, sharey=True)
+    axes = list(axes[0])
+
+    def draw(ax, members, drop):
         for k, group in enumerate(members):
             rows = [r for r in curve if text(r["group"]) == group]
             x = [r["episode_end"] for r in rows]
             mean = [r["goal_rate_mean"] for r in rows]
-            ci = [0.0 if r["goal_rate_ci95"] != r["goal_rate_ci95"] else r["goal_rate_ci95"]
-                  for r in rows]
-            label = " ".join(w for w in group.split() if not w.startswith("dribble.expert="))
-            label = label.replace("dribble.", "")
-            line, = ax.plot(x, mean, label=label, color=colours(k % 10), marker=".")
-            ax.fill_between(x, [m - c for m, c in zip(mean, ci)], [m + c for m, c in zip(mean, ci)],
-                            color=line.get_color(), alpha=0.12)
-        if panel in expert_rates:
-            rate, ci = expert_rates[panel]
-            ax.axhline(rate, linestyle="--", color="black", linewidth=1,
-                       label=f"{panel} expert, greedy ({rate:.2f} ± {ci:.2f})")
-        ax.set_xlabel("training episodes")
-        ax.set_title(f"expert: {panel}")
+            # Bootstrap bounds; a single seed has none (NaN), then the band is the line itself.
+            lo = [m if lo != lo else lo for m, lo in zip(mean, (r["goal_rate_mean_lo"] for r in rows))]
+            hi = [m if hi != hi else hi for m, hi in zip(mean, (r["goal_rate_mean_hi"] for r in rows))]
+            (line,) = ax.plot(x, mean, label=short_label(group, drop), linewidth=1.3, **plot_style.line_style(k))
+            ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.12, linewidth=0)
+        ax.set_xlabel("training episodes (count)")
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="upper left")
-    axes[0][0].set_ylabel("goal rate per block (mean, 95% CI over seeds)")
-    fig.suptitle("dribble: learning curves")
+
+    for ax, panel in zip(axes, panels):
+        members = [g for g in learners if key_value(g, "dribble.expert") in (panel, None)]
+        draw(ax, members, ("dribble.expert",))
+        key = panel if panel in expert_rates else None
+        if key is not None:
+            rate, lo, hi = expert_rates[key]
+            interval = "" if lo != lo else f" [{lo:.2f}, {hi:.2f}]"
+            ax.axhline(rate, linestyle="--", color="black", linewidth=1,
+                       label=f"{panel} expert, greedy ({rate:.2f}{interval})")
+        ax.set_title(f"learners, expert: {panel}" if panel else "learners", fontsize=10)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
+    if trained_experts:
+        ax = axes[-1]
+        draw(ax, trained_experts, ())
+        ax.set_title("experts' own training", fontsize=10)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
+    axes[0].set_ylabel("goal rate per block (goals per episode)")
+    fig.suptitle(f"dribble: learning curves, mean and 95% bootstrap interval over {seeds} seeds", fontsize=11)
     out = args.out or os.path.join(args.dir, "dribble_curves.png")
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    print(out)
+    for written in plot_style.save(fig, out):
+        print(written)
 
 
 if __name__ == "__main__":

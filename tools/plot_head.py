@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Draws the head-actuation Fig. 2 (mean localisation reward R after each action of the
 kidnapped-robot test, one line per agent, 95% CI bands over seeds) from /summary/head_curve of a
-run's results.h5. It reads the stored summary and recomputes nothing.
+run's results.h5, with Table 2's R = 0.8 threshold. Writes RUN_DIR/head_fig2.png (200 dpi) and
+.pdf (or --out FILE.png). It reads the stored summary and recomputes nothing.
 
 usage: tools/plot_head.py RUN_DIR [--out FILE.png]
 """
@@ -16,6 +17,9 @@ import h5py  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_style  # noqa: E402
+
 
 def text(value):
     return value.decode() if isinstance(value, bytes) else str(value)
@@ -24,7 +28,7 @@ def text(value):
 def main():
     parser = argparse.ArgumentParser(description="Plot Fig. 2 of the head-actuation run.")
     parser.add_argument("run_dir", help="run folder holding results.h5")
-    parser.add_argument("--out", help="PNG to write (default RUN_DIR/head_fig2.png)")
+    parser.add_argument("--out", help="PNG to write, a PDF beside it (default RUN_DIR/head_fig2.png)")
     args = parser.parse_args()
     path = os.path.join(args.run_dir, "results.h5")
     if not os.path.exists(path):
@@ -33,29 +37,27 @@ def main():
         if "summary/head_curve" not in f:
             sys.exit(f"{path}: no /summary/head_curve (was head.enabled true?)")
         curve = f["summary/head_curve"][()]
-        title = text(f["summary/head_curve"].attrs.get("title", "head_curve"))
         seeds = int(f.attrs.get("seeds", 0))
     groups = [text(g) for g in curve["group"]]
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for group in dict.fromkeys(groups):
+    for k, group in enumerate(dict.fromkeys(groups)):
         rows = np.array([g == group for g in groups])
         action = curve["action"][rows]
         mean = curve["reward_mean"][rows]
         ci = np.nan_to_num(curve["reward_ci95"][rows])
-        (line,) = ax.plot(action, mean, marker="o", markersize=3, label=group)
-        ax.fill_between(action, mean - ci, mean + ci, color=line.get_color(), alpha=0.2, linewidth=0)
-    ax.axhline(0.8, color="grey", linestyle=":", linewidth=1)
-    ax.set_xlabel("action number")
-    ax.set_ylabel("mean localisation reward R (eq. 2)")
+        (line,) = ax.plot(action, mean, label=group, linewidth=1.3, **plot_style.line_style(k))
+        ax.fill_between(action, mean - ci, mean + ci, color=line.get_color(), alpha=0.15, linewidth=0)
+    ax.axhline(0.8, color="grey", linestyle=":", linewidth=1.2, label="R = 0.8 (Table 2 threshold)")
+    ax.set_xlabel("action number (head actions since the kidnapping)")
+    ax.set_ylabel("mean localisation reward R (eq. 2, 0..1)")
     ax.set_xticks(range(1, int(curve["action"].max()) + 1))
     ax.set_ylim(0, 1)
     ax.set_title(f"Kidnapped-robot test, mean over positions, 95% CI over {seeds} seeds", fontsize=10)
-    ax.legend(loc="lower right")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
     out = args.out or os.path.join(args.run_dir, "head_fig2.png")
-    fig.savefig(out, dpi=120)
-    print(f"{out}: {title}")
+    for written in plot_style.save(fig, out):
+        print(written)
 
 
 if __name__ == "__main__":
