@@ -48,6 +48,12 @@ TEST(DribbleIntegration, ReducedConfigWritesEveryTable) {
   for (std::size_t r = 0; r < expected_head.size(); ++r) EXPECT_EQ(groups[r], expected_head[r]) << r;
   const io::Table curve = file.ReadTable("/summary/dribble_curve");
   EXPECT_EQ(curve.rows(), (2u + 10u) * 2u);  // every group x 2 blocks
+  // The learning curves as PNG and PDF, from the stored summary.
+  const CommandResult plot = RunCommand("/usr/bin/python3 " + std::string(HEADSTART_SOURCE_DIR) +
+                                        "/tools/plot_dribble.py " + out.string());
+  EXPECT_EQ(plot.exit_code, 0) << plot.output;
+  EXPECT_GT(fs::file_size(out / "dribble_curves.png"), 10000u);
+  EXPECT_GT(fs::file_size(out / "dribble_curves.pdf"), 5000u);
   // The expert's table and counts, with the encoding and actions a robot needs.
   ASSERT_TRUE(file.Exists("/jobs/dribble-fsm-s00/q/q"));
   const Eigen::MatrixXd q = file.ReadMatrix("/jobs/dribble-fsm-s00/q/q");

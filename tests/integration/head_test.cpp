@@ -41,6 +41,12 @@ TEST(HeadIntegration, ReducedProtocolWritesEverySummaryTable) {
   EXPECT_EQ(std::get<std::int64_t>(file.GetAttribute("/jobs/head-combined-s01/novelty", "wundt_calibrated")), 1);
   EXPECT_FALSE(file.Exists("/jobs/head-uniform-s00/novelty"));
 
+  // Fig. 2 as PNG and PDF, from the stored summary.
+  const CommandResult plot = RunCommand("/usr/bin/python3 " + std::string(HEADSTART_SOURCE_DIR) + "/tools/plot_head.py " +
+                                        out.string());
+  EXPECT_EQ(plot.exit_code, 0) << plot.output;
+  EXPECT_GT(fs::file_size(out / "head_fig2.png"), 10000u);
+  EXPECT_GT(fs::file_size(out / "head_fig2.pdf"), 5000u);
   const CommandResult report = RunHeadstart("report " + out.string());
   ASSERT_EQ(report.exit_code, 0) << report.output;
   EXPECT_NE(report.output.find("Table 2"), std::string::npos) << report.output;
