@@ -91,12 +91,24 @@ GridLocaliser::GridLocaliser(const FieldSpec& field, GridLocaliserParams params)
     sin_.push_back(std::sin(h * bin_));
   }
   for (int post = 0; post < kPostCount; ++post) posts_.push_back(field.PostPosition(post));
+  const double cell_var = cell * cell / 6.0;
+  post_cells_.reserve(static_cast<std::size_t>(kPostCount) * nx_ * ny_);
+  for (const Vec2& landmark : posts_) {
+    for (int j = 0; j < ny_; ++j) {
+      for (int i = 0; i < nx_; ++i) {
+        const double dx = landmark.x() - xs_[i], dy = landmark.y() - ys_[j];
+        const double range = std::hypot(dx, dy);
+        post_cells_.push_back({range, std::atan2(dy, dx), cell_var / std::max(range * range, 0.01)});
+      }
+    }
+  }
   ResetUniform();
 }
 
 void GridLocaliser::ResetUniform() {
   p_.assign(static_cast<std::size_t>(CellCount()), 1.0 / CellCount());
   pending_ = {};
+  Changed();
 }
 
 void GridLocaliser::Reset(const Pose2& pose, double sigma_xy_m, double sigma_phi_rad) {
@@ -113,6 +125,7 @@ void GridLocaliser::Reset(const Pose2& pose, double sigma_xy_m, double sigma_phi
     }
   }
   pending_ = {};
+  Changed();
   if (!Normalise()) ++counters_.resets;
 }
 
@@ -175,6 +188,7 @@ void GridLocaliser::ApplyMotion() {
       bin_;
   Blur(sigma_xy * sigma_xy, sigma_h * sigma_h);
   pending_ = {};
+  Changed();
   ++counters_.motion_updates;
   if (!Normalise()) ++counters_.resets;
 }
@@ -221,29 +235,35 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
   const double mixture = 1.0 / static_cast<double>(candidates.size());
 
   scratch_.assign(p_.size(), 0.0);
+  const int plane = nx_ * ny_;
   for (const int post : candidates) {
-    const Vec2& landmark = posts_[post];
-    for (int j = 0; j < ny_; ++j) {
-      for (int i = 0; i < nx_; ++i) {
-        const double dx = landmark.x() - xs_[i], dy = landmark.y() - ys_[j];
-        const double range = std::hypot(dx, dy);
-        const double er = z_range - range;
-        const double range_term = -0.5 * er * er / range_var;
-        if (range_term < -40.0) continue;  // exp underflows to nothing worth adding
-        const double bv = bearing_var + cell_var / std::max(range * range, 0.01);
-        // Expected bearing is atan2(dy, dx) - theta_h; the residual wraps into [-pi, pi).
-        const double base = WrapAngle(z_bearing - std::atan2(dy, dx));
-        for (int h = 0; h < nh_; ++h) {
-          double e = base + h * bin_;
-          while (e >= kPi) e -= 2.0 * kPi;
-          const double term = range_term - 0.5 * e * e / bv;
-          if (term > -40.0) scratch_[Index(i, j, h)] += mixture * std::exp(term);
-        }
+    const PostCell* cells = &post_cells_[static_cast<std::size_t>(post) * plane];
+    for (int k = 0; k < plane; ++k) {
+      const PostCell& cell = cells[k];
+      const double er = z_range - cell.range_m;
+      const double range_term = -0.5 * er * er / range_var;
+      if (range_term < -40.0) continue;  // exp underflows to nothing worth adding
+      const double bv = bearing_var + cell.cell_bearing_var;
+      // Expected bearing is atan2(dy, dx) - theta_h; the residual wraps into [-pi, pi).
+      const double base = WrapAngle(z_bearing - cell.bearing_rad);
+      // Only headings whose residual can pass the cut below are visited: |e| < reach, widened
+      // by a bin on each side against rounding; the cut itself decides exactly as before.
+      const double reach = std::sqrt(2.0 * bv * (40.0 + range_term));
+      const int first = static_cast<int>(std::floor((-base - reach) / bin_)) - 1;
+      const int last = static_cast<int>(std::ceil((-base + reach) / bin_)) + 1;
+      const bool all = last - first + 1 >= nh_;
+      for (int step = all ? 0 : first; step <= (all ? nh_ - 1 : last); ++step) {
+        const int h = all ? step : Modulo(step, nh_);
+        double e = base + h * bin_;
+        while (e >= kPi) e -= 2.0 * kPi;
+        const double term = range_term - 0.5 * e * e / bv;
+        if (term > -40.0) scratch_[static_cast<std::size_t>(h) * plane + k] += mixture * std::exp(term);
       }
     }
   }
   const double floor = params_.outlier_weight;
   for (std::size_t k = 0; k < p_.size(); ++k) p_[k] *= floor + (1.0 - floor) * scratch_[k];
+  Changed();
   if (!Normalise()) {
     ++counters_.resets;
     return UpdateStatus::kReset;
@@ -265,6 +285,7 @@ bool GridLocaliser::Normalise() {
   }
   const double scale = 1.0 / sum;
   for (double& v : p_) v *= scale;
+  Changed();
   return true;
 }
 
@@ -290,6 +311,14 @@ Pose2 GridLocaliser::WithPending(const Pose2& pose) const {
 }
 
 PoseEstimate GridLocaliser::Estimate() const {
+  if (!estimate_valid_) {
+    estimate_ = GridEstimate();
+    estimate_valid_ = true;
+  }
+  return {WithPending(estimate_.mean), estimate_.covariance};
+}
+
+PoseEstimate GridLocaliser::GridEstimate() const {
   std::vector<double> px(nx_, 0.0), py(ny_, 0.0), ph(nh_, 0.0);
   double mx = 0.0, my = 0.0, sum_sin = 0.0, sum_cos = 0.0;
   for (int h = 0; h < nh_; ++h) {
@@ -320,7 +349,7 @@ PoseEstimate GridLocaliser::Estimate() const {
   // The spread within one cell: a belief in a single cell still leaves its extent uncertain.
   const double cell = params_.cell_size_m;
   cov += Vec3(cell * cell / 12.0, cell * cell / 12.0, bin_ * bin_ / 12.0).asDiagonal();
-  return {WithPending(Pose2{mx, my, mphi}), cov};
+  return {Pose2{mx, my, mphi}, cov};
 }
 
 PoseVariances GridLocaliser::Variances() const { return VariancesOf(Estimate()); }

@@ -86,6 +86,9 @@ class GridLocaliser {
   void Blur(double var_xy_cells, double var_heading_bins);
   bool Normalise();
   Pose2 WithPending(const Pose2& pose) const;
+  PoseEstimate GridEstimate() const;  // Estimate() before the pending odometry
+  void Changed() { estimate_valid_ = false; }
+  void ActivateAll();
 
   GridLocaliserParams params_;
   std::vector<Vec2> posts_;
@@ -94,6 +97,21 @@ class GridLocaliser {
   double bin_ = 0.0;            // heading bin width, rad
   std::vector<double> xs_, ys_, cos_, sin_;
   std::vector<double> p_, scratch_;
+  mutable std::vector<double> line_;  // one plane of working space
+  // Per post and (x, y) cell, index post * nx * ny + j * nx + i: what a sighting of that post
+  // needs from the cell, so that an update computes no hypot or atan2 (the posts never move).
+  struct PostCell {
+    double range_m;
+    double bearing_rad;         // atan2 of the post in the field frame, from the cell centre
+    double cell_bearing_var;    // the cell's extent seen as bearing variance at that range
+  };
+  std::vector<PostCell> post_cells_;
+  std::vector<int> active_;        // columns (j * nx + i) with mass in some heading
+  std::vector<double> terms_;      // sighting update: exponents, then their exp
+  std::vector<int> targets_;       // ... and the cells they go to
+  // Estimate() is asked for after every reading while nothing may have changed the grid.
+  mutable bool estimate_valid_ = false;
+  mutable PoseEstimate estimate_;
   Pose2 pending_;  // odometry not yet applied, body frame at its start
   GridLocaliserCounters counters_;
 };
