@@ -445,7 +445,7 @@ HeadBelief HeadEpisode::belief() const {
   const double now = world_->time_s();
   const sim::JointModel* pan = spec_->humanoid.FindJoint("head_pan");
   const sim::JointModel* tilt = spec_->humanoid.FindJoint("head_tilt");
-  const sim::HeadState head = world_->head();  // the servos' own angles, not ground truth of the world
+  const sim::HeadState head = world_->head(kMe);  // the servos' own angles, not ground truth of the world
   for (int o = 0; o < kHeadActions; ++o) {
     const auto i = static_cast<std::size_t>(o);
     b.unseen_s[i] = InView(o) ? 0.0 : std::min(now - last_seen_s_[i], kNeverSeenSeconds);
