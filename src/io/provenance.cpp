@@ -57,8 +57,9 @@ std::string FileSha256(const std::string& path) {
 
 Provenance BuildProvenance() {
   Provenance p;
-  unsigned major = 0, minor = 0, release = 0;
-  H5get_libversion(&major, &minor, &release);
+  // The headers' version, not H5get_libversion: that call starts libhdf5 before the farm turns off
+  // its exit handler (H5dont_atexit), which then crashes at exit after a failed flush.
+  const unsigned major = H5_VERS_MAJOR, minor = H5_VERS_MINOR, release = H5_VERS_RELEASE;
   char host[256] = {};
   if (gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
   std::string executable = "unknown";
