@@ -87,9 +87,10 @@ TEST(DribbleExpand, BadExpertChoicesNameTheKey) {
 
 TEST(DribbleExpertFile, MissingFileOrJobIsAnInputErrorNamingTheKey) {
   const std::string ini = WriteIni("file.ini", kBase + "agents = imitative\nexpert = file\n");
-  const ExperimentSpec missing_file =
-      Build(ini, {"dribble.expert_file=/nonexistent/results.h5", "dribble.expert_job=dribble-fsm-s00"});
+  // Refused when the config is read (or, at the latest, when the job is made).
   try {
+    const ExperimentSpec missing_file = Build(
+        ini, {"dribble.expert_file=/nonexistent/results.h5", "dribble.expert_job=dribble-fsm-s00"});
     MakeJob(missing_file.jobs.front(), missing_file, {});
     FAIL();
   } catch (const InputError& e) {
@@ -103,9 +104,10 @@ TEST(DribbleExpertFile, MissingFileOrJobIsAnInputErrorNamingTheKey) {
     file.CreateGroup("/jobs");
     file.Close();
   }
-  const ExperimentSpec missing_job =
-      Build(ini, {"dribble.expert_file=" + results.string(), "dribble.expert_job=dribble-fsm-s07"});
+  // Refused when the config is read (or, at the latest, when the job is made).
   try {
+    const ExperimentSpec missing_job = Build(
+        ini, {"dribble.expert_file=" + results.string(), "dribble.expert_job=dribble-fsm-s07"});
     MakeJob(missing_job.jobs.front(), missing_job, {});
     FAIL();
   } catch (const InputError& e) {
@@ -121,9 +123,10 @@ TEST(DribbleExpertFile, AFileThatIsNoResultsFileIsRefusedNamingTheKey) {
     file.CreateGroup("/jobs/dribble-fsm-s00/q");
     file.Close();
   }
-  const ExperimentSpec spec =
-      Build(ini, {"dribble.expert_file=" + foreign.string(), "dribble.expert_job=dribble-fsm-s00"});
+  // Refused when the config is read (or, at the latest, when the job is made).
   try {
+    const ExperimentSpec spec = Build(
+        ini, {"dribble.expert_file=" + foreign.string(), "dribble.expert_job=dribble-fsm-s00"});
     MakeJob(spec.jobs.front(), spec, {});
     FAIL();
   } catch (const InputError& e) {

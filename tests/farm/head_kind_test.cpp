@@ -67,8 +67,9 @@ TEST(HeadKind, BadAgentAndBadWundtNameTheKey) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("head.agents"), std::string::npos) << e.what();
   }
-  const ExperimentSpec spec = Build(kReduced, {"head.wundt_n1=300"});
+  // Refused when the config is read (or, at the latest, when the job is made).
   try {
+    const ExperimentSpec spec = Build(kReduced, {"head.wundt_n1=300"});
     MakeJob(spec.jobs[4], spec, {});
     FAIL() << "no error";
   } catch (const InputError& e) {

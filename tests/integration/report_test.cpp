@@ -2,6 +2,7 @@
 // (pandas.read_csv without options, json); command-line conveniences and refusals of `run`.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -18,7 +19,8 @@ namespace fs = std::filesystem;
 // One small finished run shared by the tests of this file.
 const fs::path& SmokeRun() {
   static const fs::path out = [] {
-    const fs::path dir = FreshDir("report") / "run";
+    // Per process: ctest runs the tests of this file side by side, each with its own run.
+    const fs::path dir = FreshDir("report-" + std::to_string(getpid())) / "run";
     const CommandResult run = RunHeadstart("run " + Config("smoke.ini") + " --set scripted.episodes=1 --seed 11 --quiet --out " +
                                            dir.string());
     EXPECT_EQ(run.exit_code, 0) << run.output;
