@@ -134,7 +134,8 @@ if [ "$mode" = preempt ]; then
   grep -q "requeueing" "$tmp"/run/slurm-"${array}"_1.out || fail "task 1 did not requeue itself after USR1"
 fi
 
-excludes=(--exclude-path /timing)
+# Provenance names the process that wrote the file (the merge job, not the run), so it differs.
+excludes=(--exclude-path /timing --exclude-path /provenance)
 for job in $(h5ls "$tmp/reference/results.h5/jobs" | awk '{ print $1 }'); do
   excludes+=(--exclude-path "/jobs/$job/timing")
 done
