@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "farm/run_folder.hpp"
 #include "io/file_system.hpp"
 #include "sim/bullet_version.hpp"
 
@@ -25,18 +26,8 @@ io::Provenance RunProvenance(const ExperimentSpec& experiment, const std::vector
 
 void WriteRunProvenance(const std::string& out_dir, const ExperimentSpec& experiment) {
   if (experiment.provenance.build.empty()) return;
-  const fs::path path = fs::path(out_dir) / "provenance.txt";
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << io::ProvenanceText(experiment.provenance);
-    out.flush();
-    if (!out) throw InputError(tmp.string() + ": cannot write (disk full or not writable)");
-  }
-  io::SyncPath(tmp.string(), O_RDONLY, "file");
-  std::error_code error;
-  fs::rename(tmp, path, error);
-  if (error) throw InputError(path.string() + ": cannot write: " + error.message());
+  WriteTextAtomically(fs::path(out_dir) / "provenance.txt",
+                      io::ProvenanceText(experiment.provenance));
 }
 
 void CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment, bool force) {
