@@ -11,6 +11,15 @@
 
 namespace headstart::farm {
 
+std::string UtcNow(const char* format) {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[64];
+  std::strftime(text, sizeof text, format, &utc);
+  return text;
+}
+
 void ProgressCounters::RecordEpisode(const JobSpec& job, const tasks::EpisodeRecord& record) {
   for (const auto& [name, value] : record.measurements) {
     if (name == "diverged_count" && value > 0) diverged_episodes.fetch_add(1);
@@ -94,15 +103,6 @@ std::string ProgressReporter::Line(const ProgressCounters& counters) const {
 
 namespace {
 
-std::string UtcStamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return text;
-}
-
 // A refreshing line longer than the terminal would wrap and stop refreshing in place.
 std::string FitTerminal(std::string line, std::FILE* out) {
   winsize size{};
@@ -123,7 +123,7 @@ void ProgressReporter::Update(const ProgressCounters& counters) {
     std::fprintf(out_, "\r\033[K%s", FitTerminal(Line(counters), out_).c_str());
   } else {
     if (since < line_period_s_) return;
-    std::fprintf(out_, "%s %s\n", UtcStamp().c_str(), Line(counters).c_str());
+    std::fprintf(out_, "%s %s\n", UtcNow("%Y-%m-%dT%H:%M:%SZ").c_str(), Line(counters).c_str());
   }
   std::fflush(out_);
   last_print_ = now;
@@ -132,7 +132,8 @@ void ProgressReporter::Update(const ProgressCounters& counters) {
 void ProgressReporter::Finish(const ProgressCounters& counters) {
   if (quiet_) return;
   if (terminal_) std::fprintf(out_, "\r\033[K%s\n", Line(counters).c_str());
-  else std::fprintf(out_, "%s %s\n", UtcStamp().c_str(), Line(counters).c_str());
+  else
+    std::fprintf(out_, "%s %s\n", UtcNow("%Y-%m-%dT%H:%M:%SZ").c_str(), Line(counters).c_str());
   std::fflush(out_);
 }
 

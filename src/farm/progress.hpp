@@ -18,6 +18,9 @@
 
 namespace headstart::farm {
 
+/// The current UTC time in strftime's `format` (e.g. "%Y-%m-%dT%H:%M:%SZ").
+std::string UtcNow(const char* format);
+
 struct ProgressCounters {
   std::atomic<std::int64_t> jobs_done{0};
   std::atomic<std::int64_t> episodes_done{0};      // including those of an earlier process

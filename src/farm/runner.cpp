@@ -92,15 +92,6 @@ void PrepareInterruptText(const std::string& tail, const std::atomic<std::int64_
   g_jobs_done.store(jobs_done);
 }
 
-std::string UtcNow(const char* format) {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char text[64];
-  std::strftime(text, sizeof text, format, &utc);
-  return text;
-}
-
 // Seconds per unit of cost_estimate for each task, from timing the first episode of the task's
 // first job that needs no other job's results.
 std::map<std::string, double> MeasureCostRates(const ExperimentSpec& experiment) {

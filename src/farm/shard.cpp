@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "farm/checkpoint.hpp"
+#include "farm/progress.hpp"
 #include "farm/results_file.hpp"
 #include "farm/run_folder.hpp"
 #include "farm/run_job.hpp"
@@ -151,15 +152,6 @@ ShardManifest ReadShardManifest(const fs::path& path) {
   return m;
 }
 
-std::string UtcNowIso() {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return text;
-}
-
 std::string Join(const std::vector<std::string>& items) {
   std::string out;
   for (const auto& item : items) out += (out.empty() ? "" : ", ") + item;
@@ -276,7 +268,7 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
   RemoveStaleTemporaries(out);
   // Timing of the merged run: the shards' wall times are separate processes; keep the longest.
   RunTiming run_timing;
-  run_timing.created_utc = UtcNowIso();
+  run_timing.created_utc = UtcNow("%Y-%m-%dT%H:%M:%SZ");
   std::vector<JobTiming> timing(experiment.jobs.size());
   for (const auto& [k, folder] : shards) {
     const ShardManifest m = ReadShardManifest(folder / kShardManifest);
