@@ -1,13 +1,13 @@
 #include "farm/experiment.hpp"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "core/error.hpp"
+#include "farm/job_world.hpp"
 
 namespace headstart::farm {
 namespace {
@@ -50,6 +50,22 @@ TEST(Experiment, SweepOverASharedSectionMultipliesJobsAndNamesThePoint) {
   EXPECT_EQ(spec.jobs[0].id, "scripted-chase-solver_iterations5-s00");
   EXPECT_EQ(spec.jobs[1].id, "scripted-chase-solver_iterations20-s00");
   EXPECT_EQ(spec.jobs[1].config->GetInt("physics.solver_iterations"), 20);
+}
+
+TEST(Experiment, ASweptWorldKeyGivesEachJobItsOwnWorld) {
+  const ExperimentSpec spec = Build(
+      "[run]\nseeds = 1\n[scripted]\nenabled = true\nagents = chase\n"
+      "[physics]\nsolver_iterations = 7\n[sweep]\nfield.ball_mass = 0.1, 0.3\n");
+  ASSERT_EQ(spec.jobs.size(), 2u);
+  EXPECT_DOUBLE_EQ(WorldFor(spec.jobs[0], spec)->field.ball_mass_kg, 0.1);
+  EXPECT_DOUBLE_EQ(WorldFor(spec.jobs[1], spec)->field.ball_mass_kg, 0.3);
+  EXPECT_EQ(WorldFor(spec.jobs[1], spec)->physics.solver_iterations,
+            7);  // the rest of the config as set
+  // Without a swept world key every job shares the experiment's world, at the configured values.
+  const ExperimentSpec plain = Build(
+      "[run]\nseeds = 1\n[scripted]\nenabled = true\nagents = chase\n[field]\nball_mass = 0.3\n");
+  EXPECT_EQ(WorldFor(plain.jobs[0], plain), plain.world);
+  EXPECT_DOUBLE_EQ(plain.world->field.ball_mass_kg, 0.3);
 }
 
 TEST(Experiment, AnUnknownAgentIsRefusedNamingTheKey) {
