@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Draws the head-actuation Fig. 2 (mean localisation reward R after each action of the
-kidnapped-robot test, one line per agent, 95% CI bands over seeds) from /summary/head_curve of a
+kidnapped-robot test, one line per agent, bootstrap 95% interval bands over seeds) from /summary/head_curve of a
 run's results.h5, with Table 2's R = 0.8 threshold. Writes RUN_DIR/head_fig2.png (200 dpi) and
 .pdf (or --out FILE.png). It reads the stored summary and recomputes nothing.
 
@@ -44,15 +44,16 @@ def main():
         rows = np.array([g == group for g in groups])
         action = curve["action"][rows]
         mean = curve["reward_mean"][rows]
-        ci = np.nan_to_num(curve["reward_ci95"][rows])
+        lo, hi = curve["reward_mean_lo"][rows], curve["reward_mean_hi"][rows]
         (line,) = ax.plot(action, mean, label=group, linewidth=1.3, **plot_style.line_style(k))
-        ax.fill_between(action, mean - ci, mean + ci, color=line.get_color(), alpha=0.15, linewidth=0)
+        ok = ~(np.isnan(lo) | np.isnan(hi))  # one seed has no interval
+        ax.fill_between(action[ok], lo[ok], hi[ok], color=line.get_color(), alpha=0.15, linewidth=0)
     ax.axhline(0.8, color="grey", linestyle=":", linewidth=1.2, label="R = 0.8 (Table 2 threshold)")
     ax.set_xlabel("action number (head actions since the kidnapping)")
     ax.set_ylabel("mean localisation reward R (eq. 2, 0..1)")
     ax.set_xticks(range(1, int(curve["action"].max()) + 1))
     ax.set_ylim(0, 1)
-    ax.set_title(f"Kidnapped-robot test, mean over positions, 95% CI over {seeds} seeds", fontsize=10)
+    ax.set_title(f"Kidnapped-robot test, mean over positions, bootstrap 95% interval over {seeds} seeds", fontsize=10)
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
     ax.grid(alpha=0.3)
     out = args.out or os.path.join(args.run_dir, "head_fig2.png")

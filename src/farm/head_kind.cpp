@@ -350,7 +350,7 @@ void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& re
   std::vector<double> cases_mean, cases_ci, actions_mean, actions_ci, improvement_mean, improvement_ci;
   std::vector<std::string> curve_group;
   std::vector<std::int64_t> curve_action, curve_seeds;
-  std::vector<double> curve_mean, curve_ci;
+  std::vector<double> curve_mean, curve_lo, curve_hi;
   for (const std::string& label : labels) {
     std::vector<double> cases, actions, improvements;
     std::vector<VecX> curves;
@@ -391,12 +391,17 @@ void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& re
     for (Eigen::Index d = 0; d < decisions; ++d) {
       std::vector<double> values;
       for (const VecX& curve : curves) if (curve.size() == decisions) values.push_back(curve[d]);
-      const MeanCi r = MeanWithCi(values);
+      // R lies in [0, 1]: a percentile bootstrap interval stays inside it (a Student-t one need
+      // not).
+      const Interval r =
+          Bootstrap(values, SeedStatistic::kMean,
+                    DeriveSeed(HashString(label), "head_curve", static_cast<std::uint64_t>(d)));
       curve_group.push_back(label);
       curve_action.push_back(d + 1);
       curve_seeds.push_back(r.count);
-      curve_mean.push_back(r.mean);
-      curve_ci.push_back(r.half_width);
+      curve_mean.push_back(r.value);
+      curve_lo.push_back(r.lo);
+      curve_hi.push_back(r.hi);
     }
   }
   SummaryTable table2;
@@ -422,12 +427,13 @@ void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& re
 
   SummaryTable curve;
   curve.name = "head_curve";
-  curve.title = "head: Fig. 2, mean R over the test positions after each action, mean ± 95% CI over seeds";
-  curve.table.columns = {{"group", curve_group},
-                         {"action", curve_action},
-                         {"seeds", curve_seeds},
-                         {"reward_mean", curve_mean},
-                         {"reward_ci95", curve_ci}};
+  curve.title =
+      "head: Fig. 2, mean R over the test positions after each action, mean over seeds with a "
+      "percentile bootstrap "
+      "95% interval";
+  curve.table.columns = {{"group", curve_group},       {"action", curve_action},
+                         {"seeds", curve_seeds},       {"reward_mean", curve_mean},
+                         {"reward_mean_lo", curve_lo}, {"reward_mean_hi", curve_hi}};
   tables.push_back(std::move(curve));
 }
 

@@ -175,6 +175,15 @@ TEST(HeadKind, SummariesHoldTable2AndTheCurve) {
   const auto& means = std::get<std::vector<double>>(curve->table.Find("reward_mean")->values);
   const double expected = 0.5 * (find(results[0], "curves/reward")->col(0).mean() + find(results[1], "curves/reward")->col(0).mean());
   EXPECT_NEAR(means[0], expected, 1e-12);
+  // R is in [0, 1], and so is its interval (a bootstrap one), around the mean.
+  const auto& lo = std::get<std::vector<double>>(curve->table.Find("reward_mean_lo")->values);
+  const auto& hi = std::get<std::vector<double>>(curve->table.Find("reward_mean_hi")->values);
+  for (std::size_t row = 0; row < means.size(); ++row) {
+    EXPECT_LE(0.0, lo[row]);
+    EXPECT_LE(lo[row], means[row]);
+    EXPECT_LE(means[row], hi[row]);
+    EXPECT_LE(hi[row], 1.0);
+  }
 }
 
 }  // namespace
