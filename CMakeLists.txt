@@ -32,6 +32,11 @@ target_compile_options(headstart_warnings INTERFACE
 if(HEADSTART_SANITIZERS)
   string(REPLACE ";" "," _sanitizers "${HEADSTART_SANITIZERS}")
   add_compile_options(-fsanitize=${_sanitizers} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # GCC's instrumented code makes -Wmaybe-uninitialized fire inside libstdc++ (std::regex's
+  # std::function moves at -O1); the release build keeps the warning as an error.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=${_sanitizers})
 endif()
 
