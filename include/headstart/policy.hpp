@@ -21,7 +21,7 @@
 // Floating point: NaN means "not seen", so -ffast-math / -ffinite-math-only are refused (#error):
 // they let the compiler assume NaN never occurs and silently change the chosen action.
 //
-// File format, version 1 (the same text is in src/io/policy_file.hpp, the writer). All integers are
+// File format, version 2 (the same text is in src/io/policy_file.hpp, the writer). All integers are
 // unsigned little-endian unless marked i64 (two's complement little-endian); f64 is an IEEE-754
 // binary64 bit pattern stored little-endian; str is a u32 byte count followed by that many UTF-8
 // bytes (no terminator). Offsets are in bytes. A name is 1 to 256 printable ASCII characters other
@@ -29,10 +29,14 @@
 // the actions and within the dimensions.
 //
 //   0   8  magic "HSPOLICY" (48 53 50 4F 4C 49 43 59)
-//   8   4  u32 format version (1)
+//   8   4  u32 format version (2; version 1 files, which lack the provenance string, are read too)
 //  12   4  u32 kind: 1 = tabular (Q table, dribble agents), 2 = fourier (linear Q, head agents)
 //  16   8  u64 total file size in bytes, checksum included (<= 2^28)
 //  24      str robot, str task, str job id (any may be empty)
+//          str provenance (version 2 only; may be empty): the build and inputs of the run that
+//            learned the values, as "name = value" lines (git_commit, git_dirty, build_type,
+//            compiler, library versions, host, ...) and "file ROLE SHA256 PATH" lines, each ending
+//            in '\n'; at most 65536 bytes, none of them a control character other than '\n'
 //          u32 A actions (1 <= A <= 1024), then A str action names, in action index order
 //          u32 m state dimensions (1 <= m <= 1024), then per dimension, in raw-observation order:
 //            str name
@@ -103,8 +107,9 @@ namespace policy {
 
 static_assert(std::numeric_limits<double>::is_iec559, "policy files store IEEE-754 doubles");
 
-/// The format version this reader understands.
-constexpr std::uint32_t kFormatVersion = 1;
+/// The format version the farm writes, and the oldest this reader still understands.
+constexpr std::uint32_t kFormatVersion = 2;
+constexpr std::uint32_t kOldestFormatVersion = 1;
 /// The first 8 bytes of every policy file.
 constexpr char kMagic[8] = {'H', 'S', 'P', 'O', 'L', 'I', 'C', 'Y'};
 /// Largest table and full Fourier basis the farm builds (TabularEncoding, FourierBasis limits).
@@ -115,6 +120,7 @@ constexpr std::uint64_t kMaxFileBytes = std::uint64_t{1} << 28;
 constexpr std::uint32_t kMaxActions = 1024;
 constexpr std::uint32_t kMaxDimensions = 1024;
 constexpr std::size_t kMaxNameBytes = 256;
+constexpr std::size_t kMaxProvenanceBytes = 65536;
 /// Range of the basis tau: pi / tau and k m tau stay finite.
 constexpr double kMinTau = std::numeric_limits<double>::min();
 constexpr double kMaxTau = 1e300;
@@ -149,6 +155,16 @@ inline const char* NameProblem(const std::string& name) {
     if (c == ' ') return "contains a space";
     if (c == '|' || c == ',') return "contains '|' or ',' (observation-line separators)";
     if (c < '!' || c > '~') return "contains a byte that is not printable ASCII";
+  }
+  return nullptr;
+}
+
+/// Why `text` cannot be a provenance string, or nullptr when it can (see the format).
+inline const char* ProvenanceProblem(const std::string& text) {
+  if (text.size() > kMaxProvenanceBytes) return "is longer than 65536 bytes";
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if ((byte < 0x20 && c != '\n') || byte == 0x7f) return "contains a control character";
   }
   return nullptr;
 }
@@ -435,6 +451,8 @@ class Policy {
   const std::string& robot() const { return robot_; }
   const std::string& task() const { return task_; }
   const std::string& job() const { return job_; }
+  /// Build and inputs of the run that learned the values (empty in version 1 files).
+  const std::string& provenance() const { return provenance_; }
   const std::vector<std::string>& actions() const { return actions_; }
   /// Index of the action called `name`, or -1.
   int ActionIndex(const std::string& name) const {
@@ -575,6 +593,7 @@ class Policy {
     robot_.clear();
     task_.clear();
     job_.clear();
+    provenance_.clear();
     actions_.clear();
     dims_.clear();
     states_ = 0;
@@ -697,10 +716,11 @@ class Policy {
     }
     detail::Cursor header(bytes, sizeof kMagic, kHeader, source, error);
     version_ = header.U32("format version");
-    if (version_ != kFormatVersion) {
+    if (version_ < kOldestFormatVersion || version_ > kFormatVersion) {
       return detail::SetError(error, source + ": policy format version " +
                                          std::to_string(version_) +
-                                         " is not supported (this reader knows version " +
+                                         " is not supported (this reader knows versions " +
+                                         std::to_string(kOldestFormatVersion) + " to " +
                                          std::to_string(kFormatVersion) + ")");
     }
     const std::uint32_t kind = header.U32("kind");
@@ -737,6 +757,13 @@ class Policy {
     robot_ = in.Str("robot");
     task_ = in.Str("task");
     job_ = in.Str("job id");
+    if (version_ >= 2) {
+      provenance_ = in.Str("provenance");
+      if (!in.ok()) return false;
+      if (const char* problem = ProvenanceProblem(provenance_)) {
+        return in.Fail(std::string("provenance ") + problem);
+      }
+    }
     const std::size_t actions = in.Count(in.U32("action count"), 5, kMaxActions, "actions");
     if (!in.ok()) return false;
     if (actions < 1) return in.Fail("a policy needs at least one action");
@@ -930,7 +957,7 @@ class Policy {
 
   Kind kind_ = Kind::kTabular;
   std::uint32_t version_ = 0;
-  std::string robot_, task_, job_;
+  std::string robot_, task_, job_, provenance_;
   std::vector<std::string> actions_;
   std::vector<Dimension> dims_;
   std::uint64_t states_ = 0;

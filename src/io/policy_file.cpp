@@ -22,6 +22,7 @@
 #include "headstart/policy.hpp"
 #include "io/file_system.hpp"
 #include "io/h5.hpp"
+#include "io/provenance.hpp"
 #include "io/report.hpp"
 #include "io/results_layout.hpp"
 #include "learn/state_encoding.hpp"
@@ -113,6 +114,9 @@ void CheckNames(const std::vector<std::string>& names, const std::string& what) 
 }
 
 void ValidatePolicy(const PolicyData& p) {
+  if (const char* problem = policy::ProvenanceProblem(p.provenance)) {
+    throw InputError(std::string("policy: provenance ") + problem);
+  }
   if (p.actions.empty()) throw InputError("policy: needs at least one action");
   if (p.actions.size() > policy::kMaxActions) {
     throw InputError("policy: " + std::to_string(p.actions.size()) + " actions, at most " +
@@ -296,6 +300,7 @@ std::vector<std::uint8_t> EncodePolicy(const PolicyData& p) {
   out.Str(p.robot);
   out.Str(p.task);
   out.Str(p.job);
+  out.Str(p.provenance);
   out.U32(Count32(p.actions.size(), "actions"));
   for (const auto& name : p.actions) out.Str(name);
   const std::size_t dims = p.encoding.names.size();
@@ -361,6 +366,8 @@ PolicyData DecodePolicy(const std::vector<std::uint8_t>& bytes, const std::strin
   p.robot = read.robot();
   p.task = read.task();
   p.job = read.job();
+  p.provenance = read.provenance();
+  p.format_version = read.version();
   p.actions = read.actions();
   for (const policy::Dimension& d : read.dimensions()) {
     p.encoding.names.push_back(d.name);
@@ -468,6 +475,7 @@ PolicyData PolicyFromResults(const std::string& results_path, const std::string&
   }
   PolicyData p;
   p.job = job;
+  p.provenance = ProvenanceText(ReadProvenance(file));
   p.task = OptionalString(file, group, "task");
   p.robot = OptionalString(file, group, "robot");
   const std::string where = results_path + ": " + group;
@@ -606,9 +614,9 @@ std::string InspectPolicyText(const std::string& path) {
   const PolicyData p = DecodePolicy(bytes, path);
   const bool tabular = p.kind == PolicyData::Kind::kTabular;
   std::ostringstream out;
-  out << path << ": headstart policy, format version " << kPolicyFormatVersion << ", "
-      << bytes.size() << " bytes, checksum "
-      << Hex(Fnv1a64(bytes.data(), bytes.size() - kChecksumBytes)) << " (valid)\n";
+  out << path << ": headstart policy, format version " << p.format_version << ", " << bytes.size()
+      << " bytes, checksum " << Hex(Fnv1a64(bytes.data(), bytes.size() - kChecksumBytes))
+      << " (valid)\n";
   out << "  kind: " << (tabular ? "tabular Q with visit counts" : "Fourier linear Q") << "\n";
   out << "  robot: " << (p.robot.empty() ? "-" : p.robot)
       << ", task: " << (p.task.empty() ? "-" : p.task) << ", job: " << (p.job.empty() ? "-" : p.job)
@@ -653,6 +661,15 @@ std::string InspectPolicyText(const std::string& path) {
         << " features\n";
     out << "  weights: " << p.weights.rows() << " actions x " << p.weights.cols() << " features; "
         << Range(p.weights.data(), static_cast<std::size_t>(p.weights.size())) << "\n";
+  }
+  if (p.format_version < 2) {
+    out << "  provenance: none (format version 1 files do not record it)\n";
+  } else if (p.provenance.empty()) {
+    out << "  provenance: none (the results file it came from recorded none)\n";
+  } else {
+    out << "  provenance of the run that learned it:\n";
+    std::istringstream lines(p.provenance);
+    for (std::string line; std::getline(lines, line);) out << "    " << line << "\n";
   }
   return out.str();
 }

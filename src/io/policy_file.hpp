@@ -5,16 +5,20 @@
 // writes the files; it reads them back (`headstart inspect`, the tests, the check after a write)
 // through that same header, the one decoder of the format.
 //
-// File format, version 1 (the same text is at the top of include/headstart/policy.hpp). All
+// File format, version 2 (the same text is at the top of include/headstart/policy.hpp). All
 // integers are unsigned little-endian unless marked i64 (two's complement little-endian); f64 is an
 // IEEE-754 binary64 bit pattern stored little-endian; str is a u32 byte count followed by that many
 // UTF-8 bytes (no terminator). Offsets are in bytes.
 //
 //   0   8  magic "HSPOLICY" (48 53 50 4F 4C 49 43 59)
-//   8   4  u32 format version (1)
+//   8   4  u32 format version (2; version 1 files, which lack the provenance string, are read too)
 //  12   4  u32 kind: 1 = tabular (Q table, dribble agents), 2 = fourier (linear Q, head agents)
 //  16   8  u64 total file size in bytes, checksum included
 //  24      str robot, str task, str job id (any may be empty)
+//          str provenance (version 2 only; may be empty): the build and inputs of the run that
+//            learned the values, as "name = value" lines (git_commit, git_dirty, build_type,
+//            compiler, library versions, host, ...) and "file ROLE SHA256 PATH" lines, each ending
+//            in '\n'; at most 65536 bytes, none of them a control character other than '\n'
 //          u32 A actions (>= 1), then A non-empty str action names, in action index order
 //          u32 m state dimensions (>= 1), then per dimension, in raw-observation order:
 //            str name (non-empty)
@@ -51,16 +55,21 @@
 
 namespace headstart::io {
 
-inline constexpr std::uint32_t kPolicyFormatVersion = 1;
+inline constexpr std::uint32_t kPolicyFormatVersion = 2;
 
 /// The content of a policy file.
 struct PolicyData {
   enum class Kind { kTabular, kFourier };
 
   Kind kind = Kind::kTabular;
+  /// The file's format version when decoded (a version 1 file has no provenance); written files
+  /// are always kPolicyFormatVersion.
+  std::uint32_t format_version = kPolicyFormatVersion;
   std::string robot;
   std::string task;
   std::string job;
+  /// io::ProvenanceText of the results file the values came from ("" when it had none).
+  std::string provenance;
   std::vector<std::string> actions;
   /// Dimension names with either bins (tabular) or squashes (Fourier), in raw-observation order.
   learn::ParsedEncoding encoding;

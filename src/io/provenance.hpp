@@ -43,7 +43,7 @@ void AddFile(Provenance& provenance, const std::string& role, const std::string&
 /// each that differs.
 std::vector<std::string> BuildDifferences(const Provenance& before, const Provenance& now);
 
-/// "name = value" lines, then "file ROLE PATH sha256" lines; ParseProvenanceText reads them back
+/// "name = value" lines, then "file ROLE SHA256 PATH" lines; ParseProvenanceText reads them back
 /// (InputError naming `source` on a malformed line).
 std::string ProvenanceText(const Provenance& provenance);
 Provenance ParseProvenanceText(const std::string& text, const std::string& source);

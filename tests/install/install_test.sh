@@ -37,7 +37,7 @@ target_link_libraries(robot PRIVATE headstart::policy)
 CMAKE
 cat > robot/robot.cpp <<'CPP'
 #include "headstart/policy.hpp"
-int main() { return headstart::policy::kFormatVersion == 1 ? 0 : 1; }
+int main() { return headstart::policy::kFormatVersion == 2 ? 0 : 1; }
 CPP
 cmake -S robot -B robot/build -G Ninja -DCMAKE_MAKE_PROGRAM="$make_program" -DCMAKE_PREFIX_PATH="$prefix" >robot.log 2>&1 \
   || fail "find_package(headstart) failed: $(cat robot.log)"

@@ -51,9 +51,12 @@ TEST_F(ExportIntegration, ExportsBothKindsAndInspectDescribesThem) {
   const CommandResult ti = RunHeadstart("inspect " + table);
   ASSERT_EQ(ti.exit_code, 0) << ti.output;
   ExpectParts(
-      ti, {"headstart policy, format version 1", "tabular Q", "robot: robosapien", "task: dribble",
-           "job: dribble-q-s0", "walk_slow walk_fast turn_left turn_right stop",
-           "ball_bearing: 6 bins", "120 states x 5 actions"});
+      ti,
+      {"headstart policy, format version 2", "tabular Q", "robot: robosapien", "task: dribble",
+       "job: dribble-q-s0", "walk_slow walk_fast turn_left turn_right stop", "ball_bearing: 6 bins",
+       "120 states x 5 actions",
+       // the provenance of the run, as its results.h5 recorded it
+       "provenance of the run that learned it", "git_commit = ", "build_type = ", "file config "});
   const CommandResult hi = RunHeadstart("inspect " + head);
   ASSERT_EQ(hi.exit_code, 0) << hi.output;
   ExpectParts(hi, {"Fourier linear Q", "robot: kidsize", "post1 post2 post3 post4 ball",

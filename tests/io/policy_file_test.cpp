@@ -13,6 +13,7 @@
 
 #include "../policy/synthetic_results.hpp"
 #include "core/error.hpp"
+#include "io/provenance.hpp"
 
 namespace headstart::testing {
 namespace {
@@ -344,7 +345,7 @@ TEST_F(PolicyFileTest, InspectDescribesKindRobotActionsEncodingAndValues) {
   io::ExportPolicy(results_, fourier_.id, head.string());
   const std::string t = io::InspectPolicyText(table.string());
   for (const std::string part :
-       {"headstart policy, format version 1", "tabular", "robosapien", "dribble", "walk_slow",
+       {"headstart policy, format version 2", "tabular", "robosapien", "dribble", "walk_slow",
         "ball_distance: 4 bins, edges 0 0.35 1 20, NaN = not seen", "120 states x 5 actions",
         "visits"}) {
     EXPECT_NE(t.find(part), std::string::npos) << part << " in:\n" << t;
@@ -360,6 +361,80 @@ TEST_F(PolicyFileTest, InspectDescribesKindRobotActionsEncodingAndValues) {
   EXPECT_NE(r.find(fourier_.id + ": Fourier linear Q, 5 actions x 301 features"), std::string::npos)
       << r;
   EXPECT_EQ(r.find("head-uniform-s0"), std::string::npos) << r;
+}
+
+TEST_F(PolicyFileTest, ExportCarriesTheProvenanceOfTheRunThatLearnedTheValues) {
+  // Without /provenance in the results file the policy says it has none.
+  EXPECT_TRUE(io::PolicyFromResults(results_, tabular_.id).provenance.empty());
+  io::Provenance provenance;
+  provenance.build = {{"git_commit", "0123abcd"}, {"git_dirty", "false"}, {"host", "field-pc"}};
+  provenance.files.push_back({"config", "configs/a b.ini", std::string(64, 'e')});
+  Edit([&](io::H5File& file) { io::WriteProvenance(file, provenance); });
+  const fs::path path = dir_ / "t.policy";
+  io::ExportPolicy(results_, tabular_.id, path.string());
+  const io::PolicyData read = io::ReadPolicyFile(path.string());
+  EXPECT_EQ(read.format_version, 2u);
+  EXPECT_EQ(read.provenance, io::ProvenanceText(provenance));
+  EXPECT_EQ(io::ParseProvenanceText(read.provenance, "t.policy"), provenance);
+  const std::string text = io::InspectPolicyText(path.string());
+  for (const std::string& part : std::vector<std::string>{
+           "provenance of the run that learned it", "    git_commit = 0123abcd",
+           "    file config " + std::string(64, 'e') + " configs/a b.ini"}) {
+    EXPECT_NE(text.find(part), std::string::npos) << part << " in:\n" << text;
+  }
+}
+
+TEST_F(PolicyFileTest, ProvenanceWithControlCharactersOrTooLongIsRefusedByWriterAndReader) {
+  io::PolicyData p = io::PolicyFromResults(results_, tabular_.id);
+  p.provenance = std::string("host = a\x01b\n");
+  EXPECT_INPUT_ERROR(io::EncodePolicy(p), "provenance contains a control character");
+  p.provenance = std::string(65537, 'x');
+  EXPECT_INPUT_ERROR(io::EncodePolicy(p), "provenance is longer than 65536 bytes");
+  // A file whose provenance passes the checksum but holds a control character.
+  p.provenance = "host = aab\n";
+  std::vector<std::uint8_t> bytes = io::EncodePolicy(p);
+  const std::string text(bytes.begin(), bytes.end());
+  bytes[text.find("aab") + 1] = 0x07;
+  const std::uint64_t h = io::Fnv1a64(bytes.data(), bytes.size() - 8);
+  for (int i = 0; i < 8; ++i)
+    bytes[bytes.size() - 8 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(h >> (8 * i));
+  EXPECT_INPUT_ERROR(io::DecodePolicy(bytes, "a.policy"), "a.policy",
+                     "provenance contains a control character");
+}
+
+TEST_F(PolicyFileTest, VersionOneFilesWithoutProvenanceStillLoad) {
+  const io::PolicyData p = io::PolicyFromResults(results_, fourier_.id);
+  std::vector<std::uint8_t> bytes = io::EncodePolicy(p);
+  // Version 1 is version 2 without the provenance string (here empty: its 4-byte length 0)
+  // after the three strings robot, task and job id.
+  std::size_t at = 24;
+  for (int s = 0; s < 3; ++s) {
+    std::uint32_t length = 0;
+    std::memcpy(&length, bytes.data() + at, 4);
+    at += 4 + length;
+  }
+  bytes.erase(bytes.begin() + static_cast<std::ptrdiff_t>(at),
+              bytes.begin() + static_cast<std::ptrdiff_t>(at + 4));
+  bytes[8] = 1;
+  const std::uint64_t size = bytes.size();
+  for (int i = 0; i < 8; ++i)
+    bytes[16 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(size >> (8 * i));
+  const std::uint64_t h = io::Fnv1a64(bytes.data(), bytes.size() - 8);
+  for (int i = 0; i < 8; ++i)
+    bytes[bytes.size() - 8 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(h >> (8 * i));
+  const io::PolicyData old = io::DecodePolicy(bytes, "old.policy");
+  EXPECT_EQ(old.format_version, 1u);
+  EXPECT_TRUE(old.provenance.empty());
+  EXPECT_EQ(old.weights, p.weights);
+  EXPECT_EQ(old.actions, p.actions);
+  const fs::path path = dir_ / "old.policy";
+  WriteAll(path, bytes);
+  EXPECT_NE(io::InspectPolicyText(path.string()).find("format version 1"), std::string::npos);
+  EXPECT_NE(io::InspectPolicyText(path.string()).find("provenance: none (format version 1"),
+            std::string::npos);
+  bytes[8] = 3;  // a version from the future
+  EXPECT_INPUT_ERROR(io::DecodePolicy(bytes, "new.policy"), "format version 3",
+                     "knows versions 1 to 2");
 }
 
 }  // namespace

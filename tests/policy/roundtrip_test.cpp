@@ -221,9 +221,10 @@ class Corruption : public RoundTrip {
     RoundTrip::SetUp();
     tabular_bytes_ = ReadAll(Export(tabular_.id));
     fourier_bytes_ = ReadAll(Export(fourier_.id));
-    // Offset of the action count: after the header and three strings (robot, task, job).
+    // Offset of the action count: after the header and four strings (robot, task, job and the
+    // provenance, empty here: the synthetic results file records none).
     actions_at_ = 24 + 4 + std::string("robosapien").size() + 4 + std::string("dribble").size() +
-                  4 + tabular_.id.size();
+                  4 + tabular_.id.size() + 4;
   }
   std::vector<unsigned char> tabular_bytes_, fourier_bytes_;
   std::size_t actions_at_ = 0;
@@ -241,11 +242,15 @@ TEST_F(Corruption, WrongMagicVersionChecksumAndSizeAreNamed) {
       << ErrorOf(bytes);
 
   bytes = tabular_bytes_;
-  PutU32(bytes, 8, 2);
-  EXPECT_NE(ErrorOf(bytes).find("format version 2 is not supported"), std::string::npos)
+  PutU32(bytes, 8, 3);
+  EXPECT_NE(ErrorOf(bytes).find("format version 3 is not supported"), std::string::npos)
       << ErrorOf(bytes);
   Reseal(bytes);
-  EXPECT_NE(ErrorOf(bytes).find("format version 2 is not supported"), std::string::npos)
+  EXPECT_NE(ErrorOf(bytes).find("format version 3 is not supported"), std::string::npos)
+      << ErrorOf(bytes);
+  PutU32(bytes, 8, 0);
+  Reseal(bytes);
+  EXPECT_NE(ErrorOf(bytes).find("format version 0 is not supported"), std::string::npos)
       << ErrorOf(bytes);
 
   for (const std::size_t at : {std::size_t{30}, tabular_bytes_.size() / 2,
