@@ -11,6 +11,7 @@
 #include "core/random.hpp"
 #include "io/h5.hpp"
 #include "io/policy_file.hpp"
+#include "io/provenance.hpp"
 
 namespace headstart::testing {
 namespace {
@@ -25,6 +26,14 @@ class ExportIntegration : public ::testing::Test {
     results_ = (dir_ / "results.h5").string();
     WriteSyntheticResults(results_, MakeTabularJob(1), MakeFourierJob(2),
                           MakeFourierJob(3, learn::FourierSet::kFull));
+    // The provenance a run writes: this build's, and the config file it read.
+    const std::string config = (dir_ / "run.ini").string();
+    std::ofstream(config) << "[run]\nseeds = 1\n";
+    io::Provenance provenance = io::BuildProvenance();
+    io::AddFile(provenance, "config", config);
+    io::H5File file(results_, io::H5File::Mode::kReadWrite);
+    io::WriteProvenance(file, provenance);
+    file.Close();
   }
   CommandResult Export(const std::string& job, const std::string& out) {
     return RunHeadstart("export " + results_ + " --job " + job + " --out " + out);
