@@ -12,6 +12,17 @@ endif()
 option(HEADSTART_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HEADSTART_BUILD_BENCHMARKS "Build the Google Benchmark programs under tests/bench" ON)
 set(HEADSTART_SANITIZERS "" CACHE STRING "Sanitizers to build with, e.g. address;undefined or thread")
+# The Python module (src/python) links the static libraries into a shared object, which needs
+# position-independent code; without interposition GCC still inlines and calls directly.
+# Off in sanitizer builds: an instrumented module cannot load into Debian's uninstrumented python3.
+option(HEADSTART_BUILD_PYTHON "Build the Python module headstart (pybind11) and its tests" ON)
+if(HEADSTART_SANITIZERS)
+  set(HEADSTART_BUILD_PYTHON OFF)
+endif()
+if(HEADSTART_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
 
 # Third-party packages, all from Debian.
 find_package(Threads REQUIRED)
@@ -47,7 +58,7 @@ target_link_libraries(headstart_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
 target_compile_definitions(headstart_hdf5 INTERFACE ${HDF5_DEFINITIONS})
 
 # Libraries in dependency order (see README "Architecture").
-foreach(lib core sim perception learn io tasks agents farm app)
+foreach(lib core sim perception learn io tasks agents farm app python)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${lib}/CMakeLists.txt)
     add_subdirectory(src/${lib})
   endif()

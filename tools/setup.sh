@@ -8,6 +8,7 @@ HEADSTART_PACKAGES=(
   libhdf5-dev hdf5-tools liburdfdom-dev liburdfdom-headers-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-h5py python3-matplotlib python3-numpy
+  python3-dev pybind11-dev python3-pybind11 python3-pandas python3-pytest
 )
 
 headstart_install_missing() {

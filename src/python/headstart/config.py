@@ -1,0 +1,55 @@
+"""The farm's config from Python, resolved by the farm's own code (src/io/config.cpp)."""
+
+import os
+
+import pandas as pd
+
+from . import _headstart
+
+
+def _text(value):
+    """A Python value as the INI text the farm parses."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(_text(v) for v in value)
+    return str(value)
+
+
+def _files(config):
+    if config is None:
+        return []
+    if isinstance(config, (str, os.PathLike)):
+        return [os.fspath(config)]
+    return [os.fspath(c) for c in config]
+
+
+class Config:
+    """A resolved config: `values` ({"section.key": INI text}, every key), `ini` (the text that
+    reproduces it) and `jobs` (a DataFrame of the jobs `headstart run` would make from it)."""
+
+    def __init__(self, resolved):
+        self.values = dict(resolved["values"])
+        self.ini = resolved["ini"]
+        self.jobs = pd.DataFrame(resolved["jobs"]).set_index("job") if resolved["jobs"] else \
+            pd.DataFrame(columns=["task", "robot", "agent", "seed_index", "episodes"])
+
+    def __getitem__(self, key):
+        return self.values[key]
+
+    def __repr__(self):
+        return f"<headstart.Config {len(self.values)} keys, {len(self.jobs)} jobs>"
+
+
+def load_config(config=None, overrides=None):
+    """Resolves INI files (a path or a list, later ones override earlier ones; None: defaults) and
+    overrides ({"section.key": value}, like --set) exactly as `headstart run` does. Raises
+    KeyError for an override naming an unknown key (with the CLI's "did you mean") and ValueError
+    for any other bad value, with the CLI's message."""
+    overrides = [(k, _text(v)) for k, v in (overrides or {}).items()]
+    return Config(_headstart.resolve_config(_files(config), overrides))
+
+
+def config_keys():
+    """Every key: type, default, unit, help, min, max, choices (as `headstart run --help`)."""
+    return pd.DataFrame(_headstart.config_keys()).set_index("key")

@@ -1,0 +1,186 @@
+"""results.h5 as pandas DataFrames (format version 1, see README "Results: results.h5").
+
+Nothing is recomputed that the file already holds: jobs, episodes, head curves and the report's
+summary tables are read as stored. The one derived view is the dribble learners' goal rate per
+block of training episodes, computed per job exactly as the farm computes it for /summary/
+dribble_curve (which holds only the mean and CI over seeds).
+"""
+
+import configparser
+import os
+
+import h5py
+import numpy as np
+import pandas as pd
+
+FORMAT_VERSION = 1
+
+
+def _value(v):
+    """An HDF5 attribute or field value as a plain Python value (str, int, float)."""
+    if isinstance(v, bytes):
+        return v.decode("utf-8")
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def _frame(table):
+    """A compound dataset (numpy structured array) as a DataFrame, strings decoded."""
+    frame = pd.DataFrame({name: table[name] for name in table.dtype.names})
+    for name in frame.columns:
+        if frame[name].dtype == object:
+            frame[name] = [_value(v) for v in frame[name]]
+    return frame
+
+
+class Results:
+    """One run's results.h5. `path` may be the file or the run folder holding it."""
+
+    def __init__(self, path):
+        path = os.fspath(path)
+        if os.path.isdir(path):
+            path = os.path.join(path, "results.h5")
+        if not os.path.exists(path):
+            raise FileNotFoundError(f"{path}: no such results file")
+        if not h5py.is_hdf5(path):
+            raise ValueError(f"{path}: not an HDF5 file (a results.h5 of `headstart run` is)")
+        self.path = path
+        with self._file() as f:
+            self.attrs = {k: _value(v) for k, v in f.attrs.items()}
+            version = self.attrs.get("format_version")
+            if version != FORMAT_VERSION or "jobs" not in f:
+                raise ValueError(
+                    f"{path}: not a headstart results file of format version {FORMAT_VERSION} "
+                    f"(format_version = {version})")
+            self._job_ids = list(f["jobs"].keys())
+            rows = []
+            for job in self._job_ids:
+                row = {"job": job}
+                row.update({k: _value(v) for k, v in f["jobs"][job].attrs.items()})
+                rows.append(row)
+            self.summaries = sorted(f["summary"].keys(),
+                                    key=lambda n: f["summary"][n].attrs.get("order", 0)) \
+                if "summary" in f else []
+        self.jobs = pd.DataFrame(rows).set_index("job")
+        self.config_text = self.attrs.get("config", "")
+        parser = configparser.ConfigParser(interpolation=None, delimiters=("=",))
+        parser.optionxform = str  # keys are case-sensitive in the farm
+        parser.read_string(self.config_text, source=path)
+        # The resolved config as the farm names its keys: {"section.key": "INI text"}.
+        self.config = {f"{section}.{key}": value
+                       for section in parser.sections() for key, value in parser[section].items()}
+
+    def _file(self):
+        return h5py.File(self.path, "r")
+
+    def __repr__(self):
+        tasks = sorted(set(self.jobs["task"])) if len(self.jobs) else []
+        return (f"<headstart.Results {self.attrs.get('name', '')!r}: {len(self.jobs)} jobs "
+                f"({', '.join(tasks)}), {len(self.summaries)} summary tables, {self.path}>")
+
+    def _select(self, job=None, task=None):
+        """Job ids selected by id (one or a list) and/or task; KeyError for an unknown id."""
+        if job is None:
+            ids = list(self._job_ids)
+        else:
+            ids = [job] if isinstance(job, str) else list(job)
+            for j in ids:
+                if j not in self.jobs.index:
+                    raise KeyError(f"{self.path}: no job {j!r} (jobs: {_some(self._job_ids)})")
+        if task is not None:
+            tasks = sorted(set(self.jobs["task"]))
+            if task not in tasks:
+                raise KeyError(f"{self.path}: no {task!r} jobs (tasks: {', '.join(tasks)})")
+            ids = [j for j in ids if self.jobs.at[j, "task"] == task]
+        return ids
+
+    def _with_job_columns(self, frames, ids):
+        """Concatenates per-job frames and puts the job's attributes in front as columns."""
+        if not frames:
+            return pd.DataFrame()
+        data = pd.concat(frames, ignore_index=True)
+        attrs = self.jobs.loc[ids].dropna(axis=1, how="all").reset_index()
+        attrs = attrs.drop(columns=[c for c in attrs.columns if c in data.columns and c != "job"])
+        return attrs.merge(data, on="job", how="right", validate="one_to_many")
+
+    def episodes(self, job=None, task=None):
+        """One row per episode (the /jobs/ID/episodes tables), the job's attributes as columns.
+        `job`: an id or a list of ids (default: all); `task`: "head", "dribble", "scripted"."""
+        ids = self._select(job, task)
+        frames = []
+        with self._file() as f:
+            for j in ids:
+                frame = _frame(f["jobs"][j]["episodes"][()])
+                frame.insert(0, "job", j)
+                frames.append(frame)
+        return self._with_job_columns(frames, ids)
+
+    def curves(self, job=None, task=None):
+        """Learning curves, tidy. Head jobs: the stored /jobs/ID/curves/reward, one row per
+        (job, position, decision) with column reward. Dribble jobs: the goal rate per block of
+        `dribble.block` training episodes, one row per (job, block) with columns end_episode
+        (training episodes done at the block's end) and goal_rate. A file with both tasks needs
+        `task`."""
+        ids = self._select(job, task)
+        tasks = sorted(set(self.jobs.loc[ids, "task"])) if ids else []
+        tasks = [t for t in tasks if t in ("head", "dribble")]
+        if len(tasks) > 1:
+            raise ValueError(f"{self.path}: curves of {' and '.join(tasks)} jobs have different "
+                             "columns: pass task='head' or task='dribble'")
+        frames = []
+        with self._file() as f:
+            for j in ids:
+                kind = self.jobs.at[j, "task"]
+                if kind == "head" and "curves/reward" in f["jobs"][j]:
+                    reward = f["jobs"][j]["curves/reward"][()]
+                    position, decision = np.indices(reward.shape)
+                    frames.append(pd.DataFrame({"job": j, "position": position.ravel(),
+                                                "decision": decision.ravel(),
+                                                "reward": reward.ravel()}))
+                elif kind == "dribble":
+                    table = f["jobs"][j]["episodes"][()]
+                    goals = table["goals"][_strings(table["phase"]) == "train"] > 0
+                    block = int(self.jobs.at[j, "dribble.block"])
+                    starts = np.arange(0, len(goals), block)
+                    frames.append(pd.DataFrame({
+                        "job": j, "block": np.arange(len(starts)),
+                        "end_episode": np.minimum(starts + block, len(goals)),
+                        "goal_rate": [goals[s:s + block].mean() for s in starts]}))
+        return self._with_job_columns(frames, ids)
+
+    def summary(self, name):
+        """The report's table /summary/NAME with numbers as numbers (X_mean, X_ci95: mean and
+        95% Student-t half-width over seeds); its title is in `.attrs["title"]`."""
+        if name not in self.summaries:
+            raise KeyError(f"{self.path}: no summary table {name!r} "
+                           f"(tables: {', '.join(self.summaries) or 'none'})")
+        with self._file() as f:
+            dataset = f["summary"][name]
+            frame = _frame(dataset[()])
+            frame.attrs["title"] = _value(dataset.attrs.get("title", ""))
+        return frame
+
+    def array(self, job, name):
+        """A job's stored array as numpy, e.g. array(id, "q/q"), array(id, "fourier/weights")."""
+        self._select(job)
+        with self._file() as f:
+            group = f["jobs"][job]
+            if name not in group or not isinstance(group[name], h5py.Dataset):
+                raise KeyError(f"{self.path}: job {job!r} has no array {name!r}")
+            return group[name][()]
+
+
+def _strings(values):
+    return np.array([_value(v) for v in values], dtype=object)
+
+
+def _some(names, limit=8):
+    shown = ", ".join(names[:limit])
+    return shown + (f", ... ({len(names)} in all)" if len(names) > limit else "")
+
+
+def open(path):  # noqa: A001 (shadows the builtin inside this module on purpose)
+    """Opens a run's results: `headstart.open("runs/NAME")` or `.../results.h5`."""
+    return Results(path)
+

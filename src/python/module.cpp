@@ -1,0 +1,212 @@
+// The extension module headstart._headstart: the robot-side policy reader for Python (the envs
+// follow in this module). The pure-Python package around it lives in src/python/headstart.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
+#include "farm/experiment.hpp"
+#include "headstart/policy.hpp"
+#include "io/config.hpp"
+
+namespace py = pybind11;
+namespace hp = headstart::policy;
+
+namespace {
+
+using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using Flags = py::array_t<bool, py::array::c_style | py::array::forcecast>;
+
+std::string KindName(hp::Kind kind) { return kind == hp::Kind::kTabular ? "tabular" : "fourier"; }
+
+// Raw observations as rows: (m,) is one observation, (N, m) a batch. Returns N and m.
+std::pair<py::ssize_t, py::ssize_t> Rows(const Doubles& obs, const hp::Policy& policy) {
+  if (obs.ndim() == 1) return {1, obs.shape(0)};
+  if (obs.ndim() == 2) return {obs.shape(0), obs.shape(1)};
+  throw py::value_error("policy: observations must be one row of " +
+                        std::to_string(policy.inputs()) + " raw values or a 2-d batch of rows, got " +
+                        std::to_string(obs.ndim()) + " dimensions");
+}
+
+std::vector<double> Row(const Doubles& obs, py::ssize_t row, py::ssize_t width) {
+  const double* first = obs.data() + row * width;
+  return std::vector<double>(first, first + width);
+}
+
+py::object QValues(const hp::Policy& policy, const Doubles& obs) {
+  const auto [rows, width] = Rows(obs, policy);
+  const py::ssize_t actions = static_cast<py::ssize_t>(policy.actions().size());
+  Doubles out = obs.ndim() == 1 ? Doubles(actions) : Doubles({rows, actions});
+  double* q = out.mutable_data();
+  for (py::ssize_t r = 0; r < rows; ++r) {
+    const std::vector<double> values = policy.QValues(Row(obs, r, width));
+    std::copy(values.begin(), values.end(), q + r * actions);
+  }
+  return out;
+}
+
+py::object Greedy(const hp::Policy& policy, const Doubles& obs, const py::object& mask_object) {
+  const auto [rows, width] = Rows(obs, policy);
+  const py::ssize_t actions = static_cast<py::ssize_t>(policy.actions().size());
+  Flags mask;
+  if (!mask_object.is_none()) {
+    mask = Flags::ensure(mask_object);
+    if (!mask) throw py::value_error("policy: the mask must be an array of booleans");
+    const bool one = mask.ndim() == 1 && mask.shape(0) == actions;
+    const bool batch = mask.ndim() == 2 && mask.shape(0) == rows && mask.shape(1) == actions;
+    if (!one && !(batch && obs.ndim() == 2)) {
+      throw py::value_error("policy: the mask must hold one flag per action (" +
+                            std::to_string(actions) + ")" +
+                            (obs.ndim() == 2 ? ", or one row of them per observation" : ""));
+    }
+  }
+  py::array_t<std::int64_t> out(rows);
+  std::int64_t* best = out.mutable_data();
+  std::vector<bool> allowed;
+  for (py::ssize_t r = 0; r < rows; ++r) {
+    if (mask) {
+      const bool* flags = mask.data() + (mask.ndim() == 2 ? r * actions : 0);
+      allowed.assign(flags, flags + actions);
+    }
+    best[r] = policy.Greedy(policy.QValues(Row(obs, r, width)), allowed);
+  }
+  if (obs.ndim() == 1) return py::int_(best[0]);
+  return out;
+}
+
+// The farm's config from INI files and section.key=value overrides, as `headstart run` resolves
+// it: the same InputError messages, raised as KeyError for an override naming an unknown key (the
+// message has the "did you mean") and as ValueError for everything else.
+std::shared_ptr<const headstart::io::Config> LoadFarmConfig(
+    const std::vector<std::string>& files,
+    const std::vector<std::pair<std::string, std::string>>& overrides) {
+  const headstart::io::ConfigSchema& schema = headstart::farm::ExperimentSchema();
+  std::vector<std::string> sets;
+  for (const auto& [key, value] : overrides) sets.push_back(key + "=" + value);
+  try {
+    return std::make_shared<const headstart::io::Config>(headstart::io::LoadConfig(schema, files, sets));
+  } catch (const headstart::InputError& error) {
+    for (const auto& [key, value] : overrides) {
+      if (key.rfind("sweep.", 0) != 0 && schema.Find(key) == nullptr) throw py::key_error(error.what());
+    }
+    throw py::value_error(error.what());
+  }
+}
+
+py::dict ResolveConfig(const std::vector<std::string>& files,
+                       const std::vector<std::pair<std::string, std::string>>& overrides) {
+  const auto config = LoadFarmConfig(files, overrides);
+  headstart::farm::ExperimentSpec experiment;
+  try {
+    experiment = headstart::farm::BuildExperiment(config);
+  } catch (const headstart::InputError& error) {
+    throw py::value_error(error.what());
+  }
+  py::dict values;
+  for (const headstart::io::KeySpec& key : headstart::farm::ExperimentSchema().keys()) {
+    values[py::str(key.name)] = config->GetText(key.name);
+  }
+  py::list jobs;
+  for (const headstart::farm::JobSpec& job : experiment.jobs) {
+    py::dict row;
+    row["job"] = job.id;
+    row["task"] = job.task;
+    row["robot"] = job.robot;
+    row["agent"] = job.agent;
+    row["seed_index"] = job.seed_index;
+    row["episodes"] = job.episodes;
+    jobs.append(row);
+  }
+  py::dict out;
+  out["values"] = values;
+  out["ini"] = config->ToIni();
+  out["jobs"] = jobs;
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_headstart, m) {
+  m.doc() = "headstart's C++ core: policy files (the environments come from the same module)";
+  m.attr("__version__") = HEADSTART_VERSION;
+  py::register_exception<hp::PolicyError>(m, "PolicyError", PyExc_ValueError);
+
+  m.def("resolve_config", &ResolveConfig, py::arg("files"), py::arg("overrides"),
+        "The resolved config ({key: INI text}), its INI text and the jobs it makes, as "
+        "`headstart run FILES --set KEY=VALUE...` resolves them");
+  m.def("config_keys", [] {
+    py::list keys;
+    for (const headstart::io::KeySpec& key : headstart::farm::ExperimentSchema().keys()) {
+      py::dict row;
+      static const char* kTypes[] = {"int", "double", "bool", "string"};
+      row["key"] = key.name;
+      row["type"] = kTypes[static_cast<int>(key.type)];
+      row["default"] = key.default_value;
+      row["unit"] = key.unit;
+      row["help"] = key.help;
+      row["min"] = key.min ? py::object(py::float_(*key.min)) : py::object(py::none());
+      row["max"] = key.max ? py::object(py::float_(*key.max)) : py::object(py::none());
+      row["choices"] = key.choices;
+      keys.append(row);
+    }
+    return keys;
+  }, "Every config key the farm knows: type, default, unit, help, range, choices");
+
+  py::class_<hp::Policy>(m, "Policy",
+                         "One exported job's values and state encoding (include/headstart/policy.hpp)")
+      .def_static("load", &hp::Policy::Load, py::arg("path"),
+                  "Reads and validates a .policy file; raises PolicyError (a ValueError)")
+      .def_property_readonly("kind", [](const hp::Policy& p) { return KindName(p.kind()); })
+      .def_property_readonly("version", &hp::Policy::version)
+      .def_property_readonly("robot", &hp::Policy::robot)
+      .def_property_readonly("task", &hp::Policy::task)
+      .def_property_readonly("job", &hp::Policy::job)
+      .def_property_readonly("actions", &hp::Policy::actions)
+      .def_property_readonly("dimensions",
+                             [](const hp::Policy& p) {
+                               std::vector<std::string> names;
+                               for (const hp::Dimension& d : p.dimensions()) names.push_back(d.name);
+                               return names;
+                             })
+      .def_property_readonly("inputs", &hp::Policy::inputs)
+      .def_property_readonly("states", &hp::Policy::states)
+      .def_property_readonly("features", &hp::Policy::features)
+      .def_property_readonly("order", &hp::Policy::order)
+      .def_property_readonly("tau", &hp::Policy::tau)
+      .def_property_readonly("values",
+                             [](const hp::Policy& p) {
+                               // Q [state, action] (tabular) or weights [action, feature] (fourier).
+                               const py::ssize_t a = static_cast<py::ssize_t>(p.actions().size());
+                               const py::ssize_t n = static_cast<py::ssize_t>(p.values().size()) / a;
+                               const bool tabular = p.kind() == hp::Kind::kTabular;
+                               Doubles out = tabular ? Doubles({n, a}) : Doubles({a, n});
+                               std::copy(p.values().begin(), p.values().end(), out.mutable_data());
+                               return out;
+                             })
+      .def_property_readonly("visits",
+                             [](const hp::Policy& p) {
+                               py::array_t<std::int64_t> out(static_cast<py::ssize_t>(p.visits().size()));
+                               std::copy(p.visits().begin(), p.visits().end(), out.mutable_data());
+                               return out;
+                             })
+      .def("action_index", &hp::Policy::ActionIndex, py::arg("name"),
+           "Index of the action called name, or -1")
+      .def("state",
+           [](const hp::Policy& p, const std::vector<double>& obs) { return p.State(obs); },
+           py::arg("obs"), "The table state of one raw observation (tabular policies)")
+      .def("q_values", &QValues, py::arg("obs"),
+           "Q values of every action: obs (m,) gives (A,), a batch (N, m) gives (N, A); NaN = not seen")
+      .def("greedy", &Greedy, py::arg("obs"), py::arg("mask") = py::none(),
+           "The allowed action with the highest Q (ties: lowest index); mask holds one bool per "
+           "action (None: all allowed). A batch (N, m) gives an int array")
+      .def("__repr__", [](const hp::Policy& p) {
+        return "<headstart.Policy " + KindName(p.kind()) + " job='" + p.job() + "' robot='" +
+               p.robot() + "' task='" + p.task() + "' actions=" + std::to_string(p.actions().size()) +
+               " inputs=" + std::to_string(p.inputs()) + ">";
+      });
+}

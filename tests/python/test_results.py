@@ -1,0 +1,136 @@
+"""headstart.open against the raw contents of the same results.h5 read with h5py."""
+
+import h5py
+import numpy as np
+import pytest
+
+import headstart
+
+
+def text(v):
+    return v.decode() if isinstance(v, bytes) else v
+
+
+@pytest.fixture(scope="module")
+def run(results_path):
+    return headstart.open(results_path)
+
+
+def test_jobs_hold_every_group_and_attribute(run, results_path):
+    with h5py.File(results_path, "r") as f:
+        ids = list(f["jobs"].keys())
+        assert list(run.jobs.index) == ids
+        for job in ids:
+            for key, raw in f["jobs"][job].attrs.items():
+                value = run.jobs.at[job, key]
+                if isinstance(raw, (bytes, str)):
+                    assert value == text(raw), (job, key)
+                else:
+                    assert value == raw.item() and type(value) is not str, (job, key)
+    assert set(run.jobs["task"]) == {"head", "dribble"}
+    assert run.jobs.at["dribble-rl-s01", "seed_index"] == 1
+
+
+def test_folder_or_file_opens_the_same(run, small_run):
+    assert headstart.open(small_run).jobs.equals(run.jobs)
+
+
+def test_episodes_one_row_per_stored_row_with_job_columns(run, results_path):
+    episodes = run.episodes()
+    with h5py.File(results_path, "r") as f:
+        total = sum(f["jobs"][j]["episodes"].shape[0] for j in f["jobs"])
+        assert len(episodes) == total
+        raw = f["jobs"]["dribble-imitative-s01"]["episodes"][()]
+    one = run.episodes("dribble-imitative-s01")
+    assert len(one) == len(raw)
+    for name in raw.dtype.names:
+        if raw.dtype[name].kind in "fi":
+            np.testing.assert_array_equal(one[name].to_numpy(), raw[name], err_msg=name)
+        else:
+            assert list(one[name]) == [text(v) for v in raw[name]], name
+    # Job attributes as columns, units in names as in the file.
+    assert set(one["agent"]) == {"imitative"} and set(one["seed_index"]) == {1}
+    assert "final_ball_goal_m" in one.columns and "dribble.beta" in one.columns
+    assert one["goals"].dtype.kind == "i" and one["return"].dtype.kind == "f"
+    # Both tasks together: the head jobs have no dribble measurement.
+    assert episodes.loc[episodes["task"] == "head", "final_ball_goal_m"].isna().all()
+    assert len(run.episodes(task="head")) == (episodes["task"] == "head").sum()
+    assert len(run.episodes(["head-rl-s00", "head-rl-s01"])) == \
+        len(episodes[episodes["job"].isin(["head-rl-s00", "head-rl-s01"])])
+
+
+def test_head_curves_are_the_stored_matrices(run, results_path):
+    curves = run.curves(task="head")
+    with h5py.File(results_path, "r") as f:
+        reward = f["jobs"]["head-motivated-s01"]["curves/reward"][()]
+    one = curves[curves["job"] == "head-motivated-s01"]
+    assert len(one) == reward.size
+    got = one.pivot(index="position", columns="decision", values="reward").to_numpy()
+    np.testing.assert_array_equal(got, reward)
+    assert set(one["agent"]) == {"motivated"}
+
+
+def test_dribble_curves_average_to_the_farm_summary(run):
+    curves = run.curves(task="dribble")
+    summary = run.summary("dribble_curve")
+    assert set(curves["block"]) == {0, 1, 2}  # 9 training episodes in blocks of 4
+    assert list(curves.loc[curves["job"] == "dribble-scratch-s00", "end_episode"]) == [4, 8, 9]
+    scratch = curves[curves["agent"] == "scratch"].groupby("block")["goal_rate"].mean()
+    group = summary[summary["group"] == "scratch"].set_index("block")
+    np.testing.assert_allclose(scratch.to_numpy(), group.loc[scratch.index, "goal_rate_mean"], rtol=0,
+                               atol=1e-12)
+
+
+def test_curves_of_both_tasks_need_a_task(run):
+    with pytest.raises(ValueError, match="task='head'"):
+        run.curves()
+
+
+def test_summary_tables_numbers_as_numbers(run, results_path):
+    with h5py.File(results_path, "r") as f:
+        stored = sorted(f["summary"], key=lambda n: f["summary"][n].attrs["order"])
+        raw = f["summary"]["dribble_learners"][()]
+        title = text(f["summary"]["dribble_learners"].attrs["title"])
+    assert run.summaries == stored
+    table = run.summary("dribble_learners")
+    assert table.attrs["title"] == title
+    assert list(table.columns) == list(raw.dtype.names)
+    for name in raw.dtype.names:
+        if raw.dtype[name].kind == "f":
+            assert table[name].dtype == np.float64
+            np.testing.assert_array_equal(table[name].to_numpy(), raw[name])
+    assert table["group"].map(type).eq(str).all()
+
+
+def test_config_is_the_resolved_ini(run, results_path):
+    with h5py.File(results_path, "r") as f:
+        config_text = text(f.attrs["config"])
+    assert run.config_text == config_text
+    assert run.config["run.seed"] == "5"
+    assert run.config["dribble.block"] == "4"
+    assert run.config["head.order"] == "6"
+    assert run.attrs["seeds"] == 2 and run.attrs["name"] == "python_test"
+
+
+def test_arrays_and_unknown_names(run, results_path):
+    with h5py.File(results_path, "r") as f:
+        q = f["jobs"]["dribble-rl-s00"]["q/q"][()]
+    np.testing.assert_array_equal(run.array("dribble-rl-s00", "q/q"), q)
+    with pytest.raises(KeyError, match="no job 'nope'"):
+        run.episodes("nope")
+    with pytest.raises(KeyError, match="no summary table 'nope'.*dribble_learners"):
+        run.summary("nope")
+    with pytest.raises(KeyError, match="no 'kicking' jobs"):
+        run.episodes(task="kicking")
+
+
+def test_bad_files(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no such results file"):
+        headstart.open(tmp_path / "missing.h5")
+    (tmp_path / "text.h5").write_text("not hdf5")
+    with pytest.raises(ValueError, match="not an HDF5 file"):
+        headstart.open(tmp_path / "text.h5")
+    with h5py.File(tmp_path / "other.h5", "w") as f:
+        f.attrs["format_version"] = 7
+    with pytest.raises(ValueError, match="format version 1"):
+        headstart.open(tmp_path / "other.h5")
