@@ -74,11 +74,11 @@ def test_dribble_curves_average_to_the_farm_summary(run):
     curves = run.curves(task="dribble")
     summary = run.summary("dribble_curve")
     assert set(curves["block"]) == {0, 1, 2}  # 9 training episodes in blocks of 4
-    assert list(curves.loc[curves["job"] == "dribble-scratch-s00", "end_episode"]) == [4, 8, 9]
-    scratch = curves[curves["agent"] == "scratch"].groupby("block")["goal_rate"].mean()
-    group = summary[summary["group"] == "scratch"].set_index("block")
-    np.testing.assert_allclose(scratch.to_numpy(), group.loc[scratch.index, "goal_rate_mean"], rtol=0,
-                               atol=1e-12)
+    assert list(curves.loc[curves["job"] == "dribble-scratch-s00", "episode_end"]) == [4, 8, 9]
+    per_group = curves.groupby(["agent", "block"])["goal_rate"].mean()
+    for row in summary.itertuples():
+        assert per_group[(row.group, row.block)] == pytest.approx(row.goal_rate_mean, abs=1e-12)
+    assert summary["goal_rate_mean"].max() > 0  # the comparison is not all zeros
 
 
 def test_curves_of_both_tasks_need_a_task(run):

@@ -119,7 +119,7 @@ class Results:
     def curves(self, job=None, task=None):
         """Learning curves, tidy. Head jobs: the stored /jobs/ID/curves/reward, one row per
         (job, position, decision) with column reward. Dribble jobs: the goal rate per block of
-        `dribble.block` training episodes, one row per (job, block) with columns end_episode
+        `dribble.block` training episodes, one row per (job, block) with columns episode_end
         (training episodes done at the block's end) and goal_rate. A file with both tasks needs
         `task`."""
         ids = self._select(job, task)
@@ -145,7 +145,7 @@ class Results:
                     starts = np.arange(0, len(goals), block)
                     frames.append(pd.DataFrame({
                         "job": j, "block": np.arange(len(starts)),
-                        "end_episode": np.minimum(starts + block, len(goals)),
+                        "episode_end": np.minimum(starts + block, len(goals)),
                         "goal_rate": [goals[s:s + block].mean() for s in starts]}))
         return self._with_job_columns(frames, ids)
 
