@@ -219,6 +219,15 @@ ExpertData ExpertFromFile(const io::Config& c, const tasks::DribbleEncoding& enc
   return data;
 }
 
+// The job's world: an expert trains on starts of its own first (then tests on the learners'), a
+// learner trains on the learners' starts.
+std::unique_ptr<tasks::DribbleEnv> MakeDribbleEnv(const JobSpec& job, const ExperimentSpec& experiment) {
+  const io::Config& c = *job.config;
+  const bool expert = IsExpertAgent(job.agent);
+  const std::int64_t training = expert ? c.GetInt("dribble.expert_episodes") : job.episodes;
+  return std::make_unique<tasks::DribbleEnv>(experiment.world, SpecFromConfig(c), tasks::DribbleProtocol{training, expert});
+}
+
 class DribbleJob final : public Job {
  public:
   DribbleJob(const JobSpec& job, const ExperimentSpec& experiment, const FinishedJobs& finished)
@@ -263,8 +272,7 @@ class DribbleJob final : public Job {
       }
     }
     HEADSTART_DEMAND(agent_ != nullptr, "unknown dribble agent " + job.agent);
-    env_ = std::make_unique<tasks::DribbleEnv>(world_, spec_,
-                                               tasks::DribbleProtocol{training_episodes_, expert_.snapshot == nullptr});
+    env_ = MakeDribbleEnv(job, experiment);
   }
 
   tasks::EpisodeRecord RunEpisode(std::int64_t episode) override {
@@ -594,6 +602,9 @@ TaskKind DribbleTaskKind() {
   kind.expand = ExpandDribble;
   kind.make_job = [](const JobSpec& job, const ExperimentSpec& experiment, const FinishedJobs& finished) {
     return std::unique_ptr<Job>(std::make_unique<DribbleJob>(job, experiment, finished));
+  };
+  kind.make_env = [](const JobSpec& job, const ExperimentSpec& experiment) {
+    return std::unique_ptr<tasks::Env>(MakeDribbleEnv(job, experiment));
   };
   kind.add_summaries = AddDribbleSummaries;
   return kind;

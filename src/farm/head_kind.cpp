@@ -428,6 +428,11 @@ TaskKind HeadTaskKind() {
   kind.make_job = [](const JobSpec& job, const ExperimentSpec& experiment, const FinishedJobs&) {
     return std::unique_ptr<Job>(std::make_unique<HeadJob>(job, experiment));
   };
+  kind.make_env = [](const JobSpec& job, const ExperimentSpec& experiment) {
+    // As HeadJob builds its env_.
+    return std::unique_ptr<tasks::Env>(std::make_unique<tasks::HeadEnv>(
+        experiment.world, TunedTaskParams(*job.config, *experiment.world), ReadSchedule(*job.config)));
+  };
   kind.add_summaries = AddHeadSummaries;
   return kind;
 }

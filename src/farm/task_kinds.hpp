@@ -10,6 +10,7 @@
 #include "farm/experiment.hpp"
 #include "farm/jobs.hpp"
 #include "farm/summary.hpp"
+#include "tasks/env.hpp"
 
 namespace headstart::farm {
 
@@ -19,6 +20,9 @@ struct TaskKind {
   // Appends this task's jobs to the experiment when the config enables it.
   std::function<void(ExperimentSpec&)> expand;
   std::function<std::unique_ptr<Job>(const JobSpec&, const ExperimentSpec&, const FinishedJobs&)> make_job;
+  // The job's world as the job builds it, for drivers outside the farm (the Python envs); empty
+  // for a task that no outside driver steps.
+  std::function<std::unique_ptr<tasks::Env>(const JobSpec&, const ExperimentSpec&)> make_env;
   // Appends summary tables beyond the generic per-episode one (may be empty).
   std::function<void(const ExperimentSpec&, const std::vector<JobResults>&, std::vector<SummaryTable>&)>
       add_summaries;

@@ -17,7 +17,7 @@ find_package(pybind11 2.6 REQUIRED CONFIG)
 set(HEADSTART_PYTHON_DIR ${PROJECT_BINARY_DIR}/python CACHE INTERNAL "PYTHONPATH of the package")
 set(HEADSTART_PYTHON_EXECUTABLE ${Python_EXECUTABLE} CACHE INTERNAL "python3 for the tests")
 
-pybind11_add_module(headstart_python MODULE NO_EXTRAS module.cpp)
+pybind11_add_module(headstart_python MODULE NO_EXTRAS module.cpp env_bindings.cpp task_env.cpp vector_env.cpp)
 set_target_properties(headstart_python PROPERTIES
   OUTPUT_NAME _headstart
   LIBRARY_OUTPUT_DIRECTORY ${HEADSTART_PYTHON_DIR}/headstart)

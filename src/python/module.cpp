@@ -1,5 +1,6 @@
-// The extension module headstart._headstart: the robot-side policy reader for Python (the envs
-// follow in this module). The pure-Python package around it lives in src/python/headstart.
+// The extension module headstart._headstart: the robot-side policy reader, the farm's config
+// resolution and (env_bindings.cpp) the farm's worlds as environments. The pure-Python package
+// around it lives in src/python/headstart.
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -13,12 +14,34 @@
 #include "farm/experiment.hpp"
 #include "headstart/policy.hpp"
 #include "io/config.hpp"
+#include "python/env_bindings.hpp"
 
 namespace py = pybind11;
 namespace hp = headstart::policy;
 
+namespace headstart::python {
+
+std::shared_ptr<const headstart::io::Config> LoadFarmConfig(
+    const std::vector<std::string>& files,
+    const std::vector<std::pair<std::string, std::string>>& overrides) {
+  const headstart::io::ConfigSchema& schema = headstart::farm::ExperimentSchema();
+  std::vector<std::string> sets;
+  for (const auto& [key, value] : overrides) sets.push_back(key + "=" + value);
+  try {
+    return std::make_shared<const headstart::io::Config>(headstart::io::LoadConfig(schema, files, sets));
+  } catch (const headstart::InputError& error) {
+    for (const auto& [key, value] : overrides) {
+      if (key.rfind("sweep.", 0) != 0 && schema.Find(key) == nullptr) throw py::key_error(error.what());
+    }
+    throw py::value_error(error.what());
+  }
+}
+
+}  // namespace headstart::python
+
 namespace {
 
+using headstart::python::LoadFarmConfig;
 using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using Flags = py::array_t<bool, py::array::c_style | py::array::forcecast>;
 
@@ -79,25 +102,6 @@ py::object Greedy(const hp::Policy& policy, const Doubles& obs, const py::object
   return out;
 }
 
-// The farm's config from INI files and section.key=value overrides, as `headstart run` resolves
-// it: the same InputError messages, raised as KeyError for an override naming an unknown key (the
-// message has the "did you mean") and as ValueError for everything else.
-std::shared_ptr<const headstart::io::Config> LoadFarmConfig(
-    const std::vector<std::string>& files,
-    const std::vector<std::pair<std::string, std::string>>& overrides) {
-  const headstart::io::ConfigSchema& schema = headstart::farm::ExperimentSchema();
-  std::vector<std::string> sets;
-  for (const auto& [key, value] : overrides) sets.push_back(key + "=" + value);
-  try {
-    return std::make_shared<const headstart::io::Config>(headstart::io::LoadConfig(schema, files, sets));
-  } catch (const headstart::InputError& error) {
-    for (const auto& [key, value] : overrides) {
-      if (key.rfind("sweep.", 0) != 0 && schema.Find(key) == nullptr) throw py::key_error(error.what());
-    }
-    throw py::value_error(error.what());
-  }
-}
-
 py::dict ResolveConfig(const std::vector<std::string>& files,
                        const std::vector<std::pair<std::string, std::string>>& overrides) {
   const auto config = LoadFarmConfig(files, overrides);
@@ -132,7 +136,7 @@ py::dict ResolveConfig(const std::vector<std::string>& files,
 }  // namespace
 
 PYBIND11_MODULE(_headstart, m) {
-  m.doc() = "headstart's C++ core: policy files (the environments come from the same module)";
+  m.doc() = "headstart's C++ core: policy files, the farm's config, and its worlds as environments";
   m.attr("__version__") = HEADSTART_VERSION;
   py::register_exception<hp::PolicyError>(m, "PolicyError", PyExc_ValueError);
 
@@ -156,6 +160,8 @@ PYBIND11_MODULE(_headstart, m) {
     }
     return keys;
   }, "Every config key the farm knows: type, default, unit, help, range, choices");
+
+  headstart::python::BindEnvs(m);
 
   py::class_<hp::Policy>(m, "Policy",
                          "One exported job's values and state encoding (include/headstart/policy.hpp)")

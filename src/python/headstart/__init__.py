@@ -4,6 +4,8 @@
     run = headstart.open("runs/NAME/results.h5")      # .jobs, .episodes(), .curves(), .summary()
     config = headstart.load_config("configs/smoke.ini", {"run.seeds": 3})   # as `headstart run`
     policy = headstart.load_policy("expert.policy")   # .q_values(obs), .greedy(obs, mask)
+    env = headstart.make("dribble", config="configs/dribble_imitation.ini")   # Gymnasium API
+    envs = headstart.VectorEnv("dribble", num_envs=8, threads=2)            # batched, C++ threads
 
 See README.md, section "Python".
 """
@@ -12,10 +14,11 @@ import os as _os
 
 from ._headstart import Policy, PolicyError, __version__
 from .config import Config, config_keys, load_config
+from .envs import Env, VectorEnv, make
 from .results import Results, open  # noqa: A001 (headstart.open is the documented name)
 
 __all__ = ["open", "Results", "load_policy", "Policy", "PolicyError", "load_config", "Config",
-           "config_keys", "__version__"]
+           "config_keys", "make", "Env", "VectorEnv", "__version__"]
 
 
 def load_policy(path):

@@ -1,0 +1,75 @@
+#include "python/vector_env.hpp"
+
+#include <string>
+
+namespace headstart::python {
+
+VectorTaskEnv::VectorTaskEnv(const EnvSource& source, int num_envs, int threads)
+    : pool_(threads),
+      next_episode_(static_cast<std::size_t>(num_envs), 0),
+      restart_(static_cast<std::size_t>(num_envs), 0),
+      rewards_(static_cast<std::size_t>(num_envs), 0.0),
+      terminated_(static_cast<std::size_t>(num_envs), 0),
+      truncated_(static_cast<std::size_t>(num_envs), 0) {
+  for (int i = 0; i < num_envs; ++i) envs_.push_back(std::make_unique<TaskEnv>(source));
+}
+
+void VectorTaskEnv::Reset(std::uint64_t run_seed, std::int64_t seed_index) {
+  run_seed_ = run_seed;
+  seed_index_ = seed_index;
+  records_.clear();
+  const std::int64_t n = size();
+  pool_.Run(envs_.size(), [&](std::size_t i) {
+    const auto episode = static_cast<std::int64_t>(i);
+    envs_[i]->Reset(run_seed_, seed_index_, episode);
+    next_episode_[i] = episode + n;
+    restart_[i] = 0;
+    rewards_[i] = 0.0;
+    terminated_[i] = truncated_[i] = 0;
+  });
+  started_ = true;
+}
+
+void VectorTaskEnv::Step(const std::int64_t* actions) {
+  if (!started_) throw UsageError{UsageError::Kind::kValue, "step() before reset(): call reset() first"};
+  const std::int64_t n = size();
+  // Check every action first so that a bad one leaves every world where it was.
+  for (std::size_t i = 0; i < envs_.size(); ++i) {
+    if (restart_[i]) continue;
+    try {
+      envs_[i]->CheckStep(actions[i]);
+    } catch (const UsageError& error) {
+      throw UsageError{error.kind, "world " + std::to_string(i) + ": " + error.message};
+    }
+  }
+  pool_.Run(envs_.size(), [&](std::size_t i) {
+    TaskEnv& env = *envs_[i];
+    if (restart_[i]) {
+      env.Reset(run_seed_, seed_index_, next_episode_[i]);
+      next_episode_[i] += n;
+      restart_[i] = 0;
+      rewards_[i] = 0.0;
+      terminated_[i] = truncated_[i] = 0;
+      return;
+    }
+    const tasks::StepOutcome& outcome = env.Step(static_cast<int>(actions[i]));
+    rewards_[i] = env.last_reward();
+    terminated_[i] = outcome.terminal;
+    truncated_[i] = outcome.truncated;
+    if (outcome.terminal || outcome.truncated) {
+      env.Record();  // Finish now, on this world's thread
+      restart_[i] = 1;
+    }
+  });
+  for (std::size_t i = 0; i < envs_.size(); ++i) {
+    if (terminated_[i] || truncated_[i]) records_.emplace_back(static_cast<int>(i), envs_[i]->Record());
+  }
+}
+
+std::vector<std::pair<int, tasks::EpisodeRecord>> VectorTaskEnv::TakeRecords() {
+  std::vector<std::pair<int, tasks::EpisodeRecord>> out;
+  out.swap(records_);
+  return out;
+}
+
+}  // namespace headstart::python

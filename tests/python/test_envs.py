@@ -1,0 +1,180 @@
+"""headstart.make and VectorEnv: the Gymnasium API, the farm's episodes, thread independence."""
+
+import math
+
+import numpy as np
+import pytest
+
+import headstart
+from conftest import SMALL_RUN_INI
+
+
+@pytest.fixture(scope="module")
+def dribble():
+    return headstart.make("dribble", config=SMALL_RUN_INI, job="dribble-rl-s00")
+
+
+# The policy's inputs (ball_bearing, ball_distance, goal_bearing) from the env's raw observation.
+POLICY_INPUTS = ["ball_bearing_rad", "ball_range_m", "goal_bearing_rad"]
+
+
+def policy_input(env, raw):
+    return [raw[env.raw_names.index(name)] for name in POLICY_INPUTS]
+
+
+def rollout(env, policy, seed=None, options=None):
+    obs, info = env.reset(seed=seed, options=options)
+    steps = []
+    done = False
+    while not done:
+        x = policy_input(env, info["raw"])
+        assert policy.state(x) == obs  # the env encodes its state as the exported policy does
+        action = policy.greedy(x, info["action_mask"])
+        obs, reward, terminated, truncated, info = env.step(action)
+        steps.append((action, reward, obs))
+        done = terminated or truncated
+    return steps, info
+
+
+def test_api_types_and_spaces(dribble):
+    assert dribble.action_space.n == len(dribble.actions) == 5
+    obs, info = dribble.reset(seed=5)
+    assert isinstance(obs, int) and dribble.observation_space.contains(obs)
+    assert set(info) >= {"action_mask", "raw", "episode", "seed_index", "run_seed"}
+    assert info["action_mask"].dtype == bool and info["action_mask"].shape == (5,)
+    assert info["raw"].shape == (len(dribble.raw_names),) and info["episode"] == 0
+    result = dribble.step(0)
+    assert len(result) == 5
+    obs, reward, terminated, truncated, info = result
+    assert isinstance(reward, float) and isinstance(terminated, bool) and isinstance(truncated, bool)
+    assert dribble.observation_space.contains(obs)
+    frame = dribble.render()
+    assert len(frame["robots"]) >= 1 and frame["robots"][0]["kind"] == "robosapien"
+    assert len(frame["ball_position_m"]) == 3
+
+
+def test_head_env_has_a_box_state():
+    env = headstart.make("head", config=SMALL_RUN_INI)
+    obs, info = env.reset(seed=5)
+    assert obs.shape == env.observation_space.shape == (10,)
+    assert env.observation_space.contains(obs)
+    assert env.actions == ["post1", "post2", "post3", "post4", "ball"]
+    done, n = False, 0
+    while not done:
+        action = int(np.flatnonzero(info["action_mask"])[0])
+        obs, reward, terminated, truncated, info = env.step(action)
+        assert env.observation_space.contains(obs)
+        done, n = terminated or truncated, n + 1
+    assert truncated and not terminated  # a phase's decision budget is a truncation
+    assert info["record"]["decisions"] == n
+
+
+def test_same_key_same_episode_and_seeding(dribble, small_run):
+    policy = headstart.load_policy(small_run / "dribble.policy")
+    a, info_a = rollout(dribble, policy, seed=5, options={"episode": 9})
+    b, info_b = rollout(dribble, policy, seed=5, options={"episode": 9})
+    assert a == b and info_a["record"] == info_b["record"]
+    c, _ = rollout(dribble, policy, seed=6, options={"episode": 9})
+    assert c != a
+    dribble.reset(seed=5)
+    _, info = dribble.reset()
+    assert info["episode"] == 1  # a reset without options takes the next episode
+
+
+def test_env_rollout_equals_the_farms_episode_row(dribble, small_run):
+    """The RL expert's greedy test episodes (8 training, then 4 tests) replayed from Python with
+    the exported table give the farm's rows."""
+    policy = headstart.load_policy(small_run / "dribble.policy")
+    rows = headstart.open(small_run).episodes("dribble-rl-s00")
+    tests = rows[rows["phase"] == "test"]
+    assert len(tests) == 4
+    for row in tests.itertuples():
+        steps, info = rollout(dribble, policy, seed=5, options={"seed_index": 0, "episode": row.episode})
+        record = info["record"]
+        assert record["phase"] == "test"
+        assert record["decisions"] == row.decisions == len(steps)
+        assert record["return"] == rows.loc[row.Index, "return"]
+        assert record["goals"] == row.goals and record["sim_seconds"] == row.sim_seconds
+        for name, value in record["measurements"]:
+            stored = rows.loc[row.Index, name]
+            assert value == stored or (math.isnan(value) and math.isnan(stored)), name
+
+
+def test_bad_input_raises_the_cli_messages(dribble):
+    with pytest.raises(KeyError, match="did you mean dribble.beta"):
+        headstart.make("dribble", overrides={"dribble.bta": 0.5})
+    with pytest.raises(ValueError, match="dribble.episode_seconds"):
+        headstart.make("dribble", overrides={"dribble.episode_seconds": -3})
+    with pytest.raises(ValueError, match="robosapien, humanoid|robosapien"):
+        headstart.make("dribble", robot="nao")
+    with pytest.raises(KeyError, match="unknown task 'kick'"):
+        headstart.make("kick")
+    with pytest.raises(KeyError, match="no such dribble job"):
+        headstart.make("dribble", config=SMALL_RUN_INI, job="dribble-nope-s00")
+    dribble.reset(seed=5, options={"episode": 0})
+    with pytest.raises(ValueError, match=r"action 7 out of range: allowed 0 to 4 \(0 walk_slow"):
+        dribble.step(7)
+    with pytest.raises(ValueError, match="action index"):
+        dribble.step(1.5)
+    with pytest.raises(ValueError, match="seed_index = -1"):
+        dribble.reset(options={"seed_index": -1})
+    with pytest.raises(KeyError, match="unknown episodes"):
+        dribble.reset(options={"episodes": 3})
+    dribble.reset(seed=5, options={"seed_index": 0, "episode": 0})
+    done = False
+    while not done:
+        _, _, terminated, truncated, _ = dribble.step(4)  # stop: the time limit ends it
+        done = terminated or truncated
+    with pytest.raises(ValueError, match=r"the episode is over \((terminated|truncated)\)"):
+        dribble.step(0)
+
+
+def vector_run(threads, steps=60):
+    envs = headstart.VectorEnv("dribble", num_envs=4, threads=threads, config=SMALL_RUN_INI,
+                               job="dribble-scratch-s00")
+    obs, info = envs.reset(seed=5)
+    rng = np.random.default_rng(1)
+    trace = [obs.copy()]
+    for _ in range(steps):
+        mask = info["action_mask"]
+        actions = np.array([rng.choice(np.flatnonzero(m)) for m in mask])
+        obs, rewards, terminated, truncated, info = envs.step(actions)
+        trace += [obs.copy(), rewards.copy(), terminated.copy(), truncated.copy(), info["episode"].copy()]
+    return trace, envs.records()
+
+
+def test_vector_env_is_independent_of_threads():
+    one, records_one = vector_run(1)
+    two, records_two = vector_run(2)
+    assert len(records_one) > 0 and records_one == records_two
+    for a, b in zip(one, two):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_vector_env_autoresets_on_the_next_step_and_matches_single_envs():
+    envs = headstart.VectorEnv("dribble", num_envs=2, threads=2, config=SMALL_RUN_INI,
+                               job="dribble-scratch-s00")
+    single = headstart.make("dribble", config=SMALL_RUN_INI, job="dribble-scratch-s00")
+    obs, info = envs.reset(seed=5)
+    assert obs.shape == (2,) and obs.dtype == np.int64 and list(info["episode"]) == [0, 1]
+    s1, _ = single.reset(seed=5, options={"episode": 1})
+    assert obs[1] == s1
+    ended = False
+    for _ in range(200):
+        obs, rewards, terminated, truncated, info = envs.step(np.array([4, 4]))
+        if not ended:
+            s1, r1, t1, u1, _ = single.step(4)
+            assert (obs[1], rewards[1], terminated[1], truncated[1]) == (s1, r1, t1, u1)
+        if terminated[1] or truncated[1]:
+            ended = True
+            obs, rewards, terminated, truncated, info = envs.step(np.array([4, 4]))
+            assert rewards[1] == 0.0 and not terminated[1] and not truncated[1]
+            assert info["episode"][1] == 3  # world 1 runs episodes 1, 3, 5, ...
+            s3, _ = single.reset(options={"episode": 3})
+            assert obs[1] == s3
+            break
+    assert ended
+    with pytest.raises(ValueError, match=r"world 0: action 9 out of range"):
+        envs.step(np.array([9, 0]))
+    with pytest.raises(ValueError, match="give 2 action indices"):
+        envs.step(np.array([0, 0, 0]))
