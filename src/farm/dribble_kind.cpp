@@ -13,6 +13,7 @@
 #include "agents/dribble_agents.hpp"
 #include "core/error.hpp"
 #include "farm/statistics.hpp"
+#include "farm/job_world.hpp"
 #include "farm/task_kinds.hpp"
 #include "io/report.hpp"
 #include "io/results_layout.hpp"
@@ -249,7 +250,7 @@ ExpertData ExpertFromFile(const io::Config& c, const tasks::DribbleEncoding& enc
 class DribbleJob final : public Job {
  public:
   DribbleJob(const JobSpec& job, const ExperimentSpec& experiment, const FinishedJobs& finished)
-      : world_(experiment.world),
+      : world_(WorldFor(job, experiment)),
         run_seed_(experiment.seed),
         seed_index_(job.seed_index),
         job_hash_(HashString(job.id)),

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "farm/job_world.hpp"
 #include "farm/jobs.hpp"
 #include "farm/task_kinds.hpp"
 
@@ -116,9 +117,13 @@ std::string SanitiseForId(const std::string& text) {
 }
 
 // Sections whose keys affect every task; a sweep over one of them multiplies every task's jobs.
+// The sections BuildWorldSpec reads: a job that sweeps one of them needs a world of its own.
+bool IsWorldSection(const std::string& section) {
+  return section == "field" || section == "physics" || section == "humanoid" || section == "robosapien";
+}
+
 bool IsSharedSection(const std::string& section) {
-  return section == "field" || section == "physics" || section == "humanoid" ||
-         section == "robosapien" || section == "camera" || section == "perception";
+  return IsWorldSection(section) || section == "camera" || section == "perception";
 }
 
 std::string SectionOf(const std::string& key) { return key.substr(0, key.find('.')); }
@@ -251,6 +256,13 @@ std::string DefaultAssetsDir() {
     if (std::filesystem::is_directory(installed / "robots", error)) return installed.string();
   }
   return HEADSTART_ASSETS_DIR;
+}
+
+std::shared_ptr<const sim::WorldSpec> WorldFor(const JobSpec& job, const ExperimentSpec& experiment) {
+  for (const auto& point : job.sweep_point) {
+    if (IsWorldSection(SectionOf(point.first))) return BuildWorldSpec(*job.config);
+  }
+  return experiment.world;
 }
 
 std::vector<std::string> UsedUrdfFiles(const ExperimentSpec& experiment) {

@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/random.hpp"
 #include "farm/head_baselines_config.hpp"
+#include "farm/job_world.hpp"
 #include "farm/statistics.hpp"
 #include "farm/task_kinds.hpp"
 #include "tasks/filter_tuning.hpp"
@@ -109,12 +110,13 @@ agents::HeadAgentParams ReadAgentParams(const io::Config& c, const std::string& 
 class HeadJob final : public Job {
  public:
   HeadJob(const JobSpec& job, const ExperimentSpec& experiment)
-      : run_seed_(experiment.seed),
+      : world_(WorldFor(job, experiment)),
+        run_seed_(experiment.seed),
         seed_index_(job.seed_index),
         job_hash_(HashString(job.id)),
         schedule_(ReadSchedule(*job.config)),
-        task_(TunedTaskParams(*job.config, *experiment.world)),
-        env_(experiment.world, task_, schedule_),
+        task_(TunedTaskParams(*job.config, *world_)),
+        env_(world_, task_, schedule_),
         agent_(ReadAgentParams(*job.config, job.agent)) {
     curves_ = MatX::Constant(schedule_.test_positions, schedule_.test_decisions, std::nan(""));
     if (agent_.reads_filters()) agent_.SetBeliefSource([this] { return env_.belief(); });
@@ -194,6 +196,7 @@ class HeadJob final : public Job {
   }
 
  private:
+  std::shared_ptr<const sim::WorldSpec> world_;
   std::uint64_t run_seed_;
   std::int64_t seed_index_;
   std::uint64_t job_hash_;

@@ -1,6 +1,7 @@
 // Scripted play as a farm task: the smoke job, and the world/camera/filter figures without learning.
 
 #include "core/error.hpp"
+#include "farm/job_world.hpp"
 #include "farm/task_kinds.hpp"
 #include "agents/scripted_agents.hpp"
 #include "tasks/episode_loop.hpp"
@@ -23,12 +24,12 @@ tasks::ScriptedPlaySpec SpecFromConfig(const JobSpec& job) {
 class ScriptedJob final : public Job {
  public:
   ScriptedJob(const JobSpec& job, const ExperimentSpec& experiment)
-      : run_seed_(experiment.seed),
+      : world_(WorldFor(job, experiment)),
+        run_seed_(experiment.seed),
         seed_index_(job.seed_index),
-        env_(experiment.world, SpecFromConfig(job)),
-        agent_(tasks::ParseScriptedBehaviour(job.agent), experiment.world->field,
-               tasks::ScriptedPlayEnv::RobotCount(*experiment.world)),
-        slots_(static_cast<std::size_t>(tasks::ScriptedPlayEnv::RobotCount(*experiment.world))) {
+        env_(world_, SpecFromConfig(job)),
+        agent_(tasks::ParseScriptedBehaviour(job.agent), world_->field, tasks::ScriptedPlayEnv::RobotCount(*world_)),
+        slots_(static_cast<std::size_t>(tasks::ScriptedPlayEnv::RobotCount(*world_))) {
     for (tasks::AgentSlot& slot : slots_) slot.agent = &agent_;
   }
 
@@ -39,6 +40,7 @@ class ScriptedJob final : public Job {
   void CollectResults(JobResults&) const override {}
 
  private:
+  std::shared_ptr<const sim::WorldSpec> world_;
   std::uint64_t run_seed_;
   std::int64_t seed_index_;
   tasks::ScriptedPlayEnv env_;
