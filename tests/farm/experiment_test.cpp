@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "core/error.hpp"
+#include "farm/job_world.hpp"
 
 namespace headstart::farm {
 namespace {
@@ -50,6 +51,20 @@ TEST(Experiment, SweepOverASharedSectionMultipliesJobsAndNamesThePoint) {
   EXPECT_EQ(spec.jobs[0].id, "scripted-chase-solver_iterations5-s00");
   EXPECT_EQ(spec.jobs[1].id, "scripted-chase-solver_iterations20-s00");
   EXPECT_EQ(spec.jobs[1].config->GetInt("physics.solver_iterations"), 20);
+}
+
+TEST(Experiment, ASweptWorldKeyGivesEachJobItsOwnWorld) {
+  const ExperimentSpec spec = Build(
+      "[run]\nseeds = 1\n[scripted]\nenabled = true\nagents = chase\n"
+      "[humanoid]\ndetect_far = 0.2\n[sweep]\nhumanoid.difficulty_scale = 0, 0.5\n");
+  ASSERT_EQ(spec.jobs.size(), 2u);
+  const double today = sim::DefaultCamera(sim::RobotKind::kHumanoid).detect_probability_far;
+  EXPECT_DOUBLE_EQ(WorldFor(spec.jobs[0], spec)->humanoid.camera.detect_probability_far, today);
+  EXPECT_DOUBLE_EQ(WorldFor(spec.jobs[1], spec)->humanoid.camera.detect_probability_far, 0.5 * (today + 0.2));
+  // Without a swept world key every job shares the experiment's world, at the configured values.
+  const ExperimentSpec plain = Build("[run]\nseeds = 1\n[scripted]\nenabled = true\nagents = chase\n[humanoid]\ndetect_far = 0.2\n");
+  EXPECT_EQ(WorldFor(plain.jobs[0], plain), plain.world);
+  EXPECT_DOUBLE_EQ(plain.world->humanoid.camera.detect_probability_far, 0.2);
 }
 
 TEST(Experiment, AnUnknownAgentIsRefusedNamingTheKey) {
