@@ -12,11 +12,12 @@ endif()
 option(HEADSTART_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HEADSTART_BUILD_BENCHMARKS "Build the Google Benchmark programs under tests/bench" ON)
 set(HEADSTART_SANITIZERS "" CACHE STRING "Sanitizers to build with, e.g. address;undefined or thread")
+option(HEADSTART_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; the fuzz preset)" OFF)
 # The Python module (src/python) links the static libraries into a shared object, which needs
 # position-independent code; without interposition GCC still inlines and calls directly.
 # Off in sanitizer builds: an instrumented module cannot load into Debian's uninstrumented python3.
 option(HEADSTART_BUILD_PYTHON "Build the Python module headstart (pybind11) and its tests" ON)
-if(HEADSTART_SANITIZERS)
+if(HEADSTART_SANITIZERS OR HEADSTART_FUZZ)
   set(HEADSTART_BUILD_PYTHON OFF)
 endif()
 if(HEADSTART_BUILD_PYTHON)
@@ -31,6 +32,7 @@ find_package(Bullet REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of input files for provenance
 
 # Warnings for our own code only; third-party headers come in as SYSTEM.
 add_library(headstart_warnings INTERFACE)
@@ -63,6 +65,8 @@ foreach(lib core sim perception learn io tasks agents farm app python)
     add_subdirectory(src/${lib})
   endif()
 endforeach()
+
+include(cmake/packaging.cmake)
 
 if(HEADSTART_BUILD_TESTS)
   enable_testing()

@@ -8,7 +8,7 @@
 namespace headstart::agents {
 
 const std::vector<std::string>& HeadAgentNames() {
-  static const std::vector<std::string> names = {"uniform", "rl", "motivated", "combined"};
+  static const std::vector<std::string> names = {"uniform", "rl", "motivated", "combined", "rules", "infogain"};
   return names;
 }
 
@@ -17,7 +17,9 @@ HeadAgentKind ParseHeadAgentKind(const std::string& name) {
   if (name == "rl") return HeadAgentKind::kRl;
   if (name == "motivated") return HeadAgentKind::kMotivated;
   if (name == "combined") return HeadAgentKind::kCombined;
-  throw InputError("head agent '" + name + "' is unknown: allowed uniform, rl, motivated, combined");
+  if (name == "rules") return HeadAgentKind::kRules;
+  if (name == "infogain") return HeadAgentKind::kInfogain;
+  throw InputError("head agent '" + name + "' is unknown: allowed uniform, rl, motivated, combined, rules, infogain");
 }
 
 std::string HeadAgentName(HeadAgentKind kind) { return HeadAgentNames()[static_cast<std::size_t>(kind)]; }
@@ -35,12 +37,16 @@ void ValidateHeadAgentParams(const HeadAgentParams& p) {
        "must be in (0, 1]");
   need(std::isfinite(p.combined_bias), "combined_bias", "must be finite");
   need(p.calibration_decisions >= 4, "calibration_decisions", "must be >= 4 (half of them are kept)");
+  need(!p.calibrate || p.calibration.low_quantile < p.calibration.high_quantile, "calibration_low_quantile",
+       "must be below head.calibration_high_quantile (N1 below N2)");
   p.rl_training.parameter.Validate();
   const learn::WundtParams& w = p.wundt;
   for (const double v : {w.n1, w.n2, w.m0, w.m1, w.m2, w.rho1, w.rho2}) {
     need(std::isfinite(v), "wundt", "parameters must be finite");
   }
   need(w.rho1 > 0 && w.rho2 > 0, "wundt_rho1/wundt_rho2", "must be > 0");
+  ValidateRulesParams(p.rules);
+  ValidateInfogainParams(p.infogain);
 }
 
 HeadAgent::HeadAgent(const HeadAgentParams& params)
@@ -57,8 +63,16 @@ HeadAgent::HeadAgent(const HeadAgentParams& params)
 
 bool HeadAgent::warming_up() const { return motivated() && params_.calibrate && !calibrated_; }
 
+int HeadAgent::Choose(const VecX& state, const tasks::HeadBelief& belief, const learn::ActionMask& allowed,
+                      bool training, RandomStream& random) {
+  if (params_.kind == HeadAgentKind::kRules) return ChooseByRules(params_.rules, belief, allowed, random);
+  if (params_.kind == HeadAgentKind::kInfogain) return ChooseByInfogain(params_.infogain, belief, allowed, random);
+  return Choose(state, allowed, training, random);
+}
+
 int HeadAgent::Choose(const VecX& state, const learn::ActionMask& allowed, bool training,
                       RandomStream& random) {
+  HEADSTART_DEMAND(!reads_filters(), "the " + HeadAgentName(params_.kind) + " head agent decides from the filters' belief");
   learn::CheckMask(allowed, params_.actions);
   if (!learns() || warming_up()) return learn::SelectUniform(allowed, random);
   basis_.Evaluate(state, phi_);
@@ -157,7 +171,8 @@ void HeadAgent::BeginEpisode(const tasks::EpisodeKey& /*key*/) {
 
 tasks::Action HeadAgent::Act(const tasks::Observation& observation, RandomStream& random) {
   tasks::Action action;
-  action.index = Choose(observation.state, observation.allowed, training_, random);
+  action.index = belief_source_ ? Choose(observation.state, belief_source_(), observation.allowed, training_, random)
+                                 : Choose(observation.state, observation.allowed, training_, random);
   last_state_ = observation.state;
   return action;
 }

@@ -2,11 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <set>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "farm/job_world.hpp"
+#include "farm/jobs.hpp"
 #include "farm/task_kinds.hpp"
 
 #ifndef HEADSTART_ASSETS_DIR
@@ -22,7 +26,7 @@ void AddRunKeys(io::ConfigSchema& s) {
   s.Add(io::IntKey("run.seed", 1, "1", "Base seed: every random stream is derived from it, the seed index, the job and its purpose.", 0, 9.0e15));
   s.Add(io::IntKey("run.seeds", 1, "1", "Number of seeds (independent repetitions) of every job; --set run.seeds=3 shrinks any experiment for a quick look.", 1, 10000));
   s.Add(io::IntKey("run.threads", 0, "1", "Worker threads (0 = all cores). Results do not depend on it.", 0, 1024));
-  s.Add(io::StringKey("run.assets", "", "Folder holding robots/*.urdf; empty means the project's assets/ folder."));
+  s.Add(io::StringKey("run.assets", "", "Folder holding robots/*.urdf; empty means $HEADSTART_ASSETS, else the installed share/headstart/assets beside the executable, else the source tree's assets/."));
 }
 
 void AddFieldKeys(io::ConfigSchema& s) {
@@ -48,7 +52,7 @@ void AddPhysicsKeys(io::ConfigSchema& s) {
   s.Add(io::DoubleKey("physics.ball_restitution", p.ball_restitution, "1", "Bounce of the ball off posts, walls and robots.", 0, 1));
   s.Add(io::DoubleKey("physics.ball_rolling_friction", p.ball_rolling_friction, "1", "Bullet rolling friction of the ball (slows a rolling ball).", 0, 1));
   s.Add(io::DoubleKey("physics.ball_spinning_friction", p.ball_spinning_friction, "1", "Bullet spinning friction of the ball.", 0, 1));
-  s.Add(io::DoubleKey("physics.ball_linear_damping", p.ball_linear_damping, "1/s", "Linear damping of the ball (air drag and carpet pile).", 0, 10));
+  s.Add(io::DoubleKey("physics.ball_linear_damping", p.ball_linear_damping, "1/s", "Linear damping of the ball (air drag and carpet pile): the fraction of its speed lost per second.", 0, 1));
 }
 
 void AddCheckpointKeys(io::ConfigSchema& s) {
@@ -113,9 +117,13 @@ std::string SanitiseForId(const std::string& text) {
 }
 
 // Sections whose keys affect every task; a sweep over one of them multiplies every task's jobs.
+// The sections BuildWorldSpec reads: a job that sweeps one of them needs a world of its own.
+bool IsWorldSection(const std::string& section) {
+  return section == "field" || section == "physics" || section == "humanoid" || section == "robosapien";
+}
+
 bool IsSharedSection(const std::string& section) {
-  return section == "field" || section == "physics" || section == "humanoid" ||
-         section == "robosapien" || section == "camera" || section == "perception";
+  return IsWorldSection(section) || section == "camera" || section == "perception";
 }
 
 std::string SectionOf(const std::string& key) { return key.substr(0, key.find('.')); }
@@ -143,6 +151,10 @@ std::vector<std::vector<std::pair<std::string, std::string>>> SweepPoints(const 
 std::string ResolveAsset(const std::string& assets_dir, const std::string& path) {
   if (std::filesystem::path(path).is_absolute()) return path;
   return (std::filesystem::path(assets_dir) / path).string();
+}
+
+std::string AssetsDirOf(const io::Config& c) {
+  return c.GetString("run.assets").empty() ? DefaultAssetsDir() : c.GetString("run.assets");
 }
 
 }  // namespace
@@ -200,9 +212,21 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
   f.ball_radius_m = c.GetDouble("field.ball_radius");
   f.ball_mass_kg = c.GetDouble("field.ball_mass");
   f.wall_height_m = c.GetDouble("field.wall_height");
+  // The constraints between keys, checked here with their origins so that the world never
+  // rejects a config (sim::ValidateWorldSpec holds the same rules for code that builds a WorldSpec).
+  // "key = value (origin)": a constraint between two keys names where both values came from.
+  const auto value = [&](const std::string& key) { return key + " = " + c.GetText(key) + " (" + c.Origin(key) + ")"; };
   if (f.goal_width_m + 2 * f.post_diameter_m >= f.width_m) {
-    throw InputError(c.Origin("field.goal_width") + ": field.goal_width = " + c.GetText("field.goal_width") +
-                     " does not fit on a goal line of field.width = " + c.GetText("field.width"));
+    throw InputError(c.Origin("field.goal_width") + ": " + value("field.goal_width") + " plus two posts (" +
+                     value("field.post_diameter") + ") does not fit on a goal line of " + value("field.width"));
+  }
+  if (f.border_m <= f.goal_depth_m) {
+    throw InputError(c.Origin("field.border") + ": " + value("field.border") + " must exceed " +
+                     value("field.goal_depth") + " (the goals stand on the carpet inside the wall)");
+  }
+  if (f.goal_depth_m <= f.post_diameter_m) {
+    throw InputError(c.Origin("field.goal_depth") + ": " + value("field.goal_depth") + " must exceed " +
+                     value("field.post_diameter"));
   }
   sim::PhysicsSpec& p = spec->physics;
   p.physics_hz = c.GetDouble("physics.hz");
@@ -213,14 +237,45 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
   p.ball_rolling_friction = c.GetDouble("physics.ball_rolling_friction");
   p.ball_spinning_friction = c.GetDouble("physics.ball_spinning_friction");
   p.ball_linear_damping = c.GetDouble("physics.ball_linear_damping");
-  std::string assets = c.GetString("run.assets");
-  if (assets.empty()) assets = HEADSTART_ASSETS_DIR;
+  const std::string assets = AssetsDirOf(c);
   spec->humanoid = sim::LoadRobotModel(ResolveAsset(assets, c.GetString("humanoid.urdf")),
                                        sim::RobotKind::kHumanoid);
   spec->robosapien = sim::LoadRobotModel(ResolveAsset(assets, c.GetString("robosapien.urdf")),
                                          sim::RobotKind::kRoboSapien);
   spec->extra_robots = ExtraRobots(c, f);
   return spec;
+}
+
+std::string DefaultAssetsDir() {
+  if (const char* env = std::getenv("HEADSTART_ASSETS"); env && *env) return env;
+  // Installed: PREFIX/bin/headstart finds PREFIX/share/headstart/assets, wherever PREFIX is.
+  std::error_code error;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "headstart" / "assets";
+    if (std::filesystem::is_directory(installed / "robots", error)) return installed.string();
+  }
+  return HEADSTART_ASSETS_DIR;
+}
+
+std::shared_ptr<const sim::WorldSpec> WorldFor(const JobSpec& job, const ExperimentSpec& experiment) {
+  for (const auto& point : job.sweep_point) {
+    if (IsWorldSection(SectionOf(point.first))) return BuildWorldSpec(*job.config);
+  }
+  return experiment.world;
+}
+
+std::vector<std::string> UsedUrdfFiles(const ExperimentSpec& experiment) {
+  std::vector<std::string> files;
+  const auto add = [&](const io::Config& c) {
+    for (const char* key : {"humanoid.urdf", "robosapien.urdf"}) {
+      const std::string path = ResolveAsset(AssetsDirOf(c), c.GetString(key));
+      if (std::find(files.begin(), files.end(), path) == files.end()) files.push_back(path);
+    }
+  };
+  add(*experiment.config);
+  for (const JobSpec& job : experiment.jobs) add(*job.config);
+  return files;
 }
 
 std::int64_t ExperimentSpec::total_episodes() const {
@@ -265,6 +320,50 @@ void ExpandTask(ExperimentSpec& spec, const std::string& task, const std::vector
   }
 }
 
+namespace {
+
+// Tasks, agents and the world check their parameters without knowing where the values came from:
+// name the origin (file:line or --set) of every key such a message mentions.
+std::string WithOrigins(const std::string& message, const io::Config& config) {
+  std::string origins;
+  for (const io::KeySpec& key : ExperimentSchema().keys()) {
+    for (auto at = message.find(key.name); at != std::string::npos; at = message.find(key.name, at + 1)) {
+      const auto end = at + key.name.size();
+      const bool whole = (at == 0 || !(std::isalnum(static_cast<unsigned char>(message[at - 1])) || message[at - 1] == '_')) &&
+                         (end == message.size() || !(std::isalnum(static_cast<unsigned char>(message[end])) || message[end] == '_'));
+      if (!whole) continue;
+      origins += (origins.empty() ? "" : ", ") + config.Origin(key.name) + " (" + key.name + " = " +
+                 config.GetText(key.name).substr(0, 60) + ")";
+      break;
+    }
+  }
+  return origins.empty() ? message : origins + ": " + message;
+}
+
+// Makes one job of every task, agent and sweep point that needs no other job's results, so that
+// every value their constructors reject is reported now, once, before any folder is touched.
+void ValidateJobsAtConfigTime(const ExperimentSpec& spec) {
+  std::set<std::string> seen;
+  for (const JobSpec& job : spec.jobs) {
+    if (!job.depends_on.empty()) continue;
+    std::string point = job.task + "|" + job.agent;
+    for (const auto& [key, value] : job.sweep_point) point += "|" + key + "=" + value;
+    if (!seen.insert(point).second) continue;
+    try {
+      MakeJob(job, spec, {});
+    } catch (const InputError& error) {
+      throw InputError(WithOrigins(error.what(), *job.config));
+    }
+  }
+  try {
+    sim::ValidateWorldSpec(*spec.world);
+  } catch (const InputError& error) {
+    throw InputError(WithOrigins(error.what(), *spec.config));
+  }
+}
+
+}  // namespace
+
 ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
   ExperimentSpec spec;
   const io::Config& c = *config;
@@ -274,10 +373,16 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
     throw InputError(c.Origin("run.name") + ": run.name = '" + spec.name +
                      "' must be a non-empty name without '/'");
   }
+  // It names the default output folder, runs/<name>-<UTC time>, which must fit a file name.
+  if (spec.name.size() > kMaxRunNameLength) {
+    throw InputError(c.Origin("run.name") + ": run.name is " + std::to_string(spec.name.size()) +
+                     " characters long; at most " + std::to_string(kMaxRunNameLength) +
+                     " (it becomes a folder name, runs/<name>-<UTC time>)");
+  }
   spec.seed = static_cast<std::uint64_t>(c.GetInt("run.seed"));
   spec.seeds = c.GetInt("run.seeds");
   spec.threads = static_cast<int>(c.GetInt("run.threads"));
-  spec.assets_dir = c.GetString("run.assets").empty() ? HEADSTART_ASSETS_DIR : c.GetString("run.assets");
+  spec.assets_dir = AssetsDirOf(c);
   spec.world = BuildWorldSpec(c);
 
   for (const TaskKind& kind : TaskKinds()) kind.expand(spec);
@@ -285,6 +390,7 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
     throw InputError("the config enables no task: set at least one of scripted.enabled, head.enabled, "
                      "dribble.enabled to true");
   }
+  ValidateJobsAtConfigTime(spec);
   // Ids must be unique for results and checkpoints to find their jobs.
   std::vector<std::string> ids;
   for (const auto& job : spec.jobs) ids.push_back(job.id);

@@ -1,4 +1,4 @@
-// The head-actuation task as a farm task kind (methods.md, method 1): keys, job expansion, the job
+// The head-actuation task as a farm task kind (docs/methods.md, method 1): keys, job expansion, the job
 // (training schedule then the kidnapped-robot test), and the summaries Table 2 and Fig. 2.
 
 #include <algorithm>
@@ -8,6 +8,8 @@
 #include "agents/head_agents.hpp"
 #include "core/error.hpp"
 #include "core/random.hpp"
+#include "farm/head_baselines_config.hpp"
+#include "farm/job_world.hpp"
 #include "farm/statistics.hpp"
 #include "farm/task_kinds.hpp"
 #include "tasks/filter_tuning.hpp"
@@ -101,20 +103,23 @@ agents::HeadAgentParams ReadAgentParams(const io::Config& c, const std::string& 
     throw InputError(c.Origin("head.calibration_high_quantile") + ": head.calibration_high_quantile must exceed "
                      "head.calibration_low_quantile");
   }
+  ReadHeadBaselineParams(c, p);
   return p;
 }
 
 class HeadJob final : public Job {
  public:
   HeadJob(const JobSpec& job, const ExperimentSpec& experiment)
-      : run_seed_(experiment.seed),
+      : world_(WorldFor(job, experiment)),
+        run_seed_(experiment.seed),
         seed_index_(job.seed_index),
         job_hash_(HashString(job.id)),
         schedule_(ReadSchedule(*job.config)),
-        task_(TunedTaskParams(*job.config, *experiment.world)),
-        env_(experiment.world, task_, schedule_),
+        task_(TunedTaskParams(*job.config, *world_)),
+        env_(world_, task_, schedule_),
         agent_(ReadAgentParams(*job.config, job.agent)) {
     curves_ = MatX::Constant(schedule_.test_positions, schedule_.test_decisions, std::nan(""));
+    if (agent_.reads_filters()) agent_.SetBeliefSource([this] { return env_.belief(); });
   }
 
   tasks::EpisodeRecord RunEpisode(std::int64_t episode) override {
@@ -135,6 +140,12 @@ class HeadJob final : public Job {
     out.matrices.emplace_back(layout::kCurvesReward, curves_);
     out.attributes.emplace_back(layout::kCurvesReward, "dims", std::string("position,decision"));
     out.attributes.emplace_back(layout::kCurvesReward, "unit", std::string("1 (eq. 2 reward after each decision)"));
+    if (agent_.reads_filters()) {
+      // Read by headstart export to refuse the job with the reason.
+      out.attributes.emplace_back("", "not_exportable",
+                                  std::string("a farm-side baseline: it decides from the pose and ball UKFs, which the "
+                                              "robot-side policy header cannot run"));
+    }
     if (agent_.learns()) {
       out.matrices.emplace_back(layout::kFourierWeights, agent_.q_weights());
       out.matrices.emplace_back(layout::kFourierCoefficients, agent_.basis().coefficients());
@@ -185,6 +196,7 @@ class HeadJob final : public Job {
   }
 
  private:
+  std::shared_ptr<const sim::WorldSpec> world_;
   std::uint64_t run_seed_;
   std::int64_t seed_index_;
   std::uint64_t job_hash_;
@@ -199,7 +211,7 @@ void AddHeadKeys(io::ConfigSchema& s) {
   const tasks::HeadTaskParams t;
   const agents::HeadAgentParams a;
   s.Add(io::BoolKey("head.enabled", false, "Run head-actuation jobs (method 1: which object the humanoid looks at)."));
-  s.Add(io::StringKey("head.agents", "uniform,rl,motivated,combined", "Comma-separated agents, one job each per seed: uniform, rl, motivated, combined."));
+  s.Add(io::StringKey("head.agents", "uniform,rl,motivated,combined", "Comma-separated agents, one job each per seed: uniform, rl, motivated, combined, and the farm-side baselines rules, infogain."));
   s.Add(io::IntKey("head.soccer_episodes", 5, "1", "Training episodes of soccer play (the robot walks after the ball).", 0, 100000));
   s.Add(io::IntKey("head.soccer_decisions", 50, "1", "Head decisions per soccer-play episode.", 1, 100000));
   s.Add(io::IntKey("head.fixed_episodes", 25, "1", "Fixed-position training episodes (robot carried to a position, ball placed).", 0, 100000));
@@ -242,6 +254,7 @@ void AddHeadKeys(io::ConfigSchema& s) {
   s.Add(io::DoubleKey("head.calibration_low_quantile", a.calibration.low_quantile, "1", "Novelty quantile that sets N1.", 0.001, 0.999));
   s.Add(io::DoubleKey("head.calibration_high_quantile", a.calibration.high_quantile, "1", "Novelty quantile that sets N2.", 0.001, 0.999));
   s.Add(io::DoubleKey("head.calibration_sharpness", a.calibration.sharpness, "1", "rho (N2 - N1) of the calibrated curve (15 reproduces the paper's shape).", 0.1, 1000));
+  AddHeadBaselineKeys(s);
 }
 
 void ExpandHead(ExperimentSpec& spec) {
@@ -292,7 +305,7 @@ const MatX* FindCurves(const JobResults& r) {
   return nullptr;
 }
 
-// Paper's Table 2 (methods.md), for comparison only.
+// Paper's Table 2 (docs/methods.md), for comparison only.
 struct PaperRow {
   const char* cases;
   const char* actions;
@@ -306,7 +319,7 @@ PaperRow PaperValues(const std::string& agent) {
   return {"-", "-", "-"};
 }
 
-void AddHeadSummaries(const ExperimentSpec& experiment, const std::vector<JobResults>& results,
+void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& results,
                       std::vector<SummaryTable>& tables) {
   std::vector<std::string> labels;
   std::map<std::string, std::vector<std::size_t>> members;
@@ -430,10 +443,12 @@ TaskKind HeadTaskKind() {
   };
   kind.make_env = [](const JobSpec& job, const ExperimentSpec& experiment) {
     // As HeadJob builds its env_.
-    return std::unique_ptr<tasks::Env>(std::make_unique<tasks::HeadEnv>(
-        experiment.world, TunedTaskParams(*job.config, *experiment.world), ReadSchedule(*job.config)));
+    std::shared_ptr<const sim::WorldSpec> world = WorldFor(job, experiment);
+    const tasks::HeadTaskParams task = TunedTaskParams(*job.config, *world);
+    return std::unique_ptr<tasks::Env>(std::make_unique<tasks::HeadEnv>(world, task, ReadSchedule(*job.config)));
   };
   kind.add_summaries = AddHeadSummaries;
+  kind.progress_signal = {"mean R", [](const JobSpec&, const tasks::EpisodeRecord& e) { return e.mean_reward; }};
   return kind;
 }
 

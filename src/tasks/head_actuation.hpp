@@ -1,5 +1,5 @@
 #pragma once
-// The head-actuation MDP (methods.md, method 1) on the humanoid world, and HeadEnv, the task
+// The head-actuation MDP (docs/methods.md, method 1) on the humanoid world, and HeadEnv, the task
 // behind the step interface (tasks/env.hpp). An action is an object to
 // look at (posts 1..4, the ball); taking it turns the head to where the filters predict the object
 // and scans that region for a fixed time or until the object is seen. The state is 10-D, squashed
@@ -118,6 +118,21 @@ struct HeadEpisodeStats {
   std::int64_t physics_steps = 0;
 };
 
+/// What a model-based head agent (the farm-side baselines) reads before a decision: the robot's
+/// filters through their public interface, its camera model and what the task tracks about the
+/// head; never the world or its ground truth. Valid while the episode it came from lives.
+struct HeadBelief {
+  const FieldSpec* field = nullptr;
+  const perception::PoseFilter* pose_filter = nullptr;
+  const perception::BallFilter* ball_filter = nullptr;
+  const sim::CameraModel* camera = nullptr;
+  perception::UncertaintyWeights weights;
+  double pan_limit_rad = DegToRad(135.0);
+  std::array<double, kHeadActions> unseen_s{};       // since each object was last identified, s
+  std::array<double, kHeadActions> head_turn_rad{};  // pan/tilt distance to look at it (c of the priority)
+  std::array<double, kHeadActions> travel_s{};       // time the head servos need for that turn
+};
+
 /// One episode in a fresh world: state, Lambda, reward, and the look-at action.
 class HeadEpisode {
  public:
@@ -144,6 +159,8 @@ class HeadEpisode {
   const perception::PoseFilter& pose_filter() const { return pose_filter_; }
   const perception::BallFilter& ball_filter() const { return ball_filter_; }
   const sim::World& world() const { return *world_; }
+  /// The belief a model-based agent decides from (see HeadBelief).
+  HeadBelief belief() const;
   const CameraFrame& last_frame() const { return last_frame_; }
   /// Called after every camera frame (recorders); empty: nothing is called.
   void SetFrameHook(std::function<void()> hook) { frame_hook_ = std::move(hook); }
@@ -225,6 +242,8 @@ class HeadEnv final : public Env {
   const std::vector<double>& decision_rewards() const { return rewards_; }
   /// The test position of the current episode, -1 in training.
   std::int64_t test_index() const { return test_index_; }
+  /// The belief a model-based agent decides from (valid until the next Reset).
+  HeadBelief belief() const { return episode_->belief(); }
 
  private:
   void Refresh();
