@@ -1,29 +1,34 @@
 """Tabular Q-learning on the dribble task in numpy, as the farm's scratch learner does it
-(src/agents/dribble_agents.cpp): epsilon-greedy, alpha and epsilon linear over decay_episodes,
-no bootstrap after a goal or the ball out, bootstrap after the time limit.
+(src/agents/dribble_agents.cpp): epsilon-greedy, alpha (or 1/n(s,a)) and epsilon linear over
+decay_episodes, no bootstrap after a goal or the ball out, bootstrap after the time limit.
 
-    PYTHONPATH=build/release/python python3 examples/q_learning.py RUN_DIR [SEEDS]
+    PYTHONPATH=build/release/python python3 examples/q_learning.py RUN_DIR [GROUP]
 
-RUN_DIR is a farm run of configs/dribble_imitation.ini; the script prints its curve beside the
-farm's scratch learners' (mean and 95% CI over seeds). Same starts, its own exploration stream.
+RUN_DIR is a farm run with dribble learners (configs/dribble_imitation.ini, or any smaller one);
+the script trains one numpy learner per seed of GROUP (default: the first scratch group) in the
+run's own config and prints its goal rate per block beside the farm's (mean and 95% interval over
+seeds). Same starts and world noise, its own exploration stream.
 """
+import pathlib
 import sys
 
 import numpy as np
 
 import headstart
 
-CONFIG = "configs/dribble_imitation.ini"
 
-
-def learn(env, seed_index, c, rng, act=None):
-    """One learner's training episodes; returns the goal rate per block. `act(q, n, s)` gives the
-    values to be greedy on (default: the learner's own Q)."""
-    gamma, decay = float(c["dribble.gamma"]), int(c["dribble.decay_episodes"])
+def learn(env, c, rng, act=None):
+    """One learner's training episodes; returns the goal rate per block. `c`: the job's row of
+    run.jobs (its resolved keys, sweep point included); `act(q, n, s)` gives the values to be
+    greedy on (default: the learner's own Q)."""
+    seed_index = int(c["seed_index"])
+    gamma, decay = float(c["dribble.gamma"]), max(int(c["dribble.decay_episodes"]), 1)
     episodes, block = int(c["dribble.episodes"]), int(c["dribble.block"])
+    inverse = c["dribble.alpha_rule"] == "inverse_count"
     linear = lambda key, e: float(c[key]) + (float(c[key + "_final"]) - float(c[key])) * min(e, decay) / decay
     q = np.zeros((env.observation_space.n, env.action_space.n))
     n = np.zeros(env.observation_space.n)  # state visits c(s)
+    pairs = np.zeros_like(q)               # n(s, a)
     goals = []
     for e in range(episodes):
         s, info = env.reset(options={"seed_index": seed_index, "episode": e})
@@ -32,26 +37,45 @@ def learn(env, seed_index, c, rng, act=None):
             values = np.where(info["action_mask"], q[s] if act is None else act(q, n, s), -np.inf)
             a = rng.choice(np.flatnonzero(info["action_mask"])) if rng.random() < epsilon else np.argmax(values)
             s2, r, terminated, truncated, info = env.step(int(a))
-            n[s] += 1
-            q[s, a] += alpha * ((r if terminated else r + gamma * q[s2].max()) - q[s, a])
+            n[s], pairs[s, a] = n[s] + 1, pairs[s, a] + 1
+            step = 1.0 / pairs[s, a] if inverse else alpha
+            q[s, a] += step * ((r if terminated else r + gamma * q[s2].max()) - q[s, a])
             s, done = s2, terminated or truncated
         goals.append(info["record"]["goals"] > 0)
     return np.array([np.mean(goals[b:b + block]) for b in range(0, episodes, block)])
 
 
-def compare(curves, run_dir, group):
-    farm = headstart.open(run_dir).summary("dribble_curve").query("group == @group")
+def setup(run_dir, agent, group=None):
+    """The run, the chosen group of `agent` jobs and one env per job of it (in the run's own
+    config.ini, following that job's protocol)."""
+    run = headstart.open(run_dir)
+    jobs = run.jobs[(run.jobs["task"] == "dribble") & (run.jobs["agent"] == agent)]
+    groups = list(dict.fromkeys(j[len("dribble-"):j.rindex("-s")] for j in jobs.index))
+    if not groups:
+        sys.exit(f"{run_dir}: no dribble {agent} jobs")
+    group = group or groups[0]
+    if group not in groups:
+        sys.exit(f"{run_dir}: no {agent} group {group!r} (groups: {', '.join(groups)})")
+    ids = [j for j in jobs.index if j[len("dribble-"):j.rindex("-s")] == group]
+    config = str(pathlib.Path(run.path).parent / "config.ini")
+    return run, group, {j: headstart.make("dribble", config=config, job=j) for j in ids}
+
+
+def compare(curves, run, group):
+    """Prints the numpy curve beside the farm's /summary/dribble_curve rows of `group`; returns
+    how many blocks fall inside the farm's interval."""
+    farm = run.summary("dribble_curve").query("group == @group")
     mean = np.mean(curves, axis=0)
-    inside = np.abs(mean - farm["goal_rate_mean"].to_numpy()) <= farm["goal_rate_ci95"].to_numpy()
+    lo, hi = farm["goal_rate_mean_lo"].to_numpy(), farm["goal_rate_mean_hi"].to_numpy()
+    inside = (mean >= lo) & (mean <= hi)
     for row, m, ok in zip(farm.itertuples(), mean, inside):
-        print(f"{row.episode_end:4d}  numpy {m:.2f}  farm {row.goal_rate_mean:.2f} ± {row.goal_rate_ci95:.2f}"
-              f"  {'inside' if ok else 'OUTSIDE'}")
-    print(f"{inside.sum()} of {len(inside)} blocks inside the farm's 95% CI ({group})")
+        print(f"{row.episode_end:5d}  numpy {m:.2f}  farm {row.goal_rate_mean:.2f} [{row.goal_rate_mean_lo:.2f}, "
+              f"{row.goal_rate_mean_hi:.2f}]  {'inside' if ok else 'OUTSIDE'}")
+    print(f"{inside.sum()} of {len(inside)} blocks inside the farm's 95% interval ({group}, {len(curves)} seeds)")
+    return int(inside.sum())
 
 
 if __name__ == "__main__":
-    run_dir, seeds = sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 10
-    c = headstart.load_config(CONFIG).values
-    env = headstart.make("dribble", config=CONFIG, job="dribble-scratch-expertfsm-s00")
+    run, group, envs = setup(sys.argv[1], "scratch", sys.argv[2] if len(sys.argv) > 2 else None)
     rng = np.random.default_rng(2012)
-    compare([learn(env, s, c, rng) for s in range(seeds)], run_dir, "scratch-expertfsm")
+    compare([learn(env, run.jobs.loc[job], rng) for job, env in envs.items()], run, group)
