@@ -14,6 +14,8 @@
 #include "farm/experiment.hpp"
 #include "headstart/policy.hpp"
 #include "io/config.hpp"
+#include "io/h5.hpp"
+#include "io/report.hpp"
 #include "python/env_bindings.hpp"
 
 namespace py = pybind11;
@@ -160,6 +162,19 @@ PYBIND11_MODULE(_headstart, m) {
     }
     return keys;
   }, "Every config key the farm knows: type, default, unit, help, range, choices");
+
+  m.def("check_results_file",
+        [](const std::string& path) {
+          try {
+            const headstart::io::H5File file(path, headstart::io::H5File::Mode::kReadOnly);
+            headstart::io::RequireResultsFile(file);
+          } catch (const headstart::InputError& error) {
+            throw py::value_error(error.what());
+          }
+        },
+        py::arg("path"),
+        "Raises ValueError with the command line's message unless `path` is an undamaged results "
+        "file this build reads (checksum, /jobs, format_version)");
 
   headstart::python::BindEnvs(m);
 

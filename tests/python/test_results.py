@@ -1,10 +1,13 @@
 """headstart.open against the raw contents of the same results.h5 read with h5py."""
 
+import subprocess
+
 import h5py
 import numpy as np
 import pytest
 
 import headstart
+from conftest import EXECUTABLE
 
 
 def text(v):
@@ -124,13 +127,26 @@ def test_arrays_and_unknown_names(run, results_path):
         run.episodes(task="kicking")
 
 
-def test_bad_files(tmp_path):
+def test_bad_files_raise_the_command_lines_messages(tmp_path, results_path):
     with pytest.raises(FileNotFoundError, match="no such results file"):
         headstart.open(tmp_path / "missing.h5")
     (tmp_path / "text.h5").write_text("not hdf5")
-    with pytest.raises(ValueError, match="not an HDF5 file"):
+    with pytest.raises(ValueError, match="cannot open HDF5 file: not an HDF5 file"):
         headstart.open(tmp_path / "text.h5")
     with h5py.File(tmp_path / "other.h5", "w") as f:
         f.attrs["format_version"] = 7
-    with pytest.raises(ValueError, match="format version 1"):
+    with pytest.raises(ValueError, match=r"not a headstart results file \(no /jobs group\)"):
         headstart.open(tmp_path / "other.h5")
+    with h5py.File(tmp_path / "other.h5", "a") as f:
+        f.create_group("jobs")
+    with pytest.raises(ValueError, match=r"format_version 7 is not supported \(this build reads version 1\)"):
+        headstart.open(tmp_path / "other.h5")
+    # One flipped bit in the middle of a real results file: its checksum no longer matches.
+    data = bytearray(results_path.read_bytes())
+    data[len(data) // 2] ^= 1
+    (tmp_path / "damaged.h5").write_bytes(bytes(data))
+    with pytest.raises(ValueError, match="checksum mismatch") as raised:
+        headstart.open(tmp_path / "damaged.h5")
+    cli = subprocess.run([str(EXECUTABLE), "report", str(tmp_path / "damaged.h5")], capture_output=True,
+                         text=True, timeout=60)
+    assert cli.returncode == 2 and str(raised.value) in cli.stderr

@@ -13,7 +13,7 @@ import h5py
 import numpy as np
 import pandas as pd
 
-FORMAT_VERSION = 1
+from . import _headstart
 
 
 def _value(v):
@@ -43,16 +43,12 @@ class Results:
             path = os.path.join(path, "results.h5")
         if not os.path.exists(path):
             raise FileNotFoundError(f"{path}: no such results file")
-        if not h5py.is_hdf5(path):
-            raise ValueError(f"{path}: not an HDF5 file (a results.h5 of `headstart run` is)")
+        # The checks `headstart report` makes, with its messages: the file's checksum (a damaged
+        # or truncated file), the /jobs group and format_version.
+        _headstart.check_results_file(path)
         self.path = path
         with self._file() as f:
             self.attrs = {k: _value(v) for k, v in f.attrs.items()}
-            version = self.attrs.get("format_version")
-            if version != FORMAT_VERSION or "jobs" not in f:
-                raise ValueError(
-                    f"{path}: not a headstart results file of format version {FORMAT_VERSION} "
-                    f"(format_version = {version})")
             self._job_ids = list(f["jobs"].keys())
             rows = []
             for job in self._job_ids:
@@ -150,8 +146,9 @@ class Results:
         return self._with_job_columns(frames, ids)
 
     def summary(self, name):
-        """The report's table /summary/NAME with numbers as numbers (X_mean, X_ci95: mean and
-        95% Student-t half-width over seeds); its title is in `.attrs["title"]`."""
+        """The report's table /summary/NAME with numbers as numbers, columns as stored (X_mean with
+        X_ci95, or X_mean_lo/X_mean_hi and X_iqm...; README "Summary statistics"); its title is in
+        `.attrs["title"]`."""
         if name not in self.summaries:
             raise KeyError(f"{self.path}: no summary table {name!r} "
                            f"(tables: {', '.join(self.summaries) or 'none'})")
