@@ -10,6 +10,7 @@
 namespace headstart::farm {
 
 /// Throws InputError like BuildWorldSpec.
-std::shared_ptr<const sim::WorldSpec> WorldFor(const JobSpec& job, const ExperimentSpec& experiment);
+std::shared_ptr<const sim::WorldSpec> WorldFor(const JobSpec& job,
+                                               const ExperimentSpec& experiment);
 
 }  // namespace headstart::farm

@@ -1,9 +1,9 @@
 // Scripted play as a farm task: the smoke job, and the world/camera/filter figures without learning.
 
+#include "agents/scripted_agents.hpp"
 #include "core/error.hpp"
 #include "farm/job_world.hpp"
 #include "farm/task_kinds.hpp"
-#include "agents/scripted_agents.hpp"
 #include "tasks/episode_loop.hpp"
 #include "tasks/scripted_play.hpp"
 
@@ -28,7 +28,8 @@ class ScriptedJob final : public Job {
         run_seed_(experiment.seed),
         seed_index_(job.seed_index),
         env_(world_, SpecFromConfig(job)),
-        agent_(tasks::ParseScriptedBehaviour(job.agent), world_->field, tasks::ScriptedPlayEnv::RobotCount(*world_)),
+        agent_(tasks::ParseScriptedBehaviour(job.agent), world_->field,
+               tasks::ScriptedPlayEnv::RobotCount(*world_)),
         slots_(static_cast<std::size_t>(tasks::ScriptedPlayEnv::RobotCount(*world_))) {
     for (tasks::AgentSlot& slot : slots_) slot.agent = &agent_;
   }

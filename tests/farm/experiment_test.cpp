@@ -1,7 +1,6 @@
 #include "farm/experiment.hpp"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -56,15 +55,17 @@ TEST(Experiment, SweepOverASharedSectionMultipliesJobsAndNamesThePoint) {
 TEST(Experiment, ASweptWorldKeyGivesEachJobItsOwnWorld) {
   const ExperimentSpec spec = Build(
       "[run]\nseeds = 1\n[scripted]\nenabled = true\nagents = chase\n"
-      "[humanoid]\ndetect_far = 0.2\n[sweep]\nhumanoid.difficulty_scale = 0, 0.5\n");
+      "[physics]\nsolver_iterations = 7\n[sweep]\nfield.ball_mass = 0.1, 0.3\n");
   ASSERT_EQ(spec.jobs.size(), 2u);
-  const double today = sim::DefaultCamera(sim::RobotKind::kHumanoid).detect_probability_far;
-  EXPECT_DOUBLE_EQ(WorldFor(spec.jobs[0], spec)->humanoid.camera.detect_probability_far, today);
-  EXPECT_DOUBLE_EQ(WorldFor(spec.jobs[1], spec)->humanoid.camera.detect_probability_far, 0.5 * (today + 0.2));
+  EXPECT_DOUBLE_EQ(WorldFor(spec.jobs[0], spec)->field.ball_mass_kg, 0.1);
+  EXPECT_DOUBLE_EQ(WorldFor(spec.jobs[1], spec)->field.ball_mass_kg, 0.3);
+  EXPECT_EQ(WorldFor(spec.jobs[1], spec)->physics.solver_iterations,
+            7);  // the rest of the config as set
   // Without a swept world key every job shares the experiment's world, at the configured values.
-  const ExperimentSpec plain = Build("[run]\nseeds = 1\n[scripted]\nenabled = true\nagents = chase\n[humanoid]\ndetect_far = 0.2\n");
+  const ExperimentSpec plain = Build(
+      "[run]\nseeds = 1\n[scripted]\nenabled = true\nagents = chase\n[field]\nball_mass = 0.3\n");
   EXPECT_EQ(WorldFor(plain.jobs[0], plain), plain.world);
-  EXPECT_DOUBLE_EQ(plain.world->humanoid.camera.detect_probability_far, 0.2);
+  EXPECT_DOUBLE_EQ(plain.world->field.ball_mass_kg, 0.3);
 }
 
 TEST(Experiment, AnUnknownAgentIsRefusedNamingTheKey) {
