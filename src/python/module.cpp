@@ -187,6 +187,8 @@ PYBIND11_MODULE(_headstart, m) {
       .def_property_readonly("robot", &hp::Policy::robot)
       .def_property_readonly("task", &hp::Policy::task)
       .def_property_readonly("job", &hp::Policy::job)
+      .def_property_readonly("provenance", &hp::Policy::provenance,
+                             "Build and inputs of the run that learned the values (empty in version 1 files)")
       .def_property_readonly("actions", &hp::Policy::actions)
       .def_property_readonly("dimensions",
                              [](const hp::Policy& p) {

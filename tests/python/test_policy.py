@@ -53,6 +53,10 @@ def test_tabular_policy_holds_the_jobs_table(dribble, results_path):
     np.testing.assert_array_equal(dribble.values, q)
     np.testing.assert_array_equal(dribble.visits, visits)
     assert "tabular" in repr(dribble)
+    # Format version 2 names the run that learned the values (the results file's /provenance).
+    with h5py.File(results_path, "r") as f:
+        commit = text(f["provenance"].attrs["git_commit"])
+    assert dribble.version == 2 and f"git_commit = {commit}\n" in dribble.provenance
 
 
 def test_q_values_and_greedy_follow_the_stored_encoding(dribble, results_path):
