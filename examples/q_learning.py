@@ -5,9 +5,10 @@ decay_episodes, no bootstrap after a goal or the ball out, bootstrap after the t
     PYTHONPATH=build/release/python python3 examples/q_learning.py RUN_DIR [GROUP]
 
 RUN_DIR is a farm run with dribble learners (configs/dribble_imitation.ini, or any smaller one);
-the script trains one numpy learner per seed of GROUP (default: the first scratch group) in the
-run's own config and prints its goal rate per block beside the farm's (mean and 95% interval over
-seeds). Same starts and world noise, its own exploration stream.
+the script trains one numpy learner per seed of GROUP (a group of /summary/dribble_curve, e.g.
+"scratch dribble.expert=fsm"; default: the first scratch group) in the run's own config and prints
+its goal rate per block beside the farm's (mean and 95% interval over seeds). Same starts and
+world noise, its own exploration stream.
 """
 import pathlib
 import sys
@@ -45,18 +46,25 @@ def learn(env, c, rng, act=None):
     return np.array([np.mean(goals[b:b + block]) for b in range(0, episodes, block)])
 
 
+def group_of(run, job):
+    """The summary tables' group label of a job: its agent and sweep point (farm::GroupLabel)."""
+    row = run.jobs.loc[job]
+    sweep = [f"{k[len('sweep:'):]}={row[k]}" for k in run.jobs.columns if k.startswith("sweep:") and isinstance(row[k], str)]
+    return frozenset([row["agent"], *sweep])
+
+
 def setup(run_dir, agent, group=None):
-    """The run, the chosen group of `agent` jobs and one env per job of it (in the run's own
-    config.ini, following that job's protocol)."""
+    """The run, the chosen /summary/dribble_curve group of `agent` jobs (default: the first) and
+    one env per job of it (in the run's own config.ini, following that job's protocol)."""
     run = headstart.open(run_dir)
-    jobs = run.jobs[(run.jobs["task"] == "dribble") & (run.jobs["agent"] == agent)]
-    groups = list(dict.fromkeys(j[len("dribble-"):j.rindex("-s")] for j in jobs.index))
+    groups = [g for g in dict.fromkeys(run.summary("dribble_curve")["group"]) if g.split(" ")[0] == agent]
     if not groups:
         sys.exit(f"{run_dir}: no dribble {agent} jobs")
     group = group or groups[0]
     if group not in groups:
         sys.exit(f"{run_dir}: no {agent} group {group!r} (groups: {', '.join(groups)})")
-    ids = [j for j in jobs.index if j[len("dribble-"):j.rindex("-s")] == group]
+    jobs = run.jobs[(run.jobs["task"] == "dribble") & (run.jobs["agent"] == agent)].index
+    ids = [j for j in jobs if group_of(run, j) == frozenset(group.split(" "))]
     config = str(pathlib.Path(run.path).parent / "config.ini")
     return run, group, {j: headstart.make("dribble", config=config, job=j) for j in ids}
 
