@@ -249,11 +249,13 @@ ExpertData ExpertFromFile(const io::Config& c, const tasks::DribbleEncoding& enc
 
 // The job's world: an expert trains on starts of its own first (then tests on the learners'), a
 // learner trains on the learners' starts.
-std::unique_ptr<tasks::DribbleEnv> MakeDribbleEnv(const JobSpec& job, std::shared_ptr<const sim::WorldSpec> world) {
+std::unique_ptr<tasks::DribbleEnv> MakeDribbleEnv(const JobSpec& job,
+                                                  std::shared_ptr<const sim::WorldSpec> world) {
   const io::Config& c = *job.config;
   const bool expert = IsExpertAgent(job.agent);
   const std::int64_t training = expert ? c.GetInt("dribble.expert_episodes") : job.episodes;
-  return std::make_unique<tasks::DribbleEnv>(std::move(world), SpecFromConfig(c), tasks::DribbleProtocol{training, expert});
+  return std::make_unique<tasks::DribbleEnv>(std::move(world), SpecFromConfig(c),
+                                             tasks::DribbleProtocol{training, expert});
 }
 
 class DribbleJob final : public Job {

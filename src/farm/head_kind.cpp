@@ -451,7 +451,8 @@ TaskKind HeadTaskKind() {
     // As HeadJob builds its env_.
     std::shared_ptr<const sim::WorldSpec> world = WorldFor(job, experiment);
     const tasks::HeadTaskParams task = TunedTaskParams(*job.config, *world);
-    return std::unique_ptr<tasks::Env>(std::make_unique<tasks::HeadEnv>(world, task, ReadSchedule(*job.config)));
+    return std::unique_ptr<tasks::Env>(
+        std::make_unique<tasks::HeadEnv>(world, task, ReadSchedule(*job.config)));
   };
   kind.add_summaries = AddHeadSummaries;
   kind.progress_signal = {"mean R", [](const JobSpec&, const tasks::EpisodeRecord& e) { return e.mean_reward; }};

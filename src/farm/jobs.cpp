@@ -15,7 +15,8 @@ std::unique_ptr<Job> MakeJob(const JobSpec& job, const ExperimentSpec& experimen
 std::unique_ptr<tasks::Env> MakeJobEnv(const ExperimentSpec& experiment, const JobSpec& job) {
   const TaskKind* kind = FindTaskKind(job.task);
   HEADSTART_DEMAND(kind != nullptr, "no job kind for task '" + job.task + "'");
-  if (!kind->make_env) throw InputError("task " + job.task + " has no environment to step from outside");
+  if (!kind->make_env)
+    throw InputError("task " + job.task + " has no environment to step from outside");
   return kind->make_env(job, experiment);
 }
 

@@ -39,7 +39,8 @@ auto Guard(F&& f) -> decltype(f()) {
 }
 
 EnvSource Source(const std::string& task, const std::vector<std::string>& files,
-                 const std::vector<std::pair<std::string, std::string>>& overrides, const std::string& job) {
+                 const std::vector<std::pair<std::string, std::string>>& overrides,
+                 const std::string& job) {
   auto config = LoadFarmConfig(files, overrides);
   return Guard([&] { return FindEnvSource(config, task, job); });
 }
@@ -92,7 +93,8 @@ py::dict SnapshotDict(const tasks::Env& env) {
   d["decision"] = s.decision;
   d["physics_steps"] = s.physics_steps;
   d["time_s"] = s.time_s;
-  d["ball_position_m"] = py::make_tuple(s.ball_position.x(), s.ball_position.y(), s.ball_position.z());
+  d["ball_position_m"] =
+      py::make_tuple(s.ball_position.x(), s.ball_position.y(), s.ball_position.z());
   d["ball_velocity_mps"] = py::make_tuple(s.ball_velocity.x(), s.ball_velocity.y());
   d["terminal"] = s.terminal;
   d["truncated"] = s.truncated;
@@ -121,7 +123,8 @@ py::dict SnapshotDict(const tasks::Env& env) {
       robot["pose_covariance"] = Matrix(r.pose_covariance.data(), 3, 3);
     }
     if (r.has_ball_belief) {
-      robot["ball_mean"] = py::make_tuple(r.ball_mean(0), r.ball_mean(1), r.ball_mean(2), r.ball_mean(3));
+      robot["ball_mean"] =
+          py::make_tuple(r.ball_mean(0), r.ball_mean(1), r.ball_mean(2), r.ball_mean(3));
       robot["ball_covariance"] = Matrix(r.ball_covariance.data(), 4, 4);
     }
     if (!r.grid_probabilities.empty()) {
@@ -160,12 +163,17 @@ template <typename Env>
 void CommonSpec(py::class_<Env>& c, const std::function<const TaskEnv&(const Env&)>& first) {
   c.def_property_readonly("actions", [first](const Env& e) { return first(e).spec().action_names; })
       .def_property_readonly("states", [first](const Env& e) { return first(e).spec().states; })
-      .def_property_readonly("state_names", [first](const Env& e) { return first(e).spec().state_names; })
-      .def_property_readonly("raw_names", [first](const Env& e) { return first(e).spec().raw_names; })
-      .def_property_readonly("state_bounds", [first](const Env& e) { return first(e).StateBounds(); })
+      .def_property_readonly("state_names",
+                             [first](const Env& e) { return first(e).spec().state_names; })
+      .def_property_readonly("raw_names",
+                             [first](const Env& e) { return first(e).spec().raw_names; })
+      .def_property_readonly("state_bounds",
+                             [first](const Env& e) { return first(e).StateBounds(); })
       .def_property_readonly("job", [first](const Env& e) { return first(e).job().id; })
-      .def_property_readonly("run_seed", [first](const Env& e) { return first(e).default_run_seed(); })
-      .def_property_readonly("seed_index", [first](const Env& e) { return first(e).job().seed_index; });
+      .def_property_readonly("run_seed",
+                             [first](const Env& e) { return first(e).default_run_seed(); })
+      .def_property_readonly("seed_index",
+                             [first](const Env& e) { return first(e).job().seed_index; });
 }
 
 }  // namespace
@@ -173,78 +181,89 @@ void CommonSpec(py::class_<Env>& c, const std::function<const TaskEnv&(const Env
 void BindEnvs(py::module_& m) {
   py::class_<TaskEnv> env(m, "TaskEnv", "One world of a farm job (use headstart.make)");
   env.def(py::init([](const std::string& task, const std::vector<std::string>& files,
-                      const std::vector<std::pair<std::string, std::string>>& overrides, const std::string& job) {
+                      const std::vector<std::pair<std::string, std::string>>& overrides,
+                      const std::string& job) {
             const EnvSource source = Source(task, files, overrides, job);
             return Guard([&] { return std::make_unique<TaskEnv>(source); });
           }),
           py::arg("task"), py::arg("files"), py::arg("overrides"), py::arg("job"));
   CommonSpec<TaskEnv>(env, [](const TaskEnv& e) -> const TaskEnv& { return e; });
-  env.def("reset",
-          [](TaskEnv& e, std::uint64_t run_seed, std::int64_t seed_index, std::int64_t episode) {
-            Guard([&] {
-              py::gil_scoped_release release;
-              e.Reset(run_seed, seed_index, episode);
+  env.def(
+         "reset",
+         [](TaskEnv& e, std::uint64_t run_seed, std::int64_t seed_index, std::int64_t episode) {
+           Guard([&] {
+             py::gil_scoped_release release;
+             e.Reset(run_seed, seed_index, episode);
+           });
+         },
+         py::arg("run_seed"), py::arg("seed_index"), py::arg("episode"))
+      .def(
+          "step",
+          [](TaskEnv& e, std::int64_t action) {
+            return Guard([&] {
+              e.CheckStep(action);
+              bool terminal = false, truncated = false;
+              {
+                py::gil_scoped_release release;
+                const tasks::StepOutcome& outcome = e.Step(static_cast<int>(action));
+                terminal = outcome.terminal;
+                truncated = outcome.truncated;
+              }
+              return py::make_tuple(e.last_reward(), terminal, truncated);
             });
           },
-          py::arg("run_seed"), py::arg("seed_index"), py::arg("episode"))
-      .def("step",
-           [](TaskEnv& e, std::int64_t action) {
-             return Guard([&] {
-               e.CheckStep(action);
-               bool terminal = false, truncated = false;
-               {
-                 py::gil_scoped_release release;
-                 const tasks::StepOutcome& outcome = e.Step(static_cast<int>(action));
-                 terminal = outcome.terminal;
-                 truncated = outcome.truncated;
-               }
-               return py::make_tuple(e.last_reward(), terminal, truncated);
-             });
-           },
-           py::arg("action"), "One decision: (reward, terminated, truncated)")
+          py::arg("action"), "One decision: (reward, terminated, truncated)")
       .def_property_readonly("done", &TaskEnv::done)
       .def_property_readonly("episode", [](const TaskEnv& e) { return e.key().episode; })
-      .def_property_readonly("state_index", [](const TaskEnv& e) { return e.observation().state_index; })
+      .def_property_readonly("state_index",
+                             [](const TaskEnv& e) { return e.observation().state_index; })
       .def_property_readonly("state", [](const TaskEnv& e) { return Array(e.observation().state); })
       .def_property_readonly("raw", [](const TaskEnv& e) { return Array(e.observation().raw); })
       .def_property_readonly("allowed",
                              [](const TaskEnv& e) {
                                return Mask(e.observation().allowed, e.spec().action_names.size());
                              })
-      .def("record", [](TaskEnv& e) { return Guard([&] { return RecordDict(e.Record()); }); },
-           "The finished episode's record (the farm's episodes row without the agent's columns)")
+      .def(
+          "record", [](TaskEnv& e) { return Guard([&] { return RecordDict(e.Record()); }); },
+          "The finished episode's record (the farm's episodes row without the agent's columns)")
       .def("snapshot", [](const TaskEnv& e) {
         return Guard([&] {
-          if (!e.started()) throw UsageError{UsageError::Kind::kValue, "render() before reset(): call reset() first"};
+          if (!e.started())
+            throw UsageError{UsageError::Kind::kValue,
+                             "render() before reset(): call reset() first"};
           return SnapshotDict(e.env());
         });
       });
 
-  m.def("step_loop",
-        [](TaskEnv& e, const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& actions) {
-          return Guard([&] {
-            py::gil_scoped_release release;
-            const std::int64_t* a = actions.data();
-            for (py::ssize_t i = 0; i < actions.size(); ++i) {
-              if (e.done()) e.Reset(e.key().run_seed, e.key().seed_index, e.key().episode + 1);
-              e.Step(static_cast<int>(a[i]));
-            }
-            return actions.size();
-          });
-        },
-        py::arg("env"), py::arg("actions"),
-        "Benchmark aid: steps a TaskEnv through `actions` in one C++ loop, starting the next "
-        "episode whenever one ends (what a Python loop of Env.step and reset does)");
+  m.def(
+      "step_loop",
+      [](TaskEnv& e,
+         const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& actions) {
+        return Guard([&] {
+          py::gil_scoped_release release;
+          const std::int64_t* a = actions.data();
+          for (py::ssize_t i = 0; i < actions.size(); ++i) {
+            if (e.done()) e.Reset(e.key().run_seed, e.key().seed_index, e.key().episode + 1);
+            e.Step(static_cast<int>(a[i]));
+          }
+          return actions.size();
+        });
+      },
+      py::arg("env"), py::arg("actions"),
+      "Benchmark aid: steps a TaskEnv through `actions` in one C++ loop, starting the next "
+      "episode whenever one ends (what a Python loop of Env.step and reset does)");
 
-  py::class_<VectorTaskEnv> vec(m, "VectorTaskEnv", "N worlds of a farm job (use headstart.VectorEnv)");
-  vec.def(py::init([](const std::string& task, const std::vector<std::string>& files,
-                      const std::vector<std::pair<std::string, std::string>>& overrides, const std::string& job,
-                      int num_envs, int threads) {
-            const EnvSource source = Source(task, files, overrides, job);
-            return Guard([&] { return std::make_unique<VectorTaskEnv>(source, num_envs, threads); });
-          }),
-          py::arg("task"), py::arg("files"), py::arg("overrides"), py::arg("job"), py::arg("num_envs"),
-          py::arg("threads"));
+  py::class_<VectorTaskEnv> vec(m, "VectorTaskEnv",
+                                "N worlds of a farm job (use headstart.VectorEnv)");
+  vec.def(
+      py::init([](const std::string& task, const std::vector<std::string>& files,
+                  const std::vector<std::pair<std::string, std::string>>& overrides,
+                  const std::string& job, int num_envs, int threads) {
+        const EnvSource source = Source(task, files, overrides, job);
+        return Guard([&] { return std::make_unique<VectorTaskEnv>(source, num_envs, threads); });
+      }),
+      py::arg("task"), py::arg("files"), py::arg("overrides"), py::arg("job"), py::arg("num_envs"),
+      py::arg("threads"));
   CommonSpec<VectorTaskEnv>(vec, [](const VectorTaskEnv& v) -> const TaskEnv& { return v.env(0); });
   vec.def("reset",
           [](VectorTaskEnv& v, std::uint64_t run_seed, std::int64_t seed_index) {
@@ -254,9 +273,11 @@ void BindEnvs(py::module_& m) {
             });
           })
       .def("step",
-           [](VectorTaskEnv& v, const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& actions) {
+           [](VectorTaskEnv& v,
+              const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& actions) {
              if (actions.ndim() != 1 || actions.shape(0) != v.size()) {
-               throw py::value_error("actions: give " + std::to_string(v.size()) + " action indices");
+               throw py::value_error("actions: give " + std::to_string(v.size()) +
+                                     " action indices");
              }
              Guard([&] {
                py::gil_scoped_release release;

@@ -15,8 +15,9 @@ namespace headstart::python {
 /// The farm's config from INI files and section.key=value overrides, as `headstart run` resolves
 /// it; raises KeyError for an override naming an unknown key, ValueError for any other problem,
 /// with the CLI's message (module.cpp).
-std::shared_ptr<const io::Config> LoadFarmConfig(const std::vector<std::string>& files,
-                                                 const std::vector<std::pair<std::string, std::string>>& overrides);
+std::shared_ptr<const io::Config> LoadFarmConfig(
+    const std::vector<std::string>& files,
+    const std::vector<std::pair<std::string, std::string>>& overrides);
 
 /// TaskEnv and VectorTaskEnv (env_bindings.cpp).
 void BindEnvs(pybind11::module_& m);

@@ -30,10 +30,12 @@ std::shared_ptr<const headstart::io::Config> LoadFarmConfig(
   std::vector<std::string> sets;
   for (const auto& [key, value] : overrides) sets.push_back(key + "=" + value);
   try {
-    return std::make_shared<const headstart::io::Config>(headstart::io::LoadConfig(schema, files, sets));
+    return std::make_shared<const headstart::io::Config>(
+        headstart::io::LoadConfig(schema, files, sets));
   } catch (const headstart::InputError& error) {
     for (const auto& [key, value] : overrides) {
-      if (key.rfind("sweep.", 0) != 0 && schema.Find(key) == nullptr) throw py::key_error(error.what());
+      if (key.rfind("sweep.", 0) != 0 && schema.Find(key) == nullptr)
+        throw py::key_error(error.what());
     }
     throw py::value_error(error.what());
   }
@@ -53,9 +55,9 @@ std::string KindName(hp::Kind kind) { return kind == hp::Kind::kTabular ? "tabul
 std::pair<py::ssize_t, py::ssize_t> Rows(const Doubles& obs, const hp::Policy& policy) {
   if (obs.ndim() == 1) return {1, obs.shape(0)};
   if (obs.ndim() == 2) return {obs.shape(0), obs.shape(1)};
-  throw py::value_error("policy: observations must be one row of " +
-                        std::to_string(policy.inputs()) + " raw values or a 2-d batch of rows, got " +
-                        std::to_string(obs.ndim()) + " dimensions");
+  throw py::value_error(
+      "policy: observations must be one row of " + std::to_string(policy.inputs()) +
+      " raw values or a 2-d batch of rows, got " + std::to_string(obs.ndim()) + " dimensions");
 }
 
 std::vector<double> Row(const Doubles& obs, py::ssize_t row, py::ssize_t width) {
@@ -145,41 +147,45 @@ PYBIND11_MODULE(_headstart, m) {
   m.def("resolve_config", &ResolveConfig, py::arg("files"), py::arg("overrides"),
         "The resolved config ({key: INI text}), its INI text and the jobs it makes, as "
         "`headstart run FILES --set KEY=VALUE...` resolves them");
-  m.def("config_keys", [] {
-    py::list keys;
-    for (const headstart::io::KeySpec& key : headstart::farm::ExperimentSchema().keys()) {
-      py::dict row;
-      static const char* kTypes[] = {"int", "double", "bool", "string"};
-      row["key"] = key.name;
-      row["type"] = kTypes[static_cast<int>(key.type)];
-      row["default"] = key.default_value;
-      row["unit"] = key.unit;
-      row["help"] = key.help;
-      row["min"] = key.min ? py::object(py::float_(*key.min)) : py::object(py::none());
-      row["max"] = key.max ? py::object(py::float_(*key.max)) : py::object(py::none());
-      row["choices"] = key.choices;
-      keys.append(row);
-    }
-    return keys;
-  }, "Every config key the farm knows: type, default, unit, help, range, choices");
+  m.def(
+      "config_keys",
+      [] {
+        py::list keys;
+        for (const headstart::io::KeySpec& key : headstart::farm::ExperimentSchema().keys()) {
+          py::dict row;
+          static const char* kTypes[] = {"int", "double", "bool", "string"};
+          row["key"] = key.name;
+          row["type"] = kTypes[static_cast<int>(key.type)];
+          row["default"] = key.default_value;
+          row["unit"] = key.unit;
+          row["help"] = key.help;
+          row["min"] = key.min ? py::object(py::float_(*key.min)) : py::object(py::none());
+          row["max"] = key.max ? py::object(py::float_(*key.max)) : py::object(py::none());
+          row["choices"] = key.choices;
+          keys.append(row);
+        }
+        return keys;
+      },
+      "Every config key the farm knows: type, default, unit, help, range, choices");
 
-  m.def("check_results_file",
-        [](const std::string& path) {
-          try {
-            const headstart::io::H5File file(path, headstart::io::H5File::Mode::kReadOnly);
-            headstart::io::RequireResultsFile(file);
-          } catch (const headstart::InputError& error) {
-            throw py::value_error(error.what());
-          }
-        },
-        py::arg("path"),
-        "Raises ValueError with the command line's message unless `path` is an undamaged results "
-        "file this build reads (checksum, /jobs, format_version)");
+  m.def(
+      "check_results_file",
+      [](const std::string& path) {
+        try {
+          const headstart::io::H5File file(path, headstart::io::H5File::Mode::kReadOnly);
+          headstart::io::RequireResultsFile(file);
+        } catch (const headstart::InputError& error) {
+          throw py::value_error(error.what());
+        }
+      },
+      py::arg("path"),
+      "Raises ValueError with the command line's message unless `path` is an undamaged results "
+      "file this build reads (checksum, /jobs, format_version)");
 
   headstart::python::BindEnvs(m);
 
-  py::class_<hp::Policy>(m, "Policy",
-                         "One exported job's values and state encoding (include/headstart/policy.hpp)")
+  py::class_<hp::Policy>(
+      m, "Policy", "One exported job's values and state encoding (include/headstart/policy.hpp)")
       .def_static("load", &hp::Policy::Load, py::arg("path"),
                   "Reads and validates a .policy file; raises PolicyError (a ValueError)")
       .def_property_readonly("kind", [](const hp::Policy& p) { return KindName(p.kind()); })
@@ -187,13 +193,15 @@ PYBIND11_MODULE(_headstart, m) {
       .def_property_readonly("robot", &hp::Policy::robot)
       .def_property_readonly("task", &hp::Policy::task)
       .def_property_readonly("job", &hp::Policy::job)
-      .def_property_readonly("provenance", &hp::Policy::provenance,
-                             "Build and inputs of the run that learned the values (empty in version 1 files)")
+      .def_property_readonly(
+          "provenance", &hp::Policy::provenance,
+          "Build and inputs of the run that learned the values (empty in version 1 files)")
       .def_property_readonly("actions", &hp::Policy::actions)
       .def_property_readonly("dimensions",
                              [](const hp::Policy& p) {
                                std::vector<std::string> names;
-                               for (const hp::Dimension& d : p.dimensions()) names.push_back(d.name);
+                               for (const hp::Dimension& d : p.dimensions())
+                                 names.push_back(d.name);
                                return names;
                              })
       .def_property_readonly("inputs", &hp::Policy::inputs)
@@ -203,33 +211,38 @@ PYBIND11_MODULE(_headstart, m) {
       .def_property_readonly("tau", &hp::Policy::tau)
       .def_property_readonly("values",
                              [](const hp::Policy& p) {
-                               // Q [state, action] (tabular) or weights [action, feature] (fourier).
+                               // Q [state, action] (tabular) or weights [action, feature]
+                               // (fourier).
                                const py::ssize_t a = static_cast<py::ssize_t>(p.actions().size());
-                               const py::ssize_t n = static_cast<py::ssize_t>(p.values().size()) / a;
+                               const py::ssize_t n =
+                                   static_cast<py::ssize_t>(p.values().size()) / a;
                                const bool tabular = p.kind() == hp::Kind::kTabular;
                                Doubles out = tabular ? Doubles({n, a}) : Doubles({a, n});
                                std::copy(p.values().begin(), p.values().end(), out.mutable_data());
                                return out;
                              })
-      .def_property_readonly("visits",
-                             [](const hp::Policy& p) {
-                               py::array_t<std::int64_t> out(static_cast<py::ssize_t>(p.visits().size()));
-                               std::copy(p.visits().begin(), p.visits().end(), out.mutable_data());
-                               return out;
-                             })
+      .def_property_readonly(
+          "visits",
+          [](const hp::Policy& p) {
+            py::array_t<std::int64_t> out(static_cast<py::ssize_t>(p.visits().size()));
+            std::copy(p.visits().begin(), p.visits().end(), out.mutable_data());
+            return out;
+          })
       .def("action_index", &hp::Policy::ActionIndex, py::arg("name"),
            "Index of the action called name, or -1")
-      .def("state",
-           [](const hp::Policy& p, const std::vector<double>& obs) { return p.State(obs); },
-           py::arg("obs"), "The table state of one raw observation (tabular policies)")
+      .def(
+          "state", [](const hp::Policy& p, const std::vector<double>& obs) { return p.State(obs); },
+          py::arg("obs"), "The table state of one raw observation (tabular policies)")
       .def("q_values", &QValues, py::arg("obs"),
-           "Q values of every action: obs (m,) gives (A,), a batch (N, m) gives (N, A); NaN = not seen")
+           "Q values of every action: obs (m,) gives (A,), a batch (N, m) gives (N, A); NaN = not "
+           "seen")
       .def("greedy", &Greedy, py::arg("obs"), py::arg("mask") = py::none(),
            "The allowed action with the highest Q (ties: lowest index); mask holds one bool per "
            "action (None: all allowed). A batch (N, m) gives an int array")
       .def("__repr__", [](const hp::Policy& p) {
         return "<headstart.Policy " + KindName(p.kind()) + " job='" + p.job() + "' robot='" +
-               p.robot() + "' task='" + p.task() + "' actions=" + std::to_string(p.actions().size()) +
+               p.robot() + "' task='" + p.task() +
+               "' actions=" + std::to_string(p.actions().size()) +
                " inputs=" + std::to_string(p.inputs()) + ">";
       });
 }

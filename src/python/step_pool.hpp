@@ -56,7 +56,8 @@ class StepPool {
 
  private:
   void Share(int t) {
-    for (std::size_t i = static_cast<std::size_t>(t); i < n_; i += static_cast<std::size_t>(threads_)) {
+    for (std::size_t i = static_cast<std::size_t>(t); i < n_;
+         i += static_cast<std::size_t>(threads_)) {
       try {
         (*run_)(i);
       } catch (...) {

@@ -23,7 +23,8 @@ std::string ActionList(const tasks::EnvSpec& spec, const learn::ActionMask* allo
 EnvSource FindEnvSource(std::shared_ptr<const io::Config> config, const std::string& task,
                         const std::string& job_id) {
   EnvSource source;
-  source.experiment = std::make_shared<const farm::ExperimentSpec>(farm::BuildExperiment(std::move(config)));
+  source.experiment =
+      std::make_shared<const farm::ExperimentSpec>(farm::BuildExperiment(std::move(config)));
   std::string ids;
   for (const farm::JobSpec& job : source.experiment->jobs) {
     if (job.task != task) continue;
@@ -34,9 +35,10 @@ EnvSource FindEnvSource(std::shared_ptr<const io::Config> config, const std::str
     if (ids.size() < 400) ids += (ids.empty() ? "" : ", ") + job.id;
   }
   throw UsageError{UsageError::Kind::kUnknownName,
-                   job_id.empty() ? "the config makes no " + task + " job (is " + task + ".agents empty?)"
-                                  : "job " + job_id + ": the config makes no such " + task +
-                                        " job (its " + task + " jobs: " + ids + ")"};
+                   job_id.empty()
+                       ? "the config makes no " + task + " job (is " + task + ".agents empty?)"
+                       : "job " + job_id + ": the config makes no such " + task + " job (its " +
+                             task + " jobs: " + ids + ")"};
 }
 
 TaskEnv::TaskEnv(const EnvSource& source)
@@ -50,29 +52,33 @@ void TaskEnv::Reset(std::uint64_t run_seed, std::int64_t seed_index, std::int64_
                      "seed_index = " + std::to_string(seed_index) + ": allowed 0 or more"};
   }
   if (episode < 0) {
-    throw UsageError{UsageError::Kind::kValue, "episode = " + std::to_string(episode) + ": allowed 0 or more"};
+    throw UsageError{UsageError::Kind::kValue,
+                     "episode = " + std::to_string(episode) + ": allowed 0 or more"};
   }
   key_ = tasks::EpisodeKey{run_seed, seed_index, episode};
   record_.reset();
   last_reward_ = 0.0;
   env_->Reset(key_);
-  HEADSTART_DEMAND(env_->controlled() == 1, "the Python env drives tasks with one controlled robot");
+  HEADSTART_DEMAND(env_->controlled() == 1,
+                   "the Python env drives tasks with one controlled robot");
   started_ = true;
 }
 
 void TaskEnv::CheckStep(std::int64_t index) const {
-  if (!started_) throw UsageError{UsageError::Kind::kValue, "step() before reset(): call reset() first"};
+  if (!started_)
+    throw UsageError{UsageError::Kind::kValue, "step() before reset(): call reset() first"};
   const tasks::StepOutcome& before = env_->outcome();
   if (before.terminal || before.truncated) {
-    throw UsageError{UsageError::Kind::kValue,
-                     std::string("the episode is over (") + (before.terminal ? "terminated" : "truncated") +
-                         "): call reset() before stepping again"};
+    throw UsageError{UsageError::Kind::kValue, std::string("the episode is over (") +
+                                                   (before.terminal ? "terminated" : "truncated") +
+                                                   "): call reset() before stepping again"};
   }
   const tasks::EnvSpec& s = env_->spec();
   const int actions = static_cast<int>(s.action_names.size());
   if (index < 0 || index >= actions) {
-    throw UsageError{UsageError::Kind::kValue, "action " + std::to_string(index) + " out of range: allowed 0 to " +
-                                                   std::to_string(actions - 1) + " (" + ActionList(s, nullptr) + ")"};
+    throw UsageError{UsageError::Kind::kValue,
+                     "action " + std::to_string(index) + " out of range: allowed 0 to " +
+                         std::to_string(actions - 1) + " (" + ActionList(s, nullptr) + ")"};
   }
   const learn::ActionMask& allowed = observation().allowed;
   if (!allowed.empty() && !allowed[static_cast<std::size_t>(index)]) {
@@ -93,7 +99,8 @@ const tasks::StepOutcome& TaskEnv::Step(int index) {
 }
 
 const tasks::EpisodeRecord& TaskEnv::Record() {
-  if (!done()) throw UsageError{UsageError::Kind::kValue, "the episode has not ended: no record yet"};
+  if (!done())
+    throw UsageError{UsageError::Kind::kValue, "the episode has not ended: no record yet"};
   if (!record_) record_ = env_->Finish({});
   return *record_;
 }
@@ -104,7 +111,8 @@ std::pair<std::vector<double>, std::vector<double>> TaskEnv::StateBounds() const
   // The head task squashes every state dimension into [0, head.tau] (learn::ContinuousEncoding).
   const double tau = source_.job->task == "head" ? source_.job->config->GetDouble("head.tau")
                                                  : std::numeric_limits<double>::infinity();
-  return {std::vector<double>(n, source_.job->task == "head" ? 0.0 : -tau), std::vector<double>(n, tau)};
+  return {std::vector<double>(n, source_.job->task == "head" ? 0.0 : -tau),
+          std::vector<double>(n, tau)};
 }
 
 }  // namespace headstart::python

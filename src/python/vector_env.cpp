@@ -31,7 +31,8 @@ void VectorTaskEnv::Reset(std::uint64_t run_seed, std::int64_t seed_index) {
 }
 
 void VectorTaskEnv::Step(const std::int64_t* actions) {
-  if (!started_) throw UsageError{UsageError::Kind::kValue, "step() before reset(): call reset() first"};
+  if (!started_)
+    throw UsageError{UsageError::Kind::kValue, "step() before reset(): call reset() first"};
   const std::int64_t n = size();
   // Check every action first so that a bad one leaves every world where it was.
   for (std::size_t i = 0; i < envs_.size(); ++i) {
@@ -62,7 +63,8 @@ void VectorTaskEnv::Step(const std::int64_t* actions) {
     }
   });
   for (std::size_t i = 0; i < envs_.size(); ++i) {
-    if (terminated_[i] || truncated_[i]) records_.emplace_back(static_cast<int>(i), envs_[i]->Record());
+    if (terminated_[i] || truncated_[i])
+      records_.emplace_back(static_cast<int>(i), envs_[i]->Record());
   }
 }
 
