@@ -447,6 +447,13 @@ TaskKind HeadTaskKind() {
   kind.make_job = [](const JobSpec& job, const ExperimentSpec& experiment, const FinishedJobs&) {
     return std::unique_ptr<Job>(std::make_unique<HeadJob>(job, experiment));
   };
+  kind.make_env = [](const JobSpec& job, const ExperimentSpec& experiment) {
+    // As HeadJob builds its env_.
+    std::shared_ptr<const sim::WorldSpec> world = WorldFor(job, experiment);
+    const tasks::HeadTaskParams task = TunedTaskParams(*job.config, *world);
+    return std::unique_ptr<tasks::Env>(
+        std::make_unique<tasks::HeadEnv>(world, task, ReadSchedule(*job.config)));
+  };
   kind.add_summaries = AddHeadSummaries;
   kind.progress_signal = {"mean R", [](const JobSpec&, const tasks::EpisodeRecord& e) { return e.mean_reward; }};
   return kind;
