@@ -12,6 +12,7 @@
 #include "farm/job_world.hpp"
 #include "farm/jobs.hpp"
 #include "farm/task_kinds.hpp"
+#include "sim/camera.hpp"
 
 #ifndef HEADSTART_ASSETS_DIR
 #define HEADSTART_ASSETS_DIR "assets"
@@ -67,10 +68,37 @@ void AddPerceptionKeys(io::ConfigSchema& s) {
   s.Add(io::DoubleKey("perception.c_b", w.c_b, "1/m^2", "Weight of the ball position variance (eq. 2).", 0, 1e6));
 }
 
+// The sensor difficulty model of one robot (sim/robot_model.hpp): defaults are today's camera and
+// odometry, a profile (configs/profiles/) sets them, difficulty_scale moves between the two.
+void AddSensorKeys(io::ConfigSchema& s, sim::RobotKind kind) {
+  const std::string r = sim::RobotName(kind) + ".";
+  const sim::CameraModel c = sim::DefaultCamera(kind);
+  const sim::LocomotionModel l = sim::DefaultLocomotion(kind);
+  s.Add(io::DoubleKey(r + "detect_near", c.detect_probability_near, "1", "Chance of detecting a visible object at 0 m (falls linearly to detect_far at the camera's range).", 0, 1));
+  s.Add(io::DoubleKey(r + "detect_far", c.detect_probability_far, "1", "Chance of detecting a visible object at the camera's maximum range.", 0, 1));
+  s.Add(io::DoubleKey(r + "edge_detect_loss", c.edge_detect_loss, "1", "Share of the detection chance lost at the image edge, growing with (off-axis angle / half field of view)^2.", 0, 1));
+  s.Add(io::DoubleKey(r + "range_sigma_fraction", c.range_sigma_fraction, "1", "Range noise sigma per metre of range.", 0, 10));
+  s.Add(io::DoubleKey(r + "range_sigma_floor", c.range_sigma_floor_m, "m", "Range noise sigma at 0 m.", 0, 10));
+  s.Add(io::DoubleKey(r + "bearing_sigma", c.bearing_sigma_rad, "rad", "Bearing noise sigma at 0 m.", 0, 1));
+  s.Add(io::DoubleKey(r + "bearing_sigma_per_m", c.bearing_sigma_per_m, "rad/m", "Growth of the bearing noise sigma per metre of range.", 0, 1));
+  s.Add(io::DoubleKey(r + "false_positives", c.false_positive_rate, "1/frame", "Expected false detections (a random post or the ball at a random place in view) per frame.", 0, 50));
+  s.Add(io::DoubleKey(r + "clutter_balls", c.clutter_ball_rate, "1/frame", "Expected ball-coloured clutter beyond the field lines, reported as the ball, per frame (when in view).", 0, 50));
+  s.Add(io::DoubleKey(r + "wrong_goal", c.wrong_goal_probability, "1", "Chance per frame and goal that its posts are reported as the other goal's (colour confusion).", 0, 0.5));
+  s.Add(io::DoubleKey(r + "side_lost", c.side_lost_probability, "1", "Chance that a post whose partner is in view still comes without its side.", 0, 1));
+  s.Add(io::DoubleKey(r + "blur_threshold", c.blur_threshold_radps, "rad/s", "Nothing is recognised while the head turns faster than this.", 0.05, 1e6));
+  s.Add(io::DoubleKey(r + "head_blur_loss", c.head_blur_loss_per_radps, "s/rad", "Share of the detection chance lost per rad/s of head speed below the blur threshold.", 0, 100));
+  s.Add(io::DoubleKey(r + "walk_blur_loss", c.walk_blur_loss, "1", "Share of the detection chance lost while walking or turning at top speed (linear in speed).", 0, 1));
+  s.Add(io::DoubleKey(r + "latency", c.latency_s, "s", "Delay from image to detections (the filters get each frame this much later).", 0, 2));
+  s.Add(io::DoubleKey(r + "odometry_noise", l.odometry_noise_fraction, "1", "Odometry error sigma per metre walked and per radian turned (the filters are tuned to it).", 0, 2));
+  s.Add(io::DoubleKey(r + "difficulty_scale", 1.0, "1", "Moves every key above from today's default (0) to its configured value (1), and beyond (clamped to its range): the axis of the difficulty map.", 0, 10));
+}
+
 void AddRobotKeys(io::ConfigSchema& s) {
   s.Add(io::StringKey("humanoid.urdf", "robots/kidsize.urdf", "URDF of the KidSize humanoid, relative to run.assets (or absolute)."));
   s.Add(io::StringKey("robosapien.urdf", "robots/robosapien.urdf", "URDF of the RoboSapien, relative to run.assets (or absolute)."));
   s.Add(io::StringKey("robots.extra", "", "Extra robots on the field in every task's world, after the task's own: comma-separated 'KIND X_M Y_M PHI_DEG [TEAM]' (kind humanoid or robosapien, a pose inside the carpet, team 0 or 1, default 1), e.g. 'robosapien 1.5 -1 180, humanoid -2 1 0 0'. Scripted play drives them like its own robots; other tasks leave them standing (obstacles, opponents)."));
+  AddSensorKeys(s, sim::RobotKind::kHumanoid);
+  AddSensorKeys(s, sim::RobotKind::kRoboSapien);
 }
 
 // robots.extra: one placement per comma-separated item.
@@ -105,6 +133,31 @@ std::vector<sim::RobotPlacement> ExtraRobots(const io::Config& c, const FieldSpe
     robots.push_back(r);
   }
   return robots;
+}
+
+void ApplySensorKeys(const io::Config& c, sim::RobotModel& model) {
+  const std::string r = sim::RobotName(model.kind) + ".";
+  sim::CameraModel camera = model.camera;
+  camera.detect_probability_near = c.GetDouble(r + "detect_near");
+  camera.detect_probability_far = c.GetDouble(r + "detect_far");
+  camera.edge_detect_loss = c.GetDouble(r + "edge_detect_loss");
+  camera.range_sigma_fraction = c.GetDouble(r + "range_sigma_fraction");
+  camera.range_sigma_floor_m = c.GetDouble(r + "range_sigma_floor");
+  camera.bearing_sigma_rad = c.GetDouble(r + "bearing_sigma");
+  camera.bearing_sigma_per_m = c.GetDouble(r + "bearing_sigma_per_m");
+  camera.false_positive_rate = c.GetDouble(r + "false_positives");
+  camera.clutter_ball_rate = c.GetDouble(r + "clutter_balls");
+  camera.wrong_goal_probability = c.GetDouble(r + "wrong_goal");
+  camera.side_lost_probability = c.GetDouble(r + "side_lost");
+  camera.blur_threshold_radps = c.GetDouble(r + "blur_threshold");
+  camera.head_blur_loss_per_radps = c.GetDouble(r + "head_blur_loss");
+  camera.walk_blur_loss = c.GetDouble(r + "walk_blur_loss");
+  camera.latency_s = c.GetDouble(r + "latency");
+  sim::LocomotionModel locomotion = model.locomotion;
+  locomotion.odometry_noise_fraction = c.GetDouble(r + "odometry_noise");
+  const double scale = c.GetDouble(r + "difficulty_scale");
+  model.camera = sim::ScaleDifficulty(sim::DefaultCamera(model.kind), camera, scale);
+  model.locomotion = sim::ScaleDifficulty(sim::DefaultLocomotion(model.kind), locomotion, scale);
 }
 
 std::string SanitiseForId(const std::string& text) {
@@ -243,6 +296,8 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
                                        sim::RobotKind::kHumanoid);
   spec->robosapien = sim::LoadRobotModel(ResolveAsset(assets, c.GetString("robosapien.urdf")),
                                          sim::RobotKind::kRoboSapien);
+  ApplySensorKeys(c, spec->humanoid);
+  ApplySensorKeys(c, spec->robosapien);
   spec->extra_robots = ExtraRobots(c, f);
   return spec;
 }

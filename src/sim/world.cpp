@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <deque>
 #include <vector>
 
 #include "core/error.hpp"
@@ -320,6 +321,7 @@ struct World::Impl {
     double pan_target = 0, tilt_target = 0;
     HeadState head;
     bool has_head() const { return pan_joint >= 0; }
+    std::deque<CameraFrame> delayed;  // frames captured but not yet delivered (camera latency)
   };
 
   std::shared_ptr<const WorldSpec> spec;
@@ -378,6 +380,7 @@ struct World::Impl {
   void Step();
   Eigen::Isometry3d CameraPose(const Robot& robot) const;
   CameraFrame Capture(Robot& robot);
+  CameraFrame CaptureNow(Robot& robot);
 };
 
 World::Impl::Impl(std::shared_ptr<const WorldSpec> world_spec, const WorldStart& start,
@@ -780,14 +783,33 @@ Eigen::Isometry3d World::Impl::CameraPose(const Robot& r) const {
   return Eig(r.body->getWorldTransform()) * camera;
 }
 
+// Latency: the frame taken now joins a queue; the caller gets the oldest frame that is at least
+// latency_s old (older undelivered ones are dropped, as a vision pipeline drops stale images).
 CameraFrame World::Impl::Capture(Robot& r) {
+  const double latency = r.model->camera.latency_s;
+  if (!(latency > 0.0)) return CaptureNow(r);
+  r.delayed.push_back(CaptureNow(r));
+  const double due = double(step_count) * dt - latency + 1e-9;
+  while (r.delayed.size() >= 2 && r.delayed[1].time_s <= due) r.delayed.pop_front();
+  if (r.delayed.front().time_s > due) return CameraFrame{double(step_count) * dt, {}};
+  CameraFrame frame = std::move(r.delayed.front());
+  r.delayed.pop_front();
+  return frame;
+}
+
+CameraFrame World::Impl::CaptureNow(Robot& r) {
   CameraFrame frame;
   frame.time_s = double(step_count) * dt;
   if (stats.diverged) return frame;
   const CameraModel& camera = r.model->camera;
-  if (r.has_head() && std::hypot(r.head.pan_rate_radps, r.head.tilt_rate_radps) > camera.blur_threshold_radps) {
-    return frame;  // motion blur: nothing recognisable in this frame
-  }
+  const double head_speed = r.has_head() ? std::hypot(r.head.pan_rate_radps, r.head.tilt_rate_radps) : 0.0;
+  if (BlurredOut(camera, head_speed)) return frame;  // motion blur: nothing recognisable in this frame
+  const LocomotionModel& legs = r.model->locomotion;
+  ViewConditions view;
+  view.head_speed_radps = head_speed;
+  view.walk_fraction = std::max(
+      std::abs(r.current.forward_mps) / std::max({legs.slow_speed_mps, legs.fast_speed_mps, 1e-9}),
+      std::abs(r.current.turn_radps) / std::max(legs.turn_rate_radps, 1e-9));
   const FieldSpec& f = spec->field;
   const Eigen::Isometry3d camera_in_world = CameraPose(r);
   const Eigen::Isometry3d world_in_camera = camera_in_world.inverse();
@@ -810,12 +832,14 @@ CameraFrame World::Impl::Capture(Robot& r) {
   std::array<bool, kPostCount> post_seen{};
   for (int i = 0; i < count; ++i) {
     const Candidate& c = candidates[static_cast<std::size_t>(i)];
-    if (!InFieldOfView(camera, world_in_camera * c.point)) continue;
+    const Vec3 in_camera = world_in_camera * c.point;
+    if (!InFieldOfView(camera, in_camera)) continue;
     RayIgnoringBody ray(from, Bt(c.point), r.body.get());
     world->rayTest(from, Bt(c.point), ray);
     if (ray.hasHit() && ray.m_collisionObject != c.object) continue;  // something is in the way
     const RangeBearing truth = ToRangeBearing(body, c.point.head<2>());
-    if (!r.camera_rng.Bernoulli(DetectionProbability(camera, truth.range))) continue;
+    view.off_axis = std::abs(std::atan2(in_camera.y(), in_camera.x())) / (0.5 * camera.horizontal_fov_rad);
+    if (!r.camera_rng.Bernoulli(DetectionProbability(camera, truth.range, view))) continue;
     Detection d;
     d.object = c.id;
     d.range_sigma_m = RangeSigma(camera, truth.range);
@@ -829,6 +853,50 @@ CameraFrame World::Impl::Capture(Robot& r) {
   for (Detection& d : frame.detections) {
     const int id = static_cast<int>(d.object);
     if (id < kPostCount) d.side_known = post_seen[id ^ 1];
+    if (id < kPostCount && d.side_known && camera.side_lost_probability > 0.0) {
+      d.side_known = !r.camera_rng.Bernoulli(camera.side_lost_probability);
+    }
+  }
+  if (camera.wrong_goal_probability > 0.0) {
+    // Goal colours confused: both posts of that goal are reported as the point-mirrored posts of
+    // the other goal, a consistent wrong picture (the field is point-symmetric).
+    for (int goal = 0; goal < 2; ++goal) {
+      if (!post_seen[2 * goal] && !post_seen[2 * goal + 1]) continue;
+      if (!r.camera_rng.Bernoulli(camera.wrong_goal_probability)) continue;
+      for (Detection& d : frame.detections) {
+        const int id = static_cast<int>(d.object);
+        if (id < kPostCount && id / 2 == goal) {
+          d.object = static_cast<ObjectId>(kPostCount - 1 - id);
+          d.false_positive = true;
+        }
+      }
+    }
+  }
+  if (camera.clutter_ball_rate > 0.0) {
+    // Ball-coloured things beyond the lines (shirts, bags, the far carpet edge): a Poisson count
+    // per frame, each on a ray in the horizontal field of view, 0.1-1.5 m past the field edge.
+    const double limit = std::exp(-camera.clutter_ball_rate);
+    int n = 0;
+    for (double product = r.camera_rng.Uniform(); product > limit; product *= r.camera_rng.Uniform()) ++n;
+    const Vec3 axis = camera_in_world.linear().col(0);
+    const double heading = std::atan2(axis.y(), axis.x());
+    for (int k = 0; k < n; ++k) {
+      const double ray = heading + r.camera_rng.Uniform(-0.5, 0.5) * camera.horizontal_fov_rad;
+      const double beyond = r.camera_rng.Uniform(0.1, 1.5);
+      const double edge = DistanceToFieldEdge(body.position(), ray, 0.5 * f.length_m, 0.5 * f.width_m);
+      const Vec3 point(body.x + (edge + beyond) * std::cos(ray), body.y + (edge + beyond) * std::sin(ray),
+                       f.ball_radius_m);
+      if (!InFieldOfView(camera, world_in_camera * point)) continue;
+      const RangeBearing rb = ToRangeBearing(body, point.head<2>());
+      Detection d;
+      d.object = ObjectId::kBall;
+      d.range_sigma_m = RangeSigma(camera, rb.range);
+      d.bearing_sigma_rad = BearingSigma(camera, rb.range);
+      d.range_m = std::max(0.0, rb.range + r.camera_rng.Normal(0.0, d.range_sigma_m));
+      d.bearing_rad = WrapAngle(rb.bearing + r.camera_rng.Normal(0.0, d.bearing_sigma_rad));
+      d.false_positive = true;
+      frame.detections.push_back(d);
+    }
   }
 
   if (camera.false_positive_rate > 0.0) {
