@@ -1,0 +1,102 @@
+#!/usr/bin/python3
+"""The difficulty map: each head agent's improvement over Uniform (mean R over the 20 test
+decisions, paired by seed, 95% CI over seeds) against the sensor difficulty scale, from
+/summary/head_table2 of a run that swept humanoid.difficulty_scale (configs/difficulty_map.ini).
+Prints the table (markdown) and draws RUN_DIR/difficulty_map.png. It reads the stored summary
+and recomputes nothing.
+
+usage: tools/plot_difficulty.py RUN_DIR [--out FILE.png] [--profile-scale S]
+"""
+import argparse
+import os
+import re
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import h5py  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+KEY = "humanoid.difficulty_scale"
+
+
+def text(value):
+    return value.decode() if isinstance(value, bytes) else str(value)
+
+
+def main():
+    parser = argparse.ArgumentParser(description="Plot the difficulty map of a head-task sweep.")
+    parser.add_argument("run_dir", help="run folder holding results.h5")
+    parser.add_argument("--out", help="PNG to write (default RUN_DIR/difficulty_map.png)")
+    parser.add_argument("--profile-scale", type=float, default=1.0,
+                        help="scale that marks the calibrated profile on the plot (default 1)")
+    args = parser.parse_args()
+    path = os.path.join(args.run_dir, "results.h5")
+    if not os.path.exists(path):
+        sys.exit(f"{path}: no such file (give the folder of a finished run)")
+    with h5py.File(path, "r") as f:
+        if "summary/head_table2" not in f:
+            sys.exit(f"{path}: no /summary/head_table2 (was head.enabled true?)")
+        table = f["summary/head_table2"][()]
+        seeds = int(f.attrs.get("seeds", 0))
+    rows = {}
+    for row in table:
+        group = text(row["group"])
+        match = re.search(re.escape(KEY) + r"=([0-9.eE+-]+)", group)
+        if not match:
+            sys.exit(f"{path}: group '{group}' has no {KEY} sweep value (sweep that key)")
+        agent = group.split(" ")[0]
+        rows[(agent, float(match.group(1)))] = row
+    agents = list(dict.fromkeys(a for a, _ in rows))
+    scales = sorted({s for _, s in rows})
+    others = [a for a in agents if a != "uniform"]
+    columns = ["difficulty scale", "Uniform: cases within 4 (of 15)", "Uniform: actions to mean R > 0.8"]
+    columns += [f"{a} vs Uniform" for a in others]
+    print("| " + " | ".join(columns) + " |")
+    print("|" + " --- |" * len(columns))
+    for s in scales:
+        u = rows.get(("uniform", s))
+        cells = [f"{s:g}"]
+        if u is not None:
+            cells.append(f"{u['cases_r08_within4_mean']:.1f} ± {np.nan_to_num(u['cases_r08_within4_ci95']):.1f}")
+            cells.append(f"{u['actions_to_mean_r08_mean']:.1f} ± {np.nan_to_num(u['actions_to_mean_r08_ci95']):.1f}"
+                         f" ({int(u['seeds_reached'])} reach)")
+        else:
+            cells += ["–", "–"]
+        for a in agents:
+            if a == "uniform":
+                continue
+            r = rows.get((a, s))
+            cells.append("–" if r is None else
+                         f"{r['improvement_over_uniform_pct_mean']:+.1f} ± {np.nan_to_num(r['improvement_over_uniform_pct_ci95']):.1f} %")
+        print("| " + " | ".join(cells) + " |")
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for a in agents:
+        if a == "uniform":
+            continue
+        xs = [s for s in scales if (a, s) in rows]
+        mean = np.array([rows[(a, s)]["improvement_over_uniform_pct_mean"] for s in xs])
+        ci = np.nan_to_num(np.array([rows[(a, s)]["improvement_over_uniform_pct_ci95"] for s in xs]))
+        ax.errorbar(xs, mean, yerr=ci, marker="o", capsize=3, label=a)
+    ax.axhline(0.0, color="grey", linewidth=1)
+    ax.axvline(0.0, color="grey", linestyle=":", linewidth=1)
+    ax.axvline(args.profile_scale, color="grey", linestyle="--", linewidth=1)
+    ax.text(0.0, ax.get_ylim()[1], " today", va="top", fontsize=8)
+    ax.text(args.profile_scale, ax.get_ylim()[1], " robot2012", va="top", fontsize=8)
+    ax.set_xlabel(f"sensor difficulty scale ({KEY}; 0 = today's camera, 1 = robot2012)")
+    ax.set_ylabel("improvement over Uniform, % of mean R (95% CI)")
+    ax.set_title(f"When head learning pays: kidnapped-robot test, {seeds} seeds per point", fontsize=10)
+    if others:
+        ax.legend(loc="best")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    out = args.out or os.path.join(args.run_dir, "difficulty_map.png")
+    fig.savefig(out, dpi=120)
+    print(f"{out}")
+
+
+if __name__ == "__main__":
+    main()
