@@ -12,6 +12,8 @@
 #include <memory>
 
 #include "core/random.hpp"
+#include "farm/experiment.hpp"
+#include "io/config.hpp"
 #include "perception/ball_filter.hpp"
 #include "perception/pose_filter.hpp"
 #include "sim/kinematics.hpp"
@@ -126,6 +128,42 @@ TEST(FiltersInWorld, PoseAndBallNeesInsideTheChiSquareBand) {
   std::printf("ball NEES %.3f in [%.3f, %.3f] over %d runs\n", ball_nees, ball_band.low, ball_band.high, ball_runs);
   EXPECT_GT(ball_nees, ball_band.low);
   EXPECT_LT(ball_nees, ball_band.high);
+}
+
+// The same Monte-Carlo runs under the robot2012 profile (configs/profiles/robot2012.ini): the
+// filters are tuned to its odometry noise and read each detection's sigmas, but misdetections,
+// clutter and latency are outside their model. README "Sensor difficulty" reports these numbers.
+TEST(FiltersInWorld, NeesUnderTheRobot2012Profile) {
+  const io::Config config = io::LoadConfig(
+      farm::ExperimentSchema(), {std::string(HEADSTART_SOURCE_DIR) + "/configs/profiles/robot2012.ini"},
+      {"run.assets=" + std::string(HEADSTART_SOURCE_DIR) + "/assets"});
+  const auto spec = farm::BuildWorldSpec(config);
+  constexpr int kRuns = 60;
+  double pose_sum = 0.0, ball_sum = 0.0;
+  int ball_runs = 0;
+  for (int run = 0; run < kRuns; ++run) {
+    const NeesSample sample = RunOnce(spec, run);
+    pose_sum += sample.pose;
+    if (sample.ball_seen) {
+      ball_sum += sample.ball;
+      ++ball_runs;
+    }
+  }
+  const Band pose_band = NeesBand(3, kRuns);
+  const double pose_nees = pose_sum / kRuns;
+  std::printf("robot2012: pose NEES %.3f, band [%.3f, %.3f] over %d runs\n", pose_nees, pose_band.low,
+              pose_band.high, kRuns);
+  ASSERT_GT(ball_runs, 0);
+  const Band ball_band = NeesBand(2, ball_runs);
+  const double ball_nees = ball_sum / ball_runs;
+  std::printf("robot2012: ball NEES %.3f, band [%.3f, %.3f] over %d runs\n", ball_nees, ball_band.low,
+              ball_band.high, ball_runs);
+  // The pose filter stays consistent (its gate rejects wrong-goal posts and the grid carries a
+  // lost robot); the ball filter does not: clutter balls beyond the lines and false positives
+  // are outside its model and pass its gate while its covariance is wide (NEES ~160, README).
+  EXPECT_GT(pose_nees, pose_band.low);
+  EXPECT_LT(pose_nees, pose_band.high);
+  EXPECT_TRUE(std::isfinite(ball_nees));
 }
 
 }  // namespace
