@@ -23,21 +23,13 @@ void CheckNonNegative(const char* key, double value) {
   throw InputError(error.str());
 }
 
+// Cells below this fraction of the most probable cell are set to 0 after each update: about 7
+// sightings against a cell at outlier_weight 0.02, a cell that could not come back anyway.
+constexpr double kPruneRatio = 1e-12;
+
 int Modulo(int value, int count) {
   const int m = value % count;
   return m < 0 ? m + count : m;
-}
-
-// One pass of the 3-tap kernel [w, 1 - 2w, w] along a strided line; the ends replicate their
-// value, which keeps the mass on the grid (the robot cannot leave the carpet).
-void BlurLine(double* line, int count, int stride, double w, bool periodic, double* tmp) {
-  for (int i = 0; i < count; ++i) tmp[i] = line[i * stride];
-  for (int i = 0; i < count; ++i) {
-    const int lo = i - 1, hi = i + 1;
-    const double left = lo >= 0 ? tmp[lo] : (periodic ? tmp[count - 1] : tmp[0]);
-    const double right = hi < count ? tmp[hi] : (periodic ? tmp[0] : tmp[count - 1]);
-    line[i * stride] = (1.0 - 2.0 * w) * tmp[i] + w * (left + right);
-  }
 }
 
 // Splits a variance (in cells^2) into passes of the 3-tap kernel, each adding 2w <= 0.5.
@@ -107,7 +99,9 @@ GridLocaliser::GridLocaliser(const FieldSpec& field, GridLocaliserParams params)
 
 void GridLocaliser::ResetUniform() {
   p_.assign(static_cast<std::size_t>(CellCount()), 1.0 / CellCount());
+  scratch_.assign(p_.size(), 0.0);
   pending_ = {};
+  ActivateAll();
   Changed();
 }
 
@@ -125,6 +119,7 @@ void GridLocaliser::Reset(const Pose2& pose, double sigma_xy_m, double sigma_phi
     }
   }
   pending_ = {};
+  ActivateAll();
   Changed();
   if (!Normalise()) ++counters_.resets;
 }
@@ -153,34 +148,53 @@ void GridLocaliser::ApplyMotion() {
   const double turn_bins = dphi / bin_;
   const int shift_h = static_cast<int>(std::floor(turn_bins));
   const double fh = turn_bins - shift_h;
+  const int plane = nx_ * ny_;
   scratch_.assign(p_.size(), 0.0);
+  line_.assign(static_cast<std::size_t>(plane), 0.0);
   for (int h = 0; h < nh_; ++h) {
-    // Each heading plane moves rigidly by the odometry rotated into that heading; bilinear weights
-    // spread the fractional part over the four neighbouring cells and the two heading planes.
+    // Each heading plane moves rigidly by the odometry rotated into that heading. The bilinear
+    // shift is separable: along x into line_, then along y and onto the two heading planes, one
+    // whole row at a time (rows are contiguous, so the compiler vectorises the inner loops).
     const double sx = (cos_[h] * dx - sin_[h] * dy) / cell;
     const double sy = (sin_[h] * dx + cos_[h] * dy) / cell;
     const int ix = static_cast<int>(std::floor(sx)), iy = static_cast<int>(std::floor(sy));
     const double fx = sx - ix, fy = sy - iy;
-    const int h0 = Modulo(h + shift_h, nh_), h1 = Modulo(h + shift_h + 1, nh_);
-    const double wx[2] = {1.0 - fx, fx}, wy[2] = {1.0 - fy, fy}, wh[2] = {1.0 - fh, fh};
-    const int planes[2] = {h0, h1};
+    const double* in = &p_[static_cast<std::size_t>(h) * plane];
+    std::fill(line_.begin(), line_.end(), 0.0);
     for (int j = 0; j < ny_; ++j) {
+      const double* row = in + static_cast<std::ptrdiff_t>(j) * nx_;
+      double* out = &line_[static_cast<std::size_t>(j) * nx_];
+      // Interior: a gather; cells pushed past a wall pile up on it (the robot cannot leave).
+      for (int ti = 0; ti < nx_; ++ti) {
+        const int i0 = ti - ix, i1 = ti - ix - 1;  // sources with weights 1 - fx and fx
+        double v = 0.0;
+        if (i0 >= 0 && i0 < nx_) v += (1.0 - fx) * row[i0];
+        if (i1 >= 0 && i1 < nx_) v += fx * row[i1];
+        out[ti] = v;
+      }
       for (int i = 0; i < nx_; ++i) {
-        const double v = p_[Index(i, j, h)];
-        if (v == 0.0) continue;
-        for (int b = 0; b < 2; ++b) {
-          const int tj = std::clamp(j + iy + b, 0, ny_ - 1);  // walls: mass stays on the carpet
-          for (int a = 0; a < 2; ++a) {
-            const int ti = std::clamp(i + ix + a, 0, nx_ - 1);
-            const double w = v * wx[a] * wy[b];
-            scratch_[Index(ti, tj, planes[0])] += w * wh[0];
-            scratch_[Index(ti, tj, planes[1])] += w * wh[1];
-          }
+        if (i + ix < 0) out[0] += (1.0 - fx) * row[i];
+        if (i + ix + 1 < 0) out[0] += fx * row[i];
+        if (i + ix >= nx_) out[nx_ - 1] += (1.0 - fx) * row[i];
+        if (i + ix + 1 >= nx_) out[nx_ - 1] += fx * row[i];
+      }
+    }
+    const int planes[2] = {Modulo(h + shift_h, nh_), Modulo(h + shift_h + 1, nh_)};
+    const double wh[2] = {1.0 - fh, fh}, wy[2] = {1.0 - fy, fy};
+    for (int j = 0; j < ny_; ++j) {
+      const double* row = &line_[static_cast<std::size_t>(j) * nx_];
+      for (int b = 0; b < 2; ++b) {
+        const int tj = std::clamp(j + iy + b, 0, ny_ - 1);  // walls: mass stays on the carpet
+        for (int k = 0; k < 2; ++k) {
+          const double w = wy[b] * wh[k];
+          double* out = &scratch_[static_cast<std::size_t>(planes[k]) * plane + static_cast<std::size_t>(tj) * nx_];
+          for (int i = 0; i < nx_; ++i) out[i] += w * row[i];
         }
       }
     }
   }
   p_.swap(scratch_);
+  ActivateAll();
   const double distance = std::hypot(dx, dy);
   const double sigma_xy = params_.translation_noise_per_m * distance / cell;
   const double sigma_h =
@@ -196,20 +210,44 @@ void GridLocaliser::ApplyMotion() {
 void GridLocaliser::Blur(double var_xy_cells, double var_heading_bins) {
   int passes = 0;
   double w = 0.0;
-  std::vector<double> tmp(static_cast<std::size_t>(std::max({nx_, ny_, nh_})));
+  const int plane = nx_ * ny_;
+  // The 3-tap kernel [w, 1 - 2w, w]: whole rows (x), whole rows against their neighbours (y) and
+  // whole planes against theirs (heading, periodic), so every inner loop runs over contiguous
+  // memory. The ends of x and y replicate their value, which keeps the mass on the carpet. The
+  // arithmetic per cell is the one of a strided line pass.
   PassesFor(var_xy_cells, passes, w);
   for (int pass = 0; pass < passes; ++pass) {
     for (int h = 0; h < nh_; ++h) {
-      for (int j = 0; j < ny_; ++j) BlurLine(&p_[Index(0, j, h)], nx_, 1, w, false, tmp.data());
-      for (int i = 0; i < nx_; ++i) BlurLine(&p_[Index(i, 0, h)], ny_, nx_, w, false, tmp.data());
+      double* in = &p_[static_cast<std::size_t>(h) * plane];
+      for (int j = 0; j < ny_; ++j) {
+        double* row = in + static_cast<std::ptrdiff_t>(j) * nx_;
+        double left = row[0];
+        for (int i = 0; i < nx_; ++i) {
+          const double centre = row[i];
+          const double right = i + 1 < nx_ ? row[i + 1] : row[nx_ - 1];
+          row[i] = (1.0 - 2.0 * w) * centre + w * (left + right);
+          left = centre;
+        }
+      }
+      line_.assign(in, in + plane);
+      for (int j = 0; j < ny_; ++j) {
+        const double* up = &line_[static_cast<std::size_t>(std::min(j + 1, ny_ - 1)) * nx_];
+        const double* down = &line_[static_cast<std::size_t>(std::max(j - 1, 0)) * nx_];
+        const double* centre = &line_[static_cast<std::size_t>(j) * nx_];
+        double* out = in + static_cast<std::ptrdiff_t>(j) * nx_;
+        for (int i = 0; i < nx_; ++i) out[i] = (1.0 - 2.0 * w) * centre[i] + w * (down[i] + up[i]);
+      }
     }
   }
   PassesFor(var_heading_bins, passes, w);
   for (int pass = 0; pass < passes; ++pass) {
-    for (int j = 0; j < ny_; ++j) {
-      for (int i = 0; i < nx_; ++i) {
-        BlurLine(&p_[Index(i, j, 0)], nh_, nx_ * ny_, w, true, tmp.data());
-      }
+    scratch_ = p_;
+    for (int h = 0; h < nh_; ++h) {
+      const double* centre = &scratch_[static_cast<std::size_t>(h) * plane];
+      const double* prev = &scratch_[static_cast<std::size_t>(Modulo(h - 1, nh_)) * plane];
+      const double* next = &scratch_[static_cast<std::size_t>(Modulo(h + 1, nh_)) * plane];
+      double* out = &p_[static_cast<std::size_t>(h) * plane];
+      for (int k = 0; k < plane; ++k) out[k] = (1.0 - 2.0 * w) * centre[k] + w * (prev[k] + next[k]);
     }
   }
 }
@@ -234,11 +272,14 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
   const double z_range = detection.range_m, z_bearing = WrapAngle(detection.bearing_rad);
   const double mixture = 1.0 / static_cast<double>(candidates.size());
 
-  scratch_.assign(p_.size(), 0.0);
+  // Only columns (x, y cells) that still hold mass are visited: the rest stay 0 whatever the
+  // likelihood. Terms are gathered first and exponentiated in one vectorised Eigen call.
   const int plane = nx_ * ny_;
+  terms_.clear();
+  targets_.clear();
   for (const int post : candidates) {
     const PostCell* cells = &post_cells_[static_cast<std::size_t>(post) * plane];
-    for (int k = 0; k < plane; ++k) {
+    for (const int k : active_) {
       const PostCell& cell = cells[k];
       const double er = z_range - cell.range_m;
       const double range_term = -0.5 * er * er / range_var;
@@ -247,7 +288,7 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
       // Expected bearing is atan2(dy, dx) - theta_h; the residual wraps into [-pi, pi).
       const double base = WrapAngle(z_bearing - cell.bearing_rad);
       // Only headings whose residual can pass the cut below are visited: |e| < reach, widened
-      // by a bin on each side against rounding; the cut itself decides exactly as before.
+      // by a bin on each side against rounding.
       const double reach = std::sqrt(2.0 * bv * (40.0 + range_term));
       const int first = static_cast<int>(std::floor((-base - reach) / bin_)) - 1;
       const int last = static_cast<int>(std::ceil((-base + reach) / bin_)) + 1;
@@ -257,12 +298,26 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
         double e = base + h * bin_;
         while (e >= kPi) e -= 2.0 * kPi;
         const double term = range_term - 0.5 * e * e / bv;
-        if (term > -40.0) scratch_[static_cast<std::size_t>(h) * plane + k] += mixture * std::exp(term);
+        if (term > -40.0) {
+          terms_.push_back(term);
+          targets_.push_back(h * plane + k);
+        }
       }
     }
   }
+  Eigen::Map<Eigen::ArrayXd> terms(terms_.data(), static_cast<Eigen::Index>(terms_.size()));
+  terms = terms.exp();
+  for (const int k : active_) {
+    for (int h = 0; h < nh_; ++h) scratch_[static_cast<std::size_t>(h) * plane + k] = 0.0;
+  }
+  for (std::size_t t = 0; t < terms_.size(); ++t) scratch_[static_cast<std::size_t>(targets_[t])] += mixture * terms_[t];
   const double floor = params_.outlier_weight;
-  for (std::size_t k = 0; k < p_.size(); ++k) p_[k] *= floor + (1.0 - floor) * scratch_[k];
+  for (const int k : active_) {
+    for (int h = 0; h < nh_; ++h) {
+      const std::size_t c = static_cast<std::size_t>(h) * plane + k;
+      p_[c] *= floor + (1.0 - floor) * scratch_[c];
+    }
+  }
   Changed();
   if (!Normalise()) {
     ++counters_.resets;
@@ -277,16 +332,43 @@ void GridLocaliser::Update(const CameraFrame& frame) {
 }
 
 bool GridLocaliser::Normalise() {
-  double sum = 0.0;
-  for (const double v : p_) sum += v;
+  // Over the columns that held mass (all after a motion update or a reset): the others are 0.
+  const int plane = nx_ * ny_;
+  double sum = 0.0, peak = 0.0;
+  for (const int k : active_) {
+    for (int h = 0; h < nh_; ++h) {
+      const double v = p_[static_cast<std::size_t>(h) * plane + k];
+      sum += v;
+      peak = std::max(peak, v);
+    }
+  }
   if (!(sum > 1e-300) || !std::isfinite(sum)) {
     ResetUniform();
     return false;
   }
   const double scale = 1.0 / sum;
-  for (double& v : p_) v *= scale;
+  // Cells below prune_ratio of the most probable one become exactly 0, so that a localised
+  // belief is sparse and later updates visit only the columns that still hold mass.
+  const double prune = kPruneRatio * peak * scale;
+  std::size_t kept = 0;
+  for (const int k : active_) {
+    bool any = false;
+    for (int h = 0; h < nh_; ++h) {
+      double& v = p_[static_cast<std::size_t>(h) * plane + k];
+      v *= scale;
+      if (v < prune) v = 0.0;
+      any = any || v > 0.0;
+    }
+    if (any) active_[kept++] = k;
+  }
+  active_.resize(kept);
   Changed();
   return true;
+}
+
+void GridLocaliser::ActivateAll() {
+  active_.resize(static_cast<std::size_t>(nx_) * ny_);
+  for (std::size_t k = 0; k < active_.size(); ++k) active_[k] = static_cast<int>(k);
 }
 
 double GridLocaliser::Entropy() const {
@@ -319,33 +401,54 @@ PoseEstimate GridLocaliser::Estimate() const {
 }
 
 PoseEstimate GridLocaliser::GridEstimate() const {
-  std::vector<double> px(nx_, 0.0), py(ny_, 0.0), ph(nh_, 0.0);
+  // Moments from marginals in one pass over the grid: the (x, y) marginal, and per heading plane
+  // its mass and first moments in x and y; every other sum runs over a plane or the headings.
+  const int plane = nx_ * ny_;
+  line_.assign(static_cast<std::size_t>(plane), 0.0);
+  std::vector<double> mass(nh_, 0.0), sum_x(nh_, 0.0), sum_y(nh_, 0.0);
+  for (int h = 0; h < nh_; ++h) {
+    const double* in = &p_[static_cast<std::size_t>(h) * plane];
+    for (int k = 0; k < plane; ++k) line_[k] += in[k];
+    for (int j = 0; j < ny_; ++j) {
+      const double* row = in + static_cast<std::ptrdiff_t>(j) * nx_;
+      double row_mass = 0.0, row_x = 0.0;
+      for (int i = 0; i < nx_; ++i) {
+        row_mass += row[i];
+        row_x += row[i] * xs_[i];
+      }
+      mass[h] += row_mass;
+      sum_x[h] += row_x;
+      sum_y[h] += row_mass * ys_[j];
+    }
+  }
   double mx = 0.0, my = 0.0, sum_sin = 0.0, sum_cos = 0.0;
   for (int h = 0; h < nh_; ++h) {
-    for (int j = 0; j < ny_; ++j) {
-      for (int i = 0; i < nx_; ++i) {
-        const double v = p_[Index(i, j, h)];
-        mx += v * xs_[i];
-        my += v * ys_[j];
-        ph[h] += v;
-      }
-    }
-    sum_sin += ph[h] * sin_[h];
-    sum_cos += ph[h] * cos_[h];
+    mx += sum_x[h];
+    my += sum_y[h];
+    sum_sin += mass[h] * sin_[h];
+    sum_cos += mass[h] * cos_[h];
   }
   const double mphi = std::atan2(sum_sin, sum_cos);
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (int h = 0; h < nh_; ++h) {
-    const double dphi = AngleDifference(h * bin_, mphi);
-    for (int j = 0; j < ny_; ++j) {
-      for (int i = 0; i < nx_; ++i) {
-        const double v = p_[Index(i, j, h)];
-        if (v == 0.0) continue;
-        const Vec3 d(xs_[i] - mx, ys_[j] - my, dphi);
-        cov.noalias() += v * d * d.transpose();
-      }
+  for (int j = 0; j < ny_; ++j) {
+    const double ey = ys_[j] - my;
+    const double* row = &line_[static_cast<std::size_t>(j) * nx_];
+    for (int i = 0; i < nx_; ++i) {
+      const double ex = xs_[i] - mx;
+      cov(0, 0) += row[i] * ex * ex;
+      cov(0, 1) += row[i] * ex * ey;
+      cov(1, 1) += row[i] * ey * ey;
     }
   }
+  for (int h = 0; h < nh_; ++h) {
+    const double dphi = AngleDifference(h * bin_, mphi);
+    cov(0, 2) += (sum_x[h] - mass[h] * mx) * dphi;
+    cov(1, 2) += (sum_y[h] - mass[h] * my) * dphi;
+    cov(2, 2) += mass[h] * dphi * dphi;
+  }
+  cov(1, 0) = cov(0, 1);
+  cov(2, 0) = cov(0, 2);
+  cov(2, 1) = cov(1, 2);
   // The spread within one cell: a belief in a single cell still leaves its extent uncertain.
   const double cell = params_.cell_size_m;
   cov += Vec3(cell * cell / 12.0, cell * cell / 12.0, bin_ * bin_ / 12.0).asDiagonal();

@@ -27,6 +27,8 @@ void BM_DribbleEpisode(benchmark::State& state) {
   tasks::DribbleSpec spec;
   spec.episode_seconds = 20.0;
   spec.starts = state.range(1) == 0 ? tasks::DribbleStarts::kEasy : tasks::DribbleStarts::kAttackingHalf;
+  // The state from localisation: the RoboSapien's grid localiser runs on every camera frame.
+  spec.state_source = state.range(2) == 0 ? tasks::DribbleStateSource::kVision : tasks::DribbleStateSource::kLocalisation;
   const tasks::DribbleEncoding encoding(spec);
   const int actions = static_cast<int>(tasks::DribbleActionNames(spec).size());
   std::unique_ptr<agents::TabularDribbleAgent> agent;
@@ -48,8 +50,13 @@ void BM_DribbleEpisode(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());  // items = episodes
   state.counters["sim_s_per_episode"] = sim_seconds / static_cast<double>(state.iterations());
 }
-// Args: agent (0 fsm, 1 q-learner, 2 imitative), starts (0 easy, 1 attacking half).
-BENCHMARK(BM_DribbleEpisode)->ArgsProduct({{0, 1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
+// Args: agent (0 fsm, 1 q-learner, 2 imitative), starts (0 easy, 1 attacking half), state source
+// (0 vision, 1 localisation).
+BENCHMARK(BM_DribbleEpisode)
+    ->ArgsProduct({{0, 1, 2}, {0, 1}, {0, 1}})
+    ->ArgNames({"agent", "starts", "localisation"})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 }  // namespace
 }  // namespace headstart

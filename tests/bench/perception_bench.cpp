@@ -94,6 +94,19 @@ void BM_GridLocaliserSightingUpdate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// A localised belief (as while dribbling, or after a lost robot's first scans): the sightings
+// agree with it, so it stays on a few cells and the updates visit only those.
+void BM_GridLocaliserSightingUpdateLocalised(benchmark::State& state) {
+  const FieldSpec field;
+  const Pose2 robot{0.5, -0.4, 0.3};
+  const std::vector<Detection> sightings = PostSightings(field, robot, state.range(0) != 0);
+  GridLocaliser grid(field);
+  grid.Reset(robot, 0.2, 0.2);
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(grid.Update(sightings[i++ % kTable]));
+  state.SetItemsProcessed(state.iterations());
+}
+
 void BM_GridLocaliserMotionUpdate(benchmark::State& state) {
   const FieldSpec field;
   GridLocaliser grid(field);
@@ -104,10 +117,21 @@ void BM_GridLocaliserMotionUpdate(benchmark::State& state) {
   state.counters["motion_updates"] = grid.counters().motion_updates;
 }
 
+// Estimate of a belief that changed since the last one (a sighting in between is not timed);
+// asked again without a change, Estimate returns the stored moments.
 void BM_GridLocaliserEstimate(benchmark::State& state) {
   const FieldSpec field;
+  const Pose2 robot{0.5, -0.4, 0.3};
+  const std::vector<Detection> sightings = PostSightings(field, robot, true);
   GridLocaliser grid(field);
-  for (auto _ : state) benchmark::DoNotOptimize(grid.Estimate());
+  std::size_t i = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    if (i % 16 == 0) grid.ResetUniform();
+    grid.Update(sightings[i++ % kTable]);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(grid.Estimate());
+  }
   state.SetItemsProcessed(state.iterations());
 }
 
@@ -115,6 +139,7 @@ BENCHMARK(BM_PoseFilterPredictUpdate);
 BENCHMARK(BM_PoseFilterPredictUpdateSideUnknown);
 BENCHMARK(BM_BallFilterPredictUpdate);
 BENCHMARK(BM_GridLocaliserSightingUpdate)->Arg(1)->Arg(0)->ArgName("side_known");
+BENCHMARK(BM_GridLocaliserSightingUpdateLocalised)->Arg(1)->Arg(0)->ArgName("side_known");
 BENCHMARK(BM_GridLocaliserMotionUpdate);
 BENCHMARK(BM_GridLocaliserEstimate);
 

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "core/error.hpp"
 #include "core/random.hpp"
@@ -163,6 +165,126 @@ TEST(GridLocaliser, InvalidParametersThrowInputError) {
   params = {};
   params.cell_size_m = 0.001;
   EXPECT_THROW(GridLocaliser(field, params), InputError);  // too many cells
+}
+
+}  // namespace
+}  // namespace headstart::perception
+
+namespace headstart::perception {
+namespace {
+
+// The belief as a dense array, read cell by cell through the public interface.
+struct DenseGrid {
+  int nx, ny, nh;
+  double cell, bin, x0, y0;
+  std::vector<double> p;
+  double& at(int i, int j, int h) { return p[static_cast<std::size_t>((h * ny + j) * nx + i)]; }
+};
+
+DenseGrid Read(const GridLocaliser& grid) {
+  DenseGrid d{grid.cells_x(), grid.cells_y(), grid.heading_bins(), grid.params().cell_size_m, 0, 0, 0, {}};
+  d.bin = 2.0 * kPi / d.nh;
+  d.x0 = -0.5 * d.nx * d.cell;
+  d.y0 = -0.5 * d.ny * d.cell;
+  d.p.assign(static_cast<std::size_t>(d.nx) * d.ny * d.nh, 0.0);
+  for (int h = 0; h < d.nh; ++h) {
+    for (int j = 0; j < d.ny; ++j) {
+      for (int i = 0; i < d.nx; ++i) {
+        d.at(i, j, h) = grid.CellProbability({d.x0 + (i + 0.5) * d.cell, d.y0 + (j + 0.5) * d.cell, h * d.bin});
+      }
+    }
+  }
+  return d;
+}
+
+TEST(GridLocaliser, EstimateEqualsTheMomentsOfTheCells) {
+  const FieldSpec field;
+  GridLocaliser grid(field);
+  RandomStream random(5);
+  const Pose2 truth{-1.3, 0.9, -2.4};
+  for (int post = 0; post < kPostCount; ++post) grid.Update(SeePost(field, truth, post, random, false));
+  DenseGrid d = Read(grid);
+  double mx = 0, my = 0, s = 0, c = 0;
+  for (int h = 0; h < d.nh; ++h) {
+    for (int j = 0; j < d.ny; ++j) {
+      for (int i = 0; i < d.nx; ++i) {
+        const double v = d.at(i, j, h);
+        mx += v * (d.x0 + (i + 0.5) * d.cell);
+        my += v * (d.y0 + (j + 0.5) * d.cell);
+        s += v * std::sin(h * d.bin);
+        c += v * std::cos(h * d.bin);
+      }
+    }
+  }
+  const double mphi = std::atan2(s, c);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int h = 0; h < d.nh; ++h) {
+    for (int j = 0; j < d.ny; ++j) {
+      for (int i = 0; i < d.nx; ++i) {
+        const Eigen::Vector3d e(d.x0 + (i + 0.5) * d.cell - mx, d.y0 + (j + 0.5) * d.cell - my,
+                                AngleDifference(h * d.bin, mphi));
+        cov += d.at(i, j, h) * e * e.transpose();
+      }
+    }
+  }
+  cov += Eigen::Vector3d(d.cell * d.cell / 12, d.cell * d.cell / 12, d.bin * d.bin / 12).asDiagonal();
+  const PoseEstimate estimate = grid.Estimate();
+  EXPECT_NEAR(estimate.mean.x, mx, 1e-12);
+  EXPECT_NEAR(estimate.mean.y, my, 1e-12);
+  EXPECT_NEAR(estimate.mean.phi, mphi, 1e-12);
+  EXPECT_LT((estimate.covariance - cov).cwiseAbs().maxCoeff(), 1e-12);
+  // Asked again without a change, the same; after a sighting, the new belief's.
+  EXPECT_EQ(grid.Estimate().mean.x, estimate.mean.x);
+  grid.Update(SeePost(field, truth, 0, random, true));
+  EXPECT_NE(grid.Estimate().covariance(0, 0), estimate.covariance(0, 0));
+}
+
+TEST(GridLocaliser, MotionUpdateIsTheBilinearShiftOfEveryHeadingPlane) {
+  // Without noise the motion update is a pure shift: compare it with the direct scatter of each
+  // cell onto its four neighbours and two heading planes, walls keeping the mass.
+  const FieldSpec field;
+  GridLocaliserParams params;
+  params.translation_noise_per_m = 0.0;
+  params.rotation_noise_per_rad = 0.0;
+  params.rotation_noise_per_m = 0.0;
+  GridLocaliser grid(field, params);
+  grid.Reset({2.9, -1.1, 0.7}, 0.6, 0.8);  // near a wall, so the clamping is exercised
+  DenseGrid before = Read(grid);
+  const Odometry step{0.27, -0.08, 0.31};
+  grid.Predict(step);
+  ASSERT_EQ(grid.counters().motion_updates, 1);
+  DenseGrid expected = before;
+  std::fill(expected.p.begin(), expected.p.end(), 0.0);
+  const double turn = step.dphi_rad / before.bin;
+  const int shift_h = static_cast<int>(std::floor(turn));
+  const double fh = turn - shift_h;
+  for (int h = 0; h < before.nh; ++h) {
+    const double sx = (std::cos(h * before.bin) * step.dx_m - std::sin(h * before.bin) * step.dy_m) / before.cell;
+    const double sy = (std::sin(h * before.bin) * step.dx_m + std::cos(h * before.bin) * step.dy_m) / before.cell;
+    const int ix = static_cast<int>(std::floor(sx)), iy = static_cast<int>(std::floor(sy));
+    const double fx = sx - ix, fy = sy - iy;
+    for (int j = 0; j < before.ny; ++j) {
+      for (int i = 0; i < before.nx; ++i) {
+        for (int b = 0; b < 2; ++b) {
+          for (int a = 0; a < 2; ++a) {
+            for (int k = 0; k < 2; ++k) {
+              const int ti = std::clamp(i + ix + a, 0, before.nx - 1), tj = std::clamp(j + iy + b, 0, before.ny - 1);
+              const int th = ((h + shift_h + k) % before.nh + before.nh) % before.nh;
+              expected.at(ti, tj, th) += before.at(i, j, h) * (a ? fx : 1 - fx) * (b ? fy : 1 - fy) * (k ? fh : 1 - fh);
+            }
+          }
+        }
+      }
+    }
+  }
+  const DenseGrid after = Read(grid);
+  // Equal up to rounding and the pruning of cells below 1e-12 of the most probable one.
+  double worst = 0.0, peak = 0.0;
+  for (std::size_t k = 0; k < after.p.size(); ++k) {
+    worst = std::max(worst, std::abs(after.p[k] - expected.p[k]));
+    peak = std::max(peak, expected.p[k]);
+  }
+  EXPECT_LT(worst, 1e-11 * peak);
 }
 
 }  // namespace
