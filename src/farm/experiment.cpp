@@ -74,23 +74,60 @@ void AddSensorKeys(io::ConfigSchema& s, sim::RobotKind kind) {
   const std::string r = sim::RobotName(kind) + ".";
   const sim::CameraModel c = sim::DefaultCamera(kind);
   const sim::LocomotionModel l = sim::DefaultLocomotion(kind);
-  s.Add(io::DoubleKey(r + "detect_near", c.detect_probability_near, "1", "Chance of detecting a visible object at 0 m (falls linearly to detect_far at the camera's range).", 0, 1));
-  s.Add(io::DoubleKey(r + "detect_far", c.detect_probability_far, "1", "Chance of detecting a visible object at the camera's maximum range.", 0, 1));
-  s.Add(io::DoubleKey(r + "edge_detect_loss", c.edge_detect_loss, "1", "Share of the detection chance lost at the image edge, growing with (off-axis angle / half field of view)^2.", 0, 1));
-  s.Add(io::DoubleKey(r + "range_sigma_fraction", c.range_sigma_fraction, "1", "Range noise sigma per metre of range.", 0, 10));
-  s.Add(io::DoubleKey(r + "range_sigma_floor", c.range_sigma_floor_m, "m", "Range noise sigma at 0 m.", 0, 10));
-  s.Add(io::DoubleKey(r + "bearing_sigma", c.bearing_sigma_rad, "rad", "Bearing noise sigma at 0 m.", 0, 1));
-  s.Add(io::DoubleKey(r + "bearing_sigma_per_m", c.bearing_sigma_per_m, "rad/m", "Growth of the bearing noise sigma per metre of range.", 0, 1));
-  s.Add(io::DoubleKey(r + "false_positives", c.false_positive_rate, "1/frame", "Expected false detections (a random post or the ball at a random place in view) per frame.", 0, 50));
-  s.Add(io::DoubleKey(r + "clutter_balls", c.clutter_ball_rate, "1/frame", "Expected ball-coloured clutter beyond the field lines, reported as the ball, per frame (when in view).", 0, 50));
-  s.Add(io::DoubleKey(r + "wrong_goal", c.wrong_goal_probability, "1", "Chance per frame and goal that its posts are reported as the other goal's (colour confusion).", 0, 0.5));
-  s.Add(io::DoubleKey(r + "side_lost", c.side_lost_probability, "1", "Chance that a post whose partner is in view still comes without its side.", 0, 1));
-  s.Add(io::DoubleKey(r + "blur_threshold", c.blur_threshold_radps, "rad/s", "Nothing is recognised while the head turns faster than this.", 0.05, 1e6));
-  s.Add(io::DoubleKey(r + "head_blur_loss", c.head_blur_loss_per_radps, "s/rad", "Share of the detection chance lost per rad/s of head speed below the blur threshold.", 0, 100));
-  s.Add(io::DoubleKey(r + "walk_blur_loss", c.walk_blur_loss, "1", "Share of the detection chance lost while walking or turning at top speed (linear in speed).", 0, 1));
-  s.Add(io::DoubleKey(r + "latency", c.latency_s, "s", "Delay from image to detections (the filters get each frame this much later).", 0, 2));
-  s.Add(io::DoubleKey(r + "odometry_noise", l.odometry_noise_fraction, "1", "Odometry error sigma per metre walked and per radian turned (the filters are tuned to it).", 0, 2));
-  s.Add(io::DoubleKey(r + "difficulty_scale", 1.0, "1", "Moves every key above from today's default (0) to its configured value (1), and beyond (clamped to its range): the axis of the difficulty map.", 0, 10));
+  s.Add(io::DoubleKey(r + "detect_near", c.detect_probability_near, "1",
+                      "Chance of detecting a visible object at 0 m (falls linearly to detect_far "
+                      "at the camera's range).",
+                      0, 1));
+  s.Add(io::DoubleKey(r + "detect_far", c.detect_probability_far, "1",
+                      "Chance of detecting a visible object at the camera's maximum range.", 0, 1));
+  s.Add(io::DoubleKey(r + "edge_detect_loss", c.edge_detect_loss, "1",
+                      "Share of the detection chance lost at the image edge, growing with "
+                      "(off-axis angle / half field of view)^2.",
+                      0, 1));
+  s.Add(io::DoubleKey(r + "range_sigma_fraction", c.range_sigma_fraction, "1",
+                      "Range noise sigma per metre of range.", 0, 10));
+  s.Add(io::DoubleKey(r + "range_sigma_floor", c.range_sigma_floor_m, "m",
+                      "Range noise sigma at 0 m.", 0, 10));
+  s.Add(io::DoubleKey(r + "bearing_sigma", c.bearing_sigma_rad, "rad",
+                      "Bearing noise sigma at 0 m.", 0, 1));
+  s.Add(io::DoubleKey(r + "bearing_sigma_per_m", c.bearing_sigma_per_m, "rad/m",
+                      "Growth of the bearing noise sigma per metre of range.", 0, 1));
+  s.Add(io::DoubleKey(
+      r + "false_positives", c.false_positive_rate, "1/frame",
+      "Expected false detections (a random post or the ball at a random place in view) per frame.",
+      0, 50));
+  s.Add(io::DoubleKey(r + "clutter_balls", c.clutter_ball_rate, "1/frame",
+                      "Expected ball-coloured clutter beyond the field lines, reported as the "
+                      "ball, per frame (when in view).",
+                      0, 50));
+  s.Add(io::DoubleKey(r + "wrong_goal", c.wrong_goal_probability, "1",
+                      "Chance per frame and goal that its posts are reported as the other goal's "
+                      "(colour confusion).",
+                      0, 0.5));
+  s.Add(io::DoubleKey(r + "side_lost", c.side_lost_probability, "1",
+                      "Chance that a post whose partner is in view still comes without its side.",
+                      0, 1));
+  s.Add(io::DoubleKey(r + "blur_threshold", c.blur_threshold_radps, "rad/s",
+                      "Nothing is recognised while the head turns faster than this.", 0.05, 1e6));
+  s.Add(io::DoubleKey(
+      r + "head_blur_loss", c.head_blur_loss_per_radps, "s/rad",
+      "Share of the detection chance lost per rad/s of head speed below the blur threshold.", 0,
+      100));
+  s.Add(io::DoubleKey(
+      r + "walk_blur_loss", c.walk_blur_loss, "1",
+      "Share of the detection chance lost while walking or turning at top speed (linear in speed).",
+      0, 1));
+  s.Add(io::DoubleKey(
+      r + "latency", c.latency_s, "s",
+      "Delay from image to detections (the filters get each frame this much later).", 0, 2));
+  s.Add(io::DoubleKey(
+      r + "odometry_noise", l.odometry_noise_fraction, "1",
+      "Odometry error sigma per metre walked and per radian turned (the filters are tuned to it).",
+      0, 2));
+  s.Add(io::DoubleKey(r + "difficulty_scale", 1.0, "1",
+                      "Moves every key above from today's default (0) to its configured value (1), "
+                      "and beyond (clamped to its range): the axis of the difficulty map.",
+                      0, 10));
 }
 
 void AddRobotKeys(io::ConfigSchema& s) {

@@ -187,7 +187,8 @@ void GridLocaliser::ApplyMotion() {
         const int tj = std::clamp(j + iy + b, 0, ny_ - 1);  // walls: mass stays on the carpet
         for (int k = 0; k < 2; ++k) {
           const double w = wy[b] * wh[k];
-          double* out = &scratch_[static_cast<std::size_t>(planes[k]) * plane + static_cast<std::size_t>(tj) * nx_];
+          double* out = &scratch_[static_cast<std::size_t>(planes[k]) * plane +
+                                  static_cast<std::size_t>(tj) * nx_];
           for (int i = 0; i < nx_; ++i) out[i] += w * row[i];
         }
       }
@@ -247,7 +248,8 @@ void GridLocaliser::Blur(double var_xy_cells, double var_heading_bins) {
       const double* prev = &scratch_[static_cast<std::size_t>(Modulo(h - 1, nh_)) * plane];
       const double* next = &scratch_[static_cast<std::size_t>(Modulo(h + 1, nh_)) * plane];
       double* out = &p_[static_cast<std::size_t>(h) * plane];
-      for (int k = 0; k < plane; ++k) out[k] = (1.0 - 2.0 * w) * centre[k] + w * (prev[k] + next[k]);
+      for (int k = 0; k < plane; ++k)
+        out[k] = (1.0 - 2.0 * w) * centre[k] + w * (prev[k] + next[k]);
     }
   }
 }
@@ -310,7 +312,8 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
   for (const int k : active_) {
     for (int h = 0; h < nh_; ++h) scratch_[static_cast<std::size_t>(h) * plane + k] = 0.0;
   }
-  for (std::size_t t = 0; t < terms_.size(); ++t) scratch_[static_cast<std::size_t>(targets_[t])] += mixture * terms_[t];
+  for (std::size_t t = 0; t < terms_.size(); ++t)
+    scratch_[static_cast<std::size_t>(targets_[t])] += mixture * terms_[t];
   const double floor = params_.outlier_weight;
   for (const int k : active_) {
     for (int h = 0; h < nh_; ++h) {

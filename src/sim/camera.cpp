@@ -71,20 +71,30 @@ double Lerp(double base, double target, double scale, double low, double high) {
 CameraModel ScaleDifficulty(const CameraModel& base, const CameraModel& target, double scale) {
   constexpr double kHuge = std::numeric_limits<double>::max();
   CameraModel c = target;
-  c.detect_probability_near = Lerp(base.detect_probability_near, target.detect_probability_near, scale, 0.0, 1.0);
-  c.detect_probability_far = Lerp(base.detect_probability_far, target.detect_probability_far, scale, 0.0, 1.0);
-  c.range_sigma_fraction = Lerp(base.range_sigma_fraction, target.range_sigma_fraction, scale, 0.0, 10.0);
-  c.range_sigma_floor_m = Lerp(base.range_sigma_floor_m, target.range_sigma_floor_m, scale, 0.0, 10.0);
+  c.detect_probability_near =
+      Lerp(base.detect_probability_near, target.detect_probability_near, scale, 0.0, 1.0);
+  c.detect_probability_far =
+      Lerp(base.detect_probability_far, target.detect_probability_far, scale, 0.0, 1.0);
+  c.range_sigma_fraction =
+      Lerp(base.range_sigma_fraction, target.range_sigma_fraction, scale, 0.0, 10.0);
+  c.range_sigma_floor_m =
+      Lerp(base.range_sigma_floor_m, target.range_sigma_floor_m, scale, 0.0, 10.0);
   c.bearing_sigma_rad = Lerp(base.bearing_sigma_rad, target.bearing_sigma_rad, scale, 0.0, 1.0);
-  c.bearing_sigma_per_m = Lerp(base.bearing_sigma_per_m, target.bearing_sigma_per_m, scale, 0.0, 1.0);
-  c.false_positive_rate = Lerp(base.false_positive_rate, target.false_positive_rate, scale, 0.0, 50.0);
+  c.bearing_sigma_per_m =
+      Lerp(base.bearing_sigma_per_m, target.bearing_sigma_per_m, scale, 0.0, 1.0);
+  c.false_positive_rate =
+      Lerp(base.false_positive_rate, target.false_positive_rate, scale, 0.0, 50.0);
   // Harder means a lower threshold; it cannot reach 0 (a still head always sees).
-  c.blur_threshold_radps = Lerp(base.blur_threshold_radps, target.blur_threshold_radps, scale, 0.05, kHuge);
+  c.blur_threshold_radps =
+      Lerp(base.blur_threshold_radps, target.blur_threshold_radps, scale, 0.05, kHuge);
   c.edge_detect_loss = Lerp(base.edge_detect_loss, target.edge_detect_loss, scale, 0.0, 1.0);
-  c.head_blur_loss_per_radps = Lerp(base.head_blur_loss_per_radps, target.head_blur_loss_per_radps, scale, 0.0, 100.0);
+  c.head_blur_loss_per_radps =
+      Lerp(base.head_blur_loss_per_radps, target.head_blur_loss_per_radps, scale, 0.0, 100.0);
   c.walk_blur_loss = Lerp(base.walk_blur_loss, target.walk_blur_loss, scale, 0.0, 1.0);
-  c.wrong_goal_probability = Lerp(base.wrong_goal_probability, target.wrong_goal_probability, scale, 0.0, 0.5);
-  c.side_lost_probability = Lerp(base.side_lost_probability, target.side_lost_probability, scale, 0.0, 1.0);
+  c.wrong_goal_probability =
+      Lerp(base.wrong_goal_probability, target.wrong_goal_probability, scale, 0.0, 0.5);
+  c.side_lost_probability =
+      Lerp(base.side_lost_probability, target.side_lost_probability, scale, 0.0, 1.0);
   c.clutter_ball_rate = Lerp(base.clutter_ball_rate, target.clutter_ball_rate, scale, 0.0, 50.0);
   c.latency_s = Lerp(base.latency_s, target.latency_s, scale, 0.0, 2.0);
   return c;
@@ -93,7 +103,8 @@ CameraModel ScaleDifficulty(const CameraModel& base, const CameraModel& target, 
 LocomotionModel ScaleDifficulty(const LocomotionModel& base, const LocomotionModel& target,
                                 double scale) {
   LocomotionModel l = target;
-  l.odometry_noise_fraction = Lerp(base.odometry_noise_fraction, target.odometry_noise_fraction, scale, 0.0, 2.0);
+  l.odometry_noise_fraction =
+      Lerp(base.odometry_noise_fraction, target.odometry_noise_fraction, scale, 0.0, 2.0);
   return l;
 }
 

@@ -17,9 +17,10 @@ double DetectionProbability(const CameraModel& camera, double range_m);
 
 /// What else decides whether a visible object is found in one frame.
 struct ViewConditions {
-  double off_axis = 0.0;          // |horizontal angle from the optical axis| / half the field of view, 0..1
+  double off_axis = 0.0;  // |horizontal angle from the optical axis| / half the field of view, 0..1
   double head_speed_radps = 0.0;  // pan/tilt speed of the head (0 for a body-fixed camera)
-  double walk_fraction = 0.0;     // body speed / the robot's top speed (the larger of walking, turning), 0..1
+  double walk_fraction =
+      0.0;  // body speed / the robot's top speed (the larger of walking, turning), 0..1
 };
 
 /// DetectionProbability(range) times the difficulty factors: (1 - edge_detect_loss off_axis^2)
@@ -37,9 +38,9 @@ double RangeSigma(const CameraModel& camera, double range_m);
 /// Sigma of the reported bearing: bearing_sigma_rad + bearing_sigma_per_m x range.
 double BearingSigma(const CameraModel& camera, double range_m);
 
-/// Distance along a ground ray from `from` (inside the field) in direction `heading_rad` to where it
-/// leaves the rectangle of the field lines (half sizes half_length_m, half_width_m); 0 when `from`
-/// is already outside. Ball-coloured clutter is placed beyond this distance.
+/// Distance along a ground ray from `from` (inside the field) in direction `heading_rad` to where
+/// it leaves the rectangle of the field lines (half sizes half_length_m, half_width_m); 0 when
+/// `from` is already outside. Ball-coloured clutter is placed beyond this distance.
 double DistanceToFieldEdge(const Vec2& from, double heading_rad, double half_length_m,
                            double half_width_m);
 

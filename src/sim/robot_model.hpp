@@ -52,14 +52,16 @@ struct CameraModel {
   double bearing_sigma_per_m = 0.005;
   double false_positive_rate = 0.0;       // expected false detections per frame
   double blur_threshold_radps = 2.0;      // no detections while the head turns faster than this
-  // The difficulty model (README "Sensor difficulty"): 0 is today's camera, which has none of these.
+  // The difficulty model (README "Sensor difficulty"): 0 is today's camera, which has none of
+  // these.
   double edge_detect_loss = 0.0;          // share of the detection chance lost at the image edge
   double head_blur_loss_per_radps = 0.0;  // share lost per rad/s of head speed below the threshold
   double walk_blur_loss = 0.0;            // share lost while walking or turning at top speed
-  double wrong_goal_probability = 0.0;    // per frame and goal: its posts reported as the other goal's
-  double side_lost_probability = 0.0;     // a post with its partner in view still comes without side
-  double clutter_ball_rate = 0.0;         // ball-coloured clutter beyond the lines, per frame
-  double latency_s = 0.0;                 // image to detections: frames reach the filters this late
+  double wrong_goal_probability =
+      0.0;                             // per frame and goal: its posts reported as the other goal's
+  double side_lost_probability = 0.0;  // a post with its partner in view still comes without side
+  double clutter_ball_rate = 0.0;      // ball-coloured clutter beyond the lines, per frame
+  double latency_s = 0.0;              // image to detections: frames reach the filters this late
 };
 
 struct LocomotionModel {

@@ -802,8 +802,10 @@ CameraFrame World::Impl::CaptureNow(Robot& r) {
   frame.time_s = double(step_count) * dt;
   if (stats.diverged) return frame;
   const CameraModel& camera = r.model->camera;
-  const double head_speed = r.has_head() ? std::hypot(r.head.pan_rate_radps, r.head.tilt_rate_radps) : 0.0;
-  if (BlurredOut(camera, head_speed)) return frame;  // motion blur: nothing recognisable in this frame
+  const double head_speed =
+      r.has_head() ? std::hypot(r.head.pan_rate_radps, r.head.tilt_rate_radps) : 0.0;
+  if (BlurredOut(camera, head_speed))
+    return frame;  // motion blur: nothing recognisable in this frame
   const LocomotionModel& legs = r.model->locomotion;
   ViewConditions view;
   view.head_speed_radps = head_speed;
@@ -838,7 +840,8 @@ CameraFrame World::Impl::CaptureNow(Robot& r) {
     world->rayTest(from, Bt(c.point), ray);
     if (ray.hasHit() && ray.m_collisionObject != c.object) continue;  // something is in the way
     const RangeBearing truth = ToRangeBearing(body, c.point.head<2>());
-    view.off_axis = std::abs(std::atan2(in_camera.y(), in_camera.x())) / (0.5 * camera.horizontal_fov_rad);
+    view.off_axis =
+        std::abs(std::atan2(in_camera.y(), in_camera.x())) / (0.5 * camera.horizontal_fov_rad);
     if (!r.camera_rng.Bernoulli(DetectionProbability(camera, truth.range, view))) continue;
     Detection d;
     d.object = c.id;
@@ -877,15 +880,18 @@ CameraFrame World::Impl::CaptureNow(Robot& r) {
     // per frame, each on a ray in the horizontal field of view, 0.1-1.5 m past the field edge.
     const double limit = std::exp(-camera.clutter_ball_rate);
     int n = 0;
-    for (double product = r.camera_rng.Uniform(); product > limit; product *= r.camera_rng.Uniform()) ++n;
+    for (double product = r.camera_rng.Uniform(); product > limit;
+         product *= r.camera_rng.Uniform())
+      ++n;
     const Vec3 axis = camera_in_world.linear().col(0);
     const double heading = std::atan2(axis.y(), axis.x());
     for (int k = 0; k < n; ++k) {
       const double ray = heading + r.camera_rng.Uniform(-0.5, 0.5) * camera.horizontal_fov_rad;
       const double beyond = r.camera_rng.Uniform(0.1, 1.5);
-      const double edge = DistanceToFieldEdge(body.position(), ray, 0.5 * f.length_m, 0.5 * f.width_m);
-      const Vec3 point(body.x + (edge + beyond) * std::cos(ray), body.y + (edge + beyond) * std::sin(ray),
-                       f.ball_radius_m);
+      const double edge =
+          DistanceToFieldEdge(body.position(), ray, 0.5 * f.length_m, 0.5 * f.width_m);
+      const Vec3 point(body.x + (edge + beyond) * std::cos(ray),
+                       body.y + (edge + beyond) * std::sin(ray), f.ball_radius_m);
       if (!InFieldOfView(camera, world_in_camera * point)) continue;
       const RangeBearing rb = ToRangeBearing(body, point.head<2>());
       Detection d;

@@ -28,7 +28,8 @@ void BM_DribbleEpisode(benchmark::State& state) {
   spec.episode_seconds = 20.0;
   spec.starts = state.range(1) == 0 ? tasks::DribbleStarts::kEasy : tasks::DribbleStarts::kAttackingHalf;
   // The state from localisation: the RoboSapien's grid localiser runs on every camera frame.
-  spec.state_source = state.range(2) == 0 ? tasks::DribbleStateSource::kVision : tasks::DribbleStateSource::kLocalisation;
+  spec.state_source = state.range(2) == 0 ? tasks::DribbleStateSource::kVision
+                                          : tasks::DribbleStateSource::kLocalisation;
   const tasks::DribbleEncoding encoding(spec);
   const int actions = static_cast<int>(tasks::DribbleActionNames(spec).size());
   std::unique_ptr<agents::TabularDribbleAgent> agent;

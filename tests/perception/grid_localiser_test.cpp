@@ -182,7 +182,8 @@ struct DenseGrid {
 };
 
 DenseGrid Read(const GridLocaliser& grid) {
-  DenseGrid d{grid.cells_x(), grid.cells_y(), grid.heading_bins(), grid.params().cell_size_m, 0, 0, 0, {}};
+  DenseGrid d{
+      grid.cells_x(), grid.cells_y(), grid.heading_bins(), grid.params().cell_size_m, 0, 0, 0, {}};
   d.bin = 2.0 * kPi / d.nh;
   d.x0 = -0.5 * d.nx * d.cell;
   d.y0 = -0.5 * d.ny * d.cell;
@@ -190,7 +191,8 @@ DenseGrid Read(const GridLocaliser& grid) {
   for (int h = 0; h < d.nh; ++h) {
     for (int j = 0; j < d.ny; ++j) {
       for (int i = 0; i < d.nx; ++i) {
-        d.at(i, j, h) = grid.CellProbability({d.x0 + (i + 0.5) * d.cell, d.y0 + (j + 0.5) * d.cell, h * d.bin});
+        d.at(i, j, h) =
+            grid.CellProbability({d.x0 + (i + 0.5) * d.cell, d.y0 + (j + 0.5) * d.cell, h * d.bin});
       }
     }
   }
@@ -202,7 +204,8 @@ TEST(GridLocaliser, EstimateEqualsTheMomentsOfTheCells) {
   GridLocaliser grid(field);
   RandomStream random(5);
   const Pose2 truth{-1.3, 0.9, -2.4};
-  for (int post = 0; post < kPostCount; ++post) grid.Update(SeePost(field, truth, post, random, false));
+  for (int post = 0; post < kPostCount; ++post)
+    grid.Update(SeePost(field, truth, post, random, false));
   DenseGrid d = Read(grid);
   double mx = 0, my = 0, s = 0, c = 0;
   for (int h = 0; h < d.nh; ++h) {
@@ -227,7 +230,8 @@ TEST(GridLocaliser, EstimateEqualsTheMomentsOfTheCells) {
       }
     }
   }
-  cov += Eigen::Vector3d(d.cell * d.cell / 12, d.cell * d.cell / 12, d.bin * d.bin / 12).asDiagonal();
+  cov +=
+      Eigen::Vector3d(d.cell * d.cell / 12, d.cell * d.cell / 12, d.bin * d.bin / 12).asDiagonal();
   const PoseEstimate estimate = grid.Estimate();
   EXPECT_NEAR(estimate.mean.x, mx, 1e-12);
   EXPECT_NEAR(estimate.mean.y, my, 1e-12);
@@ -259,8 +263,10 @@ TEST(GridLocaliser, MotionUpdateIsTheBilinearShiftOfEveryHeadingPlane) {
   const int shift_h = static_cast<int>(std::floor(turn));
   const double fh = turn - shift_h;
   for (int h = 0; h < before.nh; ++h) {
-    const double sx = (std::cos(h * before.bin) * step.dx_m - std::sin(h * before.bin) * step.dy_m) / before.cell;
-    const double sy = (std::sin(h * before.bin) * step.dx_m + std::cos(h * before.bin) * step.dy_m) / before.cell;
+    const double sx =
+        (std::cos(h * before.bin) * step.dx_m - std::sin(h * before.bin) * step.dy_m) / before.cell;
+    const double sy =
+        (std::sin(h * before.bin) * step.dx_m + std::cos(h * before.bin) * step.dy_m) / before.cell;
     const int ix = static_cast<int>(std::floor(sx)), iy = static_cast<int>(std::floor(sy));
     const double fx = sx - ix, fy = sy - iy;
     for (int j = 0; j < before.ny; ++j) {
@@ -268,9 +274,11 @@ TEST(GridLocaliser, MotionUpdateIsTheBilinearShiftOfEveryHeadingPlane) {
         for (int b = 0; b < 2; ++b) {
           for (int a = 0; a < 2; ++a) {
             for (int k = 0; k < 2; ++k) {
-              const int ti = std::clamp(i + ix + a, 0, before.nx - 1), tj = std::clamp(j + iy + b, 0, before.ny - 1);
+              const int ti = std::clamp(i + ix + a, 0, before.nx - 1),
+                        tj = std::clamp(j + iy + b, 0, before.ny - 1);
               const int th = ((h + shift_h + k) % before.nh + before.nh) % before.nh;
-              expected.at(ti, tj, th) += before.at(i, j, h) * (a ? fx : 1 - fx) * (b ? fy : 1 - fy) * (k ? fh : 1 - fh);
+              expected.at(ti, tj, th) +=
+                  before.at(i, j, h) * (a ? fx : 1 - fx) * (b ? fy : 1 - fy) * (k ? fh : 1 - fh);
             }
           }
         }

@@ -67,9 +67,12 @@ TEST(SensorDifficulty, DetectionRateFollowsTheConfiguredRangeCurve) {
     World& world = *owned;
     const int frames = 1500;
     int seen = 0;
-    for (int i = 0; i < frames; ++i) seen += CountPost(world.Capture(RobotKind::kHumanoid), ObjectId::kPost3);
-    const RangeBearing truth = ToRangeBearing(world.RobotPose(RobotKind::kHumanoid), world.spec().field.PostPosition(2));
-    ExpectRate(seen, frames, DetectionProbability(spec->humanoid.camera, truth.range), "range curve");
+    for (int i = 0; i < frames; ++i)
+      seen += CountPost(world.Capture(RobotKind::kHumanoid), ObjectId::kPost3);
+    const RangeBearing truth =
+        ToRangeBearing(world.RobotPose(RobotKind::kHumanoid), world.spec().field.PostPosition(2));
+    ExpectRate(seen, frames, DetectionProbability(spec->humanoid.camera, truth.range),
+               "range curve");
   }
 }
 
@@ -86,8 +89,10 @@ TEST(SensorDifficulty, DetectionRateFallsTowardsTheImageEdge) {
     world.Advance(1.0);
     const int frames = 1500;
     int seen = 0;
-    for (int i = 0; i < frames; ++i) seen += CountPost(world.Capture(RobotKind::kHumanoid), ObjectId::kPost3);
-    const RangeBearing truth = ToRangeBearing(world.RobotPose(RobotKind::kHumanoid), world.spec().field.PostPosition(2));
+    for (int i = 0; i < frames; ++i)
+      seen += CountPost(world.Capture(RobotKind::kHumanoid), ObjectId::kPost3);
+    const RangeBearing truth =
+        ToRangeBearing(world.RobotPose(RobotKind::kHumanoid), world.spec().field.PostPosition(2));
     const double p = DetectionProbability(camera, truth.range) * (1.0 - 0.6 * fraction * fraction);
     ExpectRate(seen, frames, p, "edge");
   }
@@ -139,7 +144,8 @@ TEST(SensorDifficulty, WalkingThinsDetectionsInProportionToSpeed) {
     world.Advance(1.0 / 30.0);
     const Pose2 pose = world.RobotPose(RobotKind::kRoboSapien);
     const RangeBearing truth = ToRangeBearing(pose, world.spec().field.PostPosition(2));
-    if (std::abs(truth.bearing) > 0.25 * camera.horizontal_fov_rad) continue;  // well inside the view
+    if (std::abs(truth.bearing) > 0.25 * camera.horizontal_fov_rad)
+      continue;  // well inside the view
     const CameraFrame frame = world.Capture(RobotKind::kRoboSapien);
     const double p = DetectionProbability(camera, truth.range) * 0.5;  // top turn rate: fraction 1
     expected += p;
@@ -172,7 +178,9 @@ TEST(SensorDifficulty, WrongGoalAndLostSidesAtTheirConfiguredRates) {
       ++posts;
       side_lost += !d.side_known;
       (id < 2 ? wrong : right) += 1;
-      if (id < 2) { EXPECT_TRUE(d.false_positive); }
+      if (id < 2) {
+        EXPECT_TRUE(d.false_positive);
+      }
     }
     EXPECT_TRUE(wrong == 0 || right == 0) << "a goal flips as a whole";
     wrong_frames += wrong > 0;
@@ -197,8 +205,10 @@ TEST(SensorDifficulty, ClutterBallsLieBeyondTheLinesAtTheConfiguredRate) {
       if (!d.false_positive) continue;
       ASSERT_EQ(d.object, ObjectId::kBall);
       ++clutter;
-      const Vec2 at = pose.ToParent(Vec2(d.range_m * std::cos(d.bearing_rad), d.range_m * std::sin(d.bearing_rad)));
-      EXPECT_GT(std::max(std::abs(at.x()) - 0.5 * f.length_m, std::abs(at.y()) - 0.5 * f.width_m), -0.5);
+      const Vec2 at = pose.ToParent(
+          Vec2(d.range_m * std::cos(d.bearing_rad), d.range_m * std::sin(d.bearing_rad)));
+      EXPECT_GT(std::max(std::abs(at.x()) - 0.5 * f.length_m, std::abs(at.y()) - 0.5 * f.width_m),
+                -0.5);
     }
   }
   // Some clutter leaves the (pitched-down) view, so the rate is an upper bound; most stays.
@@ -260,7 +270,8 @@ TEST(SensorDifficulty, EachRobotInstanceHasItsOwnBlurAndLatencyQueue) {
   spec->humanoid.camera.blur_threshold_radps = 1.0;
   spec->humanoid.camera.latency_s = 0.1;
   WorldStart start;
-  start.robots = {{RobotKind::kHumanoid, {1.0, 0.3, 0.0}, 0}, {RobotKind::kHumanoid, {1.0, -0.3, 0.0}, 0}};
+  start.robots = {{RobotKind::kHumanoid, {1.0, 0.3, 0.0}, 0},
+                  {RobotKind::kHumanoid, {1.0, -0.3, 0.0}, 0}};
   start.ball_position = {-2.0, 1.8};
   World world(spec, start, 10);
   ASSERT_EQ(world.robot_count(), 2);

@@ -134,9 +134,10 @@ TEST(FiltersInWorld, PoseAndBallNeesInsideTheChiSquareBand) {
 // filters are tuned to its odometry noise and read each detection's sigmas, but misdetections,
 // clutter and latency are outside their model. README "Sensor difficulty" reports these numbers.
 TEST(FiltersInWorld, NeesUnderTheRobot2012Profile) {
-  const io::Config config = io::LoadConfig(
-      farm::ExperimentSchema(), {std::string(HEADSTART_SOURCE_DIR) + "/configs/profiles/robot2012.ini"},
-      {"run.assets=" + std::string(HEADSTART_SOURCE_DIR) + "/assets"});
+  const io::Config config =
+      io::LoadConfig(farm::ExperimentSchema(),
+                     {std::string(HEADSTART_SOURCE_DIR) + "/configs/profiles/robot2012.ini"},
+                     {"run.assets=" + std::string(HEADSTART_SOURCE_DIR) + "/assets"});
   const auto spec = farm::BuildWorldSpec(config);
   constexpr int kRuns = 60;
   double pose_sum = 0.0, ball_sum = 0.0;
@@ -151,13 +152,13 @@ TEST(FiltersInWorld, NeesUnderTheRobot2012Profile) {
   }
   const Band pose_band = NeesBand(3, kRuns);
   const double pose_nees = pose_sum / kRuns;
-  std::printf("robot2012: pose NEES %.3f, band [%.3f, %.3f] over %d runs\n", pose_nees, pose_band.low,
-              pose_band.high, kRuns);
+  std::printf("robot2012: pose NEES %.3f, band [%.3f, %.3f] over %d runs\n", pose_nees,
+              pose_band.low, pose_band.high, kRuns);
   ASSERT_GT(ball_runs, 0);
   const Band ball_band = NeesBand(2, ball_runs);
   const double ball_nees = ball_sum / ball_runs;
-  std::printf("robot2012: ball NEES %.3f, band [%.3f, %.3f] over %d runs\n", ball_nees, ball_band.low,
-              ball_band.high, ball_runs);
+  std::printf("robot2012: ball NEES %.3f, band [%.3f, %.3f] over %d runs\n", ball_nees,
+              ball_band.low, ball_band.high, ball_runs);
   // The pose filter stays consistent (its gate rejects wrong-goal posts and the grid carries a
   // lost robot); the ball filter does not: clutter balls beyond the lines and false positives
   // are outside its model and pass its gate while its covariance is wide (NEES ~160, README).
