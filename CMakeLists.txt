@@ -20,6 +20,7 @@ find_package(Bullet REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(nlohmann_json 3 REQUIRED)
 
 # Warnings for our own code only; third-party headers come in as SYSTEM.
 add_library(headstart_warnings INTERFACE)
