@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "farm/experiment.hpp"
+#include "farm/replay.hpp"
 #include "farm/runner.hpp"
 #include "io/config.hpp"
 #include "io/policy_file.hpp"
@@ -142,6 +143,49 @@ int InspectCommand(const std::vector<std::string>& args) {
   } else {
     std::cout << io::InspectResultsText(path) << io::ExportableJobsText(path);
   }
+  return farm::kExitDone;
+}
+
+int ReplayCommand(const std::vector<std::string>& args) {
+  po::options_description options("headstart replay RUN_DIR --job ID --episode N [options]");
+  options.add_options()
+      ("help,h", "show this help")
+      ("run", po::value<std::string>(), "a finished run's folder (config.ini and results.h5)")
+      ("job", po::value<std::string>(), "the job (headstart inspect RUN_DIR/results.h5 lists them)")
+      ("episode", po::value<std::int64_t>(), "the episode, 0-based, as in the job's episodes table")
+      ("out", po::value<std::string>(), "the replay file (default RUN_DIR/replays/ID-eN.html or .h5)")
+      ("format", po::value<std::string>()->default_value("html"), "html (a self-contained page) | h5 (frames as datasets)");
+  po::positional_options_description positional;
+  positional.add("run", 1);
+  const po::variables_map vm = Parse(args, options, positional);
+  if (vm.count("help")) {
+    std::cout << options
+              << "\nRe-simulates episodes 0..N of the job from the run's config.ini and seeds (with the jobs it\n"
+                 "depends on rebuilt from results.h5), checks that every row equals the stored one (exit 1,\n"
+                 "showing both rows, if not), and writes episode N's replay. Nothing is written on an error.\n";
+    return farm::kExitDone;
+  }
+  if (!vm.count("run")) throw InputError("replay needs a run folder: headstart replay RUN_DIR --job ID --episode N");
+  if (!vm.count("job")) throw InputError("replay needs --job ID (headstart inspect RUN_DIR/results.h5 lists the jobs)");
+  if (!vm.count("episode")) throw InputError("replay needs --episode N (0-based)");
+  const std::string format = vm["format"].as<std::string>();
+  if (format != "html" && format != "h5") throw InputError("--format " + format + ": allowed html or h5");
+  const std::int64_t episode = vm["episode"].as<std::int64_t>();
+  if (episode < 0) throw InputError("--episode " + std::to_string(episode) + ": allowed 0 or more");
+  const std::string job = vm["job"].as<std::string>();
+  const farm::RunFolder folder = farm::OpenRunFolder(vm["run"].as<std::string>());
+  const std::string out = vm.count("out") ? vm["out"].as<std::string>() : farm::ReplayPath(folder.dir, job, episode, format);
+  if (std::filesystem::is_directory(out)) throw InputError("--out " + out + ": is a directory; give a file name");
+  const farm::Resimulation result = farm::Resimulate(folder, job, episode);
+  if (result.first_difference >= 0) {
+    std::cerr << "headstart: replay of " << job << " episode " << result.first_difference
+              << " does not reproduce " << folder.results_path << ":\n" << result.difference << "\n";
+    return farm::kExitInternal;
+  }
+  const tasks::EpisodeRecord& row = result.replayed.back();
+  std::cout << "replayed " << job << " episodes 0.." << episode << ": every row equals results.h5 (episode " << episode
+            << ": return " << row.return_value << ", decisions " << row.decisions << ", goals " << row.goals
+            << ", final reward " << row.final_reward << ")\n";
   return farm::kExitDone;
 }
 

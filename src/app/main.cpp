@@ -28,6 +28,8 @@ constexpr const char* kUsage =
     "  report DIR [--format text|markdown|csv|json]  print the summary tables of a run\n"
     "  export DIR/results.h5 --job ID --out FILE.policy   write a job's values for a robot\n"
     "  inspect FILE                                  describe a results.h5 or a .policy file\n"
+    "  replay RUN_DIR --job ID --episode N [--out FILE] [--format html|h5]\n"
+    "                                                re-simulate an episode, check it, write a replay\n"
     "\n"
     "  headstart --help | --version; every command has --help.\n";
 
@@ -54,6 +56,7 @@ int main(int argc, char** argv) {
     if (command == "report") return app::ReportCommand(args);
     if (command == "export") return app::ExportCommand(args);
     if (command == "inspect") return app::InspectCommand(args);
+    if (command == "replay") return app::ReplayCommand(args);
     std::cerr << "headstart: unknown command '" << command << "'\n\n" << kUsage;
     return farm::kExitBadInput;
   } catch (const InputError& error) {

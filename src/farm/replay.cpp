@@ -10,6 +10,9 @@
 
 #include "core/error.hpp"
 #include "farm/checkpoint.hpp"
+#include "farm/experiment.hpp"
+#include "farm/jobs.hpp"
+#include "io/config.hpp"
 
 namespace headstart::farm {
 
@@ -185,6 +188,44 @@ RecordSpec ParseRecordSpec(const std::string& text) {
   }
   if (!spec.all && !spec.last && spec.ranges.empty()) throw InputError("--record " + text + ": no episodes given");
   return spec;
+}
+
+Resimulation Resimulate(const RunFolder& folder, const std::string& job_id, std::int64_t episode,
+                        const std::function<void(std::int64_t, Job&)>& before_episode) {
+  const io::H5File results(folder.results_path, io::H5File::Mode::kReadOnly);
+  StoredEpisode(results, job_id, episode);  // names a missing job or episode
+  const std::vector<tasks::EpisodeRecord> rows = EpisodesFromTable(results.ReadTable("/jobs/" + job_id + "/episodes"));
+  std::shared_ptr<const io::Config> config;
+  try {
+    config = std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {folder.config_path}, {}));
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) + " (the run's config no longer validates with this headstart)");
+  }
+  const ExperimentSpec experiment = BuildExperiment(config);
+  const JobSpec* job = experiment.FindJob(job_id);
+  if (job == nullptr) {
+    throw InputError(folder.config_path + ": makes no job '" + job_id + "' although " + folder.results_path +
+                     " holds it (the config or this headstart changed)");
+  }
+  std::vector<JobResults> dependencies;
+  dependencies.reserve(job->depends_on.size());
+  FinishedJobs finished;
+  for (const std::string& dep : job->depends_on) {
+    dependencies.push_back(StoredJobResults(results, dep));
+    finished[dep] = &dependencies.back();
+  }
+  Resimulation out;
+  const std::unique_ptr<Job> made = MakeJob(*job, experiment, finished);
+  for (std::int64_t e = 0; e <= episode; ++e) {
+    if (before_episode) before_episode(e, *made);
+    out.replayed.push_back(made->RunEpisode(e));
+    out.stored.push_back(rows[static_cast<std::size_t>(e)]);
+    if (out.first_difference < 0) {
+      out.difference = RowDifference(out.stored.back(), out.replayed.back());
+      if (!out.difference.empty()) out.first_difference = e;
+    }
+  }
+  return out;
 }
 
 std::string ReplayPath(const std::string& run_dir, const std::string& job, std::int64_t episode,

@@ -4,6 +4,7 @@
 // job's episode rows and handed-on tables); an episode is re-simulated from those alone.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,21 @@ struct RecordSpec {
 };
 /// Throws InputError naming the --record value and what is allowed.
 RecordSpec ParseRecordSpec(const std::string& text);
+
+/// A re-simulated episode: the stored and the replayed rows of every episode 0..N of the job
+/// (a job's episodes depend on the ones before: learners learn), and the first that differs.
+struct Resimulation {
+  std::vector<tasks::EpisodeRecord> stored, replayed;
+  std::int64_t first_difference = -1;  // -1: every row reproduced
+  std::string difference;              // RowDifference of that row
+};
+
+/// Re-runs `job` of the run in `folder` from its config.ini and seeds up to `episode`, with the
+/// jobs it depends on rebuilt from results.h5, and compares every row with results.h5. Writes
+/// nothing. Throws InputError for a missing job or episode or a config that no longer validates.
+/// `before_episode(e, job)` (if given) is called before each episode runs (to attach a recorder).
+Resimulation Resimulate(const RunFolder& folder, const std::string& job, std::int64_t episode,
+                        const std::function<void(std::int64_t, Job&)>& before_episode = {});
 
 /// The replay file name of an episode inside a run folder: DIR/replays/JOB-eN.EXT.
 std::string ReplayPath(const std::string& run_dir, const std::string& job, std::int64_t episode,
