@@ -2,3 +2,5 @@ headstart_add_test(integration_test SOURCES run_test.cpp bad_input_test.cpp head
 add_dependencies(integration_test headstart)
 headstart_add_test(integration_resume_test SOURCES resume_test.cpp LIBS headstart::io)
 add_dependencies(integration_resume_test headstart)
+headstart_add_test(integration_replay_test SOURCES replay_test.cpp LIBS headstart::io)
+add_dependencies(integration_replay_test headstart)

@@ -1,0 +1,142 @@
+// `headstart replay` end to end on one small run of all three tasks: replaying every episode of
+// every job reproduces every stored row; a tampered row exits 1 showing both rows; a missing run,
+// job or episode and a config that no longer validates exit 2 and leave the run folder as it was.
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "cli.hpp"
+#include "io/h5.hpp"
+
+namespace headstart::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Head (two agents), dribbling (the FSM expert and its learners) and scripted play, one seed.
+const std::string kRunIni =
+    "[run]\nname = replay\nseed = 11\nseeds = 1\n"
+    "[head]\nenabled = true\nagents = rl, combined\norder = 6\nsoccer_episodes = 1\nsoccer_decisions = 4\n"
+    "fixed_episodes = 1\nfixed_decisions = 3\ntest_positions = 2\ntest_decisions = 3\n"
+    "[dribble]\nenabled = true\nexpert_episodes = 3\neval_episodes = 2\nepisodes = 3\nblock = 3\n"
+    "episode_seconds = 6\n[sweep]\ndribble.expert = fsm\ndribble.beta = 0.5\n"
+    "[scripted]\nenabled = true\nagents = chase\nepisodes = 2\nepisode_seconds = 3\n";
+
+class ReplayIntegration : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(FreshDir("replay"));
+    const std::string ini = WriteFile(*dir_ / "replay.ini", kRunIni);
+    const CommandResult run = RunHeadstart("run " + ini + " --quiet --out " + (*dir_ / "run").string());
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static std::string RunDir() { return (*dir_ / "run").string(); }
+  static std::map<std::string, std::int64_t> JobEpisodes() {
+    const io::H5File file(RunDir() + "/results.h5", io::H5File::Mode::kReadOnly);
+    std::map<std::string, std::int64_t> jobs;
+    for (const std::string& job : file.Children("/jobs")) {
+      jobs[job] = static_cast<std::int64_t>(file.ReadTable("/jobs/" + job + "/episodes").rows());
+    }
+    return jobs;
+  }
+  // Every file of the run folder with its size and modification time.
+  static std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> Listing() {
+    std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> files;
+    for (const auto& entry : fs::recursive_directory_iterator(RunDir())) {
+      files[entry.path().string()] = {entry.is_regular_file() ? entry.file_size() : 0, entry.last_write_time()};
+    }
+    return files;
+  }
+  static fs::path* dir_;
+};
+
+fs::path* ReplayIntegration::dir_ = nullptr;
+
+TEST_F(ReplayIntegration, EveryEpisodeOfEveryJobReproducesItsStoredRow) {
+  const auto jobs = JobEpisodes();
+  ASSERT_GE(jobs.size(), 6u);  // head rl, combined; dribble fsm, scratch, qinit, imitative; scripted
+  int replays = 0;
+  for (const auto& [job, episodes] : jobs) {
+    ASSERT_GT(episodes, 0) << job;
+    // Each episode on its own: a replay re-runs the job from episode 0 (learners learn).
+    for (std::int64_t e = 0; e < episodes; ++e) {
+      const std::string out = (*dir_ / (job + "-" + std::to_string(e) + ".h5")).string();
+      const CommandResult r = RunHeadstart("replay " + RunDir() + " --job " + job + " --episode " + std::to_string(e) +
+                                           " --format h5 --out " + out);
+      ASSERT_EQ(r.exit_code, 0) << job << " episode " << e << ":\n" << r.output;
+      EXPECT_NE(r.output.find("every row equals results.h5"), std::string::npos) << r.output;
+      ++replays;
+    }
+  }
+  EXPECT_GT(replays, 20);
+}
+
+TEST_F(ReplayIntegration, ATamperedRowExitsOneShowingBothRows) {
+  const fs::path copy = *dir_ / "tampered";
+  fs::remove_all(copy);
+  fs::create_directories(copy);
+  fs::copy(RunDir() + "/config.ini", copy / "config.ini");
+  fs::copy(RunDir() + "/results.h5", copy / "results.h5");
+  {
+    io::H5File file((copy / "results.h5").string(), io::H5File::Mode::kReadWrite);
+    io::Table table = file.ReadTable("/jobs/dribble-fsm-s00/episodes");
+    for (io::Column& column : table.columns) {
+      if (column.name == "return") std::get<std::vector<double>>(column.values)[1] += 0.5;
+    }
+    file.WriteTable("/jobs/dribble-fsm-s00/episodes", table);
+    file.Close();
+  }
+  const CommandResult r = RunHeadstart("replay " + copy.string() + " --job dribble-fsm-s00 --episode 2");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("episode 1 does not reproduce"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stored (results.h5): decisions"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("replayed:"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(copy / "replays")) << "a replay of an episode that does not reproduce was written";
+}
+
+TEST_F(ReplayIntegration, BadInputExitsTwoAndWritesNothingInTheRun) {
+  const auto before = Listing();
+  const std::string run = RunDir();
+  const struct {
+    std::string args, message;
+  } cases[] = {
+      {"replay " + run + "-missing --job dribble-fsm-s00 --episode 0", "no such run folder"},
+      {"replay " + run + " --job dribble-nobody-s00 --episode 0", "no job 'dribble-nobody-s00'"},
+      {"replay " + run + " --job dribble-fsm-s00 --episode 99", "has no episode 99"},
+      {"replay " + run + " --job dribble-fsm-s00 --episode -1", "--episode -1"},
+      {"replay " + run + " --job dribble-fsm-s00", "needs --episode"},
+      {"replay " + run + " --episode 0", "needs --job"},
+      {"replay " + run + " --job dribble-fsm-s00 --episode 0 --format pdf", "--format pdf"},
+  };
+  for (const auto& c : cases) {
+    const CommandResult r = RunHeadstart(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+  }
+  EXPECT_EQ(Listing(), before);
+
+  // A config that no longer validates (here: a key this headstart does not know).
+  const fs::path copy = *dir_ / "stale";
+  fs::remove_all(copy);
+  fs::create_directories(copy);
+  fs::copy(RunDir() + "/results.h5", copy / "results.h5");
+  std::ifstream in(RunDir() + "/config.ini");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  WriteFile(copy / "config.ini", text + "\n[dribble]\nbeta_typo = 3\n");
+  const CommandResult r = RunHeadstart("replay " + copy.string() + " --job dribble-fsm-s00 --episode 0");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("beta_typo"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no longer validates"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(copy / "replays"));
+}
+
+}  // namespace
+}  // namespace headstart::testing
