@@ -10,6 +10,7 @@
 #include "farm/runner.hpp"
 #include "io/config.hpp"
 #include "io/policy_file.hpp"
+#include "io/replay.hpp"
 #include "io/report.hpp"
 
 namespace headstart::app {
@@ -150,7 +151,7 @@ int ReplayCommand(const std::vector<std::string>& args) {
   po::options_description options("headstart replay RUN_DIR --job ID --episode N [options]");
   options.add_options()
       ("help,h", "show this help")
-      ("run", po::value<std::string>(), "a finished run's folder (config.ini and results.h5)")
+      ("run", po::value<std::string>(), "a finished run's folder (config.ini and results.h5), or a stored replay .h5 to turn into a page")
       ("job", po::value<std::string>(), "the job (headstart inspect RUN_DIR/results.h5 lists them)")
       ("episode", po::value<std::int64_t>(), "the episode, 0-based, as in the job's episodes table")
       ("out", po::value<std::string>(), "the replay file (default RUN_DIR/replays/ID-eN.html or .h5)")
@@ -166,12 +167,22 @@ int ReplayCommand(const std::vector<std::string>& args) {
     return farm::kExitDone;
   }
   if (!vm.count("run")) throw InputError("replay needs a run folder: headstart replay RUN_DIR --job ID --episode N");
-  if (!vm.count("job")) throw InputError("replay needs --job ID (headstart inspect RUN_DIR/results.h5 lists the jobs)");
-  if (!vm.count("episode")) throw InputError("replay needs --episode N (0-based)");
+  const bool stored_replay = std::filesystem::is_regular_file(vm["run"].as<std::string>());
+  if (!stored_replay && !vm.count("job")) throw InputError("replay needs --job ID (headstart inspect RUN_DIR/results.h5 lists the jobs)");
+  if (!stored_replay && !vm.count("episode")) throw InputError("replay needs --episode N (0-based)");
   const std::string format = vm["format"].as<std::string>();
   if (format != "html" && format != "h5") throw InputError("--format " + format + ": allowed html or h5");
-  const std::int64_t episode = vm["episode"].as<std::int64_t>();
+  const std::int64_t episode = vm.count("episode") ? vm["episode"].as<std::int64_t>() : 0;
   if (episode < 0) throw InputError("--episode " + std::to_string(episode) + ": allowed 0 or more");
+  const std::string run_or_file = vm["run"].as<std::string>();
+  if (std::filesystem::is_regular_file(run_or_file)) {
+    // A stored replay (--format h5, or headstart run --record) turned into a page.
+    if (!vm.count("out")) throw InputError("replay FILE.h5 needs --out FILE.html");
+    const std::string out = vm["out"].as<std::string>();
+    io::WriteReplayHtml(out, io::ReadReplayH5(run_or_file));
+    std::cout << "wrote " << out << "\n";
+    return farm::kExitDone;
+  }
   const std::string job = vm["job"].as<std::string>();
   const farm::RunFolder folder = farm::OpenRunFolder(vm["run"].as<std::string>());
   const std::string out = vm.count("out") ? vm["out"].as<std::string>() : farm::ReplayPath(folder.dir, job, episode, format);

@@ -30,6 +30,7 @@ constexpr const char* kUsage =
     "  inspect FILE                                  describe a results.h5 or a .policy file\n"
     "  replay RUN_DIR --job ID --episode N [--out FILE] [--format html|h5]\n"
     "                                                re-simulate an episode, check it, write a replay\n"
+    "  replay FILE.h5 --out FILE.html                turn a stored replay into a page\n"
     "\n"
     "  headstart --help | --version; every command has --help.\n";
 
