@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "farm/experiment.hpp"
 #include "farm/replay.hpp"
+#include "farm/replay_recorder.hpp"
 #include "farm/runner.hpp"
 #include "io/config.hpp"
 #include "io/policy_file.hpp"
@@ -41,7 +42,10 @@ int RunCommand(const std::vector<std::string>& args) {
       ("out", po::value<std::string>(), "output folder (default runs/<run.name>-<UTC time>)")
       ("resume", "continue an interrupted run in --out from its checkpoints")
       ("dry-run", "print the jobs and what they would run, then stop")
-      ("quiet,q", "no progress and no report");
+      ("quiet,q", "no progress and no report")
+      ("record", po::value<std::vector<std::string>>()->composing(),
+       "store replays while running: --record JOB_PATTERN:EPISODES (e.g. 'dribble-fsm-*:0,10-12', '*:last'), "
+       "to DIR/replays/ID-eN.h5 (repeatable)");
   po::positional_options_description positional;
   positional.add("config", -1);
   const po::variables_map vm = Parse(args, options, positional);
@@ -61,6 +65,9 @@ int RunCommand(const std::vector<std::string>& args) {
   run.resume = vm.count("resume") > 0;
   run.dry_run = vm.count("dry-run") > 0;
   run.quiet = vm.count("quiet") > 0;
+  if (vm.count("record")) {
+    for (const std::string& spec : vm["record"].as<std::vector<std::string>>()) run.record.push_back(farm::ParseRecordSpec(spec));
+  }
   if (run.resume && run.out_dir.empty()) throw InputError("--resume needs --out DIR, the run to continue");
   std::vector<std::string> files;
   if (vm.count("config")) files = vm["config"].as<std::vector<std::string>>();
@@ -187,16 +194,23 @@ int ReplayCommand(const std::vector<std::string>& args) {
   const farm::RunFolder folder = farm::OpenRunFolder(vm["run"].as<std::string>());
   const std::string out = vm.count("out") ? vm["out"].as<std::string>() : farm::ReplayPath(folder.dir, job, episode, format);
   if (std::filesystem::is_directory(out)) throw InputError("--out " + out + ": is a directory; give a file name");
-  const farm::Resimulation result = farm::Resimulate(folder, job, episode);
+  farm::ReplayRecorder recorder;
+  const farm::Resimulation result = farm::Resimulate(folder, job, episode, &recorder);
   if (result.first_difference >= 0) {
     std::cerr << "headstart: replay of " << job << " episode " << result.first_difference
               << " does not reproduce " << folder.results_path << ":\n" << result.difference << "\n";
     return farm::kExitInternal;
   }
   const tasks::EpisodeRecord& row = result.replayed.back();
+  io::Replay replay = recorder.Take();
+  farm::DescribeReplay(replay, std::filesystem::path(folder.dir).filename().string(), result.job, row);
+  // Only now, with everything checked, anything is written (the default lands in RUN_DIR/replays).
+  if (!vm.count("out")) std::filesystem::create_directories(std::filesystem::path(out).parent_path());
+  if (format == "html") io::WriteReplayHtml(out, replay);
+  else io::WriteReplayH5(out, replay);
   std::cout << "replayed " << job << " episodes 0.." << episode << ": every row equals results.h5 (episode " << episode
             << ": return " << row.return_value << ", decisions " << row.decisions << ", goals " << row.goals
-            << ", final reward " << row.final_reward << ")\n";
+            << ", final reward " << row.final_reward << ")\nwrote " << out << " (" << replay.frames() << " frames)\n";
   return farm::kExitDone;
 }
 

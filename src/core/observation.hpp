@@ -26,6 +26,9 @@ struct Detection {
 struct CameraFrame {
   double time_s = 0.0;
   std::vector<Detection> detections;
+  // Objects inside the field of view and range but hidden behind something (ground truth for
+  // recorders; filters must not read it).
+  std::vector<ObjectId> occluded;
 };
 
 /// Measured body motion since the previous reading, in the body frame at the previous reading.

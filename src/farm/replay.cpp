@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -191,7 +192,7 @@ RecordSpec ParseRecordSpec(const std::string& text) {
 }
 
 Resimulation Resimulate(const RunFolder& folder, const std::string& job_id, std::int64_t episode,
-                        const std::function<void(std::int64_t, Job&)>& before_episode) {
+                        sim::WorldObserver* recorder) {
   const io::H5File results(folder.results_path, io::H5File::Mode::kReadOnly);
   StoredEpisode(results, job_id, episode);  // names a missing job or episode
   const std::vector<tasks::EpisodeRecord> rows = EpisodesFromTable(results.ReadTable("/jobs/" + job_id + "/episodes"));
@@ -215,9 +216,11 @@ Resimulation Resimulate(const RunFolder& folder, const std::string& job_id, std:
     finished[dep] = &dependencies.back();
   }
   Resimulation out;
+  out.job = *job;
   const std::unique_ptr<Job> made = MakeJob(*job, experiment, finished);
   for (std::int64_t e = 0; e <= episode; ++e) {
-    if (before_episode) before_episode(e, *made);
+    std::optional<sim::ScopedWorldObserver> recording;
+    if (e == episode && recorder != nullptr) recording.emplace(recorder);
     out.replayed.push_back(made->RunEpisode(e));
     out.stored.push_back(rows[static_cast<std::size_t>(e)]);
     if (out.first_difference < 0) {
@@ -226,6 +229,16 @@ Resimulation Resimulate(const RunFolder& folder, const std::string& job_id, std:
     }
   }
   return out;
+}
+
+void DescribeReplay(io::Replay& replay, const std::string& run_name, const JobSpec& job, const tasks::EpisodeRecord& row) {
+  replay.title = job.id + " episode " + std::to_string(row.episode);
+  replay.meta = {{"run", run_name}, {"task", job.task},   {"agent", job.agent},
+                 {"robot", job.robot}, {"seed index", std::to_string(job.seed_index)}, {"phase", row.phase}};
+  for (const auto& [key, value] : job.sweep_point) replay.meta.emplace_back(key, value);
+  replay.result = {{"return", row.return_value}, {"decisions", static_cast<double>(row.decisions)},
+                   {"goals", static_cast<double>(row.goals)}, {"final_reward", row.final_reward},
+                   {"sim_seconds", row.sim_seconds}};
 }
 
 std::string ReplayPath(const std::string& run_dir, const std::string& job, std::int64_t episode,

@@ -10,6 +10,8 @@
 
 #include "farm/job.hpp"
 #include "io/h5.hpp"
+#include "io/replay.hpp"
+#include "sim/world.hpp"
 #include "tasks/episode.hpp"
 
 namespace headstart::farm {
@@ -51,6 +53,7 @@ RecordSpec ParseRecordSpec(const std::string& text);
 /// A re-simulated episode: the stored and the replayed rows of every episode 0..N of the job
 /// (a job's episodes depend on the ones before: learners learn), and the first that differs.
 struct Resimulation {
+  JobSpec job;
   std::vector<tasks::EpisodeRecord> stored, replayed;
   std::int64_t first_difference = -1;  // -1: every row reproduced
   std::string difference;              // RowDifference of that row
@@ -59,9 +62,12 @@ struct Resimulation {
 /// Re-runs `job` of the run in `folder` from its config.ini and seeds up to `episode`, with the
 /// jobs it depends on rebuilt from results.h5, and compares every row with results.h5. Writes
 /// nothing. Throws InputError for a missing job or episode or a config that no longer validates.
-/// `before_episode(e, job)` (if given) is called before each episode runs (to attach a recorder).
+/// `recorder` (if given) observes the worlds of episode N (sim::ScopedWorldObserver).
 Resimulation Resimulate(const RunFolder& folder, const std::string& job, std::int64_t episode,
-                        const std::function<void(std::int64_t, Job&)>& before_episode = {});
+                        sim::WorldObserver* recorder = nullptr);
+
+/// The replay's header: title, meta (run, job, task, agent, episode, phase, seed) and the row.
+void DescribeReplay(io::Replay& replay, const std::string& run_name, const JobSpec& job, const tasks::EpisodeRecord& row);
 
 /// The replay file name of an episode inside a run folder: DIR/replays/JOB-eN.EXT.
 std::string ReplayPath(const std::string& run_dir, const std::string& job, std::int64_t episode,

@@ -20,6 +20,7 @@
 #include "farm/checkpoint.hpp"
 #include "farm/jobs.hpp"
 #include "farm/progress.hpp"
+#include "farm/replay_recorder.hpp"
 #include "io/file_system.hpp"
 #include "io/report.hpp"
 #include "farm/results_file.hpp"
@@ -35,6 +36,13 @@ std::atomic<bool>& StopRequested() {
 }
 
 namespace {
+
+bool RecordsEpisode(const std::vector<RecordSpec>& record, const JobSpec& job, std::int64_t episode) {
+  for (const RecordSpec& spec : record) {
+    if (spec.MatchesJob(job.id) && spec.Records(episode, job.episodes)) return true;
+  }
+  return false;
+}
 
 std::atomic<int> g_signals{0};  // lock-free, so safe to touch in a signal handler
 
@@ -258,7 +266,20 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
         if (since_save > 0) save();
         return;
       }
-      checkpoint.episodes.push_back(job->RunEpisode(e));
+      if (RecordsEpisode(options.record, spec, e)) {
+        // Recording only observes the world: the row is the one an unrecorded run gives.
+        ReplayRecorder recorder;
+        {
+          const sim::ScopedWorldObserver recording(&recorder);
+          checkpoint.episodes.push_back(job->RunEpisode(e));
+        }
+        io::Replay replay = recorder.Take();
+        DescribeReplay(replay, out_dir.filename().string(), spec, checkpoint.episodes.back());
+        fs::create_directories(out_dir / "replays");
+        io::WriteReplayH5(ReplayPath(out_dir.string(), spec.id, e, "h5"), replay);
+      } else {
+        checkpoint.episodes.push_back(job->RunEpisode(e));
+      }
       counters.episodes_done.fetch_add(1);
       ++since_save;
       const double since_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_save).count();

@@ -4,8 +4,10 @@
 
 #include <atomic>
 #include <string>
+#include <vector>
 
 #include "farm/experiment.hpp"
+#include "farm/replay.hpp"
 
 namespace headstart::farm {
 
@@ -16,6 +18,7 @@ struct RunOptions {
   bool resume = false;
   bool dry_run = false;    // print the jobs and an estimate, run nothing
   std::string resume_hint; // the command that resumes this run, printed when interrupted
+  std::vector<RecordSpec> record;  // --record: episodes whose replays go to DIR/replays/ID-eN.h5
 };
 
 /// Exit codes of a run (design: 0 done, 2 bad input, 1 internal error, 130 interrupted).

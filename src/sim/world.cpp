@@ -266,6 +266,7 @@ double MoveToward(double current, double target, double max_step) {
 }  // namespace
 
 struct World::Impl {
+  WorldObserver* observer = nullptr;  // from ScopedWorldObserver when the world was built
   struct Robot {
     RobotKind kind = RobotKind::kHumanoid;
     const RobotModel* model = nullptr;
@@ -774,7 +775,10 @@ CameraFrame World::Impl::Capture(Robot& r) {
     if (!InFieldOfView(camera, world_in_camera * c.point)) continue;
     RayIgnoringBody ray(from, Bt(c.point), r.body.get());
     world->rayTest(from, Bt(c.point), ray);
-    if (ray.hasHit() && ray.m_collisionObject != c.object) continue;  // something is in the way
+    if (ray.hasHit() && ray.m_collisionObject != c.object) {  // something is in the way
+      frame.occluded.push_back(c.id);
+      continue;
+    }
     const RangeBearing truth = ToRangeBearing(body, c.point.head<2>());
     if (!r.camera_rng.Bernoulli(DetectionProbability(camera, truth.range))) continue;
     Detection d;
@@ -817,16 +821,33 @@ CameraFrame World::Impl::Capture(Robot& r) {
 
 // ---------------------------------------------------------------------------------------------
 
+namespace {
+// The observer of worlds built on this thread (ScopedWorldObserver); each thread has its own, so
+// jobs on other threads never see it.
+thread_local WorldObserver* current_observer = nullptr;
+}  // namespace
+
+ScopedWorldObserver::ScopedWorldObserver(WorldObserver* observer) : previous_(current_observer) {
+  current_observer = observer;
+}
+ScopedWorldObserver::~ScopedWorldObserver() { current_observer = previous_; }
+
 World::World(std::shared_ptr<const WorldSpec> spec, const WorldStart& start, std::uint64_t seed)
-    : impl_(std::make_unique<Impl>(std::move(spec), start, seed)) {}
+    : impl_(std::make_unique<Impl>(std::move(spec), start, seed)) {
+  impl_->observer = current_observer;
+  if (impl_->observer) impl_->observer->OnBuilt(*this);
+}
 
 World::~World() = default;
 
-void World::Step() { impl_->Step(); }
+void World::Step() {
+  impl_->Step();
+  if (impl_->observer) impl_->observer->OnState(*this);
+}
 
 void World::Advance(double seconds) {
   const auto n = static_cast<std::int64_t>(std::ceil(seconds / impl_->dt - 1e-9));
-  for (std::int64_t i = 0; i < n; ++i) impl_->Step();
+  for (std::int64_t i = 0; i < n; ++i) Step();
 }
 
 double World::time_s() const { return double(impl_->step_count) * impl_->dt; }
@@ -911,10 +932,15 @@ Odometry World::TakeOdometry(RobotKind robot) {
   return odo;
 }
 
-CameraFrame World::Capture(RobotKind robot) { return impl_->Capture(impl_->GetRobot(robot)); }
+CameraFrame World::Capture(RobotKind robot) {
+  CameraFrame frame = impl_->Capture(impl_->GetRobot(robot));
+  if (impl_->observer) impl_->observer->OnCapture(*this, robot, frame);
+  return frame;
+}
 
 void World::PlaceRobot(RobotKind robot, const Pose2& pose) {
   impl_->PlaceRobot(impl_->GetRobot(robot), pose);
+  if (impl_->observer) impl_->observer->OnState(*this);
 }
 
 void World::PlaceBall(const Vec2& position, const Vec2& velocity) {
@@ -937,6 +963,7 @@ void World::PlaceBall3(const Vec3& position, const Vec3& velocity) {
   }
   impl_->ball_last = position.head<2>();
   impl_->ball_in_goal = false;
+  if (impl_->observer) impl_->observer->OnState(*this);
 }
 
 bool World::present(RobotKind robot) const { return impl_->robots[static_cast<int>(robot)] != nullptr; }

@@ -83,6 +83,35 @@ void ValidateWorldSpec(const WorldSpec& spec);
 /// like LoadRobotModel.
 WorldSpec DefaultWorldSpec(const std::string& assets_dir);
 
+class World;
+
+/// Sees every world built on its thread while a ScopedWorldObserver holds it: recorders (replays,
+/// live viewers) get each physics step and camera frame without any task passing them along. With
+/// none held a world only tests one pointer per step.
+class WorldObserver {
+ public:
+  virtual ~WorldObserver() = default;
+  /// After a world is built (its initial state).
+  virtual void OnBuilt(const World& world) = 0;
+  /// After every step and every Place* (the state changed).
+  virtual void OnState(const World& world) = 0;
+  /// After every camera frame a robot captured.
+  virtual void OnCapture(const World& world, RobotKind robot, const CameraFrame& frame) = 0;
+};
+
+/// Holds `observer` for the worlds built on this thread until it goes out of scope (then the
+/// previous one, if any, again). Not owned.
+class ScopedWorldObserver {
+ public:
+  explicit ScopedWorldObserver(WorldObserver* observer);
+  ~ScopedWorldObserver();
+  ScopedWorldObserver(const ScopedWorldObserver&) = delete;
+  ScopedWorldObserver& operator=(const ScopedWorldObserver&) = delete;
+
+ private:
+  WorldObserver* previous_;
+};
+
 class World {
  public:
   /// Builds the world. seed drives odometry noise and camera noise. Throws InputError when
