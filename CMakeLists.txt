@@ -12,6 +12,7 @@ endif()
 option(HEADSTART_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HEADSTART_BUILD_BENCHMARKS "Build the Google Benchmark programs under tests/bench" ON)
 set(HEADSTART_SANITIZERS "" CACHE STRING "Sanitizers to build with, e.g. address;undefined or thread")
+option(HEADSTART_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; the fuzz preset)" OFF)
 
 # Third-party packages, all from Debian.
 find_package(Threads REQUIRED)
@@ -20,6 +21,7 @@ find_package(Bullet REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of input files for provenance
 find_package(nlohmann_json 3 REQUIRED)
 
 # Warnings for our own code only; third-party headers come in as SYSTEM.
@@ -53,6 +55,8 @@ foreach(lib core sim perception learn io tasks agents farm app)
     add_subdirectory(src/${lib})
   endif()
 endforeach()
+
+include(cmake/packaging.cmake)
 
 if(HEADSTART_BUILD_TESTS)
   enable_testing()

@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "farm/statistics.hpp"
 #include "farm/task_kinds.hpp"
+#include "io/report.hpp"
 #include "learn/encoding_text.hpp"
 
 namespace headstart::farm {
@@ -68,6 +69,30 @@ std::vector<double> NumberList(const io::Config& c, const std::string& key, doub
   return values;
 }
 
+// Bin edges checked in the key's own unit and named by its file:line (the task checks them again
+// in radians, where a message would mean nothing to the config's author).
+std::vector<double> EdgeList(const io::Config& c, const std::string& key, const char* unit,
+                             double scale) {
+  std::vector<double> edges = NumberList(c, key, 1.0);
+  const auto fail = [&](const std::string& what) {
+    throw InputError(c.Origin(key) + ": " + key + " = " + io::ShownValue(c.GetString(key)) + ": " +
+                     what + ": allowed at least two finite bin edges in strictly ascending order (" +
+                     unit + ")");
+  };
+  if (edges.size() < 2) fail(std::to_string(edges.size()) + " edge" + (edges.size() == 1 ? "" : "s"));
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    if (!std::isfinite(edges[i])) fail("edge " + std::to_string(i + 1) + " is not finite");
+    if (i > 0 && !(edges[i] > edges[i - 1])) {
+      std::ostringstream text;
+      text << "edge " << i + 1 << " (" << edges[i] << ") is not above edge " << i << " ("
+           << edges[i - 1] << ")";
+      fail(text.str());
+    }
+  }
+  for (double& edge : edges) edge *= scale;
+  return edges;
+}
+
 tasks::DribbleSpec SpecFromConfig(const io::Config& c) {
   tasks::DribbleSpec s;
   s.robot = tasks::ParseDribbleRobot(c.GetString("dribble.robot"));
@@ -87,11 +112,11 @@ tasks::DribbleSpec SpecFromConfig(const io::Config& c) {
   s.ball_memory_s = c.GetDouble("dribble.ball_memory");
   s.humanoid_ball_tilt_rad = DegToRad(c.GetDouble("dribble.humanoid_ball_tilt"));
   s.humanoid_goal_tilt_rad = DegToRad(c.GetDouble("dribble.humanoid_goal_tilt"));
-  s.ball_bearing_edges_rad = NumberList(c, "dribble.ball_bearing_edges", kPi / 180.0);
-  s.ball_distance_edges_m = NumberList(c, "dribble.ball_distance_edges", 1.0);
-  s.goal_bearing_edges_rad = NumberList(c, "dribble.goal_bearing_edges", kPi / 180.0);
+  s.ball_bearing_edges_rad = EdgeList(c, "dribble.ball_bearing_edges", "deg", kPi / 180.0);
+  s.ball_distance_edges_m = EdgeList(c, "dribble.ball_distance_edges", "m", 1.0);
+  s.goal_bearing_edges_rad = EdgeList(c, "dribble.goal_bearing_edges", "deg", kPi / 180.0);
   if (c.GetString("dribble.goal_distance_edges").find_first_not_of(" \t") != std::string::npos) {
-    s.goal_distance_edges_m = NumberList(c, "dribble.goal_distance_edges", 1.0);
+    s.goal_distance_edges_m = EdgeList(c, "dribble.goal_distance_edges", "m", 1.0);
   }
   tasks::ValidateDribbleSpec(s);
   return s;
@@ -179,6 +204,7 @@ ExpertData ExpertFromFile(const io::Config& c, const tasks::DribbleEncoding& enc
   std::optional<io::H5File> file;
   try {
     file.emplace(path, io::H5File::Mode::kReadOnly);
+    io::RequireResultsFile(*file);
   } catch (const InputError& e) {
     throw InputError(c.Origin("dribble.expert_file") + ": dribble.expert_file = " + path + ": " + e.what());
   }
@@ -475,26 +501,34 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const std::vector<Job
   // Experts: greedy evaluation goal rate.
   SummaryTable experts;
   experts.name = "dribble_experts";
-  experts.title = "dribble: experts' greedy goal rate on the learners' starts (mean ± 95% CI over seeds)";
+  experts.title = "dribble: experts' greedy goal rate on the learners' starts (mean with 95% percentile bootstrap "
+                  "interval over seeds; IQM: interquartile mean over seeds, bootstrap interval)";
   std::vector<std::string> e_group;
   std::vector<std::int64_t> e_seeds;
-  std::vector<double> e_mean, e_ci, t_mean, t_ci;
+  SeedFigureColumns e_rate("goal_rate", FigureKind::kRate), t_rate("train_goal_rate", FigureKind::kRate);
   // Learners.
   SummaryTable learners;
   learners.name = "dribble_learners";
-  learners.title = "dribble: learners (mean ± 95% CI over seeds; episodes to 80% of the expert censored at the run's episodes)";
+  learners.title = "dribble: learners over seeds: episodes to 80% of the expert (censored at the run's episodes) mean ± "
+                   "95% Student-t CI; shares of seeds (reached, surpassed) with 95% Wilson intervals; rates (goal rates, "
+                   "auc, expert weight) with 95% percentile bootstrap intervals; IQM: interquartile mean over seeds with "
+                   "a 95% percentile bootstrap interval";
   std::vector<std::string> l_group;
   std::vector<std::int64_t> l_seeds;
-  std::map<std::string, std::vector<double>> l_cols;
-  const std::vector<std::string> figures = {"episodes_to_80pct_expert", "reached_80pct", "final_goal_rate",
-                                            "expert_goal_rate", "surpassed_expert", "auc", "expert_weight_final"};
+  const std::vector<std::pair<std::string, FigureKind>> figures = {
+      {"episodes_to_80pct_expert", FigureKind::kMeasure}, {"reached_80pct", FigureKind::kShare},
+      {"final_goal_rate", FigureKind::kRate},             {"expert_goal_rate", FigureKind::kRate},
+      {"surpassed_expert", FigureKind::kShare},           {"auc", FigureKind::kRate},
+      {"expert_weight_final", FigureKind::kRate}};
+  std::vector<SeedFigureColumns> l_figures;
+  for (const auto& [name, kind] : figures) l_figures.emplace_back(name, kind);
   // Curves.
   SummaryTable curve;
   curve.name = "dribble_curve";
-  curve.title = "dribble: goal rate per block of training episodes (mean ± 95% CI over seeds)";
+  curve.title = "dribble: goal rate per block of training episodes (mean with 95% percentile bootstrap interval over seeds)";
   std::vector<std::string> c_group;
   std::vector<std::int64_t> c_block, c_end;
-  std::vector<double> c_mean, c_ci;
+  SeedFigureColumns c_rate("goal_rate", FigureKind::kRate, /*with_iqm=*/false);
 
   for (const std::string& label : labels) {
     const std::vector<std::size_t>& jobs = members[label];
@@ -509,12 +543,10 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const std::vector<Job
     for (std::size_t b = 0; b < blocks; ++b) {
       std::vector<double> values;
       for (const auto& r : rates) values.push_back(r[b]);
-      const MeanCi stat = MeanWithCi(values);
       c_group.push_back(label);
       c_block.push_back(static_cast<std::int64_t>(b));
       c_end.push_back(std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
-      c_mean.push_back(stat.mean);
-      c_ci.push_back(stat.half_width);
+      c_rate.AddRow(values, label + " block " + std::to_string(b));
     }
     if (IsExpertAgent(first.agent)) {
       std::vector<double> eval, train;
@@ -522,13 +554,10 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const std::vector<Job
         eval.push_back(GoalRate(results[i].episodes, "test"));
         train.push_back(GoalRate(results[i].episodes, "train"));
       }
-      const MeanCi e = MeanWithCi(eval), t = MeanWithCi(train);
       e_group.push_back(label);
       e_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
-      e_mean.push_back(e.mean);
-      e_ci.push_back(e.half_width);
-      t_mean.push_back(t.mean);
-      t_ci.push_back(t.half_width);
+      e_rate.AddRow(eval, label);
+      t_rate.AddRow(train, label);
       continue;
     }
     std::map<std::string, std::vector<double>> per_seed;
@@ -562,23 +591,16 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const std::vector<Job
     }
     l_group.push_back(label);
     l_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
-    for (const std::string& f : figures) {
-      const MeanCi stat = MeanWithCi(per_seed[f]);
-      l_cols[f + "_mean"].push_back(stat.mean);
-      l_cols[f + "_ci95"].push_back(stat.half_width);
-    }
+    for (std::size_t f = 0; f < figures.size(); ++f) l_figures[f].AddRow(per_seed[figures[f].first], label);
   }
   learners.table.columns.push_back({"group", l_group});
   learners.table.columns.push_back({"seeds", l_seeds});
-  for (const std::string& f : figures) {
-    learners.table.columns.push_back({f + "_mean", l_cols[f + "_mean"]});
-    learners.table.columns.push_back({f + "_ci95", l_cols[f + "_ci95"]});
-  }
-  experts.table.columns = {{"group", e_group},          {"seeds", e_seeds},          {"goal_rate_mean", e_mean},
-                           {"goal_rate_ci95", e_ci},    {"train_goal_rate_mean", t_mean},
-                           {"train_goal_rate_ci95", t_ci}};
-  curve.table.columns = {{"group", c_group}, {"block", c_block},        {"episode_end", c_end},
-                         {"goal_rate_mean", c_mean}, {"goal_rate_ci95", c_ci}};
+  for (const auto& columns : l_figures) columns.AppendTo(learners.table);
+  experts.table.columns = {{"group", e_group}, {"seeds", e_seeds}};
+  e_rate.AppendTo(experts.table);
+  t_rate.AppendTo(experts.table);
+  curve.table.columns = {{"group", c_group}, {"block", c_block}, {"episode_end", c_end}};
+  c_rate.AppendTo(curve.table);
   if (!e_group.empty()) tables.push_back(std::move(experts));
   if (!l_group.empty()) tables.push_back(std::move(learners));
   if (!c_group.empty()) tables.push_back(std::move(curve));
@@ -595,6 +617,9 @@ TaskKind DribbleTaskKind() {
     return std::unique_ptr<Job>(std::make_unique<DribbleJob>(job, experiment, finished));
   };
   kind.add_summaries = AddDribbleSummaries;
+  kind.progress_signal = {"learners' goal rate", [](const JobSpec& job, const tasks::EpisodeRecord& e) {
+    return IsExpertAgent(job.agent) || e.phase != "train" ? std::nan("") : e.goals > 0 ? 1.0 : 0.0;
+  }};
   return kind;
 }
 
