@@ -24,7 +24,7 @@ const std::string kRunIni =
     "[head]\nenabled = true\nagents = rl\norder = 6\nsoccer_episodes = 1\nsoccer_decisions = 3\n"
     "fixed_episodes = 1\nfixed_decisions = 3\ntest_positions = 1\ntest_decisions = 4\n"
     "[dribble]\nenabled = true\nexpert_episodes = 2\neval_episodes = 1\nepisodes = 1\nblock = 1\n"
-    "episode_seconds = 8\n[sweep]\ndribble.expert = fsm\ndribble.beta = 0.5\n";
+    "episode_seconds = 20\n[sweep]\ndribble.expert = fsm\ndribble.beta = 0.5\n";
 
 double Column(const io::H5File& results, const std::string& job, std::int64_t episode, const std::string& name) {
   const io::Table table = results.ReadTable("/jobs/" + job + "/episodes");
