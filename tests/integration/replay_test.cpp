@@ -11,6 +11,7 @@
 
 #include "cli.hpp"
 #include "io/h5.hpp"
+#include "io/replay.hpp"
 
 namespace headstart::testing {
 namespace {
@@ -77,6 +78,43 @@ TEST_F(ReplayIntegration, EveryEpisodeOfEveryJobReproducesItsStoredRow) {
     }
   }
   EXPECT_GT(replays, 20);
+}
+
+TEST_F(ReplayIntegration, RecordingWhileRunningChangesNoResultAndEqualsTheReplay) {
+  const fs::path recorded = *dir_ / "recorded";
+  fs::remove_all(recorded);
+  const CommandResult run = RunHeadstart("run " + (*dir_ / "replay.ini").string() +
+                                         " --record 'dribble-fsm-*:1' --record 'head-rl-s00:last' --quiet --out " +
+                                         recorded.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const io::H5File plain(RunDir() + "/results.h5", io::H5File::Mode::kReadOnly);
+  const io::H5File with(recorded.string() + "/results.h5", io::H5File::Mode::kReadOnly);
+  for (const std::string& job : plain.Children("/jobs")) {
+    const io::Table a = plain.ReadTable("/jobs/" + job + "/episodes"), b = with.ReadTable("/jobs/" + job + "/episodes");
+    ASSERT_EQ(a.columns.size(), b.columns.size()) << job;
+    for (std::size_t c = 0; c < a.columns.size(); ++c) EXPECT_EQ(a.columns[c].values, b.columns[c].values) << job << " " << a.columns[c].name;
+  }
+  const fs::path stored = recorded / "replays" / "dribble-fsm-s00-e1.h5";
+  ASSERT_TRUE(fs::exists(stored));
+  EXPECT_TRUE(fs::exists(recorded / "replays" / ("head-rl-s00-e" + std::to_string(JobEpisodes().at("head-rl-s00") - 1) + ".h5")));
+  EXPECT_EQ(std::distance(fs::directory_iterator(recorded / "replays"), fs::directory_iterator{}), 2);
+  const std::string again = (*dir_ / "again.h5").string();
+  const CommandResult replay = RunHeadstart("replay " + RunDir() + " --job dribble-fsm-s00 --episode 1 --format h5 --out " + again);
+  ASSERT_EQ(replay.exit_code, 0) << replay.output;
+  const io::Replay a = io::ReadReplayH5(stored.string()), b = io::ReadReplayH5(again);
+  EXPECT_EQ(a.time_s, b.time_s);
+  EXPECT_EQ(a.ball, b.ball);
+  ASSERT_EQ(a.robots.size(), 1u);
+  ASSERT_EQ(b.robots.size(), 1u);
+  EXPECT_EQ(a.robots[0].camera_frames.size(), b.robots[0].camera_frames.size());
+  for (std::size_t i = 0; i < a.robots[0].poses.size(); ++i) {
+    ASSERT_EQ(a.robots[0].poses[i].x, b.robots[0].poses[i].x) << i;
+    ASSERT_EQ(a.robots[0].poses[i].phi, b.robots[0].poses[i].phi) << i;
+  }
+  // The stored replay turns into a page.
+  const CommandResult page = RunHeadstart("replay " + stored.string() + " --out " + (*dir_ / "stored.html").string());
+  EXPECT_EQ(page.exit_code, 0) << page.output;
+  EXPECT_GT(fs::file_size(*dir_ / "stored.html"), 10000u);
 }
 
 TEST_F(ReplayIntegration, ATamperedRowExitsOneShowingBothRows) {
