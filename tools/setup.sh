@@ -9,6 +9,7 @@ HEADSTART_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-h5py python3-matplotlib python3-numpy python3-pandas libssl-dev dpkg-dev file
   clang clang-format clang-tidy
+  slurm-wlm munge
   nlohmann-json3-dev chromium nodejs
 )
 

@@ -37,6 +37,8 @@ void ValidateHeadAgentParams(const HeadAgentParams& p) {
        "must be in (0, 1]");
   need(std::isfinite(p.combined_bias), "combined_bias", "must be finite");
   need(p.calibration_decisions >= 4, "calibration_decisions", "must be >= 4 (half of them are kept)");
+  need(!p.calibrate || p.calibration.low_quantile < p.calibration.high_quantile, "calibration_low_quantile",
+       "must be below head.calibration_high_quantile (N1 below N2)");
   p.rl_training.parameter.Validate();
   const learn::WundtParams& w = p.wundt;
   for (const double v : {w.n1, w.n2, w.m0, w.m1, w.m2, w.rho1, w.rho2}) {
@@ -159,6 +161,48 @@ void HeadAgent::Load(const std::vector<std::pair<std::string, MatX>>& matrices) 
   wundt_ = {w(0, 0), w(1, 0), w(2, 0), w(3, 0), w(4, 0), w(5, 0), w(6, 0)};
   const MatX& sample = require("calibration_sample", -1, 1);
   sample_.assign(sample.data(), sample.data() + sample.rows());
+}
+
+void HeadAgent::BeginEpisode(const tasks::EpisodeKey& /*key*/) {
+  novelty_sum_ = motivation_sum_ = 0.0;
+  novelty_count_ = motivation_count_ = 0;
+  last_ = HeadLearnStep{};
+}
+
+tasks::Action HeadAgent::Act(const tasks::Observation& observation, RandomStream& random) {
+  tasks::Action action;
+  action.index = belief_source_ ? Choose(observation.state, belief_source_(), observation.allowed, training_, random)
+                                 : Choose(observation.state, observation.allowed, training_, random);
+  last_state_ = observation.state;
+  return action;
+}
+
+void HeadAgent::Learn(const tasks::Transition& t) {
+  last_ = Learn(t.before.state, t.action.index, t.reward, t.after.state, t.after.allowed);
+  if (!std::isnan(last_.novelty)) {
+    novelty_sum_ += last_.novelty;
+    ++novelty_count_;
+  }
+  if (!std::isnan(last_.motivation)) {
+    motivation_sum_ += last_.motivation;
+    ++motivation_count_;
+  }
+}
+
+void HeadAgent::EndEpisode(tasks::Columns& columns) {
+  columns.emplace_back("mean_novelty", novelty_count_ ? novelty_sum_ / novelty_count_ : std::nan(""));
+  columns.emplace_back("mean_motivation", motivation_count_ ? motivation_sum_ / motivation_count_ : std::nan(""));
+}
+
+void HeadAgent::Describe(tasks::AgentExtras& extras) const {
+  extras.novelty = last_.novelty;
+  extras.motivation = last_.motivation;
+  if (q_ && last_state_.size() == params_.state_dims) {
+    VecX phi(basis_.size());
+    basis_.Evaluate(last_state_, phi);
+    const VecX q = q_->Values(phi);
+    extras.q_values.assign(q.data(), q.data() + q.size());
+  }
 }
 
 }  // namespace headstart::agents

@@ -9,8 +9,8 @@
 #include "farm/experiment.hpp"
 #include "farm/provenance.hpp"
 #include "farm/replay.hpp"
-#include "farm/replay_recorder.hpp"
 #include "farm/runner.hpp"
+#include "farm/shard.hpp"
 #include "io/config.hpp"
 #include "io/policy_file.hpp"
 #include "io/replay.hpp"
@@ -40,6 +40,8 @@ po::options_description RunOptionsDescription() {
       ("threads", po::value<int>(), "worker threads (0 = all cores); overrides run.threads; results do not depend on it")
       ("out", po::value<std::string>(), "output folder (default runs/<run.name>-<UTC time>)")
       ("resume", "continue an interrupted run in --out from its checkpoints")
+      ("resume-if-present", "resume when --out holds this run, else start it (for requeued cluster jobs)")
+      ("shard", po::value<std::string>(), "run shard K of N (K/N) into DIR/shard-K-of-N; headstart merge DIR joins them")
       ("dry-run", "print the jobs and what they would run, then stop")
       ("force", "resume even when the run was started by a different build of headstart")
       ("quiet,q", "no progress and no report (the results' path is still printed)")
@@ -162,13 +164,18 @@ int RunCommand(const std::vector<std::string>& args) {
   }
   if (vm.count("out")) run.out_dir = vm["out"].as<std::string>();
   run.resume = vm.count("resume") > 0;
+  run.resume_if_present = vm.count("resume-if-present") > 0;
+  if (run.resume && run.resume_if_present) throw InputError("give one of --resume and --resume-if-present");
+  if (vm.count("shard")) run.shard = farm::ParseShard(vm["shard"].as<std::string>(), "--shard");
   run.dry_run = vm.count("dry-run") > 0;
   run.quiet = vm.count("quiet") > 0;
   if (vm.count("record")) {
     for (const std::string& spec : vm["record"].as<std::vector<std::string>>()) run.record.push_back(farm::ParseRecordSpec(spec));
   }
   run.force = vm.count("force") > 0;
-  if (run.resume && run.out_dir.empty()) throw InputError("--resume needs --out DIR, the run to continue");
+  if ((run.resume || run.resume_if_present) && run.out_dir.empty()) {
+    throw InputError(std::string(run.resume ? "--resume" : "--resume-if-present") + " needs --out DIR, the run to continue");
+  }
   std::vector<std::string> files;
   if (vm.count("config")) files = vm["config"].as<std::vector<std::string>>();
   if (files.empty()) throw InputError("run needs at least one CONFIG.ini (see headstart run --help)");
@@ -187,6 +194,30 @@ int RunCommand(const std::vector<std::string>& args) {
   for (const auto& file : files) run.resume_hint += " " + file;
   for (const auto& set : sets) run.resume_hint += " --set " + set;
   return farm::RunExperiment(experiment, run);
+}
+
+int MergeCommand(const std::vector<std::string>& args) {
+  po::options_description options("headstart merge DIR [--out DIR]");
+  options.add_options()
+      ("help,h", "show this help")
+      ("dir", po::value<std::string>(), "the --out folder of the shards (holding shard-K-of-N/)")
+      ("out", po::value<std::string>(), "folder for results.h5 (default DIR)")
+      ("quiet,q", "no report");
+  po::positional_options_description positional;
+  positional.add("dir", 1);
+  const po::variables_map vm = Parse(args, options, positional);
+  if (vm.count("help")) {
+    std::cout << options
+              << "\nChecks that every shard of one run (same config, same headstart version, same N) is there and\n"
+                 "finished, then writes results.h5 with the summaries, equal to a one-process run's.\n";
+    return farm::kExitDone;
+  }
+  if (!vm.count("dir")) throw InputError("merge needs the shards' folder: headstart merge DIR");
+  const std::string out = vm.count("out") ? vm["out"].as<std::string>() : std::string();
+  const std::filesystem::path results = farm::MergeShards(vm["dir"].as<std::string>(), out);
+  if (!vm.count("quiet")) std::cout << io::ReportText(results.string(), io::ReportFormat::kText);
+  std::cerr << "results: " << results.string() << "\n";
+  return farm::kExitDone;
 }
 
 int ReportCommand(const std::vector<std::string>& args) {
@@ -269,7 +300,9 @@ int InspectCommand(const std::vector<std::string>& args) {
     std::cout << io::InspectResultsText(path) << io::ExportableJobsText(path);
   } catch (const InputError& error) {
     if (std::string(error.what()).find("not an HDF5 file") == std::string::npos) throw;
-    throw InputError(path + ": neither a headstart policy file (it does not start with HSPOLICY) nor a results.h5 (it is not an HDF5 file)");
+    throw InputError(path +
+                     ": neither a headstart policy file (it does not start with HSPOLICY) nor a "
+                     "results.h5 (it is not an HDF5 file)");
   }
   return farm::kExitDone;
 }
@@ -304,18 +337,17 @@ int ReplayCommand(const std::vector<std::string>& args) {
     return farm::kExitDone;
   }
   const std::string job = vm["job"].as<std::string>();
-  const farm::RunFolder folder = farm::OpenRunFolder(vm["run"].as<std::string>());
+  const farm::FinishedRun folder = farm::OpenFinishedRun(vm["run"].as<std::string>());
   const std::string out = vm.count("out") ? vm["out"].as<std::string>() : farm::ReplayPath(folder.dir, job, episode, format);
   if (std::filesystem::is_directory(out)) throw InputError("--out " + out + ": is a directory; give a file name");
-  farm::ReplayRecorder recorder;
-  const farm::Resimulation result = farm::Resimulate(folder, job, episode, &recorder);
+  farm::Resimulation result = farm::Resimulate(folder, job, episode, true);
   if (result.first_difference >= 0) {
     std::cerr << "headstart: replay of " << job << " episode " << result.first_difference
               << " does not reproduce " << folder.results_path << ":\n" << result.difference << "\n";
     return farm::kExitInternal;
   }
   const tasks::EpisodeRecord& row = result.replayed.back();
-  io::Replay replay = recorder.Take();
+  io::Replay replay = std::move(*result.replay);
   farm::DescribeReplay(replay, std::filesystem::path(folder.dir).filename().string(), result.job, row);
   // Only now, with everything checked, anything is written (the default lands in RUN_DIR/replays).
   if (!vm.count("out")) std::filesystem::create_directories(std::filesystem::path(out).parent_path());

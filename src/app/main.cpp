@@ -1,4 +1,4 @@
-// headstart: the farm's command line. Subcommands run, report, export, inspect; exit codes
+// headstart: the farm's command line. Subcommands run, merge, report, export, inspect; exit codes
 // 0 done, 2 bad input, 1 internal error, 130 interrupted.
 
 #include <boost/program_options.hpp>
@@ -25,8 +25,9 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  run CONFIG.ini... [--set section.key=value]... [--seed N] [--threads N] [--out DIR]\n"
-    "                    [--resume [--force]] [--dry-run] [--quiet] [--record JOB_PATTERN:EPISODES]\n"
-    "                                                train and evaluate the jobs\n"
+    "                    [--resume [--force]] [--resume-if-present] [--shard K/N] [--dry-run] [--quiet]\n"
+    "                    [--record JOB_PATTERN:EPISODES]   train and evaluate the configured jobs\n"
+    "  merge DIR [--out DIR]                         join the shards of a run into results.h5\n"
     "  report DIR [--format text|markdown|csv|json] [--table NAME]... [--columns A,B] [--width N]\n"
     "             [--csv-dir DIR]                  print the summary tables of a run\n"
     "  export DIR/results.h5 --job ID --out FILE.policy   write a job's values for a robot\n"
@@ -64,11 +65,12 @@ int main(int argc, char** argv) {
     }
     std::vector<std::string> args(argv + 2, argv + argc);
     if (command == "run") return app::RunCommand(args);
+    if (command == "merge") return app::MergeCommand(args);
     if (command == "report") return app::ReportCommand(args);
     if (command == "export") return app::ExportCommand(args);
     if (command == "inspect") return app::InspectCommand(args);
     if (command == "replay") return app::ReplayCommand(args);
-    const std::string suggestion = io::ClosestName(command, {"run", "report", "export", "inspect", "replay", "help"});
+    const std::string suggestion = io::ClosestName(command, {"run", "merge", "report", "export", "inspect", "replay", "help"});
     std::cerr << "headstart: unknown command '" << command << "'"
               << (suggestion.empty() ? "" : ": did you mean '" + suggestion + "'?") << "\n\n" << kUsage;
     return farm::kExitBadInput;

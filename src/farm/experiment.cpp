@@ -5,9 +5,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <set>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "farm/job_world.hpp"
+#include "farm/jobs.hpp"
 #include "farm/task_kinds.hpp"
 
 #ifndef HEADSTART_ASSETS_DIR
@@ -49,7 +52,7 @@ void AddPhysicsKeys(io::ConfigSchema& s) {
   s.Add(io::DoubleKey("physics.ball_restitution", p.ball_restitution, "1", "Bounce of the ball off posts, walls and robots.", 0, 1));
   s.Add(io::DoubleKey("physics.ball_rolling_friction", p.ball_rolling_friction, "1", "Bullet rolling friction of the ball (slows a rolling ball).", 0, 1));
   s.Add(io::DoubleKey("physics.ball_spinning_friction", p.ball_spinning_friction, "1", "Bullet spinning friction of the ball.", 0, 1));
-  s.Add(io::DoubleKey("physics.ball_linear_damping", p.ball_linear_damping, "1/s", "Linear damping of the ball (air drag and carpet pile).", 0, 10));
+  s.Add(io::DoubleKey("physics.ball_linear_damping", p.ball_linear_damping, "1/s", "Linear damping of the ball (air drag and carpet pile): the fraction of its speed lost per second.", 0, 1));
 }
 
 void AddCheckpointKeys(io::ConfigSchema& s) {
@@ -67,6 +70,41 @@ void AddPerceptionKeys(io::ConfigSchema& s) {
 void AddRobotKeys(io::ConfigSchema& s) {
   s.Add(io::StringKey("humanoid.urdf", "robots/kidsize.urdf", "URDF of the KidSize humanoid, relative to run.assets (or absolute)."));
   s.Add(io::StringKey("robosapien.urdf", "robots/robosapien.urdf", "URDF of the RoboSapien, relative to run.assets (or absolute)."));
+  s.Add(io::StringKey("robots.extra", "", "Extra robots on the field in every task's world, after the task's own: comma-separated 'KIND X_M Y_M PHI_DEG [TEAM]' (kind humanoid or robosapien, a pose inside the carpet, team 0 or 1, default 1), e.g. 'robosapien 1.5 -1 180, humanoid -2 1 0 0'. Scripted play drives them like its own robots; other tasks leave them standing (obstacles, opponents)."));
+}
+
+// robots.extra: one placement per comma-separated item.
+std::vector<sim::RobotPlacement> ExtraRobots(const io::Config& c, const FieldSpec& field) {
+  std::vector<sim::RobotPlacement> robots;
+  std::stringstream text(c.GetString("robots.extra"));
+  std::string item;
+  while (std::getline(text, item, ',')) {
+    if (item.find_first_not_of(" \t") == std::string::npos) continue;
+    std::istringstream in(item);
+    std::string kind, rest;
+    double x = 0, y = 0, phi_deg = 0;
+    int team = 1;
+    const auto bad = [&](const std::string& why) {
+      return InputError(c.Origin("robots.extra") + ": robots.extra lists '" + item + "': " + why +
+                        " (give 'KIND X_M Y_M PHI_DEG [TEAM]', kind humanoid or robosapien, team 0 or 1)");
+    };
+    if (!(in >> kind >> x >> y >> phi_deg)) throw bad("not a kind and three numbers");
+    if (!(in >> std::ws).eof() && !(in >> team)) throw bad("the team is not a number");
+    if (in >> rest) throw bad("too many values");
+    sim::RobotPlacement r;
+    if (kind == "humanoid") r.kind = sim::RobotKind::kHumanoid;
+    else if (kind == "robosapien") r.kind = sim::RobotKind::kRoboSapien;
+    else throw bad("unknown kind '" + kind + "'");
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(phi_deg)) throw bad("numbers must be finite");
+    if (std::abs(x) > 0.5 * field.length_m + field.border_m || std::abs(y) > 0.5 * field.width_m + field.border_m) {
+      throw bad("the position is off the carpet");
+    }
+    if (team != 0 && team != 1) throw bad("team must be 0 or 1");
+    r.pose = {x, y, DegToRad(phi_deg)};
+    r.team = team;
+    robots.push_back(r);
+  }
+  return robots;
 }
 
 std::string SanitiseForId(const std::string& text) {
@@ -79,9 +117,13 @@ std::string SanitiseForId(const std::string& text) {
 }
 
 // Sections whose keys affect every task; a sweep over one of them multiplies every task's jobs.
+// The sections BuildWorldSpec reads: a job that sweeps one of them needs a world of its own.
+bool IsWorldSection(const std::string& section) {
+  return section == "field" || section == "physics" || section == "humanoid" || section == "robosapien";
+}
+
 bool IsSharedSection(const std::string& section) {
-  return section == "field" || section == "physics" || section == "humanoid" ||
-         section == "robosapien" || section == "camera" || section == "perception";
+  return IsWorldSection(section) || section == "camera" || section == "perception";
 }
 
 std::string SectionOf(const std::string& key) { return key.substr(0, key.find('.')); }
@@ -170,9 +212,21 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
   f.ball_radius_m = c.GetDouble("field.ball_radius");
   f.ball_mass_kg = c.GetDouble("field.ball_mass");
   f.wall_height_m = c.GetDouble("field.wall_height");
+  // The constraints between keys, checked here with their origins so that the world never
+  // rejects a config (sim::ValidateWorldSpec holds the same rules for code that builds a WorldSpec).
+  // "key = value (origin)": a constraint between two keys names where both values came from.
+  const auto value = [&](const std::string& key) { return key + " = " + c.GetText(key) + " (" + c.Origin(key) + ")"; };
   if (f.goal_width_m + 2 * f.post_diameter_m >= f.width_m) {
-    throw InputError(c.Origin("field.goal_width") + ": field.goal_width = " + c.GetText("field.goal_width") +
-                     " does not fit on a goal line of field.width = " + c.GetText("field.width"));
+    throw InputError(c.Origin("field.goal_width") + ": " + value("field.goal_width") + " plus two posts (" +
+                     value("field.post_diameter") + ") does not fit on a goal line of " + value("field.width"));
+  }
+  if (f.border_m <= f.goal_depth_m) {
+    throw InputError(c.Origin("field.border") + ": " + value("field.border") + " must exceed " +
+                     value("field.goal_depth") + " (the goals stand on the carpet inside the wall)");
+  }
+  if (f.goal_depth_m <= f.post_diameter_m) {
+    throw InputError(c.Origin("field.goal_depth") + ": " + value("field.goal_depth") + " must exceed " +
+                     value("field.post_diameter"));
   }
   sim::PhysicsSpec& p = spec->physics;
   p.physics_hz = c.GetDouble("physics.hz");
@@ -188,6 +242,7 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
                                        sim::RobotKind::kHumanoid);
   spec->robosapien = sim::LoadRobotModel(ResolveAsset(assets, c.GetString("robosapien.urdf")),
                                          sim::RobotKind::kRoboSapien);
+  spec->extra_robots = ExtraRobots(c, f);
   return spec;
 }
 
@@ -201,6 +256,13 @@ std::string DefaultAssetsDir() {
     if (std::filesystem::is_directory(installed / "robots", error)) return installed.string();
   }
   return HEADSTART_ASSETS_DIR;
+}
+
+std::shared_ptr<const sim::WorldSpec> WorldFor(const JobSpec& job, const ExperimentSpec& experiment) {
+  for (const auto& point : job.sweep_point) {
+    if (IsWorldSection(SectionOf(point.first))) return BuildWorldSpec(*job.config);
+  }
+  return experiment.world;
 }
 
 std::vector<std::string> UsedUrdfFiles(const ExperimentSpec& experiment) {
@@ -258,6 +320,50 @@ void ExpandTask(ExperimentSpec& spec, const std::string& task, const std::vector
   }
 }
 
+namespace {
+
+// Tasks, agents and the world check their parameters without knowing where the values came from:
+// name the origin (file:line or --set) of every key such a message mentions.
+std::string WithOrigins(const std::string& message, const io::Config& config) {
+  std::string origins;
+  for (const io::KeySpec& key : ExperimentSchema().keys()) {
+    for (auto at = message.find(key.name); at != std::string::npos; at = message.find(key.name, at + 1)) {
+      const auto end = at + key.name.size();
+      const bool whole = (at == 0 || !(std::isalnum(static_cast<unsigned char>(message[at - 1])) || message[at - 1] == '_')) &&
+                         (end == message.size() || !(std::isalnum(static_cast<unsigned char>(message[end])) || message[end] == '_'));
+      if (!whole) continue;
+      origins += (origins.empty() ? "" : ", ") + config.Origin(key.name) + " (" + key.name + " = " +
+                 config.GetText(key.name).substr(0, 60) + ")";
+      break;
+    }
+  }
+  return origins.empty() ? message : origins + ": " + message;
+}
+
+// Makes one job of every task, agent and sweep point that needs no other job's results, so that
+// every value their constructors reject is reported now, once, before any folder is touched.
+void ValidateJobsAtConfigTime(const ExperimentSpec& spec) {
+  std::set<std::string> seen;
+  for (const JobSpec& job : spec.jobs) {
+    if (!job.depends_on.empty()) continue;
+    std::string point = job.task + "|" + job.agent;
+    for (const auto& [key, value] : job.sweep_point) point += "|" + key + "=" + value;
+    if (!seen.insert(point).second) continue;
+    try {
+      MakeJob(job, spec, {});
+    } catch (const InputError& error) {
+      throw InputError(WithOrigins(error.what(), *job.config));
+    }
+  }
+  try {
+    sim::ValidateWorldSpec(*spec.world);
+  } catch (const InputError& error) {
+    throw InputError(WithOrigins(error.what(), *spec.config));
+  }
+}
+
+}  // namespace
+
 ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
   ExperimentSpec spec;
   const io::Config& c = *config;
@@ -266,6 +372,12 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
   if (spec.name.empty() || spec.name.find('/') != std::string::npos) {
     throw InputError(c.Origin("run.name") + ": run.name = '" + spec.name +
                      "' must be a non-empty name without '/'");
+  }
+  // It names the default output folder, runs/<name>-<UTC time>, which must fit a file name.
+  if (spec.name.size() > kMaxRunNameLength) {
+    throw InputError(c.Origin("run.name") + ": run.name is " + std::to_string(spec.name.size()) +
+                     " characters long; at most " + std::to_string(kMaxRunNameLength) +
+                     " (it becomes a folder name, runs/<name>-<UTC time>)");
   }
   spec.seed = static_cast<std::uint64_t>(c.GetInt("run.seed"));
   spec.seeds = c.GetInt("run.seeds");
@@ -278,6 +390,7 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
     throw InputError("the config enables no task: set at least one of scripted.enabled, head.enabled, "
                      "dribble.enabled to true");
   }
+  ValidateJobsAtConfigTime(spec);
   // Ids must be unique for results and checkpoints to find their jobs.
   std::vector<std::string> ids;
   for (const auto& job : spec.jobs) ids.push_back(job.id);

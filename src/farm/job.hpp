@@ -15,6 +15,7 @@
 #include "io/config.hpp"
 #include "io/h5.hpp"
 #include "tasks/episode.hpp"
+#include "tasks/snapshot.hpp"
 
 namespace headstart::farm {
 
@@ -70,6 +71,9 @@ class Job {
   /// LoadState throws InputError when the state does not fit this job.
   virtual void SaveState(JobState& /*state*/) const {}
   virtual void LoadState(const JobState& /*state*/) {}
+  /// Attaches an observer (a replay recorder) to the job's task for the following episodes;
+  /// nullptr detaches. Not owned. Observing changes no result.
+  virtual void SetObserver(tasks::EpisodeObserver* observer) = 0;
 };
 
 }  // namespace headstart::farm

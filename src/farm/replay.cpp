@@ -12,7 +12,9 @@
 #include "core/error.hpp"
 #include "farm/checkpoint.hpp"
 #include "farm/experiment.hpp"
+#include "farm/job_world.hpp"
 #include "farm/jobs.hpp"
+#include "farm/replay_recorder.hpp"
 #include "io/config.hpp"
 
 namespace headstart::farm {
@@ -89,9 +91,9 @@ std::int64_t ParseIndex(const std::string& text, const std::string& whole) {
 
 }  // namespace
 
-RunFolder OpenRunFolder(const std::string& dir) {
+FinishedRun OpenFinishedRun(const std::string& dir) {
   if (!fs::is_directory(dir)) throw InputError(dir + ": no such run folder");
-  RunFolder folder{dir, (fs::path(dir) / "config.ini").string(), (fs::path(dir) / "results.h5").string()};
+  FinishedRun folder{dir, (fs::path(dir) / "config.ini").string(), (fs::path(dir) / "results.h5").string()};
   if (!fs::is_regular_file(folder.config_path)) throw InputError(dir + ": no config.ini, so this is not a run folder");
   if (!fs::is_regular_file(folder.results_path)) {
     throw InputError(dir + ": no results.h5 (the run has not finished; resume it first)");
@@ -191,8 +193,8 @@ RecordSpec ParseRecordSpec(const std::string& text) {
   return spec;
 }
 
-Resimulation Resimulate(const RunFolder& folder, const std::string& job_id, std::int64_t episode,
-                        sim::WorldObserver* recorder) {
+Resimulation Resimulate(const FinishedRun& folder, const std::string& job_id, std::int64_t episode,
+                        bool record) {
   const io::H5File results(folder.results_path, io::H5File::Mode::kReadOnly);
   StoredEpisode(results, job_id, episode);  // names a missing job or episode
   const std::vector<tasks::EpisodeRecord> rows = EpisodesFromTable(results.ReadTable("/jobs/" + job_id + "/episodes"));
@@ -218,9 +220,10 @@ Resimulation Resimulate(const RunFolder& folder, const std::string& job_id, std:
   Resimulation out;
   out.job = *job;
   const std::unique_ptr<Job> made = MakeJob(*job, experiment, finished);
+  std::optional<ReplayRecorder> recorder;
+  if (record) recorder.emplace(WorldFor(*job, experiment));
   for (std::int64_t e = 0; e <= episode; ++e) {
-    std::optional<sim::ScopedWorldObserver> recording;
-    if (e == episode && recorder != nullptr) recording.emplace(recorder);
+    if (e == episode && recorder) made->SetObserver(&*recorder);
     out.replayed.push_back(made->RunEpisode(e));
     out.stored.push_back(rows[static_cast<std::size_t>(e)]);
     if (out.first_difference < 0) {
@@ -228,6 +231,8 @@ Resimulation Resimulate(const RunFolder& folder, const std::string& job_id, std:
       if (!out.difference.empty()) out.first_difference = e;
     }
   }
+  made->SetObserver(nullptr);
+  if (recorder) out.replay = recorder->Take();
   return out;
 }
 
@@ -239,6 +244,8 @@ void DescribeReplay(io::Replay& replay, const std::string& run_name, const JobSp
   replay.result = {{"return", row.return_value}, {"decisions", static_cast<double>(row.decisions)},
                    {"goals", static_cast<double>(row.goals)}, {"final_reward", row.final_reward},
                    {"sim_seconds", row.sim_seconds}};
+  // The head task's reward is the paper's eq. 2; the others' are their own task's reward.
+  for (io::ReplayDecisions& d : replay.decisions) d.reward_name = job.task == "head" ? "R (eq. 2)" : "reward";
 }
 
 std::string ReplayPath(const std::string& run_dir, const std::string& job, std::int64_t episode,

@@ -5,24 +5,25 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "farm/job.hpp"
 #include "io/h5.hpp"
 #include "io/replay.hpp"
-#include "sim/world.hpp"
 #include "tasks/episode.hpp"
 
 namespace headstart::farm {
 
-/// A run folder's two files. Throws InputError naming the folder when it or a file is missing.
-struct RunFolder {
+/// A finished run folder's two files. Throws InputError naming the folder when it or a file is
+/// missing.
+struct FinishedRun {
   std::string dir;
   std::string config_path;   // DIR/config.ini
   std::string results_path;  // DIR/results.h5
 };
-RunFolder OpenRunFolder(const std::string& dir);
+FinishedRun OpenFinishedRun(const std::string& dir);
 
 /// The stored row of one episode of a job. Throws InputError naming the file, the job (with the
 /// jobs it holds when it has no such job) or the episode (with the valid range).
@@ -54,6 +55,7 @@ RecordSpec ParseRecordSpec(const std::string& text);
 /// (a job's episodes depend on the ones before: learners learn), and the first that differs.
 struct Resimulation {
   JobSpec job;
+  std::optional<io::Replay> replay;    // episode N's, when asked for
   std::vector<tasks::EpisodeRecord> stored, replayed;
   std::int64_t first_difference = -1;  // -1: every row reproduced
   std::string difference;              // RowDifference of that row
@@ -62,9 +64,9 @@ struct Resimulation {
 /// Re-runs `job` of the run in `folder` from its config.ini and seeds up to `episode`, with the
 /// jobs it depends on rebuilt from results.h5, and compares every row with results.h5. Writes
 /// nothing. Throws InputError for a missing job or episode or a config that no longer validates.
-/// `recorder` (if given) observes the worlds of episode N (sim::ScopedWorldObserver).
-Resimulation Resimulate(const RunFolder& folder, const std::string& job, std::int64_t episode,
-                        sim::WorldObserver* recorder = nullptr);
+/// With `record`, episode N runs with a ReplayRecorder attached and its replay is returned.
+Resimulation Resimulate(const FinishedRun& folder, const std::string& job, std::int64_t episode,
+                        bool record = false);
 
 /// The replay's header: title, meta (run, job, task, agent, episode, phase, seed) and the row.
 void DescribeReplay(io::Replay& replay, const std::string& run_name, const JobSpec& job, const tasks::EpisodeRecord& row);

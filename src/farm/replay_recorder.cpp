@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
 
 #include "core/error.hpp"
 #include "sim/kinematics.hpp"
@@ -43,92 +45,214 @@ double FootprintRadius(const sim::RobotModel& model) {
 
 }  // namespace
 
-void ReplayRecorder::OnBuilt(const sim::World& world) {
+ReplayRecorder::ReplayRecorder(std::shared_ptr<const sim::WorldSpec> world) : world_(std::move(world)) {
+  HEADSTART_DEMAND(world_ != nullptr, "a replay recorder needs the job's world");
+}
+
+void ReplayRecorder::Start(const tasks::Snapshot& snapshot) {
   replay_ = io::Replay{};
-  kinds_.clear();
-  replay_.field = world.spec().field;
-  for (const sim::RobotKind kind : {sim::RobotKind::kHumanoid, sim::RobotKind::kRoboSapien}) {
-    if (!world.present(kind)) continue;
-    const sim::RobotModel& model = kind == sim::RobotKind::kHumanoid ? world.spec().humanoid : world.spec().robosapien;
+  replay_.field = world_->field;
+  for (const tasks::RobotSnapshot& r : snapshot.robots) {
+    const sim::RobotModel& model = world_->model(r.kind);
     io::ReplayRobot robot;
-    robot.name = sim::RobotName(kind);
-    robot.kind = robot.name;
+    robot.name = r.label;
+    robot.kind = sim::RobotName(r.kind);
     robot.radius_m = FootprintRadius(model);
     robot.camera = CameraOf(model);
     robot.height_m = robot.camera->height_m;
     replay_.robots.push_back(std::move(robot));
-    kinds_.push_back(kind);
   }
-  if (!kinds_.empty()) {
-    const sim::RobotModel& model = kinds_.front() == sim::RobotKind::kHumanoid ? world.spec().humanoid : world.spec().robosapien;
-    replay_.camera_period_s = 1.0 / model.camera.rate_hz;
-  }
-  last_steps_ = -1;
+  if (!snapshot.robots.empty()) replay_.camera_period_s = 1.0 / world_->model(snapshot.robots.front().kind).camera.rate_hz;
+  history_.assign(snapshot.robots.size(), RobotHistory{});
+  decision_stream_.assign(snapshot.robots.size(), -1);
+  key_ = snapshot.key;
+  first_step_ = snapshot.physics_steps;
   goals_a_ = goals_b_ = 0;
   ball_out_ = false;
-  built_ = true;
-  AddFrame(world);
+  started_ = true;
 }
 
-void ReplayRecorder::OnState(const sim::World& world) {
-  if (built_) AddFrame(world);
-}
-
-void ReplayRecorder::AddFrame(const sim::World& world) {
-  // A Place* between two steps changes the current frame rather than adding one.
-  const bool same = world.steps() == last_steps_;
-  last_steps_ = world.steps();
-  if (same) {
-    replay_.time_s.pop_back();
-    replay_.ball.pop_back();
-    for (io::ReplayRobot& robot : replay_.robots) {
-      robot.poses.pop_back();
+std::int64_t ReplayRecorder::Frame(const tasks::Snapshot& s) {
+  const std::int64_t frame = s.physics_steps - first_step_;
+  const auto frames = static_cast<std::int64_t>(replay_.frames());
+  HEADSTART_DEMAND(frame == frames || frame == frames - 1,
+                   "replay recorder: physics step " + std::to_string(s.physics_steps) + " after " +
+                       std::to_string(first_step_ + frames - 1) + " (one recorder per episode, every step)");
+  HEADSTART_DEMAND(s.robots.size() == replay_.robots.size(), "replay recorder: the number of robots changed");
+  if (frame == frames) {
+    replay_.time_s.push_back(s.time_s);
+    replay_.ball.push_back(s.ball_position.head<2>());
+    for (std::size_t i = 0; i < s.robots.size(); ++i) {
+      io::ReplayRobot& robot = replay_.robots[i];
+      robot.poses.push_back(s.robots[i].pose);
+      if (s.robots[i].kind == sim::RobotKind::kHumanoid) {
+        robot.pan_rad.push_back(s.robots[i].head_pan_rad);
+        robot.tilt_rad.push_back(s.robots[i].head_tilt_rad);
+      }
+    }
+  } else {
+    // A later snapshot of the same step (a camera frame, a decision) holds the newest truth.
+    const auto f = static_cast<std::size_t>(frame);
+    replay_.ball[f] = s.ball_position.head<2>();
+    for (std::size_t i = 0; i < s.robots.size(); ++i) {
+      io::ReplayRobot& robot = replay_.robots[i];
+      robot.poses[f] = s.robots[i].pose;
       if (!robot.pan_rad.empty()) {
-        robot.pan_rad.pop_back();
-        robot.tilt_rad.pop_back();
+        robot.pan_rad[f] = s.robots[i].head_pan_rad;
+        robot.tilt_rad[f] = s.robots[i].head_tilt_rad;
       }
     }
   }
-  replay_.time_s.push_back(world.time_s());
-  replay_.ball.push_back(world.BallPosition());
-  for (std::size_t i = 0; i < kinds_.size(); ++i) {
-    io::ReplayRobot& robot = replay_.robots[i];
-    robot.poses.push_back(world.RobotPose(kinds_[i]));
-    if (kinds_[i] == sim::RobotKind::kHumanoid) {
-      const sim::HeadState head = world.head();
-      robot.pan_rad.push_back(head.pan_rad);
-      robot.tilt_rad.push_back(head.tilt_rad);
-    }
-  }
-  const auto frame = static_cast<std::int64_t>(replay_.time_s.size()) - 1;
-  const sim::WorldStats& stats = world.stats();
-  if (stats.goals_b > goals_b_) replay_.events.push_back({frame, -1, "goal", "goal B"});
-  if (stats.goals_a > goals_a_) replay_.events.push_back({frame, -1, "goal", "goal A"});
-  if (stats.ball_out && !ball_out_) replay_.events.push_back({frame, -1, "ball_out", ""});
-  goals_a_ = stats.goals_a;
-  goals_b_ = stats.goals_b;
-  ball_out_ = stats.ball_out;
+  if (s.goals_b > goals_b_) replay_.events.push_back({frame, -1, "goal", "goal B"});
+  if (s.goals_a > goals_a_) replay_.events.push_back({frame, -1, "goal", "goal A"});
+  if (s.ball_out && !ball_out_) replay_.events.push_back({frame, -1, "ball_out", ""});
+  goals_a_ = s.goals_a;
+  goals_b_ = s.goals_b;
+  ball_out_ = s.ball_out;
+  return frame;
 }
 
-void ReplayRecorder::OnCapture(const sim::World& /*world*/, sim::RobotKind robot, const CameraFrame& frame) {
-  if (!built_) return;
-  const auto it = std::find(kinds_.begin(), kinds_.end(), robot);
-  HEADSTART_DEMAND(it != kinds_.end(), "a camera frame of a robot that is not in the world");
-  io::ReplayRobot& r = replay_.robots[static_cast<std::size_t>(it - kinds_.begin())];
-  io::ReplayCameraFrame camera;
-  camera.frame = static_cast<std::int64_t>(replay_.time_s.size()) - 1;
-  for (const Detection& d : frame.detections) {
-    camera.detections.push_back({static_cast<int>(d.object), d.range_m, d.bearing_rad, d.side_known, d.false_positive});
+namespace {
+
+io::ReplayFilter& FilterNamed(io::ReplayRobot& robot, const std::string& name, const std::string& kind) {
+  for (io::ReplayFilter& f : robot.filters) {
+    if (f.name == name) return f;
   }
-  for (const ObjectId o : frame.occluded) camera.occluded.push_back(static_cast<int>(o));
-  // Two captures in one frame (a task looking twice): the later one is what the robot saw.
-  if (!r.camera_frames.empty() && r.camera_frames.back().frame == camera.frame) r.camera_frames.back() = camera;
-  else r.camera_frames.push_back(std::move(camera));
+  robot.filters.push_back({name, kind, {}});
+  return robot.filters.back();
+}
+
+// A filter's sample; a second one in the same frame replaces the first.
+void AddSample(io::ReplayFilter& filter, const io::ReplayEstimate& sample) {
+  if (!filter.samples.empty() && filter.samples.back().frame == sample.frame) filter.samples.back() = sample;
+  else filter.samples.push_back(sample);
+}
+
+}  // namespace
+
+void ReplayRecorder::AddCameraFrame(std::int64_t frame, const tasks::Snapshot& s) {
+  for (std::size_t i = 0; i < s.robots.size(); ++i) {
+    const tasks::RobotSnapshot& r = s.robots[i];
+    io::ReplayRobot& robot = replay_.robots[i];
+    RobotHistory& history = history_[i];
+    const bool grid = r.grid_cells_x > 0;
+    // Robots the task keeps no beliefs for and that saw nothing have no camera of their own here.
+    if (!r.has_pose_belief && !r.has_ball_belief && !grid && r.detections.empty() && r.occluded.empty()) continue;
+    io::ReplayCameraFrame camera;
+    camera.frame = frame;
+    for (const Detection& d : r.detections) {
+      camera.detections.push_back({static_cast<int>(d.object), d.range_m, d.bearing_rad, d.side_known, d.false_positive});
+    }
+    for (const ObjectId o : r.occluded) camera.occluded.push_back(static_cast<int>(o));
+    if (!robot.camera_frames.empty() && robot.camera_frames.back().frame == frame) robot.camera_frames.back() = camera;
+    else robot.camera_frames.push_back(std::move(camera));
+
+    if (r.has_pose_belief) {
+      io::ReplayEstimate e;
+      e.frame = frame;
+      e.x_m = r.pose_mean.x();
+      e.y_m = r.pose_mean.y();
+      e.phi_rad = r.pose_mean.z();
+      e.cov_xx = r.pose_covariance(0, 0);
+      e.cov_xy = r.pose_covariance(0, 1);
+      e.cov_yy = r.pose_covariance(1, 1);
+      e.cov_phiphi = r.pose_covariance(2, 2);
+      AddSample(FilterNamed(robot, grid ? "grid localiser" : "pose filter", "pose"), e);
+    }
+    if (r.has_ball_belief || history.ball_seen) {
+      // Once seen, a ball filter that loses its estimate says so (an invalid sample).
+      io::ReplayEstimate e;
+      e.frame = frame;
+      e.valid = r.has_ball_belief;
+      e.x_m = r.ball_mean.x();
+      e.y_m = r.ball_mean.y();
+      e.cov_xx = r.ball_covariance(0, 0);
+      e.cov_xy = r.ball_covariance(0, 1);
+      e.cov_yy = r.ball_covariance(1, 1);
+      AddSample(FilterNamed(robot, "ball filter", "ball"), e);
+      history.ball_seen = true;
+    }
+    if (grid) {
+      if (!robot.grid) {
+        robot.grid.emplace();
+        robot.grid->x0_m = r.grid_x0_m;
+        robot.grid->y0_m = r.grid_y0_m;
+        robot.grid->cell_m = r.grid_cell_m;
+        robot.grid->nx = r.grid_cells_x;
+        robot.grid->ny = r.grid_cells_y;
+      }
+      io::ReplayGrid& g = *robot.grid;
+      const auto cells = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny);
+      HEADSTART_DEMAND(r.grid_probabilities.size() == cells * static_cast<std::size_t>(r.grid_heading_bins),
+                       "replay recorder: the grid's size changed");
+      std::vector<float> belief(cells, 0.0f);  // summed over headings
+      for (std::size_t k = 0; k < r.grid_probabilities.size(); ++k) belief[k % cells] += static_cast<float>(r.grid_probabilities[k]);
+      if (!g.frames.empty() && g.frames.back() == frame) g.belief.back() = std::move(belief);
+      else {
+        g.frames.push_back(frame);
+        g.belief.push_back(std::move(belief));
+      }
+    }
+    const int robot_index = static_cast<int>(i);
+    if (r.filter_resets > history.filter_resets) replay_.events.push_back({frame, robot_index, "filter_reset", ""});
+    if (r.relocalisations > history.relocalisations) replay_.events.push_back({frame, robot_index, "relocalised", ""});
+    if (r.pose_lost && !history.lost) replay_.events.push_back({frame, robot_index, "lost", ""});
+    history.filter_resets = r.filter_resets;
+    history.relocalisations = r.relocalisations;
+    history.lost = r.pose_lost;
+  }
+}
+
+void ReplayRecorder::AddDecisions(std::int64_t frame, const tasks::Snapshot& s) {
+  if (s.spec == nullptr || s.spec->action_names.empty()) return;  // continuous actions: none drawn
+  const std::size_t actions = s.spec->action_names.size();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < s.robots.size(); ++i) {
+    const tasks::RobotSnapshot& r = s.robots[i];
+    if (!r.controlled || r.action.index < 0) continue;  // the reset's snapshot has no decision
+    if (decision_stream_[i] < 0) {
+      decision_stream_[i] = static_cast<int>(replay_.decisions.size());
+      io::ReplayDecisions d;
+      d.robot = static_cast<int>(i);
+      d.actions = s.spec->action_names;
+      d.extras = {{"novelty", {}}, {"motivation", {}}, {"expert weight 1-λ", {}}};
+      replay_.decisions.push_back(std::move(d));
+    }
+    io::ReplayDecisions& d = replay_.decisions[static_cast<std::size_t>(decision_stream_[i])];
+    d.frames.push_back(frame);
+    d.action.push_back(r.action.index);
+    d.allowed.push_back(r.allowed.size() == actions ? r.allowed : std::vector<bool>(actions, true));
+    d.reward.push_back(r.reward);
+    d.q.push_back(r.agent.q_values.size() == actions ? r.agent.q_values : std::vector<double>(actions, nan));
+    d.extras[0].second.push_back(r.agent.novelty);
+    d.extras[1].second.push_back(r.agent.motivation);
+    d.extras[2].second.push_back(r.agent.expert_weight);
+  }
+}
+
+void ReplayRecorder::OnSnapshot(const tasks::Snapshot& snapshot) {
+  if (!started_) Start(snapshot);
+  HEADSTART_DEMAND(snapshot.key.episode == key_.episode && snapshot.key.seed_index == key_.seed_index &&
+                       snapshot.key.run_seed == key_.run_seed,
+                   "replay recorder: a snapshot of another episode (one recorder per episode)");
+  const std::int64_t frame = Frame(snapshot);
+  if (snapshot.physics_step) return;
+  AddCameraFrame(frame, snapshot);
+  if (snapshot.decision_point) AddDecisions(frame, snapshot);
 }
 
 io::Replay ReplayRecorder::Take() {
-  HEADSTART_DEMAND(built_, "no world was built while recording");
-  built_ = false;
+  HEADSTART_DEMAND(started_, "no episode was recorded");
+  started_ = false;
+  // Values no decision had (a Q-less agent, no novelty) are left out rather than drawn as gaps.
+  const auto known = [](double v) { return !std::isnan(v); };
+  for (io::ReplayDecisions& d : replay_.decisions) {
+    std::erase_if(d.extras, [&](const auto& extra) { return std::none_of(extra.second.begin(), extra.second.end(), known); });
+    const bool any_q = std::any_of(d.q.begin(), d.q.end(), [&](const std::vector<double>& q) {
+      return std::any_of(q.begin(), q.end(), known);
+    });
+    if (!any_q) d.q.clear();
+  }
   return std::move(replay_);
 }
 

@@ -1,35 +1,55 @@
 #pragma once
-// Records the world of one episode as an io::Replay: a frame per physics step (and one for the
-// start) with every robot's true pose and head, the ball, each camera frame's detections and
-// occluded objects, and goals and the ball going out as events. It observes worlds through
-// sim::ScopedWorldObserver, so any task's episode can be recorded as it runs.
+// Records one episode as an io::Replay from the task's snapshots (tasks/snapshot.hpp): a frame per
+// physics step (and one for the start) with every robot's true pose and head and the ball; each
+// camera frame's detections, occluded objects, filter means and covariances and grid belief;
+// every decision with its allowed actions, reward, Q-values and the agent's values; goals, the
+// ball going out, filter resets, losing the pose and relocalising as events. Attach it to a job
+// (Job::SetObserver) for the one episode it records.
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
 #include "io/replay.hpp"
 #include "sim/world.hpp"
+#include "tasks/snapshot.hpp"
 
 namespace headstart::farm {
 
-class ReplayRecorder final : public sim::WorldObserver {
+class ReplayRecorder final : public tasks::EpisodeObserver {
  public:
-  void OnBuilt(const sim::World& world) override;
-  void OnState(const sim::World& world) override;
-  void OnCapture(const sim::World& world, sim::RobotKind robot, const CameraFrame& frame) override;
+  /// `world`: the job's world (field, and the robots' cameras and footprints for drawing).
+  explicit ReplayRecorder(std::shared_ptr<const sim::WorldSpec> world);
 
-  /// The last world's frames (the episode's; a world built later replaces an earlier one). Throws
-  /// InternalError when no world was built while recording.
+  bool WantsDecisions() const override { return true; }
+  bool WantsFrames() const override { return true; }
+  bool WantsPhysicsSteps() const override { return true; }
+  void OnSnapshot(const tasks::Snapshot& snapshot) override;
+
+  /// The recorded episode; the recorder is empty again afterwards. Throws InternalError when no
+  /// snapshot arrived.
   io::Replay Take();
 
  private:
-  void AddFrame(const sim::World& world);
+  struct RobotHistory {
+    int filter_resets = 0, relocalisations = 0;
+    bool lost = false;
+    bool ball_seen = false;
+  };
+  void Start(const tasks::Snapshot& snapshot);
+  std::int64_t Frame(const tasks::Snapshot& snapshot);  // the snapshot's frame, added if new
+  void AddCameraFrame(std::int64_t frame, const tasks::Snapshot& snapshot);
+  void AddDecisions(std::int64_t frame, const tasks::Snapshot& snapshot);
+
+  std::shared_ptr<const sim::WorldSpec> world_;
   io::Replay replay_;
-  std::vector<sim::RobotKind> kinds_;  // replay_.robots[i] is the world's robot of kinds_[i]
-  std::int64_t last_steps_ = -1;
+  bool started_ = false;
+  tasks::EpisodeKey key_;
+  std::int64_t first_step_ = 0;
   int goals_a_ = 0, goals_b_ = 0;
   bool ball_out_ = false;
-  bool built_ = false;
+  std::vector<RobotHistory> history_;
+  std::vector<int> decision_stream_;  // per robot: index into replay_.decisions, or -1
 };
 
 }  // namespace headstart::farm

@@ -87,9 +87,10 @@ TEST(DribbleExpand, BadExpertChoicesNameTheKey) {
 
 TEST(DribbleExpertFile, MissingFileOrJobIsAnInputErrorNamingTheKey) {
   const std::string ini = WriteIni("file.ini", kBase + "agents = imitative\nexpert = file\n");
-  const ExperimentSpec missing_file =
-      Build(ini, {"dribble.expert_file=/nonexistent/results.h5", "dribble.expert_job=dribble-fsm-s00"});
+  // Refused when the config is read (or, at the latest, when the job is made).
   try {
+    const ExperimentSpec missing_file = Build(
+        ini, {"dribble.expert_file=/nonexistent/results.h5", "dribble.expert_job=dribble-fsm-s00"});
     MakeJob(missing_file.jobs.front(), missing_file, {});
     FAIL();
   } catch (const InputError& e) {
@@ -103,9 +104,10 @@ TEST(DribbleExpertFile, MissingFileOrJobIsAnInputErrorNamingTheKey) {
     file.CreateGroup("/jobs");
     file.Close();
   }
-  const ExperimentSpec missing_job =
-      Build(ini, {"dribble.expert_file=" + results.string(), "dribble.expert_job=dribble-fsm-s07"});
+  // Refused when the config is read (or, at the latest, when the job is made).
   try {
+    const ExperimentSpec missing_job = Build(
+        ini, {"dribble.expert_file=" + results.string(), "dribble.expert_job=dribble-fsm-s07"});
     MakeJob(missing_job.jobs.front(), missing_job, {});
     FAIL();
   } catch (const InputError& e) {
@@ -121,9 +123,10 @@ TEST(DribbleExpertFile, AFileThatIsNoResultsFileIsRefusedNamingTheKey) {
     file.CreateGroup("/jobs/dribble-fsm-s00/q");
     file.Close();
   }
-  const ExperimentSpec spec =
-      Build(ini, {"dribble.expert_file=" + foreign.string(), "dribble.expert_job=dribble-fsm-s00"});
+  // Refused when the config is read (or, at the latest, when the job is made).
   try {
+    const ExperimentSpec spec = Build(
+        ini, {"dribble.expert_file=" + foreign.string(), "dribble.expert_job=dribble-fsm-s00"});
     MakeJob(spec.jobs.front(), spec, {});
     FAIL();
   } catch (const InputError& e) {
@@ -141,7 +144,8 @@ TEST(DribbleEdges, BadEdgesAreReportedInTheKeysUnitWithFileAndLine) {
     FAIL();
   } catch (const InputError& e) {
     const std::string message = e.what();
-    EXPECT_NE(message.find("edges.ini:11: dribble.ball_bearing_edges"), std::string::npos) << message;
+    EXPECT_NE(message.find("edges.ini:11: dribble.ball_bearing_edges"), std::string::npos)
+        << message;
     EXPECT_NE(message.find("edge 3 (15) is not above edge 2 (45)"), std::string::npos) << message;
     EXPECT_NE(message.find("(deg)"), std::string::npos) << message;
   }
@@ -152,7 +156,8 @@ TEST(DribbleEdges, BadEdgesAreReportedInTheKeysUnitWithFileAndLine) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("edge1.ini:11"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("1 edge: allowed at least two"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("1 edge: allowed at least two"), std::string::npos)
+        << e.what();
   }
 }
 

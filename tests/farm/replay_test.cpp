@@ -131,12 +131,12 @@ TEST(Replay, RecordSpecParsesPatternsAndEpisodes) {
 TEST(Replay, RunFolderNeedsConfigAndResults) {
   const fs::path dir = fs::path(::testing::TempDir()) / "replay_test_folder";
   fs::remove_all(dir);
-  EXPECT_THROW(OpenRunFolder(dir.string()), InputError);
+  EXPECT_THROW(OpenFinishedRun(dir.string()), InputError);
   fs::create_directories(dir);
-  EXPECT_THROW(OpenRunFolder(dir.string()), InputError);
+  EXPECT_THROW(OpenFinishedRun(dir.string()), InputError);
   std::ofstream(dir / "config.ini") << "[run]\n";
   try {
-    OpenRunFolder(dir.string());
+    OpenFinishedRun(dir.string());
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no results.h5"), std::string::npos) << e.what();

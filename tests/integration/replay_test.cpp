@@ -87,13 +87,13 @@ TEST_F(ReplayIntegration, RecordingWhileRunningChangesNoResultAndEqualsTheReplay
                                          " --record 'dribble-fsm-*:1' --record 'head-rl-s00:last' --quiet --out " +
                                          recorded.string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  const io::H5File plain(RunDir() + "/results.h5", io::H5File::Mode::kReadOnly);
-  const io::H5File with(recorded.string() + "/results.h5", io::H5File::Mode::kReadOnly);
-  for (const std::string& job : plain.Children("/jobs")) {
-    const io::Table a = plain.ReadTable("/jobs/" + job + "/episodes"), b = with.ReadTable("/jobs/" + job + "/episodes");
-    ASSERT_EQ(a.columns.size(), b.columns.size()) << job;
-    for (std::size_t c = 0; c < a.columns.size(); ++c) EXPECT_EQ(a.columns[c].values, b.columns[c].values) << job << " " << a.columns[c].name;
-  }
+  // The whole results file is the unrecorded run's (h5diff; wall-clock figures and the writing
+  // process's provenance aside).
+  std::string excludes = " --exclude-path /timing --exclude-path /provenance";
+  for (const auto& [job, episodes] : JobEpisodes()) excludes += " --exclude-path /jobs/" + job + "/timing";
+  const CommandResult diff = RunCommand("h5diff -r" + excludes + " " + RunDir() + "/results.h5 " +
+                                        recorded.string() + "/results.h5");
+  EXPECT_EQ(diff.exit_code, 0) << diff.output;
   const fs::path stored = recorded / "replays" / "dribble-fsm-s00-e1.h5";
   ASSERT_TRUE(fs::exists(stored));
   EXPECT_TRUE(fs::exists(recorded / "replays" / ("head-rl-s00-e" + std::to_string(JobEpisodes().at("head-rl-s00") - 1) + ".h5")));
