@@ -26,21 +26,17 @@ headstart_install_missing() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
-# The browser tests' driver: puppeteer-core from npm (tests/browser/package-lock.json) into
-# tests/browser/node_modules, which git ignores. npm comes with Debian's nodejs as package npm, or
-# inside NodeSource's nodejs.
+# The browser tests' driver: puppeteer-core from npm (tests/browser/package-lock.json), installed
+# once into a cache folder every checkout reuses (tests/browser/driver.sh says where). npm comes
+# with Debian's nodejs as package npm, or inside NodeSource's nodejs.
 headstart_install_browser_driver() {
-  local dir="$HEADSTART_ROOT/tests/browser"
   if ! command -v npm >/dev/null 2>&1; then
     local sudo=""
     [ "$(id -u)" -ne 0 ] && sudo="sudo"
     echo "headstart: installing missing Debian package: npm" >&2
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends npm
   fi
-  if [ ! -f "$dir/node_modules/.package-lock.json" ] || [ "$dir/package-lock.json" -nt "$dir/node_modules/.package-lock.json" ]; then
-    echo "headstart: installing the browser-test driver (npm ci in tests/browser)" >&2
-    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error) || return 1
-  fi
+  bash "$HEADSTART_ROOT/tests/browser/driver.sh" install
 }
 
 # headstart_build PRESET [TARGET...]

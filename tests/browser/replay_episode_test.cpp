@@ -1,8 +1,8 @@
 // Replays of real episodes in headless Chromium: a small run, then `headstart replay` of a head
 // test episode and a dribble episode as pages (and as HDF5), each opened by replay_test.mjs. The
 // expected frame count and last ball position come from results.h5 (physics steps of the episode;
-// the head test's ball, which nothing moves, where the row says it started; the dribble ball at the
-// row's distance from goal B).
+// the head test's ball, which nothing kicks, where the row says it started, to 1 um as it settles;
+// the dribble ball at the row's distance from goal B).
 
 #include <gtest/gtest.h>
 
@@ -65,11 +65,12 @@ class BrowserReplay : public ::testing::Test {
     ASSERT_EQ(stored.exit_code, 0) << stored.output;
     const io::Replay replay = io::ReadReplayH5(h5);
     EXPECT_EQ(static_cast<std::int64_t>(replay.frames()), frames) << "frames of the stored replay";
-    EXPECT_NEAR((replay.ball.back() - ball).norm(), 0.0, 1e-9) << "last ball of the stored replay";
+    // 1 um: a ball nothing kicks still settles on the carpet by a few 1e-8 m.
+    EXPECT_NEAR((replay.ball.back() - ball).norm(), 0.0, 1e-6) << "last ball of the stored replay";
     std::ostringstream command;
     command.precision(6);
-    command << HEADSTART_NODE << " " << HEADSTART_SOURCE_DIR << "/tests/browser/replay_test.mjs " << page
-            << " --frames " << frames << " --ball " << std::fixed << ball.x() << "," << ball.y()
+    command << "HEADSTART_BROWSER_DRIVER=" << HEADSTART_BROWSER_DRIVER << " " << HEADSTART_NODE << " " << HEADSTART_SOURCE_DIR << "/tests/browser/replay_test.mjs " << page
+            << " --frames " << frames << " --ball=" << std::fixed << ball.x() << "," << ball.y()
             << " --screenshot " << (*dir_ / (job + ".png")).string() << " --play-seconds 1";
     const CommandResult browser = RunCommand(command.str());
     EXPECT_EQ(browser.exit_code, 0) << browser.output;

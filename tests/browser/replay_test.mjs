@@ -6,9 +6,18 @@
 // Exit 0 when every check passes, 1 when one fails, 2 on bad usage.
 import { parseArgs } from "node:util";
 import { existsSync, writeFileSync } from "node:fs";
-import { resolve } from "node:path";
+import { createRequire } from "node:module";
+import { join, resolve } from "node:path";
 import { pathToFileURL } from "node:url";
-import puppeteer from "puppeteer-core";
+
+// The driver lives in the cache folder tests/browser/driver.sh names (installed once by tools/test).
+const driver = process.env.HEADSTART_BROWSER_DRIVER;
+if (!driver || !existsSync(join(driver, "node_modules", "puppeteer-core"))) {
+  console.error("replay_test: no puppeteer-core in HEADSTART_BROWSER_DRIVER=" + driver +
+                " (tools/test installs it: bash tests/browser/driver.sh install)");
+  process.exit(2);
+}
+const puppeteer = createRequire(join(driver, "package.json"))("puppeteer-core");
 
 let args;
 try {

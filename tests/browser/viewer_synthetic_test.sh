@@ -4,12 +4,8 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 node=$1 template=$2 work=$3
-if [ ! -d "$here/node_modules/puppeteer-core" ]; then
-  echo "tests/browser/node_modules/puppeteer-core is missing: tools/test installs it (npm ci in tests/browser)" >&2
-  exit 1
-fi
 mkdir -p "$work"
 read -r frames ball < <("$node" "$here/synthetic_replay.mjs" "$work/synthetic.json" 20)
 "$node" "$here/make_page.mjs" "$template" "$work/synthetic.json" "$work/synthetic.html"
-exec "$node" "$here/replay_test.mjs" "$work/synthetic.html" --frames "$frames" --ball "$ball" \
+exec "$node" "$here/replay_test.mjs" "$work/synthetic.html" --frames "$frames" --ball="$ball" \
   --screenshot "$work/synthetic.png" --play-seconds 1
