@@ -65,6 +65,7 @@ void ReplayRecorder::Start(const tasks::Snapshot& snapshot) {
   if (!snapshot.robots.empty()) replay_.camera_period_s = 1.0 / world_->model(snapshot.robots.front().kind).camera.rate_hz;
   history_.assign(snapshot.robots.size(), RobotHistory{});
   decision_stream_.assign(snapshot.robots.size(), -1);
+  chosen_at_.assign(snapshot.robots.size(), 0);
   key_ = snapshot.key;
   first_step_ = snapshot.physics_steps;
   goals_a_ = goals_b_ = 0;
@@ -219,7 +220,8 @@ void ReplayRecorder::AddDecisions(std::int64_t frame, const tasks::Snapshot& s) 
       replay_.decisions.push_back(std::move(d));
     }
     io::ReplayDecisions& d = replay_.decisions[static_cast<std::size_t>(decision_stream_[i])];
-    d.frames.push_back(frame);
+    // The snapshot follows the decision's step; the page draws a decision from where it was taken.
+    d.frames.push_back(chosen_at_[i]);
     d.action.push_back(r.action.index);
     d.allowed.push_back(r.allowed.size() == actions ? r.allowed : std::vector<bool>(actions, true));
     d.reward.push_back(r.reward);
@@ -228,6 +230,8 @@ void ReplayRecorder::AddDecisions(std::int64_t frame, const tasks::Snapshot& s) 
     d.extras[1].second.push_back(r.agent.motivation);
     d.extras[2].second.push_back(r.agent.expert_weight);
   }
+  // Every robot's next decision is taken here (the first one at the reset's snapshot).
+  std::fill(chosen_at_.begin(), chosen_at_.end(), frame);
 }
 
 void ReplayRecorder::OnSnapshot(const tasks::Snapshot& snapshot) {

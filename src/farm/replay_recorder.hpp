@@ -50,6 +50,7 @@ class ReplayRecorder final : public tasks::EpisodeObserver {
   bool ball_out_ = false;
   std::vector<RobotHistory> history_;
   std::vector<int> decision_stream_;  // per robot: index into replay_.decisions, or -1
+  std::vector<std::int64_t> chosen_at_;  // per robot: the frame its next decision is taken at
 };
 
 }  // namespace headstart::farm

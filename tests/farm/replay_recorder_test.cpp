@@ -95,6 +95,8 @@ TEST(ReplayRecorder, HeadTestEpisodeHasEveryStepDecisionAndFilter) {
   EXPECT_EQ(d.robot, 0);
   ASSERT_EQ(static_cast<std::int64_t>(d.frames.size()), row.decisions);
   ASSERT_EQ(d.allowed.size(), d.frames.size());
+  EXPECT_EQ(d.frames.front(), 0) << "the first decision is taken at the start";
+  for (std::size_t k = 1; k < d.frames.size(); ++k) EXPECT_GT(d.frames[k], d.frames[k - 1]) << "decisions take time";
   double rewards = 0.0;
   for (std::size_t k = 0; k < d.frames.size(); ++k) {
     EXPECT_TRUE(d.allowed[k][static_cast<std::size_t>(d.action[k])]) << "decision " << k << " chose a masked action";
