@@ -1,12 +1,22 @@
 // Writing replays: a synthetic 20 s episode at physics-frame resolution (240 Hz: 4801 frames, two
 // robots, camera frames and filter samples at 30 Hz, a grid belief at 30 Hz, 40 decisions) as the
-// HTML page and as HDF5; the page's size is reported as a counter.
+// HTML page and as HDF5; the page's size is reported as a counter. Recording real episodes: a
+// 20 s dribble episode re-simulated with and without the recorder, and re-simulated, recorded and
+// written as a page.
 
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
+#include <fstream>
+
+#include "farm/experiment.hpp"
+#include "farm/job_world.hpp"
+#include "farm/jobs.hpp"
+#include "farm/replay_recorder.hpp"
+#include "io/config.hpp"
 #include "io/replay.hpp"
 
 namespace headstart {
@@ -90,6 +100,48 @@ void BM_WriteReplayH5(benchmark::State& state) {
   std::filesystem::remove(path);
 }
 BENCHMARK(BM_WriteReplayH5)->Unit(benchmark::kMillisecond);
+
+// A dribble job whose episodes run their whole 20 s: a start far from goal B, the humanoid with
+// the FSM expert (its grid and pose filter update every camera frame).
+const farm::ExperimentSpec& DribbleExperiment() {
+  static const farm::ExperimentSpec spec = [] {
+    const std::string ini = (std::filesystem::temp_directory_path() / "headstart_replay_bench.ini").string();
+    std::ofstream(ini) << "[run]\nseed = 7\nseeds = 1\n[dribble]\nenabled = true\nagents = fsm\nstarts = field\n"
+                          "expert_episodes = 1\neval_episodes = 1\nepisodes = 1\nblock = 1\nepisode_seconds = 20\n";
+    return farm::BuildExperiment(
+        std::make_shared<const io::Config>(io::LoadConfig(farm::ExperimentSchema(), {ini}, {})));
+  }();
+  return spec;
+}
+
+// range(0): 0 plain, 1 with a recorder, 2 recorded and written as a page.
+void BM_DribbleEpisode(benchmark::State& state) {
+  const farm::ExperimentSpec& experiment = DribbleExperiment();
+  const farm::JobSpec& job = *experiment.FindJob("dribble-fsm-s00");
+  const std::string page = (std::filesystem::temp_directory_path() / "headstart_replay_bench.html").string();
+  double sim_seconds = 0.0, frames = 0.0;
+  for (auto _ : state) {
+    const std::unique_ptr<farm::Job> made = farm::MakeJob(job, experiment, {});
+    std::optional<farm::ReplayRecorder> recorder;
+    if (state.range(0) > 0) {
+      recorder.emplace(farm::WorldFor(job, experiment));
+      made->SetObserver(&*recorder);
+    }
+    sim_seconds = made->RunEpisode(0).sim_seconds;
+    if (recorder) {
+      io::Replay replay = recorder->Take();
+      frames = static_cast<double>(replay.frames());
+      if (state.range(0) == 2) io::WriteReplayHtml(page, replay);
+    }
+  }
+  state.counters["sim_s"] = sim_seconds;
+  state.counters["frames"] = frames;
+  if (state.range(0) == 2) {
+    state.counters["page_MB"] = static_cast<double>(std::filesystem::file_size(page)) / 1e6;
+    std::filesystem::remove(page);
+  }
+}
+BENCHMARK(BM_DribbleEpisode)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace headstart
