@@ -187,7 +187,10 @@ void ReplayRecorder::AddCameraFrame(std::int64_t frame, const tasks::Snapshot& s
       HEADSTART_DEMAND(r.grid_probabilities.size() == cells * static_cast<std::size_t>(r.grid_heading_bins),
                        "replay recorder: the grid's size changed");
       std::vector<float> belief(cells, 0.0f);  // summed over headings
-      for (std::size_t k = 0; k < r.grid_probabilities.size(); ++k) belief[k % cells] += static_cast<float>(r.grid_probabilities[k]);
+      const double* p = r.grid_probabilities.data();
+      for (int h = 0; h < r.grid_heading_bins; ++h, p += cells) {
+        for (std::size_t c = 0; c < cells; ++c) belief[c] += static_cast<float>(p[c]);
+      }
       if (!g.frames.empty() && g.frames.back() == frame) g.belief.back() = std::move(belief);
       else {
         g.frames.push_back(frame);
