@@ -12,8 +12,8 @@
 
 #include "agents/dribble_agents.hpp"
 #include "core/error.hpp"
-#include "farm/statistics.hpp"
 #include "farm/job_world.hpp"
+#include "farm/statistics.hpp"
 #include "farm/task_kinds.hpp"
 #include "io/report.hpp"
 #include "io/results_layout.hpp"

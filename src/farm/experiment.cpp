@@ -119,7 +119,8 @@ std::string SanitiseForId(const std::string& text) {
 // Sections whose keys affect every task; a sweep over one of them multiplies every task's jobs.
 // The sections BuildWorldSpec reads: a job that sweeps one of them needs a world of its own.
 bool IsWorldSection(const std::string& section) {
-  return section == "field" || section == "physics" || section == "humanoid" || section == "robosapien";
+  return section == "field" || section == "physics" || section == "humanoid" ||
+         section == "robosapien";
 }
 
 bool IsSharedSection(const std::string& section) {
@@ -258,7 +259,8 @@ std::string DefaultAssetsDir() {
   return HEADSTART_ASSETS_DIR;
 }
 
-std::shared_ptr<const sim::WorldSpec> WorldFor(const JobSpec& job, const ExperimentSpec& experiment) {
+std::shared_ptr<const sim::WorldSpec> WorldFor(const JobSpec& job,
+                                               const ExperimentSpec& experiment) {
   for (const auto& point : job.sweep_point) {
     if (IsWorldSection(SectionOf(point.first))) return BuildWorldSpec(*job.config);
   }
