@@ -5,6 +5,7 @@
 // the dribble ball at the row's distance from goal B).
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -44,7 +45,8 @@ double Column(const io::H5File& results, const std::string& job, std::int64_t ep
 class BrowserReplay : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(FreshDir("browser_replay"));
+    // Its own folder per process: ctest runs each test of this suite as a process of its own.
+    dir_ = new fs::path(FreshDir("browser_replay-" + std::to_string(getpid())));
     const std::string ini = WriteFile(*dir_ / "browser.ini", kRunIni);
     const CommandResult run = RunHeadstart("run " + ini + " --quiet --out " + (*dir_ / "run").string());
     ASSERT_EQ(run.exit_code, 0) << run.output;

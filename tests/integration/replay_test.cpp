@@ -3,6 +3,7 @@
 // job or episode and a config that no longer validates exit 2 and leave the run folder as it was.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -30,7 +31,8 @@ const std::string kRunIni =
 class ReplayIntegration : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(FreshDir("replay"));
+    // Its own folder per process: ctest runs each test of this suite as a process of its own.
+    dir_ = new fs::path(FreshDir("replay-" + std::to_string(getpid())));
     const std::string ini = WriteFile(*dir_ / "replay.ini", kRunIni);
     const CommandResult run = RunHeadstart("run " + ini + " --quiet --out " + (*dir_ / "run").string());
     ASSERT_EQ(run.exit_code, 0) << run.output;
