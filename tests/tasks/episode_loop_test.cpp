@@ -1,6 +1,6 @@
 // The step interface and the one episode loop: every task runs through tasks::RunEpisode; an
-// observer sees decisions (and frames when it asks) without changing the episode; worlds hold
-// extra robots with their own beliefs.
+// observer sees decisions (and frames and physics steps when it asks) without changing the
+// episode; worlds hold extra robots with their own beliefs.
 
 #include "tasks/episode_loop.hpp"
 
@@ -110,6 +110,47 @@ TEST(EpisodeLoop, ScriptedPlayWithThreeRobotsHasPerRobotColumnsAndSnapshots) {
   EXPECT_TRUE(std::isfinite(s.robots[1].action.values[0]));
   EXPECT_NEAR(s.time_s, 3.0, 0.05);
   env.SetObserver(nullptr);
+}
+
+// Counts physics-step snapshots and checks that they come one per step, in order.
+class StepCounter final : public EpisodeObserver {
+ public:
+  bool WantsPhysicsSteps() const override { return true; }
+  void OnSnapshot(const Snapshot& s) override {
+    if (!s.physics_step) {
+      decisions += s.decision_point ? 1 : 0;
+      return;
+    }
+    EXPECT_EQ(s.physics_steps, last_step + 1);
+    EXPECT_EQ(s.decision, -1);
+    EXPECT_FALSE(s.robots.empty());
+    last_step = s.physics_steps;
+    ++steps;
+  }
+  std::int64_t steps = 0, last_step = 0;
+  int decisions = 0;
+};
+
+TEST(EpisodeLoop, AnObserverAsksForEveryPhysicsStepWithoutChangingTheEpisode) {
+  const auto world = ThreeRobotSpec();
+  ScriptedPlaySpec spec;
+  spec.episode_seconds = 2.0;
+  ScriptedPlayEnv env(world, spec);
+  agents::ScriptedAgent agent(ScriptedBehaviour::kChase, world->field, ScriptedPlayEnv::RobotCount(*world));
+  std::vector<AgentSlot> slots(3);
+  for (AgentSlot& slot : slots) slot.agent = &agent;
+  const EpisodeRecord plain = RunEpisode(env, {9, 0, 1}, slots, false);
+  StepCounter counter;
+  env.SetObserver(&counter);
+  const EpisodeRecord watched = RunEpisode(env, {9, 0, 1}, slots, false);
+  env.SetObserver(nullptr);
+  ExpectSameRecord(plain, watched);
+  EXPECT_EQ(counter.steps, env.world().steps());  // every step, from the first
+  EXPECT_EQ(counter.steps, 480);                    // 2 s at 240 Hz
+  EXPECT_EQ(counter.decisions, plain.decisions + 1);
+  // Detached, the next episode's world is not hooked.
+  RunEpisode(env, {9, 0, 1}, slots, false);
+  EXPECT_EQ(counter.steps, 480);
 }
 
 TEST(EpisodeLoop, HeadEpisodeThroughTheLoopRecordsQValuesAndNovelty) {
