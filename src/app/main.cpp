@@ -33,7 +33,7 @@ constexpr const char* kUsage =
     "  export DIR/results.h5 --job ID --out FILE.policy   write a job's values for a robot\n"
     "  inspect FILE                                  describe a results.h5 or a .policy file\n"
     "  replay RUN_DIR --job ID --episode N [--out FILE] [--format html|h5]\n"
-    "                                                re-simulate an episode, check it, write a replay\n"
+    "                                                re-simulate, check and write an episode\n"
     "  replay FILE.h5 --out FILE.html                turn a stored replay into a page\n"
     "\n"
     "  headstart --help | --version | --man; every command has --help (man headstart: all of them).\n"
@@ -70,7 +70,8 @@ int main(int argc, char** argv) {
     if (command == "export") return app::ExportCommand(args);
     if (command == "inspect") return app::InspectCommand(args);
     if (command == "replay") return app::ReplayCommand(args);
-    const std::string suggestion = io::ClosestName(command, {"run", "merge", "report", "export", "inspect", "replay", "help"});
+    const std::string suggestion =
+        io::ClosestName(command, {"run", "merge", "report", "export", "inspect", "replay", "help"});
     std::cerr << "headstart: unknown command '" << command << "'"
               << (suggestion.empty() ? "" : ": did you mean '" + suggestion + "'?") << "\n\n" << kUsage;
     return farm::kExitBadInput;

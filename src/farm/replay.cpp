@@ -27,19 +27,22 @@ std::string JobList(const io::H5File& results) {
   const std::vector<std::string> jobs = results.Children("/jobs");
   std::string list;
   for (std::size_t i = 0; i < jobs.size() && i < 12; ++i) list += (i ? ", " : "") + jobs[i];
-  if (jobs.size() > 12) list += ", ... (" + std::to_string(jobs.size()) + " jobs; headstart inspect lists them)";
+  if (jobs.size() > 12)
+    list += ", ... (" + std::to_string(jobs.size()) + " jobs; headstart inspect lists them)";
   return list;
 }
 
 void RequireJob(const io::H5File& results, const std::string& job) {
-  if (!results.IsGroup("/jobs")) throw InputError(results.path() + ": not a headstart results file (no /jobs group)");
+  if (!results.IsGroup("/jobs"))
+    throw InputError(results.path() + ": not a headstart results file (no /jobs group)");
   if (!results.IsGroup("/jobs/" + job)) {
     throw InputError(results.path() + ": no job '" + job + "'; it holds " + JobList(results));
   }
 }
 
 // The writer's types: 1-D integers (visits), float matrices, text arrays.
-void ReadDataset(const io::H5File& results, const std::string& path, const std::string& name, JobResults& out) {
+void ReadDataset(const io::H5File& results, const std::string& path, const std::string& name,
+                 JobResults& out) {
   try {
     out.int_arrays.emplace_back(name, results.ReadInts(path));
     return;
@@ -54,8 +57,8 @@ void ReadDataset(const io::H5File& results, const std::string& path, const std::
 }
 
 // Every dataset below a job's group except its episodes and timing, by path relative to the job.
-void CollectDatasets(const io::H5File& results, const std::string& root, const std::string& relative,
-                     JobResults& out) {
+void CollectDatasets(const io::H5File& results, const std::string& root,
+                     const std::string& relative, JobResults& out) {
   const std::string group = relative.empty() ? root : root + "/" + relative;
   for (const std::string& child : results.Children(group)) {
     const std::string name = relative.empty() ? child : relative + "/" + child;
@@ -84,7 +87,8 @@ std::int64_t ParseIndex(const std::string& text, const std::string& whole) {
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (error != std::errc() || end != text.data() + text.size() || value < 0) {
     throw InputError("--record " + whole + ": '" + text +
-                     "' is not an episode index (allowed: JOB_PATTERN:EPISODES with EPISODES like 0,5,10-12, all or last)");
+                     "' is not an episode index (allowed: JOB_PATTERN:EPISODES with EPISODES like "
+                     "0,5,10-12, all or last)");
   }
   return value;
 }
@@ -93,27 +97,32 @@ std::int64_t ParseIndex(const std::string& text, const std::string& whole) {
 
 FinishedRun OpenFinishedRun(const std::string& dir) {
   if (!fs::is_directory(dir)) throw InputError(dir + ": no such run folder");
-  FinishedRun folder{dir, (fs::path(dir) / "config.ini").string(), (fs::path(dir) / "results.h5").string()};
-  if (!fs::is_regular_file(folder.config_path)) throw InputError(dir + ": no config.ini, so this is not a run folder");
+  FinishedRun folder{dir, (fs::path(dir) / "config.ini").string(),
+                     (fs::path(dir) / "results.h5").string()};
+  if (!fs::is_regular_file(folder.config_path))
+    throw InputError(dir + ": no config.ini, so this is not a run folder");
   if (!fs::is_regular_file(folder.results_path)) {
     throw InputError(dir + ": no results.h5 (the run has not finished; resume it first)");
   }
   return folder;
 }
 
-tasks::EpisodeRecord StoredEpisode(const io::H5File& results, const std::string& job, std::int64_t episode) {
+tasks::EpisodeRecord StoredEpisode(const io::H5File& results, const std::string& job,
+                                   std::int64_t episode) {
   RequireJob(results, job);
   const std::string path = "/jobs/" + job + "/episodes";
-  if (!results.Exists(path)) throw InputError(results.path() + ": job '" + job + "' has no episodes table");
+  if (!results.Exists(path))
+    throw InputError(results.path() + ": job '" + job + "' has no episodes table");
   const std::vector<tasks::EpisodeRecord> rows = EpisodesFromTable(results.ReadTable(path));
   if (episode < 0 || episode >= static_cast<std::int64_t>(rows.size())) {
-    throw InputError(results.path() + ": job '" + job + "' has no episode " + std::to_string(episode) +
-                     " (it has episodes 0.." + std::to_string(static_cast<std::int64_t>(rows.size()) - 1) + ")");
+    throw InputError(results.path() + ": job '" + job + "' has no episode " +
+                     std::to_string(episode) + " (it has episodes 0.." +
+                     std::to_string(static_cast<std::int64_t>(rows.size()) - 1) + ")");
   }
   const tasks::EpisodeRecord& row = rows[static_cast<std::size_t>(episode)];
   if (row.episode != episode) {
-    throw InputError(results.path() + ": job '" + job + "' row " + std::to_string(episode) + " holds episode " +
-                     std::to_string(row.episode));
+    throw InputError(results.path() + ": job '" + job + "' row " + std::to_string(episode) +
+                     " holds episode " + std::to_string(row.episode));
   }
   return row;
 }
@@ -126,11 +135,13 @@ JobResults StoredJobResults(const io::H5File& results, const std::string& job) {
   for (const std::string& attribute : results.AttributeNames(root)) {
     out.attributes.emplace_back("", attribute, results.GetAttribute(root, attribute));
   }
-  if (results.Exists(root + "/episodes")) out.episodes = EpisodesFromTable(results.ReadTable(root + "/episodes"));
+  if (results.Exists(root + "/episodes"))
+    out.episodes = EpisodesFromTable(results.ReadTable(root + "/episodes"));
   return out;
 }
 
-std::string RowDifference(const tasks::EpisodeRecord& stored, const tasks::EpisodeRecord& replayed) {
+std::string RowDifference(const tasks::EpisodeRecord& stored,
+                          const tasks::EpisodeRecord& replayed) {
   struct Field {
     const char* name;
     double a, b;
@@ -162,14 +173,17 @@ bool RecordSpec::MatchesJob(const std::string& job) const {
 bool RecordSpec::Records(std::int64_t episode, std::int64_t episodes_in_job) const {
   if (all) return true;
   if (last && episode == episodes_in_job - 1) return true;
-  return std::any_of(ranges.begin(), ranges.end(),
-                     [&](const auto& range) { return episode >= range.first && episode <= range.second; });
+  return std::any_of(ranges.begin(), ranges.end(), [&](const auto& range) {
+    return episode >= range.first && episode <= range.second;
+  });
 }
 
 RecordSpec ParseRecordSpec(const std::string& text) {
   const std::size_t colon = text.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == text.size()) {
-    throw InputError("--record " + text + ": expected JOB_PATTERN:EPISODES, e.g. 'dribble-fsm-*:0,10-12', '*:last' or 'head-rl-s00:all'");
+    throw InputError("--record " + text +
+                     ": expected JOB_PATTERN:EPISODES, e.g. 'dribble-fsm-*:0,10-12', '*:last' or "
+                     "'head-rl-s00:all'");
   }
   RecordSpec spec;
   spec.job_pattern = text.substr(0, colon);
@@ -181,7 +195,8 @@ RecordSpec ParseRecordSpec(const std::string& text) {
     } else if (item == "last") {
       spec.last = true;
     } else if (const std::size_t dash = item.find('-'); dash != std::string::npos) {
-      const std::int64_t from = ParseIndex(item.substr(0, dash), text), to = ParseIndex(item.substr(dash + 1), text);
+      const std::int64_t from = ParseIndex(item.substr(0, dash), text),
+                         to = ParseIndex(item.substr(dash + 1), text);
       if (to < from) throw InputError("--record " + text + ": range " + item + " runs backwards");
       spec.ranges.emplace_back(from, to);
     } else {
@@ -189,7 +204,8 @@ RecordSpec ParseRecordSpec(const std::string& text) {
       spec.ranges.emplace_back(at, at);
     }
   }
-  if (!spec.all && !spec.last && spec.ranges.empty()) throw InputError("--record " + text + ": no episodes given");
+  if (!spec.all && !spec.last && spec.ranges.empty())
+    throw InputError("--record " + text + ": no episodes given");
   return spec;
 }
 
@@ -197,18 +213,21 @@ Resimulation Resimulate(const FinishedRun& folder, const std::string& job_id, st
                         bool record) {
   const io::H5File results(folder.results_path, io::H5File::Mode::kReadOnly);
   StoredEpisode(results, job_id, episode);  // names a missing job or episode
-  const std::vector<tasks::EpisodeRecord> rows = EpisodesFromTable(results.ReadTable("/jobs/" + job_id + "/episodes"));
+  const std::vector<tasks::EpisodeRecord> rows =
+      EpisodesFromTable(results.ReadTable("/jobs/" + job_id + "/episodes"));
   std::shared_ptr<const io::Config> config;
   try {
-    config = std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {folder.config_path}, {}));
+    config = std::make_shared<const io::Config>(
+        io::LoadConfig(ExperimentSchema(), {folder.config_path}, {}));
   } catch (const InputError& e) {
-    throw InputError(std::string(e.what()) + " (the run's config no longer validates with this headstart)");
+    throw InputError(std::string(e.what()) +
+                     " (the run's config no longer validates with this headstart)");
   }
   const ExperimentSpec experiment = BuildExperiment(config);
   const JobSpec* job = experiment.FindJob(job_id);
   if (job == nullptr) {
-    throw InputError(folder.config_path + ": makes no job '" + job_id + "' although " + folder.results_path +
-                     " holds it (the config or this headstart changed)");
+    throw InputError(folder.config_path + ": makes no job '" + job_id + "' although " +
+                     folder.results_path + " holds it (the config or this headstart changed)");
   }
   std::vector<JobResults> dependencies;
   dependencies.reserve(job->depends_on.size());
@@ -236,21 +255,30 @@ Resimulation Resimulate(const FinishedRun& folder, const std::string& job_id, st
   return out;
 }
 
-void DescribeReplay(io::Replay& replay, const std::string& run_name, const JobSpec& job, const tasks::EpisodeRecord& row) {
+void DescribeReplay(io::Replay& replay, const std::string& run_name, const JobSpec& job,
+                    const tasks::EpisodeRecord& row) {
   replay.title = job.id + " episode " + std::to_string(row.episode);
-  replay.meta = {{"run", run_name}, {"task", job.task},   {"agent", job.agent},
-                 {"robot", job.robot}, {"seed index", std::to_string(job.seed_index)}, {"phase", row.phase}};
+  replay.meta = {{"run", run_name},
+                 {"task", job.task},
+                 {"agent", job.agent},
+                 {"robot", job.robot},
+                 {"seed index", std::to_string(job.seed_index)},
+                 {"phase", row.phase}};
   for (const auto& [key, value] : job.sweep_point) replay.meta.emplace_back(key, value);
-  replay.result = {{"return", row.return_value}, {"decisions", static_cast<double>(row.decisions)},
-                   {"goals", static_cast<double>(row.goals)}, {"final_reward", row.final_reward},
+  replay.result = {{"return", row.return_value},
+                   {"decisions", static_cast<double>(row.decisions)},
+                   {"goals", static_cast<double>(row.goals)},
+                   {"final_reward", row.final_reward},
                    {"sim_seconds", row.sim_seconds}};
   // The head task's reward is the paper's eq. 2; the others' are their own task's reward.
-  for (io::ReplayDecisions& d : replay.decisions) d.reward_name = job.task == "head" ? "R (eq. 2)" : "reward";
+  for (io::ReplayDecisions& d : replay.decisions)
+    d.reward_name = job.task == "head" ? "R (eq. 2)" : "reward";
 }
 
 std::string ReplayPath(const std::string& run_dir, const std::string& job, std::int64_t episode,
                        const std::string& extension) {
-  return (fs::path(run_dir) / "replays" / (job + "-e" + std::to_string(episode) + "." + extension)).string();
+  return (fs::path(run_dir) / "replays" / (job + "-e" + std::to_string(episode) + "." + extension))
+      .string();
 }
 
 }  // namespace headstart::farm

@@ -27,7 +27,8 @@ FinishedRun OpenFinishedRun(const std::string& dir);
 
 /// The stored row of one episode of a job. Throws InputError naming the file, the job (with the
 /// jobs it holds when it has no such job) or the episode (with the valid range).
-tasks::EpisodeRecord StoredEpisode(const io::H5File& results, const std::string& job, std::int64_t episode);
+tasks::EpisodeRecord StoredEpisode(const io::H5File& results, const std::string& job,
+                                   std::int64_t episode);
 
 /// A finished job's results as its dependants read them (tables, arrays, their attributes and the
 /// episode rows), from results.h5. Throws InputError when the file has no such job.
@@ -55,7 +56,7 @@ RecordSpec ParseRecordSpec(const std::string& text);
 /// (a job's episodes depend on the ones before: learners learn), and the first that differs.
 struct Resimulation {
   JobSpec job;
-  std::optional<io::Replay> replay;    // episode N's, when asked for
+  std::optional<io::Replay> replay;  // episode N's, when asked for
   std::vector<tasks::EpisodeRecord> stored, replayed;
   std::int64_t first_difference = -1;  // -1: every row reproduced
   std::string difference;              // RowDifference of that row
@@ -69,7 +70,8 @@ Resimulation Resimulate(const FinishedRun& folder, const std::string& job, std::
                         bool record = false);
 
 /// The replay's header: title, meta (run, job, task, agent, episode, phase, seed) and the row.
-void DescribeReplay(io::Replay& replay, const std::string& run_name, const JobSpec& job, const tasks::EpisodeRecord& row);
+void DescribeReplay(io::Replay& replay, const std::string& run_name, const JobSpec& job,
+                    const tasks::EpisodeRecord& row);
 
 /// The replay file name of an episode inside a run folder: DIR/replays/JOB-eN.EXT.
 std::string ReplayPath(const std::string& run_dir, const std::string& job, std::int64_t episode,

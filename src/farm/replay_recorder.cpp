@@ -20,7 +20,8 @@ io::ReplayCamera CameraOf(const sim::RobotModel& model) {
   tree.Update(zeros);
   const int link = tree.LinkIndex(model.camera.link);
   HEADSTART_DEMAND(link >= 0, "the robot model has no camera link " + model.camera.link);
-  const Eigen::Isometry3d camera = tree.LinkInBase(link) * Eigen::Translation3d(model.camera.offset_m);
+  const Eigen::Isometry3d camera =
+      tree.LinkInBase(link) * Eigen::Translation3d(model.camera.offset_m);
   const Vec3 axis = camera.linear().col(0);  // the optical axis
   io::ReplayCamera out;
   out.horizontal_fov_rad = model.camera.horizontal_fov_rad;
@@ -36,8 +37,9 @@ io::ReplayCamera CameraOf(const sim::RobotModel& model) {
 double FootprintRadius(const sim::RobotModel& model) {
   double radius = 0.0;
   for (const sim::LinkModel& link : model.links) {
-    const double half = link.shape == sim::LinkModel::Shape::kBox ? 0.5 * std::max(link.size_m.x(), link.size_m.y())
-                                                                  : link.size_m.x();
+    const double half = link.shape == sim::LinkModel::Shape::kBox
+                            ? 0.5 * std::max(link.size_m.x(), link.size_m.y())
+                            : link.size_m.x();
     radius = std::max(radius, half);
   }
   return radius > 0.0 ? radius : 0.12;
@@ -45,7 +47,8 @@ double FootprintRadius(const sim::RobotModel& model) {
 
 }  // namespace
 
-ReplayRecorder::ReplayRecorder(std::shared_ptr<const sim::WorldSpec> world) : world_(std::move(world)) {
+ReplayRecorder::ReplayRecorder(std::shared_ptr<const sim::WorldSpec> world)
+    : world_(std::move(world)) {
   HEADSTART_DEMAND(world_ != nullptr, "a replay recorder needs the job's world");
 }
 
@@ -62,7 +65,8 @@ void ReplayRecorder::Start(const tasks::Snapshot& snapshot) {
     robot.height_m = robot.camera->height_m;
     replay_.robots.push_back(std::move(robot));
   }
-  if (!snapshot.robots.empty()) replay_.camera_period_s = 1.0 / world_->model(snapshot.robots.front().kind).camera.rate_hz;
+  if (!snapshot.robots.empty())
+    replay_.camera_period_s = 1.0 / world_->model(snapshot.robots.front().kind).camera.rate_hz;
   history_.assign(snapshot.robots.size(), RobotHistory{});
   decision_stream_.assign(snapshot.robots.size(), -1);
   chosen_at_.assign(snapshot.robots.size(), 0);
@@ -78,8 +82,10 @@ std::int64_t ReplayRecorder::Frame(const tasks::Snapshot& s) {
   const auto frames = static_cast<std::int64_t>(replay_.frames());
   HEADSTART_DEMAND(frame == frames || frame == frames - 1,
                    "replay recorder: physics step " + std::to_string(s.physics_steps) + " after " +
-                       std::to_string(first_step_ + frames - 1) + " (one recorder per episode, every step)");
-  HEADSTART_DEMAND(s.robots.size() == replay_.robots.size(), "replay recorder: the number of robots changed");
+                       std::to_string(first_step_ + frames - 1) +
+                       " (one recorder per episode, every step)");
+  HEADSTART_DEMAND(s.robots.size() == replay_.robots.size(),
+                   "replay recorder: the number of robots changed");
   if (frame == frames) {
     replay_.time_s.push_back(s.time_s);
     replay_.ball.push_back(s.ball_position.head<2>());
@@ -115,7 +121,8 @@ std::int64_t ReplayRecorder::Frame(const tasks::Snapshot& s) {
 
 namespace {
 
-io::ReplayFilter& FilterNamed(io::ReplayRobot& robot, const std::string& name, const std::string& kind) {
+io::ReplayFilter& FilterNamed(io::ReplayRobot& robot, const std::string& name,
+                              const std::string& kind) {
   for (io::ReplayFilter& f : robot.filters) {
     if (f.name == name) return f;
   }
@@ -125,8 +132,10 @@ io::ReplayFilter& FilterNamed(io::ReplayRobot& robot, const std::string& name, c
 
 // A filter's sample; a second one in the same frame replaces the first.
 void AddSample(io::ReplayFilter& filter, const io::ReplayEstimate& sample) {
-  if (!filter.samples.empty() && filter.samples.back().frame == sample.frame) filter.samples.back() = sample;
-  else filter.samples.push_back(sample);
+  if (!filter.samples.empty() && filter.samples.back().frame == sample.frame)
+    filter.samples.back() = sample;
+  else
+    filter.samples.push_back(sample);
 }
 
 }  // namespace
@@ -138,15 +147,20 @@ void ReplayRecorder::AddCameraFrame(std::int64_t frame, const tasks::Snapshot& s
     RobotHistory& history = history_[i];
     const bool grid = r.grid_cells_x > 0;
     // Robots the task keeps no beliefs for and that saw nothing have no camera of their own here.
-    if (!r.has_pose_belief && !r.has_ball_belief && !grid && r.detections.empty() && r.occluded.empty()) continue;
+    if (!r.has_pose_belief && !r.has_ball_belief && !grid && r.detections.empty() &&
+        r.occluded.empty())
+      continue;
     io::ReplayCameraFrame camera;
     camera.frame = frame;
     for (const Detection& d : r.detections) {
-      camera.detections.push_back({static_cast<int>(d.object), d.range_m, d.bearing_rad, d.side_known, d.false_positive});
+      camera.detections.push_back(
+          {static_cast<int>(d.object), d.range_m, d.bearing_rad, d.side_known, d.false_positive});
     }
     for (const ObjectId o : r.occluded) camera.occluded.push_back(static_cast<int>(o));
-    if (!robot.camera_frames.empty() && robot.camera_frames.back().frame == frame) robot.camera_frames.back() = camera;
-    else robot.camera_frames.push_back(std::move(camera));
+    if (!robot.camera_frames.empty() && robot.camera_frames.back().frame == frame)
+      robot.camera_frames.back() = camera;
+    else
+      robot.camera_frames.push_back(std::move(camera));
 
     if (r.has_pose_belief) {
       io::ReplayEstimate e;
@@ -184,22 +198,26 @@ void ReplayRecorder::AddCameraFrame(std::int64_t frame, const tasks::Snapshot& s
       }
       io::ReplayGrid& g = *robot.grid;
       const auto cells = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny);
-      HEADSTART_DEMAND(r.grid_probabilities.size() == cells * static_cast<std::size_t>(r.grid_heading_bins),
-                       "replay recorder: the grid's size changed");
+      HEADSTART_DEMAND(
+          r.grid_probabilities.size() == cells * static_cast<std::size_t>(r.grid_heading_bins),
+          "replay recorder: the grid's size changed");
       std::vector<float> belief(cells, 0.0f);  // summed over headings
       const double* p = r.grid_probabilities.data();
       for (int h = 0; h < r.grid_heading_bins; ++h, p += cells) {
         for (std::size_t c = 0; c < cells; ++c) belief[c] += static_cast<float>(p[c]);
       }
-      if (!g.frames.empty() && g.frames.back() == frame) g.belief.back() = std::move(belief);
+      if (!g.frames.empty() && g.frames.back() == frame)
+        g.belief.back() = std::move(belief);
       else {
         g.frames.push_back(frame);
         g.belief.push_back(std::move(belief));
       }
     }
     const int robot_index = static_cast<int>(i);
-    if (r.filter_resets > history.filter_resets) replay_.events.push_back({frame, robot_index, "filter_reset", ""});
-    if (r.relocalisations > history.relocalisations) replay_.events.push_back({frame, robot_index, "relocalised", ""});
+    if (r.filter_resets > history.filter_resets)
+      replay_.events.push_back({frame, robot_index, "filter_reset", ""});
+    if (r.relocalisations > history.relocalisations)
+      replay_.events.push_back({frame, robot_index, "relocalised", ""});
     if (r.pose_lost && !history.lost) replay_.events.push_back({frame, robot_index, "lost", ""});
     history.filter_resets = r.filter_resets;
     history.relocalisations = r.relocalisations;
@@ -228,7 +246,8 @@ void ReplayRecorder::AddDecisions(std::int64_t frame, const tasks::Snapshot& s) 
     d.action.push_back(r.action.index);
     d.allowed.push_back(r.allowed.size() == actions ? r.allowed : std::vector<bool>(actions, true));
     d.reward.push_back(r.reward);
-    d.q.push_back(r.agent.q_values.size() == actions ? r.agent.q_values : std::vector<double>(actions, nan));
+    d.q.push_back(r.agent.q_values.size() == actions ? r.agent.q_values
+                                                     : std::vector<double>(actions, nan));
     d.extras[0].second.push_back(r.agent.novelty);
     d.extras[1].second.push_back(r.agent.motivation);
     d.extras[2].second.push_back(r.agent.expert_weight);
@@ -239,7 +258,8 @@ void ReplayRecorder::AddDecisions(std::int64_t frame, const tasks::Snapshot& s) 
 
 void ReplayRecorder::OnSnapshot(const tasks::Snapshot& snapshot) {
   if (!started_) Start(snapshot);
-  HEADSTART_DEMAND(snapshot.key.episode == key_.episode && snapshot.key.seed_index == key_.seed_index &&
+  HEADSTART_DEMAND(snapshot.key.episode == key_.episode &&
+                       snapshot.key.seed_index == key_.seed_index &&
                        snapshot.key.run_seed == key_.run_seed,
                    "replay recorder: a snapshot of another episode (one recorder per episode)");
   const std::int64_t frame = Frame(snapshot);
@@ -254,7 +274,9 @@ io::Replay ReplayRecorder::Take() {
   // Values no decision had (a Q-less agent, no novelty) are left out rather than drawn as gaps.
   const auto known = [](double v) { return !std::isnan(v); };
   for (io::ReplayDecisions& d : replay_.decisions) {
-    std::erase_if(d.extras, [&](const auto& extra) { return std::none_of(extra.second.begin(), extra.second.end(), known); });
+    std::erase_if(d.extras, [&](const auto& extra) {
+      return std::none_of(extra.second.begin(), extra.second.end(), known);
+    });
     const bool any_q = std::any_of(d.q.begin(), d.q.end(), [&](const std::vector<double>& q) {
       return std::any_of(q.begin(), q.end(), known);
     });

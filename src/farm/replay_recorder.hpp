@@ -49,7 +49,7 @@ class ReplayRecorder final : public tasks::EpisodeObserver {
   int goals_a_ = 0, goals_b_ = 0;
   bool ball_out_ = false;
   std::vector<RobotHistory> history_;
-  std::vector<int> decision_stream_;  // per robot: index into replay_.decisions, or -1
+  std::vector<int> decision_stream_;     // per robot: index into replay_.decisions, or -1
   std::vector<std::int64_t> chosen_at_;  // per robot: the frame its next decision is taken at
 };
 

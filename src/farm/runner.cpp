@@ -48,7 +48,8 @@ std::atomic<bool>& StopRequested() {
 
 namespace {
 
-bool RecordsEpisode(const std::vector<RecordSpec>& record, const JobSpec& job, std::int64_t episode) {
+bool RecordsEpisode(const std::vector<RecordSpec>& record, const JobSpec& job,
+                    std::int64_t episode) {
   for (const RecordSpec& spec : record) {
     if (spec.MatchesJob(job.id) && spec.Records(episode, job.episodes)) return true;
   }
@@ -353,7 +354,8 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
   scheduler.threads = threads;
   scheduler.poll = [&] { progress.Update(counters); };
   ThreadPoolExecutor executor(scheduler);
-  const GraphOutcome outcome = RunJobGraph(experiment, selected, folder, executor, counters, cadence, options.record);
+  const GraphOutcome outcome =
+      RunJobGraph(experiment, selected, folder, executor, counters, cadence, options.record);
   progress.Finish(counters);
 
   if (outcome.stopped) {

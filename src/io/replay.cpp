@@ -1,17 +1,17 @@
 #include "io/replay.hpp"
 
-#include <boost/archive/iterators/base64_from_binary.hpp>
-#include <boost/archive/iterators/transform_width.hpp>
-#include <nlohmann/json.hpp>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <boost/archive/iterators/base64_from_binary.hpp>
+#include <boost/archive/iterators/transform_width.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <fcntl.h>
-#include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
 #include "io/file_system.hpp"
@@ -38,7 +38,8 @@ json Milli(double value) {
   return static_cast<std::int64_t>(std::llround(value * 1000.0));
 }
 
-// Five significant digits for values that are read, not measured against (rewards, Q, agent values).
+// Five significant digits for values that are read, not measured against (rewards, Q, agent
+// values).
 json Digits(double value) {
   if (!std::isfinite(value)) return nullptr;
   char text[32];
@@ -48,7 +49,8 @@ json Digits(double value) {
 
 std::string Base64(const std::vector<unsigned char>& bytes) {
   using namespace boost::archive::iterators;
-  using Encoder = base64_from_binary<transform_width<std::vector<unsigned char>::const_iterator, 6, 8>>;
+  using Encoder =
+      base64_from_binary<transform_width<std::vector<unsigned char>::const_iterator, 6, 8>>;
   // Padded to whole 3-byte groups so the encoder never reads past the end; the zero bytes' output
   // is then replaced by the '=' padding base64 asks for.
   std::vector<unsigned char> padded = bytes;
@@ -65,8 +67,9 @@ void Demand(bool condition, const std::string& message) {
 
 void CheckFrames(const std::vector<std::int64_t>& frames, std::size_t n, const std::string& what) {
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    Demand(frames[i] >= 0 && static_cast<std::size_t>(frames[i]) < n,
-           what + " frame " + std::to_string(frames[i]) + " is outside 0.." + std::to_string(n - 1));
+    Demand(
+        frames[i] >= 0 && static_cast<std::size_t>(frames[i]) < n,
+        what + " frame " + std::to_string(frames[i]) + " is outside 0.." + std::to_string(n - 1));
     Demand(i == 0 || frames[i] >= frames[i - 1], what + " frames are not in order");
   }
 }
@@ -80,20 +83,27 @@ std::vector<std::int64_t> FramesOf(const std::vector<T>& items, F frame) {
 }
 
 json FieldJson(const FieldSpec& f) {
-  return {{"length_m", f.length_m},         {"width_m", f.width_m},
-          {"border_m", f.border_m},         {"goal_width_m", f.goal_width_m},
-          {"goal_height_m", f.goal_height_m}, {"goal_depth_m", f.goal_depth_m},
-          {"post_diameter_m", f.post_diameter_m}, {"ball_radius_m", f.ball_radius_m}};
+  return {{"length_m", f.length_m},
+          {"width_m", f.width_m},
+          {"border_m", f.border_m},
+          {"goal_width_m", f.goal_width_m},
+          {"goal_height_m", f.goal_height_m},
+          {"goal_depth_m", f.goal_depth_m},
+          {"post_diameter_m", f.post_diameter_m},
+          {"ball_radius_m", f.ball_radius_m}};
 }
 
 json FilterJson(const ReplayFilter& filter) {
-  json f = json::array(), x = json::array(), y = json::array(), sx = json::array(), sy = json::array(),
-       rho = json::array(), phi = json::array(), sphi = json::array(), valid = json::array();
+  json f = json::array(), x = json::array(), y = json::array(), sx = json::array(),
+       sy = json::array(), rho = json::array(), phi = json::array(), sphi = json::array(),
+       valid = json::array();
   const bool pose = filter.kind == "pose";
   bool any_invalid = false;
   for (const ReplayEstimate& e : filter.samples) {
-    const double sigma_x = std::sqrt(std::max(0.0, e.cov_xx)), sigma_y = std::sqrt(std::max(0.0, e.cov_yy));
-    const double r = sigma_x > 0 && sigma_y > 0 ? std::clamp(e.cov_xy / (sigma_x * sigma_y), -1.0, 1.0) : 0.0;
+    const double sigma_x = std::sqrt(std::max(0.0, e.cov_xx)),
+                 sigma_y = std::sqrt(std::max(0.0, e.cov_yy));
+    const double r =
+        sigma_x > 0 && sigma_y > 0 ? std::clamp(e.cov_xy / (sigma_x * sigma_y), -1.0, 1.0) : 0.0;
     f.push_back(e.frame);
     x.push_back(Milli(e.x_m));
     y.push_back(Milli(e.y_m));
@@ -107,8 +117,8 @@ json FilterJson(const ReplayFilter& filter) {
       sphi.push_back(Milli(std::sqrt(std::max(0.0, e.cov_phiphi))));
     }
   }
-  json out = {{"name", filter.name}, {"kind", filter.kind}, {"f", f},        {"x_mm", x},
-              {"y_mm", y},           {"sx_mm", sx},         {"sy_mm", sy},   {"rho_milli", rho}};
+  json out = {{"name", filter.name}, {"kind", filter.kind}, {"f", f},      {"x_mm", x},
+              {"y_mm", y},           {"sx_mm", sx},         {"sy_mm", sy}, {"rho_milli", rho}};
   if (pose) {
     out["phi_mrad"] = phi;
     out["sphi_mrad"] = sphi;
@@ -119,7 +129,8 @@ json FilterJson(const ReplayFilter& filter) {
 
 json GridJson(const ReplayGrid& grid) {
   json p = json::array();
-  std::vector<unsigned char> bytes(static_cast<std::size_t>(grid.nx) * static_cast<std::size_t>(grid.ny));
+  std::vector<unsigned char> bytes(static_cast<std::size_t>(grid.nx) *
+                                   static_cast<std::size_t>(grid.ny));
   for (const auto& belief : grid.belief) {
     float top = 0.0f;
     for (float v : belief) top = std::max(top, v);
@@ -128,12 +139,20 @@ json GridJson(const ReplayGrid& grid) {
     }
     p.push_back(Base64(bytes));
   }
-  return {{"x0_m", grid.x0_m}, {"y0_m", grid.y0_m}, {"cell_m", grid.cell_m}, {"nx", grid.nx},
-          {"ny", grid.ny},     {"f", grid.frames},   {"p", p}};
+  return {{"x0_m", grid.x0_m},
+          {"y0_m", grid.y0_m},
+          {"cell_m", grid.cell_m},
+          {"nx", grid.nx},
+          {"ny", grid.ny},
+          {"f", grid.frames},
+          {"p", p}};
 }
 
 json RobotJson(const ReplayRobot& robot) {
-  json out = {{"name", robot.name}, {"kind", robot.kind}, {"radius_m", robot.radius_m}, {"height_m", robot.height_m}};
+  json out = {{"name", robot.name},
+              {"kind", robot.kind},
+              {"radius_m", robot.radius_m},
+              {"height_m", robot.height_m}};
   if (robot.camera) {
     const ReplayCamera& c = *robot.camera;
     out["camera"] = {{"hfov_rad", c.horizontal_fov_rad}, {"vfov_rad", c.vertical_fov_rad},
@@ -175,8 +194,11 @@ json RobotJson(const ReplayRobot& robot) {
 }
 
 json DecisionsJson(const ReplayDecisions& d) {
-  json out = {{"robot", d.robot}, {"actions", d.actions}, {"reward_name", d.reward_name},
-              {"f", d.frames},    {"action", d.action}};
+  json out = {{"robot", d.robot},
+              {"actions", d.actions},
+              {"reward_name", d.reward_name},
+              {"f", d.frames},
+              {"action", d.action}};
   if (!d.allowed.empty()) {
     json allowed = json::array();
     for (const auto& mask : d.allowed) {
@@ -206,7 +228,8 @@ json DecisionsJson(const ReplayDecisions& d) {
 // Writes text through a temporary file in the same folder, fsynced and renamed over `path`.
 void WriteTextAtomically(const std::string& path, const std::string& text) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory; give a file name for the replay");
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path + ": is a directory; give a file name for the replay");
   const std::string temp = path + ".tmp-" + std::to_string(::getpid());
   std::string directory = std::filesystem::path(path).parent_path().string();
   if (directory.empty()) directory = ".";
@@ -230,7 +253,8 @@ void WriteTextAtomically(const std::string& path, const std::string& text) {
       RaiseErrno(error_number, path + ": cannot sync " + temp);
     }
     if (::close(descriptor) != 0) RaiseErrno(errno, path + ": cannot close " + temp);
-    if (std::rename(temp.c_str(), path.c_str()) != 0) RaiseErrno(errno, path + ": cannot rename " + temp + " over it");
+    if (std::rename(temp.c_str(), path.c_str()) != 0)
+      RaiseErrno(errno, path + ": cannot rename " + temp + " over it");
   } catch (...) {
     ::unlink(temp.c_str());
     throw;
@@ -244,31 +268,40 @@ std::string Index(std::size_t i) {
   return text.size() < 2 ? "0" + text : text;
 }
 
-std::vector<double> DoubleColumn(const Table& table, const std::string& name, const std::string& what) {
+std::vector<double> DoubleColumn(const Table& table, const std::string& name,
+                                 const std::string& what) {
   const Column* c = table.Find(name);
-  if (!c || !std::holds_alternative<std::vector<double>>(c->values)) throw InputError(what + ": no float column " + name);
+  if (!c || !std::holds_alternative<std::vector<double>>(c->values))
+    throw InputError(what + ": no float column " + name);
   return std::get<std::vector<double>>(c->values);
 }
-std::vector<std::int64_t> IntColumn(const Table& table, const std::string& name, const std::string& what) {
+std::vector<std::int64_t> IntColumn(const Table& table, const std::string& name,
+                                    const std::string& what) {
   const Column* c = table.Find(name);
-  if (!c || !std::holds_alternative<std::vector<std::int64_t>>(c->values)) throw InputError(what + ": no integer column " + name);
+  if (!c || !std::holds_alternative<std::vector<std::int64_t>>(c->values))
+    throw InputError(what + ": no integer column " + name);
   return std::get<std::vector<std::int64_t>>(c->values);
 }
-std::vector<std::string> StringColumn(const Table& table, const std::string& name, const std::string& what) {
+std::vector<std::string> StringColumn(const Table& table, const std::string& name,
+                                      const std::string& what) {
   const Column* c = table.Find(name);
-  if (!c || !std::holds_alternative<std::vector<std::string>>(c->values)) throw InputError(what + ": no text column " + name);
+  if (!c || !std::holds_alternative<std::vector<std::string>>(c->values))
+    throw InputError(what + ": no text column " + name);
   return std::get<std::vector<std::string>>(c->values);
 }
 
 double DoubleAttribute(const H5File& file, const std::string& object, const std::string& name) {
   const AttributeValue v = file.GetAttribute(object, name);
   if (std::holds_alternative<double>(v)) return std::get<double>(v);
-  if (std::holds_alternative<std::int64_t>(v)) return static_cast<double>(std::get<std::int64_t>(v));
+  if (std::holds_alternative<std::int64_t>(v))
+    return static_cast<double>(std::get<std::int64_t>(v));
   throw InputError(file.path() + ": " + object + " attribute " + name + " is not a number");
 }
-std::string StringAttribute(const H5File& file, const std::string& object, const std::string& name) {
+std::string StringAttribute(const H5File& file, const std::string& object,
+                            const std::string& name) {
   const AttributeValue v = file.GetAttribute(object, name);
-  if (!std::holds_alternative<std::string>(v)) throw InputError(file.path() + ": " + object + " attribute " + name + " is not text");
+  if (!std::holds_alternative<std::string>(v))
+    throw InputError(file.path() + ": " + object + " attribute " + name + " is not text");
   return std::get<std::string>(v);
 }
 
@@ -284,34 +317,45 @@ void CheckReplay(const Replay& r) {
     Demand(robot.poses.size() == n, what + " poses are not one per frame");
     Demand(robot.pan_rad.empty() || (robot.pan_rad.size() == n && robot.tilt_rad.size() == n),
            what + " head angles are not one per frame");
-    CheckFrames(FramesOf(robot.camera_frames, [](const ReplayCameraFrame& f) { return f.frame; }), n, what + " camera");
+    CheckFrames(FramesOf(robot.camera_frames, [](const ReplayCameraFrame& f) { return f.frame; }),
+                n, what + " camera");
     for (const ReplayFilter& filter : robot.filters) {
-      Demand(filter.kind == "pose" || filter.kind == "ball", what + " filter kind " + filter.kind + " is not pose or ball");
-      CheckFrames(FramesOf(filter.samples, [](const ReplayEstimate& e) { return e.frame; }), n, what + " " + filter.name);
+      Demand(filter.kind == "pose" || filter.kind == "ball",
+             what + " filter kind " + filter.kind + " is not pose or ball");
+      CheckFrames(FramesOf(filter.samples, [](const ReplayEstimate& e) { return e.frame; }), n,
+                  what + " " + filter.name);
     }
     if (robot.grid) {
       const ReplayGrid& g = *robot.grid;
       Demand(g.nx > 0 && g.ny > 0 && g.cell_m > 0, what + " grid has no cells");
       Demand(g.belief.size() == g.frames.size(), what + " grid beliefs are not one per grid frame");
-      for (const auto& b : g.belief) Demand(b.size() == static_cast<std::size_t>(g.nx * g.ny), what + " grid belief is not nx * ny");
+      for (const auto& b : g.belief)
+        Demand(b.size() == static_cast<std::size_t>(g.nx * g.ny),
+               what + " grid belief is not nx * ny");
       CheckFrames(g.frames, n, what + " grid");
     }
   }
   CheckFrames(FramesOf(r.events, [](const ReplayEvent& e) { return e.frame; }), n, "event");
   for (const ReplayEvent& e : r.events) {
-    Demand(e.robot >= -1 && e.robot < static_cast<int>(r.robots.size()), "event robot out of range");
+    Demand(e.robot >= -1 && e.robot < static_cast<int>(r.robots.size()),
+           "event robot out of range");
   }
   for (const ReplayDecisions& d : r.decisions) {
     const std::size_t k = d.frames.size();
-    Demand(d.robot >= 0 && d.robot < static_cast<int>(r.robots.size()), "decisions' robot out of range");
+    Demand(d.robot >= 0 && d.robot < static_cast<int>(r.robots.size()),
+           "decisions' robot out of range");
     Demand(d.action.size() == k, "actions are not one per decision");
     Demand(d.allowed.empty() || d.allowed.size() == k, "allowed masks are not one per decision");
     Demand(d.reward.empty() || d.reward.size() == k, "rewards are not one per decision");
     Demand(d.q.empty() || d.q.size() == k, "Q-values are not one per decision");
-    for (const auto& [name, v] : d.extras) Demand(v.size() == k, name + " values are not one per decision");
-    for (const auto& mask : d.allowed) Demand(mask.size() == d.actions.size(), "an allowed mask is not one flag per action");
-    for (const auto& q : d.q) Demand(q.size() == d.actions.size(), "Q-values are not one per action");
-    for (int a : d.action) Demand(a >= 0 && a < static_cast<int>(d.actions.size()), "an action index is out of range");
+    for (const auto& [name, v] : d.extras)
+      Demand(v.size() == k, name + " values are not one per decision");
+    for (const auto& mask : d.allowed)
+      Demand(mask.size() == d.actions.size(), "an allowed mask is not one flag per action");
+    for (const auto& q : d.q)
+      Demand(q.size() == d.actions.size(), "Q-values are not one per action");
+    for (int a : d.action)
+      Demand(a >= 0 && a < static_cast<int>(d.actions.size()), "an action index is out of range");
     CheckFrames(d.frames, n, "decision");
   }
 }
@@ -335,18 +379,12 @@ std::string ReplayJson(const Replay& r) {
     events.push_back(event);
   }
   for (const ReplayDecisions& d : r.decisions) decisions.push_back(DecisionsJson(d));
-  const json out = {{"format", kFormat},
-                    {"version", kVersion},
-                    {"title", r.title},
-                    {"meta", meta},
-                    {"result", result},
-                    {"field", FieldJson(r.field)},
-                    {"frame_count", r.frames()},
-                    {"camera_period_s", r.camera_period_s},
-                    {"time_ms", time},
-                    {"ball", {{"x_mm", bx}, {"y_mm", by}}},
-                    {"robots", robots},
-                    {"events", events},
+  const json out = {{"format", kFormat},         {"version", kVersion},
+                    {"title", r.title},          {"meta", meta},
+                    {"result", result},          {"field", FieldJson(r.field)},
+                    {"frame_count", r.frames()}, {"camera_period_s", r.camera_period_s},
+                    {"time_ms", time},           {"ball", {{"x_mm", bx}, {"y_mm", by}}},
+                    {"robots", robots},          {"events", events},
                     {"decisions", decisions}};
   return out.dump(-1, ' ', false, json::error_handler_t::replace);
 }
@@ -367,7 +405,9 @@ std::string ReplayHtml(const Replay& replay) {
   return page;
 }
 
-void WriteReplayHtml(const std::string& path, const Replay& replay) { WriteTextAtomically(path, ReplayHtml(replay)); }
+void WriteReplayHtml(const std::string& path, const Replay& replay) {
+  WriteTextAtomically(path, ReplayHtml(replay));
+}
 
 void WriteReplayH5(const std::string& path, const Replay& r) {
   CheckReplay(r);
@@ -379,16 +419,22 @@ void WriteReplayH5(const std::string& path, const Replay& r) {
     for (const auto& [k, v] : r.meta) file.SetAttribute("/", "meta:" + k, v);
     for (const auto& [k, v] : r.result) file.SetAttribute("/", "result:" + k, v);
     const FieldSpec& f = r.field;
-    for (const auto& [k, v] : std::vector<std::pair<std::string, double>>{
-             {"length_m", f.length_m}, {"width_m", f.width_m}, {"border_m", f.border_m},
-             {"goal_width_m", f.goal_width_m}, {"goal_height_m", f.goal_height_m}, {"goal_depth_m", f.goal_depth_m},
-             {"post_diameter_m", f.post_diameter_m}, {"ball_radius_m", f.ball_radius_m}}) {
+    for (const auto& [k, v] :
+         std::vector<std::pair<std::string, double>>{{"length_m", f.length_m},
+                                                     {"width_m", f.width_m},
+                                                     {"border_m", f.border_m},
+                                                     {"goal_width_m", f.goal_width_m},
+                                                     {"goal_height_m", f.goal_height_m},
+                                                     {"goal_depth_m", f.goal_depth_m},
+                                                     {"post_diameter_m", f.post_diameter_m},
+                                                     {"ball_radius_m", f.ball_radius_m}}) {
       file.SetAttribute("/", "field:" + k, v);
     }
     const auto n = static_cast<Eigen::Index>(r.frames());
     file.WriteMatrix("/time_s", Eigen::Map<const Eigen::VectorXd>(r.time_s.data(), n));
     Eigen::MatrixXd ball(n, 2);
-    for (Eigen::Index i = 0; i < n; ++i) ball.row(i) = r.ball[static_cast<std::size_t>(i)].transpose();
+    for (Eigen::Index i = 0; i < n; ++i)
+      ball.row(i) = r.ball[static_cast<std::size_t>(i)].transpose();
     file.WriteMatrix("/ball", ball);
     file.CreateGroup("/robots");
     for (std::size_t k = 0; k < r.robots.size(); ++k) {
@@ -417,12 +463,14 @@ void WriteReplayH5(const std::string& path, const Replay& r) {
       if (!robot.pan_rad.empty()) {
         Eigen::MatrixXd head(n, 2);
         for (Eigen::Index i = 0; i < n; ++i) {
-          head.row(i) << robot.pan_rad[static_cast<std::size_t>(i)], robot.tilt_rad[static_cast<std::size_t>(i)];
+          head.row(i) << robot.pan_rad[static_cast<std::size_t>(i)],
+              robot.tilt_rad[static_cast<std::size_t>(i)];
         }
         file.WriteMatrix(g + "/head", head);
       }
       if (!robot.camera_frames.empty()) {
-        std::vector<std::int64_t> frames, det_frame, det_object, det_side, det_fp, occ_frame, occ_object;
+        std::vector<std::int64_t> frames, det_frame, det_object, det_side, det_fp, occ_frame,
+            occ_object;
         std::vector<double> det_range, det_bearing;
         for (std::size_t c = 0; c < robot.camera_frames.size(); ++c) {
           const ReplayCameraFrame& cf = robot.camera_frames[c];
@@ -441,10 +489,14 @@ void WriteReplayH5(const std::string& path, const Replay& r) {
           }
         }
         file.WriteInts(g + "/camera_frames", frames);
-        file.WriteTable(g + "/detections", Table{{{"camera_frame", det_frame}, {"object", det_object},
-                                                  {"range_m", det_range}, {"bearing_rad", det_bearing},
-                                                  {"side_known", det_side}, {"false_positive", det_fp}}});
-        file.WriteTable(g + "/occluded", Table{{{"camera_frame", occ_frame}, {"object", occ_object}}});
+        file.WriteTable(g + "/detections", Table{{{"camera_frame", det_frame},
+                                                  {"object", det_object},
+                                                  {"range_m", det_range},
+                                                  {"bearing_rad", det_bearing},
+                                                  {"side_known", det_side},
+                                                  {"false_positive", det_fp}}});
+        file.WriteTable(g + "/occluded",
+                        Table{{{"camera_frame", occ_frame}, {"object", occ_object}}});
       }
       for (std::size_t j = 0; j < robot.filters.size(); ++j) {
         const ReplayFilter& filter = robot.filters[j];
@@ -462,8 +514,15 @@ void WriteReplayH5(const std::string& path, const Replay& r) {
           cpp.push_back(e.cov_phiphi);
           valid.push_back(e.valid ? 1 : 0);
         }
-        file.WriteTable(object, Table{{{"frame", frame}, {"x_m", x}, {"y_m", y}, {"phi_rad", phi}, {"cov_xx", cxx},
-                                     {"cov_xy", cxy}, {"cov_yy", cyy}, {"cov_phiphi", cpp}, {"valid", valid}}});
+        file.WriteTable(object, Table{{{"frame", frame},
+                                       {"x_m", x},
+                                       {"y_m", y},
+                                       {"phi_rad", phi},
+                                       {"cov_xx", cxx},
+                                       {"cov_xy", cxy},
+                                       {"cov_yy", cyy},
+                                       {"cov_phiphi", cpp},
+                                       {"valid", valid}}});
         file.SetAttribute(object, "name", filter.name);
         file.SetAttribute(object, "kind", filter.kind);
       }
@@ -493,7 +552,8 @@ void WriteReplayH5(const std::string& path, const Replay& r) {
         kind.push_back(e.kind);
         text.push_back(e.text);
       }
-      file.WriteTable("/events", Table{{{"frame", frame}, {"robot", robot}, {"kind", kind}, {"text", text}}});
+      file.WriteTable("/events",
+                      Table{{{"frame", frame}, {"robot", robot}, {"kind", kind}, {"text", text}}});
     }
     file.CreateGroup("/decisions");
     for (std::size_t k = 0; k < r.decisions.size(); ++k) {
@@ -513,13 +573,16 @@ void WriteReplayH5(const std::string& path, const Replay& r) {
       if (!d.allowed.empty()) {
         Eigen::MatrixXd allowed(rows, cols);
         for (Eigen::Index i = 0; i < rows; ++i)
-          for (Eigen::Index a = 0; a < cols; ++a) allowed(i, a) = d.allowed[static_cast<std::size_t>(i)][static_cast<std::size_t>(a)] ? 1.0 : 0.0;
+          for (Eigen::Index a = 0; a < cols; ++a)
+            allowed(i, a) =
+                d.allowed[static_cast<std::size_t>(i)][static_cast<std::size_t>(a)] ? 1.0 : 0.0;
         file.WriteMatrix(g + "/allowed", allowed);
       }
       if (!d.q.empty()) {
         Eigen::MatrixXd q(rows, cols);
         for (Eigen::Index i = 0; i < rows; ++i)
-          for (Eigen::Index a = 0; a < cols; ++a) q(i, a) = d.q[static_cast<std::size_t>(i)][static_cast<std::size_t>(a)];
+          for (Eigen::Index a = 0; a < cols; ++a)
+            q(i, a) = d.q[static_cast<std::size_t>(i)][static_cast<std::size_t>(a)];
         file.WriteMatrix(g + "/q", q);
       }
     }
@@ -533,26 +596,35 @@ Replay ReadReplayH5(const std::string& path) {
     throw InputError(path + ": not a headstart replay (no format attribute \"" + kFormat + "\")");
   }
   const AttributeValue version = file.GetAttribute("/", "version");
-  if (!std::holds_alternative<std::int64_t>(version) || std::get<std::int64_t>(version) != kVersion) {
+  if (!std::holds_alternative<std::int64_t>(version) ||
+      std::get<std::int64_t>(version) != kVersion) {
     throw InputError(path + ": replay format version is not " + std::to_string(kVersion));
   }
   Replay r;
   r.title = StringAttribute(file, "/", "title");
   r.camera_period_s = DoubleAttribute(file, "/", "camera_period_s");
   for (const std::string& name : file.AttributeNames("/")) {
-    if (name.rfind("meta:", 0) == 0) r.meta.emplace_back(name.substr(5), StringAttribute(file, "/", name));
-    if (name.rfind("result:", 0) == 0) r.result.emplace_back(name.substr(7), DoubleAttribute(file, "/", name));
+    if (name.rfind("meta:", 0) == 0)
+      r.meta.emplace_back(name.substr(5), StringAttribute(file, "/", name));
+    if (name.rfind("result:", 0) == 0)
+      r.result.emplace_back(name.substr(7), DoubleAttribute(file, "/", name));
   }
   FieldSpec& f = r.field;
-  for (auto [k, v] : std::vector<std::pair<std::string, double*>>{
-           {"length_m", &f.length_m}, {"width_m", &f.width_m}, {"border_m", &f.border_m},
-           {"goal_width_m", &f.goal_width_m}, {"goal_height_m", &f.goal_height_m}, {"goal_depth_m", &f.goal_depth_m},
-           {"post_diameter_m", &f.post_diameter_m}, {"ball_radius_m", &f.ball_radius_m}}) {
+  for (auto [k, v] :
+       std::vector<std::pair<std::string, double*>>{{"length_m", &f.length_m},
+                                                    {"width_m", &f.width_m},
+                                                    {"border_m", &f.border_m},
+                                                    {"goal_width_m", &f.goal_width_m},
+                                                    {"goal_height_m", &f.goal_height_m},
+                                                    {"goal_depth_m", &f.goal_depth_m},
+                                                    {"post_diameter_m", &f.post_diameter_m},
+                                                    {"ball_radius_m", &f.ball_radius_m}}) {
     *v = DoubleAttribute(file, "/", "field:" + k);
   }
   const Eigen::MatrixXd time = file.ReadMatrix("/time_s");
   const Eigen::MatrixXd ball = file.ReadMatrix("/ball");
-  if (ball.rows() != time.rows() || ball.cols() != 2) throw InputError(what("/ball") + ": not one (x, y) per frame");
+  if (ball.rows() != time.rows() || ball.cols() != 2)
+    throw InputError(what("/ball") + ": not one (x, y) per frame");
   for (Eigen::Index i = 0; i < time.rows(); ++i) {
     r.time_s.push_back(time(i, 0));
     r.ball.emplace_back(ball(i, 0), ball(i, 1));
@@ -566,51 +638,66 @@ Replay ReadReplayH5(const std::string& path) {
     robot.height_m = DoubleAttribute(file, g, "height_m");
     const std::vector<std::string> attributes = file.AttributeNames(g);
     if (std::find(attributes.begin(), attributes.end(), "camera_hfov_rad") != attributes.end()) {
-      robot.camera = ReplayCamera{DoubleAttribute(file, g, "camera_hfov_rad"), DoubleAttribute(file, g, "camera_vfov_rad"),
-                                  DoubleAttribute(file, g, "camera_max_range_m"), DoubleAttribute(file, g, "camera_height_m"),
-                                  DoubleAttribute(file, g, "camera_forward_m"), DoubleAttribute(file, g, "camera_pitch_rad")};
+      robot.camera = ReplayCamera{DoubleAttribute(file, g, "camera_hfov_rad"),
+                                  DoubleAttribute(file, g, "camera_vfov_rad"),
+                                  DoubleAttribute(file, g, "camera_max_range_m"),
+                                  DoubleAttribute(file, g, "camera_height_m"),
+                                  DoubleAttribute(file, g, "camera_forward_m"),
+                                  DoubleAttribute(file, g, "camera_pitch_rad")};
     }
     const Eigen::MatrixXd pose = file.ReadMatrix(g + "/pose");
-    if (pose.rows() != time.rows() || pose.cols() != 3) throw InputError(what(g + "/pose") + ": not one (x, y, phi) per frame");
-    for (Eigen::Index i = 0; i < pose.rows(); ++i) robot.poses.push_back({pose(i, 0), pose(i, 1), pose(i, 2)});
+    if (pose.rows() != time.rows() || pose.cols() != 3)
+      throw InputError(what(g + "/pose") + ": not one (x, y, phi) per frame");
+    for (Eigen::Index i = 0; i < pose.rows(); ++i)
+      robot.poses.push_back({pose(i, 0), pose(i, 1), pose(i, 2)});
     if (file.Exists(g + "/head")) {
       const Eigen::MatrixXd head = file.ReadMatrix(g + "/head");
-      if (head.rows() != time.rows() || head.cols() != 2) throw InputError(what(g + "/head") + ": not one (pan, tilt) per frame");
+      if (head.rows() != time.rows() || head.cols() != 2)
+        throw InputError(what(g + "/head") + ": not one (pan, tilt) per frame");
       for (Eigen::Index i = 0; i < head.rows(); ++i) {
         robot.pan_rad.push_back(head(i, 0));
         robot.tilt_rad.push_back(head(i, 1));
       }
     }
     if (file.Exists(g + "/camera_frames")) {
-      for (std::int64_t frame : file.ReadInts(g + "/camera_frames")) robot.camera_frames.push_back({frame, {}, {}});
+      for (std::int64_t frame : file.ReadInts(g + "/camera_frames"))
+        robot.camera_frames.push_back({frame, {}, {}});
       const Table det = file.ReadTable(g + "/detections");
       const std::string w = what(g + "/detections");
       const auto cf = IntColumn(det, "camera_frame", w), object = IntColumn(det, "object", w);
       const auto side = IntColumn(det, "side_known", w), fp = IntColumn(det, "false_positive", w);
-      const auto range = DoubleColumn(det, "range_m", w), bearing = DoubleColumn(det, "bearing_rad", w);
+      const auto range = DoubleColumn(det, "range_m", w),
+                 bearing = DoubleColumn(det, "bearing_rad", w);
       for (std::size_t i = 0; i < cf.size(); ++i) {
-        if (cf[i] < 0 || static_cast<std::size_t>(cf[i]) >= robot.camera_frames.size()) throw InputError(w + ": camera_frame out of range");
+        if (cf[i] < 0 || static_cast<std::size_t>(cf[i]) >= robot.camera_frames.size())
+          throw InputError(w + ": camera_frame out of range");
         robot.camera_frames[static_cast<std::size_t>(cf[i])].detections.push_back(
             {static_cast<int>(object[i]), range[i], bearing[i], side[i] != 0, fp[i] != 0});
       }
       const Table occ = file.ReadTable(g + "/occluded");
-      const auto ocf = IntColumn(occ, "camera_frame", what(g + "/occluded")), oobj = IntColumn(occ, "object", what(g + "/occluded"));
+      const auto ocf = IntColumn(occ, "camera_frame", what(g + "/occluded")),
+                 oobj = IntColumn(occ, "object", what(g + "/occluded"));
       for (std::size_t i = 0; i < ocf.size(); ++i) {
-        if (ocf[i] < 0 || static_cast<std::size_t>(ocf[i]) >= robot.camera_frames.size()) throw InputError(what(g + "/occluded") + ": camera_frame out of range");
-        robot.camera_frames[static_cast<std::size_t>(ocf[i])].occluded.push_back(static_cast<int>(oobj[i]));
+        if (ocf[i] < 0 || static_cast<std::size_t>(ocf[i]) >= robot.camera_frames.size())
+          throw InputError(what(g + "/occluded") + ": camera_frame out of range");
+        robot.camera_frames[static_cast<std::size_t>(ocf[i])].occluded.push_back(
+            static_cast<int>(oobj[i]));
       }
     }
     if (file.IsGroup(g + "/filters")) {
       for (const std::string& fname : file.Children(g + "/filters")) {
         const std::string fp = g + "/filters/" + fname, w = what(fp);
-        ReplayFilter filter{StringAttribute(file, fp, "name"), StringAttribute(file, fp, "kind"), {}};
+        ReplayFilter filter{
+            StringAttribute(file, fp, "name"), StringAttribute(file, fp, "kind"), {}};
         const Table t = file.ReadTable(fp);
         const auto frame = IntColumn(t, "frame", w), valid = IntColumn(t, "valid", w);
-        const auto x = DoubleColumn(t, "x_m", w), y = DoubleColumn(t, "y_m", w), phi = DoubleColumn(t, "phi_rad", w);
-        const auto cxx = DoubleColumn(t, "cov_xx", w), cxy = DoubleColumn(t, "cov_xy", w), cyy = DoubleColumn(t, "cov_yy", w),
-                   cpp = DoubleColumn(t, "cov_phiphi", w);
+        const auto x = DoubleColumn(t, "x_m", w), y = DoubleColumn(t, "y_m", w),
+                   phi = DoubleColumn(t, "phi_rad", w);
+        const auto cxx = DoubleColumn(t, "cov_xx", w), cxy = DoubleColumn(t, "cov_xy", w),
+                   cyy = DoubleColumn(t, "cov_yy", w), cpp = DoubleColumn(t, "cov_phiphi", w);
         for (std::size_t i = 0; i < frame.size(); ++i) {
-          filter.samples.push_back({frame[i], x[i], y[i], phi[i], cxx[i], cxy[i], cyy[i], cpp[i], valid[i] != 0});
+          filter.samples.push_back(
+              {frame[i], x[i], y[i], phi[i], cxx[i], cxy[i], cyy[i], cpp[i], valid[i] != 0});
         }
         robot.filters.push_back(std::move(filter));
       }
@@ -624,12 +711,14 @@ Replay ReadReplayH5(const std::string& path) {
       grid.ny = static_cast<int>(DoubleAttribute(file, g + "/grid", "ny"));
       grid.frames = file.ReadInts(g + "/grid_frames");
       const Eigen::MatrixXd belief = file.ReadMatrix(g + "/grid");
-      if (belief.rows() != static_cast<Eigen::Index>(grid.frames.size()) || belief.cols() != grid.nx * grid.ny) {
+      if (belief.rows() != static_cast<Eigen::Index>(grid.frames.size()) ||
+          belief.cols() != grid.nx * grid.ny) {
         throw InputError(what(g + "/grid") + ": not one nx * ny belief per grid frame");
       }
       for (Eigen::Index s = 0; s < belief.rows(); ++s) {
         std::vector<float> b(static_cast<std::size_t>(belief.cols()));
-        for (Eigen::Index c = 0; c < belief.cols(); ++c) b[static_cast<std::size_t>(c)] = static_cast<float>(belief(s, c));
+        for (Eigen::Index c = 0; c < belief.cols(); ++c)
+          b[static_cast<std::size_t>(c)] = static_cast<float>(belief(s, c));
         grid.belief.push_back(std::move(b));
       }
       robot.grid = std::move(grid);
@@ -638,9 +727,12 @@ Replay ReadReplayH5(const std::string& path) {
   }
   {
     const Table t = file.ReadTable("/events");
-    const auto frame = IntColumn(t, "frame", what("/events")), robot = IntColumn(t, "robot", what("/events"));
-    const auto kind = StringColumn(t, "kind", what("/events")), text = StringColumn(t, "text", what("/events"));
-    for (std::size_t i = 0; i < frame.size(); ++i) r.events.push_back({frame[i], static_cast<int>(robot[i]), kind[i], text[i]});
+    const auto frame = IntColumn(t, "frame", what("/events")),
+               robot = IntColumn(t, "robot", what("/events"));
+    const auto kind = StringColumn(t, "kind", what("/events")),
+               text = StringColumn(t, "text", what("/events"));
+    for (std::size_t i = 0; i < frame.size(); ++i)
+      r.events.push_back({frame[i], static_cast<int>(robot[i]), kind[i], text[i]});
   }
   for (const std::string& name : file.Children("/decisions")) {
     const std::string g = "/decisions/" + name, w = what(g + "/steps");
@@ -653,11 +745,13 @@ Replay ReadReplayH5(const std::string& path) {
     for (std::int64_t a : IntColumn(steps, "action", w)) d.action.push_back(static_cast<int>(a));
     if (steps.Find("reward")) d.reward = DoubleColumn(steps, "reward", w);
     for (const Column& c : steps.columns) {
-      if (c.name.rfind("extra:", 0) == 0) d.extras.emplace_back(c.name.substr(6), DoubleColumn(steps, c.name, w));
+      if (c.name.rfind("extra:", 0) == 0)
+        d.extras.emplace_back(c.name.substr(6), DoubleColumn(steps, c.name, w));
     }
     const auto matrix_rows = [&](const std::string& object) {
       const Eigen::MatrixXd m = file.ReadMatrix(object);
-      if (m.rows() != static_cast<Eigen::Index>(d.frames.size()) || m.cols() != static_cast<Eigen::Index>(d.actions.size())) {
+      if (m.rows() != static_cast<Eigen::Index>(d.frames.size()) ||
+          m.cols() != static_cast<Eigen::Index>(d.actions.size())) {
         throw InputError(what(object) + ": not one row per decision and one column per action");
       }
       return m;

@@ -27,22 +27,22 @@ struct ReplayDetection {
 };
 
 struct ReplayCameraFrame {
-  std::int64_t frame = 0;                    // index into Replay::time_s
+  std::int64_t frame = 0;  // index into Replay::time_s
   std::vector<ReplayDetection> detections;
-  std::vector<int> occluded;                 // objects inside the field of view but hidden
+  std::vector<int> occluded;  // objects inside the field of view but hidden
 };
 
 /// A filter's estimate at one frame: mean and covariance over (x, y[, phi]).
 struct ReplayEstimate {
   std::int64_t frame = 0;
-  double x_m = 0.0, y_m = 0.0, phi_rad = 0.0;  // phi only for pose filters
+  double x_m = 0.0, y_m = 0.0, phi_rad = 0.0;                         // phi only for pose filters
   double cov_xx = 0.0, cov_xy = 0.0, cov_yy = 0.0, cov_phiphi = 0.0;  // m^2, m^2, m^2, rad^2
-  bool valid = true;                           // false: the filter has no estimate (ball never seen)
+  bool valid = true;  // false: the filter has no estimate (ball never seen)
 };
 
 struct ReplayFilter {
-  std::string name;   // "pose filter", "ball filter", ...
-  std::string kind;   // pose | ball
+  std::string name;                     // "pose filter", "ball filter", ...
+  std::string kind;                     // pose | ball
   std::vector<ReplayEstimate> samples;  // frames increasing; each holds until the next
 };
 
@@ -51,24 +51,24 @@ struct ReplayGrid {
   double x0_m = 0.0, y0_m = 0.0, cell_m = 0.2;
   int nx = 0, ny = 0;
   std::vector<std::int64_t> frames;
-  std::vector<std::vector<float>> belief;      // one per frame, probabilities (any scale)
+  std::vector<std::vector<float>> belief;  // one per frame, probabilities (any scale)
 };
 
 struct ReplayCamera {
   double horizontal_fov_rad = 0.0, vertical_fov_rad = 0.0, max_range_m = 0.0;
-  double height_m = 0.0;    // optical centre above the carpet
-  double forward_m = 0.0;   // ahead of the body's origin
-  double pitch_rad = 0.0;   // fixed downward pitch (positive: down), added to the head tilt
+  double height_m = 0.0;   // optical centre above the carpet
+  double forward_m = 0.0;  // ahead of the body's origin
+  double pitch_rad = 0.0;  // fixed downward pitch (positive: down), added to the head tilt
 };
 
 struct ReplayRobot {
-  std::string name;         // e.g. "humanoid"
-  std::string kind;         // humanoid | robosapien
-  double radius_m = 0.12;   // footprint, for drawing
+  std::string name;        // e.g. "humanoid"
+  std::string kind;        // humanoid | robosapien
+  double radius_m = 0.12;  // footprint, for drawing
   double height_m = 0.4;
   std::optional<ReplayCamera> camera;
-  std::vector<Pose2> poses;                 // one per frame, true pose
-  std::vector<double> pan_rad, tilt_rad;    // one per frame, or empty: no head (tilt positive: down)
+  std::vector<Pose2> poses;               // one per frame, true pose
+  std::vector<double> pan_rad, tilt_rad;  // one per frame, or empty: no head (tilt positive: down)
   std::vector<ReplayCameraFrame> camera_frames;
   std::vector<ReplayFilter> filters;
   std::optional<ReplayGrid> grid;
@@ -76,9 +76,9 @@ struct ReplayRobot {
 
 struct ReplayEvent {
   std::int64_t frame = 0;
-  int robot = -1;       // index into robots, -1: none (e.g. a goal)
-  std::string kind;     // filter_reset | relocalised | lost | goal | ball_out | kidnapped | ...
-  std::string text;     // optional label
+  int robot = -1;    // index into robots, -1: none (e.g. a goal)
+  std::string kind;  // filter_reset | relocalised | lost | goal | ball_out | kidnapped | ...
+  std::string text;  // optional label
 };
 
 /// The decisions of one controlled robot: at frame[k] it chose action[k] among allowed[k]; the
@@ -89,20 +89,20 @@ struct ReplayDecisions {
   std::string reward_name = "R";
   std::vector<std::int64_t> frames;
   std::vector<int> action;
-  std::vector<std::vector<bool>> allowed;         // per decision, one flag per action; may be empty
-  std::vector<double> reward;                     // per decision; may be empty
-  std::vector<std::vector<double>> q;             // per decision, one per action; may be empty
+  std::vector<std::vector<bool>> allowed;  // per decision, one flag per action; may be empty
+  std::vector<double> reward;              // per decision; may be empty
+  std::vector<std::vector<double>> q;      // per decision, one per action; may be empty
   std::vector<std::pair<std::string, std::vector<double>>> extras;  // per decision each
 };
 
 struct Replay {
   std::string title;
-  std::vector<std::pair<std::string, std::string>> meta;   // run, job, episode, task, agent, ...
-  std::vector<std::pair<std::string, double>> result;      // the episode's row: return, decisions, ...
+  std::vector<std::pair<std::string, std::string>> meta;  // run, job, episode, task, agent, ...
+  std::vector<std::pair<std::string, double>> result;  // the episode's row: return, decisions, ...
   FieldSpec field;
   double camera_period_s = 1.0 / 30.0;
-  std::vector<double> time_s;                 // one per frame, since the episode started
-  std::vector<Vec2> ball;                     // one per frame, true position
+  std::vector<double> time_s;  // one per frame, since the episode started
+  std::vector<Vec2> ball;      // one per frame, true position
   std::vector<ReplayRobot> robots;
   std::vector<ReplayEvent> events;
   std::vector<ReplayDecisions> decisions;

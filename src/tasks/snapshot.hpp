@@ -66,7 +66,7 @@ struct Snapshot {
   Vec2 ball_velocity = Vec2::Zero();
   int goals_a = 0, goals_b = 0;  // sim::WorldStats so far
   bool ball_out = false;
-  const EnvSpec* spec = nullptr;  // the task's action and state names (decision snapshots)
+  const EnvSpec* spec = nullptr;      // the task's action and state names (decision snapshots)
   std::vector<RobotSnapshot> robots;  // by RobotId
   bool terminal = false, truncated = false;
 };

@@ -8,9 +8,8 @@
 
 #include <cmath>
 #include <filesystem>
-#include <optional>
-
 #include <fstream>
+#include <optional>
 
 #include "farm/experiment.hpp"
 #include "farm/job_world.hpp"
@@ -50,13 +49,15 @@ io::Replay SyntheticEpisode() {
         robot.tilt_rad.push_back(0.3);
       }
       if (i % 8 == 0) {
-        io::ReplayCameraFrame frame{i, {{4, 1.0 + 0.01 * t, 0.2, true, false}, {2, 3.1, -0.4, i % 16 == 0, false}}, {}};
+        io::ReplayCameraFrame frame{
+            i, {{4, 1.0 + 0.01 * t, 0.2, true, false}, {2, 3.1, -0.4, i % 16 == 0, false}}, {}};
         robot.camera_frames.push_back(frame);
         pose.samples.push_back({i, -1.0 + 0.05 * t, 0.3, 0.1 * t, 0.01, 0.002, 0.02, 0.01, true});
         ball.samples.push_back({i, 0.1 * t, 0.5, 0.0, 0.04, -0.01, 0.05, 0.0, true});
         if (k == 1) {
           std::vector<float> belief(37 * 27);
-          for (std::size_t c = 0; c < belief.size(); ++c) belief[c] = static_cast<float>(std::exp(-0.01 * ((c + i) % 97)));
+          for (std::size_t c = 0; c < belief.size(); ++c)
+            belief[c] = static_cast<float>(std::exp(-0.01 * ((c + i) % 97)));
           grid.frames.push_back(i);
           grid.belief.push_back(belief);
         }
@@ -94,7 +95,8 @@ BENCHMARK(BM_ReplayHtml)->Unit(benchmark::kMillisecond);
 
 void BM_WriteReplayH5(benchmark::State& state) {
   const io::Replay replay = SyntheticEpisode();
-  const std::string path = (std::filesystem::temp_directory_path() / "headstart_replay_bench.h5").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "headstart_replay_bench.h5").string();
   for (auto _ : state) io::WriteReplayH5(path, replay);
   state.counters["file_MB"] = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
   std::filesystem::remove(path);
@@ -105,9 +107,12 @@ BENCHMARK(BM_WriteReplayH5)->Unit(benchmark::kMillisecond);
 // the FSM expert (its grid and pose filter update every camera frame).
 const farm::ExperimentSpec& DribbleExperiment() {
   static const farm::ExperimentSpec spec = [] {
-    const std::string ini = (std::filesystem::temp_directory_path() / "headstart_replay_bench.ini").string();
-    std::ofstream(ini) << "[run]\nseed = 7\nseeds = 1\n[dribble]\nenabled = true\nagents = fsm\nstarts = field\n"
-                          "expert_episodes = 1\neval_episodes = 1\nepisodes = 1\nblock = 1\nepisode_seconds = 20\n";
+    const std::string ini =
+        (std::filesystem::temp_directory_path() / "headstart_replay_bench.ini").string();
+    std::ofstream(ini)
+        << "[run]\nseed = 7\nseeds = 1\n[dribble]\nenabled = true\nagents = fsm\nstarts = field\n"
+           "expert_episodes = 1\neval_episodes = 1\nepisodes = 1\nblock = 1\nepisode_seconds = "
+           "20\n";
     return farm::BuildExperiment(
         std::make_shared<const io::Config>(io::LoadConfig(farm::ExperimentSchema(), {ini}, {})));
   }();
@@ -118,7 +123,8 @@ const farm::ExperimentSpec& DribbleExperiment() {
 void BM_DribbleEpisode(benchmark::State& state) {
   const farm::ExperimentSpec& experiment = DribbleExperiment();
   const farm::JobSpec& job = *experiment.FindJob("dribble-fsm-s00");
-  const std::string page = (std::filesystem::temp_directory_path() / "headstart_replay_bench.html").string();
+  const std::string page =
+      (std::filesystem::temp_directory_path() / "headstart_replay_bench.html").string();
   double sim_seconds = 0.0, frames = 0.0;
   for (auto _ : state) {
     const std::unique_ptr<farm::Job> made = farm::MakeJob(job, experiment, {});

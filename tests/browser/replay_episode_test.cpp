@@ -28,7 +28,8 @@ const std::string kRunIni =
     "[dribble]\nenabled = true\nexpert_episodes = 2\neval_episodes = 1\nepisodes = 1\nblock = 1\n"
     "episode_seconds = 20\n[sweep]\ndribble.expert = fsm\ndribble.beta = 0.5\n";
 
-double Column(const io::H5File& results, const std::string& job, std::int64_t episode, const std::string& name) {
+double Column(const io::H5File& results, const std::string& job, std::int64_t episode,
+              const std::string& name) {
   const io::Table table = results.ReadTable("/jobs/" + job + "/episodes");
   const io::Column* column = table.Find(name);
   if (column == nullptr) ADD_FAILURE() << job << " has no column " << name;
@@ -36,8 +37,10 @@ double Column(const io::H5File& results, const std::string& job, std::int64_t ep
   return std::visit(
       [&](const auto& values) -> double {
         using T = typename std::decay_t<decltype(values)>::value_type;
-        if constexpr (std::is_same_v<T, std::string>) return NAN;
-        else return static_cast<double>(values[static_cast<std::size_t>(episode)]);
+        if constexpr (std::is_same_v<T, std::string>)
+          return NAN;
+        else
+          return static_cast<double>(values[static_cast<std::size_t>(episode)]);
       },
       column->values);
 }
@@ -48,7 +51,8 @@ class BrowserReplay : public ::testing::Test {
     // Its own folder per process: ctest runs each test of this suite as a process of its own.
     dir_ = new fs::path(FreshDir("browser_replay-" + std::to_string(getpid())));
     const std::string ini = WriteFile(*dir_ / "browser.ini", kRunIni);
-    const CommandResult run = RunHeadstart("run " + ini + " --quiet --out " + (*dir_ / "run").string());
+    const CommandResult run =
+        RunHeadstart("run " + ini + " --quiet --out " + (*dir_ / "run").string());
     ASSERT_EQ(run.exit_code, 0) << run.output;
   }
   static void TearDownTestSuite() {
@@ -57,10 +61,13 @@ class BrowserReplay : public ::testing::Test {
   }
 
   // Replays the episode as a page and as HDF5 and checks the page in Chromium.
-  static void CheckInBrowser(const std::string& job, std::int64_t episode, std::int64_t frames, const Vec2& ball) {
+  static void CheckInBrowser(const std::string& job, std::int64_t episode, std::int64_t frames,
+                             const Vec2& ball) {
     const std::string run = (*dir_ / "run").string();
-    const std::string page = (*dir_ / (job + ".html")).string(), h5 = (*dir_ / (job + ".h5")).string();
-    const std::string args = "replay " + run + " --job " + job + " --episode " + std::to_string(episode);
+    const std::string page = (*dir_ / (job + ".html")).string(),
+                      h5 = (*dir_ / (job + ".h5")).string();
+    const std::string args =
+        "replay " + run + " --job " + job + " --episode " + std::to_string(episode);
     const CommandResult html = RunHeadstart(args + " --out " + page);
     ASSERT_EQ(html.exit_code, 0) << html.output;
     const CommandResult stored = RunHeadstart(args + " --format h5 --out " + h5);
@@ -71,7 +78,8 @@ class BrowserReplay : public ::testing::Test {
     EXPECT_NEAR((replay.ball.back() - ball).norm(), 0.0, 1e-6) << "last ball of the stored replay";
     std::ostringstream command;
     command.precision(6);
-    command << "HEADSTART_BROWSER_DRIVER=" << HEADSTART_BROWSER_DRIVER << " " << HEADSTART_NODE << " " << HEADSTART_SOURCE_DIR << "/tests/browser/replay_test.mjs " << page
+    command << "HEADSTART_BROWSER_DRIVER=" << HEADSTART_BROWSER_DRIVER << " " << HEADSTART_NODE
+            << " " << HEADSTART_SOURCE_DIR << "/tests/browser/replay_test.mjs " << page
             << " --frames " << frames << " --ball=" << std::fixed << ball.x() << "," << ball.y()
             << " --screenshot " << (*dir_ / (job + ".png")).string() << " --play-seconds 1";
     const CommandResult browser = RunCommand(command.str());
@@ -90,8 +98,10 @@ TEST_F(BrowserReplay, HeadTestEpisode) {
   const std::int64_t episode = 2;  // soccer, fixed, then the one test position
   ASSERT_EQ(Column(results, job, episode, "soccer_play_count"), 0.0);
   // A frame per physics step and one for the start.
-  const auto frames = static_cast<std::int64_t>(Column(results, job, episode, "physics_steps_count")) + 1;
-  const Vec2 ball(Column(results, job, episode, "ball_start_x_m"), Column(results, job, episode, "ball_start_y_m"));
+  const auto frames =
+      static_cast<std::int64_t>(Column(results, job, episode, "physics_steps_count")) + 1;
+  const Vec2 ball(Column(results, job, episode, "ball_start_x_m"),
+                  Column(results, job, episode, "ball_start_y_m"));
   CheckInBrowser(job, episode, frames, ball);
 }
 
@@ -104,11 +114,13 @@ TEST_F(BrowserReplay, DribbleEpisode) {
   const auto frames = static_cast<std::int64_t>(std::llround(sim_seconds * 240.0)) + 1;
   // results.h5 has the ball's distance to goal B's centre at the end; the stored replay says where.
   const std::string h5 = (*dir_ / "dribble-where.h5").string();
-  const CommandResult stored = RunHeadstart("replay " + run.string() + " --job " + job + " --episode " +
-                                            std::to_string(episode) + " --format h5 --out " + h5);
+  const CommandResult stored =
+      RunHeadstart("replay " + run.string() + " --job " + job + " --episode " +
+                   std::to_string(episode) + " --format h5 --out " + h5);
   ASSERT_EQ(stored.exit_code, 0) << stored.output;
   const Vec2 ball = io::ReadReplayH5(h5).ball.back();
-  EXPECT_NEAR((ball - Vec2(3.0, 0.0)).norm(), Column(results, job, episode, "final_ball_goal_m"), 1e-9);
+  EXPECT_NEAR((ball - Vec2(3.0, 0.0)).norm(), Column(results, job, episode, "final_ball_goal_m"),
+              1e-9);
   CheckInBrowser(job, episode, frames, ball);
 }
 

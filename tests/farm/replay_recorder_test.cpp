@@ -1,6 +1,7 @@
 // The replay recorder on real jobs: attaching it changes no row, and what it records is the
 // episode's: a frame per physics step, one decision stream entry per decision with the chosen
-// action among the allowed ones, camera frames with the filters' estimates, and a page-ready replay.
+// action among the allowed ones, camera frames with the filters' estimates, and a page-ready
+// replay.
 
 #include "farm/replay_recorder.hpp"
 
@@ -29,7 +30,8 @@ ExperimentSpec Experiment(const std::string& name, const std::string& ini_text) 
   fs::create_directories(dir);
   const std::string ini = (dir / "run.ini").string();
   std::ofstream(ini) << ini_text;
-  return BuildExperiment(std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {ini}, {})));
+  return BuildExperiment(
+      std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {ini}, {})));
 }
 
 double Measurement(const tasks::EpisodeRecord& row, const std::string& name) {
@@ -55,7 +57,8 @@ io::Replay RecordLast(const ExperimentSpec& experiment, const JobSpec& job, std:
     for (std::size_t m = 0; m < std::min(a.measurements.size(), b.measurements.size()); ++m) {
       // Bit for bit (NaN, e.g. a mean of nothing, equals NaN here).
       EXPECT_EQ(a.measurements[m].first, b.measurements[m].first);
-      EXPECT_EQ(std::memcmp(&a.measurements[m].second, &b.measurements[m].second, sizeof(double)), 0)
+      EXPECT_EQ(std::memcmp(&a.measurements[m].second, &b.measurements[m].second, sizeof(double)),
+                0)
           << job.id << " episode " << e << " " << a.measurements[m].first;
     }
     row = b;
@@ -65,13 +68,17 @@ io::Replay RecordLast(const ExperimentSpec& experiment, const JobSpec& job, std:
 }
 
 TEST(ReplayRecorder, HeadTestEpisodeHasEveryStepDecisionAndFilter) {
-  const ExperimentSpec experiment = Experiment(
-      "head", "[run]\nseed = 3\nseeds = 1\n[head]\nenabled = true\nagents = rl\norder = 6\nsoccer_episodes = 1\n"
-              "soccer_decisions = 3\nfixed_episodes = 1\nfixed_decisions = 3\ntest_positions = 1\ntest_decisions = 6\n");
+  const ExperimentSpec experiment =
+      Experiment("head",
+                 "[run]\nseed = 3\nseeds = 1\n[head]\nenabled = true\nagents = rl\norder = "
+                 "6\nsoccer_episodes = 1\n"
+                 "soccer_decisions = 3\nfixed_episodes = 1\nfixed_decisions = 3\ntest_positions = "
+                 "1\ntest_decisions = 6\n");
   const JobSpec* job = experiment.FindJob("head-rl-s00");
   ASSERT_NE(job, nullptr);
   tasks::EpisodeRecord row;
-  const io::Replay replay = RecordLast(experiment, *job, 2, row);  // the kidnapped-robot test episode
+  const io::Replay replay =
+      RecordLast(experiment, *job, 2, row);  // the kidnapped-robot test episode
   ASSERT_NO_THROW(io::CheckReplay(replay));
   EXPECT_EQ(static_cast<double>(replay.frames()), Measurement(row, "physics_steps_count") + 1.0);
   EXPECT_NEAR(replay.time_s.back(), row.sim_seconds, 1e-9);
@@ -96,10 +103,12 @@ TEST(ReplayRecorder, HeadTestEpisodeHasEveryStepDecisionAndFilter) {
   ASSERT_EQ(static_cast<std::int64_t>(d.frames.size()), row.decisions);
   ASSERT_EQ(d.allowed.size(), d.frames.size());
   EXPECT_EQ(d.frames.front(), 0) << "the first decision is taken at the start";
-  for (std::size_t k = 1; k < d.frames.size(); ++k) EXPECT_GT(d.frames[k], d.frames[k - 1]) << "decisions take time";
+  for (std::size_t k = 1; k < d.frames.size(); ++k)
+    EXPECT_GT(d.frames[k], d.frames[k - 1]) << "decisions take time";
   double rewards = 0.0;
   for (std::size_t k = 0; k < d.frames.size(); ++k) {
-    EXPECT_TRUE(d.allowed[k][static_cast<std::size_t>(d.action[k])]) << "decision " << k << " chose a masked action";
+    EXPECT_TRUE(d.allowed[k][static_cast<std::size_t>(d.action[k])])
+        << "decision " << k << " chose a masked action";
     rewards += d.reward[k];
   }
   EXPECT_NEAR(rewards, row.return_value, 1e-9 * std::max(1.0, std::abs(row.return_value)));
@@ -117,8 +126,9 @@ TEST(ReplayRecorder, HeadTestEpisodeHasEveryStepDecisionAndFilter) {
 
 TEST(ReplayRecorder, DribbleEpisodeEndsWhereTheBallEnded) {
   const ExperimentSpec experiment = Experiment(
-      "dribble", "[run]\nseed = 5\nseeds = 1\n[dribble]\nenabled = true\nagents = fsm\nexpert_episodes = 1\n"
-                 "eval_episodes = 1\nepisodes = 1\nblock = 1\nepisode_seconds = 8\n");
+      "dribble",
+      "[run]\nseed = 5\nseeds = 1\n[dribble]\nenabled = true\nagents = fsm\nexpert_episodes = 1\n"
+      "eval_episodes = 1\nepisodes = 1\nblock = 1\nepisode_seconds = 8\n");
   const JobSpec* job = experiment.FindJob("dribble-fsm-s00");
   ASSERT_NE(job, nullptr);
   tasks::EpisodeRecord row;

@@ -28,16 +28,20 @@ struct SmallRun {
   std::string results_path;
 };
 
-// A dribble run: per seed an FSM expert and its learners, 2 + 2 episodes each, written as results.h5.
+// A dribble run: per seed an FSM expert and its learners, 2 + 2 episodes each, written as
+// results.h5.
 SmallRun MakeSmallRun(const std::string& name) {
   const fs::path dir = fs::path(::testing::TempDir()) / ("replay_test_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string ini = (dir / "run.ini").string();
-  std::ofstream(ini) << "[run]\nseeds = 1\n[dribble]\nenabled = true\nepisode_seconds = 3\nexpert_episodes = 2\n"
-                        "eval_episodes = 1\nepisodes = 2\nblock = 1\nstarts = easy\n[sweep]\ndribble.expert = fsm\n";
+  std::ofstream(ini)
+      << "[run]\nseeds = 1\n[dribble]\nenabled = true\nepisode_seconds = 3\nexpert_episodes = 2\n"
+         "eval_episodes = 1\nepisodes = 2\nblock = 1\nstarts = easy\n[sweep]\ndribble.expert = "
+         "fsm\n";
   SmallRun run;
-  run.spec = BuildExperiment(std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {ini}, {})));
+  run.spec = BuildExperiment(
+      std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {ini}, {})));
   FinishedJobs finished;
   run.results.reserve(run.spec.jobs.size());
   for (const JobSpec& job : run.spec.jobs) {
@@ -51,7 +55,8 @@ SmallRun MakeSmallRun(const std::string& name) {
     finished[job.id] = &run.results.back();
   }
   run.results_path = (dir / "results.h5").string();
-  WriteResultsFile(run.results_path, run.spec, run.results, std::vector<JobTiming>(run.results.size()),
+  WriteResultsFile(run.results_path, run.spec, run.results,
+                   std::vector<JobTiming>(run.results.size()),
                    RunTiming{"2026-01-01T00:00:00Z", 1.0, 1});
   return run;
 }
@@ -68,14 +73,17 @@ TEST(Replay, StoredEpisodeIsTheRowAndNamesWhatIsMissing) {
     StoredEpisode(file, "dribble-nobody-s00", 0);
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("no job 'dribble-nobody-s00'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no job 'dribble-nobody-s00'"), std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find(job.id), std::string::npos) << e.what();
   }
   try {
     StoredEpisode(file, job.id, job.episodes);
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("episodes 0.." + std::to_string(job.episodes - 1)), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("episodes 0.." + std::to_string(job.episodes - 1)),
+              std::string::npos)
+        << e.what();
   }
 }
 
@@ -92,7 +100,8 @@ TEST(Replay, LearnerFromStoredExpertPlaysAsFromTheExpertInMemory) {
     auto replayed = MakeJob(job, run.spec, deps);
     for (std::int64_t e = 0; e < job.episodes; ++e) {
       const tasks::EpisodeRecord row = replayed->RunEpisode(e);
-      EXPECT_EQ(RowDifference(run.results[i].episodes[static_cast<std::size_t>(e)], row), "") << job.id << " episode " << e;
+      EXPECT_EQ(RowDifference(run.results[i].episodes[static_cast<std::size_t>(e)], row), "")
+          << job.id << " episode " << e;
     }
   }
   EXPECT_GT(learners, 0);

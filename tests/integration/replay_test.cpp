@@ -2,6 +2,8 @@
 // every job reproduces every stored row; a tampered row exits 1 showing both rows; a missing run,
 // job or episode and a config that no longer validates exit 2 and leave the run folder as it was.
 
+#include "io/replay.hpp"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -12,7 +14,6 @@
 
 #include "cli.hpp"
 #include "io/h5.hpp"
-#include "io/replay.hpp"
 
 namespace headstart::testing {
 namespace {
@@ -22,7 +23,8 @@ namespace fs = std::filesystem;
 // Head (two agents), dribbling (the FSM expert and its learners) and scripted play, one seed.
 const std::string kRunIni =
     "[run]\nname = replay\nseed = 11\nseeds = 1\n"
-    "[head]\nenabled = true\nagents = rl, combined\norder = 6\nsoccer_episodes = 1\nsoccer_decisions = 4\n"
+    "[head]\nenabled = true\nagents = rl, combined\norder = 6\nsoccer_episodes = "
+    "1\nsoccer_decisions = 4\n"
     "fixed_episodes = 1\nfixed_decisions = 3\ntest_positions = 2\ntest_decisions = 3\n"
     "[dribble]\nenabled = true\nexpert_episodes = 3\neval_episodes = 2\nepisodes = 3\nblock = 3\n"
     "episode_seconds = 6\n[sweep]\ndribble.expert = fsm\ndribble.beta = 0.5\n"
@@ -34,7 +36,8 @@ class ReplayIntegration : public ::testing::Test {
     // Its own folder per process: ctest runs each test of this suite as a process of its own.
     dir_ = new fs::path(FreshDir("replay-" + std::to_string(getpid())));
     const std::string ini = WriteFile(*dir_ / "replay.ini", kRunIni);
-    const CommandResult run = RunHeadstart("run " + ini + " --quiet --out " + (*dir_ / "run").string());
+    const CommandResult run =
+        RunHeadstart("run " + ini + " --quiet --out " + (*dir_ / "run").string());
     ASSERT_EQ(run.exit_code, 0) << run.output;
   }
   static void TearDownTestSuite() {
@@ -54,7 +57,8 @@ class ReplayIntegration : public ::testing::Test {
   static std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> Listing() {
     std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> files;
     for (const auto& entry : fs::recursive_directory_iterator(RunDir())) {
-      files[entry.path().string()] = {entry.is_regular_file() ? entry.file_size() : 0, entry.last_write_time()};
+      files[entry.path().string()] = {entry.is_regular_file() ? entry.file_size() : 0,
+                                      entry.last_write_time()};
     }
     return files;
   }
@@ -65,15 +69,16 @@ fs::path* ReplayIntegration::dir_ = nullptr;
 
 TEST_F(ReplayIntegration, EveryEpisodeOfEveryJobReproducesItsStoredRow) {
   const auto jobs = JobEpisodes();
-  ASSERT_GE(jobs.size(), 6u);  // head rl, combined; dribble fsm, scratch, qinit, imitative; scripted
+  ASSERT_GE(jobs.size(),
+            6u);  // head rl, combined; dribble fsm, scratch, qinit, imitative; scripted
   int replays = 0;
   for (const auto& [job, episodes] : jobs) {
     ASSERT_GT(episodes, 0) << job;
     // Each episode on its own: a replay re-runs the job from episode 0 (learners learn).
     for (std::int64_t e = 0; e < episodes; ++e) {
       const std::string out = (*dir_ / (job + "-" + std::to_string(e) + ".h5")).string();
-      const CommandResult r = RunHeadstart("replay " + RunDir() + " --job " + job + " --episode " + std::to_string(e) +
-                                           " --format h5 --out " + out);
+      const CommandResult r = RunHeadstart("replay " + RunDir() + " --job " + job + " --episode " +
+                                           std::to_string(e) + " --format h5 --out " + out);
       ASSERT_EQ(r.exit_code, 0) << job << " episode " << e << ":\n" << r.output;
       EXPECT_NE(r.output.find("every row equals results.h5"), std::string::npos) << r.output;
       ++replays;
@@ -85,23 +90,28 @@ TEST_F(ReplayIntegration, EveryEpisodeOfEveryJobReproducesItsStoredRow) {
 TEST_F(ReplayIntegration, RecordingWhileRunningChangesNoResultAndEqualsTheReplay) {
   const fs::path recorded = *dir_ / "recorded";
   fs::remove_all(recorded);
-  const CommandResult run = RunHeadstart("run " + (*dir_ / "replay.ini").string() +
-                                         " --record 'dribble-fsm-*:1' --record 'head-rl-s00:last' --quiet --out " +
-                                         recorded.string());
+  const CommandResult run = RunHeadstart(
+      "run " + (*dir_ / "replay.ini").string() +
+      " --record 'dribble-fsm-*:1' --record 'head-rl-s00:last' --quiet --out " + recorded.string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   // The whole results file is the unrecorded run's (h5diff; wall-clock figures and the writing
   // process's provenance aside).
   std::string excludes = " --exclude-path /timing --exclude-path /provenance";
-  for (const auto& [job, episodes] : JobEpisodes()) excludes += " --exclude-path /jobs/" + job + "/timing";
+  for (const auto& [job, episodes] : JobEpisodes())
+    excludes += " --exclude-path /jobs/" + job + "/timing";
   const CommandResult diff = RunCommand("h5diff -r" + excludes + " " + RunDir() + "/results.h5 " +
                                         recorded.string() + "/results.h5");
   EXPECT_EQ(diff.exit_code, 0) << diff.output;
   const fs::path stored = recorded / "replays" / "dribble-fsm-s00-e1.h5";
   ASSERT_TRUE(fs::exists(stored));
-  EXPECT_TRUE(fs::exists(recorded / "replays" / ("head-rl-s00-e" + std::to_string(JobEpisodes().at("head-rl-s00") - 1) + ".h5")));
-  EXPECT_EQ(std::distance(fs::directory_iterator(recorded / "replays"), fs::directory_iterator{}), 2);
+  EXPECT_TRUE(
+      fs::exists(recorded / "replays" /
+                 ("head-rl-s00-e" + std::to_string(JobEpisodes().at("head-rl-s00") - 1) + ".h5")));
+  EXPECT_EQ(std::distance(fs::directory_iterator(recorded / "replays"), fs::directory_iterator{}),
+            2);
   const std::string again = (*dir_ / "again.h5").string();
-  const CommandResult replay = RunHeadstart("replay " + RunDir() + " --job dribble-fsm-s00 --episode 1 --format h5 --out " + again);
+  const CommandResult replay = RunHeadstart(
+      "replay " + RunDir() + " --job dribble-fsm-s00 --episode 1 --format h5 --out " + again);
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
   const io::Replay a = io::ReadReplayH5(stored.string()), b = io::ReadReplayH5(again);
   EXPECT_EQ(a.time_s, b.time_s);
@@ -114,7 +124,8 @@ TEST_F(ReplayIntegration, RecordingWhileRunningChangesNoResultAndEqualsTheReplay
     ASSERT_EQ(a.robots[0].poses[i].phi, b.robots[0].poses[i].phi) << i;
   }
   // The stored replay turns into a page.
-  const CommandResult page = RunHeadstart("replay " + stored.string() + " --out " + (*dir_ / "stored.html").string());
+  const CommandResult page =
+      RunHeadstart("replay " + stored.string() + " --out " + (*dir_ / "stored.html").string());
   EXPECT_EQ(page.exit_code, 0) << page.output;
   EXPECT_GT(fs::file_size(*dir_ / "stored.html"), 10000u);
 }
@@ -134,12 +145,14 @@ TEST_F(ReplayIntegration, ATamperedRowExitsOneShowingBothRows) {
     file.WriteTable("/jobs/dribble-fsm-s00/episodes", table);
     file.Close();
   }
-  const CommandResult r = RunHeadstart("replay " + copy.string() + " --job dribble-fsm-s00 --episode 2");
+  const CommandResult r =
+      RunHeadstart("replay " + copy.string() + " --job dribble-fsm-s00 --episode 2");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("episode 1 does not reproduce"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("stored (results.h5): decisions"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("replayed:"), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(copy / "replays")) << "a replay of an episode that does not reproduce was written";
+  EXPECT_FALSE(fs::exists(copy / "replays"))
+      << "a replay of an episode that does not reproduce was written";
 }
 
 TEST_F(ReplayIntegration, BadInputExitsTwoAndWritesNothingInTheRun) {
@@ -171,7 +184,8 @@ TEST_F(ReplayIntegration, BadInputExitsTwoAndWritesNothingInTheRun) {
   std::ifstream in(RunDir() + "/config.ini");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   WriteFile(copy / "config.ini", text + "\n[dribble]\nbeta_typo = 3\n");
-  const CommandResult r = RunHeadstart("replay " + copy.string() + " --job dribble-fsm-s00 --episode 0");
+  const CommandResult r =
+      RunHeadstart("replay " + copy.string() + " --job dribble-fsm-s00 --episode 0");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("beta_typo"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("no longer validates"), std::string::npos) << r.output;

@@ -1,10 +1,10 @@
 #include "io/replay.hpp"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "core/error.hpp"
@@ -34,8 +34,10 @@ Replay SmallReplay() {
   a.camera_frames = {{0, {{4, 1.25, -0.5, true, false}, {0, 2.0, 1.0, false, false}}, {2}},
                      {2, {{5, 3.0, 0.1, true, true}}, {}}};
   a.filters = {{"pose filter", "pose", {{0, -1.0, 0.5, 0.2, 0.04, 0.01, 0.09, 0.01, true}}},
-               {"ball filter", "ball",
-                {{0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, false}, {1, 0.1, 0.2, 0.0, 0.01, -0.02, 0.16, 0.0, true}}}};
+               {"ball filter",
+                "ball",
+                {{0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, false},
+                 {1, 0.1, 0.2, 0.0, 0.01, -0.02, 0.16, 0.0, true}}}};
   ReplayRobot b;
   b.name = "robosapien";
   b.kind = "robosapien";
@@ -194,7 +196,8 @@ TEST(Replay, WritesReplaceAtomicallyAndNameTheFolder) {
   for (const auto& entry : fs::directory_iterator(dir)) {
     EXPECT_EQ(entry.path().filename(), "episode.html") << "left a temporary file";
   }
-  EXPECT_THROW(WriteReplayHtml((dir / "no_such_folder" / "x.html").string(), SmallReplay()), InputError);
+  EXPECT_THROW(WriteReplayHtml((dir / "no_such_folder" / "x.html").string(), SmallReplay()),
+               InputError);
   fs::remove_all(dir);
 }
 

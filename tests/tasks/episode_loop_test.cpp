@@ -136,7 +136,8 @@ TEST(EpisodeLoop, AnObserverAsksForEveryPhysicsStepWithoutChangingTheEpisode) {
   ScriptedPlaySpec spec;
   spec.episode_seconds = 2.0;
   ScriptedPlayEnv env(world, spec);
-  agents::ScriptedAgent agent(ScriptedBehaviour::kChase, world->field, ScriptedPlayEnv::RobotCount(*world));
+  agents::ScriptedAgent agent(ScriptedBehaviour::kChase, world->field,
+                              ScriptedPlayEnv::RobotCount(*world));
   std::vector<AgentSlot> slots(3);
   for (AgentSlot& slot : slots) slot.agent = &agent;
   const EpisodeRecord plain = RunEpisode(env, {9, 0, 1}, slots, false);
@@ -146,7 +147,7 @@ TEST(EpisodeLoop, AnObserverAsksForEveryPhysicsStepWithoutChangingTheEpisode) {
   env.SetObserver(nullptr);
   ExpectSameRecord(plain, watched);
   EXPECT_EQ(counter.steps, env.world().steps());  // every step, from the first
-  EXPECT_EQ(counter.steps, 480);                    // 2 s at 240 Hz
+  EXPECT_EQ(counter.steps, 480);                  // 2 s at 240 Hz
   EXPECT_EQ(counter.decisions, plain.decisions + 1);
   // Detached, the next episode's world is not hooked.
   RunEpisode(env, {9, 0, 1}, slots, false);
