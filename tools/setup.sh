@@ -11,6 +11,7 @@ HEADSTART_PACKAGES=(
   python3-dev pybind11-dev python3-pybind11 python3-pytest
   clang clang-format clang-tidy
   slurm-wlm munge
+  nlohmann-json3-dev chromium nodejs
 )
 
 headstart_install_missing() {
@@ -24,6 +25,19 @@ headstart_install_missing() {
   [ "$(id -u)" -ne 0 ] && sudo="sudo"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+# The browser tests' driver: puppeteer-core from npm (tests/browser/package-lock.json), installed
+# once into a cache folder every checkout reuses (tests/browser/driver.sh says where). npm comes
+# with Debian's nodejs as package npm, or inside NodeSource's nodejs.
+headstart_install_browser_driver() {
+  if ! command -v npm >/dev/null 2>&1; then
+    local sudo=""
+    [ "$(id -u)" -ne 0 ] && sudo="sudo"
+    echo "headstart: installing missing Debian package: npm" >&2
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends npm
+  fi
+  bash "$HEADSTART_ROOT/tests/browser/driver.sh" install
 }
 
 # headstart_build PRESET [TARGET...]

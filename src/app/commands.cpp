@@ -8,10 +8,12 @@
 #include "core/error.hpp"
 #include "farm/experiment.hpp"
 #include "farm/provenance.hpp"
+#include "farm/replay.hpp"
 #include "farm/runner.hpp"
 #include "farm/shard.hpp"
 #include "io/config.hpp"
 #include "io/policy_file.hpp"
+#include "io/replay.hpp"
 #include "io/report.hpp"
 
 namespace headstart::app {
@@ -42,7 +44,10 @@ po::options_description RunOptionsDescription() {
       ("shard", po::value<std::string>(), "run shard K of N (K/N) into DIR/shard-K-of-N; headstart merge DIR joins them")
       ("dry-run", "print the jobs and what they would run, then stop")
       ("force", "resume even when the run was started by a different build of headstart")
-      ("quiet,q", "no progress and no report (the results' path is still printed)");
+      ("quiet,q", "no progress and no report (the results' path is still printed)")
+      ("record", po::value<std::vector<std::string>>()->composing(),
+       "store replays while running: --record JOB_PATTERN:EPISODES (e.g. 'dribble-fsm-*:0,10-12', '*:last'), "
+       "to DIR/replays/ID-eN.h5 (repeatable)");
   return options;
 }
 
@@ -67,6 +72,18 @@ po::options_description ExportOptionsDescription() {
       ("results", po::value<std::string>(), "a results.h5 (or the run folder holding it)")
       ("job", po::value<std::string>(), "the job whose learned values to export (see headstart inspect)")
       ("out", po::value<std::string>(), "the policy file to write (replaced atomically)");
+  return options;
+}
+
+po::options_description ReplayOptionsDescription() {
+  po::options_description options("headstart replay RUN_DIR --job ID --episode N [options]");
+  options.add_options()
+      ("help,h", "show this help")
+      ("run", po::value<std::string>(), "a finished run's folder (config.ini and results.h5), or a stored replay .h5 to turn into a page")
+      ("job", po::value<std::string>(), "the job (headstart inspect RUN_DIR/results.h5 lists them)")
+      ("episode", po::value<std::int64_t>(), "the episode, 0-based, as in the job's episodes table")
+      ("out", po::value<std::string>(), "the replay file (default RUN_DIR/replays/ID-eN.html or .h5)")
+      ("format", po::value<std::string>()->default_value("html"), "html (a self-contained page) | h5 (frames as datasets)");
   return options;
 }
 
@@ -108,7 +125,8 @@ std::string ManPage(const std::string& usage, const std::string& version) {
          "and prints its summary tables.\n";
   const std::pair<const char*, po::options_description> commands[] = {
       {"run", RunOptionsDescription()}, {"report", ReportOptionsDescription()},
-      {"export", ExportOptionsDescription()}, {"inspect", InspectOptionsDescription()}};
+      {"export", ExportOptionsDescription()}, {"inspect", InspectOptionsDescription()},
+      {"replay", ReplayOptionsDescription()}};
   man << ".SH COMMANDS\n";
   for (const auto& [name, options] : commands) man << ".SS " << name << "\n.nf\n" << Roff(ToText(options)) << ".fi\n";
   man << ".SH CONFIG KEYS\nINI sections; every key has a default, later files override earlier ones, --set overrides "
@@ -151,6 +169,9 @@ int RunCommand(const std::vector<std::string>& args) {
   if (vm.count("shard")) run.shard = farm::ParseShard(vm["shard"].as<std::string>(), "--shard");
   run.dry_run = vm.count("dry-run") > 0;
   run.quiet = vm.count("quiet") > 0;
+  if (vm.count("record")) {
+    for (const std::string& spec : vm["record"].as<std::vector<std::string>>()) run.record.push_back(farm::ParseRecordSpec(spec));
+  }
   run.force = vm.count("force") > 0;
   if ((run.resume || run.resume_if_present) && run.out_dir.empty()) {
     throw InputError(std::string(run.resume ? "--resume" : "--resume-if-present") + " needs --out DIR, the run to continue");
@@ -283,6 +304,58 @@ int InspectCommand(const std::vector<std::string>& args) {
                      ": neither a headstart policy file (it does not start with HSPOLICY) nor a "
                      "results.h5 (it is not an HDF5 file)");
   }
+  return farm::kExitDone;
+}
+
+int ReplayCommand(const std::vector<std::string>& args) {
+  const po::options_description options = ReplayOptionsDescription();
+  po::positional_options_description positional;
+  positional.add("run", 1);
+  const po::variables_map vm = Parse(args, options, positional);
+  if (vm.count("help")) {
+    std::cout << options
+              << "\nRe-simulates episodes 0..N of the job from the run's config.ini and seeds (with the jobs it\n"
+                 "depends on rebuilt from results.h5), checks that every row equals the stored one (exit 1,\n"
+                 "showing both rows, if not), and writes episode N's replay. Nothing is written on an error.\n";
+    return farm::kExitDone;
+  }
+  if (!vm.count("run")) throw InputError("replay needs a run folder: headstart replay RUN_DIR --job ID --episode N");
+  const bool stored_replay = std::filesystem::is_regular_file(vm["run"].as<std::string>());
+  if (!stored_replay && !vm.count("job")) throw InputError("replay needs --job ID (headstart inspect RUN_DIR/results.h5 lists the jobs)");
+  if (!stored_replay && !vm.count("episode")) throw InputError("replay needs --episode N (0-based)");
+  const std::string format = vm["format"].as<std::string>();
+  if (format != "html" && format != "h5") throw InputError("--format " + format + ": allowed html or h5");
+  const std::int64_t episode = vm.count("episode") ? vm["episode"].as<std::int64_t>() : 0;
+  if (episode < 0) throw InputError("--episode " + std::to_string(episode) + ": allowed 0 or more");
+  const std::string run_or_file = vm["run"].as<std::string>();
+  if (std::filesystem::is_regular_file(run_or_file)) {
+    // A stored replay (--format h5, or headstart run --record) turned into a page.
+    if (!vm.count("out")) throw InputError("replay FILE.h5 needs --out FILE.html");
+    const std::string out = vm["out"].as<std::string>();
+    io::WriteReplayHtml(out, io::ReadReplayH5(run_or_file));
+    std::cout << "wrote " << out << "\n";
+    return farm::kExitDone;
+  }
+  const std::string job = vm["job"].as<std::string>();
+  const farm::FinishedRun folder = farm::OpenFinishedRun(vm["run"].as<std::string>());
+  const std::string out = vm.count("out") ? vm["out"].as<std::string>() : farm::ReplayPath(folder.dir, job, episode, format);
+  if (std::filesystem::is_directory(out)) throw InputError("--out " + out + ": is a directory; give a file name");
+  farm::Resimulation result = farm::Resimulate(folder, job, episode, true);
+  if (result.first_difference >= 0) {
+    std::cerr << "headstart: replay of " << job << " episode " << result.first_difference
+              << " does not reproduce " << folder.results_path << ":\n" << result.difference << "\n";
+    return farm::kExitInternal;
+  }
+  const tasks::EpisodeRecord& row = result.replayed.back();
+  io::Replay replay = std::move(*result.replay);
+  farm::DescribeReplay(replay, std::filesystem::path(folder.dir).filename().string(), result.job, row);
+  // Only now, with everything checked, anything is written (the default lands in RUN_DIR/replays).
+  if (!vm.count("out")) std::filesystem::create_directories(std::filesystem::path(out).parent_path());
+  if (format == "html") io::WriteReplayHtml(out, replay);
+  else io::WriteReplayH5(out, replay);
+  std::cout << "replayed " << job << " episodes 0.." << episode << ": every row equals results.h5 (episode " << episode
+            << ": return " << row.return_value << ", decisions " << row.decisions << ", goals " << row.goals
+            << ", final reward " << row.final_reward << ")\nwrote " << out << " (" << replay.frames() << " frames)\n";
   return farm::kExitDone;
 }
 

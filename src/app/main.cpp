@@ -26,12 +26,15 @@ constexpr const char* kUsage =
     "commands:\n"
     "  run CONFIG.ini... [--set section.key=value]... [--seed N] [--threads N] [--out DIR]\n"
     "                    [--resume [--force]] [--resume-if-present] [--shard K/N] [--dry-run] [--quiet]\n"
-    "                                                train and evaluate the configured jobs\n"
+    "                    [--record JOB_PATTERN:EPISODES]   train and evaluate the configured jobs\n"
     "  merge DIR [--out DIR]                         join the shards of a run into results.h5\n"
     "  report DIR [--format text|markdown|csv|json] [--table NAME]... [--columns A,B] [--width N]\n"
     "             [--csv-dir DIR]                  print the summary tables of a run\n"
     "  export DIR/results.h5 --job ID --out FILE.policy   write a job's values for a robot\n"
     "  inspect FILE                                  describe a results.h5 or a .policy file\n"
+    "  replay RUN_DIR --job ID --episode N [--out FILE] [--format html|h5]\n"
+    "                                                re-simulate, check and write an episode\n"
+    "  replay FILE.h5 --out FILE.html                turn a stored replay into a page\n"
     "\n"
     "  headstart --help | --version | --man; every command has --help (man headstart: all of them).\n"
     "\n"
@@ -66,7 +69,9 @@ int main(int argc, char** argv) {
     if (command == "report") return app::ReportCommand(args);
     if (command == "export") return app::ExportCommand(args);
     if (command == "inspect") return app::InspectCommand(args);
-    const std::string suggestion = io::ClosestName(command, {"run", "merge", "report", "export", "inspect", "help"});
+    if (command == "replay") return app::ReplayCommand(args);
+    const std::string suggestion =
+        io::ClosestName(command, {"run", "merge", "report", "export", "inspect", "replay", "help"});
     std::cerr << "headstart: unknown command '" << command << "'"
               << (suggestion.empty() ? "" : ": did you mean '" + suggestion + "'?") << "\n\n" << kUsage;
     return farm::kExitBadInput;

@@ -315,6 +315,8 @@ class DribbleJob final : public Job {
     return tasks::RunEpisode(*env_, {run_seed_, seed_index_, episode}, {&slot, 1}, train);
   }
 
+  void SetObserver(tasks::EpisodeObserver* observer) override { env_->SetObserver(observer); }
+
   void CollectResults(JobResults& results) const override {
     const learn::TabularQ& q = agent_->table();
     results.matrices.emplace_back(layout::kQValues, q.values());

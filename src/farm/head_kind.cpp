@@ -135,6 +135,8 @@ class HeadJob final : public Job {
     return record;
   }
 
+  void SetObserver(tasks::EpisodeObserver* observer) override { env_.SetObserver(observer); }
+
   void CollectResults(JobResults& out) const override {
     namespace layout = io::layout;
     out.matrices.emplace_back(layout::kCurvesReward, curves_);

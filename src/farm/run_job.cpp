@@ -41,7 +41,13 @@ JobOutcome RunJob(const JobSpec& spec, const std::function<std::unique_ptr<Job>(
       if (since_save > 0) save();
       return JobOutcome::kStopped;
     }
+    tasks::EpisodeObserver* observer = hooks.observer_for ? hooks.observer_for(e) : nullptr;
+    if (observer) job->SetObserver(observer);
     checkpoint.episodes.push_back(job->RunEpisode(e));
+    if (observer) {
+      job->SetObserver(nullptr);
+      if (hooks.observed) hooks.observed(e, checkpoint.episodes.back());
+    }
     if (hooks.episode_done) hooks.episode_done(checkpoint.episodes.back());
     ++since_save;
     // No checkpoint after the last episode: the finished one follows at once.

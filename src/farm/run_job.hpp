@@ -29,6 +29,10 @@ struct RunJobHooks {
   std::function<void(const JobCheckpoint&)> save;
   // Called after every finished episode (progress counters).
   std::function<void(const tasks::EpisodeRecord&)> episode_done;
+  // --record: asked before every episode; when it gives an observer, that episode runs with it
+  // attached to the job (detached after), and `observed` then gets the episode's row.
+  std::function<tasks::EpisodeObserver*(std::int64_t episode)> observer_for;
+  std::function<void(std::int64_t episode, const tasks::EpisodeRecord& row)> observed;
   // Monotonic seconds for the time cadence and wall_seconds; steady_clock when empty.
   std::function<double()> clock_seconds;
 };

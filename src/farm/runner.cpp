@@ -23,6 +23,8 @@
 #include "farm/jobs.hpp"
 #include "farm/progress.hpp"
 #include "farm/provenance.hpp"
+#include "farm/job_world.hpp"
+#include "farm/replay_recorder.hpp"
 #include "io/file_system.hpp"
 #include "io/report.hpp"
 #include "farm/results_file.hpp"
@@ -45,6 +47,14 @@ std::atomic<bool>& StopRequested() {
 }
 
 namespace {
+
+bool RecordsEpisode(const std::vector<RecordSpec>& record, const JobSpec& job,
+                    std::int64_t episode) {
+  for (const RecordSpec& spec : record) {
+    if (spec.MatchesJob(job.id) && spec.Records(episode, job.episodes)) return true;
+  }
+  return false;
+}
 
 std::atomic<int> g_signals{0};  // lock-free, so safe to touch in a signal handler
 
@@ -184,7 +194,7 @@ struct GraphOutcome {
 // holds the running jobs and nothing of the finished ones.
 GraphOutcome RunJobGraph(const ExperimentSpec& experiment, const std::vector<std::size_t>& selected,
                          const RunFolder& folder, Executor& executor, ProgressCounters& counters,
-                         const CheckpointCadence& cadence) {
+                         const CheckpointCadence& cadence, const std::vector<RecordSpec>& records) {
   std::map<std::string, std::size_t> local_of;
   for (std::size_t k = 0; k < selected.size(); ++k) local_of[experiment.jobs[selected[k]].id] = k;
   std::vector<WorkItem> items(selected.size());
@@ -237,6 +247,22 @@ GraphOutcome RunJobGraph(const ExperimentSpec& experiment, const std::vector<std
     };
     const std::string path = folder.checkpoint_path(spec.id).string();
     job_hooks.save = [&path](const JobCheckpoint& c) { WriteJobCheckpoint(path, c); };
+    // --record: a recorder only observes, so a recorded episode's row is the one an unrecorded
+    // run gives.
+    std::optional<ReplayRecorder> recorder;
+    if (!records.empty()) {
+      job_hooks.observer_for = [&](std::int64_t e) -> tasks::EpisodeObserver* {
+        if (!RecordsEpisode(records, spec, e)) return nullptr;
+        recorder.emplace(WorldFor(spec, experiment));
+        return &*recorder;
+      };
+      job_hooks.observed = [&](std::int64_t e, const tasks::EpisodeRecord& row) {
+        io::Replay replay = recorder->Take();
+        DescribeReplay(replay, folder.dir().filename().string(), spec, row);
+        fs::create_directories(folder.dir() / "replays");
+        io::WriteReplayH5(ReplayPath(folder.dir().string(), spec.id, e, "h5"), replay);
+      };
+    }
     const JobOutcome result = RunJob(spec, make_job, checkpoint, job_hooks);
     if (result != JobOutcome::kFinished) {
       unfinished.store(true);
@@ -328,7 +354,8 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
   scheduler.threads = threads;
   scheduler.poll = [&] { progress.Update(counters); };
   ThreadPoolExecutor executor(scheduler);
-  const GraphOutcome outcome = RunJobGraph(experiment, selected, folder, executor, counters, cadence);
+  const GraphOutcome outcome =
+      RunJobGraph(experiment, selected, folder, executor, counters, cadence, options.record);
   progress.Finish(counters);
 
   if (outcome.stopped) {

@@ -4,8 +4,10 @@
 
 #include <atomic>
 #include <string>
+#include <vector>
 
 #include "farm/experiment.hpp"
+#include "farm/replay.hpp"
 #include "farm/shard.hpp"
 
 namespace headstart::farm {
@@ -20,6 +22,7 @@ struct RunOptions {
   ShardId shard;           // run only this shard's jobs, in DIR/shard-K-of-N (see farm/shard.hpp)
   bool dry_run = false;    // print the jobs and an estimate, run nothing
   std::string resume_hint; // the command that resumes this run, printed when interrupted
+  std::vector<RecordSpec> record;  // --record: episodes whose replays go to DIR/replays/ID-eN.h5
 };
 
 /// Exit codes of a run (design: 0 done, 2 bad input, 1 internal error, 130 interrupted).

@@ -39,6 +39,7 @@ class ScriptedJob final : public Job {
   }
 
   void CollectResults(JobResults&) const override {}
+  void SetObserver(tasks::EpisodeObserver* observer) override { env_.SetObserver(observer); }
 
  private:
   std::shared_ptr<const sim::WorldSpec> world_;

@@ -73,6 +73,9 @@ class GridLocaliser {
   int cells_x() const { return nx_; }
   int cells_y() const { return ny_; }
   int heading_bins() const { return nh_; }
+  /// Lower corner of cell (0, 0), field frame.
+  double x0_m() const { return x0_; }
+  double y0_m() const { return y0_; }
   int CellCount() const { return nx_ * ny_ * nh_; }
   /// The belief, indexed (heading * cells_y + y) * cells_x + x (odometry not yet applied aside).
   const std::vector<double>& probabilities() const { return p_; }

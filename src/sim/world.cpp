@@ -327,6 +327,7 @@ struct World::Impl {
   std::shared_ptr<const WorldSpec> spec;
   double dt = 0;
   std::int64_t step_count = 0;
+  std::function<void()> step_hook;  // SetStepHook; empty unless a recorder listens
   WorldStats stats;
   bool ball_in_goal = false;
   Vec2 ball_last{0, 0};
@@ -838,7 +839,10 @@ CameraFrame World::Impl::CaptureNow(Robot& r) {
     if (!InFieldOfView(camera, in_camera)) continue;
     RayIgnoringBody ray(from, Bt(c.point), r.body.get());
     world->rayTest(from, Bt(c.point), ray);
-    if (ray.hasHit() && ray.m_collisionObject != c.object) continue;  // something is in the way
+    if (ray.hasHit() && ray.m_collisionObject != c.object) {  // something is in the way
+      frame.occluded.push_back(c.id);
+      continue;
+    }
     const RangeBearing truth = ToRangeBearing(body, c.point.head<2>());
     view.off_axis =
         std::abs(std::atan2(in_camera.y(), in_camera.x())) / (0.5 * camera.horizontal_fov_rad);
@@ -935,12 +939,17 @@ World::World(std::shared_ptr<const WorldSpec> spec, const WorldStart& start, std
 
 World::~World() = default;
 
-void World::Step() { impl_->Step(); }
+void World::Step() {
+  impl_->Step();
+  if (impl_->step_hook) impl_->step_hook();
+}
 
 void World::Advance(double seconds) {
   const auto n = static_cast<std::int64_t>(std::ceil(seconds / impl_->dt - 1e-9));
-  for (std::int64_t i = 0; i < n; ++i) impl_->Step();
+  for (std::int64_t i = 0; i < n; ++i) Step();
 }
+
+void World::SetStepHook(std::function<void()> hook) { impl_->step_hook = std::move(hook); }
 
 double World::time_s() const { return double(impl_->step_count) * impl_->dt; }
 double World::dt_s() const { return impl_->dt; }

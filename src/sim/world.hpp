@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -130,6 +131,9 @@ class World {
   void Step();
   /// Advances whole steps covering at least `seconds`.
   void Advance(double seconds);
+  /// Called after every physics step (Step and Advance), for recorders that want the world at
+  /// physics-step resolution; empty (the default) calls nothing. It must not change the world.
+  void SetStepHook(std::function<void()> hook);
   double time_s() const;
   double dt_s() const;
 

@@ -296,6 +296,7 @@ void DribbleEnv::Reset(const EpisodeKey& key) {
   world_ = std::make_unique<sim::World>(world_spec_, start,
                                         DeriveSeed(key.run_seed, purpose + "-world", static_cast<std::uint64_t>(key.seed_index),
                                                    static_cast<std::uint64_t>(start_index)));
+  WatchPhysicsSteps(*world_, observer_, key, step_snapshot_);
   if (spec_.robot == sim::RobotKind::kHumanoid) world_->SetHeadTarget(kDribbler, 0.0, spec_.humanoid_ball_tilt_rad);
   perception_ = std::make_unique<DribblePerception>(spec_, field, start.robots.front().pose);
   frames_wanted_ = observer_ != nullptr && observer_->WantsFrames();
@@ -386,6 +387,7 @@ void DribbleEnv::FillSnapshot(Snapshot& snapshot) const {
   FillWorldSnapshot(*world_, snapshot);
   RobotSnapshot& robot = snapshot.robots[kDribbler];
   robot.detections = frame_.detections;
+  robot.occluded = frame_.occluded;
   if (const perception::PoseFilter* filter = perception_->pose_filter()) FillPoseBelief(*filter, robot);
   if (const perception::GridLocaliser* grid = perception_->grid()) FillGridBelief(*grid, robot);
 }

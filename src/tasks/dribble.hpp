@@ -197,6 +197,7 @@ class DribbleEnv final : public Env {
   int ball_known_ = 0;
   bool frames_wanted_ = false;
   std::unique_ptr<Snapshot> frame_snapshot_;
+  std::unique_ptr<Snapshot> step_snapshot_;  // only while an observer wants physics steps
 };
 
 }  // namespace headstart::tasks

@@ -21,10 +21,12 @@ void ForEachAgent(std::span<AgentSlot> agents, F f) {
 }
 
 void Record(const Env& env, const EpisodeKey& key, std::int64_t decision,
-            std::span<AgentSlot> agents, const std::vector<Action>* actions, Snapshot& snapshot) {
+            std::span<AgentSlot> agents, const std::vector<Observation>* before,
+            const std::vector<Action>* actions, Snapshot& snapshot) {
   snapshot.key = key;
   snapshot.decision = decision;
   snapshot.decision_point = true;
+  snapshot.spec = &env.spec();
   env.FillSnapshot(snapshot);
   for (int i = 0; i < env.controlled(); ++i) {
     const auto a = static_cast<std::size_t>(i);
@@ -33,6 +35,7 @@ void Record(const Env& env, const EpisodeKey& key, std::int64_t decision,
     robot.controlled = true;
     if (actions) {
       robot.action = (*actions)[a];
+      robot.allowed = (*before)[a].allowed;
       robot.reward = env.outcome().rewards[a];
       robot.agent = AgentExtras{};
       agents[a].agent->Describe(robot.agent);
@@ -57,7 +60,7 @@ EpisodeRecord RunEpisode(Env& env, const EpisodeKey& key, std::span<AgentSlot> a
 
   const bool recording = env.observer() != nullptr && env.observer()->WantsDecisions();
   Snapshot snapshot;
-  if (recording) Record(env, key, 0, agents, nullptr, snapshot);
+  if (recording) Record(env, key, 0, agents, nullptr, nullptr, snapshot);
 
   std::vector<Observation> before(static_cast<std::size_t>(controlled));
   std::vector<Action> actions(static_cast<std::size_t>(controlled));
@@ -76,7 +79,7 @@ EpisodeRecord RunEpisode(Env& env, const EpisodeKey& key, std::span<AgentSlot> a
                                 outcome.truncated});
       }
     }
-    if (recording) Record(env, key, decisions, agents, &actions, snapshot);
+    if (recording) Record(env, key, decisions, agents, &before, &actions, snapshot);
   }
   Columns columns;
   ForEachAgent(agents, [&](Agent& agent) { agent.EndEpisode(columns); });

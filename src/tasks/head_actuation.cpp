@@ -503,6 +503,7 @@ void HeadEnv::Reset(const EpisodeKey& key) {
   episode_ = std::make_unique<HeadEpisode>(world_spec_, params_, start_,
                                            DeriveSeed(key.run_seed, "head-world", static_cast<std::uint64_t>(key.seed_index),
                                                       static_cast<std::uint64_t>(key.episode)));
+  WatchPhysicsSteps(episode_->world_to_watch(), observer_, key, step_snapshot_);
   if (observer_ != nullptr && observer_->WantsFrames()) {
     if (!frame_snapshot_) frame_snapshot_ = std::make_unique<Snapshot>();
     episode_->SetFrameHook([this] {
@@ -551,6 +552,7 @@ void HeadEnv::FillSnapshot(Snapshot& snapshot) const {
   FillWorldSnapshot(episode_->world(), snapshot);
   RobotSnapshot& robot = snapshot.robots[0];
   robot.detections = episode_->last_frame().detections;
+  robot.occluded = episode_->last_frame().occluded;
   FillPoseBelief(episode_->pose_filter(), robot);
   FillBallBelief(episode_->ball_filter(), robot);
 }

@@ -159,6 +159,8 @@ class HeadEpisode {
   const perception::PoseFilter& pose_filter() const { return pose_filter_; }
   const perception::BallFilter& ball_filter() const { return ball_filter_; }
   const sim::World& world() const { return *world_; }
+  /// The world, for hooking recorders to its steps (WatchPhysicsSteps in tasks/snapshot.hpp).
+  sim::World& world_to_watch() { return *world_; }
   /// The belief a model-based agent decides from (see HeadBelief).
   HeadBelief belief() const;
   const CameraFrame& last_frame() const { return last_frame_; }
@@ -265,6 +267,7 @@ class HeadEnv final : public Env {
   std::vector<double> rewards_;
   int allowed_sum_ = 0;
   std::unique_ptr<Snapshot> frame_snapshot_;
+  std::unique_ptr<Snapshot> step_snapshot_;
 };
 
 }  // namespace headstart::tasks

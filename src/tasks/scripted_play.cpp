@@ -113,6 +113,7 @@ void ScriptedPlayEnv::Reset(const EpisodeKey& key) {
   world_ = std::make_unique<sim::World>(world_spec_, start,
                                         DeriveSeed(key.run_seed, "world", static_cast<std::uint64_t>(key.seed_index),
                                                    static_cast<std::uint64_t>(key.episode)));
+  WatchPhysicsSteps(*world_, observer_, key, step_snapshot_);
   const std::vector<sim::RobotPlacement> placements = sim::WorldRobots(*world_spec_, start);
   robots_.clear();
   robots_.resize(placements.size());
@@ -253,6 +254,7 @@ void ScriptedPlayEnv::FillSnapshot(Snapshot& snapshot) const {
   for (const Robot& r : robots_) {
     RobotSnapshot& out = snapshot.robots[static_cast<std::size_t>(r.id)];
     out.detections = r.frame.detections;
+    out.occluded = r.frame.occluded;
     if (r.pose_filter) FillPoseBelief(*r.pose_filter, out);
     if (r.ball_filter) FillBallBelief(*r.ball_filter, out);
     if (r.grid) FillGridBelief(*r.grid, out);

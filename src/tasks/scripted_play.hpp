@@ -88,6 +88,7 @@ class ScriptedPlayEnv final : public Env {
   double next_decision_s_ = 0.0;
   bool frames_wanted_ = false;
   std::unique_ptr<Snapshot> frame_snapshot_;  // only while an observer wants frames
+  std::unique_ptr<Snapshot> step_snapshot_;   // only while an observer wants physics steps
 };
 
 }  // namespace headstart::tasks

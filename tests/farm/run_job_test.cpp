@@ -30,6 +30,7 @@ class CountingJob : public Job {
   void CollectResults(JobResults& results) const override { results.int_arrays.push_back({"seen", {seen_}}); }
   void SaveState(JobState& state) const override { state.int_arrays.push_back({"seen", {seen_}}); }
   void LoadState(const JobState& state) override { seen_ = state.FindInts("seen")->at(0); }
+  void SetObserver(tasks::EpisodeObserver*) override {}
 
  private:
   double* clock_;
