@@ -792,7 +792,11 @@ CameraFrame World::Impl::Capture(Robot& r) {
   r.delayed.push_back(CaptureNow(r));
   const double due = double(step_count) * dt - latency + 1e-9;
   while (r.delayed.size() >= 2 && r.delayed[1].time_s <= due) r.delayed.pop_front();
-  if (r.delayed.front().time_s > due) return CameraFrame{double(step_count) * dt, {}};
+  if (r.delayed.front().time_s > due) {
+    CameraFrame empty;  // nothing delivered yet
+    empty.time_s = double(step_count) * dt;
+    return empty;
+  }
   CameraFrame frame = std::move(r.delayed.front());
   r.delayed.pop_front();
   return frame;
