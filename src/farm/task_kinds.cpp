@@ -3,7 +3,7 @@
 namespace headstart::farm {
 
 const std::vector<TaskKind>& TaskKinds() {
-  static const std::vector<TaskKind> kinds = {ScriptedTaskKind(), HeadTaskKind(), DribbleTaskKind()};
+  static const std::vector<TaskKind> kinds = {ScriptedTaskKind(), HeadTaskKind(), DribbleTaskKind(), DuelTaskKind()};
   return kinds;
 }
 

@@ -39,6 +39,7 @@ struct TaskKind {
 TaskKind ScriptedTaskKind();  // farm/scripted_kind.cpp
 TaskKind HeadTaskKind();      // farm/head_kind.cpp
 TaskKind DribbleTaskKind();   // farm/dribble_kind.cpp
+TaskKind DuelTaskKind();      // farm/duel_kind.cpp
 
 /// Every task kind, in the order their jobs are listed.
 const std::vector<TaskKind>& TaskKinds();

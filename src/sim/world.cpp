@@ -1034,6 +1034,24 @@ Vec2 World::BallPosition() const { return BallPosition3().head<2>(); }
 Vec2 World::BallVelocity() const { return Eig(impl_->ball->getLinearVelocity()).head<2>(); }
 const WorldStats& World::stats() const { return impl_->stats; }
 
+int World::ContactPoints(RobotId a, RobotId b) const {
+  const btCollisionObject* body_a = impl_->GetRobot(a).body.get();
+  const btCollisionObject* body_b = impl_->GetRobot(b).body.get();
+  btCollisionDispatcher& dispatcher = *impl_->dispatcher;
+  int points = 0;
+  for (int i = 0; i < dispatcher.getNumManifolds(); ++i) {
+    const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(i);
+    const btCollisionObject* first = manifold->getBody0();
+    const btCollisionObject* second = manifold->getBody1();
+    if (!((first == body_a && second == body_b) || (first == body_b && second == body_a))) continue;
+    for (int k = 0; k < manifold->getNumContacts(); ++k) {
+      // Bullet keeps points up to its contact breaking threshold apart; count touching ones only.
+      if (manifold->getContactPoint(k).getDistance() <= btScalar(1e-3)) ++points;
+    }
+  }
+  return points;
+}
+
 Odometry World::TakeOdometry(RobotId robot) {
   Impl::Robot& r = impl_->GetRobot(robot);
   const double c = std::cos(r.ref_heading), s = std::sin(r.ref_heading);

@@ -56,7 +56,9 @@ learn::BinEncoder Bins(const std::vector<double>& edges, const std::string& key)
   return encoder;
 }
 
-std::vector<learn::BinEncoder> DribbleBins(const DribbleSpec& spec) {
+}  // namespace
+
+std::vector<learn::BinEncoder> DribbleBinEncoders(const DribbleSpec& spec) {
   std::vector<learn::BinEncoder> dims = {
       Bins(spec.ball_bearing_edges_rad, "dribble.ball_bearing_edges"),
       Bins(spec.ball_distance_edges_m, "dribble.ball_distance_edges"),
@@ -67,10 +69,8 @@ std::vector<learn::BinEncoder> DribbleBins(const DribbleSpec& spec) {
   return dims;
 }
 
-}  // namespace
-
 DribbleEncoding::DribbleEncoding(const DribbleSpec& spec)
-    : encoding_(DribbleBins(spec)), goal_distance_(!spec.goal_distance_edges_m.empty()) {
+    : encoding_(DribbleBinEncoders(spec)), goal_distance_(!spec.goal_distance_edges_m.empty()) {
   names_ = {"ball_bearing", "ball_distance", "goal_bearing"};
   if (goal_distance_) names_.push_back("goal_distance");
 }
@@ -201,8 +201,6 @@ sim::WorldStart DrawDribbleStart(const FieldSpec& field, const DribbleSpec& spec
   HEADSTART_DEMAND(false, "no dribble start found; the field is too small");
 }
 
-namespace {
-
 sim::WalkCommand PrimitiveCommand(const sim::RobotModel& robot, Primitive p) {
   const sim::LocomotionModel& m = robot.locomotion;
   sim::WalkCommand c;
@@ -230,11 +228,9 @@ Primitive MacroStep(Macro macro, const DribbleObservation& o) {
   return Primitive::kStop;
 }
 
-std::int64_t StepsOf(double hz, double physics_hz) {
+std::int64_t PhysicsStepsPer(double hz, double physics_hz) {
   return std::max<std::int64_t>(1, std::llround(physics_hz / hz));
 }
-
-}  // namespace
 
 VecX DribbleRaw(const DribbleObservation& o) {
   VecX raw(4);
@@ -243,7 +239,7 @@ VecX DribbleRaw(const DribbleObservation& o) {
 }
 
 DribbleObservation DribbleObservationFromRaw(const VecX& raw) {
-  HEADSTART_DEMAND(raw.size() == 4, "a dribble observation has 4 raw values");
+  HEADSTART_DEMAND(raw.size() >= 4, "a dribble observation has 4 raw values");
   DribbleObservation o;
   o.ball_range_m = raw[0];
   o.ball_bearing_rad = raw[1];
@@ -266,9 +262,9 @@ DribbleEnv::DribbleEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const D
   env_spec_.states = encoding_.states();
   env_spec_.raw_names = {"ball_range_m", "ball_bearing_rad", "goal_range_m", "goal_bearing_rad"};
   const double physics_hz = world_spec_->physics.physics_hz;
-  frame_steps_ = StepsOf(world_spec_->model(spec_.robot).camera.rate_hz, physics_hz);
-  decision_steps_ = StepsOf(spec_.decision_hz, physics_hz);
-  macro_steps_ = StepsOf(spec_.macro_hz, physics_hz);
+  frame_steps_ = PhysicsStepsPer(world_spec_->model(spec_.robot).camera.rate_hz, physics_hz);
+  decision_steps_ = PhysicsStepsPer(spec_.decision_hz, physics_hz);
+  macro_steps_ = PhysicsStepsPer(spec_.macro_hz, physics_hz);
   max_steps_ = static_cast<std::int64_t>(std::ceil(spec_.episode_seconds * physics_hz - 1e-9));
 }
 
@@ -352,8 +348,7 @@ const StepOutcome& DribbleEnv::Step(std::span<const Action> actions) {
   ball_known_ += belief_.ball_known() ? 1 : 0;
   const bool macro = spec_.action_set == DribbleActionSet::kMacro;
   if (spec_.robot == sim::RobotKind::kHumanoid) {
-    world.SetHeadTarget(kDribbler, 0.0,
-                        decisions_ % 2 == 0 ? spec_.humanoid_ball_tilt_rad : spec_.humanoid_goal_tilt_rad);
+    world.SetHeadTarget(kDribbler, 0.0, HumanoidHeadTilt(spec_, decisions_));
   }
   for (std::int64_t k = 0; k < decision_steps_ && world.steps() < max_steps_; ++k) {
     if (k % macro_steps_ == 0) {

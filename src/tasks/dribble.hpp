@@ -84,6 +84,11 @@ struct DribbleObservation {
   Vec2 goal() const;
 };
 
+/// The bin encoders of a spec's state dimensions (ball_bearing, ball_distance, goal_bearing
+/// [, goal_distance]), each with a not-seen bin; other tasks (the duel) append dimensions to them.
+/// Throws InputError naming the dribble.*_edges key for invalid edges.
+std::vector<learn::BinEncoder> DribbleBinEncoders(const DribbleSpec& spec);
+
 /// The tabular state of a DribbleSpec: dimensions ball_bearing, ball_distance, goal_bearing
 /// [, goal_distance], each with a not-seen bin. Throws InputError for invalid edges.
 class DribbleEncoding {
@@ -98,9 +103,10 @@ class DribbleEncoding {
   const std::vector<std::string>& names() const { return names_; }
   /// learn::EncodingText with the dimension names (stored with the Q-table).
   std::string Text() const;
+  /// The values the state's dimensions bin, in dimension order.
+  std::vector<double> Raw(const DribbleObservation& observation) const;
 
  private:
-  std::vector<double> Raw(const DribbleObservation& observation) const;
   learn::TabularEncoding encoding_;
   std::vector<std::string> names_;
   bool goal_distance_ = false;
@@ -110,6 +116,17 @@ class DribbleEncoding {
 std::vector<std::string> DribbleActionNames(const DribbleSpec& spec);
 std::string PrimitiveName(Primitive primitive);
 std::string MacroName(Macro macro);
+
+/// The walk command of a primitive for a robot (the humanoid's "slow" is half its one forward limit).
+sim::WalkCommand PrimitiveCommand(const sim::RobotModel& robot, Primitive primitive);
+/// The primitive a macro-action applies now, given the robot's current observation.
+Primitive MacroStep(Macro macro, const DribbleObservation& observation);
+/// Physics steps per period of a rate (at least one).
+std::int64_t PhysicsStepsPer(double hz, double physics_hz);
+/// The humanoid's head tilt for decision `decision`: ball and goal tilt alternate.
+inline double HumanoidHeadTilt(const DribbleSpec& spec, std::int64_t decision) {
+  return decision % 2 == 0 ? spec.humanoid_ball_tilt_rad : spec.humanoid_goal_tilt_rad;
+}
 
 /// Throws InputError (naming the dribble.* key) for values that cannot make an episode.
 void ValidateDribbleSpec(const DribbleSpec& spec);
@@ -131,6 +148,7 @@ struct DribbleTransition {
 
 /// The raw observation an Env hands to dribble agents (Observation::raw) and back.
 VecX DribbleRaw(const DribbleObservation& observation);  // ball range, ball bearing, goal range, goal bearing
+/// Reads the first four raw values (a duel's observation appends the opponent's after them).
 DribbleObservation DribbleObservationFromRaw(const VecX& raw);
 
 /// Which starts a job's episodes use: a learner (and an expert's evaluation) uses the learners'

@@ -17,8 +17,15 @@ Pose2 Compose(const Pose2& pose, const Odometry& odometry) {
 
 }  // namespace
 
-DribblePerception::DribblePerception(const DribbleSpec& spec, const FieldSpec& field, const Pose2& start_pose)
-    : spec_(spec), field_(field) {
+DribblePerception::DribblePerception(const DribbleSpec& spec, const FieldSpec& field, const Pose2& start_pose,
+                                     int attacked_goal)
+    : spec_(spec), field_(field), attacked_goal_(attacked_goal) {
+  // Goal A seen from the field is goal B turned by 180 degrees: post 2 stands where post 3 does
+  // (on the attacker's left), post 1 where post 4 does, so the one-post geometry below holds.
+  if (attacked_goal == 0) {
+    post_ids_[0] = ObjectId::kPost2;
+    post_ids_[1] = ObjectId::kPost1;
+  }
   if (spec.state_source != DribbleStateSource::kLocalisation) return;
   if (spec.robot == sim::RobotKind::kRoboSapien) {
     grid_.emplace(field);
@@ -46,8 +53,8 @@ void DribblePerception::Update(const Odometry& odometry, double dt_s, const Came
   const Detection* ball = nullptr;
   for (const Detection& d : frame.detections) {
     if (d.object == ObjectId::kBall) ball = &d;
-    if (d.object == ObjectId::kPost3) posts[0] = &d;
-    if (d.object == ObjectId::kPost4) posts[1] = &d;
+    if (d.object == post_ids_[0]) posts[0] = &d;
+    if (d.object == post_ids_[1]) posts[1] = &d;
   }
   const Pose2 frame_pose = Estimate();  // odometry pose (vision) or field estimate (localisation)
   if (ball) ball_ = {frame_pose.ToParent(LocalPoint(*ball)), frame.time_s};
@@ -79,7 +86,7 @@ DribbleObservation DribblePerception::Observe(double time_s) const {
     o.ball_bearing_rad = rb.bearing;
   }
   if (localised) {
-    const RangeBearing rb = ToRangeBearing(pose, field_.GoalCentre(1));
+    const RangeBearing rb = ToRangeBearing(pose, field_.GoalCentre(attacked_goal_));
     o.goal_range_m = rb.range;
     o.goal_bearing_rad = rb.bearing;
   } else {

@@ -19,8 +19,10 @@ namespace headstart::tasks {
 
 class DribblePerception {
  public:
-  /// start_pose seeds the localisation filter (the robot is placed, not kidnapped).
-  DribblePerception(const DribbleSpec& spec, const FieldSpec& field, const Pose2& start_pose);
+  /// start_pose seeds the localisation filter (the robot is placed, not kidnapped). The goal it
+  /// attacks is goal B (1) in dribbling; a duel's second robot attacks goal A (0).
+  DribblePerception(const DribbleSpec& spec, const FieldSpec& field, const Pose2& start_pose,
+                    int attacked_goal = 1);
 
   /// Odometry since the previous update (over dt_s), then the frame taken at time_s.
   void Update(const Odometry& odometry, double dt_s, const CameraFrame& frame);
@@ -29,6 +31,9 @@ class DribblePerception {
   /// for vision without localisation.
   const perception::GridLocaliser* grid() const { return grid_ ? &*grid_ : nullptr; }
   const perception::PoseFilter* pose_filter() const { return filter_ ? &*filter_ : nullptr; }
+  /// The frame sightings are kept in: the dead-reckoned pose (vision) or the field estimate
+  /// (localisation). Other trackers (the duel's opponent memory) keep theirs in the same frame.
+  Pose2 FramePose() const { return Estimate(); }
 
  private:
   struct Memory {
@@ -40,7 +45,9 @@ class DribblePerception {
   DribbleSpec spec_;
   FieldSpec field_;
   Pose2 odometry_pose_{};  // dead-reckoned pose in the frame of the first reading
-  Memory ball_, posts_[2];  // posts 3 and 4 of goal B
+  Memory ball_, posts_[2];  // posts 3 and 4 of goal B (posts 2 and 1 of goal A)
+  int attacked_goal_ = 1;
+  ObjectId post_ids_[2] = {ObjectId::kPost3, ObjectId::kPost4};
   std::optional<perception::GridLocaliser> grid_;
   std::optional<perception::PoseFilter> filter_;
 };

@@ -1,0 +1,565 @@
+// The duel as a farm task (tasks/duel.hpp): each job is a pairing of two agents on one field.
+// Expert jobs (fsm, rl) run first: the expert plays robot 1 against a greedy FSM at robot 0 and
+// learns its Qhat and chat (the FSM off-policy while exploring, the RL expert by Q-learning).
+// Learner jobs play robot 0 and depend on the expert job of their seed (duel.expert):
+//   scratch               Q-learning against the fixed expert
+//   imitative             lambda-mixed with the opponent expert's Qhat and chat, against it
+//   selfplay              one Q-table playing both robots (learning from both sides)
+//   imitative_vs_scratch  an imitative learner (robot 0) against a scratch learner (robot 1)
+// After training every job plays greedy test episodes against the fixed expert on evaluation
+// starts shared by the seed's jobs. Each robot is a dribbler: the dribble section's encoding,
+// actions, perception and learning keys apply to both. Summaries: experts' win rate, learners'
+// win/draw/loss against the expert, episodes to a 50% training win rate, and curves per block.
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "agents/dribble_agents.hpp"
+#include "core/error.hpp"
+#include "farm/dribble_config.hpp"
+#include "farm/job_world.hpp"
+#include "farm/statistics.hpp"
+#include "farm/task_kinds.hpp"
+#include "io/results_layout.hpp"
+#include "tasks/duel.hpp"
+#include "tasks/episode_loop.hpp"
+
+namespace headstart::farm {
+
+namespace {
+
+namespace layout = io::layout;
+
+enum class Pairing { kFsm, kRl, kScratch, kImitative, kSelfPlay, kImitativeVsScratch };
+
+const std::vector<std::string>& PairingNames() {
+  static const std::vector<std::string> names = {"fsm", "rl", "scratch", "imitative", "selfplay",
+                                                 "imitative_vs_scratch"};
+  return names;
+}
+
+Pairing ParsePairing(const std::string& name) {
+  const auto& names = PairingNames();
+  const auto it = std::find(names.begin(), names.end(), name);
+  HEADSTART_DEMAND(it != names.end(), "unknown duel pairing " + name);
+  return static_cast<Pairing>(it - names.begin());
+}
+
+bool IsExpertPairing(const std::string& name) {
+  const Pairing p = ParsePairing(name);
+  return p == Pairing::kFsm || p == Pairing::kRl;
+}
+
+// Swept duel keys an expert does not read: its jobs are not multiplied by them.
+const std::vector<std::string> kExpertIgnored = {"duel.expert", "duel.episodes"};
+
+sim::RobotKind ParseKind(const io::Config& c, const std::string& key) {
+  const std::string name = c.GetString(key);
+  if (name == "robosapien") return sim::RobotKind::kRoboSapien;
+  if (name == "humanoid") return sim::RobotKind::kHumanoid;
+  throw InputError(c.Origin(key) + ": " + key + " = '" + name + "': allowed robosapien, humanoid");
+}
+
+tasks::DuelSpec DuelSpecFromConfig(const io::Config& c) {
+  tasks::DuelSpec s;
+  s.dribble = DribbleSpecFromConfig(c);
+  s.robots = {ParseKind(c, "duel.robot"), ParseKind(c, "duel.opponent_robot")};
+  s.episode_seconds = c.GetDouble("duel.episode_seconds");
+  s.concede_reward = c.GetDouble("duel.concede_reward");
+  s.opponent_memory_s = c.GetDouble("duel.opponent_memory");
+  s.possession_m = c.GetDouble("duel.possession_distance");
+  s.opponent_bearing_edges_rad = EdgeList(c, "duel.opponent_bearing_edges", "deg", kPi / 180.0);
+  s.opponent_distance_edges_m = EdgeList(c, "duel.opponent_distance_edges", "m", 1.0);
+  tasks::ValidateDuelSpec(s);
+  return s;
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : ",") + item;
+  return out;
+}
+
+double Measurement(const tasks::EpisodeRecord& e, const std::string& name) {
+  for (const auto& [n, v] : e.measurements) if (n == name) return v;
+  return std::nan("");
+}
+
+// Share of a job's episodes of one phase with measurement `name` > 0.
+double Rate(const std::vector<tasks::EpisodeRecord>& episodes, const std::string& phase, const std::string& name) {
+  double hits = 0.0, count = 0.0;
+  for (const auto& e : episodes) {
+    if (e.phase != phase) continue;
+    hits += Measurement(e, name) > 0.0 ? 1.0 : 0.0;
+    count += 1.0;
+  }
+  return count > 0 ? hits / count : std::nan("");
+}
+
+std::string TextAttribute(const JobResults& r, const std::string& object, const std::string& name) {
+  for (const auto& [o, n, v] : r.attributes) {
+    if (o == object && n == name && std::holds_alternative<std::string>(v)) return std::get<std::string>(v);
+  }
+  return "";
+}
+
+double NumberAttribute(const JobResults& r, const std::string& name) {
+  for (const auto& [o, n, v] : r.attributes) {
+    if (o.empty() && n == name && std::holds_alternative<double>(v)) return std::get<double>(v);
+  }
+  return std::nan("");
+}
+
+// One robot's side of an episode: forwards to its agent, learns only if the agent learns in this
+// job, and names the agent's columns after the robot (an agent playing both robots gets both).
+class DuelSide final : public tasks::Agent {
+ public:
+  DuelSide(agents::TabularDribbleAgent* agent, bool learns, std::string prefix)
+      : agent_(agent), learns_(learns), prefix_(std::move(prefix)) {}
+  void BeginEpisode(const tasks::EpisodeKey& key) override { agent_->BeginEpisode(key); }
+  tasks::Action Act(const tasks::Observation& observation, RandomStream& random) override {
+    return agent_->Act(observation, random);
+  }
+  void Learn(const tasks::Transition& transition) override {
+    if (learns_) agent_->Learn(transition);
+  }
+  void EndEpisode(tasks::Columns& columns) override {
+    tasks::Columns own;
+    agent_->EndEpisode(own);
+    for (const auto& [name, value] : own) columns.emplace_back(prefix_ + name, value);
+  }
+  void Describe(tasks::AgentExtras& extras) const override { agent_->Describe(extras); }
+
+ private:
+  agents::TabularDribbleAgent* agent_;
+  bool learns_;
+  std::string prefix_;
+};
+
+struct ExpertData {
+  std::shared_ptr<const learn::ExpertSnapshot> snapshot;
+  double win_rate = std::nan("");
+  std::string source;
+};
+
+ExpertData ExpertFromJob(const std::string& id, const FinishedJobs& finished, const tasks::DuelEncoding& encoding,
+                         const std::vector<std::string>& actions) {
+  const auto it = finished.find(id);
+  HEADSTART_DEMAND(it != finished.end() && it->second, "duel expert job " + id + " has not finished");
+  const JobResults& r = *it->second;
+  const Eigen::MatrixXd* q = nullptr;
+  const std::vector<std::int64_t>* visits = nullptr;
+  for (const auto& [name, m] : r.matrices) if (name == layout::kQValues) q = &m;
+  for (const auto& [name, v] : r.int_arrays) if (name == layout::kQVisits) visits = &v;
+  HEADSTART_DEMAND(q && visits, "duel expert job " + id + " wrote no Q-table");
+  if (TextAttribute(r, layout::kQGroup, layout::kStateEncodingAttribute) != encoding.Text() ||
+      TextAttribute(r, layout::kQGroup, layout::kActionsAttribute) != Join(actions)) {
+    throw InputError("duel.expert (job " + id + "): the expert's state encoding or actions differ from this learner's");
+  }
+  ExpertData data;
+  data.snapshot = std::make_shared<const learn::ExpertSnapshot>(*q, *visits);
+  data.win_rate = Rate(r.episodes, "test", "loss_count");  // the expert plays robot 1
+  data.source = id;
+  return data;
+}
+
+std::unique_ptr<tasks::DuelEnv> MakeDuelEnv(const JobSpec& job, std::shared_ptr<const sim::WorldSpec> world) {
+  const io::Config& c = *job.config;
+  const bool expert = IsExpertPairing(job.agent);
+  const std::int64_t training = c.GetInt(expert ? "duel.expert_episodes" : "duel.episodes");
+  return std::make_unique<tasks::DuelEnv>(std::move(world), DuelSpecFromConfig(c), tasks::DuelProtocol{training, expert});
+}
+
+class DuelJob final : public Job {
+ public:
+  DuelJob(const JobSpec& job, const ExperimentSpec& experiment, const FinishedJobs& finished)
+      : world_(WorldFor(job, experiment)),
+        run_seed_(experiment.seed),
+        seed_index_(job.seed_index),
+        job_hash_(HashString(job.id)),
+        spec_(DuelSpecFromConfig(*job.config)),
+        encoding_(spec_),
+        actions_(tasks::DribbleActionNames(spec_.dribble)) {
+    const io::Config& c = *job.config;
+    const agents::DribbleLearningParams params = DribbleLearningFromConfig(c);
+    const int states = encoding_.states();
+    const int actions = static_cast<int>(actions_.size());
+    const double explore = c.GetDouble("dribble.fsm_explore");
+    const auto robot_spec = [&](int r) {
+      tasks::DribbleSpec s = spec_.dribble;
+      s.robot = spec_.robots[static_cast<std::size_t>(r)];
+      return s;
+    };
+    const auto own = [&](std::unique_ptr<agents::TabularDribbleAgent> agent, bool learns) {
+      agents_.push_back(std::move(agent));
+      learns_.push_back(learns);
+      return agents_.back().get();
+    };
+    const auto fsm = [&](int r, bool learns) {
+      return own(std::make_unique<agents::FsmExpert>(robot_spec(r), states, params, learns ? explore : 0.0), learns);
+    };
+    const auto scratch = [&] { return own(std::make_unique<agents::QLearner>(states, actions, params), true); };
+    const Pairing pairing = ParsePairing(job.agent);
+    if (pairing == Pairing::kFsm || pairing == Pairing::kRl) {
+      training_episodes_ = c.GetInt("duel.expert_episodes");
+      agents::TabularDribbleAgent* opponent = fsm(0, false);
+      agents::TabularDribbleAgent* expert = pairing == Pairing::kFsm ? fsm(1, true) : scratch();
+      train_ = test_ = {opponent, expert};
+      table_ = expert;
+      table_robot_ = 1;
+    } else {
+      training_episodes_ = job.episodes - c.GetInt("duel.eval_episodes");
+      HEADSTART_DEMAND(job.depends_on.size() == 1, "a duel learner depends on one expert job");
+      expert_ = ExpertFromJob(job.depends_on.front(), finished, encoding_, actions_);
+      if (expert_.snapshot->states() != states || expert_.snapshot->actions() != actions) {
+        throw InputError("duel.expert: the expert's table does not fit this learner's");
+      }
+      // The fixed expert at robot 1: a greedy FSM, or the RL expert's table played greedily.
+      agents::TabularDribbleAgent* fixed =
+          c.GetString("duel.expert") == "fsm"
+              ? fsm(1, false)
+              : own(std::make_unique<agents::QLearner>(*expert_.snapshot, params), false);
+      const auto imitative = [&] {
+        return own(std::make_unique<agents::ImitativeLearner>(expert_.snapshot, c.GetDouble("dribble.beta"), params), true);
+      };
+      agents::TabularDribbleAgent* learner = nullptr;
+      switch (pairing) {
+        case Pairing::kScratch: learner = scratch(); train_ = {learner, fixed}; break;
+        case Pairing::kImitative: learner = imitative(); train_ = {learner, fixed}; break;
+        case Pairing::kSelfPlay: learner = scratch(); train_ = {learner, learner}; break;
+        default: learner = imitative(); train_ = {learner, scratch()}; break;
+      }
+      test_ = {learner, fixed};
+      table_ = learner;
+      table_robot_ = 0;
+    }
+    env_ = MakeDuelEnv(job, world_);
+  }
+
+  tasks::EpisodeRecord RunEpisode(std::int64_t episode) override {
+    const bool train = episode < training_episodes_;
+    for (std::size_t i = 0; i < agents_.size(); ++i) {
+      agents_[i]->SetEpisode(std::min(episode, training_episodes_));
+      agents_[i]->SetGreedy(!(train && learns_[i]));
+    }
+    const std::array<agents::TabularDribbleAgent*, 2>& playing = train ? train_ : test_;
+    std::array<std::unique_ptr<DuelSide>, 2> sides;
+    std::vector<tasks::AgentSlot> slots;
+    for (int r = 0; r < 2; ++r) {
+      sides[static_cast<std::size_t>(r)] = std::make_unique<DuelSide>(
+          playing[static_cast<std::size_t>(r)], Learns(playing[static_cast<std::size_t>(r)]),
+          env_->labels()[static_cast<std::size_t>(r)] + "_");
+      slots.push_back({sides[static_cast<std::size_t>(r)].get(),
+                       RandomStream(DeriveSeed(run_seed_, r == 0 ? "duel-agent-0" : "duel-agent-1", job_hash_,
+                                               static_cast<std::uint64_t>(episode)))});
+    }
+    return tasks::RunEpisode(*env_, {run_seed_, seed_index_, episode}, slots, train);
+  }
+
+  void SetObserver(tasks::EpisodeObserver* observer) override { env_->SetObserver(observer); }
+
+  void CollectResults(JobResults& results) const override {
+    const learn::TabularQ& q = table_->table();
+    results.matrices.emplace_back(layout::kQValues, q.values());
+    results.int_arrays.emplace_back(layout::kQVisits, q.state_visits());
+    results.int_arrays.emplace_back(layout::kQPairVisits, q.pair_visits());
+    results.attributes.emplace_back(layout::kQGroup, layout::kStateEncodingAttribute, encoding_.Text());
+    results.attributes.emplace_back(layout::kQGroup, layout::kActionsAttribute, Join(actions_));
+    results.attributes.emplace_back(layout::kQGroup, layout::kRobotAttribute,
+                                    sim::RobotName(spec_.robots[static_cast<std::size_t>(table_robot_)]));
+    if (expert_.snapshot) {
+      results.attributes.emplace_back("", "expert", expert_.source);
+      results.attributes.emplace_back("", "expert_win_rate", expert_.win_rate);
+    }
+  }
+
+  void SaveState(JobState& state) const override {
+    for (std::size_t i = 0; i < agents_.size(); ++i) {
+      const learn::TabularQ& q = agents_[i]->table();
+      const std::string n = std::to_string(i);
+      state.matrices.emplace_back("q" + n, q.values());
+      state.int_arrays.emplace_back("visits" + n, q.state_visits());
+      state.int_arrays.emplace_back("pair_visits" + n, q.pair_visits());
+    }
+  }
+
+  void LoadState(const JobState& state) override {
+    for (std::size_t i = 0; i < agents_.size(); ++i) {
+      const std::string n = std::to_string(i);
+      const Eigen::MatrixXd* q = state.FindMatrix("q" + n);
+      const std::vector<std::int64_t>* visits = state.FindInts("visits" + n);
+      const std::vector<std::int64_t>* pairs = state.FindInts("pair_visits" + n);
+      if (!q || !visits || !pairs) throw InputError("duel job state: needs q, visits and pair_visits of agent " + n);
+      agents_[i]->SetTable(learn::TabularQ(*q, *visits, *pairs));
+    }
+  }
+
+ private:
+  bool Learns(const agents::TabularDribbleAgent* agent) const {
+    for (std::size_t i = 0; i < agents_.size(); ++i) if (agents_[i].get() == agent) return learns_[i];
+    return false;
+  }
+
+  std::shared_ptr<const sim::WorldSpec> world_;
+  std::uint64_t run_seed_;
+  std::int64_t seed_index_;
+  std::uint64_t job_hash_;
+  tasks::DuelSpec spec_;
+  tasks::DuelEncoding encoding_;
+  std::vector<std::string> actions_;
+  std::int64_t training_episodes_ = 0;
+  ExpertData expert_;
+  std::vector<std::unique_ptr<agents::TabularDribbleAgent>> agents_;  // owned, in construction order
+  std::vector<bool> learns_;
+  std::array<agents::TabularDribbleAgent*, 2> train_{}, test_{};  // robot 0, robot 1
+  const agents::TabularDribbleAgent* table_ = nullptr;  // the job's stored table
+  int table_robot_ = 0;
+  std::unique_ptr<tasks::DuelEnv> env_;
+};
+
+void AddDuelKeys(io::ConfigSchema& s) {
+  const tasks::DuelSpec d;
+  s.Add(io::BoolKey("duel.enabled", false, "Run duel jobs: two robots, one ball, each attacking the other's goal; experts first, then the learners that play them."));
+  s.Add(io::StringKey("duel.agents", "fsm,rl,scratch,imitative,selfplay,imitative_vs_scratch",
+                      "Comma-separated pairings, one job each per seed: fsm and rl (experts at robot 1 against a greedy FSM), scratch and imitative (learners against the fixed duel.expert; imitative lambda-mixes with its Qhat), selfplay (one table plays both robots), imitative_vs_scratch (both learning)."));
+  s.Add(io::StringKey("duel.robot", "robosapien", "Robot 0 (team 0, attacks goal B): the learner.", {"robosapien", "humanoid"}));
+  s.Add(io::StringKey("duel.opponent_robot", "robosapien", "Robot 1 (team 1, attacks goal A): the expert or the opponent learner.", {"robosapien", "humanoid"}));
+  s.Add(io::StringKey("duel.expert", "fsm", "The learners' fixed opponent and imitated expert: the fsm or rl duel job of the same seed.", {"fsm", "rl"}));
+  s.Add(io::IntKey("duel.episodes", 300, "1", "Training episodes of every learner job.", 1, 1000000));
+  s.Add(io::IntKey("duel.expert_episodes", 300, "1", "Training episodes of an expert (the FSM collects transitions for its Qhat, the RL expert learns against a greedy FSM).", 1, 1000000));
+  s.Add(io::IntKey("duel.eval_episodes", 50, "1", "Greedy test episodes of every job after training, against the fixed expert (experts: against a greedy FSM), on evaluation starts shared by the seed's jobs.", 1, 1000000));
+  s.Add(io::IntKey("duel.block", 25, "1", "Training episodes per block of the win/draw/loss curves.", 1, 100000));
+  s.Add(io::DoubleKey("duel.episode_seconds", d.episode_seconds, "s", "Time limit of a duel episode (simulated); a timeout is a draw.", 1, 3600));
+  s.Add(io::DoubleKey("duel.concede_reward", d.concede_reward, "1", "Reward of a robot when the ball enters the goal it defends (dribble.goal_reward when it scores, dribble.out_reward when the ball goes out).", -1000, 1000));
+  s.Add(io::DoubleKey("duel.opponent_memory", d.opponent_memory_s, "s", "How long a sighting of the opponent stays in a robot's ego-centric memory.", 0.01, 600));
+  s.Add(io::DoubleKey("duel.possession_distance", d.possession_m, "m", "A robot has the ball while the ball's centre is this close to its centre and nearer to it than to the other robot.", 0.05, 5));
+  s.Add(io::StringKey("duel.opponent_bearing_edges", "-180,-30,30,180", "Bin edges of the opponent's bearing (deg, ascending); a not-seen bin is added."));
+  s.Add(io::StringKey("duel.opponent_distance_edges", "0,0.6,20", "Bin edges of the opponent's distance (m, ascending); a not-seen bin is added."));
+}
+
+void ExpandDuel(ExperimentSpec& spec) {
+  const io::Config& c = *spec.config;
+  if (!c.GetBool("duel.enabled")) return;
+  const std::vector<std::string> pairings = ListValue(c, "duel.agents", PairingNames());
+  std::map<std::string, std::string> first_value;
+  for (const io::SweepAxis& axis : c.sweep()) first_value[axis.key] = axis.values.front();
+  ExperimentSpec grid = spec;
+  grid.jobs.clear();
+  ExpandTask(grid, "duel", pairings, [](JobSpec& job) {
+    const io::Config& jc = *job.config;
+    job.robot = jc.GetString("duel.robot") + "," + jc.GetString("duel.opponent_robot");
+    job.episodes = jc.GetInt(IsExpertPairing(job.agent) ? "duel.expert_episodes" : "duel.episodes") +
+                   jc.GetInt("duel.eval_episodes");
+    // Two robots and two cameras: about twice a dribble episode of the same length.
+    job.cost_estimate = 2.0 * static_cast<double>(job.episodes) * jc.GetDouble("duel.episode_seconds");
+  });
+  std::vector<JobSpec> experts, learners;
+  std::set<std::string> expert_ids;
+  for (JobSpec& job : grid.jobs) {
+    if (IsExpertPairing(job.agent)) {
+      bool duplicate = false;
+      std::vector<std::pair<std::string, std::string>> point;
+      for (const auto& [key, value] : job.sweep_point) {
+        if (std::find(kExpertIgnored.begin(), kExpertIgnored.end(), key) == kExpertIgnored.end()) point.emplace_back(key, value);
+        else if (value != first_value[key]) duplicate = true;
+      }
+      if (duplicate) continue;
+      job.sweep_point = point;
+      job.id = JobId("duel", job.agent, point, job.seed_index);
+      expert_ids.insert(job.id);
+      experts.push_back(std::move(job));
+    } else {
+      learners.push_back(std::move(job));
+    }
+  }
+  for (JobSpec& job : learners) {
+    const io::Config& jc = *job.config;
+    const std::string expert = jc.GetString("duel.expert");
+    std::vector<std::pair<std::string, std::string>> point;
+    for (const auto& [key, value] : job.sweep_point) {
+      if (std::find(kExpertIgnored.begin(), kExpertIgnored.end(), key) == kExpertIgnored.end()) point.emplace_back(key, value);
+    }
+    const std::string id = JobId("duel", expert, point, job.seed_index);
+    if (!expert_ids.count(id)) {
+      throw InputError(jc.Origin("duel.expert") + ": duel.expert = " + expert + " but duel.agents (" +
+                       c.GetString("duel.agents") + ") makes no expert job " + id + ": add " + expert +
+                       " to duel.agents");
+    }
+    job.depends_on.push_back(id);
+  }
+  for (auto& job : experts) spec.jobs.push_back(std::move(job));
+  for (auto& job : learners) spec.jobs.push_back(std::move(job));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Summaries
+
+struct BlockOutcomes {
+  std::vector<double> win, draw, loss;
+};
+
+BlockOutcomes Blocks(const std::vector<tasks::EpisodeRecord>& episodes, std::int64_t block) {
+  BlockOutcomes out;
+  double w = 0, d = 0, l = 0;
+  std::int64_t n = 0;
+  const auto flush = [&] {
+    const double count = static_cast<double>(n);
+    out.win.push_back(w / count);
+    out.draw.push_back(d / count);
+    out.loss.push_back(l / count);
+    w = d = l = 0;
+    n = 0;
+  };
+  for (const auto& e : episodes) {
+    if (e.phase != "train") continue;
+    w += Measurement(e, "win_count") > 0 ? 1 : 0;
+    l += Measurement(e, "loss_count") > 0 ? 1 : 0;
+    d += Measurement(e, "draw_count") > 0 ? 1 : 0;
+    if (++n == block) flush();
+  }
+  if (n > 0) flush();
+  return out;
+}
+
+void AddDuelSummaries(const ExperimentSpec& experiment, const JobResultsView& results,
+                      std::vector<SummaryTable>& tables) {
+  std::vector<std::string> labels;
+  std::map<std::string, std::vector<std::size_t>> members;
+  for (std::size_t i = 0; i < experiment.jobs.size(); ++i) {
+    const JobSpec& job = experiment.jobs[i];
+    if (job.task != "duel" || results[i].episodes.empty()) continue;
+    const std::string label = GroupLabel(job);
+    if (!members.count(label)) labels.push_back(label);
+    members[label].push_back(i);
+  }
+  SummaryTable experts;
+  experts.name = "duel_experts";
+  experts.title = "duel: experts (robot 1) in greedy test episodes against a greedy FSM at robot 0: win and draw "
+                  "rates, mean with 95% percentile bootstrap interval over seeds";
+  std::vector<std::string> e_group;
+  std::vector<std::int64_t> e_seeds;
+  SeedFigureColumns e_win("win_rate", FigureKind::kRate), e_draw("draw_rate", FigureKind::kRate);
+
+  SummaryTable learners;
+  learners.name = "duel_learners";
+  learners.title = "duel: learners (robot 0) over seeds: greedy test win/draw/loss rates against the fixed expert and "
+                   "the final training win rate (95% percentile bootstrap), episodes to a 50% training win rate "
+                   "(censored at the training episodes; 95% Student-t), share of seeds reaching it (95% Wilson)";
+  std::vector<std::string> l_group, l_expert;
+  std::vector<std::int64_t> l_seeds;
+  const std::vector<std::pair<std::string, FigureKind>> figures = {
+      {"test_win_rate", FigureKind::kRate},       {"test_draw_rate", FigureKind::kRate},
+      {"test_loss_rate", FigureKind::kRate},      {"final_train_win_rate", FigureKind::kRate},
+      {"episodes_to_50pct_win", FigureKind::kMeasure}, {"reached_50pct_win", FigureKind::kShare},
+      {"expert_win_rate", FigureKind::kRate}};
+  std::vector<SeedFigureColumns> l_figures;
+  for (const auto& [name, kind] : figures) l_figures.emplace_back(name, kind);
+
+  SummaryTable curve;
+  curve.name = "duel_curve";
+  curve.title = "duel: robot 0's win, draw and loss rates per block of training episodes (mean with 95% percentile "
+                "bootstrap interval over seeds)";
+  std::vector<std::string> c_group;
+  std::vector<std::int64_t> c_block, c_end;
+  SeedFigureColumns c_win("win_rate", FigureKind::kRate, false), c_draw("draw_rate", FigureKind::kRate, false),
+      c_loss("loss_rate", FigureKind::kRate, false);
+
+  for (const std::string& label : labels) {
+    const std::vector<std::size_t>& jobs = members[label];
+    const JobSpec& first = experiment.jobs[jobs.front()];
+    const std::int64_t block = first.config->GetInt("duel.block");
+    std::vector<BlockOutcomes> outcomes;
+    for (const std::size_t i : jobs) outcomes.push_back(Blocks(results[i].episodes, block));
+    std::size_t blocks = outcomes.front().win.size();
+    for (const auto& o : outcomes) blocks = std::min(blocks, o.win.size());
+    std::int64_t train_episodes = 0;
+    for (const auto& e : results[jobs.front()].episodes) train_episodes += e.phase == "train";
+    for (std::size_t b = 0; b < blocks; ++b) {
+      std::vector<double> w, d, l;
+      for (const auto& o : outcomes) {
+        w.push_back(o.win[b]);
+        d.push_back(o.draw[b]);
+        l.push_back(o.loss[b]);
+      }
+      c_group.push_back(label);
+      c_block.push_back(static_cast<std::int64_t>(b));
+      c_end.push_back(std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
+      const std::string row = label + " block " + std::to_string(b);
+      c_win.AddRow(w, row);
+      c_draw.AddRow(d, row);
+      c_loss.AddRow(l, row);
+    }
+    if (IsExpertPairing(first.agent)) {
+      std::vector<double> win, draw;
+      for (const std::size_t i : jobs) {
+        win.push_back(Rate(results[i].episodes, "test", "loss_count"));
+        draw.push_back(Rate(results[i].episodes, "test", "draw_count"));
+      }
+      e_group.push_back(label);
+      e_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
+      e_win.AddRow(win, label);
+      e_draw.AddRow(draw, label);
+      continue;
+    }
+    std::map<std::string, std::vector<double>> per_seed;
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+      const JobResults& r = results[jobs[k]];
+      const std::vector<double>& win = outcomes[k].win;
+      double reached = std::nan("");
+      for (std::size_t b = 0; b < win.size() && std::isnan(reached); ++b) {
+        if (win[b] >= 0.5) reached = static_cast<double>(std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
+      }
+      std::vector<const tasks::EpisodeRecord*> train;
+      for (const auto& e : r.episodes) if (e.phase == "train") train.push_back(&e);
+      const std::size_t tail = std::max<std::size_t>(static_cast<std::size_t>(block), train.size() / 5);
+      double wins = 0.0, counted = 0.0;
+      for (std::size_t j = train.size() > tail ? train.size() - tail : 0; j < train.size(); ++j, counted += 1.0) {
+        wins += Measurement(*train[j], "win_count") > 0 ? 1.0 : 0.0;
+      }
+      per_seed["test_win_rate"].push_back(Rate(r.episodes, "test", "win_count"));
+      per_seed["test_draw_rate"].push_back(Rate(r.episodes, "test", "draw_count"));
+      per_seed["test_loss_rate"].push_back(Rate(r.episodes, "test", "loss_count"));
+      per_seed["final_train_win_rate"].push_back(counted > 0 ? wins / counted : std::nan(""));
+      per_seed["episodes_to_50pct_win"].push_back(std::isnan(reached) ? static_cast<double>(train_episodes) : reached);
+      per_seed["reached_50pct_win"].push_back(std::isnan(reached) ? 0.0 : 1.0);
+      per_seed["expert_win_rate"].push_back(NumberAttribute(r, "expert_win_rate"));
+    }
+    l_group.push_back(label);
+    l_expert.push_back(first.config->GetString("duel.expert"));
+    l_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
+    for (std::size_t f = 0; f < figures.size(); ++f) l_figures[f].AddRow(per_seed[figures[f].first], label);
+  }
+  experts.table.columns = {{"group", e_group}, {"seeds", e_seeds}};
+  e_win.AppendTo(experts.table);
+  e_draw.AppendTo(experts.table);
+  learners.table.columns = {{"group", l_group}, {"opponent", l_expert}, {"seeds", l_seeds}};
+  for (const auto& columns : l_figures) columns.AppendTo(learners.table);
+  curve.table.columns = {{"group", c_group}, {"block", c_block}, {"episode_end", c_end}};
+  c_win.AppendTo(curve.table);
+  c_draw.AppendTo(curve.table);
+  c_loss.AppendTo(curve.table);
+  if (!e_group.empty()) tables.push_back(std::move(experts));
+  if (!l_group.empty()) tables.push_back(std::move(learners));
+  if (!c_group.empty()) tables.push_back(std::move(curve));
+}
+
+}  // namespace
+
+TaskKind DuelTaskKind() {
+  TaskKind kind;
+  kind.name = "duel";
+  kind.add_keys = AddDuelKeys;
+  kind.expand = ExpandDuel;
+  kind.make_job = [](const JobSpec& job, const ExperimentSpec& experiment, const FinishedJobs& finished) {
+    return std::unique_ptr<Job>(std::make_unique<DuelJob>(job, experiment, finished));
+  };
+  kind.add_summaries = AddDuelSummaries;
+  kind.progress_signal = {"learners' win rate", [](const JobSpec& job, const tasks::EpisodeRecord& e) {
+    return IsExpertPairing(job.agent) || e.phase != "train" ? std::nan("") : static_cast<double>(e.goals > 0);
+  }};
+  return kind;
+}
+
+}  // namespace headstart::farm
