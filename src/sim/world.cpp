@@ -1034,22 +1034,37 @@ Vec2 World::BallPosition() const { return BallPosition3().head<2>(); }
 Vec2 World::BallVelocity() const { return Eig(impl_->ball->getLinearVelocity()).head<2>(); }
 const WorldStats& World::stats() const { return impl_->stats; }
 
-int World::ContactPoints(RobotId a, RobotId b) const {
-  const btCollisionObject* body_a = impl_->GetRobot(a).body.get();
-  const btCollisionObject* body_b = impl_->GetRobot(b).body.get();
-  btCollisionDispatcher& dispatcher = *impl_->dispatcher;
+namespace {
+
+// Counts the contact points Bullet's narrow phase finds between two bodies at their current poses.
+struct ContactCounter : btCollisionWorld::ContactResultCallback {
   int points = 0;
-  for (int i = 0; i < dispatcher.getNumManifolds(); ++i) {
-    const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(i);
-    const btCollisionObject* first = manifold->getBody0();
-    const btCollisionObject* second = manifold->getBody1();
-    if (!((first == body_a && second == body_b) || (first == body_b && second == body_a))) continue;
-    for (int k = 0; k < manifold->getNumContacts(); ++k) {
-      // Bullet keeps points up to its contact breaking threshold apart; count touching ones only.
-      if (manifold->getContactPoint(k).getDistance() <= btScalar(1e-3)) ++points;
-    }
+  btScalar addSingleResult(btManifoldPoint& /*point*/, const btCollisionObjectWrapper* /*a*/, int /*part_a*/,
+                           int /*index_a*/, const btCollisionObjectWrapper* /*b*/, int /*part_b*/,
+                           int /*index_b*/) override {
+    ++points;
+    return 0;
   }
-  return points;
+};
+
+}  // namespace
+
+int World::ContactPoints(RobotId a, RobotId b) const {
+  // A fresh narrow-phase test at the bodies' current poses: the step's own contact manifolds were
+  // made before the step moved the bodies, and a pushing pair alternates between touching and
+  // just-resolved poses from one step to the next.
+  constexpr btScalar kTouching_m = btScalar(0.005);  // touching: within 5 mm
+  btRigidBody* body_a = impl_->GetRobot(a).body.get();
+  btRigidBody* body_b = impl_->GetRobot(b).body.get();
+  btVector3 min_a, max_a, min_b, max_b;
+  body_a->getAabb(min_a, max_a);
+  body_b->getAabb(min_b, max_b);
+  const btVector3 touching(kTouching_m, kTouching_m, kTouching_m);
+  if (!TestAabbAgainstAabb2(min_a - touching, max_a + touching, min_b, max_b)) return 0;  // far apart: no test
+  ContactCounter counter;
+  counter.m_closestDistanceThreshold = kTouching_m;
+  impl_->world->contactPairTest(body_a, body_b, counter);
+  return counter.points;
 }
 
 Odometry World::TakeOdometry(RobotId robot) {

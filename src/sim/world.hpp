@@ -163,8 +163,8 @@ class World {
   Vec2 BallPosition() const;
   Vec2 BallVelocity() const;
   const WorldStats& stats() const;
-  /// Contact points between two robots' bodies after the last step, from Bullet's persistent
-  /// contact manifolds (points touching or penetrating); 0 when they do not touch.
+  /// Contact points between two robots' bodies at their current poses, from Bullet's narrow phase
+  /// (points penetrating or less than 5 mm apart); 0 when they do not touch.
   int ContactPoints(RobotId a, RobotId b) const;
 
   /// Noisy odometry accumulated since the previous call (body frame at the previous call).
