@@ -135,6 +135,7 @@ DuelEnv::DuelEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DuelSpe
   const double physics_hz = world_spec_->physics.physics_hz;
   decision_steps_ = PhysicsStepsPer(spec_.dribble.decision_hz, physics_hz);
   macro_steps_ = PhysicsStepsPer(spec_.dribble.macro_hz, physics_hz);
+  contact_sample_steps_ = PhysicsStepsPer(kContactHz, physics_hz);
   max_steps_ = static_cast<std::int64_t>(std::ceil(spec_.episode_seconds * physics_hz - 1e-9));
 }
 
@@ -178,7 +179,7 @@ void DuelEnv::Reset(const EpisodeKey& key) {
   }
   decisions_ = 0;
   return_ = final_reward_ = 0.0;
-  contact_steps_ = contacts_ = 0;
+  contact_samples_ = contacts_ = 0;
   touching_ = false;
   outcome_ = StepOutcome{};
   outcome_.rewards.assign(2, 0.0);
@@ -265,11 +266,14 @@ const StepOutcome& DuelEnv::Step(std::span<const Action> actions) {
       }
     }
     world.Step();
-    // Touches between the two bodies, as Bullet's contact manifolds report them.
-    const bool touching = world.ContactPoints(0, 1) > 0;
-    contacts_ += touching && !touching_ ? 1 : 0;
-    contact_steps_ += touching ? 1 : 0;
-    touching_ = touching;
+    // Touches between the two bodies (Bullet's narrow phase), sampled at kContactHz: a test every
+    // physics step would cost a tenth of the duel's decision for a figure that needs no 240 Hz.
+    if (world.steps() % contact_sample_steps_ == 0) {
+      const bool touching = world.ContactPoints(0, 1) > 0;
+      contacts_ += touching && !touching_ ? 1 : 0;
+      contact_samples_ += touching ? 1 : 0;
+      touching_ = touching;
+    }
     const Vec2 ball = world.BallPosition();
     const double d0 = (world.RobotPose(0).position() - ball).norm();
     const double d1 = (world.RobotPose(1).position() - ball).norm();
@@ -340,7 +344,7 @@ EpisodeRecord DuelEnv::Finish(const Columns& agent_columns) {
   record.Measure("ball_progress_b_m", start_goal_distance_m_[1] - goal_distance_m_[1]);
   record.Measure("ball_progress_a_m", start_goal_distance_m_[0] - goal_distance_m_[0]);
   record.Measure("robot_contact_count", static_cast<double>(contacts_));
-  record.Measure("robot_contact_s", static_cast<double>(contact_steps_) * world_->dt_s());
+  record.Measure("robot_contact_s", static_cast<double>(contact_samples_ * contact_sample_steps_) * world_->dt_s());
   for (int r = 0; r < 2; ++r) {
     record.Measure(labels_[static_cast<std::size_t>(r)] + "_opponent_seen_fraction",
                    static_cast<double>(sides_[static_cast<std::size_t>(r)]->opponent_seen) / decisions);

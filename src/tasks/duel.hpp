@@ -81,6 +81,8 @@ void ValidateDuelSpec(const DuelSpec& spec);
 sim::WorldStart DrawDuelStart(const FieldSpec& field, const DuelSpec& spec, std::uint64_t run_seed,
                               std::int64_t seed_index, std::int64_t episode, std::string_view purpose);
 
+inline constexpr double kContactHz = 30.0;  // robot-robot contact samples per simulated second
+
 inline constexpr const char* kDuelStart = "duel-start";              // learners' training
 inline constexpr const char* kDuelExpertStart = "duel-expert-start";  // experts' training
 inline constexpr const char* kDuelEvalStart = "duel-eval-start";      // every job's greedy tests
@@ -97,8 +99,9 @@ struct DuelProtocol {
 /// for one decision period. Measurements (robot 0's side): win_count, loss_count, draw_count,
 /// ball_out_count, timeout_count, diverged_count, <label>_possession_s per robot,
 /// ball_progress_b_m and ball_progress_a_m (start minus end distance of the ball to each goal),
-/// robot_contact_count (touches begun: Bullet contacts between the two bodies) and
-/// robot_contact_s, <label>_opponent_seen_fraction per robot, then the agents' columns.
+/// robot_contact_count (touches begun: Bullet contacts between the two bodies, sampled at
+/// kContactHz) and robot_contact_s, <label>_opponent_seen_fraction per robot, then the agents'
+/// columns.
 class DuelEnv final : public Env {
  public:
   DuelEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DuelSpec& spec, DuelProtocol protocol);
@@ -141,7 +144,7 @@ class DuelEnv final : public Env {
   std::int64_t decisions_ = 0;
   double return_ = 0.0, final_reward_ = 0.0;
   std::array<double, 2> start_goal_distance_m_{}, goal_distance_m_{};  // ball to goal A, goal B
-  std::int64_t contact_steps_ = 0, contacts_ = 0;
+  std::int64_t contact_sample_steps_ = 1, contact_samples_ = 0, contacts_ = 0;
   bool touching_ = false;
   bool frames_wanted_ = false;
   std::unique_ptr<Snapshot> frame_snapshot_;
