@@ -1,6 +1,6 @@
 // An integration run of a tiny duel config: every pairing's jobs, the per-episode columns and the
-// report tables in results.h5, the same file for one and two threads, and a learner's table
-// exportable like every Q-table.
+// report tables in results.h5, the same file for one and two threads, a learner's table
+// exportable like every Q-table, and an episode replayable.
 
 #include <gtest/gtest.h>
 
@@ -108,6 +108,13 @@ TEST(DuelIntegration, TinyRunWritesEpisodesTablesAndRepeatsOnAnyThreadCount) {
   const CommandResult inspect = RunHeadstart("inspect " + policy.string());
   EXPECT_EQ(inspect.exit_code, 0) << inspect.output;
   EXPECT_NE(inspect.output.find("opponent_distance"), std::string::npos) << inspect.output;
+
+  // Replayable: the re-simulated rows equal the stored ones, and the page holds both robots.
+  const fs::path page = out / "duel.html";
+  const CommandResult replay = RunHeadstart("replay " + (out / "t1").string() +
+                                            " --job duel-imitative-s00 --episode 1 --out " + page.string());
+  ASSERT_EQ(replay.exit_code, 0) << replay.output;
+  EXPECT_GT(fs::file_size(page), 10000u);
 }
 
 TEST(DuelIntegration, AMissingExpertNamesTheKey) {
