@@ -23,8 +23,10 @@ std::vector<double> NumberList(const io::Config& c, const std::string& key, doub
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used == 0 || item.find_first_not_of(" \t", item.find_first_not_of(" \t") + used) != std::string::npos) {
-      throw InputError(c.Origin(key) + ": " + key + " lists '" + item + "': give comma-separated numbers");
+    if (used == 0 ||
+        item.find_first_not_of(" \t", item.find_first_not_of(" \t") + used) != std::string::npos) {
+      throw InputError(c.Origin(key) + ": " + key + " lists '" + item +
+                       "': give comma-separated numbers");
     }
     values.push_back(value * scale);
   }
@@ -90,11 +92,14 @@ tasks::DribbleSpec DribbleSpecFromConfig(const io::Config& c) {
 agents::DribbleLearningParams DribbleLearningFromConfig(const io::Config& c) {
   agents::DribbleLearningParams p;
   p.gamma = c.GetDouble("dribble.gamma");
-  p.step_rule = c.GetString("dribble.alpha_rule") == "inverse_count" ? learn::StepRule::kInverseCount
-                                                                      : learn::StepRule::kConstant;
+  p.step_rule = c.GetString("dribble.alpha_rule") == "inverse_count"
+                    ? learn::StepRule::kInverseCount
+                    : learn::StepRule::kConstant;
   const std::int64_t decay = c.GetInt("dribble.decay_episodes");
-  p.alpha = learn::Schedule::Linear(c.GetDouble("dribble.alpha"), c.GetDouble("dribble.alpha_final"), decay);
-  p.epsilon = learn::Schedule::Linear(c.GetDouble("dribble.epsilon"), c.GetDouble("dribble.epsilon_final"), decay);
+  p.alpha = learn::Schedule::Linear(c.GetDouble("dribble.alpha"),
+                                    c.GetDouble("dribble.alpha_final"), decay);
+  p.epsilon = learn::Schedule::Linear(c.GetDouble("dribble.epsilon"),
+                                      c.GetDouble("dribble.epsilon_final"), decay);
   return p;
 }
 

@@ -13,7 +13,8 @@ namespace headstart::farm {
 
 /// Bin edges of a comma-separated key, checked in the key's own unit (InputError naming the key,
 /// its origin and what is allowed) and then multiplied by `scale`.
-std::vector<double> EdgeList(const io::Config& config, const std::string& key, const char* unit, double scale);
+std::vector<double> EdgeList(const io::Config& config, const std::string& key, const char* unit,
+                             double scale);
 
 /// The dribble.* keys as a validated spec (InputError naming the key).
 tasks::DribbleSpec DribbleSpecFromConfig(const io::Config& config);

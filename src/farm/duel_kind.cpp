@@ -35,8 +35,8 @@ namespace layout = io::layout;
 enum class Pairing { kFsm, kRl, kScratch, kImitative, kSelfPlay, kImitativeVsScratch };
 
 const std::vector<std::string>& PairingNames() {
-  static const std::vector<std::string> names = {"fsm", "rl", "scratch", "imitative", "selfplay",
-                                                 "imitative_vs_scratch"};
+  static const std::vector<std::string> names = {"fsm",       "rl",       "scratch",
+                                                 "imitative", "selfplay", "imitative_vs_scratch"};
   return names;
 }
 
@@ -83,12 +83,14 @@ std::string Join(const std::vector<std::string>& items) {
 }
 
 double Measurement(const tasks::EpisodeRecord& e, const std::string& name) {
-  for (const auto& [n, v] : e.measurements) if (n == name) return v;
+  for (const auto& [n, v] : e.measurements)
+    if (n == name) return v;
   return std::nan("");
 }
 
 // Share of a job's episodes of one phase with measurement `name` > 0.
-double Rate(const std::vector<tasks::EpisodeRecord>& episodes, const std::string& phase, const std::string& name) {
+double Rate(const std::vector<tasks::EpisodeRecord>& episodes, const std::string& phase,
+            const std::string& name) {
   double hits = 0.0, count = 0.0;
   for (const auto& e : episodes) {
     if (e.phase != phase) continue;
@@ -100,7 +102,8 @@ double Rate(const std::vector<tasks::EpisodeRecord>& episodes, const std::string
 
 std::string TextAttribute(const JobResults& r, const std::string& object, const std::string& name) {
   for (const auto& [o, n, v] : r.attributes) {
-    if (o == object && n == name && std::holds_alternative<std::string>(v)) return std::get<std::string>(v);
+    if (o == object && n == name && std::holds_alternative<std::string>(v))
+      return std::get<std::string>(v);
   }
   return "";
 }
@@ -144,19 +147,24 @@ struct ExpertData {
   std::string source;
 };
 
-ExpertData ExpertFromJob(const std::string& id, const FinishedJobs& finished, const tasks::DuelEncoding& encoding,
+ExpertData ExpertFromJob(const std::string& id, const FinishedJobs& finished,
+                         const tasks::DuelEncoding& encoding,
                          const std::vector<std::string>& actions) {
   const auto it = finished.find(id);
-  HEADSTART_DEMAND(it != finished.end() && it->second, "duel expert job " + id + " has not finished");
+  HEADSTART_DEMAND(it != finished.end() && it->second,
+                   "duel expert job " + id + " has not finished");
   const JobResults& r = *it->second;
   const Eigen::MatrixXd* q = nullptr;
   const std::vector<std::int64_t>* visits = nullptr;
-  for (const auto& [name, m] : r.matrices) if (name == layout::kQValues) q = &m;
-  for (const auto& [name, v] : r.int_arrays) if (name == layout::kQVisits) visits = &v;
+  for (const auto& [name, m] : r.matrices)
+    if (name == layout::kQValues) q = &m;
+  for (const auto& [name, v] : r.int_arrays)
+    if (name == layout::kQVisits) visits = &v;
   HEADSTART_DEMAND(q && visits, "duel expert job " + id + " wrote no Q-table");
   if (TextAttribute(r, layout::kQGroup, layout::kStateEncodingAttribute) != encoding.Text() ||
       TextAttribute(r, layout::kQGroup, layout::kActionsAttribute) != Join(actions)) {
-    throw InputError("duel.expert (job " + id + "): the expert's state encoding or actions differ from this learner's");
+    throw InputError("duel.expert (job " + id +
+                     "): the expert's state encoding or actions differ from this learner's");
   }
   ExpertData data;
   data.snapshot = std::make_shared<const learn::ExpertSnapshot>(*q, *visits);
@@ -165,11 +173,13 @@ ExpertData ExpertFromJob(const std::string& id, const FinishedJobs& finished, co
   return data;
 }
 
-std::unique_ptr<tasks::DuelEnv> MakeDuelEnv(const JobSpec& job, std::shared_ptr<const sim::WorldSpec> world) {
+std::unique_ptr<tasks::DuelEnv> MakeDuelEnv(const JobSpec& job,
+                                            std::shared_ptr<const sim::WorldSpec> world) {
   const io::Config& c = *job.config;
   const bool expert = IsExpertPairing(job.agent);
   const std::int64_t training = c.GetInt(expert ? "duel.expert_episodes" : "duel.episodes");
-  return std::make_unique<tasks::DuelEnv>(std::move(world), DuelSpecFromConfig(c), tasks::DuelProtocol{training, expert});
+  return std::make_unique<tasks::DuelEnv>(std::move(world), DuelSpecFromConfig(c),
+                                          tasks::DuelProtocol{training, expert});
 }
 
 class DuelJob final : public Job {
@@ -198,9 +208,13 @@ class DuelJob final : public Job {
       return agents_.back().get();
     };
     const auto fsm = [&](int r, bool learns) {
-      return own(std::make_unique<agents::FsmExpert>(robot_spec(r), states, params, learns ? explore : 0.0), learns);
+      return own(std::make_unique<agents::FsmExpert>(robot_spec(r), states, params,
+                                                     learns ? explore : 0.0),
+                 learns);
     };
-    const auto scratch = [&] { return own(std::make_unique<agents::QLearner>(states, actions, params), true); };
+    const auto scratch = [&] {
+      return own(std::make_unique<agents::QLearner>(states, actions, params), true);
+    };
     const Pairing pairing = ParsePairing(job.agent);
     if (pairing == Pairing::kFsm || pairing == Pairing::kRl) {
       training_episodes_ = c.GetInt("duel.expert_episodes");
@@ -222,14 +236,28 @@ class DuelJob final : public Job {
               ? fsm(1, false)
               : own(std::make_unique<agents::QLearner>(*expert_.snapshot, params), false);
       const auto imitative = [&] {
-        return own(std::make_unique<agents::ImitativeLearner>(expert_.snapshot, c.GetDouble("dribble.beta"), params), true);
+        return own(std::make_unique<agents::ImitativeLearner>(expert_.snapshot,
+                                                              c.GetDouble("dribble.beta"), params),
+                   true);
       };
       agents::TabularDribbleAgent* learner = nullptr;
       switch (pairing) {
-        case Pairing::kScratch: learner = scratch(); train_ = {learner, fixed}; break;
-        case Pairing::kImitative: learner = imitative(); train_ = {learner, fixed}; break;
-        case Pairing::kSelfPlay: learner = scratch(); train_ = {learner, learner}; break;
-        default: learner = imitative(); train_ = {learner, scratch()}; break;
+        case Pairing::kScratch:
+          learner = scratch();
+          train_ = {learner, fixed};
+          break;
+        case Pairing::kImitative:
+          learner = imitative();
+          train_ = {learner, fixed};
+          break;
+        case Pairing::kSelfPlay:
+          learner = scratch();
+          train_ = {learner, learner};
+          break;
+        default:
+          learner = imitative();
+          train_ = {learner, scratch()};
+          break;
       }
       test_ = {learner, fixed};
       table_ = learner;
@@ -252,8 +280,8 @@ class DuelJob final : public Job {
           playing[static_cast<std::size_t>(r)], Learns(playing[static_cast<std::size_t>(r)]),
           env_->labels()[static_cast<std::size_t>(r)] + "_");
       slots.push_back({sides[static_cast<std::size_t>(r)].get(),
-                       RandomStream(DeriveSeed(run_seed_, r == 0 ? "duel-agent-0" : "duel-agent-1", job_hash_,
-                                               static_cast<std::uint64_t>(episode)))});
+                       RandomStream(DeriveSeed(run_seed_, r == 0 ? "duel-agent-0" : "duel-agent-1",
+                                               job_hash_, static_cast<std::uint64_t>(episode)))});
     }
     return tasks::RunEpisode(*env_, {run_seed_, seed_index_, episode}, slots, train);
   }
@@ -265,10 +293,12 @@ class DuelJob final : public Job {
     results.matrices.emplace_back(layout::kQValues, q.values());
     results.int_arrays.emplace_back(layout::kQVisits, q.state_visits());
     results.int_arrays.emplace_back(layout::kQPairVisits, q.pair_visits());
-    results.attributes.emplace_back(layout::kQGroup, layout::kStateEncodingAttribute, encoding_.Text());
+    results.attributes.emplace_back(layout::kQGroup, layout::kStateEncodingAttribute,
+                                    encoding_.Text());
     results.attributes.emplace_back(layout::kQGroup, layout::kActionsAttribute, Join(actions_));
-    results.attributes.emplace_back(layout::kQGroup, layout::kRobotAttribute,
-                                    sim::RobotName(spec_.robots[static_cast<std::size_t>(table_robot_)]));
+    results.attributes.emplace_back(
+        layout::kQGroup, layout::kRobotAttribute,
+        sim::RobotName(spec_.robots[static_cast<std::size_t>(table_robot_)]));
     if (expert_.snapshot) {
       results.attributes.emplace_back("", "expert", expert_.source);
       results.attributes.emplace_back("", "expert_win_rate", expert_.win_rate);
@@ -291,14 +321,16 @@ class DuelJob final : public Job {
       const Eigen::MatrixXd* q = state.FindMatrix("q" + n);
       const std::vector<std::int64_t>* visits = state.FindInts("visits" + n);
       const std::vector<std::int64_t>* pairs = state.FindInts("pair_visits" + n);
-      if (!q || !visits || !pairs) throw InputError("duel job state: needs q, visits and pair_visits of agent " + n);
+      if (!q || !visits || !pairs)
+        throw InputError("duel job state: needs q, visits and pair_visits of agent " + n);
       agents_[i]->SetTable(learn::TabularQ(*q, *visits, *pairs));
     }
   }
 
  private:
   bool Learns(const agents::TabularDribbleAgent* agent) const {
-    for (std::size_t i = 0; i < agents_.size(); ++i) if (agents_[i].get() == agent) return learns_[i];
+    for (std::size_t i = 0; i < agents_.size(); ++i)
+      if (agents_[i].get() == agent) return learns_[i];
     return false;
   }
 
@@ -311,32 +343,67 @@ class DuelJob final : public Job {
   std::vector<std::string> actions_;
   std::int64_t training_episodes_ = 0;
   ExpertData expert_;
-  std::vector<std::unique_ptr<agents::TabularDribbleAgent>> agents_;  // owned, in construction order
+  std::vector<std::unique_ptr<agents::TabularDribbleAgent>>
+      agents_;  // owned, in construction order
   std::vector<bool> learns_;
   std::array<agents::TabularDribbleAgent*, 2> train_{}, test_{};  // robot 0, robot 1
-  const agents::TabularDribbleAgent* table_ = nullptr;  // the job's stored table
+  const agents::TabularDribbleAgent* table_ = nullptr;            // the job's stored table
   int table_robot_ = 0;
   std::unique_ptr<tasks::DuelEnv> env_;
 };
 
 void AddDuelKeys(io::ConfigSchema& s) {
   const tasks::DuelSpec d;
-  s.Add(io::BoolKey("duel.enabled", false, "Run duel jobs: two robots, one ball, each attacking the other's goal; experts first, then the learners that play them."));
+  s.Add(io::BoolKey("duel.enabled", false,
+                    "Run duel jobs: two robots, one ball, each attacking the other's goal; experts "
+                    "first, then the learners that play them."));
   s.Add(io::StringKey("duel.agents", "fsm,rl,scratch,imitative,selfplay,imitative_vs_scratch",
-                      "Comma-separated pairings, one job each per seed: fsm and rl (experts at robot 1 against a greedy FSM), scratch and imitative (learners against the fixed duel.expert; imitative lambda-mixes with its Qhat), selfplay (one table plays both robots), imitative_vs_scratch (both learning)."));
-  s.Add(io::StringKey("duel.robot", "robosapien", "Robot 0 (team 0, attacks goal B): the learner.", {"robosapien", "humanoid"}));
-  s.Add(io::StringKey("duel.opponent_robot", "robosapien", "Robot 1 (team 1, attacks goal A): the expert or the opponent learner.", {"robosapien", "humanoid"}));
-  s.Add(io::StringKey("duel.expert", "fsm", "The learners' fixed opponent and imitated expert: the fsm or rl duel job of the same seed.", {"fsm", "rl"}));
-  s.Add(io::IntKey("duel.episodes", 300, "1", "Training episodes of every learner job.", 1, 1000000));
-  s.Add(io::IntKey("duel.expert_episodes", 300, "1", "Training episodes of an expert (the FSM collects transitions for its Qhat, the RL expert learns against a greedy FSM).", 1, 1000000));
-  s.Add(io::IntKey("duel.eval_episodes", 50, "1", "Greedy test episodes of every job after training, against the fixed expert (experts: against a greedy FSM), on evaluation starts shared by the seed's jobs.", 1, 1000000));
-  s.Add(io::IntKey("duel.block", 25, "1", "Training episodes per block of the win/draw/loss curves.", 1, 100000));
-  s.Add(io::DoubleKey("duel.episode_seconds", d.episode_seconds, "s", "Time limit of a duel episode (simulated); a timeout is a draw.", 1, 3600));
-  s.Add(io::DoubleKey("duel.concede_reward", d.concede_reward, "1", "Reward of a robot when the ball enters the goal it defends (dribble.goal_reward when it scores, dribble.out_reward when the ball goes out).", -1000, 1000));
-  s.Add(io::DoubleKey("duel.opponent_memory", d.opponent_memory_s, "s", "How long a sighting of the opponent stays in a robot's ego-centric memory.", 0.01, 600));
-  s.Add(io::DoubleKey("duel.possession_distance", d.possession_m, "m", "A robot has the ball while the ball's centre is this close to its centre and nearer to it than to the other robot.", 0.05, 5));
-  s.Add(io::StringKey("duel.opponent_bearing_edges", "-180,-30,30,180", "Bin edges of the opponent's bearing (deg, ascending); a not-seen bin is added."));
-  s.Add(io::StringKey("duel.opponent_distance_edges", "0,0.6,20", "Bin edges of the opponent's distance (m, ascending); a not-seen bin is added."));
+                      "Comma-separated pairings, one job each per seed: fsm and rl (experts at "
+                      "robot 1 against a greedy FSM), scratch and imitative (learners against the "
+                      "fixed duel.expert; imitative lambda-mixes with its Qhat), selfplay (one "
+                      "table plays both robots), imitative_vs_scratch (both learning)."));
+  s.Add(io::StringKey("duel.robot", "robosapien", "Robot 0 (team 0, attacks goal B): the learner.",
+                      {"robosapien", "humanoid"}));
+  s.Add(io::StringKey("duel.opponent_robot", "robosapien",
+                      "Robot 1 (team 1, attacks goal A): the expert or the opponent learner.",
+                      {"robosapien", "humanoid"}));
+  s.Add(io::StringKey(
+      "duel.expert", "fsm",
+      "The learners' fixed opponent and imitated expert: the fsm or rl duel job of the same seed.",
+      {"fsm", "rl"}));
+  s.Add(
+      io::IntKey("duel.episodes", 300, "1", "Training episodes of every learner job.", 1, 1000000));
+  s.Add(io::IntKey("duel.expert_episodes", 300, "1",
+                   "Training episodes of an expert (the FSM collects transitions for its Qhat, the "
+                   "RL expert learns against a greedy FSM).",
+                   1, 1000000));
+  s.Add(
+      io::IntKey("duel.eval_episodes", 50, "1",
+                 "Greedy test episodes of every job after training, against the fixed expert "
+                 "(experts: against a greedy FSM), on evaluation starts shared by the seed's jobs.",
+                 1, 1000000));
+  s.Add(io::IntKey("duel.block", 25, "1",
+                   "Training episodes per block of the win/draw/loss curves.", 1, 100000));
+  s.Add(io::DoubleKey("duel.episode_seconds", d.episode_seconds, "s",
+                      "Time limit of a duel episode (simulated); a timeout is a draw.", 1, 3600));
+  s.Add(io::DoubleKey(
+      "duel.concede_reward", d.concede_reward, "1",
+      "Reward of a robot when the ball enters the goal it defends (dribble.goal_reward when it "
+      "scores, dribble.out_reward when the ball goes out).",
+      -1000, 1000));
+  s.Add(io::DoubleKey("duel.opponent_memory", d.opponent_memory_s, "s",
+                      "How long a sighting of the opponent stays in a robot's ego-centric memory.",
+                      0.01, 600));
+  s.Add(io::DoubleKey("duel.possession_distance", d.possession_m, "m",
+                      "A robot has the ball while the ball's centre is this close to its centre "
+                      "and nearer to it than to the other robot.",
+                      0.05, 5));
+  s.Add(io::StringKey(
+      "duel.opponent_bearing_edges", "-180,-30,30,180",
+      "Bin edges of the opponent's bearing (deg, ascending); a not-seen bin is added."));
+  s.Add(io::StringKey(
+      "duel.opponent_distance_edges", "0,0.6,20",
+      "Bin edges of the opponent's distance (m, ascending); a not-seen bin is added."));
 }
 
 void ExpandDuel(ExperimentSpec& spec) {
@@ -350,10 +417,12 @@ void ExpandDuel(ExperimentSpec& spec) {
   ExpandTask(grid, "duel", pairings, [](JobSpec& job) {
     const io::Config& jc = *job.config;
     job.robot = jc.GetString("duel.robot") + "," + jc.GetString("duel.opponent_robot");
-    job.episodes = jc.GetInt(IsExpertPairing(job.agent) ? "duel.expert_episodes" : "duel.episodes") +
-                   jc.GetInt("duel.eval_episodes");
+    job.episodes =
+        jc.GetInt(IsExpertPairing(job.agent) ? "duel.expert_episodes" : "duel.episodes") +
+        jc.GetInt("duel.eval_episodes");
     // Two robots and two cameras: about twice a dribble episode of the same length.
-    job.cost_estimate = 2.0 * static_cast<double>(job.episodes) * jc.GetDouble("duel.episode_seconds");
+    job.cost_estimate =
+        2.0 * static_cast<double>(job.episodes) * jc.GetDouble("duel.episode_seconds");
   });
   std::vector<JobSpec> experts, learners;
   std::set<std::string> expert_ids;
@@ -362,8 +431,10 @@ void ExpandDuel(ExperimentSpec& spec) {
       bool duplicate = false;
       std::vector<std::pair<std::string, std::string>> point;
       for (const auto& [key, value] : job.sweep_point) {
-        if (std::find(kExpertIgnored.begin(), kExpertIgnored.end(), key) == kExpertIgnored.end()) point.emplace_back(key, value);
-        else if (value != first_value[key]) duplicate = true;
+        if (std::find(kExpertIgnored.begin(), kExpertIgnored.end(), key) == kExpertIgnored.end())
+          point.emplace_back(key, value);
+        else if (value != first_value[key])
+          duplicate = true;
       }
       if (duplicate) continue;
       job.sweep_point = point;
@@ -379,13 +450,14 @@ void ExpandDuel(ExperimentSpec& spec) {
     const std::string expert = jc.GetString("duel.expert");
     std::vector<std::pair<std::string, std::string>> point;
     for (const auto& [key, value] : job.sweep_point) {
-      if (std::find(kExpertIgnored.begin(), kExpertIgnored.end(), key) == kExpertIgnored.end()) point.emplace_back(key, value);
+      if (std::find(kExpertIgnored.begin(), kExpertIgnored.end(), key) == kExpertIgnored.end())
+        point.emplace_back(key, value);
     }
     const std::string id = JobId("duel", expert, point, job.seed_index);
     if (!expert_ids.count(id)) {
-      throw InputError(jc.Origin("duel.expert") + ": duel.expert = " + expert + " but duel.agents (" +
-                       c.GetString("duel.agents") + ") makes no expert job " + id + ": add " + expert +
-                       " to duel.agents");
+      throw InputError(jc.Origin("duel.expert") + ": duel.expert = " + expert +
+                       " but duel.agents (" + c.GetString("duel.agents") +
+                       ") makes no expert job " + id + ": add " + expert + " to duel.agents");
     }
     job.depends_on.push_back(id);
   }
@@ -436,35 +508,44 @@ void AddDuelSummaries(const ExperimentSpec& experiment, const JobResultsView& re
   }
   SummaryTable experts;
   experts.name = "duel_experts";
-  experts.title = "duel: experts (robot 1) in greedy test episodes against a greedy FSM at robot 0: win and draw "
-                  "rates, mean with 95% percentile bootstrap interval over seeds";
+  experts.title =
+      "duel: experts (robot 1) in greedy test episodes against a greedy FSM at robot 0: win and "
+      "draw "
+      "rates, mean with 95% percentile bootstrap interval over seeds";
   std::vector<std::string> e_group;
   std::vector<std::int64_t> e_seeds;
   SeedFigureColumns e_win("win_rate", FigureKind::kRate), e_draw("draw_rate", FigureKind::kRate);
 
   SummaryTable learners;
   learners.name = "duel_learners";
-  learners.title = "duel: learners (robot 0) over seeds: greedy test win/draw/loss rates against the fixed expert and "
-                   "the final training win rate (95% percentile bootstrap), episodes to a 50% training win rate "
-                   "(censored at the training episodes; 95% Student-t), share of seeds reaching it (95% Wilson)";
+  learners.title =
+      "duel: learners (robot 0) over seeds: greedy test win/draw/loss rates against the fixed "
+      "expert and "
+      "the final training win rate (95% percentile bootstrap), episodes to a 50% training win rate "
+      "(censored at the training episodes; 95% Student-t), share of seeds reaching it (95% Wilson)";
   std::vector<std::string> l_group, l_expert;
   std::vector<std::int64_t> l_seeds;
   const std::vector<std::pair<std::string, FigureKind>> figures = {
-      {"test_win_rate", FigureKind::kRate},       {"test_draw_rate", FigureKind::kRate},
-      {"test_loss_rate", FigureKind::kRate},      {"final_train_win_rate", FigureKind::kRate},
-      {"episodes_to_50pct_win", FigureKind::kMeasure}, {"reached_50pct_win", FigureKind::kShare},
+      {"test_win_rate", FigureKind::kRate},
+      {"test_draw_rate", FigureKind::kRate},
+      {"test_loss_rate", FigureKind::kRate},
+      {"final_train_win_rate", FigureKind::kRate},
+      {"episodes_to_50pct_win", FigureKind::kMeasure},
+      {"reached_50pct_win", FigureKind::kShare},
       {"expert_win_rate", FigureKind::kRate}};
   std::vector<SeedFigureColumns> l_figures;
   for (const auto& [name, kind] : figures) l_figures.emplace_back(name, kind);
 
   SummaryTable curve;
   curve.name = "duel_curve";
-  curve.title = "duel: robot 0's win, draw and loss rates per block of training episodes (mean with 95% percentile "
-                "bootstrap interval over seeds)";
+  curve.title =
+      "duel: robot 0's win, draw and loss rates per block of training episodes (mean with 95% "
+      "percentile "
+      "bootstrap interval over seeds)";
   std::vector<std::string> c_group;
   std::vector<std::int64_t> c_block, c_end;
-  SeedFigureColumns c_win("win_rate", FigureKind::kRate, false), c_draw("draw_rate", FigureKind::kRate, false),
-      c_loss("loss_rate", FigureKind::kRate, false);
+  SeedFigureColumns c_win("win_rate", FigureKind::kRate, false),
+      c_draw("draw_rate", FigureKind::kRate, false), c_loss("loss_rate", FigureKind::kRate, false);
 
   for (const std::string& label : labels) {
     const std::vector<std::size_t>& jobs = members[label];
@@ -485,7 +566,8 @@ void AddDuelSummaries(const ExperimentSpec& experiment, const JobResultsView& re
       }
       c_group.push_back(label);
       c_block.push_back(static_cast<std::int64_t>(b));
-      c_end.push_back(std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
+      c_end.push_back(
+          std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
       const std::string row = label + " block " + std::to_string(b);
       c_win.AddRow(w, row);
       c_draw.AddRow(d, row);
@@ -509,27 +591,34 @@ void AddDuelSummaries(const ExperimentSpec& experiment, const JobResultsView& re
       const std::vector<double>& win = outcomes[k].win;
       double reached = std::nan("");
       for (std::size_t b = 0; b < win.size() && std::isnan(reached); ++b) {
-        if (win[b] >= 0.5) reached = static_cast<double>(std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
+        if (win[b] >= 0.5)
+          reached = static_cast<double>(
+              std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
       }
       std::vector<const tasks::EpisodeRecord*> train;
-      for (const auto& e : r.episodes) if (e.phase == "train") train.push_back(&e);
-      const std::size_t tail = std::max<std::size_t>(static_cast<std::size_t>(block), train.size() / 5);
+      for (const auto& e : r.episodes)
+        if (e.phase == "train") train.push_back(&e);
+      const std::size_t tail =
+          std::max<std::size_t>(static_cast<std::size_t>(block), train.size() / 5);
       double wins = 0.0, counted = 0.0;
-      for (std::size_t j = train.size() > tail ? train.size() - tail : 0; j < train.size(); ++j, counted += 1.0) {
+      for (std::size_t j = train.size() > tail ? train.size() - tail : 0; j < train.size();
+           ++j, counted += 1.0) {
         wins += Measurement(*train[j], "win_count") > 0 ? 1.0 : 0.0;
       }
       per_seed["test_win_rate"].push_back(Rate(r.episodes, "test", "win_count"));
       per_seed["test_draw_rate"].push_back(Rate(r.episodes, "test", "draw_count"));
       per_seed["test_loss_rate"].push_back(Rate(r.episodes, "test", "loss_count"));
       per_seed["final_train_win_rate"].push_back(counted > 0 ? wins / counted : std::nan(""));
-      per_seed["episodes_to_50pct_win"].push_back(std::isnan(reached) ? static_cast<double>(train_episodes) : reached);
+      per_seed["episodes_to_50pct_win"].push_back(
+          std::isnan(reached) ? static_cast<double>(train_episodes) : reached);
       per_seed["reached_50pct_win"].push_back(std::isnan(reached) ? 0.0 : 1.0);
       per_seed["expert_win_rate"].push_back(NumberAttribute(r, "expert_win_rate"));
     }
     l_group.push_back(label);
     l_expert.push_back(first.config->GetString("duel.expert"));
     l_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
-    for (std::size_t f = 0; f < figures.size(); ++f) l_figures[f].AddRow(per_seed[figures[f].first], label);
+    for (std::size_t f = 0; f < figures.size(); ++f)
+      l_figures[f].AddRow(per_seed[figures[f].first], label);
   }
   experts.table.columns = {{"group", e_group}, {"seeds", e_seeds}};
   e_win.AppendTo(experts.table);
@@ -552,13 +641,16 @@ TaskKind DuelTaskKind() {
   kind.name = "duel";
   kind.add_keys = AddDuelKeys;
   kind.expand = ExpandDuel;
-  kind.make_job = [](const JobSpec& job, const ExperimentSpec& experiment, const FinishedJobs& finished) {
+  kind.make_job = [](const JobSpec& job, const ExperimentSpec& experiment,
+                     const FinishedJobs& finished) {
     return std::unique_ptr<Job>(std::make_unique<DuelJob>(job, experiment, finished));
   };
   kind.add_summaries = AddDuelSummaries;
-  kind.progress_signal = {"learners' win rate", [](const JobSpec& job, const tasks::EpisodeRecord& e) {
-    return IsExpertPairing(job.agent) || e.phase != "train" ? std::nan("") : static_cast<double>(e.goals > 0);
-  }};
+  kind.progress_signal = {
+      "learners' win rate", [](const JobSpec& job, const tasks::EpisodeRecord& e) {
+        return IsExpertPairing(job.agent) || e.phase != "train" ? std::nan("")
+                                                                : static_cast<double>(e.goals > 0);
+      }};
   return kind;
 }
 

@@ -481,8 +481,9 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
 
   for (const TaskKind& kind : TaskKinds()) kind.expand(spec);
   if (spec.jobs.empty()) {
-    throw InputError("the config enables no task: set at least one of scripted.enabled, head.enabled, "
-                     "dribble.enabled, duel.enabled to true");
+    throw InputError(
+        "the config enables no task: set at least one of scripted.enabled, head.enabled, "
+        "dribble.enabled, duel.enabled to true");
   }
   ValidateJobsAtConfigTime(spec);
   // Ids must be unique for results and checkpoints to find their jobs.

@@ -3,7 +3,8 @@
 namespace headstart::farm {
 
 const std::vector<TaskKind>& TaskKinds() {
-  static const std::vector<TaskKind> kinds = {ScriptedTaskKind(), HeadTaskKind(), DribbleTaskKind(), DuelTaskKind()};
+  static const std::vector<TaskKind> kinds = {ScriptedTaskKind(), HeadTaskKind(), DribbleTaskKind(),
+                                              DuelTaskKind()};
   return kinds;
 }
 

@@ -1039,9 +1039,9 @@ namespace {
 // Counts the contact points Bullet's narrow phase finds between two bodies at their current poses.
 struct ContactCounter : btCollisionWorld::ContactResultCallback {
   int points = 0;
-  btScalar addSingleResult(btManifoldPoint& /*point*/, const btCollisionObjectWrapper* /*a*/, int /*part_a*/,
-                           int /*index_a*/, const btCollisionObjectWrapper* /*b*/, int /*part_b*/,
-                           int /*index_b*/) override {
+  btScalar addSingleResult(btManifoldPoint& /*point*/, const btCollisionObjectWrapper* /*a*/,
+                           int /*part_a*/, int /*index_a*/, const btCollisionObjectWrapper* /*b*/,
+                           int /*part_b*/, int /*index_b*/) override {
     ++points;
     return 0;
   }
@@ -1060,7 +1060,8 @@ int World::ContactPoints(RobotId a, RobotId b) const {
   body_a->getAabb(min_a, max_a);
   body_b->getAabb(min_b, max_b);
   const btVector3 touching(kTouching_m, kTouching_m, kTouching_m);
-  if (!TestAabbAgainstAabb2(min_a - touching, max_a + touching, min_b, max_b)) return 0;  // far apart: no test
+  if (!TestAabbAgainstAabb2(min_a - touching, max_a + touching, min_b, max_b))
+    return 0;  // far apart: no test
   ContactCounter counter;
   counter.m_closestDistanceThreshold = kTouching_m;
   impl_->world->contactPairTest(body_a, body_b, counter);

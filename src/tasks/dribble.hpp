@@ -117,7 +117,8 @@ std::vector<std::string> DribbleActionNames(const DribbleSpec& spec);
 std::string PrimitiveName(Primitive primitive);
 std::string MacroName(Macro macro);
 
-/// The walk command of a primitive for a robot (the humanoid's "slow" is half its one forward limit).
+/// The walk command of a primitive for a robot (the humanoid's "slow" is half its one forward
+/// limit).
 sim::WalkCommand PrimitiveCommand(const sim::RobotModel& robot, Primitive primitive);
 /// The primitive a macro-action applies now, given the robot's current observation.
 Primitive MacroStep(Macro macro, const DribbleObservation& observation);

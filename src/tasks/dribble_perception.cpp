@@ -17,8 +17,8 @@ Pose2 Compose(const Pose2& pose, const Odometry& odometry) {
 
 }  // namespace
 
-DribblePerception::DribblePerception(const DribbleSpec& spec, const FieldSpec& field, const Pose2& start_pose,
-                                     int attacked_goal)
+DribblePerception::DribblePerception(const DribbleSpec& spec, const FieldSpec& field,
+                                     const Pose2& start_pose, int attacked_goal)
     : spec_(spec), field_(field), attacked_goal_(attacked_goal) {
   // Goal A seen from the field is goal B turned by 180 degrees: post 2 stands where post 3 does
   // (on the attacker's left), post 1 where post 4 does, so the one-post geometry below holds.

@@ -63,11 +63,14 @@ void ValidateDuelSpec(const DuelSpec& spec) {
   each.humanoid_side_steps = false;
   ValidateDribbleSpec(each);
   if (spec.dribble.humanoid_side_steps) {
-    throw InputError("dribble.humanoid_side_steps = true: the duel's robots share one action set (set it to false)");
+    throw InputError(
+        "dribble.humanoid_side_steps = true: the duel's robots share one action set (set it to "
+        "false)");
   }
   const auto positive = [](double value, const char* key) {
     if (!(value > 0.0) || !std::isfinite(value)) {
-      throw InputError(std::string(key) + " = " + std::to_string(value) + ": must be positive and finite");
+      throw InputError(std::string(key) + " = " + std::to_string(value) +
+                       ": must be positive and finite");
     }
   };
   positive(spec.episode_seconds, "duel.episode_seconds");
@@ -78,7 +81,8 @@ void ValidateDuelSpec(const DuelSpec& spec) {
 }
 
 sim::WorldStart DrawDuelStart(const FieldSpec& field, const DuelSpec& spec, std::uint64_t run_seed,
-                              std::int64_t seed_index, std::int64_t episode, std::string_view purpose) {
+                              std::int64_t seed_index, std::int64_t episode,
+                              std::string_view purpose) {
   RandomStream rng(DeriveSeed(run_seed, purpose, static_cast<std::uint64_t>(seed_index),
                               static_cast<std::uint64_t>(episode)));
   const double half_l = 0.5 * field.length_m, half_w = 0.5 * field.width_m;
@@ -95,8 +99,10 @@ sim::WorldStart DrawDuelStart(const FieldSpec& field, const DuelSpec& spec, std:
       const double direction = (r == 0 ? kPi : 0.0) + rng.Uniform(-0.8, 0.8);
       const Vec2 at = ball + distance * Vec2(std::cos(direction), std::sin(direction));
       const double facing = (r == 0 ? 0.0 : kPi) + rng.Uniform(-0.8, 0.8);
-      inside = inside && side * at.x() > 0.1 && std::abs(at.x()) <= half_l - 0.3 && std::abs(at.y()) <= half_w - 0.3;
-      start.robots.push_back({spec.robots[static_cast<std::size_t>(r)], {at.x(), at.y(), WrapAngle(facing)}, r});
+      inside = inside && side * at.x() > 0.1 && std::abs(at.x()) <= half_l - 0.3 &&
+               std::abs(at.y()) <= half_w - 0.3;
+      start.robots.push_back(
+          {spec.robots[static_cast<std::size_t>(r)], {at.x(), at.y(), WrapAngle(facing)}, r});
     }
     if (inside) return start;
   }
@@ -116,7 +122,8 @@ struct DuelEnv::Side {
   std::int64_t opponent_seen = 0;
 };
 
-DuelEnv::DuelEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DuelSpec& spec, DuelProtocol protocol)
+DuelEnv::DuelEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DuelSpec& spec,
+                 DuelProtocol protocol)
     : world_spec_(std::move(world_spec)), spec_(spec), encoding_(spec), protocol_(protocol) {
   HEADSTART_DEMAND(world_spec_ != nullptr, "a duel needs a world spec");
   ValidateDuelSpec(spec_);
@@ -127,10 +134,10 @@ DuelEnv::DuelEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DuelSpe
   env_spec_.action_names = DribbleActionNames(robot_specs_[0]);
   env_spec_.state_names = encoding_.names();
   env_spec_.states = encoding_.states();
-  env_spec_.raw_names = {"ball_range_m",     "ball_bearing_rad",  "goal_range_m",
+  env_spec_.raw_names = {"ball_range_m",     "ball_bearing_rad", "goal_range_m",
                          "goal_bearing_rad", "opponent_range_m", "opponent_bearing_rad"};
-  const std::vector<std::string> labels = sim::RobotLabels(
-      {{spec_.robots[0], {}, 0}, {spec_.robots[1], {}, 1}});
+  const std::vector<std::string> labels =
+      sim::RobotLabels({{spec_.robots[0], {}, 0}, {spec_.robots[1], {}, 1}});
   labels_ = {labels[0], labels[1]};
   const double physics_hz = world_spec_->physics.physics_hz;
   decision_steps_ = PhysicsStepsPer(spec_.dribble.decision_hz, physics_hz);
@@ -154,10 +161,14 @@ const Observation& DuelEnv::Observe(int agent) const {
 void DuelEnv::Reset(const EpisodeKey& key) {
   key_ = key;
   training_ = key.episode < protocol_.training_episodes;
-  const std::int64_t start_index = training_ ? key.episode : key.episode - protocol_.training_episodes;
-  const std::string purpose = !training_ ? kDuelEvalStart : protocol_.expert ? kDuelExpertStart : kDuelStart;
+  const std::int64_t start_index =
+      training_ ? key.episode : key.episode - protocol_.training_episodes;
+  const std::string purpose = !training_         ? kDuelEvalStart
+                              : protocol_.expert ? kDuelExpertStart
+                                                 : kDuelStart;
   const FieldSpec& field = world_spec_->field;
-  const sim::WorldStart start = DrawDuelStart(field, spec_, key.run_seed, key.seed_index, start_index, purpose);
+  const sim::WorldStart start =
+      DrawDuelStart(field, spec_, key.run_seed, key.seed_index, start_index, purpose);
   world_ = std::make_unique<sim::World>(
       world_spec_, start,
       DeriveSeed(key.run_seed, purpose + "-world", static_cast<std::uint64_t>(key.seed_index),
@@ -170,11 +181,12 @@ void DuelEnv::Reset(const EpisodeKey& key) {
     auto side = std::make_unique<Side>();
     side->id = r;
     const DribbleSpec& robot_spec = robot_specs_[static_cast<std::size_t>(r)];
-    side->perception = std::make_unique<DribblePerception>(robot_spec, field, start.robots[static_cast<std::size_t>(r)].pose,
-                                                           AttackedGoal(r));
+    side->perception = std::make_unique<DribblePerception>(
+        robot_spec, field, start.robots[static_cast<std::size_t>(r)].pose, AttackedGoal(r));
     side->frame_steps = PhysicsStepsPer(world_spec_->model(robot_spec.robot).camera.rate_hz,
                                         world_spec_->physics.physics_hz);
-    if (robot_spec.robot == sim::RobotKind::kHumanoid) world_->SetHeadTarget(r, 0.0, HumanoidHeadTilt(robot_spec, 0));
+    if (robot_spec.robot == sim::RobotKind::kHumanoid)
+      world_->SetHeadTarget(r, 0.0, HumanoidHeadTilt(robot_spec, 0));
     sides_.push_back(std::move(side));
   }
   decisions_ = 0;
@@ -186,7 +198,8 @@ void DuelEnv::Reset(const EpisodeKey& key) {
   for (int r = 0; r < 2; ++r) Sense(r);
   Refresh();
   for (int g = 0; g < 2; ++g) {
-    start_goal_distance_m_[static_cast<std::size_t>(g)] = (world_->BallPosition() - field.GoalCentre(g)).norm();
+    start_goal_distance_m_[static_cast<std::size_t>(g)] =
+        (world_->BallPosition() - field.GoalCentre(g)).norm();
   }
   goal_distance_m_ = start_goal_distance_m_;
 }
@@ -195,7 +208,8 @@ void DuelEnv::Sense(int robot) {
   Side& side = *sides_[static_cast<std::size_t>(robot)];
   const Odometry odometry = world_->TakeOdometry(side.id);
   side.frame = world_->Capture(side.id);
-  side.perception->Update(odometry, static_cast<double>(side.steps_since_frame) * world_->dt_s(), side.frame);
+  side.perception->Update(odometry, static_cast<double>(side.steps_since_frame) * world_->dt_s(),
+                          side.frame);
   side.steps_since_frame = 0;
   // The opponent: the nearest robot in this frame (robots.extra would be robots too).
   const Detection* nearest = nullptr;
@@ -203,7 +217,8 @@ void DuelEnv::Sense(int robot) {
     if (d.object == ObjectId::kRobot && (!nearest || d.range_m < nearest->range_m)) nearest = &d;
   }
   if (nearest) {
-    const Vec2 local{nearest->range_m * std::cos(nearest->bearing_rad), nearest->range_m * std::sin(nearest->bearing_rad)};
+    const Vec2 local{nearest->range_m * std::cos(nearest->bearing_rad),
+                     nearest->range_m * std::sin(nearest->bearing_rad)};
     side.opponent_point = side.perception->FramePose().ToParent(local);
     side.opponent_time_s = side.frame.time_s;
   }
@@ -227,7 +242,8 @@ void DuelEnv::Refresh() {
   for (auto& side_ptr : sides_) {
     Side& side = *side_ptr;
     side.belief.own = side.perception->Observe(now);
-    side.belief.opponent_range_m = side.belief.opponent_bearing_rad = std::numeric_limits<double>::quiet_NaN();
+    side.belief.opponent_range_m = side.belief.opponent_bearing_rad =
+        std::numeric_limits<double>::quiet_NaN();
     if (now - side.opponent_time_s <= spec_.opponent_memory_s) {
       const RangeBearing rb = ToRangeBearing(side.perception->FramePose(), side.opponent_point);
       side.belief.opponent_range_m = rb.range;
@@ -245,14 +261,16 @@ const StepOutcome& DuelEnv::Step(std::span<const Action> actions) {
   HEADSTART_DEMAND(actions.size() == 2, "a duel takes two actions");
   HEADSTART_DEMAND(!done(), "duel: the episode is over");
   const int action_count = static_cast<int>(env_spec_.action_names.size());
-  for (const Action& a : actions) HEADSTART_DEMAND(a.index >= 0 && a.index < action_count, "duel action out of range");
+  for (const Action& a : actions)
+    HEADSTART_DEMAND(a.index >= 0 && a.index < action_count, "duel action out of range");
   sim::World& world = *world_;
   const bool macro = spec_.dribble.action_set == DribbleActionSet::kMacro;
   for (int r = 0; r < 2; ++r) {
     Side& side = *sides_[static_cast<std::size_t>(r)];
     side.opponent_seen += side.belief.opponent_range_m == side.belief.opponent_range_m ? 1 : 0;
     const DribbleSpec& robot_spec = robot_specs_[static_cast<std::size_t>(r)];
-    if (robot_spec.robot == sim::RobotKind::kHumanoid) world.SetHeadTarget(r, 0.0, HumanoidHeadTilt(robot_spec, decisions_));
+    if (robot_spec.robot == sim::RobotKind::kHumanoid)
+      world.SetHeadTarget(r, 0.0, HumanoidHeadTilt(robot_spec, decisions_));
   }
   const double dt = world.dt_s();
   for (std::int64_t k = 0; k < decision_steps_ && world.steps() < max_steps_; ++k) {
@@ -260,8 +278,9 @@ const StepOutcome& DuelEnv::Step(std::span<const Action> actions) {
       for (int r = 0; r < 2; ++r) {
         const Side& side = *sides_[static_cast<std::size_t>(r)];
         const int a = actions[static_cast<std::size_t>(r)].index;
-        const Primitive p = macro ? MacroStep(static_cast<Macro>(a), side.perception->Observe(world.time_s()))
-                                  : static_cast<Primitive>(a);
+        const Primitive p =
+            macro ? MacroStep(static_cast<Macro>(a), side.perception->Observe(world.time_s()))
+                  : static_cast<Primitive>(a);
         world.SetWalk(r, PrimitiveCommand(world.model(r), p));
       }
     }
@@ -281,7 +300,9 @@ const StepOutcome& DuelEnv::Step(std::span<const Action> actions) {
     for (auto& side : sides_) ++side->steps_since_frame;
     if (Ended()) break;
     for (int r = 0; r < 2; ++r) {
-      if (sides_[static_cast<std::size_t>(r)]->steps_since_frame >= sides_[static_cast<std::size_t>(r)]->frame_steps) Sense(r);
+      if (sides_[static_cast<std::size_t>(r)]->steps_since_frame >=
+          sides_[static_cast<std::size_t>(r)]->frame_steps)
+        Sense(r);
     }
   }
   Refresh();
@@ -289,14 +310,19 @@ const StepOutcome& DuelEnv::Step(std::span<const Action> actions) {
   const sim::WorldStats& s = world.stats();
   const FieldSpec& field = world_spec_->field;
   std::array<double, 2> next_distance{};
-  for (int g = 0; g < 2; ++g) next_distance[static_cast<std::size_t>(g)] = (world.BallPosition() - field.GoalCentre(g)).norm();
+  for (int g = 0; g < 2; ++g)
+    next_distance[static_cast<std::size_t>(g)] =
+        (world.BallPosition() - field.GoalCentre(g)).norm();
   for (int r = 0; r < 2; ++r) {
     const int own_goal_scored = AttackedGoal(r) == 1 ? s.goals_b : s.goals_a;
     const int conceded = AttackedGoal(r) == 1 ? s.goals_a : s.goals_b;
     double reward = 0.0;
-    if (own_goal_scored > 0) reward = spec_.dribble.goal_reward;
-    else if (conceded > 0) reward = spec_.concede_reward;
-    else if (terminal) reward = spec_.dribble.out_reward;
+    if (own_goal_scored > 0)
+      reward = spec_.dribble.goal_reward;
+    else if (conceded > 0)
+      reward = spec_.concede_reward;
+    else if (terminal)
+      reward = spec_.dribble.out_reward;
     // Potential-based shaping toward the goal this robot attacks (as in dribbling).
     const auto g = static_cast<std::size_t>(AttackedGoal(r));
     reward += spec_.dribble.shaping_weight *
@@ -316,8 +342,10 @@ void DuelEnv::FillSnapshot(Snapshot& snapshot) const {
     RobotSnapshot& robot = snapshot.robots[static_cast<std::size_t>(side->id)];
     robot.detections = side->frame.detections;
     robot.occluded = side->frame.occluded;
-    if (const perception::PoseFilter* filter = side->perception->pose_filter()) FillPoseBelief(*filter, robot);
-    if (const perception::GridLocaliser* grid = side->perception->grid()) FillGridBelief(*grid, robot);
+    if (const perception::PoseFilter* filter = side->perception->pose_filter())
+      FillPoseBelief(*filter, robot);
+    if (const perception::GridLocaliser* grid = side->perception->grid())
+      FillGridBelief(*grid, robot);
   }
 }
 
@@ -340,14 +368,18 @@ EpisodeRecord DuelEnv::Finish(const Columns& agent_columns) {
   record.Measure("ball_out_count", s.ball_out ? 1.0 : 0.0);
   record.Measure("timeout_count", outcome_.terminal ? 0.0 : 1.0);
   record.Measure("diverged_count", s.diverged ? 1.0 : 0.0);
-  for (int r = 0; r < 2; ++r) record.Measure(labels_[static_cast<std::size_t>(r)] + "_possession_s", sides_[static_cast<std::size_t>(r)]->possession_s);
+  for (int r = 0; r < 2; ++r)
+    record.Measure(labels_[static_cast<std::size_t>(r)] + "_possession_s",
+                   sides_[static_cast<std::size_t>(r)]->possession_s);
   record.Measure("ball_progress_b_m", start_goal_distance_m_[1] - goal_distance_m_[1]);
   record.Measure("ball_progress_a_m", start_goal_distance_m_[0] - goal_distance_m_[0]);
   record.Measure("robot_contact_count", static_cast<double>(contacts_));
-  record.Measure("robot_contact_s", static_cast<double>(contact_samples_ * contact_sample_steps_) * world_->dt_s());
+  record.Measure("robot_contact_s",
+                 static_cast<double>(contact_samples_ * contact_sample_steps_) * world_->dt_s());
   for (int r = 0; r < 2; ++r) {
-    record.Measure(labels_[static_cast<std::size_t>(r)] + "_opponent_seen_fraction",
-                   static_cast<double>(sides_[static_cast<std::size_t>(r)]->opponent_seen) / decisions);
+    record.Measure(
+        labels_[static_cast<std::size_t>(r)] + "_opponent_seen_fraction",
+        static_cast<double>(sides_[static_cast<std::size_t>(r)]->opponent_seen) / decisions);
   }
   for (const auto& [name, value] : agent_columns) record.Measure(name, value);
   return record;

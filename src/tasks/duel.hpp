@@ -31,9 +31,9 @@ struct DuelSpec {
   std::array<sim::RobotKind, 2> robots{sim::RobotKind::kRoboSapien, sim::RobotKind::kRoboSapien};
   double episode_seconds = 40.0;
   double concede_reward = -1.0;
-  double opponent_memory_s = 2.0;   // how long a sighting of the opponent stays in the memory
-  double possession_m = 0.35;       // ball centre within this of a robot's centre, and nearer than
-                                    // the other robot's: that robot has the ball
+  double opponent_memory_s = 2.0;  // how long a sighting of the opponent stays in the memory
+  double possession_m = 0.35;      // ball centre within this of a robot's centre, and nearer than
+                                   // the other robot's: that robot has the ball
   std::vector<double> opponent_bearing_edges_rad{-kPi, -0.523599, 0.523599, kPi};
   std::vector<double> opponent_distance_edges_m{0.0, 0.6, 20.0};
 };
@@ -79,11 +79,12 @@ void ValidateDuelSpec(const DuelSpec& spec);
 /// A kick-off: the ball near the centre spot, each robot 0.5-1.2 m from it in its own half, facing
 /// roughly the goal it attacks. Drawn from (run seed, purpose, seed index, episode) only.
 sim::WorldStart DrawDuelStart(const FieldSpec& field, const DuelSpec& spec, std::uint64_t run_seed,
-                              std::int64_t seed_index, std::int64_t episode, std::string_view purpose);
+                              std::int64_t seed_index, std::int64_t episode,
+                              std::string_view purpose);
 
 inline constexpr double kContactHz = 30.0;  // robot-robot contact samples per simulated second
 
-inline constexpr const char* kDuelStart = "duel-start";              // learners' training
+inline constexpr const char* kDuelStart = "duel-start";               // learners' training
 inline constexpr const char* kDuelExpertStart = "duel-expert-start";  // experts' training
 inline constexpr const char* kDuelEvalStart = "duel-eval-start";      // every job's greedy tests
 
@@ -104,7 +105,8 @@ struct DuelProtocol {
 /// columns.
 class DuelEnv final : public Env {
  public:
-  DuelEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DuelSpec& spec, DuelProtocol protocol);
+  DuelEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DuelSpec& spec,
+          DuelProtocol protocol);
   ~DuelEnv() override;
 
   const EnvSpec& spec() const override { return env_spec_; }

@@ -25,8 +25,9 @@ constexpr std::int64_t kNoTraining = std::numeric_limits<std::int64_t>::max();
 
 void Report(benchmark::State& state, std::int64_t decisions) {
   state.SetItemsProcessed(decisions);  // items = decisions
-  state.counters["us_per_decision"] = benchmark::Counter(
-      static_cast<double>(decisions) * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["us_per_decision"] =
+      benchmark::Counter(static_cast<double>(decisions) * 1e-6,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 void BM_DribbleDecision(benchmark::State& state) {
@@ -68,7 +69,12 @@ void BM_DuelDecision(benchmark::State& state) {
   }
   Report(state, decisions);
 }
-BENCHMARK(BM_DuelDecision)->Arg(0)->Arg(1)->ArgName("humanoid")->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_DuelDecision)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("humanoid")
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0);
 
 }  // namespace
 }  // namespace headstart

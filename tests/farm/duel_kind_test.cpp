@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 ExperimentSpec Build(const std::string& text, const std::vector<std::string>& sets = {}) {
   const fs::path path = fs::path(::testing::TempDir()) / "duel_kind.ini";
   std::ofstream(path) << text;
-  auto config = std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {path.string()}, sets));
+  auto config =
+      std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {path.string()}, sets));
   return BuildExperiment(config);
 }
 
@@ -41,12 +42,13 @@ TEST(DuelExpand, ExpertsFirstLearnersDependOnTheirSeedsExpert) {
 }
 
 TEST(DuelJob, SaveLoadThenNextEpisodeEqualsAnUninterruptedRun) {
-  const ExperimentSpec spec =
-      Build(kBase + "agents = fsm, imitative_vs_scratch\nopponent_robot = humanoid\n", {"run.seeds=1"});
+  const ExperimentSpec spec = Build(
+      kBase + "agents = fsm, imitative_vs_scratch\nopponent_robot = humanoid\n", {"run.seeds=1"});
   ASSERT_EQ(spec.jobs.size(), 2u);
   auto expert = MakeJob(spec.jobs[0], spec, {});
   JobResults expert_results;
-  for (std::int64_t e = 0; e < spec.jobs[0].episodes; ++e) expert_results.episodes.push_back(expert->RunEpisode(e));
+  for (std::int64_t e = 0; e < spec.jobs[0].episodes; ++e)
+    expert_results.episodes.push_back(expert->RunEpisode(e));
   expert->CollectResults(expert_results);
   const FinishedJobs finished = {{spec.jobs[0].id, &expert_results}};
 
@@ -70,7 +72,8 @@ TEST(DuelJob, SaveLoadThenNextEpisodeEqualsAnUninterruptedRun) {
   whole->SaveState(a);
   resumed->SaveState(b);
   ASSERT_EQ(a.matrices.size(), b.matrices.size());
-  for (std::size_t i = 0; i < a.matrices.size(); ++i) EXPECT_EQ(a.matrices[i].second, b.matrices[i].second);
+  for (std::size_t i = 0; i < a.matrices.size(); ++i)
+    EXPECT_EQ(a.matrices[i].second, b.matrices[i].second);
   EXPECT_THROW(resumed->LoadState(JobState{}), InputError);
 }
 

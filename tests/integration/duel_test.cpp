@@ -17,7 +17,8 @@ namespace fs = std::filesystem;
 
 std::string TinyDuel() {
   return Config("duel.ini") +
-         " --set run.seeds=2 --set duel.expert_episodes=3 --set duel.eval_episodes=2 --set duel.episodes=4"
+         " --set run.seeds=2 --set duel.expert_episodes=3 --set duel.eval_episodes=2 --set "
+         "duel.episodes=4"
          " --set duel.block=2 --set duel.episode_seconds=12 --quiet";
 }
 
@@ -30,9 +31,11 @@ const std::vector<double>& Doubles(const io::Table& table, const std::string& co
 
 TEST(DuelIntegration, TinyRunWritesEpisodesTablesAndRepeatsOnAnyThreadCount) {
   const fs::path out = FreshDir("duel");
-  const CommandResult one = RunHeadstart("run " + TinyDuel() + " --threads 1 --out " + (out / "t1").string());
+  const CommandResult one =
+      RunHeadstart("run " + TinyDuel() + " --threads 1 --out " + (out / "t1").string());
   ASSERT_EQ(one.exit_code, 0) << one.output;
-  const CommandResult two = RunHeadstart("run " + TinyDuel() + " --threads 2 --out " + (out / "t2").string());
+  const CommandResult two =
+      RunHeadstart("run " + TinyDuel() + " --threads 2 --out " + (out / "t2").string());
   ASSERT_EQ(two.exit_code, 0) << two.output;
 
   io::H5File file((out / "t1/results.h5").string(), io::H5File::Mode::kReadOnly);
@@ -76,11 +79,13 @@ TEST(DuelIntegration, TinyRunWritesEpisodesTablesAndRepeatsOnAnyThreadCount) {
   // Imitative learners lean on the expert: their expert weight is above zero while learning.
   const io::Table imitative = file.ReadTable("/jobs/duel-imitative-s00/episodes");
   EXPECT_GT(Doubles(imitative, "robosapien_expert_weight_mean").front(), 0.0);
-  EXPECT_EQ(std::get<std::string>(file.GetAttribute("/jobs/duel-imitative-s00", "expert")), "duel-fsm-s00");
+  EXPECT_EQ(std::get<std::string>(file.GetAttribute("/jobs/duel-imitative-s00", "expert")),
+            "duel-fsm-s00");
 
   const io::Table learners = file.ReadTable("/summary/duel_learners");
   EXPECT_EQ(learners.rows(), 4u);
-  for (const char* figure : {"test_win_rate", "test_draw_rate", "test_loss_rate", "final_train_win_rate"}) {
+  for (const char* figure :
+       {"test_win_rate", "test_draw_rate", "test_loss_rate", "final_train_win_rate"}) {
     const auto& lo = Doubles(learners, std::string(figure) + "_mean_lo");
     const auto& hi = Doubles(learners, std::string(figure) + "_mean_hi");
     for (std::size_t r = 0; r < lo.size(); ++r) {
@@ -96,8 +101,9 @@ TEST(DuelIntegration, TinyRunWritesEpisodesTablesAndRepeatsOnAnyThreadCount) {
   // Thread count changes nothing: h5diff of everything but the wall-clock groups.
   std::string excludes = " --exclude-path /timing";
   for (const auto& job : jobs) excludes += " --exclude-path /jobs/" + job + "/timing";
-  const CommandResult diff = RunCommand("h5diff -r" + excludes + " " + (out / "t1/results.h5").string() + " " +
-                                        (out / "t2/results.h5").string());
+  const CommandResult diff =
+      RunCommand("h5diff -r" + excludes + " " + (out / "t1/results.h5").string() + " " +
+                 (out / "t2/results.h5").string());
   EXPECT_EQ(diff.exit_code, 0) << diff.output;
 
   // A duel Q-table exports like every tabular job's.
@@ -111,15 +117,17 @@ TEST(DuelIntegration, TinyRunWritesEpisodesTablesAndRepeatsOnAnyThreadCount) {
 
   // Replayable: the re-simulated rows equal the stored ones, and the page holds both robots.
   const fs::path page = out / "duel.html";
-  const CommandResult replay = RunHeadstart("replay " + (out / "t1").string() +
-                                            " --job duel-imitative-s00 --episode 1 --out " + page.string());
+  const CommandResult replay =
+      RunHeadstart("replay " + (out / "t1").string() +
+                   " --job duel-imitative-s00 --episode 1 --out " + page.string());
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
   EXPECT_GT(fs::file_size(page), 10000u);
 }
 
 TEST(DuelIntegration, AMissingExpertNamesTheKey) {
   const fs::path out = FreshDir("duel_bad");
-  const CommandResult bad = RunHeadstart("run " + TinyDuel() + " --set duel.agents=scratch --out " + out.string());
+  const CommandResult bad =
+      RunHeadstart("run " + TinyDuel() + " --set duel.agents=scratch --out " + out.string());
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("duel.expert"), std::string::npos) << bad.output;
 }

@@ -56,7 +56,8 @@ INSTANTIATE_TEST_SUITE_P(Kinds, RobotContact,
                          ::testing::Values(Pair{RobotKind::kRoboSapien, RobotKind::kRoboSapien},
                                            Pair{RobotKind::kRoboSapien, RobotKind::kHumanoid}),
                          [](const auto& param_info) {
-                           return RobotName(param_info.param.a) + "_vs_" + RobotName(param_info.param.b);
+                           return RobotName(param_info.param.a) + "_vs_" +
+                                  RobotName(param_info.param.b);
                          });
 
 }  // namespace

@@ -2,6 +2,8 @@
 // not-seen bins), the second robot's view of goal A, the kick-off starts, and a duel episode run
 // through the one episode loop with both robots' transitions.
 
+#include "tasks/duel.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,7 +13,6 @@
 #include "core/error.hpp"
 #include "learn/encoding_text.hpp"
 #include "tasks/dribble_perception.hpp"
-#include "tasks/duel.hpp"
 #include "tasks/episode_loop.hpp"
 
 namespace headstart::tasks {
@@ -38,7 +39,8 @@ TEST(DuelEncoding, AppendsTheOpponentToTheDribbleState) {
   o.own.ball_bearing_rad = 0.0;
   o.own.goal_range_m = 2.0;
   o.own.goal_bearing_rad = 0.5;
-  // Not seen: the last bin of both opponent dimensions, so the state is the dribble state's block end.
+  // Not seen: the last bin of both opponent dimensions, so the state is the dribble state's block
+  // end.
   const int unseen = duel.Encode(o);
   EXPECT_EQ(unseen, dribble.Encode(o.own) * 12 + 3 * 3 + 2);
   // Ahead and near: bearing bin 1 (-30..30 deg), distance bin 0 (< 0.6 m).
@@ -79,7 +81,8 @@ TEST(DuelEncoding, BadEdgesAndSideStepsNameTheKey) {
     ValidateDuelSpec(spec);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("duel.opponent_distance_edges"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("duel.opponent_distance_edges"), std::string::npos)
+        << e.what();
   }
   DuelSpec steps;
   steps.robots = {sim::RobotKind::kHumanoid, sim::RobotKind::kHumanoid};
@@ -119,7 +122,8 @@ TEST(DuelPerception, TheSecondRobotAttacksGoalA) {
   DribblePerception lone_b(spec, field, {0.0, 0.0, 0.0}, 1);
   for (const bool side_known : {true, false}) {
     CameraFrame one;
-    one.detections.push_back(frame.detections[1]);  // post 2, at -y: on the left of a robot facing -x
+    one.detections.push_back(
+        frame.detections[1]);  // post 2, at -y: on the left of a robot facing -x
     one.detections.back().side_known = side_known;
     lone_a.Update({}, 0.0, one);
     one.detections.back().object = ObjectId::kPost3;
@@ -175,7 +179,8 @@ TEST(DuelEnv, EpisodesRepeatAndOutcomesAreExclusive) {
         EXPECT_EQ(records[0].measurements[m], records[1].measurements[m]);
       }
       const auto value = [&](const std::string& name) {
-        for (const auto& [n, v] : records[0].measurements) if (n == name) return v;
+        for (const auto& [n, v] : records[0].measurements)
+          if (n == name) return v;
         ADD_FAILURE() << name;
         return 0.0;
       };
