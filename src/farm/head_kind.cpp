@@ -457,6 +457,7 @@ TaskKind HeadTaskKind() {
         std::make_unique<tasks::HeadEnv>(world, task, ReadSchedule(*job.config)));
   };
   kind.add_summaries = AddHeadSummaries;
+  kind.summary_matrices = {io::layout::kCurvesReward};
   kind.progress_signal = {"mean R", [](const JobSpec&, const tasks::EpisodeRecord& e) { return e.mean_reward; }};
   return kind;
 }

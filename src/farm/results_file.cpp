@@ -3,7 +3,9 @@
 #include <algorithm>
 
 #include "core/error.hpp"
+#include "farm/checkpoint.hpp"
 #include "farm/summary.hpp"
+#include "farm/task_kinds.hpp"
 #include "io/results_layout.hpp"
 
 #ifndef HEADSTART_VERSION
@@ -78,6 +80,26 @@ void WriteJobParameters(io::H5File& file, const std::string& group, const JobSpe
   for (const auto& [key, value] : job.sweep_point) file.SetAttribute(group, "sweep:" + key, value);
 }
 
+// What the summaries read of a job, kept while the jobs are written: the episodes as their table (a
+// fraction of the records' memory), the attributes and the matrices its task's summaries name.
+struct SummaryInputs {
+  io::Table episodes;
+  JobResults rest;
+};
+
+SummaryInputs SummaryInputsOf(const JobSpec& job, const JobResults& r, io::Table episodes) {
+  SummaryInputs kept{std::move(episodes), {}};
+  kept.rest.attributes = r.attributes;
+  const TaskKind* kind = FindTaskKind(job.task);
+  if (!kind) return kept;
+  for (const auto& [name, values] : r.matrices) {
+    const auto& wanted = kind->summary_matrices;
+    if (std::find(wanted.begin(), wanted.end(), name) != wanted.end())
+      kept.rest.matrices.emplace_back(name, values);
+  }
+  return kept;
+}
+
 }  // namespace
 
 void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
@@ -100,6 +122,10 @@ void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
     file.SetAttribute("/timing", "wall_seconds", run_timing.wall_seconds);
     file.SetAttribute("/timing", "threads", static_cast<std::int64_t>(run_timing.threads));
     file.CreateGroup("/jobs");
+    // A view that loads jobs from disk loads each once here; the summaries then read what they
+    // need from memory instead of loading every job again for each table.
+    std::vector<SummaryInputs> kept;
+    if (results.loads_on_demand()) kept.reserve(results.size());
     for (std::size_t i = 0; i < results.size(); ++i) {
       const JobSpec& job = experiment.jobs[i];
       const JobResults& r = results[i];
@@ -111,7 +137,8 @@ void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
       file.SetAttribute(group, "seed_index", job.seed_index);
       file.SetAttribute(group, "episodes", job.episodes);
       WriteJobParameters(file, group, job);
-      file.WriteTable(group + "/episodes", EpisodesTable(r.episodes));
+      io::Table episodes = EpisodesTable(r.episodes);
+      file.WriteTable(group + "/episodes", episodes);
       for (const auto& [name, values] : r.matrices) file.WriteMatrix(group + "/" + name, values);
       for (const auto& [name, values] : r.int_arrays) file.WriteInts(group + "/" + name, values);
       for (const auto& [name, values] : r.string_arrays) file.WriteStrings(group + "/" + name, values);
@@ -121,10 +148,17 @@ void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
       file.CreateGroup(group + "/timing");
       file.SetAttribute(group + "/timing", "wall_seconds", timing[i].wall_seconds);
       file.SetAttribute(group + "/timing", "episodes_per_second", timing[i].episodes_per_second);
+      if (results.loads_on_demand()) kept.push_back(SummaryInputsOf(job, r, std::move(episodes)));
     }
+    const JobResultsView kept_view(kept.size(), [&](std::size_t i) {
+      JobResults r = kept[i].rest;
+      r.episodes = EpisodesFromTable(kept[i].episodes);
+      return r;
+    });
     file.CreateGroup("/summary");
     // Task tables first (Table 2 before its curve), the generic per-episode tables last.
-    std::vector<SummaryTable> summaries = BuildSummaries(experiment, results);
+    std::vector<SummaryTable> summaries =
+        BuildSummaries(experiment, results.loads_on_demand() ? kept_view : results);
     std::stable_partition(summaries.begin(), summaries.end(), [](const SummaryTable& t) {
       return t.name.size() < 9 || t.name.compare(t.name.size() - 9, 9, "_episodes") != 0;
     });

@@ -27,6 +27,7 @@ class JobResultsView {
   JobResultsView(const std::vector<JobResults>& results)  // NOLINT(google-explicit-constructor)
       : size_(results.size()), memory_(&results) {}
   std::size_t size() const { return size_; }
+  bool loads_on_demand() const { return memory_ == nullptr; }  // by the loader, not held in memory
   const JobResults& operator[](std::size_t index) const;
 
  private:

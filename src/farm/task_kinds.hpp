@@ -33,6 +33,9 @@ struct TaskKind {
   // Appends summary tables beyond the generic per-episode one (may be empty).
   std::function<void(const ExperimentSpec&, const JobResultsView&, std::vector<SummaryTable>&)>
       add_summaries;
+  // The job matrices add_summaries reads: kept in memory while a results file is written, so the
+  // summaries need not load every job again (the other matrices, Q-tables, are not kept).
+  std::vector<std::string> summary_matrices;
   ProgressSignal progress_signal;  // empty: the task shows none
 };
 
