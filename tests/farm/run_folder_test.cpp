@@ -7,7 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "core/error.hpp"
 #include "farm/experiment.hpp"
@@ -17,9 +19,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The folders this test program made, removed when it exits (passed or failed).
+struct MadeFolders {
+  std::vector<fs::path> paths;
+  ~MadeFolders() {
+    std::error_code ignored;
+    for (const fs::path& path : paths) fs::remove_all(path, ignored);
+  }
+};
+
 fs::path Fresh(const std::string& name) {
+  static MadeFolders made;
   const fs::path dir = fs::temp_directory_path() / ("headstart_folder_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
+  made.paths.push_back(dir);
   return dir;
 }
 
