@@ -27,6 +27,9 @@ namespace {
 using agents::DribbleAgentKind;
 namespace layout = io::layout;
 
+// A learner's job attribute: the goal rate of the expert it learned from (its summaries compare).
+constexpr const char* kExpertGoalRateAttribute = "expert_goal_rate";
+
 bool IsExpertAgent(const std::string& agent) { return agents::IsExpert(agents::ParseDribbleAgentKind(agent)); }
 
 // Swept keys a kind of agent does not read: its jobs are not multiplied by them.
@@ -327,7 +330,7 @@ class DribbleJob final : public Job {
     results.attributes.emplace_back(layout::kQGroup, layout::kRobotAttribute, sim::RobotName(spec_.robot));
     if (expert_.snapshot) {
       results.attributes.emplace_back("", "expert", expert_.source);
-      results.attributes.emplace_back("", "expert_goal_rate", expert_.goal_rate);
+      results.attributes.emplace_back("", kExpertGoalRateAttribute, expert_.goal_rate);
     }
   }
 
@@ -578,7 +581,7 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
     std::map<std::string, std::vector<double>> per_seed;
     for (std::size_t k = 0; k < jobs.size(); ++k) {
       const JobResults& r = results[jobs[k]];
-      const double expert = AttributeNumber(r, "expert_goal_rate");
+      const double expert = AttributeNumber(r, kExpertGoalRateAttribute);
       const std::vector<double>& rate = rates[k];
       double reached = std::nan("");
       for (std::size_t b = 0; b < rate.size() && std::isnan(reached); ++b) {
@@ -635,6 +638,7 @@ TaskKind DribbleTaskKind() {
     return std::unique_ptr<tasks::Env>(MakeDribbleEnv(job, WorldFor(job, experiment)));
   };
   kind.add_summaries = AddDribbleSummaries;
+  kind.summary_attributes = {kExpertGoalRateAttribute};
   kind.progress_signal = {"learners' goal rate", [](const JobSpec& job, const tasks::EpisodeRecord& e) {
     return IsExpertAgent(job.agent) || e.phase != "train" ? std::nan("") : e.goals > 0 ? 1.0 : 0.0;
   }};

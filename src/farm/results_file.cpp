@@ -80,24 +80,24 @@ void WriteJobParameters(io::H5File& file, const std::string& group, const JobSpe
   for (const auto& [key, value] : job.sweep_point) file.SetAttribute(group, "sweep:" + key, value);
 }
 
-// What the summaries read of a job, kept while the jobs are written: the episodes as their table (a
-// fraction of the records' memory), the attributes and the matrices its task's summaries name.
-struct SummaryInputs {
-  io::Table episodes;
-  JobResults rest;
-};
-
-SummaryInputs SummaryInputsOf(const JobSpec& job, const JobResults& r, io::Table episodes) {
-  SummaryInputs kept{std::move(episodes), {}};
-  kept.rest.attributes = r.attributes;
+// What the summaries read of job `job` (its episode rows and the matrices and attributes its
+// task's summaries name), read back from the results file being written.
+JobResults SummaryInputs(const io::H5File& file, const JobSpec& job) {
+  const std::string group = "/jobs/" + job.id;
+  JobResults r;
+  r.episodes = EpisodesFromTable(file.ReadTable(group + "/episodes"));
   const TaskKind* kind = FindTaskKind(job.task);
-  if (!kind) return kept;
-  for (const auto& [name, values] : r.matrices) {
-    const auto& wanted = kind->summary_matrices;
-    if (std::find(wanted.begin(), wanted.end(), name) != wanted.end())
-      kept.rest.matrices.emplace_back(name, values);
+  if (!kind) return r;
+  for (const std::string& name : kind->summary_matrices) {
+    if (file.Exists(group + "/" + name)) r.matrices.emplace_back(name, file.ReadMatrix(group + "/" + name));
   }
-  return kept;
+  const std::vector<std::string> stored = file.AttributeNames(group);
+  for (const std::string& name : kind->summary_attributes) {
+    if (std::find(stored.begin(), stored.end(), name) != stored.end()) {
+      r.attributes.emplace_back("", name, file.GetAttribute(group, name));
+    }
+  }
+  return r;
 }
 
 }  // namespace
@@ -122,10 +122,6 @@ void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
     file.SetAttribute("/timing", "wall_seconds", run_timing.wall_seconds);
     file.SetAttribute("/timing", "threads", static_cast<std::int64_t>(run_timing.threads));
     file.CreateGroup("/jobs");
-    // A view that loads jobs from disk loads each once here; the summaries then read what they
-    // need from memory instead of loading every job again for each table.
-    std::vector<SummaryInputs> kept;
-    if (results.loads_on_demand()) kept.reserve(results.size());
     for (std::size_t i = 0; i < results.size(); ++i) {
       const JobSpec& job = experiment.jobs[i];
       const JobResults& r = results[i];
@@ -137,8 +133,7 @@ void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
       file.SetAttribute(group, "seed_index", job.seed_index);
       file.SetAttribute(group, "episodes", job.episodes);
       WriteJobParameters(file, group, job);
-      io::Table episodes = EpisodesTable(r.episodes);
-      file.WriteTable(group + "/episodes", episodes);
+      file.WriteTable(group + "/episodes", EpisodesTable(r.episodes));
       for (const auto& [name, values] : r.matrices) file.WriteMatrix(group + "/" + name, values);
       for (const auto& [name, values] : r.int_arrays) file.WriteInts(group + "/" + name, values);
       for (const auto& [name, values] : r.string_arrays) file.WriteStrings(group + "/" + name, values);
@@ -148,17 +143,16 @@ void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
       file.CreateGroup(group + "/timing");
       file.SetAttribute(group + "/timing", "wall_seconds", timing[i].wall_seconds);
       file.SetAttribute(group + "/timing", "episodes_per_second", timing[i].episodes_per_second);
-      if (results.loads_on_demand()) kept.push_back(SummaryInputsOf(job, r, std::move(episodes)));
     }
-    const JobResultsView kept_view(kept.size(), [&](std::size_t i) {
-      JobResults r = kept[i].rest;
-      r.episodes = EpisodesFromTable(kept[i].episodes);
-      return r;
-    });
+    // Jobs loaded on demand (a run's checkpoints, a merge's shards) are loaded once, above: the
+    // summaries, which pass over the jobs several times, read them back from this file instead,
+    // a few at a time.
+    const JobResultsView written(results.size(),
+                                 [&](std::size_t i) { return SummaryInputs(file, experiment.jobs[i]); });
     file.CreateGroup("/summary");
     // Task tables first (Table 2 before its curve), the generic per-episode tables last.
     std::vector<SummaryTable> summaries =
-        BuildSummaries(experiment, results.loads_on_demand() ? kept_view : results);
+        BuildSummaries(experiment, results.loads_on_demand() ? written : results);
     std::stable_partition(summaries.begin(), summaries.end(), [](const SummaryTable& t) {
       return t.name.size() < 9 || t.name.compare(t.name.size() - 9, 9, "_episodes") != 0;
     });

@@ -33,9 +33,10 @@ struct TaskKind {
   // Appends summary tables beyond the generic per-episode one (may be empty).
   std::function<void(const ExperimentSpec&, const JobResultsView&, std::vector<SummaryTable>&)>
       add_summaries;
-  // The job matrices add_summaries reads: kept in memory while a results file is written, so the
-  // summaries need not load every job again (the other matrices, Q-tables, are not kept).
+  // The job matrices and job attributes add_summaries reads besides the episode rows: what a
+  // results file's summaries read back of each job (not its Q-tables nor its parameters).
   std::vector<std::string> summary_matrices;
+  std::vector<std::string> summary_attributes;
   ProgressSignal progress_signal;  // empty: the task shows none
 };
 
