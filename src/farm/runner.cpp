@@ -17,6 +17,7 @@
 #include <numeric>
 #include <mutex>
 #include <optional>
+#include <set>
 
 #include "core/error.hpp"
 #include "farm/checkpoint.hpp"
@@ -103,30 +104,95 @@ void PrepareInterruptText(const std::string& tail, const std::atomic<std::int64_
 }
 
 // Seconds per unit of cost_estimate for each task, from timing the first episode of the task's
-// first job that needs no other job's results.
-std::map<std::string, double> MeasureCostRates(const ExperimentSpec& experiment) {
+// first job that needs no other job's results; with the bytes of that episode's row in results.h5
+// (the fixed columns, the phase a variable-length string, then one double per measurement).
+std::map<std::string, double> MeasureCostRates(const ExperimentSpec& experiment,
+                                               std::map<std::string, double>* row_bytes = nullptr) {
   std::map<std::string, double> rates;
   for (const JobSpec& job : experiment.jobs) {
     if (rates.count(job.task) || !job.depends_on.empty() || job.episodes == 0) continue;
     const auto start = std::chrono::steady_clock::now();
-    MakeJob(job, experiment, {})->RunEpisode(0);
+    const tasks::EpisodeRecord episode = MakeJob(job, experiment, {})->RunEpisode(0);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     rates[job.task] = seconds / (job.cost_estimate / static_cast<double>(job.episodes));
+    if (row_bytes) (*row_bytes)[job.task] = 7 * 8.0 + 16.0 + 8.0 * static_cast<double>(episode.measurements.size());
   }
   return rates;
 }
 
+// A job's size in results.h5, estimated from a job of the same task and agent made but not run:
+// its learned tables have their final shapes from the start; each episode adds one row.
+struct JobSizeSample {
+  double learned_bytes = 0.0;  // matrices and arrays
+  double datasets = 0.0;       // the episodes table and every matrix or array
+  double row_bytes = 0.0;      // one episode's row
+};
+
+// HDF5's bytes per dataset beyond its data (object header, the job group's attributes shared
+// out): measured on the results.h5 of the reduced 440-job overnight run (README, Performance),
+// 5.2 kB per dataset.
+constexpr double kResultsBytesPerDataset = 5200.0;
+
+double EstimatedBytes(const JobSizeSample& sample, std::int64_t episodes) {
+  return sample.learned_bytes + sample.row_bytes * static_cast<double>(episodes) +
+         sample.datasets * kResultsBytesPerDataset;
+}
+
+// Per task and agent, from jobs that need no other job's results (row bytes from MeasureCostRates).
+std::map<std::pair<std::string, std::string>, JobSizeSample> SampleJobSizes(
+    const ExperimentSpec& experiment, const std::map<std::string, double>& row_bytes) {
+  std::map<std::pair<std::string, std::string>, JobSizeSample> samples;
+  for (const JobSpec& job : experiment.jobs) {
+    const auto key = std::make_pair(job.task, job.agent);
+    if (samples.count(key) || !job.depends_on.empty()) continue;
+    JobResults r;
+    MakeJob(job, experiment, {})->CollectResults(r);
+    JobSizeSample sample;
+    for (const auto& [name, m] : r.matrices) sample.learned_bytes += 8.0 * static_cast<double>(m.size());
+    for (const auto& [name, v] : r.int_arrays) sample.learned_bytes += 8.0 * static_cast<double>(v.size());
+    for (const auto& [name, v] : r.string_arrays) {
+      for (const auto& text : v) sample.learned_bytes += 16.0 + static_cast<double>(text.size());
+    }
+    sample.datasets = 1.0 + static_cast<double>(r.matrices.size() + r.int_arrays.size() + r.string_arrays.size());
+    const auto row = row_bytes.find(job.task);
+    sample.row_bytes = row == row_bytes.end() ? 0.0 : row->second;
+    samples[key] = sample;
+  }
+  return samples;
+}
+
+// A learner that needs an expert's results takes its task's largest sample (its tables have the
+// expert's shapes, or the same shapes as the task's other learners).
+const JobSizeSample* SizeSampleOf(const std::map<std::pair<std::string, std::string>, JobSizeSample>& samples,
+                                  const JobSpec& job) {
+  const auto own = samples.find({job.task, job.agent});
+  if (own != samples.end()) return &own->second;
+  const JobSizeSample* largest = nullptr;
+  for (const auto& [key, sample] : samples) {
+    if (key.first == job.task && (!largest || sample.learned_bytes > largest->learned_bytes)) largest = &sample;
+  }
+  return largest;
+}
+
+std::string FormatMegabytes(double bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, bytes < 1e5 ? "%.2f MB" : "%.1f MB", bytes / 1e6);
+  return text;
+}
+
 void PrintDryRun(const ExperimentSpec& experiment, int threads, const ShardId& shard) {
-  const std::map<std::string, double> rates = MeasureCostRates(experiment);
+  std::map<std::string, double> row_bytes;
+  const std::map<std::string, double> rates = MeasureCostRates(experiment, &row_bytes);
+  const auto size_samples = SampleJobSizes(experiment, row_bytes);
   std::vector<std::size_t> listed;
   if (shard.sharded()) {
     listed = ShardJobs(experiment, shard);
   } else {
     for (std::size_t i = 0; i < experiment.jobs.size(); ++i) listed.push_back(i);
   }
-  std::printf("%-52s %-9s %-10s %-10s %5s %9s %10s\n", "job", "task", "agent", "robot", "seed",
-              "episodes", "estimate");
-  double total = 0.0, longest = 0.0;
+  std::printf("%-52s %-9s %-10s %-10s %5s %9s %10s %9s\n", "job", "task", "agent", "robot", "seed",
+              "episodes", "estimate", "disk");
+  double total = 0.0, longest = 0.0, total_bytes = 0.0;
   std::int64_t episodes = 0;
   for (const std::size_t i : listed) {
     const JobSpec& job = experiment.jobs[i];
@@ -137,9 +203,13 @@ void PrintDryRun(const ExperimentSpec& experiment, int threads, const ShardId& s
       longest = std::max(longest, seconds);
     }
     episodes += job.episodes;
-    std::printf("%-52s %-9s %-10s %-10s %5lld %9lld %10s\n", job.id.c_str(), job.task.c_str(),
+    const JobSizeSample* size = SizeSampleOf(size_samples, job);
+    const double bytes = size ? EstimatedBytes(*size, job.episodes) : NAN;
+    if (std::isfinite(bytes)) total_bytes += bytes;
+    std::printf("%-52s %-9s %-10s %-10s %5lld %9lld %10s %9s\n", job.id.c_str(), job.task.c_str(),
                 job.agent.c_str(), job.robot.c_str(), static_cast<long long>(job.seed_index),
-                static_cast<long long>(job.episodes), ProgressReporter::FormatDuration(seconds).c_str());
+                static_cast<long long>(job.episodes), ProgressReporter::FormatDuration(seconds).c_str(),
+                std::isfinite(bytes) ? FormatMegabytes(bytes).c_str() : "?");
   }
   // Work spread over the threads, but never shorter than the longest job.
   const double wall = std::max(total / threads, longest);
@@ -148,6 +218,15 @@ void PrintDryRun(const ExperimentSpec& experiment, int threads, const ShardId& s
               shard.sharded() ? ("shard " + shard.text() + ": ").c_str() : "", listed.size(),
               static_cast<long long>(episodes), threads, ProgressReporter::FormatDuration(total).c_str(),
               ProgressReporter::FormatDuration(wall).c_str());
+  // The file's own part: the resolved config and about four summary tables per task.
+  std::set<std::string> tasks;
+  for (const std::size_t i : listed) tasks.insert(experiment.jobs[i].task);
+  total_bytes += static_cast<double>(ResultsConfigText(*experiment.config).size()) +
+                 4.0 * static_cast<double>(tasks.size()) * kResultsBytesPerDataset;
+  // The checkpoints hold the same tables while the run lasts; results.h5 replaces them at the end.
+  std::printf("%sresults.h5 about %s (the job checkpoints as much again while the run lasts; "
+              "estimated from each agent's tables and one episode's row per task)\n",
+              shard.sharded() ? ("shard " + shard.text() + ": ").c_str() : "", FormatMegabytes(total_bytes).c_str());
   if (shard.sharded()) {
     const std::vector<int> partition = PartitionJobs(experiment, shard.count);
     const std::vector<double> work = ShardWork(experiment, partition, shard.count, rates);

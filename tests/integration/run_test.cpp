@@ -86,6 +86,22 @@ TEST(RunIntegration, DryRunListsJobsAndRunsNothing) {
   EXPECT_FALSE(fs::exists(out / "x"));
 }
 
+TEST(RunIntegration, DryRunEstimatesTheResultsFileSize) {
+  const fs::path out = FreshDir("dry_size");
+  const std::string config = std::string(HEADSTART_SOURCE_DIR) + "/tests/configs/pinned.ini";
+  const CommandResult dry = RunHeadstart("run " + config + " --dry-run --out " + (out / "run").string());
+  ASSERT_EQ(dry.exit_code, 0) << dry.output;
+  const std::string marker = "results.h5 about ";
+  const std::size_t at = dry.output.find(marker);
+  ASSERT_NE(at, std::string::npos) << dry.output;
+  const double estimated_mb = std::stod(dry.output.substr(at + marker.size()));
+  const CommandResult run = RunHeadstart("run " + config + " --quiet --out " + (out / "run").string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const double actual_mb = static_cast<double>(fs::file_size(out / "run" / "results.h5")) / 1e6;
+  // Every task's jobs: an estimate within 30 % of the file the run writes.
+  EXPECT_NEAR(estimated_mb, actual_mb, 0.3 * actual_mb) << dry.output;
+}
+
 TEST(RunIntegration, HelpListsConfigKeysBySection) {
   const CommandResult help = RunHeadstart("run --help");
   EXPECT_EQ(help.exit_code, 0);
