@@ -3,7 +3,9 @@
 #include <algorithm>
 
 #include "core/error.hpp"
+#include "farm/checkpoint.hpp"
 #include "farm/summary.hpp"
+#include "farm/task_kinds.hpp"
 #include "io/results_layout.hpp"
 
 #ifndef HEADSTART_VERSION
@@ -78,6 +80,26 @@ void WriteJobParameters(io::H5File& file, const std::string& group, const JobSpe
   for (const auto& [key, value] : job.sweep_point) file.SetAttribute(group, "sweep:" + key, value);
 }
 
+// What the summaries read of job `job` (its episode rows and the matrices and attributes its
+// task's summaries name), read back from the results file being written.
+JobResults SummaryInputs(const io::H5File& file, const JobSpec& job) {
+  const std::string group = "/jobs/" + job.id;
+  JobResults r;
+  r.episodes = EpisodesFromTable(file.ReadTable(group + "/episodes"));
+  const TaskKind* kind = FindTaskKind(job.task);
+  if (!kind) return r;
+  for (const std::string& name : kind->summary_matrices) {
+    if (file.Exists(group + "/" + name)) r.matrices.emplace_back(name, file.ReadMatrix(group + "/" + name));
+  }
+  const std::vector<std::string> stored = file.AttributeNames(group);
+  for (const std::string& name : kind->summary_attributes) {
+    if (std::find(stored.begin(), stored.end(), name) != stored.end()) {
+      r.attributes.emplace_back("", name, file.GetAttribute(group, name));
+    }
+  }
+  return r;
+}
+
 }  // namespace
 
 void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
@@ -122,9 +144,15 @@ void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
       file.SetAttribute(group + "/timing", "wall_seconds", timing[i].wall_seconds);
       file.SetAttribute(group + "/timing", "episodes_per_second", timing[i].episodes_per_second);
     }
+    // Jobs loaded on demand (a run's checkpoints, a merge's shards) are loaded once, above: the
+    // summaries, which pass over the jobs several times, read them back from this file instead,
+    // a few at a time.
+    const JobResultsView written(results.size(),
+                                 [&](std::size_t i) { return SummaryInputs(file, experiment.jobs[i]); });
     file.CreateGroup("/summary");
     // Task tables first (Table 2 before its curve), the generic per-episode tables last.
-    std::vector<SummaryTable> summaries = BuildSummaries(experiment, results);
+    std::vector<SummaryTable> summaries =
+        BuildSummaries(experiment, results.loads_on_demand() ? written : results);
     std::stable_partition(summaries.begin(), summaries.end(), [](const SummaryTable& t) {
       return t.name.size() < 9 || t.name.compare(t.name.size() - 9, 9, "_episodes") != 0;
     });
