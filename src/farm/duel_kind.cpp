@@ -32,6 +32,9 @@ namespace {
 
 namespace layout = io::layout;
 
+// A learner's job attribute: the win rate of its expert (its summaries show it beside its own).
+constexpr const char* kExpertWinRateAttribute = "expert_win_rate";
+
 enum class Pairing { kFsm, kRl, kScratch, kImitative, kSelfPlay, kImitativeVsScratch };
 
 const std::vector<std::string>& PairingNames() {
@@ -301,7 +304,7 @@ class DuelJob final : public Job {
         sim::RobotName(spec_.robots[static_cast<std::size_t>(table_robot_)]));
     if (expert_.snapshot) {
       results.attributes.emplace_back("", "expert", expert_.source);
-      results.attributes.emplace_back("", "expert_win_rate", expert_.win_rate);
+      results.attributes.emplace_back("", kExpertWinRateAttribute, expert_.win_rate);
     }
   }
 
@@ -612,7 +615,7 @@ void AddDuelSummaries(const ExperimentSpec& experiment, const JobResultsView& re
       per_seed["episodes_to_50pct_win"].push_back(
           std::isnan(reached) ? static_cast<double>(train_episodes) : reached);
       per_seed["reached_50pct_win"].push_back(std::isnan(reached) ? 0.0 : 1.0);
-      per_seed["expert_win_rate"].push_back(NumberAttribute(r, "expert_win_rate"));
+      per_seed["expert_win_rate"].push_back(NumberAttribute(r, kExpertWinRateAttribute));
     }
     l_group.push_back(label);
     l_expert.push_back(first.config->GetString("duel.expert"));
@@ -646,6 +649,7 @@ TaskKind DuelTaskKind() {
     return std::unique_ptr<Job>(std::make_unique<DuelJob>(job, experiment, finished));
   };
   kind.add_summaries = AddDuelSummaries;
+  kind.summary_attributes = {kExpertWinRateAttribute};
   kind.progress_signal = {
       "learners' win rate", [](const JobSpec& job, const tasks::EpisodeRecord& e) {
         return IsExpertPairing(job.agent) || e.phase != "train" ? std::nan("")

@@ -94,6 +94,11 @@ TEST(DuelIntegration, TinyRunWritesEpisodesTablesAndRepeatsOnAnyThreadCount) {
     }
   }
   EXPECT_NE(learners.Find("episodes_to_50pct_win_mean"), nullptr);
+  // The expert's win rate reaches the learners' table from the expert job (read back from the file).
+  for (const double rate : Doubles(learners, "expert_win_rate_mean")) {
+    EXPECT_GE(rate, 0.0);
+    EXPECT_LE(rate, 1.0);
+  }
   EXPECT_NE(learners.Find("reached_50pct_win_mean_lo"), nullptr);
   EXPECT_EQ(file.ReadTable("/summary/duel_curve").rows(), 6u * 2u);  // every group x 2 blocks
   EXPECT_EQ(file.ReadTable("/summary/duel_experts").rows(), 2u);
