@@ -21,8 +21,8 @@ namespace headstart::farm {
 
 struct JobSpec {
   std::string id;                  // stable and readable: task-agent[-key value...]-sNN
-  std::string task;                // scripted | head | dribble
-  std::string robot;               // humanoid | robosapien | both
+  std::string task;                // scripted | head | dribble | duel
+  std::string robot;               // humanoid | robosapien | both; a duel: robot 0,robot 1
   std::string agent;
   std::int64_t seed_index = 0;
   std::int64_t episodes = 0;
