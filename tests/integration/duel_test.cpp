@@ -94,7 +94,7 @@ TEST(DuelIntegration, TinyRunWritesEpisodesTablesAndRepeatsOnAnyThreadCount) {
     }
   }
   EXPECT_NE(learners.Find("episodes_to_50pct_win_mean"), nullptr);
-  // The expert's win rate reaches the learners' table from the expert job (read back from the file).
+  // The expert's win rate reaches the learners' table from the expert job (read back).
   for (const double rate : Doubles(learners, "expert_win_rate_mean")) {
     EXPECT_GE(rate, 0.0);
     EXPECT_LE(rate, 1.0);
