@@ -1,13 +1,16 @@
 #pragma once
 // Runs the built headstart executable and captures its output and exit code.
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 namespace headstart::testing {
 
@@ -33,11 +36,26 @@ inline CommandResult RunHeadstart(const std::string& args) {
   return RunCommand(HeadstartExecutable() + " " + args);
 }
 
-/// A fresh empty folder under the system temp dir.
+/// The folders FreshDir made in this test process: removed at exit when every test passed, kept
+/// for a look otherwise.
+struct FreshDirs {
+  std::vector<std::filesystem::path> paths;
+  ~FreshDirs() {
+    if (!::testing::UnitTest::GetInstance()->Passed()) return;
+    std::error_code ignored;
+    for (const auto& path : paths) std::filesystem::remove_all(path, ignored);
+  }
+};
+
+/// A fresh empty folder under the system temp dir, named by the test process (so that test runs
+/// of several checkouts at once never share one).
 inline std::filesystem::path FreshDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("headstart_it_" + name);
+  static FreshDirs made;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("headstart_it_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  made.paths.push_back(dir);
   return dir;
 }
 

@@ -34,7 +34,7 @@ class ReplayIntegration : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     // Its own folder per process: ctest runs each test of this suite as a process of its own.
-    dir_ = new fs::path(FreshDir("replay-" + std::to_string(getpid())));
+    dir_ = new fs::path(FreshDir("replay"));
     const std::string ini = WriteFile(*dir_ / "replay.ini", kRunIni);
     const CommandResult run =
         RunHeadstart("run " + ini + " --quiet --out " + (*dir_ / "run").string());

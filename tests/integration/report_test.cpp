@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 const fs::path& SmokeRun() {
   static const fs::path out = [] {
     // Per process: ctest runs the tests of this file side by side, each with its own run.
-    const fs::path dir = FreshDir("report-" + std::to_string(getpid())) / "run";
+    const fs::path dir = FreshDir("report") / "run";
     const CommandResult run = RunHeadstart("run " + Config("smoke.ini") + " --set scripted.episodes=1 --seed 11 --quiet --out " +
                                            dir.string());
     EXPECT_EQ(run.exit_code, 0) << run.output;

@@ -40,7 +40,7 @@ std::string HeadArgs() {
 }
 
 fs::path UninterruptedRun(const std::string& args, const std::string& name) {
-  const fs::path dir = FreshDir(name + "_reference_" + std::to_string(getpid()));
+  const fs::path dir = FreshDir(name + "_reference");
   const CommandResult run = RunHeadstart("run " + args + " --threads 2 --out " + dir.string());
   EXPECT_EQ(run.exit_code, 0) << run.output;
   return dir;

@@ -35,7 +35,7 @@ CommandResult CompareResults(const fs::path& a, const fs::path& b) {
 
 const fs::path& Reference() {
   static const fs::path dir = [] {
-    const fs::path out = FreshDir("shard_reference-" + std::to_string(getpid()));
+    const fs::path out = FreshDir("shard_reference");
     const CommandResult run = RunHeadstart("run " + Args() + " --threads 2 --out " + out.string());
     EXPECT_EQ(run.exit_code, 0) << run.output;
     return out;
@@ -52,7 +52,7 @@ void RunShards(const fs::path& out, int count, const std::string& extra = "") {
 }
 
 TEST(Shards, MergedShardsEqualTheOneProcessRun) {
-  const fs::path out = FreshDir("shards_merge-" + std::to_string(getpid()));
+  const fs::path out = FreshDir("shards_merge");
   RunShards(out, 3);
   for (int k = 1; k <= 3; ++k) {
     EXPECT_TRUE(fs::exists(out / ("shard-" + std::to_string(k) + "-of-3") / "shard.h5")) << k;
@@ -71,7 +71,7 @@ TEST(Shards, MergedShardsEqualTheOneProcessRun) {
 }
 
 TEST(Shards, MergeRefusesIncompleteOrMismatchedShardsAndWritesNothing) {
-  const fs::path out = FreshDir("shards_refuse-" + std::to_string(getpid()));
+  const fs::path out = FreshDir("shards_refuse");
   // Missing: only shards 1 and 3 of 3.
   for (const char* k : {"1", "3"}) {
     ASSERT_EQ(RunHeadstart("run " + Args() + " --shard " + k + "/3 --out " + out.string()).exit_code, 0);
