@@ -411,6 +411,10 @@ EpisodeRecord DribbleEnv::Finish(const Columns& agent_columns) {
   record.Measure("final_ball_goal_m", distance_);
   record.Measure("ball_known_fraction", ball_known_ / decisions);
   for (const auto& [name, value] : agent_columns) record.Measure(name, value);
+  // Where the ball ended, after every earlier column so that none of them moves.
+  const Vec2 ball = world_->BallPosition();
+  record.Measure("ball_final_x_m", ball.x());
+  record.Measure("ball_final_y_m", ball.y());
   return record;
 }
 

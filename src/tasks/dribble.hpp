@@ -151,7 +151,8 @@ class DribblePerception;
 /// raw is DribbleRaw. Step(one action): the primitive or macro-action for one decision period.
 /// Rewards and termination as described at the top of this file. The record's goals is 1 for a
 /// goal in goal B; measurements: ball_out_count, own_goal_count, timeout_count, diverged_count,
-/// final_ball_goal_m, ball_known_fraction, then the agent's columns (expert_weight_mean).
+/// final_ball_goal_m, ball_known_fraction, then the agent's columns (expert_weight_mean), then
+/// where the ball ended (ball_final_x_m, ball_final_y_m).
 class DribbleEnv final : public Env {
  public:
   DribbleEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DribbleSpec& spec, DribbleProtocol protocol);

@@ -593,6 +593,10 @@ EpisodeRecord HeadEnv::Finish(const Columns& agent_columns) {
   record.Measure("walked_m", st.walked_m);
   record.Measure("physics_steps_count", static_cast<double>(st.physics_steps));
   record.Measure("diverged_count", st.diverged ? 1.0 : 0.0);
+  // Where the ball ended (soccer play kicks it), after every earlier column so none of them moves.
+  const Vec2 ball = episode_->world().BallPosition();
+  record.Measure("ball_final_x_m", ball.x());
+  record.Measure("ball_final_y_m", ball.y());
   return record;
 }
 

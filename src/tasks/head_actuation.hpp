@@ -235,7 +235,8 @@ class HeadEnv final : public Env {
   const Observation& Observe(int agent) const override;
   const StepOutcome& Step(std::span<const Action> actions) override;
   const StepOutcome& outcome() const override { return outcome_; }
-  /// Agent columns (mean_novelty, mean_motivation) go after mean_allowed_count.
+  /// Agent columns (mean_novelty, mean_motivation) go after mean_allowed_count; where the ball
+  /// ended (ball_final_x_m, ball_final_y_m) comes last.
   EpisodeRecord Finish(const Columns& agent_columns) override;
   const sim::World& world() const override { return episode_->world(); }
   void FillSnapshot(Snapshot& snapshot) const override;

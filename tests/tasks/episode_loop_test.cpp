@@ -204,7 +204,12 @@ TEST(EpisodeLoop, DribbleEnvTerminatesOrTruncatesAndNamesItsSpaces) {
   EXPECT_EQ(train.phase, "train");
   EXPECT_TRUE(env.done());
   EXPECT_NE(env.outcome().terminal, env.outcome().truncated);
-  EXPECT_EQ(train.measurements.back().first, "expert_weight_mean");
+  // The agent's column after the task's, then where the ball ended.
+  const std::size_t m = train.measurements.size();
+  ASSERT_GE(m, 3u);
+  EXPECT_EQ(train.measurements[m - 3].first, "expert_weight_mean");
+  EXPECT_EQ(train.measurements[m - 2].first, "ball_final_x_m");
+  EXPECT_EQ(train.measurements[m - 1].first, "ball_final_y_m");
   const EpisodeRecord test = RunEpisode(env, {1, 0, 1}, {&slot, 1}, false);
   EXPECT_EQ(test.phase, "test");
   // One agent for a one-robot task.
