@@ -147,8 +147,8 @@ void ReplayRecorder::AddCameraFrame(std::int64_t frame, const tasks::Snapshot& s
     RobotHistory& history = history_[i];
     const bool grid = r.grid_cells_x > 0;
     // Robots the task keeps no beliefs for and that saw nothing have no camera of their own here.
-    if (!r.has_pose_belief && !r.has_ball_belief && !grid && r.detections.empty() &&
-        r.occluded.empty())
+    if (!r.has_pose_belief && !r.has_ball_belief && !grid && !r.has_memory &&
+        r.detections.empty() && r.occluded.empty())
       continue;
     io::ReplayCameraFrame camera;
     camera.frame = frame;
@@ -187,6 +187,7 @@ void ReplayRecorder::AddCameraFrame(std::int64_t frame, const tasks::Snapshot& s
       AddSample(FilterNamed(robot, "ball filter", "ball"), e);
       history.ball_seen = true;
     }
+    if (r.has_memory) AddMemory(frame, r, robot, history);
     if (grid) {
       if (!robot.grid) {
         robot.grid.emplace();
@@ -213,41 +214,87 @@ void ReplayRecorder::AddCameraFrame(std::int64_t frame, const tasks::Snapshot& s
         g.belief.push_back(std::move(belief));
       }
     }
-    const int robot_index = static_cast<int>(i);
-    if (r.filter_resets > history.filter_resets)
-      replay_.events.push_back({frame, robot_index, "filter_reset", ""});
-    if (r.relocalisations > history.relocalisations)
-      replay_.events.push_back({frame, robot_index, "relocalised", ""});
-    if (r.pose_lost && !history.lost) replay_.events.push_back({frame, robot_index, "lost", ""});
-    history.filter_resets = r.filter_resets;
-    history.relocalisations = r.relocalisations;
+  }
+}
+
+void ReplayRecorder::AddMemory(std::int64_t frame, const tasks::RobotSnapshot& r,
+                               io::ReplayRobot& robot, RobotHistory& history) {
+  // A memory has means only: its covariances are NaN ("not known"), never zero.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto point = [&](const Vec2& at) {
+    io::ReplayEstimate e{frame, at.x(), at.y(), 0.0, nan, nan, nan, nan, std::isfinite(at.x())};
+    if (!e.valid) e.x_m = e.y_m = nan;
+    return e;
+  };
+  if (std::isfinite(r.memory_pose.x)) {
+    io::ReplayEstimate e = point(r.memory_pose.position());
+    e.phi_rad = r.memory_pose.phi;
+    AddSample(FilterNamed(robot, "dead reckoning", "pose"), e);
+  }
+  // Once remembered, a forgotten point says so (an invalid sample).
+  history.memory_ball = history.memory_ball || std::isfinite(r.memory_ball.x());
+  history.memory_goal = history.memory_goal || std::isfinite(r.memory_goal.x());
+  if (history.memory_ball)
+    AddSample(FilterNamed(robot, "ball memory", "ball"), point(r.memory_ball));
+  if (history.memory_goal)
+    AddSample(FilterNamed(robot, "goal B memory", "goal"), point(r.memory_goal));
+}
+
+void ReplayRecorder::AddEvents(std::int64_t frame, const tasks::Snapshot& s) {
+  for (std::size_t i = 0; i < s.robots.size(); ++i) {
+    const tasks::RobotSnapshot& r = s.robots[i];
+    RobotHistory& history = history_[i];
+    const int robot = static_cast<int>(i);
+    // One event per count, so that a replay's events add up to the episode row's counts.
+    for (int k = history.kidnaps; k < r.kidnaps; ++k)
+      replay_.events.push_back({frame, robot, "kidnapped", r.kidnap});
+    for (int k = history.filter_resets; k < r.filter_resets; ++k)
+      replay_.events.push_back({frame, robot, "filter_reset", ""});
+    for (int k = history.relocalisations; k < r.relocalisations; ++k)
+      replay_.events.push_back({frame, robot, "relocalised", ""});
+    if (r.pose_lost && !history.lost) replay_.events.push_back({frame, robot, "lost", ""});
+    history.kidnaps = std::max(history.kidnaps, r.kidnaps);
+    history.filter_resets = std::max(history.filter_resets, r.filter_resets);
+    history.relocalisations = std::max(history.relocalisations, r.relocalisations);
     history.lost = r.pose_lost;
   }
 }
 
 void ReplayRecorder::AddDecisions(std::int64_t frame, const tasks::Snapshot& s) {
-  if (s.spec == nullptr || s.spec->action_names.empty()) return;  // continuous actions: none drawn
+  if (s.spec == nullptr) return;
+  // Discrete actions by index, or continuous ones by their values (scripted play's field point).
   const std::size_t actions = s.spec->action_names.size();
+  const std::size_t values = actions > 0 ? 0 : s.spec->action_value_names.size();
+  if (actions == 0 && values == 0) return;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < s.robots.size(); ++i) {
     const tasks::RobotSnapshot& r = s.robots[i];
-    if (!r.controlled || r.action.index < 0) continue;  // the reset's snapshot has no decision
+    // The reset's snapshot (decision 0) has no decision.
+    if (!r.controlled || s.decision <= 0 || (values == 0 && r.action.index < 0)) continue;
     if (decision_stream_[i] < 0) {
       decision_stream_[i] = static_cast<int>(replay_.decisions.size());
       io::ReplayDecisions d;
       d.robot = static_cast<int>(i);
       d.actions = s.spec->action_names;
+      if (values > 0) d.value_names = s.spec->action_value_names;
       d.extras = {{"novelty", {}}, {"motivation", {}}, {"expert weight 1-λ", {}}};
       replay_.decisions.push_back(std::move(d));
     }
     io::ReplayDecisions& d = replay_.decisions[static_cast<std::size_t>(decision_stream_[i])];
     // The snapshot follows the decision's step; the page draws a decision from where it was taken.
     d.frames.push_back(chosen_at_[i]);
-    d.action.push_back(r.action.index);
-    d.allowed.push_back(r.allowed.size() == actions ? r.allowed : std::vector<bool>(actions, true));
     d.reward.push_back(r.reward);
-    d.q.push_back(r.agent.q_values.size() == actions ? r.agent.q_values
-                                                     : std::vector<double>(actions, nan));
+    if (values > 0) {
+      HEADSTART_DEMAND(values <= r.action.values.size(), "replay recorder: too many action values");
+      d.values.emplace_back(r.action.values.begin(),
+                            r.action.values.begin() + static_cast<std::ptrdiff_t>(values));
+    } else {
+      d.action.push_back(r.action.index);
+      d.allowed.push_back(r.allowed.size() == actions ? r.allowed
+                                                      : std::vector<bool>(actions, true));
+      d.q.push_back(r.agent.q_values.size() == actions ? r.agent.q_values
+                                                       : std::vector<double>(actions, nan));
+    }
     d.extras[0].second.push_back(r.agent.novelty);
     d.extras[1].second.push_back(r.agent.motivation);
     d.extras[2].second.push_back(r.agent.expert_weight);
@@ -265,6 +312,7 @@ void ReplayRecorder::OnSnapshot(const tasks::Snapshot& snapshot) {
   const std::int64_t frame = Frame(snapshot);
   if (snapshot.physics_step) return;
   AddCameraFrame(frame, snapshot);
+  AddEvents(frame, snapshot);
   if (snapshot.decision_point) AddDecisions(frame, snapshot);
 }
 

@@ -3,8 +3,8 @@
 // physics step (and one for the start) with every robot's true pose and head and the ball; each
 // camera frame's detections, occluded objects, filter means and covariances and grid belief;
 // every decision with its allowed actions, reward, Q-values and the agent's values; goals, the
-// ball going out, filter resets, losing the pose and relocalising as events. Attach it to a job
-// (Job::SetObserver) for the one episode it records.
+// ball going out, kidnaps, filter resets, losing the pose and relocalising as events. Attach it to
+// a job (Job::SetObserver) for the one episode it records.
 
 #include <cstdint>
 #include <memory>
@@ -32,13 +32,17 @@ class ReplayRecorder final : public tasks::EpisodeObserver {
 
  private:
   struct RobotHistory {
-    int filter_resets = 0, relocalisations = 0;
+    int kidnaps = 0, filter_resets = 0, relocalisations = 0;
     bool lost = false;
     bool ball_seen = false;
+    bool memory_ball = false, memory_goal = false;  // remembered at least once
   };
   void Start(const tasks::Snapshot& snapshot);
   std::int64_t Frame(const tasks::Snapshot& snapshot);  // the snapshot's frame, added if new
   void AddCameraFrame(std::int64_t frame, const tasks::Snapshot& snapshot);
+  void AddMemory(std::int64_t frame, const tasks::RobotSnapshot& r, io::ReplayRobot& robot,
+                 RobotHistory& history);
+  void AddEvents(std::int64_t frame, const tasks::Snapshot& snapshot);  // kidnaps, resets, ...
   void AddDecisions(std::int64_t frame, const tasks::Snapshot& snapshot);
 
   std::shared_ptr<const sim::WorldSpec> world_;

@@ -100,8 +100,11 @@ json FilterJson(const ReplayFilter& filter) {
   const bool pose = filter.kind == "pose";
   bool any_invalid = false;
   for (const ReplayEstimate& e : filter.samples) {
-    const double sigma_x = std::sqrt(std::max(0.0, e.cov_xx)),
-                 sigma_y = std::sqrt(std::max(0.0, e.cov_yy));
+    // A NaN covariance is not known (a memory without one): null sigmas, no ellipse drawn.
+    const auto sigma = [](double variance) {
+      return std::isnan(variance) ? variance : std::sqrt(std::max(0.0, variance));
+    };
+    const double sigma_x = sigma(e.cov_xx), sigma_y = sigma(e.cov_yy);
     const double r =
         sigma_x > 0 && sigma_y > 0 ? std::clamp(e.cov_xy / (sigma_x * sigma_y), -1.0, 1.0) : 0.0;
     f.push_back(e.frame);
@@ -114,7 +117,7 @@ json FilterJson(const ReplayFilter& filter) {
     any_invalid = any_invalid || !e.valid;
     if (pose) {
       phi.push_back(Milli(e.phi_rad));
-      sphi.push_back(Milli(std::sqrt(std::max(0.0, e.cov_phiphi))));
+      sphi.push_back(Milli(sigma(e.cov_phiphi)));
     }
   }
   json out = {{"name", filter.name}, {"kind", filter.kind}, {"f", f},      {"x_mm", x},
@@ -213,6 +216,12 @@ json DecisionsJson(const ReplayDecisions& d) {
     for (double x : v) list.push_back(Digits(x));
     return list;
   };
+  if (!d.value_names.empty()) {
+    out["value_names"] = d.value_names;
+    json rows = json::array();
+    for (const auto& row : d.values) rows.push_back(values(row));
+    out["values"] = rows;
+  }
   if (!d.reward.empty()) out["reward"] = values(d.reward);
   if (!d.q.empty()) {
     json q = json::array();
@@ -320,8 +329,8 @@ void CheckReplay(const Replay& r) {
     CheckFrames(FramesOf(robot.camera_frames, [](const ReplayCameraFrame& f) { return f.frame; }),
                 n, what + " camera");
     for (const ReplayFilter& filter : robot.filters) {
-      Demand(filter.kind == "pose" || filter.kind == "ball",
-             what + " filter kind " + filter.kind + " is not pose or ball");
+      Demand(filter.kind == "pose" || filter.kind == "ball" || filter.kind == "goal",
+             what + " filter kind " + filter.kind + " is not pose, ball or goal");
       CheckFrames(FramesOf(filter.samples, [](const ReplayEstimate& e) { return e.frame; }), n,
                   what + " " + filter.name);
     }
@@ -344,7 +353,12 @@ void CheckReplay(const Replay& r) {
     const std::size_t k = d.frames.size();
     Demand(d.robot >= 0 && d.robot < static_cast<int>(r.robots.size()),
            "decisions' robot out of range");
-    Demand(d.action.size() == k, "actions are not one per decision");
+    Demand(d.action.size() == (d.actions.empty() ? 0 : k), "actions are not one per decision");
+    Demand(!d.actions.empty() || !d.value_names.empty(), "decisions have no action names");
+    Demand(d.values.size() == (d.value_names.empty() ? 0 : k),
+           "action values are not one per decision");
+    for (const auto& v : d.values)
+      Demand(v.size() == d.value_names.size(), "action values are not one per value name");
     Demand(d.allowed.empty() || d.allowed.size() == k, "allowed masks are not one per decision");
     Demand(d.reward.empty() || d.reward.size() == k, "rewards are not one per decision");
     Demand(d.q.empty() || d.q.size() == k, "Q-values are not one per decision");
@@ -562,9 +576,16 @@ void WriteReplayH5(const std::string& path, const Replay& r) {
       file.CreateGroup(g);
       file.SetAttribute(g, "robot", static_cast<std::int64_t>(d.robot));
       file.SetAttribute(g, "reward_name", d.reward_name);
-      file.WriteStrings(g + "/actions", d.actions);
-      Table steps{{{"frame", d.frames},
-                   {"action", std::vector<std::int64_t>(d.action.begin(), d.action.end())}}};
+      if (!d.actions.empty()) file.WriteStrings(g + "/actions", d.actions);
+      Table steps{{{"frame", d.frames}}};
+      if (!d.actions.empty())
+        steps.columns.push_back(
+            {"action", std::vector<std::int64_t>(d.action.begin(), d.action.end())});
+      for (std::size_t v = 0; v < d.value_names.size(); ++v) {
+        std::vector<double> column;
+        for (const auto& row : d.values) column.push_back(row[v]);
+        steps.columns.push_back({"value:" + d.value_names[v], column});
+      }
       if (!d.reward.empty()) steps.columns.push_back({"reward", d.reward});
       for (const auto& [name, v] : d.extras) steps.columns.push_back({"extra:" + name, v});
       file.WriteTable(g + "/steps", steps);
@@ -739,14 +760,23 @@ Replay ReadReplayH5(const std::string& path) {
     ReplayDecisions d;
     d.robot = static_cast<int>(DoubleAttribute(file, g, "robot"));
     d.reward_name = StringAttribute(file, g, "reward_name");
-    d.actions = file.ReadStrings(g + "/actions");
+    if (file.Exists(g + "/actions")) d.actions = file.ReadStrings(g + "/actions");
     const Table steps = file.ReadTable(g + "/steps");
     d.frames = IntColumn(steps, "frame", w);
-    for (std::int64_t a : IntColumn(steps, "action", w)) d.action.push_back(static_cast<int>(a));
+    if (!d.actions.empty()) {
+      for (std::int64_t a : IntColumn(steps, "action", w)) d.action.push_back(static_cast<int>(a));
+    }
     if (steps.Find("reward")) d.reward = DoubleColumn(steps, "reward", w);
     for (const Column& c : steps.columns) {
       if (c.name.rfind("extra:", 0) == 0)
         d.extras.emplace_back(c.name.substr(6), DoubleColumn(steps, c.name, w));
+      if (c.name.rfind("value:", 0) == 0) {
+        const std::vector<double> column = DoubleColumn(steps, c.name, w);
+        if (d.values.empty()) d.values.resize(column.size());
+        if (column.size() != d.values.size()) throw InputError(w + ": " + c.name + " is short");
+        for (std::size_t i = 0; i < column.size(); ++i) d.values[i].push_back(column[i]);
+        d.value_names.push_back(c.name.substr(6));
+      }
     }
     const auto matrix_rows = [&](const std::string& object) {
       const Eigen::MatrixXd m = file.ReadMatrix(object);

@@ -37,12 +37,13 @@ struct ReplayEstimate {
   std::int64_t frame = 0;
   double x_m = 0.0, y_m = 0.0, phi_rad = 0.0;                         // phi only for pose filters
   double cov_xx = 0.0, cov_xy = 0.0, cov_yy = 0.0, cov_phiphi = 0.0;  // m^2, m^2, m^2, rad^2
+  // (NaN: the estimate has no covariance, e.g. a memory of sightings)
   bool valid = true;  // false: the filter has no estimate (ball never seen)
 };
 
 struct ReplayFilter {
   std::string name;                     // "pose filter", "ball filter", ...
-  std::string kind;                     // pose | ball
+  std::string kind;                     // pose | ball | goal (a remembered goal centre)
   std::vector<ReplayEstimate> samples;  // frames increasing; each holds until the next
 };
 
@@ -81,11 +82,14 @@ struct ReplayEvent {
   std::string text;  // optional label
 };
 
-/// The decisions of one controlled robot: at frame[k] it chose action[k] among allowed[k]; the
-/// reward, Q-values and agent values (novelty, motivation, 1 - lambda, ...) belong to decision k.
+/// The decisions of one controlled robot: at frame[k] it chose action[k] among allowed[k] (or,
+/// for continuous actions, the values[k] named by value_names); the reward, Q-values and agent
+/// values (novelty, motivation, 1 - lambda, ...) belong to decision k.
 struct ReplayDecisions {
   int robot = 0;
-  std::vector<std::string> actions;
+  std::vector<std::string> actions;         // discrete actions; empty for continuous ones
+  std::vector<std::string> value_names;     // continuous actions, e.g. target_x_m, target_y_m
+  std::vector<std::vector<double>> values;  // per decision, one per value name
   std::string reward_name = "R";
   std::vector<std::int64_t> frames;
   std::vector<int> action;

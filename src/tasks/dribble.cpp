@@ -298,7 +298,8 @@ void DribbleEnv::Reset(const EpisodeKey& key) {
                                                    static_cast<std::uint64_t>(start_index)));
   WatchPhysicsSteps(*world_, observer_, key, step_snapshot_);
   if (spec_.robot == sim::RobotKind::kHumanoid) world_->SetHeadTarget(kDribbler, 0.0, spec_.humanoid_ball_tilt_rad);
-  perception_ = std::make_unique<DribblePerception>(spec_, field, start.robots.front().pose);
+  start_pose_ = start.robots.front().pose;
+  perception_ = std::make_unique<DribblePerception>(spec_, field, start_pose_);
   frames_wanted_ = observer_ != nullptr && observer_->WantsFrames();
   if (frames_wanted_ && !frame_snapshot_) frame_snapshot_ = std::make_unique<Snapshot>();
   steps_since_frame_ = 0;
@@ -390,6 +391,21 @@ void DribbleEnv::FillSnapshot(Snapshot& snapshot) const {
   robot.occluded = frame_.occluded;
   if (const perception::PoseFilter* filter = perception_->pose_filter()) FillPoseBelief(*filter, robot);
   if (const perception::GridLocaliser* grid = perception_->grid()) FillGridBelief(*grid, robot);
+  // The memory of sightings the observation is computed from (no covariance: it is no filter).
+  const DribblePerception::Remembered m = perception_->Remember(world_->time_s());
+  const bool vision = spec_.state_source == DribbleStateSource::kVision;
+  robot.has_memory = true;
+  if (vision) {
+    // Vision's frame is the odometry frame: drawn on the field from the robot's true start pose.
+    const Vec2 at = start_pose_.ToParent(m.pose.position());
+    robot.memory_pose = {at.x(), at.y(), WrapAngle(start_pose_.phi + m.pose.phi)};
+    if (m.ball_known) robot.memory_ball = start_pose_.ToParent(m.ball);
+    if (m.goal_known) robot.memory_goal = start_pose_.ToParent(m.goal);
+  } else {
+    // The pose is the filter's estimate, goal B the map's: only the ball is remembered (field
+    // frame).
+    if (m.ball_known) robot.memory_ball = m.ball;
+  }
 }
 
 EpisodeRecord DribbleEnv::Finish(const Columns& agent_columns) {

@@ -186,6 +186,7 @@ class DribbleEnv final : public Env {
   bool training_ = true;
   std::unique_ptr<sim::World> world_;
   std::unique_ptr<DribblePerception> perception_;
+  Pose2 start_pose_;  // the robot's true start: where its odometry frame lies on the field
   Observation observation_;
   DribbleObservation belief_;
   StepOutcome outcome_;

@@ -68,40 +68,51 @@ void DribblePerception::Update(const Odometry& odometry, double dt_s, const Came
   }
 }
 
-DribbleObservation DribblePerception::Observe(double time_s) const {
-  DribbleObservation o;
-  const Pose2 pose = Estimate();
+DribblePerception::Remembered DribblePerception::Remember(double time_s) const {
+  Remembered m;
+  m.pose = Estimate();
   const bool localised = spec_.state_source == DribbleStateSource::kLocalisation;
   const double ball_memory = localised ? spec_.ball_memory_s : spec_.memory_s;
   if (time_s - ball_.time_s <= ball_memory) {
-    const RangeBearing rb = ToRangeBearing(pose, ball_.point);
-    o.ball_range_m = rb.range;
-    o.ball_bearing_rad = rb.bearing;
+    m.ball_known = true;
+    m.ball = ball_.point;
   }
   if (localised) {
-    const RangeBearing rb = ToRangeBearing(pose, field_.GoalCentre(1));
-    o.goal_range_m = rb.range;
-    o.goal_bearing_rad = rb.bearing;
+    m.goal_known = true;
+    m.goal = field_.GoalCentre(1);
   } else {
     // Goal B: the midpoint of its posts when both are remembered, else the one remembered post.
     const bool known[2] = {time_s - posts_[0].time_s <= spec_.goal_memory_s,
                            time_s - posts_[1].time_s <= spec_.goal_memory_s};
     if (known[0] || known[1]) {
-      Vec2 point;
+      m.goal_known = true;
       if (known[0] && known[1]) {
-        point = 0.5 * (posts_[0].point + posts_[1].point);
+        m.goal = 0.5 * (posts_[0].point + posts_[1].point);
       } else {
         // One post: the centre lies half a goal width across the line of sight, to the right of
         // post 3 (the +y post) and to the left of post 4, as seen from the field.
         const int i = known[0] ? 0 : 1;
-        const Vec2 sight = (posts_[i].point - pose.position()).normalized();
+        const Vec2 sight = (posts_[i].point - m.pose.position()).normalized();
         const Vec2 across = i == 0 ? Vec2(sight.y(), -sight.x()) : Vec2(-sight.y(), sight.x());
-        point = posts_[i].point + 0.5 * (field_.goal_width_m + field_.post_diameter_m) * across;
+        m.goal = posts_[i].point + 0.5 * (field_.goal_width_m + field_.post_diameter_m) * across;
       }
-      const RangeBearing rb = ToRangeBearing(pose, point);
-      o.goal_range_m = rb.range;
-      o.goal_bearing_rad = rb.bearing;
     }
+  }
+  return m;
+}
+
+DribbleObservation DribblePerception::Observe(double time_s) const {
+  const Remembered m = Remember(time_s);
+  DribbleObservation o;
+  if (m.ball_known) {
+    const RangeBearing rb = ToRangeBearing(m.pose, m.ball);
+    o.ball_range_m = rb.range;
+    o.ball_bearing_rad = rb.bearing;
+  }
+  if (m.goal_known) {
+    const RangeBearing rb = ToRangeBearing(m.pose, m.goal);
+    o.goal_range_m = rb.range;
+    o.goal_bearing_rad = rb.bearing;
   }
   return o;
 }

@@ -25,6 +25,16 @@ class DribblePerception {
   /// Odometry since the previous update (over dt_s), then the frame taken at time_s.
   void Update(const Odometry& odometry, double dt_s, const CameraFrame& frame);
   DribbleObservation Observe(double time_s) const;
+  /// What Observe measures from: the pose estimate (vision: the dead-reckoned pose in the
+  /// odometry frame, whose origin is the robot's start pose) and the ball and goal B points in
+  /// the same frame (vision: remembered sightings; localisation: the ball's last sighting and the
+  /// map's goal B); a point is known while it is remembered.
+  struct Remembered {
+    Pose2 pose;
+    bool ball_known = false, goal_known = false;
+    Vec2 ball{0.0, 0.0}, goal{0.0, 0.0};
+  };
+  Remembered Remember(double time_s) const;
   /// The localisation belief behind the observation (for recorders): one of them, or neither
   /// for vision without localisation.
   const perception::GridLocaliser* grid() const { return grid_ ? &*grid_ : nullptr; }

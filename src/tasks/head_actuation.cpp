@@ -555,6 +555,11 @@ void HeadEnv::FillSnapshot(Snapshot& snapshot) const {
   robot.occluded = episode_->last_frame().occluded;
   FillPoseBelief(episode_->pose_filter(), robot);
   FillBallBelief(episode_->ball_filter(), robot);
+  if (start_.start_lost) {  // moved to its start without being told: the pose filter reset wide
+    robot.kidnaps = 1;
+    robot.kidnap = test_index_ >= 0 ? "kidnapped to test position " + std::to_string(test_index_)
+                                    : "carried to a fixed-position start";
+  }
 }
 
 EpisodeRecord HeadEnv::Finish(const Columns& agent_columns) {

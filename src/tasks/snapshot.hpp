@@ -45,6 +45,18 @@ struct RobotSnapshot {
   bool pose_lost = false;
   int filter_resets = 0;
   int relocalisations = 0;
+  // Times the robot was moved to a pose it was not told (the head task's kidnapped-robot test and
+  // fixed-position starts: its pose filter reset wide), and how, the last time.
+  int kidnaps = 0;
+  std::string kidnap;
+  // Beliefs without a covariance (dribbling keeps a memory of sightings, no filter by vision):
+  // the dead-reckoned pose and the remembered ball and goal B in the field frame (vision's
+  // odometry frame placed at the robot's true start pose); NaN where nothing is remembered (the
+  // pose and goal with localisation, whose filter and map give them).
+  bool has_memory = false;
+  Pose2 memory_pose{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};
+  Vec2 memory_ball = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+  Vec2 memory_goal = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
   // The decision that led here (controlled robots only; index -1 and NaN reward otherwise).
   bool controlled = false;
   Action action;

@@ -1,12 +1,14 @@
 // Replays of real episodes in headless Chromium: a small run, then `headstart replay` of a head
-// test episode and a dribble episode as pages (and as HDF5), each opened by replay_test.mjs. The
-// expected frame count and last ball position come from results.h5 (physics steps of the episode;
-// the head test's ball, which nothing kicks, where the row says it started, to 1 um as it settles;
-// the dribble ball at the row's distance from goal B).
+// test episode, a dribble episode and a scripted episode as HDF5 and from it as a page, each
+// opened by replay_test.mjs. The expected frame count and last ball position come from results.h5
+// (physics steps of the episode, ball_final_x_m and ball_final_y_m), to the page's own rounding
+// (its JSON holds millimetres); the head test's kidnap, resets and relocalisations, dribbling's
+// memory of sightings and scripted play's decisions must show on the page.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -26,7 +28,17 @@ const std::string kRunIni =
     "[head]\nenabled = true\nagents = rl\norder = 6\nsoccer_episodes = 1\nsoccer_decisions = 3\n"
     "fixed_episodes = 1\nfixed_decisions = 3\ntest_positions = 1\ntest_decisions = 4\n"
     "[dribble]\nenabled = true\nexpert_episodes = 2\neval_episodes = 1\nepisodes = 1\nblock = 1\n"
-    "episode_seconds = 20\n[sweep]\ndribble.expert = fsm\ndribble.beta = 0.5\n";
+    "episode_seconds = 20\n[scripted]\nenabled = true\nagents = chase\nepisodes = 1\n"
+    "episode_seconds = 3\n[sweep]\ndribble.expert = fsm\ndribble.beta = 0.5\n";
+
+// The page's JSON holds positions in whole millimetres: 0.5 mm per coordinate, and a little for
+// the double arithmetic.
+constexpr double kPageRounding_m = 0.0005 + 1e-9;
+
+int Count(const io::Replay& replay, const std::string& kind) {
+  return static_cast<int>(std::count_if(replay.events.begin(), replay.events.end(),
+                                        [&](const io::ReplayEvent& e) { return e.kind == kind; }));
+}
 
 double Column(const io::H5File& results, const std::string& job, std::int64_t episode,
               const std::string& name) {
@@ -60,28 +72,31 @@ class BrowserReplay : public ::testing::Test {
     delete dir_;
   }
 
-  // Replays the episode as a page and as HDF5 and checks the page in Chromium.
-  static void CheckInBrowser(const std::string& job, std::int64_t episode, std::int64_t frames,
-                             const Vec2& ball) {
-    const std::string run = (*dir_ / "run").string();
-    const std::string page = (*dir_ / (job + ".html")).string(),
-                      h5 = (*dir_ / (job + ".h5")).string();
-    const std::string args =
-        "replay " + run + " --job " + job + " --episode " + std::to_string(episode);
-    const CommandResult html = RunHeadstart(args + " --out " + page);
-    ASSERT_EQ(html.exit_code, 0) << html.output;
-    const CommandResult stored = RunHeadstart(args + " --format h5 --out " + h5);
-    ASSERT_EQ(stored.exit_code, 0) << stored.output;
-    const io::Replay replay = io::ReadReplayH5(h5);
-    EXPECT_EQ(static_cast<std::int64_t>(replay.frames()), frames) << "frames of the stored replay";
-    // 1 um: a ball nothing kicks still settles on the carpet by a few 1e-8 m.
-    EXPECT_NEAR((replay.ball.back() - ball).norm(), 0.0, 1e-6) << "last ball of the stored replay";
+  // Replays the episode as HDF5 (re-simulated, checked against results.h5), then as a page.
+  static io::Replay Replay(const std::string& job, std::int64_t episode) {
+    const std::string h5 = (*dir_ / (job + ".h5")).string();
+    const CommandResult stored =
+        RunHeadstart("replay " + (*dir_ / "run").string() + " --job " + job + " --episode " +
+                     std::to_string(episode) + " --format h5 --out " + h5);
+    EXPECT_EQ(stored.exit_code, 0) << stored.output;
+    const CommandResult html =
+        RunHeadstart("replay " + h5 + " --out " + (*dir_ / (job + ".html")).string());
+    EXPECT_EQ(html.exit_code, 0) << html.output;
+    return io::ReadReplayH5(h5);
+  }
+
+  // Opens the page in Chromium: frame count, the last ball (to the page's rounding) and the
+  // checks in `extra` (replay_test.mjs options).
+  static void CheckInBrowser(const std::string& job, std::int64_t frames, const Vec2& ball,
+                             const std::string& extra) {
     std::ostringstream command;
-    command.precision(6);
+    command.precision(9);
     command << "HEADSTART_BROWSER_DRIVER=" << HEADSTART_BROWSER_DRIVER << " " << HEADSTART_NODE
-            << " " << HEADSTART_SOURCE_DIR << "/tests/browser/replay_test.mjs " << page
-            << " --frames " << frames << " --ball=" << std::fixed << ball.x() << "," << ball.y()
-            << " --screenshot " << (*dir_ / (job + ".png")).string() << " --play-seconds 1";
+            << " " << HEADSTART_SOURCE_DIR << "/tests/browser/replay_test.mjs "
+            << (*dir_ / (job + ".html")).string() << " --frames " << frames
+            << " --ball=" << std::fixed << ball.x() << "," << ball.y() << " --ball-tolerance "
+            << kPageRounding_m << " --screenshot " << (*dir_ / (job + ".png")).string()
+            << " --play-seconds 1 " << extra;
     const CommandResult browser = RunCommand(command.str());
     EXPECT_EQ(browser.exit_code, 0) << browser.output;
     std::cout << browser.output;
@@ -92,6 +107,12 @@ class BrowserReplay : public ::testing::Test {
 
 fs::path* BrowserReplay::dir_ = nullptr;
 
+// Where results.h5 says the episode's ball ended.
+Vec2 FinalBall(const io::H5File& results, const std::string& job, std::int64_t episode) {
+  return {Column(results, job, episode, "ball_final_x_m"),
+          Column(results, job, episode, "ball_final_y_m")};
+}
+
 TEST_F(BrowserReplay, HeadTestEpisode) {
   const std::string job = "head-rl-s00";
   const io::H5File results((*dir_ / "run" / "results.h5").string(), io::H5File::Mode::kReadOnly);
@@ -100,28 +121,69 @@ TEST_F(BrowserReplay, HeadTestEpisode) {
   // A frame per physics step and one for the start.
   const auto frames =
       static_cast<std::int64_t>(Column(results, job, episode, "physics_steps_count")) + 1;
-  const Vec2 ball(Column(results, job, episode, "ball_start_x_m"),
-                  Column(results, job, episode, "ball_start_y_m"));
-  CheckInBrowser(job, episode, frames, ball);
+  const Vec2 ball = FinalBall(results, job, episode);
+  const io::Replay replay = Replay(job, episode);
+  ASSERT_EQ(static_cast<std::int64_t>(replay.frames()), frames) << "frames of the stored replay";
+  EXPECT_EQ(replay.ball.back(), ball) << "the stored replay's last ball is results.h5's";
+  // The kidnap is the episode's start: the robot stands at the test position, its pose filter
+  // reset wide. Relocalisations add up to the row's; the row leaves the ball filter's
+  // re-initialisations out of its resets, the replay has them.
+  ASSERT_EQ(Count(replay, "kidnapped"), 1);
+  const io::ReplayEvent& kidnap =
+      *std::find_if(replay.events.begin(), replay.events.end(),
+                    [](const io::ReplayEvent& e) { return e.kind == "kidnapped"; });
+  EXPECT_EQ(kidnap.frame, 0);
+  EXPECT_EQ(kidnap.robot, 0);
+  EXPECT_EQ(kidnap.text, "kidnapped to test position 0");
+  EXPECT_EQ(Count(replay, "relocalised"), Column(results, job, episode, "relocalisations_count"));
+  EXPECT_GE(Count(replay, "filter_reset"), Column(results, job, episode, "filter_resets_count"));
+  std::string extra =
+      "--event kidnapped --event lost --estimate 'pose filter' --estimate 'ball filter'";
+  if (Count(replay, "relocalised") > 0) extra += " --event relocalised";
+  if (Count(replay, "filter_reset") > 0) extra += " --event filter_reset";
+  CheckInBrowser(job, frames, ball, extra);
 }
 
 TEST_F(BrowserReplay, DribbleEpisode) {
   const std::string job = "dribble-fsm-s00";
   const std::int64_t episode = 1;
-  const fs::path run = *dir_ / "run";
-  const io::H5File results((run / "results.h5").string(), io::H5File::Mode::kReadOnly);
+  const io::H5File results((*dir_ / "run" / "results.h5").string(), io::H5File::Mode::kReadOnly);
   const double sim_seconds = Column(results, job, episode, "sim_seconds");
   const auto frames = static_cast<std::int64_t>(std::llround(sim_seconds * 240.0)) + 1;
-  // results.h5 has the ball's distance to goal B's centre at the end; the stored replay says where.
-  const std::string h5 = (*dir_ / "dribble-where.h5").string();
-  const CommandResult stored =
-      RunHeadstart("replay " + run.string() + " --job " + job + " --episode " +
-                   std::to_string(episode) + " --format h5 --out " + h5);
-  ASSERT_EQ(stored.exit_code, 0) << stored.output;
-  const Vec2 ball = io::ReadReplayH5(h5).ball.back();
+  const Vec2 ball = FinalBall(results, job, episode);
   EXPECT_NEAR((ball - Vec2(3.0, 0.0)).norm(), Column(results, job, episode, "final_ball_goal_m"),
-              1e-9);
-  CheckInBrowser(job, episode, frames, ball);
+              1e-12);
+  const io::Replay replay = Replay(job, episode);
+  ASSERT_EQ(static_cast<std::int64_t>(replay.frames()), frames) << "frames of the stored replay";
+  EXPECT_EQ(replay.ball.back(), ball) << "the stored replay's last ball is results.h5's";
+  // Dribbling by vision keeps a memory of sightings and no filter: means without covariances.
+  ASSERT_EQ(replay.robots.size(), 1u);
+  std::vector<std::string> names;
+  for (const io::ReplayFilter& f : replay.robots[0].filters) {
+    names.push_back(f.name);
+    for (const io::ReplayEstimate& e : f.samples) EXPECT_TRUE(std::isnan(e.cov_xx)) << f.name;
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"dead reckoning", "ball memory", "goal B memory"}));
+  CheckInBrowser(job, frames, ball,
+                 "--estimate 'dead reckoning:mean' --estimate 'ball memory:mean' "
+                 "--estimate 'goal B memory:mean'");
+}
+
+TEST_F(BrowserReplay, ScriptedEpisode) {
+  const std::string job = "scripted-chase-s00";
+  const io::H5File results((*dir_ / "run" / "results.h5").string(), io::H5File::Mode::kReadOnly);
+  const double sim_seconds = Column(results, job, 0, "sim_seconds");
+  const auto frames = static_cast<std::int64_t>(std::llround(sim_seconds * 240.0)) + 1;
+  const io::Replay replay = Replay(job, 0);
+  ASSERT_EQ(static_cast<std::int64_t>(replay.frames()), frames) << "frames of the stored replay";
+  // Every robot chooses a field point to walk to at every decision of the row.
+  ASSERT_EQ(replay.decisions.size(), replay.robots.size());
+  for (const io::ReplayDecisions& d : replay.decisions) {
+    EXPECT_EQ(d.value_names, (std::vector<std::string>{"target_x_m", "target_y_m"}));
+    EXPECT_EQ(static_cast<double>(d.values.size()), Column(results, job, 0, "decisions"));
+  }
+  // Scripted rows store no final ball: the stored replay's, which re-simulated the row.
+  CheckInBrowser(job, frames, replay.ball.back(), "--decision-text target_x_m");
 }
 
 }  // namespace

@@ -117,6 +117,22 @@ for (let i = 0; i < N; i += every) {
   decisions["extras"].novelty.push(Math.round((40 + 30 * Math.sin(0.2 * k)) * 100) / 100);
 }
 
+// A memory without covariance (as dribbling by vision keeps): the ball a little behind the truth,
+// forgotten for a while; null sigmas.
+const memory = { kind: "ball", name: "ball memory", f: [], x_mm: [], y_mm: [], sx_mm: [], sy_mm: [], rho_milli: [], valid: [] };
+for (let i = 0; i < N; i += cameraEvery) {
+  const s = truth[Math.max(0, i - hz / 4)], known = !(i > 12 * hz && i < 13 * hz);
+  memory.f.push(i); memory.valid.push(known ? 1 : 0);
+  memory.x_mm.push(known ? round(s.bx * 1000) : null); memory.y_mm.push(known ? round(s.by * 1000) : null);
+  memory.sx_mm.push(null); memory.sy_mm.push(null); memory.rho_milli.push(null);
+}
+// Continuous decisions (as scripted play's): the humanoid walks to a field point.
+const targets = { robot: 0, actions: [], value_names: ["target_x_m", "target_y_m"], reward_name: "R", f: [], values: [], reward: [], extras: {} };
+for (let i = 0; i < N; i += hz / 5) {
+  targets.f.push(i); targets.values.push([round(truth[i].bx * 1000) / 1000, round(truth[i].by * 1000) / 1000]);
+  targets.reward.push(Math.round(1000 * (0.5 + 0.4 * Math.sin(i / hz))) / 1000);
+}
+
 const replay = {
   format: "headstart-replay", version: 1, title: "synthetic replay (viewer test)",
   meta: { run: "synthetic", job: "synthetic-s00", episode: 0, task: "dribble", agent: "none" },
@@ -130,12 +146,14 @@ const replay = {
                 filterSeries("ball", function (s) { return [s.bx, s.by]; }, 1)] },
     { name: "robosapien", kind: "robosapien", radius_m: 0.15, height_m: 0.34,
       camera: { hfov_rad: 120 * Math.PI / 180, vfov_rad: 90 * Math.PI / 180, max_range_m: 4, height_m: 0.3, pitch_rad: 0.6 },
-      pose: rs, camera_frames: cameraFrames(1, 120 * Math.PI / 180, 4), grid: gridSeries(cameraEvery) },
+      pose: rs, camera_frames: cameraFrames(1, 120 * Math.PI / 180, 4), grid: gridSeries(cameraEvery), filters: [memory] },
   ],
-  events: [{ f: 7 * hz, robot: 0, kind: "filter_reset", text: "pose filter lost" },
+  events: [{ f: 3 * hz, robot: 0, kind: "kidnapped", text: "kidnapped to test position 0" },
+           { f: 3 * hz, robot: 0, kind: "lost" },
+           { f: 7 * hz, robot: 0, kind: "filter_reset", text: "pose filter lost" },
            { f: 9 * hz, robot: 0, kind: "relocalised" },
            { f: N - 1, robot: -1, kind: "goal" }],
-  decisions: [decisions],
+  decisions: [decisions, targets],
 };
 writeFileSync(out, JSON.stringify(replay));
 // For the test script: the frame count and the last ball position in metres.

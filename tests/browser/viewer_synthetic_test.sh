@@ -8,4 +8,5 @@ mkdir -p "$work"
 read -r frames ball < <("$node" "$here/synthetic_replay.mjs" "$work/synthetic.json" 20)
 "$node" "$here/make_page.mjs" "$template" "$work/synthetic.json" "$work/synthetic.html"
 exec "$node" "$here/replay_test.mjs" "$work/synthetic.html" --frames "$frames" --ball="$ball" \
-  --screenshot "$work/synthetic.png" --play-seconds 1
+  --screenshot "$work/synthetic.png" --play-seconds 1 --event kidnapped --event filter_reset \
+  --event relocalised --estimate 'pose filter' --estimate 'ball memory:mean' --decision-text target_x_m

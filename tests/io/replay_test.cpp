@@ -167,6 +167,67 @@ TEST(Replay, H5RoundTripKeepsEveryValue) {
   fs::remove_all(dir);
 }
 
+// A memory without covariance (NaN) and continuous decisions, as dribbling by vision and scripted
+// play record them.
+Replay MemoryReplay() {
+  Replay r = SmallReplay();
+  const double nan = std::nan("");
+  r.robots[1].filters = {{"dead reckoning", "pose", {{0, 1.0, 1.1, 3.0, nan, nan, nan, nan, true}}},
+                         {"goal B memory",
+                          "goal",
+                          {{0, nan, nan, 0.0, nan, nan, nan, nan, false},
+                           {2, 3.0, 0.1, 0.0, nan, nan, nan, nan, true}}}};
+  ReplayDecisions d;
+  d.robot = 1;
+  d.value_names = {"target_x_m", "target_y_m"};
+  d.frames = {0, 1};
+  d.values = {{0.5, -0.25}, {1.0, 2.0}};
+  d.reward = {0.0, 0.0};
+  r.decisions.push_back(d);
+  return r;
+}
+
+TEST(Replay, MemoriesAndContinuousDecisionsInJsonAndH5) {
+  const Replay r = MemoryReplay();
+  const nlohmann::json j = nlohmann::json::parse(ReplayJson(r));
+  const nlohmann::json& dead = j["robots"][1]["filters"][0];
+  EXPECT_EQ(dead["x_mm"][0], 1000);
+  EXPECT_TRUE(dead["sx_mm"][0].is_null()) << "no covariance: no sigma";
+  EXPECT_TRUE(dead["sphi_mrad"][0].is_null());
+  const nlohmann::json& goal = j["robots"][1]["filters"][1];
+  EXPECT_EQ(goal["kind"], "goal");
+  EXPECT_EQ(goal["valid"], nlohmann::json::array({0, 1}));
+  const nlohmann::json& d = j["decisions"][1];
+  EXPECT_EQ(d["value_names"], nlohmann::json::array({"target_x_m", "target_y_m"}));
+  EXPECT_EQ(d["values"][1][1], 2.0);
+  EXPECT_TRUE(d["action"].empty());
+
+  const fs::path dir = TempDir("memory");
+  const std::string path = (dir / "replay.h5").string();
+  WriteReplayH5(path, r);
+  const Replay back = ReadReplayH5(path);
+  ASSERT_EQ(back.robots[1].filters.size(), 2u);
+  EXPECT_TRUE(std::isnan(back.robots[1].filters[0].samples[0].cov_phiphi));
+  EXPECT_EQ(back.robots[1].filters[1].kind, "goal");
+  ASSERT_EQ(back.decisions.size(), 2u);
+  EXPECT_TRUE(back.decisions[1].actions.empty());
+  EXPECT_TRUE(back.decisions[1].action.empty());
+  EXPECT_EQ(back.decisions[1].value_names, r.decisions[1].value_names);
+  EXPECT_EQ(back.decisions[1].values, r.decisions[1].values);
+  EXPECT_EQ(back.decisions[0].action, r.decisions[0].action) << "discrete ones as before";
+  fs::remove_all(dir);
+
+  Replay bad = MemoryReplay();
+  bad.decisions[1].values.pop_back();
+  EXPECT_THROW(ReplayJson(bad), InternalError);
+  bad = MemoryReplay();
+  bad.decisions[1].value_names.clear();
+  EXPECT_THROW(ReplayJson(bad), InternalError) << "no action names at all";
+  bad = MemoryReplay();
+  bad.robots[1].filters[1].kind = "post";
+  EXPECT_THROW(ReplayJson(bad), InternalError);
+}
+
 TEST(Replay, InconsistentPartsAreRefused) {
   Replay r = SmallReplay();
   r.robots[0].poses.pop_back();
