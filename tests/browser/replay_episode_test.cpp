@@ -6,7 +6,6 @@
 // memory of sightings and scripted play's decisions must show on the page.
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -61,7 +60,7 @@ class BrowserReplay : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     // Its own folder per process: ctest runs each test of this suite as a process of its own.
-    dir_ = new fs::path(FreshDir("browser_replay-" + std::to_string(getpid())));
+    dir_ = new fs::path(FreshDir("browser_replay"));
     const std::string ini = WriteFile(*dir_ / "browser.ini", kRunIni);
     const CommandResult run =
         RunHeadstart("run " + ini + " --quiet --out " + (*dir_ / "run").string());
