@@ -83,6 +83,8 @@ TEST(ReplayRecorder, HeadTestEpisodeHasEveryStepDecisionAndFilter) {
   ASSERT_NO_THROW(io::CheckReplay(replay));
   EXPECT_EQ(static_cast<double>(replay.frames()), Measurement(row, "physics_steps_count") + 1.0);
   EXPECT_NEAR(replay.time_s.back(), row.sim_seconds, 1e-9);
+  EXPECT_EQ(replay.ball.back(),
+            Vec2(Measurement(row, "ball_final_x_m"), Measurement(row, "ball_final_y_m")));
   ASSERT_EQ(replay.robots.size(), 1u);  // head-task worlds hold the humanoid alone by default
   const io::ReplayRobot& humanoid = replay.robots[0];
   EXPECT_EQ(humanoid.kind, "humanoid");
