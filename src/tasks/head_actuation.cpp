@@ -555,6 +555,11 @@ void HeadEnv::FillSnapshot(Snapshot& snapshot) const {
   robot.occluded = episode_->last_frame().occluded;
   FillPoseBelief(episode_->pose_filter(), robot);
   FillBallBelief(episode_->ball_filter(), robot);
+  if (start_.start_lost) {  // moved to its start without being told: the pose filter reset wide
+    robot.kidnaps = 1;
+    robot.kidnap = test_index_ >= 0 ? "kidnapped to test position " + std::to_string(test_index_)
+                                    : "carried to a fixed-position start";
+  }
 }
 
 EpisodeRecord HeadEnv::Finish(const Columns& agent_columns) {
@@ -593,6 +598,10 @@ EpisodeRecord HeadEnv::Finish(const Columns& agent_columns) {
   record.Measure("walked_m", st.walked_m);
   record.Measure("physics_steps_count", static_cast<double>(st.physics_steps));
   record.Measure("diverged_count", st.diverged ? 1.0 : 0.0);
+  // Where the ball ended (soccer play kicks it), after every earlier column so none of them moves.
+  const Vec2 ball = episode_->world().BallPosition();
+  record.Measure("ball_final_x_m", ball.x());
+  record.Measure("ball_final_y_m", ball.y());
   return record;
 }
 
