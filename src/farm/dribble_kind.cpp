@@ -421,15 +421,7 @@ std::vector<double> BlockRates(const std::vector<tasks::EpisodeRecord>& episodes
 
 void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView& results,
                          std::vector<SummaryTable>& tables) {
-  std::vector<std::string> labels;
-  std::map<std::string, std::vector<std::size_t>> members;
-  for (std::size_t i = 0; i < experiment.jobs.size(); ++i) {
-    const JobSpec& job = experiment.jobs[i];
-    if (job.task != "dribble" || results[i].episodes.empty()) continue;
-    const std::string label = GroupLabel(job);
-    if (!members.count(label)) labels.push_back(label);
-    members[label].push_back(i);
-  }
+  auto [labels, members] = GroupJobsWithEpisodes(experiment, results, "dribble");
 
   // Experts: greedy evaluation goal rate.
   SummaryTable experts;

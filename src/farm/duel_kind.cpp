@@ -500,15 +500,7 @@ BlockOutcomes Blocks(const std::vector<tasks::EpisodeRecord>& episodes, std::int
 
 void AddDuelSummaries(const ExperimentSpec& experiment, const JobResultsView& results,
                       std::vector<SummaryTable>& tables) {
-  std::vector<std::string> labels;
-  std::map<std::string, std::vector<std::size_t>> members;
-  for (std::size_t i = 0; i < experiment.jobs.size(); ++i) {
-    const JobSpec& job = experiment.jobs[i];
-    if (job.task != "duel" || results[i].episodes.empty()) continue;
-    const std::string label = GroupLabel(job);
-    if (!members.count(label)) labels.push_back(label);
-    members[label].push_back(i);
-  }
+  auto [labels, members] = GroupJobsWithEpisodes(experiment, results, "duel");
   SummaryTable experts;
   experts.name = "duel_experts";
   experts.title =

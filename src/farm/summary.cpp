@@ -32,18 +32,22 @@ const JobResults& JobResultsView::operator[](std::size_t index) const {
   return cache_.front().second;
 }
 
-SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const JobResultsView& results,
-                            const std::string& task) {
-  // Group jobs by label, keeping the order in which groups first appear.
-  std::vector<std::string> labels;
-  std::map<std::string, std::vector<std::size_t>> members;
+JobGroups GroupJobsWithEpisodes(const ExperimentSpec& experiment, const JobResultsView& results,
+                                const std::string& task) {
+  JobGroups groups;
   for (std::size_t i = 0; i < experiment.jobs.size(); ++i) {
     const JobSpec& job = experiment.jobs[i];
     if (job.task != task || results[i].episodes.empty()) continue;
     const std::string label = GroupLabel(job);
-    if (!members.count(label)) labels.push_back(label);
-    members[label].push_back(i);
+    if (!groups.members.count(label)) groups.labels.push_back(label);
+    groups.members[label].push_back(i);
   }
+  return groups;
+}
+
+SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const JobResultsView& results,
+                            const std::string& task) {
+  auto [labels, members] = GroupJobsWithEpisodes(experiment, results, task);
   SummaryTable summary;
   summary.name = task + "_episodes";
   summary.title = task + ": per-episode figures, mean over each job's episodes, then mean ± 95% Student-t CI over seeds";

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <functional>
 #include <list>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -45,6 +46,15 @@ struct SummaryTable {
 
 /// Label of a job's group in summaries: agent plus its sweep point (seeds are pooled).
 std::string GroupLabel(const JobSpec& job);
+
+/// The jobs of `task` that have episodes, grouped by GroupLabel; labels in the order in which
+/// groups first appear, members in job order.
+struct JobGroups {
+  std::vector<std::string> labels;
+  std::map<std::string, std::vector<std::size_t>> members;
+};
+JobGroups GroupJobsWithEpisodes(const ExperimentSpec& experiment, const JobResultsView& results,
+                                const std::string& task);
 
 /// Per task: every episode figure, per-job mean over episodes, then mean and 95% CI over seeds.
 SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const JobResultsView& results,
