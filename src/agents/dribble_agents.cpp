@@ -18,18 +18,25 @@ DribbleAgentKind ParseDribbleAgentKind(const std::string& name) {
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (names[i] == name) return static_cast<DribbleAgentKind>(i);
   }
-  throw InputError("dribble agent '" + name + "' is unknown: allowed fsm, rl, scratch, qinit, imitative");
+  throw InputError("dribble agent '" + name +
+                   "' is unknown: allowed fsm, rl, scratch, qinit, imitative");
 }
 
-std::string DribbleAgentName(DribbleAgentKind kind) { return DribbleAgentNames()[static_cast<std::size_t>(kind)]; }
+std::string DribbleAgentName(DribbleAgentKind kind) {
+  return DribbleAgentNames()[static_cast<std::size_t>(kind)];
+}
 
 TabularDribbleAgent::TabularDribbleAgent(learn::TabularQ table, DribbleLearningParams params)
-    : table_(std::move(table)), params_(std::move(params)), all_(learn::AllowAll(table_.actions())) {
+    : table_(std::move(table)),
+      params_(std::move(params)),
+      all_(learn::AllowAll(table_.actions())) {
   params_.alpha.Validate();
   params_.epsilon.Validate();
 }
 
-double TabularDribbleAgent::Epsilon() const { return greedy_ ? 0.0 : params_.epsilon.Value(episode_); }
+double TabularDribbleAgent::Epsilon() const {
+  return greedy_ ? 0.0 : params_.epsilon.Value(episode_);
+}
 
 void TabularDribbleAgent::Learn(const tasks::DribbleTransition& t) {
   learn::QLearningParams q;
@@ -45,9 +52,11 @@ void TabularDribbleAgent::BeginEpisode(const tasks::EpisodeKey& /*key*/) {
   ResetMode();
 }
 
-tasks::Action TabularDribbleAgent::Act(const tasks::Observation& observation, RandomStream& random) {
+tasks::Action TabularDribbleAgent::Act(const tasks::Observation& observation,
+                                       RandomStream& random) {
   tasks::Action action;
-  action.index = Decide(observation.state_index, tasks::DribbleObservationFromRaw(observation.raw), random);
+  action.index =
+      Decide(observation.state_index, tasks::DribbleObservationFromRaw(observation.raw), random);
   expert_weight_sum_ += LastExpertWeight();
   ++decisions_;
   last_state_ = observation.state_index;
@@ -55,12 +64,14 @@ tasks::Action TabularDribbleAgent::Act(const tasks::Observation& observation, Ra
 }
 
 void TabularDribbleAgent::Learn(const tasks::Transition& t) {
-  Learn(tasks::DribbleTransition{t.before.state_index, t.action.index, t.reward, t.after.state_index, t.terminal});
+  Learn(tasks::DribbleTransition{t.before.state_index, t.action.index, t.reward,
+                                 t.after.state_index, t.terminal});
 }
 
 void TabularDribbleAgent::EndEpisode(tasks::Columns& columns) {
-  columns.emplace_back("expert_weight_mean",
-                       expert_weight_sum_ / static_cast<double>(std::max<std::int64_t>(1, decisions_)));
+  columns.emplace_back(
+      "expert_weight_mean",
+      expert_weight_sum_ / static_cast<double>(std::max<std::int64_t>(1, decisions_)));
 }
 
 void TabularDribbleAgent::Describe(tasks::AgentExtras& extras) const {
@@ -74,16 +85,17 @@ void TabularDribbleAgent::Describe(tasks::AgentExtras& extras) const {
 void TabularDribbleAgent::SetTable(learn::TabularQ table) {
   if (table.states() != table_.states() || table.actions() != table_.actions()) {
     throw InputError("dribble agent: saved table is " + std::to_string(table.states()) + " x " +
-                     std::to_string(table.actions()) + ", this job's is " + std::to_string(table_.states()) +
-                     " x " + std::to_string(table_.actions()));
+                     std::to_string(table.actions()) + ", this job's is " +
+                     std::to_string(table_.states()) + " x " + std::to_string(table_.actions()));
   }
   table_ = std::move(table);
 }
 
-FsmExpert::FsmExpert(const tasks::DribbleSpec& spec, int states, DribbleLearningParams params, double explore,
-                     tasks::DribbleSkillParams skills)
-    : TabularDribbleAgent(learn::TabularQ(states, static_cast<int>(tasks::DribbleActionNames(spec).size())),
-                          std::move(params)),
+FsmExpert::FsmExpert(const tasks::DribbleSpec& spec, int states, DribbleLearningParams params,
+                     double explore, tasks::DribbleSkillParams skills)
+    : TabularDribbleAgent(
+          learn::TabularQ(states, static_cast<int>(tasks::DribbleActionNames(spec).size())),
+          std::move(params)),
       action_set_(spec.action_set),
       explore_(explore),
       skills_(skills) {
@@ -102,10 +114,12 @@ int FsmExpert::Choose(const tasks::DribbleObservation& o) {
   if (action_set_ == tasks::DribbleActionSet::kMacro) {
     return static_cast<int>(dribbling_ ? tasks::Macro::kToGoal : tasks::Macro::kBehindBall);
   }
-  return static_cast<int>(dribbling_ ? tasks::ToGoalStep(o, skills_) : tasks::BehindBallStep(o, skills_));
+  return static_cast<int>(dribbling_ ? tasks::ToGoalStep(o, skills_)
+                                     : tasks::BehindBallStep(o, skills_));
 }
 
-int FsmExpert::Decide(int /*state*/, const tasks::DribbleObservation& observation, RandomStream& random) {
+int FsmExpert::Decide(int /*state*/, const tasks::DribbleObservation& observation,
+                      RandomStream& random) {
   const int chosen = Choose(observation);
   if (!greedy_ && random.Bernoulli(explore_)) return learn::SelectUniform(all_, random);
   return chosen;
@@ -123,8 +137,9 @@ int QLearner::Decide(int state, const tasks::DribbleObservation&, RandomStream& 
 
 ImitativeLearner::ImitativeLearner(std::shared_ptr<const learn::ExpertSnapshot> expert, double beta,
                                    DribbleLearningParams params)
-    : TabularDribbleAgent(learn::TabularQ(expert ? expert->states() : 1, expert ? expert->actions() : 1),
-                          std::move(params)),
+    : TabularDribbleAgent(
+          learn::TabularQ(expert ? expert->states() : 1, expert ? expert->actions() : 1),
+          std::move(params)),
       policy_(std::move(expert), beta) {}
 
 int ImitativeLearner::Decide(int state, const tasks::DribbleObservation&, RandomStream& random) {

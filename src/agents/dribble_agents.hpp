@@ -30,7 +30,9 @@ DribbleAgentKind ParseDribbleAgentKind(const std::string& name);
 std::string DribbleAgentName(DribbleAgentKind kind);
 const std::vector<std::string>& DribbleAgentNames();
 /// Experts learn on their own and hand their table to learners.
-inline bool IsExpert(DribbleAgentKind kind) { return kind == DribbleAgentKind::kFsm || kind == DribbleAgentKind::kRl; }
+inline bool IsExpert(DribbleAgentKind kind) {
+  return kind == DribbleAgentKind::kFsm || kind == DribbleAgentKind::kRl;
+}
 
 /// Learning parameters; the schedules are evaluated at the episode index.
 struct DribbleLearningParams {
@@ -49,7 +51,8 @@ class TabularDribbleAgent : public tasks::Agent {
   TabularDribbleAgent(learn::TabularQ table, DribbleLearningParams params);
 
   /// Picks an action index for a state; the observation is there for hand-coded behaviours.
-  virtual int Decide(int state, const tasks::DribbleObservation& observation, RandomStream& random) = 0;
+  virtual int Decide(int state, const tasks::DribbleObservation& observation,
+                     RandomStream& random) = 0;
   /// One Q-learning step.
   void Learn(const tasks::DribbleTransition& transition);
   /// 1 - lambda of the last decision for imitative agents, 0 for the others.
@@ -91,9 +94,10 @@ class TabularDribbleAgent : public tasks::Agent {
 /// instead, so that its off-policy Qhat also rates the actions it would not take.
 class FsmExpert final : public TabularDribbleAgent {
  public:
-  FsmExpert(const tasks::DribbleSpec& spec, int states, DribbleLearningParams params, double explore,
-            tasks::DribbleSkillParams skills = {});
-  int Decide(int state, const tasks::DribbleObservation& observation, RandomStream& random) override;
+  FsmExpert(const tasks::DribbleSpec& spec, int states, DribbleLearningParams params,
+            double explore, tasks::DribbleSkillParams skills = {});
+  int Decide(int state, const tasks::DribbleObservation& observation,
+             RandomStream& random) override;
   /// The behaviour's own choice, without exploration (advances the dribbling mode).
   int Choose(const tasks::DribbleObservation& observation);
 
@@ -112,7 +116,8 @@ class QLearner final : public TabularDribbleAgent {
   QLearner(int states, int actions, DribbleLearningParams params);
   /// Q-value initialisation: Q starts as the expert's Qhat, counters at zero.
   QLearner(const learn::ExpertSnapshot& expert, DribbleLearningParams params);
-  int Decide(int state, const tasks::DribbleObservation& observation, RandomStream& random) override;
+  int Decide(int state, const tasks::DribbleObservation& observation,
+             RandomStream& random) override;
 };
 
 /// The imitative learner; the expert snapshot is shared with other learners and never changed.
@@ -121,7 +126,8 @@ class ImitativeLearner final : public TabularDribbleAgent {
   /// Throws InputError for a null expert or beta outside [0, 1].
   ImitativeLearner(std::shared_ptr<const learn::ExpertSnapshot> expert, double beta,
                    DribbleLearningParams params);
-  int Decide(int state, const tasks::DribbleObservation& observation, RandomStream& random) override;
+  int Decide(int state, const tasks::DribbleObservation& observation,
+             RandomStream& random) override;
   double LastExpertWeight() const override { return last_expert_weight_; }
   const learn::ImitativePolicy& policy() const { return policy_; }
 

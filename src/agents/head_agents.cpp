@@ -8,7 +8,8 @@
 namespace headstart::agents {
 
 const std::vector<std::string>& HeadAgentNames() {
-  static const std::vector<std::string> names = {"uniform", "rl", "motivated", "combined", "rules", "infogain"};
+  static const std::vector<std::string> names = {"uniform",  "rl",    "motivated",
+                                                 "combined", "rules", "infogain"};
   return names;
 }
 
@@ -19,10 +20,13 @@ HeadAgentKind ParseHeadAgentKind(const std::string& name) {
   if (name == "combined") return HeadAgentKind::kCombined;
   if (name == "rules") return HeadAgentKind::kRules;
   if (name == "infogain") return HeadAgentKind::kInfogain;
-  throw InputError("head agent '" + name + "' is unknown: allowed uniform, rl, motivated, combined, rules, infogain");
+  throw InputError("head agent '" + name +
+                   "' is unknown: allowed uniform, rl, motivated, combined, rules, infogain");
 }
 
-std::string HeadAgentName(HeadAgentKind kind) { return HeadAgentNames()[static_cast<std::size_t>(kind)]; }
+std::string HeadAgentName(HeadAgentKind kind) {
+  return HeadAgentNames()[static_cast<std::size_t>(kind)];
+}
 
 void ValidateHeadAgentParams(const HeadAgentParams& p) {
   const auto need = [](bool ok, const std::string& key, const std::string& allowed) {
@@ -33,12 +37,13 @@ void ValidateHeadAgentParams(const HeadAgentParams& p) {
   need(p.order >= 1 && p.order <= 1000, "order", "must be in [1, 1000]");
   need(std::isfinite(p.alpha) && p.alpha > 0 && p.alpha <= 1, "alpha", "must be in (0, 1]");
   need(std::isfinite(p.gamma) && p.gamma >= 0 && p.gamma < 1, "gamma", "must be in [0, 1)");
-  need(std::isfinite(p.novelty_alpha) && p.novelty_alpha > 0 && p.novelty_alpha <= 1, "novelty_alpha",
-       "must be in (0, 1]");
+  need(std::isfinite(p.novelty_alpha) && p.novelty_alpha > 0 && p.novelty_alpha <= 1,
+       "novelty_alpha", "must be in (0, 1]");
   need(std::isfinite(p.combined_bias), "combined_bias", "must be finite");
-  need(p.calibration_decisions >= 4, "calibration_decisions", "must be >= 4 (half of them are kept)");
-  need(!p.calibrate || p.calibration.low_quantile < p.calibration.high_quantile, "calibration_low_quantile",
-       "must be below head.calibration_high_quantile (N1 below N2)");
+  need(p.calibration_decisions >= 4, "calibration_decisions",
+       "must be >= 4 (half of them are kept)");
+  need(!p.calibrate || p.calibration.low_quantile < p.calibration.high_quantile,
+       "calibration_low_quantile", "must be below head.calibration_high_quantile (N1 below N2)");
   p.rl_training.parameter.Validate();
   const learn::WundtParams& w = p.wundt;
   for (const double v : {w.n1, w.n2, w.m0, w.m1, w.m2, w.rho1, w.rho2}) {
@@ -50,7 +55,9 @@ void ValidateHeadAgentParams(const HeadAgentParams& p) {
 }
 
 HeadAgent::HeadAgent(const HeadAgentParams& params)
-    : params_(params), basis_(params.state_dims, params.order, params.tau, params.basis), wundt_(params.wundt) {
+    : params_(params),
+      basis_(params.state_dims, params.order, params.tau, params.basis),
+      wundt_(params.wundt) {
   ValidateHeadAgentParams(params_);
   if (learns()) q_.emplace(params_.actions, basis_.size(), basis_.step_scale());
   if (motivated()) {
@@ -63,16 +70,19 @@ HeadAgent::HeadAgent(const HeadAgentParams& params)
 
 bool HeadAgent::warming_up() const { return motivated() && params_.calibrate && !calibrated_; }
 
-int HeadAgent::Choose(const VecX& state, const tasks::HeadBelief& belief, const learn::ActionMask& allowed,
-                      bool training, RandomStream& random) {
-  if (params_.kind == HeadAgentKind::kRules) return ChooseByRules(params_.rules, belief, allowed, random);
-  if (params_.kind == HeadAgentKind::kInfogain) return ChooseByInfogain(params_.infogain, belief, allowed, random);
+int HeadAgent::Choose(const VecX& state, const tasks::HeadBelief& belief,
+                      const learn::ActionMask& allowed, bool training, RandomStream& random) {
+  if (params_.kind == HeadAgentKind::kRules)
+    return ChooseByRules(params_.rules, belief, allowed, random);
+  if (params_.kind == HeadAgentKind::kInfogain)
+    return ChooseByInfogain(params_.infogain, belief, allowed, random);
   return Choose(state, allowed, training, random);
 }
 
 int HeadAgent::Choose(const VecX& state, const learn::ActionMask& allowed, bool training,
                       RandomStream& random) {
-  HEADSTART_DEMAND(!reads_filters(), "the " + HeadAgentName(params_.kind) + " head agent decides from the filters' belief");
+  HEADSTART_DEMAND(!reads_filters(), "the " + HeadAgentName(params_.kind) +
+                                         " head agent decides from the filters' belief");
   learn::CheckMask(allowed, params_.actions);
   if (!learns() || warming_up()) return learn::SelectUniform(allowed, random);
   basis_.Evaluate(state, phi_);
@@ -83,14 +93,17 @@ int HeadAgent::Choose(const VecX& state, const learn::ActionMask& allowed, bool 
   // Greedy, ties broken uniformly: an untrained agent is random, a trained one deterministic.
   const double best = learn::MaxAllowed(values_, allowed);
   learn::ActionMask ties(allowed.size(), false);
-  for (std::size_t a = 0; a < allowed.size(); ++a) ties[a] = allowed[a] && values_[static_cast<Eigen::Index>(a)] == best;
-  return learn::CountAllowed(ties) == 1 ? learn::SelectGreedy(values_, allowed) : learn::SelectUniform(ties, random);
+  for (std::size_t a = 0; a < allowed.size(); ++a)
+    ties[a] = allowed[a] && values_[static_cast<Eigen::Index>(a)] == best;
+  return learn::CountAllowed(ties) == 1 ? learn::SelectGreedy(values_, allowed)
+                                        : learn::SelectUniform(ties, random);
 }
 
 void HeadAgent::Calibrate() {
   // The first half of the warm-up habituates T' from its zero start; those errors measure the
   // model's ignorance, not the novelty seen in play, so only the second half is kept.
-  const std::vector<double> kept(sample_.begin() + static_cast<std::ptrdiff_t>(sample_.size() / 2), sample_.end());
+  const std::vector<double> kept(sample_.begin() + static_cast<std::ptrdiff_t>(sample_.size() / 2),
+                                 sample_.end());
   wundt_ = learn::CalibrateWundt(kept, params_.calibration, params_.wundt);
   calibrated_ = true;
 }
@@ -115,7 +128,8 @@ HeadLearnStep HeadAgent::Learn(const VecX& state, int action, double localisatio
                       : localisation_reward + step.motivation + params_.combined_bias;
   }
   basis_.Evaluate(next_state, next_phi_);
-  q_->Update(phi_, action, step.reward, next_phi_, next_allowed, false, params_.alpha, params_.gamma);
+  q_->Update(phi_, action, step.reward, next_phi_, next_allowed, false, params_.alpha,
+             params_.gamma);
   ++decisions_;
   return step;
 }
@@ -133,26 +147,31 @@ void HeadAgent::Save(std::vector<std::pair<std::string, MatX>>& matrices) const 
   MatX wundt(7, 1);
   wundt << w.n1, w.n2, w.m0, w.m1, w.m2, w.rho1, w.rho2;
   matrices.emplace_back("wundt", wundt);
-  matrices.emplace_back("calibration_sample",
-                        Eigen::Map<const MatX>(sample_.data(), static_cast<Eigen::Index>(sample_.size()), 1));
+  matrices.emplace_back(
+      "calibration_sample",
+      Eigen::Map<const MatX>(sample_.data(), static_cast<Eigen::Index>(sample_.size()), 1));
 }
 
 void HeadAgent::Load(const std::vector<std::pair<std::string, MatX>>& matrices) {
   const auto find = [&](const std::string& name) -> const MatX* {
-    for (const auto& [n, m] : matrices) if (n == name) return &m;
+    for (const auto& [n, m] : matrices)
+      if (n == name) return &m;
     return nullptr;
   };
-  const auto require = [&](const std::string& name, Eigen::Index rows, Eigen::Index cols) -> const MatX& {
+  const auto require = [&](const std::string& name, Eigen::Index rows,
+                           Eigen::Index cols) -> const MatX& {
     const MatX* m = find(name);
     if (!m || (rows >= 0 && m->rows() != rows) || (cols >= 0 && m->cols() != cols)) {
-      throw InputError("head agent state: matrix '" + name + "' is missing or has the wrong shape for agent " +
+      throw InputError("head agent state: matrix '" + name +
+                       "' is missing or has the wrong shape for agent " +
                        HeadAgentName(params_.kind));
     }
     return *m;
   };
   if (q_) q_->SetWeights(require("q_weights", params_.actions, basis_.size()));
   if (novelty_) {
-    novelty_->SetWeights(require("novelty_weights", params_.actions * params_.state_dims, basis_.size()));
+    novelty_->SetWeights(
+        require("novelty_weights", params_.actions * params_.state_dims, basis_.size()));
   }
   const MatX& counters = require("agent_counters", 3, 1);
   decisions_ = static_cast<std::int64_t>(counters(0, 0));
@@ -171,8 +190,9 @@ void HeadAgent::BeginEpisode(const tasks::EpisodeKey& /*key*/) {
 
 tasks::Action HeadAgent::Act(const tasks::Observation& observation, RandomStream& random) {
   tasks::Action action;
-  action.index = belief_source_ ? Choose(observation.state, belief_source_(), observation.allowed, training_, random)
-                                 : Choose(observation.state, observation.allowed, training_, random);
+  action.index = belief_source_ ? Choose(observation.state, belief_source_(), observation.allowed,
+                                         training_, random)
+                                : Choose(observation.state, observation.allowed, training_, random);
   last_state_ = observation.state;
   return action;
 }
@@ -190,8 +210,10 @@ void HeadAgent::Learn(const tasks::Transition& t) {
 }
 
 void HeadAgent::EndEpisode(tasks::Columns& columns) {
-  columns.emplace_back("mean_novelty", novelty_count_ ? novelty_sum_ / novelty_count_ : std::nan(""));
-  columns.emplace_back("mean_motivation", motivation_count_ ? motivation_sum_ / motivation_count_ : std::nan(""));
+  columns.emplace_back("mean_novelty",
+                       novelty_count_ ? novelty_sum_ / novelty_count_ : std::nan(""));
+  columns.emplace_back("mean_motivation",
+                       motivation_count_ ? motivation_sum_ / motivation_count_ : std::nan(""));
 }
 
 void HeadAgent::Describe(tasks::AgentExtras& extras) const {

@@ -22,7 +22,8 @@ namespace po = boost::program_options;
 
 namespace {
 
-po::variables_map Parse(const std::vector<std::string>& args, const po::options_description& options,
+po::variables_map Parse(const std::vector<std::string>& args,
+                        const po::options_description& options,
                         const po::positional_options_description& positional) {
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(options).positional(positional).run(), vm);
@@ -32,64 +33,75 @@ po::variables_map Parse(const std::vector<std::string>& args, const po::options_
 
 po::options_description RunOptionsDescription() {
   po::options_description options("headstart run CONFIG.ini... [options]");
-  options.add_options()
-      ("help,h", "show this help and every config key")
-      ("config", po::value<std::vector<std::string>>()->multitoken(), "config files; later ones override earlier ones")
-      ("set", po::value<std::vector<std::string>>()->composing(), "override a key: --set section.key=value (repeatable)")
-      ("seed", po::value<std::string>(), "the run's base seed: an alias of --set run.seed=N")
-      ("threads", po::value<int>(), "worker threads (0 = all cores); overrides run.threads; results do not depend on it")
-      ("out", po::value<std::string>(), "output folder (default runs/<run.name>-<UTC time>)")
-      ("resume", "continue an interrupted run in --out from its checkpoints")
-      ("resume-if-present", "resume when --out holds this run, else start it (for requeued cluster jobs)")
-      ("shard", po::value<std::string>(), "run shard K of N (K/N) into DIR/shard-K-of-N; headstart merge DIR joins them")
-      ("dry-run", "print the jobs and what they would run, then stop")
-      ("force", "resume even when the run was started by a different build of headstart")
-      ("quiet,q", "no progress and no report (the results' path is still printed)")
-      ("record", po::value<std::vector<std::string>>()->composing(),
-       "store replays while running: --record JOB_PATTERN:EPISODES (e.g. 'dribble-fsm-*:0,10-12', '*:last'), "
-       "to DIR/replays/ID-eN.h5 (repeatable)");
+  options.add_options()("help,h", "show this help and every config key")(
+      "config", po::value<std::vector<std::string>>()->multitoken(),
+      "config files; later ones override earlier ones")(
+      "set", po::value<std::vector<std::string>>()->composing(),
+      "override a key: --set section.key=value (repeatable)")(
+      "seed", po::value<std::string>(), "the run's base seed: an alias of --set run.seed=N")(
+      "threads", po::value<int>(),
+      "worker threads (0 = all cores); overrides run.threads; results do not depend on it")(
+      "out", po::value<std::string>(), "output folder (default runs/<run.name>-<UTC time>)")(
+      "resume", "continue an interrupted run in --out from its checkpoints")(
+      "resume-if-present",
+      "resume when --out holds this run, else start it (for requeued cluster jobs)")(
+      "shard", po::value<std::string>(),
+      "run shard K of N (K/N) into DIR/shard-K-of-N; headstart merge DIR joins them")(
+      "dry-run", "print the jobs and what they would run, then stop")(
+      "force", "resume even when the run was started by a different build of headstart")(
+      "quiet,q", "no progress and no report (the results' path is still printed)")(
+      "record", po::value<std::vector<std::string>>()->composing(),
+      "store replays while running: --record JOB_PATTERN:EPISODES (e.g. 'dribble-fsm-*:0,10-12', "
+      "'*:last'), "
+      "to DIR/replays/ID-eN.h5 (repeatable)");
   return options;
 }
 
 po::options_description ReportOptionsDescription() {
   po::options_description options("headstart report DIR [options]");
-  options.add_options()
-      ("help,h", "show this help")
-      ("dir", po::value<std::string>(), "a run folder (or its results.h5)")
-      ("format", po::value<std::string>()->default_value("text"), "text | markdown | csv | json")
-      ("table", po::value<std::vector<std::string>>()->composing(),
-       "show only this /summary table (repeatable; headstart inspect lists them)")
-      ("columns", po::value<std::string>(), "comma-separated columns to show besides the group's (agent, swept keys)")
-      ("width", po::value<int>(), "text: longest line in characters (default: the terminal's width, else 100)")
-      ("csv-dir", po::value<std::string>(), "write one CSV file per table, DIR/NAME.csv, and print their paths");
+  options.add_options()("help,h", "show this help")("dir", po::value<std::string>(),
+                                                    "a run folder (or its results.h5)")(
+      "format", po::value<std::string>()->default_value("text"), "text | markdown | csv | json")(
+      "table", po::value<std::vector<std::string>>()->composing(),
+      "show only this /summary table (repeatable; headstart inspect lists them)")(
+      "columns", po::value<std::string>(),
+      "comma-separated columns to show besides the group's (agent, swept keys)")(
+      "width", po::value<int>(),
+      "text: longest line in characters (default: the terminal's width, else 100)")(
+      "csv-dir", po::value<std::string>(),
+      "write one CSV file per table, DIR/NAME.csv, and print their paths");
   return options;
 }
 
 po::options_description ExportOptionsDescription() {
   po::options_description options("headstart export DIR/results.h5 --job ID --out FILE.policy");
-  options.add_options()
-      ("help,h", "show this help")
-      ("results", po::value<std::string>(), "a results.h5 (or the run folder holding it)")
-      ("job", po::value<std::string>(), "the job whose learned values to export (see headstart inspect)")
-      ("out", po::value<std::string>(), "the policy file to write (replaced atomically)");
+  options.add_options()("help,h", "show this help")("results", po::value<std::string>(),
+                                                    "a results.h5 (or the run folder holding it)")(
+      "job", po::value<std::string>(),
+      "the job whose learned values to export (see headstart inspect)")(
+      "out", po::value<std::string>(), "the policy file to write (replaced atomically)");
   return options;
 }
 
 po::options_description ReplayOptionsDescription() {
   po::options_description options("headstart replay RUN_DIR --job ID --episode N [options]");
-  options.add_options()
-      ("help,h", "show this help")
-      ("run", po::value<std::string>(), "a finished run's folder (config.ini and results.h5), or a stored replay .h5 to turn into a page")
-      ("job", po::value<std::string>(), "the job (headstart inspect RUN_DIR/results.h5 lists them)")
-      ("episode", po::value<std::int64_t>(), "the episode, 0-based, as in the job's episodes table")
-      ("out", po::value<std::string>(), "the replay file (default RUN_DIR/replays/ID-eN.html or .h5)")
-      ("format", po::value<std::string>()->default_value("html"), "html (a self-contained page) | h5 (frames as datasets)");
+  options.add_options()("help,h", "show this help")(
+      "run", po::value<std::string>(),
+      "a finished run's folder (config.ini and results.h5), or a stored replay .h5 to turn into a "
+      "page")("job", po::value<std::string>(),
+              "the job (headstart inspect RUN_DIR/results.h5 lists them)")(
+      "episode", po::value<std::int64_t>(), "the episode, 0-based, as in the job's episodes table")(
+      "out", po::value<std::string>(),
+      "the replay file (default RUN_DIR/replays/ID-eN.html or .h5)")(
+      "format", po::value<std::string>()->default_value("html"),
+      "html (a self-contained page) | h5 (frames as datasets)");
   return options;
 }
 
 po::options_description InspectOptionsDescription() {
   po::options_description options("headstart inspect FILE");
-  options.add_options()("help,h", "show this help")("file", po::value<std::string>(), "a results.h5 or a .policy file");
+  options.add_options()("help,h", "show this help")("file", po::value<std::string>(),
+                                                    "a results.h5 or a .policy file");
   return options;
 }
 
@@ -99,9 +111,12 @@ std::string Roff(const std::string& text) {
   bool line_start = true;
   for (const char c : text) {
     if (line_start && (c == '.' || c == '\'')) out += "\\&";
-    if (c == '\\') out += "\\e";
-    else if (c == '-') out += "\\-";
-    else out += c;
+    if (c == '\\')
+      out += "\\e";
+    else if (c == '-')
+      out += "\\-";
+    else
+      out += c;
     line_start = c == '\n';
   }
   return out;
@@ -119,26 +134,40 @@ std::string ManPage(const std::string& usage, const std::string& version) {
   std::ostringstream man;
   man << ".TH HEADSTART 1 \"\" \"headstart " << version << "\" \"User Commands\"\n"
       << ".SH NAME\nheadstart \\- a training farm for robot-soccer reinforcement learning\n"
-      << ".SH SYNOPSIS\n.nf\n" << Roff(usage) << ".fi\n"
-      << ".SH DESCRIPTION\nSteps Bullet worlds of a RoboCup KidSize field with a humanoid and a RoboSapien, trains and "
-         "evaluates agents for motivated RL of head actuation and imitative RL of dribbling, writes results.h5 "
+      << ".SH SYNOPSIS\n.nf\n"
+      << Roff(usage) << ".fi\n"
+      << ".SH DESCRIPTION\nSteps Bullet worlds of a RoboCup KidSize field with a humanoid and a "
+         "RoboSapien, trains and "
+         "evaluates agents for motivated RL of head actuation and imitative RL of dribbling, "
+         "writes results.h5 "
          "and prints its summary tables.\n";
   const std::pair<const char*, po::options_description> commands[] = {
-      {"run", RunOptionsDescription()}, {"report", ReportOptionsDescription()},
-      {"export", ExportOptionsDescription()}, {"inspect", InspectOptionsDescription()},
+      {"run", RunOptionsDescription()},
+      {"report", ReportOptionsDescription()},
+      {"export", ExportOptionsDescription()},
+      {"inspect", InspectOptionsDescription()},
       {"replay", ReplayOptionsDescription()}};
   man << ".SH COMMANDS\n";
-  for (const auto& [name, options] : commands) man << ".SS " << name << "\n.nf\n" << Roff(ToText(options)) << ".fi\n";
-  man << ".SH CONFIG KEYS\nINI sections; every key has a default, later files override earlier ones, --set overrides "
-         "files.\n.nf\n" << Roff(farm::ExperimentSchema().HelpText()) << ".fi\n"
-      << ".SH EXIT STATUS\n.TP\n0\ndone\n.TP\n1\ninternal error\n.TP\n2\nbad input (usage, config, asset, file, full "
-         "disk); existing results are left as they were\n.TP\n130\ninterrupted after a checkpoint; the message prints "
+  for (const auto& [name, options] : commands)
+    man << ".SS " << name << "\n.nf\n" << Roff(ToText(options)) << ".fi\n";
+  man << ".SH CONFIG KEYS\nINI sections; every key has a default, later files override earlier "
+         "ones, --set overrides "
+         "files.\n.nf\n"
+      << Roff(farm::ExperimentSchema().HelpText()) << ".fi\n"
+      << ".SH EXIT STATUS\n.TP\n0\ndone\n.TP\n1\ninternal error\n.TP\n2\nbad input (usage, config, "
+         "asset, file, full "
+         "disk); existing results are left as they were\n.TP\n130\ninterrupted after a checkpoint; "
+         "the message prints "
          "the command that resumes\n"
-      << ".SH ENVIRONMENT\n.TP\nHEADSTART_ASSETS\nfolder holding robots/*.urdf when run.assets is empty (default: "
-         "share/headstart/assets beside the installed executable)\n.TP\nCOLUMNS\nwidth of report tables when stdout "
+      << ".SH ENVIRONMENT\n.TP\nHEADSTART_ASSETS\nfolder holding robots/*.urdf when run.assets is "
+         "empty (default: "
+         "share/headstart/assets beside the installed executable)\n.TP\nCOLUMNS\nwidth of report "
+         "tables when stdout "
          "is not a terminal (default 100)\n"
-      << ".SH FILES\n.TP\nruns/NAME\\-TIME/\nconfig.ini, provenance.txt, results.h5 and, while running, jobs/ with one "
-         "checkpoint per job\n.TP\nshare/headstart/configs/\nthe example configs (smoke.ini, reproduce.ini, ...)\n";
+      << ".SH FILES\n.TP\nruns/NAME\\-TIME/\nconfig.ini, provenance.txt, results.h5 and, while "
+         "running, jobs/ with one "
+         "checkpoint per job\n.TP\nshare/headstart/configs/\nthe example configs (smoke.ini, "
+         "reproduce.ini, ...)\n";
   return man.str();
 }
 
@@ -150,7 +179,9 @@ int RunCommand(const std::vector<std::string>& args) {
   positional.add("config", -1);
   const po::variables_map vm = Parse(args, options, positional);
   if (vm.count("help")) {
-    std::cout << options << "\nExit codes: 0 done, 2 bad input, 1 internal error, 130 interrupted (resume with --resume).\n"
+    std::cout << options
+              << "\nExit codes: 0 done, 2 bad input, 1 internal error, 130 interrupted (resume "
+                 "with --resume).\n"
               << "\nConfig keys (INI sections; every key has a default):\n\n"
               << farm::ExperimentSchema().HelpText();
     return farm::kExitDone;
@@ -159,26 +190,31 @@ int RunCommand(const std::vector<std::string>& args) {
   if (vm.count("threads")) {
     run.threads = vm["threads"].as<int>();
     if (run.threads < 0 || run.threads > 1024) {
-      throw InputError("--threads " + std::to_string(run.threads) + " is out of range: allowed 0 .. 1024 (0 = all cores)");
+      throw InputError("--threads " + std::to_string(run.threads) +
+                       " is out of range: allowed 0 .. 1024 (0 = all cores)");
     }
   }
   if (vm.count("out")) run.out_dir = vm["out"].as<std::string>();
   run.resume = vm.count("resume") > 0;
   run.resume_if_present = vm.count("resume-if-present") > 0;
-  if (run.resume && run.resume_if_present) throw InputError("give one of --resume and --resume-if-present");
+  if (run.resume && run.resume_if_present)
+    throw InputError("give one of --resume and --resume-if-present");
   if (vm.count("shard")) run.shard = farm::ParseShard(vm["shard"].as<std::string>(), "--shard");
   run.dry_run = vm.count("dry-run") > 0;
   run.quiet = vm.count("quiet") > 0;
   if (vm.count("record")) {
-    for (const std::string& spec : vm["record"].as<std::vector<std::string>>()) run.record.push_back(farm::ParseRecordSpec(spec));
+    for (const std::string& spec : vm["record"].as<std::vector<std::string>>())
+      run.record.push_back(farm::ParseRecordSpec(spec));
   }
   run.force = vm.count("force") > 0;
   if ((run.resume || run.resume_if_present) && run.out_dir.empty()) {
-    throw InputError(std::string(run.resume ? "--resume" : "--resume-if-present") + " needs --out DIR, the run to continue");
+    throw InputError(std::string(run.resume ? "--resume" : "--resume-if-present") +
+                     " needs --out DIR, the run to continue");
   }
   std::vector<std::string> files;
   if (vm.count("config")) files = vm["config"].as<std::vector<std::string>>();
-  if (files.empty()) throw InputError("run needs at least one CONFIG.ini (see headstart run --help)");
+  if (files.empty())
+    throw InputError("run needs at least one CONFIG.ini (see headstart run --help)");
   for (const auto& file : files) {
     if (file.find('=') != std::string::npos && !std::filesystem::exists(file)) {
       throw InputError(file + ": no such config file; did you mean --set " + file + "?");
@@ -187,7 +223,8 @@ int RunCommand(const std::vector<std::string>& args) {
   std::vector<std::string> sets;
   if (vm.count("set")) sets = vm["set"].as<std::vector<std::string>>();
   if (vm.count("seed")) sets.push_back("run.seed=" + vm["seed"].as<std::string>());
-  auto config = std::make_shared<const io::Config>(io::LoadConfig(farm::ExperimentSchema(), files, sets));
+  auto config =
+      std::make_shared<const io::Config>(io::LoadConfig(farm::ExperimentSchema(), files, sets));
   farm::ExperimentSpec experiment = farm::BuildExperiment(config);
   if (!run.dry_run) experiment.provenance = farm::RunProvenance(experiment, files);
   run.resume_hint = "headstart run";
@@ -198,18 +235,19 @@ int RunCommand(const std::vector<std::string>& args) {
 
 int MergeCommand(const std::vector<std::string>& args) {
   po::options_description options("headstart merge DIR [--out DIR]");
-  options.add_options()
-      ("help,h", "show this help")
-      ("dir", po::value<std::string>(), "the --out folder of the shards (holding shard-K-of-N/)")
-      ("out", po::value<std::string>(), "folder for results.h5 (default DIR)")
-      ("quiet,q", "no report");
+  options.add_options()("help,h", "show this help")(
+      "dir", po::value<std::string>(), "the --out folder of the shards (holding shard-K-of-N/)")(
+      "out", po::value<std::string>(), "folder for results.h5 (default DIR)")("quiet,q",
+                                                                              "no report");
   po::positional_options_description positional;
   positional.add("dir", 1);
   const po::variables_map vm = Parse(args, options, positional);
   if (vm.count("help")) {
-    std::cout << options
-              << "\nChecks that every shard of one run (same config, same headstart version, same N) is there and\n"
-                 "finished, then writes results.h5 with the summaries, equal to a one-process run's.\n";
+    std::cout
+        << options
+        << "\nChecks that every shard of one run (same config, same headstart version, same N) is "
+           "there and\n"
+           "finished, then writes results.h5 with the summaries, equal to a one-process run's.\n";
     return farm::kExitDone;
   }
   if (!vm.count("dir")) throw InputError("merge needs the shards' folder: headstart merge DIR");
@@ -231,7 +269,8 @@ int ReportCommand(const std::vector<std::string>& args) {
   }
   if (!vm.count("dir")) throw InputError("report needs a run folder: headstart report DIR");
   std::string path = vm["dir"].as<std::string>();
-  if (std::filesystem::is_directory(path)) path = (std::filesystem::path(path) / "results.h5").string();
+  if (std::filesystem::is_directory(path))
+    path = (std::filesystem::path(path) / "results.h5").string();
   io::ReportOptions report;
   report.format = io::ParseReportFormat(vm["format"].as<std::string>());
   if (vm.count("table")) report.tables = vm["table"].as<std::vector<std::string>>();
@@ -243,11 +282,14 @@ int ReportCommand(const std::vector<std::string>& args) {
   }
   if (vm.count("width")) {
     const int width = vm["width"].as<int>();
-    if (width < 20 || width > 10000) throw InputError("--width " + std::to_string(width) + " is out of range: allowed 20 .. 10000");
+    if (width < 20 || width > 10000)
+      throw InputError("--width " + std::to_string(width) +
+                       " is out of range: allowed 20 .. 10000");
     report.width = static_cast<std::size_t>(width);
   }
   if (vm.count("csv-dir")) {
-    for (const auto& written : io::WriteCsvTables(path, report, vm["csv-dir"].as<std::string>())) std::cout << written << "\n";
+    for (const auto& written : io::WriteCsvTables(path, report, vm["csv-dir"].as<std::string>()))
+      std::cout << written << "\n";
     return farm::kExitDone;
   }
   std::cout << io::ReportText(path, report);
@@ -261,15 +303,21 @@ int ExportCommand(const std::vector<std::string>& args) {
   const po::variables_map vm = Parse(args, options, positional);
   if (vm.count("help")) {
     std::cout << options
-              << "\nWrites one job's Q table (with visit counts) or Fourier weights, its actions and its full state\n"
-                 "encoding into a checksummed policy file that include/headstart/policy.hpp reads on a robot.\n";
+              << "\nWrites one job's Q table (with visit counts) or Fourier weights, its actions "
+                 "and its full state\n"
+                 "encoding into a checksummed policy file that include/headstart/policy.hpp reads "
+                 "on a robot.\n";
     return farm::kExitDone;
   }
-  if (!vm.count("results")) throw InputError("export needs a results file: headstart export DIR/results.h5 --job ID --out FILE.policy");
-  if (!vm.count("job")) throw InputError("export needs --job ID (headstart inspect FILE lists the exportable jobs)");
+  if (!vm.count("results"))
+    throw InputError(
+        "export needs a results file: headstart export DIR/results.h5 --job ID --out FILE.policy");
+  if (!vm.count("job"))
+    throw InputError("export needs --job ID (headstart inspect FILE lists the exportable jobs)");
   if (!vm.count("out")) throw InputError("export needs --out FILE.policy");
   std::string path = vm["results"].as<std::string>();
-  if (std::filesystem::is_directory(path)) path = (std::filesystem::path(path) / "results.h5").string();
+  if (std::filesystem::is_directory(path))
+    path = (std::filesystem::path(path) / "results.h5").string();
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
   const std::string out = vm["out"].as<std::string>();
   io::ExportPolicy(path, vm["job"].as<std::string>(), out);
@@ -288,7 +336,8 @@ int InspectCommand(const std::vector<std::string>& args) {
   }
   if (!vm.count("file")) throw InputError("inspect needs a file: headstart inspect FILE");
   std::string path = vm["file"].as<std::string>();
-  if (std::filesystem::is_directory(path)) path = (std::filesystem::path(path) / "results.h5").string();
+  if (std::filesystem::is_directory(path))
+    path = (std::filesystem::path(path) / "results.h5").string();
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
   // Chosen by content, not by the file name: a policy starts with its magic, anything else must
   // be a results.h5 (H5File names the file when it is not HDF5).
@@ -314,17 +363,24 @@ int ReplayCommand(const std::vector<std::string>& args) {
   const po::variables_map vm = Parse(args, options, positional);
   if (vm.count("help")) {
     std::cout << options
-              << "\nRe-simulates episodes 0..N of the job from the run's config.ini and seeds (with the jobs it\n"
-                 "depends on rebuilt from results.h5), checks that every row equals the stored one (exit 1,\n"
-                 "showing both rows, if not), and writes episode N's replay. Nothing is written on an error.\n";
+              << "\nRe-simulates episodes 0..N of the job from the run's config.ini and seeds "
+                 "(with the jobs it\n"
+                 "depends on rebuilt from results.h5), checks that every row equals the stored one "
+                 "(exit 1,\n"
+                 "showing both rows, if not), and writes episode N's replay. Nothing is written on "
+                 "an error.\n";
     return farm::kExitDone;
   }
-  if (!vm.count("run")) throw InputError("replay needs a run folder: headstart replay RUN_DIR --job ID --episode N");
+  if (!vm.count("run"))
+    throw InputError("replay needs a run folder: headstart replay RUN_DIR --job ID --episode N");
   const bool stored_replay = std::filesystem::is_regular_file(vm["run"].as<std::string>());
-  if (!stored_replay && !vm.count("job")) throw InputError("replay needs --job ID (headstart inspect RUN_DIR/results.h5 lists the jobs)");
-  if (!stored_replay && !vm.count("episode")) throw InputError("replay needs --episode N (0-based)");
+  if (!stored_replay && !vm.count("job"))
+    throw InputError("replay needs --job ID (headstart inspect RUN_DIR/results.h5 lists the jobs)");
+  if (!stored_replay && !vm.count("episode"))
+    throw InputError("replay needs --episode N (0-based)");
   const std::string format = vm["format"].as<std::string>();
-  if (format != "html" && format != "h5") throw InputError("--format " + format + ": allowed html or h5");
+  if (format != "html" && format != "h5")
+    throw InputError("--format " + format + ": allowed html or h5");
   const std::int64_t episode = vm.count("episode") ? vm["episode"].as<std::int64_t>() : 0;
   if (episode < 0) throw InputError("--episode " + std::to_string(episode) + ": allowed 0 or more");
   const std::string run_or_file = vm["run"].as<std::string>();
@@ -338,24 +394,33 @@ int ReplayCommand(const std::vector<std::string>& args) {
   }
   const std::string job = vm["job"].as<std::string>();
   const farm::FinishedRun folder = farm::OpenFinishedRun(vm["run"].as<std::string>());
-  const std::string out = vm.count("out") ? vm["out"].as<std::string>() : farm::ReplayPath(folder.dir, job, episode, format);
-  if (std::filesystem::is_directory(out)) throw InputError("--out " + out + ": is a directory; give a file name");
+  const std::string out = vm.count("out") ? vm["out"].as<std::string>()
+                                          : farm::ReplayPath(folder.dir, job, episode, format);
+  if (std::filesystem::is_directory(out))
+    throw InputError("--out " + out + ": is a directory; give a file name");
   farm::Resimulation result = farm::Resimulate(folder, job, episode, true);
   if (result.first_difference >= 0) {
     std::cerr << "headstart: replay of " << job << " episode " << result.first_difference
-              << " does not reproduce " << folder.results_path << ":\n" << result.difference << "\n";
+              << " does not reproduce " << folder.results_path << ":\n"
+              << result.difference << "\n";
     return farm::kExitInternal;
   }
   const tasks::EpisodeRecord& row = result.replayed.back();
   io::Replay replay = std::move(*result.replay);
-  farm::DescribeReplay(replay, std::filesystem::path(folder.dir).filename().string(), result.job, row);
+  farm::DescribeReplay(replay, std::filesystem::path(folder.dir).filename().string(), result.job,
+                       row);
   // Only now, with everything checked, anything is written (the default lands in RUN_DIR/replays).
-  if (!vm.count("out")) std::filesystem::create_directories(std::filesystem::path(out).parent_path());
-  if (format == "html") io::WriteReplayHtml(out, replay);
-  else io::WriteReplayH5(out, replay);
-  std::cout << "replayed " << job << " episodes 0.." << episode << ": every row equals results.h5 (episode " << episode
-            << ": return " << row.return_value << ", decisions " << row.decisions << ", goals " << row.goals
-            << ", final reward " << row.final_reward << ")\nwrote " << out << " (" << replay.frames() << " frames)\n";
+  if (!vm.count("out"))
+    std::filesystem::create_directories(std::filesystem::path(out).parent_path());
+  if (format == "html")
+    io::WriteReplayHtml(out, replay);
+  else
+    io::WriteReplayH5(out, replay);
+  std::cout << "replayed " << job << " episodes 0.." << episode
+            << ": every row equals results.h5 (episode " << episode << ": return "
+            << row.return_value << ", decisions " << row.decisions << ", goals " << row.goals
+            << ", final reward " << row.final_reward << ")\nwrote " << out << " ("
+            << replay.frames() << " frames)\n";
   return farm::kExitDone;
 }
 

@@ -25,7 +25,8 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  run CONFIG.ini... [--set section.key=value]... [--seed N] [--threads N] [--out DIR]\n"
-    "                    [--resume [--force]] [--resume-if-present] [--shard K/N] [--dry-run] [--quiet]\n"
+    "                    [--resume [--force]] [--resume-if-present] [--shard K/N] [--dry-run] "
+    "[--quiet]\n"
     "                    [--record JOB_PATTERN:EPISODES]   train and evaluate the configured jobs\n"
     "  merge DIR [--out DIR]                         join the shards of a run into results.h5\n"
     "  report DIR [--format text|markdown|csv|json] [--table NAME]... [--columns A,B] [--width N]\n"
@@ -36,10 +37,12 @@ constexpr const char* kUsage =
     "                                                re-simulate, check and write an episode\n"
     "  replay FILE.h5 --out FILE.html                turn a stored replay into a page\n"
     "\n"
-    "  headstart --help | --version | --man; every command has --help (man headstart: all of them).\n"
+    "  headstart --help | --version | --man; every command has --help (man headstart: all of "
+    "them).\n"
     "\n"
     "exit codes: 0 done, 2 bad input, 1 internal error, 130 interrupted after a checkpoint.\n"
-    "environment: HEADSTART_ASSETS (robots/*.urdf when run.assets is empty), COLUMNS (report width off a terminal).\n";
+    "environment: HEADSTART_ASSETS (robots/*.urdf when run.assets is empty), COLUMNS (report width "
+    "off a terminal).\n";
 
 }  // namespace
 
@@ -73,7 +76,8 @@ int main(int argc, char** argv) {
     const std::string suggestion =
         io::ClosestName(command, {"run", "merge", "report", "export", "inspect", "replay", "help"});
     std::cerr << "headstart: unknown command '" << command << "'"
-              << (suggestion.empty() ? "" : ": did you mean '" + suggestion + "'?") << "\n\n" << kUsage;
+              << (suggestion.empty() ? "" : ": did you mean '" + suggestion + "'?") << "\n\n"
+              << kUsage;
     return farm::kExitBadInput;
   } catch (const InputError& error) {
     std::cerr << "headstart: error: " << error.what() << "\n";

@@ -34,9 +34,9 @@ namespace internal {
 }  // namespace headstart
 
 /// Always-on invariant check (also in release builds): throws InternalError with context.
-#define HEADSTART_DEMAND(condition, message)                                              \
-  do {                                                                                    \
-    if (!(condition)) {                                                                   \
-      ::headstart::internal::DemandFailed(#condition, __FILE__, __LINE__, (message));     \
-    }                                                                                     \
+#define HEADSTART_DEMAND(condition, message)                                          \
+  do {                                                                                \
+    if (!(condition)) {                                                               \
+      ::headstart::internal::DemandFailed(#condition, __FILE__, __LINE__, (message)); \
+    }                                                                                 \
   } while (false)

@@ -21,16 +21,16 @@ inline constexpr int kLookTargetCount = 5;  // four posts and the ball: the head
 std::string_view ObjectName(ObjectId id);
 
 struct FieldSpec {
-  double length_m = 6.0;          // touchline length, goal line to goal line
-  double width_m = 4.0;           // goal line length
-  double border_m = 0.7;          // carpet beyond the lines, up to the boundary wall
-  double goal_width_m = 1.5;      // inner distance between the posts
-  double goal_height_m = 0.8;     // crossbar height
-  double goal_depth_m = 0.4;      // net depth behind the goal line
-  double post_diameter_m = 0.1;   // posts and crossbar
-  double ball_radius_m = 0.065;   // metres
-  double ball_mass_kg = 0.1;      // kilograms
-  double wall_height_m = 0.3;     // boundary wall around the carpet
+  double length_m = 6.0;         // touchline length, goal line to goal line
+  double width_m = 4.0;          // goal line length
+  double border_m = 0.7;         // carpet beyond the lines, up to the boundary wall
+  double goal_width_m = 1.5;     // inner distance between the posts
+  double goal_height_m = 0.8;    // crossbar height
+  double goal_depth_m = 0.4;     // net depth behind the goal line
+  double post_diameter_m = 0.1;  // posts and crossbar
+  double ball_radius_m = 0.065;  // metres
+  double ball_mass_kg = 0.1;     // kilograms
+  double wall_height_m = 0.3;    // boundary wall around the carpet
 
   /// Centre of a post on the ground, field frame.
   Vec2 PostPosition(int post_index) const {

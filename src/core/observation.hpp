@@ -20,7 +20,8 @@ struct Detection {
   // false when the camera can tell which goal a post belongs to (colour) but not whether it is the
   // left or the right one (only one post of that goal in view): the filter must associate it.
   bool side_known = true;
-  bool false_positive = false;  // ground truth for tests and statistics only; filters must not read it
+  bool false_positive =
+      false;  // ground truth for tests and statistics only; filters must not read it
 };
 
 struct CameraFrame {

@@ -13,13 +13,15 @@ namespace {
 // Result names hold '/' ("q/visits"); inside a checkpoint they are flat dataset names.
 std::string Flatten(const std::string& name) {
   std::string out = name;
-  for (char& c : out) if (c == '/') c = '|';
+  for (char& c : out)
+    if (c == '/') c = '|';
   return out;
 }
 
 std::string Unflatten(const std::string& name) {
   std::string out = name;
-  for (char& c : out) if (c == '|') c = '/';
+  for (char& c : out)
+    if (c == '|') c = '/';
   return out;
 }
 
@@ -27,7 +29,8 @@ template <class T>
 const std::vector<T>& ColumnValues(const io::Table& table, const std::string& name) {
   const io::Column* column = table.Find(name);
   if (!column || !std::holds_alternative<std::vector<T>>(column->values)) {
-    throw InputError("checkpoint episodes table: column '" + name + "' is missing or of the wrong type");
+    throw InputError("checkpoint episodes table: column '" + name +
+                     "' is missing or of the wrong type");
   }
   return std::get<std::vector<T>>(column->values);
 }
@@ -70,7 +73,8 @@ std::vector<tasks::EpisodeRecord> EpisodesFromTable(const io::Table& table) {
   }
   for (std::size_t c = l::kFixedEpisodeColumns; c < table.columns.size(); ++c) {
     const auto& values = ColumnValues<double>(table, table.columns[c].name);
-    for (std::size_t r = 0; r < episodes.size(); ++r) episodes[r].Measure(table.columns[c].name, values[r]);
+    for (std::size_t r = 0; r < episodes.size(); ++r)
+      episodes[r].Measure(table.columns[c].name, values[r]);
   }
   return episodes;
 }
@@ -82,26 +86,31 @@ void WriteJobCheckpoint(const std::string& path, const JobCheckpoint& checkpoint
     file.SetAttribute("/", "finished", static_cast<std::int64_t>(checkpoint.finished));
     file.SetAttribute("/", "episodes_done", static_cast<std::int64_t>(checkpoint.episodes.size()));
     file.SetAttribute("/", "wall_seconds", checkpoint.wall_seconds);
-    if (!checkpoint.episodes.empty()) file.WriteTable("/episodes", EpisodesTable(checkpoint.episodes));
+    if (!checkpoint.episodes.empty())
+      file.WriteTable("/episodes", EpisodesTable(checkpoint.episodes));
     WriteMatrices(file, "/state/matrices", checkpoint.state.matrices);
     WriteIntArrays(file, "/state/ints", checkpoint.state.int_arrays);
     const JobResults& r = checkpoint.results;
     WriteMatrices(file, "/results/matrices", r.matrices);
     WriteIntArrays(file, "/results/ints", r.int_arrays);
     file.CreateGroup("/results/strings");
-    for (const auto& [name, values] : r.string_arrays) file.WriteStrings("/results/strings/" + Flatten(name), values);
+    for (const auto& [name, values] : r.string_arrays)
+      file.WriteStrings("/results/strings/" + Flatten(name), values);
     // Attributes keep their order: attribute i is stored as "i|object|name".
     file.CreateGroup("/results/attributes");
     for (std::size_t i = 0; i < r.attributes.size(); ++i) {
       const auto& [object, name, value] = r.attributes[i];
-      file.SetAttribute("/results/attributes", std::to_string(i) + "|" + object + "|" + name, value);
+      file.SetAttribute("/results/attributes", std::to_string(i) + "|" + object + "|" + name,
+                        value);
     }
-    file.SetAttribute("/results/attributes", "count", static_cast<std::int64_t>(r.attributes.size()));
+    file.SetAttribute("/results/attributes", "count",
+                      static_cast<std::int64_t>(r.attributes.size()));
   };
   // A checkpoint replaces the previous one only once it reads back whole.
   const auto verify = [&](const io::H5File& file) {
     const auto done = std::get<std::int64_t>(file.GetAttribute("/", "episodes_done"));
-    HEADSTART_DEMAND(done == static_cast<std::int64_t>(checkpoint.episodes.size()), "checkpoint episode count");
+    HEADSTART_DEMAND(done == static_cast<std::int64_t>(checkpoint.episodes.size()),
+                     "checkpoint episode count");
     if (done > 0) {
       HEADSTART_DEMAND(file.ReadTable("/episodes").rows() == checkpoint.episodes.size(),
                        "checkpoint episodes table did not read back whole");
@@ -123,12 +132,15 @@ std::optional<JobCheckpoint> ReadJobCheckpoint(const std::string& path, const st
     checkpoint.job_id = std::get<std::string>(file.GetAttribute("/", "job_id"));
     checkpoint.finished = std::get<std::int64_t>(file.GetAttribute("/", "finished")) != 0;
     checkpoint.wall_seconds = std::get<double>(file.GetAttribute("/", "wall_seconds"));
-    if (file.Exists("/episodes")) checkpoint.episodes = EpisodesFromTable(file.ReadTable("/episodes"));
+    if (file.Exists("/episodes"))
+      checkpoint.episodes = EpisodesFromTable(file.ReadTable("/episodes"));
     for (const auto& name : file.Children("/state/matrices")) {
-      checkpoint.state.matrices.emplace_back(Unflatten(name), file.ReadMatrix("/state/matrices/" + name));
+      checkpoint.state.matrices.emplace_back(Unflatten(name),
+                                             file.ReadMatrix("/state/matrices/" + name));
     }
     for (const auto& name : file.Children("/state/ints")) {
-      checkpoint.state.int_arrays.emplace_back(Unflatten(name), file.ReadInts("/state/ints/" + name));
+      checkpoint.state.int_arrays.emplace_back(Unflatten(name),
+                                               file.ReadInts("/state/ints/" + name));
     }
     JobResults& r = checkpoint.results;
     for (const auto& name : file.Children("/results/matrices")) {
@@ -158,7 +170,8 @@ std::optional<JobCheckpoint> ReadJobCheckpoint(const std::string& path, const st
     throw InputError(path + ": damaged job checkpoint: " + error.what());
   }
   if (checkpoint.job_id != job_id) {
-    throw InputError(path + ": checkpoint of job '" + checkpoint.job_id + "', expected '" + job_id + "'");
+    throw InputError(path + ": checkpoint of job '" + checkpoint.job_id + "', expected '" + job_id +
+                     "'");
   }
   return checkpoint;
 }

@@ -31,13 +31,15 @@ namespace layout = io::layout;
 // A learner's job attribute: the goal rate of the expert it learned from (its summaries compare).
 constexpr const char* kExpertGoalRateAttribute = "expert_goal_rate";
 
-bool IsExpertAgent(const std::string& agent) { return agents::IsExpert(agents::ParseDribbleAgentKind(agent)); }
+bool IsExpertAgent(const std::string& agent) {
+  return agents::IsExpert(agents::ParseDribbleAgentKind(agent));
+}
 
 // Swept keys a kind of agent does not read: its jobs are not multiplied by them.
 const std::vector<std::string>& IgnoredKeys(const std::string& agent) {
-  static const std::vector<std::string> expert = {"dribble.beta", "dribble.expert", "dribble.expert_robot",
-                                                  "dribble.expert_file", "dribble.expert_job",
-                                                  "dribble.episodes"};
+  static const std::vector<std::string> expert = {"dribble.beta",         "dribble.expert",
+                                                  "dribble.expert_robot", "dribble.expert_file",
+                                                  "dribble.expert_job",   "dribble.episodes"};
   static const std::vector<std::string> baseline = {"dribble.beta"};
   static const std::vector<std::string> none;
   if (IsExpertAgent(agent)) return expert;
@@ -51,7 +53,8 @@ bool Contains(const std::vector<std::string>& items, const std::string& item) {
 }
 
 // The same id format as ExpandTask.
-std::string JobId(const std::string& agent, const std::vector<std::pair<std::string, std::string>>& point,
+std::string JobId(const std::string& agent,
+                  const std::vector<std::pair<std::string, std::string>>& point,
                   std::int64_t seed_index) {
   return farm::JobId("dribble", agent, point, seed_index);
 }
@@ -79,36 +82,46 @@ struct ExpertData {
   std::string source;  // expert job id, or FILE:ID
 };
 
-void CheckCompatible(const std::string& what, const std::string& encoding, const std::string& actions,
-                     const tasks::DribbleEncoding& own_encoding, const std::vector<std::string>& own_actions) {
+void CheckCompatible(const std::string& what, const std::string& encoding,
+                     const std::string& actions, const tasks::DribbleEncoding& own_encoding,
+                     const std::vector<std::string>& own_actions) {
   if (encoding != own_encoding.Text()) {
-    throw InputError(what + ": the expert's state encoding differs from this learner's (dribble.*_edges must match):\n" +
+    throw InputError(what +
+                     ": the expert's state encoding differs from this learner's (dribble.*_edges "
+                     "must match):\n" +
                      encoding + "\nvs\n" + own_encoding.Text());
   }
   if (actions != Join(own_actions)) {
-    throw InputError(what + ": the expert's actions (" + actions + ") differ from this learner's (" +
-                     Join(own_actions) + "); dribble.actions and dribble.humanoid_side_steps must match");
+    throw InputError(what + ": the expert's actions (" + actions +
+                     ") differ from this learner's (" + Join(own_actions) +
+                     "); dribble.actions and dribble.humanoid_side_steps must match");
   }
 }
 
 std::string TextAttribute(const JobResults& r, const std::string& object, const std::string& name) {
   for (const auto& [o, n, v] : r.attributes) {
-    if (o == object && n == name && std::holds_alternative<std::string>(v)) return std::get<std::string>(v);
+    if (o == object && n == name && std::holds_alternative<std::string>(v))
+      return std::get<std::string>(v);
   }
   return "";
 }
 
-ExpertData ExpertFromJob(const std::string& id, const FinishedJobs& finished, const tasks::DribbleEncoding& encoding,
+ExpertData ExpertFromJob(const std::string& id, const FinishedJobs& finished,
+                         const tasks::DribbleEncoding& encoding,
                          const std::vector<std::string>& actions) {
   const auto it = finished.find(id);
   HEADSTART_DEMAND(it != finished.end() && it->second, "expert job " + id + " has not finished");
   const JobResults& r = *it->second;
   const Eigen::MatrixXd* q = nullptr;
   const std::vector<std::int64_t>* visits = nullptr;
-  for (const auto& [name, m] : r.matrices) if (name == layout::kQValues) q = &m;
-  for (const auto& [name, v] : r.int_arrays) if (name == layout::kQVisits) visits = &v;
-  HEADSTART_DEMAND(q && visits, "expert job " + id + " wrote no " + layout::kQValues + " and " + layout::kQVisits);
-  CheckCompatible("dribble.expert (job " + id + ")", TextAttribute(r, layout::kQGroup, layout::kStateEncodingAttribute),
+  for (const auto& [name, m] : r.matrices)
+    if (name == layout::kQValues) q = &m;
+  for (const auto& [name, v] : r.int_arrays)
+    if (name == layout::kQVisits) visits = &v;
+  HEADSTART_DEMAND(q && visits, "expert job " + id + " wrote no " + layout::kQValues + " and " +
+                                    layout::kQVisits);
+  CheckCompatible("dribble.expert (job " + id + ")",
+                  TextAttribute(r, layout::kQGroup, layout::kStateEncodingAttribute),
                   TextAttribute(r, layout::kQGroup, layout::kActionsAttribute), encoding, actions);
   ExpertData data;
   data.snapshot = std::make_shared<const learn::ExpertSnapshot>(*q, *visits);
@@ -122,29 +135,34 @@ ExpertData ExpertFromFile(const io::Config& c, const tasks::DribbleEncoding& enc
   const std::string path = c.GetString("dribble.expert_file");
   const std::string id = c.GetString("dribble.expert_job");
   if (path.empty()) {
-    throw InputError(c.Origin("dribble.expert_file") + ": dribble.expert = file needs dribble.expert_file (a results.h5)");
+    throw InputError(c.Origin("dribble.expert_file") +
+                     ": dribble.expert = file needs dribble.expert_file (a results.h5)");
   }
   std::optional<io::H5File> file;
   try {
     file.emplace(path, io::H5File::Mode::kReadOnly);
     io::RequireResultsFile(*file);
   } catch (const InputError& e) {
-    throw InputError(c.Origin("dribble.expert_file") + ": dribble.expert_file = " + path + ": " + e.what());
+    throw InputError(c.Origin("dribble.expert_file") + ": dribble.expert_file = " + path + ": " +
+                     e.what());
   }
   const std::string group = "/jobs/" + id;
-  const std::string q_path = group + "/" + layout::kQValues, visits_path = group + "/" + layout::kQVisits;
+  const std::string q_path = group + "/" + layout::kQValues,
+                    visits_path = group + "/" + layout::kQVisits;
   if (id.empty() || !file->Exists(q_path) || !file->Exists(visits_path)) {
-    throw InputError(c.Origin("dribble.expert_job") + ": dribble.expert_job = '" + id + "': " + path +
-                     " has no tabular job of that id (need " + q_path + " and " + visits_path + ")");
+    throw InputError(c.Origin("dribble.expert_job") + ": dribble.expert_job = '" + id +
+                     "': " + path + " has no tabular job of that id (need " + q_path + " and " +
+                     visits_path + ")");
   }
   const auto text = [&](const std::string& name) {
     const io::AttributeValue v = file->GetAttribute(group + "/" + layout::kQGroup, name);
     return std::holds_alternative<std::string>(v) ? std::get<std::string>(v) : std::string();
   };
-  CheckCompatible("dribble.expert_job = " + id, text(layout::kStateEncodingAttribute), text(layout::kActionsAttribute),
-                  encoding, actions);
+  CheckCompatible("dribble.expert_job = " + id, text(layout::kStateEncodingAttribute),
+                  text(layout::kActionsAttribute), encoding, actions);
   ExpertData data;
-  data.snapshot = std::make_shared<const learn::ExpertSnapshot>(file->ReadMatrix(q_path), file->ReadInts(visits_path));
+  data.snapshot = std::make_shared<const learn::ExpertSnapshot>(file->ReadMatrix(q_path),
+                                                                file->ReadInts(visits_path));
   data.source = path + ":" + id;
   if (file->Exists(group + "/" + layout::kEpisodes)) {
     const io::Table table = file->ReadTable(group + "/" + layout::kEpisodes);
@@ -194,7 +212,8 @@ class DribbleJob final : public Job {
     if (agents::IsExpert(kind)) {
       training_episodes_ = c.GetInt("dribble.expert_episodes");
       if (kind == DribbleAgentKind::kFsm) {
-        agent_ = std::make_unique<agents::FsmExpert>(spec_, states, params, c.GetDouble("dribble.fsm_explore"));
+        agent_ = std::make_unique<agents::FsmExpert>(spec_, states, params,
+                                                     c.GetDouble("dribble.fsm_explore"));
       } else {
         agent_ = std::make_unique<agents::QLearner>(states, actions, params);
       }
@@ -210,13 +229,16 @@ class DribbleJob final : public Job {
         expert_ = ExpertFromJob(job.depends_on.front(), finished, encoding_, actions_);
       }
       if (expert_.snapshot->states() != states || expert_.snapshot->actions() != actions) {
-        throw InputError("dribble.expert: the expert's table is " + std::to_string(expert_.snapshot->states()) +
-                         " x " + std::to_string(expert_.snapshot->actions()) + ", this learner's " +
+        throw InputError("dribble.expert: the expert's table is " +
+                         std::to_string(expert_.snapshot->states()) + " x " +
+                         std::to_string(expert_.snapshot->actions()) + ", this learner's " +
                          std::to_string(states) + " x " + std::to_string(actions));
       }
-      if (kind == DribbleAgentKind::kQInit) agent_ = std::make_unique<agents::QLearner>(*expert_.snapshot, params);
+      if (kind == DribbleAgentKind::kQInit)
+        agent_ = std::make_unique<agents::QLearner>(*expert_.snapshot, params);
       if (kind == DribbleAgentKind::kImitative) {
-        agent_ = std::make_unique<agents::ImitativeLearner>(expert_.snapshot, c.GetDouble("dribble.beta"), params);
+        agent_ = std::make_unique<agents::ImitativeLearner>(expert_.snapshot,
+                                                            c.GetDouble("dribble.beta"), params);
       }
     }
     HEADSTART_DEMAND(agent_ != nullptr, "unknown dribble agent " + job.agent);
@@ -224,10 +246,12 @@ class DribbleJob final : public Job {
   }
 
   tasks::EpisodeRecord RunEpisode(std::int64_t episode) override {
-    // Training episodes learn; the rest evaluate greedily (tasks::DribbleProtocol picks the starts).
+    // Training episodes learn; the rest evaluate greedily (tasks::DribbleProtocol picks the
+    // starts).
     const bool train = episode < training_episodes_;
-    tasks::AgentSlot slot{agent_.get(), RandomStream(DeriveSeed(run_seed_, "dribble-agent", job_hash_,
-                                                                static_cast<std::uint64_t>(episode)))};
+    tasks::AgentSlot slot{agent_.get(),
+                          RandomStream(DeriveSeed(run_seed_, "dribble-agent", job_hash_,
+                                                  static_cast<std::uint64_t>(episode)))};
     agent_->SetEpisode(std::min(episode, training_episodes_));
     agent_->SetGreedy(!train);
     return tasks::RunEpisode(*env_, {run_seed_, seed_index_, episode}, {&slot, 1}, train);
@@ -240,9 +264,11 @@ class DribbleJob final : public Job {
     results.matrices.emplace_back(layout::kQValues, q.values());
     results.int_arrays.emplace_back(layout::kQVisits, q.state_visits());
     results.int_arrays.emplace_back(layout::kQPairVisits, q.pair_visits());
-    results.attributes.emplace_back(layout::kQGroup, layout::kStateEncodingAttribute, encoding_.Text());
+    results.attributes.emplace_back(layout::kQGroup, layout::kStateEncodingAttribute,
+                                    encoding_.Text());
     results.attributes.emplace_back(layout::kQGroup, layout::kActionsAttribute, Join(actions_));
-    results.attributes.emplace_back(layout::kQGroup, layout::kRobotAttribute, sim::RobotName(spec_.robot));
+    results.attributes.emplace_back(layout::kQGroup, layout::kRobotAttribute,
+                                    sim::RobotName(spec_.robot));
     if (expert_.snapshot) {
       results.attributes.emplace_back("", "expert", expert_.source);
       results.attributes.emplace_back("", kExpertGoalRateAttribute, expert_.goal_rate);
@@ -260,7 +286,8 @@ class DribbleJob final : public Job {
     const Eigen::MatrixXd* q = state.FindMatrix("q");
     const std::vector<std::int64_t>* visits = state.FindInts("visits");
     const std::vector<std::int64_t>* pairs = state.FindInts("pair_visits");
-    if (!q || !visits || !pairs) throw InputError("dribble job state: needs q, visits and pair_visits");
+    if (!q || !visits || !pairs)
+      throw InputError("dribble job state: needs q, visits and pair_visits");
     agent_->SetTable(learn::TabularQ(*q, *visits, *pairs));
   }
 
@@ -282,46 +309,109 @@ class DribbleJob final : public Job {
 
 void AddDribbleKeys(io::ConfigSchema& s) {
   const tasks::DribbleSpec d;
-  s.Add(io::BoolKey("dribble.enabled", false, "Run dribble jobs: experts first, then the learners that read them."));
-  s.Add(io::StringKey("dribble.agents", "fsm,rl,scratch,qinit,imitative",
-                      "Comma-separated agents, one job each per seed: fsm and rl (experts), scratch (Q-learning), qinit (Q initialised from the expert's Qhat), imitative (lambda-mixed with the expert)."));
-  s.Add(io::StringKey("dribble.robot", "robosapien", "The dribbling robot.", {"robosapien", "humanoid"}));
-  s.Add(io::StringKey("dribble.state_source", "vision", "Where the state comes from: vision (ego memory of sightings, with not-seen bins) or localisation (the pose filter's estimate for the goal).", {"vision", "localisation"}));
-  s.Add(io::StringKey("dribble.actions", "primitive", "Action set: primitive (walk_slow, walk_fast, turn_left, turn_right, stop) or macro (behind_ball, to_goal, turn_left, turn_right).", {"primitive", "macro"}));
-  s.Add(io::BoolKey("dribble.humanoid_side_steps", false, "The humanoid's own primitive set: adds side_left and side_right (not transferable to the RoboSapien)."));
-  s.Add(io::StringKey("dribble.starts", "attacking_half", "Start states: easy (behind the ball in front of goal B), attacking_half (ball in goal B's half, robot 0.5-1.2 m from it, any heading), field.", {"easy", "attacking_half", "field"}));
-  s.Add(io::IntKey("dribble.episodes", 300, "1", "Training episodes of every learner job.", 1, 1000000));
-  s.Add(io::IntKey("dribble.expert_episodes", 400, "1", "Training episodes of an expert (the RL expert learns; the FSM collects transitions for its off-policy Qhat).", 1, 1000000));
-  s.Add(io::IntKey("dribble.eval_episodes", 50, "1", "Greedy evaluation episodes of an expert after training, on the learners' starts: the expert goal rate.", 1, 1000000));
-  s.Add(io::IntKey("dribble.block", 25, "1", "Episodes per block of the learning curves.", 1, 100000));
-  s.Add(io::DoubleKey("dribble.decision_hz", d.decision_hz, "Hz", "Decisions per simulated second.", 0.1, 60));
-  s.Add(io::DoubleKey("dribble.macro_hz", d.macro_hz, "Hz", "Controller updates inside a macro-action.", 0.5, 240));
-  s.Add(io::DoubleKey("dribble.episode_seconds", d.episode_seconds, "s", "Time limit of an episode (simulated).", 1, 3600));
-  s.Add(io::DoubleKey("dribble.goal_reward", d.goal_reward, "1", "Reward for a goal in goal B.", -1000, 1000));
-  s.Add(io::DoubleKey("dribble.out_reward", d.out_reward, "1", "Reward when the ball leaves the field or enters goal A.", -1000, 1000));
-  s.Add(io::DoubleKey("dribble.shaping", d.shaping_weight, "1/m", "Weight of potential-based ball-to-goal distance shaping (0 = goal reward only).", 0, 100));
+  s.Add(io::BoolKey("dribble.enabled", false,
+                    "Run dribble jobs: experts first, then the learners that read them."));
+  s.Add(io::StringKey(
+      "dribble.agents", "fsm,rl,scratch,qinit,imitative",
+      "Comma-separated agents, one job each per seed: fsm and rl (experts), scratch (Q-learning), "
+      "qinit (Q initialised from the expert's Qhat), imitative (lambda-mixed with the expert)."));
+  s.Add(io::StringKey("dribble.robot", "robosapien", "The dribbling robot.",
+                      {"robosapien", "humanoid"}));
+  s.Add(io::StringKey("dribble.state_source", "vision",
+                      "Where the state comes from: vision (ego memory of sightings, with not-seen "
+                      "bins) or localisation (the pose filter's estimate for the goal).",
+                      {"vision", "localisation"}));
+  s.Add(io::StringKey("dribble.actions", "primitive",
+                      "Action set: primitive (walk_slow, walk_fast, turn_left, turn_right, stop) "
+                      "or macro (behind_ball, to_goal, turn_left, turn_right).",
+                      {"primitive", "macro"}));
+  s.Add(io::BoolKey("dribble.humanoid_side_steps", false,
+                    "The humanoid's own primitive set: adds side_left and side_right (not "
+                    "transferable to the RoboSapien)."));
+  s.Add(io::StringKey("dribble.starts", "attacking_half",
+                      "Start states: easy (behind the ball in front of goal B), attacking_half "
+                      "(ball in goal B's half, robot 0.5-1.2 m from it, any heading), field.",
+                      {"easy", "attacking_half", "field"}));
+  s.Add(io::IntKey("dribble.episodes", 300, "1", "Training episodes of every learner job.", 1,
+                   1000000));
+  s.Add(io::IntKey("dribble.expert_episodes", 400, "1",
+                   "Training episodes of an expert (the RL expert learns; the FSM collects "
+                   "transitions for its off-policy Qhat).",
+                   1, 1000000));
+  s.Add(io::IntKey("dribble.eval_episodes", 50, "1",
+                   "Greedy evaluation episodes of an expert after training, on the learners' "
+                   "starts: the expert goal rate.",
+                   1, 1000000));
+  s.Add(io::IntKey("dribble.block", 25, "1", "Episodes per block of the learning curves.", 1,
+                   100000));
+  s.Add(io::DoubleKey("dribble.decision_hz", d.decision_hz, "Hz", "Decisions per simulated second.",
+                      0.1, 60));
+  s.Add(io::DoubleKey("dribble.macro_hz", d.macro_hz, "Hz",
+                      "Controller updates inside a macro-action.", 0.5, 240));
+  s.Add(io::DoubleKey("dribble.episode_seconds", d.episode_seconds, "s",
+                      "Time limit of an episode (simulated).", 1, 3600));
+  s.Add(io::DoubleKey("dribble.goal_reward", d.goal_reward, "1", "Reward for a goal in goal B.",
+                      -1000, 1000));
+  s.Add(io::DoubleKey("dribble.out_reward", d.out_reward, "1",
+                      "Reward when the ball leaves the field or enters goal A.", -1000, 1000));
+  s.Add(io::DoubleKey(
+      "dribble.shaping", d.shaping_weight, "1/m",
+      "Weight of potential-based ball-to-goal distance shaping (0 = goal reward only).", 0, 100));
   s.Add(io::DoubleKey("dribble.gamma", d.gamma, "1", "Discount per decision.", 0, 1));
-  s.Add(io::DoubleKey("dribble.alpha", 0.2, "1", "Step size at episode 0 (constant rule) or unused (inverse_count).", 0.0001, 1));
-  s.Add(io::DoubleKey("dribble.alpha_final", 0.1, "1", "Step size reached after dribble.decay_episodes (linear schedule).", 0, 1));
-  s.Add(io::StringKey("dribble.alpha_rule", "constant", "Step-size rule: constant (the alpha schedule) or inverse_count (1/n(s,a)).", {"constant", "inverse_count"}));
+  s.Add(io::DoubleKey("dribble.alpha", 0.2, "1",
+                      "Step size at episode 0 (constant rule) or unused (inverse_count).", 0.0001,
+                      1));
+  s.Add(io::DoubleKey("dribble.alpha_final", 0.1, "1",
+                      "Step size reached after dribble.decay_episodes (linear schedule).", 0, 1));
+  s.Add(io::StringKey("dribble.alpha_rule", "constant",
+                      "Step-size rule: constant (the alpha schedule) or inverse_count (1/n(s,a)).",
+                      {"constant", "inverse_count"}));
   s.Add(io::DoubleKey("dribble.epsilon", 0.2, "1", "Exploration rate at episode 0.", 0, 1));
-  s.Add(io::DoubleKey("dribble.epsilon_final", 0.02, "1", "Exploration rate reached after dribble.decay_episodes (linear schedule).", 0, 1));
-  s.Add(io::IntKey("dribble.decay_episodes", 200, "1", "Episodes over which alpha and epsilon move linearly to their final values.", 1, 1000000));
-  s.Add(io::DoubleKey("dribble.fsm_explore", 0.2, "1", "Probability that the FSM expert takes a uniform action while collecting transitions (so its Qhat rates the other actions too).", 0, 1));
-  s.Add(io::DoubleKey("dribble.beta", 0.5, "1", "Imitation rate beta of lambda = c/(1 + c + beta chat): how similar the learner is to its expert.", 0, 1));
-  s.Add(io::StringKey("dribble.expert", "fsm", "The learners' expert: the fsm or rl job of the same seed, or file (dribble.expert_file, dribble.expert_job).", {"fsm", "rl", "file"}));
-  s.Add(io::StringKey("dribble.expert_robot", "same", "same: the expert job of the learner's robot; other: of the other robot (needs [sweep] dribble.robot = robosapien, humanoid).", {"same", "other"}));
-  s.Add(io::StringKey("dribble.expert_file", "", "results.h5 of an earlier run holding the expert (dribble.expert = file)."));
+  s.Add(io::DoubleKey("dribble.epsilon_final", 0.02, "1",
+                      "Exploration rate reached after dribble.decay_episodes (linear schedule).", 0,
+                      1));
+  s.Add(io::IntKey("dribble.decay_episodes", 200, "1",
+                   "Episodes over which alpha and epsilon move linearly to their final values.", 1,
+                   1000000));
+  s.Add(io::DoubleKey("dribble.fsm_explore", 0.2, "1",
+                      "Probability that the FSM expert takes a uniform action while collecting "
+                      "transitions (so its Qhat rates the other actions too).",
+                      0, 1));
+  s.Add(io::DoubleKey("dribble.beta", 0.5, "1",
+                      "Imitation rate beta of lambda = c/(1 + c + beta chat): how similar the "
+                      "learner is to its expert.",
+                      0, 1));
+  s.Add(io::StringKey("dribble.expert", "fsm",
+                      "The learners' expert: the fsm or rl job of the same seed, or file "
+                      "(dribble.expert_file, dribble.expert_job).",
+                      {"fsm", "rl", "file"}));
+  s.Add(io::StringKey("dribble.expert_robot", "same",
+                      "same: the expert job of the learner's robot; other: of the other robot "
+                      "(needs [sweep] dribble.robot = robosapien, humanoid).",
+                      {"same", "other"}));
+  s.Add(io::StringKey("dribble.expert_file", "",
+                      "results.h5 of an earlier run holding the expert (dribble.expert = file)."));
   s.Add(io::StringKey("dribble.expert_job", "", "Job id of the expert in dribble.expert_file."));
-  s.Add(io::DoubleKey("dribble.memory", d.memory_s, "s", "Vision: how long a ball sighting stays in the ego-centric memory.", 0.01, 600));
-  s.Add(io::DoubleKey("dribble.goal_memory", d.goal_memory_s, "s", "Vision: how long a goal-post sighting stays in the ego-centric memory.", 0.01, 600));
-  s.Add(io::DoubleKey("dribble.ball_memory", d.ball_memory_s, "s", "Localisation: how long the last ball sighting is kept.", 0.01, 600));
-  s.Add(io::DoubleKey("dribble.humanoid_ball_tilt", RadToDeg(d.humanoid_ball_tilt_rad), "deg", "Humanoid head tilt (down) while looking for the ball.", -90, 90));
-  s.Add(io::DoubleKey("dribble.humanoid_goal_tilt", RadToDeg(d.humanoid_goal_tilt_rad), "deg", "Humanoid head tilt (down) while looking for the goal.", -90, 90));
-  s.Add(io::StringKey("dribble.ball_bearing_edges", "-180,-45,-15,15,45,180", "Bin edges of the ball bearing (deg, ascending); a not-seen bin is added."));
-  s.Add(io::StringKey("dribble.ball_distance_edges", "0,0.35,1.0,20", "Bin edges of the ball distance (m, ascending); a not-seen bin is added."));
-  s.Add(io::StringKey("dribble.goal_bearing_edges", "-180,-40,-10,10,40,180", "Bin edges of the goal bearing (deg, ascending); a not-seen bin is added."));
-  s.Add(io::StringKey("dribble.goal_distance_edges", "", "Bin edges of the goal distance (m); empty leaves it out of the state."));
+  s.Add(io::DoubleKey("dribble.memory", d.memory_s, "s",
+                      "Vision: how long a ball sighting stays in the ego-centric memory.", 0.01,
+                      600));
+  s.Add(io::DoubleKey("dribble.goal_memory", d.goal_memory_s, "s",
+                      "Vision: how long a goal-post sighting stays in the ego-centric memory.",
+                      0.01, 600));
+  s.Add(io::DoubleKey("dribble.ball_memory", d.ball_memory_s, "s",
+                      "Localisation: how long the last ball sighting is kept.", 0.01, 600));
+  s.Add(io::DoubleKey("dribble.humanoid_ball_tilt", RadToDeg(d.humanoid_ball_tilt_rad), "deg",
+                      "Humanoid head tilt (down) while looking for the ball.", -90, 90));
+  s.Add(io::DoubleKey("dribble.humanoid_goal_tilt", RadToDeg(d.humanoid_goal_tilt_rad), "deg",
+                      "Humanoid head tilt (down) while looking for the goal.", -90, 90));
+  s.Add(io::StringKey("dribble.ball_bearing_edges", "-180,-45,-15,15,45,180",
+                      "Bin edges of the ball bearing (deg, ascending); a not-seen bin is added."));
+  s.Add(io::StringKey("dribble.ball_distance_edges", "0,0.35,1.0,20",
+                      "Bin edges of the ball distance (m, ascending); a not-seen bin is added."));
+  s.Add(io::StringKey("dribble.goal_bearing_edges", "-180,-40,-10,10,40,180",
+                      "Bin edges of the goal bearing (deg, ascending); a not-seen bin is added."));
+  s.Add(io::StringKey("dribble.goal_distance_edges", "",
+                      "Bin edges of the goal distance (m); empty leaves it out of the state."));
 }
 
 void ExpandDribble(ExperimentSpec& spec) {
@@ -337,8 +427,9 @@ void ExpandDribble(ExperimentSpec& spec) {
   ExpandTask(grid, "dribble", agents, [](JobSpec& job) {
     const io::Config& jc = *job.config;
     job.robot = jc.GetString("dribble.robot");
-    job.episodes = IsExpertAgent(job.agent) ? jc.GetInt("dribble.expert_episodes") + jc.GetInt("dribble.eval_episodes")
-                                            : jc.GetInt("dribble.episodes");
+    job.episodes = IsExpertAgent(job.agent)
+                       ? jc.GetInt("dribble.expert_episodes") + jc.GetInt("dribble.eval_episodes")
+                       : jc.GetInt("dribble.episodes");
     job.cost_estimate = static_cast<double>(job.episodes) * jc.GetDouble("dribble.episode_seconds");
   });
   std::vector<JobSpec> experts, learners;
@@ -348,8 +439,10 @@ void ExpandDribble(ExperimentSpec& spec) {
     bool duplicate = false;
     std::vector<std::pair<std::string, std::string>> point;
     for (const auto& [key, value] : job.sweep_point) {
-      if (!Contains(ignored, key)) point.emplace_back(key, value);
-      else if (value != first_value[key]) duplicate = true;
+      if (!Contains(ignored, key))
+        point.emplace_back(key, value);
+      else if (value != first_value[key])
+        duplicate = true;
     }
     if (duplicate) continue;
     job.sweep_point = point;
@@ -372,19 +465,22 @@ void ExpandDribble(ExperimentSpec& spec) {
       std::string v = value;
       if (key == "dribble.robot") {
         robot_swept = true;
-        if (jc.GetString("dribble.expert_robot") == "other") v = v == "humanoid" ? "robosapien" : "humanoid";
+        if (jc.GetString("dribble.expert_robot") == "other")
+          v = v == "humanoid" ? "robosapien" : "humanoid";
       }
       point.emplace_back(key, v);
     }
     if (jc.GetString("dribble.expert_robot") == "other" && !robot_swept) {
-      throw InputError(jc.Origin("dribble.expert_robot") +
-                       ": dribble.expert_robot = other needs [sweep] dribble.robot = robosapien, humanoid");
+      throw InputError(
+          jc.Origin("dribble.expert_robot") +
+          ": dribble.expert_robot = other needs [sweep] dribble.robot = robosapien, humanoid");
     }
     const std::string id = JobId(expert, point, job.seed_index);
     if (!expert_ids.count(id)) {
-      throw InputError(jc.Origin("dribble.expert") + ": dribble.expert = " + expert + " but dribble.agents (" +
-                       c.GetString("dribble.agents") + ") makes no expert job " + id +
-                       ": add " + expert + " to dribble.agents, or set dribble.expert = file");
+      throw InputError(jc.Origin("dribble.expert") + ": dribble.expert = " + expert +
+                       " but dribble.agents (" + c.GetString("dribble.agents") +
+                       ") makes no expert job " + id + ": add " + expert +
+                       " to dribble.agents, or set dribble.expert = file");
     }
     job.depends_on.push_back(id);
   }
@@ -402,7 +498,8 @@ double AttributeNumber(const JobResults& r, const std::string& name) {
   return std::nan("");
 }
 
-std::vector<double> BlockRates(const std::vector<tasks::EpisodeRecord>& episodes, std::int64_t block) {
+std::vector<double> BlockRates(const std::vector<tasks::EpisodeRecord>& episodes,
+                               std::int64_t block) {
   std::vector<double> rates;
   double goals = 0.0;
   std::int64_t n = 0;
@@ -426,31 +523,43 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
   // Experts: greedy evaluation goal rate.
   SummaryTable experts;
   experts.name = "dribble_experts";
-  experts.title = "dribble: experts' greedy goal rate on the learners' starts (mean with 95% percentile bootstrap "
-                  "interval over seeds; IQM: interquartile mean over seeds, bootstrap interval)";
+  experts.title =
+      "dribble: experts' greedy goal rate on the learners' starts (mean with 95% percentile "
+      "bootstrap "
+      "interval over seeds; IQM: interquartile mean over seeds, bootstrap interval)";
   std::vector<std::string> e_group;
   std::vector<std::int64_t> e_seeds;
-  SeedFigureColumns e_rate("goal_rate", FigureKind::kRate), t_rate("train_goal_rate", FigureKind::kRate);
+  SeedFigureColumns e_rate("goal_rate", FigureKind::kRate),
+      t_rate("train_goal_rate", FigureKind::kRate);
   // Learners.
   SummaryTable learners;
   learners.name = "dribble_learners";
-  learners.title = "dribble: learners over seeds: episodes to 80% of the expert (censored at the run's episodes) mean ± "
-                   "95% Student-t CI; shares of seeds (reached, surpassed) with 95% Wilson intervals; rates (goal rates, "
-                   "auc, expert weight) with 95% percentile bootstrap intervals; IQM: interquartile mean over seeds with "
-                   "a 95% percentile bootstrap interval";
+  learners.title =
+      "dribble: learners over seeds: episodes to 80% of the expert (censored at the run's "
+      "episodes) mean ± "
+      "95% Student-t CI; shares of seeds (reached, surpassed) with 95% Wilson intervals; rates "
+      "(goal rates, "
+      "auc, expert weight) with 95% percentile bootstrap intervals; IQM: interquartile mean over "
+      "seeds with "
+      "a 95% percentile bootstrap interval";
   std::vector<std::string> l_group;
   std::vector<std::int64_t> l_seeds;
   const std::vector<std::pair<std::string, FigureKind>> figures = {
-      {"episodes_to_80pct_expert", FigureKind::kMeasure}, {"reached_80pct", FigureKind::kShare},
-      {"final_goal_rate", FigureKind::kRate},             {"expert_goal_rate", FigureKind::kRate},
-      {"surpassed_expert", FigureKind::kShare},           {"auc", FigureKind::kRate},
+      {"episodes_to_80pct_expert", FigureKind::kMeasure},
+      {"reached_80pct", FigureKind::kShare},
+      {"final_goal_rate", FigureKind::kRate},
+      {"expert_goal_rate", FigureKind::kRate},
+      {"surpassed_expert", FigureKind::kShare},
+      {"auc", FigureKind::kRate},
       {"expert_weight_final", FigureKind::kRate}};
   std::vector<SeedFigureColumns> l_figures;
   for (const auto& [name, kind] : figures) l_figures.emplace_back(name, kind);
   // Curves.
   SummaryTable curve;
   curve.name = "dribble_curve";
-  curve.title = "dribble: goal rate per block of training episodes (mean with 95% percentile bootstrap interval over seeds)";
+  curve.title =
+      "dribble: goal rate per block of training episodes (mean with 95% percentile bootstrap "
+      "interval over seeds)";
   std::vector<std::string> c_group;
   std::vector<std::int64_t> c_block, c_end;
   SeedFigureColumns c_rate("goal_rate", FigureKind::kRate, /*with_iqm=*/false);
@@ -470,7 +579,8 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       for (const auto& r : rates) values.push_back(r[b]);
       c_group.push_back(label);
       c_block.push_back(static_cast<std::int64_t>(b));
-      c_end.push_back(std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
+      c_end.push_back(
+          std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
       c_rate.AddRow(values, label + " block " + std::to_string(b));
     }
     if (IsExpertAgent(first.agent)) {
@@ -492,31 +602,41 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       const std::vector<double>& rate = rates[k];
       double reached = std::nan("");
       for (std::size_t b = 0; b < rate.size() && std::isnan(reached); ++b) {
-        if (rate[b] >= 0.8 * expert) reached = static_cast<double>(std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
+        if (rate[b] >= 0.8 * expert)
+          reached = static_cast<double>(
+              std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
       }
       // The final goal rate: the last fifth of training (at least one block).
       std::vector<const tasks::EpisodeRecord*> train;
-      for (const auto& e : r.episodes) if (e.phase == "train") train.push_back(&e);
-      const std::size_t tail = std::max<std::size_t>(static_cast<std::size_t>(block), train.size() / 5);
+      for (const auto& e : r.episodes)
+        if (e.phase == "train") train.push_back(&e);
+      const std::size_t tail =
+          std::max<std::size_t>(static_cast<std::size_t>(block), train.size() / 5);
       double goals = 0.0, weight = 0.0, auc = 0.0;
       std::size_t counted = 0;
-      for (std::size_t j = train.size() > tail ? train.size() - tail : 0; j < train.size(); ++j, ++counted) {
+      for (std::size_t j = train.size() > tail ? train.size() - tail : 0; j < train.size();
+           ++j, ++counted) {
         goals += static_cast<double>(train[j]->goals > 0);
-        for (const auto& [name, value] : train[j]->measurements) if (name == "expert_weight_mean") weight += value;
+        for (const auto& [name, value] : train[j]->measurements)
+          if (name == "expert_weight_mean") weight += value;
       }
       for (const auto* e : train) auc += static_cast<double>(e->goals > 0);
       const double final_rate = counted ? goals / static_cast<double>(counted) : std::nan("");
-      per_seed["episodes_to_80pct_expert"].push_back(std::isnan(reached) ? static_cast<double>(train_episodes) : reached);
+      per_seed["episodes_to_80pct_expert"].push_back(
+          std::isnan(reached) ? static_cast<double>(train_episodes) : reached);
       per_seed["reached_80pct"].push_back(std::isnan(reached) ? 0.0 : 1.0);
       per_seed["final_goal_rate"].push_back(final_rate);
       per_seed["expert_goal_rate"].push_back(expert);
       per_seed["surpassed_expert"].push_back(final_rate > expert ? 1.0 : 0.0);
-      per_seed["auc"].push_back(train.empty() ? std::nan("") : auc / static_cast<double>(train.size()));
-      per_seed["expert_weight_final"].push_back(counted ? weight / static_cast<double>(counted) : std::nan(""));
+      per_seed["auc"].push_back(train.empty() ? std::nan("")
+                                              : auc / static_cast<double>(train.size()));
+      per_seed["expert_weight_final"].push_back(counted ? weight / static_cast<double>(counted)
+                                                        : std::nan(""));
     }
     l_group.push_back(label);
     l_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
-    for (std::size_t f = 0; f < figures.size(); ++f) l_figures[f].AddRow(per_seed[figures[f].first], label);
+    for (std::size_t f = 0; f < figures.size(); ++f)
+      l_figures[f].AddRow(per_seed[figures[f].first], label);
   }
   learners.table.columns.push_back({"group", l_group});
   learners.table.columns.push_back({"seeds", l_seeds});
@@ -538,7 +658,8 @@ TaskKind DribbleTaskKind() {
   kind.name = "dribble";
   kind.add_keys = AddDribbleKeys;
   kind.expand = ExpandDribble;
-  kind.make_job = [](const JobSpec& job, const ExperimentSpec& experiment, const FinishedJobs& finished) {
+  kind.make_job = [](const JobSpec& job, const ExperimentSpec& experiment,
+                     const FinishedJobs& finished) {
     return std::unique_ptr<Job>(std::make_unique<DribbleJob>(job, experiment, finished));
   };
   kind.make_env = [](const JobSpec& job, const ExperimentSpec& experiment) {
@@ -546,9 +667,12 @@ TaskKind DribbleTaskKind() {
   };
   kind.add_summaries = AddDribbleSummaries;
   kind.summary_attributes = {kExpertGoalRateAttribute};
-  kind.progress_signal = {"learners' goal rate", [](const JobSpec& job, const tasks::EpisodeRecord& e) {
-    return IsExpertAgent(job.agent) || e.phase != "train" ? std::nan("") : e.goals > 0 ? 1.0 : 0.0;
-  }};
+  kind.progress_signal = {"learners' goal rate",
+                          [](const JobSpec& job, const tasks::EpisodeRecord& e) {
+                            return IsExpertAgent(job.agent) || e.phase != "train" ? std::nan("")
+                                   : e.goals > 0                                  ? 1.0
+                                                                                  : 0.0;
+                          }};
   return kind;
 }
 

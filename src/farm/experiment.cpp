@@ -23,49 +23,88 @@ namespace headstart::farm {
 namespace {
 
 void AddRunKeys(io::ConfigSchema& s) {
-  s.Add(io::StringKey("run.name", "headstart", "Name of the experiment; the default output folder is runs/<name>-<UTC time>."));
-  s.Add(io::IntKey("run.seed", 1, "1", "Base seed: every random stream is derived from it, the seed index, the job and its purpose.", 0, 9.0e15));
-  s.Add(io::IntKey("run.seeds", 1, "1", "Number of seeds (independent repetitions) of every job; --set run.seeds=3 shrinks any experiment for a quick look.", 1, 10000));
-  s.Add(io::IntKey("run.threads", 0, "1", "Worker threads (0 = all cores). Results do not depend on it.", 0, 1024));
-  s.Add(io::StringKey("run.assets", "", "Folder holding robots/*.urdf; empty means $HEADSTART_ASSETS, else the installed share/headstart/assets beside the executable, else the source tree's assets/."));
+  s.Add(io::StringKey(
+      "run.name", "headstart",
+      "Name of the experiment; the default output folder is runs/<name>-<UTC time>."));
+  s.Add(io::IntKey(
+      "run.seed", 1, "1",
+      "Base seed: every random stream is derived from it, the seed index, the job and its purpose.",
+      0, 9.0e15));
+  s.Add(io::IntKey("run.seeds", 1, "1",
+                   "Number of seeds (independent repetitions) of every job; --set run.seeds=3 "
+                   "shrinks any experiment for a quick look.",
+                   1, 10000));
+  s.Add(io::IntKey("run.threads", 0, "1",
+                   "Worker threads (0 = all cores). Results do not depend on it.", 0, 1024));
+  s.Add(io::StringKey(
+      "run.assets", "",
+      "Folder holding robots/*.urdf; empty means $HEADSTART_ASSETS, else the installed "
+      "share/headstart/assets beside the executable, else the source tree's assets/."));
 }
 
 void AddFieldKeys(io::ConfigSchema& s) {
   const FieldSpec f;
-  s.Add(io::DoubleKey("field.length", f.length_m, "m", "Touchline length, goal line to goal line (2012 KidSize field: 6 m).", 1, 30));
-  s.Add(io::DoubleKey("field.width", f.width_m, "m", "Goal line length (2012 KidSize field: 4 m).", 1, 20));
-  s.Add(io::DoubleKey("field.border", f.border_m, "m", "Carpet beyond the lines, up to the boundary wall.", 0.1, 5));
-  s.Add(io::DoubleKey("field.goal_width", f.goal_width_m, "m", "Inner distance between the goal posts (2012 KidSize: 1.5 m).", 0.2, 10));
-  s.Add(io::DoubleKey("field.goal_height", f.goal_height_m, "m", "Crossbar height (2012 KidSize: 0.8 m).", 0.1, 5));
-  s.Add(io::DoubleKey("field.goal_depth", f.goal_depth_m, "m", "Depth of the goal behind its line (the net).", 0.1, 2));
-  s.Add(io::DoubleKey("field.post_diameter", f.post_diameter_m, "m", "Diameter of posts and crossbar.", 0.01, 0.5));
+  s.Add(io::DoubleKey("field.length", f.length_m, "m",
+                      "Touchline length, goal line to goal line (2012 KidSize field: 6 m).", 1,
+                      30));
+  s.Add(io::DoubleKey("field.width", f.width_m, "m", "Goal line length (2012 KidSize field: 4 m).",
+                      1, 20));
+  s.Add(io::DoubleKey("field.border", f.border_m, "m",
+                      "Carpet beyond the lines, up to the boundary wall.", 0.1, 5));
+  s.Add(io::DoubleKey("field.goal_width", f.goal_width_m, "m",
+                      "Inner distance between the goal posts (2012 KidSize: 1.5 m).", 0.2, 10));
+  s.Add(io::DoubleKey("field.goal_height", f.goal_height_m, "m",
+                      "Crossbar height (2012 KidSize: 0.8 m).", 0.1, 5));
+  s.Add(io::DoubleKey("field.goal_depth", f.goal_depth_m, "m",
+                      "Depth of the goal behind its line (the net).", 0.1, 2));
+  s.Add(io::DoubleKey("field.post_diameter", f.post_diameter_m, "m",
+                      "Diameter of posts and crossbar.", 0.01, 0.5));
   s.Add(io::DoubleKey("field.ball_radius", f.ball_radius_m, "m", "Ball radius.", 0.02, 0.5));
   s.Add(io::DoubleKey("field.ball_mass", f.ball_mass_kg, "kg", "Ball mass.", 0.01, 5));
-  s.Add(io::DoubleKey("field.wall_height", f.wall_height_m, "m", "Height of the boundary wall around the carpet.", 0.05, 2));
+  s.Add(io::DoubleKey("field.wall_height", f.wall_height_m, "m",
+                      "Height of the boundary wall around the carpet.", 0.05, 2));
 }
 
 void AddPhysicsKeys(io::ConfigSchema& s) {
   const sim::PhysicsSpec p;
-  s.Add(io::DoubleKey("physics.hz", p.physics_hz, "Hz", "Fixed physics step rate (one Bullet internal step per step).", 30, 10000));
-  s.Add(io::IntKey("physics.solver_iterations", p.solver_iterations, "1", "Sequential-impulse solver iterations per step.", 1, 500));
+  s.Add(io::DoubleKey("physics.hz", p.physics_hz, "Hz",
+                      "Fixed physics step rate (one Bullet internal step per step).", 30, 10000));
+  s.Add(io::IntKey("physics.solver_iterations", p.solver_iterations, "1",
+                   "Sequential-impulse solver iterations per step.", 1, 500));
   s.Add(io::DoubleKey("physics.gravity", p.gravity_mps2, "m/s^2", "Gravity.", 0, 100));
-  s.Add(io::DoubleKey("physics.ground_friction", p.ground_friction, "1", "Coulomb friction of the carpet.", 0, 5));
-  s.Add(io::DoubleKey("physics.ball_restitution", p.ball_restitution, "1", "Bounce of the ball off posts, walls and robots.", 0, 1));
-  s.Add(io::DoubleKey("physics.ball_rolling_friction", p.ball_rolling_friction, "1", "Bullet rolling friction of the ball (slows a rolling ball).", 0, 1));
-  s.Add(io::DoubleKey("physics.ball_spinning_friction", p.ball_spinning_friction, "1", "Bullet spinning friction of the ball.", 0, 1));
-  s.Add(io::DoubleKey("physics.ball_linear_damping", p.ball_linear_damping, "1/s", "Linear damping of the ball (air drag and carpet pile): the fraction of its speed lost per second.", 0, 1));
+  s.Add(io::DoubleKey("physics.ground_friction", p.ground_friction, "1",
+                      "Coulomb friction of the carpet.", 0, 5));
+  s.Add(io::DoubleKey("physics.ball_restitution", p.ball_restitution, "1",
+                      "Bounce of the ball off posts, walls and robots.", 0, 1));
+  s.Add(io::DoubleKey("physics.ball_rolling_friction", p.ball_rolling_friction, "1",
+                      "Bullet rolling friction of the ball (slows a rolling ball).", 0, 1));
+  s.Add(io::DoubleKey("physics.ball_spinning_friction", p.ball_spinning_friction, "1",
+                      "Bullet spinning friction of the ball.", 0, 1));
+  s.Add(io::DoubleKey("physics.ball_linear_damping", p.ball_linear_damping, "1/s",
+                      "Linear damping of the ball (air drag and carpet pile): the fraction of its "
+                      "speed lost per second.",
+                      0, 1));
 }
 
 void AddCheckpointKeys(io::ConfigSchema& s) {
-  s.Add(io::IntKey("checkpoint.episodes", 20, "1", "A job writes its checkpoint (DIR/jobs/ID.h5) after this many episodes.", 1, 1e9));
-  s.Add(io::DoubleKey("checkpoint.seconds", 60, "s", "... or after this much wall-clock time, whichever comes first.", 0.1, 86400));
+  s.Add(io::IntKey("checkpoint.episodes", 20, "1",
+                   "A job writes its checkpoint (DIR/jobs/ID.h5) after this many episodes.", 1,
+                   1e9));
+  s.Add(io::DoubleKey("checkpoint.seconds", 60, "s",
+                      "... or after this much wall-clock time, whichever comes first.", 0.1,
+                      86400));
 }
 
 void AddPerceptionKeys(io::ConfigSchema& s) {
   const perception::UncertaintyWeights w;
-  s.Add(io::DoubleKey("perception.c_r", w.c_r, "1/m^2", "Weight of the robot position variance in the uncertainty terms and the localisation reward (eq. 2).", 0, 1e6));
-  s.Add(io::DoubleKey("perception.c_phi", w.c_phi, "1/rad^2", "Weight of the robot heading variance (eq. 2).", 0, 1e6));
-  s.Add(io::DoubleKey("perception.c_b", w.c_b, "1/m^2", "Weight of the ball position variance (eq. 2).", 0, 1e6));
+  s.Add(io::DoubleKey("perception.c_r", w.c_r, "1/m^2",
+                      "Weight of the robot position variance in the uncertainty terms and the "
+                      "localisation reward (eq. 2).",
+                      0, 1e6));
+  s.Add(io::DoubleKey("perception.c_phi", w.c_phi, "1/rad^2",
+                      "Weight of the robot heading variance (eq. 2).", 0, 1e6));
+  s.Add(io::DoubleKey("perception.c_b", w.c_b, "1/m^2",
+                      "Weight of the ball position variance (eq. 2).", 0, 1e6));
 }
 
 // The sensor difficulty model of one robot (sim/robot_model.hpp): defaults are today's camera and
@@ -131,9 +170,16 @@ void AddSensorKeys(io::ConfigSchema& s, sim::RobotKind kind) {
 }
 
 void AddRobotKeys(io::ConfigSchema& s) {
-  s.Add(io::StringKey("humanoid.urdf", "robots/kidsize.urdf", "URDF of the KidSize humanoid, relative to run.assets (or absolute)."));
-  s.Add(io::StringKey("robosapien.urdf", "robots/robosapien.urdf", "URDF of the RoboSapien, relative to run.assets (or absolute)."));
-  s.Add(io::StringKey("robots.extra", "", "Extra robots on the field in every task's world, after the task's own: comma-separated 'KIND X_M Y_M PHI_DEG [TEAM]' (kind humanoid or robosapien, a pose inside the carpet, team 0 or 1, default 1), e.g. 'robosapien 1.5 -1 180, humanoid -2 1 0 0'. Scripted play drives them like its own robots; other tasks leave them standing (obstacles, opponents)."));
+  s.Add(io::StringKey("humanoid.urdf", "robots/kidsize.urdf",
+                      "URDF of the KidSize humanoid, relative to run.assets (or absolute)."));
+  s.Add(io::StringKey("robosapien.urdf", "robots/robosapien.urdf",
+                      "URDF of the RoboSapien, relative to run.assets (or absolute)."));
+  s.Add(io::StringKey(
+      "robots.extra", "",
+      "Extra robots on the field in every task's world, after the task's own: comma-separated "
+      "'KIND X_M Y_M PHI_DEG [TEAM]' (kind humanoid or robosapien, a pose inside the carpet, team "
+      "0 or 1, default 1), e.g. 'robosapien 1.5 -1 180, humanoid -2 1 0 0'. Scripted play drives "
+      "them like its own robots; other tasks leave them standing (obstacles, opponents)."));
   AddSensorKeys(s, sim::RobotKind::kHumanoid);
   AddSensorKeys(s, sim::RobotKind::kRoboSapien);
 }
@@ -150,18 +196,24 @@ std::vector<sim::RobotPlacement> ExtraRobots(const io::Config& c, const FieldSpe
     double x = 0, y = 0, phi_deg = 0;
     int team = 1;
     const auto bad = [&](const std::string& why) {
-      return InputError(c.Origin("robots.extra") + ": robots.extra lists '" + item + "': " + why +
-                        " (give 'KIND X_M Y_M PHI_DEG [TEAM]', kind humanoid or robosapien, team 0 or 1)");
+      return InputError(
+          c.Origin("robots.extra") + ": robots.extra lists '" + item + "': " + why +
+          " (give 'KIND X_M Y_M PHI_DEG [TEAM]', kind humanoid or robosapien, team 0 or 1)");
     };
     if (!(in >> kind >> x >> y >> phi_deg)) throw bad("not a kind and three numbers");
     if (!(in >> std::ws).eof() && !(in >> team)) throw bad("the team is not a number");
     if (in >> rest) throw bad("too many values");
     sim::RobotPlacement r;
-    if (kind == "humanoid") r.kind = sim::RobotKind::kHumanoid;
-    else if (kind == "robosapien") r.kind = sim::RobotKind::kRoboSapien;
-    else throw bad("unknown kind '" + kind + "'");
-    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(phi_deg)) throw bad("numbers must be finite");
-    if (std::abs(x) > 0.5 * field.length_m + field.border_m || std::abs(y) > 0.5 * field.width_m + field.border_m) {
+    if (kind == "humanoid")
+      r.kind = sim::RobotKind::kHumanoid;
+    else if (kind == "robosapien")
+      r.kind = sim::RobotKind::kRoboSapien;
+    else
+      throw bad("unknown kind '" + kind + "'");
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(phi_deg))
+      throw bad("numbers must be finite");
+    if (std::abs(x) > 0.5 * field.length_m + field.border_m ||
+        std::abs(y) > 0.5 * field.width_m + field.border_m) {
       throw bad("the position is off the carpet");
     }
     if (team != 0 && team != 1) throw bad("team must be 0 or 1");
@@ -200,8 +252,10 @@ void ApplySensorKeys(const io::Config& c, sim::RobotModel& model) {
 std::string SanitiseForId(const std::string& text) {
   std::string out;
   for (const char c : text) {
-    if (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_') out += c;
-    else if (c == '-') out += 'm';
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_')
+      out += c;
+    else if (c == '-')
+      out += 'm';
   }
   return out;
 }
@@ -219,7 +273,8 @@ bool IsSharedSection(const std::string& section) {
 
 std::string SectionOf(const std::string& key) { return key.substr(0, key.find('.')); }
 
-// The sweep points that apply to `task`: the grid over axes in the task's own section or a shared one.
+// The sweep points that apply to `task`: the grid over axes in the task's own section or a shared
+// one.
 std::vector<std::vector<std::pair<std::string, std::string>>> SweepPoints(const io::Config& config,
                                                                           const std::string& task) {
   std::vector<std::vector<std::pair<std::string, std::string>>> points{{}};
@@ -282,12 +337,14 @@ std::vector<std::string> ListValue(const io::Config& config, const std::string& 
     }
     items.push_back(item);
   }
-  if (items.empty()) throw InputError(config.Origin(key) + ": " + key + " is empty: list at least one item");
+  if (items.empty())
+    throw InputError(config.Origin(key) + ": " + key + " is empty: list at least one item");
   return items;
 }
 
 perception::UncertaintyWeights UncertaintyWeightsFrom(const io::Config& c) {
-  return {c.GetDouble("perception.c_r"), c.GetDouble("perception.c_phi"), c.GetDouble("perception.c_b")};
+  return {c.GetDouble("perception.c_r"), c.GetDouble("perception.c_phi"),
+          c.GetDouble("perception.c_b")};
 }
 
 std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
@@ -304,20 +361,25 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
   f.ball_mass_kg = c.GetDouble("field.ball_mass");
   f.wall_height_m = c.GetDouble("field.wall_height");
   // The constraints between keys, checked here with their origins so that the world never
-  // rejects a config (sim::ValidateWorldSpec holds the same rules for code that builds a WorldSpec).
-  // "key = value (origin)": a constraint between two keys names where both values came from.
-  const auto value = [&](const std::string& key) { return key + " = " + c.GetText(key) + " (" + c.Origin(key) + ")"; };
+  // rejects a config (sim::ValidateWorldSpec holds the same rules for code that builds a
+  // WorldSpec). "key = value (origin)": a constraint between two keys names where both values came
+  // from.
+  const auto value = [&](const std::string& key) {
+    return key + " = " + c.GetText(key) + " (" + c.Origin(key) + ")";
+  };
   if (f.goal_width_m + 2 * f.post_diameter_m >= f.width_m) {
-    throw InputError(c.Origin("field.goal_width") + ": " + value("field.goal_width") + " plus two posts (" +
-                     value("field.post_diameter") + ") does not fit on a goal line of " + value("field.width"));
+    throw InputError(c.Origin("field.goal_width") + ": " + value("field.goal_width") +
+                     " plus two posts (" + value("field.post_diameter") +
+                     ") does not fit on a goal line of " + value("field.width"));
   }
   if (f.border_m <= f.goal_depth_m) {
     throw InputError(c.Origin("field.border") + ": " + value("field.border") + " must exceed " +
-                     value("field.goal_depth") + " (the goals stand on the carpet inside the wall)");
+                     value("field.goal_depth") +
+                     " (the goals stand on the carpet inside the wall)");
   }
   if (f.goal_depth_m <= f.post_diameter_m) {
-    throw InputError(c.Origin("field.goal_depth") + ": " + value("field.goal_depth") + " must exceed " +
-                     value("field.post_diameter"));
+    throw InputError(c.Origin("field.goal_depth") + ": " + value("field.goal_depth") +
+                     " must exceed " + value("field.post_diameter"));
   }
   sim::PhysicsSpec& p = spec->physics;
   p.physics_hz = c.GetDouble("physics.hz");
@@ -345,7 +407,8 @@ std::string DefaultAssetsDir() {
   std::error_code error;
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
   if (!error) {
-    const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "headstart" / "assets";
+    const std::filesystem::path installed =
+        exe.parent_path().parent_path() / "share" / "headstart" / "assets";
     if (std::filesystem::is_directory(installed / "robots", error)) return installed.string();
   }
   return HEADSTART_ASSETS_DIR;
@@ -379,24 +442,28 @@ std::int64_t ExperimentSpec::total_episodes() const {
 }
 
 const JobSpec* ExperimentSpec::FindJob(const std::string& id) const {
-  for (const auto& job : jobs) if (job.id == id) return &job;
+  for (const auto& job : jobs)
+    if (job.id == id) return &job;
   return nullptr;
 }
 
 std::string JobId(const std::string& task, const std::string& agent,
-                  const std::vector<std::pair<std::string, std::string>>& sweep_point, std::int64_t seed_index) {
+                  const std::vector<std::pair<std::string, std::string>>& sweep_point,
+                  std::int64_t seed_index) {
   std::ostringstream id;
   id << task << "-" << agent;
-  for (const auto& [key, value] : sweep_point) id << "-" << key.substr(key.find('.') + 1) << SanitiseForId(value);
+  for (const auto& [key, value] : sweep_point)
+    id << "-" << key.substr(key.find('.') + 1) << SanitiseForId(value);
   id << "-s" << (seed_index < 10 ? "0" : "") << seed_index;
   return id.str();
 }
 
-void ExpandTask(ExperimentSpec& spec, const std::string& task, const std::vector<std::string>& agents,
-                const std::function<void(JobSpec&)>& fill) {
+void ExpandTask(ExperimentSpec& spec, const std::string& task,
+                const std::vector<std::string>& agents, const std::function<void(JobSpec&)>& fill) {
   for (const auto& point : SweepPoints(*spec.config, task)) {
     io::Config point_config = *spec.config;
-    for (const auto& [key, value] : point) point_config = point_config.With(key, value, "[sweep] " + key);
+    for (const auto& [key, value] : point)
+      point_config = point_config.With(key, value, "[sweep] " + key);
     auto shared = std::make_shared<const io::Config>(std::move(point_config));
     for (const std::string& agent : agents) {
       for (std::int64_t s = 0; s < spec.seeds; ++s) {
@@ -421,10 +488,14 @@ namespace {
 std::string WithOrigins(const std::string& message, const io::Config& config) {
   std::string origins;
   for (const io::KeySpec& key : ExperimentSchema().keys()) {
-    for (auto at = message.find(key.name); at != std::string::npos; at = message.find(key.name, at + 1)) {
+    for (auto at = message.find(key.name); at != std::string::npos;
+         at = message.find(key.name, at + 1)) {
       const auto end = at + key.name.size();
-      const bool whole = (at == 0 || !(std::isalnum(static_cast<unsigned char>(message[at - 1])) || message[at - 1] == '_')) &&
-                         (end == message.size() || !(std::isalnum(static_cast<unsigned char>(message[end])) || message[end] == '_'));
+      const bool whole =
+          (at == 0 || !(std::isalnum(static_cast<unsigned char>(message[at - 1])) ||
+                        message[at - 1] == '_')) &&
+          (end == message.size() ||
+           !(std::isalnum(static_cast<unsigned char>(message[end])) || message[end] == '_'));
       if (!whole) continue;
       origins += (origins.empty() ? "" : ", ") + config.Origin(key.name) + " (" + key.name + " = " +
                  config.GetText(key.name).substr(0, 60) + ")";
@@ -491,7 +562,8 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
   for (const auto& job : spec.jobs) ids.push_back(job.id);
   std::sort(ids.begin(), ids.end());
   const auto dup = std::adjacent_find(ids.begin(), ids.end());
-  HEADSTART_DEMAND(dup == ids.end(), "duplicate job id " + (dup == ids.end() ? std::string() : *dup));
+  HEADSTART_DEMAND(dup == ids.end(),
+                   "duplicate job id " + (dup == ids.end() ? std::string() : *dup));
   return spec;
 }
 

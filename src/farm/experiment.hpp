@@ -38,8 +38,9 @@ struct ExperimentSpec {
   const JobSpec* FindJob(const std::string& id) const;
 };
 
-/// Where robots/*.urdf are when run.assets is empty: $HEADSTART_ASSETS, else PREFIX/share/headstart/assets
-/// of an installed executable (PREFIX/bin/headstart), else the source tree's assets/.
+/// Where robots/*.urdf are when run.assets is empty: $HEADSTART_ASSETS, else
+/// PREFIX/share/headstart/assets of an installed executable (PREFIX/bin/headstart), else the source
+/// tree's assets/.
 std::string DefaultAssetsDir();
 
 /// Every URDF the experiment's jobs load (resolved paths, each once).
@@ -57,13 +58,14 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config);
 /// The stable, readable id of a job: task-agent[-key value...]-sNN (the key without its section,
 /// the value with characters other than letters, digits, '.', '_' dropped and '-' written 'm').
 std::string JobId(const std::string& task, const std::string& agent,
-                  const std::vector<std::pair<std::string, std::string>>& sweep_point, std::int64_t seed_index);
+                  const std::vector<std::pair<std::string, std::string>>& sweep_point,
+                  std::int64_t seed_index);
 
-/// Appends the jobs of one task: sweep points (the grid over [sweep] axes in the task's section or a
-/// shared one: field, physics, humanoid, robosapien, camera, perception) x agents x seeds, with
+/// Appends the jobs of one task: sweep points (the grid over [sweep] axes in the task's section or
+/// a shared one: field, physics, humanoid, robosapien, camera, perception) x agents x seeds, with
 /// ids task-agent[-key value...]-sNN. `fill` sets robot, episodes, cost and dependencies.
-void ExpandTask(ExperimentSpec& spec, const std::string& task, const std::vector<std::string>& agents,
-                const std::function<void(JobSpec&)>& fill);
+void ExpandTask(ExperimentSpec& spec, const std::string& task,
+                const std::vector<std::string>& agents, const std::function<void(JobSpec&)>& fill);
 
 /// Splits a comma-separated list key into trimmed items; each must be one of `allowed` (if not
 /// empty). Throws InputError naming the key, its origin and the allowed items.

@@ -1,5 +1,5 @@
-// The head-actuation task as a farm task kind (docs/methods.md, method 1): keys, job expansion, the job
-// (training schedule then the kidnapped-robot test), and the summaries Table 2 and Fig. 2.
+// The head-actuation task as a farm task kind (docs/methods.md, method 1): keys, job expansion, the
+// job (training schedule then the kidnapped-robot test), and the summaries Table 2 and Fig. 2.
 
 #include <algorithm>
 #include <cmath>
@@ -80,14 +80,17 @@ agents::HeadAgentParams ReadAgentParams(const io::Config& c, const std::string& 
     // temperature would lock onto the first action that earned a positive reward.
     const HeadSchedule s = ReadSchedule(c);
     const std::int64_t training = std::max<std::int64_t>(1, s.training_decisions());
-    p.rl_training = {learn::SelectionRule::Kind::kSoftmax,
-                     learn::Schedule::Linear(c.GetDouble("head.softmax_temperature"),
-                                             c.GetDouble("head.softmax_temperature_final"), training)};
+    p.rl_training = {
+        learn::SelectionRule::Kind::kSoftmax,
+        learn::Schedule::Linear(c.GetDouble("head.softmax_temperature"),
+                                c.GetDouble("head.softmax_temperature_final"), training)};
   } else {
-    p.rl_training = {learn::SelectionRule::Kind::kEpsilonGreedy, learn::Schedule::Constant(c.GetDouble("head.epsilon"))};
+    p.rl_training = {learn::SelectionRule::Kind::kEpsilonGreedy,
+                     learn::Schedule::Constant(c.GetDouble("head.epsilon"))};
   }
-  p.wundt = {c.GetDouble("head.wundt_n1"), c.GetDouble("head.wundt_n2"), c.GetDouble("head.wundt_m0"),
-             c.GetDouble("head.wundt_m1"), c.GetDouble("head.wundt_m2"), c.GetDouble("head.wundt_rho1"),
+  p.wundt = {c.GetDouble("head.wundt_n1"),  c.GetDouble("head.wundt_n2"),
+             c.GetDouble("head.wundt_m0"),  c.GetDouble("head.wundt_m1"),
+             c.GetDouble("head.wundt_m2"),  c.GetDouble("head.wundt_rho1"),
              c.GetDouble("head.wundt_rho2")};
   if (p.wundt.n2 <= p.wundt.n1) {
     throw InputError(c.Origin("head.wundt_n2") + ": head.wundt_n2 = " + c.GetText("head.wundt_n2") +
@@ -100,7 +103,8 @@ agents::HeadAgentParams ReadAgentParams(const io::Config& c, const std::string& 
   p.calibration.high_quantile = c.GetDouble("head.calibration_high_quantile");
   p.calibration.sharpness = c.GetDouble("head.calibration_sharpness");
   if (p.calibration.high_quantile <= p.calibration.low_quantile) {
-    throw InputError(c.Origin("head.calibration_high_quantile") + ": head.calibration_high_quantile must exceed "
+    throw InputError(c.Origin("head.calibration_high_quantile") +
+                     ": head.calibration_high_quantile must exceed "
                      "head.calibration_low_quantile");
   }
   ReadHeadBaselineParams(c, p);
@@ -127,10 +131,12 @@ class HeadJob final : public Job {
     tasks::AgentSlot slot{&agent_, RandomStream(DeriveSeed(run_seed_, "head-agent", job_hash_,
                                                            static_cast<std::uint64_t>(episode)))};
     agent_.SetTraining(schedule_.training(episode));
-    tasks::EpisodeRecord record = tasks::RunEpisode(env_, {run_seed_, seed_index_, episode}, {&slot, 1}, true);
+    tasks::EpisodeRecord record =
+        tasks::RunEpisode(env_, {run_seed_, seed_index_, episode}, {&slot, 1}, true);
     if (env_.test_index() >= 0) {
       const std::vector<double>& rewards = env_.decision_rewards();
-      for (std::size_t d = 0; d < rewards.size(); ++d) curves_(env_.test_index(), static_cast<Eigen::Index>(d)) = rewards[d];
+      for (std::size_t d = 0; d < rewards.size(); ++d)
+        curves_(env_.test_index(), static_cast<Eigen::Index>(d)) = rewards[d];
     }
     return record;
   }
@@ -141,43 +147,56 @@ class HeadJob final : public Job {
     namespace layout = io::layout;
     out.matrices.emplace_back(layout::kCurvesReward, curves_);
     out.attributes.emplace_back(layout::kCurvesReward, "dims", std::string("position,decision"));
-    out.attributes.emplace_back(layout::kCurvesReward, "unit", std::string("1 (eq. 2 reward after each decision)"));
+    out.attributes.emplace_back(layout::kCurvesReward, "unit",
+                                std::string("1 (eq. 2 reward after each decision)"));
     if (agent_.reads_filters()) {
       // Read by headstart export to refuse the job with the reason.
-      out.attributes.emplace_back("", "not_exportable",
-                                  std::string("a farm-side baseline: it decides from the pose and ball UKFs, which the "
-                                              "robot-side policy header cannot run"));
+      out.attributes.emplace_back(
+          "", "not_exportable",
+          std::string("a farm-side baseline: it decides from the pose and ball UKFs, which the "
+                      "robot-side policy header cannot run"));
     }
     if (agent_.learns()) {
       out.matrices.emplace_back(layout::kFourierWeights, agent_.q_weights());
       out.matrices.emplace_back(layout::kFourierCoefficients, agent_.basis().coefficients());
       std::string actions;
-      for (const auto& name : tasks::HeadActionNames()) actions += (actions.empty() ? "" : ",") + name;
+      for (const auto& name : tasks::HeadActionNames())
+        actions += (actions.empty() ? "" : ",") + name;
       out.attributes.emplace_back(layout::kFourierGroup, "tau", agent_.basis().tau());
-      out.attributes.emplace_back(layout::kFourierGroup, "order", static_cast<std::int64_t>(agent_.basis().order()));
-      out.attributes.emplace_back(layout::kFourierGroup, "basis", std::string(agent_.params().basis == learn::FourierSet::kDecoupled ? "decoupled" : "full"));
+      out.attributes.emplace_back(layout::kFourierGroup, "order",
+                                  static_cast<std::int64_t>(agent_.basis().order()));
+      out.attributes.emplace_back(
+          layout::kFourierGroup, "basis",
+          std::string(agent_.params().basis == learn::FourierSet::kDecoupled ? "decoupled"
+                                                                             : "full"));
       out.attributes.emplace_back(layout::kFourierGroup, layout::kActionsAttribute, actions);
-      out.attributes.emplace_back(layout::kFourierGroup, layout::kStateEncodingAttribute,
-                                  learn::EncodingText(tasks::HeadStateEncoding(task_), tasks::HeadStateNames()));
+      out.attributes.emplace_back(
+          layout::kFourierGroup, layout::kStateEncodingAttribute,
+          learn::EncodingText(tasks::HeadStateEncoding(task_), tasks::HeadStateNames()));
     }
     if (agent_.motivated()) {
       out.matrices.emplace_back(layout::kNoveltyWeights, agent_.novelty_weights());
       const learn::WundtParams& w = agent_.wundt();
       const std::vector<std::pair<std::string, double>> values = {
-          {"wundt_n1", w.n1}, {"wundt_n2", w.n2}, {"wundt_m0", w.m0}, {"wundt_m1", w.m1},
+          {"wundt_n1", w.n1}, {"wundt_n2", w.n2},     {"wundt_m0", w.m0},    {"wundt_m1", w.m1},
           {"wundt_m2", w.m2}, {"wundt_rho1", w.rho1}, {"wundt_rho2", w.rho2}};
-      for (const auto& [name, value] : values) out.attributes.emplace_back(layout::kNoveltyGroup, name, value);
-      out.attributes.emplace_back(layout::kNoveltyGroup, "wundt_calibrated", static_cast<std::int64_t>(agent_.calibrated()));
+      for (const auto& [name, value] : values)
+        out.attributes.emplace_back(layout::kNoveltyGroup, name, value);
+      out.attributes.emplace_back(layout::kNoveltyGroup, "wundt_calibrated",
+                                  static_cast<std::int64_t>(agent_.calibrated()));
       if (agent_.params().calibrate) {
         const auto& c = agent_.params().calibration;
-        out.attributes.emplace_back(layout::kNoveltyGroup, "calibration_low_quantile", c.low_quantile);
-        out.attributes.emplace_back(layout::kNoveltyGroup, "calibration_high_quantile", c.high_quantile);
+        out.attributes.emplace_back(layout::kNoveltyGroup, "calibration_low_quantile",
+                                    c.low_quantile);
+        out.attributes.emplace_back(layout::kNoveltyGroup, "calibration_high_quantile",
+                                    c.high_quantile);
         out.attributes.emplace_back(layout::kNoveltyGroup, "calibration_sharpness", c.sharpness);
         out.attributes.emplace_back(layout::kNoveltyGroup, "calibration_sample_size",
                                     static_cast<std::int64_t>(agent_.calibration_sample().size()));
         const auto& sample = agent_.calibration_sample();
-        out.matrices.emplace_back(layout::kNoveltyCalibrationSample,
-                                  Eigen::Map<const MatX>(sample.data(), static_cast<Eigen::Index>(sample.size()), 1));
+        out.matrices.emplace_back(
+            layout::kNoveltyCalibrationSample,
+            Eigen::Map<const MatX>(sample.data(), static_cast<Eigen::Index>(sample.size()), 1));
       }
     }
   }
@@ -191,8 +210,9 @@ class HeadJob final : public Job {
     agent_.Load(state.matrices);
     const MatX* curves = state.FindMatrix("curves");
     if (!curves || curves->rows() != curves_.rows() || curves->cols() != curves_.cols()) {
-      throw InputError("head job state: the 'curves' matrix is missing or does not match head.test_positions x "
-                       "head.test_decisions");
+      throw InputError(
+          "head job state: the 'curves' matrix is missing or does not match head.test_positions x "
+          "head.test_decisions");
     }
     curves_ = *curves;
   }
@@ -212,50 +232,105 @@ class HeadJob final : public Job {
 void AddHeadKeys(io::ConfigSchema& s) {
   const tasks::HeadTaskParams t;
   const agents::HeadAgentParams a;
-  s.Add(io::BoolKey("head.enabled", false, "Run head-actuation jobs (method 1: which object the humanoid looks at)."));
-  s.Add(io::StringKey("head.agents", "uniform,rl,motivated,combined", "Comma-separated agents, one job each per seed: uniform, rl, motivated, combined, and the farm-side baselines rules, infogain."));
-  s.Add(io::IntKey("head.soccer_episodes", 5, "1", "Training episodes of soccer play (the robot walks after the ball).", 0, 100000));
-  s.Add(io::IntKey("head.soccer_decisions", 50, "1", "Head decisions per soccer-play episode.", 1, 100000));
-  s.Add(io::IntKey("head.fixed_episodes", 25, "1", "Fixed-position training episodes (robot carried to a position, ball placed).", 0, 100000));
-  s.Add(io::IntKey("head.fixed_decisions", 10, "1", "Head decisions per fixed-position episode.", 1, 100000));
-  s.Add(io::IntKey("head.test_positions", 15, "1", "Kidnapped-robot test positions (the same for every agent of a seed).", 1, 10000));
-  s.Add(io::IntKey("head.test_decisions", 20, "1", "Decisions at each test position (on-policy, still learning).", 1, 10000));
-  s.Add(io::DoubleKey("head.tau", t.tau, "1", "State domain [0, tau] of every squashed entry.", 0.01, 1000));
-  s.Add(io::DoubleKey("head.goal_distance_a", t.goal_distance_a, "1/m", "Sigmoid slope of the goal distances.", 1e-3, 100));
-  s.Add(io::DoubleKey("head.goal_distance_b", t.goal_distance_b, "m", "Sigmoid centre of the goal distances.", -100, 100));
-  s.Add(io::DoubleKey("head.robot_uncertainty_a", t.robot_uncertainty_a, "1", "Growth rate of the robot pose uncertainty c_r(s_x^2+s_y^2)+c_phi s_phi^2.", 1e-4, 100));
-  s.Add(io::DoubleKey("head.ball_distance_a", t.ball_distance_a, "1/m", "Growth rate of the distance to the ball.", 1e-4, 100));
-  s.Add(io::DoubleKey("head.ball_uncertainty_a", t.ball_uncertainty_a, "1", "Growth rate of the ball uncertainty c_b(s_bx^2+s_by^2).", 1e-4, 100));
-  s.Add(io::DoubleKey("head.priority_cp", t.priority_cp, "rad/s", "c_p of the priority tau(1 - exp(-c_p t / c)), t = time unseen, c = head turn.", 1e-4, 100));
-  s.Add(io::DoubleKey("head.scan_seconds", t.scan_seconds, "s", "Longest scan of an action after the head reached the region; it ends early when the object is seen.", 0.05, 60));
-  s.Add(io::DoubleKey("head.scan_speed", t.scan_speed_radps, "rad/s", "Sweep speed of a scan (the camera blurs above 2 rad/s).", 0.05, 10));
-  s.Add(io::DoubleKey("head.scan_sigmas", t.scan_sigmas, "1", "Scan half-width in sigmas of the predicted bearing.", 0.1, 10));
-  s.Add(io::DoubleKey("head.lost_bearing_sigma", t.lost_bearing_sigma_rad, "rad", "Predicted bearing sigma above which an action scans the whole reachable view.", 0.01, 10));
-  s.Add(io::DoubleKey("head.pan_limit", RadToDeg(t.pan_limit_rad), "deg", "Head pan limit defining Lambda(s) (KidSize rule: 135).", 1, 180));
-  s.Add(io::DoubleKey("head.tilt_limit", RadToDeg(t.tilt_limit_rad), "deg", "Head tilt limit (KidSize rule: 90).", 1, 90));
-  s.Add(io::DoubleKey("head.decision_pause", t.decision_pause_seconds, "s", "Extra simulated time between decisions.", 0, 60));
-  s.Add(io::BoolKey("head.opponent", t.opponent_present, "Also build the RoboSapien (it walks at the ball and can occlude); off: a humanoid-only world."));
-  s.Add(io::IntKey("head.order", a.order, "1", "Fourier order k of the decoupled basis (m k + 1 features).", 1, 1000));
-  s.Add(io::DoubleKey("head.alpha", a.alpha, "1", "Q-learning step size (scaled per feature by 1/||c||).", 1e-6, 1));
+  s.Add(io::BoolKey("head.enabled", false,
+                    "Run head-actuation jobs (method 1: which object the humanoid looks at)."));
+  s.Add(io::StringKey("head.agents", "uniform,rl,motivated,combined",
+                      "Comma-separated agents, one job each per seed: uniform, rl, motivated, "
+                      "combined, and the farm-side baselines rules, infogain."));
+  s.Add(io::IntKey("head.soccer_episodes", 5, "1",
+                   "Training episodes of soccer play (the robot walks after the ball).", 0,
+                   100000));
+  s.Add(io::IntKey("head.soccer_decisions", 50, "1", "Head decisions per soccer-play episode.", 1,
+                   100000));
+  s.Add(io::IntKey("head.fixed_episodes", 25, "1",
+                   "Fixed-position training episodes (robot carried to a position, ball placed).",
+                   0, 100000));
+  s.Add(io::IntKey("head.fixed_decisions", 10, "1", "Head decisions per fixed-position episode.", 1,
+                   100000));
+  s.Add(io::IntKey("head.test_positions", 15, "1",
+                   "Kidnapped-robot test positions (the same for every agent of a seed).", 1,
+                   10000));
+  s.Add(io::IntKey("head.test_decisions", 20, "1",
+                   "Decisions at each test position (on-policy, still learning).", 1, 10000));
+  s.Add(io::DoubleKey("head.tau", t.tau, "1", "State domain [0, tau] of every squashed entry.",
+                      0.01, 1000));
+  s.Add(io::DoubleKey("head.goal_distance_a", t.goal_distance_a, "1/m",
+                      "Sigmoid slope of the goal distances.", 1e-3, 100));
+  s.Add(io::DoubleKey("head.goal_distance_b", t.goal_distance_b, "m",
+                      "Sigmoid centre of the goal distances.", -100, 100));
+  s.Add(io::DoubleKey("head.robot_uncertainty_a", t.robot_uncertainty_a, "1",
+                      "Growth rate of the robot pose uncertainty c_r(s_x^2+s_y^2)+c_phi s_phi^2.",
+                      1e-4, 100));
+  s.Add(io::DoubleKey("head.ball_distance_a", t.ball_distance_a, "1/m",
+                      "Growth rate of the distance to the ball.", 1e-4, 100));
+  s.Add(io::DoubleKey("head.ball_uncertainty_a", t.ball_uncertainty_a, "1",
+                      "Growth rate of the ball uncertainty c_b(s_bx^2+s_by^2).", 1e-4, 100));
+  s.Add(io::DoubleKey(
+      "head.priority_cp", t.priority_cp, "rad/s",
+      "c_p of the priority tau(1 - exp(-c_p t / c)), t = time unseen, c = head turn.", 1e-4, 100));
+  s.Add(io::DoubleKey("head.scan_seconds", t.scan_seconds, "s",
+                      "Longest scan of an action after the head reached the region; it ends early "
+                      "when the object is seen.",
+                      0.05, 60));
+  s.Add(io::DoubleKey("head.scan_speed", t.scan_speed_radps, "rad/s",
+                      "Sweep speed of a scan (the camera blurs above 2 rad/s).", 0.05, 10));
+  s.Add(io::DoubleKey("head.scan_sigmas", t.scan_sigmas, "1",
+                      "Scan half-width in sigmas of the predicted bearing.", 0.1, 10));
+  s.Add(io::DoubleKey(
+      "head.lost_bearing_sigma", t.lost_bearing_sigma_rad, "rad",
+      "Predicted bearing sigma above which an action scans the whole reachable view.", 0.01, 10));
+  s.Add(io::DoubleKey("head.pan_limit", RadToDeg(t.pan_limit_rad), "deg",
+                      "Head pan limit defining Lambda(s) (KidSize rule: 135).", 1, 180));
+  s.Add(io::DoubleKey("head.tilt_limit", RadToDeg(t.tilt_limit_rad), "deg",
+                      "Head tilt limit (KidSize rule: 90).", 1, 90));
+  s.Add(io::DoubleKey("head.decision_pause", t.decision_pause_seconds, "s",
+                      "Extra simulated time between decisions.", 0, 60));
+  s.Add(io::BoolKey("head.opponent", t.opponent_present,
+                    "Also build the RoboSapien (it walks at the ball and can occlude); off: a "
+                    "humanoid-only world."));
+  s.Add(io::IntKey("head.order", a.order, "1",
+                   "Fourier order k of the decoupled basis (m k + 1 features).", 1, 1000));
+  s.Add(io::DoubleKey("head.alpha", a.alpha, "1",
+                      "Q-learning step size (scaled per feature by 1/||c||).", 1e-6, 1));
   s.Add(io::DoubleKey("head.gamma", a.gamma, "1", "Discount factor.", 0, 0.999));
-  s.Add(io::DoubleKey("head.novelty_alpha", a.novelty_alpha, "1", "Step size of the transition model T'.", 1e-6, 1));
-  s.Add(io::StringKey("head.rl_exploration", "softmax", "Off-policy exploration of the RL agent while training.", {"softmax", "epsilon"}));
-  s.Add(io::DoubleKey("head.softmax_temperature", 1.0, "1", "Softmax temperature of the RL agent at the start of training (Q units).", 1e-6, 1e3));
-  s.Add(io::DoubleKey("head.softmax_temperature_final", 0.05, "1", "Softmax temperature at the end of training (linear in training decisions).", 1e-6, 1e3));
-  s.Add(io::DoubleKey("head.epsilon", 0.2, "1", "Epsilon of the RL agent's training when head.rl_exploration = epsilon.", 0, 1));
-  s.Add(io::DoubleKey("head.wundt_n1", a.wundt.n1, "1", "Wundt N1 (novelty where reward rises; paper 50).", 0, 1e9));
-  s.Add(io::DoubleKey("head.wundt_n2", a.wundt.n2, "1", "Wundt N2 (novelty where punishment rises; paper 200).", 0, 1e9));
+  s.Add(io::DoubleKey("head.novelty_alpha", a.novelty_alpha, "1",
+                      "Step size of the transition model T'.", 1e-6, 1));
+  s.Add(io::StringKey("head.rl_exploration", "softmax",
+                      "Off-policy exploration of the RL agent while training.",
+                      {"softmax", "epsilon"}));
+  s.Add(io::DoubleKey("head.softmax_temperature", 1.0, "1",
+                      "Softmax temperature of the RL agent at the start of training (Q units).",
+                      1e-6, 1e3));
+  s.Add(io::DoubleKey("head.softmax_temperature_final", 0.05, "1",
+                      "Softmax temperature at the end of training (linear in training decisions).",
+                      1e-6, 1e3));
+  s.Add(io::DoubleKey("head.epsilon", 0.2, "1",
+                      "Epsilon of the RL agent's training when head.rl_exploration = epsilon.", 0,
+                      1));
+  s.Add(io::DoubleKey("head.wundt_n1", a.wundt.n1, "1",
+                      "Wundt N1 (novelty where reward rises; paper 50).", 0, 1e9));
+  s.Add(io::DoubleKey("head.wundt_n2", a.wundt.n2, "1",
+                      "Wundt N2 (novelty where punishment rises; paper 200).", 0, 1e9));
   s.Add(io::DoubleKey("head.wundt_m0", a.wundt.m0, "1", "Wundt M0 (paper -1).", -1e3, 1e3));
   s.Add(io::DoubleKey("head.wundt_m1", a.wundt.m1, "1", "Wundt M1 (paper 1.5).", -1e3, 1e3));
   s.Add(io::DoubleKey("head.wundt_m2", a.wundt.m2, "1", "Wundt M2 (paper 0.5).", -1e3, 1e3));
   s.Add(io::DoubleKey("head.wundt_rho1", a.wundt.rho1, "1", "Wundt rho1 (paper 0.1).", 1e-9, 1e6));
   s.Add(io::DoubleKey("head.wundt_rho2", a.wundt.rho2, "1", "Wundt rho2 (paper 0.1).", 1e-9, 1e6));
-  s.Add(io::DoubleKey("head.combined_bias", a.combined_bias, "1", "Bias of the Combined reward R + M + bias (paper -0.5).", -100, 100));
-  s.Add(io::BoolKey("head.wundt_calibrate", false, "Set N1, N2 and rho from quantiles of the novelty of a warm-up (uniform actions) instead of head.wundt_n1/n2/rho."));
-  s.Add(io::IntKey("head.calibration_decisions", a.calibration_decisions, "1", "Warm-up decisions of a calibrating agent (the second half's novelty is used).", 4, 100000));
-  s.Add(io::DoubleKey("head.calibration_low_quantile", a.calibration.low_quantile, "1", "Novelty quantile that sets N1.", 0.001, 0.999));
-  s.Add(io::DoubleKey("head.calibration_high_quantile", a.calibration.high_quantile, "1", "Novelty quantile that sets N2.", 0.001, 0.999));
-  s.Add(io::DoubleKey("head.calibration_sharpness", a.calibration.sharpness, "1", "rho (N2 - N1) of the calibrated curve (15 reproduces the paper's shape).", 0.1, 1000));
+  s.Add(io::DoubleKey("head.combined_bias", a.combined_bias, "1",
+                      "Bias of the Combined reward R + M + bias (paper -0.5).", -100, 100));
+  s.Add(io::BoolKey("head.wundt_calibrate", false,
+                    "Set N1, N2 and rho from quantiles of the novelty of a warm-up (uniform "
+                    "actions) instead of head.wundt_n1/n2/rho."));
+  s.Add(io::IntKey("head.calibration_decisions", a.calibration_decisions, "1",
+                   "Warm-up decisions of a calibrating agent (the second half's novelty is used).",
+                   4, 100000));
+  s.Add(io::DoubleKey("head.calibration_low_quantile", a.calibration.low_quantile, "1",
+                      "Novelty quantile that sets N1.", 0.001, 0.999));
+  s.Add(io::DoubleKey("head.calibration_high_quantile", a.calibration.high_quantile, "1",
+                      "Novelty quantile that sets N2.", 0.001, 0.999));
+  s.Add(io::DoubleKey("head.calibration_sharpness", a.calibration.sharpness, "1",
+                      "rho (N2 - N1) of the calibrated curve (15 reproduces the paper's shape).",
+                      0.1, 1000));
   AddHeadBaselineKeys(s);
 }
 
@@ -266,7 +341,8 @@ void ExpandHead(ExperimentSpec& spec) {
     const HeadSchedule s = ReadSchedule(*job.config);
     job.robot = job.config->GetBool("head.opponent") ? "both" : "humanoid";
     job.episodes = s.total();
-    job.cost_estimate = static_cast<double>(s.soccer_episodes * s.soccer_decisions + s.fixed_episodes * s.fixed_decisions +
+    job.cost_estimate = static_cast<double>(s.soccer_episodes * s.soccer_decisions +
+                                            s.fixed_episodes * s.fixed_decisions +
                                             s.test_positions * s.test_decisions);
   });
 }
@@ -287,7 +363,8 @@ SeedFigures Figures(const MatX& curves) {
   const Eigen::Index decisions = curves.cols();
   for (Eigen::Index p = 0; p < curves.rows(); ++p) {
     bool hit = false;
-    for (Eigen::Index d = 0; d < std::min<Eigen::Index>(kWithinActions, decisions); ++d) hit = hit || curves(p, d) > kLocalisedReward;
+    for (Eigen::Index d = 0; d < std::min<Eigen::Index>(kWithinActions, decisions); ++d)
+      hit = hit || curves(p, d) > kLocalisedReward;
     f.cases_within4 += hit ? 1.0 : 0.0;
   }
   f.mean_curve = curves.colwise().mean().transpose();
@@ -303,7 +380,8 @@ SeedFigures Figures(const MatX& curves) {
 }
 
 const MatX* FindCurves(const JobResults& r) {
-  for (const auto& [name, m] : r.matrices) if (name == io::layout::kCurvesReward) return &m;
+  for (const auto& [name, m] : r.matrices)
+    if (name == io::layout::kCurvesReward) return &m;
   return nullptr;
 }
 
@@ -349,7 +427,8 @@ void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& re
 
   std::vector<std::string> group, paper_cases, paper_actions, paper_improvement;
   std::vector<std::int64_t> seeds, reached;
-  std::vector<double> cases_mean, cases_ci, actions_mean, actions_ci, improvement_mean, improvement_ci;
+  std::vector<double> cases_mean, cases_ci, actions_mean, actions_ci, improvement_mean,
+      improvement_ci;
   std::vector<std::string> curve_group;
   std::vector<std::int64_t> curve_action, curve_seeds;
   std::vector<double> curve_mean, curve_lo, curve_hi;
@@ -369,7 +448,8 @@ void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& re
         // Ratio of the mean R over all test decisions: a per-action ratio would divide by the
         // near-zero reward of a robot that has just been kidnapped.
         const double base = uniform->mean();
-        improvements.push_back(base > 0 ? 100.0 * (f.mean_curve.mean() - base) / base : std::nan(""));
+        improvements.push_back(base > 0 ? 100.0 * (f.mean_curve.mean() - base) / base
+                                        : std::nan(""));
       } else {
         improvements.push_back(std::nan(""));
       }
@@ -392,7 +472,8 @@ void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& re
     const Eigen::Index decisions = curves.front().size();
     for (Eigen::Index d = 0; d < decisions; ++d) {
       std::vector<double> values;
-      for (const VecX& curve : curves) if (curve.size() == decisions) values.push_back(curve[d]);
+      for (const VecX& curve : curves)
+        if (curve.size() == decisions) values.push_back(curve[d]);
       // R lies in [0, 1]: a percentile bootstrap interval stays inside it (a Student-t one need
       // not).
       const Interval r =
@@ -409,9 +490,12 @@ void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& re
   SummaryTable table2;
   table2.name = "head_table2";
   table2.title =
-      "head: Table 2, kidnapped-robot test, mean ± 95% CI over seeds (cases: positions with R > 0.8 within 4 "
-      "actions; actions: first action whose mean R over positions exceeds 0.8, a seed that never does counts as "
-      "test_decisions + 1, seeds_reached says how many did; improvement: mean R over all test decisions vs the same "
+      "head: Table 2, kidnapped-robot test, mean ± 95% CI over seeds (cases: positions with R > "
+      "0.8 within 4 "
+      "actions; actions: first action whose mean R over positions exceeds 0.8, a seed that never "
+      "does counts as "
+      "test_decisions + 1, seeds_reached says how many did; improvement: mean R over all test "
+      "decisions vs the same "
       "seed's Uniform job, %); paper_* are the paper's values";
   table2.table.columns = {{"group", group},
                           {"seeds", seeds},
@@ -458,7 +542,8 @@ TaskKind HeadTaskKind() {
   };
   kind.add_summaries = AddHeadSummaries;
   kind.summary_matrices = {io::layout::kCurvesReward};
-  kind.progress_signal = {"mean R", [](const JobSpec&, const tasks::EpisodeRecord& e) { return e.mean_reward; }};
+  kind.progress_signal = {
+      "mean R", [](const JobSpec&, const tasks::EpisodeRecord& e) { return e.mean_reward; }};
   return kind;
 }
 

@@ -3,14 +3,13 @@
 // episodes. Jobs never share mutable state; an expert is handed to its learners as an immutable
 // snapshot once the expert job has finished.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <tuple>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "io/config.hpp"
 #include "io/h5.hpp"
@@ -20,13 +19,13 @@
 namespace headstart::farm {
 
 struct JobSpec {
-  std::string id;                  // stable and readable: task-agent[-key value...]-sNN
-  std::string task;                // scripted | head | dribble | duel
-  std::string robot;               // humanoid | robosapien | both; a duel: robot 0,robot 1
+  std::string id;     // stable and readable: task-agent[-key value...]-sNN
+  std::string task;   // scripted | head | dribble | duel
+  std::string robot;  // humanoid | robosapien | both; a duel: robot 0,robot 1
   std::string agent;
   std::int64_t seed_index = 0;
   std::int64_t episodes = 0;
-  double cost_estimate = 1.0;      // relative cost, for longest-first scheduling and --dry-run
+  double cost_estimate = 1.0;           // relative cost, for longest-first scheduling and --dry-run
   std::vector<std::string> depends_on;  // ids of jobs whose results this job reads
   // Swept keys of this job's point and their values (also part of the id).
   std::vector<std::pair<std::string, std::string>> sweep_point;
@@ -51,11 +50,13 @@ struct JobState {
   std::vector<std::pair<std::string, std::vector<std::int64_t>>> int_arrays;
 
   const Eigen::MatrixXd* FindMatrix(const std::string& name) const {
-    for (const auto& [n, m] : matrices) if (n == name) return &m;
+    for (const auto& [n, m] : matrices)
+      if (n == name) return &m;
     return nullptr;
   }
   const std::vector<std::int64_t>* FindInts(const std::string& name) const {
-    for (const auto& [n, v] : int_arrays) if (n == name) return &v;
+    for (const auto& [n, v] : int_arrays)
+      if (n == name) return &v;
     return nullptr;
   }
 };

@@ -73,9 +73,12 @@ std::string ProgressReporter::FormatDuration(double seconds) {
   }
   const auto total = static_cast<long long>(std::llround(seconds));
   std::ostringstream text;
-  if (total >= 3600) text << total / 3600 << "h" << (total % 3600) / 60 << "m";
-  else if (total >= 60) text << total / 60 << "m" << total % 60 << "s";
-  else text << total << "s";
+  if (total >= 3600)
+    text << total / 3600 << "h" << (total % 3600) / 60 << "m";
+  else if (total >= 60)
+    text << total / 60 << "m" << total % 60 << "s";
+  else
+    text << total << "s";
   return text.str();
 }
 
@@ -93,12 +96,14 @@ std::string ProgressReporter::Line(const ProgressCounters& counters, double elap
        << FormatDuration(elapsed) << "  eta " << FormatDuration(eta);
   const std::string signals = counters.SignalText();
   if (!signals.empty()) line << "  " << signals;
-  line << "  diverged " << counters.diverged_episodes.load() << "  failed " << counters.jobs_failed.load();
+  line << "  diverged " << counters.diverged_episodes.load() << "  failed "
+       << counters.jobs_failed.load();
   return line.str();
 }
 
 std::string ProgressReporter::Line(const ProgressCounters& counters) const {
-  return Line(counters, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+  return Line(counters,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
 }
 
 namespace {
@@ -106,7 +111,8 @@ namespace {
 // A refreshing line longer than the terminal would wrap and stop refreshing in place.
 std::string FitTerminal(std::string line, std::FILE* out) {
   winsize size{};
-  if (ioctl(fileno(out), TIOCGWINSZ, &size) == 0 && size.ws_col > 10 && line.size() >= size.ws_col) {
+  if (ioctl(fileno(out), TIOCGWINSZ, &size) == 0 && size.ws_col > 10 &&
+      line.size() >= size.ws_col) {
     line.resize(size.ws_col - 1);
   }
   return line;
@@ -131,7 +137,8 @@ void ProgressReporter::Update(const ProgressCounters& counters) {
 
 void ProgressReporter::Finish(const ProgressCounters& counters) {
   if (quiet_) return;
-  if (terminal_) std::fprintf(out_, "\r\033[K%s\n", Line(counters).c_str());
+  if (terminal_)
+    std::fprintf(out_, "\r\033[K%s\n", Line(counters).c_str());
   else
     std::fprintf(out_, "%s %s\n", UtcNow("%Y-%m-%dT%H:%M:%SZ").c_str(), Line(counters).c_str());
   std::fflush(out_);

@@ -23,14 +23,15 @@ std::string UtcNow(const char* format);
 
 struct ProgressCounters {
   std::atomic<std::int64_t> jobs_done{0};
-  std::atomic<std::int64_t> episodes_done{0};      // including those of an earlier process
-  std::atomic<std::int64_t> episodes_resumed{0};   // done by an earlier process (--resume)
+  std::atomic<std::int64_t> episodes_done{0};     // including those of an earlier process
+  std::atomic<std::int64_t> episodes_resumed{0};  // done by an earlier process (--resume)
   std::atomic<std::int64_t> diverged_episodes{0};
   std::atomic<std::int64_t> jobs_failed{0};
 
   /// Counts the episode's divergence and feeds its task's learning signal (thread-safe).
   void RecordEpisode(const JobSpec& job, const tasks::EpisodeRecord& record);
-  /// "task: signal value" for every task that has seen episodes, e.g. "dribble: learners' goal rate 0.42".
+  /// "task: signal value" for every task that has seen episodes, e.g. "dribble: learners' goal rate
+  /// 0.42".
   std::string SignalText() const;
 
   static constexpr std::size_t kSignalWindow = 200;  // episodes per task in the signal's mean

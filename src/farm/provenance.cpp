@@ -16,7 +16,8 @@ namespace headstart::farm {
 
 namespace fs = std::filesystem;
 
-io::Provenance RunProvenance(const ExperimentSpec& experiment, const std::vector<std::string>& config_files) {
+io::Provenance RunProvenance(const ExperimentSpec& experiment,
+                             const std::vector<std::string>& config_files) {
   io::Provenance provenance = io::BuildProvenance();
   provenance.build.insert(provenance.build.begin() + 4, {"bullet_version", sim::BulletVersion()});
   for (const auto& path : config_files) io::AddFile(provenance, "config", path);
@@ -42,10 +43,14 @@ void CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experime
   std::string list;
   for (const auto& d : differences) list += "\n  " + d;
   if (!force) {
-    throw InputError(path.string() + ": the run was started by a different build of headstart, so resuming could "
-                     "mix results of two programs; resume with that build, or add --force to resume anyway:" + list);
+    throw InputError(
+        path.string() +
+        ": the run was started by a different build of headstart, so resuming could "
+        "mix results of two programs; resume with that build, or add --force to resume anyway:" +
+        list);
   }
-  std::cerr << "headstart: warning: resuming a run started by a different build (--force):" << list << "\n";
+  std::cerr << "headstart: warning: resuming a run started by a different build (--force):" << list
+            << "\n";
 }
 
 }  // namespace headstart::farm

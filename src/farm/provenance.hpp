@@ -13,7 +13,8 @@ namespace headstart::farm {
 
 /// The build's provenance plus the Bullet version and a SHA-256 of each config file and of every
 /// URDF the experiment's jobs load.
-io::Provenance RunProvenance(const ExperimentSpec& experiment, const std::vector<std::string>& config_files);
+io::Provenance RunProvenance(const ExperimentSpec& experiment,
+                             const std::vector<std::string>& config_files);
 
 /// Writes DIR/provenance.txt (atomically) from experiment.provenance.
 void WriteRunProvenance(const std::string& out_dir, const ExperimentSpec& experiment);

@@ -29,7 +29,8 @@ io::Table EpisodesTable(const std::vector<tasks::EpisodeRecord>& episodes) {
     final_reward.push_back(e.final_reward);
     goals.push_back(e.goals);
     sim_seconds.push_back(e.sim_seconds);
-    HEADSTART_DEMAND(e.measurements.size() == extra, "episodes of one job measure different things");
+    HEADSTART_DEMAND(e.measurements.size() == extra,
+                     "episodes of one job measure different things");
     for (std::size_t m = 0; m < extra; ++m) {
       HEADSTART_DEMAND(e.measurements[m].first == episodes.front().measurements[m].first,
                        "measurement names differ between episodes");
@@ -38,10 +39,14 @@ io::Table EpisodesTable(const std::vector<tasks::EpisodeRecord>& episodes) {
   }
   io::Table table;
   namespace l = io::layout;
-  table.columns = {{l::kEpisodeColumn, episode},         {l::kPhaseColumn, phase},
-                   {l::kDecisionsColumn, decisions},     {l::kReturnColumn, return_value},
-                   {l::kMeanRewardColumn, mean_reward}, {l::kFinalRewardColumn, final_reward},
-                   {l::kGoalsColumn, goals},             {l::kSimSecondsColumn, sim_seconds}};
+  table.columns = {{l::kEpisodeColumn, episode},
+                   {l::kPhaseColumn, phase},
+                   {l::kDecisionsColumn, decisions},
+                   {l::kReturnColumn, return_value},
+                   {l::kMeanRewardColumn, mean_reward},
+                   {l::kFinalRewardColumn, final_reward},
+                   {l::kGoalsColumn, goals},
+                   {l::kSimSecondsColumn, sim_seconds}};
   for (std::size_t m = 0; m < extra; ++m) {
     table.columns.push_back({episodes.front().measurements[m].first, std::move(measurements[m])});
   }
@@ -55,7 +60,8 @@ bool AffectsResults(const std::string& key) {
 std::string ResultsConfigText(const io::Config& config) {
   io::Config normalised = config;
   for (const io::KeySpec& key : ExperimentSchema().keys()) {
-    if (!AffectsResults(key.name)) normalised = normalised.With(key.name, key.default_value, "results");
+    if (!AffectsResults(key.name))
+      normalised = normalised.With(key.name, key.default_value, "results");
   }
   return normalised.ToIni();
 }
@@ -69,12 +75,18 @@ void WriteJobParameters(io::H5File& file, const std::string& group, const JobSpe
     const std::string section = key.name.substr(0, key.name.find('.'));
     if (section != job.task) continue;
     switch (key.type) {
-      case io::KeyType::kInt: file.SetAttribute(group, key.name, c.GetInt(key.name)); break;
-      case io::KeyType::kDouble: file.SetAttribute(group, key.name, c.GetDouble(key.name)); break;
+      case io::KeyType::kInt:
+        file.SetAttribute(group, key.name, c.GetInt(key.name));
+        break;
+      case io::KeyType::kDouble:
+        file.SetAttribute(group, key.name, c.GetDouble(key.name));
+        break;
       case io::KeyType::kBool:
         file.SetAttribute(group, key.name, static_cast<std::int64_t>(c.GetBool(key.name)));
         break;
-      case io::KeyType::kString: file.SetAttribute(group, key.name, c.GetString(key.name)); break;
+      case io::KeyType::kString:
+        file.SetAttribute(group, key.name, c.GetString(key.name));
+        break;
     }
   }
   for (const auto& [key, value] : job.sweep_point) file.SetAttribute(group, "sweep:" + key, value);
@@ -89,7 +101,8 @@ JobResults SummaryInputs(const io::H5File& file, const JobSpec& job) {
   const TaskKind* kind = FindTaskKind(job.task);
   if (!kind) return r;
   for (const std::string& name : kind->summary_matrices) {
-    if (file.Exists(group + "/" + name)) r.matrices.emplace_back(name, file.ReadMatrix(group + "/" + name));
+    if (file.Exists(group + "/" + name))
+      r.matrices.emplace_back(name, file.ReadMatrix(group + "/" + name));
   }
   const std::vector<std::string> stored = file.AttributeNames(group);
   for (const std::string& name : kind->summary_attributes) {
@@ -136,7 +149,8 @@ void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
       file.WriteTable(group + "/episodes", EpisodesTable(r.episodes));
       for (const auto& [name, values] : r.matrices) file.WriteMatrix(group + "/" + name, values);
       for (const auto& [name, values] : r.int_arrays) file.WriteInts(group + "/" + name, values);
-      for (const auto& [name, values] : r.string_arrays) file.WriteStrings(group + "/" + name, values);
+      for (const auto& [name, values] : r.string_arrays)
+        file.WriteStrings(group + "/" + name, values);
       for (const auto& [object, name, value] : r.attributes) {
         file.SetAttribute(object.empty() ? group : group + "/" + object, name, value);
       }
@@ -147,8 +161,8 @@ void WriteResultsFile(const std::string& path, const ExperimentSpec& experiment,
     // Jobs loaded on demand (a run's checkpoints, a merge's shards) are loaded once, above: the
     // summaries, which pass over the jobs several times, read them back from this file instead,
     // a few at a time.
-    const JobResultsView written(results.size(),
-                                 [&](std::size_t i) { return SummaryInputs(file, experiment.jobs[i]); });
+    const JobResultsView written(
+        results.size(), [&](std::size_t i) { return SummaryInputs(file, experiment.jobs[i]); });
     file.CreateGroup("/summary");
     // Task tables first (Table 2 before its curve), the generic per-episode tables last.
     std::vector<SummaryTable> summaries =

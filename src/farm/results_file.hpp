@@ -6,8 +6,8 @@
 
 #include "farm/experiment.hpp"
 #include "farm/job.hpp"
-#include "io/report.hpp"
 #include "farm/summary.hpp"
+#include "io/report.hpp"
 
 namespace headstart::farm {
 
@@ -19,7 +19,7 @@ struct JobTiming {
 };
 
 struct RunTiming {
-  std::string created_utc;   // ISO 8601
+  std::string created_utc;  // ISO 8601
   double wall_seconds = 0.0;
   int threads = 1;
 };

@@ -49,14 +49,16 @@ void CheckPathFits(const fs::path& dir, std::size_t longest_file_name, const std
     }
   }
   if (longest_file_name > name_max) {
-    throw InputError(what + ": the run would create files with names of " + std::to_string(longest_file_name) +
-                     " bytes (job ids come from run.name, agents and sweep values); the file system allows " +
-                     std::to_string(name_max) + " (nothing was written)");
+    throw InputError(
+        what + ": the run would create files with names of " + std::to_string(longest_file_name) +
+        " bytes (job ids come from run.name, agents and sweep values); the file system allows " +
+        std::to_string(name_max) + " (nothing was written)");
   }
   const std::size_t total = fs::absolute(dir).string().size() + 1 + longest_file_name;
   if (total >= PATH_MAX) {
-    throw InputError(what + ": paths inside " + dir.string().substr(0, 60) + "... would be " + std::to_string(total) +
-                     " bytes long; the system allows " + std::to_string(PATH_MAX - 1) + " (nothing was written)");
+    throw InputError(what + ": paths inside " + dir.string().substr(0, 60) + "... would be " +
+                     std::to_string(total) + " bytes long; the system allows " +
+                     std::to_string(PATH_MAX - 1) + " (nothing was written)");
   }
 }
 
@@ -69,7 +71,9 @@ int RemoveStaleTemporaries(const fs::path& dir) {
     const auto at = name.rfind(".tmp-");
     if (at == std::string::npos) continue;
     const std::string digits = name.substr(at + 5);
-    if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) continue;
+    if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos ||
+        digits.size() > 9)
+      continue;
     if (ProcessAlive(std::stol(digits))) continue;
     if (fs::remove(entry.path(), error)) ++removed;
   }
@@ -102,10 +106,11 @@ void CheckSameConfig(const fs::path& stored, const io::Config& config, const std
   std::string list;
   for (const auto& key : differing) {
     list += "\n  " + key;
-    if (key.rfind("sweep.", 0) != 0) list += ": run has " + previous.GetText(key) + ", now " + config.GetText(key);
+    if (key.rfind("sweep.", 0) != 0)
+      list += ": run has " + previous.GetText(key) + ", now " + config.GetText(key);
   }
-  throw InputError(stored.string() + ": the config differs from the run's in " + std::to_string(differing.size()) +
-                   " key(s); " + doing + list);
+  throw InputError(stored.string() + ": the config differs from the run's in " +
+                   std::to_string(differing.size()) + " key(s); " + doing + list);
 }
 
 FolderLock::FolderLock(const fs::path& dir) {
@@ -120,13 +125,15 @@ FolderLock::FolderLock(const fs::path& dir) {
     fd_ = -1;
     if (error != EWOULDBLOCK) io::RaiseErrno(error, path.string() + ": cannot lock the run folder");
     std::string holder = got > 0 ? std::string(text, static_cast<std::size_t>(got)) : "";
-    while (!holder.empty() && !std::isdigit(static_cast<unsigned char>(holder.back()))) holder.pop_back();
+    while (!holder.empty() && !std::isdigit(static_cast<unsigned char>(holder.back())))
+      holder.pop_back();
     throw InputError(dir.string() + ": in use by another headstart process (pid " +
-                     (holder.empty() ? std::string("unknown") : holder) +
-                     ", holding " + path.string() + "); wait for it to end or choose another --out");
+                     (holder.empty() ? std::string("unknown") : holder) + ", holding " +
+                     path.string() + "); wait for it to end or choose another --out");
   }
   const std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+  if (::ftruncate(fd_, 0) != 0 ||
+      ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
     const int error = errno;
     ::close(fd_);
     fd_ = -1;
@@ -162,22 +169,26 @@ fs::path FolderToLock(const fs::path& dir, FolderMode mode, std::size_t longest_
 
 }  // namespace
 
-RunFolder::RunFolder(const fs::path& dir, const io::Config& config, FolderMode mode, std::size_t longest_file_name,
-                     const std::string& product)
+RunFolder::RunFolder(const fs::path& dir, const io::Config& config, FolderMode mode,
+                     std::size_t longest_file_name, const std::string& product)
     : dir_(dir), product_(product), lock_(FolderToLock(dir, mode, longest_file_name)) {
   // Checked under the lock: a run that started a moment ago has written its config.ini by now.
-  resuming_ = mode == FolderMode::kResume || (mode == FolderMode::kResumeIfPresent && fs::exists(dir / "config.ini"));
+  resuming_ = mode == FolderMode::kResume ||
+              (mode == FolderMode::kResumeIfPresent && fs::exists(dir / "config.ini"));
   if (resuming_) {
     if (!fs::exists(dir / "config.ini")) {
       throw InputError(dir.string() + ": no config.ini, so there is no run to resume here");
     }
-    CheckSameConfig(dir / "config.ini", config, "resume with the same config or start a new --out:");
+    CheckSameConfig(dir / "config.ini", config,
+                    "resume with the same config or start a new --out:");
     complete_ = fs::exists(results_path());
   } else if (fs::exists(results_path())) {
-    throw InputError(results_path().string() +
-                     ": a finished run is already there; choose another --out (nothing was changed)");
+    throw InputError(
+        results_path().string() +
+        ": a finished run is already there; choose another --out (nothing was changed)");
   } else if (fs::exists(jobs_dir()) && !fs::is_empty(jobs_dir())) {
-    throw InputError(jobs_dir().string() + ": an unfinished run is there; add --resume to continue it "
+    throw InputError(jobs_dir().string() +
+                     ": an unfinished run is there; add --resume to continue it "
                      "or choose another --out (nothing was changed)");
   }
   if (complete_) return;

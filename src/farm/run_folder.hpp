@@ -46,7 +46,9 @@ class RunFolder {
   const std::filesystem::path& dir() const { return dir_; }
   std::filesystem::path jobs_dir() const { return dir_ / "jobs"; }
   std::filesystem::path results_path() const { return dir_ / product_; }
-  std::filesystem::path checkpoint_path(const std::string& job_id) const { return jobs_dir() / (job_id + ".h5"); }
+  std::filesystem::path checkpoint_path(const std::string& job_id) const {
+    return jobs_dir() / (job_id + ".h5");
+  }
   bool resuming() const { return resuming_; }
   /// Resuming a run whose product is already written: nothing left to do.
   bool complete() const { return complete_; }
@@ -61,7 +63,8 @@ class RunFolder {
 
 /// Throws InputError when `dir` or a file named `longest_file_name` inside it would exceed the
 /// file system's limits on a name component or a whole path; `what` names the option or key.
-void CheckPathFits(const std::filesystem::path& dir, std::size_t longest_file_name, const std::string& what);
+void CheckPathFits(const std::filesystem::path& dir, std::size_t longest_file_name,
+                   const std::string& what);
 
 /// Removes `NAME.tmp-PID` files in `dir` whose process no longer exists (left by a kill during an
 /// atomic write). Returns how many were removed.
@@ -72,6 +75,7 @@ void WriteTextAtomically(const std::filesystem::path& path, const std::string& t
 
 /// Refuses a resume whose config's results-affecting keys differ from `stored` (a config.ini),
 /// naming the keys.
-void CheckSameConfig(const std::filesystem::path& stored, const io::Config& config, const std::string& doing);
+void CheckSameConfig(const std::filesystem::path& stored, const io::Config& config,
+                     const std::string& doing);
 
 }  // namespace headstart::farm

@@ -16,10 +16,12 @@ double SteadySeconds() {
 
 JobOutcome RunJob(const JobSpec& spec, const std::function<std::unique_ptr<Job>()>& make_job,
                   JobCheckpoint& checkpoint, const RunJobHooks& hooks) {
-  HEADSTART_DEMAND(checkpoint.job_id == spec.id, "checkpoint of job " + checkpoint.job_id + " given for " + spec.id);
+  HEADSTART_DEMAND(checkpoint.job_id == spec.id,
+                   "checkpoint of job " + checkpoint.job_id + " given for " + spec.id);
   HEADSTART_DEMAND(static_cast<bool>(hooks.save), "RunJob needs a save hook");
   if (checkpoint.finished) return JobOutcome::kFinished;
-  const auto now = hooks.clock_seconds ? hooks.clock_seconds : std::function<double()>(SteadySeconds);
+  const auto now =
+      hooks.clock_seconds ? hooks.clock_seconds : std::function<double()>(SteadySeconds);
   const auto set = [](const std::atomic<bool>* flag) { return flag && flag->load(); };
 
   double session_start = now();

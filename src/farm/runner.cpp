@@ -14,25 +14,25 @@
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <numeric>
 #include <mutex>
+#include <numeric>
 #include <optional>
 #include <set>
 
 #include "core/error.hpp"
 #include "farm/checkpoint.hpp"
+#include "farm/job_world.hpp"
 #include "farm/jobs.hpp"
 #include "farm/progress.hpp"
 #include "farm/provenance.hpp"
-#include "farm/job_world.hpp"
 #include "farm/replay_recorder.hpp"
-#include "io/file_system.hpp"
-#include "io/report.hpp"
 #include "farm/results_file.hpp"
 #include "farm/run_folder.hpp"
 #include "farm/run_job.hpp"
 #include "farm/scheduler.hpp"
 #include "farm/shard.hpp"
+#include "io/file_system.hpp"
+#include "io/report.hpp"
 
 #ifndef HEADSTART_VERSION
 #define HEADSTART_VERSION "0.0.0"
@@ -113,9 +113,12 @@ std::map<std::string, double> MeasureCostRates(const ExperimentSpec& experiment,
     if (rates.count(job.task) || !job.depends_on.empty() || job.episodes == 0) continue;
     const auto start = std::chrono::steady_clock::now();
     const tasks::EpisodeRecord episode = MakeJob(job, experiment, {})->RunEpisode(0);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     rates[job.task] = seconds / (job.cost_estimate / static_cast<double>(job.episodes));
-    if (row_bytes) (*row_bytes)[job.task] = 7 * 8.0 + 16.0 + 8.0 * static_cast<double>(episode.measurements.size());
+    if (row_bytes)
+      (*row_bytes)[job.task] =
+          7 * 8.0 + 16.0 + 8.0 * static_cast<double>(episode.measurements.size());
   }
   return rates;
 }
@@ -148,12 +151,15 @@ std::map<std::pair<std::string, std::string>, JobSizeSample> SampleJobSizes(
     JobResults r;
     MakeJob(job, experiment, {})->CollectResults(r);
     JobSizeSample sample;
-    for (const auto& [name, m] : r.matrices) sample.learned_bytes += 8.0 * static_cast<double>(m.size());
-    for (const auto& [name, v] : r.int_arrays) sample.learned_bytes += 8.0 * static_cast<double>(v.size());
+    for (const auto& [name, m] : r.matrices)
+      sample.learned_bytes += 8.0 * static_cast<double>(m.size());
+    for (const auto& [name, v] : r.int_arrays)
+      sample.learned_bytes += 8.0 * static_cast<double>(v.size());
     for (const auto& [name, v] : r.string_arrays) {
       for (const auto& text : v) sample.learned_bytes += 16.0 + static_cast<double>(text.size());
     }
-    sample.datasets = 1.0 + static_cast<double>(r.matrices.size() + r.int_arrays.size() + r.string_arrays.size());
+    sample.datasets =
+        1.0 + static_cast<double>(r.matrices.size() + r.int_arrays.size() + r.string_arrays.size());
     const auto row = row_bytes.find(job.task);
     sample.row_bytes = row == row_bytes.end() ? 0.0 : row->second;
     samples[key] = sample;
@@ -163,13 +169,15 @@ std::map<std::pair<std::string, std::string>, JobSizeSample> SampleJobSizes(
 
 // A learner that needs an expert's results takes its task's largest sample (its tables have the
 // expert's shapes, or the same shapes as the task's other learners).
-const JobSizeSample* SizeSampleOf(const std::map<std::pair<std::string, std::string>, JobSizeSample>& samples,
-                                  const JobSpec& job) {
+const JobSizeSample* SizeSampleOf(
+    const std::map<std::pair<std::string, std::string>, JobSizeSample>& samples,
+    const JobSpec& job) {
   const auto own = samples.find({job.task, job.agent});
   if (own != samples.end()) return &own->second;
   const JobSizeSample* largest = nullptr;
   for (const auto& [key, sample] : samples) {
-    if (key.first == job.task && (!largest || sample.learned_bytes > largest->learned_bytes)) largest = &sample;
+    if (key.first == job.task && (!largest || sample.learned_bytes > largest->learned_bytes))
+      largest = &sample;
   }
   return largest;
 }
@@ -208,33 +216,38 @@ void PrintDryRun(const ExperimentSpec& experiment, int threads, const ShardId& s
     if (std::isfinite(bytes)) total_bytes += bytes;
     std::printf("%-52s %-9s %-10s %-10s %5lld %9lld %10s %9s\n", job.id.c_str(), job.task.c_str(),
                 job.agent.c_str(), job.robot.c_str(), static_cast<long long>(job.seed_index),
-                static_cast<long long>(job.episodes), ProgressReporter::FormatDuration(seconds).c_str(),
+                static_cast<long long>(job.episodes),
+                ProgressReporter::FormatDuration(seconds).c_str(),
                 std::isfinite(bytes) ? FormatMegabytes(bytes).c_str() : "?");
   }
   // Work spread over the threads, but never shorter than the longest job.
   const double wall = std::max(total / threads, longest);
-  std::printf("%s%zu jobs, %lld episodes, %d threads: about %s of work, %s wall time "
-              "(from timing one episode per task on this machine)\n",
-              shard.sharded() ? ("shard " + shard.text() + ": ").c_str() : "", listed.size(),
-              static_cast<long long>(episodes), threads, ProgressReporter::FormatDuration(total).c_str(),
-              ProgressReporter::FormatDuration(wall).c_str());
+  std::printf(
+      "%s%zu jobs, %lld episodes, %d threads: about %s of work, %s wall time "
+      "(from timing one episode per task on this machine)\n",
+      shard.sharded() ? ("shard " + shard.text() + ": ").c_str() : "", listed.size(),
+      static_cast<long long>(episodes), threads, ProgressReporter::FormatDuration(total).c_str(),
+      ProgressReporter::FormatDuration(wall).c_str());
   // The file's own part: the resolved config and about four summary tables per task.
   std::set<std::string> tasks;
   for (const std::size_t i : listed) tasks.insert(experiment.jobs[i].task);
   total_bytes += static_cast<double>(ResultsConfigText(*experiment.config).size()) +
                  4.0 * static_cast<double>(tasks.size()) * kResultsBytesPerDataset;
   // The checkpoints hold the same tables while the run lasts; results.h5 replaces them at the end.
-  std::printf("%sresults.h5 about %s (the job checkpoints as much again while the run lasts; "
-              "estimated from each agent's tables and one episode's row per task)\n",
-              shard.sharded() ? ("shard " + shard.text() + ": ").c_str() : "", FormatMegabytes(total_bytes).c_str());
+  std::printf(
+      "%sresults.h5 about %s (the job checkpoints as much again while the run lasts; "
+      "estimated from each agent's tables and one episode's row per task)\n",
+      shard.sharded() ? ("shard " + shard.text() + ": ").c_str() : "",
+      FormatMegabytes(total_bytes).c_str());
   if (shard.sharded()) {
     const std::vector<int> partition = PartitionJobs(experiment, shard.count);
     const std::vector<double> work = ShardWork(experiment, partition, shard.count, rates);
     const double mean = std::accumulate(work.begin(), work.end(), 0.0) / shard.count;
-    std::printf("%d shards: estimated work per shard %s (mean) to %s (costliest), %.3f x the mean\n", shard.count,
-                ProgressReporter::FormatDuration(mean).c_str(),
-                ProgressReporter::FormatDuration(*std::max_element(work.begin(), work.end())).c_str(),
-                mean > 0 ? *std::max_element(work.begin(), work.end()) / mean : 1.0);
+    std::printf(
+        "%d shards: estimated work per shard %s (mean) to %s (costliest), %.3f x the mean\n",
+        shard.count, ProgressReporter::FormatDuration(mean).c_str(),
+        ProgressReporter::FormatDuration(*std::max_element(work.begin(), work.end())).c_str(),
+        mean > 0 ? *std::max_element(work.begin(), work.end()) / mean : 1.0);
   }
 }
 
@@ -258,7 +271,8 @@ namespace {
 // The longest file name a run creates in its folders: a checkpoint's temporary.
 std::size_t LongestFileName(const ExperimentSpec& experiment) {
   std::size_t longest = std::string("results.h5.tmp-4194304").size();
-  for (const JobSpec& job : experiment.jobs) longest = std::max(longest, job.id.size() + std::string(".h5.tmp-4194304").size());
+  for (const JobSpec& job : experiment.jobs)
+    longest = std::max(longest, job.id.size() + std::string(".h5.tmp-4194304").size());
   return longest;
 }
 
@@ -282,7 +296,8 @@ GraphOutcome RunJobGraph(const ExperimentSpec& experiment, const std::vector<std
     items[k].cost = job.cost_estimate;
     for (const auto& dep : job.depends_on) {
       const auto it = local_of.find(dep);
-      HEADSTART_DEMAND(it != local_of.end(), "job " + job.id + " depends on " + dep + ", which this run does not hold");
+      HEADSTART_DEMAND(it != local_of.end(),
+                       "job " + job.id + " depends on " + dep + ", which this run does not hold");
       items[k].dependencies.push_back(it->second);
     }
   }
@@ -303,7 +318,8 @@ GraphOutcome RunJobGraph(const ExperimentSpec& experiment, const std::vector<std
     JobCheckpoint checkpoint;
     checkpoint.job_id = spec.id;
     if (folder.resuming()) {
-      if (auto saved = ReadJobCheckpoint(folder.checkpoint_path(spec.id).string(), spec.id)) checkpoint = std::move(*saved);
+      if (auto saved = ReadJobCheckpoint(folder.checkpoint_path(spec.id).string(), spec.id))
+        checkpoint = std::move(*saved);
     }
     const bool was_finished = checkpoint.finished;
     const auto make_job = [&] {
@@ -313,7 +329,8 @@ GraphOutcome RunJobGraph(const ExperimentSpec& experiment, const std::vector<std
       FinishedJobs dependencies;
       for (const std::string& dep : spec.depends_on) {
         auto saved = ReadJobCheckpoint(folder.checkpoint_path(dep).string(), dep);
-        HEADSTART_DEMAND(saved && saved->finished, "job " + dep + " has not finished before " + spec.id);
+        HEADSTART_DEMAND(saved && saved->finished,
+                         "job " + dep + " has not finished before " + spec.id);
         storage.push_back(ResultsOf(std::move(*saved)));
         dependencies[dep] = &storage.back();
       }
@@ -368,10 +385,12 @@ GraphOutcome RunJobGraph(const ExperimentSpec& experiment, const std::vector<std
 }  // namespace
 
 int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
-  const int threads = ResolveThreadCount(options.threads >= 0 ? options.threads : experiment.threads);
+  const int threads =
+      ResolveThreadCount(options.threads >= 0 ? options.threads : experiment.threads);
   const ShardId& shard = options.shard;
   if (shard.sharded() && options.out_dir.empty()) {
-    throw InputError("--shard " + shard.text() + " needs --out DIR, the folder every shard and the merge share");
+    throw InputError("--shard " + shard.text() +
+                     " needs --out DIR, the folder every shard and the merge share");
   }
   if (options.dry_run) {
     PrintDryRun(experiment, threads, shard);
@@ -382,16 +401,20 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
   const FolderMode mode = options.resume              ? FolderMode::kResume
                           : options.resume_if_present ? FolderMode::kResumeIfPresent
                                                       : FolderMode::kStart;
-  const RunFolder folder(shard.sharded() ? out_dir / ShardFolderName(shard) : out_dir, *experiment.config, mode,
-                         LongestFileName(experiment), shard.sharded() ? kShardManifest : "results.h5");
+  const RunFolder folder(shard.sharded() ? out_dir / ShardFolderName(shard) : out_dir,
+                         *experiment.config, mode, LongestFileName(experiment),
+                         shard.sharded() ? kShardManifest : "results.h5");
   const fs::path results_path = folder.results_path();
   if (folder.resuming()) CheckResumeBuild(folder.dir().string(), experiment, options.force);
   if (folder.complete()) {
     if (shard.sharded()) {
-      std::cerr << "headstart: shard " << shard.text() << " in " << folder.dir().string() << " has finished; nothing to resume\n";
+      std::cerr << "headstart: shard " << shard.text() << " in " << folder.dir().string()
+                << " has finished; nothing to resume\n";
     } else {
-      if (!options.quiet) std::cout << io::ReportText(results_path.string(), io::ReportFormat::kText);
-      std::cerr << "headstart: " << results_path.string() << " is already complete; nothing to resume\n";
+      if (!options.quiet)
+        std::cout << io::ReportText(results_path.string(), io::ReportFormat::kText);
+      std::cerr << "headstart: " << results_path.string()
+                << " is already complete; nothing to resume\n";
     }
     return kExitDone;
   }
@@ -410,7 +433,8 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
   ProgressCounters counters;
   if (folder.resuming()) {
     for (const std::size_t i : selected) {
-      const auto saved = ReadJobCheckpoint(folder.checkpoint_path(experiment.jobs[i].id).string(), experiment.jobs[i].id);
+      const auto saved = ReadJobCheckpoint(folder.checkpoint_path(experiment.jobs[i].id).string(),
+                                           experiment.jobs[i].id);
       if (!saved) continue;
       counters.episodes_done.fetch_add(static_cast<std::int64_t>(saved->episodes.size()));
       counters.episodes_resumed.fetch_add(static_cast<std::int64_t>(saved->episodes.size()));
@@ -419,8 +443,10 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
   }
   const std::string resume_command =
       (options.resume_hint.empty() ? std::string("headstart run CONFIG...") : options.resume_hint) +
-      (shard.sharded() ? " --shard " + shard.text() : std::string()) + " --resume --out " + out_dir.string();
-  PrepareInterruptText(" of " + std::to_string(n) + " jobs finished, the others keep their last checkpoints in " +
+      (shard.sharded() ? " --shard " + shard.text() : std::string()) + " --resume --out " +
+      out_dir.string();
+  PrepareInterruptText(" of " + std::to_string(n) +
+                           " jobs finished, the others keep their last checkpoints in " +
                            folder.jobs_dir().string() + "\nresume with: " + resume_command + "\n",
                        &counters.jobs_done);
   ProgressReporter progress(static_cast<std::int64_t>(n), episodes, options.quiet);
@@ -441,16 +467,19 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
     std::fprintf(stderr,
                  "interrupted: %lld of %zu jobs finished, the others checkpointed in %s\n"
                  "resume with: %s\n",
-                 static_cast<long long>(counters.jobs_done.load()), n, folder.jobs_dir().string().c_str(),
-                 resume_command.c_str());
+                 static_cast<long long>(counters.jobs_done.load()), n,
+                 folder.jobs_dir().string().c_str(), resume_command.c_str());
     return kExitInterrupted;
   }
-  const double wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const double wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (shard.sharded()) {
     // The shard's finished checkpoints are its results; the manifest says they are all there.
-    WriteShardManifest(folder.dir(), {shard, HEADSTART_VERSION, static_cast<std::int64_t>(n), wall_seconds, threads});
-    std::cerr << "shard " << shard.text() << ": " << n << " jobs finished in " << folder.dir().string()
-              << "\nonce every shard has finished: headstart merge " << out_dir.string() << "\n";
+    WriteShardManifest(folder.dir(), {shard, HEADSTART_VERSION, static_cast<std::int64_t>(n),
+                                      wall_seconds, threads});
+    std::cerr << "shard " << shard.text() << ": " << n << " jobs finished in "
+              << folder.dir().string() << "\nonce every shard has finished: headstart merge "
+              << out_dir.string() << "\n";
     return kExitDone;
   }
   RunTiming run_timing;

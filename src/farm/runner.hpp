@@ -13,15 +13,16 @@
 namespace headstart::farm {
 
 struct RunOptions {
-  std::string out_dir;     // empty: runs/<name>-<UTC time>
-  int threads = -1;        // -1: from the config (run.threads)
-  bool quiet = false;      // no progress, no report
+  std::string out_dir;  // empty: runs/<name>-<UTC time>
+  int threads = -1;     // -1: from the config (run.threads)
+  bool quiet = false;   // no progress, no report
   bool resume = false;
-  bool force = false;      // resume even when the run was started by a different build
-  bool resume_if_present = false;  // resume when --out holds this run, else start (requeued cluster jobs)
-  ShardId shard;           // run only this shard's jobs, in DIR/shard-K-of-N (see farm/shard.hpp)
-  bool dry_run = false;    // print the jobs and an estimate, run nothing
-  std::string resume_hint; // the command that resumes this run, printed when interrupted
+  bool force = false;  // resume even when the run was started by a different build
+  bool resume_if_present =
+      false;                // resume when --out holds this run, else start (requeued cluster jobs)
+  ShardId shard;            // run only this shard's jobs, in DIR/shard-K-of-N (see farm/shard.hpp)
+  bool dry_run = false;     // print the jobs and an estimate, run nothing
+  std::string resume_hint;  // the command that resumes this run, printed when interrupted
   std::vector<RecordSpec> record;  // --record: episodes whose replays go to DIR/replays/ID-eN.h5
 };
 

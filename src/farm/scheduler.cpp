@@ -16,7 +16,8 @@ int ResolveThreadCount(int requested) {
   return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
-std::size_t RunWorkItems(const std::vector<WorkItem>& items, const std::function<void(std::size_t)>& run,
+std::size_t RunWorkItems(const std::vector<WorkItem>& items,
+                         const std::function<void(std::size_t)>& run,
                          const SchedulerOptions& options, const std::atomic<bool>& stop) {
   const std::size_t n = items.size();
   std::vector<std::size_t> waiting_on(n, 0);
@@ -31,13 +32,15 @@ std::size_t RunWorkItems(const std::vector<WorkItem>& items, const std::function
   // Cycle check up front (Kahn's algorithm) so a bad graph fails before any work is done.
   {
     std::vector<std::size_t> pending = waiting_on, queue;
-    for (std::size_t i = 0; i < n; ++i) if (pending[i] == 0) queue.push_back(i);
+    for (std::size_t i = 0; i < n; ++i)
+      if (pending[i] == 0) queue.push_back(i);
     std::size_t seen = 0;
     while (!queue.empty()) {
       const std::size_t i = queue.back();
       queue.pop_back();
       ++seen;
-      for (const std::size_t d : dependants[i]) if (--pending[d] == 0) queue.push_back(d);
+      for (const std::size_t d : dependants[i])
+        if (--pending[d] == 0) queue.push_back(d);
     }
     HEADSTART_DEMAND(seen == n, "the job graph has a dependency cycle");
   }
@@ -45,7 +48,8 @@ std::size_t RunWorkItems(const std::vector<WorkItem>& items, const std::function
   std::mutex mutex;
   std::condition_variable changed;
   std::vector<std::size_t> ready;
-  for (std::size_t i = 0; i < n; ++i) if (waiting_on[i] == 0) ready.push_back(i);
+  for (std::size_t i = 0; i < n; ++i)
+    if (waiting_on[i] == 0) ready.push_back(i);
   std::size_t running = 0, completed = 0, finished_or_skipped = 0;
   std::exception_ptr failure;
 
@@ -95,7 +99,8 @@ std::size_t RunWorkItems(const std::vector<WorkItem>& items, const std::function
       } else {
         ++completed;
         for (const std::size_t d : dependants[index]) {
-          if (waiting_on[d] != static_cast<std::size_t>(-1) && --waiting_on[d] == 0) ready.push_back(d);
+          if (waiting_on[d] != static_cast<std::size_t>(-1) && --waiting_on[d] == 0)
+            ready.push_back(d);
         }
       }
       changed.notify_all();
@@ -126,7 +131,8 @@ std::size_t RunWorkItems(const std::vector<WorkItem>& items, const std::function
   return completed;
 }
 
-std::size_t InlineExecutor::Run(const std::vector<WorkItem>& items, const std::function<void(std::size_t)>& run,
+std::size_t InlineExecutor::Run(const std::vector<WorkItem>& items,
+                                const std::function<void(std::size_t)>& run,
                                 const std::atomic<bool>& stop) {
   std::size_t completed = 0;
   for (std::size_t i = 0; i < items.size(); ++i) {

@@ -27,7 +27,8 @@ struct SchedulerOptions {
 /// stops new items from starting; once the running ones return it is rethrown. Items whose
 /// dependencies failed or that were never started because `stop` was set are skipped.
 /// Returns the number of items that ran to completion. Throws InternalError on a dependency cycle.
-std::size_t RunWorkItems(const std::vector<WorkItem>& items, const std::function<void(std::size_t)>& run,
+std::size_t RunWorkItems(const std::vector<WorkItem>& items,
+                         const std::function<void(std::size_t)>& run,
                          const SchedulerOptions& options, const std::atomic<bool>& stop);
 
 /// Worker threads for `requested` (0 = all cores, at least 1).
@@ -40,7 +41,8 @@ class Executor {
  public:
   virtual ~Executor() = default;
   /// Returns the number of items that ran to completion.
-  virtual std::size_t Run(const std::vector<WorkItem>& items, const std::function<void(std::size_t)>& run,
+  virtual std::size_t Run(const std::vector<WorkItem>& items,
+                          const std::function<void(std::size_t)>& run,
                           const std::atomic<bool>& stop) = 0;
 };
 

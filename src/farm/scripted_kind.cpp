@@ -1,4 +1,5 @@
-// Scripted play as a farm task: the smoke job, and the world/camera/filter figures without learning.
+// Scripted play as a farm task: the smoke job, and the world/camera/filter figures without
+// learning.
 
 #include "agents/scripted_agents.hpp"
 #include "core/error.hpp"
@@ -52,21 +53,29 @@ class ScriptedJob final : public Job {
 
 void AddScriptedKeys(io::ConfigSchema& s) {
   const tasks::ScriptedPlaySpec d;
-  s.Add(io::BoolKey("scripted.enabled", false, "Run scripted-play jobs (every robot on the field follows a fixed behaviour; no learning)."));
-  s.Add(io::StringKey("scripted.agents", "chase,wander", "Comma-separated behaviours, one job each: chase (walk at the ball), wander (random waypoints)."));
+  s.Add(io::BoolKey(
+      "scripted.enabled", false,
+      "Run scripted-play jobs (every robot on the field follows a fixed behaviour; no learning)."));
+  s.Add(io::StringKey("scripted.agents", "chase,wander",
+                      "Comma-separated behaviours, one job each: chase (walk at the ball), wander "
+                      "(random waypoints)."));
   s.Add(io::IntKey("scripted.episodes", 4, "1", "Episodes per scripted job.", 1, 1000000));
-  s.Add(io::DoubleKey("scripted.episode_seconds", d.episode_seconds, "s", "Simulated seconds per scripted episode.", 0.1, 3600));
-  s.Add(io::DoubleKey("scripted.decision_hz", d.decision_hz, "Hz", "Behaviour updates per simulated second.", 0.1, 240));
+  s.Add(io::DoubleKey("scripted.episode_seconds", d.episode_seconds, "s",
+                      "Simulated seconds per scripted episode.", 0.1, 3600));
+  s.Add(io::DoubleKey("scripted.decision_hz", d.decision_hz, "Hz",
+                      "Behaviour updates per simulated second.", 0.1, 240));
 }
 
 void ExpandScripted(ExperimentSpec& spec) {
   const io::Config& c = *spec.config;
   if (!c.GetBool("scripted.enabled")) return;
-  ExpandTask(spec, "scripted", ListValue(c, "scripted.agents", tasks::ScriptedBehaviourNames()), [](JobSpec& job) {
-    job.robot = "both";
-    job.episodes = job.config->GetInt("scripted.episodes");
-    job.cost_estimate = static_cast<double>(job.episodes) * job.config->GetDouble("scripted.episode_seconds");
-  });
+  ExpandTask(spec, "scripted", ListValue(c, "scripted.agents", tasks::ScriptedBehaviourNames()),
+             [](JobSpec& job) {
+               job.robot = "both";
+               job.episodes = job.config->GetInt("scripted.episodes");
+               job.cost_estimate = static_cast<double>(job.episodes) *
+                                   job.config->GetDouble("scripted.episode_seconds");
+             });
 }
 
 }  // namespace

@@ -81,10 +81,12 @@ std::vector<int> PartitionJobs(const ExperimentSpec& experiment, int count) {
     task_total[task] += c.cost;
   }
   std::vector<int> shard_of(n, 0);
-  std::vector<double> earlier(static_cast<std::size_t>(count), 0.0);  // share of the tasks dealt so far
+  std::vector<double> earlier(static_cast<std::size_t>(count),
+                              0.0);  // share of the tasks dealt so far
   for (const std::string& task : tasks) {
     std::vector<const Component*>& list = by_task[task];
-    std::stable_sort(list.begin(), list.end(), [](const Component* a, const Component* b) { return a->cost > b->cost; });
+    std::stable_sort(list.begin(), list.end(),
+                     [](const Component* a, const Component* b) { return a->cost > b->cost; });
     std::vector<double> load(static_cast<std::size_t>(count), 0.0);
     for (const Component* c : list) {
       std::size_t best = 0;
@@ -109,8 +111,8 @@ std::vector<std::size_t> ShardJobs(const ExperimentSpec& experiment, const Shard
   return jobs;
 }
 
-std::vector<double> ShardWork(const ExperimentSpec& experiment, const std::vector<int>& partition, int count,
-                              const std::map<std::string, double>& rates) {
+std::vector<double> ShardWork(const ExperimentSpec& experiment, const std::vector<int>& partition,
+                              int count, const std::map<std::string, double>& rates) {
   std::vector<double> work(static_cast<std::size_t>(count), 0.0);
   for (std::size_t i = 0; i < partition.size(); ++i) {
     const auto rate = rates.find(experiment.jobs[i].task);
@@ -145,7 +147,8 @@ ShardManifest ReadShardManifest(const fs::path& path) {
     m.wall_seconds = std::get<double>(file.GetAttribute("/", "wall_seconds"));
     m.threads = static_cast<int>(std::get<std::int64_t>(file.GetAttribute("/", "threads")));
   } catch (const std::bad_variant_access&) {
-    throw InputError(path.string() + ": not a headstart shard manifest (attributes of the wrong type)");
+    throw InputError(path.string() +
+                     ": not a headstart shard manifest (attributes of the wrong type)");
   } catch (const InternalError& error) {
     throw InputError(path.string() + ": damaged shard manifest: " + error.what());
   }
@@ -162,7 +165,8 @@ std::string Join(const std::vector<std::string>& items) {
 
 fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
   std::error_code error;
-  if (!fs::is_directory(dir, error)) throw InputError(dir.string() + ": no such folder (merge needs the --out of the shards)");
+  if (!fs::is_directory(dir, error))
+    throw InputError(dir.string() + ": no such folder (merge needs the --out of the shards)");
   // Every shard folder, by count and index.
   static const std::regex pattern("shard-([0-9]{1,6})-of-([0-9]{1,6})");
   std::map<int, std::map<int, fs::path>> found;  // count -> index -> folder
@@ -173,18 +177,22 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
     if (!entry.is_directory() || !std::regex_match(name, match, pattern)) continue;
     const int index = std::stoi(match[1]), count = std::stoi(match[2]);
     if (found[count].count(index)) {
-      problems.push_back("shard " + std::to_string(index) + "/" + std::to_string(count) + " is there twice (" +
-                         found[count][index].filename().string() + ", " + name + ")");
+      problems.push_back("shard " + std::to_string(index) + "/" + std::to_string(count) +
+                         " is there twice (" + found[count][index].filename().string() + ", " +
+                         name + ")");
     }
     found[count][index] = entry.path();
   }
   if (found.empty()) {
-    throw InputError(dir.string() + ": holds no shard-K-of-N folders; run the shards first "
-                     "(headstart run CONFIG... --shard K/N --out " + dir.string() + ")");
+    throw InputError(dir.string() +
+                     ": holds no shard-K-of-N folders; run the shards first "
+                     "(headstart run CONFIG... --shard K/N --out " +
+                     dir.string() + ")");
   }
   if (found.size() > 1) {
     std::vector<std::string> counts;
-    for (const auto& [count, shards] : found) counts.push_back(std::to_string(shards.size()) + " of N = " + std::to_string(count));
+    for (const auto& [count, shards] : found)
+      counts.push_back(std::to_string(shards.size()) + " of N = " + std::to_string(count));
     throw InputError(dir.string() + ": holds shards of different runs (" + Join(counts) +
                      "); merge the shards of one N only (nothing was written)");
   }
@@ -203,23 +211,26 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
     }
     const ShardManifest m = ReadShardManifest(it->second / kShardManifest);
     if (m.shard.index != k || m.shard.count != count) {
-      problems.push_back(it->second.filename().string() + " holds the manifest of shard " + m.shard.text());
+      problems.push_back(it->second.filename().string() + " holds the manifest of shard " +
+                         m.shard.text());
     }
     if (m.headstart_version != HEADSTART_VERSION) {
       other_version.push_back(it->second.filename().string() + " (" + m.headstart_version + ")");
     }
   }
   for (const auto& [k, folder] : shards) {
-    if (k < 1 || k > count) problems.push_back(folder.filename().string() + " is not a shard of " + std::to_string(count));
+    if (k < 1 || k > count)
+      problems.push_back(folder.filename().string() + " is not a shard of " +
+                         std::to_string(count));
   }
   if (!missing.empty()) problems.push_back("missing shards " + Join(missing));
   if (!unfinished.empty()) {
-    problems.push_back("unfinished shards " + Join(unfinished) +
-                       " (no " + kShardManifest + ": still running or interrupted; continue them with --resume-if-present)");
+    problems.push_back("unfinished shards " + Join(unfinished) + " (no " + kShardManifest +
+                       ": still running or interrupted; continue them with --resume-if-present)");
   }
   if (!other_version.empty()) {
-    problems.push_back("shards of another headstart version than this one (" + std::string(HEADSTART_VERSION) +
-                       "): " + Join(other_version));
+    problems.push_back("shards of another headstart version than this one (" +
+                       std::string(HEADSTART_VERSION) + "): " + Join(other_version));
   }
   const auto fail = [&] {
     std::string text;
@@ -230,11 +241,14 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
 
   // One config for all: the first shard's, and every other's results-affecting keys equal to it.
   const fs::path first_config = shards.begin()->second / "config.ini";
-  if (!fs::exists(first_config)) throw InputError(first_config.string() + ": missing (nothing was written)");
-  auto config = std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {first_config.string()}, {}));
+  if (!fs::exists(first_config))
+    throw InputError(first_config.string() + ": missing (nothing was written)");
+  auto config = std::make_shared<const io::Config>(
+      io::LoadConfig(ExperimentSchema(), {first_config.string()}, {}));
   for (const auto& [k, folder] : shards) {
     try {
-      if (!fs::exists(folder / "config.ini")) throw InputError((folder / "config.ini").string() + ": missing");
+      if (!fs::exists(folder / "config.ini"))
+        throw InputError((folder / "config.ini").string() + ": missing");
       CheckSameConfig(folder / "config.ini", *config, "the shards were not run with one config:");
     } catch (const InputError& e) {
       problems.push_back(folder.filename().string() + ": " + e.what());
@@ -248,22 +262,28 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
   };
   std::vector<std::string> absent;
   for (std::size_t i = 0; i < experiment.jobs.size(); ++i) {
-    if (!fs::exists(checkpoint_of(i))) absent.push_back(shards.at(partition[i] + 1).filename().string() + "/jobs/" + experiment.jobs[i].id + ".h5");
+    if (!fs::exists(checkpoint_of(i)))
+      absent.push_back(shards.at(partition[i] + 1).filename().string() + "/jobs/" +
+                       experiment.jobs[i].id + ".h5");
   }
   if (!absent.empty()) {
-    problems.push_back(std::to_string(absent.size()) + " finished job file(s) missing: " +
-                       Join(std::vector<std::string>(absent.begin(), absent.begin() + std::min<std::size_t>(absent.size(), 5))) +
-                       (absent.size() > 5 ? ", ..." : ""));
+    problems.push_back(
+        std::to_string(absent.size()) + " finished job file(s) missing: " +
+        Join(std::vector<std::string>(absent.begin(),
+                                      absent.begin() + std::min<std::size_t>(absent.size(), 5))) +
+        (absent.size() > 5 ? ", ..." : ""));
     fail();
   }
 
   const fs::path out = out_dir.empty() ? dir : out_dir;
   fs::create_directories(out, error);
-  if (!fs::is_directory(out)) throw InputError(out.string() + ": cannot create the output folder: " + error.message());
+  if (!fs::is_directory(out))
+    throw InputError(out.string() + ": cannot create the output folder: " + error.message());
   const FolderLock lock(out);
   const fs::path results_path = out / "results.h5";
   if (fs::exists(results_path)) {
-    throw InputError(results_path.string() + ": already there; merge into another --out (nothing was written)");
+    throw InputError(results_path.string() +
+                     ": already there; merge into another --out (nothing was written)");
   }
   RemoveStaleTemporaries(out);
   // Timing of the merged run: the shards' wall times are separate processes; keep the longest.
@@ -277,12 +297,14 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
   }
   const JobResultsView results(experiment.jobs.size(), [&](std::size_t i) {
     auto saved = ReadJobCheckpoint(checkpoint_of(i).string(), experiment.jobs[i].id);
-    if (!saved || !saved->finished) throw InputError(checkpoint_of(i).string() + ": the job has not finished");
+    if (!saved || !saved->finished)
+      throw InputError(checkpoint_of(i).string() + ": the job has not finished");
     const double wall = saved->wall_seconds;
     timing[i] = {wall, wall > 0 ? static_cast<double>(experiment.jobs[i].episodes) / wall : 0.0};
     return ResultsOf(std::move(*saved));
   });
-  // Timing is read while the jobs are written: WriteResultsFile reads job i before writing its timing.
+  // Timing is read while the jobs are written: WriteResultsFile reads job i before writing its
+  // timing.
   WriteResultsFile(results_path.string(), experiment, results, timing, run_timing);
   if (!fs::exists(out / "config.ini")) WriteTextAtomically(out / "config.ini", config->ToIni());
   return results_path;

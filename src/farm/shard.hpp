@@ -42,8 +42,8 @@ std::vector<std::size_t> ShardJobs(const ExperimentSpec& experiment, const Shard
 
 /// Estimated work per shard (sum of the jobs' cost times `rate` of their task; a task missing from
 /// `rates` counts 1 per unit).
-std::vector<double> ShardWork(const ExperimentSpec& experiment, const std::vector<int>& partition, int count,
-                              const std::map<std::string, double>& rates);
+std::vector<double> ShardWork(const ExperimentSpec& experiment, const std::vector<int>& partition,
+                              int count, const std::map<std::string, double>& rates);
 
 struct ShardManifest {
   ShardId shard;
@@ -60,6 +60,7 @@ void WriteShardManifest(const std::filesystem::path& shard_dir, const ShardManif
 /// shard of one N is there, finished, of the same config and of this headstart version: otherwise
 /// InputError naming the shards, with nothing written. Reads one job at a time. Returns the path
 /// of the results file.
-std::filesystem::path MergeShards(const std::filesystem::path& dir, const std::filesystem::path& out_dir);
+std::filesystem::path MergeShards(const std::filesystem::path& dir,
+                                  const std::filesystem::path& out_dir);
 
 }  // namespace headstart::farm

@@ -93,7 +93,8 @@ Interval WilsonShare(const std::vector<double>& zero_or_one) {
 
 double InterquartileMean(const std::vector<double>& values) { return Iqm(Finite(values)); }
 
-Interval Bootstrap(const std::vector<double>& all, SeedStatistic statistic, std::uint64_t seed, int resamples) {
+Interval Bootstrap(const std::vector<double>& all, SeedStatistic statistic, std::uint64_t seed,
+                   int resamples) {
   const std::vector<double> values = Finite(all);
   const auto compute = [&](const std::vector<double>& v) {
     return statistic == SeedStatistic::kMean ? Mean(v) : Iqm(v);

@@ -1,14 +1,14 @@
 #include "farm/summary.hpp"
 
-#include <map>
 #include <cstdlib>
+#include <map>
 #include <set>
 #include <sstream>
 
 #include "core/error.hpp"
 #include "farm/results_file.hpp"
-#include "farm/task_kinds.hpp"
 #include "farm/statistics.hpp"
+#include "farm/task_kinds.hpp"
 
 namespace headstart::farm {
 
@@ -50,7 +50,9 @@ SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const JobResultsVi
   auto [labels, members] = GroupJobsWithEpisodes(experiment, results, task);
   SummaryTable summary;
   summary.name = task + "_episodes";
-  summary.title = task + ": per-episode figures, mean over each job's episodes, then mean ± 95% Student-t CI over seeds";
+  summary.title = task +
+                  ": per-episode figures, mean over each job's episodes, then mean ± 95% Student-t "
+                  "CI over seeds";
   if (labels.empty()) return summary;
 
   // Numeric columns of the episodes table, in its order (phase and episode index are not figures).
@@ -75,14 +77,16 @@ SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const JobResultsVi
         double sum = 0.0;
         std::size_t count = 0;
         if (column) {
-          std::visit([&](const auto& values) {
-            for (const auto& v : values) {
-              if constexpr (!std::is_same_v<std::decay_t<decltype(v)>, std::string>) {
-                sum += static_cast<double>(v);
-                ++count;
-              }
-            }
-          }, column->values);
+          std::visit(
+              [&](const auto& values) {
+                for (const auto& v : values) {
+                  if constexpr (!std::is_same_v<std::decay_t<decltype(v)>, std::string>) {
+                    sum += static_cast<double>(v);
+                    ++count;
+                  }
+                }
+              },
+              column->values);
         }
         per_job[f].push_back(count ? sum / static_cast<double>(count) : std::nan(""));
       }
@@ -138,9 +142,12 @@ void OrderGroups(io::Table& table) {
     key.agent_rank = agent_rank.emplace(agent, agent_rank.size()).first->second;
     while (words >> word) {
       const auto eq = word.find('=');
-      const std::string name = word.substr(0, eq), value = eq == std::string::npos ? "" : word.substr(eq + 1);
-      if (name.size() >= 7 && name.compare(name.size() - 7, 7, ".expert") == 0) key.expert = value;
-      else key.others.emplace_back(name, value);
+      const std::string name = word.substr(0, eq),
+                        value = eq == std::string::npos ? "" : word.substr(eq + 1);
+      if (name.size() >= 7 && name.compare(name.size() - 7, 7, ".expert") == 0)
+        key.expert = value;
+      else
+        key.others.emplace_back(name, value);
     }
     keys.push_back(std::move(key));
   }
@@ -152,24 +159,29 @@ void OrderGroups(io::Table& table) {
     if (x.agent_rank != y.agent_rank) return x.agent_rank < y.agent_rank;
     for (std::size_t k = 0; k < std::min(x.others.size(), y.others.size()); ++k) {
       if (x.others[k].first != y.others[k].first) return x.others[k].first < y.others[k].first;
-      if (x.others[k].second != y.others[k].second) return ValueLess(x.others[k].second, y.others[k].second);
+      if (x.others[k].second != y.others[k].second)
+        return ValueLess(x.others[k].second, y.others[k].second);
     }
     return x.others.size() < y.others.size();
   });
   for (io::Column& column : table.columns) {
-    std::visit([&](auto& values) {
-      auto sorted = values;
-      for (std::size_t i = 0; i < order.size(); ++i) sorted[i] = values[order[i]];
-      values = std::move(sorted);
-    }, column.values);
+    std::visit(
+        [&](auto& values) {
+          auto sorted = values;
+          for (std::size_t i = 0; i < order.size(); ++i) sorted[i] = values[order[i]];
+          values = std::move(sorted);
+        },
+        column.values);
   }
 }
 
-std::vector<SummaryTable> BuildSummaries(const ExperimentSpec& experiment, const JobResultsView& results) {
+std::vector<SummaryTable> BuildSummaries(const ExperimentSpec& experiment,
+                                         const JobResultsView& results) {
   std::vector<SummaryTable> tables;
   std::set<std::string> tasks_seen;
   for (const auto& job : experiment.jobs) {
-    if (tasks_seen.insert(job.task).second) tables.push_back(EpisodeSummary(experiment, results, job.task));
+    if (tasks_seen.insert(job.task).second)
+      tables.push_back(EpisodeSummary(experiment, results, job.task));
   }
   for (const std::string& task : tasks_seen) {
     const TaskKind* kind = FindTaskKind(task);

@@ -39,8 +39,8 @@ class JobResultsView {
 };
 
 struct SummaryTable {
-  std::string name;     // stored as /summary/<name>
-  std::string title;    // one line shown above the table by the report
+  std::string name;   // stored as /summary/<name>
+  std::string title;  // one line shown above the table by the report
   io::Table table;
 };
 
@@ -66,6 +66,7 @@ SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const JobResultsVi
 void OrderGroups(io::Table& table);
 
 /// Every summary table of the experiment (rows ordered by OrderGroups).
-std::vector<SummaryTable> BuildSummaries(const ExperimentSpec& experiment, const JobResultsView& results);
+std::vector<SummaryTable> BuildSummaries(const ExperimentSpec& experiment,
+                                         const JobResultsView& results);
 
 }  // namespace headstart::farm

@@ -9,7 +9,8 @@ const std::vector<TaskKind>& TaskKinds() {
 }
 
 const TaskKind* FindTaskKind(const std::string& name) {
-  for (const TaskKind& kind : TaskKinds()) if (kind.name == name) return &kind;
+  for (const TaskKind& kind : TaskKinds())
+    if (kind.name == name) return &kind;
   return nullptr;
 }
 

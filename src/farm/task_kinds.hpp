@@ -14,8 +14,8 @@
 
 namespace headstart::farm {
 
-/// What the progress line shows of a task's learning: a name and each episode's value, averaged over
-/// the task's recent episodes (NaN: the episode does not count, e.g. an expert's).
+/// What the progress line shows of a task's learning: a name and each episode's value, averaged
+/// over the task's recent episodes (NaN: the episode does not count, e.g. an expert's).
 struct ProgressSignal {
   std::string name;
   std::function<double(const JobSpec&, const tasks::EpisodeRecord&)> value;
@@ -26,7 +26,8 @@ struct TaskKind {
   std::function<void(io::ConfigSchema&)> add_keys;
   // Appends this task's jobs to the experiment when the config enables it.
   std::function<void(ExperimentSpec&)> expand;
-  std::function<std::unique_ptr<Job>(const JobSpec&, const ExperimentSpec&, const FinishedJobs&)> make_job;
+  std::function<std::unique_ptr<Job>(const JobSpec&, const ExperimentSpec&, const FinishedJobs&)>
+      make_job;
   // The job's world as the job builds it, for drivers outside the farm (the Python envs); empty
   // for a task that no outside driver steps.
   std::function<std::unique_ptr<tasks::Env>(const JobSpec&, const ExperimentSpec&)> make_env;

@@ -692,7 +692,8 @@ Config LoadConfig(const ConfigSchema& schema, const std::vector<std::string>& fi
     const std::string name = Trim(assignment.substr(0, assignment.find('=')));
     if (sweep.count(name)) {
       throw InputError("--set " + assignment + ": " + name + " is swept by sweep." + name +
-                       " (in [sweep]), so this value would be ignored: pin it with --set sweep." + name + "=VALUE");
+                       " (in [sweep]), so this value would be ignored: pin it with --set sweep." +
+                       name + "=VALUE");
     }
   }
   for (auto& [key, axis] : sweep) config.sweep_.push_back(std::move(axis));

@@ -1,8 +1,8 @@
 #pragma once
 // A small, checked layer over the HDF5 C API for results and checkpoint files. Every call's return
 // is checked and turned into an exception naming the file and the object. Object time tracking is
-// off so that identical results give identical files. HDF5 (Debian's serial build) is not thread-safe: an
-// open H5File holds a process-wide lock for its whole life, so threads take turns.
+// off so that identical results give identical files. HDF5 (Debian's serial build) is not
+// thread-safe: an open H5File holds a process-wide lock for its whole life, so threads take turns.
 // Errors: a missing object or one of the wrong kind when reading is an InputError (the file is the
 // user's input); a failed write is an InternalError, or an InputError when the disk or the user is
 // the cause (no space, quota, file size limit, read-only file system, permission, not a directory).

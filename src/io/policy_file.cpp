@@ -401,7 +401,7 @@ PolicyData DecodePolicy(const std::vector<std::uint8_t>& bytes, const std::strin
       throw InputError(source + ": Fourier order is out of range");
     }
     p.basis = read.fourier_set() == policy::FourierSet::kDecoupled ? learn::FourierSet::kDecoupled
-                                                                    : learn::FourierSet::kFull;
+                                                                   : learn::FourierSet::kFull;
     p.order = read.order();
     p.tau = read.tau();
     const auto features = static_cast<Eigen::Index>(read.features());
@@ -479,7 +479,8 @@ PolicyData PolicyFromResults(const std::string& results_path, const std::string&
   p.task = OptionalString(file, group, "task");
   p.robot = OptionalString(file, group, "robot");
   const std::string where = results_path + ": " + group;
-  const std::string q_group = group + "/" + layout::kQGroup, fourier_group = group + "/" + layout::kFourierGroup;
+  const std::string q_group = group + "/" + layout::kQGroup,
+                    fourier_group = group + "/" + layout::kFourierGroup;
   const bool has_q = file.IsGroup(q_group);
   const bool has_fourier = file.IsGroup(fourier_group);
   if (has_q && has_fourier)
@@ -507,7 +508,8 @@ PolicyData PolicyFromResults(const std::string& results_path, const std::string&
     p.kind = PolicyData::Kind::kTabular;
     if (!p.encoding.tabular())
       throw InputError(where + "/q: state_encoding has no bins lines (a tabular Q needs bins)");
-    if (HasAttribute(file, values, layout::kRobotAttribute)) p.robot = StringAttribute(file, values, layout::kRobotAttribute);
+    if (HasAttribute(file, values, layout::kRobotAttribute))
+      p.robot = StringAttribute(file, values, layout::kRobotAttribute);
     p.q = file.ReadMatrix(values + "/" + layout::kQValuesName);
     p.visits = file.ReadInts(values + "/" + layout::kQVisitsName);
     const learn::TabularEncoding encoding(p.encoding.bins);
@@ -592,12 +594,14 @@ std::string ExportableJobsText(const std::string& results_path) {
     const std::string group = "/jobs/" + job;
     if (!file.IsGroup(group)) continue;
     const std::string agent = OptionalString(file, group, "agent");
-    if (file.IsGroup(group + "/" + layout::kQGroup) && file.Exists(group + "/" + layout::kQValues)) {
+    if (file.IsGroup(group + "/" + layout::kQGroup) &&
+        file.Exists(group + "/" + layout::kQValues)) {
       const MatX q = file.ReadMatrix(group + "/" + layout::kQValues);
       out << "    " << job << ": tabular Q, " << q.rows() << " states x " << q.cols() << " actions"
           << (agent.empty() ? "" : " (agent " + agent + ")") << "\n";
       ++count;
-    } else if (file.IsGroup(group + "/" + layout::kFourierGroup) && file.Exists(group + "/" + layout::kFourierWeights)) {
+    } else if (file.IsGroup(group + "/" + layout::kFourierGroup) &&
+               file.Exists(group + "/" + layout::kFourierWeights)) {
       const MatX w = file.ReadMatrix(group + "/" + layout::kFourierWeights);
       out << "    " << job << ": Fourier linear Q, " << w.rows() << " actions x " << w.cols()
           << " features" << (agent.empty() ? "" : " (agent " + agent + ")") << "\n";

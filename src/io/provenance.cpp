@@ -34,12 +34,15 @@ bool operator==(const Provenance::File& a, const Provenance::File& b) {
 std::string FileSha256(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot read it to record its checksum");
-  const std::unique_ptr<EVP_MD_CTX, void (*)(EVP_MD_CTX*)> context(EVP_MD_CTX_new(), EVP_MD_CTX_free);
-  HEADSTART_DEMAND(context && EVP_DigestInit_ex(context.get(), EVP_sha256(), nullptr) == 1, "SHA-256 unavailable");
+  const std::unique_ptr<EVP_MD_CTX, void (*)(EVP_MD_CTX*)> context(EVP_MD_CTX_new(),
+                                                                   EVP_MD_CTX_free);
+  HEADSTART_DEMAND(context && EVP_DigestInit_ex(context.get(), EVP_sha256(), nullptr) == 1,
+                   "SHA-256 unavailable");
   std::array<char, 1 << 16> buffer{};
   while (in.read(buffer.data(), buffer.size()) || in.gcount() > 0) {
-    HEADSTART_DEMAND(EVP_DigestUpdate(context.get(), buffer.data(), static_cast<std::size_t>(in.gcount())) == 1,
-                     "SHA-256 update failed");
+    HEADSTART_DEMAND(
+        EVP_DigestUpdate(context.get(), buffer.data(), static_cast<std::size_t>(in.gcount())) == 1,
+        "SHA-256 update failed");
     if (in.eof()) break;
   }
   if (in.bad()) throw InputError(path + ": read error while recording its checksum");
@@ -72,11 +75,14 @@ Provenance BuildProvenance() {
              {"git_dirty", HEADSTART_GIT_DIRTY},
              {"build_type", HEADSTART_BUILD_TYPE},
              {"compiler", HEADSTART_COMPILER " " __VERSION__},
-             {"hdf5_version", std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(release)},
-             {"eigen_version", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+             {"hdf5_version",
+              std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(release)},
+             {"eigen_version", std::to_string(EIGEN_WORLD_VERSION) + "." +
+                                   std::to_string(EIGEN_MAJOR_VERSION) + "." +
                                    std::to_string(EIGEN_MINOR_VERSION)},
-             {"boost_version", std::to_string(BOOST_VERSION / 100000) + "." + std::to_string(BOOST_VERSION / 100 % 1000) +
-                                   "." + std::to_string(BOOST_VERSION % 100)},
+             {"boost_version", std::to_string(BOOST_VERSION / 100000) + "." +
+                                   std::to_string(BOOST_VERSION / 100 % 1000) + "." +
+                                   std::to_string(BOOST_VERSION % 100)},
              {"executable_sha256", executable},
              {"host", host}};
   return p;
@@ -94,7 +100,8 @@ std::vector<std::string> BuildDifferences(const Provenance& before, const Proven
   for (const auto& [name, value] : now.build) {
     if (name == "host") continue;  // the same binary may resume on another machine
     const std::string* old = before.Find(name);
-    if (!old || *old != value) differences.push_back(name + ": " + (old ? *old : "(none)") + " -> " + value);
+    if (!old || *old != value)
+      differences.push_back(name + ": " + (old ? *old : "(none)") + " -> " + value);
   }
   return differences;
 }
@@ -102,7 +109,8 @@ std::vector<std::string> BuildDifferences(const Provenance& before, const Proven
 std::string ProvenanceText(const Provenance& provenance) {
   std::ostringstream out;
   for (const auto& [name, value] : provenance.build) out << name << " = " << value << "\n";
-  for (const auto& file : provenance.files) out << "file " << file.role << " " << file.sha256 << " " << file.path << "\n";
+  for (const auto& file : provenance.files)
+    out << "file " << file.role << " " << file.sha256 << " " << file.path << "\n";
   return out.str();
 }
 
@@ -120,13 +128,15 @@ Provenance ParseProvenanceText(const std::string& text, const std::string& sourc
       words >> file.role >> file.sha256;
       std::getline(words >> std::ws, file.path);
       if (file.path.empty() || file.sha256.size() != 64) {
-        throw InputError(source + ":" + std::to_string(number) + ": expected 'file ROLE SHA256 PATH'");
+        throw InputError(source + ":" + std::to_string(number) +
+                         ": expected 'file ROLE SHA256 PATH'");
       }
       p.files.push_back(file);
       continue;
     }
     const auto equals = line.find(" = ");
-    if (equals == std::string::npos) throw InputError(source + ":" + std::to_string(number) + ": expected 'name = value'");
+    if (equals == std::string::npos)
+      throw InputError(source + ":" + std::to_string(number) + ": expected 'name = value'");
     p.build.emplace_back(line.substr(0, equals), line.substr(equals + 3));
   }
   return p;
@@ -153,7 +163,8 @@ Provenance ReadProvenance(const H5File& file) {
   if (!file.Exists("/provenance")) return p;
   for (const std::string& name : file.AttributeNames("/provenance")) {
     const AttributeValue value = file.GetAttribute("/provenance", name);
-    p.build.emplace_back(name, std::holds_alternative<std::string>(value) ? std::get<std::string>(value) : "?");
+    p.build.emplace_back(
+        name, std::holds_alternative<std::string>(value) ? std::get<std::string>(value) : "?");
   }
   if (file.Exists("/provenance/files")) {
     const Table files = file.ReadTable("/provenance/files");

@@ -43,7 +43,8 @@ std::size_t TerminalWidth() {
 namespace {
 
 bool EndsWith(const std::string& text, const std::string& suffix) {
-  return text.size() >= suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return text.size() >= suffix.size() &&
+         text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 std::string Strip(const std::string& text, const std::string& suffix) {
@@ -68,7 +69,8 @@ std::string Fixed(double value, int decimals) {
   std::ostringstream out;
   out << std::fixed << std::setprecision(decimals) << value;
   std::string text = out.str();
-  if (text.find_first_not_of("-0.") == std::string::npos && text[0] == '-') text.erase(0, 1);  // no "-0.00"
+  if (text.find_first_not_of("-0.") == std::string::npos && text[0] == '-')
+    text.erase(0, 1);  // no "-0.00"
   return text;
 }
 
@@ -108,35 +110,46 @@ std::string CsvField(const std::string& text) {
 
 // A cell as machine text: CSV (missing = empty) or JSON (missing = null, strings quoted).
 std::string RawCell(const Column& column, std::size_t row, bool json) {
-  return std::visit([&](const auto& values) -> std::string {
-    using T = typename std::decay_t<decltype(values)>::value_type;
-    if constexpr (std::is_same_v<T, std::string>) {
-      if (IsMissingText(values[row])) return json ? "null" : "";
-      return json ? JsonString(values[row]) : CsvField(values[row]);
-    } else if constexpr (std::is_same_v<T, double>) {
-      if (!std::isfinite(values[row])) return json ? "null" : "";
-      return ShortestNumber(values[row]);
-    } else {
-      return std::to_string(values[row]);
-    }
-  }, column.values);
+  return std::visit(
+      [&](const auto& values) -> std::string {
+        using T = typename std::decay_t<decltype(values)>::value_type;
+        if constexpr (std::is_same_v<T, std::string>) {
+          if (IsMissingText(values[row])) return json ? "null" : "";
+          return json ? JsonString(values[row]) : CsvField(values[row]);
+        } else if constexpr (std::is_same_v<T, double>) {
+          if (!std::isfinite(values[row])) return json ? "null" : "";
+          return ShortestNumber(values[row]);
+        } else {
+          return std::to_string(values[row]);
+        }
+      },
+      column.values);
 }
 
 std::string DisplayCell(const Column& column, std::size_t row) {
-  return std::visit([&](const auto& values) -> std::string {
-    using T = typename std::decay_t<decltype(values)>::value_type;
-    if constexpr (std::is_same_v<T, std::string>) return IsMissingText(values[row]) ? "-" : values[row];
-    else if constexpr (std::is_same_v<T, double>) return FormatNumber(values[row]);
-    else return std::to_string(values[row]);
-  }, column.values);
+  return std::visit(
+      [&](const auto& values) -> std::string {
+        using T = typename std::decay_t<decltype(values)>::value_type;
+        if constexpr (std::is_same_v<T, std::string>)
+          return IsMissingText(values[row]) ? "-" : values[row];
+        else if constexpr (std::is_same_v<T, double>)
+          return FormatNumber(values[row]);
+        else
+          return std::to_string(values[row]);
+      },
+      column.values);
 }
 
 double NumberAt(const Column& column, std::size_t row) {
-  return std::visit([&](const auto& values) -> double {
-    using T = typename std::decay_t<decltype(values)>::value_type;
-    if constexpr (std::is_same_v<T, std::string>) return std::nan("");
-    else return static_cast<double>(values[row]);
-  }, column.values);
+  return std::visit(
+      [&](const auto& values) -> double {
+        using T = typename std::decay_t<decltype(values)>::value_type;
+        if constexpr (std::is_same_v<T, std::string>)
+          return std::nan("");
+        else
+          return static_cast<double>(values[row]);
+      },
+      column.values);
 }
 
 bool ParseNumber(const std::string& text, double& value) {
@@ -168,19 +181,22 @@ std::vector<DisplayColumn> DisplayColumns(const Table& table) {
     const std::string& name = column.name;
     if (shown.count(name)) continue;
     DisplayColumn display;
-    const Column* ci = EndsWith(name, "_mean") ? table.Find(Strip(name, "_mean") + "_ci95") : nullptr;
+    const Column* ci =
+        EndsWith(name, "_mean") ? table.Find(Strip(name, "_mean") + "_ci95") : nullptr;
     const Column* lo = table.Find(name + "_lo");
     const Column* hi = table.Find(name + "_hi");
     if (lo && hi) {
       display.header = Strip(name, "_mean");
       display.stored = {name, lo->name, hi->name};
       for (std::size_t r = 0; r < rows; ++r) {
-        display.cells.push_back(FormatInterval(NumberAt(column, r), NumberAt(*lo, r), NumberAt(*hi, r)));
+        display.cells.push_back(
+            FormatInterval(NumberAt(column, r), NumberAt(*lo, r), NumberAt(*hi, r)));
       }
     } else if (ci) {
       display.header = Strip(name, "_mean");
       display.stored = {name, ci->name};
-      for (std::size_t r = 0; r < rows; ++r) display.cells.push_back(FormatMeanCi(NumberAt(column, r), NumberAt(*ci, r)));
+      for (std::size_t r = 0; r < rows; ++r)
+        display.cells.push_back(FormatMeanCi(NumberAt(column, r), NumberAt(*ci, r)));
     } else {
       display.header = name;
       display.stored = {name};
@@ -212,21 +228,23 @@ std::string WrapWords(const std::string& text, std::size_t width) {
 }
 
 // Which display columns to keep: the group's, then those asked for (by display or stored name).
-std::vector<DisplayColumn> SelectColumns(std::vector<DisplayColumn> columns, const std::vector<std::string>& group,
+std::vector<DisplayColumn> SelectColumns(std::vector<DisplayColumn> columns,
+                                         const std::vector<std::string>& group,
                                          const std::vector<std::string>& wanted) {
   if (wanted.empty()) return columns;
   std::vector<DisplayColumn> kept;
   for (auto& column : columns) {
     const bool is_group = std::find(group.begin(), group.end(), column.header) != group.end();
     bool asked = std::find(wanted.begin(), wanted.end(), column.header) != wanted.end();
-    for (const auto& stored : column.stored) asked = asked || std::find(wanted.begin(), wanted.end(), stored) != wanted.end();
+    for (const auto& stored : column.stored)
+      asked = asked || std::find(wanted.begin(), wanted.end(), stored) != wanted.end();
     if (is_group || asked) kept.push_back(std::move(column));
   }
   return kept;
 }
 
-std::string RenderText(const NamedTable& named, const std::vector<DisplayColumn>& columns, std::size_t group_count,
-                       std::size_t width, bool markdown) {
+std::string RenderText(const NamedTable& named, const std::vector<DisplayColumn>& columns,
+                       std::size_t group_count, std::size_t width, bool markdown) {
   std::ostringstream out;
   const std::size_t rows = named.table.rows();
   if (markdown) {
@@ -264,7 +282,9 @@ std::string RenderText(const NamedTable& named, const std::vector<DisplayColumn>
     used += 2 + widths[c];
   }
   if (!part.empty() || parts.empty()) parts.push_back(part);
-  const auto pad = [&](const std::string& s, std::size_t w) { return s + std::string(w - TextWidth(s), ' '); };
+  const auto pad = [&](const std::string& s, std::size_t w) {
+    return s + std::string(w - TextWidth(s), ' ');
+  };
   out << WrapWords(named.title + " [" + named.name + "]", width);
   for (std::size_t p = 0; p < parts.size(); ++p) {
     std::vector<std::size_t> shown;
@@ -300,25 +320,30 @@ std::vector<const Column*> SelectStored(const Table& tidy, const std::vector<std
 
 std::string RenderCsv(const Table& tidy, const std::vector<const Column*>& columns) {
   std::ostringstream out;
-  for (std::size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << CsvField(columns[c]->name);
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    out << (c ? "," : "") << CsvField(columns[c]->name);
   out << "\n";
   for (std::size_t r = 0; r < tidy.rows(); ++r) {
-    for (std::size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << RawCell(*columns[c], r, false);
+    for (std::size_t c = 0; c < columns.size(); ++c)
+      out << (c ? "," : "") << RawCell(*columns[c], r, false);
     out << "\n";
   }
   return out.str();
 }
 
-
-std::string RenderJson(const NamedTable& named, const Table& tidy, const std::vector<const Column*>& columns) {
+std::string RenderJson(const NamedTable& named, const Table& tidy,
+                       const std::vector<const Column*>& columns) {
   std::ostringstream out;
-  out << "{\"name\": " << JsonString(named.name) << ", \"title\": " << JsonString(named.title) << ", \"columns\": [";
-  for (std::size_t c = 0; c < columns.size(); ++c) out << (c ? ", " : "") << JsonString(columns[c]->name);
+  out << "{\"name\": " << JsonString(named.name) << ", \"title\": " << JsonString(named.title)
+      << ", \"columns\": [";
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    out << (c ? ", " : "") << JsonString(columns[c]->name);
   out << "], \"rows\": [";
   for (std::size_t r = 0; r < tidy.rows(); ++r) {
     out << (r ? ",\n    " : "\n    ") << "{";
     for (std::size_t c = 0; c < columns.size(); ++c) {
-      out << (c ? ", " : "") << JsonString(columns[c]->name) << ": " << RawCell(*columns[c], r, true);
+      out << (c ? ", " : "") << JsonString(columns[c]->name) << ": "
+          << RawCell(*columns[c], r, true);
     }
     out << "}";
   }
@@ -334,14 +359,16 @@ void RequireColumns(const std::vector<NamedTable>& tables, const std::vector<std
       const Table tidy = TidyTable(named.table);
       for (const auto& display : DisplayColumns(tidy)) {
         allowed.insert(display.header);
-        found = found || display.header == name ||
-                std::find(display.stored.begin(), display.stored.end(), name) != display.stored.end();
+        found =
+            found || display.header == name ||
+            std::find(display.stored.begin(), display.stored.end(), name) != display.stored.end();
       }
     }
     if (!found) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      throw InputError("--columns " + name + ": no selected table has that column; allowed " + list);
+      throw InputError("--columns " + name + ": no selected table has that column; allowed " +
+                       list);
     }
   }
 }
@@ -367,17 +394,21 @@ void RequireResultsFile(const H5File& file) {
 
 std::string FormatMeanCi(double mean, double half_width) {
   if (std::isnan(mean)) return "-";
-  if (!std::isfinite(mean) || std::isnan(half_width) || IsNoise(half_width, mean)) return FormatNumber(mean);
+  if (!std::isfinite(mean) || std::isnan(half_width) || IsNoise(half_width, mean))
+    return FormatNumber(mean);
   const int decimals = DecimalsFor(half_width);
-  if (decimals > 6) return FormatNumber(mean, 3) + " ± " + FormatNumber(half_width, 2);  // tiny: 1.9e-08 ± 3e-09
+  if (decimals > 6)
+    return FormatNumber(mean, 3) + " ± " + FormatNumber(half_width, 2);  // tiny: 1.9e-08 ± 3e-09
   return Fixed(mean, decimals) + " ± " + Fixed(half_width, decimals);
 }
 
 std::string FormatInterval(double value, double lo, double hi) {
   if (std::isnan(value)) return "-";
-  if (!std::isfinite(value) || std::isnan(lo) || std::isnan(hi) || IsNoise(hi - lo, value)) return FormatNumber(value);
+  if (!std::isfinite(value) || std::isnan(lo) || std::isnan(hi) || IsNoise(hi - lo, value))
+    return FormatNumber(value);
   const int decimals = DecimalsFor((hi - lo) / 2);
-  if (decimals > 6) return FormatNumber(value, 3) + " [" + FormatNumber(lo, 3) + ", " + FormatNumber(hi, 3) + "]";
+  if (decimals > 6)
+    return FormatNumber(value, 3) + " [" + FormatNumber(lo, 3) + ", " + FormatNumber(hi, 3) + "]";
   return Fixed(value, decimals) + " [" + Fixed(lo, decimals) + ", " + Fixed(hi, decimals) + "]";
 }
 
@@ -421,8 +452,10 @@ Table TidyTable(const Table& table) {
       if (!text.back().empty() && !ParseNumber(text.back(), number)) numeric = false;
       numbers.push_back(number);
     }
-    if (numeric) tidy.columns.push_back({name, numbers});
-    else tidy.columns.push_back({name, text});
+    if (numeric)
+      tidy.columns.push_back({name, numbers});
+    else
+      tidy.columns.push_back({name, text});
   }
   for (const auto& column : table.columns) {
     if (&column != group) tidy.columns.push_back(column);
@@ -433,11 +466,14 @@ Table TidyTable(const Table& table) {
 std::string RenderTable(const NamedTable& named, const ReportOptions& options) {
   const Table tidy = TidyTable(named.table);
   const std::vector<std::string> group = GroupColumns(named.table, tidy);
-  if (options.format == ReportFormat::kCsv) return RenderCsv(tidy, SelectStored(tidy, group, options.columns));
-  if (options.format == ReportFormat::kJson) return RenderJson(named, tidy, SelectStored(tidy, group, options.columns));
+  if (options.format == ReportFormat::kCsv)
+    return RenderCsv(tidy, SelectStored(tidy, group, options.columns));
+  if (options.format == ReportFormat::kJson)
+    return RenderJson(named, tidy, SelectStored(tidy, group, options.columns));
   const auto columns = SelectColumns(DisplayColumns(tidy), group, options.columns);
   std::size_t group_count = 0;
-  while (group_count < columns.size() && group_count < group.size() && columns[group_count].header == group[group_count]) {
+  while (group_count < columns.size() && group_count < group.size() &&
+         columns[group_count].header == group[group_count]) {
     ++group_count;
   }
   if (group.empty() && !columns.empty()) group_count = 1;  // the first column names the row
@@ -460,12 +496,17 @@ namespace {
 }
 
 std::string AttributeText(const AttributeValue& value) {
-  return std::visit([](const auto& v) -> std::string {
-    using T = std::decay_t<decltype(v)>;
-    if constexpr (std::is_same_v<T, std::string>) return v;
-    else if constexpr (std::is_same_v<T, double>) return FormatNumber(v, 6);
-    else return std::to_string(v);
-  }, value);
+  return std::visit(
+      [](const auto& v) -> std::string {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, std::string>)
+          return v;
+        else if constexpr (std::is_same_v<T, double>)
+          return FormatNumber(v, 6);
+        else
+          return std::to_string(v);
+      },
+      value);
 }
 
 bool HasAttribute(const H5File& file, const std::string& path, const std::string& name) {
@@ -473,7 +514,8 @@ bool HasAttribute(const H5File& file, const std::string& path, const std::string
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 
-std::vector<NamedTable> SelectTables(const std::string& results_path, const ReportOptions& options) {
+std::vector<NamedTable> SelectTables(const std::string& results_path,
+                                     const ReportOptions& options) {
   std::vector<NamedTable> all = ReadSummaryTables(results_path);
   if (options.tables.empty()) {
     RequireColumns(all, options.columns);
@@ -481,7 +523,8 @@ std::vector<NamedTable> SelectTables(const std::string& results_path, const Repo
   }
   std::vector<NamedTable> selected;
   for (const std::string& name : options.tables) {
-    const auto found = std::find_if(all.begin(), all.end(), [&](const NamedTable& t) { return t.name == name; });
+    const auto found =
+        std::find_if(all.begin(), all.end(), [&](const NamedTable& t) { return t.name == name; });
     if (found == all.end()) {
       std::string list;
       for (const auto& t : all) list += (list.empty() ? "" : ", ") + t.name;
@@ -499,19 +542,22 @@ std::vector<NamedTable> SelectTables(const std::string& results_path, const Repo
 std::vector<NamedTable> ReadSummaryTables(const std::string& results_path) try {
   const H5File file(results_path, H5File::Mode::kReadOnly);
   RequireResultsFile(file);
-  std::vector<std::string> names = file.Exists("/summary") ? file.Children("/summary") : std::vector<std::string>{};
+  std::vector<std::string> names =
+      file.Exists("/summary") ? file.Children("/summary") : std::vector<std::string>{};
   // Tables carry the order the farm wants them read in; without it, by name.
   const auto order_of = [&](const std::string& name) -> std::int64_t {
     if (!HasAttribute(file, "/summary/" + name, "order")) return INT64_MAX;
     return std::get<std::int64_t>(file.GetAttribute("/summary/" + name, "order"));
   };
-  std::stable_sort(names.begin(), names.end(),
-                   [&](const std::string& a, const std::string& b) { return order_of(a) < order_of(b); });
+  std::stable_sort(names.begin(), names.end(), [&](const std::string& a, const std::string& b) {
+    return order_of(a) < order_of(b);
+  });
   std::vector<NamedTable> tables;
   for (const std::string& name : names) {
     const std::string path = "/summary/" + name;
     NamedTable table{name, name, file.ReadTable(path)};
-    if (HasAttribute(file, path, "title")) table.title = std::get<std::string>(file.GetAttribute(path, "title"));
+    if (HasAttribute(file, path, "title"))
+      table.title = std::get<std::string>(file.GetAttribute(path, "title"));
     tables.push_back(std::move(table));
   }
   return tables;
@@ -524,7 +570,8 @@ std::string ReportText(const std::string& results_path, const ReportOptions& opt
   std::ostringstream out;
   if (options.format == ReportFormat::kJson) {
     out << "{\"tables\": [";
-    for (std::size_t t = 0; t < tables.size(); ++t) out << (t ? ",\n  " : "\n  ") << RenderTable(tables[t], options);
+    for (std::size_t t = 0; t < tables.size(); ++t)
+      out << (t ? ",\n  " : "\n  ") << RenderTable(tables[t], options);
     out << "\n]}\n";
     return out.str();
   }
@@ -536,8 +583,8 @@ std::string ReportText(const std::string& results_path, const ReportOptions& opt
       const auto columns = SelectStored(tidy, GroupColumns(named.table, tidy), options.columns);
       for (std::size_t r = 0; r < tidy.rows(); ++r) {
         for (const Column* column : columns) {
-          out << CsvField(named.name) << "," << r << "," << CsvField(column->name) << "," << RawCell(*column, r, false)
-              << "\n";
+          out << CsvField(named.name) << "," << r << "," << CsvField(column->name) << ","
+              << RawCell(*column, r, false) << "\n";
         }
       }
     }
@@ -556,8 +603,8 @@ std::string ReportText(const std::string& results_path, ReportFormat format) {
   return ReportText(results_path, options);
 }
 
-std::vector<std::string> WriteCsvTables(const std::string& results_path, const ReportOptions& options,
-                                        const std::string& dir) {
+std::vector<std::string> WriteCsvTables(const std::string& results_path,
+                                        const ReportOptions& options, const std::string& dir) {
   const std::vector<NamedTable> tables = SelectTables(results_path, options);
   std::error_code error;
   std::filesystem::create_directories(dir, error);
@@ -588,13 +635,15 @@ std::string InspectResultsText(const std::string& results_path) try {
   if (file.Exists("/provenance")) {
     out << "  provenance (the build and inputs that made this file):\n";
     for (const std::string& name : file.AttributeNames("/provenance")) {
-      out << "    " << name << " = " << AttributeText(file.GetAttribute("/provenance", name)) << "\n";
+      out << "    " << name << " = " << AttributeText(file.GetAttribute("/provenance", name))
+          << "\n";
     }
     if (file.Exists("/provenance/files")) {
       const Table files = file.ReadTable("/provenance/files");
       for (std::size_t r = 0; r < files.rows(); ++r) {
-        out << "    " << DisplayCell(*files.Find("role"), r) << " " << DisplayCell(*files.Find("path"), r)
-            << " sha256 " << DisplayCell(*files.Find("sha256"), r) << "\n";
+        out << "    " << DisplayCell(*files.Find("role"), r) << " "
+            << DisplayCell(*files.Find("path"), r) << " sha256 "
+            << DisplayCell(*files.Find("sha256"), r) << "\n";
       }
     }
   }
@@ -611,7 +660,10 @@ std::string InspectResultsText(const std::string& results_path) try {
       if (child == "episodes") {
         out << "    episodes: " << file.ReadTable(path).rows() << " rows\n";
       } else {
-        out << "    " << child << (file.IsGroup(path) ? ": " + std::to_string(file.Children(path).size()) + " entries" : "") << "\n";
+        out << "    " << child
+            << (file.IsGroup(path) ? ": " + std::to_string(file.Children(path).size()) + " entries"
+                                   : "")
+            << "\n";
       }
     }
   }

@@ -8,8 +8,8 @@
 // "group" column ("agent key=value ...") is split into "agent" and one column per swept key in
 // every view. Missing values: "-" in text and markdown, an empty field in CSV, null in JSON.
 
-#include <cstdint>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,13 +31,14 @@ ReportFormat ParseReportFormat(const std::string& name);
 
 struct ReportOptions {
   ReportFormat format = ReportFormat::kText;
-  std::size_t width = 0;             // text: longest line; 0 = the terminal's width (100 off a terminal)
-  std::vector<std::string> tables;   // /summary names to show; empty = all
-  std::vector<std::string> columns;  // columns to show besides the group's (display or stored names); empty = all
+  std::size_t width = 0;  // text: longest line; 0 = the terminal's width (100 off a terminal)
+  std::vector<std::string> tables;  // /summary names to show; empty = all
+  std::vector<std::string>
+      columns;  // columns to show besides the group's (display or stored names); empty = all
 };
 
 struct NamedTable {
-  std::string name;   // the /summary name, stable across versions
+  std::string name;  // the /summary name, stable across versions
   std::string title;
   Table table;
 };
@@ -77,10 +78,11 @@ std::string ReportText(const std::string& results_path, const ReportOptions& opt
 std::string ReportText(const std::string& results_path, ReportFormat format);
 
 /// Writes DIR/NAME.csv for every selected table and returns the paths written.
-std::vector<std::string> WriteCsvTables(const std::string& results_path, const ReportOptions& options,
-                                        const std::string& dir);
+std::vector<std::string> WriteCsvTables(const std::string& results_path,
+                                        const ReportOptions& options, const std::string& dir);
 
-/// Root attributes, provenance, then each job with its task, agent, robot, seed, episodes and datasets.
+/// Root attributes, provenance, then each job with its task, agent, robot, seed, episodes and
+/// datasets.
 std::string InspectResultsText(const std::string& results_path);
 
 }  // namespace headstart::io

@@ -21,7 +21,7 @@ int CountAllowed(const ActionMask& allowed) {
 void CheckMask(const ActionMask& allowed, Eigen::Index actions) {
   if (static_cast<Eigen::Index>(allowed.size()) != actions) {
     throw InternalError("action mask has " + std::to_string(allowed.size()) + " entries for " +
-                     std::to_string(actions) + " actions");
+                        std::to_string(actions) + " actions");
   }
   if (CountAllowed(allowed) == 0) throw InternalError("action mask allows no action");
 }

@@ -19,7 +19,7 @@ std::string Number(double value) {
 void CheckNames(const std::vector<std::string>& names, std::size_t dims) {
   if (names.size() != dims) {
     throw InternalError("state encoding: " + std::to_string(names.size()) + " names for " +
-                     std::to_string(dims) + " dimensions");
+                        std::to_string(dims) + " dimensions");
   }
   for (const auto& name : names) {
     if (name.empty() || name.find_first_of(" \t\n") != std::string::npos) {
@@ -31,8 +31,10 @@ void CheckNames(const std::vector<std::string>& names, std::size_t dims) {
 double ParseNumber(const std::string& word, int line) {
   double value = 0.0;
   const auto result = std::from_chars(word.data(), word.data() + word.size(), value);
-  if (result.ec != std::errc() || result.ptr != word.data() + word.size() || !std::isfinite(value)) {
-    throw InputError("state encoding line " + std::to_string(line) + ": '" + word + "' is not a finite number");
+  if (result.ec != std::errc() || result.ptr != word.data() + word.size() ||
+      !std::isfinite(value)) {
+    throw InputError("state encoding line " + std::to_string(line) + ": '" + word +
+                     "' is not a finite number");
   }
   return value;
 }
@@ -52,13 +54,15 @@ std::string EncodingText(const TabularEncoding& encoding, const std::vector<std:
   return out.str();
 }
 
-std::string EncodingText(const ContinuousEncoding& encoding, const std::vector<std::string>& names) {
+std::string EncodingText(const ContinuousEncoding& encoding,
+                         const std::vector<std::string>& names) {
   CheckNames(names, encoding.dims.size());
   std::ostringstream out;
   for (std::size_t i = 0; i < names.size(); ++i) {
     const SquashEncoder& s = encoding.dims[i];
     if (s.kind == SquashEncoder::Kind::kSigmoid) {
-      out << "sigmoid " << names[i] << " " << Number(s.tau) << " " << Number(s.a) << " " << Number(s.b) << "\n";
+      out << "sigmoid " << names[i] << " " << Number(s.tau) << " " << Number(s.a) << " "
+          << Number(s.b) << "\n";
     } else {
       out << "growth " << names[i] << " " << Number(s.tau) << " " << Number(s.a) << "\n";
     }
@@ -98,7 +102,9 @@ ParsedEncoding ParseEncodingText(const std::string& text) {
       SquashEncoder s;
       s.kind = w[0] == "sigmoid" ? SquashEncoder::Kind::kSigmoid : SquashEncoder::Kind::kGrowth;
       const std::size_t expected = s.kind == SquashEncoder::Kind::kSigmoid ? 5 : 4;
-      if (w.size() != expected) throw InputError(where + ": " + w[0] + " takes " + std::to_string(expected - 2) + " numbers");
+      if (w.size() != expected)
+        throw InputError(where + ": " + w[0] + " takes " + std::to_string(expected - 2) +
+                         " numbers");
       s.tau = ParseNumber(w[2], line);
       s.a = ParseNumber(w[3], line);
       if (expected == 5) s.b = ParseNumber(w[4], line);

@@ -22,8 +22,8 @@ std::string EncodingText(const ContinuousEncoding& encoding, const std::vector<s
 /// Parsed form of either kind; `names` holds the dimension names in order.
 struct ParsedEncoding {
   std::vector<std::string> names;
-  std::vector<BinEncoder> bins;          // filled for a tabular encoding
-  std::vector<SquashEncoder> squashes;   // filled for a continuous encoding
+  std::vector<BinEncoder> bins;         // filled for a tabular encoding
+  std::vector<SquashEncoder> squashes;  // filled for a continuous encoding
   bool tabular() const { return !bins.empty(); }
 };
 

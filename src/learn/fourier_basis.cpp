@@ -39,7 +39,8 @@ void CosineGroup(const double* x, int first, int order, double scale, double* ou
 
 FourierBasis::FourierBasis(int dims, int order, double tau, FourierSet set)
     : dims_(dims), order_(order), tau_(tau), set_(set) {
-  if (dims < 1) throw InternalError("Fourier basis: dims must be >= 1, got " + std::to_string(dims));
+  if (dims < 1)
+    throw InternalError("Fourier basis: dims must be >= 1, got " + std::to_string(dims));
   if (order < 1)
     throw InputError("Fourier basis: order must be >= 1, got " + std::to_string(order));
   if (!(tau > 0.0) || !std::isfinite(tau)) {
@@ -82,8 +83,8 @@ FourierBasis::FourierBasis(int dims, int order, double tau, FourierSet set)
 void FourierBasis::CheckSizes(Eigen::Index x_size, Eigen::Index out_size) const {
   if (x_size != dims_ || out_size != coefficients_.rows()) {
     throw InternalError("Fourier basis: expected an input of " + std::to_string(dims_) +
-                     " values and " + std::to_string(coefficients_.rows()) + " outputs, got " +
-                     std::to_string(x_size) + " and " + std::to_string(out_size));
+                        " values and " + std::to_string(coefficients_.rows()) + " outputs, got " +
+                        std::to_string(x_size) + " and " + std::to_string(out_size));
   }
 }
 

@@ -39,9 +39,9 @@ double ImitativePolicy::Lambda(const TabularQ& learner, int state) const {
 VecX ImitativePolicy::Values(const TabularQ& learner, int state) const {
   if (learner.states() != expert_->states() || learner.actions() != expert_->actions()) {
     throw InternalError("imitation: the learner's table is " + std::to_string(learner.states()) +
-                     " x " + std::to_string(learner.actions()) + " but the expert's is " +
-                     std::to_string(expert_->states()) + " x " +
-                     std::to_string(expert_->actions()));
+                        " x " + std::to_string(learner.actions()) + " but the expert's is " +
+                        std::to_string(expert_->states()) + " x " +
+                        std::to_string(expert_->actions()));
   }
   const double lambda = Lambda(learner, state);
   return lambda * learner.Values(state) + (1.0 - lambda) * expert_->values().row(state).transpose();

@@ -14,15 +14,16 @@ VecX CheckedStepScale(VecX step_scale, Eigen::Index features) {
   if (step_scale.size() == 0) return VecX::Ones(features);
   if (step_scale.size() != features) {
     throw InternalError("linear approximator: step_scale has " + std::to_string(step_scale.size()) +
-                     " entries for " + std::to_string(features) + " features");
+                        " entries for " + std::to_string(features) + " features");
   }
   return step_scale;
 }
 
 void CheckSize(Eigen::Index size, Eigen::Index features, const char* what) {
   if (size != features) {
-    throw InternalError(std::string("linear approximator: ") + what + " has " + std::to_string(size) +
-                     " entries for " + std::to_string(features) + " features");
+    throw InternalError(std::string("linear approximator: ") + what + " has " +
+                        std::to_string(size) + " entries for " + std::to_string(features) +
+                        " features");
   }
 }
 
@@ -64,7 +65,7 @@ LinearQ::LinearQ(MatX weights, VecX step_scale)
 void LinearQ::CheckAction(int action) const {
   if (action < 0 || action >= weights_.rows()) {
     throw InternalError("linear Q: action " + std::to_string(action) + " out of range [0, " +
-                     std::to_string(weights_.rows()) + ")");
+                        std::to_string(weights_.rows()) + ")");
   }
 }
 
@@ -120,8 +121,8 @@ double LinearQ::Update(const Eigen::Ref<const VecX>& phi, int action, double rew
 void LinearQ::SetWeights(const MatX& weights) {
   if (weights.rows() != weights_.rows() || weights.cols() != weights_.cols()) {
     throw InternalError("linear Q: weights are " + std::to_string(weights.rows()) + " x " +
-                     std::to_string(weights.cols()) + ", expected " +
-                     std::to_string(weights_.rows()) + " x " + std::to_string(weights_.cols()));
+                        std::to_string(weights.cols()) + ", expected " +
+                        std::to_string(weights_.rows()) + " x " + std::to_string(weights_.cols()));
   }
   weights_ = weights;
 }

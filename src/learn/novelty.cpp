@@ -21,8 +21,8 @@ NoveltyModel::NoveltyModel(MatX weights, int state_dims, double alpha, VecX step
   if (weights_.cols() < 1) throw InternalError("novelty model: need at least one feature");
   if (weights_.rows() < 1 || weights_.rows() % state_dims != 0) {
     throw InternalError("novelty model: " + std::to_string(weights_.rows()) +
-                     " weight rows is not a positive multiple of " + std::to_string(state_dims) +
-                     " state dimensions");
+                        " weight rows is not a positive multiple of " + std::to_string(state_dims) +
+                        " state dimensions");
   }
   if (!(alpha > 0.0) || !std::isfinite(alpha)) {
     throw InputError("novelty model: alpha must be positive, got " + std::to_string(alpha));
@@ -36,7 +36,7 @@ NoveltyModel::NoveltyModel(MatX weights, int state_dims, double alpha, VecX step
     step_scale_ = std::move(step_scale);
   } else {
     throw InternalError("novelty model: step_scale has " + std::to_string(step_scale.size()) +
-                     " entries for " + std::to_string(weights_.cols()) + " features");
+                        " entries for " + std::to_string(weights_.cols()) + " features");
   }
 }
 
@@ -44,12 +44,12 @@ void NoveltyModel::Check(const Eigen::Ref<const VecX>& phi, int action,
                          Eigen::Index next_size) const {
   if (action < 0 || action >= actions_) {
     throw InternalError("novelty model: action " + std::to_string(action) + " out of range [0, " +
-                     std::to_string(actions_) + ")");
+                        std::to_string(actions_) + ")");
   }
   if (phi.size() != weights_.cols() || next_size != state_dims_) {
     throw InternalError("novelty model: expected " + std::to_string(weights_.cols()) +
-                     " features and a " + std::to_string(state_dims_) + "-entry state, got " +
-                     std::to_string(phi.size()) + " and " + std::to_string(next_size));
+                        " features and a " + std::to_string(state_dims_) + "-entry state, got " +
+                        std::to_string(phi.size()) + " and " + std::to_string(next_size));
   }
 }
 
@@ -94,8 +94,8 @@ double NoveltyModel::Step(const Eigen::Ref<const VecX>& phi, int action,
 void NoveltyModel::SetWeights(const MatX& weights) {
   if (weights.rows() != weights_.rows() || weights.cols() != weights_.cols()) {
     throw InternalError("novelty model: weights are " + std::to_string(weights.rows()) + " x " +
-                     std::to_string(weights.cols()) + ", expected " +
-                     std::to_string(weights_.rows()) + " x " + std::to_string(weights_.cols()));
+                        std::to_string(weights.cols()) + ", expected " +
+                        std::to_string(weights_.rows()) + " x " + std::to_string(weights_.cols()));
   }
   weights_ = weights;
 }

@@ -30,7 +30,7 @@ double SquashEncoder::Apply(double x) const {
 void ContinuousEncoding::Apply(std::span<const double> raw, VecX& out) const {
   if (raw.size() != dims.size()) {
     throw InternalError("continuous encoding: " + std::to_string(raw.size()) + " values for " +
-                     std::to_string(dims.size()) + " dimensions");
+                        std::to_string(dims.size()) + " dimensions");
   }
   const auto size = static_cast<Eigen::Index>(dims.size());
   if (out.size() != size) out.resize(size);
@@ -80,7 +80,7 @@ double BinEncoder::Representative(int bin) const {
   const int regular = static_cast<int>(edges.size()) - 1;
   if (bin < 0 || bin >= Bins()) {
     throw InternalError("bin encoder: bin " + std::to_string(bin) + " out of range [0, " +
-                     std::to_string(Bins()) + ")");
+                        std::to_string(Bins()) + ")");
   }
   if (bin == regular) return std::numeric_limits<double>::quiet_NaN();
   const auto i = static_cast<std::size_t>(bin);
@@ -107,7 +107,7 @@ TabularEncoding::TabularEncoding(std::vector<BinEncoder> dims) : dims_(std::move
 std::vector<int> TabularEncoding::Bins(std::span<const double> raw) const {
   if (raw.size() != dims_.size()) {
     throw InternalError("tabular encoding: " + std::to_string(raw.size()) + " values for " +
-                     std::to_string(dims_.size()) + " dimensions");
+                        std::to_string(dims_.size()) + " dimensions");
   }
   std::vector<int> bins(dims_.size());
   for (std::size_t i = 0; i < dims_.size(); ++i) bins[i] = dims_[i].Bin(raw[i]);
@@ -117,14 +117,14 @@ std::vector<int> TabularEncoding::Bins(std::span<const double> raw) const {
 int TabularEncoding::Index(std::span<const int> bins) const {
   if (bins.size() != dims_.size()) {
     throw InternalError("tabular encoding: " + std::to_string(bins.size()) + " bins for " +
-                     std::to_string(dims_.size()) + " dimensions");
+                        std::to_string(dims_.size()) + " dimensions");
   }
   int index = 0;
   for (std::size_t i = 0; i < dims_.size(); ++i) {
     const int radix = dims_[i].Bins();
     if (bins[i] < 0 || bins[i] >= radix) {
       throw InternalError("tabular encoding: bin " + std::to_string(bins[i]) + " of dimension " +
-                       std::to_string(i) + " out of range [0, " + std::to_string(radix) + ")");
+                          std::to_string(i) + " out of range [0, " + std::to_string(radix) + ")");
     }
     index = index * radix + bins[i];
   }
@@ -139,7 +139,7 @@ int TabularEncoding::Encode(std::span<const double> raw) const {
 std::vector<int> TabularEncoding::BinsOf(int index) const {
   if (index < 0 || index >= states_) {
     throw InternalError("tabular encoding: state " + std::to_string(index) + " out of range [0, " +
-                     std::to_string(states_) + ")");
+                        std::to_string(states_) + ")");
   }
   std::vector<int> bins(dims_.size());
   for (std::size_t i = dims_.size(); i-- > 0;) {

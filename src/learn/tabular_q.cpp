@@ -21,7 +21,7 @@ void CheckCounts(const std::vector<std::int64_t>& counts, std::size_t expected, 
 void CheckIndex(int index, Eigen::Index count, const char* what) {
   if (index < 0 || index >= count) {
     throw InternalError(std::string("tabular Q: ") + what + " " + std::to_string(index) +
-                     " out of range [0, " + std::to_string(count) + ")");
+                        " out of range [0, " + std::to_string(count) + ")");
   }
 }
 
@@ -30,7 +30,7 @@ void CheckIndex(int index, Eigen::Index count, const char* what) {
 TabularQ::TabularQ(int states, int actions, double initial_value) {
   if (states < 1 || actions < 1) {
     throw InternalError("tabular Q: need at least one state and one action, got " +
-                     std::to_string(states) + " x " + std::to_string(actions));
+                        std::to_string(states) + " x " + std::to_string(actions));
   }
   values_ = MatX::Constant(states, actions, initial_value);
   state_visits_.assign(static_cast<std::size_t>(states), 0);
@@ -122,8 +122,8 @@ std::int64_t TabularQ::PairVisits(int state, int action) const {
 void TabularQ::SetValues(const MatX& values) {
   if (values.rows() != values_.rows() || values.cols() != values_.cols()) {
     throw InternalError("tabular Q: values are " + std::to_string(values.rows()) + " x " +
-                     std::to_string(values.cols()) + ", expected " +
-                     std::to_string(values_.rows()) + " x " + std::to_string(values_.cols()));
+                        std::to_string(values.cols()) + ", expected " +
+                        std::to_string(values_.rows()) + " x " + std::to_string(values_.cols()));
   }
   values_ = values;
 }

@@ -39,12 +39,12 @@ WundtParams CalibrateWundt(const std::vector<double>& novelty_sample,
                            const WundtCalibration& calibration, const WundtParams& base) {
   if (novelty_sample.size() < 2) {
     throw InternalError("Wundt calibration needs at least 2 novelty values, got " +
-                     std::to_string(novelty_sample.size()));
+                        std::to_string(novelty_sample.size()));
   }
   for (const double value : novelty_sample) {
     if (!(value >= 0.0) || !std::isfinite(value)) {
       throw InternalError("Wundt calibration: novelty values must be finite and >= 0, got " +
-                       std::to_string(value));
+                          std::to_string(value));
     }
   }
   const double low = calibration.low_quantile, high = calibration.high_quantile;

@@ -139,7 +139,8 @@ MeasurementModel BallFilter::SightingModel(const Pose2& p) {
           }};
 }
 
-Eigen::Matrix2d BallFilter::InflatedNoise(const Eigen::Matrix2d& noise, const PoseEstimate& robot) const {
+Eigen::Matrix2d BallFilter::InflatedNoise(const Eigen::Matrix2d& noise,
+                                          const PoseEstimate& robot) const {
   // Pose covariance mapped into (range, bearing) at the predicted ball position.
   const Vec2 d = ukf_.mean().head<2>() - robot.mean.position();
   const double r = std::max(d.norm(), kMinRange);
@@ -159,8 +160,8 @@ Mat4 BallFilter::CovarianceAfterSighting(const PoseEstimate& robot, double range
   predicted.range_sigma_m = range_sigma_m;
   predicted.bearing_sigma_rad = bearing_sigma_rad;
   const Eigen::Matrix2d noise = RangeBearingNoise(predicted, params_.noise_floor);
-  if (!noise.allFinite() || !robot.covariance.allFinite() ||
-      !std::isfinite(predicted_z.range) || !std::isfinite(predicted_z.bearing)) {
+  if (!noise.allFinite() || !robot.covariance.allFinite() || !std::isfinite(predicted_z.range) ||
+      !std::isfinite(predicted_z.bearing)) {
     return now;
   }
   if (!initialised_) {
@@ -172,7 +173,8 @@ Mat4 BallFilter::CovarianceAfterSighting(const PoseEstimate& robot, double range
   UnscentedKalmanFilter ukf = ukf_;
   const MeasurementModel model = SightingModel(robot.mean);
   const VecX z = model.h(ukf.mean());
-  if (ukf.Update(model, z, MatX(InflatedNoise(noise, robot))) != UpdateStatus::kAccepted) return now;
+  if (ukf.Update(model, z, MatX(InflatedNoise(noise, robot))) != UpdateStatus::kAccepted)
+    return now;
   return ukf.covariance();
 }
 

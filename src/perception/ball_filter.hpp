@@ -93,8 +93,9 @@ class BallFilter {
                       const PoseEstimate& robot);
   // The state a sighting initialises: position from the sighting, its covariance from the
   // sighting noise and the pose covariance, velocity at rest with the initial sigma.
-  void InitialState(const Detection& detection, const Eigen::Matrix2d& noise, const PoseEstimate& robot,
-                    Eigen::Vector4d& mean, Eigen::Matrix4d& covariance) const;
+  void InitialState(const Detection& detection, const Eigen::Matrix2d& noise,
+                    const PoseEstimate& robot, Eigen::Vector4d& mean,
+                    Eigen::Matrix4d& covariance) const;
   // The sighting's noise inflated by the pose covariance at the predicted ball position.
   Eigen::Matrix2d InflatedNoise(const Eigen::Matrix2d& noise, const PoseEstimate& robot) const;
   static MeasurementModel SightingModel(const Pose2& robot);

@@ -90,7 +90,8 @@ GridLocaliser::GridLocaliser(const FieldSpec& field, GridLocaliserParams params)
       for (int i = 0; i < nx_; ++i) {
         const double dx = landmark.x() - xs_[i], dy = landmark.y() - ys_[j];
         const double range = std::hypot(dx, dy);
-        post_cells_.push_back({range, std::atan2(dy, dx), cell_var / std::max(range * range, 0.01)});
+        post_cells_.push_back(
+            {range, std::atan2(dy, dx), cell_var / std::max(range * range, 0.01)});
       }
     }
   }

@@ -105,13 +105,13 @@ class GridLocaliser {
   // needs from the cell, so that an update computes no hypot or atan2 (the posts never move).
   struct PostCell {
     double range_m;
-    double bearing_rad;         // atan2 of the post in the field frame, from the cell centre
-    double cell_bearing_var;    // the cell's extent seen as bearing variance at that range
+    double bearing_rad;       // atan2 of the post in the field frame, from the cell centre
+    double cell_bearing_var;  // the cell's extent seen as bearing variance at that range
   };
   std::vector<PostCell> post_cells_;
-  std::vector<int> active_;        // columns (j * nx + i) with mass in some heading
-  std::vector<double> terms_;      // sighting update: exponents, then their exp
-  std::vector<int> targets_;       // ... and the cells they go to
+  std::vector<int> active_;    // columns (j * nx + i) with mass in some heading
+  std::vector<double> terms_;  // sighting update: exponents, then their exp
+  std::vector<int> targets_;   // ... and the cells they go to
   // Estimate() is asked for after every reading while nothing may have changed the grid.
   mutable bool estimate_valid_ = false;
   mutable PoseEstimate estimate_;

@@ -154,7 +154,8 @@ Eigen::Matrix3d PoseFilter::CovarianceAfterSighting(int post, double range_sigma
   predicted.bearing_sigma_rad = bearing_sigma_rad;
   const MeasurementModel model = PostModel(post);
   const VecX z = model.h(ukf.mean());
-  if (ukf.Update(model, z, RangeBearingNoise(predicted, params_.noise_floor)) != UpdateStatus::kAccepted) {
+  if (ukf.Update(model, z, RangeBearingNoise(predicted, params_.noise_floor)) !=
+      UpdateStatus::kAccepted) {
     return now.covariance;
   }
   return ukf.covariance();

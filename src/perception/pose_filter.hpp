@@ -103,7 +103,8 @@ class PoseFilter {
   /// leave after a sighting of `post` (0..3) with these sigmas, placed where the estimate predicts
   /// it (the residual does not enter a Kalman covariance). While lost, the grid's Gaussian stands
   /// in for the belief. Returns the current covariance when the update cannot be formed.
-  Eigen::Matrix3d CovarianceAfterSighting(int post, double range_sigma_m, double bearing_sigma_rad) const;
+  Eigen::Matrix3d CovarianceAfterSighting(int post, double range_sigma_m,
+                                          double bearing_sigma_rad) const;
 
   PoseFilterCounters counters() const;
   void ClearCounters();

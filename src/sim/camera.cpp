@@ -15,7 +15,8 @@ bool InFieldOfView(const CameraModel& camera, const Vec3& point_in_camera) {
 }
 
 double DetectionProbability(const CameraModel& camera, double range_m) {
-  const double t = camera.max_range_m > 0.0 ? std::clamp(range_m / camera.max_range_m, 0.0, 1.0) : 1.0;
+  const double t =
+      camera.max_range_m > 0.0 ? std::clamp(range_m / camera.max_range_m, 0.0, 1.0) : 1.0;
   const double p = camera.detect_probability_near +
                    (camera.detect_probability_far - camera.detect_probability_near) * t;
   return std::clamp(p, 0.0, 1.0);

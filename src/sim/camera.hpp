@@ -7,8 +7,8 @@
 
 namespace headstart::sim {
 
-/// True when a point in the camera frame (x along the optical axis, y left, z up) is in front of the
-/// camera, inside both fields of view (pinhole) and no farther than max_range_m.
+/// True when a point in the camera frame (x along the optical axis, y left, z up) is in front of
+/// the camera, inside both fields of view (pinhole) and no farther than max_range_m.
 bool InFieldOfView(const CameraModel& camera, const Vec3& point_in_camera);
 
 /// Chance of detecting a visible object at a ground range: linear from detect_probability_near at

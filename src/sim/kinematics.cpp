@@ -25,7 +25,8 @@ Eigen::Isometry3d OriginTransform(const Vec3& xyz, const Vec3& rpy) {
 Eigen::Isometry3d JointTransform(const JointModel& joint, double position_rad) {
   Eigen::Isometry3d t = OriginTransform(joint.origin_m, joint.origin_rpy);
   if (joint.type == JointModel::Type::kRevolute) {
-    t.linear() = t.linear() * Eigen::AngleAxisd(position_rad, joint.axis.normalized()).toRotationMatrix();
+    t.linear() =
+        t.linear() * Eigen::AngleAxisd(position_rad, joint.axis.normalized()).toRotationMatrix();
   }
   return t;
 }
@@ -63,7 +64,8 @@ KinematicTree::KinematicTree(const RobotModel& model) {
       }
       reached[child] = true;
       const bool revolute = joint.type == JointModel::Type::kRevolute;
-      order_.push_back({j, parent, child, revolute, OriginTransform(joint.origin_m, joint.origin_rpy),
+      order_.push_back({j, parent, child, revolute,
+                        OriginTransform(joint.origin_m, joint.origin_rpy),
                         joint.axis.normalized()});
       link_moves_[child] = link_moves_[parent] || revolute;
       parent_link_[child] = parent;
@@ -81,7 +83,9 @@ KinematicTree::KinematicTree(const RobotModel& model) {
   Compute(zeros, true);
 }
 
-void KinematicTree::Update(std::span<const double> joint_positions) { Compute(joint_positions, false); }
+void KinematicTree::Update(std::span<const double> joint_positions) {
+  Compute(joint_positions, false);
+}
 
 void KinematicTree::Compute(std::span<const double> joint_positions, bool all_links) {
   HEADSTART_DEMAND(joint_positions.size() == joint_names_.size(),
@@ -92,7 +96,8 @@ void KinematicTree::Compute(std::span<const double> joint_positions, bool all_li
     Eigen::Isometry3d joint_in_parent = edge.origin;
     if (edge.revolute) {
       joint_in_parent.linear() =
-          edge.origin.linear() * Eigen::AngleAxisd(joint_positions[edge.joint], edge.axis).toRotationMatrix();
+          edge.origin.linear() *
+          Eigen::AngleAxisd(joint_positions[edge.joint], edge.axis).toRotationMatrix();
     }
     link_in_base_[edge.child_link] = link_in_base_[edge.parent_link] * joint_in_parent;
   }
@@ -121,9 +126,10 @@ double StanceHeight(const RobotModel& model) {
   double lowest = 0.0;
   for (int l = 0; l < tree.link_count(); ++l) {
     const LinkModel& link = model.links[l];
-    const Vec3 half = link.shape == LinkModel::Shape::kBox        ? Vec3(0.5 * link.size_m)
-                      : link.shape == LinkModel::Shape::kCylinder ? Vec3(link.size_m.x(), link.size_m.x(), 0.5 * link.size_m.z())
-                                                                  : Vec3::Constant(link.size_m.x());
+    const Vec3 half = link.shape == LinkModel::Shape::kBox ? Vec3(0.5 * link.size_m)
+                      : link.shape == LinkModel::Shape::kCylinder
+                          ? Vec3(link.size_m.x(), link.size_m.x(), 0.5 * link.size_m.z())
+                          : Vec3::Constant(link.size_m.x());
     const Eigen::Isometry3d frame = tree.CollisionInBase(l);
     double z = frame.translation().z() - (frame.linear().cwiseAbs() * half).z();
     if (link.shape == LinkModel::Shape::kSphere) z = frame.translation().z() - link.size_m.x();

@@ -1,5 +1,6 @@
 #include "sim/robot_model.hpp"
 
+#include <console_bridge/console.h>
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
@@ -8,7 +9,6 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
-#include <console_bridge/console.h>
 #include <cstdlib>
 #include <fstream>
 #include <map>
@@ -91,8 +91,8 @@ CameraModel DefaultCamera(RobotKind kind) {
     c.detect_probability_near = 0.95;
     c.detect_probability_far = 0.5;
   } else {
-    // Wide-angle lens (about 120 x 90 deg) pitched down in the URDF so that the ball at the feet and
-    // a goal are in view at once; the low resolution per degree shortens the useful range.
+    // Wide-angle lens (about 120 x 90 deg) pitched down in the URDF so that the ball at the feet
+    // and a goal are in view at once; the low resolution per degree shortens the useful range.
     c.horizontal_fov_rad = DegToRad(120.0);
     c.vertical_fov_rad = DegToRad(90.0);
     c.max_range_m = 5.0;
@@ -112,17 +112,17 @@ namespace {
 // Structural pass over the raw XML: precise messages for what urdfdom would reject with a vague
 // one (or accept: a link with two parents is silently overwritten by urdfdom's tree builder).
 
-[[noreturn]] void Fail(const std::string& path, const std::string& element, const std::string& what) {
+[[noreturn]] void Fail(const std::string& path, const std::string& element,
+                       const std::string& what) {
   throw InputError(path + ": " + element + ": " + what);
 }
 
 std::string Quote(const char* text) { return text ? std::string("'") + text + "'" : "(none)"; }
 
 const std::set<std::string>& NumericAttributes() {
-  static const std::set<std::string> names{"xyz",  "rpy",    "value",  "ixx",      "ixy",
-                                           "ixz",  "iyy",    "iyz",    "izz",      "size",
-                                           "radius", "length", "lower", "upper",   "velocity",
-                                           "effort", "damping", "friction"};
+  static const std::set<std::string> names{
+      "xyz",  "rpy",    "value",  "ixx",   "ixy",   "ixz",      "iyy",    "iyz",     "izz",
+      "size", "radius", "length", "lower", "upper", "velocity", "effort", "damping", "friction"};
   return names;
 }
 
@@ -145,8 +145,9 @@ void CheckNumbers(const std::string& path, const std::string& element, const TiX
       }
     }
     if (count == 0) {
-      Fail(path, element,
-           "<" + std::string(xml->Value()) + " " + a->Name() + "=\"\">: empty (a number is needed)");
+      Fail(
+          path, element,
+          "<" + std::string(xml->Value()) + " " + a->Name() + "=\"\">: empty (a number is needed)");
     }
   }
   for (const TiXmlElement* child = xml->FirstChildElement(); child;
@@ -174,7 +175,8 @@ XmlTree CheckXmlStructure(const std::string& path, const std::string& text) {
 
   XmlTree tree;
   std::set<std::string> links;
-  for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link")) {
+  for (const TiXmlElement* e = robot->FirstChildElement("link"); e;
+       e = e->NextSiblingElement("link")) {
     const char* name = e->Attribute("name");
     if (!name || !*name) Fail(path, "a <link>", "has no name attribute");
     const std::string element = "link '" + std::string(name) + "'";
@@ -182,7 +184,8 @@ XmlTree CheckXmlStructure(const std::string& path, const std::string& text) {
     CheckNumbers(path, element, e);
     tree.link_order.push_back(name);
   }
-  if (links.empty()) throw InputError(path + ": <robot> has no <link> (a robot needs at least one)");
+  if (links.empty())
+    throw InputError(path + ": <robot> has no <link> (a robot needs at least one)");
 
   std::map<std::string, std::string> parent_of;  // child link -> joint
   std::map<std::string, std::string> parent_link_of;
@@ -192,7 +195,8 @@ XmlTree CheckXmlStructure(const std::string& path, const std::string& text) {
     const char* name = e->Attribute("name");
     if (!name || !*name) Fail(path, "a <joint>", "has no name attribute");
     const std::string element = "joint '" + std::string(name) + "'";
-    if (!joints.insert(name).second) Fail(path, element, "is defined twice (joint names are unique)");
+    if (!joints.insert(name).second)
+      Fail(path, element, "is defined twice (joint names are unique)");
     CheckNumbers(path, element, e);
     const char* type = e->Attribute("type");
     const std::string type_name = type ? type : "";
@@ -207,8 +211,9 @@ XmlTree CheckXmlStructure(const std::string& path, const std::string& text) {
       }
       for (const char* key : {"lower", "upper", "velocity", "effort"}) {
         if (!limit->Attribute(key)) {
-          Fail(path, element, "<limit> has no " + std::string(key) +
-                                  " (a revolute joint needs lower, upper, velocity and effort)");
+          Fail(path, element,
+               "<limit> has no " + std::string(key) +
+                   " (a revolute joint needs lower, upper, velocity and effort)");
         }
       }
     }
@@ -304,8 +309,9 @@ urdf::ModelInterfaceSharedPtr ParseWithUrdfdom(const std::string& path, const st
   }
   console_bridge::restorePreviousOutputHandler();
   if (!model) {
-    throw InputError(path + ": rejected by the URDF parser: " +
-                     (handler.messages().empty() ? std::string("no reason given") : handler.messages()));
+    throw InputError(
+        path + ": rejected by the URDF parser: " +
+        (handler.messages().empty() ? std::string("no reason given") : handler.messages()));
   }
   return model;
 }
@@ -429,7 +435,8 @@ JointModel ConvertJoint(const std::string& path, const urdf::Joint& joint) {
   out.child = joint.child_link_name;
   out.origin_m = ToVec(joint.parent_to_joint_origin_transform.position);
   out.origin_rpy = ToRpy(joint.parent_to_joint_origin_transform.rotation);
-  if (!Finite(out.origin_m) || !Finite(out.origin_rpy)) Fail(path, element, "has a non-finite origin");
+  if (!Finite(out.origin_m) || !Finite(out.origin_rpy))
+    Fail(path, element, "has a non-finite origin");
   if (joint.type == urdf::Joint::FIXED) {
     out.type = JointModel::Type::kFixed;
     return out;
@@ -463,7 +470,8 @@ JointModel ConvertJoint(const std::string& path, const urdf::Joint& joint) {
              "either way)");
   }
   if (!(out.max_speed_radps > 0.0)) {
-    Fail(path, element, "limit velocity " + Num(out.max_speed_radps) + " is not allowed (must be > 0)");
+    Fail(path, element,
+         "limit velocity " + Num(out.max_speed_radps) + " is not allowed (must be > 0)");
   }
   if (!(out.max_effort_nm > 0.0)) {
     Fail(path, element, "limit effort " + Num(out.max_effort_nm) + " is not allowed (must be > 0)");
@@ -480,8 +488,9 @@ void CheckKindNeeds(const RobotModel& model) {
   for (const char* name : {"head_pan", "head_tilt"}) {
     const JointModel* joint = model.FindJoint(name);
     if (!joint || joint->type != JointModel::Type::kRevolute) {
-      Fail(model.urdf_path, "joint '" + std::string(name) + "'",
-           "is missing or not revolute (the humanoid's head needs revolute head_pan and head_tilt)");
+      Fail(
+          model.urdf_path, "joint '" + std::string(name) + "'",
+          "is missing or not revolute (the humanoid's head needs revolute head_pan and head_tilt)");
     }
   }
 }

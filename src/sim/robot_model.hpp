@@ -19,17 +19,17 @@ struct LinkModel {
   double mass_kg = 0.0;
   Vec3 inertia_diagonal{0, 0, 0};  // kg m^2 about the link's centre of mass, principal axes
   enum class Shape { kBox, kCylinder, kSphere } shape = Shape::kBox;
-  Vec3 size_m{0, 0, 0};            // box: full extents; cylinder: (radius, radius, length); sphere: (r, r, r)
-  Vec3 origin_m{0, 0, 0};          // visual/collision origin in the link frame
-  Vec3 origin_rpy{0, 0, 0};        // collision frame rotation (URDF roll, pitch, yaw)
-  Vec3 com_m{0, 0, 0};             // centre of mass in the link frame
+  Vec3 size_m{0, 0, 0};  // box: full extents; cylinder: (radius, radius, length); sphere: (r, r, r)
+  Vec3 origin_m{0, 0, 0};    // visual/collision origin in the link frame
+  Vec3 origin_rpy{0, 0, 0};  // collision frame rotation (URDF roll, pitch, yaw)
+  Vec3 com_m{0, 0, 0};       // centre of mass in the link frame
 };
 
 struct JointModel {
   std::string name;
   std::string parent, child;
   enum class Type { kFixed, kRevolute } type = Type::kFixed;
-  Vec3 origin_m{0, 0, 0};          // child frame in parent frame (translation)
+  Vec3 origin_m{0, 0, 0};  // child frame in parent frame (translation)
   Vec3 origin_rpy{0, 0, 0};
   Vec3 axis{0, 0, 1};
   double lower_rad = 0.0, upper_rad = 0.0;
@@ -38,20 +38,21 @@ struct JointModel {
 };
 
 struct CameraModel {
-  std::string link;               // link the camera is fixed to
-  Vec3 offset_m{0, 0, 0};         // camera origin in that link's frame; optical axis +x
+  std::string link;        // link the camera is fixed to
+  Vec3 offset_m{0, 0, 0};  // camera origin in that link's frame; optical axis +x
   double horizontal_fov_rad = 0.0;
   double vertical_fov_rad = 0.0;
   double max_range_m = 0.0;
   double rate_hz = 30.0;
-  double detect_probability_near = 0.95;  // at 0 m; falls linearly to detect_probability_far at max range
+  double detect_probability_near =
+      0.95;  // at 0 m; falls linearly to detect_probability_far at max range
   double detect_probability_far = 0.5;
-  double range_sigma_fraction = 0.05;     // range noise sigma = fraction x range + range_sigma_floor_m
+  double range_sigma_fraction = 0.05;  // range noise sigma = fraction x range + range_sigma_floor_m
   double range_sigma_floor_m = 0.02;
-  double bearing_sigma_rad = 0.02;        // grows with distance by bearing_sigma_per_m
+  double bearing_sigma_rad = 0.02;  // grows with distance by bearing_sigma_per_m
   double bearing_sigma_per_m = 0.005;
-  double false_positive_rate = 0.0;       // expected false detections per frame
-  double blur_threshold_radps = 2.0;      // no detections while the head turns faster than this
+  double false_positive_rate = 0.0;   // expected false detections per frame
+  double blur_threshold_radps = 2.0;  // no detections while the head turns faster than this
   // The difficulty model (README "Sensor difficulty"): 0 is today's camera, which has none of
   // these.
   double edge_detect_loss = 0.0;          // share of the detection chance lost at the image edge
@@ -65,14 +66,14 @@ struct CameraModel {
 };
 
 struct LocomotionModel {
-  double slow_speed_mps = 0.0;    // RoboSapien gaits; humanoid: max forward speed
+  double slow_speed_mps = 0.0;  // RoboSapien gaits; humanoid: max forward speed
   double fast_speed_mps = 0.0;
-  double max_left_mps = 0.0;      // humanoid sidestep; 0 for RoboSapien
-  double turn_rate_radps = 0.0;   // on the spot
-  double max_accel_mps2 = 0.0;    // how fast the commanded velocity is reached
+  double max_left_mps = 0.0;             // humanoid sidestep; 0 for RoboSapien
+  double turn_rate_radps = 0.0;          // on the spot
+  double max_accel_mps2 = 0.0;           // how fast the commanded velocity is reached
   double odometry_noise_fraction = 0.1;  // sigma of odometry error per unit of motion
-  double max_backward_mps = 0.0;  // humanoid walking backwards; 0 for RoboSapien
-  double max_turn_accel_radps2 = 0.0;  // how fast the commanded turn rate is reached
+  double max_backward_mps = 0.0;         // humanoid walking backwards; 0 for RoboSapien
+  double max_turn_accel_radps2 = 0.0;    // how fast the commanded turn rate is reached
 };
 
 struct RobotModel {

@@ -33,7 +33,8 @@ void ValidateWorldSpec(const WorldSpec& spec) {
        "physics.physics_hz", "must be in [30, 10000] Hz");
   need(p.solver_iterations >= 1 && p.solver_iterations <= 1000, "physics.solver_iterations",
        "must be in [1, 1000]");
-  need(std::isfinite(p.gravity_mps2) && p.gravity_mps2 >= 0.0, "physics.gravity_mps2", "must be >= 0");
+  need(std::isfinite(p.gravity_mps2) && p.gravity_mps2 >= 0.0, "physics.gravity_mps2",
+       "must be >= 0");
   need(std::isfinite(p.ground_friction) && p.ground_friction >= 0.0 && p.ground_friction <= 10.0,
        "physics.ground_friction", "must be in [0, 10]");
   need(std::isfinite(p.ball_restitution) && p.ball_restitution >= 0.0 && p.ball_restitution <= 1.0,
@@ -64,15 +65,16 @@ void ValidateWorldSpec(const WorldSpec& spec) {
        "must be finite and larger than field.goal_depth_m (the goals stand on the carpet)");
   need(f.goal_width_m + 2.0 * f.post_diameter_m < f.width_m, "field.goal_width_m",
        "must be smaller than field.width_m");
-  need(f.goal_depth_m > f.post_diameter_m, "field.goal_depth_m", "must exceed field.post_diameter_m");
+  need(f.goal_depth_m > f.post_diameter_m, "field.goal_depth_m",
+       "must exceed field.post_diameter_m");
   for (const RobotModel* m : {&spec.humanoid, &spec.robosapien}) {
     const std::string who = "robot " + RobotName(m->kind) + " (" + m->urdf_path + ")";
     need(!m->links.empty(), who, "has no links (load it with LoadRobotModel)");
     const LocomotionModel& l = m->locomotion;
     need(l.slow_speed_mps >= 0 && l.fast_speed_mps >= l.slow_speed_mps, who + " locomotion speeds",
          "must satisfy 0 <= slow <= fast");
-    need(l.max_backward_mps >= 0 && l.max_left_mps >= 0 && l.turn_rate_radps > 0, who + " locomotion",
-         "needs backward and sideways limits >= 0 and a turn rate > 0");
+    need(l.max_backward_mps >= 0 && l.max_left_mps >= 0 && l.turn_rate_radps > 0,
+         who + " locomotion", "needs backward and sideways limits >= 0 and a turn rate > 0");
     need(l.max_accel_mps2 > 0 && l.max_turn_accel_radps2 > 0, who + " locomotion accelerations",
          "must be > 0");
     need(l.odometry_noise_fraction >= 0, who + " odometry_noise_fraction", "must be >= 0");
@@ -81,21 +83,23 @@ void ValidateWorldSpec(const WorldSpec& spec) {
              c.vertical_fov_rad < kPi,
          who + " camera field of view", "must be in (0, 180) degrees");
     need(c.max_range_m > 0, who + " camera max_range_m", "must be > 0");
-    need(c.false_positive_rate >= 0 && c.false_positive_rate <= 50, who + " camera false_positive_rate",
-         "must be in [0, 50] per frame");
+    need(c.false_positive_rate >= 0 && c.false_positive_rate <= 50,
+         who + " camera false_positive_rate", "must be in [0, 50] per frame");
     need(m->FindLink(c.link) != nullptr, who + " camera link '" + c.link + "'", "is not a link");
   }
   need(spec.humanoid.kind == RobotKind::kHumanoid && spec.robosapien.kind == RobotKind::kRoboSapien,
        "robots", "humanoid and robosapien must be models of their kind");
   for (const RobotPlacement& extra : spec.extra_robots) {
-    need(std::isfinite(extra.pose.x) && std::isfinite(extra.pose.y) && std::isfinite(extra.pose.phi),
-         "robots.extra", "poses must be finite");
+    need(
+        std::isfinite(extra.pose.x) && std::isfinite(extra.pose.y) && std::isfinite(extra.pose.phi),
+        "robots.extra", "poses must be finite");
     need(extra.team == 0 || extra.team == 1, "robots.extra", "teams must be 0 or 1");
   }
 }
 
 std::vector<RobotPlacement> WorldStart::DefaultRobots() {
-  return {{RobotKind::kHumanoid, {-1.0, 0.0, 0.0}, 0}, {RobotKind::kRoboSapien, {1.0, 1.0, kPi}, 1}};
+  return {{RobotKind::kHumanoid, {-1.0, 0.0, 0.0}, 0},
+          {RobotKind::kRoboSapien, {1.0, 1.0, kPi}, 1}};
 }
 
 std::vector<std::string> RobotLabels(const std::vector<RobotPlacement>& robots) {
@@ -140,8 +144,8 @@ constexpr int kMaskRobot = kGroupObstacle | kGroupBall | kGroupRobot | kGroupRay
 // Bullet combines friction and restitution of a pair as products, rolling friction as
 // rolling_a x friction_b + rolling_b x friction_a. Giving one side the neutral value makes the
 // other side's number the pair's number.
-constexpr double kBallFriction = 1.0;       // ball-ground sliding friction = ground_friction
-constexpr double kObstacleFriction = 0.5;   // painted posts and walls
+constexpr double kBallFriction = 1.0;        // ball-ground sliding friction = ground_friction
+constexpr double kObstacleFriction = 0.5;    // painted posts and walls
 constexpr double kNeutralRestitution = 1.0;  // posts, walls, robots: pair value = ball_restitution
 
 constexpr double kWallThickness = 0.1;
@@ -153,9 +157,9 @@ Vec3 Eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 
 btTransform Bt(const Eigen::Isometry3d& t) {
   const Eigen::Matrix3d& r = t.linear();
-  const btMatrix3x3 basis(btScalar(r(0, 0)), btScalar(r(0, 1)), btScalar(r(0, 2)), btScalar(r(1, 0)),
-                          btScalar(r(1, 1)), btScalar(r(1, 2)), btScalar(r(2, 0)), btScalar(r(2, 1)),
-                          btScalar(r(2, 2)));
+  const btMatrix3x3 basis(btScalar(r(0, 0)), btScalar(r(0, 1)), btScalar(r(0, 2)),
+                          btScalar(r(1, 0)), btScalar(r(1, 1)), btScalar(r(1, 2)),
+                          btScalar(r(2, 0)), btScalar(r(2, 1)), btScalar(r(2, 2)));
   return btTransform(basis, Bt(Vec3(t.translation())));
 }
 
@@ -173,8 +177,8 @@ bool FiniteBody(const btRigidBody& body) {
   // A sum of finite floats is finite (values near FLT_MAX count as divergence too).
   const btTransform& t = body.getWorldTransform();
   const btMatrix3x3& b = t.getBasis();
-  const btVector3 sum = t.getOrigin() + b[0] + b[1] + b[2] + body.getLinearVelocity() +
-                        body.getAngularVelocity();
+  const btVector3 sum =
+      t.getOrigin() + b[0] + b[1] + b[2] + body.getLinearVelocity() + body.getAngularVelocity();
   return std::isfinite(sum.x() + sum.y() + sum.z());
 }
 
@@ -211,9 +215,12 @@ std::unique_ptr<btCollisionShape> MakeLinkShape(const LinkModel& link) {
 // Half extents of a link's shape in its collision frame.
 Vec3 ShapeHalfExtents(const LinkModel& link) {
   switch (link.shape) {
-    case LinkModel::Shape::kBox: return 0.5 * link.size_m;
-    case LinkModel::Shape::kCylinder: return {link.size_m.x(), link.size_m.x(), 0.5 * link.size_m.z()};
-    case LinkModel::Shape::kSphere: break;
+    case LinkModel::Shape::kBox:
+      return 0.5 * link.size_m;
+    case LinkModel::Shape::kCylinder:
+      return {link.size_m.x(), link.size_m.x(), 0.5 * link.size_m.z()};
+    case LinkModel::Shape::kSphere:
+      break;
   }
   return Vec3::Constant(link.size_m.x());
 }
@@ -224,8 +231,10 @@ bool InsideFixedParentBox(const RobotModel& model, const KinematicTree& tree, in
   const int joint = tree.ParentJoint(link), parent = tree.ParentLink(link);
   if (joint < 0 || model.joints[joint].type != JointModel::Type::kFixed) return false;
   if (model.links[parent].shape != LinkModel::Shape::kBox) return false;
-  const Eigen::Isometry3d in_parent = tree.CollisionInBase(parent).inverse() * tree.CollisionInBase(link);
-  const Vec3 half = ShapeHalfExtents(model.links[link]), parent_half = ShapeHalfExtents(model.links[parent]);
+  const Eigen::Isometry3d in_parent =
+      tree.CollisionInBase(parent).inverse() * tree.CollisionInBase(link);
+  const Vec3 half = ShapeHalfExtents(model.links[link]),
+             parent_half = ShapeHalfExtents(model.links[parent]);
   for (int corner = 0; corner < 8; ++corner) {
     const Vec3 sign((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1, (corner & 4) ? 1 : -1);
     const Vec3 p = in_parent * Vec3(sign.cwiseProduct(half));
@@ -246,7 +255,8 @@ bool SymmetricUnderItsJoints(const RobotModel& model, const KinematicTree& tree,
     const Vec3 axis = tree.LinkInBase(at).linear() * joint.axis;
     const Vec3 offset = frame.translation() - tree.LinkInBase(at).translation();
     if (offset.cross(axis).norm() > 1e-9) return false;  // centre off the axis
-    if (shape.shape == LinkModel::Shape::kCylinder && frame.linear().col(2).cross(axis).norm() > 1e-9) {
+    if (shape.shape == LinkModel::Shape::kCylinder &&
+        frame.linear().col(2).cross(axis).norm() > 1e-9) {
       return false;
     }
   }
@@ -401,8 +411,8 @@ World::Impl::Impl(std::shared_ptr<const WorldSpec> world_spec, const WorldStart&
   dispatcher = std::make_unique<btCollisionDispatcher>(configuration.get());
   broadphase = std::make_unique<btDbvtBroadphase>();
   solver = std::make_unique<btSequentialImpulseConstraintSolver>();
-  world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), broadphase.get(), solver.get(),
-                                                    configuration.get());
+  world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), broadphase.get(),
+                                                    solver.get(), configuration.get());
   world->setGravity(btVector3(0, 0, btScalar(-physics.gravity_mps2)));
   // Static colliders never move: only moving bodies get their AABB recomputed each step.
   world->setForceUpdateAllAabbs(false);
@@ -458,8 +468,8 @@ void World::Impl::BuildField() {
   // contacts only (the ball's own sliding friction is 1, see kBallFriction).
   {
     auto plane = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), btScalar(0));
-    btRigidBody* ground =
-        AddStatic(std::move(plane), Vec3::Zero(), p.ground_friction, 0.0, kGroupGround, kMaskGround);
+    btRigidBody* ground = AddStatic(std::move(plane), Vec3::Zero(), p.ground_friction, 0.0,
+                                    kGroupGround, kMaskGround);
     ground->setRollingFriction(btScalar(p.ball_rolling_friction * f.ball_radius_m));
     ground->setSpinningFriction(btScalar(p.ball_spinning_friction * f.ball_radius_m));
   }
@@ -483,8 +493,9 @@ void World::Impl::BuildField() {
       const Vec2 at = f.PostPosition(index);
       auto post = std::make_unique<btCylinderShapeZ>(Bt(Vec3(pr, pr, 0.5 * post_height)));
       SetMargin(*post, pr);
-      posts[index] = AddStatic(std::move(post), {at.x(), at.y(), 0.5 * post_height},
-                               kObstacleFriction, kNeutralRestitution, kGroupObstacle, kMaskObstacle);
+      posts[index] =
+          AddStatic(std::move(post), {at.x(), at.y(), 0.5 * post_height}, kObstacleFriction,
+                    kNeutralRestitution, kGroupObstacle, kMaskObstacle);
       posts[index]->setUserIndex(index);
     }
     const double line_x = side * 0.5 * f.length_m;
@@ -534,8 +545,8 @@ void World::Impl::BuildBall(const WorldStart& start) {
                    "ball start must be finite");
   const double r = f.ball_radius_m;
   const Vec2 v = start.ball_velocity;
-  ball->setWorldTransform(btTransform(btQuaternion::getIdentity(),
-                                      Bt(Vec3(start.ball_position.x(), start.ball_position.y(), r))));
+  ball->setWorldTransform(btTransform(
+      btQuaternion::getIdentity(), Bt(Vec3(start.ball_position.x(), start.ball_position.y(), r))));
   ball->setLinearVelocity(Bt(Vec3(v.x(), v.y(), 0)));
   ball->setAngularVelocity(Bt(Vec3(-v.y() / r, v.x() / r, 0)));
   world->updateSingleAabb(ball.get());
@@ -605,13 +616,15 @@ void World::Impl::BuildRobot(const RobotPlacement& placement, int stream, const 
   r.body->setUserIndex(static_cast<int>(ObjectId::kRobot));
   world->addRigidBody(r.body.get(), kGroupRobot, kMaskRobot);
 
-  r.odometry_rng = RandomStream(DeriveSeed(seed, "sim.odometry", static_cast<std::uint64_t>(stream)));
+  r.odometry_rng =
+      RandomStream(DeriveSeed(seed, "sim.odometry", static_cast<std::uint64_t>(stream)));
   r.camera_rng = RandomStream(DeriveSeed(seed, "sim.camera", static_cast<std::uint64_t>(stream)));
 
   if (kind == RobotKind::kHumanoid) {
     r.pan_joint = r.tree->JointIndex("head_pan");
     r.tilt_joint = r.tree->JointIndex("head_tilt");
-    HEADSTART_DEMAND(r.pan_joint >= 0 && r.tilt_joint >= 0, "head joints checked by LoadRobotModel");
+    HEADSTART_DEMAND(r.pan_joint >= 0 && r.tilt_joint >= 0,
+                     "head joints checked by LoadRobotModel");
   }
   robots.push_back(std::move(robot));
   PlaceRobot(r, placement.pose);
@@ -634,14 +647,16 @@ void World::Impl::FreezeHeadSweep(Robot& r) {
     std::vector<Vec3> joints;  // revolute joint origins from this link up to the root
     for (int at = link; tree.ParentJoint(at) >= 0; at = tree.ParentLink(at)) {
       if (model.joints[tree.ParentJoint(at)].type == JointModel::Type::kRevolute) {
-        joints.push_back(tree.LinkInBase(at).translation());  // a joint's frame is its child's frame
+        joints.push_back(
+            tree.LinkInBase(at).translation());  // a joint's frame is its child's frame
       }
     }
     btVector3 child_lo, child_hi;
     r.compound->getChildShape(child)->getAabb(Bt(tree.CollisionInBase(link)), child_lo, child_hi);
     double radius = 0.0;
     for (int corner = 0; corner < 8; ++corner) {
-      const Vec3 p((corner & 1) ? child_hi.x() : child_lo.x(), (corner & 2) ? child_hi.y() : child_lo.y(),
+      const Vec3 p((corner & 1) ? child_hi.x() : child_lo.x(),
+                   (corner & 2) ? child_hi.y() : child_lo.y(),
                    (corner & 4) ? child_hi.z() : child_lo.z());
       radius = std::max(radius, (p - joints.front()).norm());
     }
@@ -736,7 +751,8 @@ void World::Impl::StepHead(Robot& r) {
   r.head.tilt_rad = new_tilt;
   r.tree->Update(r.joint_positions);
   for (const int child : r.moving_children) {
-    r.compound->updateChildTransform(child, Bt(r.tree->CollisionInBase(r.child_link[child])), false);
+    r.compound->updateChildTransform(child, Bt(r.tree->CollisionInBase(r.child_link[child])),
+                                     false);
   }
   r.compound->recalculateLocalAabb();
 }
@@ -826,13 +842,15 @@ CameraFrame World::Impl::CaptureNow(Robot& r) {
   int count = 0;
   for (int i = 0; i < kPostCount; ++i) {
     const Vec2 at = f.PostPosition(i);
-    candidates[static_cast<std::size_t>(count++)] = {static_cast<ObjectId>(i), posts[i], {at.x(), at.y(), 0.5 * f.goal_height_m}};
+    candidates[static_cast<std::size_t>(count++)] = {
+        static_cast<ObjectId>(i), posts[i], {at.x(), at.y(), 0.5 * f.goal_height_m}};
   }
-  candidates[static_cast<std::size_t>(count++)] = {ObjectId::kBall, ball.get(), Eig(ball->getWorldTransform().getOrigin())};
+  candidates[static_cast<std::size_t>(count++)] = {ObjectId::kBall, ball.get(),
+                                                   Eig(ball->getWorldTransform().getOrigin())};
   for (const auto& other : robots) {
     if (other.get() == &r) continue;
-    candidates[static_cast<std::size_t>(count++)] = {ObjectId::kRobot, other->body.get(),
-                           Eig(other->body->getWorldTransform().getOrigin())};
+    candidates[static_cast<std::size_t>(count++)] = {
+        ObjectId::kRobot, other->body.get(), Eig(other->body->getWorldTransform().getOrigin())};
   }
 
   frame.detections.reserve(8);
@@ -917,7 +935,9 @@ CameraFrame World::Impl::CaptureNow(Robot& r) {
     // Poisson count by multiplying uniforms (Knuth); the rate is small.
     const double limit = std::exp(-camera.false_positive_rate);
     int n = 0;
-    for (double product = r.camera_rng.Uniform(); product > limit; product *= r.camera_rng.Uniform()) ++n;
+    for (double product = r.camera_rng.Uniform(); product > limit;
+         product *= r.camera_rng.Uniform())
+      ++n;
     const Vec3 axis = camera_in_world.linear().col(0);
     const double camera_heading = std::atan2(axis.y(), axis.x()) - body.phi;
     for (int k = 0; k < n; ++k) {
@@ -925,7 +945,8 @@ CameraFrame World::Impl::CaptureNow(Robot& r) {
       d.object = static_cast<ObjectId>(r.camera_rng.Index(kLookTargetCount));
       const double range = r.camera_rng.Uniform(0.2, camera.max_range_m);
       d.range_m = range;
-      d.bearing_rad = WrapAngle(camera_heading + r.camera_rng.Uniform(-0.5, 0.5) * camera.horizontal_fov_rad);
+      d.bearing_rad =
+          WrapAngle(camera_heading + r.camera_rng.Uniform(-0.5, 0.5) * camera.horizontal_fov_rad);
       d.range_sigma_m = RangeSigma(camera, range);
       d.bearing_sigma_rad = BearingSigma(camera, range);
       d.side_known = false;
@@ -994,13 +1015,13 @@ void World::SetWalk(RobotId robot, const WalkCommand& command) {
     // Gaits: nearest of (0, slow, fast) forward and (-rate, 0, rate) turning; a turn takes
     // precedence because the toy turns on the spot and cannot do both.
     const double fwd = command.forward_mps;
-    target.forward_mps = fwd < 0.5 * m.slow_speed_mps                         ? 0.0
+    target.forward_mps = fwd < 0.5 * m.slow_speed_mps                        ? 0.0
                          : fwd < 0.5 * (m.slow_speed_mps + m.fast_speed_mps) ? m.slow_speed_mps
-                                                                            : m.fast_speed_mps;
+                                                                             : m.fast_speed_mps;
     const double turn = command.turn_radps;
     target.turn_radps = std::abs(turn) < 0.5 * m.turn_rate_radps ? 0.0
-                        : turn > 0                                ? m.turn_rate_radps
-                                                                  : -m.turn_rate_radps;
+                        : turn > 0                               ? m.turn_rate_radps
+                                                                 : -m.turn_rate_radps;
     if (target.turn_radps != 0.0) target.forward_mps = 0.0;
   }
   r.target = target;

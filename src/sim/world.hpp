@@ -22,12 +22,13 @@ namespace headstart::sim {
 /// Physics parameters of the world. Defaults are documented where they are set (world.cpp) and in
 /// the config help.
 struct PhysicsSpec {
-  double physics_hz = 240.0;        // fixed step, Hz
-  int solver_iterations = 10;       // sequential-impulse iterations per step
-  double gravity_mps2 = 9.81;       // m/s^2
-  double ground_friction = 0.8;     // carpet, Coulomb coefficient
-  double ball_restitution = 0.5;    // bounce of the ball off posts and robots
-  double ball_rolling_friction = 0.02;   // rolling-resistance coefficient (Bullet gets it x radius, m)
+  double physics_hz = 240.0;      // fixed step, Hz
+  int solver_iterations = 10;     // sequential-impulse iterations per step
+  double gravity_mps2 = 9.81;     // m/s^2
+  double ground_friction = 0.8;   // carpet, Coulomb coefficient
+  double ball_restitution = 0.5;  // bounce of the ball off posts and robots
+  double ball_rolling_friction =
+      0.02;  // rolling-resistance coefficient (Bullet gets it x radius, m)
   double ball_spinning_friction = 0.01;  // the same for spin about the vertical (x radius, m)
   double ball_linear_damping = 0.1;      // 1/s, air drag and carpet pile
 };
@@ -48,8 +49,8 @@ struct RobotPlacement {
 struct WorldSpec {
   FieldSpec field;
   PhysicsSpec physics;
-  RobotModel humanoid;      // from assets/robots/kidsize.urdf plus locomotion parameters
-  RobotModel robosapien;    // from assets/robots/robosapien.urdf plus locomotion parameters
+  RobotModel humanoid;    // from assets/robots/kidsize.urdf plus locomotion parameters
+  RobotModel robosapien;  // from assets/robots/robosapien.urdf plus locomotion parameters
   // Robots every world of the run also holds, after the task's own (config key robots.extra):
   // opponents or obstacles that stand where they are placed unless a task drives them.
   std::vector<RobotPlacement> extra_robots;
@@ -101,11 +102,11 @@ struct RobotStats {
 struct WorldStats {
   std::vector<RobotStats> robots;  // by RobotId
   double ball_travel_m = 0.0;
-  int goals_a = 0;              // ball fully over goal A's line between the posts
+  int goals_a = 0;  // ball fully over goal A's line between the posts
   int goals_b = 0;
-  bool ball_out = false;        // ball left the field over a line outside a goal
-  bool diverged = false;        // a non-finite value appeared in the physics; the episode must end
-  int tip_overs = 0;            // a robot's up axis leaned past 45 degrees (all robots)
+  bool ball_out = false;  // ball left the field over a line outside a goal
+  bool diverged = false;  // a non-finite value appeared in the physics; the episode must end
+  int tip_overs = 0;      // a robot's up axis leaned past 45 degrees (all robots)
 };
 
 /// Throws InputError naming the field (e.g. "physics.physics_hz") and what is allowed when a value

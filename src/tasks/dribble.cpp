@@ -92,8 +92,10 @@ DribbleObservation DribbleEncoding::Representative(int state) const {
   o.ball_bearing_rad = r[0];
   o.ball_range_m = r[1];
   o.goal_bearing_rad = r[2];
-  if (goal_distance_) o.goal_range_m = r[3];
-  else if (!std::isnan(r[2])) o.goal_range_m = 1.0;  // not in the state: any known distance
+  if (goal_distance_)
+    o.goal_range_m = r[3];
+  else if (!std::isnan(r[2]))
+    o.goal_range_m = 1.0;  // not in the state: any known distance
   return o;
 }
 
@@ -101,23 +103,34 @@ std::string DribbleEncoding::Text() const { return learn::EncodingText(encoding_
 
 std::string PrimitiveName(Primitive p) {
   switch (p) {
-    case Primitive::kWalkSlow: return "walk_slow";
-    case Primitive::kWalkFast: return "walk_fast";
-    case Primitive::kTurnLeft: return "turn_left";
-    case Primitive::kTurnRight: return "turn_right";
-    case Primitive::kStop: return "stop";
-    case Primitive::kSideLeft: return "side_left";
-    case Primitive::kSideRight: return "side_right";
+    case Primitive::kWalkSlow:
+      return "walk_slow";
+    case Primitive::kWalkFast:
+      return "walk_fast";
+    case Primitive::kTurnLeft:
+      return "turn_left";
+    case Primitive::kTurnRight:
+      return "turn_right";
+    case Primitive::kStop:
+      return "stop";
+    case Primitive::kSideLeft:
+      return "side_left";
+    case Primitive::kSideRight:
+      return "side_right";
   }
   return "?";
 }
 
 std::string MacroName(Macro m) {
   switch (m) {
-    case Macro::kBehindBall: return "behind_ball";
-    case Macro::kToGoal: return "to_goal";
-    case Macro::kTurnLeft: return "turn_left";
-    case Macro::kTurnRight: return "turn_right";
+    case Macro::kBehindBall:
+      return "behind_ball";
+    case Macro::kToGoal:
+      return "to_goal";
+    case Macro::kTurnLeft:
+      return "turn_left";
+    case Macro::kTurnRight:
+      return "turn_right";
   }
   return "?";
 }
@@ -135,7 +148,8 @@ std::vector<std::string> DribbleActionNames(const DribbleSpec& spec) {
   if (spec.action_set == DribbleActionSet::kMacro) {
     for (int m = 0; m < 4; ++m) names.push_back(MacroName(static_cast<Macro>(m)));
   } else {
-    for (int p = 0; p < PrimitiveCount(spec); ++p) names.push_back(PrimitiveName(static_cast<Primitive>(p)));
+    for (int p = 0; p < PrimitiveCount(spec); ++p)
+      names.push_back(PrimitiveName(static_cast<Primitive>(p)));
   }
   return names;
 }
@@ -143,7 +157,8 @@ std::vector<std::string> DribbleActionNames(const DribbleSpec& spec) {
 void ValidateDribbleSpec(const DribbleSpec& spec) {
   const auto positive = [](double value, const char* key) {
     if (!(value > 0.0) || !std::isfinite(value)) {
-      throw InputError(std::string(key) + " = " + std::to_string(value) + ": must be positive and finite");
+      throw InputError(std::string(key) + " = " + std::to_string(value) +
+                       ": must be positive and finite");
     }
   };
   positive(spec.decision_hz, "dribble.decision_hz");
@@ -154,7 +169,9 @@ void ValidateDribbleSpec(const DribbleSpec& spec) {
     throw InputError("dribble.gamma = " + std::to_string(spec.gamma) + ": must be in [0, 1]");
   }
   if (spec.humanoid_side_steps && spec.robot != sim::RobotKind::kHumanoid) {
-    throw InputError("dribble.humanoid_side_steps = true needs dribble.robot = humanoid (the RoboSapien cannot side-step)");
+    throw InputError(
+        "dribble.humanoid_side_steps = true needs dribble.robot = humanoid (the RoboSapien cannot "
+        "side-step)");
   }
   DribbleEncoding check(spec);  // throws for bad edges, naming the key
   (void)check;
@@ -163,13 +180,15 @@ void ValidateDribbleSpec(const DribbleSpec& spec) {
 namespace {
 
 bool Inside(const FieldSpec& field, const Vec2& p, double margin) {
-  return std::abs(p.x()) <= 0.5 * field.length_m - margin && std::abs(p.y()) <= 0.5 * field.width_m - margin;
+  return std::abs(p.x()) <= 0.5 * field.length_m - margin &&
+         std::abs(p.y()) <= 0.5 * field.width_m - margin;
 }
 
 }  // namespace
 
-sim::WorldStart DrawDribbleStart(const FieldSpec& field, const DribbleSpec& spec, std::uint64_t run_seed,
-                                 std::int64_t seed_index, std::int64_t episode, std::string_view purpose) {
+sim::WorldStart DrawDribbleStart(const FieldSpec& field, const DribbleSpec& spec,
+                                 std::uint64_t run_seed, std::int64_t seed_index,
+                                 std::int64_t episode, std::string_view purpose) {
   RandomStream rng(DeriveSeed(run_seed, purpose, static_cast<std::uint64_t>(seed_index),
                               static_cast<std::uint64_t>(episode)));
   sim::WorldStart start;
@@ -207,23 +226,40 @@ sim::WalkCommand PrimitiveCommand(const sim::RobotModel& robot, Primitive p) {
   const bool humanoid = robot.kind == sim::RobotKind::kHumanoid;
   switch (p) {
     // The humanoid has one forward limit: "slow" is half of it.
-    case Primitive::kWalkSlow: c.forward_mps = humanoid ? 0.5 * m.fast_speed_mps : m.slow_speed_mps; break;
-    case Primitive::kWalkFast: c.forward_mps = m.fast_speed_mps; break;
-    case Primitive::kTurnLeft: c.turn_radps = m.turn_rate_radps; break;
-    case Primitive::kTurnRight: c.turn_radps = -m.turn_rate_radps; break;
-    case Primitive::kStop: break;
-    case Primitive::kSideLeft: c.left_mps = m.max_left_mps; break;
-    case Primitive::kSideRight: c.left_mps = -m.max_left_mps; break;
+    case Primitive::kWalkSlow:
+      c.forward_mps = humanoid ? 0.5 * m.fast_speed_mps : m.slow_speed_mps;
+      break;
+    case Primitive::kWalkFast:
+      c.forward_mps = m.fast_speed_mps;
+      break;
+    case Primitive::kTurnLeft:
+      c.turn_radps = m.turn_rate_radps;
+      break;
+    case Primitive::kTurnRight:
+      c.turn_radps = -m.turn_rate_radps;
+      break;
+    case Primitive::kStop:
+      break;
+    case Primitive::kSideLeft:
+      c.left_mps = m.max_left_mps;
+      break;
+    case Primitive::kSideRight:
+      c.left_mps = -m.max_left_mps;
+      break;
   }
   return c;
 }
 
 Primitive MacroStep(Macro macro, const DribbleObservation& o) {
   switch (macro) {
-    case Macro::kBehindBall: return BehindBallStep(o);
-    case Macro::kToGoal: return ToGoalStep(o);
-    case Macro::kTurnLeft: return Primitive::kTurnLeft;
-    case Macro::kTurnRight: return Primitive::kTurnRight;
+    case Macro::kBehindBall:
+      return BehindBallStep(o);
+    case Macro::kToGoal:
+      return ToGoalStep(o);
+    case Macro::kTurnLeft:
+      return Primitive::kTurnLeft;
+    case Macro::kTurnRight:
+      return Primitive::kTurnRight;
   }
   return Primitive::kStop;
 }
@@ -284,16 +320,20 @@ void DribbleEnv::Reset(const EpisodeKey& key) {
   key_ = key;
   training_ = key.episode < protocol_.training_episodes;
   // Experts train on their own starts, then are evaluated greedily on the learners' starts.
-  const std::int64_t start_index = training_ ? key.episode : key.episode - protocol_.training_episodes;
-  const std::string purpose = protocol_.expert && training_ ? kDribbleExpertStart : kDribbleLearnerStart;
+  const std::int64_t start_index =
+      training_ ? key.episode : key.episode - protocol_.training_episodes;
+  const std::string purpose =
+      protocol_.expert && training_ ? kDribbleExpertStart : kDribbleLearnerStart;
   const FieldSpec& field = world_spec_->field;
   const sim::WorldStart start =
       DrawDribbleStart(field, spec_, key.run_seed, key.seed_index, start_index, purpose);
-  world_ = std::make_unique<sim::World>(world_spec_, start,
-                                        DeriveSeed(key.run_seed, purpose + "-world", static_cast<std::uint64_t>(key.seed_index),
-                                                   static_cast<std::uint64_t>(start_index)));
+  world_ = std::make_unique<sim::World>(
+      world_spec_, start,
+      DeriveSeed(key.run_seed, purpose + "-world", static_cast<std::uint64_t>(key.seed_index),
+                 static_cast<std::uint64_t>(start_index)));
   WatchPhysicsSteps(*world_, observer_, key, step_snapshot_);
-  if (spec_.robot == sim::RobotKind::kHumanoid) world_->SetHeadTarget(kDribbler, 0.0, spec_.humanoid_ball_tilt_rad);
+  if (spec_.robot == sim::RobotKind::kHumanoid)
+    world_->SetHeadTarget(kDribbler, 0.0, spec_.humanoid_ball_tilt_rad);
   start_pose_ = start.robots.front().pose;
   perception_ = std::make_unique<DribblePerception>(spec_, field, start_pose_);
   frames_wanted_ = observer_ != nullptr && observer_->WantsFrames();
@@ -353,8 +393,9 @@ const StepOutcome& DribbleEnv::Step(std::span<const Action> actions) {
   }
   for (std::int64_t k = 0; k < decision_steps_ && world.steps() < max_steps_; ++k) {
     if (k % macro_steps_ == 0) {
-      const Primitive p = macro ? MacroStep(static_cast<Macro>(action), perception_->Observe(world.time_s()))
-                                : static_cast<Primitive>(action);
+      const Primitive p =
+          macro ? MacroStep(static_cast<Macro>(action), perception_->Observe(world.time_s()))
+                : static_cast<Primitive>(action);
       world.SetWalk(kDribbler, PrimitiveCommand(model, p));
     }
     world.Step();
@@ -366,8 +407,10 @@ const StepOutcome& DribbleEnv::Step(std::span<const Action> actions) {
   const bool terminal = outcome_.terminal;
   const sim::WorldStats& s = world.stats();
   double reward = 0.0;
-  if (s.goals_b > 0) reward = spec_.goal_reward;
-  else if (terminal) reward = spec_.out_reward;
+  if (s.goals_b > 0)
+    reward = spec_.goal_reward;
+  else if (terminal)
+    reward = spec_.out_reward;
   // Potential-based shaping, Phi = -w d and Phi(terminal) = 0: it leaves the optimal policy as is.
   const double next_distance = (world.BallPosition() - world_spec_->field.GoalCentre(1)).norm();
   reward += spec_.shaping_weight * (distance_ - (terminal ? 0.0 : spec_.gamma * next_distance));
@@ -384,7 +427,8 @@ void DribbleEnv::FillSnapshot(Snapshot& snapshot) const {
   RobotSnapshot& robot = snapshot.robots[kDribbler];
   robot.detections = frame_.detections;
   robot.occluded = frame_.occluded;
-  if (const perception::PoseFilter* filter = perception_->pose_filter()) FillPoseBelief(*filter, robot);
+  if (const perception::PoseFilter* filter = perception_->pose_filter())
+    FillPoseBelief(*filter, robot);
   if (const perception::GridLocaliser* grid = perception_->grid()) FillGridBelief(*grid, robot);
   // The memory of sightings the observation is computed from (no covariance: it is no filter).
   const DribblePerception::Remembered m = perception_->Remember(world_->time_s());

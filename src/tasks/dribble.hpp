@@ -1,10 +1,11 @@
 #pragma once
-// The dribble MDP of the imitative-RL method (docs/methods.md, method 2): one robot (the RoboSapien or
-// the humanoid) dribbles the ball into the empty goal B (x > 0).
+// The dribble MDP of the imitative-RL method (docs/methods.md, method 2): one robot (the RoboSapien
+// or the humanoid) dribbles the ball into the empty goal B (x > 0).
 //   Inputs: a shared WorldSpec, a DribbleSpec; agents (agents/dribble_agents.hpp) drive it
 //           through the Env interface (tasks/env.hpp).
 //   State: bins of ball bearing, ball distance, goal bearing (and optionally goal distance), from
-//          the robot's vision (ego-centric memory, with not-seen bins) or its localisation estimate.
+//          the robot's vision (ego-centric memory, with not-seen bins) or its localisation
+//          estimate.
 //   Actions: primitives (walk_slow, walk_fast, turn_left, turn_right, stop; the humanoid may add
 //            side steps) or macro-actions (behind_ball, to_goal, turn_left, turn_right).
 //   Reward: goal_reward for a goal in goal B, out_reward when the ball leaves the field (or enters
@@ -35,8 +36,8 @@ enum class DribbleStarts { kEasy, kAttackingHalf, kField };
 
 DribbleStateSource ParseDribbleStateSource(const std::string& name);  // vision | localisation
 DribbleActionSet ParseDribbleActionSet(const std::string& name);      // primitive | macro
-DribbleStarts ParseDribbleStarts(const std::string& name);            // easy | attacking_half | field
-sim::RobotKind ParseDribbleRobot(const std::string& name);            // robosapien | humanoid
+DribbleStarts ParseDribbleStarts(const std::string& name);  // easy | attacking_half | field
+sim::RobotKind ParseDribbleRobot(const std::string& name);  // robosapien | humanoid
 
 /// Primitive commands; the first five are shared by both robots (same names for transfer).
 enum class Primitive { kWalkSlow, kWalkFast, kTurnLeft, kTurnRight, kStop, kSideLeft, kSideRight };
@@ -50,17 +51,17 @@ struct DribbleSpec {
   DribbleActionSet action_set = DribbleActionSet::kPrimitive;
   bool humanoid_side_steps = false;  // the humanoid's own primitive set (adds side_left/right)
   DribbleStarts starts = DribbleStarts::kAttackingHalf;
-  double decision_hz = 2.0;          // decisions per simulated second
-  double macro_hz = 8.0;             // controller updates inside a macro-action
-  double episode_seconds = 30.0;     // time limit
+  double decision_hz = 2.0;       // decisions per simulated second
+  double macro_hz = 8.0;          // controller updates inside a macro-action
+  double episode_seconds = 30.0;  // time limit
   double goal_reward = 1.0;
   double out_reward = 0.0;
-  double shaping_weight = 0.0;       // per metre: F = w (d(s) - gamma d(s')), d = ball-to-goal distance
-  double gamma = 0.95;               // discount used by the shaping potential (the learner's gamma)
-  double memory_s = 6.0;             // vision: how long a ball sighting stays in the ego memory
-  double goal_memory_s = 20.0;       // vision: the same for goal posts (static; dead reckoning drifts
-                                     // little, and the RoboSapien's camera loses posts within ~1.1 m)
-  double ball_memory_s = 4.0;        // localisation: how long the last ball sighting is kept
+  double shaping_weight = 0.0;  // per metre: F = w (d(s) - gamma d(s')), d = ball-to-goal distance
+  double gamma = 0.95;          // discount used by the shaping potential (the learner's gamma)
+  double memory_s = 6.0;        // vision: how long a ball sighting stays in the ego memory
+  double goal_memory_s = 20.0;  // vision: the same for goal posts (static; dead reckoning drifts
+                                // little, and the RoboSapien's camera loses posts within ~1.1 m)
+  double ball_memory_s = 4.0;   // localisation: how long the last ball sighting is kept
   // The humanoid's narrow camera cannot see the ball at its feet and the goal at once: its head
   // alternates, one decision period each, between a ball tilt and a goal tilt (positive: down).
   double humanoid_ball_tilt_rad = 0.65;
@@ -134,9 +135,9 @@ void ValidateDribbleSpec(const DribbleSpec& spec);
 
 /// Start of one episode, drawn from (run seed, purpose, seed index, episode) only, so paired
 /// learners of one seed face the same starts. Only the spec's robot is present.
-sim::WorldStart DrawDribbleStart(const FieldSpec& field, const DribbleSpec& spec, std::uint64_t run_seed,
-                                 std::int64_t seed_index, std::int64_t episode,
-                                 std::string_view purpose = "dribble-start");
+sim::WorldStart DrawDribbleStart(const FieldSpec& field, const DribbleSpec& spec,
+                                 std::uint64_t run_seed, std::int64_t seed_index,
+                                 std::int64_t episode, std::string_view purpose = "dribble-start");
 
 /// One learning step, in state indices.
 struct DribbleTransition {
@@ -148,7 +149,8 @@ struct DribbleTransition {
 };
 
 /// The raw observation an Env hands to dribble agents (Observation::raw) and back.
-VecX DribbleRaw(const DribbleObservation& observation);  // ball range, ball bearing, goal range, goal bearing
+VecX DribbleRaw(
+    const DribbleObservation& observation);  // ball range, ball bearing, goal range, goal bearing
 /// Reads the first four raw values (a duel's observation appends the opponent's after them).
 DribbleObservation DribbleObservationFromRaw(const VecX& raw);
 
@@ -158,7 +160,7 @@ struct DribbleProtocol {
   std::int64_t training_episodes = 0;  // episodes [0, training) train, the rest are tests
   bool expert = false;                 // training episodes use kDribbleExpertStart starts
 };
-inline constexpr const char* kDribbleLearnerStart = "dribble-start";        // learners, expert tests
+inline constexpr const char* kDribbleLearnerStart = "dribble-start";  // learners, expert tests
 inline constexpr const char* kDribbleExpertStart = "dribble-expert-start";  // experts' training
 
 class DribblePerception;
@@ -174,7 +176,8 @@ class DribblePerception;
 /// where the ball ended (ball_final_x_m, ball_final_y_m).
 class DribbleEnv final : public Env {
  public:
-  DribbleEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DribbleSpec& spec, DribbleProtocol protocol);
+  DribbleEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DribbleSpec& spec,
+             DribbleProtocol protocol);
   ~DribbleEnv() override;
 
   const EnvSpec& spec() const override { return env_spec_; }

@@ -47,14 +47,14 @@ class DribblePerception {
 
  private:
   struct Memory {
-    Vec2 point{0.0, 0.0};      // odometry frame (vision) or field frame (localisation)
+    Vec2 point{0.0, 0.0};  // odometry frame (vision) or field frame (localisation)
     double time_s = -1.0e9;
   };
   Pose2 Estimate() const;
 
   DribbleSpec spec_;
   FieldSpec field_;
-  Pose2 odometry_pose_{};  // dead-reckoned pose in the frame of the first reading
+  Pose2 odometry_pose_{};   // dead-reckoned pose in the frame of the first reading
   Memory ball_, posts_[2];  // posts 3 and 4 of goal B (posts 2 and 1 of goal A)
   int attacked_goal_ = 1;
   ObjectId post_ids_[2] = {ObjectId::kPost3, ObjectId::kPost4};

@@ -9,7 +9,9 @@ namespace {
 
 double Bearing(const Vec2& p) { return std::atan2(p.y(), p.x()); }
 
-Primitive TurnToward(double bearing) { return bearing >= 0.0 ? Primitive::kTurnLeft : Primitive::kTurnRight; }
+Primitive TurnToward(double bearing) {
+  return bearing >= 0.0 ? Primitive::kTurnLeft : Primitive::kTurnRight;
+}
 
 // Turn on the spot until roughly facing the target, then walk: both robots can do this.
 Primitive StepToward(const Vec2& target, const DribbleSkillParams& p) {
@@ -54,7 +56,8 @@ Primitive BehindBallStep(const DribbleObservation& o, const DribbleSkillParams& 
 
 Primitive ToGoalStep(const DribbleObservation& o, const DribbleSkillParams& p) {
   if (!o.goal_known()) {
-    if (o.ball_known() && std::abs(Bearing(o.ball())) > p.facing_rad) return TurnToward(Bearing(o.ball()));
+    if (o.ball_known() && std::abs(Bearing(o.ball())) > p.facing_rad)
+      return TurnToward(Bearing(o.ball()));
     return Primitive::kWalkFast;
   }
   const Vec2 goal = o.goal();

@@ -10,9 +10,9 @@ namespace headstart::tasks {
 
 struct EpisodeRecord {
   std::int64_t episode = 0;
-  std::string phase = "train";     // train | test | play
+  std::string phase = "train";  // train | test | play
   std::int64_t decisions = 0;
-  double return_value = 0.0;       // sum of rewards (discounting is the learner's business)
+  double return_value = 0.0;  // sum of rewards (discounting is the learner's business)
   double mean_reward = 0.0;
   double final_reward = 0.0;
   std::int64_t goals = 0;

@@ -17,7 +17,8 @@ perception::PoseFilterParams PoseFilterParamsFor(const sim::RobotModel& robot) {
 
 perception::BallFilterParams BallFilterParamsFor(const sim::WorldSpec& world) {
   perception::BallFilterParams params;
-  params.rolling_deceleration_mps2 = world.physics.ball_rolling_friction * world.physics.gravity_mps2 / 1.4;
+  params.rolling_deceleration_mps2 =
+      world.physics.ball_rolling_friction * world.physics.gravity_mps2 / 1.4;
   params.acceleration_noise = 0.1;
   return params;
 }

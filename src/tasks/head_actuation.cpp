@@ -6,11 +6,11 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "tasks/snapshot.hpp"
-#include "tasks/snapshot_fill.hpp"
 #include "core/random.hpp"
 #include "perception/landmarks.hpp"
 #include "tasks/scripted_play.hpp"
+#include "tasks/snapshot.hpp"
+#include "tasks/snapshot_fill.hpp"
 
 namespace headstart::tasks {
 
@@ -43,8 +43,8 @@ void ValidateHeadTaskParams(const HeadTaskParams& p) {
   positive(p.scan_speed_radps, "scan_speed");
   positive(p.scan_sigmas, "scan_sigmas");
   positive(p.lost_bearing_sigma_rad, "lost_bearing_sigma");
-  need(std::isfinite(p.pan_limit_rad) && p.pan_limit_rad > 0.0 && p.pan_limit_rad <= kPi, "pan_limit",
-       "must be in (0, 180] degrees");
+  need(std::isfinite(p.pan_limit_rad) && p.pan_limit_rad > 0.0 && p.pan_limit_rad <= kPi,
+       "pan_limit", "must be in (0, 180] degrees");
   need(std::isfinite(p.tilt_limit_rad) && p.tilt_limit_rad > 0.0 && p.tilt_limit_rad <= 0.5 * kPi,
        "tilt_limit", "must be in (0, 90] degrees");
   need(std::isfinite(p.decision_pause_seconds) && p.decision_pause_seconds >= 0.0, "decision_pause",
@@ -56,8 +56,9 @@ void ValidateHeadTaskParams(const HeadTaskParams& p) {
 
 const std::vector<std::string>& HeadStateNames() {
   static const std::vector<std::string> names = {
-      "goal_a_distance", "goal_b_distance", "robot_uncertainty", "ball_distance", "ball_uncertainty",
-      "priority_post1",  "priority_post2",  "priority_post3",    "priority_post4", "priority_ball"};
+      "goal_a_distance",  "goal_b_distance", "robot_uncertainty", "ball_distance",
+      "ball_uncertainty", "priority_post1",  "priority_post2",    "priority_post3",
+      "priority_post4",   "priority_ball"};
   return names;
 }
 
@@ -87,8 +88,9 @@ Vec2 ObjectPosition(const FieldSpec& field, int object, const Vec2& ball) {
 
 }  // namespace
 
-learn::ActionMask ReachableObjects(const FieldSpec& field, const Pose2& pose_estimate, bool pose_lost,
-                                   const Vec2& ball_estimate, bool ball_known, double pan_limit_rad) {
+learn::ActionMask ReachableObjects(const FieldSpec& field, const Pose2& pose_estimate,
+                                   bool pose_lost, const Vec2& ball_estimate, bool ball_known,
+                                   double pan_limit_rad) {
   learn::ActionMask allowed(kHeadActions, false);
   int nearest = 0;
   double nearest_bearing = std::numeric_limits<double>::infinity();
@@ -100,7 +102,8 @@ learn::ActionMask ReachableObjects(const FieldSpec& field, const Pose2& pose_est
       continue;
     }
     // Ground objects never need more than 90 deg of tilt, so the pan limit decides.
-    const double bearing = std::abs(ToRangeBearing(pose_estimate, ObjectPosition(field, o, ball_estimate)).bearing);
+    const double bearing =
+        std::abs(ToRangeBearing(pose_estimate, ObjectPosition(field, o, ball_estimate)).bearing);
     allowed[o] = bearing <= pan_limit_rad;
     if (bearing < nearest_bearing) {
       nearest_bearing = bearing;
@@ -111,16 +114,19 @@ learn::ActionMask ReachableObjects(const FieldSpec& field, const Pose2& pose_est
   return allowed;
 }
 
-double HeadReward(const perception::UncertaintyWeights& weights, const perception::PoseVariances& pose,
-                  const perception::BallVariances& ball) {
+double HeadReward(const perception::UncertaintyWeights& weights,
+                  const perception::PoseVariances& pose, const perception::BallVariances& ball) {
   return perception::LocalisationReward(weights, pose, ball);
 }
 
 std::string HeadPhaseName(HeadPhase phase) {
   switch (phase) {
-    case HeadPhase::kSoccer: return "soccer";
-    case HeadPhase::kFixed: return "fixed";
-    case HeadPhase::kTest: return "test";
+    case HeadPhase::kSoccer:
+      return "soccer";
+    case HeadPhase::kFixed:
+      return "fixed";
+    case HeadPhase::kTest:
+      return "test";
   }
   return "?";
 }
@@ -150,8 +156,9 @@ HeadEpisodeStart DrawFrom(const FieldSpec& field, RandomStream& rng) {
     start.ball = ball;
     start.opponent = {opponent.x(), opponent.y(), rng.Uniform(-kPi, kPi)};
     const RangeBearing seen = ToRangeBearing(start.robot, ball);
-    if (seen.range > kBallMinRange && seen.range < kBallMaxRange && std::abs(seen.bearing) < kBallMaxBearing &&
-        (opponent - robot).norm() > 0.6 && (opponent - ball).norm() > 0.6) {
+    if (seen.range > kBallMinRange && seen.range < kBallMaxRange &&
+        std::abs(seen.bearing) < kBallMaxBearing && (opponent - robot).norm() > 0.6 &&
+        (opponent - ball).norm() > 0.6) {
       return start;
     }
   }
@@ -163,7 +170,8 @@ HeadEpisodeStart DrawFrom(const FieldSpec& field, RandomStream& rng) {
 HeadEpisodeStart DrawHeadStart(const FieldSpec& field, HeadPhase phase, std::uint64_t run_seed,
                                std::int64_t seed_index, std::int64_t episode) {
   RandomStream rng(DeriveSeed(run_seed, "head-start-" + HeadPhaseName(phase),
-                              static_cast<std::uint64_t>(seed_index), static_cast<std::uint64_t>(episode)));
+                              static_cast<std::uint64_t>(seed_index),
+                              static_cast<std::uint64_t>(episode)));
   HeadEpisodeStart start = DrawFrom(field, rng);
   start.phase = phase;
   start.start_lost = phase != HeadPhase::kSoccer;
@@ -217,7 +225,8 @@ HeadEpisode::HeadEpisode(std::shared_ptr<const sim::WorldSpec> world, const Head
       ball_filter_(params.ball_filter) {
   ValidateHeadTaskParams(params_);
   encoding_ = HeadStateEncoding(params_);
-  world_ = std::make_unique<sim::World>(spec_, MakeWorldStart(start, params_.opponent_present), world_seed);
+  world_ = std::make_unique<sim::World>(spec_, MakeWorldStart(start, params_.opponent_present),
+                                        world_seed);
   kick_rng_ = RandomStream(DeriveSeed(world_seed, "head-kick"));
   const double dt = world_->dt_s();
   const double rate = spec_->humanoid.camera.rate_hz > 0 ? spec_->humanoid.camera.rate_hz : 30.0;
@@ -263,11 +272,12 @@ HeadEpisode::LookTarget HeadEpisode::Predict(int object) const {
     var += j_ball * ball_filter_.covariance().topLeftCorner<2, 2>() * j_ball.transpose();
   }
   target.bearing_sigma = std::sqrt(std::max(var, 0.0));
-  target.pan = std::clamp(AngleDifference(std::atan2(dy, dx), pose.mean.phi), -params_.pan_limit_rad,
-                          params_.pan_limit_rad);
-  const double object_height = object < kPostCount ? 0.5 * field.goal_height_m : field.ball_radius_m;
-  target.tilt = std::clamp(std::atan2(camera_height_m_ - object_height, range), -params_.tilt_limit_rad,
-                           params_.tilt_limit_rad);
+  target.pan = std::clamp(AngleDifference(std::atan2(dy, dx), pose.mean.phi),
+                          -params_.pan_limit_rad, params_.pan_limit_rad);
+  const double object_height =
+      object < kPostCount ? 0.5 * field.goal_height_m : field.ball_radius_m;
+  target.tilt = std::clamp(std::atan2(camera_height_m_ - object_height, range),
+                           -params_.tilt_limit_rad, params_.tilt_limit_rad);
   return target;
 }
 
@@ -281,8 +291,10 @@ void HeadEpisode::Frame() {
     if (phase_ == HeadPhase::kSoccer) {
       if ((ball - pose.position()).norm() < kKickRange) {
         const FieldSpec& f = spec_->field;
-        const Vec2 to(kick_rng_.Uniform(-0.4, 0.4) * f.length_m, kick_rng_.Uniform(-0.4, 0.4) * f.width_m);
-        const Vec2 dir = (to - ball).norm() > 1e-6 ? Vec2((to - ball).normalized()) : Vec2(1.0, 0.0);
+        const Vec2 to(kick_rng_.Uniform(-0.4, 0.4) * f.length_m,
+                      kick_rng_.Uniform(-0.4, 0.4) * f.width_m);
+        const Vec2 dir =
+            (to - ball).norm() > 1e-6 ? Vec2((to - ball).normalized()) : Vec2(1.0, 0.0);
         world_->PlaceBall(ball, kKickSpeed * dir);
       }
       world_->SetWalk(me, WalkToward(spec_->humanoid, pose, world_->BallPosition()));
@@ -302,7 +314,8 @@ void HeadEpisode::Frame() {
     const int id = static_cast<int>(d.object);
     if (perception::IsPost(d.object)) {
       const perception::SightingResult result = pose_filter_.Update(d);
-      // The robot knows which post it saw when the camera tells the side or the filter associated it.
+      // The robot knows which post it saw when the camera tells the side or the filter associated
+      // it.
       const int post = d.side_known ? id : result.post;
       if (post >= 0) {
         seen_last_frame_[post] = true;
@@ -411,7 +424,8 @@ double HeadEpisode::Act(int action) {
     seen = FrameSees(action);
   }
   if (seen) ++stats_.seen_target;
-  for (double t = 0.0; t < params_.decision_pause_seconds && !stats_.diverged; t += frame_seconds_) Frame();
+  for (double t = 0.0; t < params_.decision_pause_seconds && !stats_.diverged; t += frame_seconds_)
+    Frame();
   Refresh();
 
   // Ground-truth errors after the action, for the episodes table.
@@ -419,9 +433,12 @@ double HeadEpisode::Act(int action) {
   const perception::PoseEstimate pose = pose_filter_.Estimate();
   const Pose2 truth = world_->RobotPose(kMe);
   const double n = static_cast<double>(decisions_);
-  stats_.pose_error_m += ((pose.mean.position() - truth.position()).norm() - stats_.pose_error_m) / n;
-  stats_.heading_error_rad += (std::abs(AngleDifference(pose.mean.phi, truth.phi)) - stats_.heading_error_rad) / n;
-  stats_.ball_error_m += ((ball_filter_.position() - world_->BallPosition()).norm() - stats_.ball_error_m) / n;
+  stats_.pose_error_m +=
+      ((pose.mean.position() - truth.position()).norm() - stats_.pose_error_m) / n;
+  stats_.heading_error_rad +=
+      (std::abs(AngleDifference(pose.mean.phi, truth.phi)) - stats_.heading_error_rad) / n;
+  stats_.ball_error_m +=
+      ((ball_filter_.position() - world_->BallPosition()).norm() - stats_.ball_error_m) / n;
   const perception::PoseFilterCounters pc = pose_filter_.counters();
   stats_.filter_resets = pc.lost_resets + pc.ukf.resets + ball_filter_.counters().ukf.resets;
   stats_.handoffs = pc.handoffs;
@@ -445,14 +462,16 @@ HeadBelief HeadEpisode::belief() const {
   const double now = world_->time_s();
   const sim::JointModel* pan = spec_->humanoid.FindJoint("head_pan");
   const sim::JointModel* tilt = spec_->humanoid.FindJoint("head_tilt");
-  const sim::HeadState head = world_->head(kMe);  // the servos' own angles, not ground truth of the world
+  const sim::HeadState head =
+      world_->head(kMe);  // the servos' own angles, not ground truth of the world
   for (int o = 0; o < kHeadActions; ++o) {
     const auto i = static_cast<std::size_t>(o);
     b.unseen_s[i] = InView(o) ? 0.0 : std::min(now - last_seen_s_[i], kNeverSeenSeconds);
     b.head_turn_rad[i] = HeadRotationTo(o);
     const LookTarget target = Predict(o);
     // The servos move independently at their URDF speeds; an unknown target needs a scan's turn.
-    const double pan_turn = target.known ? std::abs(target.pan - head.pan_rad) : params_.pan_limit_rad;
+    const double pan_turn =
+        target.known ? std::abs(target.pan - head.pan_rad) : params_.pan_limit_rad;
     const double tilt_turn = target.known ? std::abs(target.tilt - head.tilt_rad) : 0.0;
     b.travel_s[i] = std::max(pan_turn / pan->max_speed_radps, tilt_turn / tilt->max_speed_radps);
   }
@@ -491,8 +510,10 @@ void HeadEnv::Reset(const EpisodeKey& key) {
   } else {
     test_index_ = key.episode - s.training_episodes();
     HEADSTART_DEMAND(test_index_ < s.test_positions, "head episode beyond the schedule");
-    if (positions_index_ != key.seed_index || positions_seed_ != key.run_seed || positions_.empty()) {
-      positions_ = KidnappedPositions(field, key.run_seed, key.seed_index, static_cast<int>(s.test_positions));
+    if (positions_index_ != key.seed_index || positions_seed_ != key.run_seed ||
+        positions_.empty()) {
+      positions_ = KidnappedPositions(field, key.run_seed, key.seed_index,
+                                      static_cast<int>(s.test_positions));
       positions_seed_ = key.run_seed;
       positions_index_ = key.seed_index;
     }
@@ -500,9 +521,10 @@ void HeadEnv::Reset(const EpisodeKey& key) {
     budget_ = s.test_decisions;
   }
   // World noise from (run seed, seed index, episode): paired agents of a seed share it.
-  episode_ = std::make_unique<HeadEpisode>(world_spec_, params_, start_,
-                                           DeriveSeed(key.run_seed, "head-world", static_cast<std::uint64_t>(key.seed_index),
-                                                      static_cast<std::uint64_t>(key.episode)));
+  episode_ = std::make_unique<HeadEpisode>(
+      world_spec_, params_, start_,
+      DeriveSeed(key.run_seed, "head-world", static_cast<std::uint64_t>(key.seed_index),
+                 static_cast<std::uint64_t>(key.episode)));
   WatchPhysicsSteps(episode_->world_to_watch(), observer_, key, step_snapshot_);
   if (observer_ != nullptr && observer_->WantsFrames()) {
     if (!frame_snapshot_) frame_snapshot_ = std::make_unique<Snapshot>();
@@ -573,7 +595,8 @@ EpisodeRecord HeadEnv::Finish(const Columns& agent_columns) {
   }
   const HeadEpisodeStats& st = episode_->stats();
   const HeadEpisodeStart& start = start_;
-  record.mean_reward = record.decisions ? record.return_value / static_cast<double>(record.decisions) : 0.0;
+  record.mean_reward =
+      record.decisions ? record.return_value / static_cast<double>(record.decisions) : 0.0;
   record.sim_seconds = st.sim_seconds;
   record.Measure("soccer_play_count", start.phase == HeadPhase::kSoccer ? 1.0 : 0.0);
   record.Measure("start_x_m", start.robot.x);

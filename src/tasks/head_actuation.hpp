@@ -6,8 +6,8 @@
 // into [0, tau]; the reward is eq. 2 of the filter variances after the action.
 //
 // Inputs: a shared WorldSpec, HeadTaskParams, an episode start. Outputs: the state vector, the
-// allowed mask Lambda(s), the reward, and per-episode measurements. Every random draw comes from the
-// world seed passed in (camera and odometry noise); the task itself draws nothing.
+// allowed mask Lambda(s), the reward, and per-episode measurements. Every random draw comes from
+// the world seed passed in (camera and odometry noise); the task itself draws nothing.
 
 #include <array>
 #include <cstdint>
@@ -36,21 +36,23 @@ inline constexpr int kHeadActions = kLookTargetCount;  // post 1..4, ball
 /// Parameters of the MDP: squashing of the state entries, the scan, filters and reward weights.
 /// Defaults are documented in head_actuation.cpp and in the config help (head.*).
 struct HeadTaskParams {
-  double tau = 10.0;                  // state domain [0, tau]
-  double goal_distance_a = 1.0;       // sigmoid slope, 1/m
-  double goal_distance_b = 3.0;       // sigmoid centre, m
-  double robot_uncertainty_a = 0.5;   // growth rate of c_r(s_x^2+s_y^2)+c_phi s_phi^2
-  double ball_distance_a = 0.4;       // growth rate, 1/m
-  double ball_uncertainty_a = 0.5;    // growth rate of c_b(s_bx^2+s_by^2)
-  double priority_cp = 0.5;           // c_p of tau(1 - exp(-c_p t / c)), rad/s
-  double scan_seconds = 3.5;          // longest scan after the head reached the region, s
-  double scan_speed_radps = 1.5;      // sweep speed (below the camera's blur threshold)
-  double scan_sigmas = 2.0;           // scan half-width in predicted bearing sigmas
-  double lost_bearing_sigma_rad = 1.0;  // above this bearing sigma the whole reachable view is scanned
+  double tau = 10.0;                 // state domain [0, tau]
+  double goal_distance_a = 1.0;      // sigmoid slope, 1/m
+  double goal_distance_b = 3.0;      // sigmoid centre, m
+  double robot_uncertainty_a = 0.5;  // growth rate of c_r(s_x^2+s_y^2)+c_phi s_phi^2
+  double ball_distance_a = 0.4;      // growth rate, 1/m
+  double ball_uncertainty_a = 0.5;   // growth rate of c_b(s_bx^2+s_by^2)
+  double priority_cp = 0.5;          // c_p of tau(1 - exp(-c_p t / c)), rad/s
+  double scan_seconds = 3.5;         // longest scan after the head reached the region, s
+  double scan_speed_radps = 1.5;     // sweep speed (below the camera's blur threshold)
+  double scan_sigmas = 2.0;          // scan half-width in predicted bearing sigmas
+  double lost_bearing_sigma_rad =
+      1.0;  // above this bearing sigma the whole reachable view is scanned
   double pan_limit_rad = DegToRad(135.0);  // Lambda(s): the KidSize rule's head limits
   double tilt_limit_rad = DegToRad(90.0);
-  double decision_pause_seconds = 0.0;  // extra time between decisions (the robot does other things)
-  bool opponent_present = false;      // build the RoboSapien too (it walks at the ball)
+  double decision_pause_seconds =
+      0.0;                        // extra time between decisions (the robot does other things)
+  bool opponent_present = false;  // build the RoboSapien too (it walks at the ball)
   perception::UncertaintyWeights weights;
   perception::PoseFilterParams pose_filter;
   perception::BallFilterParams ball_filter;
@@ -69,15 +71,16 @@ const std::vector<std::string>& HeadActionNames();
 learn::ContinuousEncoding HeadStateEncoding(const HeadTaskParams& params);
 
 /// Lambda(s): objects whose predicted body-frame bearing lies within the pan limit, from the pose
-/// estimate (ground objects never need more than the 90 deg tilt limit). A lost robot (or an unknown
-/// ball) may reach everything it does not know about. Never empty: if nothing is reachable, the
-/// object with the smallest |bearing| is allowed.
-learn::ActionMask ReachableObjects(const FieldSpec& field, const Pose2& pose_estimate, bool pose_lost,
-                                   const Vec2& ball_estimate, bool ball_known, double pan_limit_rad);
+/// estimate (ground objects never need more than the 90 deg tilt limit). A lost robot (or an
+/// unknown ball) may reach everything it does not know about. Never empty: if nothing is reachable,
+/// the object with the smallest |bearing| is allowed.
+learn::ActionMask ReachableObjects(const FieldSpec& field, const Pose2& pose_estimate,
+                                   bool pose_lost, const Vec2& ball_estimate, bool ball_known,
+                                   double pan_limit_rad);
 
 /// Eq. 2 of the filters' variances (perception::LocalisationReward).
-double HeadReward(const perception::UncertaintyWeights& weights, const perception::PoseVariances& pose,
-                  const perception::BallVariances& ball);
+double HeadReward(const perception::UncertaintyWeights& weights,
+                  const perception::PoseVariances& pose, const perception::BallVariances& ball);
 
 enum class HeadPhase { kSoccer, kFixed, kTest };
 std::string HeadPhaseName(HeadPhase phase);  // soccer | fixed | test
@@ -85,15 +88,16 @@ std::string HeadPhaseName(HeadPhase phase);  // soccer | fixed | test
 /// Where an episode starts and what the robot believes there.
 struct HeadEpisodeStart {
   HeadPhase phase = HeadPhase::kSoccer;
-  Pose2 robot;                 // true pose
-  Vec2 ball{0.0, 0.0};         // true ball position (at rest)
+  Pose2 robot;          // true pose
+  Vec2 ball{0.0, 0.0};  // true ball position (at rest)
   Pose2 opponent{1.0, 1.0, kPi};
-  bool start_lost = false;     // kidnapped: the pose filter starts lost and the ball unseen
+  bool start_lost = false;  // kidnapped: the pose filter starts lost and the ball unseen
 };
 
-/// A soccer-play or fixed-position start from (run seed, seed index, episode) only, so all agents of
-/// a seed see the same starts. Soccer starts are localised (prior around the true pose, ball
-/// known); fixed-position starts are carried there (lost, ball unseen), as the robot was repositioned.
+/// A soccer-play or fixed-position start from (run seed, seed index, episode) only, so all agents
+/// of a seed see the same starts. Soccer starts are localised (prior around the true pose, ball
+/// known); fixed-position starts are carried there (lost, ball unseen), as the robot was
+/// repositioned.
 HeadEpisodeStart DrawHeadStart(const FieldSpec& field, HeadPhase phase, std::uint64_t run_seed,
                                std::int64_t seed_index, std::int64_t episode);
 
@@ -104,14 +108,14 @@ std::vector<HeadEpisodeStart> KidnappedPositions(const FieldSpec& field, std::ui
 
 /// Figures of one episode for the episodes table.
 struct HeadEpisodeStats {
-  double pose_error_m = 0.0;        // mean over decisions of |estimate - truth| after the action
+  double pose_error_m = 0.0;  // mean over decisions of |estimate - truth| after the action
   double heading_error_rad = 0.0;
   double ball_error_m = 0.0;
-  int filter_resets = 0;            // pose filter lost-resets + UKF numerical resets + ball reinits
-  int handoffs = 0;                 // grid-to-UKF hand-offs (relocalisations)
+  int filter_resets = 0;  // pose filter lost-resets + UKF numerical resets + ball reinits
+  int handoffs = 0;       // grid-to-UKF hand-offs (relocalisations)
   std::array<int, kHeadActions> chosen{};  // actions chosen per object
-  int seen_target = 0;              // actions that ended by seeing their object
-  int full_scans = 0;               // actions that scanned the whole reachable view
+  int seen_target = 0;                     // actions that ended by seeing their object
+  int full_scans = 0;                      // actions that scanned the whole reachable view
   double walked_m = 0.0;
   bool diverged = false;
   double sim_seconds = 0.0;
@@ -128,9 +132,10 @@ struct HeadBelief {
   const sim::CameraModel* camera = nullptr;
   perception::UncertaintyWeights weights;
   double pan_limit_rad = DegToRad(135.0);
-  std::array<double, kHeadActions> unseen_s{};       // since each object was last identified, s
-  std::array<double, kHeadActions> head_turn_rad{};  // pan/tilt distance to look at it (c of the priority)
-  std::array<double, kHeadActions> travel_s{};       // time the head servos need for that turn
+  std::array<double, kHeadActions> unseen_s{};  // since each object was last identified, s
+  std::array<double, kHeadActions>
+      head_turn_rad{};  // pan/tilt distance to look at it (c of the priority)
+  std::array<double, kHeadActions> travel_s{};  // time the head servos need for that turn
 };
 
 /// One episode in a fresh world: state, Lambda, reward, and the look-at action.
@@ -192,7 +197,7 @@ class HeadEpisode {
   double camera_height_m_ = 0.45;
   std::array<double, kHeadActions> last_seen_s_{};
   std::array<bool, kHeadActions> seen_last_frame_{};
-  RandomStream kick_rng_;                         // soccer play's kicks, from the world seed
+  RandomStream kick_rng_;  // soccer play's kicks, from the world seed
   CameraFrame last_frame_;
   VecX state_;
   std::array<double, kHeadStateDims> raw_{};

@@ -48,11 +48,12 @@ sim::WorldStart DrawWorldStart(const FieldSpec& field, std::uint64_t run_seed,
     const Vec2 ball = DrawFieldPoint(field, rng, 0.3);
     const double humanoid_phi = rng.Uniform(-kPi, kPi);
     const double robosapien_phi = rng.Uniform(-kPi, kPi);
-    start.robots = {{sim::RobotKind::kHumanoid, {humanoid.x(), humanoid.y(), humanoid_phi}, 0},
-                    {sim::RobotKind::kRoboSapien, {robosapien.x(), robosapien.y(), robosapien_phi}, 1}};
+    start.robots = {
+        {sim::RobotKind::kHumanoid, {humanoid.x(), humanoid.y(), humanoid_phi}, 0},
+        {sim::RobotKind::kRoboSapien, {robosapien.x(), robosapien.y(), robosapien_phi}, 1}};
     start.ball_position = ball;
-    if ((humanoid - robosapien).norm() > kMinSeparation && (humanoid - ball).norm() > kMinSeparation &&
-        (robosapien - ball).norm() > kMinSeparation) {
+    if ((humanoid - robosapien).norm() > kMinSeparation &&
+        (humanoid - ball).norm() > kMinSeparation && (robosapien - ball).norm() > kMinSeparation) {
       return start;
     }
   }
@@ -66,7 +67,8 @@ sim::WalkCommand WalkToward(const sim::RobotModel& robot, const Pose2& pose, con
   if (std::abs(rb.bearing) > 0.35) {
     command.turn_radps = std::copysign(robot.locomotion.turn_rate_radps, rb.bearing);
   } else if (rb.range > 0.15) {
-    command.forward_mps = rb.range > 0.8 ? robot.locomotion.fast_speed_mps : robot.locomotion.slow_speed_mps;
+    command.forward_mps =
+        rb.range > 0.8 ? robot.locomotion.fast_speed_mps : robot.locomotion.slow_speed_mps;
   }
   return command;
 }
@@ -97,7 +99,8 @@ struct ScriptedPlayEnv::Robot {
   LocalisationTally tally;
 };
 
-ScriptedPlayEnv::ScriptedPlayEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const ScriptedPlaySpec& spec)
+ScriptedPlayEnv::ScriptedPlayEnv(std::shared_ptr<const sim::WorldSpec> world_spec,
+                                 const ScriptedPlaySpec& spec)
     : world_spec_(std::move(world_spec)), spec_(spec) {
   HEADSTART_DEMAND(world_spec_ != nullptr, "scripted play needs a world spec");
   env_spec_.action_value_names = {"target_x_m", "target_y_m"};
@@ -110,9 +113,10 @@ void ScriptedPlayEnv::Reset(const EpisodeKey& key) {
   key_ = key;
   const FieldSpec& field = world_spec_->field;
   const sim::WorldStart start = DrawWorldStart(field, key.run_seed, key.seed_index, key.episode);
-  world_ = std::make_unique<sim::World>(world_spec_, start,
-                                        DeriveSeed(key.run_seed, "world", static_cast<std::uint64_t>(key.seed_index),
-                                                   static_cast<std::uint64_t>(key.episode)));
+  world_ = std::make_unique<sim::World>(
+      world_spec_, start,
+      DeriveSeed(key.run_seed, "world", static_cast<std::uint64_t>(key.seed_index),
+                 static_cast<std::uint64_t>(key.episode)));
   WatchPhysicsSteps(*world_, observer_, key, step_snapshot_);
   const std::vector<sim::RobotPlacement> placements = sim::WorldRobots(*world_spec_, start);
   robots_.clear();
@@ -145,7 +149,8 @@ void ScriptedPlayEnv::Reset(const EpisodeKey& key) {
 }
 
 const Observation& ScriptedPlayEnv::Observe(int agent) const {
-  HEADSTART_DEMAND(agent >= 0 && agent < controlled(), "scripted play: no agent " + std::to_string(agent));
+  HEADSTART_DEMAND(agent >= 0 && agent < controlled(),
+                   "scripted play: no agent " + std::to_string(agent));
   return observations_[static_cast<std::size_t>(agent)];
 }
 
@@ -181,7 +186,8 @@ const StepOutcome& ScriptedPlayEnv::Step(std::span<const Action> actions) {
   for (Robot& r : robots_) {
     if (!r.pose_filter) continue;
     const Pose2 believed = r.pose_filter->pose();
-    const Vec2 ball_guess = r.ball_filter->initialised() ? r.ball_filter->position() : world_->BallPosition();
+    const Vec2 ball_guess =
+        r.ball_filter->initialised() ? r.ball_filter->position() : world_->BallPosition();
     const RangeBearing ball = ToRangeBearing(believed, ball_guess);
     // Positive tilt pitches the head down (kidsize.urdf); the camera is about 0.4 m up.
     world_->SetHeadTarget(r.id, ball.bearing, std::atan2(0.4, std::max(ball.range, 0.1)));
@@ -279,7 +285,9 @@ EpisodeRecord ScriptedPlayEnv::Finish(const Columns& agent_columns) {
   const perception::BallFilterCounters ball_counters = h.ball_filter->counters();
   // The first robot of each kind keeps its columns; every further robot adds its own at the end.
   const sim::RobotId sapien = world.Find(sim::RobotKind::kRoboSapien);
-  const auto walked = [&](sim::RobotId id) { return stats.robots[static_cast<std::size_t>(id)].walked_m; };
+  const auto walked = [&](sim::RobotId id) {
+    return stats.robots[static_cast<std::size_t>(id)].walked_m;
+  };
   record.Measure(h.label + "_walked_m", walked(main_));
   if (sapien != sim::kNoRobot) record.Measure(world.label(sapien) + "_walked_m", walked(sapien));
   record.Measure("ball_travel_m", stats.ball_travel_m);
@@ -290,8 +298,8 @@ EpisodeRecord ScriptedPlayEnv::Finish(const Columns& agent_columns) {
   record.Measure("heading_error_rad", Mean(tally.heading_error, tally.frames));
   record.Measure("ball_error_m", Mean(tally.ball_error, tally.ball_frames));
   record.Measure("detections_per_frame", Mean(tally.detections, tally.frames));
-  record.Measure("filter_resets_count", pose_counters.ukf.resets + pose_counters.lost_resets +
-                                            ball_counters.ukf.resets);
+  record.Measure("filter_resets_count",
+                 pose_counters.ukf.resets + pose_counters.lost_resets + ball_counters.ukf.resets);
   if (sapien != sim::kNoRobot) {
     const LocalisationTally& g = robots_[static_cast<std::size_t>(sapien)].tally;
     record.Measure(world.label(sapien) + "_grid_error_m", Mean(g.grid_error, g.grid_frames));

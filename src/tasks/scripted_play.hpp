@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "perception/localisation_reward.hpp"
 #include "core/random.hpp"
+#include "perception/localisation_reward.hpp"
 #include "sim/world.hpp"
 #include "tasks/env.hpp"
 #include "tasks/episode.hpp"
@@ -23,8 +23,8 @@ const std::vector<std::string>& ScriptedBehaviourNames();  // chase, wander
 
 struct ScriptedPlaySpec {
   ScriptedBehaviour behaviour = ScriptedBehaviour::kChase;
-  double episode_seconds = 20.0;  // simulated seconds per episode
-  double decision_hz = 5.0;       // behaviour updates per simulated second
+  double episode_seconds = 20.0;           // simulated seconds per episode
+  double decision_hz = 5.0;                // behaviour updates per simulated second
   perception::UncertaintyWeights weights;  // c_r, c_phi, c_b of the localisation reward
 };
 

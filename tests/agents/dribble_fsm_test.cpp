@@ -1,6 +1,7 @@
 // The hand-coded dribbling expert scores from a large share of easy starts (measured: 45-65% for
-// the RoboSapien; the humanoid's alternating head view is not yet good enough to test), with either action set,
-// and its off-policy Qhat ranks the behaviour's own actions first in the states it visits.
+// the RoboSapien; the humanoid's alternating head view is not yet good enough to test), with either
+// action set, and its off-policy Qhat ranks the behaviour's own actions first in the states it
+// visits.
 
 #include <gtest/gtest.h>
 
@@ -9,8 +10,8 @@
 
 #include "agents/dribble_agents.hpp"
 #include "core/random.hpp"
-#include "tasks/episode_loop.hpp"
 #include "sim/world.hpp"
+#include "tasks/episode_loop.hpp"
 
 namespace headstart::agents {
 namespace {
@@ -27,7 +28,8 @@ struct Outcome {
   double seconds = 0.0;
 };
 
-Outcome RunFsm(tasks::DribbleSpec spec, int episodes, std::uint64_t seed, FsmExpert* keep = nullptr) {
+Outcome RunFsm(tasks::DribbleSpec spec, int episodes, std::uint64_t seed,
+               FsmExpert* keep = nullptr) {
   const tasks::DribbleEncoding encoding(spec);
   FsmExpert fsm(spec, encoding.states(), DribbleLearningParams{}, 0.0);
   FsmExpert& agent = keep ? *keep : fsm;
@@ -36,8 +38,10 @@ Outcome RunFsm(tasks::DribbleSpec spec, int episodes, std::uint64_t seed, FsmExp
   // Learning runs train on the learners' starts, greedy runs test on them.
   tasks::DribbleEnv env(Spec(), spec, {keep != nullptr ? episodes : 0, false});
   for (int e = 0; e < episodes; ++e) {
-    tasks::AgentSlot slot{&agent, RandomStream(DeriveSeed(seed, "fsm-test", 0, static_cast<std::uint64_t>(e)))};
-    const tasks::EpisodeRecord r = tasks::RunEpisode(env, {seed, 0, e}, {&slot, 1}, keep != nullptr);
+    tasks::AgentSlot slot{
+        &agent, RandomStream(DeriveSeed(seed, "fsm-test", 0, static_cast<std::uint64_t>(e)))};
+    const tasks::EpisodeRecord r =
+        tasks::RunEpisode(env, {seed, 0, e}, {&slot, 1}, keep != nullptr);
     out.goals += static_cast<int>(r.goals);
     out.seconds += r.sim_seconds;
     ++out.episodes;
@@ -65,16 +69,20 @@ TEST_P(FsmScores, FromMostStarts) {
   const Outcome out = RunFsm(spec, c.episodes, 11);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("robot %s actions %d starts %d: %d/%d goals, mean %.1f sim s, %.1f episodes/s\n",
-              sim::RobotName(c.robot).c_str(), static_cast<int>(c.actions), static_cast<int>(c.starts),
-              out.goals, out.episodes, out.seconds / out.episodes, out.episodes / wall);
+              sim::RobotName(c.robot).c_str(), static_cast<int>(c.actions),
+              static_cast<int>(c.starts), out.goals, out.episodes, out.seconds / out.episodes,
+              out.episodes / wall);
   EXPECT_GE(out.goals, c.min_goals);
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Dribble, FsmScores,
-    ::testing::Values(Case{sim::RobotKind::kRoboSapien, tasks::DribbleActionSet::kPrimitive, tasks::DribbleStarts::kEasy, 20, 8},
-                      Case{sim::RobotKind::kRoboSapien, tasks::DribbleActionSet::kMacro, tasks::DribbleStarts::kEasy, 20, 8},
-                      Case{sim::RobotKind::kRoboSapien, tasks::DribbleActionSet::kPrimitive, tasks::DribbleStarts::kAttackingHalf, 30, 1}));
+    ::testing::Values(Case{sim::RobotKind::kRoboSapien, tasks::DribbleActionSet::kPrimitive,
+                           tasks::DribbleStarts::kEasy, 20, 8},
+                      Case{sim::RobotKind::kRoboSapien, tasks::DribbleActionSet::kMacro,
+                           tasks::DribbleStarts::kEasy, 20, 8},
+                      Case{sim::RobotKind::kRoboSapien, tasks::DribbleActionSet::kPrimitive,
+                           tasks::DribbleStarts::kAttackingHalf, 30, 1}));
 
 TEST(FsmExpert, OffPolicyQhatPrefersItsOwnActions) {
   tasks::DribbleSpec spec;

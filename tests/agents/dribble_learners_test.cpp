@@ -28,7 +28,8 @@ DribbleLearningParams Greedy() {
 
 TEST(ExpertSnapshot, HasNoMutatingAccess) {
   // The values are reachable only through const references.
-  static_assert(std::is_same_v<decltype(std::declval<const learn::ExpertSnapshot&>().values()), const MatX&>);
+  static_assert(
+      std::is_same_v<decltype(std::declval<const learn::ExpertSnapshot&>().values()), const MatX&>);
   static_assert(!std::is_assignable_v<learn::ExpertSnapshot&, const learn::ExpertSnapshot&>);
 }
 

@@ -21,7 +21,8 @@ HeadAgentParams Params(HeadAgentKind kind) {
 VecX State(double value) { return VecX::Constant(10, value); }
 
 TEST(HeadAgents, ParseKnowsEveryAgent) {
-  for (const auto& name : HeadAgentNames()) EXPECT_EQ(HeadAgentName(ParseHeadAgentKind(name)), name);
+  for (const auto& name : HeadAgentNames())
+    EXPECT_EQ(HeadAgentName(ParseHeadAgentKind(name)), name);
   EXPECT_THROW(ParseHeadAgentKind("greedy"), InputError);
 }
 
@@ -111,7 +112,8 @@ TEST(HeadAgents, CalibrationSetsN1N2FromTheWarmUpAndRecordsThem) {
   EXPECT_TRUE(agent.calibrated());
   EXPECT_EQ(agent.q_weights(), q_before);  // Q does not learn during the warm-up
   ASSERT_EQ(agent.calibration_sample().size(), 20u);
-  const std::vector<double> kept(agent.calibration_sample().begin() + 10, agent.calibration_sample().end());
+  const std::vector<double> kept(agent.calibration_sample().begin() + 10,
+                                 agent.calibration_sample().end());
   EXPECT_DOUBLE_EQ(agent.wundt().n1, learn::Quantile(kept, 0.25));
   EXPECT_DOUBLE_EQ(agent.wundt().n2, learn::Quantile(kept, 0.9));
   EXPECT_NE(agent.wundt().n1, learn::WundtParams{}.n1);

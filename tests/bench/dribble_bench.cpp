@@ -20,13 +20,15 @@ std::shared_ptr<const sim::WorldSpec> Spec() {
 std::shared_ptr<const learn::ExpertSnapshot> Expert(int states, int actions) {
   MatX q = MatX::Zero(states, actions);
   for (int s = 0; s < states; ++s) q(s, s % actions) = 0.5;  // any fixed preference
-  return std::make_shared<const learn::ExpertSnapshot>(q, std::vector<std::int64_t>(static_cast<std::size_t>(states), 20));
+  return std::make_shared<const learn::ExpertSnapshot>(
+      q, std::vector<std::int64_t>(static_cast<std::size_t>(states), 20));
 }
 
 void BM_DribbleEpisode(benchmark::State& state) {
   tasks::DribbleSpec spec;
   spec.episode_seconds = 20.0;
-  spec.starts = state.range(1) == 0 ? tasks::DribbleStarts::kEasy : tasks::DribbleStarts::kAttackingHalf;
+  spec.starts =
+      state.range(1) == 0 ? tasks::DribbleStarts::kEasy : tasks::DribbleStarts::kAttackingHalf;
   // The state from localisation: the RoboSapien's grid localiser runs on every camera frame.
   spec.state_source = state.range(2) == 0 ? tasks::DribbleStateSource::kVision
                                           : tasks::DribbleStateSource::kLocalisation;
@@ -34,15 +36,25 @@ void BM_DribbleEpisode(benchmark::State& state) {
   const int actions = static_cast<int>(tasks::DribbleActionNames(spec).size());
   std::unique_ptr<agents::TabularDribbleAgent> agent;
   switch (state.range(0)) {
-    case 0: agent = std::make_unique<agents::FsmExpert>(spec, encoding.states(), agents::DribbleLearningParams{}, 0.2); break;
-    case 1: agent = std::make_unique<agents::QLearner>(encoding.states(), actions, agents::DribbleLearningParams{}); break;
-    default: agent = std::make_unique<agents::ImitativeLearner>(Expert(encoding.states(), actions), 0.5, agents::DribbleLearningParams{}); break;
+    case 0:
+      agent = std::make_unique<agents::FsmExpert>(spec, encoding.states(),
+                                                  agents::DribbleLearningParams{}, 0.2);
+      break;
+    case 1:
+      agent = std::make_unique<agents::QLearner>(encoding.states(), actions,
+                                                 agents::DribbleLearningParams{});
+      break;
+    default:
+      agent = std::make_unique<agents::ImitativeLearner>(Expert(encoding.states(), actions), 0.5,
+                                                         agents::DribbleLearningParams{});
+      break;
   }
   std::int64_t episode = 0;
   double sim_seconds = 0.0;
   tasks::DribbleEnv env(Spec(), spec, {std::numeric_limits<std::int64_t>::max(), false});
   for (auto _ : state) {
-    tasks::AgentSlot slot{agent.get(), RandomStream(DeriveSeed(1, "bench", 0, static_cast<std::uint64_t>(episode)))};
+    tasks::AgentSlot slot{
+        agent.get(), RandomStream(DeriveSeed(1, "bench", 0, static_cast<std::uint64_t>(episode)))};
     agent->SetEpisode(episode);
     const tasks::EpisodeRecord r = tasks::RunEpisode(env, {1, 0, episode++}, {&slot, 1}, true);
     sim_seconds += r.sim_seconds;

@@ -37,8 +37,9 @@ void BM_HeadDecision(benchmark::State& state) {
     if (n % kDecisionsPerEpisode == 0) {
       state.PauseTiming();
       if (episode) steps += episode->stats().physics_steps;
-      episode = std::make_unique<tasks::HeadEpisode>(Spec(), task, positions[static_cast<std::size_t>((n / kDecisionsPerEpisode) % 15)],
-                                                     static_cast<std::uint64_t>(n));
+      episode = std::make_unique<tasks::HeadEpisode>(
+          Spec(), task, positions[static_cast<std::size_t>((n / kDecisionsPerEpisode) % 15)],
+          static_cast<std::uint64_t>(n));
       state.ResumeTiming();
     }
     const VecX s = episode->state();
@@ -50,10 +51,15 @@ void BM_HeadDecision(benchmark::State& state) {
   }
   steps += episode ? episode->stats().physics_steps : 0;
   state.SetItemsProcessed(decisions);
-  state.counters["steps_per_decision"] = static_cast<double>(steps) / static_cast<double>(decisions);
+  state.counters["steps_per_decision"] =
+      static_cast<double>(steps) / static_cast<double>(decisions);
   state.SetLabel(agents::HeadAgentName(params.kind));
 }
-BENCHMARK(BM_HeadDecision)->DenseRange(0, 5)->ArgName("agent")->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_HeadDecision)
+    ->DenseRange(0, 5)
+    ->ArgName("agent")
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 // The learning part alone (Fourier features, Q values, T' novelty and updates), no physics.
 void BM_HeadAgentOnly(benchmark::State& state) {
@@ -62,7 +68,8 @@ void BM_HeadAgentOnly(benchmark::State& state) {
   agents::HeadAgent agent(params);
   RandomStream noise(2), random(3);
   std::vector<VecX> states(64, VecX(10));
-  for (auto& s : states) for (int i = 0; i < 10; ++i) s[i] = noise.Uniform(0, 10);
+  for (auto& s : states)
+    for (int i = 0; i < 10; ++i) s[i] = noise.Uniform(0, 10);
   const learn::ActionMask all = learn::AllowAll(5);
   std::size_t k = 0;
   for (auto _ : state) {
@@ -96,7 +103,8 @@ void BM_HeadBaselineOnly(benchmark::State& state) {
       agents::HeadAgentParams infogain;
       infogain.kind = agents::HeadAgentKind::kInfogain;
       agents::HeadAgent driver(infogain);
-      for (int d = 0; d < decisions; ++d) e.Act(driver.Choose(e.state(), e.belief(), e.allowed(), false, random));
+      for (int d = 0; d < decisions; ++d)
+        e.Act(driver.Choose(e.state(), e.belief(), e.allowed(), false, random));
       beliefs.emplace_back(e.belief(), e.allowed());
     }
   }

@@ -15,8 +15,8 @@ namespace headstart::sim {
 namespace {
 
 std::shared_ptr<const WorldSpec> Spec() {
-  static const std::shared_ptr<const WorldSpec> spec =
-      std::make_shared<const WorldSpec>(DefaultWorldSpec(std::string(HEADSTART_SOURCE_DIR) + "/assets"));
+  static const std::shared_ptr<const WorldSpec> spec = std::make_shared<const WorldSpec>(
+      DefaultWorldSpec(std::string(HEADSTART_SOURCE_DIR) + "/assets"));
   return spec;
 }
 
@@ -55,7 +55,8 @@ struct BareWorld {
   }
 
   btRigidBody* Add(std::unique_ptr<btCollisionShape> shape, double mass, const btVector3& inertia,
-                   const btTransform& at, double friction, double restitution, int group, int mask) {
+                   const btTransform& at, double friction, double restitution, int group,
+                   int mask) {
     btRigidBody::btRigidBodyConstructionInfo ci(btScalar(mass), nullptr, shape.get(), inertia);
     ci.m_startWorldTransform = at;
     ci.m_friction = btScalar(friction);
@@ -84,15 +85,17 @@ struct BareWorld {
       if (link.shape == LinkModel::Shape::kBox) {
         shape = std::make_unique<btBoxShape>(Bt(Vec3(0.5 * link.size_m)));
       } else if (link.shape == LinkModel::Shape::kCylinder) {
-        shape = std::make_unique<btCylinderShapeZ>(Bt(Vec3(link.size_m.x(), link.size_m.x(), 0.5 * link.size_m.z())));
+        shape = std::make_unique<btCylinderShapeZ>(
+            Bt(Vec3(link.size_m.x(), link.size_m.x(), 0.5 * link.size_m.z())));
       } else {
         shape = std::make_unique<btSphereShape>(btScalar(link.size_m.x()));
       }
       shape->setMargin(btScalar(std::min(0.004, 0.1 * link.size_m.minCoeff())));
       const Eigen::Isometry3d frame = tree.CollisionInBase(l);
       const Eigen::Quaterniond q(frame.linear());
-      const btTransform child(btQuaternion(btScalar(q.x()), btScalar(q.y()), btScalar(q.z()), btScalar(q.w())),
-                              Bt(Vec3(frame.translation())));
+      const btTransform child(
+          btQuaternion(btScalar(q.x()), btScalar(q.y()), btScalar(q.z()), btScalar(q.w())),
+          Bt(Vec3(frame.translation())));
       btVector3 lo, hi;
       shape->getAabb(child, lo, hi);
       min_z = std::min(min_z, double(lo.z()));
@@ -103,7 +106,8 @@ struct BareWorld {
     compound->calculateLocalInertia(btScalar(model.total_mass_kg()), inertia);
     const btTransform at(btQuaternion(btVector3(0, 0, 1), btScalar(pose.phi)),
                          btVector3(btScalar(pose.x), btScalar(pose.y), btScalar(-min_z + 0.001)));
-    btRigidBody* body = Add(std::move(compound), model.total_mass_kg(), inertia, at, 0.0, 1.0, 16, 1 | 4 | 8 | 16);
+    btRigidBody* body =
+        Add(std::move(compound), model.total_mass_kg(), inertia, at, 0.0, 1.0, 16, 1 | 4 | 8 | 16);
     body->setAngularFactor(btVector3(0, 0, 1));
     body->setLinearFactor(btVector3(1, 1, 0));
     return body;
@@ -119,19 +123,21 @@ struct BareWorld {
     dispatcher = std::make_unique<btCollisionDispatcher>(configuration.get());
     broadphase = std::make_unique<btDbvtBroadphase>();
     solver = std::make_unique<btSequentialImpulseConstraintSolver>();
-    world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), broadphase.get(), solver.get(),
-                                                      configuration.get());
+    world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), broadphase.get(),
+                                                      solver.get(), configuration.get());
     world->setGravity(btVector3(0, 0, btScalar(-p.gravity_mps2)));
     world->setForceUpdateAllAabbs(false);
     world->getSolverInfo().m_numIterations = p.solver_iterations;
     world->getDispatchInfo().m_deterministicOverlappingPairs = true;
     world->getDispatchInfo().m_allowedCcdPenetration = btScalar(0.001);
 
-    btRigidBody* ground = Add(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), btScalar(0)), 0,
-                              btVector3(0, 0, 0), btTransform::getIdentity(), p.ground_friction, 0.0, 2, 1 | 8);
+    btRigidBody* ground =
+        Add(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), btScalar(0)), 0,
+            btVector3(0, 0, 0), btTransform::getIdentity(), p.ground_friction, 0.0, 2, 1 | 8);
     ground->setRollingFriction(btScalar(p.ball_rolling_friction * f.ball_radius_m));
     ground->setSpinningFriction(btScalar(p.ball_spinning_friction * f.ball_radius_m));
-    const double hx = 0.5 * f.length_m + f.border_m, hy = 0.5 * f.width_m + f.border_m, hz = 0.5 * f.wall_height_m;
+    const double hx = 0.5 * f.length_m + f.border_m, hy = 0.5 * f.width_m + f.border_m,
+                 hz = 0.5 * f.wall_height_m;
     AddBox({hx + 0.05, 0, hz}, {0.05, hy + 0.1, hz});
     AddBox({-hx - 0.05, 0, hz}, {0.05, hy + 0.1, hz});
     AddBox({0, hy + 0.05, hz}, {hx, 0.05, hz});
@@ -141,20 +147,24 @@ struct BareWorld {
       const double side = goal == 0 ? -1.0 : 1.0;
       for (int k = 0; k < 2; ++k) {
         const Vec2 at = f.PostPosition(2 * goal + k);
-        auto post = std::make_unique<btCylinderShapeZ>(btVector3(btScalar(pr), btScalar(pr), btScalar(0.5 * post_h)));
+        auto post = std::make_unique<btCylinderShapeZ>(
+            btVector3(btScalar(pr), btScalar(pr), btScalar(0.5 * post_h)));
         post->setMargin(btScalar(std::min(0.004, 0.2 * pr)));
-        Add(std::move(post), 0,
-            btVector3(0, 0, 0), btTransform(btQuaternion::getIdentity(), Bt(Vec3(at.x(), at.y(), 0.5 * post_h))),
-            0.5, 1.0, 4, 1 | 8 | 16);
+        Add(std::move(post), 0, btVector3(0, 0, 0),
+            btTransform(btQuaternion::getIdentity(), Bt(Vec3(at.x(), at.y(), 0.5 * post_h))), 0.5,
+            1.0, 4, 1 | 8 | 16);
       }
       const double x = side * 0.5 * f.length_m;
-      auto bar = std::make_unique<btCylinderShape>(btVector3(btScalar(pr), btScalar(0.5 * f.goal_width_m + f.post_diameter_m), btScalar(pr)));
+      auto bar = std::make_unique<btCylinderShape>(btVector3(
+          btScalar(pr), btScalar(0.5 * f.goal_width_m + f.post_diameter_m), btScalar(pr)));
       bar->setMargin(btScalar(std::min(0.004, 0.2 * pr)));
-      Add(std::move(bar), 0, btVector3(0, 0, 0), btTransform(btQuaternion::getIdentity(), Bt(Vec3(x, 0, f.goal_height_m + pr))), 0.5,
-          1.0, 4, 1 | 8 | 16);
+      Add(std::move(bar), 0, btVector3(0, 0, 0),
+          btTransform(btQuaternion::getIdentity(), Bt(Vec3(x, 0, f.goal_height_m + pr))), 0.5, 1.0,
+          4, 1 | 8 | 16);
       const double inner_y = 0.5 * f.goal_width_m + pr, half_x = 0.5 * (f.goal_depth_m - pr);
       const double mid_x = side * (0.5 * f.length_m + pr + half_x), nz = 0.5 * f.goal_height_m;
-      AddBox({side * (0.5 * f.length_m + f.goal_depth_m + 0.01), 0, nz}, {0.01, inner_y + 0.01, nz});
+      AddBox({side * (0.5 * f.length_m + f.goal_depth_m + 0.01), 0, nz},
+             {0.01, inner_y + 0.01, nz});
       AddBox({mid_x, inner_y + 0.01, nz}, {half_x, 0.01, nz});
       AddBox({mid_x, -inner_y - 0.01, nz}, {half_x, 0.01, nz});
       AddBox({mid_x, 0, f.goal_height_m + 0.01}, {half_x, inner_y, 0.01});
@@ -162,10 +172,11 @@ struct BareWorld {
     auto sphere = std::make_unique<btSphereShape>(btScalar(f.ball_radius_m));
     btVector3 inertia;
     sphere->calculateLocalInertia(btScalar(f.ball_mass_kg), inertia);
-    btRigidBody* ball = Add(std::move(sphere), f.ball_mass_kg, inertia,
-                            btTransform(btQuaternion::getIdentity(),
-                                        Bt(Vec3(start.ball_position.x(), start.ball_position.y(), f.ball_radius_m))),
-                            1.0, p.ball_restitution, 8, 1 | 2 | 4 | 16);
+    btRigidBody* ball = Add(
+        std::move(sphere), f.ball_mass_kg, inertia,
+        btTransform(btQuaternion::getIdentity(),
+                    Bt(Vec3(start.ball_position.x(), start.ball_position.y(), f.ball_radius_m))),
+        1.0, p.ball_restitution, 8, 1 | 2 | 4 | 16);
     ball->setDamping(btScalar(p.ball_linear_damping), btScalar(p.ball_linear_damping));
     ball->setCcdMotionThreshold(btScalar(0.1 * f.ball_radius_m));
     ball->setCcdSweptSphereRadius(btScalar(0.97 * f.ball_radius_m));
@@ -211,7 +222,9 @@ void BM_WorldStepHeadScanning(benchmark::State& state) {
   std::int64_t i = 0;
   for (auto _ : state) {
     // A new target every 0.25 s, alternating sides: the head is moving most of the time.
-    if (i++ % 60 == 0) world.SetHeadTarget(RobotKind::kHumanoid, (i / 60) % 2 ? 1.5 : -1.5, (i / 60) % 3 ? 0.4 : -0.2);
+    if (i++ % 60 == 0)
+      world.SetHeadTarget(RobotKind::kHumanoid, (i / 60) % 2 ? 1.5 : -1.5,
+                          (i / 60) % 3 ? 0.4 : -0.2);
     world.Step();
   }
   benchmark::DoNotOptimize(world.head(RobotKind::kHumanoid));
@@ -231,7 +244,8 @@ BENCHMARK(BM_BareBulletStep);
 // A scene where each camera has several objects in view.
 World CaptureScene() {
   WorldStart start;
-  start.robots[0].pose = {1.0, 0.0, 0.0};   // the humanoid faces goal B: both posts, the ball, the RoboSapien
+  start.robots[0].pose = {1.0, 0.0,
+                          0.0};  // the humanoid faces goal B: both posts, the ball, the RoboSapien
   start.robots[1].pose = {2.3, -0.5, 2.6};  // the RoboSapien faces the humanoid and the ball
   start.ball_position = {1.9, 0.3};
   return World(Spec(), start, 1);

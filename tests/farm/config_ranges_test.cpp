@@ -12,7 +12,8 @@ namespace {
 
 std::shared_ptr<const io::Config> Base() {
   io::Config c = io::DefaultConfig(ExperimentSchema());
-  for (const char* task : {"scripted", "head", "dribble"}) c = c.With(std::string(task) + ".enabled", "true", "test");
+  for (const char* task : {"scripted", "head", "dribble"})
+    c = c.With(std::string(task) + ".enabled", "true", "test");
   return std::make_shared<const io::Config>(c.With("head.wundt_calibrate", "true", "test"));
 }
 
@@ -39,7 +40,8 @@ TEST(ConfigRanges, EveryValueTheSchemaAcceptsIsAcceptedOrRefusedAtConfigTimeNami
       } catch (const InputError& error) {
         const std::string text = error.what();
         EXPECT_NE(text.find("--set"), std::string::npos)
-            << key.name << " = " << value << " is refused without naming where it came from: " << text;
+            << key.name << " = " << value
+            << " is refused without naming where it came from: " << text;
       } catch (const std::exception& error) {
         ADD_FAILURE() << key.name << " = " << value << ": " << error.what();
       }
@@ -50,7 +52,8 @@ TEST(ConfigRanges, EveryValueTheSchemaAcceptsIsAcceptedOrRefusedAtConfigTimeNami
 
 TEST(ConfigRanges, CrossKeyConstraintsOfTheFieldNameTheirOrigin) {
   const auto base = Base();
-  const auto refused = [&](const std::string& key, const std::string& value, const std::string& words) {
+  const auto refused = [&](const std::string& key, const std::string& value,
+                           const std::string& words) {
     try {
       BuildExperiment(std::make_shared<const io::Config>(base->With(key, value, "--set")));
     } catch (const InputError& error) {
@@ -65,7 +68,8 @@ TEST(ConfigRanges, CrossKeyConstraintsOfTheFieldNameTheirOrigin) {
   refused("field.goal_depth", "0.1", "must exceed field.post_diameter");
   refused("field.goal_width", "3.95", "does not fit");
   // The damping the world used to refuse above 1 is now bounded by the schema alone.
-  EXPECT_NO_THROW(BuildExperiment(std::make_shared<const io::Config>(base->With("physics.ball_linear_damping", "1", "--set"))));
+  EXPECT_NO_THROW(BuildExperiment(
+      std::make_shared<const io::Config>(base->With("physics.ball_linear_damping", "1", "--set"))));
   EXPECT_THROW(base->With("physics.ball_linear_damping", "2", "--set"), InputError);
 }
 

@@ -35,8 +35,8 @@ const std::string kBase =
     "eval_episodes = 2\nepisodes = 3\nblock = 2\nstarts = easy\n";
 
 TEST(DribbleExpand, ExpertsFirstLearnersDependOnTheirSeedsExpert) {
-  const ExperimentSpec spec =
-      Build(WriteIni("expand.ini", kBase + "[sweep]\ndribble.beta = 0.25, 1\ndribble.expert = fsm, rl\n"));
+  const ExperimentSpec spec = Build(WriteIni(
+      "expand.ini", kBase + "[sweep]\ndribble.beta = 0.25, 1\ndribble.expert = fsm, rl\n"));
   std::vector<std::string> ids;
   for (const auto& job : spec.jobs) ids.push_back(job.id);
   // 2 experts + (scratch + qinit) x 2 experts + imitative x 2 betas x 2 experts = 10 per seed.
@@ -61,9 +61,9 @@ TEST(DribbleExpand, ExpertsFirstLearnersDependOnTheirSeedsExpert) {
 }
 
 TEST(DribbleExpand, TransferTakesTheOtherRobotsExpert) {
-  const ExperimentSpec spec = Build(WriteIni(
-      "transfer.ini", kBase + "agents = rl, imitative\nexpert = rl\nexpert_robot = other\n"
-                              "[sweep]\ndribble.robot = robosapien, humanoid\n"));
+  const ExperimentSpec spec = Build(
+      WriteIni("transfer.ini", kBase + "agents = rl, imitative\nexpert = rl\nexpert_robot = other\n"
+                                       "[sweep]\ndribble.robot = robosapien, humanoid\n"));
   const JobSpec* learner = spec.FindJob("dribble-imitative-robotrobosapien-s00");
   ASSERT_NE(learner, nullptr);
   EXPECT_EQ(learner->depends_on, (std::vector<std::string>{"dribble-rl-robothumanoid-s00"}));
@@ -171,12 +171,14 @@ JobResults RunAll(const JobSpec& job, const ExperimentSpec& spec, const Finished
 }
 
 const Eigen::MatrixXd& Matrix(const JobResults& r, const std::string& name) {
-  for (const auto& [n, m] : r.matrices) if (n == name) return m;
+  for (const auto& [n, m] : r.matrices)
+    if (n == name) return m;
   throw std::runtime_error("no matrix " + name);
 }
 
 TEST(DribbleJob, SaveLoadThenNextEpisodeEqualsAnUninterruptedRun) {
-  const ExperimentSpec spec = Build(WriteIni("resume.ini", kBase + "agents = rl\n"), {"run.seeds=1"});
+  const ExperimentSpec spec =
+      Build(WriteIni("resume.ini", kBase + "agents = rl\n"), {"run.seeds=1"});
   const JobSpec& job = spec.jobs.front();
   auto whole = MakeJob(job, spec, {});
   std::vector<tasks::EpisodeRecord> uninterrupted;
@@ -237,11 +239,13 @@ TEST(DribbleJob, EveryLearnerGetsTheSameExpertAndCannotChangeIt) {
 }
 
 TEST(DribbleJob, DeterministicAcrossRepeats) {
-  const ExperimentSpec spec = Build(WriteIni("repeat.ini", kBase + "agents = fsm\n"), {"run.seeds=1"});
+  const ExperimentSpec spec =
+      Build(WriteIni("repeat.ini", kBase + "agents = fsm\n"), {"run.seeds=1"});
   const JobResults a = RunAll(spec.jobs[0], spec, {});
   const JobResults b = RunAll(spec.jobs[0], spec, {});
   EXPECT_EQ(Matrix(a, "q/q"), Matrix(b, "q/q"));
-  for (std::size_t e = 0; e < a.episodes.size(); ++e) EXPECT_EQ(a.episodes[e].return_value, b.episodes[e].return_value);
+  for (std::size_t e = 0; e < a.episodes.size(); ++e)
+    EXPECT_EQ(a.episodes[e].return_value, b.episodes[e].return_value);
 }
 
 }  // namespace

@@ -29,7 +29,8 @@ ExperimentSpec Build(const std::string& text, const std::vector<std::string>& se
 }
 
 TEST(Experiment, ExpandsAgentsTimesSeedsWithReadableIds) {
-  const ExperimentSpec spec = Build("[run]\nseeds = 2\n[scripted]\nenabled = true\nagents = chase, wander\n");
+  const ExperimentSpec spec =
+      Build("[run]\nseeds = 2\n[scripted]\nenabled = true\nagents = chase, wander\n");
   ASSERT_EQ(spec.jobs.size(), 4u);
   EXPECT_EQ(spec.jobs[0].id, "scripted-chase-s00");
   EXPECT_EQ(spec.jobs[1].id, "scripted-chase-s01");

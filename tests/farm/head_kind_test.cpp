@@ -28,11 +28,13 @@ ExperimentSpec Build(const std::string& text, const std::vector<std::string>& se
   std::ofstream(path) << text;
   std::vector<std::string> all = sets;
   all.push_back(std::string("run.assets=") + HEADSTART_SOURCE_DIR + "/assets");
-  return BuildExperiment(std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {path.string()}, all)));
+  return BuildExperiment(
+      std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {path.string()}, all)));
 }
 
 double Measurement(const tasks::EpisodeRecord& r, const std::string& name) {
-  for (const auto& [n, v] : r.measurements) if (n == name) return v;
+  for (const auto& [n, v] : r.measurements)
+    if (n == name) return v;
   ADD_FAILURE() << "no measurement " << name;
   return std::nan("");
 }
@@ -91,19 +93,23 @@ TEST(HeadKind, KidnappedTestGivesEveryAgentOfASeedTheSamePositions) {
       }
     }
   }
-  for (const char* name : {"start_x_m", "start_y_m", "start_phi_rad", "ball_start_x_m", "ball_start_y_m"}) {
+  for (const char* name :
+       {"start_x_m", "start_y_m", "start_phi_rad", "ball_start_x_m", "ball_start_y_m"}) {
     for (std::size_t p = 0; p < 3; ++p) {
       const double u = Measurement(tests["head-uniform-s00"][p], name);
       EXPECT_EQ(Measurement(tests["head-rl-s00"][p], name), u) << name;
       EXPECT_EQ(Measurement(tests["head-combined-s00"][p], name), u) << name;
-      EXPECT_EQ(Measurement(tests["head-rl-s01"][p], name), Measurement(tests["head-uniform-s01"][p], name));
+      EXPECT_EQ(Measurement(tests["head-rl-s01"][p], name),
+                Measurement(tests["head-uniform-s01"][p], name));
     }
   }
-  EXPECT_NE(Measurement(tests["head-uniform-s00"][0], "start_x_m"), Measurement(tests["head-uniform-s01"][0], "start_x_m"));
+  EXPECT_NE(Measurement(tests["head-uniform-s00"][0], "start_x_m"),
+            Measurement(tests["head-uniform-s01"][0], "start_x_m"));
 }
 
 TEST(HeadKind, SaveLoadThenNextEpisodeEqualsTheUninterruptedRun) {
-  const ExperimentSpec spec = Build(kReduced, {"head.wundt_calibrate=true", "head.calibration_decisions=6"});
+  const ExperimentSpec spec =
+      Build(kReduced, {"head.wundt_calibrate=true", "head.calibration_decisions=6"});
   for (const std::size_t index : {std::size_t{2}, std::size_t{4}}) {  // rl and combined, seed 0
     const JobSpec& job = spec.jobs[index];
     auto whole = MakeJob(job, spec, {});
@@ -117,14 +123,16 @@ TEST(HeadKind, SaveLoadThenNextEpisodeEqualsTheUninterruptedRun) {
     first->SaveState(state);
     auto resumed = MakeJob(job, spec, {});
     resumed->LoadState(state);
-    for (std::int64_t e = stop; e < job.episodes; ++e) ExpectSameRecord(resumed->RunEpisode(e), reference[static_cast<std::size_t>(e)]);
+    for (std::int64_t e = stop; e < job.episodes; ++e)
+      ExpectSameRecord(resumed->RunEpisode(e), reference[static_cast<std::size_t>(e)]);
     JobResults a, b;
     whole->CollectResults(a);
     resumed->CollectResults(b);
     ASSERT_EQ(a.matrices.size(), b.matrices.size());
     for (std::size_t m = 0; m < a.matrices.size(); ++m) {
       EXPECT_EQ(a.matrices[m].first, b.matrices[m].first);
-      EXPECT_TRUE(a.matrices[m].second == b.matrices[m].second) << a.matrices[m].first << " of " << job.id;
+      EXPECT_TRUE(a.matrices[m].second == b.matrices[m].second)
+          << a.matrices[m].first << " of " << job.id;
     }
   }
   // A state that does not fit is refused.
@@ -137,12 +145,14 @@ TEST(HeadKind, SummariesHoldTable2AndTheCurve) {
   std::vector<JobResults> results(spec.jobs.size());
   for (std::size_t i = 0; i < spec.jobs.size(); ++i) {
     auto run = MakeJob(spec.jobs[i], spec, {});
-    for (std::int64_t e = 0; e < spec.jobs[i].episodes; ++e) results[i].episodes.push_back(run->RunEpisode(e));
+    for (std::int64_t e = 0; e < spec.jobs[i].episodes; ++e)
+      results[i].episodes.push_back(run->RunEpisode(e));
     run->CollectResults(results[i]);
   }
   // Curves are complete, weights are there for learners only.
   const auto find = [](const JobResults& r, const std::string& name) -> const Eigen::MatrixXd* {
-    for (const auto& [n, m] : r.matrices) if (n == name) return &m;
+    for (const auto& [n, m] : r.matrices)
+      if (n == name) return &m;
     return nullptr;
   };
   ASSERT_NE(find(results[0], "curves/reward"), nullptr);
@@ -166,14 +176,17 @@ TEST(HeadKind, SummariesHoldTable2AndTheCurve) {
   ASSERT_NE(curve, nullptr);
   EXPECT_EQ(table2->table.rows(), 3u);
   EXPECT_EQ(curve->table.rows(), 3u * 4u);
-  const auto& improvement = std::get<std::vector<double>>(table2->table.Find("improvement_over_uniform_pct_mean")->values);
+  const auto& improvement = std::get<std::vector<double>>(
+      table2->table.Find("improvement_over_uniform_pct_mean")->values);
   EXPECT_TRUE(std::isnan(improvement[0]));  // uniform against itself
   EXPECT_TRUE(std::isfinite(improvement[1]));
-  const auto& paper = std::get<std::vector<std::string>>(table2->table.Find("paper_actions")->values);
+  const auto& paper =
+      std::get<std::vector<std::string>>(table2->table.Find("paper_actions")->values);
   EXPECT_EQ(paper[1], "3");
   // The curve's means are the means over seeds of each job's mean over positions.
   const auto& means = std::get<std::vector<double>>(curve->table.Find("reward_mean")->values);
-  const double expected = 0.5 * (find(results[0], "curves/reward")->col(0).mean() + find(results[1], "curves/reward")->col(0).mean());
+  const double expected = 0.5 * (find(results[0], "curves/reward")->col(0).mean() +
+                                 find(results[1], "curves/reward")->col(0).mean());
   EXPECT_NEAR(means[0], expected, 1e-12);
   // R is in [0, 1], and so is its interval (a bootstrap one), around the mean.
   const auto& lo = std::get<std::vector<double>>(curve->table.Find("reward_mean_lo")->values);

@@ -12,7 +12,7 @@ namespace {
 TEST(Progress, ResumedEpisodesDoNotCountTowardsSpeedOrEta) {
   ProgressReporter reporter(10, 1000, /*quiet=*/true);
   ProgressCounters counters;
-  counters.episodes_done = 600;     // 500 from the earlier process, 100 here
+  counters.episodes_done = 600;  // 500 from the earlier process, 100 here
   counters.episodes_resumed = 500;
   const std::string line = reporter.Line(counters, 10.0);
   EXPECT_NE(line.find("episodes 600/1000"), std::string::npos) << line;
@@ -36,7 +36,8 @@ TEST(Progress, ShowsEachTasksSignalAndTheDivergedAndFailedCounts) {
     expert_record.goals = 0;  // experts do not count towards the learners' rate
     counters.RecordEpisode(expert, expert_record);
   }
-  JobSpec head = expert;  // a copy: GCC 12 misreads a fresh JobSpec's short strings as uninitialised
+  JobSpec head =
+      expert;  // a copy: GCC 12 misreads a fresh JobSpec's short strings as uninitialised
   head.task = "head";
   tasks::EpisodeRecord record;
   record.mean_reward = 0.5;

@@ -30,7 +30,8 @@ struct MadeFolders {
 
 fs::path Fresh(const std::string& name) {
   static MadeFolders made;
-  const fs::path dir = fs::temp_directory_path() / ("headstart_folder_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("headstart_folder_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   made.paths.push_back(dir);
   return dir;
@@ -72,8 +73,10 @@ TEST(RunFolder, ASecondUserOfTheFolderIsRefusedNamingTheHolder) {
   {
     const RunFolder first(dir, Config(), FolderMode::kStart, 40);
     const std::string pid = "pid " + std::to_string(::getpid());
-    EXPECT_NE(ErrorOf([&] { RunFolder(dir, Config(), FolderMode::kResume, 40); }).find(pid), std::string::npos);
-    EXPECT_NE(ErrorOf([&] { RunFolder(dir, Config(), FolderMode::kStart, 40); }).find("in use"), std::string::npos);
+    EXPECT_NE(ErrorOf([&] { RunFolder(dir, Config(), FolderMode::kResume, 40); }).find(pid),
+              std::string::npos);
+    EXPECT_NE(ErrorOf([&] { RunFolder(dir, Config(), FolderMode::kStart, 40); }).find("in use"),
+              std::string::npos);
   }
   // Released with its holder.
   const RunFolder resumed(dir, Config(), FolderMode::kResume, 40);
@@ -84,10 +87,12 @@ TEST(RunFolder, ANewRunRefusesAFolderWithResultsOrCheckpoints) {
   const fs::path dir = Fresh("refuse");
   { const RunFolder first(dir, Config(), FolderMode::kStart, 40); }
   Touch(dir / "jobs" / "scripted-chase-s00.h5");
-  EXPECT_NE(ErrorOf([&] { RunFolder(dir, Config(), FolderMode::kStart, 40); }).find("add --resume"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { RunFolder(dir, Config(), FolderMode::kStart, 40); }).find("add --resume"),
+            std::string::npos);
   fs::remove_all(dir / "jobs");
   Touch(dir / "results.h5");
-  EXPECT_NE(ErrorOf([&] { RunFolder(dir, Config(), FolderMode::kStart, 40); }).find("finished run"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { RunFolder(dir, Config(), FolderMode::kStart, 40); }).find("finished run"),
+            std::string::npos);
   // A resume of a finished run has nothing to do.
   const RunFolder done(dir, Config(), FolderMode::kResume, 40);
   EXPECT_TRUE(done.complete());
@@ -95,11 +100,13 @@ TEST(RunFolder, ANewRunRefusesAFolderWithResultsOrCheckpoints) {
 
 TEST(RunFolder, AResumeNeedsTheRunsConfig) {
   const fs::path dir = Fresh("resume");
-  EXPECT_NE(ErrorOf([&] { RunFolder(dir, Config(), FolderMode::kResume, 40); }).find("no config.ini"), std::string::npos);
+  EXPECT_NE(
+      ErrorOf([&] { RunFolder(dir, Config(), FolderMode::kResume, 40); }).find("no config.ini"),
+      std::string::npos);
   EXPECT_FALSE(fs::exists(dir));  // a failed resume creates nothing
   { const RunFolder first(dir, Config(), FolderMode::kStart, 40); }
-  const std::string error =
-      ErrorOf([&] { RunFolder(dir, Config().With("run.seed", "9", "--set"), FolderMode::kResume, 40); });
+  const std::string error = ErrorOf(
+      [&] { RunFolder(dir, Config().With("run.seed", "9", "--set"), FolderMode::kResume, 40); });
   EXPECT_NE(error.find("run.seed: run has 1, now 9"), std::string::npos) << error;
   // Keys that do not affect results may change.
   const RunFolder resumed(dir, Config().With("run.threads", "3", "--set"), FolderMode::kResume, 40);
@@ -134,14 +141,18 @@ TEST(RunFolder, RemovesTemporariesOfDeadProcessesOnly) {
 TEST(RunFolder, RefusesPathsTheFileSystemCannotHold) {
   const fs::path base = Fresh("long");
   const std::string long_name(300, 'a');
-  EXPECT_NE(ErrorOf([&] { RunFolder(base / long_name, Config(), FolderMode::kStart, 40); }).find("300 bytes"),
+  EXPECT_NE(ErrorOf([&] {
+              RunFolder(base / long_name, Config(), FolderMode::kStart, 40);
+            }).find("300 bytes"),
             std::string::npos);
   EXPECT_FALSE(fs::exists(base));
-  EXPECT_NE(ErrorOf([&] { RunFolder(base, Config(), FolderMode::kStart, 400); }).find("400 bytes"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { RunFolder(base, Config(), FolderMode::kStart, 400); }).find("400 bytes"),
+            std::string::npos);
   fs::path deep = base;
   for (int i = 0; i < 20; ++i) deep /= std::string(250, 'b');
-  EXPECT_NE(ErrorOf([&] { RunFolder(deep, Config(), FolderMode::kStart, 40); }).find("the system allows"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf([&] { RunFolder(deep, Config(), FolderMode::kStart, 40); }).find("the system allows"),
+      std::string::npos);
 }
 
 }  // namespace

@@ -27,7 +27,9 @@ class CountingJob : public Job {
     record.Measure("seen_count", static_cast<double>(seen_));
     return record;
   }
-  void CollectResults(JobResults& results) const override { results.int_arrays.push_back({"seen", {seen_}}); }
+  void CollectResults(JobResults& results) const override {
+    results.int_arrays.push_back({"seen", {seen_}});
+  }
   void SaveState(JobState& state) const override { state.int_arrays.push_back({"seen", {seen_}}); }
   void LoadState(const JobState& state) override { seen_ = state.FindInts("seen")->at(0); }
   void SetObserver(tasks::EpisodeObserver*) override {}
@@ -68,8 +70,8 @@ TEST(RunJob, CheckpointsEveryNEpisodesAndOnceFinished) {
   int episodes_done = 0;
   hooks.episode_done = [&](const tasks::EpisodeRecord&) { ++episodes_done; };
   JobCheckpoint checkpoint = Fresh(spec);
-  const JobOutcome outcome =
-      RunJob(spec, [] { return std::make_unique<CountingJob>(nullptr, nullptr, -1); }, checkpoint, hooks);
+  const JobOutcome outcome = RunJob(
+      spec, [] { return std::make_unique<CountingJob>(nullptr, nullptr, -1); }, checkpoint, hooks);
   EXPECT_EQ(outcome, JobOutcome::kFinished);
   EXPECT_EQ(episodes_done, 10);
   // After 3, 6 and 9 episodes, then the finished checkpoint (none in between after the 10th).
@@ -96,7 +98,8 @@ TEST(RunJob, CheckpointsAfterTheConfiguredSeconds) {
   hooks.save = recorder.hook();
   hooks.clock_seconds = [&] { return clock; };
   JobCheckpoint checkpoint = Fresh(spec);
-  RunJob(spec, [&] { return std::make_unique<CountingJob>(&clock, nullptr, -1); }, checkpoint, hooks);
+  RunJob(
+      spec, [&] { return std::make_unique<CountingJob>(&clock, nullptr, -1); }, checkpoint, hooks);
   // 3 s after the start, then 3 s after that checkpoint, then the finished one.
   ASSERT_EQ(recorder.saves.size(), 3u);
   EXPECT_EQ(recorder.saves[0].episodes.size(), 3u);
@@ -115,9 +118,10 @@ TEST(RunJob, StopsAtTheNextEpisodeBoundaryWithACheckpoint) {
   hooks.save = recorder.hook();
   hooks.stop = &stop;
   JobCheckpoint checkpoint = Fresh(spec);
-  // The stop arrives during episode 4: that episode completes, then the job checkpoints and returns.
-  const JobOutcome outcome =
-      RunJob(spec, [&] { return std::make_unique<CountingJob>(nullptr, &stop, 4); }, checkpoint, hooks);
+  // The stop arrives during episode 4: that episode completes, then the job checkpoints and
+  // returns.
+  const JobOutcome outcome = RunJob(
+      spec, [&] { return std::make_unique<CountingJob>(nullptr, &stop, 4); }, checkpoint, hooks);
   EXPECT_EQ(outcome, JobOutcome::kStopped);
   ASSERT_EQ(recorder.saves.size(), 2u);
   EXPECT_EQ(recorder.saves[0].episodes.size(), 3u);
@@ -130,7 +134,8 @@ TEST(RunJob, StopsAtTheNextEpisodeBoundaryWithACheckpoint) {
   stop.store(false);
   hooks.save = again.hook();
   JobCheckpoint second = Fresh(spec);
-  RunJob(spec, [&] { return std::make_unique<CountingJob>(nullptr, &stop, 2); }, second, hooks);
+  RunJob(
+      spec, [&] { return std::make_unique<CountingJob>(nullptr, &stop, 2); }, second, hooks);
   ASSERT_EQ(again.saves.size(), 1u);
   EXPECT_EQ(again.saves[0].episodes.size(), 3u);
 }
@@ -145,8 +150,8 @@ TEST(RunJob, AnAbandonedJobWritesNothing) {
   hooks.abandon = &failed;
   JobCheckpoint checkpoint = Fresh(spec);
   // Another job fails during episode 1: this one returns after it without a checkpoint.
-  const JobOutcome outcome =
-      RunJob(spec, [&] { return std::make_unique<CountingJob>(nullptr, &failed, 1); }, checkpoint, hooks);
+  const JobOutcome outcome = RunJob(
+      spec, [&] { return std::make_unique<CountingJob>(nullptr, &failed, 1); }, checkpoint, hooks);
   EXPECT_EQ(outcome, JobOutcome::kAbandoned);
   EXPECT_TRUE(recorder.saves.empty());
   EXPECT_EQ(checkpoint.episodes.size(), 2u);
@@ -168,7 +173,9 @@ TEST(RunJob, AResumedHalfDoneJobEndsLikeAnUninterruptedOne) {
   hooks.save = first.hook();
   hooks.stop = &stop;
   JobCheckpoint interrupted = Fresh(spec);
-  ASSERT_EQ(RunJob(spec, [&] { return std::make_unique<CountingJob>(nullptr, &stop, 4); }, interrupted, hooks),
+  ASSERT_EQ(RunJob(
+                spec, [&] { return std::make_unique<CountingJob>(nullptr, &stop, 4); }, interrupted,
+                hooks),
             JobOutcome::kStopped);
   JobCheckpoint saved = first.saves.back();
   ASSERT_EQ(saved.episodes.size(), 5u);
@@ -181,14 +188,22 @@ TEST(RunJob, AResumedHalfDoneJobEndsLikeAnUninterruptedOne) {
   ASSERT_EQ(saved.episodes.size(), reference.episodes.size());
   for (std::size_t e = 0; e < saved.episodes.size(); ++e) {
     EXPECT_EQ(saved.episodes[e].episode, reference.episodes[e].episode);
-    EXPECT_EQ(saved.episodes[e].return_value, reference.episodes[e].return_value) << "episode " << e;
+    EXPECT_EQ(saved.episodes[e].return_value, reference.episodes[e].return_value)
+        << "episode " << e;
     EXPECT_EQ(saved.episodes[e].measurements, reference.episodes[e].measurements);
   }
   EXPECT_EQ(saved.results.int_arrays, reference.results.int_arrays);
 
   // A finished checkpoint runs nothing and makes no job.
   bool made = false;
-  ASSERT_EQ(RunJob(spec, [&] { made = true; return make(); }, saved, hooks), JobOutcome::kFinished);
+  ASSERT_EQ(RunJob(
+                spec,
+                [&] {
+                  made = true;
+                  return make();
+                },
+                saved, hooks),
+            JobOutcome::kFinished);
   EXPECT_FALSE(made);
 }
 

@@ -17,7 +17,8 @@ namespace {
 
 ExperimentSpec Overnight() {
   const std::string path = std::string(HEADSTART_SOURCE_DIR) + "/configs/overnight.ini";
-  return BuildExperiment(std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {path}, {})));
+  return BuildExperiment(
+      std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {path}, {})));
 }
 
 TEST(Shard, ParsesKOfN) {

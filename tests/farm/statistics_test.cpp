@@ -64,8 +64,8 @@ TEST(Statistics, SeedFigureColumnsNameTheirIntervals) {
   share.AddRow({1, 0, 1}, "g");
   io::Table table;
   share.AppendTo(table);
-  for (const char* name : {"surpassed_mean", "surpassed_mean_lo", "surpassed_mean_hi", "surpassed_iqm",
-                           "surpassed_iqm_lo", "surpassed_iqm_hi"}) {
+  for (const char* name : {"surpassed_mean", "surpassed_mean_lo", "surpassed_mean_hi",
+                           "surpassed_iqm", "surpassed_iqm_lo", "surpassed_iqm_hi"}) {
     EXPECT_NE(table.Find(name), nullptr) << name;
   }
   SeedFigureColumns measure("episodes", FigureKind::kMeasure, false);

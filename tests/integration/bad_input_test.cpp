@@ -10,7 +10,7 @@ namespace {
 
 struct BadInput {
   std::string name;
-  std::string config_text;   // written to a file; empty means no file is written
+  std::string config_text;  // written to a file; empty means no file is written
   std::string extra_args;
   std::vector<std::string> message_parts;  // each must appear in the output
 };
@@ -25,7 +25,8 @@ TEST_P(BadInputTest, ExitsTwoNamingTheProblem) {
   args += " " + c.extra_args + " --quiet --out " + (dir / "out").string();
   const CommandResult run = RunHeadstart("run " + args);
   EXPECT_EQ(run.exit_code, 2) << run.output;
-  for (const auto& part : c.message_parts) EXPECT_NE(run.output.find(part), std::string::npos) << part << " in: " << run.output;
+  for (const auto& part : c.message_parts)
+    EXPECT_NE(run.output.find(part), std::string::npos) << part << " in: " << run.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "out" / "results.h5"));
 }
 
@@ -36,18 +37,31 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadInput{"unknown_key", kOk + "episdoes = 3\n", "", {"bad.ini", "scripted.episdoes"}},
         BadInput{"unknown_section", kOk + "[nope]\nx = 1\n", "", {"bad.ini", "nope"}},
-        BadInput{"wrong_type", "[scripted]\nenabled = true\nepisodes = many\n", "", {"bad.ini", "scripted.episodes"}},
-        BadInput{"not_integral", "[scripted]\nenabled = true\nepisodes = 1.5\n", "", {"bad.ini", "scripted.episodes"}},
+        BadInput{"wrong_type",
+                 "[scripted]\nenabled = true\nepisodes = many\n",
+                 "",
+                 {"bad.ini", "scripted.episodes"}},
+        BadInput{"not_integral",
+                 "[scripted]\nenabled = true\nepisodes = 1.5\n",
+                 "",
+                 {"bad.ini", "scripted.episodes"}},
         BadInput{"nan", kOk + "[physics]\nhz = nan\n", "", {"bad.ini", "physics.hz"}},
         BadInput{"inf", kOk + "[physics]\nhz = inf\n", "", {"bad.ini", "physics.hz"}},
         BadInput{"negative_count", kOk + "[run]\nseeds = -1\n", "", {"bad.ini", "run.seeds"}},
-        BadInput{"out_of_range", kOk + "[physics]\nhz = 1e9\n", "", {"bad.ini", "physics.hz", "10000"}},
-        BadInput{"bad_agent", "[scripted]\nenabled = true\nagents = chase, dance\n", "", {"scripted.agents", "dance", "wander"}},
+        BadInput{
+            "out_of_range", kOk + "[physics]\nhz = 1e9\n", "", {"bad.ini", "physics.hz", "10000"}},
+        BadInput{"bad_agent",
+                 "[scripted]\nenabled = true\nagents = chase, dance\n",
+                 "",
+                 {"scripted.agents", "dance", "wander"}},
         BadInput{"bad_set", kOk, "--set physics.hz", {"physics.hz"}},
         BadInput{"set_unknown", kOk, "--set physics.hzz=3", {"physics.hzz"}},
         BadInput{"missing_file", "", "/nonexistent/x.ini", {"/nonexistent/x.ini"}},
         BadInput{"bad_threads", kOk, "--threads -3", {"--threads"}},
-        BadInput{"missing_urdf", kOk + "[humanoid]\nurdf = /nonexistent/robot.urdf\n", "", {"/nonexistent/robot.urdf"}},
+        BadInput{"missing_urdf",
+                 kOk + "[humanoid]\nurdf = /nonexistent/robot.urdf\n",
+                 "",
+                 {"/nonexistent/robot.urdf"}},
         BadInput{"no_task", "[run]\nseeds = 2\n", "", {"scripted.enabled"}}),
     [](const ::testing::TestParamInfo<BadInput>& param_info) { return param_info.param.name; });
 

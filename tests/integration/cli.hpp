@@ -19,7 +19,9 @@ struct CommandResult {
   std::string output;  // stdout and stderr together
 };
 
-inline std::string HeadstartExecutable() { return std::string(HEADSTART_BINARY_DIR) + "/src/app/headstart"; }
+inline std::string HeadstartExecutable() {
+  return std::string(HEADSTART_BINARY_DIR) + "/src/app/headstart";
+}
 
 inline CommandResult RunCommand(const std::string& command) {
   CommandResult result;

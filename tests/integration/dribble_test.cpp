@@ -17,24 +17,29 @@ TEST(DribbleIntegration, ReducedConfigWritesEveryTable) {
   const CommandResult run = RunHeadstart(
       "run " + Config("dribble_imitation.ini") +
       " --set run.seeds=2 --set dribble.expert_episodes=6 --set dribble.eval_episodes=4"
-      " --set dribble.episodes=6 --set dribble.block=3 --set dribble.episode_seconds=8 --out " + out.string());
+      " --set dribble.episodes=6 --set dribble.block=3 --set dribble.episode_seconds=8 --out " +
+      out.string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("dribble: learners"), std::string::npos) << run.output;
   io::H5File file((out / "results.h5").string(), io::H5File::Mode::kReadOnly);
-  for (const char* table : {"dribble_episodes", "dribble_experts", "dribble_learners", "dribble_curve"}) {
+  for (const char* table :
+       {"dribble_episodes", "dribble_experts", "dribble_learners", "dribble_curve"}) {
     ASSERT_TRUE(file.Exists(std::string("/summary/") + table)) << table;
   }
   const io::Table learners = file.ReadTable("/summary/dribble_learners");
   // scratch and qinit per expert, imitative per expert and beta.
   EXPECT_EQ(learners.rows(), 2u * 2u + 2u * 3u);
-  for (const char* column : {"episodes_to_80pct_expert_mean", "episodes_to_80pct_expert_ci95", "final_goal_rate_mean_lo",
-                             "expert_goal_rate_mean", "surpassed_expert_mean", "auc_mean", "final_goal_rate_iqm_hi"}) {
+  for (const char* column :
+       {"episodes_to_80pct_expert_mean", "episodes_to_80pct_expert_ci95", "final_goal_rate_mean_lo",
+        "expert_goal_rate_mean", "surpassed_expert_mean", "auc_mean", "final_goal_rate_iqm_hi"}) {
     EXPECT_NE(learners.Find(column), nullptr) << column;
   }
   // Shares and rates keep their intervals inside [0, 1] (Wilson, bootstrap).
   for (const char* figure : {"reached_80pct", "surpassed_expert", "final_goal_rate", "auc"}) {
-    const auto& lo = std::get<std::vector<double>>(learners.Find(std::string(figure) + "_mean_lo")->values);
-    const auto& hi = std::get<std::vector<double>>(learners.Find(std::string(figure) + "_mean_hi")->values);
+    const auto& lo =
+        std::get<std::vector<double>>(learners.Find(std::string(figure) + "_mean_lo")->values);
+    const auto& hi =
+        std::get<std::vector<double>>(learners.Find(std::string(figure) + "_mean_hi")->values);
     for (std::size_t r = 0; r < lo.size(); ++r) {
       EXPECT_GE(lo[r], 0.0) << figure;
       EXPECT_LE(hi[r], 1.0) << figure;
@@ -43,9 +48,11 @@ TEST(DribbleIntegration, ReducedConfigWritesEveryTable) {
   }
   // Ordered by expert, then learner (config order), then beta.
   const auto& groups = std::get<std::vector<std::string>>(learners.Find("group")->values);
-  const std::vector<std::string> expected_head = {
-      "scratch dribble.expert=fsm", "qinit dribble.expert=fsm", "imitative dribble.beta=0.25 dribble.expert=fsm"};
-  for (std::size_t r = 0; r < expected_head.size(); ++r) EXPECT_EQ(groups[r], expected_head[r]) << r;
+  const std::vector<std::string> expected_head = {"scratch dribble.expert=fsm",
+                                                  "qinit dribble.expert=fsm",
+                                                  "imitative dribble.beta=0.25 dribble.expert=fsm"};
+  for (std::size_t r = 0; r < expected_head.size(); ++r)
+    EXPECT_EQ(groups[r], expected_head[r]) << r;
   const io::Table curve = file.ReadTable("/summary/dribble_curve");
   EXPECT_EQ(curve.rows(), (2u + 10u) * 2u);  // every group x 2 blocks
   // The learning curves as PNG and PDF, from the stored summary.
@@ -58,22 +65,25 @@ TEST(DribbleIntegration, ReducedConfigWritesEveryTable) {
   ASSERT_TRUE(file.Exists("/jobs/dribble-fsm-s00/q/q"));
   const Eigen::MatrixXd q = file.ReadMatrix("/jobs/dribble-fsm-s00/q/q");
   EXPECT_EQ(q.cols(), 5);
-  EXPECT_EQ(file.ReadInts("/jobs/dribble-fsm-s00/q/visits").size(), static_cast<std::size_t>(q.rows()));
+  EXPECT_EQ(file.ReadInts("/jobs/dribble-fsm-s00/q/visits").size(),
+            static_cast<std::size_t>(q.rows()));
   EXPECT_EQ(std::get<std::string>(file.GetAttribute("/jobs/dribble-fsm-s00/q", "actions")),
             "walk_slow,walk_fast,turn_left,turn_right,stop");
 
   // A learner of a later run takes that expert from the file by path and job id.
   const fs::path again = FreshDir("dribble_file_expert");
-  const std::string ini = WriteFile(again / "file.ini",
-                                    "[dribble]\nenabled = true\nagents = imitative\nexpert = file\nstarts = easy\n"
-                                    "episodes = 3\nepisode_seconds = 5\n");
+  const std::string ini =
+      WriteFile(again / "file.ini",
+                "[dribble]\nenabled = true\nagents = imitative\nexpert = file\nstarts = easy\n"
+                "episodes = 3\nepisode_seconds = 5\n");
   const std::string expert_file = " --set dribble.expert_file=" + (out / "results.h5").string();
-  const CommandResult from_file = RunHeadstart("run " + ini + expert_file +
-                                               " --set dribble.expert_job=dribble-fsm-s00 --quiet --out " +
-                                               (again / "run").string());
+  const CommandResult from_file = RunHeadstart(
+      "run " + ini + expert_file + " --set dribble.expert_job=dribble-fsm-s00 --quiet --out " +
+      (again / "run").string());
   ASSERT_EQ(from_file.exit_code, 0) << from_file.output;
-  const CommandResult bad = RunHeadstart("run " + ini + expert_file + " --set dribble.expert_job=nope --quiet --out " +
-                                         (again / "bad").string());
+  const CommandResult bad =
+      RunHeadstart("run " + ini + expert_file + " --set dribble.expert_job=nope --quiet --out " +
+                   (again / "bad").string());
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("dribble.expert_job"), std::string::npos) << bad.output;
 }

@@ -21,8 +21,9 @@ const fs::path& SmokeRun() {
   static const fs::path out = [] {
     // Per process: ctest runs the tests of this file side by side, each with its own run.
     const fs::path dir = FreshDir("report") / "run";
-    const CommandResult run = RunHeadstart("run " + Config("smoke.ini") + " --set scripted.episodes=1 --seed 11 --quiet --out " +
-                                           dir.string());
+    const CommandResult run =
+        RunHeadstart("run " + Config("smoke.ini") +
+                     " --set scripted.episodes=1 --seed 11 --quiet --out " + dir.string());
     EXPECT_EQ(run.exit_code, 0) << run.output;
     EXPECT_NE(run.output.find("results: " + (dir / "results.h5").string()), std::string::npos)
         << "--quiet still says where the results went: " << run.output;
@@ -31,27 +32,43 @@ const fs::path& SmokeRun() {
   return out;
 }
 
-std::string Python() { return "/usr/bin/python3 " + std::string(HEADSTART_SOURCE_DIR) + "/tests/integration/read_tables.py"; }
+std::string Python() {
+  return "/usr/bin/python3 " + std::string(HEADSTART_SOURCE_DIR) +
+         "/tests/integration/read_tables.py";
+}
 
 TEST(ReportIntegration, PandasLoadsEveryCsvWithoutOptions) {
   const fs::path dir = SmokeRun();
   const fs::path csv = dir.parent_path() / "csv";
-  const CommandResult written = RunHeadstart("report " + dir.string() + " --csv-dir " + csv.string());
+  const CommandResult written =
+      RunHeadstart("report " + dir.string() + " --csv-dir " + csv.string());
   ASSERT_EQ(written.exit_code, 0) << written.output;
   ASSERT_TRUE(fs::exists(csv / "scripted_episodes.csv")) << written.output;
-  const std::string one = (dir.parent_path() / "one.csv").string(), long_form = (dir.parent_path() / "long.csv").string();
-  ASSERT_EQ(RunCommand(HeadstartExecutable() + " report " + dir.string() + " --format csv --table scripted_episodes > " + one).exit_code, 0);
-  ASSERT_EQ(RunCommand(HeadstartExecutable() + " report " + dir.string() + " --format csv --table scripted_episodes"
-                       " --table scripted_episodes > " + long_form).exit_code, 0);
-  const CommandResult loaded = RunCommand(Python() + " --csv " + (csv / "scripted_episodes.csv").string() + " --csv " + one +
-                                          " --long " + long_form);
+  const std::string one = (dir.parent_path() / "one.csv").string(),
+                    long_form = (dir.parent_path() / "long.csv").string();
+  ASSERT_EQ(RunCommand(HeadstartExecutable() + " report " + dir.string() +
+                       " --format csv --table scripted_episodes > " + one)
+                .exit_code,
+            0);
+  ASSERT_EQ(RunCommand(HeadstartExecutable() + " report " + dir.string() +
+                       " --format csv --table scripted_episodes"
+                       " --table scripted_episodes > " +
+                       long_form)
+                .exit_code,
+            0);
+  const CommandResult loaded =
+      RunCommand(Python() + " --csv " + (csv / "scripted_episodes.csv").string() + " --csv " + one +
+                 " --long " + long_form);
   EXPECT_EQ(loaded.exit_code, 0) << loaded.output;
   EXPECT_NE(loaded.output.find("OK"), std::string::npos) << loaded.output;
 }
 
 TEST(ReportIntegration, JsonHasStableNamesAndTypedValues) {
   const fs::path json = SmokeRun().parent_path() / "report.json";
-  ASSERT_EQ(RunCommand(HeadstartExecutable() + " report " + SmokeRun().string() + " --format json > " + json.string()).exit_code, 0);
+  ASSERT_EQ(RunCommand(HeadstartExecutable() + " report " + SmokeRun().string() +
+                       " --format json > " + json.string())
+                .exit_code,
+            0);
   const CommandResult loaded = RunCommand(Python() + " --json " + json.string());
   EXPECT_EQ(loaded.exit_code, 0) << loaded.output;
   std::ifstream in(json);
@@ -69,7 +86,8 @@ TEST(ReportIntegration, TextFitsTheWidthAndUnknownNamesAreRefused) {
     for (const unsigned char c : line) n += (c & 0xC0) != 0x80;
     EXPECT_LE(n, 60u) << line;
   }
-  const CommandResult picked = RunHeadstart("report " + SmokeRun().string() + " --columns pose_error_m --width 200");
+  const CommandResult picked =
+      RunHeadstart("report " + SmokeRun().string() + " --columns pose_error_m --width 200");
   EXPECT_NE(picked.output.find("pose_error_m"), std::string::npos) << picked.output;
   EXPECT_EQ(picked.output.find("ball_error_m"), std::string::npos) << picked.output;
   const CommandResult table = RunHeadstart("report " + SmokeRun().string() + " --table nope");
@@ -97,15 +115,18 @@ TEST(RunCommandLine, MistakesGetASuggestion) {
   EXPECT_NE(command.output.find("did you mean 'report'?"), std::string::npos) << command.output;
   const CommandResult assignment = RunHeadstart("run run.seeds=3");
   EXPECT_EQ(assignment.exit_code, 2);
-  EXPECT_NE(assignment.output.find("did you mean --set run.seeds=3?"), std::string::npos) << assignment.output;
-  const CommandResult swept = RunHeadstart("run " + Config("dribble_imitation.ini") + " --set dribble.beta=0.5 --dry-run");
+  EXPECT_NE(assignment.output.find("did you mean --set run.seeds=3?"), std::string::npos)
+      << assignment.output;
+  const CommandResult swept =
+      RunHeadstart("run " + Config("dribble_imitation.ini") + " --set dribble.beta=0.5 --dry-run");
   EXPECT_EQ(swept.exit_code, 2);
   EXPECT_NE(swept.output.find("sweep.dribble.beta"), std::string::npos) << swept.output;
 }
 
 TEST(RunCommandLine, ResumeRefusesADifferentBuildUnlessForced) {
   const fs::path dir = FreshDir("resume_build") / "run";
-  const std::string args = "run " + Config("smoke.ini") + " --set scripted.episodes=1 --quiet --out " + dir.string();
+  const std::string args =
+      "run " + Config("smoke.ini") + " --set scripted.episodes=1 --quiet --out " + dir.string();
   ASSERT_EQ(RunHeadstart(args).exit_code, 0);
   // Pretend another build started it: an unfinished run whose provenance names another binary.
   fs::remove(dir / "results.h5");

@@ -2,7 +2,6 @@
 // results.h5 of an uninterrupted run; a changed config is refused; bad output folders exit 2.
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -17,15 +16,17 @@ namespace fs = std::filesystem;
 
 // Short episodes, a checkpoint after every episode: plenty of moments to be interrupted at.
 std::string Args() {
-  return Config("smoke.ini") + " --set scripted.episodes=6 --set scripted.episode_seconds=4"
-                               " --set checkpoint.episodes=1 --quiet";
+  return Config("smoke.ini") +
+         " --set scripted.episodes=6 --set scripted.episode_seconds=4"
+         " --set checkpoint.episodes=1 --quiet";
 }
 
 // h5diff over everything but wall-clock figures; exit code 0 means identical.
 CommandResult CompareResults(const fs::path& a, const fs::path& b) {
   std::string excludes = " --exclude-path /timing";
   io::H5File file(a.string(), io::H5File::Mode::kReadOnly);
-  for (const auto& job : file.Children("/jobs")) excludes += " --exclude-path /jobs/" + job + "/timing";
+  for (const auto& job : file.Children("/jobs"))
+    excludes += " --exclude-path /jobs/" + job + "/timing";
   return RunCommand("h5diff -q" + excludes + " " + a.string() + " " + b.string());
 }
 
@@ -71,7 +72,8 @@ class SignalResumeTest : public ::testing::TestWithParam<std::tuple<std::string,
 
 TEST_P(SignalResumeTest, ResumedRunEqualsUninterrupted) {
   const auto& [signal, seconds] = GetParam();
-  const fs::path out = FreshDir("resume_" + signal + std::to_string(static_cast<int>(seconds * 10)));
+  const fs::path out =
+      FreshDir("resume_" + signal + std::to_string(static_cast<int>(seconds * 10)));
   const int code = RunAndSignal(out, signal, seconds, 2);
   if (signal == "TERM") {
     // Either it finished before the signal, or it checkpointed and said how to resume.
@@ -80,7 +82,8 @@ TEST_P(SignalResumeTest, ResumedRunEqualsUninterrupted) {
   if (!fs::exists(out / "results.h5")) {
     EXPECT_FALSE(fs::exists(out / "results.h5.tmp"));
     // Every checkpoint left behind is whole: the resume below reads each one.
-    const CommandResult resume = RunHeadstart("run " + Args() + " --threads 1 --resume --out " + out.string());
+    const CommandResult resume =
+        RunHeadstart("run " + Args() + " --threads 1 --resume --out " + out.string());
     ASSERT_EQ(resume.exit_code, 0) << resume.output;
   }
   const CommandResult diff = CompareResults(Uninterrupted() / "results.h5", out / "results.h5");
@@ -88,23 +91,26 @@ TEST_P(SignalResumeTest, ResumedRunEqualsUninterrupted) {
   EXPECT_FALSE(fs::exists(out / "jobs"));  // checkpoints are removed once results.h5 is written
 }
 
-INSTANTIATE_TEST_SUITE_P(Moments, SignalResumeTest,
-                         ::testing::Values(std::make_tuple("TERM", 0.15), std::make_tuple("TERM", 0.5),
-                                           std::make_tuple("TERM", 1.0), std::make_tuple("KILL", 0.2),
-                                           std::make_tuple("KILL", 0.45), std::make_tuple("KILL", 0.8)),
-                         [](const auto& param_info) {
-                           return std::get<0>(param_info.param) + "_" +
-                                  std::to_string(static_cast<int>(std::get<1>(param_info.param) * 100)) + "cs";
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Moments, SignalResumeTest,
+    ::testing::Values(std::make_tuple("TERM", 0.15), std::make_tuple("TERM", 0.5),
+                      std::make_tuple("TERM", 1.0), std::make_tuple("KILL", 0.2),
+                      std::make_tuple("KILL", 0.45), std::make_tuple("KILL", 0.8)),
+    [](const auto& param_info) {
+      return std::get<0>(param_info.param) + "_" +
+             std::to_string(static_cast<int>(std::get<1>(param_info.param) * 100)) + "cs";
+    });
 
 TEST(Resume, ALearningJobResumesToTheSameWeightsAndCurves) {
   const fs::path reference = UninterruptedRun(HeadArgs(), "head_resume");
   for (const double seconds : {0.15, 0.35}) {
     for (const std::string signal : {"TERM", "KILL"}) {
-      const fs::path out = FreshDir("head_resume_" + signal + std::to_string(static_cast<int>(seconds * 10)));
+      const fs::path out =
+          FreshDir("head_resume_" + signal + std::to_string(static_cast<int>(seconds * 10)));
       RunAndSignal(out, signal, seconds, 2, HeadArgs());
       if (!fs::exists(out / "results.h5")) {
-        const CommandResult resume = RunHeadstart("run " + HeadArgs() + " --threads 1 --resume --out " + out.string());
+        const CommandResult resume =
+            RunHeadstart("run " + HeadArgs() + " --threads 1 --resume --out " + out.string());
         ASSERT_EQ(resume.exit_code, 0) << resume.output;
       }
       const CommandResult diff = CompareResults(reference / "results.h5", out / "results.h5");
@@ -127,8 +133,12 @@ TEST(Resume, AHalfWrittenCheckpointFromAKillIsIgnored) {
 TEST(Resume, ResultsAreIdenticalForOneTwoAndThreeThreads) {
   for (int threads : {1, 3}) {
     const fs::path out = FreshDir("threads_" + std::to_string(threads));
-    ASSERT_EQ(RunHeadstart("run " + Args() + " --threads " + std::to_string(threads) + " --out " + out.string()).exit_code, 0);
-    EXPECT_EQ(CompareResults(Uninterrupted() / "results.h5", out / "results.h5").exit_code, 0) << threads;
+    ASSERT_EQ(RunHeadstart("run " + Args() + " --threads " + std::to_string(threads) + " --out " +
+                           out.string())
+                  .exit_code,
+              0);
+    EXPECT_EQ(CompareResults(Uninterrupted() / "results.h5", out / "results.h5").exit_code, 0)
+        << threads;
   }
 }
 
@@ -136,11 +146,13 @@ TEST(Resume, AChangedConfigIsRefusedNamingTheKeys) {
   const fs::path out = FreshDir("resume_changed");
   RunAndSignal(out, "TERM", 0.2, 1);
   if (fs::exists(out / "results.h5")) GTEST_SKIP() << "the run finished before the signal";
-  const CommandResult resume = RunHeadstart("run " + Args() + " --set physics.solver_iterations=20 --resume --out " + out.string());
+  const CommandResult resume = RunHeadstart(
+      "run " + Args() + " --set physics.solver_iterations=20 --resume --out " + out.string());
   EXPECT_EQ(resume.exit_code, 2) << resume.output;
   EXPECT_NE(resume.output.find("physics.solver_iterations"), std::string::npos) << resume.output;
   // Keys that never change results may differ.
-  const CommandResult allowed = RunHeadstart("run " + Args() + " --set checkpoint.episodes=3 --threads 1 --resume --out " + out.string());
+  const CommandResult allowed = RunHeadstart(
+      "run " + Args() + " --set checkpoint.episodes=3 --threads 1 --resume --out " + out.string());
   EXPECT_EQ(allowed.exit_code, 0) << allowed.output;
 }
 
@@ -151,14 +163,16 @@ TEST(Resume, AnUnfinishedRunNeedsResumeAndResumeNeedsARun) {
   const CommandResult again = RunHeadstart("run " + Args() + " --out " + out.string());
   EXPECT_EQ(again.exit_code, 2) << again.output;
   EXPECT_NE(again.output.find("--resume"), std::string::npos) << again.output;
-  const CommandResult nothing = RunHeadstart("run " + Args() + " --resume --out " + (out / "nothing").string());
+  const CommandResult nothing =
+      RunHeadstart("run " + Args() + " --resume --out " + (out / "nothing").string());
   EXPECT_EQ(nothing.exit_code, 2) << nothing.output;
 }
 
 TEST(OutputFolder, AnUnwritableFolderExitsTwo) {
   const fs::path dir = FreshDir("unwritable");
   WriteFile(dir / "a_file", "not a folder");
-  const CommandResult run = RunHeadstart("run " + Args() + " --out " + (dir / "a_file" / "run").string());
+  const CommandResult run =
+      RunHeadstart("run " + Args() + " --out " + (dir / "a_file" / "run").string());
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_NE(run.output.find("a_file"), std::string::npos) << run.output;
 }
@@ -169,8 +183,9 @@ TEST(OutputFolder, AFullDiskExitsTwoAndLeavesNoResults) {
   const fs::path out = FreshDir("full");
   // libhdf5 leaks the buffers of a file whose flush failed; that is the library's, not ours, so the
   // leak checker of a sanitizer build is off for this one run.
-  const CommandResult run = RunCommand("bash -c 'trap \"\" XFSZ; ulimit -f 16; ASAN_OPTIONS=detect_leaks=0 " + HeadstartExecutable() +
-                                       " run " + Args() + " --out " + out.string() + "'");
+  const CommandResult run =
+      RunCommand("bash -c 'trap \"\" XFSZ; ulimit -f 16; ASAN_OPTIONS=detect_leaks=0 " +
+                 HeadstartExecutable() + " run " + Args() + " --out " + out.string() + "'");
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_FALSE(fs::exists(out / "results.h5"));
 }

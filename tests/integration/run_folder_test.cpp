@@ -3,7 +3,6 @@
 // signal still prints how to resume; SIGUSR1 stops like SIGTERM; over-long paths exit 2.
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -27,15 +26,16 @@ std::string Args(int episodes = 6) {
 CommandResult CompareResults(const fs::path& a, const fs::path& b) {
   std::string excludes = " --exclude-path /timing";
   io::H5File file(a.string(), io::H5File::Mode::kReadOnly);
-  for (const auto& job : file.Children("/jobs")) excludes += " --exclude-path /jobs/" + job + "/timing";
+  for (const auto& job : file.Children("/jobs"))
+    excludes += " --exclude-path /jobs/" + job + "/timing";
   return RunCommand("h5diff -q" + excludes + " " + a.string() + " " + b.string());
 }
 
 // Shell lines that start a run into `out` in the background ($pid) and wait until it has begun.
 std::string StartInBackground(const fs::path& out, const std::string& args = Args()) {
-  return HeadstartExecutable() + " run " + args + " --out " + out.string() + " > " + (out.string() + ".log") +
-         " 2>&1 & pid=$!; for i in $(seq 1 600); do [ -e " + (out / "config.ini").string() +
-         " ] && break; sleep 0.05; done; ";
+  return HeadstartExecutable() + " run " + args + " --out " + out.string() + " > " +
+         (out.string() + ".log") + " 2>&1 & pid=$!; for i in $(seq 1 600); do [ -e " +
+         (out / "config.ini").string() + " ] && break; sleep 0.05; done; ";
 }
 
 int ExitCodeIn(const std::string& output, const std::string& tag) {
@@ -47,27 +47,31 @@ TEST(RunFolderLock, ASecondRunAndAResumeOfAFolderInUseAreRefused) {
   const fs::path out = FreshDir("lock") / "run";
   // Long enough that the first run is still going while the other two start.
   const std::string args = Args(40);
-  const std::string second = HeadstartExecutable() + " run " + args + " --set run.seed=4242 --out " + out.string();
+  const std::string second =
+      HeadstartExecutable() + " run " + args + " --set run.seed=4242 --out " + out.string();
   const CommandResult run = RunCommand(
       "bash -c '" + StartInBackground(out, args) + second + "; echo second=$?; " + second +
       " --resume; echo resume=$?; echo holder=$pid; kill -TERM $pid; wait $pid; echo first=$?'");
   EXPECT_EQ(ExitCodeIn(run.output, "second"), 2) << run.output;
   EXPECT_EQ(ExitCodeIn(run.output, "resume"), 2) << run.output;
   const std::string holder = "pid " + std::to_string(ExitCodeIn(run.output, "holder"));
-  EXPECT_NE(run.output.find("in use by another headstart process (" + holder), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("in use by another headstart process (" + holder), std::string::npos)
+      << run.output;
   const int first = ExitCodeIn(run.output, "first");
   EXPECT_TRUE(first == 130 || first == 0) << run.output;
   // The refused runs changed nothing: config.ini is still the first run's.
   std::ifstream config(out / "config.ini");
-  const std::string text((std::istreambuf_iterator<char>(config)), std::istreambuf_iterator<char>());
+  const std::string text((std::istreambuf_iterator<char>(config)),
+                         std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("[run]"), std::string::npos) << text;
   EXPECT_EQ(text.find("4242"), std::string::npos) << text;
 }
 
 TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   const fs::path out = FreshDir("second_signal") / "run";
-  const CommandResult run = RunCommand("bash -c '" + StartInBackground(out) +
-                                       "sleep 0.1; kill -TERM $pid; kill -TERM $pid; wait $pid; echo rc=$?'");
+  const CommandResult run =
+      RunCommand("bash -c '" + StartInBackground(out) +
+                 "sleep 0.1; kill -TERM $pid; kill -TERM $pid; wait $pid; echo rc=$?'");
   if (ExitCodeIn(run.output, "rc") == 0) GTEST_SKIP() << "the run finished before the signals";
   ASSERT_EQ(ExitCodeIn(run.output, "rc"), 130) << run.output;
   std::ifstream log(out.string() + ".log");
@@ -83,8 +87,9 @@ TEST(RunFolderLock, UsrOneStopsLikeTermAndTemporariesOfTheDeadGoOnResume) {
   const fs::path reference = FreshDir("usr1_reference");
   ASSERT_EQ(RunHeadstart("run " + Args() + " --out " + reference.string()).exit_code, 0);
   const fs::path out = FreshDir("usr1") / "run";
-  const CommandResult run = RunCommand("bash -c '" + StartInBackground(out) +
-                                       "sleep 0.1; kill -USR1 $pid; wait $pid; echo rc=$?; sh -c \"echo dead=\\$\\$\"'");
+  const CommandResult run =
+      RunCommand("bash -c '" + StartInBackground(out) +
+                 "sleep 0.1; kill -USR1 $pid; wait $pid; echo rc=$?; sh -c \"echo dead=\\$\\$\"'");
   if (ExitCodeIn(run.output, "rc") == 0) GTEST_SKIP() << "the run finished before the signal";
   ASSERT_EQ(ExitCodeIn(run.output, "rc"), 130) << run.output;
   // What a kill during the final write leaves behind, from a process that is gone.
@@ -99,12 +104,13 @@ TEST(RunFolderLock, UsrOneStopsLikeTermAndTemporariesOfTheDeadGoOnResume) {
 
 TEST(RunFolderPaths, OverLongOutOrRunNameExitTwoWithTheReason) {
   const fs::path base = FreshDir("long");
-  const CommandResult out = RunHeadstart("run " + Args() + " --out " + (base / std::string(300, 'o')).string());
+  const CommandResult out =
+      RunHeadstart("run " + Args() + " --out " + (base / std::string(300, 'o')).string());
   EXPECT_EQ(out.exit_code, 2) << out.output;
   EXPECT_NE(out.output.find("300 bytes long"), std::string::npos) << out.output;
   const std::string name(300, 'n');
-  const CommandResult named = RunCommand("cd " + base.string() + " && " + HeadstartExecutable() + " run " + Args() +
-                                         " --set run.name=" + name);
+  const CommandResult named = RunCommand("cd " + base.string() + " && " + HeadstartExecutable() +
+                                         " run " + Args() + " --set run.name=" + name);
   EXPECT_EQ(named.exit_code, 2) << named.output;
   EXPECT_NE(named.output.find("--set: run.name"), std::string::npos) << named.output;
   EXPECT_FALSE(fs::exists(base / "runs"));

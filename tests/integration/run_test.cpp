@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 
 TEST(RunIntegration, SmokeConfigWritesEveryJobWithItsEpisodes) {
   const fs::path out = FreshDir("smoke");
-  const CommandResult run = RunHeadstart("run " + Config("smoke.ini") + " --quiet --out " + out.string());
+  const CommandResult run =
+      RunHeadstart("run " + Config("smoke.ini") + " --quiet --out " + out.string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   ASSERT_TRUE(fs::exists(out / "config.ini"));
   io::H5File file((out / "results.h5").string(), io::H5File::Mode::kReadOnly);
@@ -30,7 +31,8 @@ TEST(RunIntegration, SmokeConfigWritesEveryJobWithItsEpisodes) {
     const auto& sim_seconds = std::get<std::vector<double>>(episodes.Find("sim_seconds")->values);
     for (double s : sim_seconds) EXPECT_NEAR(s, 10.0, 0.25);
     // The robots really walked: every episode moves each robot a plausible distance.
-    const auto& walked = std::get<std::vector<double>>(episodes.Find("robosapien_walked_m")->values);
+    const auto& walked =
+        std::get<std::vector<double>>(episodes.Find("robosapien_walked_m")->values);
     for (double w : walked) {
       EXPECT_GT(w, 0.2) << job;
       EXPECT_LT(w, 10.0 * 0.5) << job;  // no faster than 0.5 m/s
@@ -39,9 +41,11 @@ TEST(RunIntegration, SmokeConfigWritesEveryJobWithItsEpisodes) {
     for (double d : diverged) EXPECT_EQ(d, 0.0);
     // Cameras and filters ran: eq. 2 stays in [0, 1] and the humanoid's pose filter tracks the
     // truth (it starts at the true pose and sees posts while it walks).
-    const auto& reward = std::get<std::vector<double>>(episodes.Find("localisation_reward")->values);
+    const auto& reward =
+        std::get<std::vector<double>>(episodes.Find("localisation_reward")->values);
     const auto& pose_error = std::get<std::vector<double>>(episodes.Find("pose_error_m")->values);
-    const auto& detections = std::get<std::vector<double>>(episodes.Find("detections_per_frame")->values);
+    const auto& detections =
+        std::get<std::vector<double>>(episodes.Find("detections_per_frame")->values);
     for (std::size_t e = 0; e < reward.size(); ++e) {
       EXPECT_GE(reward[e], 0.0);
       EXPECT_LE(reward[e], 1.0);
@@ -56,20 +60,26 @@ TEST(RunIntegration, SmokeConfigWritesEveryJobWithItsEpisodes) {
 TEST(RunIntegration, ResultsAreIdenticalForOneAndTwoThreads) {
   const fs::path out = FreshDir("threads");
   const std::string config = Config("smoke.ini") + " --set scripted.episodes=2 --quiet";
-  ASSERT_EQ(RunHeadstart("run " + config + " --threads 1 --out " + (out / "t1").string()).exit_code, 0);
-  ASSERT_EQ(RunHeadstart("run " + config + " --threads 2 --out " + (out / "t2").string()).exit_code, 0);
+  ASSERT_EQ(RunHeadstart("run " + config + " --threads 1 --out " + (out / "t1").string()).exit_code,
+            0);
+  ASSERT_EQ(RunHeadstart("run " + config + " --threads 2 --out " + (out / "t2").string()).exit_code,
+            0);
   // h5diff compares every object and attribute; wall-clock figures live under timing groups.
   std::string excludes = " --exclude-path /timing";
   io::H5File file((out / "t1/results.h5").string(), io::H5File::Mode::kReadOnly);
-  for (const auto& job : file.Children("/jobs")) excludes += " --exclude-path /jobs/" + job + "/timing";
-  const CommandResult diff = RunCommand("h5diff -r" + excludes + " " + (out / "t1/results.h5").string() +
-                                        " " + (out / "t2/results.h5").string());
+  for (const auto& job : file.Children("/jobs"))
+    excludes += " --exclude-path /jobs/" + job + "/timing";
+  const CommandResult diff =
+      RunCommand("h5diff -r" + excludes + " " + (out / "t1/results.h5").string() + " " +
+                 (out / "t2/results.h5").string());
   EXPECT_EQ(diff.exit_code, 0) << diff.output;
 }
 
 TEST(RunIntegration, AFinishedRunIsNeverOverwritten) {
   const fs::path out = FreshDir("no_overwrite");
-  const std::string args = Config("smoke.ini") + " --set run.seeds=1 --set scripted.episodes=1 --quiet --out " + out.string();
+  const std::string args = Config("smoke.ini") +
+                           " --set run.seeds=1 --set scripted.episodes=1 --quiet --out " +
+                           out.string();
   ASSERT_EQ(RunHeadstart("run " + args).exit_code, 0);
   const auto before = fs::last_write_time(out / "results.h5");
   const CommandResult again = RunHeadstart("run " + args);
@@ -80,7 +90,8 @@ TEST(RunIntegration, AFinishedRunIsNeverOverwritten) {
 
 TEST(RunIntegration, DryRunListsJobsAndRunsNothing) {
   const fs::path out = FreshDir("dry");
-  const CommandResult run = RunHeadstart("run " + Config("smoke.ini") + " --dry-run --out " + (out / "x").string());
+  const CommandResult run =
+      RunHeadstart("run " + Config("smoke.ini") + " --dry-run --out " + (out / "x").string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("scripted-chase-s00"), std::string::npos) << run.output;
   EXPECT_FALSE(fs::exists(out / "x"));
@@ -89,13 +100,15 @@ TEST(RunIntegration, DryRunListsJobsAndRunsNothing) {
 TEST(RunIntegration, DryRunEstimatesTheResultsFileSize) {
   const fs::path out = FreshDir("dry_size");
   const std::string config = std::string(HEADSTART_SOURCE_DIR) + "/tests/configs/pinned.ini";
-  const CommandResult dry = RunHeadstart("run " + config + " --dry-run --out " + (out / "run").string());
+  const CommandResult dry =
+      RunHeadstart("run " + config + " --dry-run --out " + (out / "run").string());
   ASSERT_EQ(dry.exit_code, 0) << dry.output;
   const std::string marker = "results.h5 about ";
   const std::size_t at = dry.output.find(marker);
   ASSERT_NE(at, std::string::npos) << dry.output;
   const double estimated_mb = std::stod(dry.output.substr(at + marker.size()));
-  const CommandResult run = RunHeadstart("run " + config + " --quiet --out " + (out / "run").string());
+  const CommandResult run =
+      RunHeadstart("run " + config + " --quiet --out " + (out / "run").string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const double actual_mb = static_cast<double>(fs::file_size(out / "run" / "results.h5")) / 1e6;
   // Every task's jobs: an estimate within 30 % of the file the run writes.
@@ -112,8 +125,9 @@ TEST(RunIntegration, HelpListsConfigKeysBySection) {
 
 TEST(RunIntegration, ThreeRobotsOnTheFieldGivePerRobotColumns) {
   const fs::path out = FreshDir("three_robots");
-  const CommandResult run = RunHeadstart("run " + std::string(HEADSTART_SOURCE_DIR) +
-                                         "/tests/configs/three_robots.ini --quiet --out " + out.string());
+  const CommandResult run =
+      RunHeadstart("run " + std::string(HEADSTART_SOURCE_DIR) +
+                   "/tests/configs/three_robots.ini --quiet --out " + out.string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   io::H5File file((out / "results.h5").string(), io::H5File::Mode::kReadOnly);
   const io::Table episodes = file.ReadTable("/jobs/scripted-chase-s00/episodes");
@@ -123,7 +137,8 @@ TEST(RunIntegration, ThreeRobotsOnTheFieldGivePerRobotColumns) {
     ASSERT_NE(episodes.Find(column), nullptr) << column;
     EXPECT_GT(std::get<std::vector<double>>(episodes.Find(column)->values)[0], 0.1) << column;
   }
-  for (const char* column : {"robosapien_grid_error_m", "robosapien2_grid_error_m", "robosapien2_grid_entropy_nats"}) {
+  for (const char* column :
+       {"robosapien_grid_error_m", "robosapien2_grid_error_m", "robosapien2_grid_entropy_nats"}) {
     ASSERT_NE(episodes.Find(column), nullptr) << column;
     const double value = std::get<std::vector<double>>(episodes.Find(column)->values)[0];
     EXPECT_TRUE(std::isfinite(value)) << column;
@@ -133,8 +148,9 @@ TEST(RunIntegration, ThreeRobotsOnTheFieldGivePerRobotColumns) {
 
 TEST(RunIntegration, BadExtraRobotIsReportedWithItsKey) {
   const fs::path out = FreshDir("bad_extra");
-  const CommandResult run = RunHeadstart("run " + Config("smoke.ini") + " --set 'robots.extra=robosapien 1 2' --quiet --out " +
-                                         out.string());
+  const CommandResult run =
+      RunHeadstart("run " + Config("smoke.ini") +
+                   " --set 'robots.extra=robosapien 1 2' --quiet --out " + out.string());
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_NE(run.output.find("robots.extra"), std::string::npos) << run.output;
   EXPECT_FALSE(fs::exists(out / "results.h5"));

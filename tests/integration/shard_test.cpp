@@ -3,7 +3,6 @@
 // nothing; a requeued shard (--resume-if-present) continues from its checkpoints.
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -19,9 +18,11 @@ namespace fs = std::filesystem;
 // Scripted play over a swept friction (so there are several sweep points) and a small dribble
 // part with an expert and its learners (so components have more than one job).
 std::string Args() {
-  return Config("smoke.ini") + " --set scripted.episodes=3 --set run.seeds=2 --set checkpoint.episodes=1"
+  return Config("smoke.ini") +
+         " --set scripted.episodes=3 --set run.seeds=2 --set checkpoint.episodes=1"
          " --set sweep.physics.ground_friction=0.6,0.8 --set dribble.enabled=true"
-         " --set dribble.agents=rl,imitative --set dribble.expert=rl --set dribble.expert_episodes=4"
+         " --set dribble.agents=rl,imitative --set dribble.expert=rl --set "
+         "dribble.expert_episodes=4"
          " --set dribble.eval_episodes=2 --set dribble.episodes=4 --set dribble.block=2 --quiet";
 }
 
@@ -29,7 +30,8 @@ CommandResult CompareResults(const fs::path& a, const fs::path& b) {
   // Provenance names the process that wrote the file (the merge, not the run), so it differs.
   std::string excludes = " --exclude-path /timing --exclude-path /provenance";
   io::H5File file(a.string(), io::H5File::Mode::kReadOnly);
-  for (const auto& job : file.Children("/jobs")) excludes += " --exclude-path /jobs/" + job + "/timing";
+  for (const auto& job : file.Children("/jobs"))
+    excludes += " --exclude-path /jobs/" + job + "/timing";
   return RunCommand("h5diff -q" + excludes + " " + a.string() + " " + b.string());
 }
 
@@ -45,8 +47,9 @@ const fs::path& Reference() {
 
 void RunShards(const fs::path& out, int count, const std::string& extra = "") {
   for (int k = 1; k <= count; ++k) {
-    const CommandResult shard = RunHeadstart("run " + Args() + extra + " --threads 1 --shard " + std::to_string(k) +
-                                             "/" + std::to_string(count) + " --out " + out.string());
+    const CommandResult shard =
+        RunHeadstart("run " + Args() + extra + " --threads 1 --shard " + std::to_string(k) + "/" +
+                     std::to_string(count) + " --out " + out.string());
     ASSERT_EQ(shard.exit_code, 0) << shard.output;
   }
 }
@@ -62,11 +65,13 @@ TEST(Shards, MergedShardsEqualTheOneProcessRun) {
   const CommandResult diff = CompareResults(Reference() / "results.h5", out / "results.h5");
   EXPECT_EQ(diff.exit_code, 0) << diff.output;
   // The report of the merged run is the one-process run's.
-  EXPECT_EQ(RunHeadstart("report " + out.string()).output, RunHeadstart("report " + Reference().string()).output);
+  EXPECT_EQ(RunHeadstart("report " + out.string()).output,
+            RunHeadstart("report " + Reference().string()).output);
   // A second merge would overwrite: refused.
   EXPECT_EQ(RunHeadstart("merge " + out.string()).exit_code, 2);
   // A finished shard asked to resume (a requeue after it ended) has nothing to do.
-  const CommandResult again = RunHeadstart("run " + Args() + " --shard 2/3 --resume-if-present --out " + out.string());
+  const CommandResult again =
+      RunHeadstart("run " + Args() + " --shard 2/3 --resume-if-present --out " + out.string());
   EXPECT_EQ(again.exit_code, 0) << again.output;
 }
 
@@ -74,25 +79,30 @@ TEST(Shards, MergeRefusesIncompleteOrMismatchedShardsAndWritesNothing) {
   const fs::path out = FreshDir("shards_refuse");
   // Missing: only shards 1 and 3 of 3.
   for (const char* k : {"1", "3"}) {
-    ASSERT_EQ(RunHeadstart("run " + Args() + " --shard " + k + "/3 --out " + out.string()).exit_code, 0);
+    ASSERT_EQ(
+        RunHeadstart("run " + Args() + " --shard " + k + "/3 --out " + out.string()).exit_code, 0);
   }
   CommandResult merge = RunHeadstart("merge " + out.string());
   EXPECT_EQ(merge.exit_code, 2) << merge.output;
   EXPECT_NE(merge.output.find("missing shards 2/3"), std::string::npos) << merge.output;
   EXPECT_FALSE(fs::exists(out / "results.h5"));
   // Unfinished: shard 2 stopped before its end (no manifest).
-  const std::string command = HeadstartExecutable() + " run " + Args() + " --set checkpoint.episodes=1 --shard 2/3 --out " +
-                              out.string();
-  RunCommand("bash -c '" + command + " & pid=$!; for i in $(seq 1 400); do ls " + (out / "shard-2-of-3" / "jobs").string() +
+  const std::string command = HeadstartExecutable() + " run " + Args() +
+                              " --set checkpoint.episodes=1 --shard 2/3 --out " + out.string();
+  RunCommand("bash -c '" + command + " & pid=$!; for i in $(seq 1 400); do ls " +
+             (out / "shard-2-of-3" / "jobs").string() +
              "/*.h5 >/dev/null 2>&1 && break; sleep 0.02; done; kill -TERM $pid; wait $pid'");
   if (!fs::exists(out / "shard-2-of-3" / "shard.h5")) {
     merge = RunHeadstart("merge " + out.string());
     EXPECT_EQ(merge.exit_code, 2) << merge.output;
-    EXPECT_NE(merge.output.find("unfinished shards shard-2-of-3"), std::string::npos) << merge.output;
+    EXPECT_NE(merge.output.find("unfinished shards shard-2-of-3"), std::string::npos)
+        << merge.output;
     EXPECT_FALSE(fs::exists(out / "results.h5"));
   }
   // The requeued shard resumes by itself and the merge then succeeds.
-  ASSERT_EQ(RunHeadstart("run " + Args() + " --shard 2/3 --resume-if-present --out " + out.string()).exit_code, 0);
+  ASSERT_EQ(RunHeadstart("run " + Args() + " --shard 2/3 --resume-if-present --out " + out.string())
+                .exit_code,
+            0);
   // Mismatched: a shard of another N in the same folder.
   fs::create_directories(out / "shard-1-of-4");
   merge = RunHeadstart("merge " + out.string());
@@ -101,7 +111,9 @@ TEST(Shards, MergeRefusesIncompleteOrMismatchedShardsAndWritesNothing) {
   fs::remove_all(out / "shard-1-of-4");
   // Mismatched: shard 3 of another config.
   fs::remove_all(out / "shard-3-of-3");
-  ASSERT_EQ(RunHeadstart("run " + Args() + " --set run.seed=99 --shard 3/3 --out " + out.string()).exit_code, 0);
+  ASSERT_EQ(RunHeadstart("run " + Args() + " --set run.seed=99 --shard 3/3 --out " + out.string())
+                .exit_code,
+            0);
   merge = RunHeadstart("merge " + out.string());
   EXPECT_EQ(merge.exit_code, 2) << merge.output;
   EXPECT_NE(merge.output.find("shard-3-of-3"), std::string::npos) << merge.output;
@@ -109,14 +121,16 @@ TEST(Shards, MergeRefusesIncompleteOrMismatchedShardsAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out / "results.h5"));
   fs::remove_all(out / "shard-3-of-3");
   ASSERT_EQ(RunHeadstart("run " + Args() + " --shard 3/3 --out " + out.string()).exit_code, 0);
-  merge = RunHeadstart("merge " + out.string() + " --out " + (out / "merged").string() + " --quiet");
+  merge =
+      RunHeadstart("merge " + out.string() + " --out " + (out / "merged").string() + " --quiet");
   ASSERT_EQ(merge.exit_code, 0) << merge.output;
   EXPECT_EQ(CompareResults(Reference() / "results.h5", out / "merged" / "results.h5").exit_code, 0);
 }
 
 TEST(Shards, ShardNeedsOutAndAValidKOfN) {
   EXPECT_EQ(RunHeadstart("run " + Args() + " --shard 1/2").exit_code, 2);
-  const CommandResult bad = RunHeadstart("run " + Args() + " --shard 3/2 --out /tmp/headstart_it_never");
+  const CommandResult bad =
+      RunHeadstart("run " + Args() + " --shard 3/2 --out /tmp/headstart_it_never");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("K/N"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists("/tmp/headstart_it_never"));

@@ -24,19 +24,21 @@ fs::path Scratch(const std::string& name) {
 TEST(FileSha256, MatchesTheKnownDigestOfAbc) {
   const fs::path file = Scratch("sha") / "abc.txt";
   std::ofstream(file) << "abc";
-  EXPECT_EQ(FileSha256(file.string()), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(FileSha256(file.string()),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   EXPECT_THROW(FileSha256((file.parent_path() / "missing").string()), InputError);
 }
 
 TEST(BuildProvenance, NamesTheBuildAndTheLibraries) {
   const Provenance p = BuildProvenance();
-  for (const char* name : {"git_commit", "git_dirty", "build_type", "compiler", "hdf5_version", "eigen_version",
-                           "boost_version", "executable_sha256", "host"}) {
+  for (const char* name : {"git_commit", "git_dirty", "build_type", "compiler", "hdf5_version",
+                           "eigen_version", "boost_version", "executable_sha256", "host"}) {
     ASSERT_NE(p.Find(name), nullptr) << name;
     EXPECT_FALSE(p.Find(name)->empty()) << name;
   }
   EXPECT_EQ(p.Find("executable_sha256")->size(), 64u);
-  EXPECT_TRUE(*p.Find("git_dirty") == "true" || *p.Find("git_dirty") == "false" || *p.Find("git_dirty") == "unknown");
+  EXPECT_TRUE(*p.Find("git_dirty") == "true" || *p.Find("git_dirty") == "false" ||
+              *p.Find("git_dirty") == "unknown");
 }
 
 TEST(Provenance, TextAndHdf5RoundTrip) {

@@ -34,15 +34,16 @@ TEST(FormatInterval, ShowsAsymmetricBoundsRoundedAlike) {
 
 Table LearnersTable() {
   Table t;
-  t.columns = {{"group", std::vector<std::string>{"scratch", "imitative dribble.beta=0.5 dribble.expert=fsm",
-                                                   "imitative dribble.beta=1 dribble.expert=rl"}},
-               {"seeds", std::vector<std::int64_t>{3, 3, 3}},
-               {"final_goal_rate_mean", std::vector<double>{0.5, 0.61, 0.7}},
-               {"final_goal_rate_ci95", std::vector<double>{0.1, 0.05, std::nan("")}},
-               {"surpassed_expert_mean", std::vector<double>{0.0, 1.0 / 3, 2.0 / 3}},
-               {"surpassed_expert_mean_lo", std::vector<double>{0.0, 0.06, 0.21}},
-               {"surpassed_expert_mean_hi", std::vector<double>{0.56, 0.79, 0.94}},
-               {"paper", std::vector<std::string>{"-", ">20", "13"}}};
+  t.columns = {
+      {"group", std::vector<std::string>{"scratch", "imitative dribble.beta=0.5 dribble.expert=fsm",
+                                         "imitative dribble.beta=1 dribble.expert=rl"}},
+      {"seeds", std::vector<std::int64_t>{3, 3, 3}},
+      {"final_goal_rate_mean", std::vector<double>{0.5, 0.61, 0.7}},
+      {"final_goal_rate_ci95", std::vector<double>{0.1, 0.05, std::nan("")}},
+      {"surpassed_expert_mean", std::vector<double>{0.0, 1.0 / 3, 2.0 / 3}},
+      {"surpassed_expert_mean_lo", std::vector<double>{0.0, 0.06, 0.21}},
+      {"surpassed_expert_mean_hi", std::vector<double>{0.56, 0.79, 0.94}},
+      {"paper", std::vector<std::string>{"-", ">20", "13"}}};
   return t;
 }
 
@@ -52,7 +53,7 @@ TEST(TidyTable, SplitsTheGroupIntoAgentAndNumericKeyColumns) {
   EXPECT_EQ(std::get<std::vector<std::string>>(tidy.columns[0].values)[1], "imitative");
   ASSERT_EQ(tidy.columns[1].name, "beta");
   const auto& beta = std::get<std::vector<double>>(tidy.columns[1].values);  // numbers, not text
-  EXPECT_TRUE(std::isnan(beta[0]));  // scratch has no beta
+  EXPECT_TRUE(std::isnan(beta[0]));                                          // scratch has no beta
   EXPECT_EQ(beta[1], 0.5);
   ASSERT_EQ(tidy.columns[2].name, "expert");
   EXPECT_EQ(std::get<std::vector<std::string>>(tidy.columns[2].values)[2], "rl");
@@ -63,12 +64,15 @@ TEST(TidyTable, SplitsTheGroupIntoAgentAndNumericKeyColumns) {
 TEST(RenderTable, CsvIsOneHeaderAndTypedFieldsWithEmptyMissingValues) {
   ReportOptions options;
   options.format = ReportFormat::kCsv;
-  const std::string csv = RenderTable(NamedTable{"dribble_learners", "learners", LearnersTable()}, options);
+  const std::string csv =
+      RenderTable(NamedTable{"dribble_learners", "learners", LearnersTable()}, options);
   std::istringstream lines(csv);
   std::string header, first;
   std::getline(lines, header);
   std::getline(lines, first);
-  EXPECT_EQ(header.rfind("agent,beta,expert,seeds,final_goal_rate_mean,final_goal_rate_ci95,", 0), 0u) << header;
+  EXPECT_EQ(header.rfind("agent,beta,expert,seeds,final_goal_rate_mean,final_goal_rate_ci95,", 0),
+            0u)
+      << header;
   EXPECT_EQ(first, "scratch,,,3,0.5,0.1,0,0,0.56,") << "missing values are empty fields, '-' too";
   EXPECT_EQ(csv.find('#'), std::string::npos);
 }
@@ -76,7 +80,8 @@ TEST(RenderTable, CsvIsOneHeaderAndTypedFieldsWithEmptyMissingValues) {
 TEST(RenderTable, JsonHasTheStableNameAndTypedValues) {
   ReportOptions options;
   options.format = ReportFormat::kJson;
-  const std::string json = RenderTable(NamedTable{"dribble_learners", "learners", LearnersTable()}, options);
+  const std::string json =
+      RenderTable(NamedTable{"dribble_learners", "learners", LearnersTable()}, options);
   EXPECT_NE(json.find("\"name\": \"dribble_learners\""), std::string::npos);
   EXPECT_NE(json.find("\"beta\": 0.5"), std::string::npos) << json;
   EXPECT_NE(json.find("\"beta\": null"), std::string::npos);
@@ -99,20 +104,26 @@ std::size_t LongestLine(const std::string& text) {
 TEST(RenderTable, TextFitsTheWidthAndRepeatsTheGroupInEveryPart) {
   Table wide = LearnersTable();
   for (int i = 0; i < 12; ++i) {
-    wide.columns.push_back({"figure_number_" + std::to_string(i) + "_mean", std::vector<double>{1.5, 2.5, 3.5}});
-    wide.columns.push_back({"figure_number_" + std::to_string(i) + "_ci95", std::vector<double>{0.25, 0.25, 0.25}});
+    wide.columns.push_back(
+        {"figure_number_" + std::to_string(i) + "_mean", std::vector<double>{1.5, 2.5, 3.5}});
+    wide.columns.push_back(
+        {"figure_number_" + std::to_string(i) + "_ci95", std::vector<double>{0.25, 0.25, 0.25}});
   }
   ReportOptions options;
   options.width = 80;
-  const std::string text = RenderTable(NamedTable{"wide", "a wide table with a long title that has to wrap over "
-                                                          "more than one line of eighty characters at least once",
-                                                  wide},
-                                       options);
+  const std::string text =
+      RenderTable(NamedTable{"wide",
+                             "a wide table with a long title that has to wrap over "
+                             "more than one line of eighty characters at least once",
+                             wide},
+                  options);
   EXPECT_LE(LongestLine(text), 80u) << text;
   EXPECT_NE(text.find("(part 2 of"), std::string::npos) << text;
   // Every part names its rows.
   std::size_t parts = 0;
-  for (std::size_t at = text.find("  agent"); at != std::string::npos; at = text.find("  agent", at + 1)) ++parts;
+  for (std::size_t at = text.find("  agent"); at != std::string::npos;
+       at = text.find("  agent", at + 1))
+    ++parts;
   EXPECT_GE(parts, 2u);
   EXPECT_NE(text.find("1.50 ± 0.25"), std::string::npos);
   EXPECT_NE(text.find("0.33 [0.06, 0.79]"), std::string::npos) << text;

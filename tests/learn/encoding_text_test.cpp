@@ -10,8 +10,8 @@ namespace headstart::learn {
 namespace {
 
 TEST(EncodingText, TabularRoundTripKeepsEveryEdgeExactly) {
-  const TabularEncoding encoding({BinEncoder{{-3.14159, -0.1, 0.1, 3.14159}, true},
-                                  BinEncoder{{0.0, 1.0 / 3.0, 2.0}, false}});
+  const TabularEncoding encoding(
+      {BinEncoder{{-3.14159, -0.1, 0.1, 3.14159}, true}, BinEncoder{{0.0, 1.0 / 3.0, 2.0}, false}});
   const std::string text = EncodingText(encoding, {"ball_bearing", "ball_distance"});
   const ParsedEncoding parsed = ParseEncodingText(text);
   ASSERT_TRUE(parsed.tabular());
@@ -27,7 +27,8 @@ TEST(EncodingText, ContinuousRoundTrip) {
   ContinuousEncoding encoding;
   encoding.dims = {SquashEncoder{SquashEncoder::Kind::kSigmoid, 10.0, 0.7, 2.5},
                    SquashEncoder{SquashEncoder::Kind::kGrowth, 10.0, 0.1, 0.0}};
-  const ParsedEncoding parsed = ParseEncodingText(EncodingText(encoding, {"goal_a_distance", "pose_uncertainty"}));
+  const ParsedEncoding parsed =
+      ParseEncodingText(EncodingText(encoding, {"goal_a_distance", "pose_uncertainty"}));
   ASSERT_FALSE(parsed.tabular());
   ASSERT_EQ(parsed.squashes.size(), 2u);
   EXPECT_EQ(parsed.squashes[0].b, 2.5);
@@ -36,8 +37,8 @@ TEST(EncodingText, ContinuousRoundTrip) {
 }
 
 TEST(EncodingText, MalformedTextIsRefusedNamingTheLine) {
-  for (const std::string text : {"bins x 1 0\n", "sigmoid x 10 1\n", "cubes x 1 2\n", "bins x 0 nan\n",
-                                 "bins x 0 1\nsigmoid y 10 1 0\n", ""}) {
+  for (const std::string text : {"bins x 1 0\n", "sigmoid x 10 1\n", "cubes x 1 2\n",
+                                 "bins x 0 nan\n", "bins x 0 1\nsigmoid y 10 1 0\n", ""}) {
     EXPECT_THROW(ParseEncodingText(text), InputError) << text;
   }
   try {

@@ -1,8 +1,8 @@
 #pragma once
 // Small synthetic results.h5 files with the layout the head and dribble jobs write (README.md,
-// "Results: results.h5"), so the export tests do not depend on a real training run. The learned values are
-// seeded random data held in the farm's own classes, so tests can compare a loaded policy with
-// learn::TabularQ, learn::LinearQ, learn::FourierBasis and the encodings.
+// "Results: results.h5"), so the export tests do not depend on a real training run. The learned
+// values are seeded random data held in the farm's own classes, so tests can compare a loaded
+// policy with learn::TabularQ, learn::LinearQ, learn::FourierBasis and the encodings.
 
 #include <cmath>
 #include <cstdint>

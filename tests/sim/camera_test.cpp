@@ -54,7 +54,9 @@ TEST(Camera, APostBehindTheOtherRobotIsNotSeenAndItsPartnerLosesItsSide) {
   EXPECT_GT(CountSeen(world, RobotKind::kRoboSapien, ObjectId::kRobot), kFrames / 2);
   for (int i = 0; i < 20; ++i) {
     for (const Detection& d : world.Capture(RobotKind::kRoboSapien).detections) {
-      if (d.object == ObjectId::kPost4) { EXPECT_FALSE(d.side_known); }
+      if (d.object == ObjectId::kPost4) {
+        EXPECT_FALSE(d.side_known);
+      }
     }
   }
   // Out of the way, the same post is seen and both posts know their side.
@@ -64,11 +66,14 @@ TEST(Camera, APostBehindTheOtherRobotIsNotSeenAndItsPartnerLosesItsSide) {
   for (int i = 0; i < 20; ++i) {
     const CameraFrame frame = world.Capture(RobotKind::kRoboSapien);
     int posts = 0;
-    for (const Detection& d : frame.detections) posts += (d.object == ObjectId::kPost3 || d.object == ObjectId::kPost4);
+    for (const Detection& d : frame.detections)
+      posts += (d.object == ObjectId::kPost3 || d.object == ObjectId::kPost4);
     if (posts < 2) continue;
     both = true;
     for (const Detection& d : frame.detections) {
-      if (d.object == ObjectId::kPost3 || d.object == ObjectId::kPost4) { EXPECT_TRUE(d.side_known); }
+      if (d.object == ObjectId::kPost3 || d.object == ObjectId::kPost4) {
+        EXPECT_TRUE(d.side_known);
+      }
     }
   }
   EXPECT_TRUE(both);
@@ -87,9 +92,9 @@ TEST(Camera, TheBallBehindTheOtherRobotIsNotSeen) {
 
 TEST(Camera, ObjectsOutsideTheFieldOfViewAreNotSeen) {
   World world(DefaultSpec(), WorldStart{}, 5);
-  world.PlaceRobot(RobotKind::kHumanoid, {0.0, 0.0, 0.0});  // faces goal B
+  world.PlaceRobot(RobotKind::kHumanoid, {0.0, 0.0, 0.0});     // faces goal B
   world.PlaceRobot(RobotKind::kRoboSapien, {0.0, -2.0, 0.0});  // 90 deg to the right
-  world.PlaceBall({-1.0, 0.0});  // behind
+  world.PlaceBall({-1.0, 0.0});                                // behind
   int seen_b = 0;
   for (int i = 0; i < kFrames; ++i) {
     for (const Detection& d : world.Capture(RobotKind::kHumanoid).detections) {
@@ -109,7 +114,9 @@ TEST(Camera, ObjectsOutsideTheFieldOfViewAreNotSeen) {
   EXPECT_GT(CountSeen(world, RobotKind::kHumanoid, ObjectId::kBall), kFrames / 2);
   // Bearings stay relative to the body, not the head.
   for (const Detection& d : world.Capture(RobotKind::kHumanoid).detections) {
-    if (d.object == ObjectId::kBall) { EXPECT_NEAR(d.bearing_rad, kPi / 4, 0.15); }
+    if (d.object == ObjectId::kBall) {
+      EXPECT_NEAR(d.bearing_rad, kPi / 4, 0.15);
+    }
   }
 }
 
@@ -140,7 +147,8 @@ TEST(Camera, RangeAndBearingErrorsHaveTheConfiguredSigmaAndDetectionRate) {
   ASSERT_GT(seen, 100);
   const double p = DetectionProbability(camera, truth.range);
   EXPECT_NEAR(double(seen) / frames, p, 4.0 * std::sqrt(p * (1 - p) / frames));
-  const double sigma_r = RangeSigma(camera, truth.range), sigma_b = BearingSigma(camera, truth.range);
+  const double sigma_r = RangeSigma(camera, truth.range),
+               sigma_b = BearingSigma(camera, truth.range);
   EXPECT_NEAR(sr / seen, 0.0, 4.0 * sigma_r / std::sqrt(seen));
   EXPECT_NEAR(sb / seen, 0.0, 4.0 * sigma_b / std::sqrt(seen));
   EXPECT_NEAR(std::sqrt(sr2 / seen), sigma_r, 0.1 * sigma_r);
@@ -157,7 +165,8 @@ TEST(Camera, NothingIsSeenWhileTheHeadTurnsFasterThanTheBlurThreshold) {
   for (int i = 0; i < 240; ++i) {
     world.Step();
     if (world.head(RobotKind::kHumanoid).pan_rate_radps == 0.0) break;
-    ASSERT_GT(std::abs(world.head(RobotKind::kHumanoid).pan_rate_radps), DefaultSpec()->humanoid.camera.blur_threshold_radps);
+    ASSERT_GT(std::abs(world.head(RobotKind::kHumanoid).pan_rate_radps),
+              DefaultSpec()->humanoid.camera.blur_threshold_radps);
     EXPECT_TRUE(world.Capture(RobotKind::kHumanoid).detections.empty());
     ++blurred_frames;
   }
@@ -190,7 +199,8 @@ TEST(Camera, FalsePositivesArriveAtTheConfiguredRateInsideTheView) {
   // None by default.
   World clean(DefaultSpec(), WorldStart{}, 5);
   for (int i = 0; i < kFrames; ++i) {
-    for (const Detection& d : clean.Capture(RobotKind::kHumanoid).detections) EXPECT_FALSE(d.false_positive);
+    for (const Detection& d : clean.Capture(RobotKind::kHumanoid).detections)
+      EXPECT_FALSE(d.false_positive);
   }
 }
 

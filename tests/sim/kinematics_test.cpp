@@ -13,9 +13,10 @@ TEST(Kinematics, RpyFollowsUrdfConvention) {
   EXPECT_TRUE((RotationFromRpy({0, 0, kPi / 2}) * Vec3::UnitX()).isApprox(Vec3::UnitY(), 1e-12));
   EXPECT_TRUE((RotationFromRpy({0, kPi / 2, 0}) * Vec3::UnitX()).isApprox(-Vec3::UnitZ(), 1e-12));
   const Vec3 rpy(0.1, -0.4, 1.3);
-  const Eigen::Matrix3d expected = (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) *
-                                    Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
-                                    Eigen::AngleAxisd(rpy.x(), Vec3::UnitX())).toRotationMatrix();
+  const Eigen::Matrix3d expected =
+      (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+       Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+          .toRotationMatrix();
   EXPECT_TRUE(RotationFromRpy(rpy).isApprox(expected, 1e-12));
 }
 
@@ -59,7 +60,8 @@ TEST(Kinematics, StanceHeightPutsTheFeetOnTheCarpet) {
   EXPECT_NEAR(StanceHeight(spec->humanoid), 0.29 + kStanceGapM, 1e-9);
   EXPECT_NEAR(StanceHeight(spec->robosapien), 0.20 + kStanceGapM, 1e-9);
   World world(spec, WorldStart{}, 1);
-  EXPECT_NEAR(world.BodyPose3(RobotKind::kHumanoid).translation().z(), StanceHeight(spec->humanoid), 1e-6);
+  EXPECT_NEAR(world.BodyPose3(RobotKind::kHumanoid).translation().z(), StanceHeight(spec->humanoid),
+              1e-6);
 }
 
 TEST(Kinematics, AimHeadPutsThePointOnTheOpticalAxis) {
@@ -79,7 +81,9 @@ TEST(Kinematics, AimHeadPutsThePointOnTheOpticalAxis) {
     EXPECT_NEAR(std::atan2(p.z(), p.x()), 0.0, 1e-5) << point.transpose();
   }
   // Straight behind: beyond the +-135 deg pan limit.
-  const HeadAim behind = AimHead(spec->humanoid, body, {body.x - 2.0 * std::cos(body.phi), body.y - 2.0 * std::sin(body.phi), 0.4});
+  const HeadAim behind =
+      AimHead(spec->humanoid, body,
+              {body.x - 2.0 * std::cos(body.phi), body.y - 2.0 * std::sin(body.phi), 0.4});
   EXPECT_FALSE(behind.reachable);
   EXPECT_LE(std::abs(behind.pan_rad), DegToRad(135) + 1e-9);
 }

@@ -22,7 +22,8 @@ std::pair<double, double> HeightRange(const RobotModel& model) {
   for (int l = 0; l < tree.link_count(); ++l) {
     const LinkModel& link = model.links[l];
     Vec3 half = 0.5 * link.size_m;
-    if (link.shape != LinkModel::Shape::kBox) half = {link.size_m.x(), link.size_m.x(), 0.5 * link.size_m.z()};
+    if (link.shape != LinkModel::Shape::kBox)
+      half = {link.size_m.x(), link.size_m.x(), 0.5 * link.size_m.z()};
     const Eigen::Isometry3d frame = tree.CollisionInBase(l);
     const Vec3 extent = frame.linear().cwiseAbs() * half;
     lo = std::min(lo, frame.translation().z() - extent.z());
@@ -87,7 +88,8 @@ TEST(RobotModel, DefaultParametersDescribeTwoDifferentRobots) {
 
 // ---- broken URDFs ------------------------------------------------------------------------------
 
-std::string Inertial(const std::string& mass = "1", const std::string& inertia =
+std::string Inertial(const std::string& mass = "1",
+                     const std::string& inertia =
                          "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"") {
   return "<inertial><mass value=\"" + mass + "\"/><inertia " + inertia + "/></inertial>";
 }
@@ -102,16 +104,19 @@ std::string Joint(const std::string& name, const std::string& parent, const std:
          "\"/><child link=\"" + child + "\"/><origin xyz=\"0 0 0.1\" rpy=\"0 0 0\"/>" + inside +
          "</joint>";
 }
-std::string Robot(const std::string& body) { return "<?xml version=\"1.0\"?><robot name=\"t\">" + body + "</robot>"; }
+std::string Robot(const std::string& body) {
+  return "<?xml version=\"1.0\"?><robot name=\"t\">" + body + "</robot>";
+}
 // A valid robot: a body and a camera on a fixed joint, plus whatever a case adds.
 std::string Valid(const std::string& extra = "") {
   return Robot(Link("body") + Link("camera") + Joint("camera_mount", "body", "camera") + extra);
 }
-const std::string kLimit = "<axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"2\" effort=\"1\"/>";
+const std::string kLimit =
+    "<axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"2\" effort=\"1\"/>";
 
 struct BrokenCase {
   std::string name;
-  std::string urdf;  // empty: no file at all
+  std::string urdf;                   // empty: no file at all
   std::vector<std::string> expected;  // substrings of the message besides the file name
   RobotKind kind = RobotKind::kRoboSapien;
 };
@@ -154,45 +159,65 @@ INSTANTIATE_TEST_SUITE_P(
                    Robot(Link("body", Inertial("-2") + kBox) + Link("camera") +
                          Joint("camera_mount", "body", "camera")),
                    {"link 'body'", "mass"}},
-        BrokenCase{"non_pd_inertia",
-                   Robot(Link("body", Inertial("1", "ixx=\"1\" ixy=\"2\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"") + kBox) +
-                         Link("camera") + Joint("camera_mount", "body", "camera")),
-                   {"link 'body'", "positive definite"}},
-        BrokenCase{"zero_inertia",
-                   Robot(Link("body", Inertial("1", "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"") + kBox) +
-                         Link("camera") + Joint("camera_mount", "body", "camera")),
-                   {"link 'body'", "positive definite"}},
-        BrokenCase{"impossible_inertia",
-                   Robot(Link("body", Inertial("1", "ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"5\"") + kBox) +
-                         Link("camera") + Joint("camera_mount", "body", "camera")),
-                   {"link 'body'", "triangle"}},
+        BrokenCase{
+            "non_pd_inertia",
+            Robot(Link("body",
+                       Inertial("1",
+                                "ixx=\"1\" ixy=\"2\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"") +
+                           kBox) +
+                  Link("camera") + Joint("camera_mount", "body", "camera")),
+            {"link 'body'", "positive definite"}},
+        BrokenCase{
+            "zero_inertia",
+            Robot(Link("body",
+                       Inertial("1",
+                                "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"") +
+                           kBox) +
+                  Link("camera") + Joint("camera_mount", "body", "camera")),
+            {"link 'body'", "positive definite"}},
+        BrokenCase{
+            "impossible_inertia",
+            Robot(Link("body",
+                       Inertial("1",
+                                "ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"5\"") +
+                           kBox) +
+                  Link("camera") + Joint("camera_mount", "body", "camera")),
+            {"link 'body'", "triangle"}},
         BrokenCase{"nan_mass",
                    Robot(Link("body", Inertial("nan") + kBox) + Link("camera") +
                          Joint("camera_mount", "body", "camera")),
                    {"link 'body'", "finite"}},
-        BrokenCase{"inf_inertia",
-                   Robot(Link("body", Inertial("1", "ixx=\"inf\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"") + kBox) +
-                         Link("camera") + Joint("camera_mount", "body", "camera")),
-                   {"link 'body'", "finite"}},
-        BrokenCase{"nan_joint_origin",
-                   Robot(Link("body") + Link("camera") +
-                         "<joint name=\"camera_mount\" type=\"fixed\"><parent link=\"body\"/><child "
-                         "link=\"camera\"/><origin xyz=\"0 NaN 0\"/></joint>"),
-                   {"joint 'camera_mount'", "finite"}},
+        BrokenCase{
+            "inf_inertia",
+            Robot(Link("body",
+                       Inertial("1",
+                                "ixx=\"inf\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"") +
+                           kBox) +
+                  Link("camera") + Joint("camera_mount", "body", "camera")),
+            {"link 'body'", "finite"}},
+        BrokenCase{
+            "nan_joint_origin",
+            Robot(Link("body") + Link("camera") +
+                  "<joint name=\"camera_mount\" type=\"fixed\"><parent link=\"body\"/><child "
+                  "link=\"camera\"/><origin xyz=\"0 NaN 0\"/></joint>"),
+            {"joint 'camera_mount'", "finite"}},
         BrokenCase{"revolute_without_limits",
-                   Valid(Link("arm") + Joint("shoulder", "body", "arm", "revolute", "<axis xyz=\"0 0 1\"/>")),
+                   Valid(Link("arm") +
+                         Joint("shoulder", "body", "arm", "revolute", "<axis xyz=\"0 0 1\"/>")),
                    {"joint 'shoulder'", "limit"}},
         BrokenCase{"revolute_limit_missing_velocity",
                    Valid(Link("arm") + Joint("shoulder", "body", "arm", "revolute",
                                              "<limit lower=\"-1\" upper=\"1\" effort=\"1\"/>")),
                    {"joint 'shoulder'", "velocity"}},
         BrokenCase{"inverted_limits",
-                   Valid(Link("arm") + Joint("shoulder", "body", "arm", "revolute",
-                                             "<limit lower=\"1\" upper=\"-1\" velocity=\"2\" effort=\"1\"/>")),
+                   Valid(Link("arm") +
+                         Joint("shoulder", "body", "arm", "revolute",
+                               "<limit lower=\"1\" upper=\"-1\" velocity=\"2\" effort=\"1\"/>")),
                    {"joint 'shoulder'", "lower < upper"}},
         BrokenCase{"zero_velocity_limit",
-                   Valid(Link("arm") + Joint("shoulder", "body", "arm", "revolute",
-                                             "<limit lower=\"-1\" upper=\"1\" velocity=\"0\" effort=\"1\"/>")),
+                   Valid(Link("arm") +
+                         Joint("shoulder", "body", "arm", "revolute",
+                               "<limit lower=\"-1\" upper=\"1\" velocity=\"0\" effort=\"1\"/>")),
                    {"joint 'shoulder'", "velocity"}},
         BrokenCase{"continuous_joint",
                    Valid(Link("wheel") + Joint("axle", "body", "wheel", "continuous", kLimit)),
@@ -205,21 +230,33 @@ INSTANTIATE_TEST_SUITE_P(
         BrokenCase{"two_parents",
                    Valid(Link("arm") + Joint("a", "body", "arm") + Joint("b", "camera", "arm")),
                    {"joint 'b'", "'arm'", "already has parent"}},
-        BrokenCase{"unknown_child", Valid(Joint("ghost", "body", "nobody")), {"joint 'ghost'", "'nobody'"}},
+        BrokenCase{"unknown_child",
+                   Valid(Joint("ghost", "body", "nobody")),
+                   {"joint 'ghost'", "'nobody'"}},
         BrokenCase{"missing_collision",
-                   Robot(Link("body", Inertial()) + Link("camera") + Joint("camera_mount", "body", "camera")),
+                   Robot(Link("body", Inertial()) + Link("camera") +
+                         Joint("camera_mount", "body", "camera")),
                    {"link 'body'", "collision"}},
-        BrokenCase{"missing_inertial",
-                   Robot(Link("body", kBox) + Link("camera") + Joint("camera_mount", "body", "camera")),
-                   {"link 'body'", "inertial"}},
-        BrokenCase{"mesh_collision",
-                   Robot(Link("body", Inertial() + "<collision><geometry><mesh filename=\"b.stl\"/></geometry></collision>") +
-                         Link("camera") + Joint("camera_mount", "body", "camera")),
-                   {"link 'body'", "box, cylinder, sphere"}},
-        BrokenCase{"zero_size_box",
-                   Robot(Link("body", Inertial() + "<collision><geometry><box size=\"0.1 0 0.1\"/></geometry></collision>") +
-                         Link("camera") + Joint("camera_mount", "body", "camera")),
-                   {"link 'body'", "size"}},
+        BrokenCase{
+            "missing_inertial",
+            Robot(Link("body", kBox) + Link("camera") + Joint("camera_mount", "body", "camera")),
+            {"link 'body'", "inertial"}},
+        BrokenCase{
+            "mesh_collision",
+            Robot(
+                Link("body",
+                     Inertial() +
+                         "<collision><geometry><mesh filename=\"b.stl\"/></geometry></collision>") +
+                Link("camera") + Joint("camera_mount", "body", "camera")),
+            {"link 'body'", "box, cylinder, sphere"}},
+        BrokenCase{
+            "zero_size_box",
+            Robot(
+                Link("body",
+                     Inertial() +
+                         "<collision><geometry><box size=\"0.1 0 0.1\"/></geometry></collision>") +
+                Link("camera") + Joint("camera_mount", "body", "camera")),
+            {"link 'body'", "size"}},
         BrokenCase{"duplicate_link", Valid(Link("body")), {"link 'body'", "twice"}},
         BrokenCase{"no_camera_link", Robot(Link("body")), {"link 'camera'", "missing"}},
         BrokenCase{"humanoid_without_head", Valid(), {"joint 'head_pan'"}, RobotKind::kHumanoid}),
@@ -247,7 +284,8 @@ TEST(RobotModel, JointLimitsBeyondOneTurnAreRefused) {
 }
 
 TEST(RobotModel, TheValidTemplateOfTheTableLoads) {
-  const std::filesystem::path path = std::filesystem::temp_directory_path() / "headstart_sim_valid.urdf";
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / "headstart_sim_valid.urdf";
   std::ofstream(path) << Valid(Link("arm") + Joint("shoulder", "body", "arm", "revolute", kLimit));
   const RobotModel m = LoadRobotModel(path.string(), RobotKind::kRoboSapien);
   EXPECT_EQ(m.base_link, "body");

@@ -18,7 +18,9 @@ inline std::shared_ptr<const WorldSpec> DefaultSpec() {
 }
 
 /// A copy of the default spec to modify.
-inline std::shared_ptr<WorldSpec> MutableSpec() { return std::make_shared<WorldSpec>(*DefaultSpec()); }
+inline std::shared_ptr<WorldSpec> MutableSpec() {
+  return std::make_shared<WorldSpec>(*DefaultSpec());
+}
 
 /// A start with only the listed robots (at the default start's poses); absent robots are not built.
 inline WorldStart Start(bool humanoid, bool robosapien) {

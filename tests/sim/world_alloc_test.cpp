@@ -1,7 +1,8 @@
 // World::Step must not allocate: the head-actuation experiment steps worlds tens of millions of
 // times. Every operator new of this program and every Bullet allocation is counted. Bullet itself
 // makes one small temporary per step: the sorted copy of the overlapping pairs that
-// m_deterministicOverlappingPairs asks for (btHashedOverlappingPairCache::processAllOverlappingPairs).
+// m_deterministicOverlappingPairs asks for
+// (btHashedOverlappingPairCache::processAllOverlappingPairs).
 
 #include <LinearMath/btAlignedAllocator.h>
 #include <gtest/gtest.h>
@@ -30,7 +31,8 @@ void* CountedAligned(std::size_t size, std::align_val_t align) {
 void* BulletAlloc(size_t size, int alignment) {
   ++g_bullet_allocs;
   return std::aligned_alloc(static_cast<std::size_t>(alignment),
-                            (size + static_cast<std::size_t>(alignment) - 1) / static_cast<std::size_t>(alignment) *
+                            (size + static_cast<std::size_t>(alignment) - 1) /
+                                static_cast<std::size_t>(alignment) *
                                 static_cast<std::size_t>(alignment));
 }
 void BulletFree(void* p) { std::free(p); }
@@ -39,7 +41,9 @@ void BulletFree(void* p) { std::free(p); }
 void* operator new(std::size_t size) { return CountedMalloc(size); }
 void* operator new[](std::size_t size) { return CountedMalloc(size); }
 void* operator new(std::size_t size, std::align_val_t align) { return CountedAligned(size, align); }
-void* operator new[](std::size_t size, std::align_val_t align) { return CountedAligned(size, align); }
+void* operator new[](std::size_t size, std::align_val_t align) {
+  return CountedAligned(size, align);
+}
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
@@ -61,13 +65,14 @@ TEST(WorldAllocations, StepAllocatesNothingOnceWarm) {
   world.Advance(2.0);
   const long news = g_news, bullet = g_bullet_allocs;
   for (int i = 0; i < 2400; ++i) {
-    if (i % 60 == 0) world.SetHeadTarget(RobotKind::kHumanoid, i % 120 ? 1.5 : -1.5, i % 180 ? 0.4 : -0.2);
+    if (i % 60 == 0)
+      world.SetHeadTarget(RobotKind::kHumanoid, i % 120 ? 1.5 : -1.5, i % 180 ? 0.4 : -0.2);
     world.Step();
     if (i % 8 == 0) world.TakeOdometry(RobotKind::kHumanoid);
   }
   EXPECT_EQ(g_news - news, 0);
   EXPECT_LE(g_bullet_allocs - bullet, 2400);  // that one temporary, nothing more
-  EXPECT_GT(g_bullet_allocs, 0);  // the counter works: building the world allocated
+  EXPECT_GT(g_bullet_allocs, 0);              // the counter works: building the world allocated
 }
 
 TEST(WorldAllocations, StepOfAWorldOfFiveRobotsAllocatesNothingOnceWarm) {
@@ -79,7 +84,8 @@ TEST(WorldAllocations, StepOfAWorldOfFiveRobotsAllocatesNothingOnceWarm) {
   World world(testing::DefaultSpec(), start, 3);
   // Every robot turns on the spot: no new contact pairs appear (Bullet grows its pair arrays
   // when they do, once; that is not a per-step cost).
-  for (RobotId r = 0; r < world.robot_count(); ++r) world.SetWalk(r, {0.0, 0.0, r % 2 ? 0.6 : -0.6});
+  for (RobotId r = 0; r < world.robot_count(); ++r)
+    world.SetWalk(r, {0.0, 0.0, r % 2 ? 0.6 : -0.6});
   world.PlaceBall({0.0, -1.0}, {0.5, 0.2});
   world.Advance(2.0);
   const long news = g_news, bullet = g_bullet_allocs;

@@ -26,10 +26,11 @@ struct Box {
   Vec3 half;
 };
 
-// Collision shapes of a robot as oriented boxes in the field frame (cylinders as their bounding box,
-// which only errs towards reporting contact).
+// Collision shapes of a robot as oriented boxes in the field frame (cylinders as their bounding
+// box, which only errs towards reporting contact).
 std::vector<Box> RobotBoxes(const World& world, RobotKind kind) {
-  const RobotModel& model = kind == RobotKind::kHumanoid ? world.spec().humanoid : world.spec().robosapien;
+  const RobotModel& model =
+      kind == RobotKind::kHumanoid ? world.spec().humanoid : world.spec().robosapien;
   KinematicTree tree(model);
   if (kind == RobotKind::kHumanoid) {
     std::vector<double> q(model.joints.size(), 0.0);
@@ -44,7 +45,8 @@ std::vector<Box> RobotBoxes(const World& world, RobotKind kind) {
     const Vec3 half = link.shape == LinkModel::Shape::kBox
                           ? Vec3(0.5 * link.size_m)
                           : Vec3(link.size_m.x(), link.size_m.x(),
-                                 link.shape == LinkModel::Shape::kSphere ? link.size_m.x() : 0.5 * link.size_m.z());
+                                 link.shape == LinkModel::Shape::kSphere ? link.size_m.x()
+                                                                         : 0.5 * link.size_m.z());
     boxes.push_back({body * tree.CollisionInBase(l), half});
   }
   return boxes;
@@ -88,7 +90,8 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
   Vec2 waypoint{0, 0}, last_check{0, 0};
   bool wedged = false;
   int out_steps = 0, throw_ins = 0;
-  double worst_ball_robot = 1e9, worst_ball_post = 1e9, worst_robot_robot = -1e9, worst_robot_post = 1e9;
+  double worst_ball_robot = 1e9, worst_ball_post = 1e9, worst_robot_robot = -1e9,
+         worst_robot_post = 1e9;
   double worst_wall = -1e9, worst_ball_wall = -1e9;
   const int steps = static_cast<int>(180.0 / world.dt_s());
   for (int step = 0; step < steps; ++step) {
@@ -104,9 +107,11 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
         last_check = pose.position();
       }
       const bool backing = wedged && step % 960 < 240;
-      world.SetWalk(RobotKind::kHumanoid, {backing ? -0.1 : (std::abs(rb.bearing) < 0.6 ? 0.25 : 0.0), 0.0,
-                                           backing ? 0.0 : 2.0 * rb.bearing});
-      world.SetHeadTarget(RobotKind::kHumanoid, rb.bearing, std::atan2(0.35, std::max(rb.range, 0.1)));
+      world.SetWalk(RobotKind::kHumanoid,
+                    {backing ? -0.1 : (std::abs(rb.bearing) < 0.6 ? 0.25 : 0.0), 0.0,
+                     backing ? 0.0 : 2.0 * rb.bearing});
+      world.SetHeadTarget(RobotKind::kHumanoid, rb.bearing,
+                          std::atan2(0.35, std::max(rb.range, 0.1)));
     }
     // RoboSapien: in turns of 20 s it walks into a post, at a point beyond the wall, after the ball
     // and into the humanoid.
@@ -117,9 +122,12 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
         waypoint = phase == 0 ? f.PostPosition(static_cast<int>(t / 80.0) % kPostCount)
                               : Vec2(5.0 * std::cos(angle), 5.0 * std::sin(angle));
       }
-      const Vec2 goal = phase < 2 ? waypoint : phase == 2 ? ball : world.RobotPose(RobotKind::kHumanoid).position();
+      const Vec2 goal = phase < 2    ? waypoint
+                        : phase == 2 ? ball
+                                     : world.RobotPose(RobotKind::kHumanoid).position();
       const RangeBearing rb = ToRangeBearing(world.RobotPose(RobotKind::kRoboSapien), goal);
-      world.SetWalk(RobotKind::kRoboSapien, {rb.range > 0.5 ? 0.2 : 0.1, 0.0, std::abs(rb.bearing) > 0.4 ? rb.bearing : 0.0});
+      world.SetWalk(RobotKind::kRoboSapien, {rb.range > 0.5 ? 0.2 : 0.1, 0.0,
+                                             std::abs(rb.bearing) > 0.4 ? rb.bearing : 0.0});
     }
     // The referee puts a ball that has been out (or in a goal) for a second back on a random spot,
     // as the ball handler does in a game; robots would otherwise squeeze it into a corner.
@@ -144,7 +152,8 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
 
     const Vec3 b = world.BallPosition3();
     const double step_travel = (b.head<2>() - ball).norm();
-    worst_ball_wall = std::max({worst_ball_wall, std::abs(b.x()) + r - hx, std::abs(b.y()) + r - hy});
+    worst_ball_wall =
+        std::max({worst_ball_wall, std::abs(b.x()) + r - hx, std::abs(b.y()) + r - hy});
     // Back net: the ball is in front of it or behind it, never in it.
     if (std::abs(b.y()) < 0.5 * f.goal_width_m && b.z() < f.goal_height_m) {
       const double net = 0.5 * f.length_m + f.goal_depth_m + 0.01;  // net centre plane
@@ -152,7 +161,8 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
     }
     for (int p = 0; p < kPostCount; ++p) {
       const Vec2 post = f.PostPosition(p);
-      if (b.z() < f.goal_height_m) worst_ball_post = std::min(worst_ball_post, (b.head<2>() - post).norm() - r - pr);
+      if (b.z() < f.goal_height_m)
+        worst_ball_post = std::min(worst_ball_post, (b.head<2>() - post).norm() - r - pr);
     }
     const std::vector<Box> h = RobotBoxes(world, RobotKind::kHumanoid);
     const std::vector<Box> s = RobotBoxes(world, RobotKind::kRoboSapien);
@@ -163,7 +173,8 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
           const Vec2 post = f.PostPosition(p);
           if ((box.frame.translation().head<2>() - post).norm() > 0.4) continue;
           for (const double z : {0.05, 0.15, 0.25, 0.35, 0.45}) {
-            worst_robot_post = std::min(worst_robot_post, PointToBox(box, {post.x(), post.y(), z}) - pr);
+            worst_robot_post =
+                std::min(worst_robot_post, PointToBox(box, {post.x(), post.y(), z}) - pr);
           }
         }
         for (int corner = 0; corner < 8; ++corner) {
@@ -174,7 +185,8 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
       }
     }
     const bool robots_close = (world.RobotPose(RobotKind::kHumanoid).position() -
-                               world.RobotPose(RobotKind::kRoboSapien).position()).norm() < 0.6;
+                               world.RobotPose(RobotKind::kRoboSapien).position())
+                                  .norm() < 0.6;
     for (const Box& a : robots_close ? h : std::vector<Box>{}) {
       for (const Box& c : s) worst_robot_robot = std::max(worst_robot_robot, BoxPenetration(a, c));
     }
@@ -183,7 +195,11 @@ TEST(WorldLongRun, MinutesOfPlayWithoutTipOversOrTunnelling) {
     ASSERT_GT(worst_robot_post, -kTolerance) << "robot inside a post at t = " << t;
     ASSERT_LT(worst_robot_robot, kTolerance) << "robots inside each other at t = " << t;
     ASSERT_LT(worst_wall, kTolerance) << "a robot left the carpet at t = " << t;
-    ASSERT_LT(worst_ball_wall, kTolerance) << "the ball went into a wall or net at t = " << t << " ball " << b.transpose() << " v " << world.BallVelocity().transpose() << " h " << world.RobotPose(RobotKind::kHumanoid).position().transpose() << " s " << world.RobotPose(RobotKind::kRoboSapien).position().transpose();
+    ASSERT_LT(worst_ball_wall, kTolerance)
+        << "the ball went into a wall or net at t = " << t << " ball " << b.transpose() << " v "
+        << world.BallVelocity().transpose() << " h "
+        << world.RobotPose(RobotKind::kHumanoid).position().transpose() << " s "
+        << world.RobotPose(RobotKind::kRoboSapien).position().transpose();
   }
   EXPECT_EQ(world.stats().tip_overs, 0);
   EXPECT_GT(world.RobotUpAxis(RobotKind::kHumanoid).z(), 0.999);

@@ -159,8 +159,8 @@ TEST(World, RobotsWalkAtTheirConfiguredSpeeds) {
     EXPECT_NEAR(side.left, 0.1, 0.01);
     EXPECT_NEAR(side.forward, 0.0, 0.005);
   }
-  for (const double speed : {spec->robosapien.locomotion.slow_speed_mps,
-                             spec->robosapien.locomotion.fast_speed_mps}) {
+  for (const double speed :
+       {spec->robosapien.locomotion.slow_speed_mps, spec->robosapien.locomotion.fast_speed_mps}) {
     World world(spec, Start(false, true), 1);
     world.PlaceRobot(RobotKind::kRoboSapien, {-2.0, 0.5, 0.3});
     const Motion m = Measure(world, RobotKind::kRoboSapien, {speed, 0.0, 0.0}, 1.0, 5.0);
@@ -285,7 +285,8 @@ void Script(World& world, int step) {
   // A fixed script: both robots walk and turn, the head scans, the ball gets kicked.
   const double t = step * world.dt_s();
   world.SetWalk(RobotKind::kHumanoid, {0.25 * std::cos(0.3 * t), 0.05, 0.5 * std::sin(0.7 * t)});
-  world.SetWalk(RobotKind::kRoboSapien, {step % 900 < 600 ? 0.2 : 0.0, 0.0, step % 900 < 600 ? 0.0 : 0.6});
+  world.SetWalk(RobotKind::kRoboSapien,
+                {step % 900 < 600 ? 0.2 : 0.0, 0.0, step % 900 < 600 ? 0.0 : 0.6});
   world.SetHeadTarget(RobotKind::kHumanoid, 2.0 * std::sin(0.5 * t), 0.6 * std::sin(0.9 * t));
   if (step == 500) world.PlaceBall({-0.5, 0.2}, {-0.8, 0.3});
 }
@@ -322,7 +323,8 @@ TEST(World, SameSeedIsBitIdenticalAndAnotherSeedDiffersInSensors) {
             (!fa.detections.empty() && fa.detections[0].range_m != fc.detections[0].range_m)) {
           sensors_differ = true;
         }
-        const Odometry oa = a.TakeOdometry(robot), ob = b.TakeOdometry(robot), oc = c.TakeOdometry(robot);
+        const Odometry oa = a.TakeOdometry(robot), ob = b.TakeOdometry(robot),
+                       oc = c.TakeOdometry(robot);
         ASSERT_EQ(oa.dx_m, ob.dx_m);
         ASSERT_EQ(oa.dy_m, ob.dy_m);
         ASSERT_EQ(oa.dphi_rad, ob.dphi_rad);
@@ -383,13 +385,15 @@ TEST(World, HoldsAnyNumberOfRobotsEachWithItsOwnSensors) {
   world.SetHeadTarget(1, 0.5, 0.3);
   for (int frame = 0; frame < 30; ++frame) {
     world.Advance(1.0 / 30.0);
-    for (const Detection& d : world.Capture(0).detections) seen_by_0 += d.object == ObjectId::kRobot;
-    for (const Detection& d : world.Capture(2).detections) seen_by_2 += d.object == ObjectId::kRobot;
+    for (const Detection& d : world.Capture(0).detections)
+      seen_by_0 += d.object == ObjectId::kRobot;
+    for (const Detection& d : world.Capture(2).detections)
+      seen_by_2 += d.object == ObjectId::kRobot;
   }
   EXPECT_GT(seen_by_0, 0);
   EXPECT_GT(seen_by_2, 0);
-  EXPECT_GT(world.stats().robots[0].walked_m, 0.05);   // robot 0 walked
-  EXPECT_EQ(world.stats().robots[2].walked_m, 0.0);    // robot 2 stood
+  EXPECT_GT(world.stats().robots[0].walked_m, 0.05);  // robot 0 walked
+  EXPECT_EQ(world.stats().robots[2].walked_m, 0.0);   // robot 2 stood
   EXPECT_GT(world.head(1).pan_rad, 0.4);
   EXPECT_GT(world.TakeOdometry(0).dx_m, 0.05);
   EXPECT_EQ(world.TakeOdometry(2).dx_m, 0.0);
@@ -409,7 +413,8 @@ TEST(World, HoldsAnyNumberOfRobotsEachWithItsOwnSensors) {
 
 TEST(World, ExtraRobotsOfTheSpecFollowTheStartsRobots) {
   auto spec = MutableSpec();
-  spec->extra_robots = {{RobotKind::kRoboSapien, {2.0, -1.0, kPi}, 1}, {RobotKind::kHumanoid, {-2.0, 1.0, 0.0}, 1}};
+  spec->extra_robots = {{RobotKind::kRoboSapien, {2.0, -1.0, kPi}, 1},
+                        {RobotKind::kHumanoid, {-2.0, 1.0, 0.0}, 1}};
   World world(spec, WorldStart{}, 1);
   ASSERT_EQ(world.robot_count(), 4);
   EXPECT_EQ(world.label(2), "robosapien2");

@@ -42,7 +42,7 @@ TEST(DribbleEncoding, BinsFollowTheEdges) {
   const DribbleSpec spec;
   const DribbleEncoding encoding(spec);
   DribbleObservation o;
-  o.ball_range_m = 0.5;              // 0.35..1.0 -> bin 1
+  o.ball_range_m = 0.5;               // 0.35..1.0 -> bin 1
   o.ball_bearing_rad = DegToRad(30);  // 15..45 deg -> bin 3
   o.goal_range_m = 2.0;
   o.goal_bearing_rad = DegToRad(-20);  // -40..-10 deg -> bin 1
@@ -56,7 +56,8 @@ TEST(DribbleEncoding, TextNamesTheDimensionsAndRoundTrips) {
   const DribbleSpec spec;
   const DribbleEncoding encoding(spec);
   const learn::ParsedEncoding parsed = learn::ParseEncodingText(encoding.Text());
-  EXPECT_EQ(parsed.names, (std::vector<std::string>{"ball_bearing", "ball_distance", "goal_bearing"}));
+  EXPECT_EQ(parsed.names,
+            (std::vector<std::string>{"ball_bearing", "ball_distance", "goal_bearing"}));
   ASSERT_EQ(parsed.bins.size(), 3u);
   EXPECT_EQ(parsed.bins[1].edges, spec.ball_distance_edges_m);
   EXPECT_TRUE(parsed.bins[1].has_not_seen_bin);
@@ -69,7 +70,8 @@ TEST(DribbleEncoding, BadEdgesNameTheKey) {
     ValidateDribbleSpec(spec);
     FAIL() << "descending edges accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("dribble.ball_distance_edges"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("dribble.ball_distance_edges"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -78,16 +80,19 @@ TEST(DribbleActions, SharedNamesForBothRobots) {
   const auto robosapien = DribbleActionNames(spec);
   spec.robot = sim::RobotKind::kHumanoid;
   EXPECT_EQ(DribbleActionNames(spec), robosapien);
-  EXPECT_EQ(robosapien, (std::vector<std::string>{"walk_slow", "walk_fast", "turn_left", "turn_right", "stop"}));
+  EXPECT_EQ(robosapien, (std::vector<std::string>{"walk_slow", "walk_fast", "turn_left",
+                                                  "turn_right", "stop"}));
   spec.humanoid_side_steps = true;
   EXPECT_EQ(DribbleActionNames(spec).size(), 7u);
   spec.action_set = DribbleActionSet::kMacro;
-  EXPECT_EQ(DribbleActionNames(spec), (std::vector<std::string>{"behind_ball", "to_goal", "turn_left", "turn_right"}));
+  EXPECT_EQ(DribbleActionNames(spec),
+            (std::vector<std::string>{"behind_ball", "to_goal", "turn_left", "turn_right"}));
 }
 
 TEST(DribbleStarts, DependOnSeedIndexAndEpisodeOnly) {
   const FieldSpec field;
-  for (const DribbleStarts starts : {DribbleStarts::kEasy, DribbleStarts::kAttackingHalf, DribbleStarts::kField}) {
+  for (const DribbleStarts starts :
+       {DribbleStarts::kEasy, DribbleStarts::kAttackingHalf, DribbleStarts::kField}) {
     DribbleSpec spec;
     spec.starts = starts;
     const sim::WorldStart a = DrawDribbleStart(field, spec, 3, 1, 7);

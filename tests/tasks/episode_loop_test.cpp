@@ -91,7 +91,8 @@ TEST(EpisodeLoop, ScriptedPlayWithThreeRobotsHasPerRobotColumnsAndSnapshots) {
   EXPECT_GT(column("robosapien2_walked_m"), 0.05);
   EXPECT_GE(column("robosapien2_grid_error_m"), 0.0);
   EXPECT_GT(column("robosapien2_grid_entropy_nats"), 0.0);
-  EXPECT_GE(column("humanoid_walked_m"), 0.0);  // it may spend 3 s turning toward its first waypoint
+  EXPECT_GE(column("humanoid_walked_m"),
+            0.0);  // it may spend 3 s turning toward its first waypoint
 
   Counter counter(true);
   env.SetObserver(&counter);

@@ -35,7 +35,8 @@ Band NeesBand(int dof, int runs) {
 }
 
 std::shared_ptr<const sim::WorldSpec> Spec() {
-  auto spec = std::make_shared<sim::WorldSpec>(sim::DefaultWorldSpec(std::string(HEADSTART_SOURCE_DIR) + "/assets"));
+  auto spec = std::make_shared<sim::WorldSpec>(
+      sim::DefaultWorldSpec(std::string(HEADSTART_SOURCE_DIR) + "/assets"));
   return spec;
 }
 
@@ -72,7 +73,8 @@ NeesSample RunOnce(const std::shared_ptr<const sim::WorldSpec>& spec, int run) {
   perception::PoseFilter pose_filter(spec->field, pose_params, believed_start);
   const perception::BallFilterParams ball_params = tasks::BallFilterParamsFor(*spec);
   perception::BallFilter ball_filter(ball_params);
-  const Vec2 waypoints[2] = {Vec2(rng.Uniform(-2, 2), rng.Uniform(-1.5, 1.5)), Vec2(rng.Uniform(-2, 2), rng.Uniform(-1.5, 1.5))};
+  const Vec2 waypoints[2] = {Vec2(rng.Uniform(-2, 2), rng.Uniform(-1.5, 1.5)),
+                             Vec2(rng.Uniform(-2, 2), rng.Uniform(-1.5, 1.5))};
   const double period = 1.0 / robot.camera.rate_hz;
   int target = 0;
   while (world.time_s() < 15.0) {
@@ -81,7 +83,8 @@ NeesSample RunOnce(const std::shared_ptr<const sim::WorldSpec>& spec, int run) {
     world.SetWalk(sim::RobotKind::kHumanoid, tasks::WalkToward(robot, truth, waypoints[target]));
     // Slow pan sweep (below the blur threshold), tilted to the horizon and down to the ball.
     const double t = world.time_s();
-    world.SetHeadTarget(sim::RobotKind::kHumanoid, 1.8 * std::sin(0.35 * t), std::fmod(t, 6.0) < 3.0 ? 0.1 : 0.5);
+    world.SetHeadTarget(sim::RobotKind::kHumanoid, 1.8 * std::sin(0.35 * t),
+                        std::fmod(t, 6.0) < 3.0 ? 0.1 : 0.5);
     world.Advance(period);
     pose_filter.Predict(world.TakeOdometry(sim::RobotKind::kHumanoid), period);
     ball_filter.Predict(period);
@@ -119,13 +122,15 @@ TEST(FiltersInWorld, PoseAndBallNeesInsideTheChiSquareBand) {
   }
   const Band pose_band = NeesBand(3, kRuns);
   const double pose_nees = pose_sum / kRuns;
-  std::printf("pose NEES %.3f in [%.3f, %.3f] over %d runs\n", pose_nees, pose_band.low, pose_band.high, kRuns);
+  std::printf("pose NEES %.3f in [%.3f, %.3f] over %d runs\n", pose_nees, pose_band.low,
+              pose_band.high, kRuns);
   EXPECT_GT(pose_nees, pose_band.low);
   EXPECT_LT(pose_nees, pose_band.high);
   ASSERT_GT(ball_runs, kRuns / 2);
   const Band ball_band = NeesBand(2, ball_runs);
   const double ball_nees = ball_sum / ball_runs;
-  std::printf("ball NEES %.3f in [%.3f, %.3f] over %d runs\n", ball_nees, ball_band.low, ball_band.high, ball_runs);
+  std::printf("ball NEES %.3f in [%.3f, %.3f] over %d runs\n", ball_nees, ball_band.low,
+              ball_band.high, ball_runs);
   EXPECT_GT(ball_nees, ball_band.low);
   EXPECT_LT(ball_nees, ball_band.high);
 }

@@ -38,12 +38,14 @@ TEST(HeadLambda, ExcludesABallBehindTheRobot) {
       ReachableObjects(field, Pose2{0.0, 0.0, 0.0}, false, Vec2(-1.0, 0.1), true, DegToRad(135.0));
   EXPECT_FALSE(allowed[kBall]);
   // The same ball is reachable with a wider pan limit.
-  EXPECT_TRUE(ReachableObjects(field, Pose2{0.0, 0.0, 0.0}, false, Vec2(-1.0, 0.1), true, DegToRad(175.0))[kBall]);
+  EXPECT_TRUE(ReachableObjects(field, Pose2{0.0, 0.0, 0.0}, false, Vec2(-1.0, 0.1), true,
+                               DegToRad(175.0))[kBall]);
 }
 
 TEST(HeadLambda, LostRobotAndUnknownBallMayReachEverything) {
   const FieldSpec field;
-  const learn::ActionMask lost = ReachableObjects(field, Pose2{0.0, 0.0, 0.0}, true, Vec2(-1.0, 0.0), true, DegToRad(135.0));
+  const learn::ActionMask lost =
+      ReachableObjects(field, Pose2{0.0, 0.0, 0.0}, true, Vec2(-1.0, 0.0), true, DegToRad(135.0));
   EXPECT_EQ(learn::CountAllowed(lost), kHeadActions);
   const learn::ActionMask unknown_ball =
       ReachableObjects(field, Pose2{0.0, 0.0, 0.0}, false, Vec2(-1.0, 0.0), false, DegToRad(135.0));
@@ -53,9 +55,10 @@ TEST(HeadLambda, LostRobotAndUnknownBallMayReachEverything) {
 
 TEST(HeadLambda, NeverEmpty) {
   const FieldSpec field;
-  // A 10 deg pan limit from a corner facing the wall reaches nothing: the nearest object is allowed.
-  const learn::ActionMask allowed =
-      ReachableObjects(field, Pose2{0.0, 1.9, 0.5 * kPi}, false, Vec2(0.0, -1.0), true, DegToRad(10.0));
+  // A 10 deg pan limit from a corner facing the wall reaches nothing: the nearest object is
+  // allowed.
+  const learn::ActionMask allowed = ReachableObjects(field, Pose2{0.0, 1.9, 0.5 * kPi}, false,
+                                                     Vec2(0.0, -1.0), true, DegToRad(10.0));
   EXPECT_EQ(learn::CountAllowed(allowed), 1);
 }
 
@@ -63,7 +66,8 @@ TEST(HeadReward, EqualsEquationTwo) {
   const perception::UncertaintyWeights w{2.0, 3.0, 4.0};
   const perception::PoseVariances pose{0.01, 0.04, 0.02};
   const perception::BallVariances ball{0.09, 0.16};
-  const double expected = 0.5 * (std::exp(-4.0 * (0.09 + 0.16)) + std::exp(-2.0 * (0.01 + 0.04) - 3.0 * 0.02));
+  const double expected =
+      0.5 * (std::exp(-4.0 * (0.09 + 0.16)) + std::exp(-2.0 * (0.01 + 0.04) - 3.0 * 0.02));
   EXPECT_DOUBLE_EQ(HeadReward(w, pose, ball), expected);
   EXPECT_DOUBLE_EQ(HeadReward(w, {}, {}), 1.0);
   EXPECT_NEAR(HeadReward(w, {100, 100, 100}, {100, 100}), 0.0, 1e-12);
@@ -80,7 +84,8 @@ TEST(HeadReward, EpisodeRewardIsEquationTwoOfItsFilters) {
     const perception::PoseVariances pv = episode.pose_filter().Variances();
     const perception::BallVariances bv = episode.ball_filter().Variances();
     const auto& w = params.weights;
-    const double expected = 0.5 * (std::exp(-w.c_b * (bv.x + bv.y)) + std::exp(-w.c_r * (pv.x + pv.y) - w.c_phi * pv.phi));
+    const double expected = 0.5 * (std::exp(-w.c_b * (bv.x + bv.y)) +
+                                   std::exp(-w.c_r * (pv.x + pv.y) - w.c_phi * pv.phi));
     EXPECT_NEAR(r, expected, 1e-12);
     EXPECT_GE(r, 0.0);
     EXPECT_LE(r, 1.0);
@@ -101,7 +106,8 @@ TEST(HeadState, EncodingSquashesIntoTauAndRoundTripsAsText) {
   EXPECT_DOUBLE_EQ(x[5], 0.0);
   EXPECT_NEAR(x[6], params.tau, 1e-9);
   EXPECT_NEAR(x[7], params.tau * (1.0 - std::exp(-params.priority_cp * 2.0)), 1e-12);
-  const learn::ParsedEncoding parsed = learn::ParseEncodingText(learn::EncodingText(e, HeadStateNames()));
+  const learn::ParsedEncoding parsed =
+      learn::ParseEncodingText(learn::EncodingText(e, HeadStateNames()));
   EXPECT_EQ(parsed.names, HeadStateNames());
 }
 
