@@ -48,42 +48,57 @@ void Record(const Env& env, const EpisodeKey& key, std::int64_t decision,
 
 }  // namespace
 
-EpisodeRecord RunEpisode(Env& env, const EpisodeKey& key, std::span<AgentSlot> agents, bool learn) {
-  env.Reset(key);
-  const int controlled = env.controlled();
-  HEADSTART_DEMAND(static_cast<int>(agents.size()) == controlled,
+EpisodeStepper::EpisodeStepper(Env& env, const EpisodeKey& key, std::span<AgentSlot> agents,
+                               bool learn)
+    : env_(env), key_(key), agents_(agents), learn_(learn) {
+  env_.Reset(key_);
+  const int controlled = env_.controlled();
+  HEADSTART_DEMAND(static_cast<int>(agents_.size()) == controlled,
                    "the episode controls " + std::to_string(controlled) + " robots, given " +
-                       std::to_string(agents.size()) + " agents");
-  for (const AgentSlot& slot : agents)
+                       std::to_string(agents_.size()) + " agents");
+  for (const AgentSlot& slot : agents_)
     HEADSTART_DEMAND(slot.agent != nullptr, "an agent slot is empty");
-  ForEachAgent(agents, [&](Agent& agent) { agent.BeginEpisode(key); });
+  ForEachAgent(agents_, [&](Agent& agent) { agent.BeginEpisode(key_); });
 
-  const bool recording = env.observer() != nullptr && env.observer()->WantsDecisions();
-  Snapshot snapshot;
-  if (recording) Record(env, key, 0, agents, nullptr, nullptr, snapshot);
+  recording_ = env_.observer() != nullptr && env_.observer()->WantsDecisions();
+  snapshot_ = std::make_unique<Snapshot>();
+  if (recording_) Record(env_, key_, 0, agents_, nullptr, nullptr, *snapshot_);
+  before_.resize(static_cast<std::size_t>(controlled));
+  actions_.resize(static_cast<std::size_t>(controlled));
+}
 
-  std::vector<Observation> before(static_cast<std::size_t>(controlled));
-  std::vector<Action> actions(static_cast<std::size_t>(controlled));
-  std::int64_t decisions = 0;
-  while (!env.done()) {
-    for (std::size_t i = 0; i < actions.size(); ++i) {
-      before[i] = env.Observe(static_cast<int>(i));
-      actions[i] = agents[i].agent->Act(before[i], agents[i].random);
-    }
-    const StepOutcome& outcome = env.Step(actions);
-    ++decisions;
-    if (learn) {
-      for (std::size_t i = 0; i < actions.size(); ++i) {
-        agents[i].agent->Learn({before[i], actions[i], outcome.rewards[i],
-                                env.Observe(static_cast<int>(i)), outcome.terminal,
-                                outcome.truncated});
-      }
-    }
-    if (recording) Record(env, key, decisions, agents, &before, &actions, snapshot);
+EpisodeStepper::~EpisodeStepper() = default;
+
+void EpisodeStepper::Step() {
+  HEADSTART_DEMAND(!env_.done() && !finished_, "a decision after the episode ended");
+  for (std::size_t i = 0; i < actions_.size(); ++i) {
+    before_[i] = env_.Observe(static_cast<int>(i));
+    actions_[i] = agents_[i].agent->Act(before_[i], agents_[i].random);
   }
+  const StepOutcome& outcome = env_.Step(actions_);
+  ++decisions_;
+  if (learn_) {
+    for (std::size_t i = 0; i < actions_.size(); ++i) {
+      agents_[i].agent->Learn({before_[i], actions_[i], outcome.rewards[i],
+                               env_.Observe(static_cast<int>(i)), outcome.terminal,
+                               outcome.truncated});
+    }
+  }
+  if (recording_) Record(env_, key_, decisions_, agents_, &before_, &actions_, *snapshot_);
+}
+
+EpisodeRecord EpisodeStepper::Finish() {
+  HEADSTART_DEMAND(env_.done() && !finished_, "Finish before the episode ended, or twice");
+  finished_ = true;
   Columns columns;
-  ForEachAgent(agents, [&](Agent& agent) { agent.EndEpisode(columns); });
-  return env.Finish(columns);
+  ForEachAgent(agents_, [&](Agent& agent) { agent.EndEpisode(columns); });
+  return env_.Finish(columns);
+}
+
+EpisodeRecord RunEpisode(Env& env, const EpisodeKey& key, std::span<AgentSlot> agents, bool learn) {
+  EpisodeStepper stepper(env, key, agents, learn);
+  while (!stepper.done()) stepper.Step();
+  return stepper.Finish();
 }
 
 }  // namespace headstart::tasks

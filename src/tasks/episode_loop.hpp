@@ -2,7 +2,10 @@
 // The one episode loop: every task's episodes run through it (the farm's jobs, benchmarks, tests).
 // See tasks/env.hpp for the step interface it drives.
 
+#include <cstdint>
+#include <memory>
 #include <span>
+#include <vector>
 
 #include "core/random.hpp"
 #include "tasks/env.hpp"
@@ -23,5 +26,36 @@ struct AgentSlot {
 /// observer is attached to the env and wants decisions, it gets a snapshot after the reset and
 /// after every step, with the actions, rewards and the agents' extras.
 EpisodeRecord RunEpisode(Env& env, const EpisodeKey& key, std::span<AgentSlot> agents, bool learn);
+
+/// RunEpisode one decision at a time, for drivers whose decisions arrive from outside the loop (a
+/// person at a keyboard): the constructor resets (and records the start), each Step takes one
+/// decision (Observe, Act, Step, Learn, record), Finish ends the episode. RunEpisode is this loop
+/// run to the end, so both give the same episode. The env, agents and slots must outlive it.
+class EpisodeStepper {
+ public:
+  EpisodeStepper(Env& env, const EpisodeKey& key, std::span<AgentSlot> agents, bool learn);
+  EpisodeStepper(const EpisodeStepper&) = delete;
+  EpisodeStepper& operator=(const EpisodeStepper&) = delete;
+  ~EpisodeStepper();
+
+  bool done() const { return env_.done(); }
+  std::int64_t decisions() const { return decisions_; }
+  /// One decision; InternalError when the episode is done.
+  void Step();
+  /// EndEpisode of every agent, then the env's record; once, after done().
+  EpisodeRecord Finish();
+
+ private:
+  Env& env_;
+  EpisodeKey key_;
+  std::span<AgentSlot> agents_;
+  bool learn_ = false;
+  bool recording_ = false;
+  bool finished_ = false;
+  std::int64_t decisions_ = 0;
+  std::vector<Observation> before_;
+  std::vector<Action> actions_;
+  std::unique_ptr<Snapshot> snapshot_;
+};
 
 }  // namespace headstart::tasks
