@@ -3,7 +3,7 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/replay_viewer.html HEADSTART_REPLAY_VIEWER
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS replay_viewer.html)
 configure_file(replay_viewer_html.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/replay_viewer_html.cpp @ONLY)
 
-add_library(headstart_io config.cpp file_system.cpp h5.cpp policy_file.cpp provenance.cpp replay.cpp report.cpp
+add_library(headstart_io config.cpp demo_file.cpp file_system.cpp h5.cpp policy_file.cpp provenance.cpp replay.cpp report.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/replay_viewer_html.cpp)
 add_library(headstart::io ALIAS headstart_io)
 target_link_libraries(headstart_io

@@ -770,6 +770,13 @@ void H5File::WriteInts(const std::string& path, const std::vector<std::int64_t>&
   impl_->WriteAll(dataset, path, H5T_NATIVE_INT64, values.data(), values.empty());
 }
 
+void H5File::WriteUint8s(const std::string& path, const std::vector<std::uint8_t>& values) {
+  const auto count = static_cast<hsize_t>(values.size());
+  Handle dataset = impl_->CreateDataset(path, H5T_STD_U8LE, {count},
+                                        {ChunkLength(count, sizeof(std::uint8_t))});
+  impl_->WriteAll(dataset, path, H5T_NATIVE_UINT8, values.data(), values.empty());
+}
+
 std::vector<std::int64_t> H5File::ReadInts(const std::string& path) const {
   const Impl::Opened opened = impl_->OpenDataset(path);
   if (opened.type_class != H5T_INTEGER || opened.dims.size() != 1) {

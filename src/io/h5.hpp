@@ -68,6 +68,8 @@ class H5File {
   Eigen::MatrixXd ReadMatrix(const std::string& path) const;
   void WriteInts(const std::string& path, const std::vector<std::int64_t>& values);
   std::vector<std::int64_t> ReadInts(const std::string& path) const;
+  /// 1-D uint8 dataset (flags); ReadInts reads it back.
+  void WriteUint8s(const std::string& path, const std::vector<std::uint8_t>& values);
   /// Fixed-length, NUL-padded UTF-8 strings sized to the longest (h5py: bytes, `.asstr()` for str).
   void WriteStrings(const std::string& path, const std::vector<std::string>& values);
   std::vector<std::string> ReadStrings(const std::string& path) const;

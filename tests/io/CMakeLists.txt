@@ -4,3 +4,4 @@ headstart_add_test(io_policy_file_test SOURCES policy_file_test.cpp LIBS headsta
 headstart_add_test(io_report_test SOURCES report_test.cpp LIBS headstart::io)
 headstart_add_test(io_provenance_test SOURCES provenance_test.cpp LIBS headstart::io)
 headstart_add_test(io_replay_test SOURCES replay_test.cpp LIBS headstart::io nlohmann_json::nlohmann_json)
+headstart_add_test(io_demo_file_test SOURCES demo_file_test.cpp LIBS headstart::io headstart::learn)
