@@ -5,6 +5,7 @@ add_library(headstart_learn
   imitation.cpp
   linear_q.cpp
   novelty.cpp
+  offline_q.cpp
   schedule.cpp
   state_encoding.cpp
   tabular_q.cpp
