@@ -66,7 +66,7 @@ target_link_libraries(headstart_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
 target_compile_definitions(headstart_hdf5 INTERFACE ${HDF5_DEFINITIONS})
 
 # Libraries in dependency order (see README "Architecture").
-foreach(lib core sim perception learn io tasks agents farm app python)
+foreach(lib core sim perception learn io tasks agents farm teleop app python)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${lib}/CMakeLists.txt)
     add_subdirectory(src/${lib})
   endif()

@@ -9,7 +9,7 @@ function(headstart_add_test name)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(dir core sim perception learn tasks agents io farm app policy integration fuzz install python browser)
+foreach(dir core sim perception learn tasks agents io farm teleop app policy integration fuzz install python browser)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -146,7 +146,8 @@ std::string ManPage(const std::string& usage, const std::string& version) {
       {"report", ReportOptionsDescription()},
       {"export", ExportOptionsDescription()},
       {"inspect", InspectOptionsDescription()},
-      {"replay", ReplayOptionsDescription()}};
+      {"replay", ReplayOptionsDescription()},
+      {"teleop", TeleopOptionsDescription()}};
   man << ".SH COMMANDS\n";
   for (const auto& [name, options] : commands)
     man << ".SS " << name << "\n.nf\n" << Roff(ToText(options)) << ".fi\n";

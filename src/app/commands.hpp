@@ -1,6 +1,7 @@
 #pragma once
 // The subcommands of `headstart`; each parses its own options and returns an exit code.
 
+#include <boost/program_options/options_description.hpp>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,8 @@ int ReportCommand(const std::vector<std::string>& args);
 int ExportCommand(const std::vector<std::string>& args);
 int InspectCommand(const std::vector<std::string>& args);
 int ReplayCommand(const std::vector<std::string>& args);
+int TeleopCommand(const std::vector<std::string>& args);  // app/teleop_command.cpp
+boost::program_options::options_description TeleopOptionsDescription();
 
 /// headstart(1) in roff: the usage, every command's options, the config keys, exit codes,
 /// environment and files (`headstart --man`, installed as share/man/man1/headstart.1).

@@ -36,6 +36,8 @@ constexpr const char* kUsage =
     "  replay RUN_DIR --job ID --episode N [--out FILE] [--format html|h5]\n"
     "                                                re-simulate, check and write an episode\n"
     "  replay FILE.h5 --out FILE.html                turn a stored replay into a page\n"
+    "  teleop CONFIG.ini... --out DEMO_DIR [--port P] [--pacing turn|realtime]\n"
+    "                                                drive the dribble robot, record demos.h5\n"
     "\n"
     "  headstart --help | --version | --man; every command has --help (man headstart: all of "
     "them).\n"
@@ -73,8 +75,9 @@ int main(int argc, char** argv) {
     if (command == "export") return app::ExportCommand(args);
     if (command == "inspect") return app::InspectCommand(args);
     if (command == "replay") return app::ReplayCommand(args);
+    if (command == "teleop") return app::TeleopCommand(args);
     const std::string suggestion =
-        io::ClosestName(command, {"run", "merge", "report", "export", "inspect", "replay", "help"});
+        io::ClosestName(command, {"run", "merge", "report", "export", "inspect", "replay", "teleop", "help"});
     std::cerr << "headstart: unknown command '" << command << "'"
               << (suggestion.empty() ? "" : ": did you mean '" + suggestion + "'?") << "\n\n"
               << kUsage;

@@ -419,6 +419,18 @@ std::string ReplayHtml(const Replay& replay) {
   return page;
 }
 
+std::string LiveViewerHtml(const std::string& script) {
+  HEADSTART_DEMAND(script.find("</") == std::string::npos, "a live page's script holds \"</\"");
+  std::string page = internal::kReplayViewerHtml;
+  const std::size_t at = page.find(kDataMarker);
+  HEADSTART_DEMAND(at != std::string::npos, "the viewer template has no data marker");
+  page.replace(at, std::string(kDataMarker).size(), "live");
+  const std::size_t end = page.rfind("</body>");
+  HEADSTART_DEMAND(end != std::string::npos, "the viewer template has no </body>");
+  page.insert(end, "<script>\n" + script + "</script>\n");
+  return page;
+}
+
 void WriteReplayHtml(const std::string& path, const Replay& replay) {
   WriteTextAtomically(path, ReplayHtml(replay));
 }

@@ -125,6 +125,10 @@ std::string ReplayJson(const Replay& replay);
 /// The viewer page (inline JS and CSS, no network) with the replay embedded.
 std::string ReplayHtml(const Replay& replay);
 
+/// The viewer page in live mode (no data; README "Driving the robot yourself"): `script` runs after
+/// the viewer's and calls window.headstartStartViewer with each update.
+std::string LiveViewerHtml(const std::string& script);
+
 /// Writes the page or the HDF5 replay through a temporary file renamed over `path`. Throws
 /// InputError when the folder is not writable or the disk is full.
 void WriteReplayHtml(const std::string& path, const Replay& replay);

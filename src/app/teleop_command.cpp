@@ -1,0 +1,126 @@
+// `headstart teleop`: a person drives the config's dribble robot from a browser page; every finished
+// episode is appended to DEMO_DIR/demos.h5 (README "Driving the robot yourself").
+
+#include <boost/program_options.hpp>
+#include <filesystem>
+#include <iostream>
+
+#include "app/commands.hpp"
+#include "core/error.hpp"
+#include "farm/experiment.hpp"
+#include "farm/run_folder.hpp"
+#include "farm/runner.hpp"
+#include "io/config.hpp"
+#include "io/demo_file.hpp"
+#include "teleop/server.hpp"
+#include "teleop/session.hpp"
+
+#ifndef HEADSTART_VERSION
+#define HEADSTART_VERSION "0.0.0"
+#endif
+
+namespace headstart::app {
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+
+po::options_description TeleopOptionsDescription() {
+  po::options_description options("headstart teleop CONFIG.ini... --out DEMO_DIR [options]");
+  options.add_options()("help,h", "show this help")(
+      "config", po::value<std::vector<std::string>>()->multitoken(),
+      "config files; later ones override earlier ones (the world of its first dribble job)")(
+      "set", po::value<std::vector<std::string>>()->composing(),
+      "override a key: --set section.key=value (repeatable)")(
+      "out", po::value<std::string>(), "folder of demos.h5 (created; an existing file is continued)")(
+      "port", po::value<int>()->default_value(8765),
+      "TCP port on 127.0.0.1 (0: any free port; the URL is printed)")(
+      "pacing", po::value<std::string>()->default_value("turn"),
+      "turn (one decision per key press) | realtime (wall-clock speed, the held key acts)")(
+      "job", po::value<std::string>(), "the dribble job whose world to drive (default: the first)");
+  return options;
+}
+
+int TeleopCommand(const std::vector<std::string>& args) {
+  const po::options_description options = TeleopOptionsDescription();
+  po::positional_options_description positional;
+  positional.add("config", -1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(options).positional(positional).run(), vm);
+  po::notify(vm);
+  if (vm.count("help")) {
+    std::cout << options
+              << "\nServes the teleop page on 127.0.0.1 (one driving client at a time) and appends "
+                 "every finished\nepisode to DEMO_DIR/demos.h5; Ctrl-C or SIGTERM stops (the "
+                 "episode in progress is dropped).\nExit codes: 0 stopped, 2 bad input (also a "
+                 "demos.h5 of another config), 1 internal error.\n";
+    return farm::kExitDone;
+  }
+  std::vector<std::string> files;
+  if (vm.count("config")) files = vm["config"].as<std::vector<std::string>>();
+  if (files.empty())
+    throw InputError("teleop needs at least one CONFIG.ini (see headstart teleop --help)");
+  for (const auto& file : files) {
+    if (file.find('=') != std::string::npos && !fs::exists(file))
+      throw InputError(file + ": no such config file; did you mean --set " + file + "?");
+  }
+  if (!vm.count("out")) throw InputError("teleop needs --out DEMO_DIR, the folder of demos.h5");
+  const teleop::Pacing pacing = teleop::ParsePacing(vm["pacing"].as<std::string>());
+  std::vector<std::string> sets;
+  if (vm.count("set")) sets = vm["set"].as<std::vector<std::string>>();
+  const io::Config config = io::LoadConfig(farm::ExperimentSchema(), files, sets);
+  const teleop::TeleopWorld world = teleop::TeleopWorldFromConfig(
+      config, vm.count("job") ? vm["job"].as<std::string>() : std::string());
+  const io::DemoHeader header = teleop::TeleopDemoHeader(world, HEADSTART_VERSION);
+
+  const fs::path dir = vm["out"].as<std::string>();
+  if (fs::exists(dir) && !fs::is_directory(dir))
+    throw InputError("--out " + dir.string() + ": not a folder");
+  fs::create_directories(dir);
+  const farm::FolderLock lock(dir);  // one writer per demos file
+  farm::RemoveStaleTemporaries(dir);
+  const std::string path = (dir / "demos.h5").string();
+
+  // Continuing a file: it must hold this config's demonstrations; numbering goes on after it.
+  teleop::TeleopSession::Options session_options;
+  session_options.pacing = pacing;
+  if (fs::exists(path)) {
+    const io::DemoFile existing = io::ReadDemoFile(path);
+    if (existing.header.source != header.source) {
+      throw InputError(path + ": attribute source is '" + existing.header.source +
+                       "', not 'teleop': give another --out for teleop demonstrations");
+    }
+    if (existing.header.config != header.config) {
+      const teleop::TeleopWorld stored = teleop::TeleopWorldFromText(existing.header.config, path);
+      std::string keys;
+      for (const std::string& key : stored.config->Differences(*world.config))
+        keys += (keys.empty() ? "" : ", ") + key;
+      throw InputError(path + ": holds demonstrations of another config (attribute config; keys " +
+                       (keys.empty() ? std::string("that differ in text only") : keys) +
+                       "): give the same config, or another --out");
+    }
+    for (const io::DemoEpisode& e : existing.episodes) {
+      session_options.first_episode = std::max(session_options.first_episode, e.episode + 1);
+      session_options.recorded_goals += e.goals;
+    }
+    session_options.recorded = static_cast<std::int64_t>(existing.episodes.size());
+  }
+  teleop::TeleopSession session(world, session_options, [&](const io::DemoEpisode& episode) {
+    const std::size_t index = io::AppendDemoEpisode(path, header, episode);
+    std::cerr << "teleop: episode " << episode.episode << " (" << episode.decisions()
+              << " decisions, goals " << episode.goals << ") appended to " << path << " as "
+              << io::DemoEpisodeGroup(index) << "\n";
+    return static_cast<std::int64_t>(index) + 1;
+  });
+  teleop::TeleopServer server(session, vm["port"].as<int>());
+  std::cout << server.url() << std::endl;
+  std::cerr << "teleop: driving " << world.job_id << "'s world (" << header.robot << ", "
+            << teleop::PacingName(pacing) << " pacing), episode " << session.episode()
+            << " next; demonstrations go to " << path << " (" << session_options.recorded
+            << " there); open " << server.url() << " in a browser; Ctrl-C stops\n";
+  server.Run(true);
+  std::cerr << "teleop: stopped; " << session.recorded() << " episodes in " << path << " ("
+            << session.summaries().size() << " recorded now)\n";
+  return farm::kExitDone;
+}
+
+}  // namespace headstart::app

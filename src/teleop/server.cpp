@@ -1,0 +1,287 @@
+#include "teleop/server.hpp"
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <chrono>
+#include <csignal>
+#include <deque>
+#include <iostream>
+
+#include "core/error.hpp"
+
+namespace headstart::teleop {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using tcp = asio::ip::tcp;
+
+namespace {
+
+constexpr std::size_t kMaxRequestBody = 16 * 1024;   // the page sends no bodies
+constexpr std::size_t kMaxMessage = 64 * 1024;       // a key message is a few dozen bytes
+constexpr auto kRequestTimeout = std::chrono::seconds(30);
+
+}  // namespace
+
+class TeleopServer::Impl {
+ public:
+  class WsClient;
+
+  Impl(TeleopSession& session, int port) : session_(session), acceptor_(ioc_), timer_(ioc_) {
+    if (port < 0 || port > 65535)
+      throw InputError("--port " + std::to_string(port) + ": allowed 0 (any free port) .. 65535");
+    const tcp::endpoint endpoint(asio::ip::make_address("127.0.0.1"),
+                                 static_cast<unsigned short>(port));
+    beast::error_code ec;
+    acceptor_.open(endpoint.protocol(), ec);
+    if (!ec) acceptor_.set_option(asio::socket_base::reuse_address(true), ec);
+    if (!ec) acceptor_.bind(endpoint, ec);
+    if (!ec) acceptor_.listen(asio::socket_base::max_listen_connections, ec);
+    if (ec) {
+      throw InputError("--port " + std::to_string(port) + ": cannot listen on 127.0.0.1:" +
+                       std::to_string(port) + " (" + ec.message() + ")");
+    }
+    page_ = TeleopPageHtml();
+  }
+
+  int port() const { return acceptor_.local_endpoint().port(); }
+
+  void Run(bool stop_on_signals) {
+    std::optional<asio::signal_set> signals;
+    if (stop_on_signals) {
+      signals.emplace(ioc_, SIGINT, SIGTERM);
+      signals->async_wait([this](const beast::error_code& ec, int) {
+        if (!ec) ioc_.stop();
+      });
+    }
+    Accept();
+    if (session_.pacing() == Pacing::kRealtime) ScheduleTick(std::chrono::steady_clock::now());
+    ioc_.run();
+  }
+
+  void Stop() {
+    asio::post(ioc_, [this] { ioc_.stop(); });
+  }
+
+  void Accept() {
+    acceptor_.async_accept([this](const beast::error_code& ec, tcp::socket socket) {
+      if (ec == asio::error::operation_aborted) return;
+      if (!ec) ServeHttp(std::make_shared<beast::tcp_stream>(std::move(socket)));
+      Accept();
+    });
+  }
+
+  // Real time: one decision per decision period of wall-clock time while a client drives.
+  void ScheduleTick(std::chrono::steady_clock::time_point at) {
+    const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(session_.decision_period_s()));
+    next_tick_ = at + period;
+    timer_.expires_at(next_tick_);
+    timer_.async_wait([this](const beast::error_code& ec) {
+      if (ec) return;
+      if (client_) Send(session_.Tick());
+      // A decision that took longer than a period does not make the next ones hurry.
+      ScheduleTick(std::max(next_tick_, std::chrono::steady_clock::now() -
+                                            std::chrono::milliseconds(1)));
+    });
+  }
+
+  void Send(const std::vector<nlohmann::json>& messages);
+
+  // One HTTP connection: requests until it closes, or its upgrade to the WebSocket.
+  void ServeHttp(std::shared_ptr<beast::tcp_stream> stream) {
+    auto buffer = std::make_shared<beast::flat_buffer>();
+    auto parser = std::make_shared<http::request_parser<http::string_body>>();
+    parser->header_limit(8 * 1024);
+    parser->body_limit(kMaxRequestBody);
+    stream->expires_after(kRequestTimeout);
+    http::async_read(
+        *stream, *buffer, *parser,
+        [this, stream, buffer, parser](const beast::error_code& ec, std::size_t) {
+          if (ec == http::error::end_of_stream || ec == beast::error::timeout ||
+              ec == asio::error::connection_reset || ec == asio::error::eof) {
+            beast::error_code ignored;
+            stream->socket().shutdown(tcp::socket::shutdown_send, ignored);
+            return;
+          }
+          if (ec) {
+            Respond(stream, http::status::bad_request, "text/plain",
+                    "malformed HTTP request: " + ec.message() + "\n", false, 11);
+            return;
+          }
+          http::request<http::string_body> request = parser->release();
+          HandleRequest(stream, buffer, std::move(request));
+        });
+  }
+
+  void HandleRequest(const std::shared_ptr<beast::tcp_stream>& stream,
+                     const std::shared_ptr<beast::flat_buffer>& buffer,
+                     http::request<http::string_body> request);
+
+  void Respond(const std::shared_ptr<beast::tcp_stream>& stream, http::status status,
+               const std::string& type, std::string body, bool keep_alive, unsigned version) {
+    auto response = std::make_shared<http::response<http::string_body>>(status, version);
+    response->set(http::field::server, "headstart teleop");
+    response->set(http::field::content_type, type);
+    response->set(http::field::cache_control, "no-store");
+    response->keep_alive(keep_alive);
+    response->body() = std::move(body);
+    response->prepare_payload();
+    stream->expires_after(kRequestTimeout);
+    http::async_write(*stream, *response,
+                      [this, stream, response, keep_alive](const beast::error_code& ec,
+                                                           std::size_t) {
+                        if (ec) return;
+                        if (keep_alive) {
+                          ServeHttp(stream);
+                        } else {
+                          beast::error_code ignored;
+                          stream->socket().shutdown(tcp::socket::shutdown_send, ignored);
+                        }
+                      });
+  }
+
+  TeleopSession& session_;
+  asio::io_context ioc_;
+  tcp::acceptor acceptor_;
+  asio::steady_timer timer_;
+  std::chrono::steady_clock::time_point next_tick_;
+  std::string page_;
+  std::shared_ptr<WsClient> client_;  // the one driving client
+};
+
+// The driving client's WebSocket: reads messages, hands them to the session, writes the replies
+// in order (one write at a time, as Beast requires).
+class TeleopServer::Impl::WsClient : public std::enable_shared_from_this<WsClient> {
+ public:
+  WsClient(Impl& server, beast::tcp_stream&& stream) : server_(server), ws_(std::move(stream)) {}
+
+  void Start(http::request<http::string_body> request) {
+    beast::get_lowest_layer(ws_).expires_never();
+    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.read_message_max(kMaxMessage);
+    ws_.async_accept(request, [self = shared_from_this()](const beast::error_code& ec) {
+      if (ec) return self->Gone();
+      self->Queue(self->server_.session_.Hello().dump());
+      self->Read();
+    });
+  }
+
+  void Queue(std::string text) {
+    if (closed_) return;
+    outbox_.push_back(std::make_shared<std::string>(std::move(text)));
+    if (outbox_.size() == 1) Write();
+  }
+
+ private:
+  void Read() {
+    ws_.async_read(buffer_, [self = shared_from_this()](const beast::error_code& ec, std::size_t) {
+      if (ec) return self->Gone();  // closed, or a frame that breaks the protocol (Beast closes)
+      std::vector<nlohmann::json> replies;
+      if (!self->ws_.got_text()) {
+        replies.push_back({{"type", "error"},
+                           {"message", "binary frames are not understood: send JSON text"}});
+      } else {
+        const std::string text = beast::buffers_to_string(self->buffer_.data());
+        try {
+          replies = self->server_.session_.Handle(text);
+        } catch (const std::exception& e) {
+          // The session refuses bad input with messages; anything else is its bug, reported to
+          // the client and on stderr rather than taking the server down.
+          std::cerr << "headstart teleop: internal error handling a message: " << e.what() << "\n";
+          replies.push_back({{"type", "error"}, {"message", std::string("internal error: ") + e.what()}});
+        }
+      }
+      self->buffer_.consume(self->buffer_.size());
+      for (const nlohmann::json& reply : replies) self->Queue(reply.dump());
+      self->Read();
+    });
+  }
+
+  void Write() {
+    ws_.text(true);
+    ws_.async_write(asio::buffer(*outbox_.front()),
+                    [self = shared_from_this()](const beast::error_code& ec, std::size_t) {
+                      if (ec) return self->Gone();
+                      self->outbox_.pop_front();
+                      if (!self->outbox_.empty()) self->Write();
+                    });
+  }
+
+  void Gone() {
+    if (closed_) return;
+    closed_ = true;
+    outbox_.clear();
+    if (server_.client_.get() == this) {
+      server_.client_.reset();
+      server_.session_.Disconnected();
+    }
+  }
+
+  Impl& server_;
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer buffer_;
+  std::deque<std::shared_ptr<std::string>> outbox_;
+  bool closed_ = false;
+};
+
+void TeleopServer::Impl::Send(const std::vector<nlohmann::json>& messages) {
+  if (!client_) return;
+  for (const nlohmann::json& m : messages) client_->Queue(m.dump());
+}
+
+void TeleopServer::Impl::HandleRequest(const std::shared_ptr<beast::tcp_stream>& stream,
+                                       const std::shared_ptr<beast::flat_buffer>& buffer,
+                                       http::request<http::string_body> request) {
+  const unsigned version = request.version();
+  const bool keep_alive = request.keep_alive();
+  const std::string target(request.target());
+  if (websocket::is_upgrade(request)) {
+    if (target != "/ws") {
+      return Respond(stream, http::status::not_found, "text/plain",
+                     "no WebSocket at " + target + " (the teleop page's is /ws)\n", false, version);
+    }
+    if (client_) {
+      return Respond(stream, http::status::conflict, "text/plain",
+                     "another page is driving the robot: one client at a time (close it, or "
+                     "reload this page once it is closed)\n",
+                     false, version);
+    }
+    // Bytes the client sent after its upgrade request belong to the WebSocket: none are expected
+    // before the handshake's answer, so the buffer is dropped.
+    (void)buffer;
+    client_ = std::make_shared<WsClient>(*this, std::move(*stream));
+    client_->Start(std::move(request));
+    return;
+  }
+  if (request.method() != http::verb::get && request.method() != http::verb::head) {
+    return Respond(stream, http::status::method_not_allowed, "text/plain",
+                   "only GET is served here\n", keep_alive, version);
+  }
+  if (target == "/" || target == "/index.html") {
+    return Respond(stream, http::status::ok, "text/html; charset=utf-8",
+                   request.method() == http::verb::head ? std::string() : page_, keep_alive,
+                   version);
+  }
+  Respond(stream, http::status::not_found, "text/plain",
+          "not found: " + target.substr(0, 200) + " (the teleop page is at /)\n", keep_alive,
+          version);
+}
+
+TeleopServer::TeleopServer(TeleopSession& session, int port)
+    : impl_(std::make_unique<Impl>(session, port)) {}
+TeleopServer::~TeleopServer() = default;
+int TeleopServer::port() const { return impl_->port(); }
+std::string TeleopServer::url() const {
+  return "http://127.0.0.1:" + std::to_string(port()) + "/";
+}
+void TeleopServer::Run(bool stop_on_signals) { impl_->Run(stop_on_signals); }
+void TeleopServer::Stop() { impl_->Stop(); }
+
+}  // namespace headstart::teleop
