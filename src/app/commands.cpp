@@ -15,6 +15,7 @@
 #include "io/policy_file.hpp"
 #include "io/replay.hpp"
 #include "io/report.hpp"
+#include "teleop/session.hpp"
 
 namespace headstart::app {
 
@@ -87,8 +88,8 @@ po::options_description ReplayOptionsDescription() {
   po::options_description options("headstart replay RUN_DIR --job ID --episode N [options]");
   options.add_options()("help,h", "show this help")(
       "run", po::value<std::string>(),
-      "a finished run's folder (config.ini and results.h5), or a stored replay .h5 to turn into a "
-      "page")("job", po::value<std::string>(),
+      "a finished run's folder (config.ini and results.h5), a stored replay .h5 to turn into a "
+      "page, or a demos.h5 (its episode N re-simulated and checked)")("job", po::value<std::string>(),
               "the job (headstart inspect RUN_DIR/results.h5 lists them)")(
       "episode", po::value<std::int64_t>(), "the episode, 0-based, as in the job's episodes table")(
       "out", po::value<std::string>(),
@@ -386,6 +387,11 @@ int ReplayCommand(const std::vector<std::string>& args) {
   if (episode < 0) throw InputError("--episode " + std::to_string(episode) + ": allowed 0 or more");
   const std::string run_or_file = vm["run"].as<std::string>();
   if (std::filesystem::is_regular_file(run_or_file)) {
+    if (teleop::IsDemoFile(run_or_file)) {  // a demonstration, re-simulated (app/teleop_command.cpp)
+      if (!vm.count("out") || !vm.count("episode"))
+        throw InputError("replay DEMO_DIR/demos.h5 needs --episode N and --out FILE");
+      return ReplayDemoCommand(run_or_file, episode, vm["out"].as<std::string>(), format);
+    }
     // A stored replay (--format h5, or headstart run --record) turned into a page.
     if (!vm.count("out")) throw InputError("replay FILE.h5 needs --out FILE.html");
     const std::string out = vm["out"].as<std::string>();

@@ -15,6 +15,9 @@ int InspectCommand(const std::vector<std::string>& args);
 int ReplayCommand(const std::vector<std::string>& args);
 int TeleopCommand(const std::vector<std::string>& args);  // app/teleop_command.cpp
 boost::program_options::options_description TeleopOptionsDescription();
+/// `headstart replay DEMO_DIR/demos.h5 --episode N --out FILE`: re-simulates and checks episode N.
+int ReplayDemoCommand(const std::string& path, std::int64_t index, const std::string& out,
+                      const std::string& format);
 
 /// headstart(1) in roff: the usage, every command's options, the config keys, exit codes,
 /// environment and files (`headstart --man`, installed as share/man/man1/headstart.1).

@@ -12,6 +12,7 @@
 #include "farm/runner.hpp"
 #include "io/config.hpp"
 #include "io/demo_file.hpp"
+#include "io/replay.hpp"
 #include "teleop/server.hpp"
 #include "teleop/session.hpp"
 
@@ -120,6 +121,36 @@ int TeleopCommand(const std::vector<std::string>& args) {
   server.Run(true);
   std::cerr << "teleop: stopped; " << session.recorded() << " episodes in " << path << " ("
             << session.summaries().size() << " recorded now)\n";
+  return farm::kExitDone;
+}
+
+int ReplayDemoCommand(const std::string& path, std::int64_t index, const std::string& out,
+                      const std::string& format) {
+  const io::DemoFile demos = io::ReadDemoFile(path);
+  if (index < 0 || index >= static_cast<std::int64_t>(demos.episodes.size())) {
+    throw InputError(path + ": no episode " + std::to_string(index) + " (it holds " +
+                     std::to_string(demos.episodes.size()) + " episodes, --episode 0.." +
+                     std::to_string(static_cast<std::int64_t>(demos.episodes.size()) - 1) + ")");
+  }
+  if (fs::is_directory(out)) throw InputError("--out " + out + ": is a directory; give a file name");
+  const io::DemoEpisode& demo = demos.episodes[static_cast<std::size_t>(index)];
+  const teleop::TeleopWorld world = teleop::TeleopWorldFromText(demos.header.config, path);
+  teleop::Reproduction result = teleop::ReproduceDemoEpisode(world, demo, true);
+  if (!result.difference.empty()) {
+    std::cerr << "headstart: demonstration " << io::DemoEpisodeGroup(static_cast<std::size_t>(index))
+              << " of " << path << " does not reproduce from its key: " << result.difference
+              << "\n";
+    return farm::kExitInternal;
+  }
+  if (format == "html")
+    io::WriteReplayHtml(out, *result.replay);
+  else
+    io::WriteReplayH5(out, *result.replay);
+  std::cout << "re-simulated " << io::DemoEpisodeGroup(static_cast<std::size_t>(index))
+            << " (run seed " << demo.run_seed << ", seed index " << demo.seed_index << ", episode "
+            << demo.episode << ") with its " << demo.decisions()
+            << " recorded actions: every observation, state, reward and end equals demos.h5\nwrote "
+            << out << " (" << result.replay->frames() << " frames)\n";
   return farm::kExitDone;
 }
 

@@ -269,6 +269,8 @@ void TeleopServer::Impl::HandleRequest(const std::shared_ptr<beast::tcp_stream>&
                    request.method() == http::verb::head ? std::string() : page_, keep_alive,
                    version);
   }
+  if (target == "/favicon.ico")  // browsers ask; the page has none
+    return Respond(stream, http::status::no_content, "text/plain", "", keep_alive, version);
   Respond(stream, http::status::not_found, "text/plain",
           "not found: " + target.substr(0, 200) + " (the teleop page is at /)\n", keep_alive,
           version);

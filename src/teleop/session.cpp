@@ -16,6 +16,7 @@
 #include "farm/job_world.hpp"
 #include "farm/progress.hpp"
 #include "farm/replay_recorder.hpp"
+#include "io/h5.hpp"
 #include "io/replay.hpp"
 #include "sim/robot_model.hpp"
 #include "tasks/episode_loop.hpp"
@@ -429,6 +430,19 @@ class RecordedAgent final : public tasks::Agent {
 };
 
 }  // namespace
+
+bool IsDemoFile(const std::string& path) {
+  try {
+    const io::H5File file(path, io::H5File::Mode::kReadOnly);
+    if (!file.AttributeNames("/").empty()) {
+      const io::AttributeValue format = file.GetAttribute("/", "format");
+      return std::holds_alternative<std::string>(format) &&
+             std::get<std::string>(format) == io::kDemoFormat;
+    }
+  } catch (const std::exception&) {
+  }
+  return false;
+}
 
 Reproduction ReproduceDemoEpisode(const TeleopWorld& world, const io::DemoEpisode& demo,
                                   bool replay) {

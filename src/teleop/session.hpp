@@ -152,6 +152,9 @@ struct Reproduction {
   std::string difference;  // "" = reproduced
   std::optional<io::Replay> replay;
 };
+/// A demos.h5 (its root attribute format is "headstart-demos"), without reading it further.
+bool IsDemoFile(const std::string& path);
+
 Reproduction ReproduceDemoEpisode(const TeleopWorld& world, const io::DemoEpisode& episode,
                                   bool replay = false);
 

@@ -30,6 +30,7 @@
     if (!replay) return;
     const sameEpisode = viewer && episode === shownEpisode;
     const options = viewer ? { speed: viewer.speed, layers: viewer.layers() } : {};
+    options.noDecisions = "no decision yet: press a key (" + (live.hello && live.hello.pacing === "realtime" ? "hold it" : "one decision per press") + ")";
     // The same episode goes on: play the new frames from where the viewer is.
     if (sameEpisode) { options.frame = viewer.frame; options.playing = true; } else { options.frame = 0; }
     if (viewer) viewer.stop();
