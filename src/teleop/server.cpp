@@ -62,7 +62,16 @@ class TeleopServer::Impl {
     }
     Accept();
     if (session_.pacing() == Pacing::kRealtime) ScheduleTick(std::chrono::steady_clock::now());
-    ioc_.run();
+    // A handler that throws (a bug, not bad input: that gets error messages) is reported and the
+    // server goes on serving, as Asio's run loop allows.
+    for (;;) {
+      try {
+        ioc_.run();
+        return;
+      } catch (const std::exception& e) {
+        std::cerr << "headstart teleop: internal error (serving on): " << e.what() << "\n";
+      }
+    }
   }
 
   void Stop() {
@@ -168,7 +177,7 @@ class TeleopServer::Impl::WsClient : public std::enable_shared_from_this<WsClien
     ws_.read_message_max(kMaxMessage);
     ws_.async_accept(request, [self = shared_from_this()](const beast::error_code& ec) {
       if (ec) return self->Gone();
-      self->Queue(self->server_.session_.Hello().dump());
+      self->Queue(self->server_.session_.Hello().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
       self->Read();
     });
   }
@@ -199,7 +208,7 @@ class TeleopServer::Impl::WsClient : public std::enable_shared_from_this<WsClien
         }
       }
       self->buffer_.consume(self->buffer_.size());
-      for (const nlohmann::json& reply : replies) self->Queue(reply.dump());
+      for (const nlohmann::json& reply : replies) self->Queue(reply.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
       self->Read();
     });
   }
@@ -233,7 +242,7 @@ class TeleopServer::Impl::WsClient : public std::enable_shared_from_this<WsClien
 
 void TeleopServer::Impl::Send(const std::vector<nlohmann::json>& messages) {
   if (!client_) return;
-  for (const nlohmann::json& m : messages) client_->Queue(m.dump());
+  for (const nlohmann::json& m : messages) client_->Queue(m.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 void TeleopServer::Impl::HandleRequest(const std::shared_ptr<beast::tcp_stream>& stream,

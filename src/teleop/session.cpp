@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +39,23 @@ constexpr DefaultKey kDefaultKeys[] = {
     {"stop", "s"},      {"side_left", "q"},   {"side_right", "e"},  {"behind_ball", "b"},
     {"to_goal", "g"},
 };
+
+// A client's text as messages echo it: io::ShownValue, and bytes beyond ASCII as \xNN too, so an
+// error message is valid UTF-8 JSON whatever arrived.
+std::string Shown(const std::string& text) {
+  std::string out;
+  for (const char c : io::ShownValue(text)) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x80) {
+      out += c;
+    } else {
+      char hex[5];
+      std::snprintf(hex, sizeof hex, "\\x%02x", byte);
+      out += hex;
+    }
+  }
+  return out;
+}
 
 // Bit for bit, NaN equal to NaN (a not-seen value).
 bool Same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
@@ -352,7 +370,7 @@ std::vector<json> TeleopSession::Handle(const std::string& text) {
   if (!message.is_object() || !message.contains("type") || !message["type"].is_string())
     return {Error("a message is a JSON object with a string \"type\" (allowed: key)")};
   const std::string type = message["type"].get<std::string>();
-  if (type != "key") return {Error("unknown message type '" + io::ShownValue(type) + "' (allowed: key)")};
+  if (type != "key") return {Error("unknown message type '" + Shown(type) + "' (allowed: key)")};
   if (!message.contains("key") || !message["key"].is_string())
     return {Error("a key message needs \"key\": the key's name (a string)")};
   const json down = message.value("down", json(true));
@@ -364,7 +382,7 @@ std::vector<json> TeleopSession::Handle(const std::string& text) {
   if (binding == nullptr) {
     std::string keys;
     for (const KeyBinding& b : bindings_) keys += (keys.empty() ? "" : ", ") + b.key + " " + b.action;
-    return {Error("key '" + io::ShownValue(key) + "' does nothing (keys: " + keys + ")")};
+    return {Error("key '" + Shown(key) + "' does nothing (keys: " + keys + ")")};
   }
   const bool is_down = down.get<bool>(), is_repeat = repeat.get<bool>();
   if (binding->index < 0) {  // start over: the episode in progress is dropped, same start again
