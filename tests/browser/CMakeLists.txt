@@ -16,3 +16,10 @@ headstart_add_test(browser_replay_episode_test SOURCES replay_episode_test.cpp L
 target_compile_definitions(browser_replay_episode_test PRIVATE HEADSTART_NODE="${HEADSTART_NODE}"
                            HEADSTART_BROWSER_DRIVER="${HEADSTART_BROWSER_DRIVER}")
 add_dependencies(browser_replay_episode_test headstart)
+
+# Teleop: the live page driven in Chromium, then demos.h5 read back and re-simulated.
+add_test(NAME browser.teleop
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/teleop_test.sh ${HEADSTART_NODE} $<TARGET_FILE:headstart>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/teleop)
+set_tests_properties(browser.teleop PROPERTIES TIMEOUT 180
+                     ENVIRONMENT HEADSTART_BROWSER_DRIVER=${HEADSTART_BROWSER_DRIVER})

@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# The teleop page end to end: starts `headstart teleop` on a free port, drives one turn-based
+# episode in headless Chromium (teleop_test.mjs), stops the server with SIGTERM, then checks
+# DEMO_DIR/demos.h5 with h5py (the actions pressed, in order) and re-simulates the episode from its
+# key with `headstart replay demos.h5 --episode 0` (every row bit for bit). Then a second session
+# continues the same file (episode numbering goes on) and one with another config is refused
+# (exit 2, the file untouched).
+#   teleop_test.sh NODE HEADSTART SOURCE_DIR WORK_DIR
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+node=$1 headstart=$2 source=$3 work=$4
+config="$source/tests/configs/teleop.ini"
+rm -rf "$work"
+mkdir -p "$work"
+demos="$work/demos"
+server_pid=""
+cleanup() { if [ -n "$server_pid" ]; then kill "$server_pid" 2>/dev/null || true; fi; }
+trap cleanup EXIT
+
+start_server() {  # start_server LOG ARGS...: sets server_pid and url
+  local log=$1
+  shift
+  "$headstart" teleop "$config" --set "run.assets=$source/assets" --out "$demos" --port 0 "$@" \
+    >"$log.out" 2>"$log.err" &
+  server_pid=$!
+  url=""
+  for _ in $(seq 1 100); do  # at most 10 s
+    url=$(head -n 1 "$log.out" 2>/dev/null || true)
+    if [[ $url == http://127.0.0.1:*/ ]]; then return 0; fi
+    if ! kill -0 "$server_pid" 2>/dev/null; then break; fi
+    sleep 0.1
+  done
+  echo "FAIL the server did not print its URL"; cat "$log.err"; exit 1
+}
+stop_server() {  # SIGTERM stops it cleanly: exit 0
+  kill -TERM "$server_pid"
+  local rc=0
+  wait "$server_pid" || rc=$?
+  server_pid=""
+  if [ "$rc" -ne 0 ]; then echo "FAIL the server exited $rc after SIGTERM"; exit 1; fi
+  echo "ok   SIGTERM stops the server (exit 0)"
+}
+
+start_server "$work/first"
+"$node" "$here/teleop_test.mjs" "$url" --keys w,r,a,d,s --screenshot "$work/teleop.png" | tee "$work/page.txt"
+stop_server
+pressed=$(sed -n 's/^actions: //p' "$work/page.txt")
+
+# demos.h5 as any reader sees it: the pressed actions in order, the key that reproduces the start.
+/usr/bin/python3 - "$demos/demos.h5" "$pressed" <<'PY'
+import sys, h5py
+path, pressed = sys.argv[1], sys.argv[2].split(",")
+with h5py.File(path, "r") as f:
+    actions = f.attrs["actions"].split("\n")
+    assert f.attrs["format"] == "headstart-demos", f.attrs["format"]
+    assert f.attrs["source"] == "teleop"
+    episodes = sorted(f["episodes"])
+    assert episodes == ["000000"], episodes
+    e = f["episodes/000000"]
+    names = [actions[a] for a in e["action"][()]]
+    assert names == pressed, (names, pressed)
+    assert e.attrs["pacing"] == "turn"
+    assert (e.attrs["run_seed"], e.attrs["seed_index"], e.attrs["episode"]) == (5, 0, 0)
+    assert e["observation"].shape == (len(pressed), 4)
+    assert list(e["truncated"][()]) == [0] * (len(pressed) - 1) + [1]
+print("ok   demos.h5 holds the episode with the actions pressed, in order: " + ",".join(names))
+PY
+
+# The recorded actions, re-run from the recorded key, give the recorded states and rewards.
+"$headstart" replay "$demos/demos.h5" --episode 0 --out "$work/episode0.html" | tee "$work/replay.txt"
+grep -q "every observation, state, reward and end equals demos.h5" "$work/replay.txt"
+echo "ok   re-simulating the recorded actions reproduces the episode"
+
+# Continued later into the same file: numbering goes on.
+start_server "$work/second"
+grep -q "episode 1 next" "$work/second.err" && grep -q "(1 there)" "$work/second.err"
+echo "ok   a second session continues the file at episode 1"
+stop_server
+
+# Another config is refused before anything is served; the file is unchanged.
+sum=$(sha256sum "$demos/demos.h5")
+rc=0
+"$headstart" teleop "$config" --set "run.assets=$source/assets" --set dribble.episode_seconds=3 \
+  --out "$demos" --port 0 >"$work/third.out" 2>"$work/third.err" || rc=$?
+if [ "$rc" -ne 2 ]; then echo "FAIL another config: exit $rc, not 2"; cat "$work/third.err"; exit 1; fi
+grep -q "dribble.episode_seconds" "$work/third.err"
+[ "$(sha256sum "$demos/demos.h5")" == "$sum" ]
+echo "ok   another config exits 2 naming the key, demos.h5 unchanged"
