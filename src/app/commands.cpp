@@ -89,8 +89,8 @@ po::options_description ReplayOptionsDescription() {
   options.add_options()("help,h", "show this help")(
       "run", po::value<std::string>(),
       "a finished run's folder (config.ini and results.h5), a stored replay .h5 to turn into a "
-      "page, or a demos.h5 (its episode N re-simulated and checked)")("job", po::value<std::string>(),
-              "the job (headstart inspect RUN_DIR/results.h5 lists them)")(
+      "page, or a demos.h5 (its episode N re-simulated and checked)")(
+      "job", po::value<std::string>(), "the job (headstart inspect RUN_DIR/results.h5 lists them)")(
       "episode", po::value<std::int64_t>(), "the episode, 0-based, as in the job's episodes table")(
       "out", po::value<std::string>(),
       "the replay file (default RUN_DIR/replays/ID-eN.html or .h5)")(
@@ -147,11 +147,11 @@ std::string ManPage(const std::string& usage, const std::string& version) {
       {"report", ReportOptionsDescription()},
       {"export", ExportOptionsDescription()},
       {"inspect", InspectOptionsDescription()},
-      {"replay", ReplayOptionsDescription()},
-      {"teleop", TeleopOptionsDescription()}};
+      {"replay", ReplayOptionsDescription()}};
   man << ".SH COMMANDS\n";
   for (const auto& [name, options] : commands)
     man << ".SS " << name << "\n.nf\n" << Roff(ToText(options)) << ".fi\n";
+  man << ".SS teleop\n.nf\n" << Roff(ToText(TeleopOptionsDescription())) << ".fi\n";
   man << ".SH CONFIG KEYS\nINI sections; every key has a default, later files override earlier "
          "ones, --set overrides "
          "files.\n.nf\n"
@@ -387,7 +387,8 @@ int ReplayCommand(const std::vector<std::string>& args) {
   if (episode < 0) throw InputError("--episode " + std::to_string(episode) + ": allowed 0 or more");
   const std::string run_or_file = vm["run"].as<std::string>();
   if (std::filesystem::is_regular_file(run_or_file)) {
-    if (teleop::IsDemoFile(run_or_file)) {  // a demonstration, re-simulated (app/teleop_command.cpp)
+    // A demonstration, re-simulated (app/teleop_command.cpp).
+    if (teleop::IsDemoFile(run_or_file)) {
       if (!vm.count("out") || !vm.count("episode"))
         throw InputError("replay DEMO_DIR/demos.h5 needs --episode N and --out FILE");
       return ReplayDemoCommand(run_or_file, episode, vm["out"].as<std::string>(), format);

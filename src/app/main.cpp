@@ -76,8 +76,8 @@ int main(int argc, char** argv) {
     if (command == "inspect") return app::InspectCommand(args);
     if (command == "replay") return app::ReplayCommand(args);
     if (command == "teleop") return app::TeleopCommand(args);
-    const std::string suggestion =
-        io::ClosestName(command, {"run", "merge", "report", "export", "inspect", "replay", "teleop", "help"});
+    const std::string suggestion = io::ClosestName(
+        command, {"run", "merge", "report", "export", "inspect", "replay", "teleop", "help"});
     std::cerr << "headstart: unknown command '" << command << "'"
               << (suggestion.empty() ? "" : ": did you mean '" + suggestion + "'?") << "\n\n"
               << kUsage;

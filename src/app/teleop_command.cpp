@@ -1,5 +1,5 @@
-// `headstart teleop`: a person drives the config's dribble robot from a browser page; every finished
-// episode is appended to DEMO_DIR/demos.h5 (README "Driving the robot yourself").
+// `headstart teleop`: a person drives the config's dribble robot from a browser page; every
+// finished episode is appended to DEMO_DIR/demos.h5 (README "Driving the robot yourself").
 
 #include <boost/program_options.hpp>
 #include <filesystem>
@@ -32,7 +32,8 @@ po::options_description TeleopOptionsDescription() {
       "config files; later ones override earlier ones (the world of its first dribble job)")(
       "set", po::value<std::vector<std::string>>()->composing(),
       "override a key: --set section.key=value (repeatable)")(
-      "out", po::value<std::string>(), "folder of demos.h5 (created; an existing file is continued)")(
+      "out", po::value<std::string>(),
+      "folder of demos.h5 (created; an existing file is continued)")(
       "port", po::value<int>()->default_value(8765),
       "TCP port on 127.0.0.1 (0: any free port; the URL is printed)")(
       "pacing", po::value<std::string>()->default_value("turn"),
@@ -132,14 +133,15 @@ int ReplayDemoCommand(const std::string& path, std::int64_t index, const std::st
                      std::to_string(demos.episodes.size()) + " episodes, --episode 0.." +
                      std::to_string(static_cast<std::int64_t>(demos.episodes.size()) - 1) + ")");
   }
-  if (fs::is_directory(out)) throw InputError("--out " + out + ": is a directory; give a file name");
+  if (fs::is_directory(out))
+    throw InputError("--out " + out + ": is a directory; give a file name");
   const io::DemoEpisode& demo = demos.episodes[static_cast<std::size_t>(index)];
   const teleop::TeleopWorld world = teleop::TeleopWorldFromText(demos.header.config, path);
   teleop::Reproduction result = teleop::ReproduceDemoEpisode(world, demo, true);
   if (!result.difference.empty()) {
-    std::cerr << "headstart: demonstration " << io::DemoEpisodeGroup(static_cast<std::size_t>(index))
-              << " of " << path << " does not reproduce from its key: " << result.difference
-              << "\n";
+    std::cerr << "headstart: demonstration "
+              << io::DemoEpisodeGroup(static_cast<std::size_t>(index)) << " of " << path
+              << " does not reproduce from its key: " << result.difference << "\n";
     return farm::kExitInternal;
   }
   if (format == "html")

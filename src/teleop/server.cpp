@@ -23,8 +23,8 @@ using tcp = asio::ip::tcp;
 
 namespace {
 
-constexpr std::size_t kMaxRequestBody = 16 * 1024;   // the page sends no bodies
-constexpr std::size_t kMaxMessage = 64 * 1024;       // a key message is a few dozen bytes
+constexpr std::size_t kMaxRequestBody = 16 * 1024;  // the page sends no bodies
+constexpr std::size_t kMaxMessage = 64 * 1024;      // a key message is a few dozen bytes
 constexpr auto kRequestTimeout = std::chrono::seconds(30);
 
 }  // namespace
@@ -96,8 +96,8 @@ class TeleopServer::Impl {
       if (ec) return;
       if (client_) Send(session_.Tick());
       // A decision that took longer than a period does not make the next ones hurry.
-      ScheduleTick(std::max(next_tick_, std::chrono::steady_clock::now() -
-                                            std::chrono::milliseconds(1)));
+      ScheduleTick(
+          std::max(next_tick_, std::chrono::steady_clock::now() - std::chrono::milliseconds(1)));
     });
   }
 
@@ -110,23 +110,22 @@ class TeleopServer::Impl {
     parser->header_limit(8 * 1024);
     parser->body_limit(kMaxRequestBody);
     stream->expires_after(kRequestTimeout);
-    http::async_read(
-        *stream, *buffer, *parser,
-        [this, stream, buffer, parser](const beast::error_code& ec, std::size_t) {
-          if (ec == http::error::end_of_stream || ec == beast::error::timeout ||
-              ec == asio::error::connection_reset || ec == asio::error::eof) {
-            beast::error_code ignored;
-            stream->socket().shutdown(tcp::socket::shutdown_send, ignored);
-            return;
-          }
-          if (ec) {
-            Respond(stream, http::status::bad_request, "text/plain",
-                    "malformed HTTP request: " + ec.message() + "\n", false, 11);
-            return;
-          }
-          http::request<http::string_body> request = parser->release();
-          HandleRequest(stream, buffer, std::move(request));
-        });
+    http::async_read(*stream, *buffer, *parser,
+                     [this, stream, buffer, parser](const beast::error_code& ec, std::size_t) {
+                       if (ec == http::error::end_of_stream || ec == beast::error::timeout ||
+                           ec == asio::error::connection_reset || ec == asio::error::eof) {
+                         beast::error_code ignored;
+                         stream->socket().shutdown(tcp::socket::shutdown_send, ignored);
+                         return;
+                       }
+                       if (ec) {
+                         Respond(stream, http::status::bad_request, "text/plain",
+                                 "malformed HTTP request: " + ec.message() + "\n", false, 11);
+                         return;
+                       }
+                       http::request<http::string_body> request = parser->release();
+                       HandleRequest(stream, buffer, std::move(request));
+                     });
   }
 
   void HandleRequest(const std::shared_ptr<beast::tcp_stream>& stream,
@@ -143,17 +142,17 @@ class TeleopServer::Impl {
     response->body() = std::move(body);
     response->prepare_payload();
     stream->expires_after(kRequestTimeout);
-    http::async_write(*stream, *response,
-                      [this, stream, response, keep_alive](const beast::error_code& ec,
-                                                           std::size_t) {
-                        if (ec) return;
-                        if (keep_alive) {
-                          ServeHttp(stream);
-                        } else {
-                          beast::error_code ignored;
-                          stream->socket().shutdown(tcp::socket::shutdown_send, ignored);
-                        }
-                      });
+    http::async_write(
+        *stream, *response,
+        [this, stream, response, keep_alive](const beast::error_code& ec, std::size_t) {
+          if (ec) return;
+          if (keep_alive) {
+            ServeHttp(stream);
+          } else {
+            beast::error_code ignored;
+            stream->socket().shutdown(tcp::socket::shutdown_send, ignored);
+          }
+        });
   }
 
   TeleopSession& session_;
@@ -177,7 +176,8 @@ class TeleopServer::Impl::WsClient : public std::enable_shared_from_this<WsClien
     ws_.read_message_max(kMaxMessage);
     ws_.async_accept(request, [self = shared_from_this()](const beast::error_code& ec) {
       if (ec) return self->Gone();
-      self->Queue(self->server_.session_.Hello().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+      self->Queue(self->server_.session_.Hello().dump(-1, ' ', false,
+                                                      nlohmann::json::error_handler_t::replace));
       self->Read();
     });
   }
@@ -194,8 +194,8 @@ class TeleopServer::Impl::WsClient : public std::enable_shared_from_this<WsClien
       if (ec) return self->Gone();  // closed, or a frame that breaks the protocol (Beast closes)
       std::vector<nlohmann::json> replies;
       if (!self->ws_.got_text()) {
-        replies.push_back({{"type", "error"},
-                           {"message", "binary frames are not understood: send JSON text"}});
+        replies.push_back(
+            {{"type", "error"}, {"message", "binary frames are not understood: send JSON text"}});
       } else {
         const std::string text = beast::buffers_to_string(self->buffer_.data());
         try {
@@ -204,11 +204,13 @@ class TeleopServer::Impl::WsClient : public std::enable_shared_from_this<WsClien
           // The session refuses bad input with messages; anything else is its bug, reported to
           // the client and on stderr rather than taking the server down.
           std::cerr << "headstart teleop: internal error handling a message: " << e.what() << "\n";
-          replies.push_back({{"type", "error"}, {"message", std::string("internal error: ") + e.what()}});
+          replies.push_back(
+              {{"type", "error"}, {"message", std::string("internal error: ") + e.what()}});
         }
       }
       self->buffer_.consume(self->buffer_.size());
-      for (const nlohmann::json& reply : replies) self->Queue(reply.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+      for (const nlohmann::json& reply : replies)
+        self->Queue(reply.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
       self->Read();
     });
   }
@@ -242,7 +244,8 @@ class TeleopServer::Impl::WsClient : public std::enable_shared_from_this<WsClien
 
 void TeleopServer::Impl::Send(const std::vector<nlohmann::json>& messages) {
   if (!client_) return;
-  for (const nlohmann::json& m : messages) client_->Queue(m.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  for (const nlohmann::json& m : messages)
+    client_->Queue(m.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 void TeleopServer::Impl::HandleRequest(const std::shared_ptr<beast::tcp_stream>& stream,
@@ -289,9 +292,7 @@ TeleopServer::TeleopServer(TeleopSession& session, int port)
     : impl_(std::make_unique<Impl>(session, port)) {}
 TeleopServer::~TeleopServer() = default;
 int TeleopServer::port() const { return impl_->port(); }
-std::string TeleopServer::url() const {
-  return "http://127.0.0.1:" + std::to_string(port()) + "/";
-}
+std::string TeleopServer::url() const { return "http://127.0.0.1:" + std::to_string(port()) + "/"; }
 void TeleopServer::Run(bool stop_on_signals) { impl_->Run(stop_on_signals); }
 void TeleopServer::Stop() { impl_->Stop(); }
 

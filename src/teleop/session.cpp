@@ -35,9 +35,9 @@ struct DefaultKey {
   const char* key;
 };
 constexpr DefaultKey kDefaultKeys[] = {
-    {"walk_slow", "w"}, {"walk_fast", "r"},   {"turn_left", "a"},   {"turn_right", "d"},
-    {"stop", "s"},      {"side_left", "q"},   {"side_right", "e"},  {"behind_ball", "b"},
-    {"to_goal", "g"},
+    {"walk_slow", "w"},  {"walk_fast", "r"},   {"turn_left", "a"},
+    {"turn_right", "d"}, {"stop", "s"},        {"side_left", "q"},
+    {"side_right", "e"}, {"behind_ball", "b"}, {"to_goal", "g"},
 };
 
 // A client's text as messages echo it: io::ShownValue, and bytes beyond ASCII as \xNN too, so an
@@ -109,8 +109,10 @@ TeleopWorld TeleopWorldFromConfig(const io::Config& config, const std::string& j
                          ? config.Origin("dribble.enabled") +
                                ": the config makes no dribble job (teleop drives the dribble "
                                "robot: set dribble.enabled = true and dribble.agents)"
-                         : "--job " + job_id + ": the config makes no such dribble job (its "
-                               "dribble jobs: " + ids + ")");
+                         : "--job " + job_id +
+                               ": the config makes no such dribble job (its "
+                               "dribble jobs: " +
+                               ids + ")");
   }
   // The job's config carries its sweep point; without the [sweep] section (ToIni puts it last)
   // the text rebuilds this one world.
@@ -283,7 +285,8 @@ TeleopSession::~TeleopSession() = default;
 
 void TeleopSession::StartEpisode() {
   driver_ = std::make_unique<Driver>(
-      world_, tasks::EpisodeKey{world_.run_seed, world_.seed_index, episode_}, options_.live_replay);
+      world_, tasks::EpisodeKey{world_.run_seed, world_.seed_index, episode_},
+      options_.live_replay);
 }
 
 std::int64_t TeleopSession::decisions() const { return driver_->stepper->decisions(); }
@@ -381,7 +384,8 @@ std::vector<json> TeleopSession::Handle(const std::string& text) {
   const KeyBinding* binding = FindBinding(bindings_, key);
   if (binding == nullptr) {
     std::string keys;
-    for (const KeyBinding& b : bindings_) keys += (keys.empty() ? "" : ", ") + b.key + " " + b.action;
+    for (const KeyBinding& b : bindings_)
+      keys += (keys.empty() ? "" : ", ") + b.key + " " + b.action;
     return {Error("key '" + Shown(key) + "' does nothing (keys: " + keys + ")")};
   }
   const bool is_down = down.get<bool>(), is_repeat = repeat.get<bool>();

@@ -80,7 +80,8 @@ struct EpisodeSummary {
 };
 
 /// Receives each finished episode (the server appends it to demos.h5) and returns the number of
-/// episodes the file holds after it. Throws to refuse (the episode is then lost, the session goes on).
+/// episodes the file holds after it. Throws to refuse (the episode is then lost, the session goes
+/// on).
 using EpisodeSink = std::function<std::int64_t(const io::DemoEpisode&)>;
 
 class TeleopSession {

@@ -44,9 +44,8 @@ class ServerTest : public ::testing::Test {
   void SetUp() override {
     TeleopSession::Options options;
     options.live_replay = false;  // small messages; the page's replay is the session test's
-    session_ = std::make_unique<TeleopSession>(World(), options, [this](const io::DemoEpisode&) {
-      return ++recorded_;
-    });
+    session_ = std::make_unique<TeleopSession>(
+        World(), options, [this](const io::DemoEpisode&) { return ++recorded_; });
     server_ = std::make_unique<TeleopServer>(*session_, 0);
     thread_ = std::thread([this] { server_->Run(false); });
   }
@@ -163,9 +162,9 @@ TEST_F(ServerTest, OneDrivingClientAtATime) {
   second.handshake(response, "127.0.0.1", "/ws", ec);
   EXPECT_EQ(ec, websocket::error::upgrade_declined) << ec.message();
   // The refusal as HTTP says why.
-  const auto refused = Raw(
-      "GET /ws HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n");
+  const auto refused =
+      Raw("GET /ws HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+          "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n");
   EXPECT_EQ(refused.result(), http::status::conflict);
   EXPECT_NE(refused.body().find("one client at a time"), std::string::npos);
   // The page itself is still served to anyone, and the first client still drives.

@@ -19,9 +19,9 @@ using nlohmann::json;
 // tests/configs/teleop.ini: episodes of 2 s at 2 decisions/s, so four decisions each.
 TeleopWorld World(std::vector<std::string> sets = {}) {
   sets.push_back(std::string("run.assets=") + HEADSTART_SOURCE_DIR + "/assets");
-  const io::Config config = io::LoadConfig(
-      farm::ExperimentSchema(), {std::string(HEADSTART_SOURCE_DIR) + "/tests/configs/teleop.ini"},
-      sets);
+  const io::Config config =
+      io::LoadConfig(farm::ExperimentSchema(),
+                     {std::string(HEADSTART_SOURCE_DIR) + "/tests/configs/teleop.ini"}, sets);
   return TeleopWorldFromConfig(config);
 }
 
