@@ -3,8 +3,8 @@
 # episode in headless Chromium (teleop_test.mjs), stops the server with SIGTERM, then checks
 # DEMO_DIR/demos.h5 with h5py (the actions pressed, in order) and re-simulates the episode from its
 # key with `headstart replay demos.h5 --episode 0` (every row bit for bit). Then a second session
-# continues the same file (episode numbering goes on) and one with another config is refused
-# (exit 2, the file untouched).
+# continues the same file (episode numbering goes on), survives a kill -9, and one with another
+# config is refused (exit 2, the file untouched).
 #   teleop_test.sh NODE HEADSTART SOURCE_DIR WORK_DIR
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -71,18 +71,27 @@ PY
 grep -q "every observation, state, reward and end equals demos.h5" "$work/replay.txt"
 echo "ok   re-simulating the recorded actions reproduces the episode"
 
-# Continued later into the same file: numbering goes on.
+# Continued later into the same file: numbering goes on; a killed server (kill -9) leaves the
+# file as it was and the next session continues it.
 start_server "$work/second"
 grep -q "episode 1 next" "$work/second.err" && grep -q "(1 there)" "$work/second.err"
 echo "ok   a second session continues the file at episode 1"
+sum=$(sha256sum "$demos/demos.h5")
+kill -KILL "$server_pid"
+wait "$server_pid" || true
+server_pid=""
+[ "$(sha256sum "$demos/demos.h5")" == "$sum" ]
+start_server "$work/third"
+grep -q "episode 1 next" "$work/third.err"
+echo "ok   after kill -9 the file is intact and the next session continues it"
 stop_server
 
 # Another config is refused before anything is served; the file is unchanged.
 sum=$(sha256sum "$demos/demos.h5")
 rc=0
 "$headstart" teleop "$config" --set "run.assets=$source/assets" --set dribble.episode_seconds=3 \
-  --out "$demos" --port 0 >"$work/third.out" 2>"$work/third.err" || rc=$?
-if [ "$rc" -ne 2 ]; then echo "FAIL another config: exit $rc, not 2"; cat "$work/third.err"; exit 1; fi
-grep -q "dribble.episode_seconds" "$work/third.err"
+  --out "$demos" --port 0 >"$work/other.out" 2>"$work/other.err" || rc=$?
+if [ "$rc" -ne 2 ]; then echo "FAIL another config: exit $rc, not 2"; cat "$work/other.err"; exit 1; fi
+grep -q "dribble.episode_seconds" "$work/other.err"
 [ "$(sha256sum "$demos/demos.h5")" == "$sum" ]
 echo "ok   another config exits 2 naming the key, demos.h5 unchanged"

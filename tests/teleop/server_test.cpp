@@ -41,11 +41,16 @@ TeleopWorld World() {
 
 class ServerTest : public ::testing::Test {
  protected:
+  virtual Pacing pacing() const { return Pacing::kTurn; }
   void SetUp() override {
     TeleopSession::Options options;
+    options.pacing = pacing();
     options.live_replay = false;  // small messages; the page's replay is the session test's
-    session_ = std::make_unique<TeleopSession>(
-        World(), options, [this](const io::DemoEpisode&) { return ++recorded_; });
+    session_ =
+        std::make_unique<TeleopSession>(World(), options, [this](const io::DemoEpisode& demo) {
+          demos_.push_back(demo);
+          return ++recorded_;
+        });
     server_ = std::make_unique<TeleopServer>(*session_, 0);
     thread_ = std::thread([this] { server_->Run(false); });
   }
@@ -105,6 +110,7 @@ class ServerTest : public ::testing::Test {
 
   asio::io_context ioc_;
   std::int64_t recorded_ = 0;
+  std::vector<io::DemoEpisode> demos_;
   std::unique_ptr<TeleopSession> session_;
   std::unique_ptr<TeleopServer> server_;
   std::thread thread_;
@@ -221,6 +227,43 @@ TEST_F(ServerTest, MalformedMessagesGetErrorsAndBrokenFramesCloseOnlyThatConnect
   EXPECT_EQ(hello["state"]["decision"], 1);
   EXPECT_EQ(SendText(*ws, R"({"type":"key","key":"w"})")["decision"], 2);
   EXPECT_EQ(Get("/").result(), http::status::ok);
+}
+
+class RealTimeServerTest : public ServerTest {
+ protected:
+  Pacing pacing() const override { return Pacing::kRealtime; }
+};
+
+TEST_F(RealTimeServerTest, TheWorldRunsOnTheClockWithTheHeldKey) {
+  auto ws = Open();
+  EXPECT_EQ(Receive(*ws)["pacing"], "realtime");
+  beast::get_lowest_layer(*ws).expires_after(kDeadline);
+  ws->text(true);
+  ws->write(asio::buffer(std::string(R"({"type":"key","key":"r","down":true})")));
+  // Decisions come every 0.5 s of wall-clock time by themselves: 2 s make the episode.
+  std::vector<json> states;
+  json end;
+  for (int i = 0; i < 10 && end.is_null(); ++i) {
+    const json m = Receive(*ws);
+    if (m["type"] == "state") states.push_back(m);
+    if (m["type"] == "episode_end") end = m;
+    if (states.size() == 2) {  // let go: the next decisions stop
+      ws->write(asio::buffer(std::string(R"({"type":"key","key":"r","down":false})")));
+    }
+  }
+  ASSERT_FALSE(end.is_null());
+  EXPECT_EQ(end["decisions"], 4);
+  EXPECT_EQ(recorded_, 1);
+  ASSERT_EQ(states.size(), 3u);  // decisions 1 to 3; the fourth ends the episode
+  EXPECT_EQ(states[0]["decision"], 1);
+  EXPECT_EQ(states[1]["decision"], 2);
+  EXPECT_EQ(states[1]["held"], "walk_fast");
+  // While held the key acts (a tick may come before the key arrives: stop), released it stops.
+  ASSERT_EQ(demos_.size(), 1u);
+  const std::vector<std::int64_t>& actions = demos_[0].action;
+  EXPECT_EQ(actions[1], 1);
+  EXPECT_EQ(actions[3], 4);
+  EXPECT_EQ(demos_[0].pacing, "realtime");
 }
 
 }  // namespace
