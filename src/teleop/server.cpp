@@ -26,6 +26,7 @@ namespace {
 constexpr std::size_t kMaxRequestBody = 16 * 1024;  // the page sends no bodies
 constexpr std::size_t kMaxMessage = 64 * 1024;      // a key message is a few dozen bytes
 constexpr auto kRequestTimeout = std::chrono::seconds(30);
+constexpr std::size_t kMaxQueued = 64;  // updates waiting for a client that does not read them
 
 }  // namespace
 
@@ -184,6 +185,13 @@ class TeleopServer::Impl::WsClient : public std::enable_shared_from_this<WsClien
 
   void Queue(std::string text) {
     if (closed_) return;
+    if (outbox_.size() >= kMaxQueued) {
+      // A client that stopped reading: its updates would pile up (each holds the whole episode).
+      std::cerr << "headstart teleop: the page reads no updates; its connection is closed\n";
+      beast::error_code ignored;
+      beast::get_lowest_layer(ws_).socket().close(ignored);
+      return Gone();
+    }
     outbox_.push_back(std::make_shared<std::string>(std::move(text)));
     if (outbox_.size() == 1) Write();
   }
