@@ -214,6 +214,7 @@ void BindEnvs(py::module_& m) {
           },
           py::arg("action"), "One decision: (reward, terminated, truncated)")
       .def_property_readonly("done", &TaskEnv::done)
+      .def_property_readonly("diverged", &TaskEnv::diverged)
       .def_property_readonly("episode", [](const TaskEnv& e) { return e.key().episode; })
       .def_property_readonly("state_index",
                              [](const TaskEnv& e) { return e.observation().state_index; })

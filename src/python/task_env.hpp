@@ -50,6 +50,8 @@ class TaskEnv {
 
   bool started() const { return started_; }
   bool done() const { return started_ && env_->done(); }
+  /// The last step's physics went non-finite (the step is terminal; do not learn from it).
+  bool diverged() const { return started_ && env_->outcome().diverged; }
   const tasks::EpisodeKey& key() const { return key_; }
   const tasks::Observation& observation() const { return env_->Observe(0); }
   double last_reward() const { return last_reward_; }

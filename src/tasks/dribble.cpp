@@ -375,6 +375,7 @@ void DribbleEnv::Refresh() {
   observation_.state_index = encoding_.Encode(belief_);
   observation_.raw = DribbleRaw(belief_);
   outcome_.terminal = Ended();
+  outcome_.diverged = world_->stats().diverged;
   outcome_.truncated = !outcome_.terminal && world_->steps() >= max_steps_;
 }
 

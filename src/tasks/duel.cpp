@@ -254,6 +254,7 @@ void DuelEnv::Refresh() {
     side.observation.raw = DuelRaw(side.belief);
   }
   outcome_.terminal = Ended();
+  outcome_.diverged = world_->stats().diverged;
   outcome_.truncated = !outcome_.terminal && world_->steps() >= max_steps_;
 }
 

@@ -78,6 +78,9 @@ struct StepOutcome {
   std::vector<double> rewards;  // one per controlled robot
   bool terminal = false;        // the episode ended inside the MDP (goal, ball out, divergence)
   bool truncated = false;       // the episode was cut (time limit, decision budget): bootstrap
+  // The physics went non-finite during the step (also terminal): the step's reward and next
+  // observation are not the MDP's, so RunEpisode learns nothing from it.
+  bool diverged = false;
 };
 
 /// Named per-episode figures (EpisodeRecord::measurements), e.g. an agent's mean novelty.

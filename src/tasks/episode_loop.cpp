@@ -72,7 +72,7 @@ EpisodeRecord RunEpisode(Env& env, const EpisodeKey& key, std::span<AgentSlot> a
     }
     const StepOutcome& outcome = env.Step(actions);
     ++decisions;
-    if (learn) {
+    if (learn && !outcome.diverged) {
       for (std::size_t i = 0; i < actions.size(); ++i) {
         agents[i].agent->Learn({before[i], actions[i], outcome.rewards[i],
                                 env.Observe(static_cast<int>(i)), outcome.terminal,

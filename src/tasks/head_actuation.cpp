@@ -556,6 +556,7 @@ void HeadEnv::Refresh() {
   observation_.raw = Eigen::Map<const VecX>(raw.data(), static_cast<Eigen::Index>(raw.size()));
   observation_.allowed = episode_->allowed();
   outcome_.terminal = episode_->stats().diverged;
+  outcome_.diverged = episode_->stats().diverged;
   outcome_.truncated = !outcome_.terminal && static_cast<std::int64_t>(rewards_.size()) >= budget_;
 }
 

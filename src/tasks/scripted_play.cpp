@@ -170,6 +170,7 @@ void ScriptedPlayEnv::Refresh() {
   }
   const sim::WorldStats& stats = world_->stats();
   outcome_.terminal = stats.diverged;
+  outcome_.diverged = stats.diverged;
   outcome_.truncated = !outcome_.terminal && !(world_->time_s() < spec_.episode_seconds);
 }
 

@@ -40,7 +40,7 @@ def test_api_types_and_spaces(dribble):
     assert dribble.action_space.n == len(dribble.actions) == 5
     obs, info = dribble.reset(seed=5)
     assert isinstance(obs, int) and dribble.observation_space.contains(obs)
-    assert set(info) >= {"action_mask", "raw", "episode", "seed_index", "run_seed"}
+    assert set(info) >= {"action_mask", "raw", "episode", "seed_index", "run_seed", "diverged"}
     assert info["action_mask"].dtype == bool and info["action_mask"].shape == (5,)
     assert info["raw"].shape == (len(dribble.raw_names),) and info["episode"] == 0
     result = dribble.step(0)

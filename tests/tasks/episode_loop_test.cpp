@@ -221,3 +221,79 @@ TEST(EpisodeLoop, DribbleEnvTerminatesOrTruncatesAndNamesItsSpaces) {
 
 }  // namespace
 }  // namespace headstart::tasks
+
+namespace headstart::tasks {
+namespace {
+
+// A one-robot env over a real world whose physics is made to diverge (a NaN ball velocity) during
+// decision `diverge_at`; it reports the step as the tasks' envs do (terminal and diverged).
+class DivergingEnv final : public Env {
+ public:
+  explicit DivergingEnv(int diverge_at) : diverge_at_(diverge_at) {
+    spec_.action_names = {"stay"};
+    spec_.states = 4;
+    outcome_.rewards = {0.0};
+  }
+  const EnvSpec& spec() const override { return spec_; }
+  void Reset(const EpisodeKey&) override {
+    world_ = std::make_unique<sim::World>(Spec(), sim::WorldStart{}, 1);
+    decision_ = 0;
+    outcome_ = {{0.0}, false, false, false};
+    observation_.state_index = 0;
+  }
+  int controlled() const override { return 1; }
+  const Observation& Observe(int) const override { return observation_; }
+  const StepOutcome& Step(std::span<const Action>) override {
+    ++decision_;
+    if (decision_ == diverge_at_) world_->PlaceBall({0.0, 0.0}, {std::nan(""), 0.0});
+    world_->Advance(0.1);
+    observation_.state_index = decision_ % 4;
+    outcome_.rewards[0] = 1.0;
+    outcome_.diverged = world_->stats().diverged;
+    outcome_.terminal = outcome_.diverged;
+    outcome_.truncated = !outcome_.terminal && decision_ >= 10;
+    return outcome_;
+  }
+  const StepOutcome& outcome() const override { return outcome_; }
+  EpisodeRecord Finish(const Columns&) override {
+    EpisodeRecord r;
+    r.decisions = decision_;
+    return r;
+  }
+  const sim::World& world() const override { return *world_; }
+  void FillSnapshot(Snapshot&) const override {}
+
+ private:
+  int diverge_at_;
+  EnvSpec spec_;
+  std::unique_ptr<sim::World> world_;
+  int decision_ = 0;
+  Observation observation_;
+  StepOutcome outcome_;
+};
+
+class CountingAgent final : public Agent {
+ public:
+  Action Act(const Observation&, RandomStream&) override { return Action{0, {}}; }
+  void Learn(const Transition& t) override { learned.push_back(t.after.state_index); }
+  std::vector<int> learned;  // next states of the transitions learned from
+};
+
+TEST(EpisodeLoop, NoAgentLearnsFromTheStepInWhichThePhysicsDiverged) {
+  DivergingEnv env(3);
+  CountingAgent agent;
+  AgentSlot slot{&agent, RandomStream(1)};
+  const EpisodeRecord record = RunEpisode(env, {1, 0, 0}, {&slot, 1}, /*learn=*/true);
+  EXPECT_EQ(record.decisions, 3);  // the divergence ends the episode
+  EXPECT_TRUE(env.world().stats().diverged);
+  EXPECT_EQ(agent.learned, (std::vector<int>{1, 2}));  // decisions 1 and 2, not 3
+
+  DivergingEnv healthy(100);  // never diverges: every step is learned from, up to the budget
+  CountingAgent learner;
+  AgentSlot healthy_slot{&learner, RandomStream(1)};
+  RunEpisode(healthy, {1, 0, 0}, {&healthy_slot, 1}, true);
+  EXPECT_EQ(learner.learned.size(), 10u);
+}
+
+}  // namespace
+}  // namespace headstart::tasks

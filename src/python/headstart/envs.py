@@ -84,7 +84,9 @@ class Env:
     def _info(self):
         info = {"action_mask": self._core.allowed.copy(), "raw": self._core.raw.copy(),
                 "run_seed": self._core.run_seed, "seed_index": self._core.seed_index,
-                "episode": self._core.episode}
+                "episode": self._core.episode,
+                # the last step's physics went non-finite: terminal, and not a transition to learn
+                "diverged": self._core.diverged}
         if self._core.done:
             info["record"] = self._core.record()
             info["measurements"] = dict(info["record"]["measurements"])
