@@ -185,6 +185,7 @@ void HeadAgent::Load(const std::vector<std::pair<std::string, MatX>>& matrices) 
 void HeadAgent::BeginEpisode(const tasks::EpisodeKey& /*key*/) {
   novelty_sum_ = motivation_sum_ = 0.0;
   novelty_count_ = motivation_count_ = 0;
+  episode_novelties_.clear();
   last_ = HeadLearnStep{};
 }
 
@@ -202,6 +203,7 @@ void HeadAgent::Learn(const tasks::Transition& t) {
   if (!std::isnan(last_.novelty)) {
     novelty_sum_ += last_.novelty;
     ++novelty_count_;
+    episode_novelties_.push_back(last_.novelty);
   }
   if (!std::isnan(last_.motivation)) {
     motivation_sum_ += last_.motivation;
@@ -214,6 +216,19 @@ void HeadAgent::EndEpisode(tasks::Columns& columns) {
                        novelty_count_ ? novelty_sum_ / novelty_count_ : std::nan(""));
   columns.emplace_back("mean_motivation",
                        motivation_count_ ? motivation_sum_ / motivation_count_ : std::nan(""));
+  // Where the episode's novelty sits on the Wundt curve: below N1 the motivation is near its
+  // floor M0, so an agent there is hardly motivated (NaN for agents without a novelty model).
+  const bool any = !episode_novelties_.empty();
+  columns.emplace_back("novelty_p05",
+                       any ? learn::Quantile(episode_novelties_, 0.05) : std::nan(""));
+  columns.emplace_back("novelty_p50",
+                       any ? learn::Quantile(episode_novelties_, 0.5) : std::nan(""));
+  columns.emplace_back("novelty_p95",
+                       any ? learn::Quantile(episode_novelties_, 0.95) : std::nan(""));
+  double below = 0.0;
+  for (const double n : episode_novelties_) below += n < wundt_.n1 ? 1.0 : 0.0;
+  columns.emplace_back("novelty_below_n1_fraction",
+                       any ? below / static_cast<double>(episode_novelties_.size()) : std::nan(""));
 }
 
 void HeadAgent::Describe(tasks::AgentExtras& extras) const {

@@ -146,6 +146,7 @@ class HeadAgent final : public tasks::Agent {
   bool training_ = true;
   std::function<tasks::HeadBelief()> belief_source_;
   double novelty_sum_ = 0.0, motivation_sum_ = 0.0;
+  std::vector<double> episode_novelties_;  // this episode's, for its quantile columns
   int novelty_count_ = 0, motivation_count_ = 0;
   HeadLearnStep last_;
   VecX last_state_;

@@ -2,6 +2,7 @@
 // job (training schedule then the kidnapped-robot test), and the summaries Table 2 and Fig. 2.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 
@@ -30,6 +31,7 @@ HeadSchedule ReadSchedule(const io::Config& c) {
   s.soccer_decisions = c.GetInt("head.soccer_decisions");
   s.fixed_episodes = c.GetInt("head.fixed_episodes");
   s.fixed_decisions = c.GetInt("head.fixed_decisions");
+  s.fixed_start_lost = c.GetString("head.fixed_start") == "lost";
   s.test_positions = c.GetInt("head.test_positions");
   s.test_decisions = c.GetInt("head.test_decisions");
   return s;
@@ -247,6 +249,11 @@ void AddHeadKeys(io::ConfigSchema& s) {
                    0, 100000));
   s.Add(io::IntKey("head.fixed_decisions", 10, "1", "Head decisions per fixed-position episode.", 1,
                    100000));
+  s.Add(io::StringKey("head.fixed_start", "lost",
+                      "Fixed-position starts: lost (carried there without being told: pose "
+                      "filter reset wide, as the paper's manual repositioning leaves a robot) or "
+                      "localised (told where it stands: pose prior around the truth, ball seen).",
+                      {"lost", "localised"}));
   s.Add(io::IntKey("head.test_positions", 15, "1",
                    "Kidnapped-robot test positions (the same for every agent of a seed).", 1,
                    10000));
@@ -349,7 +356,8 @@ void ExpandHead(ExperimentSpec& spec) {
 
 // Table 2's per-seed figures from one job's curves [position, decision].
 struct SeedFigures {
-  double cases_within4 = 0.0;
+  double cases_within4 = 0.0;    // positions with R > 0.8 after any of actions 1-4
+  double cases_at4 = 0.0;        // positions with R > 0.8 after action 4 itself
   double actions_to_mean = 0.0;  // first action whose mean R over positions exceeds the threshold
   bool reached = false;
   VecX mean_curve;
@@ -366,6 +374,8 @@ SeedFigures Figures(const MatX& curves) {
     for (Eigen::Index d = 0; d < std::min<Eigen::Index>(kWithinActions, decisions); ++d)
       hit = hit || curves(p, d) > kLocalisedReward;
     f.cases_within4 += hit ? 1.0 : 0.0;
+    if (decisions >= kWithinActions)
+      f.cases_at4 += curves(p, kWithinActions - 1) > kLocalisedReward ? 1.0 : 0.0;
   }
   f.mean_curve = curves.colwise().mean().transpose();
   f.actions_to_mean = static_cast<double>(decisions + 1);  // never: counts as one past the end
@@ -399,6 +409,61 @@ PaperRow PaperValues(const std::string& agent) {
   return {"-", "-", "-"};
 }
 
+// Where the agents' novelty falls on their Wundt curve, in training and in the kidnapped test:
+// per job the mean over the phase's episodes of each episode's novelty quantiles, the share of
+// its decisions below N1 and its mean motivation; then mean and 95% CI over seeds. Agents without
+// a novelty model (uniform, rl, the baselines) have no rows.
+SummaryTable HeadNoveltySummary(const ExperimentSpec& experiment, const JobResultsView& results) {
+  static constexpr std::array<const char*, 5> kFigures = {
+      "novelty_p05", "novelty_p50", "novelty_p95", "novelty_below_n1_fraction", "mean_motivation"};
+  SummaryTable summary;
+  summary.name = "head_novelty";
+  summary.title =
+      "head: novelty per decision (quantiles within an episode, mean over the phase's episodes), "
+      "share of decisions below Wundt N1 and mean motivation M, mean ± 95% CI over seeds";
+  auto [labels, members] = GroupJobsWithEpisodes(experiment, results, "head");
+  std::vector<std::string> group, phase;
+  std::vector<std::int64_t> seeds;
+  std::vector<std::vector<double>> means(kFigures.size()), cis(kFigures.size());
+  for (const std::string& label : labels) {
+    for (const char* wanted : {"train", "test"}) {
+      std::vector<std::vector<double>> per_job(kFigures.size());
+      for (const std::size_t i : members[label]) {
+        std::vector<double> sum(kFigures.size(), 0.0);
+        std::vector<int> count(kFigures.size(), 0);
+        for (const tasks::EpisodeRecord& e : results[i].episodes) {
+          if (e.phase != wanted) continue;
+          for (const auto& [name, value] : e.measurements) {
+            for (std::size_t f = 0; f < kFigures.size(); ++f) {
+              if (name == kFigures[f] && std::isfinite(value)) {
+                sum[f] += value;
+                ++count[f];
+              }
+            }
+          }
+        }
+        for (std::size_t f = 0; f < kFigures.size(); ++f)
+          if (count[f] > 0) per_job[f].push_back(sum[f] / count[f]);
+      }
+      if (per_job[1].empty()) continue;  // no novelty model
+      group.push_back(label);
+      phase.push_back(wanted);
+      seeds.push_back(static_cast<std::int64_t>(per_job[1].size()));
+      for (std::size_t f = 0; f < kFigures.size(); ++f) {
+        const MeanCi stat = MeanWithCi(per_job[f]);
+        means[f].push_back(stat.count ? stat.mean : std::nan(""));
+        cis[f].push_back(stat.count ? stat.half_width : std::nan(""));
+      }
+    }
+  }
+  summary.table.columns = {{"group", group}, {"phase", phase}, {"seeds", seeds}};
+  for (std::size_t f = 0; f < kFigures.size(); ++f) {
+    summary.table.columns.push_back({std::string(kFigures[f]) + "_mean", means[f]});
+    summary.table.columns.push_back({std::string(kFigures[f]) + "_ci95", cis[f]});
+  }
+  return summary;
+}
+
 void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& results,
                       std::vector<SummaryTable>& tables) {
   std::vector<std::string> labels;
@@ -427,19 +492,21 @@ void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& re
 
   std::vector<std::string> group, paper_cases, paper_actions, paper_improvement;
   std::vector<std::int64_t> seeds, reached;
+  std::vector<double> cases_at4_mean, cases_at4_ci;
   std::vector<double> cases_mean, cases_ci, actions_mean, actions_ci, improvement_mean,
       improvement_ci;
   std::vector<std::string> curve_group;
   std::vector<std::int64_t> curve_action, curve_seeds;
   std::vector<double> curve_mean, curve_lo, curve_hi;
   for (const std::string& label : labels) {
-    std::vector<double> cases, actions, improvements;
+    std::vector<double> cases, cases_at4, actions, improvements;
     std::vector<VecX> curves;
     std::int64_t reached_count = 0;
     for (const std::size_t i : members[label]) {
       const JobSpec& job = experiment.jobs[i];
       const SeedFigures f = Figures(*FindCurves(results[i]));
       cases.push_back(f.cases_within4);
+      cases_at4.push_back(f.cases_at4);
       actions.push_back(f.actions_to_mean);
       reached_count += f.reached ? 1 : 0;
       curves.push_back(f.mean_curve);
@@ -454,6 +521,9 @@ void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& re
         improvements.push_back(std::nan(""));
       }
     }
+    const MeanCi c4 = MeanWithCi(cases_at4);
+    cases_at4_mean.push_back(c4.mean);
+    cases_at4_ci.push_back(c4.half_width);
     const MeanCi c = MeanWithCi(cases), a = MeanWithCi(actions), m = MeanWithCi(improvements);
     group.push_back(label);
     seeds.push_back(static_cast<std::int64_t>(members[label].size()));
@@ -491,8 +561,8 @@ void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& re
   table2.name = "head_table2";
   table2.title =
       "head: Table 2, kidnapped-robot test, mean ± 95% CI over seeds (cases: positions with R > "
-      "0.8 within 4 "
-      "actions; actions: first action whose mean R over positions exceeds 0.8, a seed that never "
+      "0.8 after any of actions 1-4, cases_r08_at4: after action 4 itself; actions: first action "
+      "whose mean R over positions exceeds 0.8, a seed that never "
       "does counts as "
       "test_decisions + 1, seeds_reached says how many did; improvement: mean R over all test "
       "decisions vs the same "
@@ -501,6 +571,8 @@ void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& re
                           {"seeds", seeds},
                           {"cases_r08_within4_mean", cases_mean},
                           {"cases_r08_within4_ci95", cases_ci},
+                          {"cases_r08_at4_mean", cases_at4_mean},
+                          {"cases_r08_at4_ci95", cases_at4_ci},
                           {"paper_cases", paper_cases},
                           {"actions_to_mean_r08_mean", actions_mean},
                           {"actions_to_mean_r08_ci95", actions_ci},
@@ -521,6 +593,8 @@ void AddHeadSummaries(const ExperimentSpec& experiment, const JobResultsView& re
                          {"seeds", curve_seeds},       {"reward_mean", curve_mean},
                          {"reward_mean_lo", curve_lo}, {"reward_mean_hi", curve_hi}};
   tables.push_back(std::move(curve));
+  SummaryTable novelty = HeadNoveltySummary(experiment, results);
+  if (novelty.table.rows() > 0) tables.push_back(std::move(novelty));
 }
 
 }  // namespace

@@ -506,6 +506,7 @@ void HeadEnv::Reset(const EpisodeKey& key) {
     budget_ = s.soccer_decisions;
   } else if (key.episode < s.training_episodes()) {
     start_ = DrawHeadStart(field, HeadPhase::kFixed, key.run_seed, key.seed_index, key.episode);
+    start_.start_lost = s.fixed_start_lost;
     budget_ = s.fixed_decisions;
   } else {
     test_index_ = key.episode - s.training_episodes();

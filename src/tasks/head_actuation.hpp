@@ -213,6 +213,9 @@ struct HeadSchedule {
   std::int64_t soccer_episodes = 5, soccer_decisions = 50;
   std::int64_t fixed_episodes = 25, fixed_decisions = 10;
   std::int64_t test_positions = 15, test_decisions = 20;
+  // Fixed-position starts: true, the robot is carried there without being told (pose filter reset
+  // wide, like a kidnapping); false, it starts localised (pose prior around the truth, ball seen).
+  bool fixed_start_lost = true;
   std::int64_t total() const { return soccer_episodes + fixed_episodes + test_positions; }
   std::int64_t training_episodes() const { return soccer_episodes + fixed_episodes; }
   bool training(std::int64_t episode) const { return episode < training_episodes(); }

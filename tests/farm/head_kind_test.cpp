@@ -197,6 +197,68 @@ TEST(HeadKind, SummariesHoldTable2AndTheCurve) {
     EXPECT_LE(means[row], hi[row]);
     EXPECT_LE(hi[row], 1.0);
   }
+
+  // Both readings of Table 2's cases: R > 0.8 after any of actions 1-4, and after action 4.
+  const auto& within =
+      std::get<std::vector<double>>(table2->table.Find("cases_r08_within4_mean")->values);
+  const auto& at4 = std::get<std::vector<double>>(table2->table.Find("cases_r08_at4_mean")->values);
+  for (std::size_t row = 0; row < 3; ++row) {
+    double expected_at4 = 0.0, expected_within = 0.0;
+    for (const std::size_t job : {2 * row, 2 * row + 1}) {
+      const Eigen::MatrixXd& c = *find(results[job], "curves/reward");
+      expected_at4 += 0.5 * static_cast<double>((c.col(3).array() > 0.8).count());
+      expected_within +=
+          0.5 * static_cast<double>((c.leftCols(4).rowwise().maxCoeff().array() > 0.8).count());
+    }
+    EXPECT_DOUBLE_EQ(at4[row], expected_at4) << row;
+    EXPECT_DOUBLE_EQ(within[row], expected_within) << row;
+    EXPECT_LE(at4[row], within[row]);
+  }
+
+  // The novelty table: rows for the agent with a novelty model only (combined), per phase, each
+  // the mean over seeds of the job's mean over the phase's episodes.
+  const SummaryTable* novelty = nullptr;
+  for (const auto& t : tables)
+    if (t.name == "head_novelty") novelty = &t;
+  ASSERT_NE(novelty, nullptr);
+  ASSERT_EQ(novelty->table.rows(), 2u);
+  const auto& phase = std::get<std::vector<std::string>>(novelty->table.Find("phase")->values);
+  EXPECT_EQ(phase, (std::vector<std::string>{"train", "test"}));
+  const auto& median =
+      std::get<std::vector<double>>(novelty->table.Find("novelty_p50_mean")->values);
+  double expected_test_median = 0.0;
+  for (const std::size_t job : {4u, 5u}) {
+    double sum = 0.0;
+    int count = 0;
+    for (const tasks::EpisodeRecord& e : results[job].episodes) {
+      if (e.phase != "test") continue;
+      sum += Measurement(e, "novelty_p50");
+      ++count;
+      EXPECT_LE(Measurement(e, "novelty_p05"), Measurement(e, "novelty_p50"));
+      EXPECT_LE(Measurement(e, "novelty_p50"), Measurement(e, "novelty_p95"));
+      const double below = Measurement(e, "novelty_below_n1_fraction");
+      EXPECT_TRUE(below >= 0.0 && below <= 1.0);
+    }
+    ASSERT_GT(count, 0);
+    expected_test_median += 0.5 * sum / count;
+  }
+  EXPECT_NEAR(median[1], expected_test_median, 1e-9);
+}
+
+TEST(HeadKind, FixedPositionStartsAreLostByDefaultOrLocalisedByKey) {
+  // The first fixed-position episode (after the one soccer episode) of the same seed and world
+  // noise: a robot told where it stands localises better over the episode than one carried there.
+  const ExperimentSpec lost = Build(kReduced);
+  const ExperimentSpec told = Build(kReduced, {"head.fixed_start=localised"});
+  EXPECT_EQ(lost.jobs[0].config->GetString("head.fixed_start"), "lost");
+  for (const std::size_t job : {0u, 1u}) {  // uniform, two seeds
+    auto a = MakeJob(lost.jobs[job], lost, {});
+    auto b = MakeJob(told.jobs[job], told, {});
+    const tasks::EpisodeRecord soccer_a = a->RunEpisode(0), soccer_b = b->RunEpisode(0);
+    ExpectSameRecord(soccer_a, soccer_b);  // soccer play does not read the key
+    const tasks::EpisodeRecord fixed_a = a->RunEpisode(1), fixed_b = b->RunEpisode(1);
+    EXPECT_LT(fixed_a.mean_reward, fixed_b.mean_reward) << job;
+  }
 }
 
 }  // namespace
