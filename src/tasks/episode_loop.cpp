@@ -77,7 +77,7 @@ void EpisodeStepper::Step() {
   }
   const StepOutcome& outcome = env_.Step(actions_);
   ++decisions_;
-  if (learn_) {
+  if (learn_ && !outcome.diverged) {
     for (std::size_t i = 0; i < actions_.size(); ++i) {
       agents_[i].agent->Learn({before_[i], actions_[i], outcome.rewards[i],
                                env_.Observe(static_cast<int>(i)), outcome.terminal,
