@@ -12,6 +12,7 @@
 
 #include "agents/dribble_agents.hpp"
 #include "core/error.hpp"
+#include "farm/demos_expert.hpp"
 #include "farm/dribble_config.hpp"
 #include "farm/job_world.hpp"
 #include "farm/statistics.hpp"
@@ -30,6 +31,8 @@ namespace layout = io::layout;
 
 // A learner's job attribute: the goal rate of the expert it learned from (its summaries compare).
 constexpr const char* kExpertGoalRateAttribute = "expert_goal_rate";
+// ... and, for the demonstrations expert, how many episodes that rate is over.
+constexpr const char* kExpertEpisodesAttribute = "expert_episodes";
 
 bool IsExpertAgent(const std::string& agent) {
   return agents::IsExpert(agents::ParseDribbleAgentKind(agent));
@@ -79,7 +82,8 @@ double GoalRate(const std::vector<tasks::EpisodeRecord>& episodes, const std::st
 struct ExpertData {
   std::shared_ptr<const learn::ExpertSnapshot> snapshot;
   double goal_rate = std::nan("");
-  std::string source;  // expert job id, or FILE:ID
+  std::string source;              // expert job id, or FILE:ID, or demos:FILE
+  std::int64_t demo_episodes = 0;  // dribble.expert = demos: the file's episodes
 };
 
 void CheckCompatible(const std::string& what, const std::string& encoding,
@@ -224,6 +228,9 @@ class DribbleJob final : public Job {
       }
       if (c.GetString("dribble.expert") == "file") {
         expert_ = ExpertFromFile(c, encoding_, actions_);
+      } else if (c.GetString("dribble.expert") == "demos") {
+        const DemosExpert demos = DemosExpertFromConfig(c, encoding_, actions_);
+        expert_ = {demos.snapshot, demos.goal_rate, "demos:" + demos.source, demos.episodes};
       } else {
         HEADSTART_DEMAND(job.depends_on.size() == 1, "a dribble learner depends on one expert job");
         expert_ = ExpertFromJob(job.depends_on.front(), finished, encoding_, actions_);
@@ -272,6 +279,8 @@ class DribbleJob final : public Job {
     if (expert_.snapshot) {
       results.attributes.emplace_back("", "expert", expert_.source);
       results.attributes.emplace_back("", kExpertGoalRateAttribute, expert_.goal_rate);
+      if (expert_.demo_episodes > 0)
+        results.attributes.emplace_back("", kExpertEpisodesAttribute, expert_.demo_episodes);
     }
   }
 
@@ -382,15 +391,17 @@ void AddDribbleKeys(io::ConfigSchema& s) {
                       "learner is to its expert.",
                       0, 1));
   s.Add(io::StringKey("dribble.expert", "fsm",
-                      "The learners' expert: the fsm or rl job of the same seed, or file "
-                      "(dribble.expert_file, dribble.expert_job).",
-                      {"fsm", "rl", "file"}));
+                      "The learners' expert: the fsm or rl job of the same seed, file "
+                      "(dribble.expert_file, dribble.expert_job), or demos (demonstrations in "
+                      "dribble.expert_file, a demos.h5).",
+                      {"fsm", "rl", "file", "demos"}));
   s.Add(io::StringKey("dribble.expert_robot", "same",
                       "same: the expert job of the learner's robot; other: of the other robot "
                       "(needs [sweep] dribble.robot = robosapien, humanoid).",
                       {"same", "other"}));
   s.Add(io::StringKey("dribble.expert_file", "",
-                      "results.h5 of an earlier run holding the expert (dribble.expert = file)."));
+                      "results.h5 of an earlier run holding the expert (dribble.expert = file), or "
+                      "a demos.h5 of demonstrations (dribble.expert = demos)."));
   s.Add(io::StringKey("dribble.expert_job", "", "Job id of the expert in dribble.expert_file."));
   s.Add(io::DoubleKey("dribble.memory", d.memory_s, "s",
                       "Vision: how long a ball sighting stays in the ego-centric memory.", 0.01,
@@ -457,7 +468,7 @@ void ExpandDribble(ExperimentSpec& spec) {
   for (JobSpec& job : learners) {
     const io::Config& jc = *job.config;
     const std::string expert = jc.GetString("dribble.expert");
-    if (expert == "file") continue;
+    if (expert == "file" || expert == "demos") continue;
     std::vector<std::pair<std::string, std::string>> point;
     bool robot_swept = false;
     for (const auto& [key, value] : job.sweep_point) {
@@ -496,6 +507,14 @@ double AttributeNumber(const JobResults& r, const std::string& name) {
     if (o.empty() && n == name && std::holds_alternative<double>(v)) return std::get<double>(v);
   }
   return std::nan("");
+}
+
+std::int64_t AttributeInt(const JobResults& r, const std::string& name) {
+  for (const auto& [o, n, v] : r.attributes) {
+    if (o.empty() && n == name && std::holds_alternative<std::int64_t>(v))
+      return std::get<std::int64_t>(v);
+  }
+  return 0;
 }
 
 std::vector<double> BlockRates(const std::vector<tasks::EpisodeRecord>& episodes,
@@ -554,6 +573,9 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       {"expert_weight_final", FigureKind::kRate}};
   std::vector<SeedFigureColumns> l_figures;
   for (const auto& [name, kind] : figures) l_figures.emplace_back(name, kind);
+  // Demonstrations experts (dribble.expert = demos) run no job: their goal rate is the file's
+  // own (episodes with a goal / episodes), keyed by file.
+  std::map<std::string, std::pair<double, std::int64_t>> demos;
   // Curves.
   SummaryTable curve;
   curve.name = "dribble_curve";
@@ -594,6 +616,11 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       e_rate.AddRow(eval, label);
       t_rate.AddRow(train, label);
       continue;
+    }
+    if (first.config->GetString("dribble.expert") == "demos") {
+      const JobResults& r = results[jobs.front()];
+      demos[first.config->GetString("dribble.expert_file")] = {
+          AttributeNumber(r, kExpertGoalRateAttribute), AttributeInt(r, kExpertEpisodesAttribute)};
     }
     std::map<std::string, std::vector<double>> per_seed;
     for (std::size_t k = 0; k < jobs.size(); ++k) {
@@ -638,6 +665,25 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
     for (std::size_t f = 0; f < figures.size(); ++f)
       l_figures[f].AddRow(per_seed[figures[f].first], label);
   }
+  // One experts row per demonstrations file, its rate's interval over the file's episodes (the
+  // seeds column counts them): the demonstrations are one sample of the demonstrator, not seeds.
+  for (const auto& [file, rate_episodes] : demos) {
+    const auto [rate, episodes] = rate_episodes;
+    if (episodes <= 0 || std::isnan(rate)) continue;
+    const std::string label = demos.size() == 1 ? "demos" : "demos dribble.expert_file=" + file;
+    const auto goals = std::llround(rate * static_cast<double>(episodes));
+    std::vector<double> per_episode(static_cast<std::size_t>(episodes), 0.0);
+    std::fill_n(per_episode.begin(), std::min<std::int64_t>(goals, episodes), 1.0);
+    e_group.push_back(label);
+    e_seeds.push_back(episodes);
+    e_rate.AddRow(per_episode, label, /*iqm=*/false);
+    if (experts.title.find("demos:") == std::string::npos) {
+      experts.title +=
+          "; demos: the demonstrations' own goal rate, seeds and intervals over the file's "
+          "episodes";
+    }
+    t_rate.AddRow(per_episode, label, /*iqm=*/false);
+  }
   learners.table.columns.push_back({"group", l_group});
   learners.table.columns.push_back({"seeds", l_seeds});
   for (const auto& columns : l_figures) columns.AppendTo(learners.table);
@@ -666,7 +712,7 @@ TaskKind DribbleTaskKind() {
     return std::unique_ptr<tasks::Env>(MakeDribbleEnv(job, WorldFor(job, experiment)));
   };
   kind.add_summaries = AddDribbleSummaries;
-  kind.summary_attributes = {kExpertGoalRateAttribute};
+  kind.summary_attributes = {kExpertGoalRateAttribute, kExpertEpisodesAttribute};
   kind.progress_signal = {"learners' goal rate",
                           [](const JobSpec& job, const tasks::EpisodeRecord& e) {
                             return IsExpertAgent(job.agent) || e.phase != "train" ? std::nan("")

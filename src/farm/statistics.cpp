@@ -117,7 +117,8 @@ Interval Bootstrap(const std::vector<double>& all, SeedStatistic statistic, std:
 SeedFigureColumns::SeedFigureColumns(std::string name, FigureKind kind, bool with_iqm)
     : name_(std::move(name)), kind_(kind), with_iqm_(with_iqm) {}
 
-void SeedFigureColumns::AddRow(const std::vector<double>& per_seed, const std::string& label) {
+void SeedFigureColumns::AddRow(const std::vector<double>& per_seed, const std::string& label,
+                               bool iqm) {
   const std::uint64_t seed = DeriveSeed(HashString(label), name_);
   switch (kind_) {
     case FigureKind::kMeasure: {
@@ -142,10 +143,11 @@ void SeedFigureColumns::AddRow(const std::vector<double>& per_seed, const std::s
     }
   }
   if (with_iqm_) {
-    const Interval iqm = Bootstrap(per_seed, SeedStatistic::kInterquartileMean, seed + 1);
-    iqm_.push_back(iqm.value);
-    iqm_lo_.push_back(iqm.lo);
-    iqm_hi_.push_back(iqm.hi);
+    const Interval trimmed = iqm ? Bootstrap(per_seed, SeedStatistic::kInterquartileMean, seed + 1)
+                                 : Interval{std::nan(""), std::nan(""), std::nan(""), 0};
+    iqm_.push_back(trimmed.value);
+    iqm_lo_.push_back(trimmed.lo);
+    iqm_hi_.push_back(trimmed.hi);
   }
 }
 

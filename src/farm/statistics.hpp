@@ -56,8 +56,9 @@ enum class FigureKind {
 class SeedFigureColumns {
  public:
   SeedFigureColumns(std::string name, FigureKind kind, bool with_iqm = true);
-  /// Adds one group's row; `label` seeds the bootstrap.
-  void AddRow(const std::vector<double>& per_seed, const std::string& label);
+  /// Adds one group's row; `label` seeds the bootstrap. Without `iqm` the row's IQM columns are
+  /// NaN (a sample that is not seeds, where trimming quarters means nothing).
+  void AddRow(const std::vector<double>& per_seed, const std::string& label, bool iqm = true);
   void AppendTo(io::Table& table) const;
 
  private:
