@@ -34,6 +34,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of input files for provenance
 find_package(nlohmann_json 3 REQUIRED)
+find_path(FCCP_INCLUDE_DIR libfccp/csv.h REQUIRED)  # fast-cpp-csv-parser: demos import
 
 # Warnings for our own code only; third-party headers come in as SYSTEM.
 add_library(headstart_warnings INTERFACE)

@@ -6,6 +6,7 @@ HEADSTART_PACKAGES=(
   cmake ninja-build g++ pkg-config libtinyxml-dev libboost-dev
   libbullet-dev libeigen3-dev libboost-program-options-dev
   libhdf5-dev hdf5-tools liburdfdom-dev liburdfdom-headers-dev
+  libfccp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-h5py python3-matplotlib python3-numpy python3-pandas libssl-dev dpkg-dev file
   python3-dev pybind11-dev python3-pybind11 python3-pytest

@@ -150,6 +150,7 @@ std::string ManPage(const std::string& usage, const std::string& version) {
   man << ".SH COMMANDS\n";
   for (const auto& [name, options] : commands)
     man << ".SS " << name << "\n.nf\n" << Roff(ToText(options)) << ".fi\n";
+  man << ".SS demos\n.nf\n" << Roff(DemosHelpText()) << ".fi\n";
   man << ".SH CONFIG KEYS\nINI sections; every key has a default, later files override earlier "
          "ones, --set overrides "
          "files.\n.nf\n"

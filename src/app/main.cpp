@@ -36,6 +36,9 @@ constexpr const char* kUsage =
     "  replay RUN_DIR --job ID --episode N [--out FILE] [--format html|h5]\n"
     "                                                re-simulate, check and write an episode\n"
     "  replay FILE.h5 --out FILE.html                turn a stored replay into a page\n"
+    "  demos import FILE.csv --config CONFIG.ini --out DEMOS.h5   encode a robot's log\n"
+    "  demos record --driver fsm --config CONFIG.ini --out DEMOS.h5   scripted demonstrations\n"
+    "  demos inspect DEMOS.h5                        describe a demonstrations file\n"
     "\n"
     "  headstart --help | --version | --man; every command has --help (man headstart: all of "
     "them).\n"
@@ -73,8 +76,9 @@ int main(int argc, char** argv) {
     if (command == "export") return app::ExportCommand(args);
     if (command == "inspect") return app::InspectCommand(args);
     if (command == "replay") return app::ReplayCommand(args);
-    const std::string suggestion =
-        io::ClosestName(command, {"run", "merge", "report", "export", "inspect", "replay", "help"});
+    if (command == "demos") return app::DemosCommand(args);
+    const std::string suggestion = io::ClosestName(
+        command, {"run", "merge", "report", "export", "inspect", "replay", "demos", "help"});
     std::cerr << "headstart: unknown command '" << command << "'"
               << (suggestion.empty() ? "" : ": did you mean '" + suggestion + "'?") << "\n\n"
               << kUsage;
