@@ -71,6 +71,7 @@ std::int64_t IntAttribute(const H5File& file, const std::string& object, const s
 }
 
 void WriteHeader(H5File& file, const DemoHeader& h) {
+  file.SetContiguousDatasets(true);  // rewritten whole on every append: no chunk index needed
   file.SetAttribute("/", "format", std::string(kDemoFormat));
   file.SetAttribute("/", "format_version", kDemoFormatVersion);
   file.SetAttribute("/", "config", h.config);

@@ -288,6 +288,7 @@ struct H5File::Impl {
   hid_t file = -1;
   bool sealed = false;           // reseal at Close (a checksummed file opened for writing)
   std::uint64_t file_bytes = 0;  // size on disk when opened for reading (0: being created)
+  bool contiguous = false;       // new datasets without chunks (SetContiguousDatasets)
 
   // Sizes claimed by a damaged file are refused before anything is allocated for them: nothing
   // read from a file can hold more bytes than the file (no filters are used), plus slack for
@@ -390,12 +391,13 @@ struct H5File::Impl {
     }
     const int rank = static_cast<int>(dims.size());
     const std::vector<hsize_t> max_dims(dims.size(), H5S_UNLIMITED);
-    Handle space = Own(H5Screate_simple(rank, dims.data(), max_dims.data()), H5Sclose, object,
-                       "cannot create dataspace", false);
+    Handle space = Own(H5Screate_simple(rank, dims.data(), contiguous ? nullptr : max_dims.data()),
+                       H5Sclose, object, "cannot create dataspace", false);
     Handle list =
         Own(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, object, "cannot create property list", false);
     Check(H5Pset_obj_track_times(list.get(), false), object, "cannot disable time tracking", false);
-    Check(H5Pset_chunk(list.get(), rank, chunk.data()), object, "cannot set chunking", false);
+    if (!contiguous)
+      Check(H5Pset_chunk(list.get(), rank, chunk.data()), object, "cannot set chunking", false);
     return Own(H5Dcreate2(file, object.c_str(), file_type, space.get(), H5P_DEFAULT, list.get(),
                           H5P_DEFAULT),
                H5Dclose, object, "cannot create dataset", false);
@@ -599,6 +601,8 @@ void H5File::Close() {
 
 void H5File::CreateGroup(const std::string& path) { impl_->EnsureGroup(path); }
 
+void H5File::SetContiguousDatasets(bool contiguous) { impl_->contiguous = contiguous; }
+
 bool H5File::Exists(const std::string& path) const { return impl_->Exists(path); }
 
 bool H5File::IsGroup(const std::string& path) const {
@@ -772,8 +776,8 @@ void H5File::WriteInts(const std::string& path, const std::vector<std::int64_t>&
 
 void H5File::WriteUint8s(const std::string& path, const std::vector<std::uint8_t>& values) {
   const auto count = static_cast<hsize_t>(values.size());
-  Handle dataset = impl_->CreateDataset(path, H5T_STD_U8LE, {count},
-                                        {ChunkLength(count, sizeof(std::uint8_t))});
+  Handle dataset =
+      impl_->CreateDataset(path, H5T_STD_U8LE, {count}, {ChunkLength(count, sizeof(std::uint8_t))});
   impl_->WriteAll(dataset, path, H5T_NATIVE_UINT8, values.data(), values.empty());
 }
 

@@ -62,6 +62,10 @@ class H5File {
   AttributeValue GetAttribute(const std::string& object_path, const std::string& name) const;
   std::vector<std::string> AttributeNames(const std::string& object_path) const;
 
+  /// Datasets created from now on are contiguous (fixed size) instead of chunked and extendible:
+  /// for files always rewritten whole, where a chunk index would be most of a small file.
+  void SetContiguousDatasets(bool contiguous);
+
   /// Chunked, extendible 2-D float64 dataset (a vector is written as n x 1). Every Write replaces
   /// an existing dataset at `path`.
   void WriteMatrix(const std::string& path, const Eigen::MatrixXd& values);
