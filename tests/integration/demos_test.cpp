@@ -1,0 +1,196 @@
+// Demonstrations end to end: `headstart demos record` and `demos import` write a demos.h5, a run
+// with dribble.expert = demos learns from it and reports the demonstrations' own goal rate, and
+// bad input (an unknown action, a non-finite value, a missing column, a demos file of another
+// encoding or a damaged one) exits 2 naming what is wrong and writes nothing.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "cli.hpp"
+#include "io/demo_file.hpp"
+#include "io/h5.hpp"
+
+namespace headstart::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kTiny =
+    "[run]\nseeds = 2\n[dribble]\nenabled = true\nagents = scratch, qinit, imitative\n"
+    "expert = demos\nstarts = easy\nepisodes = 4\nblock = 2\nepisode_seconds = 6\n";
+
+std::string ReadBytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(DemosIntegration, RecordedDemonstrationsAreAnExpert) {
+  const fs::path dir = FreshDir("demos_record");
+  const std::string ini = WriteFile(dir / "tiny.ini", kTiny);
+  const fs::path demos = dir / "demos.h5";
+  const CommandResult record = RunHeadstart("demos record --driver fsm --config " + ini +
+                                            " --episodes 4 --out " + demos.string());
+  ASSERT_EQ(record.exit_code, 0) << record.output;
+  EXPECT_NE(record.output.find("4 episodes"), std::string::npos) << record.output;
+  const io::DemoFile file = io::ReadDemoFile(demos.string());
+  ASSERT_EQ(file.episodes.size(), 4u);
+  EXPECT_EQ(file.header.source, "scripted");
+  double goals = 0;
+  for (const auto& e : file.episodes) goals += static_cast<double>(e.goals);
+  // An existing --out is never replaced.
+  const std::string before = ReadBytes(demos);
+  const CommandResult again =
+      RunHeadstart("demos record --config " + ini + " --out " + demos.string());
+  EXPECT_EQ(again.exit_code, 2) << again.output;
+  EXPECT_EQ(ReadBytes(demos), before);
+
+  const fs::path out = dir / "run";
+  const CommandResult run =
+      RunHeadstart("run " + ini + " --set dribble.expert_file=" + demos.string() +
+                   " --quiet --out " + out.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  io::H5File results((out / "results.h5").string(), io::H5File::Mode::kReadOnly);
+  const io::Table experts = results.ReadTable("/summary/dribble_experts");
+  ASSERT_EQ(experts.rows(), 1u);
+  EXPECT_EQ(std::get<std::vector<std::string>>(experts.Find("group")->values)[0], "demos");
+  EXPECT_EQ(std::get<std::vector<std::int64_t>>(experts.Find("seeds")->values)[0], 4);
+  EXPECT_DOUBLE_EQ(std::get<std::vector<double>>(experts.Find("goal_rate_mean")->values)[0],
+                   goals / 4.0);
+  const io::Table learners = results.ReadTable("/summary/dribble_learners");
+  ASSERT_EQ(learners.rows(), 3u);
+  for (const double rate :
+       std::get<std::vector<double>>(learners.Find("expert_goal_rate_mean")->values)) {
+    EXPECT_DOUBLE_EQ(rate, goals / 4.0);
+  }
+  // The imitative learner read the demonstrations' table: the expert's weight is not zero.
+  const auto& groups = std::get<std::vector<std::string>>(learners.Find("group")->values);
+  const auto& weight =
+      std::get<std::vector<double>>(learners.Find("expert_weight_final_mean")->values);
+  for (std::size_t r = 0; r < groups.size(); ++r) {
+    if (groups[r] == "imitative") {
+      EXPECT_GT(weight[r], 0.0);
+    }
+  }
+  EXPECT_EQ(std::get<std::string>(results.GetAttribute("/jobs/dribble-imitative-s00", "expert")),
+            "demos:" + demos.string());
+}
+
+TEST(DemosIntegration, ShippedDemonstrationsFitTheShippedConfig) {
+  const fs::path dir = FreshDir("demos_shipped");
+  const std::string shipped = std::string(HEADSTART_SOURCE_DIR) + "/assets/demos/fsm_robosapien.h5";
+  const CommandResult inspect = RunHeadstart("demos inspect " + shipped);
+  ASSERT_EQ(inspect.exit_code, 0) << inspect.output;
+  EXPECT_NE(inspect.output.find("source scripted"), std::string::npos) << inspect.output;
+  const CommandResult run = RunHeadstart(
+      "run " + Config("demos.ini") + " --set dribble.expert_file=" + shipped +
+      " --set run.seeds=1 --set dribble.expert_episodes=2 --set dribble.eval_episodes=2"
+      " --set dribble.episodes=2 --set dribble.block=2 --set dribble.episode_seconds=4"
+      " --set sweep.dribble.beta=0.5 --quiet --out " +
+      (dir / "run").string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  io::H5File results((dir / "run" / "results.h5").string(), io::H5File::Mode::kReadOnly);
+  const auto groups = std::get<std::vector<std::string>>(
+      results.ReadTable("/summary/dribble_experts").Find("group")->values);
+  EXPECT_EQ(groups, (std::vector<std::string>{"fsm", "demos"}));
+}
+
+TEST(DemosIntegration, BadDemosFilesExitTwoAndWriteNoResults) {
+  const fs::path dir = FreshDir("demos_bad");
+  const std::string ini = WriteFile(dir / "tiny.ini", kTiny);
+  const fs::path other = dir / "other.h5";
+  ASSERT_EQ(RunHeadstart("demos record --config " + ini +
+                         " --set dribble.ball_distance_edges=0,0.5,20 --episodes 1 --out " +
+                         other.string())
+                .exit_code,
+            0);
+  const std::string bytes = ReadBytes(other);
+  const fs::path truncated = dir / "truncated.h5";
+  std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  const std::pair<fs::path, std::string> cases[] = {
+      {other, "attribute encoding differs"},
+      {truncated, "truncated"},
+      {dir / "missing.h5", "no such file"},
+  };
+  for (const auto& [file, expected] : cases) {
+    const fs::path out = dir / ("run_" + file.stem().string());
+    const CommandResult run =
+        RunHeadstart("run " + ini + " --set dribble.expert_file=" + file.string() +
+                     " --quiet --out " + out.string());
+    EXPECT_EQ(run.exit_code, 2) << run.output;
+    EXPECT_NE(run.output.find("dribble.expert_file = " + file.string()), std::string::npos)
+        << run.output;
+    EXPECT_NE(run.output.find(expected), std::string::npos) << run.output;
+    EXPECT_FALSE(fs::exists(out / "results.h5")) << file;
+  }
+}
+
+const std::string kCsvHeader =
+    "episode,ball_range_m,ball_bearing_rad,goal_range_m,goal_bearing_rad,action,reward,terminal,"
+    "truncated,goal\n";
+
+TEST(DemosIntegration, ImportWritesAFileOnlyFromAValidLog) {
+  const fs::path dir = FreshDir("demos_import");
+  const std::string ini = WriteFile(dir / "tiny.ini", kTiny);
+  const std::string good = WriteFile(dir / "good.csv", kCsvHeader +
+                                                           "0,0.8,0.1,2.5,0.05,walk_fast,0,0,0,0\n"
+                                                           "0,0.3,0.0,1.9,0.02,walk_fast,1,1,0,1\n"
+                                                           "1,,,3.0,1.2,turn_left,0,0,1,0\n"
+                                                           "1,0.7,0.4,3.0,0.9,,,,,\n");
+  const fs::path out = dir / "imported.h5";
+  const CommandResult import =
+      RunHeadstart("demos import " + good + " --config " + ini + " --out " + out.string());
+  ASSERT_EQ(import.exit_code, 0) << import.output;
+  const io::DemoFile demos = io::ReadDemoFile(out.string());
+  ASSERT_EQ(demos.episodes.size(), 2u);
+  EXPECT_EQ(demos.header.source, "import");
+  EXPECT_EQ(demos.episodes[0].decisions(), 2u);
+  EXPECT_EQ(demos.episodes[0].goals, 1);
+  EXPECT_EQ(demos.episodes[1].action, (std::vector<std::int64_t>{2}));  // turn_left
+  // The imported file is an expert too.
+  const CommandResult run =
+      RunHeadstart("run " + ini + " --set dribble.expert_file=" + out.string() +
+                   " --set run.seeds=1 --quiet --out " + (dir / "run").string());
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+
+  const std::string row = "0,0.8,0.1,2.5,0.05,walk_fast,0,0,0,0\n";
+  const std::pair<std::string, std::string> bad[] = {
+      {kCsvHeader + row + "0,0.8,0.1,2.5,0.05,kick,0,0,0,0\n",
+       ":3: column action: 'kick' is not an action"},
+      {kCsvHeader + row + "0,0.8,inf,2.5,0.05,stop,0,0,0,0\n",
+       ":3: column ball_bearing_rad: 'inf' is not finite"},
+      {kCsvHeader + "0,0.8,0.1,2.5,0.05,stop,nan,0,0,0\n",
+       ":2: column reward: 'nan' is not finite"},
+      {"episode,ball_range_m,ball_bearing_rad,goal_range_m,action,reward,terminal,truncated,goal\n"
+       "0,1,0,1,stop,0,0,0,0\n",
+       "Missing column \"goal_bearing_rad\""},
+  };
+  int k = 0;
+  for (const auto& [text, expected] : bad) {
+    const std::string csv = WriteFile(dir / ("bad" + std::to_string(k) + ".csv"), text);
+    const fs::path target = dir / ("bad" + std::to_string(k++) + ".h5");
+    const CommandResult result =
+        RunHeadstart("demos import " + csv + " --config " + ini + " --out " + target.string());
+    EXPECT_EQ(result.exit_code, 2) << result.output;
+    EXPECT_NE(result.output.find(csv), std::string::npos) << result.output;
+    EXPECT_NE(result.output.find(expected), std::string::npos) << result.output;
+    EXPECT_FALSE(fs::exists(target)) << result.output;
+  }
+  // Nothing else appeared beside the files written above (no temporary left behind).
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+  }
+  // A config that does not load, and a missing --out, exit 2 too.
+  EXPECT_EQ(RunHeadstart("demos import " + good + " --config " + (dir / "none.ini").string() +
+                         " --out " + (dir / "x.h5").string())
+                .exit_code,
+            2);
+  EXPECT_EQ(RunHeadstart("demos import " + good + " --config " + ini).exit_code, 2);
+  EXPECT_EQ(RunHeadstart("demos frobnicate").exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir / "x.h5"));
+}
+
+}  // namespace
+}  // namespace headstart::testing
