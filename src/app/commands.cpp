@@ -152,6 +152,7 @@ std::string ManPage(const std::string& usage, const std::string& version) {
   for (const auto& [name, options] : commands)
     man << ".SS " << name << "\n.nf\n" << Roff(ToText(options)) << ".fi\n";
   man << ".SS teleop\n.nf\n" << Roff(ToText(TeleopOptionsDescription())) << ".fi\n";
+  man << ".SS demos\n.nf\n" << Roff(DemosHelpText()) << ".fi\n";
   man << ".SH CONFIG KEYS\nINI sections; every key has a default, later files override earlier "
          "ones, --set overrides "
          "files.\n.nf\n"

@@ -38,6 +38,9 @@ constexpr const char* kUsage =
     "  replay FILE.h5 --out FILE.html                turn a stored replay into a page\n"
     "  teleop CONFIG.ini... --out DEMO_DIR [--port P] [--pacing turn|realtime]\n"
     "                                                drive the dribble robot, record demos.h5\n"
+    "  demos import FILE.csv --config CONFIG.ini --out DEMOS.h5   encode a robot's log\n"
+    "  demos record --driver fsm --config CONFIG.ini --out DEMOS.h5   scripted demonstrations\n"
+    "  demos inspect DEMOS.h5                        describe a demonstrations file\n"
     "\n"
     "  headstart --help | --version | --man; every command has --help (man headstart: all of "
     "them).\n"
@@ -75,9 +78,11 @@ int main(int argc, char** argv) {
     if (command == "export") return app::ExportCommand(args);
     if (command == "inspect") return app::InspectCommand(args);
     if (command == "replay") return app::ReplayCommand(args);
+    if (command == "demos") return app::DemosCommand(args);
     if (command == "teleop") return app::TeleopCommand(args);
     const std::string suggestion = io::ClosestName(
-        command, {"run", "merge", "report", "export", "inspect", "replay", "teleop", "help"});
+        command,
+        {"run", "merge", "report", "export", "inspect", "replay", "demos", "teleop", "help"});
     std::cerr << "headstart: unknown command '" << command << "'"
               << (suggestion.empty() ? "" : ": did you mean '" + suggestion + "'?") << "\n\n"
               << kUsage;
