@@ -153,10 +153,10 @@ TeleopWorld TeleopWorldFromText(const std::string& config_text, const std::strin
   return world;
 }
 
-std::unique_ptr<tasks::DribbleEnv> MakeTeleopEnv(const TeleopWorld& world) {
+std::unique_ptr<tasks::DribbleEnv> MakeTeleopEnv(const TeleopWorld& world, bool expert_starts) {
   return std::make_unique<tasks::DribbleEnv>(
       world.world, world.spec,
-      tasks::DribbleProtocol{std::numeric_limits<std::int64_t>::max(), false});
+      tasks::DribbleProtocol{std::numeric_limits<std::int64_t>::max(), expert_starts});
 }
 
 io::DemoHeader TeleopDemoHeader(const TeleopWorld& world, const std::string& version) {
@@ -475,7 +475,8 @@ Reproduction ReproduceDemoEpisode(const TeleopWorld& world, const io::DemoEpisod
   }
   const tasks::EpisodeKey key{static_cast<std::uint64_t>(demo.run_seed), demo.seed_index,
                               demo.episode};
-  const std::unique_ptr<tasks::DribbleEnv> env = MakeTeleopEnv(world);
+  // Scripted demonstrations (headstart demos record) play the experts' training starts.
+  const std::unique_ptr<tasks::DribbleEnv> env = MakeTeleopEnv(world, demo.pacing == "scripted");
   std::optional<farm::ReplayRecorder> recorder;
   if (replay) {
     recorder.emplace(world.world);

@@ -47,8 +47,10 @@ TeleopWorld TeleopWorldFromConfig(const io::Config& config, const std::string& j
 TeleopWorld TeleopWorldFromText(const std::string& config_text, const std::string& what);
 
 /// Every episode starts from the learners' start of its EpisodeKey (tasks::kDribbleLearnerStart),
-/// as a learner's training episode of the same key does.
-std::unique_ptr<tasks::DribbleEnv> MakeTeleopEnv(const TeleopWorld& world);
+/// as a learner's training episode of the same key does; with `expert_starts`, from the experts'
+/// training start (tasks::kDribbleExpertStart), as `headstart demos record` plays them.
+std::unique_ptr<tasks::DribbleEnv> MakeTeleopEnv(const TeleopWorld& world,
+                                                 bool expert_starts = false);
 
 /// demos.h5's root attributes for this world (source "teleop").
 io::DemoHeader TeleopDemoHeader(const TeleopWorld& world, const std::string& version);
@@ -145,7 +147,8 @@ class TeleopSession {
   std::unique_ptr<Driver> driver_;
 };
 
-/// Re-runs a recorded episode's actions from its EpisodeKey in the world of `config_text` and
+/// Re-runs a recorded episode's actions from its EpisodeKey in the world of `config_text` (the
+/// learners' starts; the experts' training starts for pacing "scripted", farm/demos.hpp) and
 /// compares every row (observation, state, reward, terminal, truncated, bit for bit) and the
 /// final state and goals. "" when it reproduces; otherwise the first difference. With `replay`,
 /// the re-simulated episode is recorded as a replay (tasks' snapshots, as `headstart replay`).

@@ -26,6 +26,7 @@ try {
     allowPositionals: true,
     options: {
       keys: { type: "string" },
+      hold: { type: "string" },  // real time: hold this key for two decisions, then let go
       screenshot: { type: "string" },
       chromium: { type: "string", default: process.env.CHROMIUM || "/usr/bin/chromium" },
     },
@@ -35,11 +36,11 @@ try {
   process.exit(2);
 }
 const url = args.positionals[0];
-if (!url || !args.values.keys || !url.startsWith("http://127.0.0.1:")) {
-  console.error("usage: node teleop_test.mjs http://127.0.0.1:PORT/ --keys w,a,d,s [--screenshot OUT.png]");
+if (!url || !(args.values.keys || args.values.hold) || !url.startsWith("http://127.0.0.1:")) {
+  console.error("usage: node teleop_test.mjs http://127.0.0.1:PORT/ --keys w,a,d,s | --hold KEY [--screenshot OUT.png]");
   process.exit(2);
 }
-const keys = args.values.keys.split(",");
+const keys = args.values.keys ? args.values.keys.split(",") : [];
 
 let passed = 0, failed = 0;
 function check(ok, what, detail) {
@@ -68,6 +69,24 @@ try {
   await page.goto(url, { waitUntil: "load", timeout: 30000 });
   await page.waitForFunction(() => window.headstartTeleop && window.headstartTeleop.hello, { timeout: 15000 });
   const hello = await page.evaluate(() => window.headstartTeleop.hello);
+  if (args.values.hold) {
+    // Real time: the world moves on the clock with the held key; released, the robot stops.
+    check(hello.pacing === "realtime", "real-time pacing", hello.pacing);
+    const key = args.values.hold, action = hello.keys.find((k) => k.key === key).action;
+    await page.bringToFront();
+    await page.keyboard.down(key);
+    await page.waitForFunction((a) => window.headstartTeleop.state.decision >= 2 && window.headstartTeleop.state.held === a,
+                               { timeout: 15000 }, action);
+    await page.keyboard.up(key);
+    await page.waitForFunction(() => window.headstartTeleop.episodeEnds.length >= 1, { timeout: 15000 });
+    const end = await page.evaluate(() => window.headstartTeleop.episodeEnds[0]);
+    const chosen = end.replay.decisions[0].action.map((a) => hello.actions[a]);
+    check(end.recorded && chosen.includes(action) && chosen[chosen.length - 1] === "stop",
+          "held " + key + " acted on the clock, released the robot stopped", chosen.join(","));
+    check(problems.length === 0, "no console errors or warnings, no outside requests", problems.join("; "));
+    console.log("actions: " + chosen.join(","));
+    throw { done: true };
+  }
   check(hello.pacing === "turn", "turn-based pacing", hello.pacing);
   const keyText = await page.evaluate(() => document.getElementById("teleop-keys").textContent);
   const bound = {};
@@ -126,7 +145,7 @@ try {
   check(problems.length === 0, "no console errors or warnings, no outside requests", problems.join("; "));
   console.log("actions: " + pressed.join(","));
 } catch (e) {
-  check(false, "the test ran to its end", e.message);
+  if (!e.done) check(false, "the test ran to its end", e.message);
 } finally {
   await browser.close();
 }

@@ -86,6 +86,26 @@ grep -q "episode 1 next" "$work/third.err"
 echo "ok   after kill -9 the file is intact and the next session continues it"
 stop_server
 
+# Real time: the held key acts on the clock (a file of its own: another pacing, same config).
+demos_turn=$demos
+demos="$work/realtime"
+start_server "$work/realtime" --pacing realtime
+"$node" "$here/teleop_test.mjs" "$url" --hold r | tee "$work/realtime.txt"
+stop_server
+/usr/bin/python3 - "$demos/demos.h5" "$(sed -n 's/^actions: //p' "$work/realtime.txt")" <<'PY'
+import sys, h5py
+with h5py.File(sys.argv[1], "r") as f:
+    actions = f.attrs["actions"].split("\n")
+    e = f["episodes/000000"]
+    names = [actions[a] for a in e["action"][()]]
+    assert e.attrs["pacing"] == "realtime"
+    assert names == sys.argv[2].split(","), (names, sys.argv[2])
+print("ok   the real-time episode is in its demos.h5: " + ",".join(names))
+PY
+"$headstart" replay "$demos/demos.h5" --episode 0 --out "$work/realtime0.html" >/dev/null
+echo "ok   the real-time episode re-simulates from its key"
+demos=$demos_turn
+
 # Another config is refused before anything is served; the file is unchanged.
 sum=$(sha256sum "$demos/demos.h5")
 rc=0
