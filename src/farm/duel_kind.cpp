@@ -7,9 +7,12 @@
 //   selfplay              one Q-table playing both robots (learning from both sides)
 //   imitative_vs_scratch  an imitative learner (robot 0) against a scratch learner (robot 1)
 // After training every job plays greedy test episodes against the fixed expert on evaluation
-// starts shared by the seed's jobs. Each robot is a dribbler: the dribble section's encoding,
-// actions, perception and learning keys apply to both. Summaries: experts' win rate, learners'
-// win/draw/loss against the expert, episodes to a 50% training win rate, and curves per block.
+// starts shared by the seed's jobs; with duel.cross_episodes > 0 every learner then plays that many
+// greedy episodes against each expert job of its seed (phase cross_<expert>, on the first test
+// starts and world noise, so the opponents are compared on the same episodes): the cross-table.
+// Each robot is a dribbler: the dribble section's encoding, actions, perception and learning keys
+// apply to both. Summaries: experts' win rate, learners' win/draw/loss against the expert, episodes
+// to a 50% training win rate, and curves per block.
 
 #include <algorithm>
 #include <cmath>
@@ -227,8 +230,8 @@ class DuelJob final : public Job {
       table_ = expert;
       table_robot_ = 1;
     } else {
-      training_episodes_ = job.episodes - c.GetInt("duel.eval_episodes");
-      HEADSTART_DEMAND(job.depends_on.size() == 1, "a duel learner depends on one expert job");
+      training_episodes_ = c.GetInt("duel.episodes");
+      HEADSTART_DEMAND(!job.depends_on.empty(), "a duel learner depends on its expert job");
       expert_ = ExpertFromJob(job.depends_on.front(), finished, encoding_, actions_);
       if (expert_.snapshot->states() != states || expert_.snapshot->actions() != actions) {
         throw InputError("duel.expert: the expert's table does not fit this learner's");
@@ -265,6 +268,21 @@ class DuelJob final : public Job {
       test_ = {learner, fixed};
       table_ = learner;
       table_robot_ = 0;
+      test_episodes_ = c.GetInt("duel.eval_episodes");
+      cross_episodes_ = c.GetInt("duel.cross_episodes");
+      if (cross_episodes_ > 0) {
+        for (const std::string& id : job.depends_on) {
+          const bool is_fsm = id.rfind("duel-fsm-", 0) == 0;
+          agents::TabularDribbleAgent* opponent = nullptr;
+          if (is_fsm) {
+            opponent = fsm(1, false);
+          } else {
+            const ExpertData data = ExpertFromJob(id, finished, encoding_, actions_);
+            opponent = own(std::make_unique<agents::QLearner>(*data.snapshot, params), false);
+          }
+          cross_.push_back({is_fsm ? "fsm" : "rl", opponent});
+        }
+      }
     }
     env_ = MakeDuelEnv(job, world_);
   }
@@ -275,7 +293,19 @@ class DuelJob final : public Job {
       agents_[i]->SetEpisode(std::min(episode, training_episodes_));
       agents_[i]->SetGreedy(!(train && learns_[i]));
     }
-    const std::array<agents::TabularDribbleAgent*, 2>& playing = train ? train_ : test_;
+    std::array<agents::TabularDribbleAgent*, 2> playing = train ? train_ : test_;
+    // A cross-table episode: the learner against expert k on test start j (same start and world
+    // noise as test episode j), recorded under its own index and phase.
+    const std::int64_t cross_index = episode - training_episodes_ - test_episodes_;
+    std::int64_t key_episode = episode;
+    const CrossOpponent* cross = nullptr;
+    if (!train && cross_episodes_ > 0 && cross_index >= 0) {
+      const std::int64_t k = cross_index / cross_episodes_;
+      HEADSTART_DEMAND(k < static_cast<std::int64_t>(cross_.size()), "duel episode beyond the job");
+      cross = &cross_[static_cast<std::size_t>(k)];
+      playing = {test_[0], cross->agent};
+      key_episode = training_episodes_ + cross_index % cross_episodes_;
+    }
     std::array<std::unique_ptr<DuelSide>, 2> sides;
     std::vector<tasks::AgentSlot> slots;
     for (int r = 0; r < 2; ++r) {
@@ -286,7 +316,13 @@ class DuelJob final : public Job {
                        RandomStream(DeriveSeed(run_seed_, r == 0 ? "duel-agent-0" : "duel-agent-1",
                                                job_hash_, static_cast<std::uint64_t>(episode)))});
     }
-    return tasks::RunEpisode(*env_, {run_seed_, seed_index_, episode}, slots, train);
+    tasks::EpisodeRecord record =
+        tasks::RunEpisode(*env_, {run_seed_, seed_index_, key_episode}, slots, train);
+    if (cross) {
+      record.episode = episode;
+      record.phase = "cross_" + cross->name;
+    }
+    return record;
   }
 
   void SetObserver(tasks::EpisodeObserver* observer) override { env_->SetObserver(observer); }
@@ -345,6 +381,12 @@ class DuelJob final : public Job {
   tasks::DuelEncoding encoding_;
   std::vector<std::string> actions_;
   std::int64_t training_episodes_ = 0;
+  std::int64_t test_episodes_ = 0, cross_episodes_ = 0;  // learners: per phase and opponent
+  struct CrossOpponent {
+    std::string name;  // fsm | rl
+    agents::TabularDribbleAgent* agent = nullptr;
+  };
+  std::vector<CrossOpponent> cross_;  // the cross-table's opponents, in dependency order
   ExpertData expert_;
   std::vector<std::unique_ptr<agents::TabularDribbleAgent>>
       agents_;  // owned, in construction order
@@ -385,6 +427,10 @@ void AddDuelKeys(io::ConfigSchema& s) {
                  "Greedy test episodes of every job after training, against the fixed expert "
                  "(experts: against a greedy FSM), on evaluation starts shared by the seed's jobs.",
                  1, 1000000));
+  s.Add(io::IntKey("duel.cross_episodes", 0, "1",
+                   "Greedy episodes of every learner against each expert of duel.agents after its "
+                   "test (the cross-table; they reuse the first test starts). 0: none.",
+                   0, 1000000));
   s.Add(io::IntKey("duel.block", 25, "1",
                    "Training episodes per block of the win/draw/loss curves.", 1, 100000));
   s.Add(io::DoubleKey("duel.episode_seconds", d.episode_seconds, "s",
@@ -463,6 +509,18 @@ void ExpandDuel(ExperimentSpec& spec) {
                        ") makes no expert job " + id + ": add " + expert + " to duel.agents");
     }
     job.depends_on.push_back(id);
+    // The cross-table's opponents: every other expert job of the seed and sweep point.
+    const std::int64_t cross = jc.GetInt("duel.cross_episodes");
+    if (cross > 0) {
+      for (const char* other : {"fsm", "rl"}) {
+        const std::string other_id = JobId("duel", other, point, job.seed_index);
+        if (other != expert && expert_ids.count(other_id)) job.depends_on.push_back(other_id);
+      }
+      const auto opponents = static_cast<std::int64_t>(job.depends_on.size());
+      job.episodes += cross * opponents;
+      job.cost_estimate +=
+          2.0 * static_cast<double>(cross * opponents) * jc.GetDouble("duel.episode_seconds");
+    }
   }
   for (auto& job : experts) spec.jobs.push_back(std::move(job));
   for (auto& job : learners) spec.jobs.push_back(std::move(job));
@@ -530,6 +588,17 @@ void AddDuelSummaries(const ExperimentSpec& experiment, const JobResultsView& re
       {"expert_win_rate", FigureKind::kRate}};
   std::vector<SeedFigureColumns> l_figures;
   for (const auto& [name, kind] : figures) l_figures.emplace_back(name, kind);
+
+  SummaryTable cross;
+  cross.name = "duel_cross";
+  cross.title =
+      "duel: the cross-table, every learner (robot 0, greedy) against each expert of its seed "
+      "(duel.cross_episodes episodes on the same starts): win/draw/loss rates, mean with 95% "
+      "percentile bootstrap interval over seeds";
+  std::vector<std::string> x_group, x_opponent;
+  std::vector<std::int64_t> x_seeds;
+  SeedFigureColumns x_win("win_rate", FigureKind::kRate), x_draw("draw_rate", FigureKind::kRate),
+      x_loss("loss_rate", FigureKind::kRate);
 
   SummaryTable curve;
   curve.name = "duel_curve";
@@ -609,6 +678,24 @@ void AddDuelSummaries(const ExperimentSpec& experiment, const JobResultsView& re
       per_seed["reached_50pct_win"].push_back(std::isnan(reached) ? 0.0 : 1.0);
       per_seed["expert_win_rate"].push_back(NumberAttribute(r, kExpertWinRateAttribute));
     }
+    for (const char* opponent : {"fsm", "rl"}) {
+      const std::string phase = std::string("cross_") + opponent;
+      std::vector<double> win, draw, loss;
+      for (const std::size_t i : jobs) {
+        const double w = Rate(results[i].episodes, phase, "win_count");
+        if (std::isnan(w)) continue;  // no such opponent in this job
+        win.push_back(w);
+        draw.push_back(Rate(results[i].episodes, phase, "draw_count"));
+        loss.push_back(Rate(results[i].episodes, phase, "loss_count"));
+      }
+      if (win.empty()) continue;
+      x_group.push_back(label);
+      x_opponent.push_back(opponent);
+      x_seeds.push_back(static_cast<std::int64_t>(win.size()));
+      x_win.AddRow(win, label + " vs " + opponent);
+      x_draw.AddRow(draw, label + " vs " + opponent);
+      x_loss.AddRow(loss, label + " vs " + opponent);
+    }
     l_group.push_back(label);
     l_expert.push_back(first.config->GetString("duel.expert"));
     l_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
@@ -620,12 +707,17 @@ void AddDuelSummaries(const ExperimentSpec& experiment, const JobResultsView& re
   e_draw.AppendTo(experts.table);
   learners.table.columns = {{"group", l_group}, {"opponent", l_expert}, {"seeds", l_seeds}};
   for (const auto& columns : l_figures) columns.AppendTo(learners.table);
+  cross.table.columns = {{"group", x_group}, {"opponent", x_opponent}, {"seeds", x_seeds}};
+  x_win.AppendTo(cross.table);
+  x_draw.AppendTo(cross.table);
+  x_loss.AppendTo(cross.table);
   curve.table.columns = {{"group", c_group}, {"block", c_block}, {"episode_end", c_end}};
   c_win.AppendTo(curve.table);
   c_draw.AppendTo(curve.table);
   c_loss.AppendTo(curve.table);
   if (!e_group.empty()) tables.push_back(std::move(experts));
   if (!l_group.empty()) tables.push_back(std::move(learners));
+  if (!x_group.empty()) tables.push_back(std::move(cross));
   if (!c_group.empty()) tables.push_back(std::move(curve));
 }
 

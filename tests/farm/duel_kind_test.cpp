@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "farm/experiment.hpp"
 #include "farm/jobs.hpp"
+#include "farm/summary.hpp"
 #include "io/config.hpp"
 
 namespace headstart::farm {
@@ -75,6 +76,65 @@ TEST(DuelJob, SaveLoadThenNextEpisodeEqualsAnUninterruptedRun) {
   for (std::size_t i = 0; i < a.matrices.size(); ++i)
     EXPECT_EQ(a.matrices[i].second, b.matrices[i].second);
   EXPECT_THROW(resumed->LoadState(JobState{}), InputError);
+}
+
+TEST(DuelJob, CrossTablePlaysEveryExpertOnTheTestStartsAndIsSummarised) {
+  const ExperimentSpec spec =
+      Build(kBase + "agents = fsm, rl, scratch\ncross_episodes = 2\n", {"run.seeds=1"});
+  ASSERT_EQ(spec.jobs.size(), 3u);
+  const JobSpec& learner = spec.jobs[2];
+  EXPECT_EQ(learner.depends_on, (std::vector<std::string>{"duel-fsm-s00", "duel-rl-s00"}));
+  EXPECT_EQ(learner.episodes, 3 + 1 + 2 * 2);  // training, test, 2 per expert
+  std::vector<JobResults> results(spec.jobs.size());
+  FinishedJobs finished;
+  for (std::size_t i = 0; i < spec.jobs.size(); ++i) {
+    auto job = MakeJob(spec.jobs[i], spec, finished);
+    for (std::int64_t e = 0; e < spec.jobs[i].episodes; ++e)
+      results[i].episodes.push_back(job->RunEpisode(e));
+    job->CollectResults(results[i]);
+    finished[spec.jobs[i].id] = &results[i];
+  }
+  const std::vector<tasks::EpisodeRecord>& episodes = results[2].episodes;
+  ASSERT_EQ(episodes.size(), 8u);
+  std::vector<std::string> phases;
+  for (std::size_t e = 0; e < episodes.size(); ++e) {
+    EXPECT_EQ(episodes[e].episode, static_cast<std::int64_t>(e));
+    phases.push_back(episodes[e].phase);
+  }
+  EXPECT_EQ(phases, (std::vector<std::string>{"train", "train", "train", "test", "cross_fsm",
+                                              "cross_fsm", "cross_rl", "cross_rl"}));
+  // Against the FSM (the learners' fixed expert) on test start 0: the test episode again.
+  EXPECT_EQ(episodes[4].decisions, episodes[3].decisions);
+  EXPECT_EQ(episodes[4].return_value, episodes[3].return_value);
+  EXPECT_EQ(episodes[4].measurements, episodes[3].measurements);
+
+  // Without duel.cross_episodes nothing changes: one dependency, the same episodes.
+  const ExperimentSpec plain = Build(kBase + "agents = fsm, rl, scratch\n", {"run.seeds=1"});
+  EXPECT_EQ(plain.jobs[2].depends_on, (std::vector<std::string>{"duel-fsm-s00"}));
+  EXPECT_EQ(plain.jobs[2].episodes, 3 + 1);
+  auto again = MakeJob(plain.jobs[2], plain, finished);
+  for (std::int64_t e = 0; e < plain.jobs[2].episodes; ++e) {
+    const tasks::EpisodeRecord r = again->RunEpisode(e);
+    EXPECT_EQ(r.measurements, episodes[static_cast<std::size_t>(e)].measurements) << e;
+  }
+
+  const std::vector<SummaryTable> tables = BuildSummaries(spec, results);
+  const SummaryTable* cross = nullptr;
+  for (const auto& t : tables)
+    if (t.name == "duel_cross") cross = &t;
+  ASSERT_NE(cross, nullptr);
+  ASSERT_EQ(cross->table.rows(), 2u);
+  EXPECT_EQ(std::get<std::vector<std::string>>(cross->table.Find("opponent")->values),
+            (std::vector<std::string>{"fsm", "rl"}));
+  const auto& win = std::get<std::vector<double>>(cross->table.Find("win_rate_mean")->values);
+  const auto won = [](const tasks::EpisodeRecord& r) {
+    for (const auto& [name, value] : r.measurements)
+      if (name == "win_count") return value > 0 ? 1.0 : 0.0;
+    ADD_FAILURE() << "no win_count";
+    return 0.0;
+  };
+  EXPECT_DOUBLE_EQ(win[0], 0.5 * (won(episodes[4]) + won(episodes[5])));
+  EXPECT_DOUBLE_EQ(win[1], 0.5 * (won(episodes[6]) + won(episodes[7])));
 }
 
 }  // namespace
