@@ -173,6 +173,14 @@ io::DemoFile RecordScriptedDemos(const io::Config& c, const ScriptedDemoOptions&
     const tasks::EpisodeRecord record =
         tasks::RunEpisode(env, {run_seed, options.seed_index, episode}, {&slot, 1}, /*learn=*/true);
     io::DemoEpisode& e = recorder.episode();
+    // A step whose physics diverged is not learned from (RunEpisode), so its decision has no
+    // outcome: the demonstration ends before it, bootstrapping from the state it was taken in.
+    if (e.action.size() > e.reward.size()) {
+      e.observation.resize(e.reward.size());
+      e.state.resize(e.reward.size());
+      e.action.resize(e.reward.size());
+    }
+    if (e.action.empty()) continue;  // diverged at the first decision: nothing to keep
     e.run_seed = static_cast<std::int64_t>(run_seed);
     e.seed_index = options.seed_index;
     e.episode = episode;
