@@ -19,7 +19,7 @@ std::string TinyDuel() {
   return Config("duel.ini") +
          " --set run.seeds=2 --set duel.expert_episodes=3 --set duel.eval_episodes=2 --set "
          "duel.episodes=4"
-         " --set duel.block=2 --set duel.episode_seconds=12 --quiet";
+         " --set duel.block=2 --set duel.episode_seconds=12 --set duel.cross_episodes=1 --quiet";
 }
 
 const std::vector<double>& Doubles(const io::Table& table, const std::string& column) {
@@ -41,14 +41,15 @@ TEST(DuelIntegration, TinyRunWritesEpisodesTablesAndRepeatsOnAnyThreadCount) {
   io::H5File file((out / "t1/results.h5").string(), io::H5File::Mode::kReadOnly);
   const std::vector<std::string> jobs = file.Children("/jobs");
   EXPECT_EQ(jobs.size(), 2u * 6u);  // six pairings, two seeds
-  for (const char* table : {"duel_episodes", "duel_experts", "duel_learners", "duel_curve"}) {
+  for (const char* table :
+       {"duel_episodes", "duel_experts", "duel_learners", "duel_cross", "duel_curve"}) {
     EXPECT_TRUE(file.Exists(std::string("/summary/") + table)) << table;
   }
   double contacts = 0.0;
   for (const std::string& job : jobs) {
     const io::Table episodes = file.ReadTable("/jobs/" + job + "/episodes");
     const bool expert = job.find("duel-fsm") == 0 || job.find("duel-rl") == 0;
-    EXPECT_EQ(episodes.rows(), expert ? 5u : 6u) << job;
+    EXPECT_EQ(episodes.rows(), expert ? 5u : 6u + 2u) << job;  // learners: 1 per expert
     const auto& win = Doubles(episodes, "win_count");
     const auto& loss = Doubles(episodes, "loss_count");
     const auto& draw = Doubles(episodes, "draw_count");
@@ -70,9 +71,15 @@ TEST(DuelIntegration, TinyRunWritesEpisodesTablesAndRepeatsOnAnyThreadCount) {
                                "robosapien2_expert_weight_mean"}) {
       EXPECT_NE(episodes.Find(column), nullptr) << job << " " << column;
     }
-    // Greedy tests after training, against the fixed expert.
+    // Greedy tests after training, against the fixed expert; then learners meet each expert.
     const auto& phase = std::get<std::vector<std::string>>(episodes.Find("phase")->values);
-    EXPECT_EQ(phase.back(), "test") << job;
+    if (expert) {
+      EXPECT_EQ(phase.back(), "test") << job;
+    } else {
+      EXPECT_EQ(std::vector<std::string>(phase.end() - 4, phase.end()),
+                (std::vector<std::string>{"test", "test", "cross_fsm", "cross_rl"}))
+          << job;
+    }
   }
   EXPECT_GT(contacts, 0.0);  // robots racing for one ball meet
 
