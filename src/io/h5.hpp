@@ -62,12 +62,18 @@ class H5File {
   AttributeValue GetAttribute(const std::string& object_path, const std::string& name) const;
   std::vector<std::string> AttributeNames(const std::string& object_path) const;
 
+  /// Datasets created from now on are contiguous (fixed size) instead of chunked and extendible:
+  /// for files always rewritten whole, where a chunk index would be most of a small file.
+  void SetContiguousDatasets(bool contiguous);
+
   /// Chunked, extendible 2-D float64 dataset (a vector is written as n x 1). Every Write replaces
   /// an existing dataset at `path`.
   void WriteMatrix(const std::string& path, const Eigen::MatrixXd& values);
   Eigen::MatrixXd ReadMatrix(const std::string& path) const;
   void WriteInts(const std::string& path, const std::vector<std::int64_t>& values);
   std::vector<std::int64_t> ReadInts(const std::string& path) const;
+  /// 1-D uint8 dataset (flags); ReadInts reads it back.
+  void WriteUint8s(const std::string& path, const std::vector<std::uint8_t>& values);
   /// Fixed-length, NUL-padded UTF-8 strings sized to the longest (h5py: bytes, `.asstr()` for str).
   void WriteStrings(const std::string& path, const std::vector<std::string>& values);
   std::vector<std::string> ReadStrings(const std::string& path) const;
