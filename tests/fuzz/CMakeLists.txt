@@ -1,7 +1,7 @@
 # Fuzz harnesses of the loaders (README "Development"). In the fuzz preset (clang, HEADSTART_FUZZ)
 # each NAME_fuzz is a libFuzzer program built from the few sources it needs (.ci/fuzz runs them);
 # in every other build each is a ctest that replays its seed corpus and every regression input.
-set(_fuzzers policy config urdf)
+set(_fuzzers policy config urdf demo_csv)
 set(_fuzz_dir ${CMAKE_CURRENT_SOURCE_DIR})
 
 if(HEADSTART_FUZZ)
@@ -17,12 +17,15 @@ if(HEADSTART_FUZZ)
   target_link_libraries(config_fuzz PRIVATE Boost::program_options)
   target_sources(urdf_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/src/sim/robot_model.cpp)
   target_link_libraries(urdf_fuzz PRIVATE Eigen3::Eigen headstart_urdfdom ${HEADSTART_FUZZ_TINYXML})
+  target_sources(demo_csv_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/src/io/demo_csv.cpp)
+  target_include_directories(demo_csv_fuzz PRIVATE ${FCCP_INCLUDE_DIR})
   return()
 endif()
 
 set(_replay_libs_policy "")
 set(_replay_libs_config headstart::io)
 set(_replay_libs_urdf headstart::sim)
+set(_replay_libs_demo_csv headstart::io)
 foreach(name ${_fuzzers})
   add_executable(${name}_fuzz_replay ${name}_fuzz.cpp replay_main.cpp)
   target_include_directories(${name}_fuzz_replay PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
