@@ -86,10 +86,11 @@ grep -q "episode 1 next" "$work/third.err"
 echo "ok   after kill -9 the file is intact and the next session continues it"
 stop_server
 
-# Real time: the held key acts on the clock (a file of its own: another pacing, same config).
+# Real time: the held key acts on the clock (a file of its own). Episodes of 4 s (8 decisions)
+# leave the page time to let go of the key before the end even on a loaded machine.
 demos_turn=$demos
 demos="$work/realtime"
-start_server "$work/realtime" --pacing realtime
+start_server "$work/realtime" --pacing realtime --set dribble.episode_seconds=4
 "$node" "$here/teleop_test.mjs" "$url" --hold r | tee "$work/realtime.txt"
 stop_server
 /usr/bin/python3 - "$demos/demos.h5" "$(sed -n 's/^actions: //p' "$work/realtime.txt")" <<'PY'
