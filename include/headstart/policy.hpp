@@ -292,7 +292,7 @@ class Cursor {
 };
 
 inline std::string Hex(std::uint64_t value) {
-  static const char kDigits[] = "0123456789abcdef";
+  static constexpr char kDigits[] = "0123456789abcdef";
   std::string text = "0x";
   for (int shift = 60; shift >= 0; shift -= 4) text += kDigits[(value >> shift) & 0xf];
   return text;

@@ -49,7 +49,7 @@ std::string FileSha256(const std::string& path) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int length = 0;
   HEADSTART_DEMAND(EVP_DigestFinal_ex(context.get(), digest, &length) == 1, "SHA-256 final failed");
-  static const char* kHex = "0123456789abcdef";
+  static constexpr char kHex[] = "0123456789abcdef";
   std::string hex;
   for (unsigned int i = 0; i < length; ++i) {
     hex += kHex[digest[i] >> 4];

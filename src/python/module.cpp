@@ -153,7 +153,7 @@ PYBIND11_MODULE(_headstart, m) {
         py::list keys;
         for (const headstart::io::KeySpec& key : headstart::farm::ExperimentSchema().keys()) {
           py::dict row;
-          static const char* kTypes[] = {"int", "double", "bool", "string"};
+          static constexpr const char* kTypes[] = {"int", "double", "bool", "string"};
           row["key"] = key.name;
           row["type"] = kTypes[static_cast<int>(key.type)];
           row["default"] = key.default_value;

@@ -290,6 +290,8 @@ struct RayIgnoringBody : public btCollisionWorld::ClosestRayResultCallback {
     if (proxy->m_clientObject == ignore_) return false;
     return ClosestRayResultCallback::needsCollision(proxy);
   }
+
+ private:
   const btCollisionObject* ignore_;
 };
 
@@ -1074,17 +1076,17 @@ int World::ContactPoints(RobotId a, RobotId b) const {
   // A fresh narrow-phase test at the bodies' current poses: the step's own contact manifolds were
   // made before the step moved the bodies, and a pushing pair alternates between touching and
   // just-resolved poses from one step to the next.
-  constexpr btScalar kTouching_m = btScalar(0.005);  // touching: within 5 mm
+  constexpr btScalar kTouchDistance = btScalar(0.005);  // m: touching within 5 mm
   btRigidBody* body_a = impl_->GetRobot(a).body.get();
   btRigidBody* body_b = impl_->GetRobot(b).body.get();
   btVector3 min_a, max_a, min_b, max_b;
   body_a->getAabb(min_a, max_a);
   body_b->getAabb(min_b, max_b);
-  const btVector3 touching(kTouching_m, kTouching_m, kTouching_m);
+  const btVector3 touching(kTouchDistance, kTouchDistance, kTouchDistance);
   if (!TestAabbAgainstAabb2(min_a - touching, max_a + touching, min_b, max_b))
     return 0;  // far apart: no test
   ContactCounter counter;
-  counter.m_closestDistanceThreshold = kTouching_m;
+  counter.m_closestDistanceThreshold = kTouchDistance;
   impl_->world->contactPairTest(body_a, body_b, counter);
   return counter.points;
 }
