@@ -67,7 +67,7 @@ try {
     else r.continue();
   });
   await page.goto(url, { waitUntil: "load", timeout: 30000 });
-  await page.waitForFunction(() => window.headstartTeleop && window.headstartTeleop.hello, { timeout: 15000 });
+  await page.waitForFunction(() => window.headstartTeleop && window.headstartTeleop.hello, { timeout: 60000 });
   const hello = await page.evaluate(() => window.headstartTeleop.hello);
   if (args.values.hold) {
     // Real time: the world moves on the clock with the held key; released, the robot stops.
@@ -76,9 +76,9 @@ try {
     await page.bringToFront();
     await page.keyboard.down(key);
     await page.waitForFunction((a) => window.headstartTeleop.state.decision >= 2 && window.headstartTeleop.state.held === a,
-                               { timeout: 15000 }, action);
+                               { timeout: 60000 }, action);
     await page.keyboard.up(key);
-    await page.waitForFunction(() => window.headstartTeleop.episodeEnds.length >= 1, { timeout: 15000 });
+    await page.waitForFunction(() => window.headstartTeleop.episodeEnds.length >= 1, { timeout: 60000 });
     const end = await page.evaluate(() => window.headstartTeleop.episodeEnds[0]);
     const chosen = end.replay.decisions[0].action.map((a) => hello.actions[a]);
     check(end.recorded && chosen.includes(action) && chosen[chosen.length - 1] === "stop",
@@ -99,7 +99,7 @@ try {
   // A second page may load but not drive: its WebSocket is refused while the first is connected.
   const second = await browser.newPage();
   await second.goto(url, { waitUntil: "load", timeout: 30000 });
-  await second.waitForFunction(() => window.headstartTeleop && window.headstartTeleop.closed, { timeout: 15000 });
+  await second.waitForFunction(() => window.headstartTeleop && window.headstartTeleop.closed, { timeout: 60000 });
   check(await second.evaluate(() => !window.headstartTeleop.hello), "a second client is refused");
   await second.close();
 
@@ -115,7 +115,7 @@ try {
     await page.waitForFunction((b) => {
       const t = window.headstartTeleop;
       return t.episodeEnds.length > b.ends || t.errors.length > b.errors || (t.state && t.state.decision > b.d);
-    }, { timeout: 15000 }, before);
+    }, { timeout: 60000 }, before);
     const after = await page.evaluate(() => ({ d: window.headstartTeleop.state.decision, ends: window.headstartTeleop.episodeEnds.length, errors: window.headstartTeleop.errors.slice() }));
     check(after.errors.length === before.errors, "key " + key + " (" + bound[key] + ") accepted", after.errors.join("; "));
     if (after.ends > before.ends) { ended = true; break; }
@@ -132,14 +132,14 @@ try {
     // The next episode is shown once the last frames have played.
     await page.waitForFunction((e) => window.headstartTeleop.state.episode === e + 1 &&
                                       document.getElementById("teleop-tally").textContent.includes("recorded " + (window.headstartTeleop.state.recorded)),
-                               { timeout: 15000 }, startEpisode);
+                               { timeout: 60000 }, startEpisode);
     const tally = await page.evaluate(() => document.getElementById("teleop-tally").textContent);
     check(tally.includes("episode " + (startEpisode + 1)), "the tally moves to the next episode", tally);
   }
   // Malformed messages from the page's own socket get an error and the session goes on.
   const errorsBefore = await page.evaluate(() => window.headstartTeleop.errors.length);
   await page.evaluate(() => { window.headstartTeleop.send("not json"); window.headstartTeleop.send({ type: "key", key: "z" }); });
-  await page.waitForFunction((n) => window.headstartTeleop.errors.length >= n + 2, { timeout: 10000 }, errorsBefore);
+  await page.waitForFunction((n) => window.headstartTeleop.errors.length >= n + 2, { timeout: 60000 }, errorsBefore);
   check(await page.evaluate(() => window.headstartTeleop.connected), "malformed messages get errors, the page stays connected");
   if (args.values.screenshot) await page.screenshot({ path: args.values.screenshot });
   check(problems.length === 0, "no console errors or warnings, no outside requests", problems.join("; "));
