@@ -272,15 +272,18 @@ class DuelJob final : public Job {
       cross_episodes_ = c.GetInt("duel.cross_episodes");
       if (cross_episodes_ > 0) {
         for (const std::string& id : job.depends_on) {
-          const bool is_fsm = id.rfind("duel-fsm-", 0) == 0;
+          const JobSpec* dependency = experiment.FindJob(id);
+          HEADSTART_DEMAND(dependency != nullptr, "duel expert job " + id + " is not in the run");
           agents::TabularDribbleAgent* opponent = nullptr;
-          if (is_fsm) {
+          if (id == job.depends_on.front()) {
+            opponent = fixed;  // the learner's own expert, already playing its tests
+          } else if (dependency->agent == "fsm") {
             opponent = fsm(1, false);
           } else {
             const ExpertData data = ExpertFromJob(id, finished, encoding_, actions_);
             opponent = own(std::make_unique<agents::QLearner>(*data.snapshot, params), false);
           }
-          cross_.push_back({is_fsm ? "fsm" : "rl", opponent});
+          cross_.push_back({dependency->agent, opponent});
         }
       }
     }
