@@ -49,6 +49,11 @@ if(HEADSTART_SANITIZERS)
   # std::function moves at -O1); the release build keeps the warning as an error.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     add_compile_options(-Wno-maybe-uninitialized)
+    # Boost.Asio (the teleop server) fences with std::atomic_thread_fence, which TSan cannot
+    # model; GCC warns about it in every Asio handler. The TSan run does not cover the server.
+    if("thread" IN_LIST HEADSTART_SANITIZERS)
+      add_compile_options(-Wno-tsan)
+    endif()
   endif()
   add_link_options(-fsanitize=${_sanitizers})
 endif()
