@@ -26,6 +26,12 @@ std::string DribbleAgentName(DribbleAgentKind kind) {
   return DribbleAgentNames()[static_cast<std::size_t>(kind)];
 }
 
+FsmValues ParseFsmValues(const std::string& name) {
+  if (name == "on_policy") return FsmValues::kOnPolicy;
+  if (name == "off_policy") return FsmValues::kOffPolicy;
+  throw InputError("dribble.fsm_values = '" + name + "': allowed on_policy, off_policy");
+}
+
 TabularDribbleAgent::TabularDribbleAgent(learn::TabularQ table, DribbleLearningParams params)
     : table_(std::move(table)),
       params_(std::move(params)),
@@ -55,8 +61,18 @@ void TabularDribbleAgent::BeginEpisode(const tasks::EpisodeKey& /*key*/) {
 tasks::Action TabularDribbleAgent::Act(const tasks::Observation& observation,
                                        RandomStream& random) {
   tasks::Action action;
-  action.index =
-      Decide(observation.state_index, tasks::DribbleObservationFromRaw(observation.raw), random);
+  const tasks::DribbleObservation o = tasks::DribbleObservationFromRaw(observation.raw);
+  switch (play_) {
+    case DribblePlay::kOwn:
+      action.index = Decide(observation.state_index, o, random);
+      break;
+    case DribblePlay::kTableGreedy:
+      action.index = table_.ArgMax(observation.state_index, all_);
+      break;
+    case DribblePlay::kUniform:
+      action.index = learn::SelectUniform(all_, random);
+      break;
+  }
   expert_weight_sum_ += LastExpertWeight();
   ++decisions_;
   last_state_ = observation.state_index;
@@ -92,30 +108,65 @@ void TabularDribbleAgent::SetTable(learn::TabularQ table) {
 }
 
 FsmExpert::FsmExpert(const tasks::DribbleSpec& spec, int states, DribbleLearningParams params,
-                     double explore, tasks::DribbleSkillParams skills)
+                     double explore, FsmValues values, tasks::DribbleSkillParams skills)
     : TabularDribbleAgent(
           learn::TabularQ(states, static_cast<int>(tasks::DribbleActionNames(spec).size())),
           std::move(params)),
       action_set_(spec.action_set),
       explore_(explore),
+      values_(values),
       skills_(skills) {
   if (!(explore >= 0.0 && explore <= 1.0)) {
     throw InputError("dribble.fsm_explore = " + std::to_string(explore) + ": must be in [0, 1]");
   }
 }
 
-int FsmExpert::Choose(const tasks::DribbleObservation& o) {
+bool FsmExpert::NextMode(const tasks::DribbleObservation& o) const {
   // Hysteresis: keep dribbling while the ball stays close and roughly ahead.
-  if (tasks::BehindBallFacingGoal(o, skills_)) dribbling_ = true;
-  if (dribbling_ && (!o.ball_known() || o.ball_range_m > 1.6 * skills_.near_ball_m ||
-                     std::abs(o.ball_bearing_rad) > 2.0 * skills_.aligned_rad)) {
-    dribbling_ = false;
+  bool dribbling = dribbling_ || tasks::BehindBallFacingGoal(o, skills_);
+  if (dribbling && (!o.ball_known() || o.ball_range_m > 1.6 * skills_.near_ball_m ||
+                    std::abs(o.ball_bearing_rad) > 2.0 * skills_.aligned_rad)) {
+    dribbling = false;
   }
+  return dribbling;
+}
+
+int FsmExpert::ActionIn(bool dribbling, const tasks::DribbleObservation& o) const {
   if (action_set_ == tasks::DribbleActionSet::kMacro) {
-    return static_cast<int>(dribbling_ ? tasks::Macro::kToGoal : tasks::Macro::kBehindBall);
+    return static_cast<int>(dribbling ? tasks::Macro::kToGoal : tasks::Macro::kBehindBall);
   }
-  return static_cast<int>(dribbling_ ? tasks::ToGoalStep(o, skills_)
-                                     : tasks::BehindBallStep(o, skills_));
+  return static_cast<int>(dribbling ? tasks::ToGoalStep(o, skills_)
+                                    : tasks::BehindBallStep(o, skills_));
+}
+
+int FsmExpert::ChoiceAt(const tasks::DribbleObservation& o) const {
+  return ActionIn(NextMode(o), o);
+}
+
+int FsmExpert::Choose(const tasks::DribbleObservation& o) {
+  dribbling_ = NextMode(o);
+  return ActionIn(dribbling_, o);
+}
+
+void FsmExpert::Learn(const tasks::Transition& t) {
+  if (values_ == FsmValues::kOffPolicy) {
+    TabularDribbleAgent::Learn(t);
+    return;
+  }
+  // Q^FSM: the only next action the target considers is the one the FSM takes there (a
+  // one-action mask turns the max into Q(s', FSM(s'))). Exploration in s' does not enter it.
+  learn::ActionMask next(static_cast<std::size_t>(table_.actions()), false);
+  if (!t.terminal) {
+    next[static_cast<std::size_t>(ChoiceAt(tasks::DribbleObservationFromRaw(t.after.raw)))] = true;
+  } else {
+    next = all_;  // not read for a terminal transition
+  }
+  learn::QLearningParams q;
+  q.alpha = params_.alpha.Value(episode_);
+  q.gamma = params_.gamma;
+  q.step_rule = params_.step_rule;
+  table_.Update(t.before.state_index, t.action.index, t.reward, t.after.state_index, next,
+                t.terminal, q);
 }
 
 int FsmExpert::Decide(int /*state*/, const tasks::DribbleObservation& observation,

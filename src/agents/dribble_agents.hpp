@@ -34,6 +34,19 @@ inline bool IsExpert(DribbleAgentKind kind) {
   return kind == DribbleAgentKind::kFsm || kind == DribbleAgentKind::kRl;
 }
 
+/// Who plays an episode of a tabular agent: its own policy, the greedy policy of its table (what
+/// it hands a learner as Qhat), or uniform random actions (the baseline an expert is measured
+/// against).
+enum class DribblePlay { kOwn, kTableGreedy, kUniform };
+
+/// What the FSM expert's table holds (config dribble.fsm_values): on_policy, Q^FSM(s, a), the
+/// value of taking a and then following the FSM (the target bootstraps on the FSM's own choice in
+/// s', so exploration only widens coverage); off_policy, Q*(s, a) learned by Q-learning from the
+/// FSM's exploratory play (the target bootstraps on max Q(s', .)).
+enum class FsmValues { kOnPolicy, kOffPolicy };
+/// "on_policy" | "off_policy"; throws InputError naming the allowed ones.
+FsmValues ParseFsmValues(const std::string& name);
+
 /// Learning parameters; the schedules are evaluated at the episode index.
 struct DribbleLearningParams {
   double gamma = 0.95;
@@ -69,6 +82,8 @@ class TabularDribbleAgent : public tasks::Agent {
   void SetEpisode(std::int64_t episode) { episode_ = episode; }
   /// Greedy: no exploration (evaluation episodes; the job then also does not learn).
   void SetGreedy(bool greedy) { greedy_ = greedy; }
+  /// Who acts in the following episodes (kOwn unless an evaluation pass says otherwise).
+  void SetPlay(DribblePlay play) { play_ = play; }
   double Epsilon() const;
 
   const learn::TabularQ& table() const { return table_; }
@@ -81,6 +96,7 @@ class TabularDribbleAgent : public tasks::Agent {
   learn::ActionMask all_;
   std::int64_t episode_ = 0;
   bool greedy_ = false;
+  DribblePlay play_ = DribblePlay::kOwn;
 
  private:
   /// Hand-coded behaviours reset their mode here (before every episode).
@@ -95,15 +111,24 @@ class TabularDribbleAgent : public tasks::Agent {
 class FsmExpert final : public TabularDribbleAgent {
  public:
   FsmExpert(const tasks::DribbleSpec& spec, int states, DribbleLearningParams params,
-            double explore, tasks::DribbleSkillParams skills = {});
+            double explore, FsmValues values, tasks::DribbleSkillParams skills = {});
   int Decide(int state, const tasks::DribbleObservation& observation,
              RandomStream& random) override;
   /// The behaviour's own choice, without exploration (advances the dribbling mode).
   int Choose(const tasks::DribbleObservation& observation);
+  /// What Choose would return for the observation, without advancing the mode.
+  int ChoiceAt(const tasks::DribbleObservation& observation) const;
+  /// On-policy values bootstrap on ChoiceAt(the next observation); off-policy on max Q.
+  void Learn(const tasks::Transition& transition) override;
+  using TabularDribbleAgent::Learn;
 
  private:
+  bool NextMode(const tasks::DribbleObservation& observation) const;
+  int ActionIn(bool dribbling, const tasks::DribbleObservation& observation) const;
+
   tasks::DribbleActionSet action_set_;
   double explore_;
+  FsmValues values_;
   tasks::DribbleSkillParams skills_;
   bool dribbling_ = false;
   void ResetMode() override { dribbling_ = false; }

@@ -159,8 +159,9 @@ io::DemoFile RecordScriptedDemos(const io::Config& c, const ScriptedDemoOptions&
   const auto run_seed = static_cast<std::uint64_t>(c.GetInt("run.seed"));
   tasks::DribbleEnv env(BuildWorldSpec(c), spec,
                         tasks::DribbleProtocol{options.episodes, /*expert=*/true});
+  // The driver only drives (its table is not written), so what its values mean does not matter.
   agents::FsmExpert driver(spec, env.encoding().states(), DribbleLearningFromConfig(c),
-                           options.explore);
+                           options.explore, agents::FsmValues::kOnPolicy);
   driver.SetGreedy(options.explore == 0.0);
   RecordingAgent recorder(driver);
   const std::string now = NowUtc();

@@ -29,8 +29,29 @@ namespace {
 using agents::DribbleAgentKind;
 namespace layout = io::layout;
 
-// A learner's job attribute: the goal rate of the expert it learned from (its summaries compare).
+// A learner's job attributes: the goal rate of the expert it learned from (the expert's own
+// behaviour), of the greedy policy of the Qhat it was handed, and of uniform play on the same
+// starts (its summaries compare against all three).
 constexpr const char* kExpertGoalRateAttribute = "expert_goal_rate";
+constexpr const char* kExpertQhatGoalRateAttribute = "expert_qhat_goal_rate";
+constexpr const char* kRandomGoalRateAttribute = "random_goal_rate";
+// An expert job's test passes (tasks::DribbleProtocol), each over the same learners' starts: its
+// own behaviour (greedy), its table's greedy policy (only the FSM: the RL expert's behaviour is
+// that policy), uniform play.
+constexpr const char* kTestPhase = "test";
+constexpr const char* kTestQhatPhase = "test_qhat";
+constexpr const char* kTestRandomPhase = "test_random";
+
+std::vector<std::string> ExpertTestPhases(agents::DribbleAgentKind kind) {
+  if (kind == agents::DribbleAgentKind::kFsm) return {kTestPhase, kTestQhatPhase, kTestRandomPhase};
+  return {kTestPhase, kTestRandomPhase};
+}
+
+agents::DribblePlay PlayOfPhase(const std::string& phase) {
+  if (phase == kTestQhatPhase) return agents::DribblePlay::kTableGreedy;
+  if (phase == kTestRandomPhase) return agents::DribblePlay::kUniform;
+  return agents::DribblePlay::kOwn;
+}
 // ... and, for the demonstrations expert, how many episodes that rate is over.
 constexpr const char* kExpertEpisodesAttribute = "expert_episodes";
 
@@ -81,9 +102,11 @@ double GoalRate(const std::vector<tasks::EpisodeRecord>& episodes, const std::st
 // What a learner takes from its expert.
 struct ExpertData {
   std::shared_ptr<const learn::ExpertSnapshot> snapshot;
-  double goal_rate = std::nan("");
-  std::string source;              // expert job id, or FILE:ID, or demos:FILE
-  std::int64_t demo_episodes = 0;  // dribble.expert = demos: the file's episodes
+  double goal_rate = std::nan("");         // the expert's own behaviour
+  double qhat_goal_rate = std::nan("");    // the greedy policy of the Qhat handed over
+  double random_goal_rate = std::nan("");  // uniform play on the expert's test starts
+  std::string source;                      // expert job id, or FILE:ID, or demos:FILE
+  std::int64_t demo_episodes = 0;          // dribble.expert = demos: the file's episodes
 };
 
 void CheckCompatible(const std::string& what, const std::string& encoding,
@@ -110,8 +133,8 @@ std::string TextAttribute(const JobResults& r, const std::string& object, const 
   return "";
 }
 
-ExpertData ExpertFromJob(const std::string& id, const FinishedJobs& finished,
-                         const tasks::DribbleEncoding& encoding,
+ExpertData ExpertFromJob(const std::string& id, const std::string& agent,
+                         const FinishedJobs& finished, const tasks::DribbleEncoding& encoding,
                          const std::vector<std::string>& actions) {
   const auto it = finished.find(id);
   HEADSTART_DEMAND(it != finished.end() && it->second, "expert job " + id + " has not finished");
@@ -129,7 +152,12 @@ ExpertData ExpertFromJob(const std::string& id, const FinishedJobs& finished,
                   TextAttribute(r, layout::kQGroup, layout::kActionsAttribute), encoding, actions);
   ExpertData data;
   data.snapshot = std::make_shared<const learn::ExpertSnapshot>(*q, *visits);
-  data.goal_rate = GoalRate(r.episodes, "test");
+  data.goal_rate = GoalRate(r.episodes, kTestPhase);
+  // The RL expert's behaviour is its table's greedy policy.
+  data.qhat_goal_rate = agents::ParseDribbleAgentKind(agent) == DribbleAgentKind::kRl
+                            ? data.goal_rate
+                            : GoalRate(r.episodes, kTestQhatPhase);
+  data.random_goal_rate = GoalRate(r.episodes, kTestRandomPhase);
   data.source = id;
   return data;
 }
@@ -193,9 +221,15 @@ std::unique_ptr<tasks::DribbleEnv> MakeDribbleEnv(const JobSpec& job,
                                                   std::shared_ptr<const sim::WorldSpec> world) {
   const io::Config& c = *job.config;
   const bool expert = IsExpertAgent(job.agent);
-  const std::int64_t training = expert ? c.GetInt("dribble.expert_episodes") : job.episodes;
+  tasks::DribbleProtocol protocol;
+  protocol.expert = expert;
+  protocol.training_episodes = expert ? c.GetInt("dribble.expert_episodes") : job.episodes;
+  if (expert) {
+    protocol.test_episodes = c.GetInt("dribble.eval_episodes");
+    protocol.test_phases = ExpertTestPhases(agents::ParseDribbleAgentKind(job.agent));
+  }
   return std::make_unique<tasks::DribbleEnv>(std::move(world), DribbleSpecFromConfig(c),
-                                             tasks::DribbleProtocol{training, expert});
+                                             std::move(protocol));
 }
 
 class DribbleJob final : public Job {
@@ -216,8 +250,9 @@ class DribbleJob final : public Job {
     if (agents::IsExpert(kind)) {
       training_episodes_ = c.GetInt("dribble.expert_episodes");
       if (kind == DribbleAgentKind::kFsm) {
-        agent_ = std::make_unique<agents::FsmExpert>(spec_, states, params,
-                                                     c.GetDouble("dribble.fsm_explore"));
+        agent_ = std::make_unique<agents::FsmExpert>(
+            spec_, states, params, c.GetDouble("dribble.fsm_explore"),
+            agents::ParseFsmValues(c.GetString("dribble.fsm_values")));
       } else {
         agent_ = std::make_unique<agents::QLearner>(states, actions, params);
       }
@@ -230,10 +265,17 @@ class DribbleJob final : public Job {
         expert_ = ExpertFromFile(c, encoding_, actions_);
       } else if (c.GetString("dribble.expert") == "demos") {
         const DemosExpert demos = DemosExpertFromConfig(c, encoding_, actions_);
-        expert_ = {demos.snapshot, demos.goal_rate, "demos:" + demos.source, demos.episodes};
+        expert_.snapshot = demos.snapshot;
+        expert_.goal_rate = demos.goal_rate;  // the demonstrations' own; no Qhat or random play
+        expert_.source = "demos:" + demos.source;
+        expert_.demo_episodes = demos.episodes;
       } else {
         HEADSTART_DEMAND(job.depends_on.size() == 1, "a dribble learner depends on one expert job");
-        expert_ = ExpertFromJob(job.depends_on.front(), finished, encoding_, actions_);
+        const std::string& id = job.depends_on.front();
+        const auto expert_job = std::find_if(experiment.jobs.begin(), experiment.jobs.end(),
+                                             [&](const JobSpec& j) { return j.id == id; });
+        HEADSTART_DEMAND(expert_job != experiment.jobs.end(), "no expert job " + id);
+        expert_ = ExpertFromJob(id, expert_job->agent, finished, encoding_, actions_);
       }
       if (expert_.snapshot->states() != states || expert_.snapshot->actions() != actions) {
         throw InputError("dribble.expert: the expert's table is " +
@@ -261,6 +303,10 @@ class DribbleJob final : public Job {
                                                   static_cast<std::uint64_t>(episode)))};
     agent_->SetEpisode(std::min(episode, training_episodes_));
     agent_->SetGreedy(!train);
+    const tasks::DribbleProtocol& protocol = env_->protocol();
+    const int pass = tasks::DribbleTestPass(protocol, episode);
+    agent_->SetPlay(pass < 0 ? agents::DribblePlay::kOwn
+                             : PlayOfPhase(protocol.test_phases[static_cast<std::size_t>(pass)]));
     return tasks::RunEpisode(*env_, {run_seed_, seed_index_, episode}, {&slot, 1}, train);
   }
 
@@ -279,6 +325,8 @@ class DribbleJob final : public Job {
     if (expert_.snapshot) {
       results.attributes.emplace_back("", "expert", expert_.source);
       results.attributes.emplace_back("", kExpertGoalRateAttribute, expert_.goal_rate);
+      results.attributes.emplace_back("", kExpertQhatGoalRateAttribute, expert_.qhat_goal_rate);
+      results.attributes.emplace_back("", kRandomGoalRateAttribute, expert_.random_goal_rate);
       if (expert_.demo_episodes > 0)
         results.attributes.emplace_back("", kExpertEpisodesAttribute, expert_.demo_episodes);
     }
@@ -339,8 +387,10 @@ void AddDribbleKeys(io::ConfigSchema& s) {
                     "transferable to the RoboSapien)."));
   s.Add(io::StringKey("dribble.starts", "attacking_half",
                       "Start states: easy (behind the ball in front of goal B), attacking_half "
-                      "(ball in goal B's half, robot 0.5-1.2 m from it, any heading), field.",
-                      {"easy", "attacking_half", "field"}));
+                      "(ball in goal B's half, robot 0.5-1.2 m from it, any heading), field "
+                      "(ball anywhere, robot 0.5-2 m from it, any heading), field_facing_away "
+                      "(as field, but goal B at least 60 deg to the robot's side or behind it).",
+                      {"easy", "attacking_half", "field", "field_facing_away"}));
   s.Add(io::IntKey("dribble.episodes", 300, "1", "Training episodes of every learner job.", 1,
                    1000000));
   s.Add(io::IntKey("dribble.expert_episodes", 400, "1",
@@ -386,6 +436,11 @@ void AddDribbleKeys(io::ConfigSchema& s) {
                       "Probability that the FSM expert takes a uniform action while collecting "
                       "transitions (so its Qhat rates the other actions too).",
                       0, 1));
+  s.Add(io::StringKey("dribble.fsm_values", "on_policy",
+                      "What the FSM expert hands its learners as Qhat: on_policy, Q^FSM (the "
+                      "value of an action followed by the FSM's own play; targets bootstrap on "
+                      "the FSM's choice), or off_policy (Q-learning from its exploratory play).",
+                      {"on_policy", "off_policy"}));
   s.Add(io::DoubleKey("dribble.beta", 0.5, "1",
                       "Imitation rate beta of lambda = c/(1 + c + beta chat): how similar the "
                       "learner is to its expert.",
@@ -438,9 +493,13 @@ void ExpandDribble(ExperimentSpec& spec) {
   ExpandTask(grid, "dribble", agents, [](JobSpec& job) {
     const io::Config& jc = *job.config;
     job.robot = jc.GetString("dribble.robot");
-    job.episodes = IsExpertAgent(job.agent)
-                       ? jc.GetInt("dribble.expert_episodes") + jc.GetInt("dribble.eval_episodes")
-                       : jc.GetInt("dribble.episodes");
+    job.episodes =
+        IsExpertAgent(job.agent)
+            ? jc.GetInt("dribble.expert_episodes") +
+                  jc.GetInt("dribble.eval_episodes") *
+                      static_cast<std::int64_t>(
+                          ExpertTestPhases(agents::ParseDribbleAgentKind(job.agent)).size())
+            : jc.GetInt("dribble.episodes");
     job.cost_estimate = static_cast<double>(job.episodes) * jc.GetDouble("dribble.episode_seconds");
   });
   std::vector<JobSpec> experts, learners;
@@ -543,20 +602,22 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
   SummaryTable experts;
   experts.name = "dribble_experts";
   experts.title =
-      "dribble: experts' greedy goal rate on the learners' starts (mean with 95% percentile "
-      "bootstrap "
-      "interval over seeds; IQM: interquartile mean over seeds, bootstrap interval)";
+      "dribble: experts on the learners' starts: goal rate of the expert's own behaviour "
+      "(greedy), of the greedy policy of the Qhat it hands over (qhat; the RL expert's behaviour "
+      "is that policy) and of uniform play on the same starts (random); mean with 95% percentile "
+      "bootstrap interval over seeds; IQM: interquartile mean over seeds, bootstrap interval";
   std::vector<std::string> e_group;
   std::vector<std::int64_t> e_seeds;
   SeedFigureColumns e_rate("goal_rate", FigureKind::kRate),
+      q_rate("qhat_goal_rate", FigureKind::kRate), r_rate("random_goal_rate", FigureKind::kRate),
       t_rate("train_goal_rate", FigureKind::kRate);
   // Learners.
   SummaryTable learners;
   learners.name = "dribble_learners";
   learners.title =
-      "dribble: learners over seeds: episodes to 80% of the expert (censored at the run's "
-      "episodes) mean ± "
-      "95% Student-t CI; shares of seeds (reached, surpassed) with 95% Wilson intervals; rates "
+      "dribble: learners over seeds: episodes to 80% of the expert's behaviour (expert) and of "
+      "the greedy policy of the Qhat it handed over (qhat), censored at the run's episodes, mean "
+      "± 95% Student-t CI; shares of seeds (reached, surpassed) with 95% Wilson intervals; rates "
       "(goal rates, "
       "auc, expert weight) with 95% percentile bootstrap intervals; IQM: interquartile mean over "
       "seeds with "
@@ -569,6 +630,9 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       {"final_goal_rate", FigureKind::kRate},
       {"expert_goal_rate", FigureKind::kRate},
       {"surpassed_expert", FigureKind::kShare},
+      {"episodes_to_80pct_qhat", FigureKind::kMeasure},
+      {"qhat_goal_rate", FigureKind::kRate},
+      {"surpassed_qhat", FigureKind::kShare},
       {"auc", FigureKind::kRate},
       {"expert_weight_final", FigureKind::kRate}};
   std::vector<SeedFigureColumns> l_figures;
@@ -606,14 +670,19 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       c_rate.AddRow(values, label + " block " + std::to_string(b));
     }
     if (IsExpertAgent(first.agent)) {
-      std::vector<double> eval, train;
+      const bool rl = agents::ParseDribbleAgentKind(first.agent) == DribbleAgentKind::kRl;
+      std::vector<double> eval, qhat, random, train;
       for (const std::size_t i : jobs) {
-        eval.push_back(GoalRate(results[i].episodes, "test"));
+        eval.push_back(GoalRate(results[i].episodes, kTestPhase));
+        qhat.push_back(rl ? eval.back() : GoalRate(results[i].episodes, kTestQhatPhase));
+        random.push_back(GoalRate(results[i].episodes, kTestRandomPhase));
         train.push_back(GoalRate(results[i].episodes, "train"));
       }
       e_group.push_back(label);
       e_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
       e_rate.AddRow(eval, label);
+      q_rate.AddRow(qhat, label);
+      r_rate.AddRow(random, label);
       t_rate.AddRow(train, label);
       continue;
     }
@@ -626,13 +695,19 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
     for (std::size_t k = 0; k < jobs.size(); ++k) {
       const JobResults& r = results[jobs[k]];
       const double expert = AttributeNumber(r, kExpertGoalRateAttribute);
+      const double qhat = AttributeNumber(r, kExpertQhatGoalRateAttribute);
       const std::vector<double>& rate = rates[k];
-      double reached = std::nan("");
-      for (std::size_t b = 0; b < rate.size() && std::isnan(reached); ++b) {
-        if (rate[b] >= 0.8 * expert)
-          reached = static_cast<double>(
-              std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
-      }
+      // The end of the first block at 80 % of `target` (NaN: never, or no target).
+      const auto reached_at = [&](double target) {
+        for (std::size_t b = 0; b < rate.size() && !std::isnan(target); ++b) {
+          if (rate[b] >= 0.8 * target)
+            return static_cast<double>(
+                std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
+        }
+        return std::nan("");
+      };
+      const double reached = reached_at(expert);
+      const double reached_qhat = reached_at(qhat);
       // The final goal rate: the last fifth of training (at least one block).
       std::vector<const tasks::EpisodeRecord*> train;
       for (const auto& e : r.episodes)
@@ -655,6 +730,15 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       per_seed["final_goal_rate"].push_back(final_rate);
       per_seed["expert_goal_rate"].push_back(expert);
       per_seed["surpassed_expert"].push_back(final_rate > expert ? 1.0 : 0.0);
+      // Experts without a measured Qhat policy (demonstrations) leave the qhat figures empty.
+      per_seed["episodes_to_80pct_qhat"].push_back(std::isnan(qhat) ? std::nan("")
+                                                   : std::isnan(reached_qhat)
+                                                       ? static_cast<double>(train_episodes)
+                                                       : reached_qhat);
+      per_seed["qhat_goal_rate"].push_back(qhat);
+      per_seed["surpassed_qhat"].push_back(std::isnan(qhat)    ? std::nan("")
+                                           : final_rate > qhat ? 1.0
+                                                               : 0.0);
       per_seed["auc"].push_back(train.empty() ? std::nan("")
                                               : auc / static_cast<double>(train.size()));
       per_seed["expert_weight_final"].push_back(counted ? weight / static_cast<double>(counted)
@@ -677,6 +761,8 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
     e_group.push_back(label);
     e_seeds.push_back(episodes);
     e_rate.AddRow(per_episode, label, /*iqm=*/false);
+    q_rate.AddRow({}, label, /*iqm=*/false);  // not measured: the demonstrations run no job
+    r_rate.AddRow({}, label, /*iqm=*/false);
     if (experts.title.find("demos:") == std::string::npos) {
       experts.title +=
           "; demos: the demonstrations' own goal rate, seeds and intervals over the file's "
@@ -689,6 +775,8 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
   for (const auto& columns : l_figures) columns.AppendTo(learners.table);
   experts.table.columns = {{"group", e_group}, {"seeds", e_seeds}};
   e_rate.AppendTo(experts.table);
+  q_rate.AppendTo(experts.table);
+  r_rate.AppendTo(experts.table);
   t_rate.AppendTo(experts.table);
   curve.table.columns = {{"group", c_group}, {"block", c_block}, {"episode_end", c_end}};
   c_rate.AppendTo(curve.table);
@@ -712,7 +800,8 @@ TaskKind DribbleTaskKind() {
     return std::unique_ptr<tasks::Env>(MakeDribbleEnv(job, WorldFor(job, experiment)));
   };
   kind.add_summaries = AddDribbleSummaries;
-  kind.summary_attributes = {kExpertGoalRateAttribute, kExpertEpisodesAttribute};
+  kind.summary_attributes = {kExpertGoalRateAttribute, kExpertQhatGoalRateAttribute,
+                             kRandomGoalRateAttribute, kExpertEpisodesAttribute};
   kind.progress_signal = {"learners' goal rate",
                           [](const JobSpec& job, const tasks::EpisodeRecord& e) {
                             return IsExpertAgent(job.agent) || e.phase != "train" ? std::nan("")

@@ -214,9 +214,12 @@ class DuelJob final : public Job {
       return agents_.back().get();
     };
     const auto fsm = [&](int r, bool learns) {
-      return own(std::make_unique<agents::FsmExpert>(robot_spec(r), states, params,
-                                                     learns ? explore : 0.0),
-                 learns);
+      // The duel's FSM keeps the off-policy table it has always learned (dribble.fsm_values is
+      // a dribble key; README, Duel).
+      return own(
+          std::make_unique<agents::FsmExpert>(robot_spec(r), states, params, learns ? explore : 0.0,
+                                              agents::FsmValues::kOffPolicy),
+          learns);
     };
     const auto scratch = [&] {
       return own(std::make_unique<agents::QLearner>(states, actions, params), true);

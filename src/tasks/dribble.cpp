@@ -28,7 +28,9 @@ DribbleStarts ParseDribbleStarts(const std::string& name) {
   if (name == "easy") return DribbleStarts::kEasy;
   if (name == "attacking_half") return DribbleStarts::kAttackingHalf;
   if (name == "field") return DribbleStarts::kField;
-  throw InputError("dribble.starts = '" + name + "': allowed easy, attacking_half, field");
+  if (name == "field_facing_away") return DribbleStarts::kFieldFacingAway;
+  throw InputError("dribble.starts = '" + name +
+                   "': allowed easy, attacking_half, field, field_facing_away");
 }
 
 sim::RobotKind ParseDribbleRobot(const std::string& name) {
@@ -211,6 +213,13 @@ sim::WorldStart DrawDribbleStart(const FieldSpec& field, const DribbleSpec& spec
       const double direction = rng.Uniform(-kPi, kPi);
       const Vec2 at = ball + distance * Vec2(std::cos(direction), std::sin(direction));
       robot = {at.x(), at.y(), rng.Uniform(-kPi, kPi)};
+      if (spec.starts == DribbleStarts::kFieldFacingAway) {
+        // Heading drawn so that goal B's bearing is beyond +-kFacingAwayMinBearingRad.
+        const Vec2 to_goal = goal - at;
+        const double away = kPi - kFacingAwayMinBearingRad;
+        robot.phi =
+            WrapAngle(std::atan2(to_goal.y(), to_goal.x()) + kPi + rng.Uniform(-away, away));
+      }
     }
     if (!Inside(field, robot.position(), 0.3) || !Inside(field, ball, 0.3)) continue;
     start.ball_position = ball;
@@ -288,10 +297,23 @@ namespace {
 constexpr sim::RobotId kDribbler = 0;  // the spec's extra robots (robots.extra) follow it
 }  // namespace
 
+int DribbleTestPass(const DribbleProtocol& protocol, std::int64_t episode) {
+  if (episode < protocol.training_episodes) return -1;
+  if (protocol.test_episodes <= 0) return 0;
+  const std::int64_t pass = (episode - protocol.training_episodes) / protocol.test_episodes;
+  HEADSTART_DEMAND(pass < static_cast<std::int64_t>(protocol.test_phases.size()),
+                   "dribbling: episode " + std::to_string(episode) + " is past the last test pass");
+  return static_cast<int>(pass);
+}
+
 DribbleEnv::DribbleEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DribbleSpec& spec,
                        DribbleProtocol protocol)
-    : world_spec_(std::move(world_spec)), spec_(spec), encoding_(spec), protocol_(protocol) {
+    : world_spec_(std::move(world_spec)),
+      spec_(spec),
+      encoding_(spec),
+      protocol_(std::move(protocol)) {
   HEADSTART_DEMAND(world_spec_ != nullptr, "dribbling needs a world spec");
+  HEADSTART_DEMAND(!protocol_.test_phases.empty(), "dribbling: no test phase named");
   ValidateDribbleSpec(spec_);
   env_spec_.action_names = DribbleActionNames(spec_);
   env_spec_.state_names = encoding_.names();
@@ -320,8 +342,14 @@ void DribbleEnv::Reset(const EpisodeKey& key) {
   key_ = key;
   training_ = key.episode < protocol_.training_episodes;
   // Experts train on their own starts, then are evaluated greedily on the learners' starts.
-  const std::int64_t start_index =
-      training_ ? key.episode : key.episode - protocol_.training_episodes;
+  const int pass = DribbleTestPass(protocol_, key.episode);
+  std::int64_t start_index = key.episode;
+  phase_ = "train";
+  if (!training_) {
+    start_index = key.episode - protocol_.training_episodes;
+    if (protocol_.test_episodes > 0) start_index %= protocol_.test_episodes;
+    phase_ = protocol_.test_phases[static_cast<std::size_t>(pass)];
+  }
   const std::string purpose =
       protocol_.expert && training_ ? kDribbleExpertStart : kDribbleLearnerStart;
   const FieldSpec& field = world_spec_->field;
@@ -452,7 +480,7 @@ EpisodeRecord DribbleEnv::Finish(const Columns& agent_columns) {
   const sim::WorldStats& s = world_->stats();
   EpisodeRecord record;
   record.episode = key_.episode;
-  record.phase = training_ ? "train" : "test";
+  record.phase = phase_;
   record.decisions = decisions_;
   record.return_value = return_;
   record.final_reward = final_reward_;

@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/geometry.hpp"
 #include "core/random.hpp"
 #include "learn/state_encoding.hpp"
 #include "sim/world.hpp"
@@ -31,12 +32,16 @@ namespace headstart::tasks {
 enum class DribbleStateSource { kVision, kLocalisation };
 enum class DribbleActionSet { kPrimitive, kMacro };
 /// Start distributions: easy (ball in front of goal B, robot behind it facing the goal), attacking
-/// half (ball in the half of goal B, robot near it with any heading), field (anywhere).
-enum class DribbleStarts { kEasy, kAttackingHalf, kField };
+/// half (ball in the half of goal B, robot near it with any heading), field (anywhere), field
+/// facing away (anywhere, goal B at least kFacingAwayMinBearingRad to the robot's side or behind
+/// it: random play rarely scores from these).
+enum class DribbleStarts { kEasy, kAttackingHalf, kField, kFieldFacingAway };
+inline constexpr double kFacingAwayMinBearingRad = kPi / 3.0;  // 60 deg
 
 DribbleStateSource ParseDribbleStateSource(const std::string& name);  // vision | localisation
 DribbleActionSet ParseDribbleActionSet(const std::string& name);      // primitive | macro
-DribbleStarts ParseDribbleStarts(const std::string& name);  // easy | attacking_half | field
+/// easy | attacking_half | field | field_facing_away
+DribbleStarts ParseDribbleStarts(const std::string& name);
 sim::RobotKind ParseDribbleRobot(const std::string& name);  // robosapien | humanoid
 
 /// Primitive commands; the first five are shared by both robots (same names for transfer).
@@ -155,11 +160,18 @@ VecX DribbleRaw(
 DribbleObservation DribbleObservationFromRaw(const VecX& raw);
 
 /// Which starts a job's episodes use: a learner (and an expert's evaluation) uses the learners'
-/// starts; an expert trains on starts of its own first.
+/// starts; an expert trains on starts of its own first. An expert's tests come in passes of
+/// `test_episodes` episodes, each pass over the same learners' starts 0..test_episodes-1 (and the
+/// same world noise), named by `test_phases`: the job decides who plays in each (the expert's own
+/// behaviour, its table's greedy policy, uniform play), so their goal rates are paired.
 struct DribbleProtocol {
   std::int64_t training_episodes = 0;  // episodes [0, training) train, the rest are tests
   bool expert = false;                 // training episodes use kDribbleExpertStart starts
+  std::int64_t test_episodes = 0;      // episodes per test pass; 0: one pass without end
+  std::vector<std::string> test_phases = {"test"};  // the episode records' phase per pass
 };
+/// The test pass of episode `episode` (-1 for a training episode).
+int DribbleTestPass(const DribbleProtocol& protocol, std::int64_t episode);
 inline constexpr const char* kDribbleLearnerStart = "dribble-start";  // learners, expert tests
 inline constexpr const char* kDribbleExpertStart = "dribble-expert-start";  // experts' training
 
@@ -191,6 +203,7 @@ class DribbleEnv final : public Env {
   void FillSnapshot(Snapshot& snapshot) const override;
 
   const DribbleEncoding& encoding() const { return encoding_; }
+  const DribbleProtocol& protocol() const { return protocol_; }
   /// Training episode of the current episode (false: a greedy test).
   bool training() const { return training_; }
 
@@ -206,6 +219,7 @@ class DribbleEnv final : public Env {
   EnvSpec env_spec_;
   EpisodeKey key_;
   bool training_ = true;
+  std::string phase_ = "train";
   std::unique_ptr<sim::World> world_;
   std::unique_ptr<DribblePerception> perception_;
   Pose2 start_pose_;  // the robot's true start: where its odometry frame lies on the field

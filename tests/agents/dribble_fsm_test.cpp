@@ -31,7 +31,7 @@ struct Outcome {
 Outcome RunFsm(tasks::DribbleSpec spec, int episodes, std::uint64_t seed,
                FsmExpert* keep = nullptr) {
   const tasks::DribbleEncoding encoding(spec);
-  FsmExpert fsm(spec, encoding.states(), DribbleLearningParams{}, 0.0);
+  FsmExpert fsm(spec, encoding.states(), DribbleLearningParams{}, 0.0, FsmValues::kOnPolicy);
   FsmExpert& agent = keep ? *keep : fsm;
   agent.SetGreedy(keep == nullptr);
   Outcome out;
@@ -90,7 +90,7 @@ TEST(FsmExpert, OffPolicyQhatPrefersItsOwnActions) {
   const tasks::DribbleEncoding encoding(spec);
   DribbleLearningParams params;
   params.epsilon = learn::Schedule::Constant(0.0);
-  FsmExpert fsm(spec, encoding.states(), params, 0.0);
+  FsmExpert fsm(spec, encoding.states(), params, 0.0, FsmValues::kOffPolicy);
   RunFsm(spec, 15, 5, &fsm);
   // Without exploration only the FSM's actions get values: in the states it visited often and
   // scored from, the greedy action of its Qhat is one the FSM took.
@@ -103,6 +103,77 @@ TEST(FsmExpert, OffPolicyQhatPrefersItsOwnActions) {
     ++checked;
   }
   EXPECT_GT(checked, 0);
+}
+
+// Q^FSM: the target of a step bootstraps on the action the FSM takes in the next state, not on the
+// best-valued one; off-policy values bootstrap on the maximum. A one-step check with alpha = 1.
+TEST(FsmExpert, OnPolicyTargetBootstrapsOnTheFsmsOwnNextChoice) {
+  tasks::DribbleSpec spec;
+  const tasks::DribbleEncoding encoding(spec);
+  DribbleLearningParams params;
+  params.gamma = 0.5;
+  params.alpha = learn::Schedule::Constant(1.0);
+  // Ball far ahead, goal visible: the FSM is not yet dribbling and walks to get behind the ball.
+  tasks::DribbleObservation far;
+  far.ball_range_m = 3.0;
+  far.ball_bearing_rad = 0.0;
+  far.goal_range_m = 4.0;
+  far.goal_bearing_rad = 0.0;
+  tasks::Observation before, after;
+  before.state_index = 0;
+  after.state_index = 1;
+  before.raw = after.raw = tasks::DribbleRaw(far);
+  for (const FsmValues values : {FsmValues::kOnPolicy, FsmValues::kOffPolicy}) {
+    FsmExpert fsm(spec, encoding.states(), params, 0.0, values);
+    const int choice = fsm.ChoiceAt(far);
+    EXPECT_EQ(fsm.ChoiceAt(far), choice) << "ChoiceAt must not advance the mode";
+    const int actions = fsm.table().actions();
+    const int other = (choice + 1) % actions;
+    Eigen::MatrixXd q = Eigen::MatrixXd::Zero(encoding.states(), actions);
+    q(1, choice) = 0.2;  // what the FSM's own next step is worth
+    q(1, other) = 0.8;   // a better action it would not take
+    fsm.SetTable(learn::TabularQ(q, std::vector<std::int64_t>(encoding.states(), 0),
+                                 std::vector<std::int64_t>(q.size(), 0)));
+    tasks::Action action;
+    action.index = other;
+    fsm.Learn(tasks::Transition{before, action, 0.1, after, false, false});
+    const double expected = values == FsmValues::kOnPolicy ? 0.1 + 0.5 * 0.2 : 0.1 + 0.5 * 0.8;
+    EXPECT_DOUBLE_EQ(fsm.table().Value(0, other), expected);
+    // A terminal step reads no next action.
+    fsm.Learn(tasks::Transition{before, action, 1.0, after, true, false});
+    EXPECT_DOUBLE_EQ(fsm.table().Value(0, other), 1.0);
+  }
+}
+
+// The evaluation plays of a tabular agent: its table's greedy action, or uniform actions.
+TEST(FsmExpert, TableGreedyAndUniformPlayIgnoreTheBehaviour) {
+  tasks::DribbleSpec spec;
+  const tasks::DribbleEncoding encoding(spec);
+  FsmExpert fsm(spec, encoding.states(), DribbleLearningParams{}, 0.0, FsmValues::kOnPolicy);
+  tasks::DribbleObservation far;
+  far.ball_range_m = 3.0;
+  far.ball_bearing_rad = 0.0;
+  far.goal_range_m = 4.0;
+  far.goal_bearing_rad = 0.0;
+  tasks::Observation o;
+  o.state_index = 2;
+  o.raw = tasks::DribbleRaw(far);
+  const int choice = fsm.ChoiceAt(far);
+  const int actions = fsm.table().actions();
+  const int best = (choice + 2) % actions;
+  Eigen::MatrixXd q = Eigen::MatrixXd::Zero(encoding.states(), actions);
+  q(2, best) = 1.0;
+  fsm.SetTable(learn::TabularQ(q, std::vector<std::int64_t>(encoding.states(), 0),
+                               std::vector<std::int64_t>(q.size(), 0)));
+  fsm.SetGreedy(true);
+  RandomStream random(7);
+  EXPECT_EQ(fsm.Act(o, random).index, choice);
+  fsm.SetPlay(DribblePlay::kTableGreedy);
+  EXPECT_EQ(fsm.Act(o, random).index, best);
+  fsm.SetPlay(DribblePlay::kUniform);
+  std::vector<int> seen(static_cast<std::size_t>(actions), 0);
+  for (int i = 0; i < 200; ++i) ++seen[static_cast<std::size_t>(fsm.Act(o, random).index)];
+  for (int a = 0; a < actions; ++a) EXPECT_GT(seen[static_cast<std::size_t>(a)], 10) << a;
 }
 
 }  // namespace

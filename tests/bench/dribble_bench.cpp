@@ -38,7 +38,8 @@ void BM_DribbleEpisode(benchmark::State& state) {
   switch (state.range(0)) {
     case 0:
       agent = std::make_unique<agents::FsmExpert>(spec, encoding.states(),
-                                                  agents::DribbleLearningParams{}, 0.2);
+                                                  agents::DribbleLearningParams{}, 0.2,
+                                                  agents::FsmValues::kOnPolicy);
       break;
     case 1:
       agent = std::make_unique<agents::QLearner>(encoding.states(), actions,

@@ -35,7 +35,7 @@ void BM_DribbleDecision(benchmark::State& state) {
   spec.episode_seconds = kEpisodeSeconds;
   spec.starts = tasks::DribbleStarts::kField;
   const tasks::DribbleEncoding encoding(spec);
-  agents::FsmExpert fsm(spec, encoding.states(), {}, 0.0);
+  agents::FsmExpert fsm(spec, encoding.states(), {}, 0.0, agents::FsmValues::kOffPolicy);
   fsm.SetGreedy(true);
   tasks::DribbleEnv env(Spec(), spec, {kNoTraining, false});
   std::int64_t episode = 0, decisions = 0;
@@ -57,8 +57,9 @@ void BM_DuelDecision(benchmark::State& state) {
   tasks::DuelEnv env(Spec(), spec, {kNoTraining, false});
   tasks::DribbleSpec opponent = spec.dribble;
   opponent.robot = spec.robots[1];
-  agents::FsmExpert fsm0(spec.dribble, env.encoding().states(), {}, 0.0);
-  agents::FsmExpert fsm1(opponent, env.encoding().states(), {}, 0.0);
+  agents::FsmExpert fsm0(spec.dribble, env.encoding().states(), {}, 0.0,
+                         agents::FsmValues::kOffPolicy);
+  agents::FsmExpert fsm1(opponent, env.encoding().states(), {}, 0.0, agents::FsmValues::kOffPolicy);
   fsm0.SetGreedy(true);
   fsm1.SetGreedy(true);
   std::int64_t episode = 0, decisions = 0;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 
 #include "cli.hpp"
 #include "io/h5.hpp"
@@ -44,6 +45,45 @@ TEST(DribbleIntegration, ReducedConfigWritesEveryTable) {
       EXPECT_GE(lo[r], 0.0) << figure;
       EXPECT_LE(hi[r], 1.0) << figure;
       EXPECT_LE(lo[r], hi[r]) << figure;
+    }
+  }
+  // Every expert is measured three ways on the same learners' starts: its own behaviour, the
+  // greedy policy of the Qhat it hands over (the RL expert's behaviour is that policy), uniform
+  // play; the learners' table compares against the first two.
+  for (const char* column : {"episodes_to_80pct_qhat_mean", "qhat_goal_rate_mean",
+                             "surpassed_qhat_mean", "surpassed_qhat_mean_lo"}) {
+    EXPECT_NE(learners.Find(column), nullptr) << column;
+  }
+  const io::Table experts = file.ReadTable("/summary/dribble_experts");
+  ASSERT_NE(experts.Find("random_goal_rate_mean"), nullptr);
+  const auto& expert_group = std::get<std::vector<std::string>>(experts.Find("group")->values);
+  const auto& behaviour = std::get<std::vector<double>>(experts.Find("goal_rate_mean")->values);
+  const auto& qhat = std::get<std::vector<double>>(experts.Find("qhat_goal_rate_mean")->values);
+  const auto& random = std::get<std::vector<double>>(experts.Find("random_goal_rate_mean")->values);
+  for (std::size_t r = 0; r < expert_group.size(); ++r) {
+    const std::string agent = expert_group[r];
+    double qhat_goals = 0.0, random_goals = 0.0;
+    for (const char* seed : {"s00", "s01"}) {
+      const io::Table episodes =
+          file.ReadTable("/jobs/dribble-" + agent + "-" + seed + "/episodes");
+      const auto& phase = std::get<std::vector<std::string>>(episodes.Find("phase")->values);
+      const auto& goals = std::get<std::vector<std::int64_t>>(episodes.Find("goals")->values);
+      std::map<std::string, int> count;
+      for (std::size_t i = 0; i < phase.size(); ++i) {
+        ++count[phase[i]];
+        if (phase[i] == "test_qhat") qhat_goals += static_cast<double>(goals[i] > 0);
+        if (phase[i] == "test_random") random_goals += static_cast<double>(goals[i] > 0);
+      }
+      EXPECT_EQ(count["train"], 6) << agent;
+      EXPECT_EQ(count["test"], 4) << agent;
+      EXPECT_EQ(count["test_random"], 4) << agent;
+      EXPECT_EQ(count["test_qhat"], agent == "fsm" ? 4 : 0) << agent;
+    }
+    EXPECT_DOUBLE_EQ(random[r], random_goals / 8.0) << agent;
+    if (agent == "fsm") {
+      EXPECT_DOUBLE_EQ(qhat[r], qhat_goals / 8.0);
+    } else {
+      EXPECT_DOUBLE_EQ(qhat[r], behaviour[r]) << agent;
     }
   }
   // Ordered by expert, then learner (config order), then beta.

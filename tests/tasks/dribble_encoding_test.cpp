@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "learn/encoding_text.hpp"
+#include "sim/world.hpp"
 #include "tasks/dribble.hpp"
 
 namespace headstart::tasks {
@@ -91,8 +92,8 @@ TEST(DribbleActions, SharedNamesForBothRobots) {
 
 TEST(DribbleStarts, DependOnSeedIndexAndEpisodeOnly) {
   const FieldSpec field;
-  for (const DribbleStarts starts :
-       {DribbleStarts::kEasy, DribbleStarts::kAttackingHalf, DribbleStarts::kField}) {
+  for (const DribbleStarts starts : {DribbleStarts::kEasy, DribbleStarts::kAttackingHalf,
+                                     DribbleStarts::kField, DribbleStarts::kFieldFacingAway}) {
     DribbleSpec spec;
     spec.starts = starts;
     const sim::WorldStart a = DrawDribbleStart(field, spec, 3, 1, 7);
@@ -106,6 +107,61 @@ TEST(DribbleStarts, DependOnSeedIndexAndEpisodeOnly) {
     EXPECT_TRUE(field.InsideLines(a.ball_position));
     EXPECT_TRUE(field.InsideLines(a.robots[0].pose.position()));
   }
+}
+
+// The hard start set: goal B is never within kFacingAwayMinBearingRad of the robot's heading, and
+// ball and robot spread over both halves of the field.
+TEST(DribbleStarts, FacingAwayKeepsGoalBOutOfTheRobotsFront) {
+  const FieldSpec field;
+  DribbleSpec spec;
+  spec.starts = DribbleStarts::kFieldFacingAway;
+  double min_bearing = kPi, max_bearing = 0.0;
+  int own_half = 0;
+  for (int e = 0; e < 400; ++e) {
+    const sim::WorldStart start = DrawDribbleStart(field, spec, 5, 0, e);
+    const Pose2& robot = start.robots[0].pose;
+    const Vec2 to_goal = field.GoalCentre(1) - robot.position();
+    const double bearing = std::abs(WrapAngle(std::atan2(to_goal.y(), to_goal.x()) - robot.phi));
+    min_bearing = std::min(min_bearing, bearing);
+    max_bearing = std::max(max_bearing, bearing);
+    own_half += start.ball_position.x() < 0.0;
+  }
+  EXPECT_GE(min_bearing, kFacingAwayMinBearingRad - 1e-9);
+  EXPECT_LT(min_bearing, kFacingAwayMinBearingRad + 0.05);  // the bound is reached
+  EXPECT_GT(max_bearing, kPi - 0.05);                       // and so is facing straight away
+  EXPECT_GT(own_half, 100);                                 // anywhere: also in goal A's half
+}
+
+// An expert's test passes replay the same learners' starts: episode T + k E + i starts where
+// T + i does, and its record carries the pass's phase.
+TEST(DribbleProtocol, TestPassesShareTheirStarts) {
+  DribbleProtocol protocol;
+  protocol.training_episodes = 5;
+  protocol.expert = true;
+  protocol.test_episodes = 3;
+  protocol.test_phases = {"test", "test_qhat", "test_random"};
+  EXPECT_EQ(DribbleTestPass(protocol, 4), -1);
+  EXPECT_EQ(DribbleTestPass(protocol, 5), 0);
+  EXPECT_EQ(DribbleTestPass(protocol, 8), 1);
+  EXPECT_EQ(DribbleTestPass(protocol, 13), 2);
+  EXPECT_THROW(DribbleTestPass(protocol, 14), InternalError);
+  protocol.test_episodes = 0;  // one open-ended pass (learners, teleop)
+  EXPECT_EQ(DribbleTestPass(protocol, 1000), 0);
+
+  protocol.test_episodes = 3;
+  const auto world = std::make_shared<const sim::WorldSpec>(
+      sim::DefaultWorldSpec(std::string(HEADSTART_SOURCE_DIR) + "/assets"));
+  DribbleSpec spec;
+  spec.episode_seconds = 1.0;
+  DribbleEnv env(world, spec, protocol);
+  const auto start_of = [&](std::int64_t episode) {
+    env.Reset({9, 2, episode});
+    return std::pair{env.world().BallPosition(), env.world().RobotPose(sim::RobotId{0}).phi};
+  };
+  EXPECT_EQ(start_of(6), start_of(9));
+  EXPECT_EQ(start_of(6), start_of(12));
+  EXPECT_NE(start_of(6), start_of(7));
+  EXPECT_NE(start_of(4), start_of(5));  // the last training start is the expert's own
 }
 
 }  // namespace

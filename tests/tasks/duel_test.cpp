@@ -166,7 +166,8 @@ TEST(DuelEnv, EpisodesRepeatAndOutcomesAreExclusive) {
     const int states = env.encoding().states();
     DribbleSpec s0 = spec.dribble, s1 = spec.dribble;
     s1.robot = opponent;
-    agents::FsmExpert fsm0(s0, states, {}, 0.0), fsm1(s1, states, {}, 0.0);
+    agents::FsmExpert fsm0(s0, states, {}, 0.0, agents::FsmValues::kOffPolicy),
+        fsm1(s1, states, {}, 0.0, agents::FsmValues::kOffPolicy);
     double contacts = 0.0;
     for (int e = 0; e < 3; ++e) {
       EpisodeRecord records[2];

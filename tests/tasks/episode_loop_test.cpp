@@ -199,7 +199,8 @@ TEST(EpisodeLoop, DribbleEnvTerminatesOrTruncatesAndNamesItsSpaces) {
   DribbleEnv env(Spec(), spec, {1, true});
   EXPECT_EQ(env.spec().action_names.size(), 5u);
   EXPECT_EQ(env.spec().states, DribbleEncoding(spec).states());
-  agents::FsmExpert fsm(spec, env.spec().states, agents::DribbleLearningParams{}, 0.0);
+  agents::FsmExpert fsm(spec, env.spec().states, agents::DribbleLearningParams{}, 0.0,
+                        agents::FsmValues::kOnPolicy);
   AgentSlot slot{&fsm, RandomStream(1)};
   const EpisodeRecord train = RunEpisode(env, {1, 0, 0}, {&slot, 1}, true);
   EXPECT_EQ(train.phase, "train");
