@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Draws the dribble learning curves from DIR/results.h5 /summary/dribble_curve (goal rate per
 block of training episodes, mean with 95% bootstrap bands over seeds): one panel per expert with the
-learners that read it and the expert's greedy goal rate as a dashed line, and the experts' own
+learners that read it, the expert's own goal rate as a dashed line, the greedy rate of the Qhat it
+hands over as a dotted one and uniform play's as a grey dash-dotted one, and the experts' own
 training curves in a panel of their own. Writes DIR/dribble_curves.png (200 dpi) and .pdf (or
 --out FILE.png). It reads the stored summary and recomputes nothing."""
 
@@ -58,10 +59,13 @@ def main():
     groups = list(dict.fromkeys(text(g) for g in curve["group"]))
     expert_groups = [text(g) for g in experts["group"]] if experts is not None else []
     expert_rates = {}
+    names = experts.dtype.names if experts is not None else ()
     if experts is not None:
         for row in experts:
-            expert_rates[text(row["group"])] = (row["goal_rate_mean"], row["goal_rate_mean_lo"],
-                                                row["goal_rate_mean_hi"])
+            expert_rates[text(row["group"])] = {
+                rate: (row[rate + "_mean"], row[rate + "_mean_lo"], row[rate + "_mean_hi"])
+                for rate in ("goal_rate", "qhat_goal_rate", "random_goal_rate")
+                if rate + "_mean" in names}
     learners = [g for g in groups if g not in expert_groups]
     # One panel per expert a learner reads; learners that read none (scratch) appear in each as
     # the baseline. The experts' training curves get their own panel.
@@ -92,11 +96,18 @@ def main():
         members = [g for g in learners if key_value(g, "dribble.expert") in (panel, None)]
         draw(ax, members, ("dribble.expert",))
         key = panel if panel in expert_rates else None
-        if key is not None:
-            rate, lo, hi = expert_rates[key]
+        lines = (("goal_rate", "--", "black", "expert's own play"),
+                 ("qhat_goal_rate", ":", "black", "its Qhat, greedy"),
+                 ("random_goal_rate", "-.", "grey", "uniform play"))
+        for rate_name, style, colour, what in lines if key is not None else ():
+            if rate_name not in expert_rates[key]:
+                continue
+            rate, lo, hi = expert_rates[key][rate_name]
+            if rate != rate:
+                continue
             interval = "" if lo != lo else f" [{lo:.2f}, {hi:.2f}]"
-            ax.axhline(rate, linestyle="--", color="black", linewidth=1,
-                       label=f"{panel} expert, greedy ({rate:.2f}{interval})")
+            ax.axhline(rate, linestyle=style, color=colour, linewidth=1,
+                       label=f"{panel}: {what} ({rate:.2f}{interval})")
         ax.set_title(f"learners, expert: {panel}" if panel else "learners", fontsize=10)
         ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
     if trained_experts:

@@ -5,6 +5,7 @@
 #include <boost/program_options/options_description.hpp>
 #include <boost/program_options/parsers.hpp>
 #include <boost/program_options/value_semantic.hpp>
+#include <boost/tokenizer.hpp>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -382,6 +383,28 @@ std::vector<Entry> ParseFile(const ConfigSchema& schema, const std::string& path
   return entries;
 }
 
+}  // namespace
+
+std::string SweepListText(const std::vector<std::string>& values) {
+  std::string out;
+  for (const std::string& value : values) {
+    if (!out.empty()) out += ", ";
+    if (value.find_first_of(",\"\\") == std::string::npos) {
+      out += value;
+      continue;
+    }
+    out += '"';
+    for (const char c : value) {
+      if (c == '"' || c == '\\') out += '\\';
+      out += c;
+    }
+    out += '"';
+  }
+  return out;
+}
+
+namespace {
+
 std::string Where(const std::string& path, int line) {
   return line > 0 ? path + ":" + std::to_string(line) : path;
 }
@@ -393,11 +416,29 @@ SweepAxis ParseSweep(const ConfigSchema& schema, const std::string& key, const s
     throw InputError(where + ": " + UnknownKeyMessage(schema, key, "swept key"));
   }
   SweepAxis axis{key, {}};
+  // Comma-separated; a value that holds commas itself (bin edges) is written in double quotes,
+  // with \\ and \" inside them (SweepListText writes them so).
   std::vector<std::string> elements;
-  std::string element;
-  std::istringstream in(list);
-  while (std::getline(in, element, ',')) elements.push_back(Trim(element));
-  if (!list.empty() && list.back() == ',') elements.push_back("");
+  try {
+    // The tokenizer ends an unclosed quote silently at the end of the text: refuse it first.
+    bool quoted = false;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      if (list[i] == '\\')
+        ++i;
+      else if (list[i] == '"')
+        quoted = !quoted;
+    }
+    if (quoted) throw boost::escaped_list_error("a double quote is not closed");
+    const boost::escaped_list_separator<char> separator('\\', ',', '"');
+    for (const std::string& element :
+         boost::tokenizer<boost::escaped_list_separator<char>>(list, separator)) {
+      elements.push_back(Trim(element));
+    }
+  } catch (const boost::escaped_list_error& e) {
+    throw InputError(where + ": [sweep] " + key + " = " + list + ": " + e.what() +
+                     ": allowed a comma-separated list, values with commas in double quotes");
+  }
+  if (Trim(list).empty()) elements.clear();
   if (elements.empty()) {
     throw InputError(where + ": [sweep] " + key +
                      " has no values: allowed a comma-separated list of " + AllowedText(*spec));
@@ -604,7 +645,7 @@ std::string Config::ToIni() const {
   }
   if (!sweep_.empty()) {
     out << (section.empty() ? "" : "\n") << "[" << kSweepSection << "]\n";
-    for (const auto& axis : sweep_) out << axis.key << " = " << Join(axis.values, ", ") << "\n";
+    for (const auto& axis : sweep_) out << axis.key << " = " << SweepListText(axis.values) << "\n";
   }
   return out.str();
 }

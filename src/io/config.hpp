@@ -54,6 +54,9 @@ struct SweepAxis {
   std::vector<std::string> values;
   bool operator==(const SweepAxis&) const = default;
 };
+/// A [sweep] list as the config files write it: comma-separated, values holding a comma, a quote
+/// or a backslash in double quotes (escaped with a backslash), so that it parses back to `values`.
+std::string SweepListText(const std::vector<std::string>& values);
 
 /// Resolved values of every schema key. Getters throw InternalError for an unknown key or a type
 /// mismatch (a programming error, not the user's).

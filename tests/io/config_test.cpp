@@ -117,6 +117,30 @@ TEST_F(ConfigTest, SweepAxesAreValidatedReplacedAndSorted) {
   EXPECT_EQ(config.GetInt("physics.hz"), 240);
 }
 
+// Values that hold commas (bin edges) are swept in double quotes and written back that way.
+TEST_F(ConfigTest, QuotedSweepValuesKeepTheirCommasAndRoundTrip) {
+  const std::string a =
+      Write("a.ini", "[sweep]\nrun.name = \"-180,-45,45,180\", plain, \"say \\\"hi\\\", ok\"\n");
+  const Config config = LoadConfig(schema_, {a}, {});
+  ASSERT_EQ(config.sweep().size(), 1u);
+  EXPECT_EQ(config.sweep()[0].values,
+            (std::vector<std::string>{"-180,-45,45,180", "plain", "say \"hi\", ok"}));
+  const std::string ini = config.ToIni();
+  EXPECT_NE(ini.find("run.name = \"-180,-45,45,180\", plain, \"say \\\"hi\\\", ok\"\n"),
+            std::string::npos)
+      << ini;
+  EXPECT_EQ(LoadConfig(schema_, {Write("resolved.ini", ini)}, {}), config);
+  // An unbalanced quote names the key.
+  const std::string bad = Write("bad.ini", "[sweep]\nrun.name = \"a,b\n");
+  try {
+    LoadConfig(schema_, {bad}, {});
+    ADD_FAILURE() << "accepted an unbalanced quote";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("run.name"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("double quotes"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(ConfigTest, ToIniRoundTrips) {
   const std::string a = Write("a.ini",
                               "[physics]\nhz = 100\n[run]\nname =\n[agent]\nkind = rl\n"
