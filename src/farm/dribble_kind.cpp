@@ -204,7 +204,7 @@ class DribbleJob final : public Job {
       : world_(WorldFor(job, experiment)),
         run_seed_(experiment.seed),
         seed_index_(job.seed_index),
-        job_hash_(HashString(job.id)),
+        job_hash_(HashString(job.stream_key)),
         spec_(DribbleSpecFromConfig(*job.config)),
         encoding_(spec_),
         actions_(tasks::DribbleActionNames(spec_)) {

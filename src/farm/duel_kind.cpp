@@ -194,7 +194,7 @@ class DuelJob final : public Job {
       : world_(WorldFor(job, experiment)),
         run_seed_(experiment.seed),
         seed_index_(job.seed_index),
-        job_hash_(HashString(job.id)),
+        job_hash_(HashString(job.stream_key)),
         spec_(DuelSpecFromConfig(*job.config)),
         encoding_(spec_),
         actions_(tasks::DribbleActionNames(spec_.dribble)) {

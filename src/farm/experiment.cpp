@@ -249,7 +249,9 @@ void ApplySensorKeys(const io::Config& c, sim::RobotModel& model) {
   model.locomotion = sim::ScaleDifficulty(sim::DefaultLocomotion(model.kind), locomotion, scale);
 }
 
-std::string SanitiseForId(const std::string& text) {
+// The value as the stream key writes it: letters, digits, '.' and '_' kept, '-' as 'm', the rest
+// dropped (not one-to-one: kept as it was so that every job draws the numbers it always drew).
+std::string StreamKeyValue(const std::string& text) {
   std::string out;
   for (const char c : text) {
     if (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_')
@@ -258,6 +260,35 @@ std::string SanitiseForId(const std::string& text) {
       out += 'm';
   }
   return out;
+}
+
+// The value as a job id writes it: letters, digits and . _ + - kept, every other byte as %XX
+// (upper-case hex), so no '=', '/', ':', space or glob character reaches an id and two values
+// never share one spelling.
+std::string IdValue(const std::string& text) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  std::string out;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (std::isalnum(byte) || c == '.' || c == '_' || c == '+' || c == '-') {
+      out += c;
+    } else {
+      out += '%';
+      out += kHex[byte >> 4];
+      out += kHex[byte & 0xF];
+    }
+  }
+  return out;
+}
+
+// The key as a job id writes it: without its section, unless another key of the point has the
+// same name in another section.
+std::string IdKey(const std::string& key,
+                  const std::vector<std::pair<std::string, std::string>>& sweep_point) {
+  const auto name = [](const std::string& k) { return k.substr(k.find('.') + 1); };
+  for (const auto& other : sweep_point)
+    if (other.first != key && name(other.first) == name(key)) return key;
+  return name(key);
 }
 
 // Sections whose keys affect every task; a sweep over one of them multiplies every task's jobs.
@@ -453,9 +484,20 @@ std::string JobId(const std::string& task, const std::string& agent,
   std::ostringstream id;
   id << task << "-" << agent;
   for (const auto& [key, value] : sweep_point)
-    id << "-" << key.substr(key.find('.') + 1) << SanitiseForId(value);
+    id << "-" << IdKey(key, sweep_point) << "=" << IdValue(value);
   id << "-s" << (seed_index < 10 ? "0" : "") << seed_index;
   return id.str();
+}
+
+std::string StreamKey(const std::string& task, const std::string& agent,
+                      const std::vector<std::pair<std::string, std::string>>& sweep_point,
+                      std::int64_t seed_index) {
+  std::ostringstream key;
+  key << task << "-" << agent;
+  for (const auto& [name, value] : sweep_point)
+    key << "-" << name.substr(name.find('.') + 1) << StreamKeyValue(value);
+  key << "-s" << (seed_index < 10 ? "0" : "") << seed_index;
+  return key.str();
 }
 
 void ExpandTask(ExperimentSpec& spec, const std::string& task,
@@ -551,6 +593,9 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
   spec.world = BuildWorldSpec(c);
 
   for (const TaskKind& kind : TaskKinds()) kind.expand(spec);
+  // After the kinds have settled each job's sweep point (an expert drops the keys it ignores).
+  for (JobSpec& job : spec.jobs)
+    job.stream_key = StreamKey(job.task, job.agent, job.sweep_point, job.seed_index);
   if (spec.jobs.empty()) {
     throw InputError(
         "the config enables no task: set at least one of scripted.enabled, head.enabled, "

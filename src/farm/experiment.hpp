@@ -55,15 +55,27 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& config);
 /// Validates cross-key constraints and expands the jobs. Throws InputError naming the key.
 ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config);
 
-/// The stable, readable id of a job: task-agent[-key value...]-sNN (the key without its section,
-/// the value with characters other than letters, digits, '.', '_' dropped and '-' written 'm').
+/// The stable, readable, file-safe id of a job: task-agent[-key=value...]-sNN, e.g.
+/// dribble-imitative-beta=0.5-expert=fsm-s03. The key is written without its section (with it
+/// when two swept keys share a name); the value keeps letters, digits and . _ + - and writes
+/// every other byte as %XX (so '=' is %3D, '/' %2F, a space %20). Different jobs never share an
+/// id: tasks, agents and keys hold neither '-' nor '=' and a written value holds no '=', so the
+/// pieces between '-' that hold an '=' are exactly the key=value pairs (see README, "Job ids").
 std::string JobId(const std::string& task, const std::string& agent,
                   const std::vector<std::pair<std::string, std::string>>& sweep_point,
                   std::int64_t seed_index);
 
+/// What a job's random streams are derived from (JobSpec::stream_key): the job id in the format
+/// before ids separated key and value, task-agent[-keyvalue...]-sNN with the value's '-' written
+/// 'm' and characters other than letters, digits, '.', '_' dropped. Kept so that renaming ids
+/// changes no result; equal to JobId for a job without a sweep point.
+std::string StreamKey(const std::string& task, const std::string& agent,
+                      const std::vector<std::pair<std::string, std::string>>& sweep_point,
+                      std::int64_t seed_index);
+
 /// Appends the jobs of one task: sweep points (the grid over [sweep] axes in the task's section or
 /// a shared one: field, physics, humanoid, robosapien, camera, perception) x agents x seeds, with
-/// ids task-agent[-key value...]-sNN. `fill` sets robot, episodes, cost and dependencies.
+/// ids task-agent[-key=value...]-sNN (JobId). `fill` sets robot, episodes, cost and dependencies.
 void ExpandTask(ExperimentSpec& spec, const std::string& task,
                 const std::vector<std::string>& agents, const std::function<void(JobSpec&)>& fill);
 

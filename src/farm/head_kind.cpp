@@ -119,7 +119,7 @@ class HeadJob final : public Job {
       : world_(WorldFor(job, experiment)),
         run_seed_(experiment.seed),
         seed_index_(job.seed_index),
-        job_hash_(HashString(job.id)),
+        job_hash_(HashString(job.stream_key)),
         schedule_(ReadSchedule(*job.config)),
         task_(TunedTaskParams(*job.config, *world_)),
         env_(world_, task_, schedule_),

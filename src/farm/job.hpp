@@ -19,7 +19,10 @@
 namespace headstart::farm {
 
 struct JobSpec {
-  std::string id;     // stable and readable: task-agent[-key value...]-sNN
+  std::string id;     // stable, readable and file-safe: task-agent[-key=value...]-sNN (JobId)
+  // What the job's random streams are derived from: the sweep point in the original id format
+  // (StreamKey), independent of how ids are displayed. Set by BuildExperiment.
+  std::string stream_key;
   std::string task;   // scripted | head | dribble | duel
   std::string robot;  // humanoid | robosapien | both; a duel: robot 0,robot 1
   std::string agent;
@@ -27,7 +30,7 @@ struct JobSpec {
   std::int64_t episodes = 0;
   double cost_estimate = 1.0;           // relative cost, for longest-first scheduling and --dry-run
   std::vector<std::string> depends_on;  // ids of jobs whose results this job reads
-  // Swept keys of this job's point and their values (also part of the id).
+  // Swept keys of this job's point and their values (also part of the id and the stream key).
   std::vector<std::pair<std::string, std::string>> sweep_point;
   std::shared_ptr<const io::Config> config;  // resolved config at this job's sweep point
 };
