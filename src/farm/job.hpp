@@ -20,9 +20,6 @@ namespace headstart::farm {
 
 struct JobSpec {
   std::string id;     // stable, readable and file-safe: task-agent[-key=value...]-sNN (JobId)
-  // What the job's random streams are derived from: the sweep point in the original id format
-  // (StreamKey), independent of how ids are displayed. Set by BuildExperiment.
-  std::string stream_key;
   std::string task;   // scripted | head | dribble | duel
   std::string robot;  // humanoid | robosapien | both; a duel: robot 0,robot 1
   std::string agent;
@@ -32,6 +29,9 @@ struct JobSpec {
   std::vector<std::string> depends_on;  // ids of jobs whose results this job reads
   // Swept keys of this job's point and their values (also part of the id and the stream key).
   std::vector<std::pair<std::string, std::string>> sweep_point;
+  // What the job's random streams are derived from: the sweep point in the original id format
+  // (StreamKey), independent of how ids are displayed. Set by BuildExperiment.
+  std::string stream_key;
   std::shared_ptr<const io::Config> config;  // resolved config at this job's sweep point
 };
 

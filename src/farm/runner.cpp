@@ -198,8 +198,12 @@ void PrintDryRun(const ExperimentSpec& experiment, int threads, const ShardId& s
   } else {
     for (std::size_t i = 0; i < experiment.jobs.size(); ++i) listed.push_back(i);
   }
-  std::printf("%-52s %-9s %-10s %-10s %5s %9s %10s %9s\n", "job", "task", "agent", "robot", "seed",
-              "episodes", "estimate", "disk");
+  // The job column as wide as the longest listed id, so that the columns stay aligned.
+  int id_width = 20;
+  for (const std::size_t i : listed)
+    id_width = std::max(id_width, static_cast<int>(experiment.jobs[i].id.size()));
+  std::printf("%-*s %-9s %-10s %-10s %5s %9s %10s %9s\n", id_width, "job", "task", "agent", "robot",
+              "seed", "episodes", "estimate", "disk");
   double total = 0.0, longest = 0.0, total_bytes = 0.0;
   std::int64_t episodes = 0;
   for (const std::size_t i : listed) {
@@ -214,9 +218,9 @@ void PrintDryRun(const ExperimentSpec& experiment, int threads, const ShardId& s
     const JobSizeSample* size = SizeSampleOf(size_samples, job);
     const double bytes = size ? EstimatedBytes(*size, job.episodes) : NAN;
     if (std::isfinite(bytes)) total_bytes += bytes;
-    std::printf("%-52s %-9s %-10s %-10s %5lld %9lld %10s %9s\n", job.id.c_str(), job.task.c_str(),
-                job.agent.c_str(), job.robot.c_str(), static_cast<long long>(job.seed_index),
-                static_cast<long long>(job.episodes),
+    std::printf("%-*s %-9s %-10s %-10s %5lld %9lld %10s %9s\n", id_width, job.id.c_str(),
+                job.task.c_str(), job.agent.c_str(), job.robot.c_str(),
+                static_cast<long long>(job.seed_index), static_cast<long long>(job.episodes),
                 ProgressReporter::FormatDuration(seconds).c_str(),
                 std::isfinite(bytes) ? FormatMegabytes(bytes).c_str() : "?");
   }

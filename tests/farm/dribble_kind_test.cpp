@@ -43,13 +43,17 @@ TEST(DribbleExpand, ExpertsFirstLearnersDependOnTheirSeedsExpert) {
   ASSERT_EQ(spec.jobs.size(), 20u);
   EXPECT_EQ(ids[0], "dribble-fsm-s00");
   EXPECT_EQ(ids[3], "dribble-rl-s01");
-  const JobSpec* imitative = spec.FindJob("dribble-imitative-beta1-expertrl-s01");
+  const JobSpec* imitative = spec.FindJob("dribble-imitative-beta=1-expert=rl-s01");
   ASSERT_NE(imitative, nullptr);
   EXPECT_EQ(imitative->depends_on, (std::vector<std::string>{"dribble-rl-s01"}));
-  const JobSpec* scratch = spec.FindJob("dribble-scratch-expertfsm-s00");
+  // Random streams follow the former id format (results do not depend on how ids are written);
+  // an expert drops the swept keys it ignores from both.
+  EXPECT_EQ(imitative->stream_key, "dribble-imitative-beta1-expertrl-s01");
+  EXPECT_EQ(spec.FindJob("dribble-rl-s01")->stream_key, "dribble-rl-s01");
+  const JobSpec* scratch = spec.FindJob("dribble-scratch-expert=fsm-s00");
   ASSERT_NE(scratch, nullptr);
   EXPECT_EQ(scratch->depends_on, (std::vector<std::string>{"dribble-fsm-s00"}));
-  EXPECT_EQ(spec.FindJob("dribble-scratch-beta0.25-expertfsm-s00"), nullptr);
+  EXPECT_EQ(spec.FindJob("dribble-scratch-beta=0.25-expert=fsm-s00"), nullptr);
   // Dependencies point backwards.
   for (std::size_t i = 0; i < spec.jobs.size(); ++i) {
     for (const auto& dep : spec.jobs[i].depends_on) {
@@ -64,9 +68,9 @@ TEST(DribbleExpand, TransferTakesTheOtherRobotsExpert) {
   const ExperimentSpec spec = Build(
       WriteIni("transfer.ini", kBase + "agents = rl, imitative\nexpert = rl\nexpert_robot = other\n"
                                        "[sweep]\ndribble.robot = robosapien, humanoid\n"));
-  const JobSpec* learner = spec.FindJob("dribble-imitative-robotrobosapien-s00");
+  const JobSpec* learner = spec.FindJob("dribble-imitative-robot=robosapien-s00");
   ASSERT_NE(learner, nullptr);
-  EXPECT_EQ(learner->depends_on, (std::vector<std::string>{"dribble-rl-robothumanoid-s00"}));
+  EXPECT_EQ(learner->depends_on, (std::vector<std::string>{"dribble-rl-robot=humanoid-s00"}));
   EXPECT_EQ(learner->robot, "robosapien");
 }
 

@@ -35,7 +35,7 @@ TEST(DuelExpand, ExpertsFirstLearnersDependOnTheirSeedsExpert) {
   ASSERT_EQ(spec.jobs.size(), 2u * (2u + 4u * 2u));
   EXPECT_EQ(spec.jobs[0].id, "duel-fsm-s00");
   EXPECT_EQ(spec.jobs[3].id, "duel-rl-s01");
-  const JobSpec* selfplay = spec.FindJob("duel-selfplay-episodes4-s01");
+  const JobSpec* selfplay = spec.FindJob("duel-selfplay-episodes=4-s01");
   ASSERT_NE(selfplay, nullptr);
   EXPECT_EQ(selfplay->depends_on, (std::vector<std::string>{"duel-rl-s01"}));
   EXPECT_EQ(selfplay->episodes, 4 + 1);

@@ -5,7 +5,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
+#include "agents/dribble_agents.hpp"
+#include "agents/head_agents.hpp"
 #include "core/error.hpp"
 #include "farm/job_world.hpp"
 
@@ -48,9 +51,104 @@ TEST(Experiment, SweepOverASharedSectionMultipliesJobsAndNamesThePoint) {
   const ExperimentSpec spec = Build(
       "[scripted]\nenabled = true\nagents = chase\n[sweep]\nphysics.solver_iterations = 5, 20\n");
   ASSERT_EQ(spec.jobs.size(), 2u);
-  EXPECT_EQ(spec.jobs[0].id, "scripted-chase-solver_iterations5-s00");
-  EXPECT_EQ(spec.jobs[1].id, "scripted-chase-solver_iterations20-s00");
+  EXPECT_EQ(spec.jobs[0].id, "scripted-chase-solver_iterations=5-s00");
+  EXPECT_EQ(spec.jobs[1].id, "scripted-chase-solver_iterations=20-s00");
   EXPECT_EQ(spec.jobs[1].config->GetInt("physics.solver_iterations"), 20);
+}
+
+TEST(JobIds, SeparateKeyAndValueAndEncodeUnsafeBytes) {
+  EXPECT_EQ(JobId("dribble", "fsm", {}, 0), "dribble-fsm-s00");
+  EXPECT_EQ(JobId("dribble", "imitative", {{"dribble.beta", "0.5"}, {"dribble.expert", "fsm"}}, 3),
+            "dribble-imitative-beta=0.5-expert=fsm-s03");
+  EXPECT_EQ(JobId("head", "rl", {{"head.wundt_m0", "-0.5"}, {"head.alpha", "1e+3"}}, 12),
+            "head-rl-wundt_m0=-0.5-alpha=1e+3-s12");
+  // Nothing that a file name, an HDF5 path, --record's JOB:EPISODES or a shell pattern reads.
+  EXPECT_EQ(JobId("dribble", "fsm", {{"dribble.expert_file", "runs/a b=c%:*?[x]"}}, 0),
+            "dribble-fsm-expert_file=runs%2Fa%20b%3Dc%25%3A%2A%3F%5Bx%5D-s00");
+  // Two swept keys of one name keep their sections.
+  EXPECT_EQ(JobId("scripted", "chase", {{"humanoid.latency", "0"}, {"robosapien.latency", "1"}}, 0),
+            "scripted-chase-humanoid.latency=0-robosapien.latency=1-s00");
+}
+
+TEST(JobIds, DifferentPointsNeverShareAnId) {
+  using Point = std::vector<std::pair<std::string, std::string>>;
+  // Pairs the former format (keyvalue, '-' as 'm', other bytes dropped) ran together.
+  EXPECT_NE(JobId("t", "a", {{"s.x", "a-y=b"}}, 0),
+            JobId("t", "a", {{"s.x", "a"}, {"s.y", "b"}}, 0));
+  EXPECT_NE(JobId("t", "a", {{"s.x", "a-y"}}, 0), JobId("t", "a", {{"s.x", "a"}, {"s.y", ""}}, 0));
+  EXPECT_NE(JobId("t", "a", {{"s.x", "-1"}}, 0), JobId("t", "a", {{"s.x", "m1"}}, 0));
+  EXPECT_NE(JobId("t", "a", {{"s.x", "1/2"}}, 0), JobId("t", "a", {{"s.x", "12"}}, 0));
+  EXPECT_NE(JobId("t", "a", {{"s.x1", "2"}}, 0), JobId("t", "a", {{"s.x", "12"}}, 0));
+  EXPECT_NE(JobId("t", "a", {{"s.x", "1-s01"}}, 0), JobId("t", "a", {{"s.x", "1"}}, 1));
+  // Every point of up to two of three keys over values full of separators and escapes: one id
+  // each.
+  const std::vector<std::string> values = {"",    "a",   "b",   "-",   "=",     "%",    "%3D",
+                                           "a-b", "a=b", "y=b", "a-y", "a-y=b", "-y=",  "m1",
+                                           "-1",  "1/2", "12",  "a b", "s01",   "1-s01"};
+  const std::vector<std::string> keys = {"s.x", "s.y", "s.x_y"};
+  std::vector<Point> points = {{}};
+  for (const auto& k1 : keys) {
+    for (const auto& v1 : values) {
+      points.push_back({{k1, v1}});
+      for (const auto& k2 : keys) {
+        if (k2 == k1) continue;
+        for (const auto& v2 : values) points.push_back({{k1, v1}, {k2, v2}});
+      }
+    }
+  }
+  std::map<std::string, std::pair<Point, std::int64_t>> seen;
+  for (const Point& point : points) {
+    for (std::int64_t seed : {0, 1}) {
+      const std::string id = JobId("t", "a", point, seed);
+      const auto [at, inserted] = seen.emplace(id, std::make_pair(point, seed));
+      EXPECT_TRUE(inserted) << id;
+      EXPECT_EQ(id.find_first_of("/ :*?[]\\"), std::string::npos) << id;
+    }
+  }
+  EXPECT_EQ(seen.size(), 2 * (1 + 3 * 20 + 3 * 20 * 2 * 20));
+}
+
+TEST(JobIds, TasksAgentsAndKeysHoldNoSeparator) {
+  // What DifferentPointsNeverShareAnId relies on for the ids BuildExperiment makes.
+  for (const io::KeySpec& key : ExperimentSchema().keys())
+    EXPECT_EQ(key.name.find_first_of("-="), std::string::npos) << key.name;
+  for (const auto* names : {&agents::DribbleAgentNames(), &agents::HeadAgentNames()})
+    for (const std::string& agent : *names)
+      EXPECT_EQ(agent.find_first_of("-="), std::string::npos) << agent;
+  const ExperimentSpec spec = Build(
+      "[run]\nseeds = 1\n[scripted]\nenabled = true\n[head]\nenabled = true\n"
+      "[dribble]\nenabled = true\n[duel]\nenabled = true\n");
+  for (const JobSpec& job : spec.jobs) {
+    EXPECT_EQ((job.task + job.agent).find_first_of("-="), std::string::npos) << job.id;
+    EXPECT_EQ(job.id, job.task + "-" + job.agent + "-s00");
+  }
+}
+
+TEST(JobIds, RandomStreamsKeepTheFormerIdFormat) {
+  // The stream key is what HashString seeds a job's streams from: changing it changes results.
+  EXPECT_EQ(
+      StreamKey("dribble", "imitative", {{"dribble.beta", "0.5"}, {"dribble.expert", "fsm"}}, 3),
+      "dribble-imitative-beta0.5-expertfsm-s03");
+  EXPECT_EQ(StreamKey("head", "uniform", {{"head.wundt_m0", "-1"}, {"head.x", "a/b c"}}, 0),
+            "head-uniform-wundt_m0m1-xabc-s00");
+  EXPECT_EQ(StreamKey("dribble", "fsm", {}, 7), JobId("dribble", "fsm", {}, 7));
+  const ExperimentSpec spec = Build(
+      "[run]\nseeds = 2\n[scripted]\nenabled = true\nagents = chase\n"
+      "[sweep]\nphysics.solver_iterations = 5, 20\nfield.ball_mass = 0.1\n");
+  ASSERT_EQ(spec.jobs.size(), 4u);
+  EXPECT_EQ(spec.jobs[3].id, "scripted-chase-ball_mass=0.1-solver_iterations=20-s01");
+  EXPECT_EQ(spec.jobs[3].stream_key, "scripted-chase-ball_mass0.1-solver_iterations20-s01");
+}
+
+TEST(JobIds, AnIdWithEqualsSignsIsOneConfigValue) {
+  // dribble.expert_job names a job of another run: '=' in its id stays part of the value, on the
+  // command line and in an INI file.
+  const std::string id = "dribble-rl-robot=humanoid-s00";
+  const io::Config set = io::LoadConfig(ExperimentSchema(), {}, {"dribble.expert_job=" + id});
+  EXPECT_EQ(set.GetString("dribble.expert_job"), id);
+  const io::Config file = io::LoadConfig(
+      ExperimentSchema(), {WriteConfig("expert_job", "[dribble]\nexpert_job = " + id + "\n")}, {});
+  EXPECT_EQ(file.GetString("dribble.expert_job"), id);
 }
 
 TEST(Experiment, ASweptWorldKeyGivesEachJobItsOwnWorld) {
