@@ -1,7 +1,8 @@
 #pragma once
 // Agents of the dribble task (docs/methods.md, method 2):
 //   FsmExpert         the hand-coded behaviour (get behind the ball facing the goal, then walk to
-//                     the goal); learns Qhat and chat off-policy from its own transitions.
+//                     the goal); learns Qhat (Q^FSM, or off-policy Q: FsmValues) and chat from
+//                     its own transitions.
 //   QLearner          epsilon-greedy tabular Q-learning: from scratch (the RL expert and the
 //                     scratch baseline) or from Q-values initialised to an expert's Qhat (q-init).
 //   ImitativeLearner  its own Q and c(s), acting on lambda Q + (1 - lambda) Qhat with
@@ -107,7 +108,7 @@ class TabularDribbleAgent : public tasks::Agent {
 };
 
 /// The hand-coded expert. With probability `explore` (when not greedy) it takes a uniform action
-/// instead, so that its off-policy Qhat also rates the actions it would not take.
+/// instead, so that its Qhat also rates the actions it would not take.
 class FsmExpert final : public TabularDribbleAgent {
  public:
   FsmExpert(const tasks::DribbleSpec& spec, int states, DribbleLearningParams params,

@@ -395,7 +395,7 @@ void AddDribbleKeys(io::ConfigSchema& s) {
                    1000000));
   s.Add(io::IntKey("dribble.expert_episodes", 400, "1",
                    "Training episodes of an expert (the RL expert learns; the FSM collects "
-                   "transitions for its off-policy Qhat).",
+                   "transitions for its Qhat, see dribble.fsm_values).",
                    1, 1000000));
   s.Add(io::IntKey("dribble.eval_episodes", 50, "1",
                    "Greedy evaluation episodes of an expert after training, on the learners' "
