@@ -44,12 +44,15 @@ double TabularDribbleAgent::Epsilon() const {
   return greedy_ ? 0.0 : params_.epsilon.Value(episode_);
 }
 
-void TabularDribbleAgent::Learn(const tasks::DribbleTransition& t) {
+void TabularDribbleAgent::Learn(const tasks::DribbleTransition& t) { LearnTowards(t, all_); }
+
+void TabularDribbleAgent::LearnTowards(const tasks::DribbleTransition& t,
+                                       const learn::ActionMask& next_allowed) {
   learn::QLearningParams q;
   q.alpha = params_.alpha.Value(episode_);
   q.gamma = params_.gamma;
   q.step_rule = params_.step_rule;
-  table_.Update(t.state, t.action, t.reward, t.next_state, all_, t.terminal, q);
+  table_.Update(t.state, t.action, t.reward, t.next_state, next_allowed, t.terminal, q);
 }
 
 void TabularDribbleAgent::BeginEpisode(const tasks::EpisodeKey& /*key*/) {
@@ -154,19 +157,19 @@ void FsmExpert::Learn(const tasks::Transition& t) {
     return;
   }
   // Q^FSM: the only next action the target considers is the one the FSM takes there (a
-  // one-action mask turns the max into Q(s', FSM(s'))). Exploration in s' does not enter it.
-  learn::ActionMask next(static_cast<std::size_t>(table_.actions()), false);
-  if (!t.terminal) {
-    next[static_cast<std::size_t>(ChoiceAt(tasks::DribbleObservationFromRaw(t.after.raw)))] = true;
-  } else {
-    next = all_;  // not read for a terminal transition
+  // one-action mask turns the max into Q(s', FSM(s'))). Exploration in s' does not enter it. A
+  // terminal transition reads no mask.
+  const tasks::DribbleTransition step{t.before.state_index, t.action.index, t.reward,
+                                      t.after.state_index, t.terminal};
+  if (t.terminal) {
+    LearnTowards(step, all_);
+    return;
   }
-  learn::QLearningParams q;
-  q.alpha = params_.alpha.Value(episode_);
-  q.gamma = params_.gamma;
-  q.step_rule = params_.step_rule;
-  table_.Update(t.before.state_index, t.action.index, t.reward, t.after.state_index, next,
-                t.terminal, q);
+  const auto choice =
+      static_cast<std::size_t>(ChoiceAt(tasks::DribbleObservationFromRaw(t.after.raw)));
+  next_only_.assign(all_.size(), false);  // reused: no allocation per decision
+  next_only_[choice] = true;
+  LearnTowards(step, next_only_);
 }
 
 int FsmExpert::Decide(int /*state*/, const tasks::DribbleObservation& observation,

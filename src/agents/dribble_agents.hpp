@@ -67,7 +67,7 @@ class TabularDribbleAgent : public tasks::Agent {
   /// Picks an action index for a state; the observation is there for hand-coded behaviours.
   virtual int Decide(int state, const tasks::DribbleObservation& observation,
                      RandomStream& random) = 0;
-  /// One Q-learning step.
+  /// One Q-learning step (the target's max over every action).
   void Learn(const tasks::DribbleTransition& transition);
   /// 1 - lambda of the last decision for imitative agents, 0 for the others.
   virtual double LastExpertWeight() const { return 0.0; }
@@ -98,6 +98,10 @@ class TabularDribbleAgent : public tasks::Agent {
   std::int64_t episode_ = 0;
   bool greedy_ = false;
   DribblePlay play_ = DribblePlay::kOwn;
+
+  /// One step whose target maximises over `next_allowed` only (all_ for Q-learning).
+  void LearnTowards(const tasks::DribbleTransition& transition,
+                    const learn::ActionMask& next_allowed);
 
  private:
   /// Hand-coded behaviours reset their mode here (before every episode).
@@ -132,6 +136,7 @@ class FsmExpert final : public TabularDribbleAgent {
   FsmValues values_;
   tasks::DribbleSkillParams skills_;
   bool dribbling_ = false;
+  learn::ActionMask next_only_;  // Learn's one-action mask, kept to reuse its storage
   void ResetMode() override { dribbling_ = false; }
 };
 

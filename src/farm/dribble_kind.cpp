@@ -99,6 +99,12 @@ double GoalRate(const std::vector<tasks::EpisodeRecord>& episodes, const std::st
   return count > 0 ? goals / count : std::nan("");
 }
 
+// The goal rate of the greedy policy of an expert's table: its own test pass for the RL expert
+// (its behaviour is that policy), the test_qhat pass for the FSM.
+double QhatGoalRate(const std::vector<tasks::EpisodeRecord>& episodes, DribbleAgentKind expert) {
+  return GoalRate(episodes, expert == DribbleAgentKind::kRl ? kTestPhase : kTestQhatPhase);
+}
+
 // What a learner takes from its expert.
 struct ExpertData {
   std::shared_ptr<const learn::ExpertSnapshot> snapshot;
@@ -153,10 +159,7 @@ ExpertData ExpertFromJob(const std::string& id, const std::string& agent,
   ExpertData data;
   data.snapshot = std::make_shared<const learn::ExpertSnapshot>(*q, *visits);
   data.goal_rate = GoalRate(r.episodes, kTestPhase);
-  // The RL expert's behaviour is its table's greedy policy.
-  data.qhat_goal_rate = agents::ParseDribbleAgentKind(agent) == DribbleAgentKind::kRl
-                            ? data.goal_rate
-                            : GoalRate(r.episodes, kTestQhatPhase);
+  data.qhat_goal_rate = QhatGoalRate(r.episodes, agents::ParseDribbleAgentKind(agent));
   data.random_goal_rate = GoalRate(r.episodes, kTestRandomPhase);
   data.source = id;
   return data;
@@ -272,9 +275,8 @@ class DribbleJob final : public Job {
       } else {
         HEADSTART_DEMAND(job.depends_on.size() == 1, "a dribble learner depends on one expert job");
         const std::string& id = job.depends_on.front();
-        const auto expert_job = std::find_if(experiment.jobs.begin(), experiment.jobs.end(),
-                                             [&](const JobSpec& j) { return j.id == id; });
-        HEADSTART_DEMAND(expert_job != experiment.jobs.end(), "no expert job " + id);
+        const JobSpec* expert_job = experiment.FindJob(id);
+        HEADSTART_DEMAND(expert_job != nullptr, "no expert job " + id);
         expert_ = ExpertFromJob(id, expert_job->agent, finished, encoding_, actions_);
       }
       if (expert_.snapshot->states() != states || expert_.snapshot->actions() != actions) {
@@ -670,11 +672,11 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       c_rate.AddRow(values, label + " block " + std::to_string(b));
     }
     if (IsExpertAgent(first.agent)) {
-      const bool rl = agents::ParseDribbleAgentKind(first.agent) == DribbleAgentKind::kRl;
+      const DribbleAgentKind kind = agents::ParseDribbleAgentKind(first.agent);
       std::vector<double> eval, qhat, random, train;
       for (const std::size_t i : jobs) {
         eval.push_back(GoalRate(results[i].episodes, kTestPhase));
-        qhat.push_back(rl ? eval.back() : GoalRate(results[i].episodes, kTestQhatPhase));
+        qhat.push_back(QhatGoalRate(results[i].episodes, kind));
         random.push_back(GoalRate(results[i].episodes, kTestRandomPhase));
         train.push_back(GoalRate(results[i].episodes, "train"));
       }
