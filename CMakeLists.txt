@@ -30,6 +30,7 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Bullet REQUIRED)
 find_package(urdfdom REQUIRED)
+find_package(LibXml2 REQUIRED)  # the URDF structural pass: well-formedness, nesting cap
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of input files for provenance

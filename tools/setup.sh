@@ -3,7 +3,7 @@
 
 HEADSTART_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 HEADSTART_PACKAGES=(
-  cmake ninja-build g++ pkg-config libtinyxml-dev libboost-dev
+  cmake ninja-build g++ pkg-config libtinyxml-dev libxml2-dev libboost-dev
   libbullet-dev libeigen3-dev libboost-program-options-dev
   libhdf5-dev hdf5-tools liburdfdom-dev liburdfdom-headers-dev
   libfccp-dev

@@ -1,18 +1,25 @@
 #include "sim/robot_model.hpp"
 
 #include <console_bridge/console.h>
-#include <tinyxml.h>
+#include <libxml/parser.h>
+#include <libxml/parserInternals.h>  // xmlParserMaxDepth
+#include <libxml/tree.h>
+#include <libxml/xmlerror.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -117,7 +124,43 @@ namespace {
   throw InputError(path + ": " + element + ": " + what);
 }
 
-std::string Quote(const char* text) { return text ? std::string("'") + text + "'" : "(none)"; }
+// libxml2 owns what it returns; these free it.
+struct XmlDocFree {
+  void operator()(xmlDoc* doc) const { xmlFreeDoc(doc); }
+};
+struct XmlParserFree {
+  void operator()(xmlParserCtxt* context) const { xmlFreeParserCtxt(context); }
+};
+
+std::string NodeName(const xmlNode* node) { return reinterpret_cast<const char*>(node->name); }
+
+// An attribute's value with character references decoded, or nullopt when absent.
+std::optional<std::string> Attribute(const xmlNode* node, const char* name) {
+  xmlChar* value = xmlGetProp(node, reinterpret_cast<const xmlChar*>(name));
+  if (!value) return std::nullopt;
+  std::string text(reinterpret_cast<const char*>(value));
+  xmlFree(value);
+  return text;
+}
+
+std::string Quote(const std::optional<std::string>& text) {
+  return text ? "'" + *text + "'" : "(none)";
+}
+
+const xmlNode* FirstChildElement(const xmlNode* node, const char* name) {
+  for (const xmlNode* child = node->children; child; child = child->next) {
+    if (child->type == XML_ELEMENT_NODE && NodeName(child) == name) return child;
+  }
+  return nullptr;
+}
+
+std::vector<const xmlNode*> ChildElements(const xmlNode* node, const char* name) {
+  std::vector<const xmlNode*> children;
+  for (const xmlNode* child = node->children; child; child = child->next) {
+    if (child->type == XML_ELEMENT_NODE && NodeName(child) == name) children.push_back(child);
+  }
+  return children;
+}
 
 const std::set<std::string>& NumericAttributes() {
   static const std::set<std::string> names{
@@ -126,33 +169,40 @@ const std::set<std::string>& NumericAttributes() {
   return names;
 }
 
-// Every number the loader reads must be a finite decimal (strtod accepts "nan" and "inf").
-void CheckNumbers(const std::string& path, const std::string& element, const TiXmlElement* xml) {
-  for (const TiXmlAttribute* a = xml->FirstAttribute(); a; a = a->Next()) {
-    if (!NumericAttributes().count(a->Name())) continue;
-    std::istringstream tokens(a->Value());
-    std::string token;
-    int count = 0;
-    while (tokens >> token) {
-      ++count;
-      errno = 0;
-      char* end = nullptr;
-      const double v = std::strtod(token.c_str(), &end);
-      if (end == token.c_str() || *end != '\0' || !std::isfinite(v) || errno == ERANGE) {
+// Every number the loader reads must be a finite decimal (strtod accepts "nan" and "inf"). The
+// walk keeps its own stack: nesting depth is the input's, not ours to recurse on.
+void CheckNumbers(const std::string& path, const std::string& element, const xmlNode* top) {
+  std::vector<const xmlNode*> pending{top};
+  while (!pending.empty()) {
+    const xmlNode* xml = pending.back();
+    pending.pop_back();
+    for (const xmlAttr* a = xml->properties; a; a = a->next) {
+      const std::string name = reinterpret_cast<const char*>(a->name);
+      // A prefixed attribute (ns:xyz) is not one the URDF parser reads.
+      if (a->ns || !NumericAttributes().count(name)) continue;
+      const std::string value = Attribute(xml, name.c_str()).value_or("");
+      std::istringstream tokens(value);
+      std::string token;
+      int count = 0;
+      while (tokens >> token) {
+        ++count;
+        errno = 0;
+        char* end = nullptr;
+        const double v = std::strtod(token.c_str(), &end);
+        if (end == token.c_str() || *end != '\0' || !std::isfinite(v) || errno == ERANGE) {
+          Fail(path, element,
+               "<" + NodeName(xml) + " " + name + "=\"" + value +
+                   "\">: not a finite number (allowed: finite decimal numbers)");
+        }
+      }
+      if (count == 0) {
         Fail(path, element,
-             "<" + std::string(xml->Value()) + " " + a->Name() + "=\"" + a->Value() +
-                 "\">: not a finite number (allowed: finite decimal numbers)");
+             "<" + NodeName(xml) + " " + name + "=\"\">: empty (a number is needed)");
       }
     }
-    if (count == 0) {
-      Fail(
-          path, element,
-          "<" + std::string(xml->Value()) + " " + a->Name() + "=\"\">: empty (a number is needed)");
+    for (const xmlNode* child = xml->last; child; child = child->prev) {
+      if (child->type == XML_ELEMENT_NODE) pending.push_back(child);
     }
-  }
-  for (const TiXmlElement* child = xml->FirstChildElement(); child;
-       child = child->NextSiblingElement()) {
-    CheckNumbers(path, element, child);
   }
 }
 
@@ -161,28 +211,65 @@ struct XmlTree {
   std::string root;
 };
 
-XmlTree CheckXmlStructure(const std::string& path, const std::string& text) {
-  TiXmlDocument doc;
-  doc.Parse(text.c_str(), nullptr, TIXML_ENCODING_UTF8);
-  if (doc.Error()) {
-    const std::string where = doc.ErrorRow() > 0 ? " at line " + std::to_string(doc.ErrorRow()) +
-                                                       ", column " + std::to_string(doc.ErrorCol())
-                                                 : " (unexpected end of file)";
-    throw InputError(path + ": not well-formed XML" + where + ": " + doc.ErrorDesc());
+// Parses with libxml2, which caps element nesting (256 levels) before anything recursive
+// (urdfdom's TinyXML) sees the text. The encoding is fixed to UTF-8 and a DOCTYPE is refused so
+// both parsers read the same names: no declared re-encoding, no user-defined entities.
+std::unique_ptr<xmlDoc, XmlDocFree> ParseXml(const std::string& path, const std::string& text) {
+  static std::once_flag init;
+  std::call_once(init, [] { xmlInitParser(); });
+  const std::unique_ptr<xmlParserCtxt, XmlParserFree> context(xmlNewParserCtxt());
+  HEADSTART_DEMAND(context != nullptr, "libxml2 could not allocate a parser");
+  if (text.size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
+    throw InputError(path + ": too large for a robot description (" + std::to_string(text.size()) +
+                     " bytes)");
   }
-  const TiXmlElement* robot = doc.FirstChildElement("robot");
-  if (!robot) throw InputError(path + ": no <robot> element (a URDF file has one at the top)");
+  std::unique_ptr<xmlDoc, XmlDocFree> doc(
+      xmlCtxtReadMemory(context.get(), text.data(), static_cast<int>(text.size()), path.c_str(),
+                        "UTF-8", XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING));
+  if (!doc || !context->wellFormed) {
+    const xmlError* error = xmlCtxtGetLastError(context.get());
+    std::string where, what = "unknown error";
+    if (error) {
+      if (error->line > 0) {
+        where = " at line " + std::to_string(error->line) +
+                (error->int2 > 0 ? ", column " + std::to_string(error->int2) : "");
+      }
+      if (error->code == XML_ERR_INTERNAL_ERROR && error->message &&
+          std::string(error->message).find("Excessive depth") != std::string::npos) {
+        what = "elements nested deeper than " + std::to_string(xmlParserMaxDepth) +
+               " levels (allowed: a URDF file nests a handful)";
+      } else if (error->message) {
+        what = error->message;
+        while (!what.empty() && std::isspace(static_cast<unsigned char>(what.back())))
+          what.pop_back();
+      }
+    }
+    throw InputError(path + ": not well-formed XML" + where + ": " + what);
+  }
+  if (doc->intSubset || doc->extSubset) {
+    throw InputError(path +
+                     ": has a <!DOCTYPE> declaration (not supported in a robot description: "
+                     "URDF files have none)");
+  }
+  return doc;
+}
+
+XmlTree CheckXmlStructure(const std::string& path, const std::string& text) {
+  const std::unique_ptr<xmlDoc, XmlDocFree> doc = ParseXml(path, text);
+  const xmlNode* robot = xmlDocGetRootElement(doc.get());
+  if (!robot || NodeName(robot) != "robot")
+    throw InputError(path + ": no <robot> element (a URDF file has one at the top)");
 
   XmlTree tree;
   std::set<std::string> links;
-  for (const TiXmlElement* e = robot->FirstChildElement("link"); e;
-       e = e->NextSiblingElement("link")) {
-    const char* name = e->Attribute("name");
-    if (!name || !*name) Fail(path, "a <link>", "has no name attribute");
-    const std::string element = "link '" + std::string(name) + "'";
-    if (!links.insert(name).second) Fail(path, element, "is defined twice (link names are unique)");
+  for (const xmlNode* e : ChildElements(robot, "link")) {
+    const std::optional<std::string> name = Attribute(e, "name");
+    if (!name || name->empty()) Fail(path, "a <link>", "has no name attribute");
+    const std::string element = "link '" + *name + "'";
+    if (!links.insert(*name).second)
+      Fail(path, element, "is defined twice (link names are unique)");
     CheckNumbers(path, element, e);
-    tree.link_order.push_back(name);
+    tree.link_order.push_back(*name);
   }
   if (links.empty())
     throw InputError(path + ": <robot> has no <link> (a robot needs at least one)");
@@ -190,57 +277,57 @@ XmlTree CheckXmlStructure(const std::string& path, const std::string& text) {
   std::map<std::string, std::string> parent_of;  // child link -> joint
   std::map<std::string, std::string> parent_link_of;
   std::set<std::string> joints;
-  for (const TiXmlElement* e = robot->FirstChildElement("joint"); e;
-       e = e->NextSiblingElement("joint")) {
-    const char* name = e->Attribute("name");
-    if (!name || !*name) Fail(path, "a <joint>", "has no name attribute");
-    const std::string element = "joint '" + std::string(name) + "'";
-    if (!joints.insert(name).second)
+  for (const xmlNode* e : ChildElements(robot, "joint")) {
+    const std::optional<std::string> name = Attribute(e, "name");
+    if (!name || name->empty()) Fail(path, "a <joint>", "has no name attribute");
+    const std::string element = "joint '" + *name + "'";
+    if (!joints.insert(*name).second)
       Fail(path, element, "is defined twice (joint names are unique)");
     CheckNumbers(path, element, e);
-    const char* type = e->Attribute("type");
-    const std::string type_name = type ? type : "";
+    const std::optional<std::string> type = Attribute(e, "type");
+    const std::string type_name = type.value_or("");
     if (type_name != "fixed" && type_name != "revolute") {
       Fail(path, element, "type " + Quote(type) + " is not supported (allowed: fixed, revolute)");
     }
     if (type_name == "revolute") {
-      const TiXmlElement* limit = e->FirstChildElement("limit");
+      const xmlNode* limit = FirstChildElement(e, "limit");
       if (!limit) {
         Fail(path, element,
              "revolute joint without <limit> (needs lower, upper, velocity and effort)");
       }
       for (const char* key : {"lower", "upper", "velocity", "effort"}) {
-        if (!limit->Attribute(key)) {
+        if (!Attribute(limit, key)) {
           Fail(path, element,
                "<limit> has no " + std::string(key) +
                    " (a revolute joint needs lower, upper, velocity and effort)");
         }
       }
     }
-    const TiXmlElement* parent = e->FirstChildElement("parent");
-    const TiXmlElement* child = e->FirstChildElement("child");
-    const char* parent_link = parent ? parent->Attribute("link") : nullptr;
-    const char* child_link = child ? child->Attribute("link") : nullptr;
+    const xmlNode* parent = FirstChildElement(e, "parent");
+    const xmlNode* child = FirstChildElement(e, "child");
+    const std::optional<std::string> parent_link =
+        parent ? Attribute(parent, "link") : std::nullopt;
+    const std::optional<std::string> child_link = child ? Attribute(child, "link") : std::nullopt;
     if (!parent_link || !child_link) {
       Fail(path, element, "needs <parent link=\"...\"/> and <child link=\"...\"/>");
     }
-    if (!links.count(parent_link)) {
+    if (!links.count(*parent_link)) {
       Fail(path, element, "parent link " + Quote(parent_link) + " is not defined");
     }
-    if (!links.count(child_link)) {
+    if (!links.count(*child_link)) {
       Fail(path, element, "child link " + Quote(child_link) + " is not defined");
     }
-    if (std::string(parent_link) == child_link) {
+    if (*parent_link == *child_link) {
       Fail(path, element, "connects link " + Quote(child_link) + " to itself");
     }
-    const auto [it, inserted] = parent_of.emplace(child_link, name);
+    const auto [it, inserted] = parent_of.emplace(*child_link, *name);
     if (!inserted) {
       Fail(path, element,
            "link " + Quote(child_link) + " already has parent joint '" + it->second +
                "' (links must form a tree: one parent per link)");
     }
-    parent_link_of[child_link] = parent_link;
-    tree.joint_order.push_back(name);
+    parent_link_of[*child_link] = *parent_link;
+    tree.joint_order.push_back(*name);
   }
 
   std::vector<std::string> roots;
@@ -498,6 +585,8 @@ void CheckKindNeeds(const RobotModel& model) {
 }  // namespace
 
 RobotModel LoadRobotModel(const std::string& urdf_path, RobotKind kind) {
+  static const char* const kNameReadDifferently =
+      "the URDF parser reads this name differently (allowed: names in plain UTF-8 text)";
   std::ifstream file(urdf_path, std::ios::binary);
   if (!file) {
     throw InputError(urdf_path + ": cannot open the " + RobotName(kind) +
@@ -516,12 +605,13 @@ RobotModel LoadRobotModel(const std::string& urdf_path, RobotKind kind) {
   model.base_link = tree.root;
   for (const std::string& name : tree.link_order) {
     const urdf::LinkConstSharedPtr link = parsed->getLink(name);
-    HEADSTART_DEMAND(link != nullptr, "urdfdom lost link " + name);
+    // Both parsers read the same bytes; a name they decode differently is the file's problem.
+    if (!link) Fail(urdf_path, "link '" + name + "'", kNameReadDifferently);
     model.links.push_back(ConvertLink(urdf_path, *link));
   }
   for (const std::string& name : tree.joint_order) {
     const urdf::JointConstSharedPtr joint = parsed->getJoint(name);
-    HEADSTART_DEMAND(joint != nullptr, "urdfdom lost joint " + name);
+    if (!joint) Fail(urdf_path, "joint '" + name + "'", kNameReadDifferently);
     model.joints.push_back(ConvertJoint(urdf_path, *joint));
   }
   model.locomotion = DefaultLocomotion(kind);

@@ -104,6 +104,11 @@ std::string Joint(const std::string& name, const std::string& parent, const std:
          "\"/><child link=\"" + child + "\"/><origin xyz=\"0 0 0.1\" rpy=\"0 0 0\"/>" + inside +
          "</joint>";
 }
+std::string Repeat(const std::string& text, int times) {
+  std::string out;
+  for (int i = 0; i < times; ++i) out += text;
+  return out;
+}
 std::string Robot(const std::string& body) {
   return "<?xml version=\"1.0\"?><robot name=\"t\">" + body + "</robot>";
 }
@@ -151,6 +156,17 @@ INSTANTIATE_TEST_SUITE_P(
         BrokenCase{"missing_file", "", {"cannot open"}},
         BrokenCase{"bad_xml", "<robot name=\"t\"><link name=\"body\">", {"not well-formed XML"}},
         BrokenCase{"no_robot", "<?xml version=\"1.0\"?><model/>", {"<robot>"}},
+        // Nesting deeper than the XML parser's cap is refused before any recursive walk.
+        BrokenCase{"deep_nesting",
+                   Robot(Link("body", Repeat("<b>", 20000) + Repeat("</b>", 20000))),
+                   {"not well-formed XML", "nested deeper than 256"}},
+        BrokenCase{"doctype",
+                   "<!DOCTYPE robot [<!ENTITY n \"body\">]><robot name=\"t\">" + Link("&n;") +
+                       Link("camera") + Joint("camera_mount", "body", "camera") + "</robot>",
+                   {"<!DOCTYPE>"}},
+        BrokenCase{"not_utf8",
+                   Robot(Link("b\xe9") + Link("camera") + Joint("m", "b\xe9", "camera")),
+                   {"not well-formed XML", "line 1"}},
         BrokenCase{"zero_mass",
                    Robot(Link("body", Inertial("0") + kBox) + Link("camera") +
                          Joint("camera_mount", "body", "camera")),
