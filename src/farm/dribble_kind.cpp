@@ -59,17 +59,27 @@ bool IsExpertAgent(const std::string& agent) {
   return agents::IsExpert(agents::ParseDribbleAgentKind(agent));
 }
 
-// Swept keys a kind of agent does not read: its jobs are not multiplied by them.
+// Swept keys a kind of agent does not read: its jobs are not multiplied by them. Scratch reads
+// no expert at all: one job per seed, compared in the summary with every expert of the run.
 const std::vector<std::string>& IgnoredKeys(const std::string& agent) {
   static const std::vector<std::string> expert = {"dribble.beta",         "dribble.expert",
                                                   "dribble.expert_robot", "dribble.expert_file",
                                                   "dribble.expert_job",   "dribble.episodes"};
-  static const std::vector<std::string> baseline = {"dribble.beta"};
+  static const std::vector<std::string> scratch = {
+      "dribble.beta",        "dribble.expert",     "dribble.expert_robot",
+      "dribble.expert_file", "dribble.expert_job", "dribble.expert_episodes",
+      "dribble.fsm_values",  "dribble.fsm_explore"};
+  static const std::vector<std::string> qinit = {"dribble.beta"};
   static const std::vector<std::string> none;
   if (IsExpertAgent(agent)) return expert;
   const DribbleAgentKind kind = agents::ParseDribbleAgentKind(agent);
-  if (kind == DribbleAgentKind::kScratch || kind == DribbleAgentKind::kQInit) return baseline;
+  if (kind == DribbleAgentKind::kScratch) return scratch;
+  if (kind == DribbleAgentKind::kQInit) return qinit;
   return none;
+}
+
+bool IsScratch(const std::string& agent) {
+  return agents::ParseDribbleAgentKind(agent) == DribbleAgentKind::kScratch;
 }
 
 bool Contains(const std::vector<std::string>& items, const std::string& item) {
@@ -263,8 +273,7 @@ class DribbleJob final : public Job {
       training_episodes_ = job.episodes;
       if (kind == DribbleAgentKind::kScratch) {
         agent_ = std::make_unique<agents::QLearner>(states, actions, params);
-      }
-      if (c.GetString("dribble.expert") == "file") {
+      } else if (c.GetString("dribble.expert") == "file") {
         expert_ = ExpertFromFile(c, encoding_, actions_);
       } else if (c.GetString("dribble.expert") == "demos") {
         const DemosExpert demos = DemosExpertFromConfig(c, encoding_, actions_);
@@ -279,7 +288,8 @@ class DribbleJob final : public Job {
         HEADSTART_DEMAND(expert_job != nullptr, "no expert job " + id);
         expert_ = ExpertFromJob(id, expert_job->agent, finished, encoding_, actions_);
       }
-      if (expert_.snapshot->states() != states || expert_.snapshot->actions() != actions) {
+      if (expert_.snapshot &&
+          (expert_.snapshot->states() != states || expert_.snapshot->actions() != actions)) {
         throw InputError("dribble.expert: the expert's table is " +
                          std::to_string(expert_.snapshot->states()) + " x " +
                          std::to_string(expert_.snapshot->actions()) + ", this learner's " +
@@ -529,7 +539,7 @@ void ExpandDribble(ExperimentSpec& spec) {
   for (JobSpec& job : learners) {
     const io::Config& jc = *job.config;
     const std::string expert = jc.GetString("dribble.expert");
-    if (expert == "file" || expert == "demos") continue;
+    if (expert == "file" || expert == "demos" || IsScratch(job.agent)) continue;
     std::vector<std::pair<std::string, std::string>> point;
     bool robot_swept = false;
     for (const auto& [key, value] : job.sweep_point) {
@@ -596,6 +606,27 @@ std::vector<double> BlockRates(const std::vector<tasks::EpisodeRecord>& episodes
   return rates;
 }
 
+// An expert a scratch row is compared with: its agent and sweep point, its goal rate and its
+// Qhat policy's per seed index.
+struct ScratchComparison {
+  std::string expert;  // fsm, rl (a job of the run) or file, demos (read by other learners)
+  std::vector<std::pair<std::string, std::string>> point;
+  std::string suffix;  // file/demos: the expert keys of the learners' point that name it
+  bool from_job = false;
+  std::map<std::int64_t, std::pair<double, double>> rates;
+
+  // A scratch group matches when the points agree on every key both have.
+  bool Matches(const std::vector<std::pair<std::string, std::string>>& scratch_point) const {
+    for (const auto& [key, value] : point) {
+      for (const auto& [skey, svalue] : scratch_point) {
+        if (key == skey && value != svalue) return false;
+      }
+    }
+    if (from_job) return true;
+    return point == scratch_point;  // file/demos: the learners' point less the expert keys
+  }
+};
+
 void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView& results,
                          std::vector<SummaryTable>& tables) {
   auto [labels, members] = GroupJobsWithEpisodes(experiment, results, "dribble");
@@ -623,7 +654,8 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       "(goal rates, "
       "auc, expert weight) with 95% percentile bootstrap intervals; IQM: interquartile mean over "
       "seeds with "
-      "a 95% percentile bootstrap interval";
+      "a 95% percentile bootstrap interval; scratch reads no expert: one run per seed, a row per "
+      "expert it is compared with";
   std::vector<std::string> l_group;
   std::vector<std::int64_t> l_seeds;
   const std::vector<std::pair<std::string, FigureKind>> figures = {
@@ -652,6 +684,43 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
   std::vector<std::int64_t> c_block, c_end;
   SeedFigureColumns c_rate("goal_rate", FigureKind::kRate, /*with_iqm=*/false);
 
+  // Scratch reads no expert: its rows compare one run per seed with each expert of the run (a
+  // row per expert, labelled as the expert's learners are). Expert jobs give their rates per
+  // seed below (their groups come first); file and demos experts give them through the
+  // attributes of the learners that read them, gathered here.
+  std::vector<ScratchComparison> comparisons;
+  bool expert_swept = false;
+  for (const JobSpec& job : experiment.jobs) {
+    if (job.task != "dribble") continue;
+    for (const auto& [key, value] : job.sweep_point) expert_swept |= key == "dribble.expert";
+  }
+  for (const std::string& label : labels) {
+    const std::vector<std::size_t>& jobs = members[label];
+    const JobSpec& first = experiment.jobs[jobs.front()];
+    const std::string expert = first.config->GetString("dribble.expert");
+    if (IsExpertAgent(first.agent) || IsScratch(first.agent) ||
+        (expert != "file" && expert != "demos"))
+      continue;
+    ScratchComparison c;
+    c.expert = expert;
+    for (const auto& [key, value] : first.sweep_point) {
+      if (!Contains(IgnoredKeys("scratch"), key))
+        c.point.emplace_back(key, value);
+      else if (key != "dribble.beta")
+        c.suffix += " " + key + "=" + value;
+    }
+    const auto same = [&](const ScratchComparison& o) {
+      return o.point == c.point && o.suffix == c.suffix;
+    };
+    if (std::any_of(comparisons.begin(), comparisons.end(), same)) continue;
+    for (const std::size_t i : jobs) {
+      c.rates[experiment.jobs[i].seed_index] = {
+          AttributeNumber(results[i], kExpertGoalRateAttribute),
+          AttributeNumber(results[i], kExpertQhatGoalRateAttribute)};
+    }
+    comparisons.push_back(std::move(c));
+  }
+
   for (const std::string& label : labels) {
     const std::vector<std::size_t>& jobs = members[label];
     const JobSpec& first = experiment.jobs[jobs.front()];
@@ -674,12 +743,18 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
     if (IsExpertAgent(first.agent)) {
       const DribbleAgentKind kind = agents::ParseDribbleAgentKind(first.agent);
       std::vector<double> eval, qhat, random, train;
+      ScratchComparison c;
+      c.expert = first.agent;
+      c.point = first.sweep_point;
+      c.from_job = true;
       for (const std::size_t i : jobs) {
         eval.push_back(GoalRate(results[i].episodes, kTestPhase));
         qhat.push_back(QhatGoalRate(results[i].episodes, kind));
         random.push_back(GoalRate(results[i].episodes, kTestRandomPhase));
         train.push_back(GoalRate(results[i].episodes, "train"));
+        c.rates[experiment.jobs[i].seed_index] = {eval.back(), qhat.back()};
       }
+      comparisons.push_back(std::move(c));
       e_group.push_back(label);
       e_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
       e_rate.AddRow(eval, label);
@@ -688,35 +763,23 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       t_rate.AddRow(train, label);
       continue;
     }
-    if (first.config->GetString("dribble.expert") == "demos") {
+    if (first.config->GetString("dribble.expert") == "demos" && !IsScratch(first.agent)) {
       const JobResults& r = results[jobs.front()];
       demos[first.config->GetString("dribble.expert_file")] = {
           AttributeNumber(r, kExpertGoalRateAttribute), AttributeInt(r, kExpertEpisodesAttribute)};
     }
-    std::map<std::string, std::vector<double>> per_seed;
-    for (std::size_t k = 0; k < jobs.size(); ++k) {
+    // Per seed: what the learner did, then a row per expert it is compared with.
+    const std::size_t n = jobs.size();
+    std::vector<double> final_rate(n), auc(n), weight_final(n);
+    for (std::size_t k = 0; k < n; ++k) {
       const JobResults& r = results[jobs[k]];
-      const double expert = AttributeNumber(r, kExpertGoalRateAttribute);
-      const double qhat = AttributeNumber(r, kExpertQhatGoalRateAttribute);
-      const std::vector<double>& rate = rates[k];
-      // The end of the first block at 80 % of `target` (NaN: never, or no target).
-      const auto reached_at = [&](double target) {
-        for (std::size_t b = 0; b < rate.size() && !std::isnan(target); ++b) {
-          if (rate[b] >= 0.8 * target)
-            return static_cast<double>(
-                std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
-        }
-        return std::nan("");
-      };
-      const double reached = reached_at(expert);
-      const double reached_qhat = reached_at(qhat);
       // The final goal rate: the last fifth of training (at least one block).
       std::vector<const tasks::EpisodeRecord*> train;
       for (const auto& e : r.episodes)
         if (e.phase == "train") train.push_back(&e);
       const std::size_t tail =
           std::max<std::size_t>(static_cast<std::size_t>(block), train.size() / 5);
-      double goals = 0.0, weight = 0.0, auc = 0.0;
+      double goals = 0.0, weight = 0.0, goals_all = 0.0;
       std::size_t counted = 0;
       for (std::size_t j = train.size() > tail ? train.size() - tail : 0; j < train.size();
            ++j, ++counted) {
@@ -724,32 +787,96 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
         for (const auto& [name, value] : train[j]->measurements)
           if (name == "expert_weight_mean") weight += value;
       }
-      for (const auto* e : train) auc += static_cast<double>(e->goals > 0);
-      const double final_rate = counted ? goals / static_cast<double>(counted) : std::nan("");
-      per_seed["episodes_to_80pct_expert"].push_back(
-          std::isnan(reached) ? static_cast<double>(train_episodes) : reached);
-      per_seed["reached_80pct"].push_back(std::isnan(reached) ? 0.0 : 1.0);
-      per_seed["final_goal_rate"].push_back(final_rate);
-      per_seed["expert_goal_rate"].push_back(expert);
-      per_seed["surpassed_expert"].push_back(final_rate > expert ? 1.0 : 0.0);
-      // Experts without a measured Qhat policy (demonstrations) leave the qhat figures empty.
-      per_seed["episodes_to_80pct_qhat"].push_back(std::isnan(qhat) ? std::nan("")
-                                                   : std::isnan(reached_qhat)
-                                                       ? static_cast<double>(train_episodes)
-                                                       : reached_qhat);
-      per_seed["qhat_goal_rate"].push_back(qhat);
-      per_seed["surpassed_qhat"].push_back(std::isnan(qhat)    ? std::nan("")
-                                           : final_rate > qhat ? 1.0
-                                                               : 0.0);
-      per_seed["auc"].push_back(train.empty() ? std::nan("")
-                                              : auc / static_cast<double>(train.size()));
-      per_seed["expert_weight_final"].push_back(counted ? weight / static_cast<double>(counted)
-                                                        : std::nan(""));
+      for (const auto* e : train) goals_all += static_cast<double>(e->goals > 0);
+      final_rate[k] = counted ? goals / static_cast<double>(counted) : std::nan("");
+      auc[k] = train.empty() ? std::nan("") : goals_all / static_cast<double>(train.size());
+      weight_final[k] = counted ? weight / static_cast<double>(counted) : std::nan("");
     }
-    l_group.push_back(label);
-    l_seeds.push_back(static_cast<std::int64_t>(jobs.size()));
-    for (std::size_t f = 0; f < figures.size(); ++f)
-      l_figures[f].AddRow(per_seed[figures[f].first], label);
+    const auto add_row = [&](const std::string& row_label, const std::vector<double>& expert,
+                             const std::vector<double>& qhat) {
+      std::map<std::string, std::vector<double>> per_seed;
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::vector<double>& rate = rates[k];
+        // The end of the first block at 80 % of `target` (NaN: never, or no target).
+        const auto reached_at = [&](double target) {
+          for (std::size_t b = 0; b < rate.size() && !std::isnan(target); ++b) {
+            if (rate[b] >= 0.8 * target)
+              return static_cast<double>(
+                  std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * block, train_episodes));
+          }
+          return std::nan("");
+        };
+        const double reached = reached_at(expert[k]);
+        const double reached_qhat = reached_at(qhat[k]);
+        // No expert to compare with (a scratch run alone) leaves the expert figures empty.
+        const bool has_expert = !std::isnan(expert[k]);
+        per_seed["episodes_to_80pct_expert"].push_back(!has_expert ? std::nan("")
+                                                       : std::isnan(reached)
+                                                           ? static_cast<double>(train_episodes)
+                                                           : reached);
+        per_seed["reached_80pct"].push_back(!has_expert           ? std::nan("")
+                                            : std::isnan(reached) ? 0.0
+                                                                  : 1.0);
+        per_seed["final_goal_rate"].push_back(final_rate[k]);
+        per_seed["expert_goal_rate"].push_back(expert[k]);
+        per_seed["surpassed_expert"].push_back(!has_expert                 ? std::nan("")
+                                               : final_rate[k] > expert[k] ? 1.0
+                                                                           : 0.0);
+        // Experts without a measured Qhat policy (demonstrations) leave the qhat figures empty.
+        per_seed["episodes_to_80pct_qhat"].push_back(std::isnan(qhat[k]) ? std::nan("")
+                                                     : std::isnan(reached_qhat)
+                                                         ? static_cast<double>(train_episodes)
+                                                         : reached_qhat);
+        per_seed["qhat_goal_rate"].push_back(qhat[k]);
+        per_seed["surpassed_qhat"].push_back(std::isnan(qhat[k])       ? std::nan("")
+                                             : final_rate[k] > qhat[k] ? 1.0
+                                                                       : 0.0);
+        per_seed["auc"].push_back(auc[k]);
+        per_seed["expert_weight_final"].push_back(weight_final[k]);
+      }
+      l_group.push_back(row_label);
+      l_seeds.push_back(static_cast<std::int64_t>(n));
+      for (std::size_t f = 0; f < figures.size(); ++f)
+        l_figures[f].AddRow(per_seed[figures[f].first], row_label);
+    };
+    if (!IsScratch(first.agent)) {
+      std::vector<double> expert(n), qhat(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        expert[k] = AttributeNumber(results[jobs[k]], kExpertGoalRateAttribute);
+        qhat[k] = AttributeNumber(results[jobs[k]], kExpertQhatGoalRateAttribute);
+      }
+      add_row(label, expert, qhat);
+      continue;
+    }
+    bool compared = false;
+    const std::string own_expert = first.config->GetString("dribble.expert");
+    for (const ScratchComparison& c : comparisons) {
+      if (!c.Matches(first.sweep_point)) continue;
+      std::string suffix = c.suffix;
+      if (c.from_job) {
+        suffix = " dribble.expert=" + c.expert;
+        for (const auto& [key, value] : c.point) {
+          const bool shared = std::any_of(first.sweep_point.begin(), first.sweep_point.end(),
+                                          [&](const auto& kv) { return kv.first == key; });
+          if (!shared) suffix += " " + key + "=" + value;
+        }
+      }
+      // Labels as before: without dribble.expert in the sweep, the configured expert's row is
+      // plain "scratch".
+      if (!expert_swept && c.expert == own_expert && suffix == " dribble.expert=" + c.expert)
+        suffix.clear();
+      std::vector<double> expert(n, std::nan("")), qhat(n, std::nan(""));
+      for (std::size_t k = 0; k < n; ++k) {
+        const auto it = c.rates.find(experiment.jobs[jobs[k]].seed_index);
+        if (it == c.rates.end()) continue;
+        expert[k] = it->second.first;
+        qhat[k] = it->second.second;
+      }
+      add_row(label + suffix, expert, qhat);
+      compared = true;
+    }
+    if (!compared)
+      add_row(label, std::vector<double>(n, std::nan("")), std::vector<double>(n, std::nan("")));
   }
   // One experts row per demonstrations file, its rate's interval over the file's episodes (the
   // seeds column counts them): the demonstrations are one sample of the demonstrator, not seeds.

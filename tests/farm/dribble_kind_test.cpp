@@ -1,7 +1,7 @@
 // The dribble farm kind: job expansion (experts first, learners depending on the expert of their
-// seed, sweep axes a job does not read not multiplying it), the expert handed over from finished
-// results or an earlier results.h5 (with errors naming the key), and save -> load -> next episode
-// equal to an uninterrupted run bit for bit.
+// seed, scratch on none, sweep axes a job does not read not multiplying it), the expert handed over
+// from finished results or an earlier results.h5 (with errors naming the key), and save -> load ->
+// next episode equal to an uninterrupted run bit for bit.
 
 #include <gtest/gtest.h>
 
@@ -39,8 +39,9 @@ TEST(DribbleExpand, ExpertsFirstLearnersDependOnTheirSeedsExpert) {
       "expand.ini", kBase + "[sweep]\ndribble.beta = 0.25, 1\ndribble.expert = fsm, rl\n"));
   std::vector<std::string> ids;
   for (const auto& job : spec.jobs) ids.push_back(job.id);
-  // 2 experts + (scratch + qinit) x 2 experts + imitative x 2 betas x 2 experts = 10 per seed.
-  ASSERT_EQ(spec.jobs.size(), 20u);
+  // 2 experts + scratch (reads no expert) + qinit x 2 experts + imitative x 2 betas x 2 experts
+  // = 9 per seed.
+  ASSERT_EQ(spec.jobs.size(), 18u);
   EXPECT_EQ(ids[0], "dribble-fsm-s00");
   EXPECT_EQ(ids[3], "dribble-rl-s01");
   const JobSpec* imitative = spec.FindJob("dribble-imitative-beta=1-expert=rl-s01");
@@ -50,10 +51,15 @@ TEST(DribbleExpand, ExpertsFirstLearnersDependOnTheirSeedsExpert) {
   // an expert drops the swept keys it ignores from both.
   EXPECT_EQ(imitative->stream_key, "dribble-imitative-beta1-expertrl-s01");
   EXPECT_EQ(spec.FindJob("dribble-rl-s01")->stream_key, "dribble-rl-s01");
-  const JobSpec* scratch = spec.FindJob("dribble-scratch-expert=fsm-s00");
+  const JobSpec* scratch = spec.FindJob("dribble-scratch-s00");
   ASSERT_NE(scratch, nullptr);
-  EXPECT_EQ(scratch->depends_on, (std::vector<std::string>{"dribble-fsm-s00"}));
-  EXPECT_EQ(spec.FindJob("dribble-scratch-beta=0.25-expert=fsm-s00"), nullptr);
+  EXPECT_TRUE(scratch->depends_on.empty());
+  EXPECT_EQ(scratch->stream_key, "dribble-scratch-s00");
+  EXPECT_EQ(spec.FindJob("dribble-scratch-expert=fsm-s00"), nullptr);
+  const JobSpec* qinit = spec.FindJob("dribble-qinit-expert=rl-s00");
+  ASSERT_NE(qinit, nullptr);
+  EXPECT_EQ(qinit->depends_on, (std::vector<std::string>{"dribble-rl-s00"}));
+  EXPECT_EQ(spec.FindJob("dribble-qinit-beta=0.25-expert=fsm-s00"), nullptr);
   // Dependencies point backwards.
   for (std::size_t i = 0; i < spec.jobs.size(); ++i) {
     for (const auto& dep : spec.jobs[i].depends_on) {
@@ -74,9 +80,20 @@ TEST(DribbleExpand, TransferTakesTheOtherRobotsExpert) {
   EXPECT_EQ(learner->robot, "robosapien");
 }
 
+TEST(DribbleExpand, ScratchAloneNeedsNoExpert) {
+  const ExperimentSpec spec = Build(WriteIni("scratch.ini", kBase + "agents = scratch\n"
+                                                                    "[sweep]\n"
+                                                                    "dribble.expert = fsm, rl\n"
+                                                                    "dribble.fsm_values = "
+                                                                    "on_policy, off_policy\n"));
+  ASSERT_EQ(spec.jobs.size(), 2u);  // one per seed: the expert keys do not multiply it
+  EXPECT_EQ(spec.jobs[0].id, "dribble-scratch-s00");
+  EXPECT_TRUE(spec.jobs[0].depends_on.empty());
+}
+
 TEST(DribbleExpand, BadExpertChoicesNameTheKey) {
   try {
-    Build(WriteIni("noexpert.ini", kBase + "agents = scratch\n"));
+    Build(WriteIni("noexpert.ini", kBase + "agents = scratch, imitative\n"));
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("dribble.expert"), std::string::npos) << e.what();

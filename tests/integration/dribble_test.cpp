@@ -28,7 +28,8 @@ TEST(DribbleIntegration, ReducedConfigWritesEveryTable) {
     ASSERT_TRUE(file.Exists(std::string("/summary/") + table)) << table;
   }
   const io::Table learners = file.ReadTable("/summary/dribble_learners");
-  // scratch and qinit per expert, imitative per expert and beta.
+  // scratch (one job, a row per expert it is compared with) and qinit per expert, imitative per
+  // expert and beta.
   EXPECT_EQ(learners.rows(), 2u * 2u + 2u * 3u);
   for (const char* column :
        {"episodes_to_80pct_expert_mean", "episodes_to_80pct_expert_ci95", "final_goal_rate_mean_lo",
@@ -93,8 +94,27 @@ TEST(DribbleIntegration, ReducedConfigWritesEveryTable) {
                                                   "imitative dribble.beta=0.25 dribble.expert=fsm"};
   for (std::size_t r = 0; r < expected_head.size(); ++r)
     EXPECT_EQ(groups[r], expected_head[r]) << r;
+  // One scratch run per seed, a row per expert: the same learner figures, each expert's rate.
+  const auto& final_rate =
+      std::get<std::vector<double>>(learners.Find("final_goal_rate_mean")->values);
+  const auto& learner_expert_rate =
+      std::get<std::vector<double>>(learners.Find("expert_goal_rate_mean")->values);
+  std::map<std::string, std::size_t> row_of;
+  for (std::size_t r = 0; r < groups.size(); ++r) row_of[groups[r]] = r;
+  ASSERT_TRUE(row_of.count("scratch dribble.expert=rl"));
+  EXPECT_DOUBLE_EQ(final_rate[row_of["scratch dribble.expert=fsm"]],
+                   final_rate[row_of["scratch dribble.expert=rl"]]);
+  for (std::size_t r = 0; r < expert_group.size(); ++r) {
+    EXPECT_DOUBLE_EQ(learner_expert_rate[row_of["scratch dribble.expert=" + expert_group[r]]],
+                     behaviour[r])
+        << expert_group[r];
+    EXPECT_DOUBLE_EQ(learner_expert_rate[row_of["qinit dribble.expert=" + expert_group[r]]],
+                     behaviour[r])
+        << expert_group[r];
+  }
+  EXPECT_TRUE(file.Exists("/jobs/dribble-scratch-s00/episodes"));
   const io::Table curve = file.ReadTable("/summary/dribble_curve");
-  EXPECT_EQ(curve.rows(), (2u + 10u) * 2u);  // every group x 2 blocks
+  EXPECT_EQ(curve.rows(), (2u + 9u) * 2u);  // every group (one scratch) x 2 blocks
   // The learning curves as PNG and PDF, from the stored summary.
   const CommandResult plot = RunCommand("/usr/bin/python3 " + std::string(HEADSTART_SOURCE_DIR) +
                                         "/tools/plot_dribble.py " + out.string());
