@@ -37,6 +37,12 @@ void AddRunKeys(io::ConfigSchema& s) {
   s.Add(io::IntKey("run.threads", 0, "1",
                    "Worker threads (0 = all cores). Results do not depend on it.", 0, 1024));
   s.Add(io::StringKey(
+      "run.sweep_design", "grid",
+      "How the [sweep] axes combine: grid (every combination of their values) or one_at_a_time "
+      "(the first value of every axis is the baseline point; then each other value of one axis, "
+      "every other axis at its first value).",
+      {"grid", "one_at_a_time"}));
+  s.Add(io::StringKey(
       "run.assets", "",
       "Folder holding robots/*.urdf; empty means $HEADSTART_ASSETS, else the installed "
       "share/headstart/assets beside the executable, else the source tree's assets/."));
@@ -309,14 +315,18 @@ std::string SectionOf(const std::string& key) { return key.substr(0, key.find('.
 std::vector<std::vector<std::pair<std::string, std::string>>> SweepPoints(const io::Config& config,
                                                                           const std::string& task) {
   std::vector<std::vector<std::pair<std::string, std::string>>> points{{}};
+  const bool one_at_a_time = config.GetString("run.sweep_design") == "one_at_a_time";
   for (const io::SweepAxis& axis : config.sweep()) {
     const std::string section = SectionOf(axis.key);
     if (section != task && !IsSharedSection(section)) continue;
     std::vector<std::vector<std::pair<std::string, std::string>>> grown;
-    for (const auto& point : points) {
-      for (const std::string& value : axis.values) {
-        auto next = point;
-        next.emplace_back(axis.key, value);
+    for (std::size_t p = 0; p < points.size(); ++p) {
+      for (std::size_t v = 0; v < axis.values.size(); ++v) {
+        // One at a time: a point that already left the baseline (every point but the first)
+        // takes only this axis's first value. The points stay in grid order.
+        if (one_at_a_time && p > 0 && v > 0) continue;
+        auto next = points[p];
+        next.emplace_back(axis.key, axis.values[v]);
         grown.push_back(std::move(next));
       }
     }

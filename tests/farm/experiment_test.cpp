@@ -56,6 +56,26 @@ TEST(Experiment, SweepOverASharedSectionMultipliesJobsAndNamesThePoint) {
   EXPECT_EQ(spec.jobs[1].config->GetInt("physics.solver_iterations"), 20);
 }
 
+TEST(Experiment, OneAtATimeSweepVariesEachAxisAloneAroundTheFirstValues) {
+  const std::string ini =
+      "[scripted]\nenabled = true\nagents = chase\n[sweep]\nphysics.solver_iterations = 5, "
+      "10, 20\nfield.ball_mass = 0.1, 0.3\n";
+  std::vector<std::string> points;
+  for (const JobSpec& job : Build(ini, {"run.sweep_design=one_at_a_time"}).jobs) {
+    std::string point;
+    for (const auto& [key, value] : job.sweep_point) point += key + "=" + value + " ";
+    points.push_back(point);
+  }
+  // The baseline (first values), then every other value of one axis: 1 + 2 + 1, not 3 x 2.
+  EXPECT_EQ(points, (std::vector<std::string>{
+                        "field.ball_mass=0.1 physics.solver_iterations=5 ",
+                        "field.ball_mass=0.1 physics.solver_iterations=10 ",
+                        "field.ball_mass=0.1 physics.solver_iterations=20 ",
+                        "field.ball_mass=0.3 physics.solver_iterations=5 ",
+                    }));
+  EXPECT_EQ(Build(ini).jobs.size(), 6u);  // grid, the default
+}
+
 TEST(JobIds, SeparateKeyAndValueAndEncodeUnsafeBytes) {
   EXPECT_EQ(JobId("dribble", "fsm", {}, 0), "dribble-fsm-s00");
   EXPECT_EQ(JobId("dribble", "imitative", {{"dribble.beta", "0.5"}, {"dribble.expert", "fsm"}}, 3),
