@@ -27,6 +27,7 @@ try {
     options: {
       keys: { type: "string" },
       hold: { type: "string" },  // real time: hold this key for two decisions, then let go
+      partial: { type: "boolean", default: false },  // press the keys, leave the episode open
       screenshot: { type: "string" },
       chromium: { type: "string", default: process.env.CHROMIUM || "/usr/bin/chromium" },
     },
@@ -121,6 +122,13 @@ try {
     if (after.ends > before.ends) { ended = true; break; }
     check(after.d === before.d + 1, "key " + key + " took one decision", before.d + " -> " + after.d);
   }
+  if (args.values.partial) {
+    // The caller kills the server in the middle of this episode.
+    check(!ended, "the episode is still open after " + pressed.length + " decisions");
+    check(problems.length === 0, "no console errors or warnings, no outside requests", problems.join("; "));
+    console.log("actions: " + pressed.join(","));
+    throw { done: true };
+  }
   check(ended, "the episode ended after " + pressed.length + " decisions");
   if (ended) {
     const end = await page.evaluate(() => window.headstartTeleop.episodeEnds[0]);
@@ -135,6 +143,11 @@ try {
                                { timeout: 60000 }, startEpisode);
     const tally = await page.evaluate(() => document.getElementById("teleop-tally").textContent);
     check(tally.includes("episode " + (startEpisode + 1)), "the tally moves to the next episode", tally);
+    // The goals of every recorded episode, this session's and the file's earlier ones.
+    const goals = hello.state.recorded_goals + end.goals;
+    check(tally.includes("recorded " + (hello.state.recorded + 1) + " episodes, " + goals + " goals"),
+          "the tally counts the recorded episodes and their goals", tally);
+    console.log("goals: " + goals);
   }
   // Malformed messages from the page's own socket get an error and the session goes on.
   const errorsBefore = await page.evaluate(() => window.headstartTeleop.errors.length);

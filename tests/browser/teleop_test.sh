@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The teleop page end to end: starts `headstart teleop` on a free port, drives one turn-based
 # episode in headless Chromium (teleop_test.mjs), stops the server with SIGTERM, then checks
-# DEMO_DIR/demos.h5 with h5py (the actions pressed, in order) and re-simulates the episode from its
-# key with `headstart replay demos.h5 --episode 0` (every row bit for bit). Then a second session
-# continues the same file (episode numbering goes on), survives a kill -9, and one with another
-# config is refused (exit 2, the file untouched).
+# DEMO_DIR/demos.h5 with h5py (the actions pressed, in order, the goals the page counted) and
+# re-simulates the episode from its key with `headstart replay demos.h5 --episode 0` (every row
+# bit for bit). Then a second session appends an episode to the same file (numbering goes on), a
+# third is killed (kill -9) in the middle of an episode and loses only that one, and one with
+# another config is refused (exit 2, the file untouched).
 #   teleop_test.sh NODE HEADSTART SOURCE_DIR WORK_DIR
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -45,11 +46,13 @@ start_server "$work/first"
 "$node" "$here/teleop_test.mjs" "$url" --keys w,r,a,d,s --screenshot "$work/teleop.png" | tee "$work/page.txt"
 stop_server
 pressed=$(sed -n 's/^actions: //p' "$work/page.txt")
+goals=$(sed -n 's/^goals: //p' "$work/page.txt")
 
-# demos.h5 as any reader sees it: the pressed actions in order, the key that reproduces the start.
-/usr/bin/python3 - "$demos/demos.h5" "$pressed" <<'PY'
+# demos.h5 as any reader sees it: the pressed actions in order, the key that reproduces the start,
+# the goals the page counted.
+/usr/bin/python3 - "$demos/demos.h5" "$pressed" "$goals" <<'PY'
 import sys, h5py
-path, pressed = sys.argv[1], sys.argv[2].split(",")
+path, pressed, goals = sys.argv[1], sys.argv[2].split(","), int(sys.argv[3])
 with h5py.File(path, "r") as f:
     actions = f.attrs["actions"].split("\n")
     assert f.attrs["format"] == "headstart-demos", f.attrs["format"]
@@ -63,6 +66,7 @@ with h5py.File(path, "r") as f:
     assert (e.attrs["run_seed"], e.attrs["seed_index"], e.attrs["episode"]) == (5, 0, 0)
     assert e["observation"].shape == (len(pressed), 4)
     assert list(e["truncated"][()]) == [0] * (len(pressed) - 1) + [1]
+    assert int(e.attrs["goals"]) == goals, (int(e.attrs["goals"]), goals)
 print("ok   demos.h5 holds the episode with the actions pressed, in order: " + ",".join(names))
 PY
 
@@ -71,19 +75,37 @@ PY
 grep -q "every observation, state, reward and end equals demos.h5" "$work/replay.txt"
 echo "ok   re-simulating the recorded actions reproduces the episode"
 
-# Continued later into the same file: numbering goes on; a killed server (kill -9) leaves the
-# file as it was and the next session continues it.
+# Continued later into the same file: numbering goes on and the episode is appended; a server
+# killed (kill -9) in the middle of an episode loses only that episode and the next session
+# continues the file.
 start_server "$work/second"
 grep -q "episode 1 next" "$work/second.err" && grep -q "(1 there)" "$work/second.err"
-echo "ok   a second session continues the file at episode 1"
+"$node" "$here/teleop_test.mjs" "$url" --keys d,w,w,r,s | tee "$work/page2.txt"
+stop_server
+/usr/bin/python3 - "$demos/demos.h5" "$(sed -n 's/^actions: //p' "$work/page2.txt")" <<'PY'
+import sys, h5py
+with h5py.File(sys.argv[1], "r") as f:
+    actions = f.attrs["actions"].split("\n")
+    assert sorted(f["episodes"]) == ["000000", "000001"], sorted(f["episodes"])
+    e = f["episodes/000001"]
+    assert e.attrs["episode"] == 1, e.attrs["episode"]
+    names = [actions[a] for a in e["action"][()]]
+    assert names == sys.argv[2].split(","), (names, sys.argv[2])
+print("ok   a second session appends episode 1 to the file: " + ",".join(names))
+PY
+"$headstart" replay "$demos/demos.h5" --episode 1 --out "$work/episode1.html" | tee "$work/replay1.txt"
+grep -q "every observation, state, reward and end equals demos.h5" "$work/replay1.txt"
+echo "ok   the continued episode re-simulates from its key"
+start_server "$work/third"
+"$node" "$here/teleop_test.mjs" "$url" --keys w,a --partial | tee "$work/page3.txt"
 sum=$(sha256sum "$demos/demos.h5")
 kill -KILL "$server_pid"
 wait "$server_pid" || true
 server_pid=""
 [ "$(sha256sum "$demos/demos.h5")" == "$sum" ]
-start_server "$work/third"
-grep -q "episode 1 next" "$work/third.err"
-echo "ok   after kill -9 the file is intact and the next session continues it"
+start_server "$work/fourth"
+grep -q "episode 2 next" "$work/fourth.err" && grep -q "(2 there)" "$work/fourth.err"
+echo "ok   kill -9 mid-episode leaves the file as it was; the next session continues at episode 2"
 stop_server
 
 # Real time: the held key acts on the clock (a file of its own). Episodes of 4 s (8 decisions)

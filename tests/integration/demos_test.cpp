@@ -106,11 +106,18 @@ TEST(DemosIntegration, BadDemosFilesExitTwoAndWriteNoResults) {
                          other.string())
                 .exit_code,
             0);
+  // Recorded with the macro actions: a learner of the primitive ones cannot read it.
+  const fs::path macro = dir / "macro.h5";
+  ASSERT_EQ(RunHeadstart("demos record --config " + ini + " --set dribble.actions=macro " +
+                         "--episodes 1 --out " + macro.string())
+                .exit_code,
+            0);
   const std::string bytes = ReadBytes(other);
   const fs::path truncated = dir / "truncated.h5";
   std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   const std::pair<fs::path, std::string> cases[] = {
       {other, "attribute encoding differs"},
+      {macro, "attribute actions"},
       {truncated, "truncated"},
       {dir / "missing.h5", "no such file"},
   };
@@ -125,6 +132,17 @@ TEST(DemosIntegration, BadDemosFilesExitTwoAndWriteNoResults) {
     EXPECT_NE(run.output.find(expected), std::string::npos) << run.output;
     EXPECT_FALSE(fs::exists(out / "results.h5")) << file;
   }
+  // A damaged demos.h5 in teleop's folder: refused before anything is served, left as it was.
+  const fs::path teleop_dir = dir / "teleop";
+  fs::create_directories(teleop_dir);
+  fs::copy_file(truncated, teleop_dir / "demos.h5");
+  const CommandResult teleop =
+      RunHeadstart("teleop " + std::string(HEADSTART_SOURCE_DIR) + "/tests/configs/teleop.ini" +
+                   " --out " + teleop_dir.string() + " --port 0");
+  EXPECT_EQ(teleop.exit_code, 2) << teleop.output;
+  EXPECT_NE(teleop.output.find((teleop_dir / "demos.h5").string()), std::string::npos)
+      << teleop.output;
+  EXPECT_EQ(ReadBytes(teleop_dir / "demos.h5"), bytes.substr(0, bytes.size() / 2));
 }
 
 const std::string kCsvHeader =
