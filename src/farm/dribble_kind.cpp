@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "farm/demos_expert.hpp"
 #include "farm/dribble_config.hpp"
+#include "farm/expert_file.hpp"
 #include "farm/job_world.hpp"
 #include "farm/statistics.hpp"
 #include "farm/task_kinds.hpp"
@@ -177,54 +178,19 @@ ExpertData ExpertFromJob(const std::string& id, const std::string& agent,
 
 ExpertData ExpertFromFile(const io::Config& c, const tasks::DribbleEncoding& encoding,
                           const std::vector<std::string>& actions) {
-  const std::string path = c.GetString("dribble.expert_file");
-  const std::string id = c.GetString("dribble.expert_job");
-  if (path.empty()) {
-    throw InputError(c.Origin("dribble.expert_file") +
-                     ": dribble.expert = file needs dribble.expert_file (a results.h5)");
-  }
-  std::optional<io::H5File> file;
-  try {
-    file.emplace(path, io::H5File::Mode::kReadOnly);
-    io::RequireResultsFile(*file);
-  } catch (const InputError& e) {
-    throw InputError(c.Origin("dribble.expert_file") + ": dribble.expert_file = " + path + ": " +
-                     e.what());
-  }
-  const std::string group = "/jobs/" + id;
-  const std::string q_path = group + "/" + layout::kQValues,
-                    visits_path = group + "/" + layout::kQVisits;
-  if (id.empty() || !file->Exists(q_path) || !file->Exists(visits_path)) {
-    throw InputError(c.Origin("dribble.expert_job") + ": dribble.expert_job = '" + id +
-                     "': " + path + " has no tabular job of that id (need " + q_path + " and " +
-                     visits_path + ")");
-  }
-  const auto text = [&](const std::string& name) {
-    const io::AttributeValue v = file->GetAttribute(group + "/" + layout::kQGroup, name);
-    return std::holds_alternative<std::string>(v) ? std::get<std::string>(v) : std::string();
-  };
-  CheckCompatible("dribble.expert_job = " + id, text(layout::kStateEncodingAttribute),
-                  text(layout::kActionsAttribute), encoding, actions);
+  const ExpertFile file = ReadExpertFile(c, "dribble.expert_file", "dribble.expert_job");
+  CheckCompatible("dribble.expert_job = " + file.job, file.state_encoding, file.actions, encoding,
+                  actions);
   ExpertData data;
-  data.snapshot = std::make_shared<const learn::ExpertSnapshot>(file->ReadMatrix(q_path),
-                                                                file->ReadInts(visits_path));
-  data.source = path + ":" + id;
-  if (file->Exists(group + "/" + layout::kEpisodes)) {
-    const io::Table table = file->ReadTable(group + "/" + layout::kEpisodes);
-    const io::Column* phase = table.Find(layout::kPhaseColumn);
-    const io::Column* goals = table.Find(layout::kGoalsColumn);
-    if (phase && goals) {
-      const auto& p = std::get<std::vector<std::string>>(phase->values);
-      const auto& g = std::get<std::vector<std::int64_t>>(goals->values);
-      double n = 0, k = 0;
-      for (std::size_t i = 0; i < p.size(); ++i) {
-        if (p[i] != "test") continue;
-        n += 1;
-        k += static_cast<double>(g[i] > 0);
-      }
-      if (n > 0) data.goal_rate = k / n;
-    }
+  data.snapshot = std::make_shared<const learn::ExpertSnapshot>(file.q, file.visits);
+  data.source = file.path + ":" + file.job;
+  double n = 0, k = 0;
+  for (std::size_t i = 0; i < file.phases.size(); ++i) {
+    if (file.phases[i] != "test") continue;
+    n += 1;
+    k += static_cast<double>(file.goals[i] > 0);
   }
+  if (n > 0) data.goal_rate = k / n;
   return data;
 }
 

@@ -15,13 +15,16 @@
 // to a 50% training win rate, and curves per block.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <set>
+#include <string_view>
 
 #include "agents/dribble_agents.hpp"
 #include "core/error.hpp"
 #include "farm/dribble_config.hpp"
+#include "farm/expert_file.hpp"
 #include "farm/job_world.hpp"
 #include "farm/statistics.hpp"
 #include "farm/task_kinds.hpp"
@@ -59,10 +62,11 @@ bool IsExpertPairing(const std::string& name) {
 }
 
 // Swept duel keys an expert does not read: its jobs are not multiplied by them.
-const std::vector<std::string> kExpertIgnored = {"duel.expert", "duel.episodes"};
+constexpr std::array<std::string_view, 4> kExpertIgnored = {"duel.expert", "duel.expert_file",
+                                                            "duel.expert_job", "duel.episodes"};
 
 sim::RobotKind ParseKind(const io::Config& c, const std::string& key) {
-  const std::string name = c.GetString(key);
+  const std::string& name = c.GetString(key);
   if (name == "robosapien") return sim::RobotKind::kRoboSapien;
   if (name == "humanoid") return sim::RobotKind::kHumanoid;
   throw InputError(c.Origin(key) + ": " + key + " = '" + name + "': allowed robosapien, humanoid");
@@ -179,6 +183,46 @@ ExpertData ExpertFromJob(const std::string& id, const FinishedJobs& finished,
   return data;
 }
 
+// duel.expert = file: a duel job's table as it is, or a dribble job's (e.g. the dribble task's
+// RL expert) spread over the opponent bins, each row repeated (DuelEncoding::StateOf), its visit
+// counts likewise.
+ExpertData ExpertFromFile(const io::Config& c, const tasks::DuelSpec& spec,
+                          const tasks::DuelEncoding& encoding,
+                          const std::vector<std::string>& actions) {
+  const ExpertFile file = ReadExpertFile(c, "duel.expert_file", "duel.expert_job");
+  const std::string what = c.Origin("duel.expert_job") + ": duel.expert_job = " + file.job;
+  if (file.actions != Join(actions)) {
+    throw InputError(what + ": the expert's actions (" + file.actions +
+                     ") differ from this learner's (" + Join(actions) + ")");
+  }
+  ExpertData data;
+  data.source = file.path + ":" + file.job;
+  if (file.state_encoding == encoding.Text()) {
+    data.snapshot = std::make_shared<const learn::ExpertSnapshot>(file.q, file.visits);
+    return data;
+  }
+  const tasks::DribbleEncoding dribble(spec.dribble);
+  if (file.state_encoding != dribble.Text() || file.q.rows() != dribble.states() ||
+      static_cast<int>(file.visits.size()) != dribble.states()) {
+    throw InputError(what +
+                     ": the expert's state encoding is neither this duel's nor its dribble part's "
+                     "(dribble.*_edges and duel.opponent_*_edges must match):\n" +
+                     file.state_encoding + "\nvs\n" + encoding.Text());
+  }
+  const int k = encoding.opponent_states();
+  Eigen::MatrixXd q(static_cast<Eigen::Index>(dribble.states()) * k, file.q.cols());
+  std::vector<std::int64_t> visits(static_cast<std::size_t>(q.rows()));
+  for (int s = 0; s < dribble.states(); ++s) {
+    for (int o = 0; o < k; ++o) {
+      const int state = encoding.StateOf(s, o);
+      q.row(state) = file.q.row(s);
+      visits[static_cast<std::size_t>(state)] = file.visits[static_cast<std::size_t>(s)];
+    }
+  }
+  data.snapshot = std::make_shared<const learn::ExpertSnapshot>(q, visits);
+  return data;
+}
+
 std::unique_ptr<tasks::DuelEnv> MakeDuelEnv(const JobSpec& job,
                                             std::shared_ptr<const sim::WorldSpec> world) {
   const io::Config& c = *job.config;
@@ -234,12 +278,18 @@ class DuelJob final : public Job {
       table_robot_ = 1;
     } else {
       training_episodes_ = c.GetInt("duel.episodes");
-      HEADSTART_DEMAND(!job.depends_on.empty(), "a duel learner depends on its expert job");
-      expert_ = ExpertFromJob(job.depends_on.front(), finished, encoding_, actions_);
+      const bool from_file = c.GetString("duel.expert") == "file";
+      if (from_file) {
+        expert_ = ExpertFromFile(c, spec_, encoding_, actions_);
+      } else {
+        HEADSTART_DEMAND(!job.depends_on.empty(), "a duel learner depends on its expert job");
+        expert_ = ExpertFromJob(job.depends_on.front(), finished, encoding_, actions_);
+      }
       if (expert_.snapshot->states() != states || expert_.snapshot->actions() != actions) {
         throw InputError("duel.expert: the expert's table does not fit this learner's");
       }
-      // The fixed expert at robot 1: a greedy FSM, or the RL expert's table played greedily.
+      // The fixed expert at robot 1: a greedy FSM, or the RL expert's (or the file's) table
+      // played greedily.
       agents::TabularDribbleAgent* fixed =
           c.GetString("duel.expert") == "fsm"
               ? fsm(1, false)
@@ -274,11 +324,13 @@ class DuelJob final : public Job {
       test_episodes_ = c.GetInt("duel.eval_episodes");
       cross_episodes_ = c.GetInt("duel.cross_episodes");
       if (cross_episodes_ > 0) {
+        // The learner's own expert first; a file's is in no dependency.
+        if (from_file) cross_.push_back({"file", fixed});
         for (const std::string& id : job.depends_on) {
           const JobSpec* dependency = experiment.FindJob(id);
           HEADSTART_DEMAND(dependency != nullptr, "duel expert job " + id + " is not in the run");
           agents::TabularDribbleAgent* opponent = nullptr;
-          if (id == job.depends_on.front()) {
+          if (!from_file && id == job.depends_on.front()) {
             opponent = fixed;  // the learner's own expert, already playing its tests
           } else if (dependency->agent == "fsm") {
             opponent = fsm(1, false);
@@ -418,10 +470,16 @@ void AddDuelKeys(io::ConfigSchema& s) {
   s.Add(io::StringKey("duel.opponent_robot", "robosapien",
                       "Robot 1 (team 1, attacks goal A): the expert or the opponent learner.",
                       {"robosapien", "humanoid"}));
-  s.Add(io::StringKey(
-      "duel.expert", "fsm",
-      "The learners' fixed opponent and imitated expert: the fsm or rl duel job of the same seed.",
-      {"fsm", "rl"}));
+  s.Add(io::StringKey("duel.expert", "fsm",
+                      "The learners' fixed opponent and imitated expert: the fsm or rl duel job of "
+                      "the same seed, or file (duel.expert_file, duel.expert_job: a duel job's "
+                      "table, or a dribble job's, e.g. the dribble task's RL expert, spread over "
+                      "the opponent bins).",
+                      {"fsm", "rl", "file"}));
+  s.Add(io::StringKey("duel.expert_file", "",
+                      "results.h5 of an earlier run holding the expert (duel.expert = file)."));
+  s.Add(io::StringKey("duel.expert_job", "",
+                      "Job id inside duel.expert_file, e.g. dribble-rl-s00 or duel-rl-s00."));
   s.Add(
       io::IntKey("duel.episodes", 300, "1", "Training episodes of every learner job.", 1, 1000000));
   s.Add(io::IntKey("duel.expert_episodes", 300, "1",
@@ -500,6 +558,7 @@ void ExpandDuel(ExperimentSpec& spec) {
       learners.push_back(std::move(job));
     }
   }
+  std::set<const io::Config*> checked_files;
   for (JobSpec& job : learners) {
     const io::Config& jc = *job.config;
     const std::string expert = jc.GetString("duel.expert");
@@ -509,20 +568,29 @@ void ExpandDuel(ExperimentSpec& spec) {
         point.emplace_back(key, value);
     }
     const std::string id = JobId("duel", expert, point, job.seed_index);
-    if (!expert_ids.count(id)) {
+    if (expert != "file" && !expert_ids.count(id)) {
       throw InputError(jc.Origin("duel.expert") + ": duel.expert = " + expert +
                        " but duel.agents (" + c.GetString("duel.agents") +
                        ") makes no expert job " + id + ": add " + expert + " to duel.agents");
     }
-    job.depends_on.push_back(id);
-    // The cross-table's opponents: every other expert job of the seed and sweep point.
+    if (expert != "file") job.depends_on.push_back(id);
+    if (expert == "file" && checked_files.insert(job.config.get()).second) {
+      // Checked now, before any folder is touched (a learner with cross-table dependencies is
+      // not made at config time).
+      const tasks::DuelSpec spec_of_point = DuelSpecFromConfig(jc);
+      (void)ExpertFromFile(jc, spec_of_point, tasks::DuelEncoding(spec_of_point),
+                           tasks::DribbleActionNames(spec_of_point.dribble));
+    }
+    // The cross-table's opponents: every other expert job of the seed and sweep point (and a
+    // file's expert, which is no job).
     const std::int64_t cross = jc.GetInt("duel.cross_episodes");
     if (cross > 0) {
       for (const char* other : {"fsm", "rl"}) {
         const std::string other_id = JobId("duel", other, point, job.seed_index);
         if (other != expert && expert_ids.count(other_id)) job.depends_on.push_back(other_id);
       }
-      const auto opponents = static_cast<std::int64_t>(job.depends_on.size());
+      const auto opponents =
+          static_cast<std::int64_t>(job.depends_on.size()) + (expert == "file" ? 1 : 0);
       job.episodes += cross * opponents;
       job.cost_estimate +=
           2.0 * static_cast<double>(cross * opponents) * jc.GetDouble("duel.episode_seconds");
@@ -684,7 +752,7 @@ void AddDuelSummaries(const ExperimentSpec& experiment, const JobResultsView& re
       per_seed["reached_50pct_win"].push_back(std::isnan(reached) ? 0.0 : 1.0);
       per_seed["expert_win_rate"].push_back(NumberAttribute(r, kExpertWinRateAttribute));
     }
-    for (const char* opponent : {"fsm", "rl"}) {
+    for (const char* opponent : {"file", "fsm", "rl"}) {
       const std::string phase = std::string("cross_") + opponent;
       std::vector<double> win, draw, loss;
       for (const std::size_t i : jobs) {

@@ -57,6 +57,10 @@ class DuelEncoding {
   int states() const { return encoding_.states(); }
   /// States of the two opponent dimensions together.
   int opponent_states() const { return opponent_states_; }
+  /// The duel state of a dribble state and an index into the opponent bins (0..opponent_states).
+  int StateOf(int dribble_state, int opponent_index) const {
+    return dribble_state * opponent_states_ + opponent_index;
+  }
   int Encode(const DuelObservation& observation) const;
   const learn::TabularEncoding& tabular() const { return encoding_; }
   const std::vector<std::string>& names() const { return names_; }

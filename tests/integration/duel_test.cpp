@@ -136,6 +136,50 @@ TEST(DuelIntegration, TinyRunWritesEpisodesTablesAndRepeatsOnAnyThreadCount) {
   EXPECT_GT(fs::file_size(page), 10000u);
 }
 
+TEST(DuelIntegration, ADribbleRlExpertFromAFileIsTheFixedOpponentAndTheImitatedOne) {
+  const fs::path out = FreshDir("duel_file_expert");
+  // The dribble task's RL expert, trained in the duel config's own dribble settings.
+  const CommandResult dribble = RunHeadstart(
+      "run " + Config("duel.ini") +
+      " --set run.seeds=1 --set duel.enabled=false --set dribble.enabled=true"
+      " --set dribble.agents=rl --set dribble.expert_episodes=3 --set dribble.eval_episodes=1"
+      " --set dribble.episode_seconds=6 --quiet --out " +
+      (out / "dribble").string());
+  ASSERT_EQ(dribble.exit_code, 0) << dribble.output;
+  const std::string expert =
+      " --set duel.expert=file --set duel.expert_file=" + (out / "dribble/results.h5").string() +
+      " --set duel.expert_job=dribble-rl-s00";
+  const CommandResult duel = RunHeadstart(
+      "run " + TinyDuel() + " --set run.seeds=1 --set duel.agents=fsm,scratch,imitative" + expert +
+      " --out " + (out / "duel").string());
+  ASSERT_EQ(duel.exit_code, 0) << duel.output;
+  io::H5File file((out / "duel/results.h5").string(), io::H5File::Mode::kReadOnly);
+  EXPECT_EQ(std::get<std::string>(file.GetAttribute("/jobs/duel-imitative-s00", "expert")),
+            (out / "dribble/results.h5").string() + ":dribble-rl-s00");
+  const io::Table learners = file.ReadTable("/summary/duel_learners");
+  for (const std::string& opponent :
+       std::get<std::vector<std::string>>(learners.Find("opponent")->values)) {
+    EXPECT_EQ(opponent, "file");
+  }
+  // The imitative learner mixes with the spread dribble table: its expert weight is not zero.
+  const io::Table imitative = file.ReadTable("/jobs/duel-imitative-s00/episodes");
+  EXPECT_GT(Doubles(imitative, "robosapien_expert_weight_mean").front(), 0.0);
+  // The cross-table plays the file's expert and the run's FSM expert job.
+  const io::Table cross = file.ReadTable("/summary/duel_cross");
+  const auto& opponents = std::get<std::vector<std::string>>(cross.Find("opponent")->values);
+  EXPECT_EQ(std::set<std::string>(opponents.begin(), opponents.end()),
+            (std::set<std::string>{"file", "fsm"}));
+  // A dribble table of another encoding is refused before anything runs, naming the key.
+  const CommandResult bad =
+      RunHeadstart("run " + TinyDuel() + " --set run.seeds=1 --set duel.agents=scratch" + expert +
+                   " --set dribble.ball_distance_edges=0,0.5,20 --out " + (out / "bad").string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("duel.expert_job"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("neither this duel's nor its dribble part's"), std::string::npos)
+      << bad.output;
+  EXPECT_FALSE(fs::exists(out / "bad/results.h5"));
+}
+
 TEST(DuelIntegration, AMissingExpertNamesTheKey) {
   const fs::path out = FreshDir("duel_bad");
   const CommandResult bad =

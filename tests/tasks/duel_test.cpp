@@ -43,6 +43,7 @@ TEST(DuelEncoding, AppendsTheOpponentToTheDribbleState) {
   // end.
   const int unseen = duel.Encode(o);
   EXPECT_EQ(unseen, dribble.Encode(o.own) * 12 + 3 * 3 + 2);
+  EXPECT_EQ(duel.StateOf(dribble.Encode(o.own), 3 * 3 + 2), unseen);
   // Ahead and near: bearing bin 1 (-30..30 deg), distance bin 0 (< 0.6 m).
   o.opponent_range_m = 0.4;
   o.opponent_bearing_rad = 0.1;
