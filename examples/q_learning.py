@@ -6,7 +6,7 @@ decay_episodes, no bootstrap after a goal or the ball out, bootstrap after the t
 
 RUN_DIR is a farm run with dribble learners (configs/dribble_imitation.ini, or any smaller one);
 the script trains one numpy learner per seed of GROUP (a group of /summary/dribble_curve, e.g.
-"scratch dribble.expert=fsm"; default: the first scratch group) in the run's own config and prints
+"scratch"; default: the first scratch group) in the run's own config and prints
 its goal rate per block beside the farm's (mean and 95% interval over seeds). Same starts and
 world noise, its own exploration stream.
 """

@@ -487,10 +487,11 @@ void ExpandDribble(ExperimentSpec& spec) {
     bool duplicate = false;
     std::vector<std::pair<std::string, std::string>> point;
     for (const auto& [key, value] : job.sweep_point) {
-      if (!Contains(ignored, key))
+      if (!Contains(ignored, key)) {
         point.emplace_back(key, value);
-      else if (value != first_value[key])
+      } else if (value != first_value[key]) {
         duplicate = true;
+      }
     }
     if (duplicate) continue;
     job.sweep_point = point;
@@ -670,10 +671,11 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
     ScratchComparison c;
     c.expert = expert;
     for (const auto& [key, value] : first.sweep_point) {
-      if (!Contains(IgnoredKeys("scratch"), key))
+      if (!Contains(IgnoredKeys("scratch"), key)) {
         c.point.emplace_back(key, value);
-      else if (key != "dribble.beta")
+      } else if (key != "dribble.beta") {
         c.suffix += " " + key + "=" + value;
+      }
     }
     const auto same = [&](const ScratchComparison& o) {
       return o.point == c.point && o.suffix == c.suffix;
@@ -821,10 +823,10 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       std::string suffix = c.suffix;
       if (c.from_job) {
         suffix = " dribble.expert=" + c.expert;
-        for (const auto& [key, value] : c.point) {
+        for (const auto& entry : c.point) {
           const bool shared = std::any_of(first.sweep_point.begin(), first.sweep_point.end(),
-                                          [&](const auto& kv) { return kv.first == key; });
-          if (!shared) suffix += " " + key + "=" + value;
+                                          [&](const auto& kv) { return kv.first == entry.first; });
+          if (!shared) suffix += " " + entry.first + "=" + entry.second;
         }
       }
       // Labels as before: without dribble.expert in the sweep, the configured expert's row is
