@@ -446,7 +446,7 @@ LinkModel ConvertLink(const std::string& path, const urdf::Link& link) {
   const Eigen::Matrix3d rotation = ToMatrix(in.origin.rotation);
   const Eigen::Matrix3d in_link = rotation * inertia * rotation.transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(in_link);
-  const Vec3 principal = solver.eigenvalues();
+  const auto& principal = solver.eigenvalues();
   const double scale = std::max(principal.cwiseAbs().maxCoeff(), 1e-300);
   if (principal.minCoeff() <= 1e-12 * scale || principal.minCoeff() <= 0.0) {
     Fail(path, element,
@@ -458,7 +458,7 @@ LinkModel ConvertLink(const std::string& path, const urdf::Link& link) {
          "inertia violates the triangle inequality (I1 + I2 >= I3 holds for any rigid body)");
   }
   // Assign each principal value to the link axis its principal direction is closest to.
-  const Eigen::Matrix3d axes = solver.eigenvectors();
+  const auto& axes = solver.eigenvectors();
   Vec3 diagonal = principal;
   std::array<bool, 3> used{false, false, false};
   for (int k = 0; k < 3; ++k) {
@@ -582,11 +582,12 @@ void CheckKindNeeds(const RobotModel& model) {
   }
 }
 
+constexpr const char* kNameReadDifferently =
+    "the URDF parser reads this name differently (allowed: names in plain UTF-8 text)";
+
 }  // namespace
 
 RobotModel LoadRobotModel(const std::string& urdf_path, RobotKind kind) {
-  static const char* const kNameReadDifferently =
-      "the URDF parser reads this name differently (allowed: names in plain UTF-8 text)";
   std::ifstream file(urdf_path, std::ios::binary);
   if (!file) {
     throw InputError(urdf_path + ": cannot open the " + RobotName(kind) +
