@@ -26,7 +26,7 @@ from headstart import _headstart
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 CONFIG = str(ROOT / "configs" / "dribble_imitation.ini")
-JOB = "dribble-scratch-expert=fsm-s00"
+JOB = "dribble-scratch-s00"
 
 
 def overhead(decisions, rounds=5):
