@@ -576,9 +576,10 @@ std::vector<double> BlockRates(const std::vector<tasks::EpisodeRecord>& episodes
 // An expert a scratch row is compared with: its agent and sweep point, its goal rate and its
 // Qhat policy's per seed index.
 struct ScratchComparison {
-  std::string expert;  // fsm, rl (a job of the run) or file, demos (read by other learners)
+  std::string expert;  // dribble.expert: fsm, rl, file or demos
   std::vector<std::pair<std::string, std::string>> point;
-  std::string suffix;  // file/demos: the expert keys of the learners' point that name it
+  std::string suffix;  // from learners: the expert keys of their point that name the expert
+  std::string label;   // from learners: their point less beta, " key=value" each
   bool from_job = false;
   std::map<std::int64_t, std::pair<double, double>> rates;
 
@@ -590,7 +591,7 @@ struct ScratchComparison {
       }
     }
     if (from_job) return true;
-    return point == scratch_point;  // file/demos: the learners' point less the expert keys
+    return point == scratch_point;  // the learners' point less the expert keys
   }
 };
 
@@ -651,10 +652,10 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
   std::vector<std::int64_t> c_block, c_end;
   SeedFigureColumns c_rate("goal_rate", FigureKind::kRate, /*with_iqm=*/false);
 
-  // Scratch reads no expert: its rows compare one run per seed with each expert of the run (a
-  // row per expert, labelled as the expert's learners are). Expert jobs give their rates per
-  // seed below (their groups come first); file and demos experts give them through the
-  // attributes of the learners that read them, gathered here.
+  // Scratch reads no expert: its rows compare one run per seed with each expert the other
+  // learners of its point read (a row per expert, labelled with the expert keys of their point,
+  // e.g. dribble.expert=rl or dribble.expert_robot=other), with the rates those learners carry.
+  // Without such learners, with the expert jobs of its point (their groups come first).
   std::vector<ScratchComparison> comparisons;
   bool expert_swept = false;
   for (const JobSpec& job : experiment.jobs) {
@@ -664,18 +665,15 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
   for (const std::string& label : labels) {
     const std::vector<std::size_t>& jobs = members[label];
     const JobSpec& first = experiment.jobs[jobs.front()];
-    const std::string expert = first.config->GetString("dribble.expert");
-    if (IsExpertAgent(first.agent) || IsScratch(first.agent) ||
-        (expert != "file" && expert != "demos"))
-      continue;
+    if (IsExpertAgent(first.agent) || IsScratch(first.agent)) continue;
     ScratchComparison c;
-    c.expert = expert;
+    c.expert = first.config->GetString("dribble.expert");
     for (const auto& [key, value] : first.sweep_point) {
-      if (!Contains(IgnoredKeys("scratch"), key)) {
-        c.point.emplace_back(key, value);
-      } else if (key != "dribble.beta") {
-        c.suffix += " " + key + "=" + value;
-      }
+      if (!Contains(IgnoredKeys("scratch"), key)) c.point.emplace_back(key, value);
+      if (key == "dribble.beta") continue;
+      // The row's label: the learners' point in its order, less beta.
+      c.label += " " + key + "=" + value;
+      if (Contains(IgnoredKeys("scratch"), key)) c.suffix += " " + key + "=" + value;
     }
     const auto same = [&](const ScratchComparison& o) {
       return o.point == c.point && o.suffix == c.suffix;
@@ -818,9 +816,13 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
     }
     bool compared = false;
     const std::string own_expert = first.config->GetString("dribble.expert");
+    const bool from_learners = std::any_of(
+        comparisons.begin(), comparisons.end(),
+        [&](const ScratchComparison& c) { return !c.from_job && c.Matches(first.sweep_point); });
     for (const ScratchComparison& c : comparisons) {
-      if (!c.Matches(first.sweep_point)) continue;
+      if (!c.Matches(first.sweep_point) || (from_learners && c.from_job)) continue;
       std::string suffix = c.suffix;
+      std::string row_label = first.agent + c.label;
       if (c.from_job) {
         suffix = " dribble.expert=" + c.expert;
         for (const auto& entry : c.point) {
@@ -833,6 +835,7 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       // plain "scratch".
       if (!expert_swept && c.expert == own_expert && suffix == " dribble.expert=" + c.expert)
         suffix.clear();
+      if (c.from_job) row_label = label + suffix;
       std::vector<double> expert(n, std::nan("")), qhat(n, std::nan(""));
       for (std::size_t k = 0; k < n; ++k) {
         const auto it = c.rates.find(experiment.jobs[jobs[k]].seed_index);
@@ -840,7 +843,7 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
         expert[k] = it->second.first;
         qhat[k] = it->second.second;
       }
-      add_row(label + suffix, expert, qhat);
+      add_row(row_label, expert, qhat);
       compared = true;
     }
     if (!compared)

@@ -148,5 +148,41 @@ TEST(DribbleIntegration, ReducedConfigWritesEveryTable) {
   EXPECT_NE(bad.output.find("dribble.expert_job"), std::string::npos) << bad.output;
 }
 
+// Scratch is compared with each expert the other learners of its point read: under a sweep of
+// dribble.expert_robot, with the other robot's expert too, labelled as those learners are.
+TEST(DribbleIntegration, ScratchIsComparedWithEveryExpertItsPointsLearnersRead) {
+  const fs::path out = FreshDir("dribble_transfer");
+  const CommandResult run = RunHeadstart(
+      "run " + Config("transfer.ini") +
+      " --set run.seeds=2 --set dribble.agents=rl,scratch,imitative --set sweep.dribble.beta=0.5"
+      " --set dribble.expert_episodes=3 --set dribble.eval_episodes=2 --set dribble.episodes=4"
+      " --set dribble.block=2 --set dribble.episode_seconds=6 --quiet --out " +
+      out.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  io::H5File file((out / "results.h5").string(), io::H5File::Mode::kReadOnly);
+  const io::Table learners = file.ReadTable("/summary/dribble_learners");
+  const auto& groups = std::get<std::vector<std::string>>(learners.Find("group")->values);
+  const auto& expert =
+      std::get<std::vector<double>>(learners.Find("expert_goal_rate_mean")->values);
+  const auto& final_rate =
+      std::get<std::vector<double>>(learners.Find("final_goal_rate_mean")->values);
+  std::map<std::string, std::size_t> row_of;
+  for (std::size_t r = 0; r < groups.size(); ++r) row_of[groups[r]] = r;
+  for (const char* robot : {"robosapien", "humanoid"}) {
+    for (const char* which : {"same", "other"}) {
+      const std::string point =
+          std::string(" dribble.expert_robot=") + which + " dribble.robot=" + robot;
+      ASSERT_TRUE(row_of.count("scratch" + point)) << point;
+      const std::size_t imitative = row_of.at("imitative dribble.beta=0.5" + point);
+      EXPECT_DOUBLE_EQ(expert[row_of["scratch" + point]], expert[imitative]) << point;
+    }
+    // One scratch run per robot behind both rows.
+    EXPECT_DOUBLE_EQ(
+        final_rate[row_of[std::string("scratch dribble.expert_robot=same dribble.robot=") + robot]],
+        final_rate[row_of[std::string("scratch dribble.expert_robot=other dribble.robot=") +
+                          robot]]);
+  }
+}
+
 }  // namespace
 }  // namespace headstart::testing
