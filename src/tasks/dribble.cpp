@@ -301,9 +301,10 @@ int DribbleTestPass(const DribbleProtocol& protocol, std::int64_t episode) {
   if (episode < protocol.training_episodes) return -1;
   if (protocol.test_episodes <= 0) return 0;
   const std::int64_t pass = (episode - protocol.training_episodes) / protocol.test_episodes;
-  HEADSTART_DEMAND(pass < static_cast<std::int64_t>(protocol.test_phases.size()),
-                   "dribbling: episode " + std::to_string(episode) + " is past the last test pass");
-  return static_cast<int>(pass);
+  // A farm job never asks past its last pass; an open-ended env (Python) stays in it, its starts
+  // cycling.
+  return static_cast<int>(
+      std::min<std::int64_t>(pass, static_cast<std::int64_t>(protocol.test_phases.size()) - 1));
 }
 
 DribbleEnv::DribbleEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DribbleSpec& spec,

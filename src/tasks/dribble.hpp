@@ -170,7 +170,8 @@ struct DribbleProtocol {
   std::int64_t test_episodes = 0;      // episodes per test pass; 0: one pass without end
   std::vector<std::string> test_phases = {"test"};  // the episode records' phase per pass
 };
-/// The test pass of episode `episode` (-1 for a training episode).
+/// The test pass of episode `episode` (-1 for a training episode; the last pass for an episode
+/// past it).
 int DribbleTestPass(const DribbleProtocol& protocol, std::int64_t episode);
 inline constexpr const char* kDribbleLearnerStart = "dribble-start";  // learners, expert tests
 inline constexpr const char* kDribbleExpertStart = "dribble-expert-start";  // experts' training

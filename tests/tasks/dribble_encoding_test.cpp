@@ -144,7 +144,9 @@ TEST(DribbleProtocol, TestPassesShareTheirStarts) {
   EXPECT_EQ(DribbleTestPass(protocol, 5), 0);
   EXPECT_EQ(DribbleTestPass(protocol, 8), 1);
   EXPECT_EQ(DribbleTestPass(protocol, 13), 2);
-  EXPECT_THROW(DribbleTestPass(protocol, 14), InternalError);
+  // Past the last pass (an open-ended env from Python, never a farm job): the last pass.
+  EXPECT_EQ(DribbleTestPass(protocol, 14), 2);
+  EXPECT_EQ(DribbleTestPass(protocol, 1000), 2);
   protocol.test_episodes = 0;  // one open-ended pass (learners, teleop)
   EXPECT_EQ(DribbleTestPass(protocol, 1000), 0);
 
