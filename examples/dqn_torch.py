@@ -21,7 +21,9 @@ def features(raw):
 
 
 def main(steps):
-    envs = headstart.VectorEnv("dribble", num_envs=8, threads=2, config="configs/dribble_imitation.ini")
+    # A learner job: its episodes go on over fresh starts (an expert job's test passes end, then cycle).
+    envs = headstart.VectorEnv("dribble", num_envs=8, threads=2, config="configs/dribble_imitation.ini",
+                               job="dribble-scratch-s00")
     actions = len(envs.actions)
     net = torch.nn.Sequential(torch.nn.Linear(8, 64), torch.nn.ReLU(), torch.nn.Linear(64, actions))
     target = torch.nn.Sequential(torch.nn.Linear(8, 64), torch.nn.ReLU(), torch.nn.Linear(64, actions))
