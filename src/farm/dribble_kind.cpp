@@ -8,7 +8,6 @@
 #include <cmath>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include "agents/dribble_agents.hpp"
 #include "core/error.hpp"
