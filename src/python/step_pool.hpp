@@ -1,9 +1,12 @@
 #pragma once
 // Persistent worker threads that run one batch of independent items at a time (a VectorEnv step:
-// item i steps world i). The calling thread works too, so `threads` is the total. Items are dealt
-// statically (thread t runs items t, t + T, ...) and each writes only its own slots, so results
-// never depend on the thread count; an exception is rethrown for the lowest failing item.
+// item i steps world i). The calling thread works too, so `threads` is the total. A thread takes
+// the next item not yet taken (a world's step costs anything from one decision to a new episode's
+// world, so a fixed deal leaves one thread waiting for the other); each item writes only its own
+// slots, so results never depend on the thread count or on who ran what. An exception is rethrown
+// for the lowest failing item.
 
+#include <atomic>
 #include <condition_variable>
 #include <cstddef>
 #include <exception>
@@ -17,7 +20,7 @@ namespace headstart::python {
 class StepPool {
  public:
   explicit StepPool(int threads) : threads_(threads < 1 ? 1 : threads) {
-    for (int t = 1; t < threads_; ++t) workers_.emplace_back([this, t] { Work(t); });
+    for (int t = 1; t < threads_; ++t) workers_.emplace_back([this] { Work(); });
   }
   ~StepPool() {
     {
@@ -39,11 +42,12 @@ class StepPool {
       std::lock_guard<std::mutex> lock(mutex_);
       run_ = &run;
       n_ = n;
+      next_.store(0, std::memory_order_relaxed);
       pending_ = threads_ - 1;
       ++generation_;
     }
     start_.notify_all();
-    Share(0);
+    Share();
     {
       std::unique_lock<std::mutex> lock(mutex_);
       done_.wait(lock, [this] { return pending_ == 0; });
@@ -55,9 +59,9 @@ class StepPool {
   }
 
  private:
-  void Share(int t) {
-    for (std::size_t i = static_cast<std::size_t>(t); i < n_;
-         i += static_cast<std::size_t>(threads_)) {
+  void Share() {
+    for (std::size_t i = next_.fetch_add(1, std::memory_order_relaxed); i < n_;
+         i = next_.fetch_add(1, std::memory_order_relaxed)) {
       try {
         (*run_)(i);
       } catch (...) {
@@ -66,7 +70,7 @@ class StepPool {
     }
   }
 
-  void Work(int t) {
+  void Work() {
     std::size_t seen = 0;
     for (;;) {
       {
@@ -75,7 +79,7 @@ class StepPool {
         if (quit_) return;
         seen = generation_;
       }
-      Share(t);
+      Share();
       {
         std::lock_guard<std::mutex> lock(mutex_);
         if (--pending_ == 0) done_.notify_one();
@@ -89,6 +93,7 @@ class StepPool {
   std::condition_variable start_, done_;
   const std::function<void(std::size_t)>* run_ = nullptr;
   std::size_t n_ = 0;
+  std::atomic<std::size_t> next_{0};  // the next item to take
   std::size_t generation_ = 0;
   int pending_ = 0;
   bool quit_ = false;

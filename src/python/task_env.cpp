@@ -2,6 +2,7 @@
 
 #include <span>
 
+#include "agents/dribble_agents.hpp"
 #include "core/error.hpp"
 #include "farm/task_kinds.hpp"
 
@@ -18,6 +19,12 @@ std::string ActionList(const tasks::EnvSpec& spec, const learn::ActionMask* allo
   return out;
 }
 
+// A dribble expert's protocol (its own training, then the test passes that measure it) is not
+// what a Python learner follows; the default job is the task's first learner.
+bool IsDefaultCandidate(const farm::JobSpec& job) {
+  return job.task != "dribble" || !agents::IsExpert(agents::ParseDribbleAgentKind(job.agent));
+}
+
 }  // namespace
 
 EnvSource FindEnvSource(std::shared_ptr<const io::Config> config, const std::string& task,
@@ -26,13 +33,23 @@ EnvSource FindEnvSource(std::shared_ptr<const io::Config> config, const std::str
   source.experiment =
       std::make_shared<const farm::ExperimentSpec>(farm::BuildExperiment(std::move(config)));
   std::string ids;
+  const farm::JobSpec* first = nullptr;
   for (const farm::JobSpec& job : source.experiment->jobs) {
     if (job.task != task) continue;
-    if (job_id.empty() || job.id == job_id) {
+    if (job_id.empty() && IsDefaultCandidate(job)) {
       source.job = &job;
       return source;
     }
+    if (job.id == job_id) {
+      source.job = &job;
+      return source;
+    }
+    if (first == nullptr) first = &job;
     if (ids.size() < 400) ids += (ids.empty() ? "" : ", ") + job.id;
+  }
+  if (job_id.empty() && first != nullptr) {  // only experts, e.g. dribble.agents = fsm
+    source.job = first;
+    return source;
   }
   throw UsageError{UsageError::Kind::kUnknownName,
                    job_id.empty()

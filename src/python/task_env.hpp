@@ -23,8 +23,8 @@ struct UsageError {
 };
 
 /// The experiment of a config with `task` enabled and the job whose protocol an env follows (the
-/// given id, or the task's first job). Throws UsageError for an unknown job, InputError for a bad
-/// config.
+/// given id, or the task's first learner job: dribble experts only when there is no learner).
+/// Throws UsageError for an unknown job, InputError for a bad config.
 struct EnvSource {
   std::shared_ptr<const farm::ExperimentSpec> experiment;
   const farm::JobSpec* job = nullptr;

@@ -145,10 +145,21 @@ def vector_run(threads, steps=60):
 
 def test_vector_env_is_independent_of_threads():
     one, records_one = vector_run(1)
-    two, records_two = vector_run(2)
-    assert len(records_one) > 0 and records_one == records_two
-    for a, b in zip(one, two):
-        np.testing.assert_array_equal(a, b)
+    for threads in (2, 3):  # 3: more threads than the 4 worlds split evenly
+        other, records_other = vector_run(threads)
+        assert len(records_one) > 0 and records_one == records_other
+        for a, b in zip(one, other):
+            np.testing.assert_array_equal(a, b)
+
+
+def test_the_default_job_is_the_first_learner():
+    # small_run.ini's dribble jobs start with the experts fsm and rl; their protocol (training,
+    # then test passes) is not a learner's.
+    assert headstart.make("dribble", config=SMALL_RUN_INI).job == "dribble-scratch-s00"
+    assert headstart.VectorEnv("dribble", num_envs=1, config=SMALL_RUN_INI).job == "dribble-scratch-s00"
+    assert headstart.make("head", config=SMALL_RUN_INI).job == "head-uniform-s00"
+    experts_only = headstart.make("dribble", config=SMALL_RUN_INI, overrides={"dribble.agents": "fsm"})
+    assert experts_only.job == "dribble-fsm-s00"
 
 
 def test_vector_env_autoresets_on_the_next_step_and_matches_single_envs():

@@ -149,7 +149,8 @@ def make(task, config=None, overrides=None, robot=None, job=None, render_mode=No
     """An Env of the farm's task "head" or "dribble". `config`: INI files (a path or a list, as
     `headstart run`), `overrides`: {"section.key": value} (as --set), `robot`: the dribbling robot
     (robosapien | humanoid), `job`: a job id of that config whose protocol to follow (default:
-    its first job of the task). Bad keys and values raise the CLI's messages (KeyError for an
+    the task's first learner job, e.g. dribble-scratch-s00; the first expert job only when the
+    config has no dribble learner). Bad keys and values raise the CLI's messages (KeyError for an
     unknown key, ValueError for a bad value)."""
     return Env(task, config, overrides, robot, job, render_mode)
 
