@@ -15,19 +15,29 @@
 namespace headstart::farm {
 namespace {
 
-std::string WriteConfig(const std::string& name, const std::string& text) {
-  // ctest runs each test in its own process, in parallel: one file per process.
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("headstart_experiment_test_" + name + "_" + std::to_string(getpid()) + ".ini");
-  std::ofstream(path) << text;
-  return path.string();
-}
+// A config file for one load, removed again however the load ends. ctest runs each test in its
+// own process, in parallel: one file per process.
+struct TempConfig {
+  TempConfig(const std::string& name, const std::string& text)
+      : path(std::filesystem::temp_directory_path() /
+             ("headstart_experiment_test_" + name + "_" + std::to_string(getpid()) + ".ini")) {
+    std::ofstream(path) << text;
+  }
+  ~TempConfig() {
+    std::error_code ignored;
+    std::filesystem::remove(path, ignored);
+  }
+  TempConfig(const TempConfig&) = delete;
+  TempConfig& operator=(const TempConfig&) = delete;
+  std::filesystem::path path;
+};
 
 ExperimentSpec Build(const std::string& text, const std::vector<std::string>& sets = {}) {
   std::vector<std::string> all = sets;
   all.push_back(std::string("run.assets=") + HEADSTART_SOURCE_DIR + "/assets");
+  const TempConfig file("build", text);
   auto config = std::make_shared<const io::Config>(
-      io::LoadConfig(ExperimentSchema(), {WriteConfig("build", text)}, all));
+      io::LoadConfig(ExperimentSchema(), {file.path.string()}, all));
   return BuildExperiment(config);
 }
 
@@ -166,8 +176,8 @@ TEST(JobIds, AnIdWithEqualsSignsIsOneConfigValue) {
   const std::string id = "dribble-rl-robot=humanoid-s00";
   const io::Config set = io::LoadConfig(ExperimentSchema(), {}, {"dribble.expert_job=" + id});
   EXPECT_EQ(set.GetString("dribble.expert_job"), id);
-  const io::Config file = io::LoadConfig(
-      ExperimentSchema(), {WriteConfig("expert_job", "[dribble]\nexpert_job = " + id + "\n")}, {});
+  const TempConfig ini("expert_job", "[dribble]\nexpert_job = " + id + "\n");
+  const io::Config file = io::LoadConfig(ExperimentSchema(), {ini.path.string()}, {});
   EXPECT_EQ(file.GetString("dribble.expert_job"), id);
 }
 

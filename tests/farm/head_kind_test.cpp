@@ -28,6 +28,13 @@ ExperimentSpec Build(const std::string& text, const std::vector<std::string>& se
   std::ofstream(path) << text;
   std::vector<std::string> all = sets;
   all.push_back(std::string("run.assets=") + HEADSTART_SOURCE_DIR + "/assets");
+  struct Remove {  // however the load ends
+    const std::filesystem::path& path;
+    ~Remove() {
+      std::error_code ignored;
+      std::filesystem::remove(path, ignored);
+    }
+  } remove{path};
   return BuildExperiment(
       std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {path.string()}, all)));
 }

@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -100,8 +101,11 @@ class DemoFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("headstart_demos_" + std::to_string(::getpid()) + "_" + info->name());
+    // A parameterised test's name holds a '/': one folder, not a folder in a folder left behind.
+    std::string name = info->name();
+    std::replace(name.begin(), name.end(), '/', '_');
+    dir_ =
+        fs::temp_directory_path() / ("headstart_demos_" + std::to_string(::getpid()) + "_" + name);
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -388,15 +392,20 @@ TEST_F(DemoFileTest, InvalidEpisodeIsRefusedBeforeAnythingIsWritten) {
   std::signal(SIGXFSZ, SIG_IGN);  // write(2) then fails with EFBIG instead of killing us
   const rlimit limit{limit_bytes, limit_bytes};
   if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) std::_Exit(3);
+  int code = 2;
   try {
     AppendDemoEpisode(path, SampleHeader(), SampleEpisode(20000, 2));
   } catch (const InputError& error) {
     std::fprintf(stderr, "InputError: %s\n", error.what());
-    std::_Exit(0);
+    code = 0;
   } catch (...) {
-    std::_Exit(1);
+    code = 1;
   }
-  std::_Exit(2);
+  // A "threadsafe" death-test child ran the fixture's SetUp in a folder of its own pid, which no
+  // TearDown removes.
+  std::error_code ignored;
+  fs::remove_all(fs::path(path).parent_path(), ignored);
+  std::_Exit(code);
 }
 
 // A disk that fills up during the append (RLIMIT_FSIZE in a death-test child: writes beyond the

@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <ctime>
@@ -60,8 +61,10 @@ class H5Test : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("headstart_io_" + std::to_string(::getpid()) + "_" + info->name());
+    // A parameterised test's name holds a '/': one folder, not a folder in a folder left behind.
+    std::string name = info->name();
+    std::replace(name.begin(), name.end(), '/', '_');
+    dir_ = fs::temp_directory_path() / ("headstart_io_" + std::to_string(::getpid()) + "_" + name);
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -392,30 +395,35 @@ TEST_F(H5Test, UnwritableDirectoryIsInputError) {
 
 // Reports how a write ended on stderr and exits: 0 for InputError, 1 for another error, 2 for none.
 // Run in death-test children: libhdf5 1.10 leaks a buffer when a file whose writes failed is
-// closed, which LeakSanitizer would report against the test.
-[[noreturn]] void ExitWithOutcome(const std::function<void()>& write) {
+// closed, which LeakSanitizer would report against the test. A "threadsafe" child runs the
+// fixture's SetUp again, in a folder of its own pid that no TearDown removes: `scratch` goes first.
+[[noreturn]] void ExitWithOutcome(const fs::path& scratch, const std::function<void()>& write) {
+  int code = 2;
   try {
     write();
+    std::fprintf(stderr, "no error\n");
   } catch (const InputError& error) {
     std::fprintf(stderr, "InputError: %s\n", error.what());
-    std::_Exit(0);
+    code = 0;
   } catch (const std::exception& error) {
     std::fprintf(stderr, "other error: %s\n", error.what());
-    std::_Exit(1);
+    code = 1;
   }
-  std::fprintf(stderr, "no error\n");
-  std::_Exit(2);
+  std::error_code ignored;
+  fs::remove_all(scratch, ignored);
+  std::_Exit(code);
 }
 
 TEST_F(H5Test, FullDeviceIsInputError) {
   // /dev/full accepts the open and fails every write with ENOSPC, as a full disk does.
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this system";
   GTEST_FLAG_SET(death_test_style, "threadsafe");
-  EXPECT_EXIT(ExitWithOutcome([] {
-                H5File file("/dev/full", H5File::Mode::kCreate);
-                file.WriteMatrix("/m", Eigen::MatrixXd::Ones(100, 100));
-                file.Close();
-              }),
+  EXPECT_EXIT(ExitWithOutcome(dir_,
+                              [] {
+                                H5File file("/dev/full", H5File::Mode::kCreate);
+                                file.WriteMatrix("/m", Eigen::MatrixXd::Ones(100, 100));
+                                file.Close();
+                              }),
               ::testing::ExitedWithCode(0),
               "InputError: /dev/full: cannot .*: no space left on device");
 }
@@ -447,12 +455,13 @@ TEST_P(H5SizeLimitTest, IsInputErrorAndKeepsOldFile) {
   const std::string path = WriteOld("run.h5");
   const std::string before = ReadBytes(path);
   EXPECT_EXIT(
-      ExitWithOutcome([&] {
-        std::signal(SIGXFSZ, SIG_IGN);  // write(2) then fails instead of killing us
-        const rlimit limit{GetParam().limit_bytes, GetParam().limit_bytes};
-        if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) std::_Exit(3);
-        WriteFileAtomically(path, GetParam().fill);
-      }),
+      ExitWithOutcome(dir_,
+                      [&] {
+                        std::signal(SIGXFSZ, SIG_IGN);  // write(2) then fails instead of killing us
+                        const rlimit limit{GetParam().limit_bytes, GetParam().limit_bytes};
+                        if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) std::_Exit(3);
+                        WriteFileAtomically(path, GetParam().fill);
+                      }),
       ::testing::ExitedWithCode(0),
       "InputError: .*run\\.h5\\.tmp-[0-9]+: .*" + GetParam().failing_step + ": file too large");
   EXPECT_EQ(ReadBytes(path), before);
