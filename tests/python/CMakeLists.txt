@@ -1,6 +1,9 @@
 # pytest suites of the Python package, one ctest test per file so ctest runs them in parallel.
 # python_small_run makes the run they read once (a FIXTURES_SETUP). pytest's exit code 5 (no test
 # collected) fails the test like any other non-zero code.
+# The VectorEnv's thread pool is a header of its own: its unit test needs no Python (and runs
+# under ThreadSanitizer, .ci/tsan).
+headstart_add_test(python_step_pool_test SOURCES step_pool_test.cpp LIBS headstart::core Threads::Threads)
 if(NOT HEADSTART_BUILD_PYTHON)
   return()
 endif()
