@@ -2,8 +2,6 @@
 // is split at the first 0xff byte: the INI file before it, then one --set string per line.
 // Every input must load or throw InputError (anything else escapes and fails the run).
 
-#include <unistd.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -12,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "io/config.hpp"
+#include "scratch_file.hpp"
 
 namespace {
 
@@ -47,8 +46,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       start = end + 1;
     }
   }
-  static const std::string path =
-      "/tmp/headstart_config_fuzz_" + std::to_string(::getpid()) + ".ini";
+  static const headstart::fuzz::ScratchFile scratch("config_fuzz", ".ini");
+  const std::string& path = scratch.path;
   if (FILE* file = std::fopen(path.c_str(), "wb")) {
     std::fwrite(ini.data(), 1, ini.size(), file);
     std::fclose(file);

@@ -2,8 +2,6 @@
 // arbitrary file contents. Every input must read or throw InputError (anything else escapes and
 // fails the run); what it reads must hold what the reader promises.
 
-#include <unistd.h>
-
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -12,10 +10,11 @@
 
 #include "core/error.hpp"
 #include "io/demo_csv.hpp"
+#include "scratch_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const std::string path =
-      "/tmp/headstart_demo_csv_fuzz_" + std::to_string(::getpid()) + ".csv";
+  static const headstart::fuzz::ScratchFile scratch("demo_csv_fuzz", ".csv");
+  const std::string& path = scratch.path;
   if (FILE* file = std::fopen(path.c_str(), "wb")) {
     std::fwrite(data, 1, size, file);
     std::fclose(file);

@@ -1,19 +1,18 @@
 // libFuzzer harness: the URDF loader (sim::LoadRobotModel) on any text, as either robot. Every
 // input must load or throw InputError naming the file.
 
-#include <unistd.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <string>
 
 #include "core/error.hpp"
+#include "scratch_file.hpp"
 #include "sim/robot_model.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const std::string path =
-      "/tmp/headstart_urdf_fuzz_" + std::to_string(::getpid()) + ".urdf";
+  static const headstart::fuzz::ScratchFile scratch("urdf_fuzz", ".urdf");
+  const std::string& path = scratch.path;
   if (FILE* file = std::fopen(path.c_str(), "wb")) {
     std::fwrite(data, 1, size, file);
     std::fclose(file);
