@@ -36,11 +36,7 @@ EnvSource FindEnvSource(std::shared_ptr<const io::Config> config, const std::str
   const farm::JobSpec* first = nullptr;
   for (const farm::JobSpec& job : source.experiment->jobs) {
     if (job.task != task) continue;
-    if (job_id.empty() && IsDefaultCandidate(job)) {
-      source.job = &job;
-      return source;
-    }
-    if (job.id == job_id) {
+    if (job_id.empty() ? IsDefaultCandidate(job) : job.id == job_id) {
       source.job = &job;
       return source;
     }

@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "cli.hpp"
 #include "io/h5.hpp"
@@ -12,6 +14,13 @@ namespace headstart::testing {
 namespace {
 
 namespace fs = std::filesystem;
+
+// A summary table's row index of each group.
+std::map<std::string, std::size_t> RowOfGroup(const std::vector<std::string>& groups) {
+  std::map<std::string, std::size_t> row_of;
+  for (std::size_t r = 0; r < groups.size(); ++r) row_of[groups[r]] = r;
+  return row_of;
+}
 
 TEST(DribbleIntegration, ReducedConfigWritesEveryTable) {
   const fs::path out = FreshDir("dribble");
@@ -99,8 +108,7 @@ TEST(DribbleIntegration, ReducedConfigWritesEveryTable) {
       std::get<std::vector<double>>(learners.Find("final_goal_rate_mean")->values);
   const auto& learner_expert_rate =
       std::get<std::vector<double>>(learners.Find("expert_goal_rate_mean")->values);
-  std::map<std::string, std::size_t> row_of;
-  for (std::size_t r = 0; r < groups.size(); ++r) row_of[groups[r]] = r;
+  std::map<std::string, std::size_t> row_of = RowOfGroup(groups);
   ASSERT_TRUE(row_of.count("scratch dribble.expert=rl"));
   EXPECT_DOUBLE_EQ(final_rate[row_of["scratch dribble.expert=fsm"]],
                    final_rate[row_of["scratch dribble.expert=rl"]]);
@@ -166,8 +174,7 @@ TEST(DribbleIntegration, ScratchIsComparedWithEveryExpertItsPointsLearnersRead) 
       std::get<std::vector<double>>(learners.Find("expert_goal_rate_mean")->values);
   const auto& final_rate =
       std::get<std::vector<double>>(learners.Find("final_goal_rate_mean")->values);
-  std::map<std::string, std::size_t> row_of;
-  for (std::size_t r = 0; r < groups.size(); ++r) row_of[groups[r]] = r;
+  std::map<std::string, std::size_t> row_of = RowOfGroup(groups);
   for (const char* robot : {"robosapien", "humanoid"}) {
     for (const char* which : {"same", "other"}) {
       const std::string point =
