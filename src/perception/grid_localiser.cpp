@@ -26,6 +26,12 @@ void CheckNonNegative(const char* key, double value) {
 // Cells below this fraction of the most probable cell are set to 0 after each update: about 7
 // sightings against a cell at outlier_weight 0.02, a cell that could not come back anyway.
 constexpr double kPruneRatio = 1e-12;
+// Sightings between two full normalisations (which also prune); in between, only the cells a
+// sighting's likelihood reaches are touched.
+constexpr int kUpdatesPerNormalisation = 8;
+// Likelihood terms below exp(kLogCut) of a perfect match are not added: against the outlier
+// floor they change nothing.
+constexpr double kLogCut = -40.0;
 
 int Modulo(int value, int count) {
   const int m = value % count;
@@ -82,9 +88,14 @@ GridLocaliser::GridLocaliser(const FieldSpec& field, GridLocaliserParams params)
     cos_.push_back(std::cos(h * bin_));
     sin_.push_back(std::sin(h * bin_));
   }
+  const int plane = nx_ * ny_;
+  column_centres_.resize(plane, 2);
+  for (int j = 0; j < ny_; ++j) {
+    for (int i = 0; i < nx_; ++i) column_centres_.row(j * nx_ + i) << xs_[i], ys_[j];
+  }
   for (int post = 0; post < kPostCount; ++post) posts_.push_back(field.PostPosition(post));
   const double cell_var = cell * cell / 6.0;
-  post_cells_.reserve(static_cast<std::size_t>(kPostCount) * nx_ * ny_);
+  post_cells_.reserve(static_cast<std::size_t>(kPostCount) * plane);
   for (const Vec2& landmark : posts_) {
     for (int j = 0; j < ny_; ++j) {
       for (int i = 0; i < nx_; ++i) {
@@ -95,15 +106,20 @@ GridLocaliser::GridLocaliser(const FieldSpec& field, GridLocaliserParams params)
       }
     }
   }
+  marginal_.assign(static_cast<std::size_t>(plane), 0.0);
+  line_.assign(static_cast<std::size_t>(plane), 0.0);
+  plane_mass_.setZero(nh_);
+  plane_first_.setZero(nh_, 2);
   ResetUniform();
 }
 
 void GridLocaliser::ResetUniform() {
   p_.assign(static_cast<std::size_t>(CellCount()), 1.0 / CellCount());
+  likelihood_.assign(p_.size(), 0.0);
   scratch_.assign(p_.size(), 0.0);
   pending_ = {};
   ActivateAll();
-  Changed();
+  Summarise(1.0, 0.0);
 }
 
 void GridLocaliser::Reset(const Pose2& pose, double sigma_xy_m, double sigma_phi_rad) {
@@ -121,7 +137,6 @@ void GridLocaliser::Reset(const Pose2& pose, double sigma_xy_m, double sigma_phi
   }
   pending_ = {};
   ActivateAll();
-  Changed();
   if (!Normalise()) ++counters_.resets;
 }
 
@@ -143,116 +158,142 @@ void GridLocaliser::Predict(const Odometry& odometry) {
   }
 }
 
+namespace {
+
+// A 1-D kernel: weights for offsets first, first + 1, ... (cells or heading bins).
+struct Kernel {
+  int first = 0;
+  std::vector<double> weights;
+};
+
+// The bilinear split of a shift by `cells` (weights 1 - f at floor(cells) and f above it),
+// convolved with the blur's 3-tap passes [w, 1 - 2w, w].
+Kernel ShiftAndBlur(double cells, double blur_variance) {
+  Kernel kernel;
+  kernel.first = static_cast<int>(std::floor(cells));
+  const double f = cells - kernel.first;
+  kernel.weights = {1.0 - f, f};
+  int passes = 0;
+  double w = 0.0;
+  PassesFor(blur_variance, passes, w);
+  for (int pass = 0; pass < passes; ++pass) {
+    std::vector<double> wider(kernel.weights.size() + 2, 0.0);
+    for (std::size_t t = 0; t < kernel.weights.size(); ++t) {
+      wider[t] += w * kernel.weights[t];
+      wider[t + 1] += (1.0 - 2.0 * w) * kernel.weights[t];
+      wider[t + 2] += w * kernel.weights[t];
+    }
+    kernel.weights.swap(wider);
+    --kernel.first;
+  }
+  return kernel;
+}
+
+// out[t] += sum over taps of weight * in[t - offset] along one row of n cells; what a tap pushes
+// past either end piles up on that end (the robot cannot leave the carpet).
+void ScatterRow(const Kernel& kernel, const double* in, double* out, int n) {
+  for (std::size_t t = 0; t < kernel.weights.size(); ++t) {
+    const double w = kernel.weights[t];
+    if (w == 0.0) continue;
+    const int offset = kernel.first + static_cast<int>(t);
+    // Sources [lo, hi) land inside; those below lo pile on 0, those from hi on n - 1.
+    const int lo = std::clamp(-offset, 0, n), hi = std::clamp(n - offset, 0, n);
+    double* to = out + offset;
+    for (int s = lo; s < hi; ++s) to[s] += w * in[s];
+    double below = 0.0, above = 0.0;
+    for (int s = 0; s < lo; ++s) below += in[s];
+    for (int s = hi; s < n; ++s) above += in[s];
+    out[0] += w * below;
+    out[n - 1] += w * above;
+  }
+}
+
+// The same across rows: row first + r of the grid (r < n, taken from in[r]) goes to row
+// first + r + offset of `out`, which has `rows` rows of width cells.
+void ScatterRows(const Kernel& kernel, const double* in, double* out, int first, int n, int rows,
+                 int width) {
+  for (std::size_t t = 0; t < kernel.weights.size(); ++t) {
+    const double w = kernel.weights[t];
+    if (w == 0.0) continue;
+    const int offset = kernel.first + static_cast<int>(t);
+    for (int r = 0; r < n; ++r) {
+      const double* from = in + static_cast<std::ptrdiff_t>(r) * width;
+      double* to =
+          out + static_cast<std::ptrdiff_t>(std::clamp(first + r + offset, 0, rows - 1)) * width;
+      for (int e = 0; e < width; ++e) to[e] += w * from[e];
+    }
+  }
+}
+
+}  // namespace
+
 void GridLocaliser::ApplyMotion() {
   const double cell = params_.cell_size_m;
   const double dx = pending_.x, dy = pending_.y, dphi = pending_.phi;
-  const double turn_bins = dphi / bin_;
-  const int shift_h = static_cast<int>(std::floor(turn_bins));
-  const double fh = turn_bins - shift_h;
-  const int plane = nx_ * ny_;
-  scratch_.assign(p_.size(), 0.0);
-  line_.assign(static_cast<std::size_t>(plane), 0.0);
-  for (int h = 0; h < nh_; ++h) {
-    // Each heading plane moves rigidly by the odometry rotated into that heading. The bilinear
-    // shift is separable: along x into line_, then along y and onto the two heading planes, one
-    // whole row at a time (rows are contiguous, so the compiler vectorises the inner loops).
-    const double sx = (cos_[h] * dx - sin_[h] * dy) / cell;
-    const double sy = (sin_[h] * dx + cos_[h] * dy) / cell;
-    const int ix = static_cast<int>(std::floor(sx)), iy = static_cast<int>(std::floor(sy));
-    const double fx = sx - ix, fy = sy - iy;
-    const double* in = &p_[static_cast<std::size_t>(h) * plane];
-    std::fill(line_.begin(), line_.end(), 0.0);
-    for (int j = 0; j < ny_; ++j) {
-      const double* row = in + static_cast<std::ptrdiff_t>(j) * nx_;
-      double* out = &line_[static_cast<std::size_t>(j) * nx_];
-      // Interior: a gather; cells pushed past a wall pile up on it (the robot cannot leave).
-      for (int ti = 0; ti < nx_; ++ti) {
-        const int i0 = ti - ix, i1 = ti - ix - 1;  // sources with weights 1 - fx and fx
-        double v = 0.0;
-        if (i0 >= 0 && i0 < nx_) v += (1.0 - fx) * row[i0];
-        if (i1 >= 0 && i1 < nx_) v += fx * row[i1];
-        out[ti] = v;
-      }
-      for (int i = 0; i < nx_; ++i) {
-        if (i + ix < 0) out[0] += (1.0 - fx) * row[i];
-        if (i + ix + 1 < 0) out[0] += fx * row[i];
-        if (i + ix >= nx_) out[nx_ - 1] += (1.0 - fx) * row[i];
-        if (i + ix + 1 >= nx_) out[nx_ - 1] += fx * row[i];
-      }
-    }
-    const int planes[2] = {Modulo(h + shift_h, nh_), Modulo(h + shift_h + 1, nh_)};
-    const double wh[2] = {1.0 - fh, fh}, wy[2] = {1.0 - fy, fy};
-    for (int j = 0; j < ny_; ++j) {
-      const double* row = &line_[static_cast<std::size_t>(j) * nx_];
-      for (int b = 0; b < 2; ++b) {
-        const int tj = std::clamp(j + iy + b, 0, ny_ - 1);  // walls: mass stays on the carpet
-        for (int k = 0; k < 2; ++k) {
-          const double w = wy[b] * wh[k];
-          double* out = &scratch_[static_cast<std::size_t>(planes[k]) * plane +
-                                  static_cast<std::size_t>(tj) * nx_];
-          for (int i = 0; i < nx_; ++i) out[i] += w * row[i];
-        }
-      }
-    }
-  }
-  p_.swap(scratch_);
-  ActivateAll();
   const double distance = std::hypot(dx, dy);
   const double sigma_xy = params_.translation_noise_per_m * distance / cell;
   const double sigma_h =
       (params_.rotation_noise_per_rad * std::abs(dphi) + params_.rotation_noise_per_m * distance) /
       bin_;
-  Blur(sigma_xy * sigma_xy, sigma_h * sigma_h);
+  // Each heading plane moves rigidly by the odometry rotated into that heading, blurred by the
+  // odometry noise. Shift and blur are one separable kernel per axis: x along each row, y over
+  // whole rows, heading over whole planes (periodic), so every inner loop is contiguous.
+  const Kernel turn = ShiftAndBlur(dphi / bin_, sigma_h * sigma_h);
+  const int plane = nx_ * ny_;
+  // Only the rows that hold mass move: a localised belief costs its rows, not the carpet's.
+  int row_lo = ny_, row_hi = -1;
+  for (const int k : active_) {
+    row_lo = std::min(row_lo, k / nx_);
+    row_hi = std::max(row_hi, k / nx_);
+  }
+  if (row_hi < 0) {  // no mass: cannot happen after Normalise, which resets such a grid
+    pending_ = {};
+    return;
+  }
+  int target_lo = ny_, target_hi = -1;
+  shifted_.assign(static_cast<std::size_t>(plane), 0.0);
+  for (int h = 0; h < nh_; ++h) {
+    const Kernel along_x = ShiftAndBlur((cos_[h] * dx - sin_[h] * dy) / cell, sigma_xy * sigma_xy);
+    const Kernel along_y = ShiftAndBlur((sin_[h] * dx + cos_[h] * dy) / cell, sigma_xy * sigma_xy);
+    const int lo = std::clamp(row_lo + along_y.first, 0, ny_ - 1);
+    const int hi = std::clamp(row_hi + along_y.first + static_cast<int>(along_y.weights.size()) - 1,
+                              0, ny_ - 1);
+    target_lo = std::min(target_lo, lo);
+    target_hi = std::max(target_hi, hi);
+    const double* in = &p_[static_cast<std::size_t>(h) * plane];
+    for (int j = row_lo; j <= row_hi; ++j) {
+      double* row = &line_[static_cast<std::size_t>(j) * nx_];
+      std::fill(row, row + nx_, 0.0);
+      ScatterRow(along_x, in + static_cast<std::ptrdiff_t>(j) * nx_, row, nx_);
+    }
+    ScatterRows(along_y, &line_[static_cast<std::size_t>(row_lo) * nx_], shifted_.data(), row_lo,
+                row_hi - row_lo + 1, ny_, nx_);
+    const std::size_t first = static_cast<std::size_t>(lo) * nx_,
+                      count = static_cast<std::size_t>(hi - lo + 1) * nx_;
+    for (std::size_t t = 0; t < turn.weights.size(); ++t) {
+      const double w = turn.weights[t];
+      if (w == 0.0) continue;
+      double* out =
+          &scratch_[static_cast<std::size_t>(Modulo(h + turn.first + static_cast<int>(t), nh_)) *
+                        plane +
+                    first];
+      for (std::size_t k = 0; k < count; ++k) out[k] += w * shifted_[first + k];
+    }
+    std::fill(shifted_.begin() + static_cast<std::ptrdiff_t>(first),
+              shifted_.begin() + static_cast<std::ptrdiff_t>(first + count), 0.0);
+  }
+  // scratch_ is 0 everywhere between motion updates: clear the old belief's rows after the swap.
+  p_.swap(scratch_);
+  for (int h = 0; h < nh_; ++h) {
+    double* old = &scratch_[static_cast<std::size_t>(h) * plane];
+    std::fill(old + static_cast<std::ptrdiff_t>(row_lo) * nx_,
+              old + static_cast<std::ptrdiff_t>(row_hi + 1) * nx_, 0.0);
+  }
+  active_.clear();
+  for (int k = target_lo * nx_; k < (target_hi + 1) * nx_; ++k) active_.push_back(k);
   pending_ = {};
-  Changed();
   ++counters_.motion_updates;
   if (!Normalise()) ++counters_.resets;
-}
-
-void GridLocaliser::Blur(double var_xy_cells, double var_heading_bins) {
-  int passes = 0;
-  double w = 0.0;
-  const int plane = nx_ * ny_;
-  // The 3-tap kernel [w, 1 - 2w, w]: whole rows (x), whole rows against their neighbours (y) and
-  // whole planes against theirs (heading, periodic), so every inner loop runs over contiguous
-  // memory. The ends of x and y replicate their value, which keeps the mass on the carpet. The
-  // arithmetic per cell is the one of a strided line pass.
-  PassesFor(var_xy_cells, passes, w);
-  for (int pass = 0; pass < passes; ++pass) {
-    for (int h = 0; h < nh_; ++h) {
-      double* in = &p_[static_cast<std::size_t>(h) * plane];
-      for (int j = 0; j < ny_; ++j) {
-        double* row = in + static_cast<std::ptrdiff_t>(j) * nx_;
-        double left = row[0];
-        for (int i = 0; i < nx_; ++i) {
-          const double centre = row[i];
-          const double right = i + 1 < nx_ ? row[i + 1] : row[nx_ - 1];
-          row[i] = (1.0 - 2.0 * w) * centre + w * (left + right);
-          left = centre;
-        }
-      }
-      line_.assign(in, in + plane);
-      for (int j = 0; j < ny_; ++j) {
-        const double* up = &line_[static_cast<std::size_t>(std::min(j + 1, ny_ - 1)) * nx_];
-        const double* down = &line_[static_cast<std::size_t>(std::max(j - 1, 0)) * nx_];
-        const double* centre = &line_[static_cast<std::size_t>(j) * nx_];
-        double* out = in + static_cast<std::ptrdiff_t>(j) * nx_;
-        for (int i = 0; i < nx_; ++i) out[i] = (1.0 - 2.0 * w) * centre[i] + w * (down[i] + up[i]);
-      }
-    }
-  }
-  PassesFor(var_heading_bins, passes, w);
-  for (int pass = 0; pass < passes; ++pass) {
-    scratch_ = p_;
-    for (int h = 0; h < nh_; ++h) {
-      const double* centre = &scratch_[static_cast<std::size_t>(h) * plane];
-      const double* prev = &scratch_[static_cast<std::size_t>(Modulo(h - 1, nh_)) * plane];
-      const double* next = &scratch_[static_cast<std::size_t>(Modulo(h + 1, nh_)) * plane];
-      double* out = &p_[static_cast<std::size_t>(h) * plane];
-      for (int k = 0; k < plane; ++k)
-        out[k] = (1.0 - 2.0 * w) * centre[k] + w * (prev[k] + next[k]);
-    }
-  }
 }
 
 UpdateStatus GridLocaliser::Update(const Detection& detection) {
@@ -274,55 +315,143 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
   const double bearing_var = noise(1, 1) + bin_ * bin_ / 12.0;
   const double z_range = detection.range_m, z_bearing = WrapAngle(detection.bearing_rad);
   const double mixture = 1.0 / static_cast<double>(candidates.size());
-
-  // Only columns (x, y cells) that still hold mass are visited: the rest stay 0 whatever the
-  // likelihood. Terms are gathered first and exponentiated in one vectorised Eigen call.
   const int plane = nx_ * ny_;
-  terms_.clear();
-  targets_.clear();
+  const bool all = AllActive();
+  const std::size_t columns = active_.size();
+
+  // The likelihood of a column's headings is separable: exp(range term) times a Gaussian of the
+  // bearing residual e_h = wrap(base + h * bin). From the best heading (|e| <= bin / 2) outwards,
+  // neighbouring values differ by the factor exp(-(e bin + bin^2 / 2) / var), which itself
+  // changes by exp(-bin^2 / var) per step, so a column costs three exps, all taken in one
+  // vectorised call, and two products per heading. Only columns that still hold mass are
+  // visited: the rest stay 0 whatever the likelihood.
+  const std::size_t n_max = candidates.size() * columns;
+  exponents_.resize(3 * n_max);
+  sight_columns_.resize(n_max);
+  sight_headings_.resize(n_max);
+  sight_up_steps_.resize(n_max);
+  std::size_t n = 0;
   for (const int post : candidates) {
     const PostCell* cells = &post_cells_[static_cast<std::size_t>(post) * plane];
-    for (const int k : active_) {
+    for (std::size_t a = 0; a < columns; ++a) {
+      const int k = all ? static_cast<int>(a) : active_[a];
       const PostCell& cell = cells[k];
       const double er = z_range - cell.range_m;
       const double range_term = -0.5 * er * er / range_var;
-      if (range_term < -40.0) continue;  // exp underflows to nothing worth adding
-      const double bv = bearing_var + cell.cell_bearing_var;
-      // Expected bearing is atan2(dy, dx) - theta_h; the residual wraps into [-pi, pi).
-      const double base = WrapAngle(z_bearing - cell.bearing_rad);
-      // Only headings whose residual can pass the cut below are visited: |e| < reach, widened
-      // by a bin on each side against rounding.
-      const double reach = std::sqrt(2.0 * bv * (40.0 + range_term));
-      const int first = static_cast<int>(std::floor((-base - reach) / bin_)) - 1;
-      const int last = static_cast<int>(std::ceil((-base + reach) / bin_)) + 1;
-      const bool all = last - first + 1 >= nh_;
-      for (int step = all ? 0 : first; step <= (all ? nh_ - 1 : last); ++step) {
-        const int h = all ? step : Modulo(step, nh_);
-        double e = base + h * bin_;
-        while (e >= kPi) e -= 2.0 * kPi;
-        const double term = range_term - 0.5 * e * e / bv;
-        if (term > -40.0) {
-          terms_.push_back(term);
-          targets_.push_back(h * plane + k);
-        }
+      if (range_term < kLogCut) continue;  // exp underflows to nothing worth adding
+      const double inverse_var = 1.0 / (bearing_var + cell.cell_bearing_var);
+      // Expected bearing is atan2(dy, dx) - theta_h; the residual wraps into [-pi, pi). Both
+      // angles are in [-pi, pi], so one turn at most is added or taken.
+      double base = z_bearing - cell.bearing_rad;
+      if (base >= kPi) base -= 2.0 * kPi;
+      if (base < -kPi) base += 2.0 * kPi;
+      // The nearest whole number of bins to -base (a positive argument, so truncation rounds).
+      const int steps = static_cast<int>(-base / bin_ + 0.5 + nh_) - nh_;
+      const double e = base + steps * bin_;  // the best heading's residual, |e| <= bin / 2
+      exponents_[n] = range_term - 0.5 * e * e * inverse_var;
+      exponents_[n_max + n] = -0.5 * bin_ * bin_ * inverse_var;
+      exponents_[2 * n_max + n] = e * bin_ * inverse_var;
+      sight_columns_[n] = k;
+      sight_headings_[n] = Modulo(steps, nh_);
+      // Headings above the best one whose residual e + d bin stays below pi.
+      sight_up_steps_[n] =
+          std::clamp(static_cast<int>(std::ceil((kPi - e) / bin_)) - 1, 0, nh_ - 1);
+      ++n;
+    }
+  }
+  for (int part = 0; part < 3; ++part) {
+    Eigen::Map<Eigen::ArrayXd> block(&exponents_[static_cast<std::size_t>(part) * n_max],
+                                     static_cast<Eigen::Index>(n));
+    block = block.exp();
+  }
+  // The likelihood is gathered into likelihood_, which is 0 everywhere between updates; each
+  // column's run of headings it reaches is listed in spans_ (runs of two candidate posts may
+  // overlap: a cell's second visit finds its likelihood already used and set back to 0).
+  double* likelihood = likelihood_.data();
+  spans_.clear();
+  const double cut = std::exp(kLogCut);
+  for (std::size_t t = 0; t < n; ++t) {
+    const double peak = exponents_[t];
+    if (!(peak > cut)) continue;
+    const int column = sight_columns_[t];
+    const int best = sight_headings_[t];
+    double* cells = likelihood + column;
+    cells[static_cast<std::ptrdiff_t>(best) * plane] += mixture * peak;
+    int up_done = 0, down_done = 0;
+    const double half = exponents_[n_max + t];
+    // Past half a bin the values are below the cut whenever exp(-bin^2 / 2var) is this small.
+    if (half > 1e-70) {
+      const double tilt = exponents_[2 * n_max + t], step = half * half;
+      const int up = sight_up_steps_[t];
+      double value = peak, ratio = half / tilt;
+      for (int h = best; up_done < up; ++up_done) {
+        value *= ratio;
+        ratio *= step;
+        if (!(value > cut)) break;
+        h = h + 1 == nh_ ? 0 : h + 1;
+        cells[static_cast<std::ptrdiff_t>(h) * plane] += mixture * value;
+      }
+      value = peak;
+      ratio = half * tilt;
+      for (int h = best; down_done < nh_ - 1 - up; ++down_done) {
+        value *= ratio;
+        ratio *= step;
+        if (!(value > cut)) break;
+        h = h == 0 ? nh_ - 1 : h - 1;
+        cells[static_cast<std::ptrdiff_t>(h) * plane] += mixture * value;
       }
     }
+    spans_.push_back({column, Modulo(best - down_done, nh_), 1 + up_done + down_done});
   }
-  Eigen::Map<Eigen::ArrayXd> terms(terms_.data(), static_cast<Eigen::Index>(terms_.size()));
-  terms = terms.exp();
-  for (const int k : active_) {
-    for (int h = 0; h < nh_; ++h) scratch_[static_cast<std::size_t>(h) * plane + k] = 0.0;
-  }
-  for (std::size_t t = 0; t < terms_.size(); ++t)
-    scratch_[static_cast<std::size_t>(targets_[t])] += mixture * terms_[t];
   const double floor = params_.outlier_weight;
-  for (const int k : active_) {
+  if (floor > 0.0) {
+    // p (floor + (1 - floor) L) is floor p (1 + gain L), and the constant floor cancels in the
+    // normalisation: only the cells the likelihood reaches change, and the sums the estimate
+    // needs change with them. The full normalisation (and pruning) runs every few updates.
+    const double gain = (1.0 - floor) / floor;
+    double added = 0.0;
+    double* mass = plane_mass_.data();
+    double* first_x = plane_first_.col(0).data();
+    double* first_y = plane_first_.col(1).data();
+    for (const HeadingSpan& span : spans_) {
+      const double x = column_centres_(span.column, 0), y = column_centres_(span.column, 1);
+      double column_added = 0.0;
+      for (int d = 0, h = span.first_heading; d < span.count; ++d, h = h + 1 == nh_ ? 0 : h + 1) {
+        const std::size_t c = static_cast<std::size_t>(span.column) +
+                              static_cast<std::size_t>(h) * static_cast<std::size_t>(plane);
+        const double delta = p_[c] * gain * likelihood[c];
+        likelihood[c] = 0.0;
+        p_[c] += delta;
+        column_added += delta;
+        mass[h] += delta;
+        first_x[h] += delta * x;
+        first_y[h] += delta * y;
+      }
+      marginal_[static_cast<std::size_t>(span.column)] += column_added;
+      added += column_added;
+    }
+    total_ += added;
+    if (++unnormalised_updates_ < kUpdatesPerNormalisation && std::isfinite(total_)) {
+      EstimateFromMoments();
+      ++counters_.accepted;
+      return UpdateStatus::kAccepted;
+    }
+  } else {
+    // No floor: cells the likelihood does not reach become 0.
     for (int h = 0; h < nh_; ++h) {
-      const std::size_t c = static_cast<std::size_t>(h) * plane + k;
-      p_[c] *= floor + (1.0 - floor) * scratch_[c];
+      double* out = &p_[static_cast<std::size_t>(h) * plane];
+      const double* in = likelihood + static_cast<std::ptrdiff_t>(h) * plane;
+      if (all) {
+        for (int k = 0; k < plane; ++k) out[k] *= in[k];
+      } else {
+        for (const int k : active_) out[k] *= in[k];
+      }
+    }
+    for (const HeadingSpan& span : spans_) {
+      for (int d = 0, h = span.first_heading; d < span.count; ++d, h = h + 1 == nh_ ? 0 : h + 1)
+        likelihood[span.column + static_cast<std::ptrdiff_t>(h) * plane] = 0.0;
     }
   }
-  Changed();
   if (!Normalise()) {
     ++counters_.resets;
     return UpdateStatus::kReset;
@@ -336,38 +465,110 @@ void GridLocaliser::Update(const CameraFrame& frame) {
 }
 
 bool GridLocaliser::Normalise() {
-  // Over the columns that held mass (all after a motion update or a reset): the others are 0.
+  // Over the columns that held mass (all after a reset): the others are 0.
   const int plane = nx_ * ny_;
   double sum = 0.0, peak = 0.0;
-  for (const int k : active_) {
-    for (int h = 0; h < nh_; ++h) {
-      const double v = p_[static_cast<std::size_t>(h) * plane + k];
+  if (AllActive()) {
+    for (const double v : p_) {
       sum += v;
       peak = std::max(peak, v);
+    }
+  } else {
+    for (int h = 0; h < nh_; ++h) {
+      const double* in = &p_[static_cast<std::size_t>(h) * plane];
+      for (const int k : active_) {
+        sum += in[k];
+        peak = std::max(peak, in[k]);
+      }
     }
   }
   if (!(sum > 1e-300) || !std::isfinite(sum)) {
     ResetUniform();
     return false;
   }
-  const double scale = 1.0 / sum;
   // Cells below prune_ratio of the most probable one become exactly 0, so that a localised
   // belief is sparse and later updates visit only the columns that still hold mass.
-  const double prune = kPruneRatio * peak * scale;
+  const double scale = 1.0 / sum;
+  Summarise(scale, kPruneRatio * peak * scale);
+  return true;
+}
+
+void GridLocaliser::Summarise(double scale, double prune) {
+  // In one pass over the cells that may hold mass: scale, prune, and the moments from
+  // marginals: the (x, y) marginal, and per heading plane its mass and first moments in x and
+  // y; every other sum of the estimate runs over a plane or the headings.
+  const int plane = nx_ * ny_;
+  const bool all = AllActive();
+  const double* centre_x = column_centres_.col(0).data();
+  const double* centre_y = column_centres_.col(1).data();
+  if (all) {
+    std::fill(marginal_.begin(), marginal_.end(), 0.0);
+  } else {
+    for (const int k : active_) marginal_[static_cast<std::size_t>(k)] = 0.0;
+  }
+  for (int h = 0; h < nh_; ++h) {
+    double* cells = &p_[static_cast<std::size_t>(h) * plane];
+    double mass = 0.0, first_x = 0.0, first_y = 0.0;
+    const auto visit = [&](int k) {
+      const double scaled = cells[k] * scale;
+      const double v = scaled < prune ? 0.0 : scaled;
+      cells[k] = v;
+      marginal_[static_cast<std::size_t>(k)] += v;
+      mass += v;
+      first_x += v * centre_x[k];
+      first_y += v * centre_y[k];
+    };
+    if (all) {
+      for (int k = 0; k < plane; ++k) visit(k);
+    } else {
+      for (const int k : active_) visit(k);
+    }
+    plane_mass_[h] = mass;
+    plane_first_(h, 0) = first_x;
+    plane_first_(h, 1) = first_y;
+  }
   std::size_t kept = 0;
   for (const int k : active_) {
-    bool any = false;
-    for (int h = 0; h < nh_; ++h) {
-      double& v = p_[static_cast<std::size_t>(h) * plane + k];
-      v *= scale;
-      if (v < prune) v = 0.0;
-      any = any || v > 0.0;
-    }
-    if (any) active_[kept++] = k;
+    if (marginal_[static_cast<std::size_t>(k)] > 0.0) active_[kept++] = k;
   }
   active_.resize(kept);
-  Changed();
-  return true;
+  total_ = plane_mass_.sum();
+  unnormalised_updates_ = 0;
+  EstimateFromMoments();
+}
+
+void GridLocaliser::EstimateFromMoments() {
+  // The sums are of the unnormalised cells (between full normalisations): divide by their total.
+  const double scale = 1.0 / total_;
+  const double mx = plane_first_.col(0).sum() * scale, my = plane_first_.col(1).sum() * scale;
+  double sum_sin = 0.0, sum_cos = 0.0;
+  for (int h = 0; h < nh_; ++h) {
+    sum_sin += plane_mass_[h] * sin_[h];
+    sum_cos += plane_mass_[h] * cos_[h];
+  }
+  const double mphi = std::atan2(sum_sin, sum_cos);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const int k : active_) {
+    const double m = marginal_[static_cast<std::size_t>(k)];
+    const double ex = column_centres_(k, 0) - mx, ey = column_centres_(k, 1) - my;
+    cov(0, 0) += m * ex * ex;
+    cov(0, 1) += m * ex * ey;
+    cov(1, 1) += m * ey * ey;
+  }
+  for (int h = 0; h < nh_; ++h) {
+    const double dphi = AngleDifference(h * bin_, mphi);
+    cov(0, 2) += (plane_first_(h, 0) - plane_mass_[h] * mx) * dphi;
+    cov(1, 2) += (plane_first_(h, 1) - plane_mass_[h] * my) * dphi;
+    cov(2, 2) += plane_mass_[h] * dphi * dphi;
+  }
+  cov *= scale;
+  cov(1, 0) = cov(0, 1);
+  cov(2, 0) = cov(0, 2);
+  cov(2, 1) = cov(1, 2);
+  // The spread within one cell: a belief in a single cell still leaves its extent uncertain.
+  const double cell = params_.cell_size_m;
+  cov += Vec3(cell * cell / 12.0, cell * cell / 12.0, bin_ * bin_ / 12.0).asDiagonal();
+  estimate_ = {Pose2{mx, my, mphi}, cov};
 }
 
 void GridLocaliser::ActivateAll() {
@@ -376,8 +577,10 @@ void GridLocaliser::ActivateAll() {
 }
 
 double GridLocaliser::Entropy() const {
+  const double scale = 1.0 / total_;
   double entropy = 0.0;
-  for (const double v : p_) {
+  for (const double cell : p_) {
+    const double v = cell * scale;
     if (v > 0.0) entropy -= v * std::log(v);
   }
   return entropy;
@@ -397,66 +600,7 @@ Pose2 GridLocaliser::WithPending(const Pose2& pose) const {
 }
 
 PoseEstimate GridLocaliser::Estimate() const {
-  if (!estimate_valid_) {
-    estimate_ = GridEstimate();
-    estimate_valid_ = true;
-  }
   return {WithPending(estimate_.mean), estimate_.covariance};
-}
-
-PoseEstimate GridLocaliser::GridEstimate() const {
-  // Moments from marginals in one pass over the grid: the (x, y) marginal, and per heading plane
-  // its mass and first moments in x and y; every other sum runs over a plane or the headings.
-  const int plane = nx_ * ny_;
-  line_.assign(static_cast<std::size_t>(plane), 0.0);
-  std::vector<double> mass(nh_, 0.0), sum_x(nh_, 0.0), sum_y(nh_, 0.0);
-  for (int h = 0; h < nh_; ++h) {
-    const double* in = &p_[static_cast<std::size_t>(h) * plane];
-    for (int k = 0; k < plane; ++k) line_[k] += in[k];
-    for (int j = 0; j < ny_; ++j) {
-      const double* row = in + static_cast<std::ptrdiff_t>(j) * nx_;
-      double row_mass = 0.0, row_x = 0.0;
-      for (int i = 0; i < nx_; ++i) {
-        row_mass += row[i];
-        row_x += row[i] * xs_[i];
-      }
-      mass[h] += row_mass;
-      sum_x[h] += row_x;
-      sum_y[h] += row_mass * ys_[j];
-    }
-  }
-  double mx = 0.0, my = 0.0, sum_sin = 0.0, sum_cos = 0.0;
-  for (int h = 0; h < nh_; ++h) {
-    mx += sum_x[h];
-    my += sum_y[h];
-    sum_sin += mass[h] * sin_[h];
-    sum_cos += mass[h] * cos_[h];
-  }
-  const double mphi = std::atan2(sum_sin, sum_cos);
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (int j = 0; j < ny_; ++j) {
-    const double ey = ys_[j] - my;
-    const double* row = &line_[static_cast<std::size_t>(j) * nx_];
-    for (int i = 0; i < nx_; ++i) {
-      const double ex = xs_[i] - mx;
-      cov(0, 0) += row[i] * ex * ex;
-      cov(0, 1) += row[i] * ex * ey;
-      cov(1, 1) += row[i] * ey * ey;
-    }
-  }
-  for (int h = 0; h < nh_; ++h) {
-    const double dphi = AngleDifference(h * bin_, mphi);
-    cov(0, 2) += (sum_x[h] - mass[h] * mx) * dphi;
-    cov(1, 2) += (sum_y[h] - mass[h] * my) * dphi;
-    cov(2, 2) += mass[h] * dphi * dphi;
-  }
-  cov(1, 0) = cov(0, 1);
-  cov(2, 0) = cov(0, 2);
-  cov(2, 1) = cov(1, 2);
-  // The spread within one cell: a belief in a single cell still leaves its extent uncertain.
-  const double cell = params_.cell_size_m;
-  cov += Vec3(cell * cell / 12.0, cell * cell / 12.0, bin_ * bin_ / 12.0).asDiagonal();
-  return {Pose2{mx, my, mphi}, cov};
 }
 
 PoseVariances GridLocaliser::Variances() const { return VariancesOf(Estimate()); }
@@ -470,7 +614,14 @@ double GridLocaliser::CellProbability(const Pose2& pose) const {
   const int j = static_cast<int>(std::floor((pose.y - y0_) / params_.cell_size_m));
   if (i < 0 || i >= nx_ || j < 0 || j >= ny_ || !std::isfinite(pose.phi)) return 0.0;
   const int h = Modulo(static_cast<int>(std::lround(WrapAngle(pose.phi) / bin_)), nh_);
-  return p_[Index(i, j, h)];
+  return p_[Index(i, j, h)] / total_;
+}
+
+std::vector<double> GridLocaliser::probabilities() const {
+  std::vector<double> cells(p_);
+  const double scale = 1.0 / total_;
+  for (double& v : cells) v *= scale;
+  return cells;
 }
 
 }  // namespace headstart::perception

@@ -78,19 +78,21 @@ class GridLocaliser {
   double y0_m() const { return y0_; }
   int CellCount() const { return nx_ * ny_ * nh_; }
   /// The belief, indexed (heading * cells_y + y) * cells_x + x (odometry not yet applied aside).
-  const std::vector<double>& probabilities() const { return p_; }
+  std::vector<double> probabilities() const;
   const GridLocaliserCounters& counters() const { return counters_; }
   void ClearCounters() { counters_ = {}; }
   const GridLocaliserParams& params() const { return params_; }
 
  private:
   int Index(int ix, int iy, int ih) const { return (ih * ny_ + iy) * nx_ + ix; }
+  bool AllActive() const { return static_cast<int>(active_.size()) == nx_ * ny_; }
   void ApplyMotion();
-  void Blur(double var_xy_cells, double var_heading_bins);
   bool Normalise();
+  // Scales the cells and sets those below prune to 0; then the marginal, per-heading moments,
+  // the estimate and the columns that still hold mass.
+  void Summarise(double scale, double prune);
+  void EstimateFromMoments();
   Pose2 WithPending(const Pose2& pose) const;
-  PoseEstimate GridEstimate() const;  // Estimate() before the pending odometry
-  void Changed() { estimate_valid_ = false; }
   void ActivateAll();
 
   GridLocaliserParams params_;
@@ -99,8 +101,12 @@ class GridLocaliser {
   double x0_ = 0.0, y0_ = 0.0;  // lower corner of the grid
   double bin_ = 0.0;            // heading bin width, rad
   std::vector<double> xs_, ys_, cos_, sin_;
-  std::vector<double> p_, scratch_;
-  mutable std::vector<double> line_;  // one plane of working space
+  Eigen::MatrixXd column_centres_;  // per (x, y) column j * nx + i: its centre's x and y, m
+  // The cells, unnormalised between full normalisations: their sum is total_.
+  std::vector<double> p_, scratch_, shifted_;
+  double total_ = 1.0;
+  int unnormalised_updates_ = 0;
+  std::vector<double> line_;  // one plane of working space
   // Per post and (x, y) cell, index post * nx * ny + j * nx + i: what a sighting of that post
   // needs from the cell, so that an update computes no hypot or atan2 (the posts never move).
   struct PostCell {
@@ -109,13 +115,22 @@ class GridLocaliser {
     double cell_bearing_var;  // the cell's extent seen as bearing variance at that range
   };
   std::vector<PostCell> post_cells_;
-  std::vector<int> active_;    // columns (j * nx + i) with mass in some heading
-  std::vector<double> terms_;  // sighting update: exponents, then their exp
-  std::vector<int> targets_;   // ... and the cells they go to
-  // Estimate() is asked for after every reading while nothing may have changed the grid.
-  mutable bool estimate_valid_ = false;
-  mutable PoseEstimate estimate_;
-  Pose2 pending_;  // odometry not yet applied, body frame at its start
+  std::vector<int> active_;  // columns (j * nx + i) with mass in some heading
+  // Sighting update, per (candidate post, column): exponents (then their exp) of the likelihood
+  // at the best-matching heading and of the ratios between neighbouring headings.
+  std::vector<double> exponents_;
+  std::vector<int> sight_columns_, sight_headings_, sight_up_steps_;
+  std::vector<double> likelihood_;  // 0 except during a sighting update
+  struct HeadingSpan {
+    int column, first_heading, count;  // headings first, first + 1, ... (mod heading_bins)
+  };
+  std::vector<HeadingSpan> spans_;  // the cells it reached
+  // Summarise(): the (x, y) marginal and per heading plane its mass and first moments.
+  std::vector<double> marginal_;
+  Eigen::VectorXd plane_mass_;
+  Eigen::MatrixXd plane_first_;  // heading x {sum p x, sum p y}
+  PoseEstimate estimate_;        // of the grid, before pending odometry
+  Pose2 pending_;                // odometry not yet applied, body frame at its start
   GridLocaliserCounters counters_;
 };
 

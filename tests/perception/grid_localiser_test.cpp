@@ -243,16 +243,19 @@ TEST(GridLocaliser, EstimateEqualsTheMomentsOfTheCells) {
   EXPECT_NE(grid.Estimate().covariance(0, 0), estimate.covariance(0, 0));
 }
 
-TEST(GridLocaliser, MotionUpdateIsTheBilinearShiftOfEveryHeadingPlane) {
+class GridMotion : public ::testing::TestWithParam<double> {};
+
+TEST_P(GridMotion, IsTheBilinearShiftOfEveryHeadingPlane) {
   // Without noise the motion update is a pure shift: compare it with the direct scatter of each
-  // cell onto its four neighbours and two heading planes, walls keeping the mass.
+  // cell onto its four neighbours and two heading planes, walls keeping the mass. A wide belief
+  // moves every row; a localised one only the rows that hold mass.
   const FieldSpec field;
   GridLocaliserParams params;
   params.translation_noise_per_m = 0.0;
   params.rotation_noise_per_rad = 0.0;
   params.rotation_noise_per_m = 0.0;
   GridLocaliser grid(field, params);
-  grid.Reset({2.9, -1.1, 0.7}, 0.6, 0.8);  // near a wall, so the clamping is exercised
+  grid.Reset({2.9, -1.1, 0.7}, GetParam(), 0.8);  // near a wall, so the clamping is exercised
   DenseGrid before = Read(grid);
   const Odometry step{0.27, -0.08, 0.31};
   grid.Predict(step);
@@ -293,6 +296,125 @@ TEST(GridLocaliser, MotionUpdateIsTheBilinearShiftOfEveryHeadingPlane) {
     peak = std::max(peak, expected.p[k]);
   }
   EXPECT_LT(worst, 1e-11 * peak);
+}
+
+INSTANTIATE_TEST_SUITE_P(Beliefs, GridMotion, ::testing::Values(0.6, 0.1),
+                         [](const auto& test) { return test.param > 0.3 ? "Wide" : "Localised"; });
+
+TEST(GridLocaliser, MotionNoiseAddsItsVarianceToEachPlane) {
+  // With translation noise and no turn, each heading plane keeps its mass, its mean moves by the
+  // odometry rotated into that heading, and its variance along x and y grows by the bilinear
+  // split's f (1 - f) cells^2 plus the configured (translation_noise_per_m * distance)^2.
+  const FieldSpec field;
+  GridLocaliserParams params;
+  params.translation_noise_per_m = 0.5;
+  params.rotation_noise_per_rad = 0.0;
+  params.rotation_noise_per_m = 0.0;
+  GridLocaliser grid(field, params);
+  grid.Reset({-0.4, 0.3, 1.0}, 0.3, 3.0);  // mid-field, far from the walls; all headings
+  const DenseGrid before = Read(grid);
+  const Odometry step{0.23, 0.07, 0.0};
+  grid.Predict(step);
+  ASSERT_EQ(grid.counters().motion_updates, 1);
+  const DenseGrid after = Read(grid);
+  struct Moments {
+    double mass = 0, mx = 0, my = 0, vx = 0, vy = 0;
+  };
+  const auto plane_moments = [](const DenseGrid& d, int h) {
+    Moments m;
+    for (int j = 0; j < d.ny; ++j) {
+      for (int i = 0; i < d.nx; ++i) {
+        const double v = d.p[static_cast<std::size_t>((h * d.ny + j) * d.nx + i)];
+        m.mass += v;
+        m.mx += v * i;
+        m.my += v * j;
+      }
+    }
+    m.mx /= m.mass;
+    m.my /= m.mass;
+    for (int j = 0; j < d.ny; ++j) {
+      for (int i = 0; i < d.nx; ++i) {
+        const double v = d.p[static_cast<std::size_t>((h * d.ny + j) * d.nx + i)];
+        m.vx += v * (i - m.mx) * (i - m.mx);
+        m.vy += v * (j - m.my) * (j - m.my);
+      }
+    }
+    m.vx /= m.mass;
+    m.vy /= m.mass;
+    return m;
+  };
+  const double distance = std::hypot(step.dx_m, step.dy_m);
+  const double blur = std::pow(params.translation_noise_per_m * distance / before.cell, 2);
+  for (int h = 0; h < before.nh; ++h) {
+    SCOPED_TRACE(h);
+    const Moments a = plane_moments(before, h), b = plane_moments(after, h);
+    const double sx =
+        (std::cos(h * before.bin) * step.dx_m - std::sin(h * before.bin) * step.dy_m) / before.cell;
+    const double sy =
+        (std::sin(h * before.bin) * step.dx_m + std::cos(h * before.bin) * step.dy_m) / before.cell;
+    const double fx = sx - std::floor(sx), fy = sy - std::floor(sy);
+    EXPECT_NEAR(b.mass, a.mass, 1e-12);
+    EXPECT_NEAR(b.mx - a.mx, sx, 1e-9);
+    EXPECT_NEAR(b.my - a.my, sy, 1e-9);
+    EXPECT_NEAR(b.vx - a.vx, fx * (1 - fx) + blur, 1e-9);
+    EXPECT_NEAR(b.vy - a.vy, fy * (1 - fy) + blur, 1e-9);
+  }
+}
+
+TEST(GridLocaliser, SightingsMultiplyInTheDirectLikelihood) {
+  // The update walks each column's headings with a recurrence and touches only the cells the
+  // likelihood reaches, normalising in full every few sightings. It must give the belief of the
+  // direct formula: each cell times floor + (1 - floor) * (mixture over the candidate posts of
+  // exp(-er^2 / 2 var_r - e^2 / 2 var_b)), normalised, over a run of sightings with the side
+  // known and unknown.
+  const FieldSpec field;
+  const GridLocaliserParams params;
+  GridLocaliser grid(field, params);
+  DenseGrid reference = Read(grid);
+  RandomStream random(23);
+  const Pose2 truth{0.8, 1.1, -2.2};
+  for (int n = 0; n < 14; ++n) {
+    SCOPED_TRACE(n);
+    const Detection d = SeePost(field, truth, n % kPostCount, random, n % 3 != 0);
+    ASSERT_EQ(grid.Update(d), UpdateStatus::kAccepted);
+    const std::vector<int> candidates = PostCandidates(d);
+    const Eigen::Matrix2d noise = RangeBearingNoise(d, params.noise_floor);
+    const double cell_var = reference.cell * reference.cell / 6.0;
+    double sum = 0.0;
+    for (int h = 0; h < reference.nh; ++h) {
+      for (int j = 0; j < reference.ny; ++j) {
+        for (int i = 0; i < reference.nx; ++i) {
+          const Pose2 pose{reference.x0 + (i + 0.5) * reference.cell,
+                           reference.y0 + (j + 0.5) * reference.cell, h * reference.bin};
+          double likelihood = 0.0;
+          for (const int post : candidates) {
+            const RangeBearing expected = ToRangeBearing(pose, field.PostPosition(post));
+            const double range_var = noise(0, 0) + cell_var;
+            const double bearing_var = noise(1, 1) + reference.bin * reference.bin / 12.0 +
+                                       cell_var / std::max(expected.range * expected.range, 0.01);
+            const double er = d.range_m - expected.range;
+            const double eb = AngleDifference(d.bearing_rad, expected.bearing);
+            likelihood += std::exp(-0.5 * er * er / range_var - 0.5 * eb * eb / bearing_var) /
+                          static_cast<double>(candidates.size());
+          }
+          double& v = reference.at(i, j, h);
+          v *= params.outlier_weight + (1.0 - params.outlier_weight) * likelihood;
+          sum += v;
+        }
+      }
+    }
+    for (double& v : reference.p) v /= sum;
+    const DenseGrid actual = Read(grid);
+    double worst = 0.0, peak = 0.0;
+    for (std::size_t k = 0; k < actual.p.size(); ++k) {
+      worst = std::max(worst, std::abs(actual.p[k] - reference.p[k]));
+      peak = std::max(peak, reference.p[k]);
+    }
+    // Equal up to rounding, the cut of terms below exp(-40) and the pruning of cells below
+    // 1e-12 of the most probable one.
+    EXPECT_LT(worst, 1e-9 * peak);
+  }
+  EXPECT_LT(PositionError(grid.Estimate().mean, truth), 0.3);
 }
 
 }  // namespace
