@@ -352,10 +352,12 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
       exponents_[n_max + n] = -0.5 * bin_ * bin_ * inverse_var;
       exponents_[2 * n_max + n] = e * bin_ * inverse_var;
       sight_columns_[n] = k;
-      sight_headings_[n] = Modulo(steps, nh_);
-      // Headings above the best one whose residual e + d bin stays below pi.
-      sight_up_steps_[n] =
-          std::clamp(static_cast<int>(std::ceil((kPi - e) / bin_)) - 1, 0, nh_ - 1);
+      sight_headings_[n] = steps < 0 ? steps + nh_ : steps;  // steps is within +-nh / 2
+      // Headings above the best one whose residual e + d bin stays below pi: ceil((pi - e) /
+      // bin) - 1, the argument positive, so the ceiling is the truncation, plus one if short.
+      const double above = (kPi - e) / bin_;
+      const int whole = static_cast<int>(above);
+      sight_up_steps_[n] = std::clamp(whole + (whole < above ? 1 : 0) - 1, 0, nh_ - 1);
       ++n;
     }
   }
