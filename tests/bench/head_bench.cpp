@@ -4,6 +4,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -23,7 +24,10 @@ std::shared_ptr<const sim::WorldSpec> Spec() {
 constexpr int kDecisionsPerEpisode = 20;
 
 // One decision per iteration: choose, look (physics, camera, filters), learn. A fresh episode at a
-// kidnapped position every 20 decisions, as in the test; building it is not timed.
+// kidnapped position every 20 decisions, as in the test; building it is not timed. After each
+// decision (not timed either) a standing humanoid's world, as in BM_HeadWorldStep, takes as many
+// physics steps as the decision did, on a clock of its own: decision_per_physics, the decision's
+// time over those steps' time, compares the two in the same seconds of a shared machine.
 void BM_HeadDecision(benchmark::State& state) {
   agents::HeadAgentParams params;
   params.kind = static_cast<agents::HeadAgentKind>(state.range(0));
@@ -32,7 +36,12 @@ void BM_HeadDecision(benchmark::State& state) {
   const auto positions = tasks::KidnappedPositions(Spec()->field, 1, 0, 15);
   std::unique_ptr<tasks::HeadEpisode> episode;
   RandomStream random(1);
+  sim::WorldStart standing;
+  standing.robots.resize(1);  // the humanoid alone
+  sim::World twin(Spec(), standing, 1);
   std::int64_t decisions = 0, steps = 0, n = 0;
+  double decision_seconds = 0.0, physics_seconds = 0.0;
+  using Clock = std::chrono::steady_clock;
   for (auto _ : state) {
     if (n % kDecisionsPerEpisode == 0) {
       state.PauseTiming();
@@ -42,10 +51,19 @@ void BM_HeadDecision(benchmark::State& state) {
           static_cast<std::uint64_t>(n));
       state.ResumeTiming();
     }
+    const std::int64_t steps_before = episode->stats().physics_steps;
+    const Clock::time_point start = Clock::now();
     const VecX s = episode->state();
     const int a = agent.Choose(s, episode->belief(), episode->allowed(), false, random);
     const double r = episode->Act(a);
     agent.Learn(s, a, r, episode->state(), episode->allowed());
+    const Clock::time_point decided = Clock::now();
+    state.PauseTiming();
+    const Clock::time_point twin_start = Clock::now();
+    for (std::int64_t k = steps_before; k < episode->stats().physics_steps; ++k) twin.Step();
+    physics_seconds += std::chrono::duration<double>(Clock::now() - twin_start).count();
+    decision_seconds += std::chrono::duration<double>(decided - start).count();
+    state.ResumeTiming();
     ++decisions;
     ++n;
   }
@@ -53,6 +71,8 @@ void BM_HeadDecision(benchmark::State& state) {
   state.SetItemsProcessed(decisions);
   state.counters["steps_per_decision"] =
       static_cast<double>(steps) / static_cast<double>(decisions);
+  state.counters["decision_per_physics"] =
+      physics_seconds > 0.0 ? decision_seconds / physics_seconds : 0.0;
   state.SetLabel(agents::HeadAgentName(params.kind));
 }
 BENCHMARK(BM_HeadDecision)
