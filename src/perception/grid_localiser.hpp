@@ -1,7 +1,9 @@
 #pragma once
 // Grid (Markov) localiser over (x, y, theta), as the RoboSapien of the imitative paper uses: a
 // histogram over the carpet, shifted and blurred by odometry, multiplied by the likelihood of post
-// sightings (a mixture over both posts of a goal when the side is unknown), and normalised.
+// sightings (a mixture over both posts of a goal when the side is unknown), and normalised. A
+// sighting changes only the cells its likelihood reaches, so the cells stay unnormalised between
+// full normalisations (every few sightings) and the sums the estimate needs move with them.
 
 #include <vector>
 
