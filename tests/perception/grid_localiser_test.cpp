@@ -243,6 +243,25 @@ TEST(GridLocaliser, EstimateEqualsTheMomentsOfTheCells) {
   EXPECT_NE(grid.Estimate().covariance(0, 0), estimate.covariance(0, 0));
 }
 
+// The largest difference of two beliefs' cells, relative to the expected one's most probable cell.
+double WorstCellErrorOverPeak(const DenseGrid& actual, const DenseGrid& expected) {
+  double worst = 0.0, peak = 0.0;
+  for (std::size_t k = 0; k < actual.p.size(); ++k) {
+    worst = std::max(worst, std::abs(actual.p[k] - expected.p[k]));
+    peak = std::max(peak, expected.p[k]);
+  }
+  return worst / peak;
+}
+
+// Odometry noise in translation only (none at all by default): the motion tests' parameters.
+GridLocaliserParams TranslationNoiseOnly(double per_m = 0.0) {
+  GridLocaliserParams params;
+  params.translation_noise_per_m = per_m;
+  params.rotation_noise_per_rad = 0.0;
+  params.rotation_noise_per_m = 0.0;
+  return params;
+}
+
 class GridMotion : public ::testing::TestWithParam<double> {};
 
 TEST_P(GridMotion, IsTheBilinearShiftOfEveryHeadingPlane) {
@@ -250,11 +269,7 @@ TEST_P(GridMotion, IsTheBilinearShiftOfEveryHeadingPlane) {
   // cell onto its four neighbours and two heading planes, walls keeping the mass. A wide belief
   // moves every row; a localised one only the rows that hold mass.
   const FieldSpec field;
-  GridLocaliserParams params;
-  params.translation_noise_per_m = 0.0;
-  params.rotation_noise_per_rad = 0.0;
-  params.rotation_noise_per_m = 0.0;
-  GridLocaliser grid(field, params);
+  GridLocaliser grid(field, TranslationNoiseOnly());
   grid.Reset({2.9, -1.1, 0.7}, GetParam(), 0.8);  // near a wall, so the clamping is exercised
   DenseGrid before = Read(grid);
   const Odometry step{0.27, -0.08, 0.31};
@@ -288,14 +303,8 @@ TEST_P(GridMotion, IsTheBilinearShiftOfEveryHeadingPlane) {
       }
     }
   }
-  const DenseGrid after = Read(grid);
   // Equal up to rounding and the pruning of cells below 1e-12 of the most probable one.
-  double worst = 0.0, peak = 0.0;
-  for (std::size_t k = 0; k < after.p.size(); ++k) {
-    worst = std::max(worst, std::abs(after.p[k] - expected.p[k]));
-    peak = std::max(peak, expected.p[k]);
-  }
-  EXPECT_LT(worst, 1e-11 * peak);
+  EXPECT_LT(WorstCellErrorOverPeak(Read(grid), expected), 1e-11);
 }
 
 INSTANTIATE_TEST_SUITE_P(Beliefs, GridMotion, ::testing::Values(0.6, 0.1),
@@ -306,10 +315,7 @@ TEST(GridLocaliser, MotionNoiseAddsItsVarianceToEachPlane) {
   // odometry rotated into that heading, and its variance along x and y grows by the bilinear
   // split's f (1 - f) cells^2 plus the configured (translation_noise_per_m * distance)^2.
   const FieldSpec field;
-  GridLocaliserParams params;
-  params.translation_noise_per_m = 0.5;
-  params.rotation_noise_per_rad = 0.0;
-  params.rotation_noise_per_m = 0.0;
+  const GridLocaliserParams params = TranslationNoiseOnly(0.5);
   GridLocaliser grid(field, params);
   grid.Reset({-0.4, 0.3, 1.0}, 0.3, 3.0);  // mid-field, far from the walls; all headings
   const DenseGrid before = Read(grid);
@@ -404,15 +410,9 @@ TEST(GridLocaliser, SightingsMultiplyInTheDirectLikelihood) {
       }
     }
     for (double& v : reference.p) v /= sum;
-    const DenseGrid actual = Read(grid);
-    double worst = 0.0, peak = 0.0;
-    for (std::size_t k = 0; k < actual.p.size(); ++k) {
-      worst = std::max(worst, std::abs(actual.p[k] - reference.p[k]));
-      peak = std::max(peak, reference.p[k]);
-    }
     // Equal up to rounding, the cut of terms below exp(-40) and the pruning of cells below
     // 1e-12 of the most probable one.
-    EXPECT_LT(worst, 1e-9 * peak);
+    EXPECT_LT(WorstCellErrorOverPeak(Read(grid), reference), 1e-9);
   }
   EXPECT_LT(PositionError(grid.Estimate().mean, truth), 0.3);
 }
