@@ -79,7 +79,8 @@ class GridLocaliser {
   double x0_m() const { return x0_; }
   double y0_m() const { return y0_; }
   int CellCount() const { return nx_ * ny_ * nh_; }
-  /// The belief, indexed (heading * cells_y + y) * cells_x + x (odometry not yet applied aside).
+  /// The belief, normalised, indexed (heading * cells_y + y) * cells_x + x (odometry not yet
+  /// applied aside). A copy: the cells themselves are kept unnormalised between normalisations.
   std::vector<double> probabilities() const;
   const GridLocaliserCounters& counters() const { return counters_; }
   void ClearCounters() { counters_ = {}; }
@@ -104,7 +105,8 @@ class GridLocaliser {
   double bin_ = 0.0;            // heading bin width, rad
   std::vector<double> xs_, ys_, cos_, sin_;
   Eigen::MatrixXd column_centres_;  // per (x, y) column j * nx + i: its centre's x and y, m
-  // The cells, unnormalised between full normalisations: their sum is total_.
+  // The cells, unnormalised between full normalisations: their sum is total_. scratch_ (the
+  // motion update's output) is 0 between motion updates; shifted_ is a plane of working space.
   std::vector<double> p_, scratch_, shifted_;
   double total_ = 1.0;
   int unnormalised_updates_ = 0;
