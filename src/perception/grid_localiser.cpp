@@ -322,9 +322,9 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
   // The likelihood of a column's headings is separable: exp(range term) times a Gaussian of the
   // bearing residual e_h = wrap(base + h * bin). From the best heading (|e| <= bin / 2) outwards,
   // neighbouring values differ by the factor exp(-(e bin + bin^2 / 2) / var), which itself
-  // changes by exp(-bin^2 / var) per step, so a column costs three exps, all taken in one
-  // vectorised call, and two products per heading. Only columns that still hold mass are
-  // visited: the rest stay 0 whatever the likelihood.
+  // changes by exp(-bin^2 / var) per step, so a column costs three exps (taken below in three
+  // vectorised calls, one per kind) and two products per heading. Only columns that still hold
+  // mass are visited: the rest stay 0 whatever the likelihood.
   const std::size_t n_max = candidates.size() * columns;
   exponents_.resize(3 * n_max);
   sight_columns_.resize(n_max);
