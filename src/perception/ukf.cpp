@@ -12,7 +12,19 @@ namespace {
 
 bool AllFinite(const MatX& m) { return m.allFinite(); }
 
-void Symmetrise(MatX& m) { m = 0.5 * (m + m.transpose()).eval(); }
+// (m + m^T) / 2 in place, without a temporary; the diagonal stays exactly as it is.
+void Symmetrise(MatX& m) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j) {
+    for (Eigen::Index i = j + 1; i < m.rows(); ++i) m(i, j) = m(j, i) = 0.5 * (m(i, j) + m(j, i));
+  }
+}
+
+// d = a - b with the listed components wrapped, into d's storage.
+template <typename A, typename B>
+void DifferenceInto(const A& a, const B& b, const std::vector<int>& angles, VecX& d) {
+  d = a - b;
+  for (const int i : angles) d[i] = WrapAngle(d[i]);
+}
 
 }  // namespace
 
@@ -32,8 +44,8 @@ void ValidateSigmaPointParams(const SigmaPointParams& params, int state_dim) {
 }
 
 VecX AngleAwareDifference(const VecX& a, const VecX& b, const std::vector<int>& angles) {
-  VecX d = a - b;
-  for (const int i : angles) d[i] = WrapAngle(d[i]);
+  VecX d;
+  DifferenceInto(a, b, angles, d);
   return d;
 }
 
@@ -107,11 +119,13 @@ void UnscentedKalmanFilter::ResetToPrior() {
   covariance_ = prior_covariance_;
 }
 
-bool UnscentedKalmanFilter::SigmaPoints(MatX& points) const {
+bool UnscentedKalmanFilter::SigmaPoints() const {
   const int n = state_dim();
-  Eigen::LLT<MatX> llt((n + lambda_) * covariance_);
-  if (llt.info() != Eigen::Success) return false;
-  const MatX root = llt.matrixL();
+  work_.llt_state.compute((n + lambda_) * covariance_);
+  if (work_.llt_state.info() != Eigen::Success) return false;
+  MatX& root = work_.root;
+  root = work_.llt_state.matrixL();
+  MatX& points = work_.points;
   points.resize(n, 2 * n + 1);
   points.col(0) = mean_;
   for (int i = 0; i < n; ++i) {
@@ -121,8 +135,9 @@ bool UnscentedKalmanFilter::SigmaPoints(MatX& points) const {
   return true;
 }
 
-VecX UnscentedKalmanFilter::WeightedMean(const MatX& points, const std::vector<int>& angles) const {
-  VecX mean = points * weights_mean_;
+void UnscentedKalmanFilter::WeightedMean(const MatX& points, const std::vector<int>& angles,
+                                         VecX& mean) const {
+  mean.noalias() = points * weights_mean_;
   for (const int i : angles) {
     // Circular mean: the weighted sums of sines and cosines are immune to the wrap at +-pi.
     double sum_sin = 0.0, sum_cos = 0.0;
@@ -132,15 +147,14 @@ VecX UnscentedKalmanFilter::WeightedMean(const MatX& points, const std::vector<i
     }
     mean[i] = std::atan2(sum_sin, sum_cos);
   }
-  return mean;
 }
 
 bool UnscentedKalmanFilter::KeepHealthy() {
   if (mean_.allFinite() && AllFinite(covariance_)) {
     Symmetrise(covariance_);
     for (const int i : angles_) mean_[i] = WrapAngle(mean_[i]);
-    Eigen::LLT<MatX> llt(covariance_);
-    if (llt.info() == Eigen::Success) return true;
+    work_.llt_state.compute(covariance_);
+    if (work_.llt_state.info() == Eigen::Success) return true;
   }
   ResetToPrior();
   ++counters_.resets;
@@ -158,15 +172,16 @@ void UnscentedKalmanFilter::Predict(const ProcessFunction& f, const VecX& u, dou
     ++counters_.resets;
     return;
   }
-  MatX points;
-  if (!SigmaPoints(points)) {
+  if (!SigmaPoints()) {
     KeepHealthy();
     return;
   }
-  MatX propagated(n, points.cols());
+  const MatX& points = work_.points;
+  MatX& propagated = work_.propagated;
+  propagated.resize(n, points.cols());
   for (int k = 0; k < points.cols(); ++k) {
-    const VecX x = points.col(k);
-    const VecX next = f(x, u, dt);
+    work_.x = points.col(k);
+    const VecX next = f(work_.x, u, dt);
     HEADSTART_DEMAND(next.size() == n, "process model returned a state of the wrong size");
     propagated.col(k) = next;
   }
@@ -175,14 +190,16 @@ void UnscentedKalmanFilter::Predict(const ProcessFunction& f, const VecX& u, dou
     ++counters_.resets;
     return;
   }
-  const VecX mean = WeightedMean(propagated, angles_);
-  MatX covariance = process_noise;
+  // The sigma points are taken: the state can be overwritten with the propagated moments.
+  VecX& mean = work_.mean;
+  WeightedMean(propagated, angles_, mean);
+  VecX& d = work_.difference;
+  covariance_ = process_noise;
   for (int k = 0; k < propagated.cols(); ++k) {
-    const VecX d = AngleAwareDifference(propagated.col(k), mean, angles_);
-    covariance.noalias() += weights_cov_[k] * d * d.transpose();
+    DifferenceInto(propagated.col(k), mean, angles_, d);
+    covariance_.noalias() += weights_cov_[k] * d * d.transpose();
   }
   mean_ = mean;
-  covariance_ = covariance;
   KeepHealthy();
 }
 
@@ -192,29 +209,34 @@ std::optional<Innovation> UnscentedKalmanFilter::Innovate(const MeasurementModel
   HEADSTART_DEMAND(z.size() == m && r.rows() == m && r.cols() == m,
                    "measurement and its noise must match the model's dimension");
   if (!z.allFinite() || !AllFinite(r)) return std::nullopt;
-  MatX points;
-  if (!SigmaPoints(points)) return std::nullopt;
-  MatX predicted(m, points.cols());
+  if (!SigmaPoints()) return std::nullopt;
+  const MatX& points = work_.points;
+  MatX& predicted = work_.predicted;
+  predicted.resize(m, points.cols());
   for (int k = 0; k < points.cols(); ++k) {
-    const VecX x = points.col(k);
-    const VecX zk = model.h(x);
+    work_.x = points.col(k);
+    const VecX zk = model.h(work_.x);
     HEADSTART_DEMAND(zk.size() == m, "measurement model returned the wrong size");
     predicted.col(k) = zk;
   }
   if (!AllFinite(predicted)) return std::nullopt;
-  const VecX z_mean = WeightedMean(predicted, model.angle_components);
+  VecX& z_mean = work_.measurement_mean;
+  WeightedMean(predicted, model.angle_components, z_mean);
 
   Innovation innovation;
   innovation.covariance = r;
   innovation.cross_covariance = MatX::Zero(state_dim(), m);
+  VecX& dz = work_.measurement_difference;
+  VecX& dx = work_.difference;
   for (int k = 0; k < points.cols(); ++k) {
-    const VecX dz = AngleAwareDifference(predicted.col(k), z_mean, model.angle_components);
-    const VecX dx = AngleAwareDifference(points.col(k), mean_, angles_);
+    DifferenceInto(predicted.col(k), z_mean, model.angle_components, dz);
+    DifferenceInto(points.col(k), mean_, angles_, dx);
     innovation.covariance.noalias() += weights_cov_[k] * dz * dz.transpose();
     innovation.cross_covariance.noalias() += weights_cov_[k] * dx * dz.transpose();
   }
   Symmetrise(innovation.covariance);
-  Eigen::LLT<MatX> llt(innovation.covariance);
+  Eigen::LLT<MatX>& llt = work_.llt_measurement;
+  llt.compute(innovation.covariance);
   if (llt.info() != Eigen::Success) return std::nullopt;
   innovation.residual = AngleAwareDifference(z, z_mean, model.angle_components);
   innovation.mahalanobis_sq = innovation.residual.dot(llt.solve(innovation.residual));

@@ -4,6 +4,7 @@
 // f(x, u, dt) and measurement model h(x) are plain callables kept apart from the filter (as
 // mherb/kalman keeps SystemModel apart), so one filter class serves the pose, the ball and tests.
 
+#include <Eigen/Cholesky>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -106,10 +107,11 @@ class UnscentedKalmanFilter {
   void ClearCounters() { counters_ = {}; }
 
  private:
-  // Columns are the 2n+1 sigma points of (mean_, covariance_); false when the Cholesky fails.
-  bool SigmaPoints(MatX& points) const;
-  // Weighted mean of columns, circular for the listed angle components.
-  VecX WeightedMean(const MatX& points, const std::vector<int>& angles) const;
+  // Columns of work_.points are the 2n+1 sigma points of (mean_, covariance_); false when the
+  // Cholesky fails.
+  bool SigmaPoints() const;
+  // Weighted mean of columns into mean, circular for the listed angle components.
+  void WeightedMean(const MatX& points, const std::vector<int>& angles, VecX& mean) const;
   // Checks finiteness and SPD after a step; resets to the prior (counted) when either fails.
   bool KeepHealthy();
   void CheckState(const VecX& mean, const MatX& covariance, const char* what) const;
@@ -123,6 +125,21 @@ class UnscentedKalmanFilter {
   VecX weights_mean_;
   VecX weights_cov_;
   FilterCounters counters_;
+
+  // Working space of Predict and Innovate, kept between calls so that the sigma points, their
+  // images, means, differences and Cholesky factors need no allocation once sized (a filter
+  // predicts every camera frame). It holds no state: a copy of the filter starts with an empty
+  // one. Mutable because Innovate is const, so one filter must not be innovated from two threads
+  // at once (each episode owns its filters).
+  struct Workspace {
+    Workspace() = default;
+    Workspace(const Workspace& /*other*/) {}
+    Workspace& operator=(const Workspace& /*other*/) { return *this; }
+    Eigen::LLT<MatX> llt_state, llt_measurement;
+    MatX root, points, propagated, predicted;  // predicted: measurements of the sigma points
+    VecX x, mean, measurement_mean, difference, measurement_difference;
+  };
+  mutable Workspace work_;
 };
 
 /// a - b with the listed components wrapped into [-pi, pi).
