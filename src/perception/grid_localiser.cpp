@@ -160,6 +160,11 @@ void GridLocaliser::Predict(const Odometry& odometry) {
 
 namespace {
 
+// Cells lo..hi (inclusive) of a row, or rows lo..hi of the grid.
+struct Span {
+  int lo, hi;
+};
+
 // A 1-D kernel: weights for offsets first, first + 1, ... (cells or heading bins).
 struct Kernel {
   int first = 0;
@@ -189,9 +194,18 @@ Kernel ShiftAndBlur(double cells, double blur_variance) {
   return kernel;
 }
 
-// out[t] += sum over taps of weight * in[t - offset] along one row of n cells; what a tap pushes
-// past either end piles up on that end (the robot cannot leave the carpet).
-void ScatterRow(const Kernel& kernel, const double* in, double* out, int n) {
+// Where the sources [lo, hi] of a row of n cells land under the kernel (the walls clamp).
+Span Targets(const Kernel& kernel, Span sources, int n) {
+  const int last_tap = kernel.first + static_cast<int>(kernel.weights.size()) - 1;
+  return {std::clamp(sources.lo + kernel.first, 0, n - 1),
+          std::clamp(sources.hi + last_tap, 0, n - 1)};
+}
+
+// out[t] += sum over taps of weight * in[t - offset] along one row of n cells whose sources
+// outside [sources.lo, sources.hi] are 0; what a tap pushes past either end piles up on that end
+// (the robot cannot leave the carpet). Only out[Targets(kernel, sources, n)] changes.
+void ScatterRow(const Kernel& kernel, const double* in, double* out, int n, Span sources) {
+  const int s_end = sources.hi + 1;
   for (std::size_t t = 0; t < kernel.weights.size(); ++t) {
     const double w = kernel.weights[t];
     if (w == 0.0) continue;
@@ -199,19 +213,25 @@ void ScatterRow(const Kernel& kernel, const double* in, double* out, int n) {
     // Sources [lo, hi) land inside; those below lo pile on 0, those from hi on n - 1.
     const int lo = std::clamp(-offset, 0, n), hi = std::clamp(n - offset, 0, n);
     double* to = out + offset;
-    for (int s = lo; s < hi; ++s) to[s] += w * in[s];
-    double below = 0.0, above = 0.0;
-    for (int s = 0; s < lo; ++s) below += in[s];
-    for (int s = hi; s < n; ++s) above += in[s];
-    out[0] += w * below;
-    out[n - 1] += w * above;
+    for (int s = std::max(lo, sources.lo); s < std::min(hi, s_end); ++s) to[s] += w * in[s];
+    if (sources.lo < lo) {
+      double below = 0.0;
+      for (int s = sources.lo; s < std::min(lo, s_end); ++s) below += in[s];
+      out[0] += w * below;
+    }
+    if (hi < s_end) {
+      double above = 0.0;
+      for (int s = std::max(hi, sources.lo); s < s_end; ++s) above += in[s];
+      out[n - 1] += w * above;
+    }
   }
 }
 
 // The same across rows: row first + r of the grid (r < n, taken from in[r]) goes to row
-// first + r + offset of `out`, which has `rows` rows of width cells.
+// first + r + offset of `out`, which has `rows` rows of width cells; only the cells `columns`
+// of each row are moved (the others are 0).
 void ScatterRows(const Kernel& kernel, const double* in, double* out, int first, int n, int rows,
-                 int width) {
+                 int width, Span columns) {
   for (std::size_t t = 0; t < kernel.weights.size(); ++t) {
     const double w = kernel.weights[t];
     if (w == 0.0) continue;
@@ -220,7 +240,7 @@ void ScatterRows(const Kernel& kernel, const double* in, double* out, int first,
       const double* from = in + static_cast<std::ptrdiff_t>(r) * width;
       double* to =
           out + static_cast<std::ptrdiff_t>(std::clamp(first + r + offset, 0, rows - 1)) * width;
-      for (int e = 0; e < width; ++e) to[e] += w * from[e];
+      for (int e = columns.lo; e <= columns.hi; ++e) to[e] += w * from[e];
     }
   }
 }
@@ -240,57 +260,63 @@ void GridLocaliser::ApplyMotion() {
   // whole rows, heading over whole planes (periodic), so every inner loop is contiguous.
   const Kernel turn = ShiftAndBlur(dphi / bin_, sigma_h * sigma_h);
   const int plane = nx_ * ny_;
-  // Only the rows that hold mass move: a localised belief costs its rows, not the carpet's.
-  int row_lo = ny_, row_hi = -1;
+  // Only the box of rows and columns that hold mass moves: a localised belief costs its box, not
+  // the carpet. Cells outside it are 0, and adding their zeros would change no sum.
+  Span rows{ny_, -1}, columns{nx_, -1};
   for (const int k : active_) {
-    row_lo = std::min(row_lo, k / nx_);
-    row_hi = std::max(row_hi, k / nx_);
+    rows = {std::min(rows.lo, k / nx_), std::max(rows.hi, k / nx_)};
+    columns = {std::min(columns.lo, k % nx_), std::max(columns.hi, k % nx_)};
   }
-  if (row_hi < 0) {  // no mass: cannot happen after Normalise, which resets such a grid
+  if (rows.hi < 0) {  // no mass: cannot happen after Normalise, which resets such a grid
     pending_ = {};
     return;
   }
-  int target_lo = ny_, target_hi = -1;
+  Span target_rows{ny_, -1}, target_columns{nx_, -1};
   shifted_.assign(static_cast<std::size_t>(plane), 0.0);
   for (int h = 0; h < nh_; ++h) {
     const Kernel along_x = ShiftAndBlur((cos_[h] * dx - sin_[h] * dy) / cell, sigma_xy * sigma_xy);
     const Kernel along_y = ShiftAndBlur((sin_[h] * dx + cos_[h] * dy) / cell, sigma_xy * sigma_xy);
-    const int lo = std::clamp(row_lo + along_y.first, 0, ny_ - 1);
-    const int hi = std::clamp(row_hi + along_y.first + static_cast<int>(along_y.weights.size()) - 1,
-                              0, ny_ - 1);
-    target_lo = std::min(target_lo, lo);
-    target_hi = std::max(target_hi, hi);
+    const Span to_rows = Targets(along_y, rows, ny_), to_columns = Targets(along_x, columns, nx_);
+    target_rows = {std::min(target_rows.lo, to_rows.lo), std::max(target_rows.hi, to_rows.hi)};
+    target_columns = {std::min(target_columns.lo, to_columns.lo),
+                      std::max(target_columns.hi, to_columns.hi)};
     const double* in = &p_[static_cast<std::size_t>(h) * plane];
-    for (int j = row_lo; j <= row_hi; ++j) {
+    for (int j = rows.lo; j <= rows.hi; ++j) {
       double* row = &line_[static_cast<std::size_t>(j) * nx_];
-      std::fill(row, row + nx_, 0.0);
-      ScatterRow(along_x, in + static_cast<std::ptrdiff_t>(j) * nx_, row, nx_);
+      std::fill(row + to_columns.lo, row + to_columns.hi + 1, 0.0);
+      ScatterRow(along_x, in + static_cast<std::ptrdiff_t>(j) * nx_, row, nx_, columns);
     }
-    ScatterRows(along_y, &line_[static_cast<std::size_t>(row_lo) * nx_], shifted_.data(), row_lo,
-                row_hi - row_lo + 1, ny_, nx_);
-    const std::size_t first = static_cast<std::size_t>(lo) * nx_,
-                      count = static_cast<std::size_t>(hi - lo + 1) * nx_;
+    ScatterRows(along_y, &line_[static_cast<std::size_t>(rows.lo) * nx_], shifted_.data(), rows.lo,
+                rows.hi - rows.lo + 1, ny_, nx_, to_columns);
     for (std::size_t t = 0; t < turn.weights.size(); ++t) {
       const double w = turn.weights[t];
       if (w == 0.0) continue;
       double* out =
           &scratch_[static_cast<std::size_t>(Modulo(h + turn.first + static_cast<int>(t), nh_)) *
-                        plane +
-                    first];
-      for (std::size_t k = 0; k < count; ++k) out[k] += w * shifted_[first + k];
+                    plane];
+      for (int j = to_rows.lo; j <= to_rows.hi; ++j) {
+        const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(j) * nx_;
+        for (int i = to_columns.lo; i <= to_columns.hi; ++i) out[row + i] += w * shifted_[row + i];
+      }
     }
-    std::fill(shifted_.begin() + static_cast<std::ptrdiff_t>(first),
-              shifted_.begin() + static_cast<std::ptrdiff_t>(first + count), 0.0);
+    for (int j = to_rows.lo; j <= to_rows.hi; ++j) {
+      double* row = &shifted_[static_cast<std::size_t>(j) * nx_];
+      std::fill(row + to_columns.lo, row + to_columns.hi + 1, 0.0);
+    }
   }
-  // scratch_ is 0 everywhere between motion updates: clear the old belief's rows after the swap.
+  // scratch_ is 0 everywhere between motion updates: clear the old belief's box after the swap.
   p_.swap(scratch_);
   for (int h = 0; h < nh_; ++h) {
     double* old = &scratch_[static_cast<std::size_t>(h) * plane];
-    std::fill(old + static_cast<std::ptrdiff_t>(row_lo) * nx_,
-              old + static_cast<std::ptrdiff_t>(row_hi + 1) * nx_, 0.0);
+    for (int j = rows.lo; j <= rows.hi; ++j) {
+      double* row = old + static_cast<std::ptrdiff_t>(j) * nx_;
+      std::fill(row + columns.lo, row + columns.hi + 1, 0.0);
+    }
   }
   active_.clear();
-  for (int k = target_lo * nx_; k < (target_hi + 1) * nx_; ++k) active_.push_back(k);
+  for (int j = target_rows.lo; j <= target_rows.hi; ++j) {
+    for (int i = target_columns.lo; i <= target_columns.hi; ++i) active_.push_back(j * nx_ + i);
+  }
   pending_ = {};
   ++counters_.motion_updates;
   if (!Normalise()) ++counters_.resets;
@@ -377,8 +403,11 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
     if (!(peak > cut)) continue;
     const int column = sight_columns_[t];
     const int best = sight_headings_[t];
-    double* cells = likelihood + column;
-    cells[static_cast<std::ptrdiff_t>(best) * plane] += mixture * peak;
+    // The column's cells are one plane apart: heading 0 at first, nh - 1 at last.
+    double* const first = likelihood + column;
+    double* const last = first + static_cast<std::ptrdiff_t>(nh_ - 1) * plane;
+    double* const at_best = first + static_cast<std::ptrdiff_t>(best) * plane;
+    *at_best += mixture * peak;
     int up_done = 0, down_done = 0;
     const double half = exponents_[n_max + t];
     // Past half a bin the values are below the cut whenever exp(-bin^2 / 2var) is this small.
@@ -386,21 +415,21 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
       const double tilt = exponents_[2 * n_max + t], step = half * half;
       const int up = sight_up_steps_[t];
       double value = peak, ratio = half / tilt;
-      for (int h = best; up_done < up; ++up_done) {
+      for (double* cell = at_best; up_done < up; ++up_done) {
         value *= ratio;
         ratio *= step;
         if (!(value > cut)) break;
-        h = h + 1 == nh_ ? 0 : h + 1;
-        cells[static_cast<std::ptrdiff_t>(h) * plane] += mixture * value;
+        cell = cell == last ? first : cell + plane;
+        *cell += mixture * value;
       }
       value = peak;
       ratio = half * tilt;
-      for (int h = best; down_done < nh_ - 1 - up; ++down_done) {
+      for (double* cell = at_best; down_done < nh_ - 1 - up; ++down_done) {
         value *= ratio;
         ratio *= step;
         if (!(value > cut)) break;
-        h = h == 0 ? nh_ - 1 : h - 1;
-        cells[static_cast<std::ptrdiff_t>(h) * plane] += mixture * value;
+        cell = cell == first ? last : cell - plane;
+        *cell += mixture * value;
       }
     }
     spans_.push_back({column, Modulo(best - down_done, nh_), 1 + up_done + down_done});

@@ -267,7 +267,7 @@ class GridMotion : public ::testing::TestWithParam<double> {};
 TEST_P(GridMotion, IsTheBilinearShiftOfEveryHeadingPlane) {
   // Without noise the motion update is a pure shift: compare it with the direct scatter of each
   // cell onto its four neighbours and two heading planes, walls keeping the mass. A wide belief
-  // moves every row; a localised one only the rows that hold mass.
+  // moves every cell; a localised one only the box of rows and columns that hold mass.
   const FieldSpec field;
   GridLocaliser grid(field, TranslationNoiseOnly());
   grid.Reset({2.9, -1.1, 0.7}, GetParam(), 0.8);  // near a wall, so the clamping is exercised
