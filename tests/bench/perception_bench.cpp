@@ -117,6 +117,32 @@ void BM_GridLocaliserMotionUpdate(benchmark::State& state) {
   state.counters["motion_updates"] = grid.counters().motion_updates;
 }
 
+// A localised belief walking, as while dribbling: small odometry readings (a motion update every
+// few) and a sighting every third step; back at the start, not timed, every 200 steps.
+void BM_GridLocaliserWalkLocalised(benchmark::State& state) {
+  const FieldSpec field;
+  RandomStream random(DeriveSeed(1, "bench_walk"));
+  GridLocaliser grid(field);
+  std::int64_t i = 0;
+  for (auto _ : state) {
+    if (i % 200 == 0) {
+      state.PauseTiming();
+      grid.Reset(Pose2{3.0, 1.8, 0.4}, 0.2, 0.2);  // walking into a corner: the walls hold mass
+      state.ResumeTiming();
+    }
+    grid.Predict({0.03, 0.004 * static_cast<double>(i % 3), 0.02 * static_cast<double>(i % 7 - 3)});
+    if (i % 3 == 0) {
+      const int post = static_cast<int>(i % kPostCount);
+      const Pose2 at = grid.Estimate().mean;
+      benchmark::DoNotOptimize(grid.Update(
+          Sighting(static_cast<ObjectId>(post), at, field.PostPosition(post), random, true)));
+    }
+    ++i;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["motion_updates"] = grid.counters().motion_updates;
+}
+
 // Estimate of a belief that changed since the last one (a sighting in between is not timed);
 // asked again without a change, Estimate returns the stored moments.
 void BM_GridLocaliserEstimate(benchmark::State& state) {
@@ -141,6 +167,7 @@ BENCHMARK(BM_BallFilterPredictUpdate);
 BENCHMARK(BM_GridLocaliserSightingUpdate)->Arg(1)->Arg(0)->ArgName("side_known");
 BENCHMARK(BM_GridLocaliserSightingUpdateLocalised)->Arg(1)->Arg(0)->ArgName("side_known");
 BENCHMARK(BM_GridLocaliserMotionUpdate);
+BENCHMARK(BM_GridLocaliserWalkLocalised);
 BENCHMARK(BM_GridLocaliserEstimate);
 
 }  // namespace
