@@ -79,7 +79,8 @@ TEST_P(SignalResumeTest, ResumedRunEqualsUninterrupted) {
     // Either it finished before the signal, or it checkpointed and said how to resume.
     EXPECT_TRUE(code == 130 || code == 0) << code;
   }
-  if (!fs::exists(out / "results.h5")) {
+  const bool finished_before_the_signal_took = fs::exists(out / "results.h5");
+  if (!finished_before_the_signal_took) {
     EXPECT_FALSE(fs::exists(out / "results.h5.tmp"));
     // Every checkpoint left behind is whole: the resume below reads each one.
     const CommandResult resume =
@@ -88,7 +89,11 @@ TEST_P(SignalResumeTest, ResumedRunEqualsUninterrupted) {
   }
   const CommandResult diff = CompareResults(Uninterrupted() / "results.h5", out / "results.h5");
   EXPECT_EQ(diff.exit_code, 0) << diff.output;
-  EXPECT_FALSE(fs::exists(out / "jobs"));  // checkpoints are removed once results.h5 is written
+  // The checkpoints are removed once results.h5 is written. Only a KILL landing between the two
+  // steps (results.h5 whole, as compared above) can leave them behind; TERM lets the run finish.
+  if (signal == "TERM" || !finished_before_the_signal_took) {
+    EXPECT_FALSE(fs::exists(out / "jobs"));
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
