@@ -29,9 +29,13 @@ constexpr double kPruneRatio = 1e-12;
 // Sightings between two full normalisations (which also prune); in between, only the cells a
 // sighting's likelihood reaches are touched.
 constexpr int kUpdatesPerNormalisation = 8;
-// Likelihood terms below exp(kLogCut) of a perfect match are not added: against the outlier
-// floor they change nothing.
-constexpr double kLogCut = -40.0;
+// With the outlier floor a likelihood term L multiplies its cell by 1 + gain L (see Update). Terms
+// with gain L below this are not added: none would change its cell by more than one part in a
+// million, far below what the estimate or the hand-off to the UKF can tell.
+constexpr double kLargestSkippedChange = 1e-6;
+// Without a floor the cells a sighting does not reach become 0, so terms are kept down to this
+// (natural log, relative to a perfect match).
+constexpr double kLogCutWithoutFloor = -40.0;
 
 int Modulo(int value, int count) {
   const int m = value % count;
@@ -341,6 +345,9 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
   const double bearing_var = noise(1, 1) + bin_ * bin_ / 12.0;
   const double z_range = detection.range_m, z_bearing = WrapAngle(detection.bearing_rad);
   const double mixture = 1.0 / static_cast<double>(candidates.size());
+  const double floor = params_.outlier_weight;
+  const double gain = floor > 0.0 ? (1.0 - floor) / floor : 0.0;
+  const double log_cut = floor > 0.0 ? std::log(kLargestSkippedChange / gain) : kLogCutWithoutFloor;
   const int plane = nx_ * ny_;
   const bool all = AllActive();
   const std::size_t columns = active_.size();
@@ -364,7 +371,7 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
       const PostCell& cell = cells[k];
       const double er = z_range - cell.range_m;
       const double range_term = -0.5 * er * er / range_var;
-      if (range_term < kLogCut) continue;  // exp underflows to nothing worth adding
+      if (range_term < log_cut) continue;  // nothing of this column's headings is added
       const double inverse_var = 1.0 / (bearing_var + cell.cell_bearing_var);
       // Expected bearing is atan2(dy, dx) - theta_h; the residual wraps into [-pi, pi). Both
       // angles are in [-pi, pi], so one turn at most is added or taken.
@@ -397,7 +404,7 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
   // overlap: a cell's second visit finds its likelihood already used and set back to 0).
   double* likelihood = likelihood_.data();
   spans_.clear();
-  const double cut = std::exp(kLogCut);
+  const double cut = std::exp(log_cut);
   for (std::size_t t = 0; t < n; ++t) {
     const double peak = exponents_[t];
     if (!(peak > cut)) continue;
@@ -434,12 +441,10 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
     }
     spans_.push_back({column, Modulo(best - down_done, nh_), 1 + up_done + down_done});
   }
-  const double floor = params_.outlier_weight;
   if (floor > 0.0) {
     // p (floor + (1 - floor) L) is floor p (1 + gain L), and the constant floor cancels in the
     // normalisation: only the cells the likelihood reaches change, and the sums the estimate
     // needs change with them. The full normalisation (and pruning) runs every few updates.
-    const double gain = (1.0 - floor) / floor;
     double added = 0.0;
     double* mass = plane_mass_.data();
     double* first_x = plane_first_.col(0).data();

@@ -410,9 +410,18 @@ TEST(GridLocaliser, SightingsMultiplyInTheDirectLikelihood) {
       }
     }
     for (double& v : reference.p) v /= sum;
-    // Equal up to rounding, the cut of terms below exp(-40) and the pruning of cells below
-    // 1e-12 of the most probable one.
-    EXPECT_LT(WorstCellErrorOverPeak(Read(grid), reference), 1e-9);
+    // Equal up to the skipped terms and the pruning. A skipped term would have changed its cell
+    // by less than one part in a million, so after n + 1 sightings a cell is off by less than
+    // n + 1 parts in a million of itself, and the normalisation by as much again; cells below
+    // 1e-12 of the most probable one are set to 0.
+    const DenseGrid actual = Read(grid);
+    const double peak = *std::max_element(reference.p.begin(), reference.p.end());
+    double worst = 0.0;  // the largest error as a fraction of what is allowed
+    for (std::size_t k = 0; k < actual.p.size(); ++k) {
+      const double allowed = 2e-6 * (n + 1) * reference.p[k] + 1e-11 * peak;
+      worst = std::max(worst, std::abs(actual.p[k] - reference.p[k]) / allowed);
+    }
+    EXPECT_LT(worst, 1.0);
   }
   EXPECT_LT(PositionError(grid.Estimate().mean, truth), 0.3);
 }
