@@ -164,10 +164,21 @@ void GridLocaliser::Predict(const Odometry& odometry) {
 
 namespace {
 
-// Cells lo..hi (inclusive) of a row, or rows lo..hi of the grid.
+// Cells lo..hi (inclusive) of a row, or rows lo..hi of the grid; empty while hi < lo.
 struct Span {
   int lo, hi;
 };
+
+// The smallest span holding both.
+Span Union(Span a, Span b) { return {std::min(a.lo, b.lo), std::max(a.hi, b.hi)}; }
+
+// Sets the box rows x columns of a plane of rows of width cells to 0.
+void ClearBox(double* plane, int width, Span rows, Span columns) {
+  for (int j = rows.lo; j <= rows.hi; ++j) {
+    double* row = plane + static_cast<std::ptrdiff_t>(j) * width;
+    std::fill(row + columns.lo, row + columns.hi + 1, 0.0);
+  }
+}
 
 // A 1-D kernel: weights for offsets first, first + 1, ... (cells or heading bins).
 struct Kernel {
@@ -268,8 +279,8 @@ void GridLocaliser::ApplyMotion() {
   // the carpet. Cells outside it are 0, and adding their zeros would change no sum.
   Span rows{ny_, -1}, columns{nx_, -1};
   for (const int k : active_) {
-    rows = {std::min(rows.lo, k / nx_), std::max(rows.hi, k / nx_)};
-    columns = {std::min(columns.lo, k % nx_), std::max(columns.hi, k % nx_)};
+    rows = Union(rows, {k / nx_, k / nx_});
+    columns = Union(columns, {k % nx_, k % nx_});
   }
   if (rows.hi < 0) {  // no mass: cannot happen after Normalise, which resets such a grid
     pending_ = {};
@@ -281,9 +292,8 @@ void GridLocaliser::ApplyMotion() {
     const Kernel along_x = ShiftAndBlur((cos_[h] * dx - sin_[h] * dy) / cell, sigma_xy * sigma_xy);
     const Kernel along_y = ShiftAndBlur((sin_[h] * dx + cos_[h] * dy) / cell, sigma_xy * sigma_xy);
     const Span to_rows = Targets(along_y, rows, ny_), to_columns = Targets(along_x, columns, nx_);
-    target_rows = {std::min(target_rows.lo, to_rows.lo), std::max(target_rows.hi, to_rows.hi)};
-    target_columns = {std::min(target_columns.lo, to_columns.lo),
-                      std::max(target_columns.hi, to_columns.hi)};
+    target_rows = Union(target_rows, to_rows);
+    target_columns = Union(target_columns, to_columns);
     const double* in = &p_[static_cast<std::size_t>(h) * plane];
     for (int j = rows.lo; j <= rows.hi; ++j) {
       double* row = &line_[static_cast<std::size_t>(j) * nx_];
@@ -303,19 +313,12 @@ void GridLocaliser::ApplyMotion() {
         for (int i = to_columns.lo; i <= to_columns.hi; ++i) out[row + i] += w * shifted_[row + i];
       }
     }
-    for (int j = to_rows.lo; j <= to_rows.hi; ++j) {
-      double* row = &shifted_[static_cast<std::size_t>(j) * nx_];
-      std::fill(row + to_columns.lo, row + to_columns.hi + 1, 0.0);
-    }
+    ClearBox(shifted_.data(), nx_, to_rows, to_columns);
   }
   // scratch_ is 0 everywhere between motion updates: clear the old belief's box after the swap.
   p_.swap(scratch_);
   for (int h = 0; h < nh_; ++h) {
-    double* old = &scratch_[static_cast<std::size_t>(h) * plane];
-    for (int j = rows.lo; j <= rows.hi; ++j) {
-      double* row = old + static_cast<std::ptrdiff_t>(j) * nx_;
-      std::fill(row + columns.lo, row + columns.hi + 1, 0.0);
-    }
+    ClearBox(&scratch_[static_cast<std::size_t>(h) * plane], nx_, rows, columns);
   }
   active_.clear();
   for (int j = target_rows.lo; j <= target_rows.hi; ++j) {
