@@ -26,6 +26,17 @@ void DifferenceInto(const A& a, const B& b, const std::vector<int>& angles, VecX
   for (const int i : angles) d[i] = WrapAngle(d[i]);
 }
 
+// m += w a b^T, with the products Eigen's outer product forms, b_j (w a_i), but without the
+// temporaries its dynamic-size path allocates: the filters' matrices are a few rows.
+template <typename A, typename B>
+void AddWeightedOuter(MatX& m, double w, const A& a, const B& b) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j) {
+    const double bj = b[j];
+    double* column = m.col(j).data();
+    for (Eigen::Index i = 0; i < m.rows(); ++i) column[i] += bj * (w * a[i]);
+  }
+}
+
 }  // namespace
 
 void ValidateSigmaPointParams(const SigmaPointParams& params, int state_dim) {
@@ -197,7 +208,7 @@ void UnscentedKalmanFilter::Predict(const ProcessFunction& f, const VecX& u, dou
   covariance_ = process_noise;
   for (int k = 0; k < propagated.cols(); ++k) {
     DifferenceInto(propagated.col(k), mean, angles_, d);
-    covariance_.noalias() += weights_cov_[k] * d * d.transpose();
+    AddWeightedOuter(covariance_, weights_cov_[k], d, d);
   }
   mean_ = mean;
   KeepHealthy();
@@ -231,8 +242,8 @@ std::optional<Innovation> UnscentedKalmanFilter::Innovate(const MeasurementModel
   for (int k = 0; k < points.cols(); ++k) {
     DifferenceInto(predicted.col(k), z_mean, model.angle_components, dz);
     DifferenceInto(points.col(k), mean_, angles_, dx);
-    innovation.covariance.noalias() += weights_cov_[k] * dz * dz.transpose();
-    innovation.cross_covariance.noalias() += weights_cov_[k] * dx * dz.transpose();
+    AddWeightedOuter(innovation.covariance, weights_cov_[k], dz, dz);
+    AddWeightedOuter(innovation.cross_covariance, weights_cov_[k], dx, dz);
   }
   Symmetrise(innovation.covariance);
   Eigen::LLT<MatX>& llt = work_.llt_measurement;
