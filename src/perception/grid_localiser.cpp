@@ -37,6 +37,16 @@ constexpr double kLargestSkippedChange = 1e-6;
 // (natural log, relative to a perfect match).
 constexpr double kLogCutWithoutFloor = -40.0;
 
+// A positive value that is only cut to a whole number: `product`, which multiplies by an inverse
+// where the value is a quotient, unless it is within 1e-9 of a whole number, where the last bits
+// it may differ by could move the cut; there `exact()`, the quotient as written. So the whole
+// number is always the quotient's, and almost every time a division is saved.
+template <typename Exact>
+double ForTruncation(double product, Exact exact) {
+  const double fraction = product - static_cast<double>(static_cast<long long>(product));
+  return fraction > 1e-9 && fraction < 1.0 - 1e-9 ? product : exact();
+}
+
 int Modulo(int value, int count) {
   const int m = value % count;
   return m < 0 ? m + count : m;
@@ -354,6 +364,7 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
   const int plane = nx_ * ny_;
   const bool all = AllActive();
   const std::size_t columns = active_.size();
+  const double inverse_bin = 1.0 / bin_;
 
   // The likelihood of a column's headings is separable: exp(range term) times a Gaussian of the
   // bearing residual e_h = wrap(base + h * bin). From the best heading (|e| <= bin / 2) outwards,
@@ -367,34 +378,73 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
   sight_headings_.resize(n_max);
   sight_up_steps_.resize(n_max);
   std::size_t n = 0;
+  // One (candidate post, column) pair: the exponents of its likelihood, unless its range term
+  // is below the cut, when nothing of its headings would be added.
+  const auto visit = [&](const PostCell* cells, int k) {
+    const PostCell& cell = cells[k];
+    const double er = z_range - cell.range_m;
+    const double range_term = -0.5 * er * er / range_var;
+    if (range_term < log_cut) return;
+    const double inverse_var = 1.0 / (bearing_var + cell.cell_bearing_var);
+    // Expected bearing is atan2(dy, dx) - theta_h; the residual wraps into [-pi, pi). Both
+    // angles are in [-pi, pi], so one turn at most is added or taken.
+    double base = z_bearing - cell.bearing_rad;
+    if (base >= kPi) base -= 2.0 * kPi;
+    if (base < -kPi) base += 2.0 * kPi;
+    // The nearest whole number of bins to -base (a positive argument, so truncation rounds).
+    const int steps = static_cast<int>(ForTruncation(-base * inverse_bin + 0.5 + nh_,
+                                                     [&] { return -base / bin_ + 0.5 + nh_; })) -
+                      nh_;
+    const double e = base + steps * bin_;  // the best heading's residual, |e| <= bin / 2
+    exponents_[n] = range_term - 0.5 * e * e * inverse_var;
+    exponents_[n_max + n] = -0.5 * bin_ * bin_ * inverse_var;
+    exponents_[2 * n_max + n] = e * bin_ * inverse_var;
+    sight_columns_[n] = k;
+    sight_headings_[n] = steps < 0 ? steps + nh_ : steps;  // steps is within +-nh / 2
+    // Headings above the best one whose residual e + d bin stays below pi: ceil((pi - e) /
+    // bin) - 1, the argument positive, so the ceiling is the truncation, plus one if short.
+    const double above = ForTruncation((kPi - e) * inverse_bin, [&] { return (kPi - e) / bin_; });
+    const int whole = static_cast<int>(above);
+    sight_up_steps_[n] = std::clamp(whole + (whole < above ? 1 : 0) - 1, 0, nh_ - 1);
+    ++n;
+  };
+  // A lost robot's belief holds every column, but a sighting's range term passes the cut only
+  // on a ring around the post: in each row at most two runs of columns, found from the ring's
+  // radii widened by a cell (so that no rounding can drop a column the test above would keep).
+  // They are visited in column order, as all columns would be, so the sums are the same.
+  const double cell_m = params_.cell_size_m;
+  const double band = std::sqrt(-2.0 * log_cut * range_var) + cell_m;
+  const double outer = z_range + band, inner = std::max(0.0, z_range - band);
+  const auto column_of = [&](double x, double round) {
+    // Clamped before the conversion, so that a far ring cannot overflow the int.
+    return static_cast<int>(std::clamp(round + (x - x0_) / cell_m - 0.5, -1.0, double(nx_)));
+  };
   for (const int post : candidates) {
     const PostCell* cells = &post_cells_[static_cast<std::size_t>(post) * plane];
-    for (std::size_t a = 0; a < columns; ++a) {
-      const int k = all ? static_cast<int>(a) : active_[a];
-      const PostCell& cell = cells[k];
-      const double er = z_range - cell.range_m;
-      const double range_term = -0.5 * er * er / range_var;
-      if (range_term < log_cut) continue;  // nothing of this column's headings is added
-      const double inverse_var = 1.0 / (bearing_var + cell.cell_bearing_var);
-      // Expected bearing is atan2(dy, dx) - theta_h; the residual wraps into [-pi, pi). Both
-      // angles are in [-pi, pi], so one turn at most is added or taken.
-      double base = z_bearing - cell.bearing_rad;
-      if (base >= kPi) base -= 2.0 * kPi;
-      if (base < -kPi) base += 2.0 * kPi;
-      // The nearest whole number of bins to -base (a positive argument, so truncation rounds).
-      const int steps = static_cast<int>(-base / bin_ + 0.5 + nh_) - nh_;
-      const double e = base + steps * bin_;  // the best heading's residual, |e| <= bin / 2
-      exponents_[n] = range_term - 0.5 * e * e * inverse_var;
-      exponents_[n_max + n] = -0.5 * bin_ * bin_ * inverse_var;
-      exponents_[2 * n_max + n] = e * bin_ * inverse_var;
-      sight_columns_[n] = k;
-      sight_headings_[n] = steps < 0 ? steps + nh_ : steps;  // steps is within +-nh / 2
-      // Headings above the best one whose residual e + d bin stays below pi: ceil((pi - e) /
-      // bin) - 1, the argument positive, so the ceiling is the truncation, plus one if short.
-      const double above = (kPi - e) / bin_;
-      const int whole = static_cast<int>(above);
-      sight_up_steps_[n] = std::clamp(whole + (whole < above ? 1 : 0) - 1, 0, nh_ - 1);
-      ++n;
+    if (!all) {
+      for (std::size_t a = 0; a < columns; ++a) visit(cells, active_[a]);
+      continue;
+    }
+    if (!(outer >= 0.0)) continue;  // no range is that short
+    const Vec2& at = posts_[static_cast<std::size_t>(post)];
+    for (int j = 0; j < ny_; ++j) {
+      const double dy = at.y() - ys_[j];
+      const double reach_sq = outer * outer - dy * dy;
+      if (!(reach_sq >= 0.0)) continue;
+      const double reach = std::sqrt(reach_sq);
+      const double hole = inner > std::abs(dy) ? std::sqrt(inner * inner - dy * dy) : 0.0;
+      // Columns whose centre x has |x - post x| in [hole, reach], one more on either side.
+      Span left{std::max(0, column_of(at.x() - reach, -1.0)),
+                std::min(nx_ - 1, column_of(at.x() - hole, 2.0))};
+      Span right{std::max(0, column_of(at.x() + hole, -1.0)),
+                 std::min(nx_ - 1, column_of(at.x() + reach, 2.0))};
+      if (left.hi + 1 >= right.lo) {
+        left = Union(left, right);
+        right = {nx_, -1};
+      }
+      for (const Span run : {left, right}) {
+        for (int i = run.lo; i <= run.hi; ++i) visit(cells, j * nx_ + i);
+      }
     }
   }
   for (int part = 0; part < 3; ++part) {
@@ -455,16 +505,26 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
     for (const HeadingSpan& span : spans_) {
       const double x = column_centres_(span.column, 0), y = column_centres_(span.column, 1);
       double column_added = 0.0;
-      for (int d = 0, h = span.first_heading; d < span.count; ++d, h = h + 1 == nh_ ? 0 : h + 1) {
-        const std::size_t c = static_cast<std::size_t>(span.column) +
-                              static_cast<std::size_t>(h) * static_cast<std::size_t>(plane);
-        const double delta = p_[c] * gain * likelihood[c];
-        likelihood[c] = 0.0;
-        p_[c] += delta;
+      // The span's cells are one plane apart, wrapping from heading nh - 1 back to 0.
+      const std::ptrdiff_t wrap = static_cast<std::ptrdiff_t>(nh_) * plane;
+      double* cell =
+          p_.data() + span.column + static_cast<std::ptrdiff_t>(span.first_heading) * plane;
+      double* reached = likelihood + (cell - p_.data());
+      for (int d = 0, h = span.first_heading; d < span.count; ++d) {
+        const double delta = *cell * gain * *reached;
+        *reached = 0.0;
+        *cell += delta;
         column_added += delta;
         mass[h] += delta;
         first_x[h] += delta * x;
         first_y[h] += delta * y;
+        cell += plane;
+        reached += plane;
+        if (++h == nh_) {
+          h = 0;
+          cell -= wrap;
+          reached -= wrap;
+        }
       }
       marginal_[static_cast<std::size_t>(span.column)] += column_added;
       added += column_added;

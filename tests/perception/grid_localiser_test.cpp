@@ -428,3 +428,89 @@ TEST(GridLocaliser, SightingsMultiplyInTheDirectLikelihood) {
 
 }  // namespace
 }  // namespace headstart::perception
+
+namespace headstart::perception {
+namespace {
+
+// From a uniform belief one sighting changes exactly the cells where some candidate post's
+// likelihood term passes the cut: gain L >= 1e-6 with the outlier floor (gain = (1 - floor) /
+// floor), L >= exp(-40) without one (there the others become 0). The update finds them on a ring
+// of columns around each post, so this is checked at ranges that put the ring's inner edge below
+// zero, on the carpet, past its far corner, and at a range of 0.
+TEST(GridLocaliser, ASightingReachesEveryCellItsLikelihoodPassesTheCutAndNoOther) {
+  const FieldSpec field;
+  for (const double floor : {0.02, 0.0}) {
+    GridLocaliserParams params;
+    params.outlier_weight = floor;
+    const double gain = floor > 0.0 ? (1.0 - floor) / floor : 1.0;
+    const double log_cut = floor > 0.0 ? std::log(1e-6 / gain) : -40.0;
+    for (const double range : {0.0, 0.4, 2.5, 6.0, 9.5, 30.0}) {
+      for (const bool side_known : {true, false}) {
+        SCOPED_TRACE(::testing::Message()
+                     << "floor " << floor << " range " << range << " side " << side_known);
+        GridLocaliser grid(field, params);
+        Detection d;
+        d.object = ObjectId::kPost1;
+        d.side_known = side_known;
+        d.range_m = range;
+        d.bearing_rad = 0.4;
+        d.range_sigma_m = 0.05 + 0.1 * range;
+        d.bearing_sigma_rad = 0.05;
+        grid.Update(d);
+        DenseGrid after = Read(grid);
+        const double unreached =
+            floor > 0.0 ? *std::min_element(after.p.begin(), after.p.end()) : 0.0;
+        const Eigen::Matrix2d noise = RangeBearingNoise(d, params.noise_floor);
+        const double cell_var = after.cell * after.cell / 6.0;
+        // Per cell: the log of its best-matching candidate's term, and of the mixture of terms.
+        std::vector<double> log_terms, log_mixtures;
+        for (int h = 0; h < after.nh; ++h) {
+          for (int j = 0; j < after.ny; ++j) {
+            for (int i = 0; i < after.nx; ++i) {
+              const Pose2 pose{after.x0 + (i + 0.5) * after.cell, after.y0 + (j + 0.5) * after.cell,
+                               h * after.bin};
+              double log_term = -1e300, mixture = 0.0;
+              const std::vector<int> candidates = PostCandidates(d);
+              for (const int post : candidates) {
+                const RangeBearing expected = ToRangeBearing(pose, field.PostPosition(post));
+                const double er = d.range_m - expected.range;
+                const double eb = AngleDifference(d.bearing_rad, expected.bearing);
+                const double bearing_var =
+                    noise(1, 1) + after.bin * after.bin / 12.0 +
+                    cell_var / std::max(expected.range * expected.range, 0.01);
+                const double term =
+                    -0.5 * er * er / (noise(0, 0) + cell_var) - 0.5 * eb * eb / bearing_var;
+                log_term = std::max(log_term, term);
+                mixture += std::exp(term) / static_cast<double>(candidates.size());
+              }
+              log_terms.push_back(log_term);
+              log_mixtures.push_back(std::log(mixture));
+            }
+          }
+        }
+        // Without a floor the sighting also normalises, which sets cells below 1e-12 of the
+        // most probable one to 0.
+        const double best = *std::max_element(log_mixtures.begin(), log_mixtures.end());
+        const double log_prune = floor > 0.0 ? -1e300 : best + std::log(1e-12);
+        int reached = 0, wrong = 0;
+        for (std::size_t k = 0; k < log_terms.size(); ++k) {
+          const bool changed =
+              floor > 0.0 ? after.p[k] > unreached * (1.0 + 1e-9) : after.p[k] > 0.0;
+          reached += changed ? 1 : 0;
+          // Clear of the cut (and of the pruning) by a margin, the cell must be on its side.
+          const double margin = 0.05;
+          const bool in = log_terms[k] > log_cut + margin && log_mixtures[k] > log_prune + margin;
+          const bool out = log_terms[k] < log_cut - margin || log_mixtures[k] < log_prune - margin;
+          if ((in && !changed) || (out && changed)) ++wrong;
+        }
+        EXPECT_EQ(wrong, 0) << reached << " cells reached";
+        if (range < 8.0) {
+          EXPECT_GT(reached, 0);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace headstart::perception
