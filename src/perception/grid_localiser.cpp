@@ -37,16 +37,6 @@ constexpr double kLargestSkippedChange = 1e-6;
 // (natural log, relative to a perfect match).
 constexpr double kLogCutWithoutFloor = -40.0;
 
-// A positive value that is only cut to a whole number: `product`, which multiplies by an inverse
-// where the value is a quotient, unless it is within 1e-9 of a whole number, where the last bits
-// it may differ by could move the cut; there `exact()`, the quotient as written. So the whole
-// number is always the quotient's, and almost every time a division is saved.
-template <typename Exact>
-double ForTruncation(double product, Exact exact) {
-  const double fraction = product - static_cast<double>(static_cast<long long>(product));
-  return fraction > 1e-9 && fraction < 1.0 - 1e-9 ? product : exact();
-}
-
 int Modulo(int value, int count) {
   const int m = value % count;
   return m < 0 ? m + count : m;
@@ -364,7 +354,6 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
   const int plane = nx_ * ny_;
   const bool all = AllActive();
   const std::size_t columns = active_.size();
-  const double inverse_bin = 1.0 / bin_;
 
   // The likelihood of a column's headings is separable: exp(range term) times a Gaussian of the
   // bearing residual e_h = wrap(base + h * bin). From the best heading (|e| <= bin / 2) outwards,
@@ -392,9 +381,7 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
     if (base >= kPi) base -= 2.0 * kPi;
     if (base < -kPi) base += 2.0 * kPi;
     // The nearest whole number of bins to -base (a positive argument, so truncation rounds).
-    const int steps = static_cast<int>(ForTruncation(-base * inverse_bin + 0.5 + nh_,
-                                                     [&] { return -base / bin_ + 0.5 + nh_; })) -
-                      nh_;
+    const int steps = static_cast<int>(-base / bin_ + 0.5 + nh_) - nh_;
     const double e = base + steps * bin_;  // the best heading's residual, |e| <= bin / 2
     exponents_[n] = range_term - 0.5 * e * e * inverse_var;
     exponents_[n_max + n] = -0.5 * bin_ * bin_ * inverse_var;
@@ -403,7 +390,7 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
     sight_headings_[n] = steps < 0 ? steps + nh_ : steps;  // steps is within +-nh / 2
     // Headings above the best one whose residual e + d bin stays below pi: ceil((pi - e) /
     // bin) - 1, the argument positive, so the ceiling is the truncation, plus one if short.
-    const double above = ForTruncation((kPi - e) * inverse_bin, [&] { return (kPi - e) / bin_; });
+    const double above = (kPi - e) / bin_;
     const int whole = static_cast<int>(above);
     sight_up_steps_[n] = std::clamp(whole + (whole < above ? 1 : 0) - 1, 0, nh_ - 1);
     ++n;
