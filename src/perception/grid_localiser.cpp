@@ -402,9 +402,11 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
   const double cell_m = params_.cell_size_m;
   const double band = std::sqrt(-2.0 * log_cut * range_var) + cell_m;
   const double outer = z_range + band, inner = std::max(0.0, z_range - band);
-  const auto column_of = [&](double x, double round) {
-    // Clamped before the conversion, so that a far ring cannot overflow the int.
-    return static_cast<int>(std::clamp(round + (x - x0_) / cell_m - 0.5, -1.0, double(nx_)));
+  // The column whose centre is at x, moved by `shift` columns and truncated: with shift -1 no
+  // later than the first column a run needs, with +2 no earlier than its last. Clamped before the
+  // conversion, so that a far ring cannot overflow the int.
+  const auto column_of = [&](double x, double shift) {
+    return static_cast<int>(std::clamp(shift + (x - x0_) / cell_m - 0.5, -1.0, double(nx_)));
   };
   for (const int post : candidates) {
     const PostCell* cells = &post_cells_[static_cast<std::size_t>(post) * plane];
