@@ -491,11 +491,11 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
     double* mass = plane_mass_.data();
     double* first_x = plane_first_.col(0).data();
     double* first_y = plane_first_.col(1).data();
+    // A span's cells are one plane apart, wrapping from heading nh - 1 back to 0.
+    const std::ptrdiff_t wrap = static_cast<std::ptrdiff_t>(nh_) * plane;
     for (const HeadingSpan& span : spans_) {
       const double x = column_centres_(span.column, 0), y = column_centres_(span.column, 1);
       double column_added = 0.0;
-      // The span's cells are one plane apart, wrapping from heading nh - 1 back to 0.
-      const std::ptrdiff_t wrap = static_cast<std::ptrdiff_t>(nh_) * plane;
       double* cell =
           p_.data() + span.column + static_cast<std::ptrdiff_t>(span.first_heading) * plane;
       double* reached = likelihood + (cell - p_.data());

@@ -367,6 +367,20 @@ TEST(GridLocaliser, MotionNoiseAddsItsVarianceToEachPlane) {
   }
 }
 
+// The direct formula's exponent for one cell and one candidate post: -er^2 / 2 var_r - e^2 /
+// 2 var_b, both variances widened by the cell's extent (and var_b by the heading bin).
+double LogLikelihoodTerm(const FieldSpec& field, const Detection& d, const Eigen::Matrix2d& noise,
+                         const DenseGrid& grid, const Pose2& pose, int post) {
+  const double cell_var = grid.cell * grid.cell / 6.0;
+  const RangeBearing expected = ToRangeBearing(pose, field.PostPosition(post));
+  const double range_var = noise(0, 0) + cell_var;
+  const double bearing_var = noise(1, 1) + grid.bin * grid.bin / 12.0 +
+                             cell_var / std::max(expected.range * expected.range, 0.01);
+  const double er = d.range_m - expected.range;
+  const double eb = AngleDifference(d.bearing_rad, expected.bearing);
+  return -0.5 * er * er / range_var - 0.5 * eb * eb / bearing_var;
+}
+
 TEST(GridLocaliser, SightingsMultiplyInTheDirectLikelihood) {
   // The update walks each column's headings with a recurrence and touches only the cells the
   // likelihood reaches, normalising in full every few sightings. It must give the belief of the
@@ -385,7 +399,6 @@ TEST(GridLocaliser, SightingsMultiplyInTheDirectLikelihood) {
     ASSERT_EQ(grid.Update(d), UpdateStatus::kAccepted);
     const std::vector<int> candidates = PostCandidates(d);
     const Eigen::Matrix2d noise = RangeBearingNoise(d, params.noise_floor);
-    const double cell_var = reference.cell * reference.cell / 6.0;
     double sum = 0.0;
     for (int h = 0; h < reference.nh; ++h) {
       for (int j = 0; j < reference.ny; ++j) {
@@ -394,13 +407,7 @@ TEST(GridLocaliser, SightingsMultiplyInTheDirectLikelihood) {
                            reference.y0 + (j + 0.5) * reference.cell, h * reference.bin};
           double likelihood = 0.0;
           for (const int post : candidates) {
-            const RangeBearing expected = ToRangeBearing(pose, field.PostPosition(post));
-            const double range_var = noise(0, 0) + cell_var;
-            const double bearing_var = noise(1, 1) + reference.bin * reference.bin / 12.0 +
-                                       cell_var / std::max(expected.range * expected.range, 0.01);
-            const double er = d.range_m - expected.range;
-            const double eb = AngleDifference(d.bearing_rad, expected.bearing);
-            likelihood += std::exp(-0.5 * er * er / range_var - 0.5 * eb * eb / bearing_var) /
+            likelihood += std::exp(LogLikelihoodTerm(field, d, noise, reference, pose, post)) /
                           static_cast<double>(candidates.size());
           }
           double& v = reference.at(i, j, h);
@@ -425,12 +432,6 @@ TEST(GridLocaliser, SightingsMultiplyInTheDirectLikelihood) {
   }
   EXPECT_LT(PositionError(grid.Estimate().mean, truth), 0.3);
 }
-
-}  // namespace
-}  // namespace headstart::perception
-
-namespace headstart::perception {
-namespace {
 
 // From a uniform belief one sighting changes exactly the cells where some candidate post's
 // likelihood term passes the cut: gain L >= 1e-6 with the outlier floor (gain = (1 - floor) /
@@ -461,7 +462,6 @@ TEST(GridLocaliser, ASightingReachesEveryCellItsLikelihoodPassesTheCutAndNoOther
         const double unreached =
             floor > 0.0 ? *std::min_element(after.p.begin(), after.p.end()) : 0.0;
         const Eigen::Matrix2d noise = RangeBearingNoise(d, params.noise_floor);
-        const double cell_var = after.cell * after.cell / 6.0;
         // Per cell: the log of its best-matching candidate's term, and of the mixture of terms.
         std::vector<double> log_terms, log_mixtures;
         for (int h = 0; h < after.nh; ++h) {
@@ -472,14 +472,7 @@ TEST(GridLocaliser, ASightingReachesEveryCellItsLikelihoodPassesTheCutAndNoOther
               double log_term = -1e300, mixture = 0.0;
               const std::vector<int> candidates = PostCandidates(d);
               for (const int post : candidates) {
-                const RangeBearing expected = ToRangeBearing(pose, field.PostPosition(post));
-                const double er = d.range_m - expected.range;
-                const double eb = AngleDifference(d.bearing_rad, expected.bearing);
-                const double bearing_var =
-                    noise(1, 1) + after.bin * after.bin / 12.0 +
-                    cell_var / std::max(expected.range * expected.range, 0.01);
-                const double term =
-                    -0.5 * er * er / (noise(0, 0) + cell_var) - 0.5 * eb * eb / bearing_var;
+                const double term = LogLikelihoodTerm(field, d, noise, after, pose, post);
                 log_term = std::max(log_term, term);
                 mixture += std::exp(term) / static_cast<double>(candidates.size());
               }
