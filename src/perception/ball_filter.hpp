@@ -7,7 +7,9 @@
 // with J the Jacobian of (range, bearing) with respect to the pose at the predicted ball position.
 // We chose the Jacobian over a second unscented transform because it is exact for the pose's
 // translation part, costs nothing, and the heading enters the bearing linearly. The correlation
-// between successive sightings through a shared pose error is ignored (the filters are separate).
+// between successive sightings through a shared pose error is ignored (the filters are separate);
+// under the robot2012 profile's poorer pose estimates that alone makes the filter overconfident
+// (README "Sensor difficulty", measured in tests/tasks/filters_in_world_test.cpp).
 
 #include <Eigen/Core>
 

@@ -10,6 +10,8 @@
 #include <boost/math/distributions/chi_squared.hpp>
 #include <cmath>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "core/random.hpp"
 #include "farm/experiment.hpp"
@@ -49,11 +51,49 @@ perception::PoseFilterParams TestPoseParams(const sim::RobotModel& robot) {
   return params;
 }
 
+// The ball's NEES at the end of a run, when the filter has seen it.
+struct BallNees {
+  double nees = 0.0;
+  bool seen = false;
+};
+
+BallNees BallNeesOf(const perception::BallFilter& filter, const Vec2& ball) {
+  if (!filter.initialised()) return {};
+  const Vec2 error = ball - filter.position();
+  const Eigen::Matrix2d p = filter.covariance().topLeftCorner<2, 2>();
+  return {error.dot(p.ldlt().solve(error)), true};
+}
+
 struct NeesSample {
   double pose = 0.0;
-  double ball = 0.0;
-  bool ball_seen = false;
+  BallNees ball;  // the filter as the farm runs it: every ball detection, the pose estimate
+  // Two diagnostic twins fed by the same frames, which tell where an inconsistency comes from:
+  // only the real detections (the camera's false positives and clutter left out, which a robot
+  // cannot do), and those seen from the true pose instead of the estimate.
+  BallNees ball_real_detections;
+  BallNees ball_real_detections_true_pose;
 };
+
+// Mean NEES over the runs whose filter saw the ball, and the band for that many runs.
+struct BallNeesSummary {
+  double mean = 0.0;
+  int runs = 0;
+  Band band{0.0, 0.0};
+};
+
+BallNeesSummary Summarise(const std::vector<BallNees>& samples) {
+  BallNeesSummary summary;
+  double sum = 0.0;
+  for (const BallNees& sample : samples) {
+    if (!sample.seen) continue;
+    sum += sample.nees;
+    ++summary.runs;
+  }
+  if (summary.runs == 0) return summary;
+  summary.mean = sum / summary.runs;
+  summary.band = NeesBand(2, summary.runs);
+  return summary;
+}
 
 // One run: a random start, the humanoid walks to two waypoints while its head sweeps; the ball
 // rolls from a push. NEES of the final estimates against the truth.
@@ -73,6 +113,7 @@ NeesSample RunOnce(const std::shared_ptr<const sim::WorldSpec>& spec, int run) {
   perception::PoseFilter pose_filter(spec->field, pose_params, believed_start);
   const perception::BallFilterParams ball_params = tasks::BallFilterParamsFor(*spec);
   perception::BallFilter ball_filter(ball_params);
+  perception::BallFilter ball_real(ball_params), ball_real_true_pose(ball_params);
   const Vec2 waypoints[2] = {Vec2(rng.Uniform(-2, 2), rng.Uniform(-1.5, 1.5)),
                              Vec2(rng.Uniform(-2, 2), rng.Uniform(-1.5, 1.5))};
   const double period = 1.0 / robot.camera.rate_hz;
@@ -88,9 +129,19 @@ NeesSample RunOnce(const std::shared_ptr<const sim::WorldSpec>& spec, int run) {
     world.Advance(period);
     pose_filter.Predict(world.TakeOdometry(sim::RobotKind::kHumanoid), period);
     ball_filter.Predict(period);
+    ball_real.Predict(period);
+    ball_real_true_pose.Predict(period);
     const CameraFrame frame = world.Capture(sim::RobotKind::kHumanoid);
     pose_filter.Update(frame);
-    ball_filter.Update(frame, pose_filter.Estimate());
+    const perception::PoseEstimate believed = pose_filter.Estimate();
+    ball_filter.Update(frame, believed);
+    const perception::PoseEstimate exact{world.RobotPose(sim::RobotKind::kHumanoid),
+                                         Eigen::Matrix3d::Zero()};
+    for (const Detection& detection : frame.detections) {
+      if (detection.false_positive) continue;
+      ball_real.Update(detection, believed);
+      ball_real_true_pose.Update(detection, exact);
+    }
   }
   const Pose2 truth = world.RobotPose(sim::RobotKind::kHumanoid);
   const perception::PoseEstimate estimate = pose_filter.Estimate();
@@ -98,27 +149,22 @@ NeesSample RunOnce(const std::shared_ptr<const sim::WorldSpec>& spec, int run) {
                               AngleDifference(truth.phi, estimate.mean.phi));
   NeesSample sample;
   sample.pose = error.dot(estimate.covariance.ldlt().solve(error));
-  if (ball_filter.initialised()) {
-    const Vec2 ball_error = world.BallPosition() - ball_filter.position();
-    const Eigen::Matrix2d p = ball_filter.covariance().topLeftCorner<2, 2>();
-    sample.ball = ball_error.dot(p.ldlt().solve(ball_error));
-    sample.ball_seen = true;
-  }
+  const Vec2 ball = world.BallPosition();
+  sample.ball = BallNeesOf(ball_filter, ball);
+  sample.ball_real_detections = BallNeesOf(ball_real, ball);
+  sample.ball_real_detections_true_pose = BallNeesOf(ball_real_true_pose, ball);
   return sample;
 }
 
 TEST(FiltersInWorld, PoseAndBallNeesInsideTheChiSquareBand) {
   const auto spec = Spec();
   constexpr int kRuns = 150;
-  double pose_sum = 0.0, ball_sum = 0.0;
-  int ball_runs = 0;
+  double pose_sum = 0.0;
+  std::vector<BallNees> balls;
   for (int run = 0; run < kRuns; ++run) {
     const NeesSample sample = RunOnce(spec, run);
     pose_sum += sample.pose;
-    if (sample.ball_seen) {
-      ball_sum += sample.ball;
-      ++ball_runs;
-    }
+    balls.push_back(sample.ball);
   }
   const Band pose_band = NeesBand(3, kRuns);
   const double pose_nees = pose_sum / kRuns;
@@ -126,13 +172,12 @@ TEST(FiltersInWorld, PoseAndBallNeesInsideTheChiSquareBand) {
               pose_band.high, kRuns);
   EXPECT_GT(pose_nees, pose_band.low);
   EXPECT_LT(pose_nees, pose_band.high);
-  ASSERT_GT(ball_runs, kRuns / 2);
-  const Band ball_band = NeesBand(2, ball_runs);
-  const double ball_nees = ball_sum / ball_runs;
-  std::printf("ball NEES %.3f in [%.3f, %.3f] over %d runs\n", ball_nees, ball_band.low,
-              ball_band.high, ball_runs);
-  EXPECT_GT(ball_nees, ball_band.low);
-  EXPECT_LT(ball_nees, ball_band.high);
+  const BallNeesSummary ball = Summarise(balls);
+  ASSERT_GT(ball.runs, kRuns / 2);
+  std::printf("ball NEES %.3f in [%.3f, %.3f] over %d runs\n", ball.mean, ball.band.low,
+              ball.band.high, ball.runs);
+  EXPECT_GT(ball.mean, ball.band.low);
+  EXPECT_LT(ball.mean, ball.band.high);
 }
 
 // The same Monte-Carlo runs under the robot2012 profile (configs/profiles/robot2012.ini): the
@@ -145,31 +190,40 @@ TEST(FiltersInWorld, NeesUnderTheRobot2012Profile) {
                      {"run.assets=" + std::string(HEADSTART_SOURCE_DIR) + "/assets"});
   const auto spec = farm::BuildWorldSpec(config);
   constexpr int kRuns = 60;
-  double pose_sum = 0.0, ball_sum = 0.0;
-  int ball_runs = 0;
+  double pose_sum = 0.0;
+  std::vector<BallNees> balls, balls_real, balls_real_true_pose;
   for (int run = 0; run < kRuns; ++run) {
     const NeesSample sample = RunOnce(spec, run);
     pose_sum += sample.pose;
-    if (sample.ball_seen) {
-      ball_sum += sample.ball;
-      ++ball_runs;
-    }
+    balls.push_back(sample.ball);
+    balls_real.push_back(sample.ball_real_detections);
+    balls_real_true_pose.push_back(sample.ball_real_detections_true_pose);
   }
   const Band pose_band = NeesBand(3, kRuns);
   const double pose_nees = pose_sum / kRuns;
   std::printf("robot2012: pose NEES %.3f, band [%.3f, %.3f] over %d runs\n", pose_nees,
               pose_band.low, pose_band.high, kRuns);
-  ASSERT_GT(ball_runs, 0);
-  const Band ball_band = NeesBand(2, ball_runs);
-  const double ball_nees = ball_sum / ball_runs;
-  std::printf("robot2012: ball NEES %.3f, band [%.3f, %.3f] over %d runs\n", ball_nees,
-              ball_band.low, ball_band.high, ball_runs);
+  const BallNeesSummary ball = Summarise(balls);
+  const BallNeesSummary real = Summarise(balls_real);
+  const BallNeesSummary exact = Summarise(balls_real_true_pose);
+  ASSERT_GT(ball.runs, 0);
+  ASSERT_GT(exact.runs, kRuns / 2);
+  for (const auto& [name, summary] :
+       {std::pair{"ball NEES", ball}, std::pair{"ball NEES, real detections only", real},
+        std::pair{"ball NEES, real detections from the true pose", exact}}) {
+    std::printf("robot2012: %s %.3f, band [%.3f, %.3f] over %d runs\n", name, summary.mean,
+                summary.band.low, summary.band.high, summary.runs);
+  }
   // The pose filter stays consistent (its gate rejects wrong-goal posts and the grid carries a
-  // lost robot); the ball filter does not: clutter balls beyond the lines and false positives
-  // are outside its model and pass its gate while its covariance is wide (NEES ~160, README).
+  // lost robot); the ball filter does not (NEES ~160, README "Sensor difficulty"). Its twins say
+  // why: the false positives and clutter it lets in account for most of it, and the pose error
+  // that every sighting shares, which the filter ignores, for the rest. Given the true pose and
+  // only real detections (blur, misses, range noise and latency kept), it is consistent.
   EXPECT_GT(pose_nees, pose_band.low);
   EXPECT_LT(pose_nees, pose_band.high);
-  EXPECT_TRUE(std::isfinite(ball_nees));
+  EXPECT_TRUE(std::isfinite(ball.mean));
+  EXPECT_GT(exact.mean, exact.band.low);
+  EXPECT_LT(exact.mean, exact.band.high);
 }
 
 }  // namespace
