@@ -63,6 +63,9 @@ JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
 SchedulerType=sched/backfill
 SchedulerParameters=sched_interval=1
+# A requeued job waits one credential lifetime before it may start again (120 s by default):
+# 10 s keeps the preemption test short. Launches on this one node take well under that.
+AuthInfo=cred_expire=10
 KillWait=10
 MinJobAge=300
 StateSaveLocation=$tmp/state
@@ -88,8 +91,9 @@ done
 args=("$source_dir/configs/smoke.ini" --set run.seeds=3 --set scripted.episodes=4 --set checkpoint.episodes=1
       --set "sweep.physics.ground_friction=0.6,0.8")
 if [ "$mode" = preempt ]; then
-  # Long enough per shard to be caught mid-run.
-  args+=(--set scripted.episodes=16 --set scripted.episode_seconds=5)
+  # Long enough per shard (several seconds) to be caught mid-run: Slurm starts the two tasks
+  # about a second apart, and at 16 episodes a shard finished within that second.
+  args+=(--set scripted.episodes=96 --set scripted.episode_seconds=5)
 fi
 "$headstart" run "${args[@]}" --threads 2 --quiet --out "$tmp/reference" > "$tmp/reference.log" 2>&1 ||
   fail "the one-process run failed"
@@ -102,21 +106,24 @@ merge=$(sed -n 's/.*merge: job \([0-9]*\).*/\1/p' <<< "$submitted")
 [ -n "$array" ] && [ -n "$merge" ] || fail "no job ids in: $submitted"
 
 if [ "$mode" = preempt ]; then
-  # Tasks 1 and 2 start first (the node has room for two at a time). Once both have checkpointed,
-  # requeue task 2 as a preemption would, and send task 1 the warning a site sends before its
-  # time limit.
-  for _ in $(seq 1 2400); do
-    n1=$(ls "$tmp/run/shard-1-of-3/jobs" 2> /dev/null | wc -l)
-    n2=$(ls "$tmp/run/shard-2-of-3/jobs" 2> /dev/null | wc -l)
-    [ "$n1" -gt 0 ] && [ "$n2" -gt 0 ] && break
-    sleep 0.05
-  done
-  [ "$n1" -gt 0 ] && [ "$n2" -gt 0 ] || fail "the shards did not start within 120 s"
+  # Tasks 1 and 2 start first (the node has room for two at a time), task 1 about a second
+  # earlier. Each is interrupted as soon as it has checkpointed, while it still has work left:
+  # task 1 gets the warning a site sends before its time limit, task 2 is requeued as a
+  # preemption would. (Waiting for both before touching either let task 1 finish first.)
   for k in 1 2; do
-    [ -f "$tmp/run/shard-$k-of-3/shard.h5" ] && fail "shard $k finished before it could be preempted"
+    for _ in $(seq 1 2400); do
+      [ "$(ls "$tmp/run/shard-$k-of-3/jobs" 2> /dev/null | wc -l)" -gt 0 ] && break
+      sleep 0.05
+    done
+    [ "$(ls "$tmp/run/shard-$k-of-3/jobs" 2> /dev/null | wc -l)" -gt 0 ] ||
+      fail "shard $k did not start within 120 s"
+    [ -f "$tmp/run/shard-$k-of-3/shard.h5" ] && fail "shard $k finished before it could be interrupted"
+    if [ "$k" = 1 ]; then
+      scancel --batch --signal=USR1 "${array}_1" || fail "scancel --signal=USR1 failed"
+    else
+      scontrol requeue "${array}_2" || fail "scontrol requeue failed"
+    fi
   done
-  scontrol requeue "${array}_2" || fail "scontrol requeue failed"
-  scancel --batch --signal=USR1 "${array}_1" || fail "scancel --signal=USR1 failed"
 fi
 
 # Bounded wait for the merge job to leave the queue.
