@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 
 #include "cli.hpp"
@@ -17,7 +18,7 @@ namespace fs = std::filesystem;
 // Short episodes, a checkpoint after every episode: plenty of moments to be interrupted at.
 std::string Args() {
   return Config("smoke.ini") +
-         " --set scripted.episodes=6 --set scripted.episode_seconds=4"
+         " --set scripted.episodes=12 --set scripted.episode_seconds=4"
          " --set checkpoint.episodes=1 --quiet";
 }
 
@@ -40,16 +41,26 @@ std::string HeadArgs() {
          " --set checkpoint.episodes=1 --quiet";
 }
 
-fs::path UninterruptedRun(const std::string& args, const std::string& name) {
+// The uninterrupted run's results and its wall time: the moments to interrupt a run at are
+// fractions of it, so that they fall inside the run on a fast machine and on a sanitizer build
+// alike (fixed moments of 0.15-1 s all came after the end once a run took 0.24 s).
+struct ReferenceRun {
+  fs::path dir;
+  double wall_s = 0.0;
+};
+
+ReferenceRun UninterruptedRun(const std::string& args, const std::string& name) {
   const fs::path dir = FreshDir(name + "_reference");
+  const auto start = std::chrono::steady_clock::now();
   const CommandResult run = RunHeadstart("run " + args + " --threads 2 --out " + dir.string());
+  const std::chrono::duration<double> wall = std::chrono::steady_clock::now() - start;
   EXPECT_EQ(run.exit_code, 0) << run.output;
-  return dir;
+  return {dir, wall.count()};
 }
 
-fs::path Uninterrupted() {
-  static const fs::path out = UninterruptedRun(Args(), "resume");
-  return out;
+const ReferenceRun& Uninterrupted() {
+  static const ReferenceRun run = UninterruptedRun(Args(), "resume");
+  return run;
 }
 
 // Starts a run in the background, sends `signal` after `seconds`, waits, and returns its exit code.
@@ -71,10 +82,10 @@ int RunAndSignal(const fs::path& out, const std::string& signal, double seconds,
 class SignalResumeTest : public ::testing::TestWithParam<std::tuple<std::string, double>> {};
 
 TEST_P(SignalResumeTest, ResumedRunEqualsUninterrupted) {
-  const auto& [signal, seconds] = GetParam();
+  const auto& [signal, fraction] = GetParam();
   const fs::path out =
-      FreshDir("resume_" + signal + std::to_string(static_cast<int>(seconds * 10)));
-  const int code = RunAndSignal(out, signal, seconds, 2);
+      FreshDir("resume_" + signal + std::to_string(static_cast<int>(fraction * 100)));
+  const int code = RunAndSignal(out, signal, fraction * Uninterrupted().wall_s, 2);
   if (signal == "TERM") {
     // Either it finished before the signal, or it checkpointed and said how to resume.
     EXPECT_TRUE(code == 130 || code == 0) << code;
@@ -87,52 +98,60 @@ TEST_P(SignalResumeTest, ResumedRunEqualsUninterrupted) {
         RunHeadstart("run " + Args() + " --threads 1 --resume --out " + out.string());
     ASSERT_EQ(resume.exit_code, 0) << resume.output;
   }
-  const CommandResult diff = CompareResults(Uninterrupted() / "results.h5", out / "results.h5");
+  const CommandResult diff = CompareResults(Uninterrupted().dir / "results.h5", out / "results.h5");
   EXPECT_EQ(diff.exit_code, 0) << diff.output;
   // The checkpoints are removed once results.h5 is written. Only a KILL landing between the two
   // steps (results.h5 whole, as compared above) can leave them behind; TERM lets the run finish.
   if (signal == "TERM" || !finished_before_the_signal_took) {
     EXPECT_FALSE(fs::exists(out / "jobs"));
   }
+  if (finished_before_the_signal_took) GTEST_SKIP() << "the run finished before the signal";
 }
 
+// Moments as fractions of the uninterrupted run's wall time, counted from the run's start (its
+// config.ini): up to 0.6, since the wall time includes start-up and writing results.h5.
 INSTANTIATE_TEST_SUITE_P(
     Moments, SignalResumeTest,
-    ::testing::Values(std::make_tuple("TERM", 0.15), std::make_tuple("TERM", 0.5),
-                      std::make_tuple("TERM", 1.0), std::make_tuple("KILL", 0.2),
-                      std::make_tuple("KILL", 0.45), std::make_tuple("KILL", 0.8)),
+    ::testing::Values(std::make_tuple("TERM", 0.1), std::make_tuple("TERM", 0.3),
+                      std::make_tuple("TERM", 0.55), std::make_tuple("KILL", 0.15),
+                      std::make_tuple("KILL", 0.4), std::make_tuple("KILL", 0.6)),
     [](const auto& param_info) {
       return std::get<0>(param_info.param) + "_" +
-             std::to_string(static_cast<int>(std::get<1>(param_info.param) * 100)) + "cs";
+             std::to_string(static_cast<int>(std::get<1>(param_info.param) * 100)) + "pc";
     });
 
 TEST(Resume, ALearningJobResumesToTheSameWeightsAndCurves) {
-  const fs::path reference = UninterruptedRun(HeadArgs(), "head_resume");
-  for (const double seconds : {0.15, 0.35}) {
+  const ReferenceRun reference = UninterruptedRun(HeadArgs(), "head_resume");
+  int resumed = 0;
+  for (const double fraction : {0.3, 0.6}) {
     for (const std::string signal : {"TERM", "KILL"}) {
       const fs::path out =
-          FreshDir("head_resume_" + signal + std::to_string(static_cast<int>(seconds * 10)));
-      RunAndSignal(out, signal, seconds, 2, HeadArgs());
+          FreshDir("head_resume_" + signal + std::to_string(static_cast<int>(fraction * 100)));
+      RunAndSignal(out, signal, fraction * reference.wall_s, 2, HeadArgs());
       if (!fs::exists(out / "results.h5")) {
         const CommandResult resume =
             RunHeadstart("run " + HeadArgs() + " --threads 1 --resume --out " + out.string());
         ASSERT_EQ(resume.exit_code, 0) << resume.output;
+        ++resumed;
       }
-      const CommandResult diff = CompareResults(reference / "results.h5", out / "results.h5");
-      EXPECT_EQ(diff.exit_code, 0) << signal << " at " << seconds << " s: " << diff.output;
+      const CommandResult diff = CompareResults(reference.dir / "results.h5", out / "results.h5");
+      EXPECT_EQ(diff.exit_code, 0)
+          << signal << " at " << fraction << " of the run: " << diff.output;
     }
   }
+  // Otherwise nothing above was resumed: the runs would all have finished before their signal.
+  EXPECT_GT(resumed, 0) << "every run finished before its signal";
 }
 
 TEST(Resume, AHalfWrittenCheckpointFromAKillIsIgnored) {
   const fs::path out = FreshDir("resume_partial");
-  RunAndSignal(out, "KILL", 0.3, 1);
+  RunAndSignal(out, "KILL", 0.3 * Uninterrupted().wall_s, 1);
   if (fs::exists(out / "results.h5")) GTEST_SKIP() << "the run finished before the kill";
   // What a kill during a checkpoint write leaves: a temporary file next to the real one.
   WriteFile(out / "jobs" / "scripted-chase-s00.h5.tmp-99999", "half an HDF5 file");
   const CommandResult resume = RunHeadstart("run " + Args() + " --resume --out " + out.string());
   ASSERT_EQ(resume.exit_code, 0) << resume.output;
-  EXPECT_EQ(CompareResults(Uninterrupted() / "results.h5", out / "results.h5").exit_code, 0);
+  EXPECT_EQ(CompareResults(Uninterrupted().dir / "results.h5", out / "results.h5").exit_code, 0);
 }
 
 TEST(Resume, ResultsAreIdenticalForOneTwoAndThreeThreads) {
@@ -142,14 +161,14 @@ TEST(Resume, ResultsAreIdenticalForOneTwoAndThreeThreads) {
                            out.string())
                   .exit_code,
               0);
-    EXPECT_EQ(CompareResults(Uninterrupted() / "results.h5", out / "results.h5").exit_code, 0)
+    EXPECT_EQ(CompareResults(Uninterrupted().dir / "results.h5", out / "results.h5").exit_code, 0)
         << threads;
   }
 }
 
 TEST(Resume, AChangedConfigIsRefusedNamingTheKeys) {
   const fs::path out = FreshDir("resume_changed");
-  RunAndSignal(out, "TERM", 0.2, 1);
+  RunAndSignal(out, "TERM", 0.2 * Uninterrupted().wall_s, 1);
   if (fs::exists(out / "results.h5")) GTEST_SKIP() << "the run finished before the signal";
   const CommandResult resume = RunHeadstart(
       "run " + Args() + " --set physics.solver_iterations=20 --resume --out " + out.string());
@@ -163,7 +182,7 @@ TEST(Resume, AChangedConfigIsRefusedNamingTheKeys) {
 
 TEST(Resume, AnUnfinishedRunNeedsResumeAndResumeNeedsARun) {
   const fs::path out = FreshDir("resume_needed");
-  RunAndSignal(out, "TERM", 0.2, 1);
+  RunAndSignal(out, "TERM", 0.2 * Uninterrupted().wall_s, 1);
   if (fs::exists(out / "results.h5")) GTEST_SKIP() << "the run finished before the signal";
   const CommandResult again = RunHeadstart("run " + Args() + " --out " + out.string());
   EXPECT_EQ(again.exit_code, 2) << again.output;
