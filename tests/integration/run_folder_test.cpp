@@ -67,10 +67,15 @@ TEST(RunFolderLock, ASecondRunAndAResumeOfAFolderInUseAreRefused) {
   EXPECT_EQ(text.find("4242"), std::string::npos) << text;
 }
 
+// Runs that the tests below signal 0.1 s after they start: long enough (about a second here) to
+// be caught; at 6 episodes a run took about 0.3 s, too close to the signal on a faster machine.
+constexpr int kSignalledEpisodes = 24;
+
 TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   const fs::path out = FreshDir("second_signal") / "run";
+  const std::string args = Args(kSignalledEpisodes);
   const CommandResult run =
-      RunCommand("bash -c '" + StartInBackground(out) +
+      RunCommand("bash -c '" + StartInBackground(out, args) +
                  "sleep 0.1; kill -TERM $pid; kill -TERM $pid; wait $pid; echo rc=$?'");
   if (ExitCodeIn(run.output, "rc") == 0) GTEST_SKIP() << "the run finished before the signals";
   ASSERT_EQ(ExitCodeIn(run.output, "rc"), 130) << run.output;
@@ -79,16 +84,17 @@ TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   EXPECT_NE(text.find("interrupted: "), std::string::npos) << text;
   EXPECT_NE(text.find("resume with: headstart run "), std::string::npos) << text;
   EXPECT_NE(text.find("--resume --out " + out.string()), std::string::npos) << text;
-  const CommandResult resume = RunHeadstart("run " + Args() + " --resume --out " + out.string());
+  const CommandResult resume = RunHeadstart("run " + args + " --resume --out " + out.string());
   EXPECT_EQ(resume.exit_code, 0) << resume.output;
 }
 
 TEST(RunFolderLock, UsrOneStopsLikeTermAndTemporariesOfTheDeadGoOnResume) {
+  const std::string args = Args(kSignalledEpisodes);
   const fs::path reference = FreshDir("usr1_reference");
-  ASSERT_EQ(RunHeadstart("run " + Args() + " --out " + reference.string()).exit_code, 0);
+  ASSERT_EQ(RunHeadstart("run " + args + " --out " + reference.string()).exit_code, 0);
   const fs::path out = FreshDir("usr1") / "run";
   const CommandResult run =
-      RunCommand("bash -c '" + StartInBackground(out) +
+      RunCommand("bash -c '" + StartInBackground(out, args) +
                  "sleep 0.1; kill -USR1 $pid; wait $pid; echo rc=$?; sh -c \"echo dead=\\$\\$\"'");
   if (ExitCodeIn(run.output, "rc") == 0) GTEST_SKIP() << "the run finished before the signal";
   ASSERT_EQ(ExitCodeIn(run.output, "rc"), 130) << run.output;
@@ -96,7 +102,7 @@ TEST(RunFolderLock, UsrOneStopsLikeTermAndTemporariesOfTheDeadGoOnResume) {
   const std::string dead = std::to_string(ExitCodeIn(run.output, "dead"));
   WriteFile(out / ("results.h5.tmp-" + dead), "half an HDF5 file");
   WriteFile(out / "jobs" / ("scripted-chase-s00.h5.tmp-" + dead), "half an HDF5 file");
-  const CommandResult resume = RunHeadstart("run " + Args() + " --resume --out " + out.string());
+  const CommandResult resume = RunHeadstart("run " + args + " --resume --out " + out.string());
   ASSERT_EQ(resume.exit_code, 0) << resume.output;
   EXPECT_FALSE(fs::exists(out / ("results.h5.tmp-" + dead)));
   EXPECT_EQ(CompareResults(reference / "results.h5", out / "results.h5").exit_code, 0);
