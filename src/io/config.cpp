@@ -16,6 +16,7 @@
 #include <system_error>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 
 namespace headstart::io {
 namespace {
@@ -326,16 +327,7 @@ ScannedLines ScanLines(const std::string& text) {
 }
 
 std::string ReadFileText(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw InputError(path + ": is a directory, not a config file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open config file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": cannot read config file");
-  return text.str();
+  return ReadInputFile(path, kMaxConfigFileBytes, "config file");
 }
 
 po::options_description Description(const ConfigSchema& schema) {

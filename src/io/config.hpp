@@ -97,11 +97,16 @@ class Config {
 /// characters with the full length given, so a NUL or a megabyte value cannot garble a message.
 std::string ShownValue(const std::string& value);
 
+/// A config file larger than this is refused before it is read (the largest shipped one is a few
+/// kilobytes; the cap keeps a device or a wrong file from filling memory).
+inline constexpr std::uintmax_t kMaxConfigFileBytes = std::uintmax_t{16} << 20;
+
 /// All defaults.
 Config DefaultConfig(const ConfigSchema& schema);
 
 /// Reads the files in order (later ones override earlier ones), then applies `set_overrides`
-/// ("section.key=value"). Throws InputError for a missing or unreadable file, a syntax error, an
+/// ("section.key=value"). Throws InputError for a missing or unreadable file (or one that is not
+/// a regular file or is larger than kMaxConfigFileBytes), a syntax error, an
 /// unknown section or key, a value of the wrong type, a non-finite number, an out-of-range value
 /// or a string outside its choices: the message names the file (and line where known), the key and
 /// what is allowed. The schema must outlive the Config.

@@ -13,8 +13,11 @@
 #include <filesystem>
 #include <limits>
 #include <set>
+#include <string_view>
 
 #include "core/error.hpp"
+#include "core/geometry.hpp"
+#include "core/input_file.hpp"
 
 namespace headstart::io {
 namespace {
@@ -56,10 +59,16 @@ double Number(const Cells& cells, std::size_t c, const RowError& fail) {
   return value;
 }
 
-// An observation cell: empty = not seen (NaN).
-double Observation(const Cells& cells, std::size_t c, const RowError& fail) {
+// An observation cell: empty = not seen (NaN). Ranges are >= 0, bearings in [-pi, pi]: what
+// the encoding's bins assume of a real robot's log.
+double Observation(const Cells& cells, std::size_t c, bool is_range, const RowError& fail) {
   if (cells.Empty(c)) return std::numeric_limits<double>::quiet_NaN();
   const double value = Number(cells, c, fail);
+  if (is_range && value < 0.0)
+    fail(c, Quoted(cells.text[c]) + "; allowed: a range >= 0 m, or empty (not seen)");
+  if (!is_range && std::abs(value) > kPi) {
+    fail(c, Quoted(cells.text[c]) + "; allowed: a bearing in [-pi, pi] rad, or empty (not seen)");
+  }
   return value;
 }
 
@@ -70,19 +79,39 @@ bool Flag(const Cells& cells, std::size_t c, const RowError& fail) {
   fail(c, Quoted(t) + "; allowed: 0 or 1");
 }
 
+// The first 8 bytes of every HDF5 file.
+constexpr std::string_view kHdf5Signature{"\x89HDF\r\n\x1a\n", 8};
+
 constexpr std::size_t kEpisode = 0, kObservation = 1, kAction = 5, kReward = 6, kTerminal = 7,
                       kTruncated = 8, kGoal = 9;
 
 }  // namespace
 
 std::vector<DemoCsvEpisode> ReadDemoCsv(const std::string& path) {
-  if (std::filesystem::is_directory(path)) throw InputError(path + ": is a directory, not a CSV");
-  if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
+  const std::string bytes = ReadInputFile(path, kMaxDemoCsvFileBytes, "demonstrations CSV");
+  // A binary file (an HDF5 demos.h5 or results.h5 given by mistake) would otherwise be parsed
+  // as a header with columns missing.
+  if (bytes.rfind(kHdf5Signature, 0) == 0) {
+    throw InputError(path +
+                     ": an HDF5 file, not a demonstrations CSV (demos import reads CSV text; "
+                     "a demos.h5 is used as it is, as dribble.expert_file)");
+  }
+  if (bytes.find('\0') != std::string::npos) {
+    throw InputError(path + ": holds NUL bytes: a binary file, not a demonstrations CSV (text)");
+  }
   std::vector<DemoCsvEpisode> episodes;
   try {
-    Reader reader(path);
-    std::apply([&](auto... names) { reader.read_header(::io::ignore_extra_column, names...); },
-               kDemoCsvColumns);
+    Reader reader(path, bytes.data(), bytes.data() + bytes.size());
+    try {
+      std::apply([&](auto... names) { reader.read_header(::io::ignore_extra_column, names...); },
+                 kDemoCsvColumns);
+    } catch (const ::io::error::missing_column_in_header& error) {
+      std::string required;
+      for (const char* name : kDemoCsvColumns)
+        required += (required.empty() ? "" : ", ") + std::string(name);
+      throw InputError(path + ":1: column " + error.column_name +
+                       ": missing from the header (required: " + required + ")");
+    }
     Cells cells;
     std::set<std::int64_t> finished;  // labels of earlier episodes
     const auto read = [&] {
@@ -111,7 +140,7 @@ std::vector<DemoCsvEpisode> ReadDemoCsv(const std::string& path) {
       DemoCsvEpisode& e = episodes.back();
       std::array<double, 4> observation{};
       for (std::size_t k = 0; k < 4; ++k)
-        observation[k] = Observation(cells, kObservation + k, fail);
+        observation[k] = Observation(cells, kObservation + k, /*is_range=*/k % 2 == 0, fail);
       if (e.final_observation) {
         fail(kAction, "a row after episode " + std::to_string(label) +
                           "'s final observation (line " + std::to_string(e.final_line) +

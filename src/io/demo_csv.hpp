@@ -4,7 +4,8 @@
 //   episode           integer >= 0; an episode's rows are contiguous, in decision order
 //   ball_range_m, ball_bearing_rad, goal_range_m, goal_bearing_rad
 //                     the raw observation the decision was made on (body frame, metres and
-//                     radians, bearing positive to the left); an empty cell = not seen
+//                     radians, bearing positive to the left); an empty cell = not seen; ranges
+//                     >= 0, bearings in [-pi, pi]
 //   action            the action's name (the config's dribble action set)
 //   reward            the reward that followed the decision (finite)
 //   terminal          0 | 1: the episode ended in the MDP after this decision (goal, ball out)
@@ -48,10 +49,15 @@ struct DemoCsvEpisode {
   std::int64_t final_line = 0;                             // its line, when there is one
 };
 
+/// A CSV larger than this is refused before it is read (about 4 million decision rows).
+inline constexpr std::uintmax_t kMaxDemoCsvFileBytes = std::uintmax_t{256} << 20;
+
 /// Reads and checks the whole file. Throws InputError "PATH:LINE: column NAME: what is wrong and
 /// what is allowed" for a missing column (naming it), a malformed row, a number that does not
-/// parse or is not finite, a flag other than 0 or 1, an episode whose rows are not contiguous, a
-/// flag before an episode's last row, an empty file.
+/// parse or is not finite, a negative range or a bearing outside [-pi, pi], a flag other than 0
+/// or 1, an episode whose rows are not contiguous, a flag before an episode's last row, an empty
+/// file; "PATH: ..." for a binary file (an HDF5 file named by mistake), one that is not a regular
+/// file or one larger than kMaxDemoCsvFileBytes.
 std::vector<DemoCsvEpisode> ReadDemoCsv(const std::string& path);
 
 }  // namespace headstart::io

@@ -19,6 +19,7 @@
 #include <type_traits>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 #include "headstart/policy.hpp"
 #include "io/file_system.hpp"
 #include "io/h5.hpp"
@@ -181,29 +182,8 @@ std::string Hex(std::uint64_t value) {
 
 // Sized before it is read: only a regular file of at most policy::kMaxFileBytes.
 std::vector<std::uint8_t> ReadBytes(const std::string& path) {
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (status.type() == std::filesystem::file_type::not_found)
-    throw InputError(path + ": cannot open (no such file)");
-  if (std::filesystem::is_directory(status))
-    throw InputError(path + ": is a directory, not a policy file");
-  if (!std::filesystem::is_regular_file(status))
-    throw InputError(path + ": not a regular file (a device, pipe or socket), not a policy file");
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(path + ": cannot read (" + ec.message() + ")");
-  if (size > policy::kMaxFileBytes) {
-    throw InputError(path + ": " + std::to_string(size) +
-                     " bytes is more than a policy file may hold (" +
-                     std::to_string(policy::kMaxFileBytes) + ")");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open (not readable)");
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
-  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (static_cast<std::uintmax_t>(in.gcount()) != size ||
-      in.peek() != std::ifstream::traits_type::eof())
-    throw InputError(path + ": cannot read (it changed while read)");
-  return bytes;
+  const std::string bytes = ReadInputFile(path, policy::kMaxFileBytes, "policy file");
+  return std::vector<std::uint8_t>(bytes.begin(), bytes.end());
 }
 
 // ---- results.h5 ----------------------------------------------------------------------------

@@ -14,7 +14,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <memory>
@@ -24,6 +23,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 
 namespace headstart::sim {
 
@@ -588,14 +588,8 @@ constexpr const char* kNameReadDifferently =
 }  // namespace
 
 RobotModel LoadRobotModel(const std::string& urdf_path, RobotKind kind) {
-  std::ifstream file(urdf_path, std::ios::binary);
-  if (!file) {
-    throw InputError(urdf_path + ": cannot open the " + RobotName(kind) +
-                     " robot description (a URDF file is needed here)");
-  }
-  std::ostringstream buffer;
-  buffer << file.rdbuf();
-  const std::string text = buffer.str();
+  const std::string text =
+      ReadInputFile(urdf_path, kMaxUrdfFileBytes, RobotName(kind) + " URDF file");
 
   const XmlTree tree = CheckXmlStructure(urdf_path, text);
   const urdf::ModelInterfaceSharedPtr parsed = ParseWithUrdfdom(urdf_path, text);

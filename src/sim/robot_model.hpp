@@ -2,6 +2,7 @@
 // A robot as plain values: its links and joints from URDF (validated) plus the locomotion and
 // camera parameters that URDF cannot say. Built once, shared read-only.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -89,9 +90,14 @@ struct RobotModel {
   const LinkModel* FindLink(const std::string& name) const;
 };
 
+/// A URDF larger than this is refused before it is read (the shipped ones are a few kilobytes;
+/// robots of hundreds of links stay far below it).
+inline constexpr std::uintmax_t kMaxUrdfFileBytes = std::uintmax_t{64} << 20;
+
 /// Parses and validates a URDF with urdfdom. Throws InputError naming the file and the element on
 /// a parse failure, non-positive mass, inertia that is not positive definite, non-finite numbers,
-/// a revolute joint without limits, or links that do not form a tree.
+/// a revolute joint without limits, or links that do not form a tree; before parsing, for a file
+/// that is missing, not a regular file or larger than kMaxUrdfFileBytes.
 /// Locomotion and camera are the kind's defaults; the URDF must have a link named "camera" and,
 /// for the humanoid, revolute joints "head_pan" and "head_tilt".
 RobotModel LoadRobotModel(const std::string& urdf_path, RobotKind kind);

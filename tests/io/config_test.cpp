@@ -1,6 +1,7 @@
 #include "io/config.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -395,6 +396,27 @@ TEST_F(ConfigTest, ADirectoryGivenAsAConfigFileIsRefused) {
       EXPECT_NE(std::string(error.what()).find(dir_.string() + ": is a directory"),
                 std::string::npos)
           << error.what();
+    }
+  }
+}
+
+TEST_F(ConfigTest, DevicesPipesAndHugeFilesAreRefusedUnread) {
+  // /dev/zero would fill memory and a pipe with no writer block forever if they were read.
+  const std::string fifo = (dir_ / "pipe.ini").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string huge = Write("huge.ini", "");
+  fs::resize_file(huge, kMaxConfigFileBytes + 1);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"/dev/zero", "/dev/zero: not a regular file (a device, pipe or socket), not a config file"},
+      {fifo, fifo + ": not a regular file"},
+      {huge, huge + ": " + std::to_string(kMaxConfigFileBytes + 1) +
+                 " bytes is more than a config file may hold"}};
+  for (const auto& [path, expected] : cases) {
+    try {
+      (void)LoadConfig(schema_, {path}, {});
+      ADD_FAILURE() << path << " was read";
+    } catch (const InputError& error) {
+      EXPECT_NE(std::string(error.what()).find(expected), std::string::npos) << error.what();
     }
   }
 }

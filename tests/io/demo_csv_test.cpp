@@ -1,6 +1,7 @@
 #include "io/demo_csv.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -101,7 +102,9 @@ TEST_F(DemoCsvTest, MissingColumnIsNamed) {
   const std::string message = ErrorOf(
       "episode,ball_range_m,ball_bearing_rad,goal_range_m,goal_bearing_rad,action,terminal,"
       "truncated,goal\n0,1,0,1,0,stop,0,0,0\n");
-  EXPECT_NE(message.find("Missing column \"reward\""), std::string::npos) << message;
+  EXPECT_NE(message.find("log.csv:1: column reward: missing from the header (required: episode, "),
+            std::string::npos)
+      << message;
 }
 
 TEST_F(DemoCsvTest, BadCellsNameLineAndColumn) {
@@ -110,6 +113,12 @@ TEST_F(DemoCsvTest, BadCellsNameLineAndColumn) {
       {h + "0,1,0,1,0,stop,0,0,0,0\n0,inf,0,1,0,stop,0,0,0,0\n",
        ":3: column ball_range_m: 'inf' is not finite"},
       {h + "0,1,0,1,nan,stop,0,0,0,0\n", ":2: column goal_bearing_rad: 'nan' is not finite"},
+      {h + "0,-5,0,1,0,stop,0,0,0,0\n", ":2: column ball_range_m: '-5'; allowed: a range >= 0 m"},
+      {h + "0,1,0,-0.1,0,stop,0,0,0,0\n", ":2: column goal_range_m: '-0.1'; allowed: a range"},
+      {h + "0,1,99,1,0,stop,0,0,0,0\n",
+       ":2: column ball_bearing_rad: '99'; allowed: a bearing in [-pi, pi] rad"},
+      {h + "0,1,0,1,-3.2,stop,0,0,0,0\n",
+       ":2: column goal_bearing_rad: '-3.2'; allowed: a bearing"},
       {h + "0,1,0,1,0,stop,1e999,0,0,0\n", ":2: column reward: '1e999' is not a number"},
       {h + "0,1,0,1,0,stop,,0,0,0\n", ":2: column reward: '' is not a number"},
       {h + "0,1,0,1,0,stop,abc,0,0,0\n", ":2: column reward: 'abc' is not a number"},
@@ -141,6 +150,36 @@ TEST_F(DemoCsvTest, BadCellsNameLineAndColumn) {
 TEST_F(DemoCsvTest, MissingFileIsInputError) {
   EXPECT_THROW(ReadDemoCsv((dir_ / "none.csv").string()), InputError);
   EXPECT_THROW(ReadDemoCsv(dir_.string()), InputError);
+}
+
+TEST_F(DemoCsvTest, EdgeValuesAreObservations) {
+  // Zero range and bearings of exactly +-pi are what a robot can log.
+  const auto episodes = ReadDemoCsv(
+      Write(std::string(kHeader) + "0,0,3.141592653589793,0,-3.141592653589793,stop,0,1,0,0\n"));
+  ASSERT_EQ(episodes.size(), 1u);
+  EXPECT_EQ(episodes[0].decisions[0].observation[0], 0.0);
+  EXPECT_EQ(episodes[0].decisions[0].observation[3], -3.141592653589793);
+}
+
+TEST_F(DemoCsvTest, BinaryFilesAreNotReadAsCsv) {
+  // An HDF5 file (results.h5 or demos.h5 given by mistake) and any file with NUL bytes.
+  const std::string hdf5 = ErrorOf(std::string("\x89HDF\r\n\x1a\n", 8) + "rest");
+  EXPECT_NE(hdf5.find(": an HDF5 file, not a demonstrations CSV"), std::string::npos) << hdf5;
+  const std::string binary = ErrorOf(std::string(kHeader) + std::string("0,1\0,0", 6));
+  EXPECT_NE(binary.find(": holds NUL bytes"), std::string::npos) << binary;
+}
+
+TEST_F(DemoCsvTest, PipesAndDevicesAreRefusedUnread) {
+  const std::string fifo = (dir_ / "pipe.csv").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    ReadDemoCsv(fifo);  // would block forever if it were opened
+    ADD_FAILURE() << "a pipe was read";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("not a regular file"), std::string::npos)
+        << error.what();
+  }
+  EXPECT_THROW(ReadDemoCsv("/dev/zero"), InputError);
 }
 
 }  // namespace

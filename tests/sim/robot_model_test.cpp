@@ -278,6 +278,21 @@ INSTANTIATE_TEST_SUITE_P(
         BrokenCase{"humanoid_without_head", Valid(), {"joint 'head_pan'"}, RobotKind::kHumanoid}),
     [](const ::testing::TestParamInfo<BrokenCase>& param_info) { return param_info.param.name; });
 
+TEST(RobotModel, DevicesAndMissingFilesAreRefusedUnread) {
+  for (const auto& [path, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"/dev/zero",
+            "/dev/zero: not a regular file (a device, pipe or socket), not a humanoid URDF file"},
+           {"/nonexistent/kidsize.urdf",
+            "/nonexistent/kidsize.urdf: cannot open humanoid URDF file (no such file)"}}) {
+    try {
+      LoadRobotModel(path, RobotKind::kHumanoid);
+      ADD_FAILURE() << path << " was read";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()), expected);
+    }
+  }
+}
+
 TEST(RobotModel, JointLimitsBeyondOneTurnAreRefused) {
   const std::filesystem::path path =
       std::filesystem::temp_directory_path() / "headstart_wide_limits.urdf";
