@@ -1,6 +1,7 @@
 #include "farm/demos_expert.hpp"
 
 #include "core/error.hpp"
+#include "farm/experiment.hpp"
 
 namespace headstart::farm {
 namespace {
@@ -32,7 +33,7 @@ std::vector<learn::Transition> DemoTransitions(const io::DemoFile& demos) {
 
 DemosExpert DemosExpertFromConfig(const io::Config& c, const tasks::DribbleEncoding& encoding,
                                   const std::vector<std::string>& actions) {
-  const std::string path = c.GetString("dribble.expert_file");
+  const std::string path = ResolveInputFile(c, "dribble.expert_file");
   const std::string where = c.Origin("dribble.expert_file") + ": dribble.expert_file = " + path;
   if (path.empty()) {
     throw InputError(c.Origin("dribble.expert_file") +
@@ -42,7 +43,10 @@ DemosExpert DemosExpertFromConfig(const io::Config& c, const tasks::DribbleEncod
   try {
     demos = io::ReadDemoFile(path);
   } catch (const InputError& e) {
-    throw InputError(where + ": " + e.what());
+    // The reader's message starts with the path, which `where` names already.
+    std::string what = e.what();
+    if (what.rfind(path + ": ", 0) == 0) what.erase(0, path.size() + 2);
+    throw InputError(where + ": " + what);
   }
   const io::DemoHeader& h = demos.header;
   if (h.encoding != encoding.Text()) {

@@ -433,7 +433,8 @@ void AddDribbleKeys(io::ConfigSchema& s) {
                       {"same", "other"}));
   s.Add(io::StringKey("dribble.expert_file", "",
                       "results.h5 of an earlier run holding the expert (dribble.expert = file), or "
-                      "a demos.h5 of demonstrations (dribble.expert = demos)."));
+                      "a demos.h5 of demonstrations (dribble.expert = demos). A relative path is "
+                      "looked up in the working directory, then in the assets folder."));
   s.Add(io::StringKey("dribble.expert_job", "", "Job id of the expert in dribble.expert_file."));
   s.Add(io::DoubleKey("dribble.memory", d.memory_s, "s",
                       "Vision: how long a ball sighting stays in the ego-centric memory.", 0.01,

@@ -477,7 +477,9 @@ void AddDuelKeys(io::ConfigSchema& s) {
                       "the opponent bins).",
                       {"fsm", "rl", "file"}));
   s.Add(io::StringKey("duel.expert_file", "",
-                      "results.h5 of an earlier run holding the expert (duel.expert = file)."));
+                      "results.h5 of an earlier run holding the expert (duel.expert = file). A "
+                      "relative path is looked up in the working directory, then in the assets "
+                      "folder."));
   s.Add(io::StringKey("duel.expert_job", "",
                       "Job id inside duel.expert_file, e.g. dribble-rl-s00 or duel-rl-s00."));
   s.Add(

@@ -463,6 +463,17 @@ std::shared_ptr<const sim::WorldSpec> WorldFor(const JobSpec& job,
   return experiment.world;
 }
 
+std::string ResolveInputFile(const io::Config& config, const std::string& key) {
+  const std::string path = config.GetString(key);
+  std::error_code ec;
+  if (path.empty() || std::filesystem::path(path).is_absolute() ||
+      std::filesystem::exists(path, ec)) {
+    return path;
+  }
+  const std::string in_assets = ResolveAsset(AssetsDirOf(config), path);
+  return std::filesystem::exists(in_assets, ec) ? in_assets : path;
+}
+
 std::vector<std::string> UsedUrdfFiles(const ExperimentSpec& experiment) {
   std::vector<std::string> files;
   const auto add = [&](const io::Config& c) {
@@ -549,6 +560,8 @@ std::string WithOrigins(const std::string& message, const io::Config& config) {
           (end == message.size() ||
            !(std::isalnum(static_cast<unsigned char>(message[end])) || message[end] == '_'));
       if (!whole) continue;
+      // A message that names the key's origin itself ("file:line: key = ...") needs no other.
+      if (message.find(config.Origin(key.name) + ": " + key.name) != std::string::npos) break;
       origins += (origins.empty() ? "" : ", ") + config.Origin(key.name) + " (" + key.name + " = " +
                  config.GetText(key.name).substr(0, 60) + ")";
       break;

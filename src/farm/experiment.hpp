@@ -43,6 +43,13 @@ struct ExperimentSpec {
 /// tree's assets/.
 std::string DefaultAssetsDir();
 
+/// The file a path-valued key (an expert's results.h5 or demos.h5) names: the path as given when
+/// it is absolute or exists relative to the working directory, else the file under the assets
+/// folder (run.assets or DefaultAssetsDir) when that exists, so that the shipped
+/// `demos/fsm_robosapien.h5` is found from any directory and by an installed executable; else the
+/// path as given, for the reader's message to name.
+std::string ResolveInputFile(const io::Config& config, const std::string& key);
+
 /// Every URDF the experiment's jobs load (resolved paths, each once).
 std::vector<std::string> UsedUrdfFiles(const ExperimentSpec& experiment);
 

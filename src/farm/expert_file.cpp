@@ -4,6 +4,7 @@
 #include <variant>
 
 #include "core/error.hpp"
+#include "farm/experiment.hpp"
 #include "io/h5.hpp"
 #include "io/report.hpp"
 #include "io/results_layout.hpp"
@@ -15,7 +16,7 @@ namespace layout = io::layout;
 ExpertFile ReadExpertFile(const io::Config& c, const std::string& file_key,
                           const std::string& job_key) {
   ExpertFile out;
-  out.path = c.GetString(file_key);
+  out.path = ResolveInputFile(c, file_key);
   out.job = c.GetString(job_key);
   if (out.path.empty()) {
     throw InputError(c.Origin(file_key) + ": " + file_key.substr(0, file_key.find('.')) +

@@ -51,6 +51,33 @@ TEST(Experiment, ExpandsAgentsTimesSeedsWithReadableIds) {
   EXPECT_EQ(spec.total_episodes(), 4 * 4);
 }
 
+TEST(Experiment, ExpertFilesAreFoundInTheWorkingDirectoryThenInTheAssets) {
+  namespace fs = std::filesystem;
+  const fs::path root =
+      fs::temp_directory_path() / ("headstart_resolve_" + std::to_string(getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "assets" / "demos");
+  fs::create_directories(root / "work" / "demos");
+  std::ofstream(root / "assets" / "demos" / "both.h5") << "x";
+  std::ofstream(root / "assets" / "demos" / "assets_only.h5") << "x";
+  std::ofstream(root / "work" / "demos" / "both.h5") << "x";
+  const fs::path before = fs::current_path();
+  fs::current_path(root / "work");
+  const auto resolved = [&](const std::string& path) {
+    const io::Config c =
+        io::LoadConfig(ExperimentSchema(), {},
+                       {"run.assets=" + (root / "assets").string(), "dribble.expert_file=" + path});
+    return ResolveInputFile(c, "dribble.expert_file");
+  };
+  EXPECT_EQ(resolved("demos/both.h5"), "demos/both.h5");  // the working directory first
+  EXPECT_EQ(resolved("demos/assets_only.h5"), (root / "assets" / "demos/assets_only.h5").string());
+  EXPECT_EQ(resolved("demos/none.h5"), "demos/none.h5");  // for the reader's message
+  EXPECT_EQ(resolved("/abs/none.h5"), "/abs/none.h5");
+  EXPECT_EQ(resolved(""), "");
+  fs::current_path(before);
+  fs::remove_all(root);
+}
+
 TEST(Experiment, SetRunSeedsShrinksTheExperiment) {
   const ExperimentSpec spec =
       Build("[run]\nseeds = 20\n[scripted]\nenabled = true\nagents = chase\n", {"run.seeds=3"});

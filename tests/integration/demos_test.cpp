@@ -84,17 +84,21 @@ TEST(DemosIntegration, ShippedDemonstrationsFitTheShippedConfig) {
   const CommandResult inspect = RunHeadstart("demos inspect " + shipped);
   ASSERT_EQ(inspect.exit_code, 0) << inspect.output;
   EXPECT_NE(inspect.output.find("source scripted"), std::string::npos) << inspect.output;
-  const CommandResult run = RunHeadstart(
-      "run " + Config("demos.ini") + " --set dribble.expert_file=" + shipped +
+  // From a folder other than the repository's: the config's relative expert_file is found in
+  // the assets folder.
+  const CommandResult run = RunCommand(
+      "cd " + dir.string() + " && " + HeadstartExecutable() + " run " + Config("demos.ini") +
       " --set run.seeds=1 --set dribble.expert_episodes=2 --set dribble.eval_episodes=2"
       " --set dribble.episodes=2 --set dribble.block=2 --set dribble.episode_seconds=4"
-      " --set sweep.dribble.beta=0.5 --quiet --out " +
-      (dir / "run").string());
+      " --set sweep.dribble.beta=0.5 --quiet --out run");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   io::H5File results((dir / "run" / "results.h5").string(), io::H5File::Mode::kReadOnly);
   const auto groups = std::get<std::vector<std::string>>(
       results.ReadTable("/summary/dribble_experts").Find("group")->values);
   EXPECT_EQ(groups, (std::vector<std::string>{"fsm", "demos"}));
+  EXPECT_EQ(std::get<std::string>(results.GetAttribute(
+                "/jobs/dribble-imitative-beta=0.5-expert=demos-s00", "expert")),
+            "demos:" + shipped);
 }
 
 TEST(DemosIntegration, BadDemosFilesExitTwoAndWriteNoResults) {
@@ -183,7 +187,7 @@ TEST(DemosIntegration, ImportWritesAFileOnlyFromAValidLog) {
        ":2: column reward: 'nan' is not finite"},
       {"episode,ball_range_m,ball_bearing_rad,goal_range_m,action,reward,terminal,truncated,goal\n"
        "0,1,0,1,stop,0,0,0,0\n",
-       "Missing column \"goal_bearing_rad\""},
+       ":1: column goal_bearing_rad: missing from the header"},
   };
   int k = 0;
   for (const auto& [text, expected] : bad) {
