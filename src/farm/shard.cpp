@@ -3,17 +3,22 @@
 #include <algorithm>
 #include <chrono>
 #include <ctime>
+#include <fstream>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <regex>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "farm/checkpoint.hpp"
 #include "farm/progress.hpp"
+#include "farm/provenance.hpp"
 #include "farm/results_file.hpp"
 #include "farm/run_folder.hpp"
 #include "farm/run_job.hpp"
 #include "io/h5.hpp"
+#include "io/provenance.hpp"
 
 #ifndef HEADSTART_VERSION
 #define HEADSTART_VERSION "0.0.0"
@@ -136,6 +141,55 @@ void WriteShardManifest(const fs::path& shard_dir, const ShardManifest& manifest
 
 namespace {
 
+namespace {
+
+// The merged run's provenance: the shards' build and inputs, which must be one build's (as a
+// resume must); hosts may differ (a cluster's nodes) and are all listed. Empty when the shards
+// predate provenance.txt. What differs is added to problems.
+io::Provenance MergedProvenance(const std::map<int, fs::path>& shards,
+                                std::vector<std::string>& problems) {
+  std::optional<io::Provenance> merged;
+  std::vector<std::string> hosts;
+  std::string first_name;
+  for (const auto& [k, folder] : shards) {
+    const fs::path path = folder / "provenance.txt";
+    if (!fs::exists(path)) continue;
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    const io::Provenance p = io::ParseProvenanceText(text.str(), path.string());
+    if (const std::string* host = p.Find("host");
+        host && std::find(hosts.begin(), hosts.end(), *host) == hosts.end()) {
+      hosts.push_back(*host);
+    }
+    if (!merged) {
+      merged = p;
+      first_name = folder.filename().string();
+      continue;
+    }
+    std::vector<std::string> differences = io::BuildDifferences(*merged, p);
+    const auto inputs = [](const io::Provenance& q) {
+      std::vector<std::pair<std::string, std::string>> out;  // role and checksum: paths may differ
+      for (const auto& f : q.files) out.emplace_back(f.role, f.sha256);
+      return out;
+    };
+    if (inputs(*merged) != inputs(p)) differences.push_back("the checksums of the input files");
+    for (const std::string& d : differences) {
+      problems.push_back(folder.filename().string() + " was run by another build or with other " +
+                         "inputs than " + first_name + ": " + d);
+    }
+  }
+  if (!merged) return {};
+  std::string host_list;
+  for (const std::string& h : hosts) host_list += (host_list.empty() ? "" : ", ") + h;
+  for (auto& [name, value] : merged->build) {
+    if (name == "host") value = host_list;
+  }
+  return *merged;
+}
+
+}  // namespace
+
 ShardManifest ReadShardManifest(const fs::path& path) {
   const io::H5File file(path.string(), io::H5File::Mode::kReadOnly);
   ShardManifest m;
@@ -255,7 +309,9 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
     }
   }
   if (!problems.empty()) fail();
-  const ExperimentSpec experiment = BuildExperiment(config);
+  ExperimentSpec experiment = BuildExperiment(config);
+  experiment.provenance = MergedProvenance(shards, problems);
+  if (!problems.empty()) fail();
   const std::vector<int> partition = PartitionJobs(experiment, count);
   const auto checkpoint_of = [&](std::size_t i) {
     return shards.at(partition[i] + 1) / "jobs" / (experiment.jobs[i].id + ".h5");
@@ -307,6 +363,7 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
   // timing.
   WriteResultsFile(results_path.string(), experiment, results, timing, run_timing);
   if (!fs::exists(out / "config.ini")) WriteTextAtomically(out / "config.ini", config->ToIni());
+  if (!fs::exists(out / "provenance.txt")) WriteRunProvenance(out.string(), experiment);
   return results_path;
 }
 

@@ -22,11 +22,6 @@ const std::string kTiny =
     "[run]\nseeds = 2\n[dribble]\nenabled = true\nagents = scratch, qinit, imitative\n"
     "expert = demos\nstarts = easy\nepisodes = 4\nblock = 2\nepisode_seconds = 6\n";
 
-std::string ReadBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 TEST(DemosIntegration, RecordedDemonstrationsAreAnExpert) {
   const fs::path dir = FreshDir("demos_record");
   const std::string ini = WriteFile(dir / "tiny.ini", kTiny);

@@ -27,8 +27,9 @@ std::string Args() {
 }
 
 CommandResult CompareResults(const fs::path& a, const fs::path& b) {
-  // Provenance names the process that wrote the file (the merge, not the run), so it differs.
-  std::string excludes = " --exclude-path /timing --exclude-path /provenance";
+  // Provenance is compared too: the merge records the shards' build and inputs, which are the
+  // one-process run's (same build, same files, same host).
+  std::string excludes = " --exclude-path /timing";
   io::H5File file(a.string(), io::H5File::Mode::kReadOnly);
   for (const auto& job : file.Children("/jobs"))
     excludes += " --exclude-path /jobs/" + job + "/timing";
@@ -121,10 +122,26 @@ TEST(Shards, MergeRefusesIncompleteOrMismatchedShardsAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out / "results.h5"));
   fs::remove_all(out / "shard-3-of-3");
   ASSERT_EQ(RunHeadstart("run " + Args() + " --shard 3/3 --out " + out.string()).exit_code, 0);
+  // Mismatched: shard 3 run by another build (its recorded commit edited).
+  const fs::path provenance = out / "shard-3-of-3" / "provenance.txt";
+  const std::string original = ReadBytes(provenance);
+  const auto at = original.find("git_commit = ");
+  ASSERT_NE(at, std::string::npos) << original;
+  std::string edited = original;
+  edited.insert(at + std::string("git_commit = ").size(), "0ther");
+  WriteFile(provenance, edited);
+  merge = RunHeadstart("merge " + out.string());
+  EXPECT_EQ(merge.exit_code, 2) << merge.output;
+  EXPECT_NE(merge.output.find("shard-3-of-3 was run by another build"), std::string::npos)
+      << merge.output;
+  EXPECT_NE(merge.output.find("git_commit"), std::string::npos) << merge.output;
+  EXPECT_FALSE(fs::exists(out / "results.h5"));
+  WriteFile(provenance, original);
   merge =
       RunHeadstart("merge " + out.string() + " --out " + (out / "merged").string() + " --quiet");
   ASSERT_EQ(merge.exit_code, 0) << merge.output;
   EXPECT_EQ(CompareResults(Reference() / "results.h5", out / "merged" / "results.h5").exit_code, 0);
+  EXPECT_EQ(ReadBytes(out / "merged" / "provenance.txt"), original);
 }
 
 TEST(Shards, ShardNeedsOutAndAValidKOfN) {
