@@ -22,30 +22,46 @@ namespace headstart::farm {
 
 namespace {
 
+constexpr const char* kRunKeyNotSwept =
+    "the run.* keys set up the run, not its jobs (independent repetitions come from run.seeds)";
+constexpr const char* kCheckpointKeyNotSwept =
+    "checkpoints say when jobs save their state, which no result depends on";
+
 void AddRunKeys(io::ConfigSchema& s) {
-  s.Add(io::StringKey(
-      "run.name", "headstart",
-      "Name of the experiment; the default output folder is runs/<name>-<UTC time>."));
-  s.Add(io::IntKey(
-      "run.seed", 1, "1",
-      "Base seed: every random stream is derived from it, the seed index, the job and its purpose.",
-      0, 9.0e15));
-  s.Add(io::IntKey("run.seeds", 1, "1",
-                   "Number of seeds (independent repetitions) of every job; --set run.seeds=3 "
-                   "shrinks any experiment for a quick look.",
-                   1, 10000));
-  s.Add(io::IntKey("run.threads", 0, "1",
-                   "Worker threads (0 = all cores). Results do not depend on it.", 0, 1024));
-  s.Add(io::StringKey(
-      "run.sweep_design", "grid",
-      "How the [sweep] axes combine: grid (every combination of their values) or one_at_a_time "
-      "(the first value of every axis is the baseline point; then each other value of one axis, "
-      "every other axis at its first value).",
-      {"grid", "one_at_a_time"}));
-  s.Add(io::StringKey(
-      "run.assets", "",
-      "Folder holding robots/*.urdf; empty means $HEADSTART_ASSETS, else the installed "
-      "share/headstart/assets beside the executable, else the source tree's assets/."));
+  s.Add(io::NotSwept(
+      io::StringKey("run.name", "headstart",
+                    "Name of the experiment; the default output folder is runs/<name>-<UTC time>."),
+      kRunKeyNotSwept));
+  s.Add(io::NotSwept(io::IntKey("run.seed", 1, "1",
+                                "Base seed: every random stream is derived from it, the seed "
+                                "index, the job and its purpose.",
+                                0, 9.0e15),
+                     kRunKeyNotSwept));
+  s.Add(io::NotSwept(
+      io::IntKey("run.seeds", 1, "1",
+                 "Number of seeds (independent repetitions) of every job; --set run.seeds=3 "
+                 "shrinks any experiment for a quick look.",
+                 1, 10000),
+      kRunKeyNotSwept));
+  s.Add(io::NotSwept(
+      io::IntKey("run.threads", 0, "1",
+                 "Worker threads (0 = all cores). Results do not depend on it.", 0, 1024),
+      kRunKeyNotSwept));
+  s.Add(io::NotSwept(
+      io::StringKey(
+          "run.sweep_design", "grid",
+          "How the [sweep] axes combine: grid (every combination of their values) or one_at_a_time "
+          "(the first value of every axis is the baseline point; then each other value of one "
+          "axis, "
+          "every other axis at its first value).",
+          {"grid", "one_at_a_time"}),
+      kRunKeyNotSwept));
+  s.Add(io::NotSwept(
+      io::StringKey(
+          "run.assets", "",
+          "Folder holding robots/*.urdf; empty means $HEADSTART_ASSETS, else the installed "
+          "share/headstart/assets beside the executable, else the source tree's assets/."),
+      kRunKeyNotSwept));
 }
 
 void AddFieldKeys(io::ConfigSchema& s) {
@@ -93,12 +109,14 @@ void AddPhysicsKeys(io::ConfigSchema& s) {
 }
 
 void AddCheckpointKeys(io::ConfigSchema& s) {
-  s.Add(io::IntKey("checkpoint.episodes", 20, "1",
-                   "A job writes its checkpoint (DIR/jobs/ID.h5) after this many episodes.", 1,
-                   1e9));
-  s.Add(io::DoubleKey("checkpoint.seconds", 60, "s",
-                      "... or after this much wall-clock time, whichever comes first.", 0.1,
-                      86400));
+  s.Add(io::NotSwept(
+      io::IntKey("checkpoint.episodes", 20, "1",
+                 "A job writes its checkpoint (DIR/jobs/ID.h5) after this many episodes.", 1, 1e9),
+      kCheckpointKeyNotSwept));
+  s.Add(io::NotSwept(
+      io::DoubleKey("checkpoint.seconds", 60, "s",
+                    "... or after this much wall-clock time, whichever comes first.", 0.1, 86400),
+      kCheckpointKeyNotSwept));
 }
 
 void AddPerceptionKeys(io::ConfigSchema& s) {
@@ -301,11 +319,11 @@ std::string IdKey(const std::string& key,
 // The sections BuildWorldSpec reads: a job that sweeps one of them needs a world of its own.
 bool IsWorldSection(const std::string& section) {
   return section == "field" || section == "physics" || section == "humanoid" ||
-         section == "robosapien";
+         section == "robosapien" || section == "robots";
 }
 
 bool IsSharedSection(const std::string& section) {
-  return IsWorldSection(section) || section == "camera" || section == "perception";
+  return IsWorldSection(section) || section == "perception";
 }
 
 std::string SectionOf(const std::string& key) { return key.substr(0, key.find('.')); }

@@ -21,6 +21,11 @@ struct ProgressSignal {
   std::function<double(const JobSpec&, const tasks::EpisodeRecord&)> value;
 };
 
+/// Why a task's enabled and agents keys are not [sweep] axes: they say which jobs there are.
+inline constexpr const char* kTaskSwitchNotSwept =
+    "a task's enabled and agents keys say which jobs it has (list several agents in the agents "
+    "key itself: one job each)";
+
 struct TaskKind {
   std::string name;  // also the config section and the job id prefix
   std::function<void(io::ConfigSchema&)> add_keys;

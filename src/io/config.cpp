@@ -407,6 +407,9 @@ SweepAxis ParseSweep(const ConfigSchema& schema, const std::string& key, const s
   if (spec == nullptr) {
     throw InputError(where + ": " + UnknownKeyMessage(schema, key, "swept key"));
   }
+  if (!spec->not_swept.empty()) {
+    throw InputError(where + ": sweep." + key + " cannot be swept: " + spec->not_swept);
+  }
   SweepAxis axis{key, {}};
   // Comma-separated; a value that holds commas itself (bin edges) is written in double quotes,
   // with \\ and \" inside them (SweepListText writes them so).
@@ -510,6 +513,11 @@ KeySpec StringKey(std::string name, std::string default_value, std::string help,
   return spec;
 }
 
+KeySpec NotSwept(KeySpec spec, std::string why) {
+  spec.not_swept = std::move(why);
+  return spec;
+}
+
 ConfigSchema& ConfigSchema::Add(KeySpec spec) {
   const std::string section = SectionOf(spec.name);
   HEADSTART_DEMAND(!section.empty() && section != kSweepSection && !KeyPartOf(spec.name).empty() &&
@@ -555,6 +563,7 @@ std::string ConfigSchema::HelpText() const {
       if (!spec.unit.empty()) out << ", unit " << spec.unit;
       if (const std::string range = RangeText(spec); !range.empty()) out << ", range " << range;
       if (!spec.choices.empty()) out << ", choices " << ChoicesText(spec);
+      if (!spec.not_swept.empty()) out << ", not a sweep axis";
       out << ")\n";
       if (!spec.help.empty()) out << "      " << spec.help << "\n";
     }
@@ -562,7 +571,8 @@ std::string ConfigSchema::HelpText() const {
   }
   out << "[sweep]\n"
       << "  section.key = v1, v2, ... runs every listed value of that key; several keys form a "
-         "grid.\n";
+         "grid;\n"
+         "  keys marked 'not a sweep axis' are refused there.\n";
   return out.str();
 }
 

@@ -23,6 +23,7 @@ struct KeySpec {
   std::optional<double> min;         // inclusive, numbers only
   std::optional<double> max;         // inclusive
   std::vector<std::string> choices;  // strings only; empty means any string
+  std::string not_swept;             // why a [sweep] over it is refused; "" = it may be swept
 };
 
 /// Shorthands for declaring keys (GCC 12 warns on designated initializers that omit members).
@@ -33,6 +34,8 @@ KeySpec DoubleKey(std::string name, double default_value, std::string unit, std:
 KeySpec BoolKey(std::string name, bool default_value, std::string help);
 KeySpec StringKey(std::string name, std::string default_value, std::string help,
                   std::vector<std::string> choices = {});
+/// The key, refused as a [sweep] axis with this reason (it sets up the run, not a job).
+KeySpec NotSwept(KeySpec spec, std::string why);
 
 class ConfigSchema {
  public:

@@ -78,6 +78,31 @@ TEST(Experiment, ExpertFilesAreFoundInTheWorkingDirectoryThenInTheAssets) {
   fs::remove_all(root);
 }
 
+TEST(Experiment, RunCheckpointAndTaskSwitchKeysAreNoSweepAxes) {
+  for (const std::string axis :
+       {"sweep.run.seed=1,2", "sweep.run.seeds=1,3", "sweep.run.name=a,b", "sweep.run.threads=1,2",
+        "sweep.checkpoint.episodes=1,2", "sweep.scripted.agents=chase",
+        "sweep.scripted.enabled=true,false", "sweep.head.agents=rl", "sweep.dribble.enabled=true",
+        "sweep.duel.agents=fsm"}) {
+    try {
+      (void)Build("[scripted]\nenabled = true\n", {axis});
+      ADD_FAILURE() << axis << " was accepted";
+    } catch (const InputError& error) {
+      EXPECT_NE(std::string(error.what()).find("cannot be swept"), std::string::npos)
+          << error.what();
+    }
+  }
+}
+
+TEST(Experiment, ASweepOverTheExtraRobotsGivesEachPointItsWorld) {
+  const ExperimentSpec spec = Build(
+      "[scripted]\nenabled = true\nagents = chase\n[sweep]\nrobots.extra = \"\", "
+      "\"robosapien 1 1 0 0\"\n");
+  ASSERT_EQ(spec.jobs.size(), 2u);
+  EXPECT_TRUE(WorldFor(spec.jobs[0], spec)->extra_robots.empty());
+  ASSERT_EQ(WorldFor(spec.jobs[1], spec)->extra_robots.size(), 1u);
+}
+
 TEST(Experiment, SetRunSeedsShrinksTheExperiment) {
   const ExperimentSpec spec =
       Build("[run]\nseeds = 20\n[scripted]\nenabled = true\nagents = chase\n", {"run.seeds=3"});

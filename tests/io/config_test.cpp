@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 #include "core/error.hpp"
 
@@ -26,6 +27,7 @@ ConfigSchema TestSchema() {
   schema.Add(StringKey("agent.kind", "motivated", "Head agent.",
                        {"uniform", "rl", "motivated", "combined"}));
   schema.Add(BoolKey("agent.learn", true, "Whether the agent learns."));
+  schema.Add(NotSwept(IntKey("run.threads", 0, "1", "Threads.", 0, 64), "it sets up the run"));
   return schema;
 }
 
@@ -116,6 +118,29 @@ TEST_F(ConfigTest, SweepAxesAreValidatedReplacedAndSorted) {
   EXPECT_EQ(config.sweep()[2], (SweepAxis{"run.seeds", {"1", "2"}}));
   // A swept key keeps its base value.
   EXPECT_EQ(config.GetInt("physics.hz"), 240);
+}
+
+TEST_F(ConfigTest, KeysThatAreNotSweepAxesAreRefusedInTheSweepWithTheReason) {
+  const std::string a = Write("a.ini", "[run]\nthreads = 2\n[sweep]\nrun.threads = 1, 2\n");
+  for (const auto& [files, sets, expected] :
+       std::vector<std::tuple<std::vector<std::string>, std::vector<std::string>, std::string>>{
+           {{a}, {}, "a.ini:4: sweep.run.threads cannot be swept: it sets up the run"},
+           {{},
+            {"sweep.run.threads=1,2"},
+            "--set sweep.run.threads=1,2: sweep.run.threads cannot"}}) {
+    try {
+      (void)LoadConfig(schema_, files, sets);
+      ADD_FAILURE() << "a sweep over run.threads was accepted";
+    } catch (const InputError& error) {
+      EXPECT_NE(std::string(error.what()).find(expected), std::string::npos) << error.what();
+    }
+  }
+  // The key itself is set as usual, and the help says it is no axis.
+  EXPECT_EQ(LoadConfig(schema_, {}, {"run.threads=3"}).GetInt("run.threads"), 3);
+  EXPECT_NE(schema_.HelpText().find("run.threads (int, default 0, unit 1, range 0 .. 64, not a "
+                                    "sweep axis)"),
+            std::string::npos)
+      << schema_.HelpText();
 }
 
 // Values that hold commas (bin edges) are swept in double quotes and written back that way.
