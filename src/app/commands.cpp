@@ -229,6 +229,7 @@ int RunCommand(const std::vector<std::string>& args) {
   auto config =
       std::make_shared<const io::Config>(io::LoadConfig(farm::ExperimentSchema(), files, sets));
   farm::ExperimentSpec experiment = farm::BuildExperiment(config);
+  farm::CheckRecordSpecs(run.record, experiment);
   if (!run.dry_run) experiment.provenance = farm::RunProvenance(experiment, files);
   run.resume_hint = "headstart run";
   for (const auto& file : files) run.resume_hint += " " + file;

@@ -186,6 +186,7 @@ RecordSpec ParseRecordSpec(const std::string& text) {
                      "'head-rl-s00:all'");
   }
   RecordSpec spec;
+  spec.text = text;
   spec.job_pattern = text.substr(0, colon);
   std::stringstream items(text.substr(colon + 1));
   std::string item;
@@ -207,6 +208,36 @@ RecordSpec ParseRecordSpec(const std::string& text) {
   if (!spec.all && !spec.last && spec.ranges.empty())
     throw InputError("--record " + text + ": no episodes given");
   return spec;
+}
+
+void CheckRecordSpecs(const std::vector<RecordSpec>& specs, const ExperimentSpec& experiment) {
+  for (const RecordSpec& spec : specs) {
+    std::vector<const JobSpec*> matched;
+    for (const JobSpec& job : experiment.jobs) {
+      if (spec.MatchesJob(job.id)) matched.push_back(&job);
+    }
+    if (matched.empty()) {
+      throw InputError("--record " + spec.text + ": the pattern '" + spec.job_pattern +
+                       "' matches no job of this run (" + std::to_string(experiment.jobs.size()) +
+                       " jobs, e.g. " +
+                       (experiment.jobs.empty() ? std::string("none") : experiment.jobs[0].id) +
+                       "; --dry-run lists them)");
+    }
+    const bool any = std::any_of(matched.begin(), matched.end(), [&](const JobSpec* job) {
+      if (job->episodes < 1) return false;
+      return spec.all || spec.last ||
+             std::any_of(spec.ranges.begin(), spec.ranges.end(),
+                         [&](const auto& range) { return range.first < job->episodes; });
+    });
+    if (!any) {
+      std::int64_t most = 0;
+      for (const JobSpec* job : matched) most = std::max(most, job->episodes);
+      throw InputError("--record " + spec.text + ": no job it matches has such an episode (" +
+                       std::to_string(matched.size()) + " matched; the longest has " +
+                       std::to_string(most) + (most == 1 ? " episode" : " episodes") + ", 0.." +
+                       std::to_string(most - 1) + ")");
+    }
+  }
 }
 
 Resimulation Resimulate(const FinishedRun& folder, const std::string& job_id, std::int64_t episode,

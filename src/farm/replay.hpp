@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "farm/experiment.hpp"
 #include "farm/job.hpp"
 #include "io/h5.hpp"
 #include "io/replay.hpp"
@@ -41,6 +42,7 @@ std::string RowDifference(const tasks::EpisodeRecord& stored, const tasks::Episo
 /// `--record JOB_PATTERN:EPISODES`: jobs whose id matches the shell-style pattern (* ? [...]),
 /// episodes as a comma list of indices and ranges (0,5,10-12), `all`, or `last`.
 struct RecordSpec {
+  std::string text;  // as given, for messages
   std::string job_pattern;
   bool all = false;
   bool last = false;
@@ -51,6 +53,10 @@ struct RecordSpec {
 };
 /// Throws InputError naming the --record value and what is allowed.
 RecordSpec ParseRecordSpec(const std::string& text);
+/// Throws InputError naming the --record value when it matches no job of the experiment, or when
+/// none of the jobs it matches has an episode it names (an overnight run would otherwise end with
+/// the replays silently missing).
+void CheckRecordSpecs(const std::vector<RecordSpec>& specs, const ExperimentSpec& experiment);
 
 /// A re-simulated episode: the stored and the replayed rows of every episode 0..N of the job
 /// (a job's episodes depend on the ones before: learners learn), and the first that differs.

@@ -62,7 +62,17 @@ INSTANTIATE_TEST_SUITE_P(
                  kOk + "[humanoid]\nurdf = /nonexistent/robot.urdf\n",
                  "",
                  {"/nonexistent/robot.urdf"}},
-        BadInput{"no_task", "[run]\nseeds = 2\n", "", {"scripted.enabled"}}),
+        BadInput{"no_task", "[run]\nseeds = 2\n", "", {"scripted.enabled"}},
+        BadInput{"device_config", "", "/dev/zero", {"/dev/zero", "not a regular file"}},
+        BadInput{"swept_seed", kOk, "--set sweep.run.seed=1,2", {"sweep.run.seed cannot be swept"}},
+        BadInput{"record_no_job",
+                 kOk,
+                 "--record 'scripted-chse-*:0'",
+                 {"--record scripted-chse-*:0", "matches no job", "scripted-chase-s00"}},
+        BadInput{"record_no_episode",
+                 kOk,
+                 "--record 'scripted-chase-s00:5'",
+                 {"--record scripted-chase-s00:5", "the longest has 1 episode, 0..0"}}),
     [](const ::testing::TestParamInfo<BadInput>& param_info) { return param_info.param.name; });
 
 }  // namespace
