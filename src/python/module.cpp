@@ -142,6 +142,9 @@ py::dict ResolveConfig(const std::vector<std::string>& files,
 PYBIND11_MODULE(_headstart, m) {
   m.doc() = "headstart's C++ core: policy files, the farm's config, and its worlds as environments";
   m.attr("__version__") = HEADSTART_VERSION;
+  // The largest run seed, from the config key's range (reset(seed=...) checks against it).
+  m.attr("MAX_RUN_SEED") =
+      static_cast<std::int64_t>(*headstart::farm::ExperimentSchema().Find("run.seed")->max);
   py::register_exception<hp::PolicyError>(m, "PolicyError", PyExc_ValueError);
 
   m.def("resolve_config", &ResolveConfig, py::arg("files"), py::arg("overrides"),

@@ -118,6 +118,19 @@ def test_bad_input_raises_the_cli_messages(dribble):
         dribble.step(1.5)
     with pytest.raises(ValueError, match="seed_index = -1"):
         dribble.reset(options={"seed_index": -1})
+    # Bad seeds and episodes are ValueErrors naming them, and leave the env as it was.
+    before = (dribble.run_seed, dribble.seed_index)
+    for seed, options, message in [(-1, None, r"seed = -1: allowed an integer 0 \.\. 9"),
+                                   (2**70, None, "seed = 1180591620717411303424"),
+                                   (1.5, None, "seed = 1.5"),
+                                   (None, {"episode": -1}, "episode = -1"),
+                                   (None, {"seed_index": "0"}, "seed_index = '0'")]:
+        with pytest.raises(ValueError, match=message):
+            dribble.reset(seed=seed, options=options)
+        assert (dribble.run_seed, dribble.seed_index) == before
+    dribble.reset()  # still usable
+    with pytest.raises(ValueError, match="seed = -1"):
+        headstart.VectorEnv("dribble", 1, config=SMALL_RUN_INI).reset(seed=-1)
     with pytest.raises(KeyError, match="unknown episodes"):
         dribble.reset(options={"episodes": 3})
     dribble.reset(seed=5, options={"seed_index": 0, "episode": 0})

@@ -19,6 +19,17 @@ from . import spaces
 from .config import _files, _text
 
 TASKS = ("head", "dribble")
+_INT64_MAX = 2**63 - 1
+
+
+def _whole(name, value, most):
+    """value as an int in 0 .. most, else ValueError naming it (checked before any state
+    changes, so a bad reset leaves the env as it was)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} = {value!r}: allowed an integer 0 .. {most}")
+    if not 0 <= int(value) <= most:
+        raise ValueError(f"{name} = {int(value)}: allowed an integer 0 .. {most}")
+    return int(value)
 
 
 def _overrides(task, overrides, robot):
@@ -98,15 +109,15 @@ class Env:
         if unknown:
             raise KeyError(f"reset options: unknown {', '.join(sorted(unknown))} "
                            "(allowed: seed_index, episode)")
+        run_seed, seed_index, episode = self.run_seed, self.seed_index, self._next_episode
         if seed is not None:
-            self.run_seed = int(seed)
-            self._next_episode = 0
+            run_seed, episode = _whole("seed", seed, _headstart.MAX_RUN_SEED), 0
         if "seed_index" in options:
-            self.seed_index = int(options["seed_index"])
+            seed_index = _whole("seed_index", options["seed_index"], _INT64_MAX)
         if "episode" in options:
-            self._next_episode = int(options["episode"])
-        self._core.reset(self.run_seed, self.seed_index, self._next_episode)
-        self._next_episode += 1
+            episode = _whole("episode", options["episode"], _INT64_MAX)
+        self._core.reset(run_seed, seed_index, episode)
+        self.run_seed, self.seed_index, self._next_episode = run_seed, seed_index, episode + 1
         self._started = True
         return self._obs(), self._info()
 
@@ -190,10 +201,10 @@ class VectorEnv:
         unknown = set(options) - {"seed_index"}
         if unknown:
             raise KeyError(f"reset options: unknown {', '.join(sorted(unknown))} (allowed: seed_index)")
-        if seed is not None:
-            self.run_seed = int(seed)
-        self.seed_index = int(options.get("seed_index", self.seed_index))
-        self._core.reset(self.run_seed, self.seed_index)
+        run_seed = self.run_seed if seed is None else _whole("seed", seed, _headstart.MAX_RUN_SEED)
+        seed_index = _whole("seed_index", options.get("seed_index", self.seed_index), _INT64_MAX)
+        self._core.reset(run_seed, seed_index)
+        self.run_seed, self.seed_index = run_seed, seed_index
         return self._core.observations(), self._info()
 
     def step(self, actions):
