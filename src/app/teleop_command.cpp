@@ -136,6 +136,11 @@ int ReplayDemoCommand(const std::string& path, std::int64_t index, const std::st
   if (fs::is_directory(out))
     throw InputError("--out " + out + ": is a directory; give a file name");
   const io::DemoEpisode& demo = demos.episodes[static_cast<std::size_t>(index)];
+  if (!demo.reproducible()) {
+    throw InputError(path + ": episode " + std::to_string(index) + " (" + demo.pacing +
+                     ") has no episode key, so it cannot be re-simulated; only recorded and "
+                     "teleop episodes replay (demos inspect shows each episode's source)");
+  }
   const teleop::TeleopWorld world = teleop::TeleopWorldFromText(demos.header.config, path);
   teleop::Reproduction result = teleop::ReproduceDemoEpisode(world, demo, true);
   if (!result.difference.empty()) {

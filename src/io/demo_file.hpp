@@ -56,6 +56,8 @@ struct DemoEpisode {
   std::vector<std::uint8_t> truncated;  // time limit: only the last row may be 1
 
   std::size_t decisions() const { return action.size(); }
+  /// Whether the episode has an EpisodeKey to be re-simulated from (imported logs have none).
+  bool reproducible() const { return run_seed >= 0 && seed_index >= 0 && episode >= 0; }
 };
 
 struct DemoFile {

@@ -469,7 +469,7 @@ bool IsDemoFile(const std::string& path) {
 Reproduction ReproduceDemoEpisode(const TeleopWorld& world, const io::DemoEpisode& demo,
                                   bool replay) {
   Reproduction out;
-  if (demo.run_seed < 0 || demo.seed_index < 0 || demo.episode < 0) {
+  if (!demo.reproducible()) {
     out.difference = "the episode has no EpisodeKey (imported): it cannot be re-simulated";
     return out;
   }

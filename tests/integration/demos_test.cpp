@@ -171,6 +171,13 @@ TEST(DemosIntegration, ImportWritesAFileOnlyFromAValidLog) {
       RunHeadstart("run " + ini + " --set dribble.expert_file=" + out.string() +
                    " --set run.seeds=1 --quiet --out " + (dir / "run").string());
   EXPECT_EQ(run.exit_code, 0) << run.output;
+  // A log has no episode key: replaying it is the user's mistake (exit 2), not an internal error.
+  const CommandResult replay = RunHeadstart("replay " + out.string() + " --episode 0 --out " +
+                                            (dir / "imported.html").string());
+  EXPECT_EQ(replay.exit_code, 2) << replay.output;
+  EXPECT_NE(replay.output.find("episode 0 (import) has no episode key"), std::string::npos)
+      << replay.output;
+  EXPECT_FALSE(fs::exists(dir / "imported.html"));
 
   const std::string row = "0,0.8,0.1,2.5,0.05,walk_fast,0,0,0,0\n";
   const std::pair<std::string, std::string> bad[] = {
