@@ -31,17 +31,23 @@ void WriteRunProvenance(const std::string& out_dir, const ExperimentSpec& experi
                       io::ProvenanceText(experiment.provenance));
 }
 
-void CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment, bool force) {
+std::string CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment,
+                             bool force) {
   const fs::path path = fs::path(out_dir) / "provenance.txt";
-  if (!fs::exists(path) || experiment.provenance.build.empty()) return;
+  if (!fs::exists(path) || experiment.provenance.build.empty()) return "";
   std::ifstream in(path);
   std::stringstream text;
   text << in.rdbuf();
-  const io::Provenance before = io::ParseProvenanceText(text.str(), path.string());
+  io::Provenance before = io::ParseProvenanceText(text.str(), path.string());
+  const std::string* earlier = before.Find(kResumedByOtherBuilds);
+  std::string history = earlier ? *earlier : "";
   const std::vector<std::string> differences = io::BuildDifferences(before, experiment.provenance);
-  if (differences.empty()) return;
-  std::string list;
-  for (const auto& d : differences) list += "\n  " + d;
+  if (differences.empty()) return history;
+  std::string list, item;
+  for (const auto& d : differences) {
+    list += "\n  " + d;
+    item += (item.empty() ? "" : "; ") + d;
+  }
   if (!force) {
     throw InputError(
         path.string() +
@@ -51,6 +57,17 @@ void CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experime
   }
   std::cerr << "headstart: warning: resuming a run started by a different build (--force):" << list
             << "\n";
+  // Kept in the folder for every later resume and in results.h5: the results mix two programs.
+  history += (history.empty() ? "" : " | ") + item;
+  if (earlier) {
+    for (auto& [name, value] : before.build) {
+      if (name == kResumedByOtherBuilds) value = history;
+    }
+  } else {
+    before.build.emplace_back(kResumedByOtherBuilds, history);
+  }
+  WriteTextAtomically(path, io::ProvenanceText(before));
+  return history;
 }
 
 }  // namespace headstart::farm

@@ -19,9 +19,16 @@ io::Provenance RunProvenance(const ExperimentSpec& experiment,
 /// Writes DIR/provenance.txt (atomically) from experiment.provenance.
 void WriteRunProvenance(const std::string& out_dir, const ExperimentSpec& experiment);
 
+/// The provenance entry that records builds which resumed a run with --force (what differed from
+/// the build that started it, one " | "-separated item per forced resume).
+inline constexpr const char* kResumedByOtherBuilds = "resumed_by_other_builds";
+
 /// Before resuming: throws InputError listing what differs when DIR/provenance.txt names another
 /// build (commit, dirty flag, build type, compiler, library versions, executable checksum) unless
-/// `force`, in which case it warns on stderr. A folder without the file (an older run) passes.
-void CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment, bool force);
+/// `force`, in which case it warns on stderr and adds what differs to the file's
+/// kResumedByOtherBuilds entry. Returns that entry ("" when no other build ever resumed the run),
+/// for the results to record. A folder without the file (an older run) passes.
+std::string CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment,
+                             bool force);
 
 }  // namespace headstart::farm

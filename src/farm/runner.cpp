@@ -409,7 +409,8 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
                          *experiment.config, mode, LongestFileName(experiment),
                          shard.sharded() ? kShardManifest : "results.h5");
   const fs::path results_path = folder.results_path();
-  if (folder.resuming()) CheckResumeBuild(folder.dir().string(), experiment, options.force);
+  const std::string resumed_by_other_builds =
+      folder.resuming() ? CheckResumeBuild(folder.dir().string(), experiment, options.force) : "";
   if (folder.complete()) {
     if (shard.sharded()) {
       std::cerr << "headstart: shard " << shard.text() << " in " << folder.dir().string()
@@ -496,7 +497,13 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
     HEADSTART_DEMAND(saved && saved->finished, "job " + job.id + " has no finished checkpoint");
     return ResultsOf(std::move(*saved));
   });
-  WriteResultsFile(results_path.string(), experiment, results, outcome.timing, run_timing);
+  if (resumed_by_other_builds.empty()) {
+    WriteResultsFile(results_path.string(), experiment, results, outcome.timing, run_timing);
+  } else {
+    ExperimentSpec recorded = experiment;
+    recorded.provenance.build.emplace_back(kResumedByOtherBuilds, resumed_by_other_builds);
+    WriteResultsFile(results_path.string(), recorded, results, outcome.timing, run_timing);
+  }
   // results.h5 holds everything now; the checkpoints are no longer needed.
   std::error_code error;
   fs::remove_all(folder.jobs_dir(), error);

@@ -146,7 +146,14 @@ TEST(RunCommandLine, ResumeRefusesADifferentBuildUnlessForced) {
   EXPECT_FALSE(fs::exists(dir / "results.h5"));
   const CommandResult forced = RunHeadstart(args + " --resume --force");
   EXPECT_EQ(forced.exit_code, 0) << forced.output;
-  EXPECT_TRUE(fs::exists(dir / "results.h5"));
+  ASSERT_TRUE(fs::exists(dir / "results.h5"));
+  // Both the folder and the results record that two builds made them.
+  const std::string mixed = "executable_sha256: " + std::string(64, '0') + " -> ";
+  EXPECT_NE(ReadBytes(dir / "provenance.txt").find("resumed_by_other_builds = " + mixed),
+            std::string::npos)
+      << ReadBytes(dir / "provenance.txt");
+  const CommandResult inspect = RunHeadstart("inspect " + (dir / "results.h5").string());
+  EXPECT_NE(inspect.output.find(mixed), std::string::npos) << inspect.output;
 }
 
 }  // namespace
