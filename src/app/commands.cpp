@@ -41,8 +41,9 @@ po::options_description RunOptionsDescription() {
       "override a key: --set section.key=value (repeatable)")(
       "seed", po::value<std::string>(), "the run's base seed: an alias of --set run.seed=N")(
       "threads", po::value<int>(),
-      "worker threads (0 = all cores); overrides run.threads; results do not depend on it")(
-      "out", po::value<std::string>(), "output folder (default runs/<run.name>-<UTC time>)")(
+      "worker threads, 0 .. 1024 (0 = all cores); overrides run.threads; results do not depend "
+      "on it")("out", po::value<std::string>(),
+               "output folder (default runs/<run.name>-<UTC time>)")(
       "resume", "continue an interrupted run in --out from its checkpoints")(
       "resume-if-present",
       "resume when --out holds this run, else start it (for requeued cluster jobs)")(
@@ -68,7 +69,7 @@ po::options_description ReportOptionsDescription() {
       "columns", po::value<std::string>(),
       "comma-separated columns to show besides the group's (agent, swept keys)")(
       "width", po::value<int>(),
-      "text: longest line in characters (default: the terminal's width, else 100)")(
+      "text: longest line in characters, 20 .. 10000 (default: the terminal's width, else 100)")(
       "csv-dir", po::value<std::string>(),
       "write one CSV file per table, DIR/NAME.csv, and print their paths");
   return options;
@@ -210,6 +211,9 @@ int RunCommand(const std::vector<std::string>& args) {
       run.record.push_back(farm::ParseRecordSpec(spec));
   }
   run.force = vm.count("force") > 0;
+  if (run.force && !run.resume && !run.resume_if_present)
+    throw InputError(
+        "--force applies to a resume only: give it with --resume or --resume-if-present");
   if ((run.resume || run.resume_if_present) && run.out_dir.empty()) {
     throw InputError(std::string(run.resume ? "--resume" : "--resume-if-present") +
                      " needs --out DIR, the run to continue");

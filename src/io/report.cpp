@@ -518,6 +518,12 @@ std::vector<NamedTable> SelectTables(const std::string& results_path,
                                      const ReportOptions& options) {
   std::vector<NamedTable> all = ReadSummaryTables(results_path);
   if (options.tables.empty()) {
+    // An empty report would look like a run that produced nothing.
+    if (all.empty()) {
+      throw InputError(results_path +
+                       ": holds no summary tables (/summary): a file written before the summaries "
+                       "existed, or not a farm run's results; its jobs are in /jobs (inspect)");
+    }
     RequireColumns(all, options.columns);
     return all;
   }

@@ -1,6 +1,8 @@
 // What `headstart report` writes is readable by people (terminal width) and loadable by tools
 // (pandas.read_csv without options, json); command-line conveniences and refusals of `run`.
 
+#include "io/report.hpp"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -96,6 +98,17 @@ TEST(ReportIntegration, TextFitsTheWidthAndUnknownNamesAreRefused) {
   const CommandResult column = RunHeadstart("report " + SmokeRun().string() + " --columns nope");
   EXPECT_EQ(column.exit_code, 2);
   EXPECT_NE(column.output.find("--columns nope"), std::string::npos) << column.output;
+  // A results file without summaries is said to be one, not reported as nothing.
+  const fs::path bare = SmokeRun().parent_path() / "bare.h5";
+  {
+    io::H5File file(bare.string(), io::H5File::Mode::kCreate);
+    file.SetAttribute("/", "format_version", io::kResultsFormatVersion);
+    file.CreateGroup("/jobs");
+  }
+  const CommandResult empty = RunHeadstart("report " + bare.string());
+  EXPECT_EQ(empty.exit_code, 2) << empty.output;
+  EXPECT_NE(empty.output.find(bare.string() + ": holds no summary tables"), std::string::npos)
+      << empty.output;
 }
 
 TEST(ReportIntegration, SeedAliasAndProvenanceAreRecordedAndInspected) {
@@ -117,6 +130,10 @@ TEST(RunCommandLine, MistakesGetASuggestion) {
   EXPECT_EQ(assignment.exit_code, 2);
   EXPECT_NE(assignment.output.find("did you mean --set run.seeds=3?"), std::string::npos)
       << assignment.output;
+  const CommandResult force = RunHeadstart("run " + Config("smoke.ini") + " --force --dry-run");
+  EXPECT_EQ(force.exit_code, 2);
+  EXPECT_NE(force.output.find("--force applies to a resume only"), std::string::npos)
+      << force.output;
   const CommandResult swept =
       RunHeadstart("run " + Config("dribble_imitation.ini") + " --set dribble.beta=0.5 --dry-run");
   EXPECT_EQ(swept.exit_code, 2);
