@@ -11,6 +11,7 @@ install(TARGETS headstart RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/headstart/assets)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/headstart/configs)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/tools/plot_head.py ${PROJECT_SOURCE_DIR}/tools/plot_dribble.py
+                 ${PROJECT_SOURCE_DIR}/tools/plot_difficulty.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/headstart/tools)
 install(FILES ${PROJECT_SOURCE_DIR}/tools/plot_style.py ${PROJECT_SOURCE_DIR}/tools/robot_policy.cpp
         DESTINATION ${CMAKE_INSTALL_DATADIR}/headstart/tools)

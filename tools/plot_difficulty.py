@@ -15,9 +15,11 @@ import sys
 import matplotlib
 
 matplotlib.use("Agg")
-import h5py  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_style  # noqa: E402
 
 KEY = "humanoid.difficulty_scale"
 
@@ -34,11 +36,9 @@ def main():
                         help="scale that marks the calibrated profile on the plot (default 1)")
     args = parser.parse_args()
     path = os.path.join(args.run_dir, "results.h5")
-    if not os.path.exists(path):
-        sys.exit(f"{path}: no such file (give the folder of a finished run)")
-    with h5py.File(path, "r") as f:
+    with plot_style.open_results(args.run_dir) as f:
         if "summary/head_table2" not in f:
-            sys.exit(f"{path}: no /summary/head_table2 (was head.enabled true?)")
+            plot_style.fail(f"{path}: no /summary/head_table2 (was head.enabled true?)")
         table = f["summary/head_table2"][()]
         seeds = int(f.attrs.get("seeds", 0))
     rows = {}
@@ -46,7 +46,7 @@ def main():
         group = text(row["group"])
         match = re.search(re.escape(KEY) + r"=([0-9.eE+-]+)", group)
         if not match:
-            sys.exit(f"{path}: group '{group}' has no {KEY} sweep value (sweep that key)")
+            plot_style.fail(f"{path}: group '{group}' has no {KEY} sweep value (sweep that key)")
         agent = group.split(" ")[0]
         rows[(agent, float(match.group(1)))] = row
     agents = list(dict.fromkeys(a for a, _ in rows))
@@ -94,7 +94,10 @@ def main():
     ax.grid(alpha=0.3)
     fig.tight_layout()
     out = args.out or os.path.join(args.run_dir, "difficulty_map.png")
-    fig.savefig(out, dpi=120)
+    try:
+        fig.savefig(out, dpi=120)
+    except OSError as error:
+        plot_style.fail(f"--out {out}: cannot write ({error.strerror or error})")
     print(f"{out}")
 
 

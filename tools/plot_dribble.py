@@ -10,7 +10,6 @@ import argparse
 import os
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
@@ -48,11 +47,9 @@ def main():
     parser.add_argument("--out", help="PNG to write, a PDF beside it (default DIR/dribble_curves.png)")
     args = parser.parse_args()
     path = os.path.join(args.dir, "results.h5")
-    if not os.path.exists(path):
-        sys.exit(f"{path}: no such file")
-    with h5py.File(path, "r") as f:
+    with plot_style.open_results(args.dir) as f:
         if "summary/dribble_curve" not in f:
-            sys.exit(f"{path}: no /summary/dribble_curve (did the run enable dribble?)")
+            plot_style.fail(f"{path}: no /summary/dribble_curve (did the run enable dribble?)")
         curve = f["summary/dribble_curve"][()]
         experts = f["summary/dribble_experts"][()] if "summary/dribble_experts" in f else None
         seeds = int(f.attrs.get("seeds", 0))

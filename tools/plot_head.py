@@ -13,7 +13,6 @@ import sys
 import matplotlib
 
 matplotlib.use("Agg")
-import h5py  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -31,11 +30,9 @@ def main():
     parser.add_argument("--out", help="PNG to write, a PDF beside it (default RUN_DIR/head_fig2.png)")
     args = parser.parse_args()
     path = os.path.join(args.run_dir, "results.h5")
-    if not os.path.exists(path):
-        sys.exit(f"{path}: no such file (give the folder of a finished run)")
-    with h5py.File(path, "r") as f:
+    with plot_style.open_results(args.run_dir) as f:
         if "summary/head_curve" not in f:
-            sys.exit(f"{path}: no /summary/head_curve (was head.enabled true?)")
+            plot_style.fail(f"{path}: no /summary/head_curve (was head.enabled true?)")
         curve = f["summary/head_curve"][()]
         seeds = int(f.attrs.get("seeds", 0))
     groups = [text(g) for g in curve["group"]]

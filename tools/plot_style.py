@@ -1,7 +1,9 @@
 """Shared look of the plot tools: a colour-blind-safe palette (Okabe and Ito, 2008) with a marker
-and a line style per line, so lines stay apart in grey print too, and PNG (200 dpi) plus PDF output."""
+and a line style per line, so lines stay apart in grey print too, and PNG (200 dpi) plus PDF output;
+and their handling of bad input: one message and exit code 2, as the farm's own commands."""
 
 import os
+import sys
 
 # Okabe-Ito: distinguishable under the common colour-vision deficiencies.
 PALETTE = ["#0072B2", "#E69F00", "#009E73", "#D55E00", "#CC79A7", "#56B4E9", "#F0E442", "#000000"]
@@ -15,10 +17,32 @@ def line_style(k):
                 linestyle=LINESTYLES[(k // len(PALETTE)) % len(LINESTYLES)], markersize=4)
 
 
+def fail(message):
+    """Bad input: MESSAGE on stderr, exit code 2."""
+    print(f"{os.path.basename(sys.argv[0])}: error: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def open_results(run_dir):
+    """RUN_DIR/results.h5 opened read-only with h5py, or fail() naming what is wrong."""
+    import h5py  # here, so that the palette needs no HDF5
+
+    path = os.path.join(run_dir, "results.h5")
+    if not os.path.isfile(path):
+        fail(f"{path}: no such file (give the folder of a finished run)")
+    try:
+        return h5py.File(path, "r")
+    except OSError as error:
+        fail(f"{path}: not a readable HDF5 results file ({error})")
+
+
 def save(fig, out):
     """Writes OUT (a .png, 200 dpi) and the same name with .pdf; returns both paths."""
     stem, _ = os.path.splitext(out)
     png, pdf = stem + ".png", stem + ".pdf"
-    fig.savefig(png, dpi=200, bbox_inches="tight")
-    fig.savefig(pdf, bbox_inches="tight")
+    try:
+        fig.savefig(png, dpi=200, bbox_inches="tight")
+        fig.savefig(pdf, bbox_inches="tight")
+    except OSError as error:
+        fail(f"--out {out}: cannot write ({error.strerror or error})")
     return png, pdf

@@ -1,6 +1,6 @@
 #!/bin/bash
 # Installs the build into a scratch prefix (cmake --install) and runs the installed headstart on
-# its installed configs/smoke.ini from outside the build tree, checks that it read the installed
+# its installed configs/smoke.ini (and demos.ini, dry) from outside the build tree, checks that it read the installed
 # URDFs and that a robot project finds the policy header with find_package(headstart); then
 # builds the .deb with CPack, checks its Depends name the Debian packages of the linked
 # libraries, unpacks it into a scratch root and runs smoke.ini from there.
@@ -19,10 +19,14 @@ env -u HEADSTART_ASSETS "$prefix/bin/headstart" run "$prefix/share/headstart/con
 [ -f run1/results.h5 ] || fail "no results.h5 from the installed copy"
 grep -q "^file urdf [0-9a-f]* $prefix/share/headstart/assets/robots/kidsize.urdf$" run1/provenance.txt \
   || fail "the installed copy did not read its installed assets: $(grep urdf run1/provenance.txt)"
+# The installed demos.ini finds the installed demonstrations (its expert_file is relative).
+env -u HEADSTART_ASSETS "$prefix/bin/headstart" run "$prefix/share/headstart/configs/demos.ini" \
+  --set run.seeds=1 --dry-run >"$scratch/demos.log" 2>&1 || fail "installed demos.ini failed: $(cat "$scratch/demos.log")"
 grep -q "^results: " "$scratch/run1.log" || fail "--quiet did not print where the results went"
 head -1 "$prefix/share/man/man1/headstart.1" | grep -q '^\.TH HEADSTART 1' || fail "no man page"
 for f in bin/headstart include/headstart/policy.hpp share/headstart/tools/plot_head.py \
-         share/headstart/tools/plot_dribble.py share/cmake/headstart/headstartConfig.cmake; do
+         share/headstart/tools/plot_dribble.py share/headstart/tools/plot_difficulty.py \
+         share/cmake/headstart/headstartConfig.cmake; do
   [ -e "$prefix/$f" ] || fail "not installed: $f"
 done
 

@@ -68,6 +68,16 @@ TEST(HeadIntegration, ReducedProtocolWritesEverySummaryTable) {
   EXPECT_EQ(plot.exit_code, 0) << plot.output;
   EXPECT_GT(fs::file_size(out / "head_fig2.png"), 10000u);
   EXPECT_GT(fs::file_size(out / "head_fig2.pdf"), 5000u);
+  // Bad input to the plot tools is exit 2 with one message, as for the farm's commands.
+  for (const char* tool : {"plot_head.py", "plot_dribble.py", "plot_difficulty.py"}) {
+    const CommandResult bad = RunCommand("/usr/bin/python3 " + std::string(HEADSTART_SOURCE_DIR) +
+                                         "/tools/" + tool + " " + (out / "none").string());
+    EXPECT_EQ(bad.exit_code, 2) << tool << ": " << bad.output;
+    EXPECT_NE(
+        bad.output.find("error: " + (out / "none" / "results.h5").string() + ": no such file"),
+        std::string::npos)
+        << bad.output;
+  }
   const CommandResult report = RunHeadstart("report " + out.string());
   ASSERT_EQ(report.exit_code, 0) << report.output;
   EXPECT_NE(report.output.find("Table 2"), std::string::npos) << report.output;
