@@ -75,11 +75,19 @@ def compare(curves, run, group):
     farm = run.summary("dribble_curve").query("group == @group")
     mean = np.mean(curves, axis=0)
     lo, hi = farm["goal_rate_mean_lo"].to_numpy(), farm["goal_rate_mean_hi"].to_numpy()
-    inside = (mean >= lo) & (mean <= hi)
-    for row, m, ok in zip(farm.itertuples(), mean, inside):
-        print(f"{row.episode_end:5d}  numpy {m:.2f}  farm {row.goal_rate_mean:.2f} [{row.goal_rate_mean_lo:.2f}, "
-              f"{row.goal_rate_mean_hi:.2f}]  {'inside' if ok else 'OUTSIDE'}")
-    print(f"{inside.sum()} of {len(inside)} blocks inside the farm's 95% interval ({group}, {len(curves)} seeds)")
+    # One seed has no interval (NaN bounds): such a block is shown but not judged (the numpy
+    # learner explores with its own random stream, so its curve is not the farm's run itself).
+    judged = ~(np.isnan(lo) | np.isnan(hi))
+    inside = judged & (mean >= lo) & (mean <= hi)
+    for row, m, ok, has in zip(farm.itertuples(), mean, inside, judged):
+        bounds = f"[{row.goal_rate_mean_lo:.2f}, {row.goal_rate_mean_hi:.2f}]" if has else "(no interval)"
+        verdict = ("inside" if ok else "OUTSIDE") if has else "-"
+        print(f"{row.episode_end:5d}  numpy {m:.2f}  farm {row.goal_rate_mean:.2f} {bounds}  {verdict}")
+    if not judged.any():
+        print(f"no block has an interval to compare with ({group}, {len(curves)} seed): run 2 or more seeds")
+    else:
+        print(f"{inside.sum()} of {judged.sum()} blocks inside the farm's 95% interval ({group}, "
+              f"{len(curves)} seeds)")
     return int(inside.sum())
 
 
