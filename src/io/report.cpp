@@ -666,10 +666,17 @@ std::string InspectResultsText(const std::string& results_path) try {
       if (child == "episodes") {
         out << "    episodes: " << file.ReadTable(path).rows() << " rows\n";
       } else {
-        out << "    " << child
-            << (file.IsGroup(path) ? ": " + std::to_string(file.Children(path).size()) + " entries"
-                                   : "")
-            << "\n";
+        out << "    " << child;
+        if (file.IsGroup(path)) {
+          // Groups such as timing hold attributes only; others hold datasets and groups.
+          const std::size_t children = file.Children(path).size();
+          const std::size_t attributes = file.AttributeNames(path).size();
+          out << ": ";
+          if (children > 0 || attributes == 0) out << children << " entries";
+          if (children > 0 && attributes > 0) out << ", ";
+          if (attributes > 0) out << attributes << " attributes";
+        }
+        out << "\n";
       }
     }
   }
