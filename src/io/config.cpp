@@ -355,8 +355,10 @@ std::vector<Entry> ParseFile(const ConfigSchema& schema, const std::string& path
         break;
       }
     }
+    const bool semicolon = !error.tokens().empty() && error.tokens().front() == ';';
     throw InputError(path + (line > 0 ? ":" + std::to_string(line) : "") + ": invalid line '" +
-                     ShownValue(error.tokens()) + "': expected [section] or key = value");
+                     ShownValue(error.tokens()) + "': expected [section] or key = value" +
+                     (semicolon ? " (comments start with #, not ;)" : ""));
   } catch (const po::error& error) {
     throw InputError(path + ": " + error.what());
   }
