@@ -25,6 +25,15 @@ io::Provenance RunProvenance(const ExperimentSpec& experiment,
   return provenance;
 }
 
+std::optional<io::Provenance> ReadRunProvenance(const std::string& dir) {
+  const fs::path path = fs::path(dir) / "provenance.txt";
+  if (!fs::exists(path)) return std::nullopt;
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return io::ParseProvenanceText(text.str(), path.string());
+}
+
 void WriteRunProvenance(const std::string& out_dir, const ExperimentSpec& experiment) {
   if (experiment.provenance.build.empty()) return;
   WriteTextAtomically(fs::path(out_dir) / "provenance.txt",
@@ -34,11 +43,9 @@ void WriteRunProvenance(const std::string& out_dir, const ExperimentSpec& experi
 std::string CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment,
                              bool force) {
   const fs::path path = fs::path(out_dir) / "provenance.txt";
-  if (!fs::exists(path) || experiment.provenance.build.empty()) return "";
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  io::Provenance before = io::ParseProvenanceText(text.str(), path.string());
+  std::optional<io::Provenance> read = ReadRunProvenance(out_dir);
+  if (!read || experiment.provenance.build.empty()) return "";
+  io::Provenance& before = *read;
   const std::string* earlier = before.Find(kResumedByOtherBuilds);
   std::string history = earlier ? *earlier : "";
   const std::vector<std::string> differences = io::BuildDifferences(before, experiment.provenance);

@@ -3,6 +3,7 @@
 // of the config files and URDFs it read; stored in the run folder so that a resume with a
 // different build is refused.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,10 @@ namespace headstart::farm {
 /// URDF the experiment's jobs load.
 io::Provenance RunProvenance(const ExperimentSpec& experiment,
                              const std::vector<std::string>& config_files);
+
+/// DIR/provenance.txt, parsed; nullopt when the folder has none (a run older than the file).
+/// Throws InputError naming the file when it is malformed.
+std::optional<io::Provenance> ReadRunProvenance(const std::string& dir);
 
 /// Writes DIR/provenance.txt (atomically) from experiment.provenance.
 void WriteRunProvenance(const std::string& out_dir, const ExperimentSpec& experiment);

@@ -3,12 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <ctime>
-#include <fstream>
 #include <map>
 #include <numeric>
 #include <optional>
 #include <regex>
-#include <sstream>
 
 #include "core/error.hpp"
 #include "farm/checkpoint.hpp"
@@ -141,8 +139,6 @@ void WriteShardManifest(const fs::path& shard_dir, const ShardManifest& manifest
 
 namespace {
 
-namespace {
-
 // The merged run's provenance: the shards' build and inputs, which must be one build's (as a
 // resume must); hosts may differ (a cluster's nodes) and are all listed. Empty when the shards
 // predate provenance.txt. What differs is added to problems.
@@ -152,12 +148,9 @@ io::Provenance MergedProvenance(const std::map<int, fs::path>& shards,
   std::vector<std::string> hosts;
   std::string first_name;
   for (const auto& [k, folder] : shards) {
-    const fs::path path = folder / "provenance.txt";
-    if (!fs::exists(path)) continue;
-    std::ifstream in(path);
-    std::stringstream text;
-    text << in.rdbuf();
-    const io::Provenance p = io::ParseProvenanceText(text.str(), path.string());
+    const std::optional<io::Provenance> read = ReadRunProvenance(folder.string());
+    if (!read) continue;
+    const io::Provenance& p = *read;
     if (const std::string* host = p.Find("host");
         host && std::find(hosts.begin(), hosts.end(), *host) == hosts.end()) {
       hosts.push_back(*host);
@@ -187,8 +180,6 @@ io::Provenance MergedProvenance(const std::map<int, fs::path>& shards,
   }
   return *merged;
 }
-
-}  // namespace
 
 ShardManifest ReadShardManifest(const fs::path& path) {
   const io::H5File file(path.string(), io::H5File::Mode::kReadOnly);
