@@ -50,10 +50,9 @@ void AddRunKeys(io::ConfigSchema& s) {
   s.Add(io::NotSwept(
       io::StringKey(
           "run.sweep_design", "grid",
-          "How the [sweep] axes combine: grid (every combination of their values) or one_at_a_time "
-          "(the first value of every axis is the baseline point; then each other value of one "
-          "axis, "
-          "every other axis at its first value).",
+          "How the [sweep] axes combine: grid (every combination of their values) or "
+          "one_at_a_time (the first value of every axis is the baseline point; then each other "
+          "value of one axis, every other axis at its first value).",
           {"grid", "one_at_a_time"}),
       kRunKeyNotSwept));
   s.Add(io::NotSwept(
