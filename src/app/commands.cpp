@@ -12,6 +12,7 @@
 #include "farm/runner.hpp"
 #include "farm/shard.hpp"
 #include "io/config.hpp"
+#include "io/file_system.hpp"
 #include "io/policy_file.hpp"
 #include "io/replay.hpp"
 #include "io/report.hpp"
@@ -402,6 +403,7 @@ int ReplayCommand(const std::vector<std::string>& args) {
     // A stored replay (--format h5, or headstart run --record) turned into a page.
     if (!vm.count("out")) throw InputError("replay FILE.h5 needs --out FILE.html");
     const std::string out = vm["out"].as<std::string>();
+    io::RequireOutputFile(out, "replay", {run_or_file});
     io::WriteReplayHtml(out, io::ReadReplayH5(run_or_file));
     std::cout << "wrote " << out << "\n";
     return farm::kExitDone;
@@ -410,8 +412,7 @@ int ReplayCommand(const std::vector<std::string>& args) {
   const farm::FinishedRun folder = farm::OpenFinishedRun(vm["run"].as<std::string>());
   const std::string out = vm.count("out") ? vm["out"].as<std::string>()
                                           : farm::ReplayPath(folder.dir, job, episode, format);
-  if (std::filesystem::is_directory(out))
-    throw InputError("--out " + out + ": is a directory; give a file name");
+  io::RequireOutputFile(out, "replay", {folder.results_path, folder.config_path});
   farm::Resimulation result = farm::Resimulate(folder, job, episode, true);
   if (result.first_difference >= 0) {
     std::cerr << "headstart: replay of " << job << " episode " << result.first_difference

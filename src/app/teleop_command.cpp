@@ -12,6 +12,7 @@
 #include "farm/runner.hpp"
 #include "io/config.hpp"
 #include "io/demo_file.hpp"
+#include "io/file_system.hpp"
 #include "io/replay.hpp"
 #include "teleop/server.hpp"
 #include "teleop/session.hpp"
@@ -133,8 +134,7 @@ int ReplayDemoCommand(const std::string& path, std::int64_t index, const std::st
                      std::to_string(demos.episodes.size()) + " episodes, --episode 0.." +
                      std::to_string(static_cast<std::int64_t>(demos.episodes.size()) - 1) + ")");
   }
-  if (fs::is_directory(out))
-    throw InputError("--out " + out + ": is a directory; give a file name");
+  io::RequireOutputFile(out, "replay", {path});
   const io::DemoEpisode& demo = demos.episodes[static_cast<std::size_t>(index)];
   if (!demo.reproducible()) {
     throw InputError(path + ": episode " + std::to_string(index) + " (" + demo.pacing +

@@ -81,19 +81,7 @@ int RemoveStaleTemporaries(const fs::path& dir) {
 }
 
 void WriteTextAtomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw InputError(tmp.string() + ": cannot write (disk full or not writable)");
-  }
-  io::SyncPath(tmp.string(), O_RDONLY, "file");
-  std::error_code error;
-  fs::rename(tmp, path, error);
-  if (error) throw InputError(path.string() + ": cannot write: " + error.message());
-  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  io::SyncPath(folder.string(), O_RDONLY | O_DIRECTORY, "directory");
+  io::WriteFileBytesAtomically(path.string(), text, "file");
 }
 
 void CheckSameConfig(const fs::path& stored, const io::Config& config, const std::string& doing) {

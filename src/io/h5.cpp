@@ -1004,6 +1004,7 @@ Table H5File::ReadTable(const std::string& path) const {
 
 void WriteFileAtomically(const std::string& path, const std::function<void(H5File&)>& fill,
                          const std::function<void(const H5File&)>& verify) {
+  RequireReplaceableFile(path, "HDF5 file");
   const std::string temp = path + ".tmp-" + std::to_string(::getpid());
   std::string directory = std::filesystem::path(path).parent_path().string();
   if (directory.empty()) directory = ".";

@@ -405,43 +405,15 @@ PolicyData ReadPolicyFile(const std::string& path) { return DecodePolicy(ReadByt
 
 void WritePolicyFile(const std::string& path, const PolicyData& policy) {
   const std::vector<std::uint8_t> bytes = EncodePolicy(policy);
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError(path + ": is a directory; give a file name for the policy");
-  const std::string temp = path + ".tmp-" + std::to_string(::getpid());
-  std::string directory = std::filesystem::path(path).parent_path().string();
-  if (directory.empty()) directory = ".";
-  try {
-    const int descriptor = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (descriptor < 0) RaiseErrno(errno, path + ": cannot create " + temp);
-    std::size_t written = 0;
-    while (written < bytes.size()) {
-      const ssize_t n = ::write(descriptor, bytes.data() + written, bytes.size() - written);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        const int error_number = n < 0 ? errno : EIO;
-        ::close(descriptor);
-        RaiseErrno(error_number, path + ": cannot write " + temp);
-      }
-      written += static_cast<std::size_t>(n);
-    }
-    if (::fsync(descriptor) != 0) {
-      const int error_number = errno;
-      ::close(descriptor);
-      RaiseErrno(error_number, path + ": cannot sync " + temp);
-    }
-    if (::close(descriptor) != 0) RaiseErrno(errno, path + ": cannot close " + temp);
-    // Reading back proves the bytes on disk are a valid policy, whatever the writes reported.
-    const std::vector<std::uint8_t> check = ReadBytes(temp);
-    if (check != bytes) throw InternalError(path + ": " + temp + " does not read back as written");
-    DecodePolicy(check, temp);
-    if (std::rename(temp.c_str(), path.c_str()) != 0)
-      RaiseErrno(errno, path + ": cannot rename " + temp + " over it");
-  } catch (...) {
-    ::unlink(temp.c_str());
-    throw;
-  }
-  SyncPath(directory, O_RDONLY | O_DIRECTORY, "directory");
+  WriteFileBytesAtomically(
+      path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), "policy",
+      [&](const std::string& temp) {
+        // Reading back proves the bytes on disk are a valid policy, whatever the writes reported.
+        const std::vector<std::uint8_t> check = ReadBytes(temp);
+        if (check != bytes)
+          throw InternalError(path + ": " + temp + " does not read back as written");
+        DecodePolicy(check, temp);
+      });
 }
 
 PolicyData PolicyFromResults(const std::string& results_path, const std::string& job) {

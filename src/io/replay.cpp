@@ -236,39 +236,7 @@ json DecisionsJson(const ReplayDecisions& d) {
 
 // Writes text through a temporary file in the same folder, fsynced and renamed over `path`.
 void WriteTextAtomically(const std::string& path, const std::string& text) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError(path + ": is a directory; give a file name for the replay");
-  const std::string temp = path + ".tmp-" + std::to_string(::getpid());
-  std::string directory = std::filesystem::path(path).parent_path().string();
-  if (directory.empty()) directory = ".";
-  try {
-    const int descriptor = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (descriptor < 0) RaiseErrno(errno, path + ": cannot create " + temp);
-    std::size_t written = 0;
-    while (written < text.size()) {
-      const ssize_t n = ::write(descriptor, text.data() + written, text.size() - written);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        const int error_number = n < 0 ? errno : EIO;
-        ::close(descriptor);
-        RaiseErrno(error_number, path + ": cannot write " + temp);
-      }
-      written += static_cast<std::size_t>(n);
-    }
-    if (::fsync(descriptor) != 0) {
-      const int error_number = errno;
-      ::close(descriptor);
-      RaiseErrno(error_number, path + ": cannot sync " + temp);
-    }
-    if (::close(descriptor) != 0) RaiseErrno(errno, path + ": cannot close " + temp);
-    if (std::rename(temp.c_str(), path.c_str()) != 0)
-      RaiseErrno(errno, path + ": cannot rename " + temp + " over it");
-  } catch (...) {
-    ::unlink(temp.c_str());
-    throw;
-  }
-  SyncPath(directory, O_RDONLY | O_DIRECTORY, "directory");
+  WriteFileBytesAtomically(path, text, "replay");
 }
 
 // Group names 00, 01, ...: sorted like the indices they stand for.

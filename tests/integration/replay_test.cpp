@@ -168,6 +168,13 @@ TEST_F(ReplayIntegration, BadInputExitsTwoAndWritesNothingInTheRun) {
       {"replay " + run + " --job dribble-fsm-s00", "needs --episode"},
       {"replay " + run + " --episode 0", "needs --job"},
       {"replay " + run + " --job dribble-fsm-s00 --episode 0 --format pdf", "--format pdf"},
+      // An output that would destroy the run's own files, or a device node it would replace.
+      {"replay " + run + " --job dribble-fsm-s00 --episode 0 --out " + run + "/results.h5",
+       "an input of this command"},
+      {"replay " + run + " --job dribble-fsm-s00 --episode 0 --out " + run + "/./config.ini",
+       "an input of this command"},
+      {"replay " + run + " --job dribble-fsm-s00 --episode 0 --out /dev/null",
+       "/dev/null: not a regular file"},
   };
   for (const auto& c : cases) {
     const CommandResult r = RunHeadstart(c.args);

@@ -6,3 +6,4 @@ headstart_add_test(io_provenance_test SOURCES provenance_test.cpp LIBS headstart
 headstart_add_test(io_replay_test SOURCES replay_test.cpp LIBS headstart::io nlohmann_json::nlohmann_json)
 headstart_add_test(io_demo_file_test SOURCES demo_file_test.cpp LIBS headstart::io headstart::learn)
 headstart_add_test(io_demo_csv_test SOURCES demo_csv_test.cpp LIBS headstart::io)
+headstart_add_test(io_file_system_test SOURCES file_system_test.cpp LIBS headstart::io)
