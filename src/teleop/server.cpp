@@ -262,6 +262,27 @@ void TeleopServer::Impl::HandleRequest(const std::shared_ptr<beast::tcp_stream>&
   const unsigned version = request.version();
   const bool keep_alive = request.keep_alive();
   const std::string target(request.target());
+  // Loopback binding keeps other machines out, not other web pages: a page open in the same
+  // browser could reach 127.0.0.1 (directly, or by DNS rebinding a name of its own to it) and
+  // drive the robot, recording its demonstrations. Only this server's own names are served.
+  const std::string here = ":" + std::to_string(port());
+  const std::string host(request[http::field::host]);
+  if (host != "127.0.0.1" && host != "localhost" && host != "127.0.0.1" + here &&
+      host != "localhost" + here) {
+    return Respond(stream, http::status::forbidden, "text/plain",
+                   "Host '" + host.substr(0, 100) + "' is not this server (open http://127.0.0.1" +
+                       here + "/)\n",
+                   false, version);
+  }
+  const auto origin = request.find(http::field::origin);
+  if (origin != request.end() && origin->value() != "http://127.0.0.1" + here &&
+      origin->value() != "http://localhost" + here) {
+    return Respond(stream, http::status::forbidden, "text/plain",
+                   "requests from pages of other origins are refused (only the teleop page at "
+                   "http://127.0.0.1" +
+                       here + "/ may drive the robot)\n",
+                   false, version);
+  }
   if (websocket::is_upgrade(request)) {
     if (target != "/ws") {
       return Respond(stream, http::status::not_found, "text/plain",

@@ -147,7 +147,7 @@ TEST_F(ServerTest, ServesThePageAndAnswersBadRequestsWithErrors) {
   EXPECT_EQ(Raw("GET / HTTP/9\r\n\r\n").result(), http::status::bad_request);
   EXPECT_EQ(Raw("GET / HTTP/1.1\r\nX: " + std::string(20000, 'a') + "\r\n\r\n").result(),
             http::status::bad_request);
-  EXPECT_EQ(Raw("POST / HTTP/1.1\r\nHost: x\r\nContent-Length: 3\r\n\r\nabc").result(),
+  EXPECT_EQ(Raw("POST / HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 3\r\n\r\nabc").result(),
             http::status::method_not_allowed);
   EXPECT_EQ(Raw("POST / HTTP/1.1\r\nContent-Length: 999999\r\n\r\n").result(),
             http::status::bad_request);  // over the body limit
@@ -157,6 +157,34 @@ TEST_F(ServerTest, ServesThePageAndAnswersBadRequestsWithErrors) {
     asio::write(stream.socket(), asio::buffer(std::string("\x00\xff\x16\x03\x01", 5)));
   }
   EXPECT_EQ(Get("/").result(), http::status::ok);
+}
+
+TEST_F(ServerTest, OnlyItsOwnPageMayDriveTheRobot) {
+  // Another site's page in the same browser (its Origin), or one that rebound its own name to
+  // 127.0.0.1 (its Host), is refused; the page's own names are served.
+  const std::string port = std::to_string(server_->port());
+  const std::string upgrade =
+      "GET /ws HTTP/1.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n";
+  const auto evil_origin =
+      Raw(upgrade + "Host: 127.0.0.1:" + port + "\r\nOrigin: http://evil.example\r\n\r\n");
+  EXPECT_EQ(evil_origin.result(), http::status::forbidden);
+  EXPECT_NE(evil_origin.body().find("other origins"), std::string::npos) << evil_origin.body();
+  EXPECT_EQ(Raw(upgrade + "Host: evil.example:" + port + "\r\n\r\n").result(),
+            http::status::forbidden);
+  EXPECT_EQ(Raw("GET / HTTP/1.1\r\nHost: evil.example:" + port + "\r\n\r\n").result(),
+            http::status::forbidden);
+  EXPECT_EQ(Raw("GET / HTTP/1.1\r\nHost: localhost:" + port +
+                "\r\nOrigin: http://localhost:" + port + "\r\n\r\n")
+                .result(),
+            http::status::ok);
+  // The page's own origin may open the WebSocket.
+  Ws ws(Connect());
+  ws.set_option(websocket::stream_base::decorator([&](websocket::request_type& request) {
+    request.set(http::field::origin, "http://127.0.0.1:" + port);
+  }));
+  ws.handshake("127.0.0.1:" + port, "/ws");
+  EXPECT_EQ(Receive(ws)["type"], "hello");
 }
 
 TEST_F(ServerTest, OneDrivingClientAtATime) {
