@@ -3,7 +3,9 @@
 #include <filesystem>
 
 #include "core/error.hpp"
+#include "farm/experiment.hpp"
 #include "farm/results_file.hpp"
+#include "io/provenance.hpp"
 #include "io/results_layout.hpp"
 
 namespace headstart::farm {
@@ -83,6 +85,8 @@ void WriteJobCheckpoint(const std::string& path, const JobCheckpoint& checkpoint
   const auto fill = [&](io::H5File& file) {
     file.SetAttribute("/", "format_version", kCheckpointFormatVersion);
     file.SetAttribute("/", "job_id", checkpoint.job_id);
+    if (!checkpoint.fingerprint.empty())
+      file.SetAttribute("/", "job_fingerprint", checkpoint.fingerprint);
     file.SetAttribute("/", "finished", static_cast<std::int64_t>(checkpoint.finished));
     file.SetAttribute("/", "episodes_done", static_cast<std::int64_t>(checkpoint.episodes.size()));
     file.SetAttribute("/", "wall_seconds", checkpoint.wall_seconds);
@@ -119,6 +123,24 @@ void WriteJobCheckpoint(const std::string& path, const JobCheckpoint& checkpoint
   io::WriteFileAtomically(path, fill, verify);
 }
 
+std::string JobFingerprint(const JobSpec& spec) {
+  std::string text =
+      spec.id + "\n" + std::to_string(spec.seed_index) + "\n" + spec.stream_key + "\n";
+  for (const io::KeySpec& key : ExperimentSchema().keys()) {
+    if (AffectsResults(key.name)) text += key.name + "=" + spec.config->GetText(key.name) + "\n";
+  }
+  return io::Sha256Hex(text);
+}
+
+void RequireCheckpointOf(const JobCheckpoint& checkpoint, const JobSpec& spec,
+                         const std::string& path) {
+  if (checkpoint.fingerprint.empty() || checkpoint.fingerprint == JobFingerprint(spec)) return;
+  throw InputError(path + ": checkpoint of another run's " + spec.id +
+                   " (its seed or a results-affecting key differ from this run's), so resuming "
+                   "from it would mix two experiments; remove it to rerun the job, or resume "
+                   "the run it came from");
+}
+
 std::optional<JobCheckpoint> ReadJobCheckpoint(const std::string& path, const std::string& job_id) {
   if (!std::filesystem::exists(path)) return std::nullopt;
   const io::H5File file(path, io::H5File::Mode::kReadOnly);
@@ -130,6 +152,9 @@ std::optional<JobCheckpoint> ReadJobCheckpoint(const std::string& path, const st
                        std::to_string(kCheckpointFormatVersion));
     }
     checkpoint.job_id = std::get<std::string>(file.GetAttribute("/", "job_id"));
+    const auto root = file.AttributeNames("/");
+    if (std::find(root.begin(), root.end(), "job_fingerprint") != root.end())
+      checkpoint.fingerprint = std::get<std::string>(file.GetAttribute("/", "job_fingerprint"));
     checkpoint.finished = std::get<std::int64_t>(file.GetAttribute("/", "finished")) != 0;
     checkpoint.wall_seconds = std::get<double>(file.GetAttribute("/", "wall_seconds"));
     if (file.Exists("/episodes"))

@@ -323,8 +323,9 @@ GraphOutcome RunJobGraph(const ExperimentSpec& experiment, const std::vector<std
     checkpoint.job_id = spec.id;
     if (folder.resuming()) {
       if (auto saved = ReadJobCheckpoint(folder.checkpoint_path(spec.id).string(), spec.id))
-        checkpoint = std::move(*saved);
+        checkpoint = std::move(*saved);  // its fingerprint was checked when the run resumed
     }
+    checkpoint.fingerprint = JobFingerprint(spec);
     const bool was_finished = checkpoint.finished;
     const auto make_job = [&] {
       // Dependencies finished before this job started (the executor guarantees it).
@@ -438,9 +439,10 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
   ProgressCounters counters;
   if (folder.resuming()) {
     for (const std::size_t i : selected) {
-      const auto saved = ReadJobCheckpoint(folder.checkpoint_path(experiment.jobs[i].id).string(),
-                                           experiment.jobs[i].id);
+      const std::string path = folder.checkpoint_path(experiment.jobs[i].id).string();
+      const auto saved = ReadJobCheckpoint(path, experiment.jobs[i].id);
       if (!saved) continue;
+      RequireCheckpointOf(*saved, experiment.jobs[i], path);
       counters.episodes_done.fetch_add(static_cast<std::int64_t>(saved->episodes.size()));
       counters.episodes_resumed.fetch_add(static_cast<std::int64_t>(saved->episodes.size()));
       if (saved->finished) counters.jobs_done.fetch_add(1);

@@ -344,6 +344,7 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
   }
   const JobResultsView results(experiment.jobs.size(), [&](std::size_t i) {
     auto saved = ReadJobCheckpoint(checkpoint_of(i).string(), experiment.jobs[i].id);
+    if (saved) RequireCheckpointOf(*saved, experiment.jobs[i], checkpoint_of(i).string());
     if (!saved || !saved->finished)
       throw InputError(checkpoint_of(i).string() + ": the job has not finished");
     const double wall = saved->wall_seconds;

@@ -31,6 +31,29 @@ bool operator==(const Provenance::File& a, const Provenance::File& b) {
   return a.role == b.role && a.path == b.path && a.sha256 == b.sha256;
 }
 
+namespace {
+
+std::string Hex(const unsigned char* digest, unsigned int length) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string hex;
+  for (unsigned int i = 0; i < length; ++i) {
+    hex += kHex[digest[i] >> 4];
+    hex += kHex[digest[i] & 15];
+  }
+  return hex;
+}
+
+}  // namespace
+
+std::string Sha256Hex(std::string_view bytes) {
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  HEADSTART_DEMAND(
+      EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr) == 1,
+      "SHA-256 failed");
+  return Hex(digest, length);
+}
+
 std::string FileSha256(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot read it to record its checksum");
@@ -49,13 +72,7 @@ std::string FileSha256(const std::string& path) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int length = 0;
   HEADSTART_DEMAND(EVP_DigestFinal_ex(context.get(), digest, &length) == 1, "SHA-256 final failed");
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string hex;
-  for (unsigned int i = 0; i < length; ++i) {
-    hex += kHex[digest[i] >> 4];
-    hex += kHex[digest[i] & 15];
-  }
-  return hex;
+  return Hex(digest, length);
 }
 
 Provenance BuildProvenance() {

@@ -4,6 +4,7 @@
 // different build), printed by `headstart inspect`.
 
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -35,6 +36,9 @@ Provenance BuildProvenance();
 /// SHA-256 of a file's bytes as 64 hex digits (sha256sum prints the same). Throws InputError
 /// naming the file when it cannot be read.
 std::string FileSha256(const std::string& path);
+
+/// SHA-256 of bytes as 64 hex digits.
+std::string Sha256Hex(std::string_view bytes);
 
 /// Adds a file with its checksum.
 void AddFile(Provenance& provenance, const std::string& role, const std::string& path);

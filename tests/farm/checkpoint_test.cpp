@@ -13,6 +13,8 @@
 
 #include "core/error.hpp"
 #include "core/random.hpp"
+#include "farm/experiment.hpp"
+#include "io/config.hpp"
 
 namespace headstart::farm {
 namespace {
@@ -37,6 +39,51 @@ JobCheckpoint Sample() {
   c.state.matrices.emplace_back("q/q", q);
   c.state.int_arrays.emplace_back("q/visits", std::vector<std::int64_t>(64, 7));
   return c;
+}
+
+// The jobs of a small scripted config with --set overrides.
+ExperimentSpec Experiment(const std::vector<std::string>& sets) {
+  std::vector<std::string> all = {"scripted.enabled=true",
+                                  std::string("run.assets=") + HEADSTART_SOURCE_DIR + "/assets"};
+  all.insert(all.end(), sets.begin(), sets.end());
+  return BuildExperiment(
+      std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {}, all)));
+}
+
+TEST(Checkpoint, ACheckpointOfAnotherRunsJobOfTheSameIdIsRefused) {
+  const ExperimentSpec mine = Experiment({"run.seed=3"});
+  const JobSpec& job = mine.jobs[0];
+  const std::string path =
+      (fs::temp_directory_path() / ("headstart_fingerprint_" + std::to_string(::getpid()) + ".h5"))
+          .string();
+  JobCheckpoint c = Sample();
+  c.job_id = job.id;
+  c.fingerprint = JobFingerprint(job);
+  WriteJobCheckpoint(path, c);
+  const auto read = ReadJobCheckpoint(path, job.id);
+  ASSERT_TRUE(read);
+  EXPECT_EQ(read->fingerprint, c.fingerprint);
+  EXPECT_NO_THROW(RequireCheckpointOf(*read, job, path));
+  EXPECT_NO_THROW(RequireCheckpointOf(*read, Experiment({"run.seed=3", "run.threads=2"}).jobs[0],
+                                      path));  // what no result depends on may differ
+  for (const std::string other : {"run.seed=4", "scripted.episodes=5", "physics.hz=200"}) {
+    const ExperimentSpec theirs = Experiment({"run.seed=3", other});
+    ASSERT_EQ(theirs.jobs[0].id, job.id);
+    try {
+      RequireCheckpointOf(*read, theirs.jobs[0], path);
+      ADD_FAILURE() << other << ": another run's checkpoint was accepted";
+    } catch (const InputError& error) {
+      EXPECT_NE(std::string(error.what()).find(path + ": checkpoint of another run's " + job.id),
+                std::string::npos)
+          << error.what();
+    }
+  }
+  // A checkpoint written before fingerprints existed is taken as it is.
+  c.fingerprint.clear();
+  WriteJobCheckpoint(path, c);
+  EXPECT_NO_THROW(RequireCheckpointOf(*ReadJobCheckpoint(path, job.id),
+                                      Experiment({"run.seed=4"}).jobs[0], path));
+  fs::remove(path);
 }
 
 TEST(Checkpoint, EverySingleBitFlipIsRefusedNamingTheFile) {
