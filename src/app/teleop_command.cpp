@@ -68,6 +68,7 @@ int TeleopCommand(const std::vector<std::string>& args) {
   }
   if (!vm.count("out")) throw InputError("teleop needs --out DEMO_DIR, the folder of demos.h5");
   const teleop::Pacing pacing = teleop::ParsePacing(vm["pacing"].as<std::string>());
+  teleop::ValidatePort(vm["port"].as<int>());  // before the folder is made
   std::vector<std::string> sets;
   if (vm.count("set")) sets = vm["set"].as<std::vector<std::string>>();
   const io::Config config = io::LoadConfig(farm::ExperimentSchema(), files, sets);

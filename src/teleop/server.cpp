@@ -35,8 +35,7 @@ class TeleopServer::Impl {
   class WsClient;
 
   Impl(TeleopSession& session, int port) : session_(session), acceptor_(ioc_), timer_(ioc_) {
-    if (port < 0 || port > 65535)
-      throw InputError("--port " + std::to_string(port) + ": allowed 0 (any free port) .. 65535");
+    ValidatePort(port);
     const tcp::endpoint endpoint(asio::ip::make_address("127.0.0.1"),
                                  static_cast<unsigned short>(port));
     beast::error_code ec;
@@ -315,6 +314,11 @@ void TeleopServer::Impl::HandleRequest(const std::shared_ptr<beast::tcp_stream>&
   Respond(stream, http::status::not_found, "text/plain",
           "not found: " + target.substr(0, 200) + " (the teleop page is at /)\n", keep_alive,
           version);
+}
+
+void ValidatePort(int port) {
+  if (port < 0 || port > 65535)
+    throw InputError("--port " + std::to_string(port) + ": allowed 0 (any free port) .. 65535");
 }
 
 TeleopServer::TeleopServer(TeleopSession& session, int port)

@@ -17,6 +17,9 @@ namespace headstart::teleop {
 /// The page, with no data: the WebSocket brings it.
 std::string TeleopPageHtml();
 
+/// Throws InputError naming --port unless 0 (any free port) <= port <= 65535.
+void ValidatePort(int port);
+
 class TeleopServer {
  public:
   /// Binds 127.0.0.1:port (0: a free port the kernel picks). Throws InputError when the port cannot
