@@ -278,8 +278,16 @@ int ReportCommand(const std::vector<std::string>& args) {
   }
   if (!vm.count("dir")) throw InputError("report needs a run folder: headstart report DIR");
   std::string path = vm["dir"].as<std::string>();
-  if (std::filesystem::is_directory(path))
-    path = (std::filesystem::path(path) / "results.h5").string();
+  if (std::filesystem::is_directory(path)) {
+    const std::filesystem::path dir = path;
+    path = (dir / "results.h5").string();
+    if (!std::filesystem::exists(path) && std::filesystem::exists(dir / "config.ini")) {
+      throw InputError(dir.string() +
+                       ": no results.h5: the run has not finished (resume it with headstart run "
+                       "CONFIG... --resume --out " +
+                       dir.string() + "; a sharded run: headstart merge " + dir.string() + ")");
+    }
+  }
   io::ReportOptions report;
   report.format = io::ParseReportFormat(vm["format"].as<std::string>());
   if (vm.count("table")) report.tables = vm["table"].as<std::vector<std::string>>();
@@ -399,6 +407,11 @@ int ReplayCommand(const std::vector<std::string>& args) {
       if (!vm.count("out") || !vm.count("episode"))
         throw InputError("replay DEMO_DIR/demos.h5 needs --episode N and --out FILE");
       return ReplayDemoCommand(run_or_file, episode, vm["out"].as<std::string>(), format);
+    }
+    if (vm.count("job")) {
+      throw InputError(run_or_file +
+                       ": --job re-simulates a run's episode: give the run's folder "
+                       "(the one holding results.h5 and config.ini), not a file");
     }
     // A stored replay (--format h5, or headstart run --record) turned into a page.
     if (!vm.count("out")) throw InputError("replay FILE.h5 needs --out FILE.html");

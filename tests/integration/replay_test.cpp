@@ -175,6 +175,7 @@ TEST_F(ReplayIntegration, BadInputExitsTwoAndWritesNothingInTheRun) {
        "an input of this command"},
       {"replay " + run + " --job dribble-fsm-s00 --episode 0 --out /dev/null",
        "/dev/null: not a regular file"},
+      {"replay " + run + "/results.h5 --job dribble-fsm-s00 --episode 0", "give the run's folder"},
   };
   for (const auto& c : cases) {
     const CommandResult r = RunHeadstart(c.args);
