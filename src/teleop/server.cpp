@@ -104,8 +104,11 @@ class TeleopServer::Impl {
   void Send(const std::vector<nlohmann::json>& messages);
 
   // One HTTP connection: requests until it closes, or its upgrade to the WebSocket.
-  void ServeHttp(std::shared_ptr<beast::tcp_stream> stream) {
-    auto buffer = std::make_shared<beast::flat_buffer>();
+  // The connection's buffer is kept from request to request: a client may send several at once
+  // (pipelining), and what was read past one request belongs to the next.
+  void ServeHttp(std::shared_ptr<beast::tcp_stream> stream,
+                 std::shared_ptr<beast::flat_buffer> buffer = nullptr) {
+    if (!buffer) buffer = std::make_shared<beast::flat_buffer>();
     auto parser = std::make_shared<http::request_parser<http::string_body>>();
     parser->header_limit(8 * 1024);
     parser->body_limit(kMaxRequestBody);
@@ -119,7 +122,7 @@ class TeleopServer::Impl {
                          return;
                        }
                        if (ec) {
-                         Respond(stream, http::status::bad_request, "text/plain",
+                         Respond(stream, buffer, http::status::bad_request, "text/plain",
                                  "malformed HTTP request: " + ec.message() + "\n", false, 11);
                          return;
                        }
@@ -132,22 +135,28 @@ class TeleopServer::Impl {
                      const std::shared_ptr<beast::flat_buffer>& buffer,
                      http::request<http::string_body> request);
 
-  void Respond(const std::shared_ptr<beast::tcp_stream>& stream, http::status status,
-               const std::string& type, std::string body, bool keep_alive, unsigned version) {
+  // A HEAD request gets the headers of the GET answer (its Content-Length too) and no body.
+  void Respond(const std::shared_ptr<beast::tcp_stream>& stream,
+               const std::shared_ptr<beast::flat_buffer>& buffer, http::status status,
+               const std::string& type, std::string body, bool keep_alive, unsigned version,
+               bool head = false) {
     auto response = std::make_shared<http::response<http::string_body>>(status, version);
     response->set(http::field::server, "headstart teleop");
     response->set(http::field::content_type, type);
     response->set(http::field::cache_control, "no-store");
+    if (status == http::status::method_not_allowed) response->set(http::field::allow, "GET, HEAD");
     response->keep_alive(keep_alive);
-    response->body() = std::move(body);
+    const std::size_t length = body.size();
+    if (!head) response->body() = std::move(body);
     response->prepare_payload();
+    if (head) response->content_length(length);
     stream->expires_after(kRequestTimeout);
     http::async_write(
         *stream, *response,
-        [this, stream, response, keep_alive](const beast::error_code& ec, std::size_t) {
+        [this, stream, buffer, response, keep_alive](const beast::error_code& ec, std::size_t) {
           if (ec) return;
           if (keep_alive) {
-            ServeHttp(stream);
+            ServeHttp(stream, buffer);
           } else {
             beast::error_code ignored;
             stream->socket().shutdown(tcp::socket::shutdown_send, ignored);
@@ -268,7 +277,7 @@ void TeleopServer::Impl::HandleRequest(const std::shared_ptr<beast::tcp_stream>&
   const std::string host(request[http::field::host]);
   if (host != "127.0.0.1" && host != "localhost" && host != "127.0.0.1" + here &&
       host != "localhost" + here) {
-    return Respond(stream, http::status::forbidden, "text/plain",
+    return Respond(stream, buffer, http::status::forbidden, "text/plain",
                    "Host '" + host.substr(0, 100) + "' is not this server (open http://127.0.0.1" +
                        here + "/)\n",
                    false, version);
@@ -276,7 +285,7 @@ void TeleopServer::Impl::HandleRequest(const std::shared_ptr<beast::tcp_stream>&
   const auto origin = request.find(http::field::origin);
   if (origin != request.end() && origin->value() != "http://127.0.0.1" + here &&
       origin->value() != "http://localhost" + here) {
-    return Respond(stream, http::status::forbidden, "text/plain",
+    return Respond(stream, buffer, http::status::forbidden, "text/plain",
                    "requests from pages of other origins are refused (only the teleop page at "
                    "http://127.0.0.1" +
                        here + "/ may drive the robot)\n",
@@ -284,11 +293,11 @@ void TeleopServer::Impl::HandleRequest(const std::shared_ptr<beast::tcp_stream>&
   }
   if (websocket::is_upgrade(request)) {
     if (target != "/ws") {
-      return Respond(stream, http::status::not_found, "text/plain",
+      return Respond(stream, buffer, http::status::not_found, "text/plain",
                      "no WebSocket at " + target + " (the teleop page's is /ws)\n", false, version);
     }
     if (client_) {
-      return Respond(stream, http::status::conflict, "text/plain",
+      return Respond(stream, buffer, http::status::conflict, "text/plain",
                      "another page is driving the robot: one client at a time (close it, or "
                      "reload this page once it is closed)\n",
                      false, version);
@@ -301,17 +310,19 @@ void TeleopServer::Impl::HandleRequest(const std::shared_ptr<beast::tcp_stream>&
     return;
   }
   if (request.method() != http::verb::get && request.method() != http::verb::head) {
-    return Respond(stream, http::status::method_not_allowed, "text/plain",
+    return Respond(stream, buffer, http::status::method_not_allowed, "text/plain",
                    "only GET is served here\n", keep_alive, version);
   }
-  if (target == "/" || target == "/index.html") {
-    return Respond(stream, http::status::ok, "text/html; charset=utf-8",
-                   request.method() == http::verb::head ? std::string() : page_, keep_alive,
-                   version);
+  const bool head = request.method() == http::verb::head;
+  // The path without its query: the page takes no parameters, but a bookmark may carry some.
+  const std::string path = target.substr(0, target.find('?'));
+  if (path == "/" || path == "/index.html") {
+    return Respond(stream, buffer, http::status::ok, "text/html; charset=utf-8", page_, keep_alive,
+                   version, head);
   }
-  if (target == "/favicon.ico")  // browsers ask; the page has none
-    return Respond(stream, http::status::no_content, "text/plain", "", keep_alive, version);
-  Respond(stream, http::status::not_found, "text/plain",
+  if (path == "/favicon.ico")  // browsers ask; the page has none
+    return Respond(stream, buffer, http::status::no_content, "text/plain", "", keep_alive, version);
+  Respond(stream, buffer, http::status::not_found, "text/plain",
           "not found: " + target.substr(0, 200) + " (the teleop page is at /)\n", keep_alive,
           version);
 }

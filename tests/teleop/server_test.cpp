@@ -159,6 +159,40 @@ TEST_F(ServerTest, ServesThePageAndAnswersBadRequestsWithErrors) {
   EXPECT_EQ(Get("/").result(), http::status::ok);
 }
 
+TEST_F(ServerTest, HeadPipelinedRequestsAndQueriesAreAnsweredAsHttpSays) {
+  const auto page = Get("/");
+  // HEAD: the GET's headers, its length included, and no body.
+  {
+    beast::tcp_stream stream = Connect();
+    asio::write(stream.socket(),
+                asio::buffer(std::string("HEAD / HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")));
+    beast::flat_buffer buffer;
+    http::response_parser<http::empty_body> parser;
+    parser.skip(true);  // a response to HEAD has no body whatever its Content-Length says
+    http::read(stream, buffer, parser);
+    EXPECT_EQ(parser.get().result(), http::status::ok);
+    EXPECT_EQ(parser.get()[http::field::content_length], std::to_string(page.body().size()));
+  }
+  // Three requests in one write: three answers, in order.
+  {
+    beast::tcp_stream stream = Connect();
+    std::string three;
+    for (const char* target : {"/favicon.ico", "/nope", "/?v=2"})
+      three += std::string("GET ") + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+    asio::write(stream.socket(), asio::buffer(three));
+    beast::flat_buffer buffer;
+    for (const http::status expected :
+         {http::status::no_content, http::status::not_found, http::status::ok}) {
+      http::response<http::string_body> response;
+      http::read(stream, buffer, response);
+      EXPECT_EQ(response.result(), expected);
+    }
+  }
+  const auto post = Raw("POST / HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\n\r\n");
+  EXPECT_EQ(post.result(), http::status::method_not_allowed);
+  EXPECT_EQ(post[http::field::allow], "GET, HEAD");
+}
+
 TEST_F(ServerTest, OnlyItsOwnPageMayDriveTheRobot) {
   // Another site's page in the same browser (its Origin), or one that rebound its own name to
   // 127.0.0.1 (its Host), is refused; the page's own names are served.
