@@ -81,8 +81,23 @@ class TeleopServer::Impl {
   void Accept() {
     acceptor_.async_accept([this](const beast::error_code& ec, tcp::socket socket) {
       if (ec == asio::error::operation_aborted) return;
-      if (!ec) ServeHttp(std::make_shared<beast::tcp_stream>(std::move(socket)));
-      Accept();
+      if (!ec) {
+        accept_failing_ = false;
+        ServeHttp(std::make_shared<beast::tcp_stream>(std::move(socket)));
+        Accept();
+        return;
+      }
+      // Out of file descriptors (or another accept error): the pending connection stays in the
+      // kernel's queue, so accepting again at once would spin. Wait until connections close.
+      if (!accept_failing_) {
+        std::cerr << "headstart teleop: cannot accept connections (" << ec.message()
+                  << "); retrying every 0.1 s\n";
+      }
+      accept_failing_ = true;
+      accept_retry_.expires_after(std::chrono::milliseconds(100));
+      accept_retry_.async_wait([this](const beast::error_code& wait) {
+        if (!wait) Accept();
+      });
     });
   }
 
@@ -168,6 +183,8 @@ class TeleopServer::Impl {
   asio::io_context ioc_;
   tcp::acceptor acceptor_;
   asio::steady_timer timer_;
+  asio::steady_timer accept_retry_{ioc_};
+  bool accept_failing_ = false;  // reported once until an accept succeeds again
   std::chrono::steady_clock::time_point next_tick_;
   std::string page_;
   std::shared_ptr<WsClient> client_;  // the one driving client
