@@ -109,7 +109,15 @@ int TeleopCommand(const std::vector<std::string>& args) {
     session_options.recorded = static_cast<std::int64_t>(existing.episodes.size());
   }
   teleop::TeleopSession session(world, session_options, [&](const io::DemoEpisode& episode) {
-    const std::size_t index = io::AppendDemoEpisode(path, header, episode);
+    std::size_t index = 0;
+    try {
+      index = io::AppendDemoEpisode(path, header, episode);
+    } catch (const std::exception& e) {
+      // The page is told too; the terminal keeps the record of what was lost.
+      std::cerr << "teleop: episode " << episode.episode << " was not recorded: " << e.what()
+                << "\n";
+      throw;
+    }
     std::cerr << "teleop: episode " << episode.episode << " (" << episode.decisions()
               << " decisions, goals " << episode.goals << ") appended to " << path << " as "
               << io::DemoEpisodeGroup(index) << "\n";
