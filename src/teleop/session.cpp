@@ -425,6 +425,8 @@ std::vector<json> TeleopSession::Tick() {
 }
 
 void TeleopSession::Disconnected() {
+  // The next page starts the episode over: one demonstration is one driver's.
+  if (decisions() > 0) StartEpisode();
   held_.reset();
   held_key_.clear();
 }

@@ -117,7 +117,8 @@ class TeleopSession {
   std::vector<nlohmann::json> Tick();
   /// Wall-clock seconds between Ticks: one decision period (1 / dribble.decision_hz).
   double decision_period_s() const;
-  /// The client went away: real time releases the held key.
+  /// The client went away: the held key is released and the episode in progress is dropped
+  /// (the next client starts it over from the same start: one demonstration, one driver).
   void Disconnected();
 
   Pacing pacing() const { return options_.pacing; }

@@ -239,11 +239,11 @@ TEST_F(ServerTest, OneDrivingClientAtATime) {
   EXPECT_EQ(Get("/").result(), http::status::ok);
   EXPECT_EQ(SendText(*first, R"({"type":"key","key":"w"})")["decision"], 1);
   first->close(websocket::close_code::normal);
-  // Once it is gone, another client may drive.
+  // Once it is gone, another client may drive: the episode the first one left is started over.
   auto third = Open();
   const json hello = Receive(*third);
   EXPECT_EQ(hello["type"], "hello");
-  EXPECT_EQ(hello["state"]["decision"], 1);
+  EXPECT_EQ(hello["state"]["decision"], 0);
 }
 
 TEST_F(ServerTest, MalformedMessagesGetErrorsAndBrokenFramesCloseOnlyThatConnection) {
@@ -283,11 +283,12 @@ TEST_F(ServerTest, MalformedMessagesGetErrorsAndBrokenFramesCloseOnlyThatConnect
     ws->write(asio::buffer(std::string("\xc3\x28\xff", 3)), ec);
     EXPECT_TRUE(Closed(*ws));
   }
-  // After all that, a fresh client drives on from where the session was.
+  // After all that, a fresh client drives the episode from its start (the dropped clients'
+  // decisions are not part of its demonstration).
   auto ws = Open();
   const json hello = Receive(*ws);
-  EXPECT_EQ(hello["state"]["decision"], 1);
-  EXPECT_EQ(SendText(*ws, R"({"type":"key","key":"w"})")["decision"], 2);
+  EXPECT_EQ(hello["state"]["decision"], 0);
+  EXPECT_EQ(SendText(*ws, R"({"type":"key","key":"w"})")["decision"], 1);
   EXPECT_EQ(Get("/").result(), http::status::ok);
 }
 

@@ -137,10 +137,14 @@ TEST(TeleopSession, RealTimeActsWithTheHeldKeyEveryTickAndStopsWhenReleased) {
   session.Tick();
   EXPECT_TRUE(sink.episodes.empty());
   session.Handle(Key("a"));
-  session.Disconnected();  // the page went away: nothing stays held
-  const std::vector<json> out = session.Tick();
+  // The page went away: nothing stays held, and its episode is dropped, so that the next page
+  // starts it over rather than finishing another driver's demonstration.
+  session.Disconnected();
+  EXPECT_EQ(session.decisions(), 0);
+  EXPECT_EQ(session.episode(), 7);
+  for (int k = 0; k < 4; ++k) session.Tick();
   ASSERT_EQ(sink.episodes.size(), 1u);
-  EXPECT_EQ(sink.episodes[0].action, (std::vector<std::int64_t>{1, 1, 4, 4}));
+  EXPECT_EQ(sink.episodes[0].action, (std::vector<std::int64_t>{4, 4, 4, 4}));
   EXPECT_EQ(sink.episodes[0].pacing, "realtime");
   EXPECT_EQ(sink.episodes[0].episode, 7);
   EXPECT_EQ(session.episode(), 8);
