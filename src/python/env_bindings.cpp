@@ -21,8 +21,9 @@ namespace headstart::python {
 namespace {
 
 [[noreturn]] void Raise(const UsageError& error) {
-  if (error.kind == UsageError::Kind::kUnknownName) throw py::key_error(error.message);
-  throw py::value_error(error.message);
+  if (error.kind == UsageError::Kind::kUnknownName)
+    throw py::key_error(PythonMessage(error.message));
+  throw py::value_error(PythonMessage(error.message));
 }
 
 // Runs `f`, turning the project's errors into Python's: UsageError and InputError (the config,
@@ -34,7 +35,7 @@ auto Guard(F&& f) -> decltype(f()) {
   } catch (const UsageError& error) {
     Raise(error);
   } catch (const InputError& error) {
-    throw py::value_error(error.what());
+    throw py::value_error(PythonMessage(error.what()));
   }
 }
 

@@ -35,10 +35,35 @@ std::shared_ptr<const headstart::io::Config> LoadFarmConfig(
   } catch (const headstart::InputError& error) {
     for (const auto& [key, value] : overrides) {
       if (key.rfind("sweep.", 0) != 0 && schema.Find(key) == nullptr)
-        throw py::key_error(error.what());
+        throw py::key_error(PythonMessage(error.what()));
     }
-    throw py::value_error(error.what());
+    throw py::value_error(PythonMessage(error.what()));
   }
+}
+
+std::string PythonMessage(const std::string& message) {
+  std::string out;
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(message[i]); };
+  for (std::size_t i = 0; i < message.size();) {
+    const unsigned char c = byte(i);
+    // The length of a well-formed UTF-8 sequence starting here, or 0.
+    std::size_t n = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
+    if (n > 1 && (i + n > message.size() || (c == 0xc0 || c == 0xc1) || c > 0xf4)) n = 0;
+    for (std::size_t k = 1; k < n; ++k) {
+      if ((byte(i + k) >> 6) != 2) n = 0;
+    }
+    if (n == 0) {
+      static constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+      ++i;
+      continue;
+    }
+    out.append(message, i, n);
+    i += n;
+  }
+  return out;
 }
 
 }  // namespace headstart::python
@@ -113,7 +138,7 @@ py::dict ResolveConfig(const std::vector<std::string>& files,
   try {
     experiment = headstart::farm::BuildExperiment(config);
   } catch (const headstart::InputError& error) {
-    throw py::value_error(error.what());
+    throw py::value_error(headstart::python::PythonMessage(error.what()));
   }
   py::dict values;
   for (const headstart::io::KeySpec& key : headstart::farm::ExperimentSchema().keys()) {
@@ -145,7 +170,15 @@ PYBIND11_MODULE(_headstart, m) {
   // The largest run seed, from the config key's range (reset(seed=...) checks against it).
   m.attr("MAX_RUN_SEED") =
       static_cast<std::int64_t>(*headstart::farm::ExperimentSchema().Find("run.seed")->max);
-  py::register_exception<hp::PolicyError>(m, "PolicyError", PyExc_ValueError);
+  // A PolicyError is a ValueError; its message may quote a damaged file's bytes (PythonMessage).
+  static py::exception<hp::PolicyError> policy_error(m, "PolicyError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr thrown) {
+    try {
+      if (thrown) std::rethrow_exception(thrown);
+    } catch (const hp::PolicyError& error) {
+      policy_error(headstart::python::PythonMessage(error.what()).c_str());
+    }
+  });
 
   m.def("resolve_config", &ResolveConfig, py::arg("files"), py::arg("overrides"),
         "The resolved config ({key: INI text}), its INI text and the jobs it makes, as "
@@ -178,7 +211,7 @@ PYBIND11_MODULE(_headstart, m) {
           const headstart::io::H5File file(path, headstart::io::H5File::Mode::kReadOnly);
           headstart::io::RequireResultsFile(file);
         } catch (const headstart::InputError& error) {
-          throw py::value_error(error.what());
+          throw py::value_error(headstart::python::PythonMessage(error.what()));
         }
       },
       py::arg("path"),

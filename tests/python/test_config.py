@@ -39,3 +39,11 @@ def test_bad_values_are_value_errors_with_the_cli_message(tmp_path):
         headstart.load_config(bad)
     with pytest.raises(ValueError, match=r"cannot open config file"):
         headstart.load_config(tmp_path / "missing.ini")
+
+
+def test_a_message_quoting_bytes_that_are_not_utf8_keeps_its_text(tmp_path):
+    # The config's own bytes appear in the message; Python gets them as \xNN, not an empty error.
+    bad = tmp_path / "latin1.ini"
+    bad.write_bytes(b"[dribble]\nepisode_seconds = 3\xff\n")
+    with pytest.raises(ValueError, match=r"latin1.ini:2.*dribble.episode_seconds.*3\\xff"):
+        headstart.load_config(bad)
