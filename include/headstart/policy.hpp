@@ -32,11 +32,12 @@
 //   8   4  u32 format version (2; version 1 files, which lack the provenance string, are read too)
 //  12   4  u32 kind: 1 = tabular (Q table, dribble agents), 2 = fourier (linear Q, head agents)
 //  16   8  u64 total file size in bytes, checksum included (<= 2^28)
-//  24      str robot, str task, str job id (any may be empty)
+//  24      str robot, str task, str job id (any may be empty; UTF-8 without control characters)
 //          str provenance (version 2 only; may be empty): the build and inputs of the run that
 //            learned the values, as "name = value" lines (git_commit, git_dirty, build_type,
 //            compiler, library versions, host, ...) and "file ROLE SHA256 PATH" lines, each ending
-//            in '\n'; at most 65536 bytes, none of them a control character other than '\n'
+//            in '\n'; UTF-8, at most 65536 bytes, none of them a control character other than
+//            '\n'
 //          u32 A actions (1 <= A <= 1024), then A str action names, in action index order
 //          u32 m state dimensions (1 <= m <= 1024), then per dimension, in raw-observation order:
 //            str name
@@ -159,6 +160,40 @@ inline const char* NameProblem(const std::string& name) {
   return nullptr;
 }
 
+/// Whether `text` is well-formed UTF-8 (no overlong forms, surrogates or code points past
+/// U+10FFFF).
+inline bool IsUtf8(const std::string& text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    const std::size_t n = c < 0x80         ? 1
+                          : (c >> 5) == 6  ? 2
+                          : (c >> 4) == 14 ? 3
+                          : (c >> 3) == 30 ? 4
+                                           : 0;
+    if (n == 0 || i + n > text.size()) return false;
+    std::uint32_t code = n == 1 ? c : c & (0x7f >> n);
+    for (std::size_t k = 1; k < n; ++k) {
+      const auto next = static_cast<unsigned char>(text[i + k]);
+      if ((next >> 6) != 2) return false;
+      code = (code << 6) | (next & 0x3f);
+    }
+    static constexpr std::uint32_t kLeast[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (code < kLeast[n] || code > 0x10ffff || (code >= 0xd800 && code <= 0xdfff)) return false;
+    i += n;
+  }
+  return true;
+}
+
+/// Why `text` cannot be a robot, task or job id (see the format), or nullptr when it can.
+inline const char* LabelProblem(const std::string& text) {
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte == 0x7f) return "contains a control character";
+  }
+  if (!IsUtf8(text)) return "is not UTF-8 text";
+  return nullptr;
+}
+
 /// Why `text` cannot be a provenance string, or nullptr when it can (see the format).
 inline const char* ProvenanceProblem(const std::string& text) {
   if (text.size() > kMaxProvenanceBytes) return "is longer than 65536 bytes";
@@ -166,6 +201,8 @@ inline const char* ProvenanceProblem(const std::string& text) {
     const auto byte = static_cast<unsigned char>(c);
     if ((byte < 0x20 && c != '\n') || byte == 0x7f) return "contains a control character";
   }
+  if (!IsUtf8(text)) return "is not UTF-8 text";
+  if (!text.empty() && text.back() != '\n') return "does not end its last line with '\\n'";
   return nullptr;
 }
 
@@ -757,6 +794,13 @@ class Policy {
     robot_ = in.Str("robot");
     task_ = in.Str("task");
     job_ = in.Str("job id");
+    if (!in.ok()) return false;
+    for (const auto& [label, text] : {std::pair<const char*, const std::string*>{"robot", &robot_},
+                                      {"task", &task_},
+                                      {"job id", &job_}}) {
+      if (const char* problem = LabelProblem(*text))
+        return in.Fail(std::string(label) + " " + problem);
+    }
     if (version_ >= 2) {
       provenance_ = in.Str("provenance");
       if (!in.ok()) return false;

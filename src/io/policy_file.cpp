@@ -118,6 +118,12 @@ void ValidatePolicy(const PolicyData& p) {
   if (const char* problem = policy::ProvenanceProblem(p.provenance)) {
     throw InputError(std::string("policy: provenance ") + problem);
   }
+  for (const auto& [label, text] : {std::pair<const char*, const std::string*>{"robot", &p.robot},
+                                    {"task", &p.task},
+                                    {"job id", &p.job}}) {
+    if (const char* problem = policy::LabelProblem(*text))
+      throw InputError(std::string("policy: ") + label + " " + problem);
+  }
   if (p.actions.empty()) throw InputError("policy: needs at least one action");
   if (p.actions.size() > policy::kMaxActions) {
     throw InputError("policy: " + std::to_string(p.actions.size()) + " actions, at most " +

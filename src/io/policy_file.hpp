@@ -14,11 +14,12 @@
 //   8   4  u32 format version (2; version 1 files, which lack the provenance string, are read too)
 //  12   4  u32 kind: 1 = tabular (Q table, dribble agents), 2 = fourier (linear Q, head agents)
 //  16   8  u64 total file size in bytes, checksum included
-//  24      str robot, str task, str job id (any may be empty)
+//  24      str robot, str task, str job id (any may be empty; UTF-8 without control characters)
 //          str provenance (version 2 only; may be empty): the build and inputs of the run that
 //            learned the values, as "name = value" lines (git_commit, git_dirty, build_type,
 //            compiler, library versions, host, ...) and "file ROLE SHA256 PATH" lines, each ending
-//            in '\n'; at most 65536 bytes, none of them a control character other than '\n'
+//            in '\n'; UTF-8, at most 65536 bytes, none of them a control character other than
+//            '\n'
 //          u32 A actions (>= 1), then A non-empty str action names, in action index order
 //          u32 m state dimensions (>= 1), then per dimension, in raw-observation order:
 //            str name (non-empty)

@@ -282,6 +282,36 @@ TEST(ReaderNames, DuplicateAndUntypeableNamesAreRefusedByReaderAndExport) {
   EXPECT_THROW(io::EncodePolicy(data), InputError);
 }
 
+TEST(ReaderNames, LabelsAndProvenanceAreUtf8TextWithoutControlCharacters) {
+  io::PolicyData data = Table();
+  data.robot = "robosapien";
+  data.task = "dribble";
+  data.job = "dribble-rl-s00";
+  data.provenance = "git_commit = abc\n";
+  const std::vector<unsigned char> good = io::EncodePolicy(data);
+  ASSERT_EQ(ErrorOf(good), "");
+  // Same-length patches of a checksummed file: a terminal escape, a forged line, bad UTF-8.
+  EXPECT_NE(ErrorOf(Patched(good, "robosapien", "robo\x1b[31mn")).find("robot contains a control"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Patched(good, "dribble-rl-s00", "dribble\nfake00")).find("job id contains"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Patched(good, "dribble-rl", "dribble-\xff\xfe")).find("is not UTF-8"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Patched(good, "abc\n", "abcd")).find("does not end its last line"),
+            std::string::npos);
+  // UTF-8 text is fine, and what the reader refuses the writer refuses too.
+  data.robot =
+      "r\xc3\xb6"
+      "bot";
+  EXPECT_EQ(ErrorOf(io::EncodePolicy(data)), "");
+  for (const std::string& bad :
+       {std::string("a\tb"), std::string("\xc0\xaf"), std::string("x\x7f")}) {
+    io::PolicyData copy = Table();
+    copy.task = bad;
+    EXPECT_THROW(io::EncodePolicy(copy), InputError) << bad;
+  }
+}
+
 TEST(ReaderGreedy, NanLosesWhereverItStands) {
   const Policy p = Policy::FromBytes(io::EncodePolicy(Table()));
   const double nan = std::numeric_limits<double>::quiet_NaN();
