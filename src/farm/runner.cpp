@@ -506,9 +506,11 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
     recorded.provenance.build.emplace_back(kResumedByOtherBuilds, resumed_by_other_builds);
     WriteResultsFile(results_path.string(), recorded, results, outcome.timing, run_timing);
   }
-  // results.h5 holds everything now; the checkpoints are no longer needed.
+  // results.h5 holds everything now: the checkpoints this run wrote go, and the folder with them
+  // unless it holds something else (a user's file is never deleted).
   std::error_code error;
-  fs::remove_all(folder.jobs_dir(), error);
+  for (const JobSpec& job : experiment.jobs) fs::remove(folder.checkpoint_path(job.id), error);
+  fs::remove(folder.jobs_dir(), error);  // only when empty
   if (!options.quiet) std::cout << io::ReportText(results_path.string(), io::ReportFormat::kText);
   std::cerr << "results: " << results_path.string() << "\n";
   return kExitDone;
