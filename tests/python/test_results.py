@@ -150,3 +150,27 @@ def test_bad_files_raise_the_command_lines_messages(tmp_path, results_path):
     cli = subprocess.run([str(EXECUTABLE), "report", str(tmp_path / "damaged.h5")], capture_output=True,
                          text=True, timeout=60)
     assert cli.returncode == 2 and str(raised.value) in cli.stderr
+
+
+def test_files_of_another_layout_and_jobs_without_tables_raise_value_and_key_errors(tmp_path):
+    # Written by another tool (no checksum, so read unchecked): the farm's layout is not assumed.
+    path = tmp_path / "odd.h5"
+    with h5py.File(path, "w") as f:
+        f.attrs["format_version"] = 1
+        f.create_group("jobs")
+        f["summary"] = np.zeros(3)  # a dataset where the summary group belongs
+    with pytest.raises(ValueError, match=r"odd.h5: not laid out as a headstart results file"):
+        headstart.open(path)
+    with h5py.File(path, "w") as f:
+        f.attrs["format_version"] = 1
+        f.attrs["config"] = "[dribble]\nblock = 0\n"
+        job = f.create_group("jobs/dribble-rl-s00")
+        job.attrs["task"] = "dribble"
+        job.attrs["dribble.block"] = 0
+    run = headstart.open(path)
+    with pytest.raises(KeyError, match=r"job 'dribble-rl-s00' has no episodes table"):
+        run.episodes()
+    with h5py.File(path, "a") as f:
+        f["jobs/dribble-rl-s00/episodes"] = np.zeros(2, dtype=[("phase", "S5"), ("goals", "<i8")])
+    with pytest.raises(ValueError, match=r"has no dribble.block of 1 or more"):
+        headstart.open(path).curves()

@@ -47,6 +47,16 @@ class Results:
         # or truncated file), the /jobs group and format_version.
         _headstart.check_results_file(path)
         self.path = path
+        try:
+            self._read_index()
+        except (KeyError, TypeError, AttributeError, ValueError, configparser.Error) as error:
+            # A file that passed the checks but whose layout is not the farm's (written by
+            # another tool: such files carry no checksum).
+            raise ValueError(f"{path}: not laid out as a headstart results file "
+                             f"({type(error).__name__}: {error})") from None
+
+    def _read_index(self):
+        path = self.path
         with self._file() as f:
             self.attrs = {k: _value(v) for k, v in f.attrs.items()}
             self._job_ids = list(f["jobs"].keys())
@@ -107,6 +117,8 @@ class Results:
         frames = []
         with self._file() as f:
             for j in ids:
+                if "episodes" not in f["jobs"][j]:
+                    raise KeyError(f"{self.path}: job {j!r} has no episodes table")
                 frame = _frame(f["jobs"][j]["episodes"][()])
                 frame.insert(0, "job", j)
                 frames.append(frame)
@@ -137,7 +149,11 @@ class Results:
                 elif kind == "dribble":
                     table = f["jobs"][j]["episodes"][()]
                     goals = table["goals"][_strings(table["phase"]) == "train"] > 0
-                    block = int(self.jobs.at[j, "dribble.block"])
+                    block = self.jobs.at[j, "dribble.block"] if "dribble.block" in self.jobs else None
+                    if block is None or pd.isna(block) or int(block) < 1:
+                        raise ValueError(f"{self.path}: job {j!r} has no dribble.block of 1 or "
+                                         f"more (got {block!r}), so its curve has no blocks")
+                    block = int(block)
                     starts = np.arange(0, len(goals), block)
                     frames.append(pd.DataFrame({
                         "job": j, "block": np.arange(len(starts)),
