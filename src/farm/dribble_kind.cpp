@@ -343,16 +343,13 @@ class DribbleJob final : public Job {
 
 void AddDribbleKeys(io::ConfigSchema& s) {
   const tasks::DribbleSpec d;
-  s.Add(io::NotSwept(
-      io::BoolKey("dribble.enabled", false,
-                  "Run dribble jobs: experts first, then the learners that read them."),
-      kTaskSwitchNotSwept));
-  s.Add(io::NotSwept(io::StringKey("dribble.agents", "fsm,rl,scratch,qinit,imitative",
-                                   "Comma-separated agents, one job each per seed: fsm and rl "
-                                   "(experts), scratch (Q-learning), "
-                                   "qinit (Q initialised from the expert's Qhat), imitative "
-                                   "(lambda-mixed with the expert)."),
-                     kTaskSwitchNotSwept));
+  AddTaskSwitchKeys(s, "dribble",
+                    "Run dribble jobs: experts first, then the learners that read them.",
+                    "fsm,rl,scratch,qinit,imitative",
+                    "Comma-separated agents, one job each per seed: fsm and rl "
+                    "(experts), scratch (Q-learning), "
+                    "qinit (Q initialised from the expert's Qhat), imitative "
+                    "(lambda-mixed with the expert).");
   s.Add(io::StringKey("dribble.robot", "robosapien", "The dribbling robot.",
                       {"robosapien", "humanoid"}));
   s.Add(io::StringKey("dribble.state_source", "vision",

@@ -457,18 +457,14 @@ class DuelJob final : public Job {
 
 void AddDuelKeys(io::ConfigSchema& s) {
   const tasks::DuelSpec d;
-  s.Add(io::NotSwept(
-      io::BoolKey("duel.enabled", false,
-                  "Run duel jobs: two robots, one ball, each attacking the other's goal; experts "
-                  "first, then the learners that play them."),
-      kTaskSwitchNotSwept));
-  s.Add(io::NotSwept(
-      io::StringKey("duel.agents", "fsm,rl,scratch,imitative,selfplay,imitative_vs_scratch",
+  AddTaskSwitchKeys(s, "duel",
+                    "Run duel jobs: two robots, one ball, each attacking the other's goal; experts "
+                    "first, then the learners that play them.",
+                    "fsm,rl,scratch,imitative,selfplay,imitative_vs_scratch",
                     "Comma-separated pairings, one job each per seed: fsm and rl (experts at "
                     "robot 1 against a greedy FSM), scratch and imitative (learners against the "
                     "fixed duel.expert; imitative lambda-mixes with its Qhat), selfplay (one "
-                    "table plays both robots), imitative_vs_scratch (both learning)."),
-      kTaskSwitchNotSwept));
+                    "table plays both robots), imitative_vs_scratch (both learning).");
   s.Add(io::StringKey("duel.robot", "robosapien", "Robot 0 (team 0, attacks goal B): the learner.",
                       {"robosapien", "humanoid"}));
   s.Add(io::StringKey("duel.opponent_robot", "robosapien",

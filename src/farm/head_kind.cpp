@@ -234,15 +234,11 @@ class HeadJob final : public Job {
 void AddHeadKeys(io::ConfigSchema& s) {
   const tasks::HeadTaskParams t;
   const agents::HeadAgentParams a;
-  s.Add(io::NotSwept(
-      io::BoolKey("head.enabled", false,
-                  "Run head-actuation jobs (method 1: which object the humanoid looks at)."),
-      kTaskSwitchNotSwept));
-  s.Add(io::NotSwept(
-      io::StringKey("head.agents", "uniform,rl,motivated,combined",
+  AddTaskSwitchKeys(s, "head",
+                    "Run head-actuation jobs (method 1: which object the humanoid looks at).",
+                    "uniform,rl,motivated,combined",
                     "Comma-separated agents, one job each per seed: uniform, rl, motivated, "
-                    "combined, and the farm-side baselines rules, infogain."),
-      kTaskSwitchNotSwept));
+                    "combined, and the farm-side baselines rules, infogain.");
   s.Add(io::IntKey("head.soccer_episodes", 5, "1",
                    "Training episodes of soccer play (the robot walks after the ball).", 0,
                    100000));

@@ -53,15 +53,12 @@ class ScriptedJob final : public Job {
 
 void AddScriptedKeys(io::ConfigSchema& s) {
   const tasks::ScriptedPlaySpec d;
-  s.Add(io::NotSwept(io::BoolKey("scripted.enabled", false,
-                                 "Run scripted-play jobs (every robot on the field follows a fixed "
-                                 "behaviour; no learning)."),
-                     kTaskSwitchNotSwept));
-  s.Add(io::NotSwept(
-      io::StringKey("scripted.agents", "chase,wander",
+  AddTaskSwitchKeys(s, "scripted",
+                    "Run scripted-play jobs (every robot on the field follows a fixed "
+                    "behaviour; no learning).",
+                    "chase,wander",
                     "Comma-separated behaviours, one job each: chase (walk at the ball), wander "
-                    "(random waypoints)."),
-      kTaskSwitchNotSwept));
+                    "(random waypoints).");
   s.Add(io::IntKey("scripted.episodes", 4, "1", "Episodes per scripted job.", 1, 1000000));
   s.Add(io::DoubleKey("scripted.episode_seconds", d.episode_seconds, "s",
                       "Simulated seconds per scripted episode.", 0.1, 3600));

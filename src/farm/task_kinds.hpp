@@ -21,10 +21,11 @@ struct ProgressSignal {
   std::function<double(const JobSpec&, const tasks::EpisodeRecord&)> value;
 };
 
-/// Why a task's enabled and agents keys are not [sweep] axes: they say which jobs there are.
-inline constexpr const char* kTaskSwitchNotSwept =
-    "a task's enabled and agents keys say which jobs it has (list several agents in the agents "
-    "key itself: one job each)";
+/// TASK.enabled (default false) and TASK.agents, the keys that say which jobs a task has: no
+/// [sweep] axes (several agents are listed in TASK.agents itself, one job each).
+void AddTaskSwitchKeys(io::ConfigSchema& schema, const std::string& task,
+                       const std::string& enabled_help, const std::string& default_agents,
+                       const std::string& agents_help);
 
 struct TaskKind {
   std::string name;  // also the config section and the job id prefix
