@@ -125,6 +125,10 @@ def test_arrays_and_unknown_names(run, results_path):
         run.summary("nope")
     with pytest.raises(KeyError, match="no 'kicking' jobs"):
         run.episodes(task="kicking")
+    # Only the job's own arrays: no path out of its group, no non-string names.
+    for name in ("/provenance/files", "../dribble-fsm-s00/q/q", "", 5):
+        with pytest.raises(KeyError, match="has no array"):
+            run.array("dribble-rl-s00", name)
 
 
 def test_bad_files_raise_the_command_lines_messages(tmp_path, results_path):

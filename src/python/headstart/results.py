@@ -177,6 +177,12 @@ class Results:
     def array(self, job, name):
         """A job's stored array as numpy, e.g. array(id, "q/q"), array(id, "fourier/weights")."""
         self._select(job)
+        # A name inside the job's group: h5py would resolve an absolute path ("/provenance/...")
+        # or ".." anywhere in the file.
+        if (not isinstance(name, str) or not name or name.startswith("/")
+                or ".." in name.split("/")):
+            raise KeyError(f"{self.path}: job {job!r} has no array {name!r} (a name inside the "
+                           "job's group, e.g. 'q/q')")
         with self._file() as f:
             group = f["jobs"][job]
             if name not in group or not isinstance(group[name], h5py.Dataset):
