@@ -12,11 +12,11 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <numbers>
 #include <set>
 #include <string_view>
 
 #include "core/error.hpp"
-#include "core/geometry.hpp"
 #include "core/input_file.hpp"
 
 namespace headstart::io {
@@ -66,7 +66,7 @@ double Observation(const Cells& cells, std::size_t c, bool is_range, const RowEr
   const double value = Number(cells, c, fail);
   if (is_range && value < 0.0)
     fail(c, Quoted(cells.text[c]) + "; allowed: a range >= 0 m, or empty (not seen)");
-  if (!is_range && std::abs(value) > kPi) {
+  if (!is_range && std::abs(value) > std::numbers::pi) {
     fail(c, Quoted(cells.text[c]) + "; allowed: a bearing in [-pi, pi] rad, or empty (not seen)");
   }
   return value;
