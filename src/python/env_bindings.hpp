@@ -19,8 +19,9 @@ std::shared_ptr<const io::Config> LoadFarmConfig(
     const std::vector<std::string>& files,
     const std::vector<std::pair<std::string, std::string>>& overrides);
 
-/// A C++ message as Python can hold it: bytes that are not UTF-8 (a file's own bytes quoted in
-/// a message) become \xNN, where pybind11 would raise with an empty message (module.cpp).
+/// A C++ message as Python can hold it: in a message that is not UTF-8 (a file's own bytes quoted
+/// in it), every byte past ASCII becomes \xNN, where pybind11 would raise with an empty message
+/// (module.cpp).
 std::string PythonMessage(const std::string& message);
 
 /// TaskEnv and VectorTaskEnv (env_bindings.cpp).

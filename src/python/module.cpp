@@ -42,26 +42,19 @@ std::shared_ptr<const headstart::io::Config> LoadFarmConfig(
 }
 
 std::string PythonMessage(const std::string& message) {
+  if (hp::IsUtf8(message)) return message;
+  // Not UTF-8: every byte past ASCII is shown as \xNN (the message's own text is ASCII).
+  static constexpr char kHex[] = "0123456789abcdef";
   std::string out;
-  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(message[i]); };
-  for (std::size_t i = 0; i < message.size();) {
-    const unsigned char c = byte(i);
-    // The length of a well-formed UTF-8 sequence starting here, or 0.
-    std::size_t n = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
-    if (n > 1 && (i + n > message.size() || (c == 0xc0 || c == 0xc1) || c > 0xf4)) n = 0;
-    for (std::size_t k = 1; k < n; ++k) {
-      if ((byte(i + k) >> 6) != 2) n = 0;
-    }
-    if (n == 0) {
-      static constexpr char kHex[] = "0123456789abcdef";
+  for (const char c : message) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x80) {
+      out += c;
+    } else {
       out += "\\x";
-      out += kHex[c >> 4];
-      out += kHex[c & 15];
-      ++i;
-      continue;
+      out += kHex[byte >> 4];
+      out += kHex[byte & 15];
     }
-    out.append(message, i, n);
-    i += n;
   }
   return out;
 }
