@@ -441,22 +441,14 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
                                      static_cast<Eigen::Index>(n));
     block = block.exp();
   }
-  // The likelihood is gathered into likelihood_, which is 0 everywhere between updates; each
-  // column's run of headings it reaches is listed in spans_ (runs of two candidate posts may
-  // overlap: a cell's second visit finds its likelihood already used and set back to 0).
-  double* likelihood = likelihood_.data();
-  spans_.clear();
+  // Each (candidate post, column) t reaches a run of the column's headings around the best one:
+  // put(d, value) gives the likelihood of heading best + d (d = 0, 1, ..., up, then -1, ...,
+  // -down, taken mod nh_), and the run is returned as a span.
   const double cut = std::exp(log_cut);
-  for (std::size_t t = 0; t < n; ++t) {
+  const auto heading_run = [&](std::size_t t, auto&& put) {
     const double peak = exponents_[t];
-    if (!(peak > cut)) continue;
-    const int column = sight_columns_[t];
     const int best = sight_headings_[t];
-    // The column's cells are one plane apart: heading 0 at first, nh - 1 at last.
-    double* const first = likelihood + column;
-    double* const last = first + static_cast<std::ptrdiff_t>(nh_ - 1) * plane;
-    double* const at_best = first + static_cast<std::ptrdiff_t>(best) * plane;
-    *at_best += mixture * peak;
+    put(0, mixture * peak);
     int up_done = 0, down_done = 0;
     const double half = exponents_[n_max + t];
     // Past half a bin the values are below the cut whenever exp(-bin^2 / 2var) is this small.
@@ -464,80 +456,126 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
       const double tilt = exponents_[2 * n_max + t], step = half * half;
       const int up = sight_up_steps_[t];
       double value = peak, ratio = half / tilt;
-      for (double* cell = at_best; up_done < up; ++up_done) {
+      for (; up_done < up; ++up_done) {
         value *= ratio;
         ratio *= step;
         if (!(value > cut)) break;
-        cell = cell == last ? first : cell + plane;
-        *cell += mixture * value;
+        put(up_done + 1, mixture * value);
       }
       value = peak;
       ratio = half * tilt;
-      for (double* cell = at_best; down_done < nh_ - 1 - up; ++down_done) {
+      for (; down_done < nh_ - 1 - up; ++down_done) {
         value *= ratio;
         ratio *= step;
         if (!(value > cut)) break;
-        cell = cell == first ? last : cell - plane;
-        *cell += mixture * value;
+        put(-down_done - 1, mixture * value);
       }
     }
-    spans_.push_back({column, Modulo(best - down_done, nh_), 1 + up_done + down_done});
-  }
-  if (floor > 0.0) {
-    // p (floor + (1 - floor) L) is floor p (1 + gain L), and the constant floor cancels in the
-    // normalisation: only the cells the likelihood reaches change, and the sums the estimate
-    // needs change with them. The full normalisation (and pruning) runs every few updates.
-    double added = 0.0;
-    double* mass = plane_mass_.data();
-    double* first_x = plane_first_.col(0).data();
-    double* first_y = plane_first_.col(1).data();
-    // A span's cells are one plane apart, wrapping from heading nh - 1 back to 0.
-    const std::ptrdiff_t wrap = static_cast<std::ptrdiff_t>(nh_) * plane;
-    for (const HeadingSpan& span : spans_) {
-      const double x = column_centres_(span.column, 0), y = column_centres_(span.column, 1);
-      double column_added = 0.0;
-      double* cell =
-          p_.data() + span.column + static_cast<std::ptrdiff_t>(span.first_heading) * plane;
-      double* reached = likelihood + (cell - p_.data());
-      for (int d = 0, h = span.first_heading; d < span.count; ++d) {
-        const double delta = *cell * gain * *reached;
-        *reached = 0.0;
-        *cell += delta;
-        column_added += delta;
-        mass[h] += delta;
-        first_x[h] += delta * x;
-        first_y[h] += delta * y;
-        cell += plane;
-        reached += plane;
-        if (++h == nh_) {
-          h = 0;
-          cell -= wrap;
-          reached -= wrap;
+    return HeadingSpan{sight_columns_[t], Modulo(best - down_done, nh_), 1 + up_done + down_done};
+  };
+  // With the outlier floor, p (floor + (1 - floor) L) is floor p (1 + gain L), and the constant
+  // floor cancels in the normalisation: only the cells the likelihood reaches change, and the
+  // sums the estimate needs change with them. A span's cells are one plane apart, wrapping from
+  // heading nh - 1 back to 0.
+  double added = 0.0;
+  double* mass = plane_mass_.data();
+  double* first_x = plane_first_.col(0).data();
+  double* first_y = plane_first_.col(1).data();
+  const std::ptrdiff_t wrap = static_cast<std::ptrdiff_t>(nh_) * plane;
+  // take(d, cell) is the likelihood of the span's d-th cell.
+  const auto multiply_in = [&](const HeadingSpan& span, auto&& take) {
+    const double x = column_centres_(span.column, 0), y = column_centres_(span.column, 1);
+    double column_added = 0.0;
+    double* cell =
+        p_.data() + span.column + static_cast<std::ptrdiff_t>(span.first_heading) * plane;
+    for (int d = 0, h = span.first_heading; d < span.count; ++d) {
+      const double delta = *cell * gain * take(d, cell);
+      *cell += delta;
+      column_added += delta;
+      mass[h] += delta;
+      first_x[h] += delta * x;
+      first_y[h] += delta * y;
+      cell += plane;
+      if (++h == nh_) {
+        h = 0;
+        cell -= wrap;
+      }
+    }
+    marginal_[static_cast<std::size_t>(span.column)] += column_added;
+    added += column_added;
+  };
+  if (floor > 0.0 && candidates.size() == 1) {
+    // One post: no cell is reached twice, so a run is multiplied in as soon as it is known, from
+    // run_, lowest heading first.
+    run_.resize(static_cast<std::size_t>(2 * nh_ + 1));
+    double* const at_best = run_.data() + nh_;
+    for (std::size_t t = 0; t < n; ++t) {
+      if (!(exponents_[t] > cut)) continue;
+      const HeadingSpan span =
+          heading_run(t, [at_best](int d, double value) { at_best[d] = value; });
+      const double* run = at_best - (sight_headings_[t] - span.first_heading + nh_) % nh_;
+      multiply_in(span, [run](int d, const double*) { return run[d]; });
+    }
+  } else {
+    // Two candidate posts sum their likelihoods: gathered into likelihood_ (0 everywhere between
+    // updates) first, and each column's run of reached headings listed in spans_ (the runs of
+    // the two posts may overlap: a cell's second visit finds its likelihood already used and set
+    // back to 0).
+    double* likelihood = likelihood_.data();
+    spans_.clear();
+    for (std::size_t t = 0; t < n; ++t) {
+      if (!(exponents_[t] > cut)) continue;
+      // The column's cells are one plane apart: heading 0 at first, nh - 1 at last. The run is
+      // walked from the best heading up, then from it down, as put is called.
+      double* const first = likelihood + sight_columns_[t];
+      double* const last = first + static_cast<std::ptrdiff_t>(nh_ - 1) * plane;
+      double* const at_best = first + static_cast<std::ptrdiff_t>(sight_headings_[t]) * plane;
+      double *up = at_best, *down = at_best;
+      spans_.push_back(heading_run(t, [&](int d, double value) {
+        if (d == 0) {
+          *at_best += value;
+        } else if (d > 0) {
+          up = up == last ? first : up + plane;
+          *up += value;
+        } else {
+          down = down == first ? last : down - plane;
+          *down += value;
+        }
+      }));
+    }
+    if (floor > 0.0) {
+      // The likelihood of a cell is at the cell's own index: used once, then back to 0.
+      const auto take = [likelihood, cells = p_.data()](int, const double* cell) {
+        double& reached = likelihood[cell - cells];
+        const double value = reached;
+        reached = 0.0;
+        return value;
+      };
+      for (const HeadingSpan& span : spans_) multiply_in(span, take);
+    } else {
+      // No floor: cells the likelihood does not reach become 0.
+      for (int h = 0; h < nh_; ++h) {
+        double* out = &p_[static_cast<std::size_t>(h) * plane];
+        const double* in = likelihood + static_cast<std::ptrdiff_t>(h) * plane;
+        if (all) {
+          for (int k = 0; k < plane; ++k) out[k] *= in[k];
+        } else {
+          for (const int k : active_) out[k] *= in[k];
         }
       }
-      marginal_[static_cast<std::size_t>(span.column)] += column_added;
-      added += column_added;
+      for (const HeadingSpan& span : spans_) {
+        for (int d = 0, h = span.first_heading; d < span.count; ++d, h = h + 1 == nh_ ? 0 : h + 1)
+          likelihood[span.column + static_cast<std::ptrdiff_t>(h) * plane] = 0.0;
+      }
     }
+  }
+  if (floor > 0.0) {
+    // The full normalisation (and pruning) runs every few updates.
     total_ += added;
     if (++unnormalised_updates_ < kUpdatesPerNormalisation && std::isfinite(total_)) {
       EstimateFromMoments();
       ++counters_.accepted;
       return UpdateStatus::kAccepted;
-    }
-  } else {
-    // No floor: cells the likelihood does not reach become 0.
-    for (int h = 0; h < nh_; ++h) {
-      double* out = &p_[static_cast<std::size_t>(h) * plane];
-      const double* in = likelihood + static_cast<std::ptrdiff_t>(h) * plane;
-      if (all) {
-        for (int k = 0; k < plane; ++k) out[k] *= in[k];
-      } else {
-        for (const int k : active_) out[k] *= in[k];
-      }
-    }
-    for (const HeadingSpan& span : spans_) {
-      for (int d = 0, h = span.first_heading; d < span.count; ++d, h = h + 1 == nh_ ? 0 : h + 1)
-        likelihood[span.column + static_cast<std::ptrdiff_t>(h) * plane] = 0.0;
     }
   }
   if (!Normalise()) {

@@ -129,6 +129,7 @@ class GridLocaliser {
     int column, first_heading, count;  // headings first, first + 1, ... (mod heading_bins)
   };
   std::vector<HeadingSpan> spans_;  // the cells it reached
+  std::vector<double> run_;         // one span's likelihood, centred on its best heading
   // Summarise(): the (x, y) marginal and per heading plane its mass and first moments.
   std::vector<double> marginal_;
   Eigen::VectorXd plane_mass_;
