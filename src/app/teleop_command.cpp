@@ -4,6 +4,7 @@
 #include <boost/program_options.hpp>
 #include <filesystem>
 #include <iostream>
+#include <vector>
 
 #include "app/commands.hpp"
 #include "core/error.hpp"
@@ -25,6 +26,35 @@ namespace headstart::app {
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
+
+namespace {
+
+// The folders teleop made for --out (the folder and the parents it lacked), removed again unless
+// the server started: a teleop that could not start (the port in use, a demos file of another
+// config) leaves nothing of its own behind. Only empty folders (the lock file aside) are removed.
+class MadeFolders {
+ public:
+  explicit MadeFolders(const fs::path& dir) {
+    for (fs::path p = dir; !p.empty() && !fs::exists(p); p = p.parent_path()) {
+      made_.push_back(p);
+      if (p == p.parent_path()) break;
+    }
+  }
+  ~MadeFolders() {
+    if (made_.empty()) return;
+    std::error_code ignored;
+    fs::remove(made_.front() / ".lock", ignored);
+    for (const fs::path& p : made_) fs::remove(p, ignored);  // fails, as meant, unless empty
+  }
+  MadeFolders(const MadeFolders&) = delete;
+  MadeFolders& operator=(const MadeFolders&) = delete;
+  void Keep() { made_.clear(); }
+
+ private:
+  std::vector<fs::path> made_;  // the --out folder first
+};
+
+}  // namespace
 
 po::options_description TeleopOptionsDescription() {
   po::options_description options("headstart teleop CONFIG.ini... --out DEMO_DIR [options]");
@@ -79,6 +109,7 @@ int TeleopCommand(const std::vector<std::string>& args) {
   const fs::path dir = vm["out"].as<std::string>();
   if (fs::exists(dir) && !fs::is_directory(dir))
     throw InputError("--out " + dir.string() + ": not a folder");
+  MadeFolders made(dir);  // destroyed after the lock is released
   fs::create_directories(dir);
   const farm::FolderLock lock(dir);  // one writer per demos file
   farm::RemoveStaleTemporaries(dir);
@@ -124,6 +155,7 @@ int TeleopCommand(const std::vector<std::string>& args) {
     return static_cast<std::int64_t>(index) + 1;
   });
   teleop::TeleopServer server(session, vm["port"].as<int>());
+  made.Keep();
   std::cout << server.url() << std::endl;
   std::cerr << "teleop: driving " << world.job_id << "'s world (" << header.robot << ", "
             << teleop::PacingName(pacing) << " pacing), episode " << session.episode()

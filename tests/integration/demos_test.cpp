@@ -3,7 +3,11 @@
 // bad input (an unknown action, a non-finite value, a missing column, a demos file of another
 // encoding or a damaged one) exits 2 naming what is wrong and writes nothing.
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -147,6 +151,39 @@ TEST(DemosIntegration, BadDemosFilesExitTwoAndWriteNoResults) {
 const std::string kCsvHeader =
     "episode,ball_range_m,ball_bearing_rad,goal_range_m,goal_bearing_rad,action,reward,terminal,"
     "truncated,goal\n";
+
+// A teleop whose port is taken exits 2 naming it and leaves no folder of its own behind; a folder
+// that was there before keeps what it held.
+TEST(DemosIntegration, TeleopOnATakenPortLeavesNoFolder) {
+  const int taken = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(taken, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  address.sin_port = 0;
+  ASSERT_EQ(::bind(taken, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  ASSERT_EQ(::listen(taken, 1), 0);
+  socklen_t length = sizeof address;
+  ASSERT_EQ(::getsockname(taken, reinterpret_cast<sockaddr*>(&address), &length), 0);
+  const std::string port = std::to_string(ntohs(address.sin_port));
+  const std::string config = std::string(HEADSTART_SOURCE_DIR) + "/tests/configs/teleop.ini";
+
+  const fs::path dir = FreshDir("teleop_port");
+  const CommandResult fresh = RunHeadstart("teleop " + config + " --out " +
+                                           (dir / "new" / "demos").string() + " --port " + port);
+  EXPECT_EQ(fresh.exit_code, 2) << fresh.output;
+  EXPECT_NE(fresh.output.find("--port " + port), std::string::npos) << fresh.output;
+  EXPECT_FALSE(fs::exists(dir / "new")) << fresh.output;
+
+  const fs::path kept = dir / "kept";
+  fs::create_directories(kept);
+  WriteFile(kept / "notes.txt", "mine\n");
+  const CommandResult existing =
+      RunHeadstart("teleop " + config + " --out " + kept.string() + " --port " + port);
+  EXPECT_EQ(existing.exit_code, 2) << existing.output;
+  EXPECT_EQ(ReadBytes(kept / "notes.txt"), "mine\n");
+  ::close(taken);
+}
 
 TEST(DemosIntegration, ImportWritesAFileOnlyFromAValidLog) {
   const fs::path dir = FreshDir("demos_import");
