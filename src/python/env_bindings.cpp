@@ -181,10 +181,10 @@ void CommonSpec(py::class_<Env>& c, const std::function<const TaskEnv&(const Env
 
 void BindEnvs(py::module_& m) {
   py::class_<TaskEnv> env(m, "TaskEnv", "One world of a farm job (use headstart.make)");
-  env.def(py::init([](const std::string& task, const std::vector<std::string>& files,
+  env.def(py::init([](const std::string& task, const std::vector<std::filesystem::path>& files,
                       const std::vector<std::pair<std::string, std::string>>& overrides,
                       const std::string& job) {
-            const EnvSource source = Source(task, files, overrides, job);
+            const EnvSource source = Source(task, PathStrings(files), overrides, job);
             return Guard([&] { return std::make_unique<TaskEnv>(source); });
           }),
           py::arg("task"), py::arg("files"), py::arg("overrides"), py::arg("job"));
@@ -258,10 +258,10 @@ void BindEnvs(py::module_& m) {
   py::class_<VectorTaskEnv> vec(m, "VectorTaskEnv",
                                 "N worlds of a farm job (use headstart.VectorEnv)");
   vec.def(
-      py::init([](const std::string& task, const std::vector<std::string>& files,
+      py::init([](const std::string& task, const std::vector<std::filesystem::path>& files,
                   const std::vector<std::pair<std::string, std::string>>& overrides,
                   const std::string& job, int num_envs, int threads) {
-        const EnvSource source = Source(task, files, overrides, job);
+        const EnvSource source = Source(task, PathStrings(files), overrides, job);
         return Guard([&] { return std::make_unique<VectorTaskEnv>(source, num_envs, threads); });
       }),
       py::arg("task"), py::arg("files"), py::arg("overrides"), py::arg("job"), py::arg("num_envs"),

@@ -23,6 +23,13 @@ namespace hp = headstart::policy;
 
 namespace headstart::python {
 
+std::vector<std::string> PathStrings(const std::vector<std::filesystem::path>& paths) {
+  std::vector<std::string> strings;
+  strings.reserve(paths.size());
+  for (const std::filesystem::path& path : paths) strings.push_back(path.string());
+  return strings;
+}
+
 std::shared_ptr<const headstart::io::Config> LoadFarmConfig(
     const std::vector<std::string>& files,
     const std::vector<std::pair<std::string, std::string>>& overrides) {
@@ -173,9 +180,15 @@ PYBIND11_MODULE(_headstart, m) {
     }
   });
 
-  m.def("resolve_config", &ResolveConfig, py::arg("files"), py::arg("overrides"),
-        "The resolved config ({key: INI text}), its INI text and the jobs it makes, as "
-        "`headstart run FILES --set KEY=VALUE...` resolves them");
+  m.def(
+      "resolve_config",
+      [](const std::vector<std::filesystem::path>& files,
+         const std::vector<std::pair<std::string, std::string>>& overrides) {
+        return ResolveConfig(headstart::python::PathStrings(files), overrides);
+      },
+      py::arg("files"), py::arg("overrides"),
+      "The resolved config ({key: INI text}), its INI text and the jobs it makes, as "
+      "`headstart run FILES --set KEY=VALUE...` resolves them");
   m.def(
       "config_keys",
       [] {
@@ -199,9 +212,9 @@ PYBIND11_MODULE(_headstart, m) {
 
   m.def(
       "check_results_file",
-      [](const std::string& path) {
+      [](const std::filesystem::path& path) {
         try {
-          const headstart::io::H5File file(path, headstart::io::H5File::Mode::kReadOnly);
+          const headstart::io::H5File file(path.string(), headstart::io::H5File::Mode::kReadOnly);
           headstart::io::RequireResultsFile(file);
         } catch (const headstart::InputError& error) {
           throw py::value_error(headstart::python::PythonMessage(error.what()));
@@ -215,8 +228,9 @@ PYBIND11_MODULE(_headstart, m) {
 
   py::class_<hp::Policy>(
       m, "Policy", "One exported job's values and state encoding (include/headstart/policy.hpp)")
-      .def_static("load", &hp::Policy::Load, py::arg("path"),
-                  "Reads and validates a .policy file; raises PolicyError (a ValueError)")
+      .def_static(
+          "load", [](const std::filesystem::path& path) { return hp::Policy::Load(path.string()); },
+          py::arg("path"), "Reads and validates a .policy file; raises PolicyError (a ValueError)")
       .def_property_readonly("kind", [](const hp::Policy& p) { return KindName(p.kind()); })
       .def_property_readonly("version", &hp::Policy::version)
       .def_property_readonly("robot", &hp::Policy::robot)

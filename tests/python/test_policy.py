@@ -1,12 +1,15 @@
 """headstart.load_policy: the robot-side reader against the job's values in results.h5."""
 
 import math
+import os
+import shutil
 
 import h5py
 import numpy as np
 import pytest
 
 import headstart
+from conftest import SMALL_RUN_INI
 
 
 def text(v):
@@ -109,3 +112,19 @@ def test_bad_input_raises_value_errors(dribble, small_run, tmp_path):
     with pytest.raises(headstart.PolicyError, match="checksum mismatch"):
         headstart.load_policy(tmp_path / "damaged.policy")
     assert issubclass(headstart.PolicyError, ValueError)
+
+
+def test_paths_whose_names_are_not_utf8_open(small_run, tmp_path):
+    # Python holds such a name's bytes as surrogates; the file system gets the bytes back.
+    folder = tmp_path / os.fsdecode(b"run-\xff")
+    folder.mkdir()
+    shutil.copy(small_run / "dribble.policy", folder / "dribble.policy")
+    shutil.copy(small_run / "results.h5", folder / "results.h5")
+    (folder / "small.ini").write_text((SMALL_RUN_INI).read_text())
+    assert headstart.load_policy(folder / "dribble.policy").job == "dribble-rl-s00"
+    assert headstart.Policy.load(os.fsencode(folder / "dribble.policy")).job == "dribble-rl-s00"
+    assert len(headstart.open(folder).jobs) == len(headstart.open(small_run).jobs)
+    assert len(headstart.load_config(folder / "small.ini").jobs) > 0
+    (folder / "bad.policy").write_bytes(b"junk")
+    with pytest.raises(headstart.PolicyError, match=r"run-\\xff"):
+        headstart.load_policy(folder / "bad.policy")
