@@ -12,8 +12,10 @@
 #include <fstream>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 #include "farm/experiment.hpp"
 #include "farm/results_file.hpp"
+#include "io/config.hpp"
 #include "io/file_system.hpp"
 
 namespace headstart::farm {
@@ -178,6 +180,23 @@ RunFolder::RunFolder(const fs::path& dir, const io::Config& config, FolderMode m
     throw InputError(jobs_dir().string() +
                      ": an unfinished run is there; add --resume to continue it "
                      "or choose another --out (nothing was changed)");
+  } else if (const fs::path stored = dir / "config.ini";
+             fs::exists(stored) || fs::is_symlink(stored)) {
+    // A new run writes its resolved config here: never over a file of the user's (`run
+    // config.ini --out .` replaced the command's own input) or another run's; only over this
+    // very config's, left by a start that ended before its first checkpoint.
+    std::string text;
+    try {
+      text = ReadInputFile(stored.string(), io::kMaxConfigFileBytes, "config file");
+    } catch (const InputError&) {
+      text.clear();
+    }
+    if (fs::is_symlink(stored) || text != config.ToIni()) {
+      throw InputError(stored.string() +
+                       ": a config.ini that is not this run's is there (a file of yours, perhaps "
+                       "this command's own input, or another run's); choose another --out "
+                       "(nothing was changed)");
+    }
   }
   if (complete_) return;
   CreateFolder(jobs_dir());

@@ -122,5 +122,42 @@ TEST(RunFolderPaths, OverLongOutOrRunNameExitTwoWithTheReason) {
   EXPECT_FALSE(fs::exists(base / "runs"));
 }
 
+// A new run writes its resolved config.ini into --out: never over a file of the user's (here the
+// command's own input, `run config.ini --out .`) or another run's, only over this config's own,
+// left by a start that ended before its first checkpoint.
+TEST(RunFolderPaths, ANewRunNeverReplacesAConfigIniThatIsNotItsOwn) {
+  const fs::path dir = FreshDir("own_config");
+  const std::string mine =
+      "# my notes\n[run]\nseeds = 1\n[scripted]\nenabled = true\n"
+      "episodes = 1\nepisode_seconds = 2\n";
+  WriteFile(dir / "config.ini", mine);
+  const CommandResult input = RunCommand("cd " + dir.string() + " && " + HeadstartExecutable() +
+                                         " run config.ini --out . --quiet --threads 1");
+  EXPECT_EQ(input.exit_code, 2) << input.output;
+  EXPECT_NE(input.output.find("not this run's"), std::string::npos) << input.output;
+  EXPECT_EQ(ReadBytes(dir / "config.ini"), mine);
+  EXPECT_FALSE(fs::exists(dir / "jobs"));
+
+  // The run's own config.ini (as a start that was stopped before any checkpoint leaves it).
+  const fs::path run = dir / "run";
+  ASSERT_EQ(RunHeadstart("run " + (dir / "config.ini").string() + " --quiet --threads 1 --out " +
+                         run.string())
+                .exit_code,
+            0);
+  fs::remove(run / "results.h5");
+  const CommandResult again = RunHeadstart("run " + (dir / "config.ini").string() +
+                                           " --quiet --threads 1 --out " + run.string());
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_TRUE(fs::exists(run / "results.h5"));
+  // Another config's run there: refused, its config.ini kept.
+  fs::remove(run / "results.h5");
+  const std::string stored = ReadBytes(run / "config.ini");
+  const CommandResult other =
+      RunHeadstart("run " + (dir / "config.ini").string() +
+                   " --set run.seeds=2 --quiet --threads 1 --out " + run.string());
+  EXPECT_EQ(other.exit_code, 2) << other.output;
+  EXPECT_EQ(ReadBytes(run / "config.ini"), stored);
+}
+
 }  // namespace
 }  // namespace headstart::testing
