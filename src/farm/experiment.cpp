@@ -504,6 +504,27 @@ std::vector<std::string> UsedUrdfFiles(const ExperimentSpec& experiment) {
   return files;
 }
 
+std::vector<std::string> UsedExpertFiles(const ExperimentSpec& experiment) {
+  std::vector<std::string> files;
+  for (const JobSpec& job : experiment.jobs) {
+    const io::Config& c = *job.config;
+    std::string key;
+    if (job.task == "dribble" &&
+        (c.GetString("dribble.expert") == "file" || c.GetString("dribble.expert") == "demos")) {
+      key = "dribble.expert_file";
+    } else if (job.task == "duel" && c.GetString("duel.expert") == "file") {
+      key = "duel.expert_file";
+    } else {
+      continue;
+    }
+    const std::string path = ResolveInputFile(c, key);
+    std::error_code ec;
+    if (path.empty() || !std::filesystem::is_regular_file(path, ec)) continue;
+    if (std::find(files.begin(), files.end(), path) == files.end()) files.push_back(path);
+  }
+  return files;
+}
+
 std::int64_t ExperimentSpec::total_episodes() const {
   std::int64_t total = 0;
   for (const auto& job : jobs) total += job.episodes;

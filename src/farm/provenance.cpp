@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -22,6 +23,7 @@ io::Provenance RunProvenance(const ExperimentSpec& experiment,
   provenance.build.insert(provenance.build.begin() + 4, {"bullet_version", sim::BulletVersion()});
   for (const auto& path : config_files) io::AddFile(provenance, "config", path);
   for (const auto& path : UsedUrdfFiles(experiment)) io::AddFile(provenance, "urdf", path);
+  for (const auto& path : UsedExpertFiles(experiment)) io::AddFile(provenance, "expert", path);
   return provenance;
 }
 
@@ -40,12 +42,54 @@ void WriteRunProvenance(const std::string& out_dir, const ExperimentSpec& experi
                       io::ProvenanceText(experiment.provenance));
 }
 
+namespace {
+
+// The robots and experts a run started with must be the ones it resumes with, byte for byte
+// (compared by role and checksum: a folder may move). Config files are not compared here: the
+// results-affecting keys are (CheckSameConfig), so that an edited comment does not block a resume.
+void CheckResumeInputs(const fs::path& path, const io::Provenance& before,
+                       const io::Provenance& now) {
+  // Only roles the run's own file records: one started by a build that did not record experts
+  // yet is judged by its robots.
+  std::vector<std::string> roles;
+  for (const auto& f : before.files) {
+    if (f.role != "config" && std::find(roles.begin(), roles.end(), f.role) == roles.end())
+      roles.push_back(f.role);
+  }
+  const auto inputs = [&](const io::Provenance& p) {
+    std::vector<std::pair<std::string, std::string>> out;  // role, sha256
+    for (const auto& f : p.files) {
+      if (std::find(roles.begin(), roles.end(), f.role) != roles.end())
+        out.emplace_back(f.role, f.sha256);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  if (inputs(before) == inputs(now)) return;
+  std::string list;
+  const auto describe = [&](const io::Provenance& p, const char* when) {
+    for (const auto& f : p.files) {
+      if (std::find(roles.begin(), roles.end(), f.role) != roles.end())
+        list += "\n  " + std::string(when) + ": " + f.role + " " + f.path + " " + f.sha256;
+    }
+  };
+  describe(before, "started with");
+  describe(now, "now");
+  throw InputError(path.string() +
+                   ": the run's robot or expert files have changed since it started, so resuming "
+                   "would mix results of two experiments; restore them, or start a new --out:" +
+                   list);
+}
+
+}  // namespace
+
 std::string CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment,
                              bool force) {
   const fs::path path = fs::path(out_dir) / "provenance.txt";
   std::optional<io::Provenance> read = ReadRunProvenance(out_dir);
   if (!read || experiment.provenance.build.empty()) return "";
   io::Provenance& before = *read;
+  CheckResumeInputs(path, before, experiment.provenance);
   const std::string* earlier = before.Find(kResumedByOtherBuilds);
   std::string history = earlier ? *earlier : "";
   const std::vector<std::string> differences = io::BuildDifferences(before, experiment.provenance);

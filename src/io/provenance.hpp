@@ -18,7 +18,7 @@ struct Provenance {
   std::vector<std::pair<std::string, std::string>> build;
   // Each input file (config files, URDFs) with its role and SHA-256.
   struct File {
-    std::string role;  // "config" | "urdf"
+    std::string role;  // "config" | "urdf" | "expert"
     std::string path;
     std::string sha256;
   };

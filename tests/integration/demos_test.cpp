@@ -73,6 +73,27 @@ TEST(DemosIntegration, RecordedDemonstrationsAreAnExpert) {
       EXPECT_GT(weight[r], 0.0);
     }
   }
+
+  // The demonstrations are an input of the run: recorded in its provenance, and a resume after
+  // they were replaced is refused (it would mix two experts' results) until they are restored.
+  EXPECT_NE(ReadBytes(out / "provenance.txt").find("file expert "), std::string::npos);
+  const fs::path other = dir / "other.h5";
+  ASSERT_EQ(RunHeadstart("demos record --driver fsm --config " + ini + " --episodes 3 --out " +
+                         other.string())
+                .exit_code,
+            0);
+  fs::remove(out / "results.h5");  // as if the run had been stopped before its end
+  fs::copy_file(demos, dir / "kept.h5");
+  fs::copy_file(other, demos, fs::copy_options::overwrite_existing);
+  const std::string resume = "run " + ini + " --set dribble.expert_file=" + demos.string() +
+                             " --quiet --resume --out " + out.string();
+  const CommandResult changed = RunHeadstart(resume);
+  EXPECT_EQ(changed.exit_code, 2) << changed.output;
+  EXPECT_NE(changed.output.find("expert files have changed"), std::string::npos) << changed.output;
+  EXPECT_FALSE(fs::exists(out / "results.h5"));
+  fs::copy_file(dir / "kept.h5", demos, fs::copy_options::overwrite_existing);
+  const CommandResult restored = RunHeadstart(resume);
+  EXPECT_EQ(restored.exit_code, 0) << restored.output;
   EXPECT_EQ(std::get<std::string>(results.GetAttribute("/jobs/dribble-imitative-s00", "expert")),
             "demos:" + demos.string());
 }
