@@ -393,6 +393,10 @@ std::vector<std::string> ListValue(const io::Config& config, const std::string& 
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
       throw InputError(config.Origin(key) + ": " + key + " lists '" + item + "': allowed " + list);
     }
+    if (std::find(items.begin(), items.end(), item) != items.end()) {
+      throw InputError(config.Origin(key) + ": " + key + " lists '" + item +
+                       "' twice: list each item once");
+    }
     items.push_back(item);
   }
   if (items.empty())

@@ -92,7 +92,7 @@ void ExpandTask(ExperimentSpec& spec, const std::string& task,
                 const std::vector<std::string>& agents, const std::function<void(JobSpec&)>& fill);
 
 /// Splits a comma-separated list key into trimmed items; each must be one of `allowed` (if not
-/// empty). Throws InputError naming the key, its origin and the allowed items.
+/// empty), and none may repeat. Throws InputError naming the key, its origin and the allowed items.
 std::vector<std::string> ListValue(const io::Config& config, const std::string& key,
                                    const std::vector<std::string>& allowed);
 
