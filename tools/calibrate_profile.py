@@ -17,15 +17,27 @@ to the key's range, as headstart's difficulty_scale does), today's defaults read
 camera at 0; the calibration table follows as comments.
 
 usage: tools/calibrate_profile.py SWEEP_RUN_DIR --nominal NOMINAL.ini --out PROFILE.ini [--headstart BIN]
+
+Bad input (a missing or unreadable run, nominal file or executable, an --out that cannot be
+written) is one message and exit code 2, as for the plot tools and the farm's own commands; then
+nothing is written.
 """
 import subprocess
 import argparse
 import os
 import re
+import shutil
 import sys
 
-import h5py
 import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import plot_style  # noqa: E402  (its fail(): one message, exit code 2)
+from plot_style import fail  # noqa: E402
+
+# The build of the source tree this script belongs to, wherever it is started from.
+DEFAULT_HEADSTART = os.path.join(HERE, os.pardir, "build", "release", "src", "app", "headstart")
 
 PAPER_CASES = 10.0
 PAPER_ACTIONS = 18.0
@@ -42,12 +54,21 @@ def loss(cases, actions):
     return ((cases - PAPER_CASES) / CASES_SCALE) ** 2 + ((actions - PAPER_ACTIONS) / ACTIONS_SCALE) ** 2
 
 
-def read_levels(path):
-    with h5py.File(path, "r") as f:
+COLUMNS = ("group", "cases_r08_within4_mean", "cases_r08_within4_ci95", "actions_to_mean_r08_mean",
+           "actions_to_mean_r08_ci95", "seeds_reached")
+
+
+def read_levels(run_dir):
+    path = os.path.join(run_dir, "results.h5")
+    with plot_style.open_results(run_dir) as f:
         if "summary/head_table2" not in f:
-            sys.exit(f"{path}: no /summary/head_table2 (was the head task enabled?)")
+            fail(f"{path}: no /summary/head_table2 (was the head task enabled?)")
         table = f["summary/head_table2"][()]
         seeds = int(f.attrs.get("seeds", 0))
+    missing = [c for c in COLUMNS if c not in (table.dtype.names or ())]
+    if missing:
+        fail(f"{path}: /summary/head_table2 has no column {', '.join(missing)} "
+             "(written by another version of headstart?)")
     levels = []
     for row in table:
         group = text(row["group"])
@@ -56,12 +77,16 @@ def read_levels(path):
             continue  # only the Uniform row calibrates; other agents are never read
         match = re.search(re.escape(KEY) + r"=([0-9.eE+-]+)", group)
         if not match:
-            sys.exit(f"{path}: group '{group}' has no {KEY} sweep value")
-        levels.append((float(match.group(1)), float(row["cases_r08_within4_mean"]),
+            fail(f"{path}: group '{group}' has no {KEY} sweep value")
+        try:
+            scale = float(match.group(1))
+        except ValueError:
+            fail(f"{path}: group '{group}': {KEY}={match.group(1)} is not a number")
+        levels.append((scale, float(row["cases_r08_within4_mean"]),
                        float(row["cases_r08_within4_ci95"]), float(row["actions_to_mean_r08_mean"]),
                        float(row["actions_to_mean_r08_ci95"]), int(row["seeds_reached"])))
     if len(levels) < 2:
-        sys.exit(f"{path}: need at least two swept levels of the Uniform agent, found {len(levels)}")
+        fail(f"{path}: need at least two swept levels of the Uniform agent, found {len(levels)}")
     levels.sort()
     return levels, seeds
 
@@ -86,14 +111,59 @@ def read_defaults(executable):
     try:
         help_text = subprocess.run([executable, "run", "--help"], check=True, capture_output=True, text=True).stdout
     except (OSError, subprocess.CalledProcessError) as error:
-        sys.exit(f"{executable}: cannot read the config help ({error})")
+        fail(f"--headstart {executable}: cannot read the config help ({error})")
     defaults = {}
     for match in re.finditer(r"^  (\S+) \(double, default ([^,)]+)(?:, unit [^,)]+)?(?:, range (\S+) \.\. ([^,)]+))?",
                              help_text, flags=re.M):
         low = float(match.group(3)) if match.group(3) else -float("inf")
         high = float(match.group(4)) if match.group(4) else float("inf")
         defaults[match.group(1)] = (float(match.group(2)), low, high)
+    if not defaults:
+        fail(f"--headstart {executable}: its 'run --help' lists no config keys (give the headstart executable)")
     return defaults
+
+
+def find_headstart(given):
+    """The executable to ask for today's defaults: --headstart, else this tree's release build,
+    else headstart on PATH."""
+    if given is not None:
+        if not (os.path.isfile(given) and os.access(given, os.X_OK)):
+            fail(f"--headstart {given}: not an executable file")
+        return given
+    if os.path.isfile(DEFAULT_HEADSTART) and os.access(DEFAULT_HEADSTART, os.X_OK):
+        return os.path.normpath(DEFAULT_HEADSTART)
+    on_path = shutil.which("headstart")
+    if on_path is None:
+        fail(f"no headstart executable: neither {os.path.normpath(DEFAULT_HEADSTART)} (build the release "
+             "preset) nor headstart on PATH; give --headstart BIN")
+    return on_path
+
+
+def read_nominal(path):
+    """The nominal profile's lines, or fail() naming --nominal and what is wrong."""
+    if os.path.isdir(path):
+        fail(f"--nominal {path}: is a folder (give the nominal profile, an .ini file)")
+    try:
+        with open(path, encoding="utf-8") as f:
+            content = f.read()
+    except FileNotFoundError:
+        fail(f"--nominal {path}: no such file")
+    except UnicodeDecodeError:
+        fail(f"--nominal {path}: not a text file (give the nominal profile, an .ini file)")
+    except OSError as error:
+        fail(f"--nominal {path}: cannot read ({error.strerror or error})")
+    if "\0" in content:
+        fail(f"--nominal {path}: not a text file (give the nominal profile, an .ini file)")
+    return content.splitlines()
+
+
+def check_out(path):
+    """Refuses an --out that cannot be written before anything is computed."""
+    if os.path.isdir(path):
+        fail(f"--out {path}: is a folder (give the profile file to write)")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        fail(f"--out {path}: no such folder {folder}")
 
 
 def main():
@@ -101,15 +171,14 @@ def main():
     parser.add_argument("run_dir", help="folder of the finished calibration sweep (holds results.h5)")
     parser.add_argument("--nominal", required=True, help="profile with the nominal effect magnitudes")
     parser.add_argument("--out", required=True, help="calibrated profile to write")
-    parser.add_argument("--headstart", default="build/release/src/app/headstart",
-                        help="the executable whose --help gives today's defaults")
+    parser.add_argument("--headstart",
+                        help="the executable whose --help gives today's defaults (default: the release "
+                             "build of this source tree, else headstart on PATH)")
     args = parser.parse_args()
-    path = os.path.join(args.run_dir, "results.h5")
-    if not os.path.exists(path):
-        sys.exit(f"{path}: no such file (give the folder of a finished run)")
-    if not os.path.exists(args.nominal):
-        sys.exit(f"{args.nominal}: no such file")
-    levels, seeds = read_levels(path)
+    nominal = read_nominal(args.nominal)
+    check_out(args.out)
+    headstart = find_headstart(args.headstart)
+    levels, seeds = read_levels(args.run_dir)
     scale, cases, actions = choose(levels)
     lines = [
         "# Calibration (tools/calibrate_profile.py, only the Uniform agent's Table 2 row of seed 000:",
@@ -121,11 +190,9 @@ def main():
         lines.append(f"#   {s:5.2f}   {c:5.2f} +- {cci:4.2f}            {a:5.2f} +- {aci:4.2f}             "
                      f"{reached:3d}                 {loss(c, a):6.2f}")
     lines.append(f"# Chosen scale {scale:g} (interpolated: cases {cases:.2f}, actions {actions:.2f}).")
-    defaults = read_defaults(args.headstart)
-    with open(args.nominal) as f:
-        nominal = f.read().splitlines()
+    defaults = read_defaults(headstart)
     body, section = [], None
-    for line in nominal:
+    for number, line in enumerate(nominal, 1):
         header = re.match(r"^\[(\w+)\]", line)
         if header:
             section = header.group(1)
@@ -135,9 +202,13 @@ def main():
             if item.group(1) == "difficulty_scale":
                 continue  # the profile is its own scale 1
             if key not in defaults:
-                sys.exit(f"{args.nominal}: {key} is not a double key of {args.headstart}")
+                fail(f"--nominal {args.nominal}: line {number}: {key} is not a double key of {headstart}")
+            try:
+                nominal_value = float(item.group(2))
+            except ValueError:
+                fail(f"--nominal {args.nominal}: line {number}: {key} = {item.group(2)} is not a number")
             base, low, high = defaults[key]
-            value = min(max(base + scale * (float(item.group(2)) - base), low), high)
+            value = min(max(base + scale * (nominal_value - base), low), high)
             line = f"{item.group(1)} = {value:.4g}"
         body.append(line)
     # The nominal file's opening comment describes the nominal file; the profile gets its own.
@@ -147,8 +218,11 @@ def main():
               f"# every key at default + {scale:g} x (nominal - default). The comments beside the keys give",
               "# the sources of the nominal sizes. Add this file after any config; difficulty_scale = 0",
               "# gives today's camera again."]
-    with open(args.out, "w") as f:
-        f.write("\n".join(header + body).rstrip("\n") + "\n\n" + "\n".join(lines) + "\n")
+    try:
+        with open(args.out, "w") as f:
+            f.write("\n".join(header + body).rstrip("\n") + "\n\n" + "\n".join(lines) + "\n")
+    except OSError as error:
+        fail(f"--out {args.out}: cannot write ({error.strerror or error})")
     print("\n".join(lines))
     print(f"wrote {args.out}")
 

@@ -2,12 +2,14 @@
 """The difficulty map: each head agent's improvement over Uniform (mean R over the 20 test
 decisions, paired by seed, 95% CI over seeds) against the sensor difficulty scale, from
 /summary/head_table2 of a run that swept humanoid.difficulty_scale (configs/difficulty_map.ini).
-Prints the table (markdown) and draws RUN_DIR/difficulty_map.png. It reads the stored summary
+Prints the table (markdown) and draws RUN_DIR/difficulty_map.png (200 dpi) and .pdf (or --out
+FILE.png), in the look of the other plot tools (tools/plot_style.py). It reads the stored summary
 and recomputes nothing.
 
 usage: tools/plot_difficulty.py RUN_DIR [--out FILE.png] [--profile-scale S]
 """
 import argparse
+import math
 import os
 import re
 import sys
@@ -31,10 +33,12 @@ def text(value):
 def main():
     parser = argparse.ArgumentParser(description="Plot the difficulty map of a head-task sweep.")
     parser.add_argument("run_dir", help="run folder holding results.h5")
-    parser.add_argument("--out", help="PNG to write (default RUN_DIR/difficulty_map.png)")
+    parser.add_argument("--out", help="PNG to write, a PDF beside it (default RUN_DIR/difficulty_map.png)")
     parser.add_argument("--profile-scale", type=float, default=1.0,
                         help="scale that marks the calibrated profile on the plot (default 1)")
     args = parser.parse_args()
+    if not math.isfinite(args.profile_scale):
+        plot_style.fail(f"--profile-scale {args.profile_scale:g}: allowed a finite number (a value of {KEY})")
     path = os.path.join(args.run_dir, "results.h5")
     with plot_style.open_results(args.run_dir) as f:
         if "summary/head_table2" not in f:
@@ -74,13 +78,15 @@ def main():
         print("| " + " | ".join(cells) + " |")
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for a in agents:
+    # Each agent keeps its place in the palette (Uniform, first in the run, is the zero line here),
+    # as in tools/plot_head.py's Fig. 2 of the same agents.
+    for k, a in enumerate(agents):
         if a == "uniform":
             continue
         xs = [s for s in scales if (a, s) in rows]
         mean = np.array([rows[(a, s)]["improvement_over_uniform_pct_mean"] for s in xs])
         ci = np.nan_to_num(np.array([rows[(a, s)]["improvement_over_uniform_pct_ci95"] for s in xs]))
-        ax.errorbar(xs, mean, yerr=ci, marker="o", capsize=3, label=a)
+        ax.errorbar(xs, mean, yerr=ci, capsize=3, linewidth=1.3, label=a, **plot_style.line_style(k))
     ax.axhline(0.0, color="grey", linewidth=1)
     ax.axvline(0.0, color="grey", linestyle=":", linewidth=1)
     ax.axvline(args.profile_scale, color="grey", linestyle="--", linewidth=1)
@@ -90,15 +96,11 @@ def main():
     ax.set_ylabel("improvement over Uniform, % of mean R (95% CI)")
     ax.set_title(f"When head learning pays: kidnapped-robot test, {seeds} seeds per point", fontsize=10)
     if others:
-        ax.legend(loc="best")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
     out = args.out or os.path.join(args.run_dir, "difficulty_map.png")
-    try:
-        fig.savefig(out, dpi=120)
-    except OSError as error:
-        plot_style.fail(f"--out {out}: cannot write ({error.strerror or error})")
-    print(f"{out}")
+    for written in plot_style.save(fig, out):
+        print(written)
 
 
 if __name__ == "__main__":

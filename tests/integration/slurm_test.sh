@@ -5,6 +5,10 @@
 # results.h5 with a one-process run under h5diff.
 #   slurm_test.sh HEADSTART SOURCE_DIR sweep     plain sweep
 #   slurm_test.sh HEADSTART SOURCE_DIR preempt   one task requeued mid-run, one warned with USR1
+#   slurm_test.sh HEADSTART SOURCE_DIR refuse    only the checks below that need no Slurm
+# Before any of these (and without Slurm), submit runs against a fake sbatch: bad input (such as a
+# --cpus the shards' --threads would refuse) is refused with exit 2 before anything is queued or
+# made, and good input reaches sbatch with the expected options.
 # Exit 77 (ctest: skipped) only when Slurm cannot be installed or run here.
 set -u
 headstart=$(realpath "$1")
@@ -12,11 +16,6 @@ source_dir=$(realpath "$2")
 mode=$3
 skip() { echo "SKIPPED: $*" >&2; exit 77; }
 fail() { echo "FAILED: $*" >&2; for f in "$tmp"/*.log "$tmp"/run/slurm-*.out; do [ -f "$f" ] && { echo "== $f" >&2; tail -n 20 "$f" >&2; }; done; exit 1; }
-
-for tool in slurmctld slurmd sbatch squeue sinfo scontrol munge munged h5diff; do
-  command -v "$tool" > /dev/null || skip "$tool is not installed (tools/setup.sh installs slurm-wlm and munge)"
-done
-[ "$(id -u)" -eq 0 ] || skip "a single-node Slurm needs root (slurmd, munged)"
 
 tmp=$(mktemp -d /tmp/headstart_slurm_XXXXXX)
 started_munge=""
@@ -30,6 +29,48 @@ cleanup() {
   rm -rf "$tmp"
 }
 trap cleanup EXIT
+
+# submit against a fake sbatch that logs its arguments and prints a job id.
+mkdir -p "$tmp/fake"
+cat > "$tmp/fake/sbatch" <<'FAKE'
+#!/bin/bash
+echo "$*" >> "${0%/*}/sbatch.log"
+echo $((100 + $(wc -l < "${0%/*}/sbatch.log")))
+FAKE
+chmod +x "$tmp/fake/sbatch"
+fake_submit() { PATH="$tmp/fake:$PATH" "$source_dir/tools/slurm/submit" --headstart "$headstart" "$@"; }
+smoke=("$source_dir/configs/smoke.ini" --set run.seeds=2)
+# Each refused: exit 2, a message naming the argument, no sbatch call, no --out folder.
+refused() {
+  local expect=$1; shift
+  local err rc
+  err=$(fake_submit "$@" 2>&1 > /dev/null); rc=$?
+  [ "$rc" -eq 2 ] || fail "submit $* exited $rc, not 2: $err"
+  grep -q -- "$expect" <<< "$err" || fail "submit $*: the message does not name $expect: $err"
+  [ ! -e "$tmp/fake/sbatch.log" ] || fail "submit $* called sbatch: $(cat "$tmp/fake/sbatch.log")"
+  [ ! -e "$tmp/refused" ] || fail "submit $* made its --out folder"
+}
+refused --cpus --cpus 5000 --shards 2 --out "$tmp/refused" "${smoke[@]}"
+refused --cpus --cpus 99999999999999999999 --shards 2 --out "$tmp/refused" "${smoke[@]}"
+refused --shards --cpus 2 --shards 0 --out "$tmp/refused" "${smoke[@]}"
+refused nosuch --shards 2 --out "$tmp/refused" "${smoke[@]}" --set nosuch.key=1
+refused "--cpus must come before" --shards 2 --out "$tmp/refused" "${smoke[@]}" --cpus 2
+refused --threads --shards 2 --out "$tmp/refused" "${smoke[@]}" --threads 2
+submitted=$(fake_submit --cpus 2 --shards 2 --out "$tmp/queued" "${smoke[@]}") ||
+  fail "submit with a fake sbatch failed: $submitted"
+[ "$submitted" = "shards: job array 101 (1-2); merge: job 102; results: $tmp/queued/results.h5" ] ||
+  fail "submit printed: $submitted"
+[ -d "$tmp/queued" ] || fail "submit did not make its --out folder"
+grep -q -- "--array=1-2 --cpus-per-task=2 " "$tmp/fake/sbatch.log" &&
+  grep -q -- "--dependency=afterok:101 " "$tmp/fake/sbatch.log" ||
+  fail "sbatch got: $(cat "$tmp/fake/sbatch.log")"
+echo "PASSED: submit refuses bad input before queueing (fake sbatch)"
+[ "$mode" = refuse ] && exit 0
+
+for tool in slurmctld slurmd sbatch squeue sinfo scontrol munge munged h5diff; do
+  command -v "$tool" > /dev/null || skip "$tool is not installed (tools/setup.sh installs slurm-wlm and munge)"
+done
+[ "$(id -u)" -eq 0 ] || skip "a single-node Slurm needs root (slurmd, munged)"
 
 if ! munge -n > /dev/null 2>&1; then
   [ -f /etc/munge/munge.key ] || skip "no /etc/munge/munge.key (reinstall munge)"
