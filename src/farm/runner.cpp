@@ -270,6 +270,19 @@ std::string DefaultOutDir(const std::string& name) {
   return (fs::path("runs") / (name + "-" + UtcNow("%Y%m%dT%H%M%SZ"))).string();
 }
 
+fs::path ClaimDefaultOutDir(const std::string& name) {
+  // Runs started within one second (a shell loop over seeds, or two at once) get folders of their
+  // own: making a folder is atomic, so each takes the first name of -2, -3, ... that it creates.
+  const std::string base = DefaultOutDir(name);
+  std::error_code error;
+  fs::create_directories(fs::path(base).parent_path(), error);
+  for (int k = 1; k <= 1000 && !error; ++k) {
+    const fs::path dir = k == 1 ? fs::path(base) : fs::path(base + "-" + std::to_string(k));
+    if (fs::create_directory(dir, error)) return dir;
+  }
+  return base;  // the run folder's own checks name what is wrong with it
+}
+
 namespace {
 
 // The longest file name a run creates in its folders: a checkpoint's temporary.
@@ -401,11 +414,12 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
     PrintDryRun(experiment, threads, shard);
     return kExitDone;
   }
-  const fs::path out_dir = options.out_dir.empty() ? fs::path(DefaultOutDir(experiment.name))
-                                                   : fs::path(options.out_dir);
   const FolderMode mode = options.resume              ? FolderMode::kResume
                           : options.resume_if_present ? FolderMode::kResumeIfPresent
                                                       : FolderMode::kStart;
+  const fs::path out_dir = !options.out_dir.empty()     ? fs::path(options.out_dir)
+                           : mode == FolderMode::kStart ? ClaimDefaultOutDir(experiment.name)
+                                                        : fs::path(DefaultOutDir(experiment.name));
   const RunFolder folder(shard.sharded() ? out_dir / ShardFolderName(shard) : out_dir,
                          *experiment.config, mode, LongestFileName(experiment),
                          shard.sharded() ? kShardManifest : "results.h5");

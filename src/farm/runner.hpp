@@ -3,6 +3,7 @@
 // results.h5, and the report at the end.
 
 #include <atomic>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -43,7 +44,9 @@ void InstallStopSignals();
 /// output folder without --resume, unwritable folder, ...).
 int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options);
 
-/// The default output folder for a run started now.
+/// The default output folder for a run started now: runs/<name>-<UTC time to the second>.
 std::string DefaultOutDir(const std::string& name);
+/// DefaultOutDir, made: with -2, -3, ... appended when a run started in the same second has it.
+std::filesystem::path ClaimDefaultOutDir(const std::string& name);
 
 }  // namespace headstart::farm

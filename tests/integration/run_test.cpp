@@ -88,6 +88,24 @@ TEST(RunIntegration, AFinishedRunIsNeverOverwritten) {
   EXPECT_EQ(fs::last_write_time(out / "results.h5"), before);
 }
 
+// Runs started together without --out (a shell loop, or at once) each get a folder of their own:
+// the default name has one-second resolution, so the later ones get -2, -3.
+TEST(RunIntegration, RunsStartedTogetherGetFoldersOfTheirOwn) {
+  const fs::path dir = FreshDir("default_out");
+  const std::string run = HeadstartExecutable() + " run " + Config("smoke.ini") +
+                          " --set scripted.episodes=1 --set scripted.episode_seconds=1 --set "
+                          "run.seeds=1 --quiet --threads 1";
+  const CommandResult together = RunCommand("cd " + dir.string() + " && (" + run + " & " + run +
+                                            " & " + run + " & wait) && " + run);
+  EXPECT_EQ(together.exit_code, 0) << together.output;
+  int finished = 0;
+  for (const auto& entry : fs::directory_iterator(dir / "runs")) {
+    EXPECT_EQ(entry.path().filename().string().rfind("smoke-", 0), 0u) << entry.path();
+    finished += fs::exists(entry.path() / "results.h5") ? 1 : 0;
+  }
+  EXPECT_EQ(finished, 4) << together.output;
+}
+
 TEST(RunIntegration, DryRunListsJobsAndRunsNothing) {
   const fs::path out = FreshDir("dry");
   const CommandResult run =
