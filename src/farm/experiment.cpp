@@ -602,6 +602,9 @@ std::string WithOrigins(const std::string& message, const io::Config& config) {
           (end == message.size() ||
            !(std::isalnum(static_cast<unsigned char>(message[end])) || message[end] == '_'));
       if (!whole) continue;
+      // A key left at its default is named in the message already, and "default" says nothing of
+      // where to look (it was a key mentioned in a hint, such as "x and y must match").
+      if (config.Origin(key.name) == io::kDefaultOrigin) break;
       // A message that names the key's origin itself ("file:line: key = ...") needs no other.
       if (message.find(config.Origin(key.name) + ": " + key.name) != std::string::npos) break;
       origins += (origins.empty() ? "" : ", ") + config.Origin(key.name) + " (" + key.name + " = " +

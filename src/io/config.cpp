@@ -685,7 +685,7 @@ Config DefaultConfig(const ConfigSchema& schema) {
   config.schema_ = &schema;
   for (const auto& spec : schema.keys()) {
     config.values_[spec.name] = spec.default_value;  // normalised by ConfigSchema::Add
-    config.origins_[spec.name] = "default";
+    config.origins_[spec.name] = kDefaultOrigin;
   }
   return config;
 }

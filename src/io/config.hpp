@@ -61,6 +61,9 @@ struct SweepAxis {
 /// or a backslash in double quotes (escaped with a backslash), so that it parses back to `values`.
 std::string SweepListText(const std::vector<std::string>& values);
 
+/// The origin of a key no file or --set gave a value.
+inline constexpr const char* kDefaultOrigin = "default";
+
 /// Resolved values of every schema key. Getters throw InternalError for an unknown key or a type
 /// mismatch (a programming error, not the user's).
 class Config {
@@ -71,7 +74,7 @@ class Config {
   const std::string& GetString(const std::string& key) const;
   /// The value as normalised INI text.
   const std::string& GetText(const std::string& key) const;
-  /// Where the value came from: "default", "FILE:LINE" or "--set".
+  /// Where the value came from: kDefaultOrigin, "FILE:LINE" or "--set".
   const std::string& Origin(const std::string& key) const;
   const std::vector<SweepAxis>& sweep() const { return sweep_; }
 

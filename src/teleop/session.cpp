@@ -105,8 +105,14 @@ TeleopWorld TeleopWorldFromConfig(const io::Config& config, const std::string& j
     if (ids.size() < 400) ids += (ids.empty() ? "" : ", ") + j.id;
   }
   if (job == nullptr) {
+    // Where dribble.enabled was set, or that it was not.
+    const std::string& origin = config.Origin("dribble.enabled");
+    const std::string enabled =
+        origin == io::kDefaultOrigin
+            ? "dribble.enabled is not set (default false)"
+            : origin + ": dribble.enabled = " + config.GetText("dribble.enabled");
     throw InputError(job_id.empty()
-                         ? config.Origin("dribble.enabled") +
+                         ? enabled +
                                ": the config makes no dribble job (teleop drives the dribble "
                                "robot: set dribble.enabled = true and dribble.agents)"
                          : "--job " + job_id +

@@ -83,5 +83,20 @@ INSTANTIATE_TEST_SUITE_P(
                  {"--record scripted-chase-s00:5", "the longest has 1 episode, 0..0"}}),
     [](const ::testing::TestParamInfo<BadInput>& param_info) { return param_info.param.name; });
 
+// A message that mentions a key left at its default (here in the hint "dribble.*_edges and
+// dribble.goal_distance_edges must match") is not prefixed with "default (key = ...)", which
+// would send the reader to a key nobody set.
+TEST(BadInput, AKeyMentionedInAHintIsNotBlamed) {
+  const auto dir = FreshDir("bad_hint_origin");
+  const std::string ini = WriteFile(dir / "bad.ini",
+                                    "[dribble]\nenabled = true\nagents = imitative\n"
+                                    "expert = demos\nexpert_file = demos/fsm_robosapien.h5\n"
+                                    "ball_distance_edges = 0, 0.5, 20\n");
+  const CommandResult run = RunHeadstart("run " + ini + " --dry-run");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("bad.ini:5: dribble.expert_file"), std::string::npos) << run.output;
+  EXPECT_EQ(run.output.find("default ("), std::string::npos) << run.output;
+}
+
 }  // namespace
 }  // namespace headstart::testing

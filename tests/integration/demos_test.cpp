@@ -196,6 +196,17 @@ TEST(DemosIntegration, TeleopOnATakenPortLeavesNoFolder) {
   EXPECT_NE(fresh.output.find("--port " + port), std::string::npos) << fresh.output;
   EXPECT_FALSE(fs::exists(dir / "new")) << fresh.output;
 
+  // A config without a dribble job: says that dribble.enabled was never set.
+  const CommandResult no_job =
+      RunHeadstart("teleop " + std::string(HEADSTART_SOURCE_DIR) + "/configs/smoke.ini --out " +
+                   (dir / "none").string() + " --port 0");
+  EXPECT_EQ(no_job.exit_code, 2) << no_job.output;
+  EXPECT_NE(no_job.output.find("dribble.enabled is not set (default false): the config makes no "
+                               "dribble job"),
+            std::string::npos)
+      << no_job.output;
+  EXPECT_FALSE(fs::exists(dir / "none"));
+
   const fs::path kept = dir / "kept";
   fs::create_directories(kept);
   WriteFile(kept / "notes.txt", "mine\n");
