@@ -1,17 +1,27 @@
 """A small DQN on the dribble task with PyTorch (Debian: python3-torch), 8 worlds stepped by
-headstart.VectorEnv. Optional: not run by the tests.
+headstart.VectorEnv. Optional: the tests check its command line only (torch may be absent).
 
     PYTHONPATH=build/release/python python3 examples/dqn_torch.py [STEPS]
 
+STEPS: VectorEnv steps of 8 decisions each (default 20000). The config is the repository's
+configs/dribble_imitation.ini, found from this file's place, so any working folder does.
 Inputs are the raw observation (ball and goal range and bearing, NaN when not seen) turned into
 (seen, range, sin, cos) per object; the state index the tabular learners use is not needed.
 """
+import argparse
+import pathlib
 import sys
 
 import numpy as np
-import torch
 
 import headstart
+
+try:
+    import torch
+except ImportError:  # --help and argument errors need no torch; main() says what to install
+    torch = None
+
+CONFIG = pathlib.Path(__file__).resolve().parent.parent / "configs" / "dribble_imitation.ini"
 
 
 def features(raw):
@@ -22,15 +32,13 @@ def features(raw):
 
 def main(steps):
     # A learner job: its episodes go on over fresh starts (an expert job's test passes end, then cycle).
-    envs = headstart.VectorEnv("dribble", num_envs=8, threads=2, config="configs/dribble_imitation.ini",
-                               job="dribble-scratch-s00")
+    envs = headstart.VectorEnv("dribble", num_envs=8, threads=2, config=CONFIG, job="dribble-scratch-s00")
     actions = len(envs.actions)
     net = torch.nn.Sequential(torch.nn.Linear(8, 64), torch.nn.ReLU(), torch.nn.Linear(64, actions))
     target = torch.nn.Sequential(torch.nn.Linear(8, 64), torch.nn.ReLU(), torch.nn.Linear(64, actions))
     target.load_state_dict(net.state_dict())
     optimiser = torch.optim.Adam(net.parameters(), lr=1e-3)
-    memory, rng, gamma = [], np.random.default_rng(0), float(headstart.load_config(
-        "configs/dribble_imitation.ini").values["dribble.gamma"])
+    memory, rng, gamma = [], np.random.default_rng(0), float(headstart.load_config(CONFIG)["dribble.gamma"])
     _, info = envs.reset(seed=11)
     x, restarting, goals, finished = features(info["raw"]), np.zeros(8, bool), 0, 0
     for t in range(steps):
@@ -64,5 +72,22 @@ def main(steps):
             goals = finished = 0
 
 
+def steps_count(text):
+    """STEPS as argparse's type: a whole number of 1 or more."""
+    try:
+        steps = int(text)
+    except ValueError:
+        steps = 0
+    if steps < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: allowed a whole number of 1 or more")
+    return steps
+
+
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 20000)
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("steps", metavar="STEPS", type=steps_count, nargs="?", default=20000,
+                        help="VectorEnv steps to train (8 decisions each; default 20000)")
+    args = parser.parse_args()
+    if torch is None:
+        sys.exit(f"{parser.prog}: needs PyTorch (Debian: apt install python3-torch)")
+    main(args.steps)

@@ -5,11 +5,9 @@ RUN_DIR), and learn Q by Q-learning as examples/q_learning.py does.
 
     PYTHONPATH=build/release/python python3 examples/imitative.py RUN_DIR [GROUP]
 """
-import sys
-
 import numpy as np
 
-from q_learning import compare, learn, setup
+from q_learning import command_line, compare, learn
 
 
 def imitate(expert_q, expert_visits, beta):
@@ -20,7 +18,7 @@ def imitate(expert_q, expert_visits, beta):
 
 
 if __name__ == "__main__":
-    run, group, envs = setup(sys.argv[1], "imitative", sys.argv[2] if len(sys.argv) > 2 else None)
+    run, group, envs = command_line(__doc__, "imitative")
     rng = np.random.default_rng(2012)
     curves = []
     for job, env in envs.items():

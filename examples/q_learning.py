@@ -10,8 +10,8 @@ the script trains one numpy learner per seed of GROUP (a group of /summary/dribb
 its goal rate per block beside the farm's (mean and 95% interval over seeds). Same starts and
 world noise, its own exploration stream.
 """
+import argparse
 import pathlib
-import sys
 
 import numpy as np
 
@@ -59,14 +59,30 @@ def setup(run_dir, agent, group=None):
     run = headstart.open(run_dir)
     groups = [g for g in dict.fromkeys(run.summary("dribble_curve")["group"]) if g.split(" ")[0] == agent]
     if not groups:
-        sys.exit(f"{run_dir}: no dribble {agent} jobs")
+        raise ValueError(f"{run_dir}: no dribble {agent} jobs")
     group = group or groups[0]
     if group not in groups:
-        sys.exit(f"{run_dir}: no {agent} group {group!r} (groups: {', '.join(groups)})")
+        raise ValueError(f"{run_dir}: no {agent} group {group!r} (groups: {', '.join(groups)})")
     jobs = run.jobs[(run.jobs["task"] == "dribble") & (run.jobs["agent"] == agent)].index
     ids = [j for j in jobs if group_of(run, j) == frozenset(group.split(" "))]
     config = str(pathlib.Path(run.path).parent / "config.ini")
     return run, group, {j: headstart.make("dribble", config=config, job=j) for j in ids}
+
+
+def command_line(doc, agent):
+    """Parses RUN_DIR [GROUP] and returns setup()'s run, group and envs; --help prints `doc`, and
+    a missing or bad argument (no such run, no such group) exits 2 with a one-line message."""
+    parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run_dir", metavar="RUN_DIR",
+                        help="a farm run with dribble learners (its folder or its results.h5)")
+    parser.add_argument("group", metavar="GROUP", nargs="?",
+                        help=f"one of the run's {agent} groups in /summary/dribble_curve (default: the first)")
+    args = parser.parse_args()
+    try:
+        return setup(args.run_dir, agent, args.group)
+    except (OSError, KeyError, ValueError) as error:
+        # KeyError's str() quotes its message; the message itself names the run and what it has.
+        parser.error(error.args[0] if isinstance(error, KeyError) and error.args else str(error))
 
 
 def compare(curves, run, group):
@@ -92,6 +108,6 @@ def compare(curves, run, group):
 
 
 if __name__ == "__main__":
-    run, group, envs = setup(sys.argv[1], "scratch", sys.argv[2] if len(sys.argv) > 2 else None)
+    run, group, envs = command_line(__doc__, "scratch")
     rng = np.random.default_rng(2012)
     compare([learn(env, run.jobs.loc[job], rng) for job, env in envs.items()], run, group)

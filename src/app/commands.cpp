@@ -33,6 +33,9 @@ po::variables_map Parse(const std::vector<std::string>& args,
   return vm;
 }
 
+// --threads has run.threads' range.
+int MaxThreads() { return static_cast<int>(*farm::ExperimentSchema().Find("run.threads")->max); }
+
 po::options_description RunOptionsDescription() {
   po::options_description options("headstart run CONFIG.ini... [options]");
   options.add_options()("help,h", "show this help and every config key")(
@@ -42,9 +45,10 @@ po::options_description RunOptionsDescription() {
       "override a key: --set section.key=value (repeatable)")(
       "seed", po::value<std::string>(), "the run's base seed: an alias of --set run.seed=N")(
       "threads", po::value<int>(),
-      "worker threads, 0 .. 1024 (0 = all cores); overrides run.threads; results do not depend "
-      "on it")("out", po::value<std::string>(),
-               "output folder (default runs/<run.name>-<UTC time>)")(
+      ("worker threads, 0 .. " + std::to_string(MaxThreads()) +
+       " (0 = all cores); overrides run.threads; results do not depend on it")
+          .c_str())("out", po::value<std::string>(),
+                    "output folder (default runs/<run.name>-<UTC time>)")(
       "resume", "continue an interrupted run in --out from its checkpoints")(
       "resume-if-present",
       "resume when --out holds this run, else start it (for requeued cluster jobs)")(
@@ -194,9 +198,10 @@ int RunCommand(const std::vector<std::string>& args) {
   farm::RunOptions run;
   if (vm.count("threads")) {
     run.threads = vm["threads"].as<int>();
-    if (run.threads < 0 || run.threads > 1024) {
+    if (run.threads < 0 || run.threads > MaxThreads()) {
       throw InputError("--threads " + std::to_string(run.threads) +
-                       " is out of range: allowed 0 .. 1024 (0 = all cores)");
+                       " is out of range: allowed 0 .. " + std::to_string(MaxThreads()) +
+                       " (0 = all cores)");
     }
   }
   if (vm.count("out")) run.out_dir = vm["out"].as<std::string>();

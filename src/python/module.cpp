@@ -170,6 +170,9 @@ PYBIND11_MODULE(_headstart, m) {
   // The largest run seed, from the config key's range (reset(seed=...) checks against it).
   m.attr("MAX_RUN_SEED") =
       static_cast<std::int64_t>(*headstart::farm::ExperimentSchema().Find("run.seed")->max);
+  // The most worker threads, from run.threads' range (VectorEnv checks against it).
+  m.attr("MAX_THREADS") =
+      static_cast<std::int64_t>(*headstart::farm::ExperimentSchema().Find("run.threads")->max);
   // A PolicyError is a ValueError; its message may quote a damaged file's bytes (PythonMessage).
   static py::exception<hp::PolicyError> policy_error(m, "PolicyError", PyExc_ValueError);
   py::register_exception_translator([](std::exception_ptr thrown) {

@@ -37,8 +37,22 @@ def test_bad_values_are_value_errors_with_the_cli_message(tmp_path):
     bad.write_text("[dribble]\nepisode_seconds = nan\n")
     with pytest.raises(ValueError, match=r"bad.ini:2.*dribble.episode_seconds"):
         headstart.load_config(bad)
-    with pytest.raises(ValueError, match=r"cannot open config file"):
-        headstart.load_config(tmp_path / "missing.ini")
+
+
+def test_a_missing_config_file_is_a_file_not_found_error_naming_it(tmp_path):
+    missing = tmp_path / "missing.ini"
+    message = r"missing.ini: cannot open config file \(no such file\)"
+    with pytest.raises(FileNotFoundError, match=message):
+        headstart.load_config(missing)
+    with pytest.raises(FileNotFoundError, match=message):
+        headstart.load_config([CONFIGS / "smoke.ini", str(missing)])  # any file of a list
+    with pytest.raises(FileNotFoundError, match=message):
+        headstart.make("dribble", config=missing)
+    with pytest.raises(FileNotFoundError, match=message):
+        headstart.VectorEnv("dribble", num_envs=1, config=missing)
+    # A file that is there but not readable as a config stays a ValueError.
+    with pytest.raises(ValueError, match="is a directory"):
+        headstart.load_config(tmp_path)
 
 
 def test_a_message_quoting_bytes_that_are_not_utf8_keeps_its_text(tmp_path):

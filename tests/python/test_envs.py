@@ -1,6 +1,7 @@
 """headstart.make and VectorEnv: the Gymnasium API, the farm's episodes, thread independence."""
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -202,3 +203,45 @@ def test_vector_env_autoresets_on_the_next_step_and_matches_single_envs():
         envs.step(np.array([9, 0]))
     with pytest.raises(ValueError, match="give 2 action indices"):
         envs.step(np.array([0, 0, 0]))
+
+
+def test_vector_env_threads_are_checked_before_any_world_is_built(monkeypatch):
+    # The C++ pool starts every thread asked for: a bad count must not reach it.
+    built = []
+    real = headstart.envs._headstart.VectorTaskEnv
+    monkeypatch.setattr(headstart.envs._headstart, "VectorTaskEnv",
+                        lambda *args: built.append(args) or real(*args))
+    for threads in (100000, 1025, -1, 1.5, True, "2", None):
+        with pytest.raises(ValueError, match=r"threads = .*: allowed an integer 0 \.\. 1024 \(0 = all cores\)"):
+            headstart.VectorEnv("dribble", num_envs=2, threads=threads, config=SMALL_RUN_INI)
+    assert built == []
+    all_cores = headstart.VectorEnv("dribble", num_envs=2, threads=0, config=SMALL_RUN_INI)
+    assert all_cores.threads == (os.cpu_count() or 1) and built[-1][-1] == all_cores.threads
+    assert headstart.VectorEnv("dribble", num_envs=2, threads=np.int64(3), config=SMALL_RUN_INI).threads == 3
+
+
+@pytest.mark.parametrize("task, shape, dtype", [("dribble", (3,), np.int64), ("head", (3, 10), np.float64)])
+def test_vector_env_has_gymnasiums_single_and_batched_spaces(task, shape, dtype):
+    envs = headstart.VectorEnv(task, num_envs=3, config=SMALL_RUN_INI)
+    single = headstart.make(task, config=SMALL_RUN_INI)
+    assert envs.single_action_space == single.action_space
+    assert envs.single_observation_space == single.observation_space
+    assert envs.action_space.shape == (3,) and envs.action_space.dtype == np.int64
+    assert list(envs.action_space.low) == [0] * 3 and list(envs.action_space.high) == [4] * 3
+    assert envs.observation_space.shape == shape and envs.observation_space.dtype == dtype
+    obs, info = envs.reset(seed=5)
+    assert obs.shape == shape and envs.observation_space.contains(obs)
+    for _ in range(3):
+        obs, *_ = envs.step(np.array([int(np.flatnonzero(m)[0]) for m in info["action_mask"]]))
+        assert envs.observation_space.contains(obs)
+    if task == "dribble":
+        assert not envs.observation_space.contains(obs + single.observation_space.n)
+    else:
+        low, high = single.observation_space.low, single.observation_space.high
+        np.testing.assert_array_equal(envs.observation_space.low, np.tile(low, (3, 1)))
+        np.testing.assert_array_equal(envs.observation_space.high, np.tile(high, (3, 1)))
+    # Samples of the batched action space are action indices, every index reachable.
+    envs.action_space.seed(0)
+    samples = np.array([envs.action_space.sample() for _ in range(100)])
+    assert samples.dtype.kind == "i" and set(samples.ravel()) == set(range(5))
+    assert envs.action_space.contains(samples[0]) and not envs.action_space.contains(samples[0] + 0.5)

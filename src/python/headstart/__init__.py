@@ -12,13 +12,14 @@ See README.md, section "Python".
 
 import os as _os
 
-from ._headstart import MAX_RUN_SEED, Policy, PolicyError, __version__
+from ._headstart import MAX_RUN_SEED, MAX_THREADS, Policy, PolicyError, __version__
 from .config import Config, config_keys, load_config
 from .envs import Env, VectorEnv, make
 from .results import Results, open  # noqa: A001 (headstart.open is the documented name)
 
 __all__ = ["open", "Results", "load_policy", "Policy", "PolicyError", "load_config", "Config",
-           "config_keys", "make", "Env", "VectorEnv", "MAX_RUN_SEED", "__version__"]
+           "config_keys", "make", "Env", "VectorEnv", "MAX_RUN_SEED", "MAX_THREADS",
+           "__version__"]
 
 
 def load_policy(path):

@@ -17,11 +17,17 @@ def _text(value):
 
 
 def _files(config):
+    """INI paths from a path, a list of paths or None. A missing file is a FileNotFoundError
+    (Python's kind for it, as headstart.open and load_policy raise) with the CLI's message; the
+    farm's reader reports every other unreadable file as a ValueError."""
     if config is None:
         return []
-    if isinstance(config, (str, os.PathLike)):
-        return [os.fspath(config)]
-    return [os.fspath(c) for c in config]
+    paths = [os.fspath(config)] if isinstance(config, (str, bytes, os.PathLike)) else \
+        [os.fspath(c) for c in config]
+    for path in paths:
+        if not os.path.exists(path):
+            raise FileNotFoundError(f"{os.fsdecode(path)}: cannot open config file (no such file)")
+    return paths
 
 
 class Config:
@@ -44,8 +50,8 @@ class Config:
 def load_config(config=None, overrides=None):
     """Resolves INI files (a path or a list, later ones override earlier ones; None: defaults) and
     overrides ({"section.key": value}, like --set) exactly as `headstart run` does. Raises
-    KeyError for an override naming an unknown key (with the CLI's "did you mean") and ValueError
-    for any other bad value, with the CLI's message."""
+    FileNotFoundError for a missing file, KeyError for an override naming an unknown key (with
+    the CLI's "did you mean") and ValueError for any other bad value, with the CLI's message."""
     overrides = [(k, _text(v)) for k, v in (overrides or {}).items()]
     return Config(_headstart.resolve_config(_files(config), overrides))
 

@@ -12,6 +12,8 @@ learner's). `job=` picks a farm job of the config, whose protocol (training star
 test starts) the episode numbers follow.
 """
 
+import os
+
 import numpy as np
 
 from . import _headstart
@@ -20,15 +22,16 @@ from .config import _files, _text
 
 TASKS = ("head", "dribble")
 _INT64_MAX = 2**63 - 1
+MAX_THREADS = _headstart.MAX_THREADS  # run.threads' bound, as the CLI's --threads
 
 
-def _whole(name, value, most):
+def _whole(name, value, most, note=""):
     """value as an int in 0 .. most, else ValueError naming it (checked before any state
-    changes, so a bad reset leaves the env as it was)."""
+    changes, so a bad reset leaves the env as it was). `note` follows the range."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"{name} = {value!r}: allowed an integer 0 .. {most}")
+        raise ValueError(f"{name} = {value!r}: allowed an integer 0 .. {most}{note}")
     if not 0 <= int(value) <= most:
-        raise ValueError(f"{name} = {int(value)}: allowed an integer 0 .. {most}")
+        raise ValueError(f"{name} = {int(value)}: allowed an integer 0 .. {most}{note}")
     return int(value)
 
 
@@ -171,7 +174,10 @@ class VectorEnv:
     batched numpy arrays in and out; Gymnasium's next-step autoreset: the step after an episode
     ended resets that world (its reward 0, terminated and truncated False) and returns the new
     episode's first observation. World i of a job's seed index runs episodes i, i + N, i + 2N, ...;
-    results do not depend on `threads`."""
+    results do not depend on `threads` (0 .. MAX_THREADS as the CLI's --threads, 0 = all cores; the
+    count used is `.threads`). Spaces follow Gymnasium's VectorEnv: single_action_space and
+    single_observation_space are one world's, action_space and observation_space the batch's
+    (a Box of shape (num_envs,) + the world's shape; int64 where the world's is Discrete)."""
 
     metadata = {"autoreset_mode": "next_step"}
 
@@ -180,8 +186,8 @@ class VectorEnv:
         _check_task(task)
         if int(num_envs) < 1:
             raise ValueError(f"num_envs = {num_envs}: allowed 1 or more")
-        if int(threads) < 1:
-            raise ValueError(f"threads = {threads}: allowed 1 or more")
+        # Checked here: the C++ pool would start every thread asked for, and takes 0 as 1.
+        threads = _whole("threads", threads, MAX_THREADS, " (0 = all cores)") or os.cpu_count() or 1
         self._core = _headstart.VectorTaskEnv(task, _files(config),
                                               _overrides(task, overrides, robot), job or "",
                                               int(num_envs), int(threads))
@@ -191,8 +197,8 @@ class VectorEnv:
         self.job = self._core.job
         self.actions = list(self._core.actions)
         self.single_action_space, self.single_observation_space = _spaces(self._core)
-        self.action_space = spaces.box(np.zeros(self.num_envs), np.full(self.num_envs, len(self.actions) - 1),
-                                       dtype=np.int64)
+        self.action_space = spaces.batch(self.single_action_space, self.num_envs)
+        self.observation_space = spaces.batch(self.single_observation_space, self.num_envs)
         self.run_seed = self._core.run_seed
         self.seed_index = self._core.seed_index
 

@@ -61,13 +61,17 @@ class Box:
         return [seed]
 
     def sample(self):
+        if self.dtype.kind in "iu":  # integers in low .. high, both included (as gymnasium's Box)
+            return self._rng.integers(self.low, self.high, endpoint=True).astype(self.dtype)
         low = np.where(np.isfinite(self.low), self.low, -1.0)
         high = np.where(np.isfinite(self.high), self.high, 1.0)
         return self._rng.uniform(low, high).astype(self.dtype)
 
     def contains(self, x):
         x = np.asarray(x)
-        return (x.shape == self.shape and x.dtype.kind in "fiu" and bool(np.all(x >= self.low))
+        # An integer Box holds no fractions (gymnasium's Box: x must cast to its dtype).
+        kinds = "iu" if self.dtype.kind in "iu" else "fiu"
+        return (x.shape == self.shape and x.dtype.kind in kinds and bool(np.all(x >= self.low))
                 and bool(np.all(x <= self.high)))
 
     __contains__ = contains
@@ -89,3 +93,17 @@ def box(low, high, dtype=np.float64):
     """gymnasium.spaces.Box(low, high) if gymnasium is importable, else Box(low, high)."""
     low, high = np.asarray(low, dtype=dtype), np.asarray(high, dtype=dtype)
     return _gym_spaces.Box(low, high, dtype=dtype) if _gym_spaces else Box(low, high, dtype=dtype)
+
+
+def batch(space, n):
+    """The space of n stacked samples of `space` (a Discrete or Box from this module or
+    gymnasium), as VectorEnv's action_space and observation_space: a Box of shape
+    (n,) + space.shape; for a Discrete, int64 bounds start .. start + space.n - 1. (Gymnasium's
+    batch_space makes a MultiDiscrete of a Discrete: a Box holds the same arrays and is the one
+    kind both implementations here have.)"""
+    if hasattr(space, "n"):  # Discrete
+        start = int(getattr(space, "start", 0))
+        return box(np.full(n, start), np.full(n, start + int(space.n) - 1), dtype=np.int64)
+    # Copies, not broadcast views: each world's bounds stay writable and apart.
+    return box(np.tile(space.low, (n,) + (1,) * space.low.ndim),
+               np.tile(space.high, (n,) + (1,) * space.high.ndim), dtype=space.dtype)
