@@ -272,6 +272,43 @@ int MergeCommand(const std::vector<std::string>& args) {
   return farm::kExitDone;
 }
 
+namespace {
+
+// A run folder without results.h5: says what to do, for a run, one shard of a sharded run (in
+// DIR/shard-K-of-N) or the shards' folder. Returns when the folder is none of these.
+void ExplainNoResults(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  const fs::path folder = dir.filename().empty() ? dir.parent_path() : dir;  // "DIR/" too
+  const std::optional<farm::ShardId> shard = farm::ShardOfFolderName(folder.filename().string());
+  if (shard && fs::exists(dir / "config.ini")) {
+    const std::string parent = folder.parent_path().empty() ? "." : folder.parent_path().string();
+    throw InputError(
+        dir.string() + ": shard " + std::to_string(shard->index) + " of " +
+        std::to_string(shard->count) + " of a sharded run, which has no results of its own: " +
+        (fs::exists(dir / farm::kShardManifest)
+             ? std::string("it has finished; ")
+             : "resume it with headstart run CONFIG... --shard " + shard->text() +
+                   " --resume --out " + parent + ", then ") +
+        "headstart merge " + parent + " once every shard has finished, and report " + parent);
+  }
+  if (fs::exists(dir / "config.ini")) {
+    throw InputError(dir.string() +
+                     ": no results.h5: the run has not finished (resume it with headstart run "
+                     "CONFIG... --resume --out " +
+                     dir.string() + ")");
+  }
+  std::error_code error;
+  for (const auto& entry : fs::directory_iterator(dir, error)) {
+    if (farm::ShardOfFolderName(entry.path().filename().string())) {
+      throw InputError(dir.string() +
+                       ": no results.h5: a sharded run not merged yet (headstart merge " +
+                       dir.string() + " once every shard has finished)");
+    }
+  }
+}
+
+}  // namespace
+
 int ReportCommand(const std::vector<std::string>& args) {
   const po::options_description options = ReportOptionsDescription();
   po::positional_options_description positional;
@@ -286,12 +323,7 @@ int ReportCommand(const std::vector<std::string>& args) {
   if (std::filesystem::is_directory(path)) {
     const std::filesystem::path dir = path;
     path = (dir / "results.h5").string();
-    if (!std::filesystem::exists(path) && std::filesystem::exists(dir / "config.ini")) {
-      throw InputError(dir.string() +
-                       ": no results.h5: the run has not finished (resume it with headstart run "
-                       "CONFIG... --resume --out " +
-                       dir.string() + "; a sharded run: headstart merge " + dir.string() + ")");
-    }
+    if (!std::filesystem::exists(path)) ExplainNoResults(dir);
   }
   io::ReportOptions report;
   report.format = io::ParseReportFormat(vm["format"].as<std::string>());

@@ -43,6 +43,13 @@ std::string ShardFolderName(const ShardId& shard) {
   return "shard-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count);
 }
 
+std::optional<ShardId> ShardOfFolderName(const std::string& name) {
+  static const std::regex pattern("shard-([0-9]{1,6})-of-([0-9]{1,6})");
+  std::smatch match;
+  if (!std::regex_match(name, match, pattern)) return std::nullopt;
+  return ShardId{std::stoi(match[1]), std::stoi(match[2])};
+}
+
 std::vector<int> PartitionJobs(const ExperimentSpec& experiment, int count) {
   HEADSTART_DEMAND(count >= 1, "partition into at least one shard");
   const std::size_t n = experiment.jobs.size();
@@ -213,14 +220,13 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
   if (!fs::is_directory(dir, error))
     throw InputError(dir.string() + ": no such folder (merge needs the --out of the shards)");
   // Every shard folder, by count and index.
-  static const std::regex pattern("shard-([0-9]{1,6})-of-([0-9]{1,6})");
   std::map<int, std::map<int, fs::path>> found;  // count -> index -> folder
   std::vector<std::string> problems;
   for (const auto& entry : fs::directory_iterator(dir, error)) {
-    std::smatch match;
     const std::string name = entry.path().filename().string();
-    if (!entry.is_directory() || !std::regex_match(name, match, pattern)) continue;
-    const int index = std::stoi(match[1]), count = std::stoi(match[2]);
+    const std::optional<ShardId> shard = ShardOfFolderName(name);
+    if (!entry.is_directory() || !shard) continue;
+    const int index = shard->index, count = shard->count;
     if (found[count].count(index)) {
       problems.push_back("shard " + std::to_string(index) + "/" + std::to_string(count) +
                          " is there twice (" + found[count][index].filename().string() + ", " +

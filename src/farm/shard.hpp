@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,9 @@ ShardId ParseShard(const std::string& text, const std::string& what);
 
 /// "shard-K-of-N", the shard's folder inside the run folder.
 std::string ShardFolderName(const ShardId& shard);
+/// The shard a folder name "shard-K-of-N" names (K and N as written, not checked against each
+/// other), or nullopt for any other name.
+std::optional<ShardId> ShardOfFolderName(const std::string& name);
 
 /// The shard (0-based) of every job of the experiment: connected components of the dependency
 /// graph, dealt costliest first to the least loaded shard, task by task (cost estimates of

@@ -87,6 +87,18 @@ TEST(Shards, MergeRefusesIncompleteOrMismatchedShardsAndWritesNothing) {
   EXPECT_EQ(merge.exit_code, 2) << merge.output;
   EXPECT_NE(merge.output.find("missing shards 2/3"), std::string::npos) << merge.output;
   EXPECT_FALSE(fs::exists(out / "results.h5"));
+  // report of a shard, or of the shards' folder before the merge, says to merge the folder.
+  const CommandResult shard = RunHeadstart("report " + (out / "shard-1-of-3").string());
+  EXPECT_EQ(shard.exit_code, 2) << shard.output;
+  EXPECT_NE(shard.output.find("shard 1 of 3 of a sharded run"), std::string::npos) << shard.output;
+  EXPECT_NE(shard.output.find("headstart merge " + out.string() + " once every shard"),
+            std::string::npos)
+      << shard.output;
+  const CommandResult unmerged = RunHeadstart("report " + out.string());
+  EXPECT_EQ(unmerged.exit_code, 2) << unmerged.output;
+  EXPECT_NE(unmerged.output.find("a sharded run not merged yet (headstart merge " + out.string()),
+            std::string::npos)
+      << unmerged.output;
   // Unfinished: shard 2 stopped before its end (no manifest).
   const std::string command = HeadstartExecutable() + " run " + Args() +
                               " --set checkpoint.episodes=1 --shard 2/3 --out " + out.string();
