@@ -341,7 +341,9 @@ po::options_description Description(const ConfigSchema& schema) {
 }
 
 std::vector<Entry> ParseFile(const ConfigSchema& schema, const std::string& path) {
-  const std::string text = ReadFileText(path);
+  std::string text = ReadFileText(path);
+  // Editors on Windows start UTF-8 files with a byte order mark; it is no part of the first line.
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);
   const ScannedLines scanned = ScanLines(text);
   std::istringstream in(text);
   po::parsed_options parsed(nullptr);

@@ -87,6 +87,17 @@ TEST_F(ConfigTest, WindowsLineEndingsAreAccepted) {
   EXPECT_THROW(LoadConfig(schema_, {Write("b.ini", "[physics]\r\nhz = 0\r\n")}, {}), InputError);
 }
 
+TEST_F(ConfigTest, AByteOrderMarkIsAccepted) {
+  // Windows editors start UTF-8 files with one; lines keep their numbers.
+  const Config config = LoadConfig(
+      schema_, {Write("a.ini", "\xEF\xBB\xBF[run]\nname = bom\n[physics]\nhz = 7\n")}, {});
+  EXPECT_EQ(config.GetString("run.name"), "bom");
+  EXPECT_EQ(config.Origin("physics.hz"), (dir_ / "a.ini").string() + ":4");
+  // Only at the start: elsewhere it is not a key's name.
+  EXPECT_THROW(LoadConfig(schema_, {Write("b.ini", "[run]\n\xEF\xBB\xBFname = x\n")}, {}),
+               InputError);
+}
+
 TEST_F(ConfigTest, DoublesKeepRoundTripPrecision) {
   const Config config =
       DefaultConfig(schema_).With("agent.beta", "0.333333333333333314829616256247", "test");
