@@ -101,7 +101,8 @@ po::options_description ReplayOptionsDescription() {
       "out", po::value<std::string>(),
       "the replay file (default RUN_DIR/replays/ID-eN.html or .h5)")(
       "format", po::value<std::string>()->default_value("html"),
-      "html (a self-contained page) | h5 (frames as datasets)");
+      "html (a self-contained page) | h5 (frames as datasets); without it, an --out ending in "
+      ".h5 means h5");
   return options;
 }
 
@@ -432,9 +433,26 @@ int ReplayCommand(const std::vector<std::string>& args) {
     throw InputError("replay needs --job ID (headstart inspect RUN_DIR/results.h5 lists the jobs)");
   if (!stored_replay && !vm.count("episode"))
     throw InputError("replay needs --episode N (0-based)");
-  const std::string format = vm["format"].as<std::string>();
+  std::string format = vm["format"].as<std::string>();
   if (format != "html" && format != "h5")
     throw InputError("--format " + format + ": allowed html or h5");
+  // --out's extension and --format agree: HDF5 bytes in an .html file (or a page in an .h5) open
+  // as garbage. Without --format the extension decides.
+  std::string implied;
+  if (vm.count("out")) {
+    const std::string extension = std::filesystem::path(vm["out"].as<std::string>()).extension();
+    if (extension == ".html" || extension == ".htm") implied = "html";
+    if (extension == ".h5" || extension == ".hdf5") implied = "h5";
+    if (!implied.empty() && implied != format) {
+      if (!vm["format"].defaulted()) {
+        throw InputError("--out " + vm["out"].as<std::string>() + " and --format " + format +
+                         " disagree: an " + extension + " file holds " +
+                         (implied == "h5" ? "HDF5" : "a page") + "; give --format " + implied +
+                         " or another --out");
+      }
+      format = implied;
+    }
+  }
   const std::int64_t episode = vm.count("episode") ? vm["episode"].as<std::int64_t>() : 0;
   if (episode < 0) throw InputError("--episode " + std::to_string(episode) + ": allowed 0 or more");
   const std::string run_or_file = vm["run"].as<std::string>();
@@ -451,7 +469,8 @@ int ReplayCommand(const std::vector<std::string>& args) {
                        "(the one holding results.h5 and config.ini), not a file");
     }
     // A stored replay (--format h5, or headstart run --record) turned into a page.
-    if (!vm.count("out")) throw InputError("replay FILE.h5 needs --out FILE.html");
+    if (!vm.count("out") || implied == "h5")
+      throw InputError("replay FILE.h5 needs --out FILE.html (a stored replay becomes a page)");
     const std::string out = vm["out"].as<std::string>();
     io::RequireOutputFile(out, "replay", {run_or_file});
     io::WriteReplayHtml(out, io::ReadReplayH5(run_or_file));

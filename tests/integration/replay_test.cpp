@@ -176,6 +176,11 @@ TEST_F(ReplayIntegration, BadInputExitsTwoAndWritesNothingInTheRun) {
       {"replay " + run + " --job dribble-fsm-s00 --episode 0 --out /dev/null",
        "/dev/null: not a regular file"},
       {"replay " + run + "/results.h5 --job dribble-fsm-s00 --episode 0", "give the run's folder"},
+      // HDF5 bytes in an .html file, or a page in an .h5.
+      {"replay " + run + " --job dribble-fsm-s00 --episode 0 --format h5 --out " + run + "/x.html",
+       "--out " + run + "/x.html and --format h5 disagree"},
+      {"replay " + run + " --job dribble-fsm-s00 --episode 0 --format html --out " + run + "/x.h5",
+       "give --format h5"},
   };
   for (const auto& c : cases) {
     const CommandResult r = RunHeadstart(c.args);
@@ -183,6 +188,15 @@ TEST_F(ReplayIntegration, BadInputExitsTwoAndWritesNothingInTheRun) {
     EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
   }
   EXPECT_EQ(Listing(), before);
+
+  // Without --format, an --out ending in .h5 means HDF5.
+  const fs::path implied = *dir_ / "implied.h5";
+  const CommandResult h5 = RunHeadstart(
+      "replay " + run + " --job dribble-fsm-s00 --episode 0 --out " + implied.string());
+  EXPECT_EQ(h5.exit_code, 0) << h5.output;
+  const fs::path page = *dir_ / "implied.html";  // it is a stored replay: it becomes a page
+  EXPECT_EQ(RunHeadstart("replay " + implied.string() + " --out " + page.string()).exit_code, 0);
+  EXPECT_EQ(ReadBytes(page).rfind("<!DOCTYPE html>", 0), 0u);
 
   // A config that no longer validates (here: a key this headstart does not know).
   const fs::path copy = *dir_ / "stale";
