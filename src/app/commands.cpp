@@ -473,6 +473,7 @@ int ReplayCommand(const std::vector<std::string>& args) {
       throw InputError("replay FILE.h5 needs --out FILE.html (a stored replay becomes a page)");
     const std::string out = vm["out"].as<std::string>();
     io::RequireOutputFile(out, "replay", {run_or_file});
+    io::RequireOutputFolder(out, "--out");
     io::WriteReplayHtml(out, io::ReadReplayH5(run_or_file));
     std::cout << "wrote " << out << "\n";
     return farm::kExitDone;
@@ -482,6 +483,7 @@ int ReplayCommand(const std::vector<std::string>& args) {
   const std::string out = vm.count("out") ? vm["out"].as<std::string>()
                                           : farm::ReplayPath(folder.dir, job, episode, format);
   io::RequireOutputFile(out, "replay", {folder.results_path, folder.config_path});
+  if (vm.count("out")) io::RequireOutputFolder(out, "--out");  // the default's folder is made
   farm::Resimulation result = farm::Resimulate(folder, job, episode, true);
   if (result.first_difference >= 0) {
     std::cerr << "headstart: replay of " << job << " episode " << result.first_difference

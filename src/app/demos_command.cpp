@@ -14,6 +14,7 @@
 #include "io/config.hpp"
 #include "io/demo_csv.hpp"
 #include "io/demo_file.hpp"
+#include "io/file_system.hpp"
 
 namespace headstart::app {
 namespace {
@@ -66,6 +67,7 @@ std::string OutPath(const po::variables_map& vm, const std::string& action) {
   // A demos file is appended to by teleop sessions; neither command replaces one.
   if (std::filesystem::exists(out))
     throw InputError("--out " + out + ": exists; give a new file (nothing was written)");
+  io::RequireOutputFolder(out, "--out");
   return out;
 }
 

@@ -176,6 +176,7 @@ int ReplayDemoCommand(const std::string& path, std::int64_t index, const std::st
                      std::to_string(static_cast<std::int64_t>(demos.episodes.size()) - 1) + ")");
   }
   io::RequireOutputFile(out, "replay", {path});
+  io::RequireOutputFolder(out, "--out");
   const io::DemoEpisode& demo = demos.episodes[static_cast<std::size_t>(index)];
   if (!demo.reproducible()) {
     throw InputError(path + ": episode " + std::to_string(index) + " (" + demo.pacing +

@@ -76,6 +76,14 @@ void RequireOutputFile(const std::string& path, const std::string& kind,
   }
 }
 
+void RequireOutputFolder(const std::string& path, const std::string& option) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  if (parent.empty() || std::filesystem::is_directory(parent, ec)) return;
+  throw InputError(option + " " + path + ": no such folder " + parent.string() +
+                   " (make it first; nothing was written)");
+}
+
 void WriteFileBytesAtomically(const std::string& path, std::string_view bytes,
                               const std::string& kind,
                               const std::function<void(const std::string&)>& check_temp) {

@@ -31,6 +31,10 @@ void RequireReplaceableFile(const std::string& path, const std::string& kind);
 void RequireOutputFile(const std::string& path, const std::string& kind,
                        const std::vector<std::string>& inputs);
 
+/// InputError "OPTION PATH: no such folder PARENT" unless the folder an output file goes to
+/// exists: checked before long work (recording, re-simulating) rather than found at the end.
+void RequireOutputFolder(const std::string& path, const std::string& option);
+
 /// Writes bytes to path through a temporary file in the same folder: written, fsynced, checked
 /// by `check_temp` (given the temporary's path; may be empty), renamed over path, and the folder
 /// fsynced. Nothing is left behind on failure. Throws InputError for the user's or machine's

@@ -39,6 +39,15 @@ TEST(DemosIntegration, RecordedDemonstrationsAreAnExpert) {
   EXPECT_EQ(file.header.source, "scripted");
   double goals = 0;
   for (const auto& e : file.episodes) goals += static_cast<double>(e.goals);
+  // An --out in a folder that is not there is refused before anything is recorded.
+  const CommandResult no_folder =
+      RunHeadstart("demos record --driver fsm --config " + ini + " --episodes 4 --out " +
+                   (dir / "missing" / "demos.h5").string());
+  EXPECT_EQ(no_folder.exit_code, 2) << no_folder.output;
+  EXPECT_NE(no_folder.output.find("no such folder " + (dir / "missing").string()),
+            std::string::npos)
+      << no_folder.output;
+  EXPECT_EQ(no_folder.output.find("episodes"), std::string::npos) << no_folder.output;
   // An existing --out is never replaced.
   const std::string before = ReadBytes(demos);
   const CommandResult again =

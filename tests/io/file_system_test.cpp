@@ -78,5 +78,22 @@ TEST_F(FileSystemTest, AnOutputThatIsAnInputUnderAnyNameIsRefused) {
   EXPECT_EQ(Read(input), "data");
 }
 
+TEST_F(FileSystemTest, AnOutputsFolderMustExist) {
+  EXPECT_NO_THROW(RequireOutputFolder((dir_ / "new.h5").string(), "--out"));
+  EXPECT_NO_THROW(RequireOutputFolder("new.h5", "--out"));  // the working folder
+  std::ofstream(dir_ / "file") << "x";
+  for (const fs::path& out : {dir_ / "missing" / "new.h5", dir_ / "file" / "new.h5"}) {
+    try {
+      RequireOutputFolder(out.string(), "--out");
+      ADD_FAILURE() << out << " was accepted";
+    } catch (const InputError& error) {
+      EXPECT_NE(std::string(error.what()).find("--out " + out.string() + ": no such folder"),
+                std::string::npos)
+          << error.what();
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "missing"));
+}
+
 }  // namespace
 }  // namespace headstart::io
