@@ -343,6 +343,11 @@ int ReportCommand(const std::vector<std::string>& args) {
     report.width = static_cast<std::size_t>(width);
   }
   if (vm.count("csv-dir")) {
+    // The files are CSV and only their paths are printed: another --format would be ignored.
+    if (!vm["format"].defaulted() && vm["format"].as<std::string>() != "csv") {
+      throw InputError("--csv-dir writes CSV files and prints their paths; --format " +
+                       vm["format"].as<std::string>() + " does not apply: give one of the two");
+    }
     for (const auto& written : io::WriteCsvTables(path, report, vm["csv-dir"].as<std::string>()))
       std::cout << written << "\n";
     return farm::kExitDone;

@@ -46,6 +46,13 @@ TEST(ReportIntegration, PandasLoadsEveryCsvWithoutOptions) {
       RunHeadstart("report " + dir.string() + " --csv-dir " + csv.string());
   ASSERT_EQ(written.exit_code, 0) << written.output;
   ASSERT_TRUE(fs::exists(csv / "scripted_episodes.csv")) << written.output;
+  // --format applies to what is printed, which with --csv-dir is only the paths.
+  const CommandResult json =
+      RunHeadstart("report " + dir.string() + " --csv-dir " +
+                   (dir.parent_path() / "csv_json").string() + " --format json");
+  EXPECT_EQ(json.exit_code, 2) << json.output;
+  EXPECT_NE(json.output.find("--format json does not apply"), std::string::npos) << json.output;
+  EXPECT_FALSE(fs::exists(dir.parent_path() / "csv_json"));
   const std::string one = (dir.parent_path() / "one.csv").string(),
                     long_form = (dir.parent_path() / "long.csv").string();
   ASSERT_EQ(RunCommand(HeadstartExecutable() + " report " + dir.string() +
