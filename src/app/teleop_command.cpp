@@ -29,29 +29,44 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The folders teleop made for --out (the folder and the parents it lacked), removed again unless
+// The folders teleop makes for --out (the folder and the parents it lacked), removed again unless
 // the server started: a teleop that could not start (the port in use, a demos file of another
-// config) leaves nothing of its own behind. Only empty folders (the lock file aside) are removed.
+// config) leaves nothing of its own behind. Only folders this process created are removed, only
+// when empty, and the lock file only once this process held the lock.
 class MadeFolders {
  public:
+  /// Creates dir and its missing parents, remembering each level this process created.
   explicit MadeFolders(const fs::path& dir) {
-    for (fs::path p = dir; !p.empty() && !fs::exists(p); p = p.parent_path()) {
-      made_.push_back(p);
+    std::vector<fs::path> missing;  // the --out folder first; a symlink (even dangling) is there
+    for (fs::path p = dir; !p.empty() && !fs::exists(fs::symlink_status(p)); p = p.parent_path()) {
+      missing.push_back(p);
       if (p == p.parent_path()) break;
     }
+    for (auto level = missing.rbegin(); level != missing.rend(); ++level) {
+      std::error_code error;
+      if (fs::create_directory(*level, error)) made_.insert(made_.begin(), *level);
+      if (error) {
+        throw InputError("--out " + dir.string() + ": cannot create the folder " + level->string() +
+                         ": " + error.message());
+      }
+    }
+    if (!fs::is_directory(dir)) throw InputError("--out " + dir.string() + ": not a folder");
   }
   ~MadeFolders() {
     if (made_.empty()) return;
     std::error_code ignored;
-    fs::remove(made_.front() / ".lock", ignored);
+    if (locked_) fs::remove(made_.front() / ".lock", ignored);
     for (const fs::path& p : made_) fs::remove(p, ignored);  // fails, as meant, unless empty
   }
   MadeFolders(const MadeFolders&) = delete;
   MadeFolders& operator=(const MadeFolders&) = delete;
+  /// This process holds the folder's lock: its lock file may go with the folder.
+  void Locked() { locked_ = true; }
   void Keep() { made_.clear(); }
 
  private:
-  std::vector<fs::path> made_;  // the --out folder first
+  std::vector<fs::path> made_;  // the --out folder first, if this process made it
+  bool locked_ = false;
 };
 
 }  // namespace
@@ -109,9 +124,9 @@ int TeleopCommand(const std::vector<std::string>& args) {
   const fs::path dir = vm["out"].as<std::string>();
   if (fs::exists(dir) && !fs::is_directory(dir))
     throw InputError("--out " + dir.string() + ": not a folder");
-  MadeFolders made(dir);  // destroyed after the lock is released
-  fs::create_directories(dir);
+  MadeFolders made(dir);             // destroyed after the lock is released
   const farm::FolderLock lock(dir);  // one writer per demos file
+  made.Locked();
   farm::RemoveStaleTemporaries(dir);
   const std::string path = (dir / "demos.h5").string();
 

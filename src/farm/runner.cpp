@@ -270,10 +270,13 @@ std::string DefaultOutDir(const std::string& name) {
   return (fs::path("runs") / (name + "-" + UtcNow("%Y%m%dT%H%M%SZ"))).string();
 }
 
-fs::path ClaimDefaultOutDir(const std::string& name) {
+fs::path ClaimDefaultOutDir(const std::string& name, std::size_t longest_file_name) {
   // Runs started within one second (a shell loop over seeds, or two at once) get folders of their
   // own: making a folder is atomic, so each takes the first name of -2, -3, ... that it creates.
   const std::string base = DefaultOutDir(name);
+  // Checked before anything is made (with room for the longest suffix).
+  CheckPathFits(fs::path(base + "-1000"), longest_file_name,
+                "the default output folder " + base + " (no --out given)");
   std::error_code error;
   fs::create_directories(fs::path(base).parent_path(), error);
   for (int k = 1; k <= 1000 && !error; ++k) {
@@ -417,9 +420,10 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
   const FolderMode mode = options.resume              ? FolderMode::kResume
                           : options.resume_if_present ? FolderMode::kResumeIfPresent
                                                       : FolderMode::kStart;
-  const fs::path out_dir = !options.out_dir.empty()     ? fs::path(options.out_dir)
-                           : mode == FolderMode::kStart ? ClaimDefaultOutDir(experiment.name)
-                                                        : fs::path(DefaultOutDir(experiment.name));
+  // Without --out (only a fresh start: resuming needs it) the run claims a folder of its own.
+  const fs::path out_dir = !options.out_dir.empty()
+                               ? fs::path(options.out_dir)
+                               : ClaimDefaultOutDir(experiment.name, LongestFileName(experiment));
   const RunFolder folder(shard.sharded() ? out_dir / ShardFolderName(shard) : out_dir,
                          *experiment.config, mode, LongestFileName(experiment),
                          shard.sharded() ? kShardManifest : "results.h5");

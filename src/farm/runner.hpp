@@ -47,6 +47,8 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options);
 /// The default output folder for a run started now: runs/<name>-<UTC time to the second>.
 std::string DefaultOutDir(const std::string& name);
 /// DefaultOutDir, made: with -2, -3, ... appended when a run started in the same second has it.
-std::filesystem::path ClaimDefaultOutDir(const std::string& name);
+/// Throws InputError, making nothing, when the path (with a file of longest_file_name bytes in
+/// it) would not fit the file system.
+std::filesystem::path ClaimDefaultOutDir(const std::string& name, std::size_t longest_file_name);
 
 }  // namespace headstart::farm

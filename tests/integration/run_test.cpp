@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 
 #include "cli.hpp"
@@ -104,6 +105,26 @@ TEST(RunIntegration, RunsStartedTogetherGetFoldersOfTheirOwn) {
     finished += fs::exists(entry.path() / "results.h5") ? 1 : 0;
   }
   EXPECT_EQ(finished, 4) << together.output;
+
+  // Deterministically: the names of this second and the next ten are taken, so the run takes -2.
+  const fs::path taken = FreshDir("default_out_taken");
+  const std::time_t now = std::time(nullptr);
+  for (std::time_t t = now; t <= now + 10; ++t) {
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", std::gmtime(&t));
+    fs::create_directories(taken / "runs" / ("smoke-" + std::string(stamp)));
+  }
+  const CommandResult second = RunCommand("cd " + taken.string() + " && " + run);
+  EXPECT_EQ(second.exit_code, 0) << second.output;
+  int suffixed = 0;
+  for (const auto& entry : fs::directory_iterator(taken / "runs")) {
+    const std::string name = entry.path().filename().string();
+    if (fs::exists(entry.path() / "results.h5")) {
+      EXPECT_EQ(name.substr(name.size() - 2), "-2") << name;
+      ++suffixed;
+    }
+  }
+  EXPECT_EQ(suffixed, 1) << second.output;
 }
 
 TEST(RunIntegration, DryRunListsJobsAndRunsNothing) {
