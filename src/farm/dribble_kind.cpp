@@ -900,6 +900,13 @@ TaskKind DribbleTaskKind() {
   kind.make_env = [](const JobSpec& job, const ExperimentSpec& experiment) {
     return std::unique_ptr<tasks::Env>(MakeDribbleEnv(job, WorldFor(job, experiment)));
   };
+  kind.expert_file = [](const JobSpec& job) {
+    // Only a learner that learns from an expert reads the file (an expert or scratch does not).
+    const std::string expert = job.config->GetString("dribble.expert");
+    if ((expert != "file" && expert != "demos") || IsExpertAgent(job.agent) || IsScratch(job.agent))
+      return std::string();
+    return ResolveInputFile(*job.config, "dribble.expert_file");
+  };
   kind.add_summaries = AddDribbleSummaries;
   kind.summary_attributes = {kExpertGoalRateAttribute, kExpertQhatGoalRateAttribute,
                              kRandomGoalRateAttribute, kExpertEpisodesAttribute};

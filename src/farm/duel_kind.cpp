@@ -808,6 +808,12 @@ TaskKind DuelTaskKind() {
                      const FinishedJobs& finished) {
     return std::unique_ptr<Job>(std::make_unique<DuelJob>(job, experiment, finished));
   };
+  kind.expert_file = [](const JobSpec& job) {
+    // The learners read it; the duel's own experts (fsm, rl pairings) train without one.
+    if (job.config->GetString("duel.expert") != "file" || IsExpertPairing(job.agent))
+      return std::string();
+    return ResolveInputFile(*job.config, "duel.expert_file");
+  };
   kind.add_summaries = AddDuelSummaries;
   kind.summary_attributes = {kExpertWinRateAttribute};
   kind.progress_signal = {

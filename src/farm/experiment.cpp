@@ -511,17 +511,9 @@ std::vector<std::string> UsedUrdfFiles(const ExperimentSpec& experiment) {
 std::vector<std::string> UsedExpertFiles(const ExperimentSpec& experiment) {
   std::vector<std::string> files;
   for (const JobSpec& job : experiment.jobs) {
-    const io::Config& c = *job.config;
-    std::string key;
-    if (job.task == "dribble" &&
-        (c.GetString("dribble.expert") == "file" || c.GetString("dribble.expert") == "demos")) {
-      key = "dribble.expert_file";
-    } else if (job.task == "duel" && c.GetString("duel.expert") == "file") {
-      key = "duel.expert_file";
-    } else {
-      continue;
-    }
-    const std::string path = ResolveInputFile(c, key);
+    const TaskKind* kind = FindTaskKind(job.task);
+    if (kind == nullptr || !kind->expert_file) continue;
+    const std::string path = kind->expert_file(job);
     std::error_code ec;
     if (path.empty() || !std::filesystem::is_regular_file(path, ec)) continue;
     if (std::find(files.begin(), files.end(), path) == files.end()) files.push_back(path);

@@ -53,9 +53,10 @@ std::string ResolveInputFile(const io::Config& config, const std::string& key);
 /// Every URDF the experiment's jobs load (resolved paths, each once).
 std::vector<std::string> UsedUrdfFiles(const ExperimentSpec& experiment);
 
-/// Every expert file the experiment's jobs may read (dribble.expert_file with dribble.expert =
-/// file or demos, duel.expert_file with duel.expert = file), resolved as ResolveInputFile does,
-/// each once; files that do not exist are left out (the job that needs one says so).
+/// Every expert file the experiment's jobs read (TaskKind::expert_file: dribble.expert_file of
+/// a learner with dribble.expert = file or demos, duel.expert_file of a duel learner with
+/// duel.expert = file), each once; files that do not exist are left out (the job that needs one
+/// says so).
 std::vector<std::string> UsedExpertFiles(const ExperimentSpec& experiment);
 
 /// The eq. 2 weights from the [perception] keys (shared by every task).

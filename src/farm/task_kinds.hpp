@@ -37,6 +37,9 @@ struct TaskKind {
   // The job's world as the job builds it, for drivers outside the farm (the Python envs); empty
   // for a task that no outside driver steps.
   std::function<std::unique_ptr<tasks::Env>(const JobSpec&, const ExperimentSpec&)> make_env;
+  // The file of expert values the job reads (its path as the config gives it, resolved with
+  // ResolveInputFile), or "" when it reads none; empty for a task that never reads one.
+  std::function<std::string(const JobSpec&)> expert_file;
   // Appends summary tables beyond the generic per-episode one (may be empty).
   std::function<void(const ExperimentSpec&, const JobResultsView&, std::vector<SummaryTable>&)>
       add_summaries;
