@@ -524,6 +524,20 @@ void AddDuelKeys(io::ConfigSchema& s) {
 void ExpandDuel(ExperimentSpec& spec) {
   const io::Config& c = *spec.config;
   if (!c.GetBool("duel.enabled")) return;
+  // Duel jobs take their learning and world settings from [dribble] (beta, alpha, epsilon, the
+  // bins, ...) at its one value; a [dribble] axis would apply to the dribble jobs only and leave
+  // the duel's on the base value without a word.
+  for (const io::SweepAxis& axis : c.sweep()) {
+    if (axis.key.rfind("dribble.", 0) != 0) continue;
+    throw InputError("sweep." + axis.key +
+                     ": duel jobs read the [dribble] keys but are not swept over them (they would "
+                     "all use " +
+                     axis.key + " = " + c.GetText(axis.key) +
+                     "); in a run with duel.enabled give " + axis.key + " one value (--set " +
+                     axis.key +
+                     "=VALUE, no sweep) or run the duel on its "
+                     "own");
+  }
   const std::vector<std::string> pairings = ListValue(c, "duel.agents", PairingNames());
   std::map<std::string, std::string> first_value;
   for (const io::SweepAxis& axis : c.sweep()) first_value[axis.key] = axis.values.front();
