@@ -245,6 +245,11 @@ int RunCommand(const std::vector<std::string>& args) {
   run.resume_hint = "headstart run";
   for (const auto& file : files) run.resume_hint += " " + file;
   for (const auto& set : sets) run.resume_hint += " --set " + set;
+  // A resume without them would record no replays; quoted, since patterns hold '*'.
+  if (vm.count("record")) {
+    for (const std::string& spec : vm["record"].as<std::vector<std::string>>())
+      run.resume_hint += " --record '" + spec + "'";
+  }
   return farm::RunExperiment(experiment, run);
 }
 

@@ -83,17 +83,18 @@ void CheckResumeInputs(const fs::path& path, const io::Provenance& before,
 
 }  // namespace
 
-std::string CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment,
-                             bool force) {
+ResumeBuildCheck CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment,
+                                  bool force) {
   const fs::path path = fs::path(out_dir) / "provenance.txt";
   std::optional<io::Provenance> read = ReadRunProvenance(out_dir);
-  if (!read || experiment.provenance.build.empty()) return "";
+  if (!read || experiment.provenance.build.empty()) return {};
   io::Provenance& before = *read;
   CheckResumeInputs(path, before, experiment.provenance);
   const std::string* earlier = before.Find(kResumedByOtherBuilds);
-  std::string history = earlier ? *earlier : "";
+  ResumeBuildCheck check;
+  check.history = earlier ? *earlier : "";
   const std::vector<std::string> differences = io::BuildDifferences(before, experiment.provenance);
-  if (differences.empty()) return history;
+  if (differences.empty()) return check;
   std::string list, item;
   for (const auto& d : differences) {
     list += "\n  " + d;
@@ -109,16 +110,20 @@ std::string CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& e
   std::cerr << "headstart: warning: resuming a run started by a different build (--force):" << list
             << "\n";
   // Kept in the folder for every later resume and in results.h5: the results mix two programs.
-  history += (history.empty() ? "" : " | ") + item;
+  check.history += (check.history.empty() ? "" : " | ") + item;
   if (earlier) {
     for (auto& [name, value] : before.build) {
-      if (name == kResumedByOtherBuilds) value = history;
+      if (name == kResumedByOtherBuilds) value = check.history;
     }
   } else {
-    before.build.emplace_back(kResumedByOtherBuilds, history);
+    before.build.emplace_back(kResumedByOtherBuilds, check.history);
   }
-  WriteTextAtomically(path, io::ProvenanceText(before));
-  return history;
+  check.forced = std::move(before);
+  return check;
+}
+
+void RecordForcedResume(const std::string& out_dir, const io::Provenance& provenance) {
+  WriteTextAtomically(fs::path(out_dir) / "provenance.txt", io::ProvenanceText(provenance));
 }
 
 }  // namespace headstart::farm

@@ -28,12 +28,24 @@ void WriteRunProvenance(const std::string& out_dir, const ExperimentSpec& experi
 /// the build that started it, one " | "-separated item per forced resume).
 inline constexpr const char* kResumedByOtherBuilds = "resumed_by_other_builds";
 
-/// Before resuming: throws InputError listing what differs when DIR/provenance.txt names another
-/// build (commit, dirty flag, build type, compiler, library versions, executable checksum) unless
-/// `force`, in which case it warns on stderr and adds what differs to the file's
-/// kResumedByOtherBuilds entry. Returns that entry ("" when no other build ever resumed the run),
-/// for the results to record. A folder without the file (an older run) passes.
-std::string CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment,
-                             bool force);
+struct ResumeBuildCheck {
+  // The kResumedByOtherBuilds entry for the results ("" when no other build ever resumed the run),
+  // this resume included.
+  std::string history;
+  // When this resume is forced: provenance.txt with it added, for RecordForcedResume to write once
+  // the resume really runs (not when it is refused later or finds nothing to do).
+  std::optional<io::Provenance> forced;
+};
+
+/// Before resuming: throws InputError when the run's URDFs or expert files changed since it
+/// started, or when DIR/provenance.txt names another build (commit, dirty flag, build type,
+/// compiler, library versions, executable checksum) unless `force`, in which case it warns on
+/// stderr and returns the file with what differs added to its kResumedByOtherBuilds entry. A
+/// folder without the file (an older run) passes. Writes nothing.
+ResumeBuildCheck CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment,
+                                  bool force);
+
+/// Writes a forced resume's provenance.txt (ResumeBuildCheck::forced) into DIR.
+void RecordForcedResume(const std::string& out_dir, const io::Provenance& provenance);
 
 }  // namespace headstart::farm

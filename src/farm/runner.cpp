@@ -428,8 +428,10 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
                          *experiment.config, mode, LongestFileName(experiment),
                          shard.sharded() ? kShardManifest : "results.h5");
   const fs::path results_path = folder.results_path();
-  const std::string resumed_by_other_builds =
-      folder.resuming() ? CheckResumeBuild(folder.dir().string(), experiment, options.force) : "";
+  const ResumeBuildCheck build_check =
+      folder.resuming() ? CheckResumeBuild(folder.dir().string(), experiment, options.force)
+                        : ResumeBuildCheck{};
+  const std::string& resumed_by_other_builds = build_check.history;
   if (folder.complete()) {
     if (shard.sharded()) {
       std::cerr << "headstart: shard " << shard.text() << " in " << folder.dir().string()
@@ -465,13 +467,15 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
       counters.episodes_resumed.fetch_add(static_cast<std::int64_t>(saved->episodes.size()));
       if (saved->finished) counters.jobs_done.fetch_add(1);
     }
+    // Every checkpoint is this run's: the resume runs, so a forced one is recorded now.
+    if (build_check.forced) RecordForcedResume(folder.dir().string(), *build_check.forced);
   }
   const std::string resume_command =
       (options.resume_hint.empty() ? std::string("headstart run CONFIG...") : options.resume_hint) +
       (shard.sharded() ? " --shard " + shard.text() : std::string()) + " --resume --out " +
       out_dir.string();
   PrepareInterruptText(" of " + std::to_string(n) +
-                           " jobs finished, the others keep their last checkpoints in " +
+                           " jobs finished; those started keep their last checkpoints in " +
                            folder.jobs_dir().string() + "\nresume with: " + resume_command + "\n",
                        &counters.jobs_done);
   ProgressReporter progress(static_cast<std::int64_t>(n), episodes, options.quiet);
@@ -490,7 +494,7 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
 
   if (outcome.stopped) {
     std::fprintf(stderr,
-                 "interrupted: %lld of %zu jobs finished, the others checkpointed in %s\n"
+                 "interrupted: %lld of %zu jobs finished; those started are checkpointed in %s\n"
                  "resume with: %s\n",
                  static_cast<long long>(counters.jobs_done.load()), n,
                  folder.jobs_dir().string().c_str(), resume_command.c_str());

@@ -178,6 +178,12 @@ TEST(RunCommandLine, ResumeRefusesADifferentBuildUnlessForced) {
       << ReadBytes(dir / "provenance.txt");
   const CommandResult inspect = RunHeadstart("inspect " + (dir / "results.h5").string());
   EXPECT_NE(inspect.output.find(mixed), std::string::npos) << inspect.output;
+  // A forced resume that finds nothing to do records nothing.
+  const std::string recorded = ReadBytes(dir / "provenance.txt");
+  const CommandResult again = RunHeadstart(args + " --resume --force");
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("nothing to resume"), std::string::npos) << again.output;
+  EXPECT_EQ(ReadBytes(dir / "provenance.txt"), recorded);
 }
 
 }  // namespace

@@ -73,7 +73,8 @@ constexpr int kSignalledEpisodes = 24;
 
 TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   const fs::path out = FreshDir("second_signal") / "run";
-  const std::string args = Args(kSignalledEpisodes);
+  // With --record, which the printed resume command must keep (quoted: patterns hold '*').
+  const std::string args = Args(kSignalledEpisodes) + " --record scripted-chase-s00:0";
   const CommandResult run =
       RunCommand("bash -c '" + StartInBackground(out, args) +
                  "sleep 0.1; kill -TERM $pid; kill -TERM $pid; wait $pid; echo rc=$?'");
@@ -83,7 +84,9 @@ TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("interrupted: "), std::string::npos) << text;
   EXPECT_NE(text.find("resume with: headstart run "), std::string::npos) << text;
-  EXPECT_NE(text.find("--resume --out " + out.string()), std::string::npos) << text;
+  EXPECT_NE(text.find("--record 'scripted-chase-s00:0' --resume --out " + out.string()),
+            std::string::npos)
+      << text;
   const CommandResult resume = RunHeadstart("run " + args + " --resume --out " + out.string());
   EXPECT_EQ(resume.exit_code, 0) << resume.output;
 }
