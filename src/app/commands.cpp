@@ -106,6 +106,15 @@ po::options_description ReplayOptionsDescription() {
   return options;
 }
 
+po::options_description MergeOptionsDescription() {
+  po::options_description options("headstart merge DIR [--out DIR]");
+  options.add_options()("help,h", "show this help")(
+      "dir", po::value<std::string>(), "the --out folder of the shards (holding shard-K-of-N/)")(
+      "out", po::value<std::string>(), "folder for results.h5 (default DIR)")("quiet,q",
+                                                                              "no report");
+  return options;
+}
+
 po::options_description InspectOptionsDescription() {
   po::options_description options("headstart inspect FILE");
   options.add_options()("help,h", "show this help")("file", po::value<std::string>(),
@@ -150,11 +159,9 @@ std::string ManPage(const std::string& usage, const std::string& version) {
          "writes results.h5 "
          "and prints its summary tables.\n";
   const std::pair<const char*, po::options_description> commands[] = {
-      {"run", RunOptionsDescription()},
-      {"report", ReportOptionsDescription()},
-      {"export", ExportOptionsDescription()},
-      {"inspect", InspectOptionsDescription()},
-      {"replay", ReplayOptionsDescription()}};
+      {"run", RunOptionsDescription()},         {"merge", MergeOptionsDescription()},
+      {"report", ReportOptionsDescription()},   {"export", ExportOptionsDescription()},
+      {"inspect", InspectOptionsDescription()}, {"replay", ReplayOptionsDescription()}};
   man << ".SH COMMANDS\n";
   for (const auto& [name, options] : commands)
     man << ".SS " << name << "\n.nf\n" << Roff(ToText(options)) << ".fi\n";
@@ -254,11 +261,7 @@ int RunCommand(const std::vector<std::string>& args) {
 }
 
 int MergeCommand(const std::vector<std::string>& args) {
-  po::options_description options("headstart merge DIR [--out DIR]");
-  options.add_options()("help,h", "show this help")(
-      "dir", po::value<std::string>(), "the --out folder of the shards (holding shard-K-of-N/)")(
-      "out", po::value<std::string>(), "folder for results.h5 (default DIR)")("quiet,q",
-                                                                              "no report");
+  const po::options_description options = MergeOptionsDescription();
   po::positional_options_description positional;
   positional.add("dir", 1);
   const po::variables_map vm = Parse(args, options, positional);

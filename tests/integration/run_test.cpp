@@ -5,6 +5,8 @@
 #include <cmath>
 #include <ctime>
 #include <filesystem>
+#include <set>
+#include <sstream>
 
 #include "cli.hpp"
 #include "io/h5.hpp"
@@ -125,6 +127,24 @@ TEST(RunIntegration, RunsStartedTogetherGetFoldersOfTheirOwn) {
     }
   }
   EXPECT_EQ(suffixed, 1) << second.output;
+}
+
+// man headstart covers every command `headstart --help` lists (lines "  NAME ..." under
+// "commands:").
+TEST(RunIntegration, TheManPageHasASectionPerCommand) {
+  const CommandResult help = RunHeadstart("--help");
+  const CommandResult man = RunHeadstart("--man");
+  ASSERT_EQ(man.exit_code, 0) << man.output;
+  std::istringstream lines(help.output.substr(help.output.find("commands:")));
+  std::set<std::string> commands;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("  ", 0) != 0 || line.size() < 3 || line[2] == ' ') continue;
+    const std::string name = line.substr(2, line.find(' ', 2) - 2);
+    if (name != "headstart") commands.insert(name);
+  }
+  EXPECT_GE(commands.size(), 8u) << help.output;
+  for (const std::string& name : commands)
+    EXPECT_NE(man.output.find(".SS " + name + "\n"), std::string::npos) << name;
 }
 
 TEST(RunIntegration, DryRunListsJobsAndRunsNothing) {
