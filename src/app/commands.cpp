@@ -1,6 +1,7 @@
 #include "app/commands.hpp"
 
 #include <boost/program_options.hpp>
+#include <cctype>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -102,7 +103,7 @@ po::options_description ReplayOptionsDescription() {
       "the replay file (default RUN_DIR/replays/ID-eN.html or .h5)")(
       "format", po::value<std::string>()->default_value("html"),
       "html (a self-contained page) | h5 (frames as datasets); without it, an --out ending in "
-      ".h5 means h5");
+      ".h5 or .hdf5 means h5");
   return options;
 }
 
@@ -287,10 +288,15 @@ namespace {
 // DIR/shard-K-of-N) or the shards' folder. Returns when the folder is none of these.
 void ExplainNoResults(const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
-  const fs::path folder = dir.filename().empty() ? dir.parent_path() : dir;  // "DIR/" too
+  // Judged by the folder's real name ("." inside a shard folder, "DIR/"), named as given.
+  std::error_code error;
+  fs::path folder = fs::absolute(dir, error).lexically_normal();
+  if (folder.filename().empty()) folder = folder.parent_path();
   const std::optional<farm::ShardId> shard = farm::ShardOfFolderName(folder.filename().string());
   if (shard && fs::exists(dir / "config.ini")) {
-    const std::string parent = folder.parent_path().empty() ? "." : folder.parent_path().string();
+    fs::path up = (dir / "..").lexically_normal();  // "shm/" for shm/shard-1-of-2: drop the '/'
+    if (up.filename().empty() && up != up.root_path()) up = up.parent_path();
+    const std::string parent = up.empty() ? "." : up.string();
     throw InputError(
         dir.string() + ": shard " + std::to_string(shard->index) + " of " +
         std::to_string(shard->count) + " of a sharded run, which has no results of its own: " +
@@ -306,9 +312,8 @@ void ExplainNoResults(const std::filesystem::path& dir) {
                      "CONFIG... --resume --out " +
                      dir.string() + ")");
   }
-  std::error_code error;
   for (const auto& entry : fs::directory_iterator(dir, error)) {
-    if (farm::ShardOfFolderName(entry.path().filename().string())) {
+    if (entry.is_directory(error) && farm::ShardOfFolderName(entry.path().filename().string())) {
       throw InputError(dir.string() +
                        ": no results.h5: a sharded run not merged yet (headstart merge " +
                        dir.string() + " once every shard has finished)");
@@ -452,11 +457,14 @@ int ReplayCommand(const std::vector<std::string>& args) {
   // --out's extension and --format agree: HDF5 bytes in an .html file (or a page in an .h5) open
   // as garbage. Without --format the extension decides.
   std::string implied;
+  // A stored replay only becomes a page: its own check below says so.
+  const bool page_of_stored = stored_replay && !teleop::IsDemoFile(vm["run"].as<std::string>());
   if (vm.count("out")) {
-    const std::string extension = std::filesystem::path(vm["out"].as<std::string>()).extension();
+    std::string extension = std::filesystem::path(vm["out"].as<std::string>()).extension();
+    for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (extension == ".html" || extension == ".htm") implied = "html";
     if (extension == ".h5" || extension == ".hdf5") implied = "h5";
-    if (!implied.empty() && implied != format) {
+    if (!implied.empty() && implied != format && !page_of_stored) {
       if (!vm["format"].defaulted()) {
         throw InputError("--out " + vm["out"].as<std::string>() + " and --format " + format +
                          " disagree: an " + extension + " file holds " +

@@ -94,6 +94,11 @@ TEST(Shards, MergeRefusesIncompleteOrMismatchedShardsAndWritesNothing) {
   EXPECT_NE(shard.output.find("headstart merge " + out.string() + " once every shard"),
             std::string::npos)
       << shard.output;
+  const CommandResult inside = RunCommand("cd " + (out / "shard-1-of-3").string() + " && " +
+                                          HeadstartExecutable() + " report .");
+  EXPECT_NE(inside.output.find("shard 1 of 3 of a sharded run"), std::string::npos)
+      << inside.output;
+  EXPECT_NE(inside.output.find("headstart merge .. once"), std::string::npos) << inside.output;
   const CommandResult unmerged = RunHeadstart("report " + out.string());
   EXPECT_EQ(unmerged.exit_code, 2) << unmerged.output;
   EXPECT_NE(unmerged.output.find("a sharded run not merged yet (headstart merge " + out.string()),
