@@ -127,9 +127,10 @@ def find_headstart(given):
     """The executable to ask for today's defaults: --headstart, else this tree's release build,
     else headstart on PATH."""
     if given is not None:
-        if not (os.path.isfile(given) and os.access(given, os.X_OK)):
-            fail(f"--headstart {given}: not an executable file")
-        return given
+        found = shutil.which(given)  # a path, or a name on PATH
+        if found is None:
+            fail(f"--headstart {given}: not an executable file (nor a command on PATH)")
+        return found
     if os.path.isfile(DEFAULT_HEADSTART) and os.access(DEFAULT_HEADSTART, os.X_OK):
         return os.path.normpath(DEFAULT_HEADSTART)
     on_path = shutil.which("headstart")

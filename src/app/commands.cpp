@@ -48,15 +48,18 @@ po::options_description RunOptionsDescription() {
       "threads", po::value<int>(),
       ("worker threads, 0 .. " + std::to_string(MaxThreads()) +
        " (0 = all cores); overrides run.threads; results do not depend on it")
-          .c_str())("out", po::value<std::string>(),
-                    "output folder (default runs/<run.name>-<UTC time>)")(
-      "resume", "continue an interrupted run in --out from its checkpoints")(
+          .c_str())(
+      "out", po::value<std::string>(),
+      "output folder (default runs/<run.name>-<UTC time>, -2, -3, ... for runs started "
+      "in the same second)")("resume", "continue an interrupted run in --out from its checkpoints")(
       "resume-if-present",
       "resume when --out holds this run, else start it (for requeued cluster jobs)")(
       "shard", po::value<std::string>(),
       "run shard K of N (K/N) into DIR/shard-K-of-N; headstart merge DIR joins them")(
       "dry-run", "print the jobs and what they would run, then stop")(
-      "force", "resume even when the run was started by a different build of headstart")(
+      "force",
+      "resume even when the run was started by a different build of headstart (never when its "
+      "URDF or expert files changed)")(
       "quiet,q", "no progress and no report (the results' path is still printed)")(
       "record", po::value<std::vector<std::string>>()->composing(),
       "store replays while running: --record JOB_PATTERN:EPISODES (e.g. 'dribble-fsm-*:0,10-12', "

@@ -65,16 +65,20 @@ void CheckResumeInputs(const fs::path& path, const io::Provenance& before,
     std::sort(out.begin(), out.end());
     return out;
   };
-  if (inputs(before) == inputs(now)) return;
+  const auto was = inputs(before), is = inputs(now);
+  if (was == is) return;
+  // Only what changed: a file of the start the run no longer has, and one it has now instead.
   std::string list;
-  const auto describe = [&](const io::Provenance& p, const char* when) {
+  const auto describe = [&](const io::Provenance& p, const auto& other, const char* when) {
     for (const auto& f : p.files) {
-      if (std::find(roles.begin(), roles.end(), f.role) != roles.end())
-        list += "\n  " + std::string(when) + ": " + f.role + " " + f.path + " " + f.sha256;
+      if (std::find(roles.begin(), roles.end(), f.role) == roles.end()) continue;
+      if (std::find(other.begin(), other.end(), std::pair(f.role, f.sha256)) != other.end())
+        continue;
+      list += "\n  " + std::string(when) + ": " + f.role + " " + f.path + " " + f.sha256;
     }
   };
-  describe(before, "started with");
-  describe(now, "now");
+  describe(before, is, "started with");
+  describe(now, was, "now");
   throw InputError(path.string() +
                    ": the run's robot or expert files have changed since it started, so resuming "
                    "would mix results of two experiments; restore them, or start a new --out:" +

@@ -192,10 +192,17 @@ RunFolder::RunFolder(const fs::path& dir, const io::Config& config, FolderMode m
       text.clear();
     }
     if (fs::is_symlink(stored) || text != config.ToIni()) {
-      throw InputError(stored.string() +
-                       ": a config.ini that is not this run's is there (a file of yours, perhaps "
-                       "this command's own input, or another run's); choose another --out "
-                       "(nothing was changed)");
+      // provenance.txt beside it: a run of another config was started here and stopped before
+      // its first checkpoint, so nothing of value is lost by removing it.
+      throw InputError(
+          stored.string() +
+          (fs::exists(dir / "provenance.txt")
+               ? ": holds another config, of a run started here that stopped before its first "
+                 "checkpoint; remove " +
+                     stored.string() + " to start this config here, or choose another --out"
+               : std::string(": a config.ini that is not this run's is there (a file of yours, "
+                             "perhaps this command's own input); choose another --out")) +
+          " (nothing was changed)");
     }
   }
   if (complete_) return;

@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "farm/experiment.hpp"
+#include "farm/scheduler.hpp"
 #include "headstart/policy.hpp"
 #include "io/config.hpp"
 #include "io/h5.hpp"
@@ -170,6 +171,9 @@ PYBIND11_MODULE(_headstart, m) {
   // The largest run seed, from the config key's range (reset(seed=...) checks against it).
   m.attr("MAX_RUN_SEED") =
       static_cast<std::int64_t>(*headstart::farm::ExperimentSchema().Find("run.seed")->max);
+  m.def("resolve_threads", &headstart::farm::ResolveThreadCount, py::arg("requested"),
+        "The worker threads a request of 0 .. MAX_THREADS gives, as headstart run counts them "
+        "(0: all cores)");
   // The most worker threads, from run.threads' range (VectorEnv checks against it).
   m.attr("MAX_THREADS") =
       static_cast<std::int64_t>(*headstart::farm::ExperimentSchema().Find("run.threads")->max);

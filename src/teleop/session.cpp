@@ -109,7 +109,7 @@ TeleopWorld TeleopWorldFromConfig(const io::Config& config, const std::string& j
     const std::string& origin = config.Origin("dribble.enabled");
     const std::string enabled =
         origin == io::kDefaultOrigin
-            ? "dribble.enabled is not set (default false)"
+            ? "dribble.enabled is not set (default " + config.GetText("dribble.enabled") + ")"
             : origin + ": dribble.enabled = " + config.GetText("dribble.enabled");
     throw InputError(job_id.empty()
                          ? enabled +

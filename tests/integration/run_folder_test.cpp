@@ -159,6 +159,8 @@ TEST(RunFolderPaths, ANewRunNeverReplacesAConfigIniThatIsNotItsOwn) {
       RunHeadstart("run " + (dir / "config.ini").string() +
                    " --set run.seeds=2 --quiet --threads 1 --out " + run.string());
   EXPECT_EQ(other.exit_code, 2) << other.output;
+  EXPECT_NE(other.output.find("stopped before its first checkpoint; remove"), std::string::npos)
+      << other.output;
   EXPECT_EQ(ReadBytes(run / "config.ini"), stored);
 }
 

@@ -25,8 +25,13 @@ def _files(config):
     paths = [os.fspath(config)] if isinstance(config, (str, bytes, os.PathLike)) else \
         [os.fspath(c) for c in config]
     for path in paths:
-        if not os.path.exists(path):
-            raise FileNotFoundError(f"{os.fsdecode(path)}: cannot open config file (no such file)")
+        try:
+            os.stat(path)
+        except FileNotFoundError:  # only a missing file: the farm's reader names every other problem
+            raise FileNotFoundError(f"{os.fsdecode(path)}: cannot open config file (no such file)") \
+                from None
+        except OSError:
+            pass
     return paths
 
 

@@ -12,8 +12,6 @@ learner's). `job=` picks a farm job of the config, whose protocol (training star
 test starts) the episode numbers follow.
 """
 
-import os
-
 import numpy as np
 
 from . import _headstart
@@ -187,7 +185,7 @@ class VectorEnv:
         if int(num_envs) < 1:
             raise ValueError(f"num_envs = {num_envs}: allowed 1 or more")
         # Checked here: the C++ pool would start every thread asked for, and takes 0 as 1.
-        threads = _whole("threads", threads, MAX_THREADS, " (0 = all cores)") or os.cpu_count() or 1
+        threads = _headstart.resolve_threads(_whole("threads", threads, MAX_THREADS, " (0 = all cores)"))
         self._core = _headstart.VectorTaskEnv(task, _files(config),
                                               _overrides(task, overrides, robot), job or "",
                                               int(num_envs), int(threads))
