@@ -7,8 +7,8 @@
 //
 // Input: per line, the raw values in the policy's dimension order (see `robot_policy FILE --info`
 // or `headstart inspect FILE`), separated by spaces or commas; `nan` means "not seen". Optionally
-// `| name name ...` after the values restricts the choice to those actions (Lambda(s)). Empty lines
-// and lines starting with # are skipped.
+// `| name name ...` (spaces or commas between the names) after the values restricts the choice to
+// those actions (Lambda(s)). Empty lines and lines starting with # are skipped.
 // Output: per observation line, the greedy action's name and then every action's Q value (17
 // significant digits, in action order), separated by spaces.
 // Exit codes: 0 done, 1 bad policy file or an output write error (e.g. a full disk), 2 usage, 3
@@ -83,14 +83,12 @@ bool ParseLine(const Policy& policy, const std::string& line, std::vector<double
   if (bar != std::string::npos) {
     allowed.assign(policy.actions().size(), 0);
     for (std::size_t at = bar + 1; at < line.size();) {
-      if (IsSeparator(line[at]) && line[at] != ',') {
+      if (IsSeparator(line[at])) {
         ++at;
         continue;
       }
       std::size_t end = at;
-      while (end < line.size() && line[end] != ' ' && line[end] != '\t' && line[end] != '\r') {
-        ++end;
-      }
+      while (end < line.size() && !IsSeparator(line[end])) ++end;
       word.assign(line, at, end - at);
       at = end;
       const int index = policy.ActionIndex(word);

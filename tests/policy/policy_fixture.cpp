@@ -62,9 +62,14 @@ int main(int argc, char** argv) {
       do {
         for (std::size_t a = 0; a < mask.size(); ++a) mask[a] = random.Bernoulli(0.5);
       } while (learn::CountAllowed(mask) == 0);
+      // Names after spaces, or every sixth line after commas ("| a,b, c").
       obs << " |";
+      const bool commas = n % 6 == 0;
+      bool first = true;
       for (std::size_t a = 0; a < mask.size(); ++a) {
-        if (mask[a]) obs << " " << tabular.actions[a];
+        if (!mask[a]) continue;
+        obs << (commas && !first ? (a % 2 ? ", " : ",") : " ") << tabular.actions[a];
+        first = false;
       }
     }
     obs << "\n";
