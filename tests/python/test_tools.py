@@ -202,7 +202,8 @@ def run_copy(tmp_path_factory):
     ([], ["{reproduce}"]),
     (["--threads", "2", "configs/smoke.ini"], []),
     (["configs/smoke.ini", "--threads", "2"], []),
-    (["--threads", "2"], []),  # no config: headstart run itself says so
+    (["--threads", "2"], ["{reproduce}"]),  # no argument ending in .ini: the main job
+    (["--out", "o", "-q"], ["{reproduce}"]),
 ])
 def test_run_hands_its_arguments_over_as_they_are(run_copy, args, expected):
     result = subprocess.run(["bash", str(run_copy / "tools" / "run"), *args], capture_output=True, text=True,
