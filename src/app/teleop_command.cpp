@@ -122,8 +122,6 @@ int TeleopCommand(const std::vector<std::string>& args) {
   const io::DemoHeader header = teleop::TeleopDemoHeader(world, HEADSTART_VERSION);
 
   const fs::path dir = vm["out"].as<std::string>();
-  if (fs::exists(dir) && !fs::is_directory(dir))
-    throw InputError("--out " + dir.string() + ": not a folder");
   MadeFolders made(dir);             // destroyed after the lock is released
   const farm::FolderLock lock(dir);  // one writer per demos file
   made.Locked();
