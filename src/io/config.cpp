@@ -94,13 +94,18 @@ std::string TypeName(KeyType type) {
 }
 
 std::string RangeText(const KeySpec& spec) {
+  // An integer key's bounds in the form its parser takes (100000, not 1e+05).
+  const auto bound = [&spec](double value) {
+    return spec.type == KeyType::kInt ? std::to_string(static_cast<long long>(value))
+                                      : FormatDouble(value);
+  };
   std::string text;
   if (spec.min && spec.max) {
-    text = FormatDouble(*spec.min) + " .. " + FormatDouble(*spec.max);
+    text = bound(*spec.min) + " .. " + bound(*spec.max);
   } else if (spec.min) {
-    text = ">= " + FormatDouble(*spec.min);
+    text = ">= " + bound(*spec.min);
   } else if (spec.max) {
-    text = "<= " + FormatDouble(*spec.max);
+    text = "<= " + bound(*spec.max);
   }
   return text;
 }
@@ -263,22 +268,24 @@ std::string UnknownKeyMessage(const ConfigSchema& schema, const std::string& nam
   auto sections = Sections(schema);
   sections.push_back(kSweepSection);
   std::sort(sections.begin(), sections.end());
-  std::string suggestion = Closest(name, names);
-  if (suggestion.empty()) {
-    // The right key in the wrong section: [agent] hz when physics.hz exists.
-    for (const auto& candidate : names) {
-      if (KeyPartOf(candidate) == KeyPartOf(name)) suggestion = candidate;
-    }
+  // The right key in the wrong section first ([head] beta when dribble.beta exists): a near
+  // spelling in the same section (head.tau) is a worse guess than the exact name elsewhere.
+  std::vector<std::string> same_name;
+  for (const auto& candidate : names) {
+    if (KeyPartOf(candidate) == KeyPartOf(name)) same_name.push_back(candidate);
   }
+  std::string suggestion = same_name.empty() ? Closest(name, names) : Join(same_name, " or ");
   const std::string did_you_mean = suggestion.empty() ? "" : ": did you mean " + suggestion + "?";
+  // Names are echoed as values are: control bytes escaped, cut at 80 characters.
+  const std::string shown = ShownValue(name), shown_section = ShownValue(section);
   if (section.empty()) {
-    return what + " " + name + " is outside any section" + did_you_mean +
+    return what + " " + shown + " is outside any section" + did_you_mean +
            " (sections: " + Join(sections, ", ") + ")";
   }
   if (std::find(sections.begin(), sections.end(), section) == sections.end() ||
       section == kSweepSection) {
     const std::string section_suggestion = Closest(section, sections);
-    return "unknown section [" + section + "] (" + what + " " + name + ")" +
+    return "unknown section [" + shown_section + "] (" + what + " " + shown + ")" +
            (section_suggestion.empty() ? std::string()
                                        : ": did you mean [" + section_suggestion + "]?") +
            " (sections: " + Join(sections, ", ") + ")";
@@ -287,7 +294,7 @@ std::string UnknownKeyMessage(const ConfigSchema& schema, const std::string& nam
   for (const auto& candidate : names) {
     if (SectionOf(candidate) == section) in_section.push_back(KeyPartOf(candidate));
   }
-  return "unknown " + what + " " + name + did_you_mean + " (keys in [" + section +
+  return "unknown " + what + " " + shown + did_you_mean + " (keys in [" + section +
          "]: " + Join(in_section, ", ") + ")";
 }
 
@@ -414,7 +421,7 @@ SweepAxis ParseSweep(const ConfigSchema& schema, const std::string& key, const s
   if (!spec->not_swept.empty()) {
     throw InputError(where + ": sweep." + key + " cannot be swept: " + spec->not_swept);
   }
-  SweepAxis axis{key, {}};
+  SweepAxis axis{key, {}, where};
   // Comma-separated; a value that holds commas itself (bin edges) is written in double quotes,
   // with \\ and \" inside them (SweepListText writes them so).
   std::vector<std::string> elements;
@@ -626,6 +633,14 @@ const std::string& Config::Origin(const std::string& key) const {
   return found->second;
 }
 
+const std::string& Config::PlaceOf(std::initializer_list<std::string> keys) const {
+  HEADSTART_DEMAND(keys.size() > 0, "PlaceOf needs a key");
+  for (const std::string& key : keys) {
+    if (Origin(key) != kDefaultOrigin) return Origin(key);
+  }
+  return Origin(*keys.begin());
+}
+
 Config Config::With(const std::string& key, const std::string& value,
                     const std::string& origin) const {
   HEADSTART_DEMAND(schema_ != nullptr, "Config used before it was loaded");
@@ -696,12 +711,21 @@ Config LoadConfig(const ConfigSchema& schema, const std::vector<std::string>& fi
                   const std::vector<std::string>& set_overrides) {
   Config config = DefaultConfig(schema);
   std::map<std::string, SweepAxis> sweep;
-  for (const auto& path : files) {
+  // Where each key was last set and last swept, with the index of the file: a later file
+  // overrides an earlier one, so a value set after its key's sweep would be ignored. A value in the
+  // sweep's own file (as config.ini writes them) or before it is the base the sweep replaces.
+  struct Place {
+    std::size_t file = 0;
+    std::string where;
+  };
+  std::map<std::string, Place> last_value, last_sweep;
+  for (std::size_t file = 0; file < files.size(); ++file) {
+    const std::string& path = files[file];
     std::map<std::string, int> first_line;
     for (const auto& entry : ParseFile(schema, path)) {
       const std::string where = Where(path, entry.line);
       if (const auto [previous, inserted] = first_line.emplace(entry.name, entry.line); !inserted) {
-        throw InputError(where + ": duplicate key " + entry.name +
+        throw InputError(where + ": duplicate key " + ShownValue(entry.name) +
                          (previous->second > 0
                               ? " (first set on line " + std::to_string(previous->second) + ")"
                               : "") +
@@ -710,9 +734,21 @@ Config LoadConfig(const ConfigSchema& schema, const std::vector<std::string>& fi
       if (StartsWith(entry.name, kSweepPrefix)) {
         const std::string key = entry.name.substr(std::string(kSweepPrefix).size());
         sweep[key] = ParseSweep(schema, key, entry.value, where);
+        last_sweep[key] = {file, where};
         continue;
       }
       config = config.With(entry.name, entry.value, where);
+      last_value[entry.name] = {file, where};
+    }
+  }
+  for (const auto& [key, swept] : last_sweep) {
+    const auto value = last_value.find(key);
+    if (value != last_value.end() && value->second.file > swept.file) {
+      throw InputError(value->second.where + ": " + key + " is swept by [sweep] " + key + " (" +
+                       swept.where +
+                       "), an earlier file, so this value would be ignored: set it in the "
+                       "sweep's file, or give it as the only value of a [sweep] " +
+                       key + " here");
     }
   }
   for (const auto& assignment : set_overrides) {

@@ -5,6 +5,7 @@
 // io knows nothing of what the keys mean; the farm declares them.
 
 #include <cstdint>
+#include <initializer_list>
 #include <map>
 #include <optional>
 #include <string>
@@ -55,7 +56,10 @@ class ConfigSchema {
 struct SweepAxis {
   std::string key;
   std::vector<std::string> values;
-  bool operator==(const SweepAxis&) const = default;
+  std::string origin;  // file:line or --set of the list, for messages; not compared
+  bool operator==(const SweepAxis& other) const {
+    return key == other.key && values == other.values;
+  }
 };
 /// A [sweep] list as the config files write it: comma-separated, values holding a comma, a quote
 /// or a backslash in double quotes (escaped with a backslash), so that it parses back to `values`.
@@ -76,6 +80,9 @@ class Config {
   const std::string& GetText(const std::string& key) const;
   /// Where the value came from: kDefaultOrigin, "FILE:LINE" or "--set".
   const std::string& Origin(const std::string& key) const;
+  /// Where to look for a problem between these keys: the origin of the first one not left at its
+  /// default (a message prefix "default:" would point nowhere), else the first key's.
+  const std::string& PlaceOf(std::initializer_list<std::string> keys) const;
   const std::vector<SweepAxis>& sweep() const { return sweep_; }
 
   /// A copy with `key` set to `value` (validated; throws InputError naming `origin`).

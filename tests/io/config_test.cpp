@@ -124,11 +124,65 @@ TEST_F(ConfigTest, SweepAxesAreValidatedReplacedAndSorted) {
   const std::string b = Write("b.ini", "[sweep]\nagent.beta = 0.10\n");
   const Config config = LoadConfig(schema_, {a, b}, {"sweep.run.seeds=1,2"});
   ASSERT_EQ(config.sweep().size(), 3u);
-  EXPECT_EQ(config.sweep()[0], (SweepAxis{"agent.beta", {"0.1"}}));
-  EXPECT_EQ(config.sweep()[1], (SweepAxis{"physics.hz", {"100", "200"}}));
-  EXPECT_EQ(config.sweep()[2], (SweepAxis{"run.seeds", {"1", "2"}}));
+  EXPECT_EQ(config.sweep()[0], (SweepAxis{"agent.beta", {"0.1"}, {}}));
+  EXPECT_EQ(config.sweep()[1], (SweepAxis{"physics.hz", {"100", "200"}, {}}));
+  EXPECT_EQ(config.sweep()[2], (SweepAxis{"run.seeds", {"1", "2"}, {}}));
+  // Each axis knows where its list was given (for messages about one of its values).
+  EXPECT_EQ(config.sweep()[0].origin, b + ":2");
+  EXPECT_EQ(config.sweep()[1].origin, a + ":2");
+  EXPECT_EQ(config.sweep()[2].origin, "--set sweep.run.seeds=1,2");
   // A swept key keeps its base value.
   EXPECT_EQ(config.GetInt("physics.hz"), 240);
+}
+
+TEST_F(ConfigTest, AValueSetAfterItsKeysSweepIsRefusedAndOneBeforeItIsTheBase) {
+  const std::string sweep = Write("sweep.ini", "[sweep]\nagent.beta = 0.25, 0.5\n");
+  const std::string value = Write("value.ini", "[agent]\nbeta = 0.75\n");
+  // Before the sweep (a profile, then a sweep over it) and in the sweep's own file (as config.ini
+  // writes both): the base value the sweep replaces.
+  EXPECT_EQ(LoadConfig(schema_, {value, sweep}, {}).GetDouble("agent.beta"), 0.75);
+  const std::string both =
+      Write("both.ini", "[agent]\nbeta = 0.75\n[sweep]\nagent.beta = 0.25, 0.5\n");
+  EXPECT_EQ(LoadConfig(schema_, {both}, {}).sweep().size(), 1u);
+  // After it: a later file overrides an earlier one, but the sweep would win without a word.
+  try {
+    (void)LoadConfig(schema_, {sweep, value}, {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(
+        message.find(value + ":2: agent.beta is swept by [sweep] agent.beta (" + sweep + ":2)"),
+        std::string::npos)
+        << message;
+    EXPECT_NE(message.find("would be ignored"), std::string::npos) << message;
+  }
+  // A later sweep of it again is fine: the last sweep comes after the value.
+  const std::string again = Write("again.ini", "[sweep]\nagent.beta = 1\n");
+  EXPECT_EQ(LoadConfig(schema_, {sweep, value, again}, {}).sweep()[0].values,
+            std::vector<std::string>{"1"});
+}
+
+TEST_F(ConfigTest, IntegerRangesArePrintedAsIntegers) {
+  ConfigSchema schema;
+  schema.Add(IntKey("run.block", 10, "1", "Episodes per block.", 1, 100000));
+  schema.Add(IntKey("run.seed", 1, "1", "Seed.", 0, 9e15));
+  EXPECT_NE(schema.HelpText().find("range 1 .. 100000"), std::string::npos) << schema.HelpText();
+  EXPECT_NE(schema.HelpText().find("range 0 .. 9000000000000000"), std::string::npos);
+  try {
+    (void)LoadConfig(schema, {}, {"run.block=1e+05"});
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("allowed integers 1 .. 100000"), std::string::npos)
+        << error.what();
+  }
+}
+
+TEST_F(ConfigTest, PlaceOfNamesTheFirstKeyNotLeftAtItsDefault) {
+  const std::string a = Write("a.ini", "[physics]\ngravity = 2\n");
+  const Config config = LoadConfig(schema_, {a}, {});
+  EXPECT_EQ(config.PlaceOf({"physics.hz", "physics.gravity"}), a + ":2");
+  EXPECT_EQ(config.PlaceOf({"physics.gravity", "physics.hz"}), a + ":2");
+  EXPECT_EQ(config.PlaceOf({"physics.hz", "agent.beta"}), "default");
 }
 
 TEST_F(ConfigTest, KeysThatAreNotSweepAxesAreRefusedInTheSweepWithTheReason) {
@@ -292,6 +346,14 @@ INSTANTIATE_TEST_SUITE_P(
                  {},
                  {"a.ini:3: ", "unknown key physics.hzz", "did you mean physics.hz?",
                   "keys in [physics]: hz, gravity"}},
+        BadInput{"KeyOfAnotherSectionIsSuggestedBeforeANearSpelling",
+                 {"[physics]\nbeta = 1\n"},
+                 {},
+                 {"a.ini:2: ", "unknown key physics.beta", "did you mean agent.beta?"}},
+        BadInput{"ControlBytesOfAKeyNameAreEscaped",
+                 {"[agent]\nbe\x1b[31mta = 1\n"},
+                 {},
+                 {"a.ini:2: ", "unknown key agent.be\\x1b[31mta"}},
         BadInput{"UnknownSection",
                  {"[run]\nseed = 1\n[phyiscs]\nhz = 3\n"},
                  {},
@@ -467,6 +529,8 @@ TEST_F(ConfigTest, NulBytesAndHugeValuesAreEscapedAndCutInMessages) {
       {{"run.name=ab" + std::string(1, '\0') + "cd"}, "run.name = ab\\x00cd"},
       {{"physics.hz=" + huge}, "(1048576 bytes)"},
       {{"agent.kind=" + std::string(1 << 20, 'x')}, "(1048576 bytes)"},
+      {{std::string(100000, 'k') + ".x=1"}, "(100000 bytes)"},  // a name, cut as values are
+      {{"agent." + std::string(100000, 'k') + "=1"}, "(100006 bytes)"},
   };
   for (const auto& [sets, expected] : cases) {
     try {
