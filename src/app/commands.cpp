@@ -4,6 +4,7 @@
 #include <cctype>
 #include <filesystem>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -23,15 +24,34 @@ namespace headstart::app {
 
 namespace po = boost::program_options;
 
+po::variables_map ParseArguments(const std::vector<std::string>& args,
+                                 const po::options_description& options,
+                                 const po::positional_options_description& positional) {
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(options).positional(positional).run(), vm);
+  po::notify(vm);
+  std::set<std::string> positional_names;
+  for (unsigned i = 0; i < positional.max_total_count() && i < 16; ++i)
+    positional_names.insert(positional.name_for_position(i));
+  for (const auto& [name, value] : vm) {
+    // Switches (--quiet) hold an empty string too: only options that take a value count.
+    const po::option_description* described = options.find_nothrow(name, false);
+    const bool takes_value = described == nullptr || described->semantic()->max_tokens() > 0;
+    const auto* text = boost::any_cast<std::string>(&value.value());
+    if (takes_value && text != nullptr && text->empty()) {
+      throw InputError((positional_names.count(name) ? "the " + name + " argument" : "--" + name) +
+                       " is empty: give a value (see --help)");
+    }
+  }
+  return vm;
+}
+
 namespace {
 
 po::variables_map Parse(const std::vector<std::string>& args,
                         const po::options_description& options,
                         const po::positional_options_description& positional) {
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(options).positional(positional).run(), vm);
-  po::notify(vm);
-  return vm;
+  return ParseArguments(args, options, positional);
 }
 
 // --threads has run.threads' range.

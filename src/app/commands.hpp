@@ -2,10 +2,19 @@
 // The subcommands of `headstart`; each parses its own options and returns an exit code.
 
 #include <boost/program_options/options_description.hpp>
+#include <boost/program_options/parsers.hpp>
+#include <boost/program_options/variables_map.hpp>
 #include <string>
 #include <vector>
 
 namespace headstart::app {
+
+/// Parses a command's arguments; an option given as an empty string (--out "") is refused as bad
+/// input rather than read as not given.
+boost::program_options::variables_map ParseArguments(
+    const std::vector<std::string>& args,
+    const boost::program_options::options_description& options,
+    const boost::program_options::positional_options_description& positional);
 
 int RunCommand(const std::vector<std::string>& args);
 int MergeCommand(const std::vector<std::string>& args);

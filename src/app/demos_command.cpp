@@ -104,9 +104,7 @@ int DemosCommand(const std::vector<std::string>& args) {
   const po::options_description options = DemosOptions();
   po::positional_options_description positional;
   positional.add("action", 1).add("file", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(options).positional(positional).run(), vm);
-  po::notify(vm);
+  const po::variables_map vm = ParseArguments(args, options, positional);
   if (vm.count("help") || !vm.count("action")) {
     if (!vm.count("help"))
       throw InputError("demos needs an action: import, record or inspect (see demos --help)");

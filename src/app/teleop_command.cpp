@@ -92,9 +92,7 @@ int TeleopCommand(const std::vector<std::string>& args) {
   const po::options_description options = TeleopOptionsDescription();
   po::positional_options_description positional;
   positional.add("config", -1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(options).positional(positional).run(), vm);
-  po::notify(vm);
+  const po::variables_map vm = ParseArguments(args, options, positional);
   if (vm.count("help")) {
     std::cout << options
               << "\nServes the teleop page on 127.0.0.1 (one driving client at a time) and appends "

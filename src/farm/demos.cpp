@@ -84,12 +84,12 @@ io::DemoHeader DemoHeaderFor(const io::Config& c, const std::string& source) {
   for (const io::SweepAxis& axis : c.sweep()) {
     if (axis.key.rfind("dribble.", 0) != 0) continue;
     for (const std::string& value : axis.values) {
-      const io::Config point = c.With(axis.key, value, "[sweep] " + axis.key);
+      const io::Config point = c.With(axis.key, value, axis.origin);
       const tasks::DribbleSpec other = DribbleSpecFromConfig(point);
       if (tasks::DribbleEncoding(other).Text() != encoding.Text() ||
           tasks::DribbleActionNames(other) != tasks::DribbleActionNames(spec) ||
           other.robot != spec.robot) {
-        throw InputError("[sweep] " + axis.key + " = " + value +
+        throw InputError(axis.origin + ": [sweep] " + axis.key + " = " + value +
                          ": changes the state encoding, actions or robot; demonstrations have "
                          "one: set " +
                          axis.key + " itself (--set " + axis.key +

@@ -529,7 +529,7 @@ void ExpandDuel(ExperimentSpec& spec) {
   // the duel's on the base value without a word.
   for (const io::SweepAxis& axis : c.sweep()) {
     if (axis.key.rfind("dribble.", 0) != 0) continue;
-    throw InputError("sweep." + axis.key +
+    throw InputError(axis.origin + ": [sweep] " + axis.key +
                      ": duel jobs read the [dribble] keys but are not swept over them (they would "
                      "all use " +
                      axis.key + " = " + c.GetText(axis.key) +

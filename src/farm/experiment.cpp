@@ -224,7 +224,10 @@ std::vector<sim::RobotPlacement> ExtraRobots(const io::Config& c, const FieldSpe
           " (give 'KIND X_M Y_M PHI_DEG [TEAM]', kind humanoid or robosapien, team 0 or 1)");
     };
     if (!(in >> kind >> x >> y >> phi_deg)) throw bad("not a kind and three numbers");
-    if (!(in >> std::ws).eof() && !(in >> team)) throw bad("the team is not a number");
+    if (std::string word; in >> word) {
+      if (word != "0" && word != "1") throw bad("team '" + word + "' is not 0 or 1");
+      team = word == "0" ? 0 : 1;
+    }
     if (in >> rest) throw bad("too many values");
     sim::RobotPlacement r;
     if (kind == "humanoid")
@@ -430,18 +433,19 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
     return key + " = " + c.GetText(key) + " (" + c.Origin(key) + ")";
   };
   if (f.goal_width_m + 2 * f.post_diameter_m >= f.width_m) {
-    throw InputError(c.Origin("field.goal_width") + ": " + value("field.goal_width") +
-                     " plus two posts (" + value("field.post_diameter") +
-                     ") does not fit on a goal line of " + value("field.width"));
+    throw InputError(c.PlaceOf({"field.goal_width", "field.post_diameter", "field.width"}) + ": " +
+                     value("field.goal_width") + " plus two posts (" +
+                     value("field.post_diameter") + ") does not fit on a goal line of " +
+                     value("field.width"));
   }
   if (f.border_m <= f.goal_depth_m) {
-    throw InputError(c.Origin("field.border") + ": " + value("field.border") + " must exceed " +
-                     value("field.goal_depth") +
+    throw InputError(c.PlaceOf({"field.border", "field.goal_depth"}) + ": " +
+                     value("field.border") + " must exceed " + value("field.goal_depth") +
                      " (the goals stand on the carpet inside the wall)");
   }
   if (f.goal_depth_m <= f.post_diameter_m) {
-    throw InputError(c.Origin("field.goal_depth") + ": " + value("field.goal_depth") +
-                     " must exceed " + value("field.post_diameter"));
+    throw InputError(c.PlaceOf({"field.goal_depth", "field.post_diameter"}) + ": " +
+                     value("field.goal_depth") + " must exceed " + value("field.post_diameter"));
   }
   sim::PhysicsSpec& p = spec->physics;
   p.physics_hz = c.GetDouble("physics.hz");
@@ -453,10 +457,27 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
   p.ball_spinning_friction = c.GetDouble("physics.ball_spinning_friction");
   p.ball_linear_damping = c.GetDouble("physics.ball_linear_damping");
   const std::string assets = AssetsDirOf(c);
-  spec->humanoid = sim::LoadRobotModel(ResolveAsset(assets, c.GetString("humanoid.urdf")),
-                                       sim::RobotKind::kHumanoid);
-  spec->robosapien = sim::LoadRobotModel(ResolveAsset(assets, c.GetString("robosapien.urdf")),
-                                         sim::RobotKind::kRoboSapien);
+  // A URDF that cannot be read names the key that led to it, and run.assets when the path is
+  // relative (a wrong assets folder fails for both robots).
+  const auto load = [&](const std::string& key, sim::RobotKind kind) {
+    const std::string& urdf = c.GetString(key);
+    try {
+      return sim::LoadRobotModel(ResolveAsset(assets, urdf), kind);
+    } catch (const InputError& e) {
+      const bool in_assets = !std::filesystem::path(urdf).is_absolute();
+      std::string where = (in_assets ? c.PlaceOf({key, "run.assets"}) : c.Origin(key)) + ": " +
+                          key + " = " + io::ShownValue(urdf);
+      if (in_assets) {
+        where += " in run.assets = " + io::ShownValue(assets) + " (" +
+                 (c.GetString("run.assets").empty() ? std::string("the default")
+                                                    : c.Origin("run.assets")) +
+                 ")";
+      }
+      throw InputError(where + ": " + e.what());
+    }
+  };
+  spec->humanoid = load("humanoid.urdf", sim::RobotKind::kHumanoid);
+  spec->robosapien = load("robosapien.urdf", sim::RobotKind::kRoboSapien);
   ApplySensorKeys(c, spec->humanoid);
   ApplySensorKeys(c, spec->robosapien);
   spec->extra_robots = ExtraRobots(c, f);
@@ -559,8 +580,14 @@ void ExpandTask(ExperimentSpec& spec, const std::string& task,
                 const std::vector<std::string>& agents, const std::function<void(JobSpec&)>& fill) {
   for (const auto& point : SweepPoints(*spec.config, task)) {
     io::Config point_config = *spec.config;
-    for (const auto& [key, value] : point)
-      point_config = point_config.With(key, value, "[sweep] " + key);
+    for (const auto& [key, value] : point) {
+      // Where the list was given, so that a message about one of its values points at it.
+      std::string origin = "[sweep] " + key;
+      for (const io::SweepAxis& axis : spec.config->sweep()) {
+        if (axis.key == key && !axis.origin.empty()) origin = axis.origin;
+      }
+      point_config = point_config.With(key, value, origin);
+    }
     auto shared = std::make_shared<const io::Config>(std::move(point_config));
     for (const std::string& agent : agents) {
       for (std::int64_t s = 0; s < spec.seeds; ++s) {

@@ -19,8 +19,9 @@ ExpertFile ReadExpertFile(const io::Config& c, const std::string& file_key,
   out.path = ResolveInputFile(c, file_key);
   out.job = c.GetString(job_key);
   if (out.path.empty()) {
-    throw InputError(c.Origin(file_key) + ": " + file_key.substr(0, file_key.find('.')) +
-                     ".expert = file needs " + file_key + " (a results.h5)");
+    const std::string expert_key = file_key.substr(0, file_key.find('.')) + ".expert";
+    throw InputError(c.PlaceOf({file_key, expert_key}) + ": " + expert_key + " = file needs " +
+                     file_key + " (a results.h5)");
   }
   std::optional<io::H5File> file;
   try {

@@ -5,10 +5,11 @@ namespace headstart::farm {
 void AddHeadBaselineKeys(io::ConfigSchema& s) {
   const agents::RulesParams r;
   const agents::InfogainParams i;
-  s.Add(io::DoubleKey("head.rules_pose_uncertainty_max", r.pose_uncertainty_max, "1",
-                      "Rules agent: robot uncertainty c_r(s_x^2+s_y^2)+c_phi s_phi^2 above which "
-                      "it looks at posts first (0.22 = -ln 0.8: that term of eq. 2 above 0.8).",
-                      1e-4, 100));
+  s.Add(io::DoubleKey(
+      "head.rules_pose_uncertainty_max", r.pose_uncertainty_max, "1",
+      "Rules agent: robot uncertainty c_r(s_x^2+s_y^2)+c_phi s_phi^2 above which "
+      "it looks at posts first (0.22 = -ln 0.8: beyond it that term of eq. 2 is below 0.8).",
+      1e-4, 100));
   s.Add(io::DoubleKey("head.rules_ball_uncertainty_max", r.ball_uncertainty_max, "1",
                       "Rules agent: ball uncertainty c_b(s_bx^2+s_by^2) above which a localised "
                       "robot looks for the ball.",

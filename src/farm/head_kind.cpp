@@ -95,7 +95,8 @@ agents::HeadAgentParams ReadAgentParams(const io::Config& c, const std::string& 
              c.GetDouble("head.wundt_m2"),  c.GetDouble("head.wundt_rho1"),
              c.GetDouble("head.wundt_rho2")};
   if (p.wundt.n2 <= p.wundt.n1) {
-    throw InputError(c.Origin("head.wundt_n2") + ": head.wundt_n2 = " + c.GetText("head.wundt_n2") +
+    throw InputError(c.PlaceOf({"head.wundt_n2", "head.wundt_n1"}) +
+                     ": head.wundt_n2 = " + c.GetText("head.wundt_n2") +
                      " must exceed head.wundt_n1 = " + c.GetText("head.wundt_n1"));
   }
   p.combined_bias = c.GetDouble("head.combined_bias");
@@ -105,9 +106,10 @@ agents::HeadAgentParams ReadAgentParams(const io::Config& c, const std::string& 
   p.calibration.high_quantile = c.GetDouble("head.calibration_high_quantile");
   p.calibration.sharpness = c.GetDouble("head.calibration_sharpness");
   if (p.calibration.high_quantile <= p.calibration.low_quantile) {
-    throw InputError(c.Origin("head.calibration_high_quantile") +
-                     ": head.calibration_high_quantile must exceed "
-                     "head.calibration_low_quantile");
+    throw InputError(
+        c.PlaceOf({"head.calibration_high_quantile", "head.calibration_low_quantile"}) +
+        ": head.calibration_high_quantile must exceed "
+        "head.calibration_low_quantile");
   }
   ReadHeadBaselineParams(c, p);
   return p;

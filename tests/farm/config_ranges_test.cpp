@@ -67,6 +67,15 @@ TEST(ConfigRanges, CrossKeyConstraintsOfTheFieldNameTheirOrigin) {
   refused("field.border", "0.2", "must exceed field.goal_depth");
   refused("field.goal_depth", "0.1", "must exceed field.post_diameter");
   refused("field.goal_width", "3.95", "does not fit");
+  // The message starts at the key that was set, not at the one left at its default.
+  try {
+    BuildExperiment(
+        std::make_shared<const io::Config>(base->With("field.goal_depth", "0.75", "a.ini:3")));
+    ADD_FAILURE() << "field.goal_depth = 0.75 was accepted";
+  } catch (const InputError& error) {
+    const std::string text = error.what();
+    EXPECT_EQ(text.rfind("a.ini:3: field.border = 0.7 (default) must exceed", 0), 0u) << text;
+  }
   // The damping the world used to refuse above 1 is now bounded by the schema alone.
   EXPECT_NO_THROW(BuildExperiment(
       std::make_shared<const io::Config>(base->With("physics.ball_linear_damping", "1", "--set"))));

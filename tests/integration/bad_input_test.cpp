@@ -65,7 +65,19 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"duel_with_dribble_axis",
                  "[duel]\nenabled = true\n[sweep]\ndribble.beta = 0.25, 0.5\n",
                  "",
-                 {"sweep.dribble.beta", "duel jobs read the [dribble] keys"}},
+                 {"bad.ini:4: [sweep] dribble.beta", "duel jobs read the [dribble] keys"}},
+        // A value of a [sweep] list that the world refuses names the list's file and line.
+        BadInput{
+            "swept_value_refused_by_the_world",
+            kOk + "[sweep]\nfield.goal_width = 1.5, 3.9\n",
+            "",
+            {"bad.ini:6: field.goal_width = 3.9 (", "bad.ini:6) plus two posts", "does not fit"}},
+        // A wrong assets folder names run.assets and the URDF key that led into it.
+        BadInput{"missing_assets",
+                 kOk,
+                 "--set run.assets=/nonexistent",
+                 {"--set: humanoid.urdf = robots/kidsize.urdf in run.assets = /nonexistent (--set)",
+                  "cannot open humanoid URDF file"}},
         BadInput{"bad_set", kOk, "--set physics.hz", {"physics.hz"}},
         BadInput{"set_unknown", kOk, "--set physics.hzz=3", {"physics.hzz"}},
         BadInput{"missing_file", "", "/nonexistent/x.ini", {"/nonexistent/x.ini"}},
@@ -75,6 +87,10 @@ INSTANTIATE_TEST_SUITE_P(
                  "",
                  {"/nonexistent/robot.urdf"}},
         BadInput{"no_task", "[run]\nseeds = 2\n", "", {"scripted.enabled"}},
+        BadInput{"extra_robot_fractional_team",
+                 kOk,
+                 "--set 'robots.extra=robosapien 1 1 0 1.5'",
+                 {"robots.extra lists 'robosapien 1 1 0 1.5'", "team '1.5' is not 0 or 1"}},
         BadInput{"device_config", "", "/dev/zero", {"/dev/zero", "not a regular file"}},
         BadInput{"swept_seed", kOk, "--set sweep.run.seed=1,2", {"sweep.run.seed cannot be swept"}},
         BadInput{"record_no_job",
@@ -86,6 +102,20 @@ INSTANTIATE_TEST_SUITE_P(
                  "--record 'scripted-chase-s00:5'",
                  {"--record scripted-chase-s00:5", "the longest has 1 episode, 0..0"}}),
     [](const ::testing::TestParamInfo<BadInput>& param_info) { return param_info.param.name; });
+
+// An empty --out is refused, not read as no --out (which would write runs/NAME-TIME instead).
+TEST(BadInput, AnEmptyOptionIsRefused) {
+  const auto dir = FreshDir("bad_empty_out");
+  const std::string ini = WriteFile(dir / "ok.ini", kOk);
+  const CommandResult run = RunCommand("cd " + dir.string() + " && " + HeadstartExecutable() +
+                                       " run " + ini + " --quiet --out ''");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("--out is empty"), std::string::npos) << run.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "runs"));
+  const CommandResult inspect = RunHeadstart("inspect ''");
+  EXPECT_EQ(inspect.exit_code, 2) << inspect.output;
+  EXPECT_NE(inspect.output.find("the file argument is empty"), std::string::npos) << inspect.output;
+}
 
 // A message that mentions a key left at its default (here in the hint "dribble.*_edges and
 // dribble.goal_distance_edges must match") is not prefixed with "default (key = ...)", which
