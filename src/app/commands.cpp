@@ -1,7 +1,9 @@
 #include "app/commands.hpp"
 
+#include <algorithm>
 #include <boost/program_options.hpp>
 #include <cctype>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <set>
@@ -273,14 +275,22 @@ int RunCommand(const std::vector<std::string>& args) {
   farm::ExperimentSpec experiment = farm::BuildExperiment(config);
   farm::CheckRecordSpecs(run.record, experiment);
   if (!run.dry_run) experiment.provenance = farm::RunProvenance(experiment, files);
+  // The command a user copies to resume, from any folder (a Slurm script, another shell): the
+  // config files as absolute paths, every argument quoted for the shell where it needs it, and
+  // the options that shape the run kept (without --record a resume records no replays).
   run.resume_hint = "headstart run";
-  for (const auto& file : files) run.resume_hint += " " + file;
-  for (const auto& set : sets) run.resume_hint += " --set " + set;
-  // A resume without them would record no replays; quoted, since patterns hold '*'.
+  for (const auto& file : files) {
+    std::error_code ignored;
+    const std::filesystem::path absolute = std::filesystem::absolute(file, ignored);
+    run.resume_hint += " " + farm::ShellWord(absolute.empty() ? file : absolute.string());
+  }
+  for (const auto& set : sets) run.resume_hint += " --set " + farm::ShellWord(set);
   if (vm.count("record")) {
     for (const std::string& spec : vm["record"].as<std::vector<std::string>>())
-      run.resume_hint += " --record '" + spec + "'";
+      run.resume_hint += " --record " + farm::ShellWord(spec);
   }
+  if (vm.count("threads")) run.resume_hint += " --threads " + std::to_string(run.threads);
+  if (run.quiet) run.resume_hint += " --quiet";
   return farm::RunExperiment(experiment, run);
 }
 

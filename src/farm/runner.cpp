@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -39,6 +40,19 @@
 #endif
 
 namespace headstart::farm {
+
+// One argument as a POSIX shell reads it back: as it is when it holds only characters no shell
+// treats specially, else in single quotes (a quote inside as '\'').
+std::string ShellWord(const std::string& word) {
+  const bool plain = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) ||
+           (c != '\0' && std::strchr("_./=:,+-@%", c) != nullptr);
+  });
+  if (plain) return word;
+  std::string quoted = "'";
+  for (const char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
 
 namespace fs = std::filesystem;
 
@@ -473,7 +487,7 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
   const std::string resume_command =
       (options.resume_hint.empty() ? std::string("headstart run CONFIG...") : options.resume_hint) +
       (shard.sharded() ? " --shard " + shard.text() : std::string()) + " --resume --out " +
-      out_dir.string();
+      ShellWord(std::filesystem::absolute(out_dir).string());
   PrepareInterruptText(" of " + std::to_string(n) +
                            " jobs finished; those started keep their last checkpoints in " +
                            folder.jobs_dir().string() + "\nresume with: " + resume_command + "\n",

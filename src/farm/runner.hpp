@@ -44,6 +44,10 @@ void InstallStopSignals();
 /// output folder without --resume, unwritable folder, ...).
 int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options);
 
+/// One argument as a POSIX shell reads it back (for printed commands such as the resume line):
+/// as it is when no character in it is special to a shell, else in single quotes.
+std::string ShellWord(const std::string& word);
+
 /// The default output folder for a run started now: runs/<name>-<UTC time to the second>.
 std::string DefaultOutDir(const std::string& name);
 /// DefaultOutDir, made: with -2, -3, ... appended when a run started in the same second has it.

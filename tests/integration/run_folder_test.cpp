@@ -73,8 +73,9 @@ constexpr int kSignalledEpisodes = 24;
 
 TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   const fs::path out = FreshDir("second_signal") / "run";
-  // With --record, which the printed resume command must keep (quoted: patterns hold '*').
-  const std::string args = Args(kSignalledEpisodes) + " --record scripted-chase-s00:0";
+  // With --record and --threads, which the printed resume command must keep (and quote where a
+  // shell would read them otherwise: patterns hold '*').
+  const std::string args = Args(kSignalledEpisodes) + " --record 'scripted-chase-s*:0'";
   const CommandResult run =
       RunCommand("bash -c '" + StartInBackground(out, args) +
                  "sleep 0.1; kill -TERM $pid; kill -TERM $pid; wait $pid; echo rc=$?'");
@@ -84,10 +85,17 @@ TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("interrupted: "), std::string::npos) << text;
   EXPECT_NE(text.find("resume with: headstart run "), std::string::npos) << text;
-  EXPECT_NE(text.find("--record 'scripted-chase-s00:0' --resume --out " + out.string()),
+  EXPECT_NE(text.find("--record 'scripted-chase-s*:0' --threads 1 --quiet --resume --out " +
+                      out.string()),
             std::string::npos)
       << text;
-  const CommandResult resume = RunHeadstart("run " + args + " --resume --out " + out.string());
+  // The printed command itself resumes the run, from another folder too.
+  const auto hint = text.find("resume with: ");
+  ASSERT_NE(hint, std::string::npos);
+  const std::string command = text.substr(hint + 13, text.find('\n', hint) - hint - 13);
+  ASSERT_EQ(command.rfind("headstart run /", 0), 0u) << "config paths are absolute: " << command;
+  const CommandResult resume = RunCommand("cd / && " + HeadstartExecutable() +
+                                          command.substr(std::string("headstart").size()));
   EXPECT_EQ(resume.exit_code, 0) << resume.output;
 }
 
