@@ -98,7 +98,8 @@ po::options_description ReportOptionsDescription() {
       "table", po::value<std::vector<std::string>>()->composing(),
       "show only this /summary table (repeatable; headstart inspect lists them)")(
       "columns", po::value<std::string>(),
-      "comma-separated columns to show besides the group's (agent, swept keys)")(
+      "comma-separated columns to show besides the group's (agent, swept keys) and the row's "
+      "keys (block, episode_end, action)")(
       "width", po::value<int>(),
       "text: longest line in characters, 20 .. 10000 (default: the terminal's width, else 100)")(
       "csv-dir", po::value<std::string>(),

@@ -140,6 +140,28 @@ TEST(RenderTable, ColumnsKeepsTheGroupAndTheAskedColumns) {
   EXPECT_EQ(text.find("seeds"), std::string::npos);
 }
 
+// A curve's block and episode_end say which row is which: kept like the group, so that a CSV of
+// one column still has its x axis.
+TEST(RenderTable, ColumnsKeepsTheRowKeysOfACurve) {
+  Table curve;
+  curve.columns = {{"group", std::vector<std::string>{"scratch", "scratch"}},
+                   {"block", std::vector<std::int64_t>{0, 1}},
+                   {"episode_end", std::vector<std::int64_t>{10, 20}},
+                   {"seeds", std::vector<std::int64_t>{2, 2}},
+                   {"goal_rate", std::vector<double>{0.25, 0.5}}};
+  for (const ReportFormat format : {ReportFormat::kText, ReportFormat::kCsv}) {
+    ReportOptions options;
+    options.width = 200;
+    options.format = format;
+    options.columns = {"goal_rate"};
+    const std::string text = RenderTable(NamedTable{"c", "c", curve}, options);
+    EXPECT_NE(text.find("block"), std::string::npos) << text;
+    EXPECT_NE(text.find("episode_end"), std::string::npos) << text;
+    EXPECT_NE(text.find("goal_rate"), std::string::npos) << text;
+    EXPECT_EQ(text.find("seeds"), std::string::npos) << text;
+  }
+}
+
 TEST(ParseReportFormat, UnknownFormatNamesTheAllowedOnes) {
   try {
     ParseReportFormat("xml");
