@@ -80,6 +80,11 @@ def test_same_key_same_episode_and_seeding(dribble, small_run):
     dribble.reset(seed=5)
     _, info = dribble.reset()
     assert info["episode"] == 1  # a reset without options takes the next episode
+    # info names the episode being played, as reset was given it, on reset and on every step
+    _, info = dribble.reset(seed=3, options={"seed_index": 1, "episode": 2})
+    assert (info["run_seed"], info["seed_index"], info["episode"]) == (3, 1, 2)
+    *_, info = dribble.step(int(np.flatnonzero(info["action_mask"])[0]))
+    assert (info["run_seed"], info["seed_index"], info["episode"]) == (3, 1, 2)
 
 
 def test_env_rollout_equals_the_farms_episode_row(dribble, small_run):
@@ -245,3 +250,13 @@ def test_vector_env_has_gymnasiums_single_and_batched_spaces(task, shape, dtype)
     samples = np.array([envs.action_space.sample() for _ in range(100)])
     assert samples.dtype.kind == "i" and set(samples.ravel()) == set(range(5))
     assert envs.action_space.contains(samples[0]) and not envs.action_space.contains(samples[0] + 0.5)
+
+
+def test_bad_counts_and_overrides_are_clear_python_errors():
+    for bad in (0, -1, 10**12, 2.0, True):
+        with pytest.raises(ValueError, match="num_envs"):
+            headstart.VectorEnv("dribble", num_envs=bad, config=SMALL_RUN_INI)
+    with pytest.raises(TypeError, match=r"overrides: give a dict"):
+        headstart.load_config(SMALL_RUN_INI, ["run.seeds=3"])
+    with pytest.raises(TypeError, match=r"overrides: give a dict"):
+        headstart.make("dribble", config=SMALL_RUN_INI, overrides=["run.seeds=3"])

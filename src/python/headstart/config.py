@@ -1,6 +1,7 @@
 """The farm's config from Python, resolved by the farm's own code (src/io/config.cpp)."""
 
 import os
+from collections.abc import Mapping
 
 import pandas as pd
 
@@ -14,6 +15,17 @@ def _text(value):
     if isinstance(value, (list, tuple)):
         return ", ".join(_text(v) for v in value)
     return str(value)
+
+
+def _pairs(overrides):
+    """(key, INI text) pairs from a {"section.key": value} mapping or None; anything else is a
+    TypeError saying what to give (a list of "key=value" strings looks like --set but is not)."""
+    if overrides is None:
+        return []
+    if not isinstance(overrides, Mapping):
+        raise TypeError(f"overrides: give a dict {{'section.key': value}}, got "
+                        f"{type(overrides).__name__} {overrides!r:.80}")
+    return [(k, _text(v)) for k, v in overrides.items()]
 
 
 def _files(config):
@@ -57,8 +69,7 @@ def load_config(config=None, overrides=None):
     overrides ({"section.key": value}, like --set) exactly as `headstart run` does. Raises
     FileNotFoundError for a missing file, KeyError for an override naming an unknown key (with
     the CLI's "did you mean") and ValueError for any other bad value, with the CLI's message."""
-    overrides = [(k, _text(v)) for k, v in (overrides or {}).items()]
-    return Config(_headstart.resolve_config(_files(config), overrides))
+    return Config(_headstart.resolve_config(_files(config), _pairs(overrides)))
 
 
 def config_keys():

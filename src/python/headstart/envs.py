@@ -16,7 +16,7 @@ import numpy as np
 
 from . import _headstart
 from . import spaces
-from .config import _files, _text
+from .config import _files, _pairs, _text
 
 TASKS = ("head", "dribble")
 _INT64_MAX = 2**63 - 1
@@ -34,7 +34,7 @@ def _whole(name, value, most, note=""):
 
 
 def _overrides(task, overrides, robot):
-    pairs = [(k, _text(v)) for k, v in (overrides or {}).items()]
+    pairs = _pairs(overrides)
     pairs.insert(0, (f"{task}.enabled", "true"))
     if robot is not None:
         if task != "dribble":
@@ -95,7 +95,8 @@ class Env:
 
     def _info(self):
         info = {"action_mask": self._core.allowed.copy(), "raw": self._core.raw.copy(),
-                "run_seed": self._core.run_seed, "seed_index": self._core.seed_index,
+                # the key of the episode being played (the core's are the config's defaults)
+                "run_seed": self.run_seed, "seed_index": self.seed_index,
                 "episode": self._core.episode,
                 # the last step's physics went non-finite: terminal, and not a transition to learn
                 "diverged": self._core.diverged}
@@ -182,8 +183,10 @@ class VectorEnv:
     def __init__(self, task, num_envs, threads=1, config=None, overrides=None, robot=None,
                  job=None):
         _check_task(task)
-        if int(num_envs) < 1:
-            raise ValueError(f"num_envs = {num_envs}: allowed 1 or more")
+        # the C++ side counts worlds in an int
+        if isinstance(num_envs, (bool, np.bool_)) or not isinstance(num_envs, (int, np.integer)) \
+                or not 1 <= int(num_envs) <= 2**31 - 1:
+            raise ValueError(f"num_envs = {num_envs!r}: allowed an integer 1 .. {2**31 - 1}")
         # Checked here: the C++ pool would start every thread asked for, and takes 0 as 1.
         threads = _headstart.resolve_threads(_whole("threads", threads, MAX_THREADS, " (0 = all cores)"))
         self._core = _headstart.VectorTaskEnv(task, _files(config),
