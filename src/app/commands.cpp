@@ -429,6 +429,9 @@ int ExportCommand(const std::vector<std::string>& args) {
   const std::string out = vm["out"].as<std::string>();
   io::ExportPolicy(path, vm["job"].as<std::string>(), out);
   std::cout << "wrote " << out << "\n" << io::InspectPolicyText(out);
+  if (const std::string note = io::ActedByNoteOfJob(path, vm["job"].as<std::string>());
+      !note.empty())
+    std::cout << "note: " << note << "\n";
   return farm::kExitDone;
 }
 

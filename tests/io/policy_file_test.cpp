@@ -363,6 +363,22 @@ TEST_F(PolicyFileTest, InspectDescribesKindRobotActionsEncodingAndValues) {
   EXPECT_EQ(r.find("head-uniform-s0"), std::string::npos) << r;
 }
 
+// An imitative learner acted by its Q mixed with the expert's, the FSM expert by its hand-coded
+// rules: their files hold other values than what the report scored, and say so.
+TEST_F(PolicyFileTest, AgentsThatDidNotActByTheirValuesSaySo) {
+  EXPECT_NE(io::ActedByNote("imitative").find("lambda Q + (1 - lambda) Qhat"), std::string::npos);
+  EXPECT_NE(io::ActedByNote("fsm").find("hand-coded FSM acted"), std::string::npos);
+  for (const std::string agent : {"rl", "scratch", "qinit", "uniform", "motivated", ""})
+    EXPECT_EQ(io::ActedByNote(agent), "") << agent;
+  Edit([&](io::H5File& file) {
+    file.SetAttribute("/jobs/" + tabular_.id, "agent", std::string("imitative"));
+  });
+  const std::string listing = io::ExportableJobsText(results_);
+  EXPECT_NE(listing.find("(agent imitative)\n      note: its own Q"), std::string::npos) << listing;
+  EXPECT_EQ(io::ActedByNoteOfJob(results_, tabular_.id), io::ActedByNote("imitative"));
+  EXPECT_EQ(io::ActedByNoteOfJob(results_, "no-such-job"), "");
+}
+
 TEST_F(PolicyFileTest, ExportCarriesTheProvenanceOfTheRunThatLearnedTheValues) {
   // Without /provenance in the results file the policy says it has none.
   EXPECT_TRUE(io::PolicyFromResults(results_, tabular_.id).provenance.empty());
