@@ -61,9 +61,10 @@
 // Nothing follows the checksum.
 //
 // State mapping (the farm's formulas; raw values are given in dimension order):
-//   bins    edges e_0 < ... < e_n: bin i for e_i <= x < e_{i+1}, values beyond the edges clamp to
-//           bin 0 or n - 1; NaN ("not seen") is bin n when not_seen, otherwise an error. The table
-//           state is the mixed-radix index of the bins, first dimension most significant.
+//   bins    the n edges of the layout, e_0 < ... < e_{n-1}, make n - 1 bins: bin i for
+//           e_i <= x < e_{i+1}, values beyond the edges clamp to bin 0 or n - 2; NaN ("not seen")
+//           is bin n - 1 when not_seen (n bins in all), otherwise an error. The table state is the
+//           mixed-radix index of the bins, first dimension most significant.
 //   sigmoid f(x) = tau / (1 + exp(-a (x - b)));   growth f(x) = tau (1 - exp(-a max(x, 0)));
 //           NaN is an error.
 //   fourier x_i = clamp(f_i(raw_i), 0, tau) with the basis tau; features cos(pi/tau <c, x>), the

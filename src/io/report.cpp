@@ -668,7 +668,7 @@ std::string InspectResultsText(const std::string& results_path) try {
     const std::string group = "/jobs/" + job;
     out << "  " << job << ": task " << AttributeText(file.GetAttribute(group, "task")) << ", agent "
         << AttributeText(file.GetAttribute(group, "agent")) << ", robot "
-        << AttributeText(file.GetAttribute(group, "robot")) << ", seed "
+        << AttributeText(file.GetAttribute(group, "robot")) << ", seed index "
         << AttributeText(file.GetAttribute(group, "seed_index")) << "\n";
     for (const std::string& child : file.Children(group)) {
       const std::string path = group + "/" + child;
