@@ -18,6 +18,16 @@ enum class ObjectId : int { kPost1 = 0, kPost2 = 1, kPost3 = 2, kPost4 = 3, kBal
 inline constexpr int kPostCount = 4;
 inline constexpr int kLookTargetCount = 5;  // four posts and the ball: the head task's actions
 
+/// The smallest field the config allows (field.length, field.width). Every task draws its episode
+/// starts by rejection (margins from the lines, bodies apart, the head task's ball 0.5-4 m away
+/// and in front, each duel robot in its own half, easy dribble balls 0.6-1.2 m before goal B,
+/// attacking-half balls beyond x = 0.3 m). On 2 x 1.5 m the tightest sampler, scripted play's
+/// three bodies 0.6 m apart, still accepts about 3.5 % of its draws (the head task's and the
+/// duel's about 5 %), so all 1000 attempts fail with a chance below 1e-15; 0.1 m less width halves
+/// that share.
+inline constexpr double kMinFieldLengthM = 2.0;
+inline constexpr double kMinFieldWidthM = 1.5;
+
 std::string_view ObjectName(ObjectId id);
 
 struct FieldSpec {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/field.hpp"
 #include "farm/job_world.hpp"
 #include "farm/jobs.hpp"
 #include "farm/task_kinds.hpp"
@@ -65,11 +66,16 @@ void AddRunKeys(io::ConfigSchema& s) {
 
 void AddFieldKeys(io::ConfigSchema& s) {
   const FieldSpec f;
+  // The minimum is the smallest field on which every task finds its episode starts
+  // (core/field.hpp): a smaller one is refused here, before any output folder exists.
   s.Add(io::DoubleKey("field.length", f.length_m, "m",
-                      "Touchline length, goal line to goal line (2012 KidSize field: 6 m).", 1,
-                      30));
-  s.Add(io::DoubleKey("field.width", f.width_m, "m", "Goal line length (2012 KidSize field: 4 m).",
-                      1, 20));
+                      "Touchline length, goal line to goal line (2012 KidSize field: 6 m; the "
+                      "minimum is the smallest on which every task finds its episode starts).",
+                      kMinFieldLengthM, 30));
+  s.Add(io::DoubleKey("field.width", f.width_m, "m",
+                      "Goal line length (2012 KidSize field: 4 m; the minimum is the smallest on "
+                      "which every task finds its episode starts).",
+                      kMinFieldWidthM, 20));
   s.Add(io::DoubleKey("field.border", f.border_m, "m",
                       "Carpet beyond the lines, up to the boundary wall.", 0.1, 5));
   s.Add(io::DoubleKey("field.goal_width", f.goal_width_m, "m",

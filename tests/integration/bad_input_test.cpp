@@ -132,5 +132,45 @@ TEST(BadInput, AKeyMentionedInAHintIsNotBlamed) {
   EXPECT_EQ(run.output.find("default ("), std::string::npos) << run.output;
 }
 
+// A field smaller than every task's episode starts need is refused like any other bad input: exit
+// 2 naming the key, its origin and what is allowed, before the output folder exists (not an
+// internal error from a start sampler after config.ini and jobs/ were written, which a rerun then
+// took for an unfinished run). Runs, dry runs and recordings of demonstrations alike.
+TEST(BadInput, ATooSmallFieldIsRefusedBeforeAnyOutputExists) {
+  const auto dir = FreshDir("bad_small_field");
+  const std::string duel =
+      WriteFile(dir / "duel.ini", "[duel]\nenabled = true\nepisodes = 1\n[field]\nlength = 1.9\n");
+  const std::string demos = WriteFile(dir / "demos.ini", "[dribble]\nenabled = true\n");
+  struct Case {
+    std::string args;
+    std::filesystem::path out;
+    std::vector<std::string> message_parts;
+  };
+  const std::vector<Case> cases = {
+      {"run " + Config("smoke.ini") +
+           " --set field.length=1 --set field.width=1 --set field.goal_width=0.2 --quiet",
+       dir / "scripted",
+       {"--set field.length=1", "field.length = 1 is out of range", "allowed 2 .. 30 (m)"}},
+      {"run " + Config("smoke.ini") +
+           " --set head.enabled=true --set field.width=1.4 --set field.goal_width=0.2 --quiet",
+       dir / "head",
+       {"--set field.width=1.4", "field.width = 1.4 is out of range", "allowed 1.5 .. 20 (m)"}},
+      {"run " + Config("smoke.ini") + " --set dribble.enabled=true --set field.width=1 --dry-run",
+       dir / "dry",
+       {"--set field.width=1", "field.width = 1 is out of range"}},
+      {"run " + duel + " --quiet", dir / "duel", {"duel.ini:5", "field.length = 1.9"}},
+      {"demos record --driver fsm --config " + demos + " --episodes 2 --set field.length=1.5",
+       dir / "demos.h5",
+       {"--set field.length=1.5", "field.length = 1.5 is out of range"}}};
+  for (const Case& c : cases) {
+    const CommandResult run = RunHeadstart(c.args + " --out " + c.out.string());
+    EXPECT_EQ(run.exit_code, 2) << c.args << ": " << run.output;
+    for (const auto& part : c.message_parts)
+      EXPECT_NE(run.output.find(part), std::string::npos) << part << " in: " << run.output;
+    EXPECT_EQ(run.output.find("internal error"), std::string::npos) << run.output;
+    EXPECT_FALSE(std::filesystem::exists(c.out)) << c.args;
+  }
+}
+
 }  // namespace
 }  // namespace headstart::testing

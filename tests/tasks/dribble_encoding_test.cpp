@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <set>
+#include <vector>
 
 #include "core/error.hpp"
 #include "learn/encoding_text.hpp"
@@ -13,6 +14,24 @@
 
 namespace headstart::tasks {
 namespace {
+
+// The smallest field the config allows (core/field.hpp), with the narrowest goal and the widest
+// that fits between the thinnest posts, and the least border: what the start samplers must cope
+// with.
+std::vector<FieldSpec> SmallestFields() {
+  std::vector<FieldSpec> fields;
+  for (const double goal_width : {0.2, kMinFieldWidthM - 2 * 0.01 - 1e-6}) {
+    FieldSpec f;
+    f.length_m = kMinFieldLengthM;
+    f.width_m = kMinFieldWidthM;
+    f.post_diameter_m = 0.01;
+    f.goal_width_m = goal_width;
+    f.goal_depth_m = 0.1;
+    f.border_m = 0.1 + 1e-6;
+    fields.push_back(f);
+  }
+  return fields;
+}
 
 TEST(DribbleEncoding, RepresentativesEncodeToTheirOwnState) {
   for (const bool goal_distance : {false, true}) {
@@ -106,6 +125,37 @@ TEST(DribbleStarts, DependOnSeedIndexAndEpisodeOnly) {
     EXPECT_NE(a.ball_position, c.ball_position);
     EXPECT_TRUE(field.InsideLines(a.ball_position));
     EXPECT_TRUE(field.InsideLines(a.robots[0].pose.position()));
+  }
+}
+
+// Every start set, for learners and experts, finds its starts on the smallest field (the config
+// refuses smaller ones, so its rejection sampling never gives up on a config's field).
+TEST(DribbleStarts, EveryStartSetFindsItsStartsOnTheSmallestField) {
+  for (const FieldSpec& field : SmallestFields()) {
+    for (const DribbleStarts starts : {DribbleStarts::kEasy, DribbleStarts::kAttackingHalf,
+                                       DribbleStarts::kField, DribbleStarts::kFieldFacingAway}) {
+      DribbleSpec spec;
+      spec.starts = starts;
+      for (const char* purpose : {kDribbleLearnerStart, kDribbleExpertStart}) {
+        for (const std::uint64_t run_seed : {1u, 7u, 42u}) {
+          for (const std::int64_t seed_index : {0, 3}) {
+            for (std::int64_t e = 0; e < 200; ++e) {
+              sim::WorldStart start;
+              ASSERT_NO_THROW(start =
+                                  DrawDribbleStart(field, spec, run_seed, seed_index, e, purpose))
+                  << "goal width " << field.goal_width_m << ", starts " << static_cast<int>(starts)
+                  << ", " << purpose << ", seed " << run_seed << "/" << seed_index << ", episode "
+                  << e;
+              EXPECT_TRUE(field.InsideLines(start.ball_position));
+              EXPECT_TRUE(field.InsideLines(start.robots[0].pose.position()));
+              if (starts == DribbleStarts::kAttackingHalf) {
+                EXPECT_GE(start.ball_position.x(), 0.3);
+              }
+            }
+          }
+        }
+      }
+    }
   }
 }
 

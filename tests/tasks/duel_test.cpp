@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include "agents/dribble_agents.hpp"
 #include "core/error.hpp"
@@ -22,6 +23,24 @@ std::shared_ptr<const sim::WorldSpec> Spec() {
   static const auto spec = std::make_shared<const sim::WorldSpec>(
       sim::DefaultWorldSpec(std::string(HEADSTART_SOURCE_DIR) + "/assets"));
   return spec;
+}
+
+// The smallest field the config allows (core/field.hpp), with the narrowest goal and the widest
+// that fits between the thinnest posts, and the least border: what the start samplers must cope
+// with.
+std::vector<FieldSpec> SmallestFields() {
+  std::vector<FieldSpec> fields;
+  for (const double goal_width : {0.2, kMinFieldWidthM - 2 * 0.01 - 1e-6}) {
+    FieldSpec f;
+    f.length_m = kMinFieldLengthM;
+    f.width_m = kMinFieldWidthM;
+    f.post_diameter_m = 0.01;
+    f.goal_width_m = goal_width;
+    f.goal_depth_m = 0.1;
+    f.border_m = 0.1 + 1e-6;
+    fields.push_back(f);
+  }
+  return fields;
 }
 
 TEST(DuelEncoding, AppendsTheOpponentToTheDribbleState) {
@@ -154,6 +173,31 @@ TEST(DuelStart, KickOffsRepeatAndPutEachRobotInItsHalf) {
   }
   EXPECT_NE(DrawDuelStart(field, spec, 7, 1, 0, kDuelStart).ball_position,
             DrawDuelStart(field, spec, 7, 1, 0, kDuelEvalStart).ball_position);
+}
+
+// Training, expert and evaluation kick-offs are found on the smallest field the config allows,
+// each robot in its own half.
+TEST(DuelStart, KickOffsAreFoundOnTheSmallestField) {
+  const DuelSpec spec;
+  for (const FieldSpec& field : SmallestFields()) {
+    for (const char* purpose : {kDuelStart, kDuelExpertStart, kDuelEvalStart}) {
+      for (const std::uint64_t run_seed : {1u, 7u, 42u}) {
+        for (const std::int64_t seed_index : {0, 3}) {
+          for (std::int64_t e = 0; e < 200; ++e) {
+            sim::WorldStart start;
+            ASSERT_NO_THROW(start = DrawDuelStart(field, spec, run_seed, seed_index, e, purpose))
+                << "goal width " << field.goal_width_m << ", " << purpose << ", seed " << run_seed
+                << "/" << seed_index << ", episode " << e;
+            EXPECT_TRUE(field.InsideLines(start.ball_position));
+            EXPECT_LT(start.robots[0].pose.x, 0.0);
+            EXPECT_GT(start.robots[1].pose.x, 0.0);
+            for (const sim::RobotPlacement& robot : start.robots)
+              EXPECT_TRUE(field.InsideLines(robot.pose.position()));
+          }
+        }
+      }
+    }
+  }
 }
 
 // Two FSMs through the episode loop, twice: the same records (a fresh world per episode), both

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "core/error.hpp"
 #include "learn/encoding_text.hpp"
@@ -19,6 +20,24 @@ std::shared_ptr<const sim::WorldSpec> Spec() {
 }
 
 constexpr int kBall = kPostCount;
+
+// The smallest field the config allows (core/field.hpp), with the narrowest goal and the widest
+// that fits between the thinnest posts, and the least border: what the start samplers must cope
+// with.
+std::vector<FieldSpec> SmallestFields() {
+  std::vector<FieldSpec> fields;
+  for (const double goal_width : {0.2, kMinFieldWidthM - 2 * 0.01 - 1e-6}) {
+    FieldSpec f;
+    f.length_m = kMinFieldLengthM;
+    f.width_m = kMinFieldWidthM;
+    f.post_diameter_m = 0.01;
+    f.goal_width_m = goal_width;
+    f.goal_depth_m = 0.1;
+    f.border_m = 0.1 + 1e-6;
+    fields.push_back(f);
+  }
+  return fields;
+}
 
 TEST(HeadLambda, ExcludesPostsBehindTheHeadLimits) {
   const FieldSpec field;
@@ -109,6 +128,38 @@ TEST(HeadState, EncodingSquashesIntoTauAndRoundTripsAsText) {
   const learn::ParsedEncoding parsed =
       learn::ParseEncodingText(learn::EncodingText(e, HeadStateNames()));
   EXPECT_EQ(parsed.names, HeadStateNames());
+}
+
+// Soccer, fixed-position and test starts and the kidnapped positions are found on the smallest
+// field the config allows, the ball in front of the robot and in range.
+TEST(HeadStarts, AreFoundOnTheSmallestField) {
+  const auto check = [](const FieldSpec& field, const HeadEpisodeStart& start) {
+    EXPECT_TRUE(field.InsideLines(start.robot.position()));
+    EXPECT_TRUE(field.InsideLines(start.ball));
+    EXPECT_TRUE(field.InsideLines(start.opponent.position()));
+    const RangeBearing seen = ToRangeBearing(start.robot, start.ball);
+    EXPECT_GT(seen.range, 0.5);
+    EXPECT_LT(std::abs(seen.bearing), DegToRad(120.0));
+  };
+  for (const FieldSpec& field : SmallestFields()) {
+    for (const std::uint64_t run_seed : {1u, 7u, 42u}) {
+      for (const std::int64_t seed_index : {0, 3}) {
+        for (const HeadPhase phase : {HeadPhase::kSoccer, HeadPhase::kFixed, HeadPhase::kTest}) {
+          for (std::int64_t e = 0; e < 200; ++e) {
+            HeadEpisodeStart start;
+            ASSERT_NO_THROW(start = DrawHeadStart(field, phase, run_seed, seed_index, e))
+                << "goal width " << field.goal_width_m << ", " << HeadPhaseName(phase) << ", seed "
+                << run_seed << "/" << seed_index << ", episode " << e;
+            check(field, start);
+          }
+        }
+        std::vector<HeadEpisodeStart> positions;
+        ASSERT_NO_THROW(positions = KidnappedPositions(field, run_seed, seed_index, 200));
+        ASSERT_EQ(positions.size(), 200u);
+        for (const HeadEpisodeStart& start : positions) check(field, start);
+      }
+    }
+  }
 }
 
 TEST(HeadStarts, KidnappedPositionsDependOnSeedIndexOnly) {
