@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "farm/experiment.hpp"
 #include "io/report.hpp"
 
 namespace headstart::farm {
@@ -86,6 +87,26 @@ tasks::DribbleSpec DribbleSpecFromConfig(const io::Config& c) {
     s.goal_distance_edges_m = EdgeList(c, "dribble.goal_distance_edges", "m", 1.0);
   }
   tasks::ValidateDribbleSpec(s);
+  // Each rate runs as a whole number of physics steps: checked here, with the values physics.hz
+  // and the rate have in this config (a [sweep] or --set included) and where they came from, so
+  // that the tasks never round a rate to another one.
+  const auto value = [&](const std::string& key) {
+    return key + " = " + c.GetText(key) + " (" + c.Origin(key) + ")";
+  };
+  const double physics_hz = c.GetDouble("physics.hz");
+  const auto check = [&](const std::string& key, double hz) {
+    const io::KeySpec* spec = ExperimentSchema().Find(key);
+    const std::string problem = tasks::StepRateProblem(
+        hz, physics_hz, value(key), value("physics.hz"), spec && spec->min ? *spec->min : 0.0,
+        spec && spec->max ? *spec->max : physics_hz);
+    if (problem.empty()) return;
+    // Led by where the value to change came from: the rate's, unless it is the default.
+    const std::string& where =
+        c.Origin(key) != io::kDefaultOrigin ? c.Origin(key) : c.Origin("physics.hz");
+    throw InputError(where + ": " + problem);
+  };
+  check("dribble.decision_hz", s.decision_hz);
+  if (s.action_set == tasks::DribbleActionSet::kMacro) check("dribble.macro_hz", s.macro_hz);
   return s;
 }
 

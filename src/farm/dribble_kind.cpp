@@ -381,10 +381,14 @@ void AddDribbleKeys(io::ConfigSchema& s) {
                    1, 1000000));
   s.Add(io::IntKey("dribble.block", 25, "1", "Episodes per block of the learning curves.", 1,
                    100000));
-  s.Add(io::DoubleKey("dribble.decision_hz", d.decision_hz, "Hz", "Decisions per simulated second.",
+  s.Add(io::DoubleKey("dribble.decision_hz", d.decision_hz, "Hz",
+                      "Decisions per simulated second (also the duel's): physics.hz / n for a "
+                      "whole number n of physics steps per decision.",
                       0.1, 60));
   s.Add(io::DoubleKey("dribble.macro_hz", d.macro_hz, "Hz",
-                      "Controller updates inside a macro-action.", 0.5, 240));
+                      "Controller updates inside a macro-action (dribble.actions = macro): "
+                      "physics.hz / n for a whole number n of physics steps per update.",
+                      0.5, 240));
   s.Add(io::DoubleKey("dribble.episode_seconds", d.episode_seconds, "s",
                       "Time limit of an episode (simulated).", 1, 3600));
   s.Add(io::DoubleKey("dribble.goal_reward", d.goal_reward, "1", "Reward for a goal in goal B.",

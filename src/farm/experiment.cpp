@@ -630,8 +630,13 @@ std::string WithOrigins(const std::string& message, const io::Config& config) {
       // A key left at its default is named in the message already, and "default" says nothing of
       // where to look (it was a key mentioned in a hint, such as "x and y must match").
       if (config.Origin(key.name) == io::kDefaultOrigin) break;
-      // A message that names the key's origin itself ("file:line: key = ...") needs no other.
+      // A message that names the key's origin itself ("file:line: key = ..." or
+      // "key = value (file:line)") needs no other.
       if (message.find(config.Origin(key.name) + ": " + key.name) != std::string::npos) break;
+      if (message.find(key.name + " = " + config.GetText(key.name) + " (" +
+                       config.Origin(key.name) + ")") != std::string::npos) {
+        break;
+      }
       origins += (origins.empty() ? "" : ", ") + config.Origin(key.name) + " (" + key.name + " = " +
                  config.GetText(key.name).substr(0, 60) + ")";
       break;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <vector>
 
 #include "core/error.hpp"
 #include "learn/encoding_text.hpp"
@@ -277,6 +279,63 @@ std::int64_t PhysicsStepsPer(double hz, double physics_hz) {
   return std::max<std::int64_t>(1, std::llround(physics_hz / hz));
 }
 
+namespace {
+
+// A rate as the messages write it: 12 significant digits, enough to be typed back within the
+// 1e-9 tolerance of a whole number of steps.
+std::string HzText(double hz) {
+  std::ostringstream text;
+  text.precision(12);
+  text << hz << " Hz";
+  return text.str();
+}
+
+std::string StepsText(std::int64_t steps) {
+  return std::to_string(steps) + (steps == 1 ? " step" : " steps");
+}
+
+}  // namespace
+
+std::string StepRateProblem(double hz, double physics_hz, const std::string& rate,
+                            const std::string& physics, double min_hz, double max_hz) {
+  const double steps = physics_hz / hz;
+  const double whole = std::round(steps);
+  if (whole >= 1.0 && std::abs(steps - whole) <= 1e-9 * steps) return "";
+  const double runs_at = physics_hz / static_cast<double>(PhysicsStepsPer(hz, physics_hz));
+  std::ostringstream text;
+  text.precision(6);
+  if (steps < 1.0) {
+    text << rate << " exceeds " << physics << " (a period is at least one physics step";
+  } else {
+    text << rate << " is not a whole number of physics steps at " << physics << " (" << steps
+         << " steps per period";
+  }
+  text << "; it would run at " << HzText(runs_at)
+       << "): allowed physics.hz / n for a whole number n >= 1 of physics steps per period";
+  std::vector<std::string> nearest;
+  for (const double n : {std::floor(steps), std::ceil(steps)}) {
+    const double allowed = physics_hz / n;
+    if (n < 1.0 || allowed < min_hz || allowed > max_hz) continue;
+    nearest.push_back(HzText(allowed) + " (" + StepsText(static_cast<std::int64_t>(n)) + ")");
+  }
+  for (std::size_t i = 0; i < nearest.size(); ++i)
+    text << (i == 0 ? ", the nearest " : " and ") << nearest[i];
+  return text.str();
+}
+
+void ValidateDribbleRates(const DribbleSpec& spec, double physics_hz) {
+  std::ostringstream physics;
+  physics << "physics.hz = " << physics_hz;
+  const auto check = [&](double hz, const char* key) {
+    std::ostringstream rate;
+    rate << key << " = " << hz;
+    const std::string problem = StepRateProblem(hz, physics_hz, rate.str(), physics.str());
+    if (!problem.empty()) throw InputError(problem);
+  };
+  check(spec.decision_hz, "dribble.decision_hz");
+  if (spec.action_set == DribbleActionSet::kMacro) check(spec.macro_hz, "dribble.macro_hz");
+}
+
 VecX DribbleRaw(const DribbleObservation& o) {
   VecX raw(4);
   raw << o.ball_range_m, o.ball_bearing_rad, o.goal_range_m, o.goal_bearing_rad;
@@ -321,6 +380,7 @@ DribbleEnv::DribbleEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const D
   env_spec_.states = encoding_.states();
   env_spec_.raw_names = {"ball_range_m", "ball_bearing_rad", "goal_range_m", "goal_bearing_rad"};
   const double physics_hz = world_spec_->physics.physics_hz;
+  ValidateDribbleRates(spec_, physics_hz);
   frame_steps_ = PhysicsStepsPer(world_spec_->model(spec_.robot).camera.rate_hz, physics_hz);
   decision_steps_ = PhysicsStepsPer(spec_.decision_hz, physics_hz);
   macro_steps_ = PhysicsStepsPer(spec_.macro_hz, physics_hz);

@@ -128,8 +128,20 @@ std::string MacroName(Macro macro);
 sim::WalkCommand PrimitiveCommand(const sim::RobotModel& robot, Primitive primitive);
 /// The primitive a macro-action applies now, given the robot's current observation.
 Primitive MacroStep(Macro macro, const DribbleObservation& observation);
-/// Physics steps per period of a rate (at least one).
+/// Physics steps per period of a rate (at least one): physics_hz / hz rounded. A rate that is not
+/// a whole number of steps would run at another one: StepRateProblem tells which rates are allowed.
 std::int64_t PhysicsStepsPer(double hz, double physics_hz);
+/// Empty when a rate of `hz` is a whole number of physics steps at `physics_hz` (hz at most
+/// physics_hz and physics_hz / hz whole within 1e-9 relative). Otherwise the sentence
+/// "<rate> exceeds <physics> (...)" or "<rate> is not a whole number of physics steps at <physics>
+/// (...)" saying what it would run at and the nearest allowed rates within [min_hz, max_hz];
+/// `rate` and `physics` name the values (e.g. "dribble.decision_hz = 7", "physics.hz = 100").
+std::string StepRateProblem(double hz, double physics_hz, const std::string& rate,
+                            const std::string& physics, double min_hz = 0.0,
+                            double max_hz = std::numeric_limits<double>::infinity());
+/// Throws InputError naming dribble.decision_hz (and dribble.macro_hz with macro-actions, the only
+/// ones that read it) when one is not a whole number of physics steps at physics_hz.
+void ValidateDribbleRates(const DribbleSpec& spec, double physics_hz);
 /// The humanoid's head tilt for decision `decision`: ball and goal tilt alternate.
 inline double HumanoidHeadTilt(const DribbleSpec& spec, std::int64_t decision) {
   return decision % 2 == 0 ? spec.humanoid_ball_tilt_rad : spec.humanoid_goal_tilt_rad;

@@ -140,6 +140,7 @@ DuelEnv::DuelEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const DuelSpe
       sim::RobotLabels({{spec_.robots[0], {}, 0}, {spec_.robots[1], {}, 1}});
   labels_ = {labels[0], labels[1]};
   const double physics_hz = world_spec_->physics.physics_hz;
+  ValidateDribbleRates(spec_.dribble, physics_hz);
   decision_steps_ = PhysicsStepsPer(spec_.dribble.decision_hz, physics_hz);
   macro_steps_ = PhysicsStepsPer(spec_.dribble.macro_hz, physics_hz);
   contact_sample_steps_ = PhysicsStepsPer(kContactHz, physics_hz);

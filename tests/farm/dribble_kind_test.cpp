@@ -182,6 +182,67 @@ TEST(DribbleEdges, BadEdgesAreReportedInTheKeysUnitWithFileAndLine) {
   }
 }
 
+// A decision or macro rate that is no whole number of physics steps is refused when the config is
+// read (it used to be rounded to another rate, 60 Hz at 30 Hz physics to 30 Hz), naming both keys,
+// their values and origins and the nearest allowed rates, with the values of a --set or [sweep].
+TEST(DribbleRates, ARateThatIsNoWholeNumberOfPhysicsStepsIsRefusedNamingBothOrigins) {
+  const auto refused = [](const std::string& ini, const std::vector<std::string>& sets) {
+    try {
+      Build(ini, sets);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "accepted: " << ini;
+    return std::string();
+  };
+  const std::string ini = WriteIni("rates.ini", kBase);
+  std::string m = refused(ini, {"physics.hz=30", "dribble.decision_hz=60"});
+  EXPECT_EQ(m.rfind("--set: dribble.decision_hz = 60 (--set) exceeds physics.hz = 30 (--set)", 0),
+            0u)
+      << m;
+  EXPECT_NE(m.find("allowed physics.hz / n for a whole number n >= 1"), std::string::npos) << m;
+  EXPECT_NE(m.find("the nearest 30 Hz (1 step)"), std::string::npos) << m;
+  m = refused(ini, {"physics.hz=100", "dribble.decision_hz=7"});
+  EXPECT_EQ(m.rfind("--set: dribble.decision_hz = 7 (--set) is not a whole number of physics "
+                    "steps at physics.hz = 100 (--set) (14.2857 steps per period; it would run at "
+                    "7.14285714286 Hz)",
+                    0),
+            0u)
+      << m;
+  EXPECT_NE(m.find("the nearest 7.14285714286 Hz (14 steps) and 6.66666666667 Hz (15 steps)"),
+            std::string::npos)
+      << m;
+  // From a file, physics.hz at its default.
+  const std::string macro = WriteIni("macro.ini", kBase + "actions = macro\nmacro_hz = 7\n");
+  m = refused(macro, {});
+  EXPECT_EQ(m.rfind(macro + ":12: dribble.macro_hz = 7 (" + macro +
+                        ":12) is not a whole number of physics steps at physics.hz = 240 (default)",
+                    0),
+            0u)
+      << m;
+  // A rate left at its default is blamed where physics.hz came from; macro_hz only counts for
+  // macro-actions (primitives never read it).
+  m = refused(ini, {"physics.hz=100", "dribble.actions=macro"});
+  EXPECT_EQ(m.rfind("--set: dribble.macro_hz = 8 (default) is not a whole number of physics steps "
+                    "at physics.hz = 100 (--set)",
+                    0),
+            0u)
+      << m;
+  EXPECT_NO_THROW(Build(ini, {"physics.hz=100", "dribble.decision_hz=4"}));
+  EXPECT_NO_THROW(Build(ini, {"physics.hz=100", "dribble.decision_hz=4", "dribble.actions=macro",
+                              "dribble.macro_hz=12.5"}));
+  // Every value of a swept physics.hz is checked.
+  const std::string sweep =
+      WriteIni("sweep_hz.ini", kBase + "decision_hz = 4\n[sweep]\nphysics.hz = 240, 100, 90\n");
+  m = refused(sweep, {});
+  EXPECT_EQ(m.rfind(sweep + ":11: dribble.decision_hz = 4 (" + sweep +
+                        ":11) is not a whole number of physics steps at physics.hz = 90 ([sweep] "
+                        "physics.hz)",
+                    0),
+            0u)
+      << m;
+}
+
 // Runs a job to the end and returns its results.
 JobResults RunAll(const JobSpec& job, const ExperimentSpec& spec, const FinishedJobs& finished) {
   auto j = MakeJob(job, spec, finished);

@@ -42,6 +42,23 @@ TEST(DuelExpand, ExpertsFirstLearnersDependOnTheirSeedsExpert) {
   EXPECT_EQ(selfplay->robot, "robosapien,robosapien");
 }
 
+// The duel's robots decide at dribble.decision_hz: a rate above physics.hz is refused naming both.
+TEST(DuelRates, ARateAbovePhysicsIsRefusedNamingBothOrigins) {
+  try {
+    Build(kBase + "[physics]\nhz = 30\n", {"dribble.decision_hz=60"});
+    FAIL() << "60 Hz decisions at 30 Hz physics were accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    const std::string path = (fs::path(::testing::TempDir()) / "duel_kind.ini").string();
+    EXPECT_EQ(
+        m.rfind("--set: dribble.decision_hz = 60 (--set) exceeds physics.hz = 30 (" + path + ":11)",
+                0),
+        0u)
+        << m;
+  }
+  EXPECT_NO_THROW(Build(kBase + "[physics]\nhz = 30\n", {"dribble.decision_hz=30"}));
+}
+
 TEST(DuelJob, SaveLoadThenNextEpisodeEqualsAnUninterruptedRun) {
   const ExperimentSpec spec = Build(
       kBase + "agents = fsm, imitative_vs_scratch\nopponent_robot = humanoid\n", {"run.seeds=1"});

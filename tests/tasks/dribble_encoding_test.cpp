@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <set>
+#include <utility>
 #include <vector>
 
 #include "core/error.hpp"
@@ -180,6 +181,60 @@ TEST(DribbleStarts, FacingAwayKeepsGoalBOutOfTheRobotsFront) {
   EXPECT_LT(min_bearing, kFacingAwayMinBearingRad + 0.05);  // the bound is reached
   EXPECT_GT(max_bearing, kPi - 0.05);                       // and so is facing straight away
   EXPECT_GT(own_half, 100);                                 // anywhere: also in goal A's half
+}
+
+// A rate runs as a whole number of physics steps or is refused with the nearest allowed rates,
+// never rounded to another one (7 Hz at 100 Hz physics would be 14 steps, 7.14 Hz).
+TEST(DribbleRates, ARateIsAWholeNumberOfPhysicsStepsOrRefused) {
+  // {rate, physics rate}: whole numbers of steps, also for a physics rate that is no integer.
+  const std::vector<std::pair<double, double>> whole = {
+      {2, 240}, {8, 240}, {60, 240},        {240, 240},        {0.1, 240},
+      {30, 30}, {4, 100}, {100.0 / 7, 100}, {333.3 / 3, 333.3}};
+  for (const auto& [hz, physics_hz] : whole)
+    EXPECT_EQ(StepRateProblem(hz, physics_hz, "r", "p"), "") << hz << " at " << physics_hz;
+  EXPECT_EQ(PhysicsStepsPer(2, 240), 120);
+  EXPECT_EQ(PhysicsStepsPer(100.0 / 7, 100), 7);
+  const std::string seven = StepRateProblem(7, 100, "dribble.decision_hz = 7", "physics.hz = 100");
+  EXPECT_EQ(seven,
+            "dribble.decision_hz = 7 is not a whole number of physics steps at physics.hz = 100 "
+            "(14.2857 steps per period; it would run at 7.14285714286 Hz): allowed physics.hz / n "
+            "for a whole number n >= 1 of physics steps per period, the nearest 7.14285714286 Hz "
+            "(14 steps) and 6.66666666667 Hz (15 steps)");
+  // Typed back as the message writes it, the nearest rate is allowed.
+  EXPECT_EQ(StepRateProblem(7.14285714286, 100, "r", "p"), "");
+  const std::string above = StepRateProblem(60, 30, "dribble.decision_hz = 60", "physics.hz = 30");
+  EXPECT_EQ(above,
+            "dribble.decision_hz = 60 exceeds physics.hz = 30 (a period is at least one physics "
+            "step; it would run at 30 Hz): allowed physics.hz / n for a whole number n >= 1 of "
+            "physics steps per period, the nearest 30 Hz (1 step)");
+  // Only the nearest rates inside the key's range are offered (65 Hz is above 60).
+  const std::string ranged = StepRateProblem(59, 130, "r", "p", 0.1, 60);
+  EXPECT_NE(ranged.find("it would run at 65 Hz"), std::string::npos) << ranged;
+  EXPECT_EQ(ranged.substr(ranged.find("the nearest")), "the nearest 43.3333333333 Hz (3 steps)");
+}
+
+TEST(DribbleRates, EnvironmentsRefuseARateThatIsNoWholeNumberOfSteps) {
+  auto world = std::make_shared<sim::WorldSpec>(
+      sim::DefaultWorldSpec(std::string(HEADSTART_SOURCE_DIR) + "/assets"));
+  world->physics.physics_hz = 100;
+  DribbleSpec spec;
+  spec.macro_hz = 8;  // 12.5 steps, but primitives do not read it
+  EXPECT_NO_THROW(DribbleEnv(world, spec, DribbleProtocol{}));
+  spec.decision_hz = 7;
+  try {
+    DribbleEnv env(world, spec, DribbleProtocol{});
+    FAIL() << "7 Hz at 100 Hz physics was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("dribble.decision_hz = 7 is not a whole number of "
+                                         "physics steps at physics.hz = 100"),
+              std::string::npos)
+        << e.what();
+  }
+  spec.decision_hz = 2;
+  spec.action_set = DribbleActionSet::kMacro;
+  EXPECT_THROW(DribbleEnv(world, spec, DribbleProtocol{}), InputError);
+  spec.macro_hz = 10;
+  EXPECT_NO_THROW(DribbleEnv(world, spec, DribbleProtocol{}));
 }
 
 // An expert's test passes replay the same learners' starts: episode T + k E + i starts where

@@ -200,6 +200,24 @@ TEST(DuelStart, KickOffsAreFoundOnTheSmallestField) {
   }
 }
 
+// The duel's robots decide at dribble.decision_hz: refused unless a whole number of physics steps.
+TEST(DuelRates, ARateThatIsNoWholeNumberOfStepsIsRefused) {
+  auto world = std::make_shared<sim::WorldSpec>(*Spec());
+  world->physics.physics_hz = 30;
+  DuelSpec spec;
+  spec.dribble.decision_hz = 60;
+  try {
+    DuelEnv env(world, spec, DuelProtocol{});
+    FAIL() << "60 Hz decisions at 30 Hz physics were accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("dribble.decision_hz = 60 exceeds physics.hz = 30"),
+              std::string::npos)
+        << e.what();
+  }
+  spec.dribble.decision_hz = 3;
+  EXPECT_NO_THROW(DuelEnv(world, spec, DuelProtocol{}));
+}
+
 // Two FSMs through the episode loop, twice: the same records (a fresh world per episode), both
 // robots' rewards zero-sum at a goal, win/draw/loss exclusive, humanoid against RoboSapien.
 TEST(DuelEnv, EpisodesRepeatAndOutcomesAreExclusive) {
