@@ -4,6 +4,7 @@
 // next episode equal to an uninterrupted run bit for bit.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -19,8 +20,23 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// This test process's files: a folder of its own (tests run as parallel processes), removed when
+// the process exits.
+const fs::path& ProcessDir() {
+  static const struct Dir {
+    fs::path path =
+        fs::path(::testing::TempDir()) / ("dribble_kind_test_" + std::to_string(::getpid()));
+    Dir() { fs::create_directories(path); }
+    ~Dir() {
+      std::error_code ignored;
+      fs::remove_all(path, ignored);
+    }
+  } dir;
+  return dir.path;
+}
+
 std::string WriteIni(const std::string& name, const std::string& text) {
-  const fs::path path = fs::path(::testing::TempDir()) / name;
+  const fs::path path = ProcessDir() / name;
   std::ofstream(path) << text;
   return path.string();
 }
@@ -118,7 +134,7 @@ TEST(DribbleExpertFile, MissingFileOrJobIsAnInputErrorNamingTheKey) {
     EXPECT_NE(std::string(e.what()).find("dribble.expert_file"), std::string::npos) << e.what();
   }
   // A real results file without that job.
-  const fs::path results = fs::path(::testing::TempDir()) / "empty_results.h5";
+  const fs::path results = ProcessDir() / "empty_results.h5";
   {
     io::H5File file(results.string(), io::H5File::Mode::kCreate);
     file.SetAttribute("/", "format_version", std::int64_t{1});
@@ -138,7 +154,7 @@ TEST(DribbleExpertFile, MissingFileOrJobIsAnInputErrorNamingTheKey) {
 
 TEST(DribbleExpertFile, AFileThatIsNoResultsFileIsRefusedNamingTheKey) {
   const std::string ini = WriteIni("file2.ini", kBase + "agents = imitative\nexpert = file\n");
-  const fs::path foreign = fs::path(::testing::TempDir()) / "foreign.h5";
+  const fs::path foreign = ProcessDir() / "foreign.h5";
   {
     io::H5File file(foreign.string(), io::H5File::Mode::kCreate);
     file.CreateGroup("/jobs/dribble-fsm-s00/q");
@@ -236,8 +252,8 @@ TEST(DribbleRates, ARateThatIsNoWholeNumberOfPhysicsStepsIsRefusedNamingBothOrig
       WriteIni("sweep_hz.ini", kBase + "decision_hz = 4\n[sweep]\nphysics.hz = 240, 100, 90\n");
   m = refused(sweep, {});
   EXPECT_EQ(m.rfind(sweep + ":11: dribble.decision_hz = 4 (" + sweep +
-                        ":11) is not a whole number of physics steps at physics.hz = 90 ([sweep] "
-                        "physics.hz)",
+                        ":11) is not a whole number of physics steps at physics.hz = 90 (" + sweep +
+                        ":13)",
                     0),
             0u)
       << m;

@@ -2,6 +2,7 @@
 // after an episode, restored and continued equal to an uninterrupted run (both learners' tables).
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -17,8 +18,23 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// This test process's files: a folder of its own (tests run as parallel processes), removed when
+// the process exits.
+const fs::path& ProcessDir() {
+  static const struct Dir {
+    fs::path path =
+        fs::path(::testing::TempDir()) / ("duel_kind_test_" + std::to_string(::getpid()));
+    Dir() { fs::create_directories(path); }
+    ~Dir() {
+      std::error_code ignored;
+      fs::remove_all(path, ignored);
+    }
+  } dir;
+  return dir.path;
+}
+
 ExperimentSpec Build(const std::string& text, const std::vector<std::string>& sets = {}) {
-  const fs::path path = fs::path(::testing::TempDir()) / "duel_kind.ini";
+  const fs::path path = ProcessDir() / "duel_kind.ini";
   std::ofstream(path) << text;
   auto config =
       std::make_shared<const io::Config>(io::LoadConfig(ExperimentSchema(), {path.string()}, sets));
@@ -49,7 +65,7 @@ TEST(DuelRates, ARateAbovePhysicsIsRefusedNamingBothOrigins) {
     FAIL() << "60 Hz decisions at 30 Hz physics were accepted";
   } catch (const InputError& e) {
     const std::string m = e.what();
-    const std::string path = (fs::path(::testing::TempDir()) / "duel_kind.ini").string();
+    const std::string path = (ProcessDir() / "duel_kind.ini").string();
     EXPECT_EQ(
         m.rfind("--set: dribble.decision_hz = 60 (--set) exceeds physics.hz = 30 (" + path + ":11)",
                 0),

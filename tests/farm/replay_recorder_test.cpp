@@ -6,6 +6,7 @@
 #include "farm/replay_recorder.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -27,7 +28,8 @@ namespace {
 namespace fs = std::filesystem;
 
 ExperimentSpec Experiment(const std::string& name, const std::string& ini_text) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("replay_recorder_test_" + name);
+  const fs::path dir = fs::path(::testing::TempDir()) /
+                       ("replay_recorder_test_" + std::to_string(::getpid()) + "_" + name);
   fs::create_directories(dir);
   const std::string ini = (dir / "run.ini").string();
   std::ofstream(ini) << ini_text;

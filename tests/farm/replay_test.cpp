@@ -6,6 +6,7 @@
 #include "farm/replay.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -31,7 +32,8 @@ struct SmallRun {
 // A dribble run: per seed an FSM expert and its learners, 2 + 2 episodes each, written as
 // results.h5.
 SmallRun MakeSmallRun(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("replay_test_" + name);
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("replay_test_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string ini = (dir / "run.ini").string();
@@ -138,7 +140,8 @@ TEST(Replay, RecordSpecParsesPatternsAndEpisodes) {
 }
 
 TEST(Replay, RunFolderNeedsConfigAndResults) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "replay_test_folder";
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("replay_test_folder_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   EXPECT_THROW(OpenFinishedRun(dir.string()), InputError);
   fs::create_directories(dir);

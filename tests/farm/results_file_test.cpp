@@ -4,6 +4,7 @@
 #include "farm/results_file.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -52,7 +53,8 @@ std::vector<JobResults> RunJobs(const ExperimentSpec& spec) {
 }
 
 TEST(ResultsFile, JobsLoadedOnDemandAreLoadedOnceAndGiveTheSameSummaries) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "results_file_test";
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("results_file_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const ExperimentSpec spec = SmallExperiment(dir);
