@@ -40,7 +40,11 @@ po::variables_map ParseArguments(const std::vector<std::string>& args,
     const po::option_description* described = options.find_nothrow(name, false);
     const bool takes_value = described == nullptr || described->semantic()->max_tokens() > 0;
     const auto* text = boost::any_cast<std::string>(&value.value());
-    if (takes_value && text != nullptr && text->empty()) {
+    const auto* texts = boost::any_cast<std::vector<std::string>>(&value.value());
+    const bool empty = (text != nullptr && text->empty()) ||
+                       (texts != nullptr &&
+                        std::find(texts->begin(), texts->end(), std::string()) != texts->end());
+    if (takes_value && empty) {
       throw InputError((positional_names.count(name) ? "the " + name + " argument" : "--" + name) +
                        " is empty: give a value (see --help)");
     }
@@ -276,15 +280,15 @@ int RunCommand(const std::vector<std::string>& args) {
   farm::ExperimentSpec experiment = farm::BuildExperiment(config);
   farm::CheckRecordSpecs(run.record, experiment);
   if (!run.dry_run) experiment.provenance = farm::RunProvenance(experiment, files);
-  // The command a user copies to resume, from any folder (a Slurm script, another shell): the
-  // config files as absolute paths, every argument quoted for the shell where it needs it, and
-  // the options that shape the run kept (without --record a resume records no replays).
-  run.resume_hint = "headstart run";
-  for (const auto& file : files) {
-    std::error_code ignored;
-    const std::filesystem::path absolute = std::filesystem::absolute(file, ignored);
-    run.resume_hint += " " + farm::ShellWord(absolute.empty() ? file : absolute.string());
-  }
+  // The command a user copies to resume, from any folder (a Slurm script, another shell): run
+  // from this folder, since config files, run.assets and expert files may be relative to it;
+  // every argument quoted for the shell where it needs it, and the options that shape the run
+  // kept (without --record a resume records no replays).
+  std::error_code no_cwd;
+  const std::filesystem::path cwd = std::filesystem::current_path(no_cwd);
+  run.resume_hint =
+      (no_cwd ? std::string() : "cd " + farm::ShellWord(cwd.string()) + " && ") + "headstart run";
+  for (const auto& file : files) run.resume_hint += " " + farm::ShellWord(file);
   for (const auto& set : sets) run.resume_hint += " --set " + farm::ShellWord(set);
   if (vm.count("record")) {
     for (const std::string& spec : vm["record"].as<std::vector<std::string>>())

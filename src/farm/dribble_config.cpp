@@ -89,7 +89,7 @@ tasks::DribbleSpec DribbleSpecFromConfig(const io::Config& c) {
   tasks::ValidateDribbleSpec(s);
   // Each rate runs as a whole number of physics steps: checked here, with the values physics.hz
   // and the rate have in this config (a [sweep] or --set included) and where they came from, so
-  // that the tasks never round a rate to another one.
+  // that the tasks never round a decision or macro rate to another one.
   const auto value = [&](const std::string& key) {
     return key + " = " + c.GetText(key) + " (" + c.Origin(key) + ")";
   };
@@ -101,8 +101,7 @@ tasks::DribbleSpec DribbleSpecFromConfig(const io::Config& c) {
         spec && spec->max ? *spec->max : physics_hz);
     if (problem.empty()) return;
     // Led by where the value to change came from: the rate's, unless it is the default.
-    const std::string& where =
-        c.Origin(key) != io::kDefaultOrigin ? c.Origin(key) : c.Origin("physics.hz");
+    const std::string& where = c.PlaceOf({key, "physics.hz"});
     throw InputError(where + ": " + problem);
   };
   check("dribble.decision_hz", s.decision_hz);

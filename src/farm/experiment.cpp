@@ -471,13 +471,17 @@ std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& c) {
       return sim::LoadRobotModel(ResolveAsset(assets, urdf), kind);
     } catch (const InputError& e) {
       const bool in_assets = !std::filesystem::path(urdf).is_absolute();
-      std::string where = (in_assets ? c.PlaceOf({key, "run.assets"}) : c.Origin(key)) + ": " +
-                          key + " = " + io::ShownValue(urdf);
+      // An empty run.assets means $HEADSTART_ASSETS when it is set, else the installed assets.
+      const char* env = std::getenv("HEADSTART_ASSETS");
+      const bool from_env = c.GetString("run.assets").empty() && env != nullptr && *env != '\0';
+      const std::string assets_origin = !c.GetString("run.assets").empty() ? c.Origin("run.assets")
+                                        : from_env                         ? "$HEADSTART_ASSETS"
+                                                                           : "the default";
+      std::string place = in_assets ? c.PlaceOf({key, "run.assets"}) : c.Origin(key);
+      if (in_assets && place == io::kDefaultOrigin && from_env) place = "$HEADSTART_ASSETS";
+      std::string where = place + ": " + key + " = " + io::ShownValue(urdf);
       if (in_assets) {
-        where += " in run.assets = " + io::ShownValue(assets) + " (" +
-                 (c.GetString("run.assets").empty() ? std::string("the default")
-                                                    : c.Origin("run.assets")) +
-                 ")";
+        where += " in run.assets = " + io::ShownValue(assets) + " (" + assets_origin + ")";
       }
       throw InputError(where + ": " + e.what());
     }

@@ -268,13 +268,19 @@ std::string UnknownKeyMessage(const ConfigSchema& schema, const std::string& nam
   auto sections = Sections(schema);
   sections.push_back(kSweepSection);
   std::sort(sections.begin(), sections.end());
-  // The right key in the wrong section first ([head] beta when dribble.beta exists): a near
-  // spelling in the same section (head.tau) is a worse guess than the exact name elsewhere.
-  std::vector<std::string> same_name;
+  // A near spelling in the key's own section first ([dribble] alpah: dribble.alpha); else the
+  // same name in other sections ([head] beta: dribble.beta, not head.tau); else the nearest key.
+  // (Within the section only the key part is compared, so that the shared section name does not
+  // make far keys look near.)
+  std::vector<std::string> own_section, same_name;
   for (const auto& candidate : names) {
+    if (SectionOf(candidate) == SectionOf(name)) own_section.push_back(KeyPartOf(candidate));
     if (KeyPartOf(candidate) == KeyPartOf(name)) same_name.push_back(candidate);
   }
-  std::string suggestion = same_name.empty() ? Closest(name, names) : Join(same_name, " or ");
+  const std::string near = SectionOf(name).empty() ? "" : Closest(KeyPartOf(name), own_section);
+  std::string suggestion = !near.empty()        ? SectionOf(name) + "." + near
+                           : !same_name.empty() ? Join(same_name, " or ")
+                                                : Closest(name, names);
   const std::string did_you_mean = suggestion.empty() ? "" : ": did you mean " + suggestion + "?";
   // Names are echoed as values are: control bytes escaped, cut at 80 characters.
   const std::string shown = ShownValue(name), shown_section = ShownValue(section);
@@ -746,9 +752,9 @@ Config LoadConfig(const ConfigSchema& schema, const std::vector<std::string>& fi
     if (value != last_value.end() && value->second.file > swept.file) {
       throw InputError(value->second.where + ": " + key + " is swept by [sweep] " + key + " (" +
                        swept.where +
-                       "), an earlier file, so this value would be ignored: set it in the "
-                       "sweep's file, or give it as the only value of a [sweep] " +
-                       key + " here");
+                       "), an earlier file, so this value would be ignored: give this file "
+                       "before the sweep's, or pin the key here with a one-value [sweep] " +
+                       key);
     }
   }
   for (const auto& assignment : set_overrides) {

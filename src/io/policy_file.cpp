@@ -545,15 +545,19 @@ void ExportPolicy(const std::string& results_path, const std::string& job,
 
 // Agents whose exported values are not what they acted by in the farm, and what they acted by:
 // a robot acting greedily on the file plays another policy than the one the report scored.
-std::string ActedByNote(const std::string& agent) {
-  if (agent == "imitative") {
-    return "its own Q; in the farm it acted by lambda Q + (1 - lambda) Qhat of its expert, "
-           "so greedy actions on this Q differ where the expert kept weight "
-           "(expert_weight_final in the report)";
+std::string ActedByNote(const std::string& task, const std::string& agent) {
+  const bool duel = task == "duel";
+  if (task != "dribble" && !duel) return "";
+  if (agent == "imitative" || (duel && agent == "imitative_vs_scratch")) {
+    return "its own Q; in the farm it acted by lambda Q + (1 - lambda) Qhat of its expert, so "
+           "greedy actions on this Q differ where the expert kept weight" +
+           std::string(duel ? "" : " (expert_weight_final in the report)");
   }
   if (agent == "fsm") {
-    return "the FSM expert's Qhat (dribble.fsm_values); in the farm the hand-coded FSM acted, "
-           "and greedy actions on these values are not the FSM's";
+    return std::string("the FSM expert's Qhat (") +
+           (duel ? "off-policy, as the duel always learns it" : "dribble.fsm_values") +
+           "); in the farm the hand-coded FSM acted, and greedy actions on these values are not "
+           "the FSM's";
   }
   return "";
 }
@@ -561,7 +565,9 @@ std::string ActedByNote(const std::string& agent) {
 std::string ActedByNoteOfJob(const std::string& results_path, const std::string& job) {
   const H5File file(results_path, H5File::Mode::kReadOnly);
   const std::string group = "/jobs/" + job;
-  return file.IsGroup(group) ? ActedByNote(OptionalString(file, group, "agent")) : "";
+  return file.IsGroup(group) ? ActedByNote(OptionalString(file, group, "task"),
+                                           OptionalString(file, group, "agent"))
+                             : "";
 }
 
 std::string ExportableJobsText(const std::string& results_path) {
@@ -578,7 +584,8 @@ std::string ExportableJobsText(const std::string& results_path) {
       const MatX q = file.ReadMatrix(group + "/" + layout::kQValues);
       out << "    " << job << ": tabular Q, " << q.rows() << " states x " << q.cols() << " actions"
           << (agent.empty() ? "" : " (agent " + agent + ")") << "\n";
-      if (const std::string note = ActedByNote(agent); !note.empty())
+      if (const std::string note = ActedByNote(OptionalString(file, group, "task"), agent);
+          !note.empty())
         out << "      note: " << note << "\n";
       ++count;
     } else if (file.IsGroup(group + "/" + layout::kFourierGroup) &&

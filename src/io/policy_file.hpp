@@ -115,9 +115,10 @@ void ExportPolicy(const std::string& results_path, const std::string& job,
 /// For `headstart inspect` of a results.h5: the jobs that hold values `export` can write, with
 /// their kind and shape. Throws InputError for a file that is not a results file.
 std::string ExportableJobsText(const std::string& results_path);
-/// For an agent whose exported values are not what it acted by in the farm (imitative: its own Q
-/// without the expert's; fsm: the FSM's Qhat), what it acted by; "" for the others.
-std::string ActedByNote(const std::string& agent);
+/// For a job whose exported values are not what its agent acted by in the farm (dribble and duel
+/// imitative learners: their own Q without the expert's; fsm: the FSM's Qhat), what it acted by;
+/// "" for the others.
+std::string ActedByNote(const std::string& task, const std::string& agent);
 /// ActedByNote of a results file's job (its agent attribute); "" when it has none.
 std::string ActedByNoteOfJob(const std::string& results_path, const std::string& job);
 

@@ -159,16 +159,17 @@ bool ParseNumber(const std::string& text, double& value) {
 }
 
 // Names of the columns that say which row is which: those TidyTable made from the group, then
-// the integer columns the farm writes right after it (a curve's block and episode_end, Fig. 2's
-// action), which --columns keeps like the group; the seed count that may follow is data. Empty
-// without a group.
+// the keys the farm's table builders write right after it, whole numbers or text (a curve's block
+// and episode_end, Fig. 2's action, the duel's opponent, head_novelty's phase), which --columns
+// keeps like the group; the seed count and the figures that follow are data. Empty without a
+// group.
 std::vector<std::string> GroupColumns(const Table& raw, const Table& tidy) {
   if (!raw.Find("group")) return {};
   std::vector<std::string> names;
   const std::size_t count = tidy.columns.size() + 1 - raw.columns.size();  // agent and the keys
   for (std::size_t c = 0; c < count; ++c) names.push_back(tidy.columns[c].name);
   for (std::size_t c = count; c < tidy.columns.size(); ++c) {
-    if (!std::holds_alternative<std::vector<std::int64_t>>(tidy.columns[c].values) ||
+    if (std::holds_alternative<std::vector<double>>(tidy.columns[c].values) ||
         tidy.columns[c].name == "seeds")
       break;
     names.push_back(tidy.columns[c].name);

@@ -2,7 +2,7 @@ headstart_add_test(integration_test SOURCES run_test.cpp bad_input_test.cpp head
 add_dependencies(integration_test headstart)
 headstart_add_test(integration_resume_test SOURCES resume_test.cpp LIBS headstart::io)
 add_dependencies(integration_resume_test headstart)
-headstart_add_test(integration_run_folder_test SOURCES run_folder_test.cpp LIBS headstart::io)
+headstart_add_test(integration_run_folder_test SOURCES run_folder_test.cpp LIBS headstart::io headstart::farm)
 add_dependencies(integration_run_folder_test headstart)
 headstart_add_test(integration_shard_test SOURCES shard_test.cpp LIBS headstart::io)
 add_dependencies(integration_shard_test headstart)

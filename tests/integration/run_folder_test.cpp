@@ -10,6 +10,7 @@
 #include <iterator>
 
 #include "cli.hpp"
+#include "farm/runner.hpp"
 #include "io/h5.hpp"
 
 namespace headstart::testing {
@@ -75,7 +76,8 @@ TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   const fs::path out = FreshDir("second_signal") / "run";
   // With --record and --threads, which the printed resume command must keep (and quote where a
   // shell would read them otherwise: patterns hold '*').
-  const std::string args = Args(kSignalledEpisodes) + " --record 'scripted-chase-s*:0'";
+  // Double quotes: the command runs inside bash -c '...' (single quotes would end that quote).
+  const std::string args = Args(kSignalledEpisodes) + " --record \"scripted-chase-s*:0\"";
   const CommandResult run =
       RunCommand("bash -c '" + StartInBackground(out, args) +
                  "sleep 0.1; kill -TERM $pid; kill -TERM $pid; wait $pid; echo rc=$?'");
@@ -84,7 +86,7 @@ TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   std::ifstream log(out.string() + ".log");
   const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("interrupted: "), std::string::npos) << text;
-  EXPECT_NE(text.find("resume with: headstart run "), std::string::npos) << text;
+  EXPECT_NE(text.find("resume with: cd "), std::string::npos) << text;
   EXPECT_NE(text.find("--record 'scripted-chase-s*:0' --threads 1 --quiet --resume --out " +
                       out.string()),
             std::string::npos)
@@ -93,10 +95,29 @@ TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   const auto hint = text.find("resume with: ");
   ASSERT_NE(hint, std::string::npos);
   const std::string command = text.substr(hint + 13, text.find('\n', hint) - hint - 13);
-  ASSERT_EQ(command.rfind("headstart run /", 0), 0u) << "config paths are absolute: " << command;
-  const CommandResult resume = RunCommand("cd / && " + HeadstartExecutable() +
-                                          command.substr(std::string("headstart").size()));
+  ASSERT_EQ(command.rfind("cd ", 0), 0u) << "it runs from the run's folder: " << command;
+  const auto at = command.find(" && headstart run ");
+  ASSERT_NE(at, std::string::npos) << command;
+  const CommandResult resume = RunCommand(
+      "cd / && bash -c " + farm::ShellWord(command.substr(0, at) + " && " + HeadstartExecutable() +
+                                           command.substr(at + 13)));
   EXPECT_EQ(resume.exit_code, 0) << resume.output;
+}
+
+// The printed resume command quotes its arguments with farm::ShellWord: a POSIX shell must read
+// every byte back as it was (NUL aside, which no argument holds).
+TEST(ShellWord, EveryByteRoundTripsThroughAShell) {
+  std::string every;
+  for (int c = 1; c < 256; ++c) every += static_cast<char>(c);
+  for (const std::string& word :
+       {every, std::string(), std::string("plain-1.ini"), std::string("it's a b"),
+        std::string("~/x"), std::string("$HOME"), std::string("'"), std::string("a=b,c:d@e%f+g")}) {
+    const CommandResult echoed = RunCommand("printf %s " + farm::ShellWord(word));
+    EXPECT_EQ(echoed.exit_code, 0);
+    EXPECT_EQ(echoed.output, word) << farm::ShellWord(word);
+  }
+  EXPECT_EQ(farm::ShellWord("configs/smoke.ini"), "configs/smoke.ini");  // plain: as it is
+  EXPECT_EQ(farm::ShellWord("a b"), "'a b'");
 }
 
 TEST(RunFolderLock, UsrOneStopsLikeTermAndTemporariesOfTheDeadGoOnResume) {

@@ -5,6 +5,7 @@
 #include "io/policy_file.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <filesystem>
@@ -21,7 +22,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path Dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("headstart_policy_io_" + name);
+  const fs::path dir = fs::temp_directory_path() /
+                       ("headstart_policy_io_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -62,6 +64,10 @@ class PolicyFileTest : public ::testing::Test {
     dir_ = Dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
     results_ = (dir_ / "results.h5").string();
     WriteSyntheticResults(results_, tabular_, fourier_, full_);
+  }
+  void TearDown() override {
+    std::error_code ignored;
+    fs::remove_all(dir_, ignored);
   }
   // Rewrites one attribute or dataset of the results file.
   void Edit(const std::function<void(io::H5File&)>& edit) {
@@ -366,16 +372,23 @@ TEST_F(PolicyFileTest, InspectDescribesKindRobotActionsEncodingAndValues) {
 // An imitative learner acted by its Q mixed with the expert's, the FSM expert by its hand-coded
 // rules: their files hold other values than what the report scored, and say so.
 TEST_F(PolicyFileTest, AgentsThatDidNotActByTheirValuesSaySo) {
-  EXPECT_NE(io::ActedByNote("imitative").find("lambda Q + (1 - lambda) Qhat"), std::string::npos);
-  EXPECT_NE(io::ActedByNote("fsm").find("hand-coded FSM acted"), std::string::npos);
-  for (const std::string agent : {"rl", "scratch", "qinit", "uniform", "motivated", ""})
-    EXPECT_EQ(io::ActedByNote(agent), "") << agent;
+  EXPECT_NE(io::ActedByNote("dribble", "imitative").find("lambda Q + (1 - lambda) Qhat"),
+            std::string::npos);
+  EXPECT_NE(io::ActedByNote("dribble", "fsm").find("dribble.fsm_values"), std::string::npos);
+  EXPECT_NE(io::ActedByNote("duel", "fsm").find("off-policy"), std::string::npos);
+  // The duel report has no expert_weight_final; its imitative_vs_scratch exports the imitative one.
+  EXPECT_EQ(io::ActedByNote("duel", "imitative").find("expert_weight_final"), std::string::npos);
+  EXPECT_NE(io::ActedByNote("duel", "imitative_vs_scratch").find("lambda Q"), std::string::npos);
+  for (const std::string agent : {"rl", "scratch", "qinit", "selfplay", ""})
+    EXPECT_EQ(io::ActedByNote("dribble", agent), "") << agent;
+  for (const std::string agent : {"uniform", "motivated", "fsm", "imitative"})
+    EXPECT_EQ(io::ActedByNote("head_actuation", agent), "") << agent;
   Edit([&](io::H5File& file) {
     file.SetAttribute("/jobs/" + tabular_.id, "agent", std::string("imitative"));
   });
   const std::string listing = io::ExportableJobsText(results_);
   EXPECT_NE(listing.find("(agent imitative)\n      note: its own Q"), std::string::npos) << listing;
-  EXPECT_EQ(io::ActedByNoteOfJob(results_, tabular_.id), io::ActedByNote("imitative"));
+  EXPECT_EQ(io::ActedByNoteOfJob(results_, tabular_.id), io::ActedByNote("dribble", "imitative"));
   EXPECT_EQ(io::ActedByNoteOfJob(results_, "no-such-job"), "");
 }
 

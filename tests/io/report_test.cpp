@@ -162,6 +162,21 @@ TEST(RenderTable, ColumnsKeepsTheRowKeysOfACurve) {
   }
 }
 
+// A text key (the duel's opponent) says which row is which too.
+TEST(RenderTable, ColumnsKeepsATextKey) {
+  Table cross;
+  cross.columns = {{"group", std::vector<std::string>{"scratch", "scratch"}},
+                   {"opponent", std::vector<std::string>{"fsm", "rl"}},
+                   {"seeds", std::vector<std::int64_t>{2, 2}},
+                   {"win_rate", std::vector<double>{0.25, 0.5}}};
+  ReportOptions options;
+  options.width = 200;
+  options.format = ReportFormat::kCsv;
+  options.columns = {"win_rate"};
+  EXPECT_EQ(RenderTable(NamedTable{"x", "x", cross}, options),
+            "agent,opponent,win_rate\nscratch,fsm,0.25\nscratch,rl,0.5\n");
+}
+
 TEST(ParseReportFormat, UnknownFormatNamesTheAllowedOnes) {
   try {
     ParseReportFormat("xml");
