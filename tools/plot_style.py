@@ -1,3 +1,4 @@
+#!/usr/bin/env python3
 """Shared look of the plot tools: a colour-blind-safe palette (Okabe and Ito, 2008) with a marker
 and a line style per line, so lines stay apart in grey print too, and PNG (200 dpi) plus PDF output;
 and their handling of bad input: one message and exit code 2, as the farm's own commands."""
@@ -23,13 +24,38 @@ def fail(message):
     sys.exit(2)
 
 
+def check_results_file(path):
+    """The checks `headstart report` makes of a results file (its checksum: a damaged or truncated
+    file; /jobs; format_version), by the farm's own code in the headstart module: the installed
+    one, else this checkout's build. fail() with report's message when one fails; a warning on
+    stderr when no module is built (the file is then read unchecked)."""
+    try:
+        from headstart import _headstart
+    except ImportError:
+        build = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "build",
+                             "release", "python")
+        sys.path.insert(0, os.path.normpath(build))
+        try:
+            from headstart import _headstart
+        except ImportError as error:
+            print(f"{os.path.basename(sys.argv[0])}: warning: {path}: checksum not verified "
+                  f"(no headstart Python module: {error})", file=sys.stderr)
+            return
+    try:
+        _headstart.check_results_file(path)
+    except ValueError as error:
+        fail(str(error))
+
+
 def open_results(run_dir):
-    """RUN_DIR/results.h5 opened read-only with h5py, or fail() naming what is wrong."""
+    """RUN_DIR/results.h5 checked as `headstart report` checks it, then opened read-only with
+    h5py, or fail() naming what is wrong."""
     import h5py  # here, so that the palette needs no HDF5
 
     path = os.path.join(run_dir, "results.h5")
     if not os.path.isfile(path):
         fail(f"{path}: no such file (give the folder of a finished run)")
+    check_results_file(path)
     try:
         return h5py.File(path, "r")
     except OSError as error:

@@ -51,11 +51,31 @@ def sweep(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def empty_run(tmp_path_factory):
-    """A results.h5 without the head task's summary."""
-    out = tmp_path_factory.mktemp("empty")
-    with h5py.File(out / "results.h5", "w") as f:
-        f.attrs["seeds"] = 1
+    """A farm results.h5 without the head task's summary: one short scripted episode."""
+    folder = tmp_path_factory.mktemp("empty")
+    ini = folder / "scripted.ini"
+    ini.write_text("[run]\nseeds = 1\n[scripted]\nenabled = true\nepisodes = 1\nepisode_seconds = 1\n")
+    out = folder / "run"
+    subprocess.run([str(EXECUTABLE), "run", str(ini), "--quiet", "--out", str(out)], check=True,
+                   capture_output=True, timeout=120)
     return out
+
+
+def test_the_tools_refuse_a_damaged_results_file(sweep, tmp_path):
+    """A flipped byte inside results.h5: refused with report's checksum message, not plotted."""
+    damaged = tmp_path / "damaged"
+    shutil.copytree(sweep, damaged)
+    path = damaged / "results.h5"
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0x01
+    path.write_bytes(bytes(data))
+    out = tmp_path / "plot.png"
+    for name, args in [("plot_difficulty.py", [damaged, "--out", out]),
+                       ("plot_head.py", [damaged, "--out", out]),
+                       ("calibrate_profile.py", [damaged, "--nominal", NOMINAL, "--out", tmp_path / "p.ini",
+                                                 "--headstart", EXECUTABLE])]:
+        refused(tool(name, *args), name, "checksum")
+    assert not out.exists() and not (tmp_path / "p.ini").exists()
 
 
 # --- tools/calibrate_profile.py ----------------------------------------------------------------
@@ -125,7 +145,7 @@ def test_calibrate_refuses_a_bad_run(sweep, empty_run, tmp_path):
     not_hdf5 = tmp_path / "not_hdf5"
     not_hdf5.mkdir()
     (not_hdf5 / "results.h5").write_text("not HDF5\n")
-    refused(tool("calibrate_profile.py", not_hdf5, *common), "calibrate_profile.py", "not a readable HDF5")
+    refused(tool("calibrate_profile.py", not_hdf5, *common), "calibrate_profile.py", "results.h5")
     assert not out.exists()
     assert tool("calibrate_profile.py", "--help").returncode == 0
 
