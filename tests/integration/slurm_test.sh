@@ -56,6 +56,9 @@ refused --shards --cpus 2 --shards 0 --out "$tmp/refused" "${smoke[@]}"
 refused nosuch --shards 2 --out "$tmp/refused" "${smoke[@]}" --set nosuch.key=1
 refused "--cpus must come before" --shards 2 --out "$tmp/refused" "${smoke[@]}" --cpus 2
 refused --threads --shards 2 --out "$tmp/refused" "${smoke[@]}" --threads 2
+# A given executable that is not one is refused, not replaced by the headstart on PATH.
+refused "--headstart $tmp/none/headstart" --headstart "$tmp/none/headstart" --shards 2 \
+  --out "$tmp/refused" "${smoke[@]}"
 submitted=$(fake_submit --cpus 2 --shards 2 --out "$tmp/queued" "${smoke[@]}") ||
   fail "submit with a fake sbatch failed: $submitted"
 [ "$submitted" = "shards: job array 101 (1-2); merge: job 102; results: $tmp/queued/results.h5" ] ||
