@@ -30,6 +30,25 @@ def text(value):
     return value.decode() if isinstance(value, bytes) else str(value)
 
 
+def mean_ci(mean, half_width, unit=""):
+    """'mean ± half-width', or the mean alone where there is no interval (one seed)."""
+    if not np.isfinite(half_width):
+        return f"{mean:.1f}{unit} (no interval)"
+    return f"{mean:.1f} ± {half_width:.1f}{unit}"
+
+
+def test_positions(f):
+    """head.test_positions of the run, from the resolved config it stored (None if absent)."""
+    import configparser
+
+    config = configparser.ConfigParser(interpolation=None)
+    try:
+        config.read_string(text(f.attrs.get("config", "")))
+        return config.getint("head", "test_positions")
+    except (configparser.Error, ValueError):
+        return None
+
+
 def main():
     parser = argparse.ArgumentParser(description="Plot the difficulty map of a head-task sweep.")
     parser.add_argument("run_dir", help="run folder holding results.h5")
@@ -45,6 +64,7 @@ def main():
             plot_style.fail(f"{path}: no /summary/head_table2 (was head.enabled true?)")
         table = f["summary/head_table2"][()]
         seeds = int(f.attrs.get("seeds", 0))
+        positions = test_positions(f)
     rows = {}
     for row in table:
         group = text(row["group"])
@@ -56,7 +76,8 @@ def main():
     agents = list(dict.fromkeys(a for a, _ in rows))
     scales = sorted({s for _, s in rows})
     others = [a for a in agents if a != "uniform"]
-    columns = ["difficulty scale", "Uniform: cases within 4 (of 15)", "Uniform: actions to mean R > 0.8"]
+    of = f" (of {positions})" if positions else ""
+    columns = ["difficulty scale", f"Uniform: cases within 4{of}", "Uniform: actions to mean R > 0.8"]
     columns += [f"{a} vs Uniform" for a in others]
     print("| " + " | ".join(columns) + " |")
     print("|" + " --- |" * len(columns))
@@ -64,9 +85,9 @@ def main():
         u = rows.get(("uniform", s))
         cells = [f"{s:g}"]
         if u is not None:
-            cells.append(f"{u['cases_r08_within4_mean']:.1f} ± {np.nan_to_num(u['cases_r08_within4_ci95']):.1f}")
-            cells.append(f"{u['actions_to_mean_r08_mean']:.1f} ± {np.nan_to_num(u['actions_to_mean_r08_ci95']):.1f}"
-                         f" ({int(u['seeds_reached'])} reach)")
+            cells.append(mean_ci(u['cases_r08_within4_mean'], u['cases_r08_within4_ci95']))
+            cells.append(mean_ci(u['actions_to_mean_r08_mean'], u['actions_to_mean_r08_ci95'])
+                         + f" ({int(u['seeds_reached'])} reach)")
         else:
             cells += ["–", "–"]
         for a in agents:
@@ -74,26 +95,33 @@ def main():
                 continue
             r = rows.get((a, s))
             cells.append("–" if r is None else
-                         f"{r['improvement_over_uniform_pct_mean']:+.1f} ± {np.nan_to_num(r['improvement_over_uniform_pct_ci95']):.1f} %")
+                         ("+" if r['improvement_over_uniform_pct_mean'] >= 0 else "")
+                         + mean_ci(r['improvement_over_uniform_pct_mean'],
+                                   r['improvement_over_uniform_pct_ci95'], " %"))
         print("| " + " | ".join(cells) + " |")
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     # Each agent keeps its place in the palette (Uniform, first in the run, is the zero line here),
     # as in tools/plot_head.py's Fig. 2 of the same agents.
+    # The agents' points at one scale are drawn a little apart, so that their bars stay readable.
+    spread = 0.012 * (max(scales) - min(scales) if len(scales) > 1 else 1.0)
     for k, a in enumerate(agents):
         if a == "uniform":
             continue
         xs = [s for s in scales if (a, s) in rows]
+        shift = (others.index(a) - (len(others) - 1) / 2.0) * spread
         mean = np.array([rows[(a, s)]["improvement_over_uniform_pct_mean"] for s in xs])
-        ci = np.nan_to_num(np.array([rows[(a, s)]["improvement_over_uniform_pct_ci95"] for s in xs]))
-        ax.errorbar(xs, mean, yerr=ci, capsize=3, linewidth=1.3, label=a, **plot_style.line_style(k))
+        ci = np.array([rows[(a, s)]["improvement_over_uniform_pct_ci95"] for s in xs])
+        ax.errorbar(np.array(xs) + shift, mean, yerr=np.where(np.isfinite(ci), ci, 0.0), capsize=3,
+                    linewidth=1.3, label=a, **plot_style.line_style(k))
     ax.axhline(0.0, color="grey", linewidth=1)
     ax.axvline(0.0, color="grey", linestyle=":", linewidth=1)
     ax.axvline(args.profile_scale, color="grey", linestyle="--", linewidth=1)
     ax.text(0.0, ax.get_ylim()[1], " today", va="top", fontsize=8)
     ax.text(args.profile_scale, ax.get_ylim()[1], " robot2012", va="top", fontsize=8)
     ax.set_xlabel(f"sensor difficulty scale ({KEY}; 0 = today's camera, 1 = robot2012)")
-    ax.set_ylabel("improvement over Uniform, % of mean R (95% CI)")
+    ax.set_ylabel("improvement over Uniform, % of mean R"
+                  + (" (95% CI)" if seeds > 1 else " (one seed: no interval)"))
     ax.set_title(f"When head learning pays: kidnapped-robot test, {seeds} seeds per point", fontsize=10)
     if others:
         ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)

@@ -159,6 +159,8 @@ def test_plot_difficulty_writes_png_and_pdf(sweep, tmp_path):
     assert result.stderr == ""
     assert result.stdout.splitlines()[-2:] == [str(out), str(tmp_path / "map.pdf")]
     assert "| rl vs Uniform |" in result.stdout.splitlines()[0]
+    # the run's own number of test positions (4 here), not the paper's 15
+    assert "| Uniform: cases within 4 (of 4) |" in result.stdout.splitlines()[0]
     assert out.stat().st_size > 10000 and (tmp_path / "map.pdf").stat().st_size > 5000
 
 
