@@ -93,6 +93,9 @@ def main():
         members = [g for g in learners if key_value(g, "dribble.expert") in (panel, None)]
         draw(ax, members, ("dribble.expert",))
         key = panel if panel in expert_rates else None
+        if panel is None and len(expert_rates) == 1:
+            # dribble.expert not swept: the learners read the run's one expert.
+            key = next(iter(expert_rates))
         lines = (("goal_rate", "--", "black", "expert's own play"),
                  ("qhat_goal_rate", ":", "black", "its Qhat, greedy"),
                  ("random_goal_rate", "-.", "grey", "uniform play"))
@@ -104,8 +107,9 @@ def main():
                 continue
             interval = "" if lo != lo else f" [{lo:.2f}, {hi:.2f}]"
             ax.axhline(rate, linestyle=style, color=colour, linewidth=1,
-                       label=f"{panel}: {what} ({rate:.2f}{interval})")
-        ax.set_title(f"learners, expert: {panel}" if panel else "learners", fontsize=10)
+                       label=f"{short_label(key, ())}: {what} ({rate:.2f}{interval})")
+        expert = panel or (short_label(key, ()) if key is not None else None)
+        ax.set_title(f"learners, expert: {expert}" if expert else "learners", fontsize=10)
         ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
     if trained_experts:
         ax = axes[-1]
