@@ -829,6 +829,10 @@ TaskKind DuelTaskKind() {
     return ResolveInputFile(*job.config, "duel.expert_file");
   };
   kind.add_summaries = AddDuelSummaries;
+  // The cross-table's episodes are against other opponents (every expert): they are duel_cross's,
+  // and would otherwise mix into a learner's figures against its own opponent.
+  kind.in_episode_summary = [](const std::string& phase) { return phase.rfind("cross_", 0) != 0; };
+  kind.episode_summary_text = "train and test episodes (not the cross-table's, see duel_cross)";
   kind.summary_attributes = {kExpertWinRateAttribute};
   kind.progress_signal = {
       "learners' win rate", [](const JobSpec& job, const tasks::EpisodeRecord& e) {

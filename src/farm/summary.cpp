@@ -48,15 +48,29 @@ JobGroups GroupJobsWithEpisodes(const ExperimentSpec& experiment, const JobResul
 SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const JobResultsView& results,
                             const std::string& task) {
   auto [labels, members] = GroupJobsWithEpisodes(experiment, results, task);
+  const TaskKind* kind = FindTaskKind(task);
+  // A job's episodes the summary counts: all, or (a kind that says which) a copy of those,
+  // valid until the next call.
+  std::vector<tasks::EpisodeRecord> kept;
+  const auto counted = [kind, &kept](const std::vector<tasks::EpisodeRecord>& episodes)
+      -> const std::vector<tasks::EpisodeRecord>& {
+    if (!kind || !kind->in_episode_summary) return episodes;
+    kept.clear();
+    for (const auto& episode : episodes) {
+      if (kind->in_episode_summary(episode.phase)) kept.push_back(episode);
+    }
+    return kept;
+  };
   SummaryTable summary;
   summary.name = task + "_episodes";
-  summary.title = task +
-                  ": per-episode figures, mean over each job's episodes, then mean ± 95% Student-t "
-                  "CI over seeds";
+  summary.title = task + ": per-episode figures, mean over each job's " +
+                  (kind && !kind->episode_summary_text.empty() ? kind->episode_summary_text
+                                                               : std::string("episodes")) +
+                  ", then mean ± 95% Student-t CI over seeds";
   if (labels.empty()) return summary;
 
   // Numeric columns of the episodes table, in its order (phase and episode index are not figures).
-  const io::Table first = EpisodesTable(results[members[labels.front()].front()].episodes);
+  const io::Table first = EpisodesTable(counted(results[members[labels.front()].front()].episodes));
   std::vector<std::string> figures;
   for (const auto& column : first.columns) {
     if (column.name == "episode" || column.name == "phase") continue;
@@ -71,7 +85,7 @@ SummaryTable EpisodeSummary(const ExperimentSpec& experiment, const JobResultsVi
     // Job by job (each read once), then figure by figure over the seeds.
     std::vector<std::vector<double>> per_job(figures.size());
     for (const std::size_t i : members[label]) {
-      const io::Table table = EpisodesTable(results[i].episodes);
+      const io::Table table = EpisodesTable(counted(results[i].episodes));
       for (std::size_t f = 0; f < figures.size(); ++f) {
         const io::Column* column = table.Find(figures[f]);
         double sum = 0.0;

@@ -40,6 +40,10 @@ struct TaskKind {
   // The file of expert values the job reads (its path as the config gives it, resolved with
   // ResolveInputFile), or "" when it reads none; empty for a task that never reads one.
   std::function<std::string(const JobSpec&)> expert_file;
+  // The episodes the generic per-episode summary (TASK_episodes) averages, by their phase, and
+  // the words its title says that with; empty: every episode.
+  std::function<bool(const std::string& phase)> in_episode_summary;
+  std::string episode_summary_text;
   // Appends summary tables beyond the generic per-episode one (may be empty).
   std::function<void(const ExperimentSpec&, const JobResultsView&, std::vector<SummaryTable>&)>
       add_summaries;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -168,6 +169,22 @@ TEST(DuelJob, CrossTablePlaysEveryExpertOnTheTestStartsAndIsSummarised) {
   };
   EXPECT_DOUBLE_EQ(win[0], 0.5 * (won(episodes[4]) + won(episodes[5])));
   EXPECT_DOUBLE_EQ(win[1], 0.5 * (won(episodes[6]) + won(episodes[7])));
+
+  // duel_episodes averages the train and test episodes only: the cross-table's are against other
+  // opponents (one seed, so the mean over seeds is the job's mean).
+  const SummaryTable* per_episode = nullptr;
+  for (const auto& t : tables)
+    if (t.name == "duel_episodes") per_episode = &t;
+  ASSERT_NE(per_episode, nullptr);
+  EXPECT_NE(per_episode->title.find("not the cross-table's"), std::string::npos);
+  const auto& groups = std::get<std::vector<std::string>>(per_episode->table.Find("group")->values);
+  const auto row = std::find(groups.begin(), groups.end(), "scratch") - groups.begin();
+  ASSERT_LT(static_cast<std::size_t>(row), groups.size());
+  const auto& decisions =
+      std::get<std::vector<double>>(per_episode->table.Find("decisions_mean")->values);
+  double own = 0.0;
+  for (std::size_t e = 0; e < 4; ++e) own += static_cast<double>(episodes[e].decisions);
+  EXPECT_DOUBLE_EQ(decisions[static_cast<std::size_t>(row)], own / 4.0);
 }
 
 }  // namespace
