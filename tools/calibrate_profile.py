@@ -18,8 +18,9 @@ camera at 0; the calibration table follows as comments.
 
 usage: tools/calibrate_profile.py SWEEP_RUN_DIR --nominal NOMINAL.ini --out PROFILE.ini [--headstart BIN]
 
-Bad input (a missing or unreadable run, nominal file or executable, an --out that cannot be
-written) is one message and exit code 2, as for the plot tools and the farm's own commands; then
+Bad input (a missing, damaged or unreadable run, nominal file or executable, a nominal file
+whose values are not the ones the sweep ran with, an --out that cannot be written) is one message
+and exit code 2, as for the plot tools and the farm's own commands; then
 nothing is written.
 """
 import subprocess
@@ -65,6 +66,7 @@ def read_levels(run_dir):
             fail(f"{path}: no /summary/head_table2 (was the head task enabled?)")
         table = f["summary/head_table2"][()]
         seeds = int(f.attrs.get("seeds", 0))
+        config = text(f.attrs.get("config", ""))
     missing = [c for c in COLUMNS if c not in (table.dtype.names or ())]
     if missing:
         fail(f"{path}: /summary/head_table2 has no column {', '.join(missing)} "
@@ -88,7 +90,21 @@ def read_levels(run_dir):
     if len(levels) < 2:
         fail(f"{path}: need at least two swept levels of the Uniform agent, found {len(levels)}")
     levels.sort()
-    return levels, seeds
+    return levels, seeds, config
+
+
+def run_values(config_text):
+    """section.key -> value text of a run's resolved config (the INI text results.h5 stores)."""
+    values, section = {}, None
+    for line in config_text.splitlines():
+        header = re.match(r"^\[(\w+)\]", line)
+        if header:
+            section = header.group(1)
+            continue
+        item = re.match(r"^(\w+)\s*=\s*(.*?)\s*$", line)
+        if item and section:
+            values[f"{section}.{item.group(1)}"] = item.group(2)
+    return values
 
 
 def choose(levels):
@@ -179,7 +195,8 @@ def main():
     nominal = read_nominal(args.nominal)
     check_out(args.out)
     headstart = find_headstart(args.headstart)
-    levels, seeds = read_levels(args.run_dir)
+    levels, seeds, run_config = read_levels(args.run_dir)
+    swept = run_values(run_config)
     scale, cases, actions = choose(levels)
     lines = [
         "# Calibration (tools/calibrate_profile.py, only the Uniform agent's Table 2 row of seed 000:",
@@ -208,6 +225,16 @@ def main():
                 nominal_value = float(item.group(2))
             except ValueError:
                 fail(f"--nominal {args.nominal}: line {number}: {key} = {item.group(2)} is not a number")
+            # The sweep measured default + s (nominal - default) of the profile it ran with: a
+            # profile scaled from another nominal file would not be the one measured.
+            try:
+                ran = float(swept[key])
+            except (KeyError, ValueError):
+                ran = None
+            if ran is None or abs(ran - nominal_value) > 1e-9 * max(1.0, abs(nominal_value)):
+                fail(f"--nominal {args.nominal}: line {number}: {key} = {item.group(2)}, but the sweep in "
+                     f"{args.run_dir} ran {key} = {swept.get(key, '(not set)')}: give the nominal file "
+                     "the sweep was run with")
             base, low, high = defaults[key]
             value = min(max(base + scale * (nominal_value - base), low), high)
             line = f"{item.group(1)} = {value:.4g}"

@@ -137,6 +137,16 @@ def test_calibrate_refuses_bad_input(sweep, tmp_path, case):
     assert sorted(tmp_path.rglob("*")) == before  # nothing written
 
 
+def test_calibrate_refuses_a_nominal_file_the_sweep_did_not_run(sweep, tmp_path):
+    """The profile is default + s (nominal - default) of the nominal file the sweep measured: the
+    calibrated profile (robot2012.ini) given as --nominal is refused, and nothing is written."""
+    out = tmp_path / "p.ini"
+    result = tool("calibrate_profile.py", sweep, "--nominal", SOURCE_DIR / "configs" / "profiles" / "robot2012.ini",
+                  "--out", out, "--headstart", EXECUTABLE)
+    refused(result, "calibrate_profile.py", "give the nominal file the sweep was run with")
+    assert not out.exists()
+
+
 def test_calibrate_refuses_a_bad_run(sweep, empty_run, tmp_path):
     out = tmp_path / "p.ini"
     common = ["--nominal", NOMINAL, "--out", out, "--headstart", EXECUTABLE]
