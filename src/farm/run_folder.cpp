@@ -159,25 +159,25 @@ fs::path FolderToLock(const fs::path& dir, FolderMode mode, std::size_t longest_
 
 }  // namespace
 
-RunFolder::RunFolder(const fs::path& dir, const io::Config& config, FolderMode mode,
-                     std::size_t longest_file_name, const std::string& product)
-    : dir_(dir), product_(product), lock_(FolderToLock(dir, mode, longest_file_name)) {
-  // Checked under the lock: a run that started a moment ago has written its config.ini by now.
-  resuming_ = mode == FolderMode::kResume ||
-              (mode == FolderMode::kResumeIfPresent && fs::exists(dir / "config.ini"));
-  if (resuming_) {
+RunFolder::Found RunFolder::Check(const fs::path& dir, const io::Config& config, FolderMode mode,
+                                  const std::string& product) {
+  Found found;
+  const fs::path results = dir / product, jobs = dir / "jobs";
+  found.resuming = mode == FolderMode::kResume ||
+                   (mode == FolderMode::kResumeIfPresent && fs::exists(dir / "config.ini"));
+  if (found.resuming) {
     if (!fs::exists(dir / "config.ini")) {
       throw InputError(dir.string() + ": no config.ini, so there is no run to resume here");
     }
     CheckSameConfig(dir / "config.ini", config,
                     "resume with the same config or start a new --out:");
-    complete_ = fs::exists(results_path());
-  } else if (fs::exists(results_path())) {
+    found.complete = fs::exists(results);
+  } else if (fs::exists(results)) {
     throw InputError(
-        results_path().string() +
+        results.string() +
         ": a finished run is already there; choose another --out (nothing was changed)");
-  } else if (fs::exists(jobs_dir()) && !fs::is_empty(jobs_dir())) {
-    throw InputError(jobs_dir().string() +
+  } else if (fs::exists(jobs) && !fs::is_empty(jobs)) {
+    throw InputError(jobs.string() +
                      ": an unfinished run is there; add --resume to continue it "
                      "or choose another --out (nothing was changed)");
   } else if (const fs::path stored = dir / "config.ini";
@@ -205,6 +205,16 @@ RunFolder::RunFolder(const fs::path& dir, const io::Config& config, FolderMode m
           " (nothing was changed)");
     }
   }
+  return found;
+}
+
+RunFolder::RunFolder(const fs::path& dir, const io::Config& config, FolderMode mode,
+                     std::size_t longest_file_name, const std::string& product)
+    : dir_(dir), product_(product), lock_(FolderToLock(dir, mode, longest_file_name)) {
+  // Checked under the lock: a run that started a moment ago has written its config.ini by now.
+  const Found found = Check(dir, config, mode, product);
+  resuming_ = found.resuming;
+  complete_ = found.complete;
   if (complete_) return;
   CreateFolder(jobs_dir());
   if (!resuming_) WriteTextAtomically(dir / "config.ini", config.ToIni());

@@ -43,6 +43,16 @@ class RunFolder {
   RunFolder(const std::filesystem::path& dir, const io::Config& config, FolderMode mode,
             std::size_t longest_file_name, const std::string& product = "results.h5");
 
+  /// What the constructor would find in `dir` for a run of `config`, without the lock or any
+  /// change (the dry run's check): whether the run would resume and is already complete. Throws
+  /// the constructor's InputErrors for a folder the run would refuse.
+  struct Found {
+    bool resuming = false;
+    bool complete = false;
+  };
+  static Found Check(const std::filesystem::path& dir, const io::Config& config, FolderMode mode,
+                     const std::string& product = "results.h5");
+
   const std::filesystem::path& dir() const { return dir_; }
   std::filesystem::path jobs_dir() const { return dir_ / "jobs"; }
   std::filesystem::path results_path() const { return dir_ / product_; }

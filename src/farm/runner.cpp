@@ -419,6 +419,32 @@ GraphOutcome RunJobGraph(const ExperimentSpec& experiment, const std::vector<std
 
 }  // namespace
 
+namespace {
+
+// A shard's folder sits in OUT beside the other shards' and, once they are merged, results.h5.
+// A shard started anew where a finished run or shards of another split are would run to the end
+// and then not merge: refused before it starts (and by the dry run tools/slurm/submit makes).
+void CheckShardParent(const fs::path& out_dir, const ShardId& shard) {
+  if (!shard.sharded() || fs::exists(out_dir / ShardFolderName(shard))) return;
+  if (fs::exists(out_dir / "results.h5")) {
+    throw InputError((out_dir / "results.h5").string() +
+                     ": a finished run is already there (merged shards or one process), so this "
+                     "shard could not be merged; choose another --out (nothing was changed)");
+  }
+  std::error_code error;
+  for (const auto& entry : fs::directory_iterator(out_dir, error)) {
+    const std::optional<ShardId> other = ShardOfFolderName(entry.path().filename().string());
+    if (other && other->count != shard.count) {
+      throw InputError(entry.path().string() + ": a shard of this folder's run split " +
+                       std::to_string(other->count) + " ways is there; give --shard K/" +
+                       std::to_string(other->count) +
+                       " or choose another --out (nothing was changed)");
+    }
+  }
+}
+
+}  // namespace
+
 int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
   const int threads =
       ResolveThreadCount(options.threads >= 0 ? options.threads : experiment.threads);
@@ -427,17 +453,25 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
     throw InputError("--shard " + shard.text() +
                      " needs --out DIR, the folder every shard and the merge share");
   }
-  if (options.dry_run) {
-    PrintDryRun(experiment, threads, shard);
-    return kExitDone;
-  }
   const FolderMode mode = options.resume              ? FolderMode::kResume
                           : options.resume_if_present ? FolderMode::kResumeIfPresent
                                                       : FolderMode::kStart;
+  if (options.dry_run) {
+    // What the run would refuse in its --out is refused by the dry run too (nothing is made).
+    if (!options.out_dir.empty()) {
+      const fs::path out = options.out_dir;
+      CheckShardParent(out, shard);
+      RunFolder::Check(shard.sharded() ? out / ShardFolderName(shard) : out, *experiment.config,
+                       mode, shard.sharded() ? kShardManifest : "results.h5");
+    }
+    PrintDryRun(experiment, threads, shard);
+    return kExitDone;
+  }
   // Without --out (only a fresh start: resuming needs it) the run claims a folder of its own.
   const fs::path out_dir = !options.out_dir.empty()
                                ? fs::path(options.out_dir)
                                : ClaimDefaultOutDir(experiment.name, LongestFileName(experiment));
+  CheckShardParent(out_dir, shard);
   const RunFolder folder(shard.sharded() ? out_dir / ShardFolderName(shard) : out_dir,
                          *experiment.config, mode, LongestFileName(experiment),
                          shard.sharded() ? kShardManifest : "results.h5");

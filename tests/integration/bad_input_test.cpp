@@ -132,6 +132,35 @@ TEST(BadInput, AnEmptyOptionIsRefused) {
   EXPECT_NE(inspect.output.find("the file argument is empty"), std::string::npos) << inspect.output;
 }
 
+// The dry run refuses what the run would refuse in its --out, and a shard is not started where it
+// could not be merged: beside a finished run, or beside shards of another split.
+TEST(BadInput, TheDryRunAndShardsCheckTheOutFolder) {
+  const auto dir = FreshDir("bad_out_folder");
+  const std::string ini = WriteFile(dir / "ok.ini", kOk);
+  const std::string finished = (dir / "finished").string();
+  ASSERT_EQ(RunHeadstart("run " + ini + " --quiet --out " + finished).exit_code, 0);
+  for (const std::string& extra : {std::string(" --dry-run"), std::string(" --shard 1/2"),
+                                   std::string(" --shard 2/2 --dry-run")}) {
+    const CommandResult run = RunHeadstart("run " + ini + extra + " --quiet --out " + finished);
+    EXPECT_EQ(run.exit_code, 2) << extra << ": " << run.output;
+    EXPECT_NE(run.output.find("a finished run is already there"), std::string::npos) << run.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "finished" / "shard-1-of-2"));
+  const std::string split = (dir / "split").string();
+  ASSERT_EQ(RunHeadstart("run " + ini + " --shard 1/2 --quiet --out " + split).exit_code, 0);
+  for (const std::string& extra :
+       {std::string(" --shard 1/3"), std::string(" --shard 3/3 --dry-run")}) {
+    const CommandResult run = RunHeadstart("run " + ini + extra + " --quiet --out " + split);
+    EXPECT_EQ(run.exit_code, 2) << extra << ": " << run.output;
+    EXPECT_NE(run.output.find("split 2 ways is there; give --shard K/2"), std::string::npos)
+        << run.output;
+  }
+  // The other shard of the same split runs, and a dry run of a resume there passes.
+  EXPECT_EQ(RunHeadstart("run " + ini + " --shard 2/2 --quiet --out " + split).exit_code, 0);
+  EXPECT_EQ(RunHeadstart("run " + ini + " --shard 2/2 --resume --dry-run --out " + split).exit_code,
+            0);
+}
+
 // A message that mentions a key left at its default (here in the hint "dribble.*_edges and
 // dribble.goal_distance_edges must match") is not prefixed with "default (key = ...)", which
 // would send the reader to a key nobody set.
