@@ -63,8 +63,11 @@ def open_results(run_dir):
 
 
 def save(fig, out):
-    """Writes OUT (a .png, 200 dpi) and the same name with .pdf; returns both paths."""
-    stem, _ = os.path.splitext(out)
+    """Writes OUT (a .png, 200 dpi) and the same name with .pdf; returns both paths. Another
+    extension is refused (fig.svg wrote fig.png and fig.pdf without a word)."""
+    stem, extension = os.path.splitext(out)
+    if extension.lower() not in (".png", ""):
+        fail(f"--out {out}: give a .png (a .pdf of the same name is written beside it)")
     png, pdf = stem + ".png", stem + ".pdf"
     try:
         fig.savefig(png, dpi=200, bbox_inches="tight")

@@ -174,6 +174,11 @@ def test_plot_difficulty_writes_png_and_pdf(sweep, tmp_path):
     assert out.stat().st_size > 10000 and (tmp_path / "map.pdf").stat().st_size > 5000
 
 
+def test_plot_difficulty_refuses_an_out_that_is_not_a_png(sweep, tmp_path):
+    refused(tool("plot_difficulty.py", sweep, "--out", tmp_path / "map.svg"), "plot_difficulty.py", "give a .png")
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
 def test_plot_difficulty_refuses_a_bad_profile_scale(sweep, tmp_path, value):
     result = tool("plot_difficulty.py", sweep, "--out", tmp_path / "map.png", f"--profile-scale={value}")
