@@ -13,26 +13,12 @@
 #include "farm/jobs.hpp"
 #include "farm/summary.hpp"
 #include "io/config.hpp"
+#include "process_dir.hpp"
 
 namespace headstart::farm {
 namespace {
 
 namespace fs = std::filesystem;
-
-// This test process's files: a folder of its own (tests run as parallel processes), removed when
-// the process exits.
-const fs::path& ProcessDir() {
-  static const struct Dir {
-    fs::path path =
-        fs::path(::testing::TempDir()) / ("duel_kind_test_" + std::to_string(::getpid()));
-    Dir() { fs::create_directories(path); }
-    ~Dir() {
-      std::error_code ignored;
-      fs::remove_all(path, ignored);
-    }
-  } dir;
-  return dir.path;
-}
 
 ExperimentSpec Build(const std::string& text, const std::vector<std::string>& sets = {}) {
   const fs::path path = ProcessDir() / "duel_kind.ini";

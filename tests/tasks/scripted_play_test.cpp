@@ -7,27 +7,10 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "smallest_fields.hpp"
 
 namespace headstart::tasks {
 namespace {
-
-// The smallest field the config allows (core/field.hpp), with the narrowest goal and the widest
-// that fits between the thinnest posts, and the least border: what the start sampler must cope
-// with.
-std::vector<FieldSpec> SmallestFields() {
-  std::vector<FieldSpec> fields;
-  for (const double goal_width : {0.2, kMinFieldWidthM - 2 * 0.01 - 1e-6}) {
-    FieldSpec f;
-    f.length_m = kMinFieldLengthM;
-    f.width_m = kMinFieldWidthM;
-    f.post_diameter_m = 0.01;
-    f.goal_width_m = goal_width;
-    f.goal_depth_m = 0.1;
-    f.border_m = 0.1 + 1e-6;
-    fields.push_back(f);
-  }
-  return fields;
-}
 
 TEST(ScriptedStarts, DependOnSeedIndexAndEpisodeOnly) {
   const FieldSpec field;
