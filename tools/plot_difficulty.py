@@ -56,6 +56,7 @@ def main():
     parser.add_argument("--profile-scale", type=float, default=1.0,
                         help="scale that marks the calibrated profile on the plot (default 1)")
     args = parser.parse_args()
+    plot_style.check_png(args.out)
     if not math.isfinite(args.profile_scale):
         plot_style.fail(f"--profile-scale {args.profile_scale:g}: allowed a finite number (a value of {KEY})")
     path = os.path.join(args.run_dir, "results.h5")

@@ -46,6 +46,7 @@ def main():
     parser.add_argument("dir", help="run folder holding results.h5")
     parser.add_argument("--out", help="PNG to write, a PDF beside it (default DIR/dribble_curves.png)")
     args = parser.parse_args()
+    plot_style.check_png(args.out)
     path = os.path.join(args.dir, "results.h5")
     with plot_style.open_results(args.dir) as f:
         if "summary/dribble_curve" not in f:

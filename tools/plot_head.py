@@ -29,6 +29,7 @@ def main():
     parser.add_argument("run_dir", help="run folder holding results.h5")
     parser.add_argument("--out", help="PNG to write, a PDF beside it (default RUN_DIR/head_fig2.png)")
     args = parser.parse_args()
+    plot_style.check_png(args.out)
     path = os.path.join(args.run_dir, "results.h5")
     with plot_style.open_results(args.run_dir) as f:
         if "summary/head_curve" not in f:

@@ -26,21 +26,21 @@ def fail(message):
 
 def check_results_file(path):
     """The checks `headstart report` makes of a results file (its checksum: a damaged or truncated
-    file; /jobs; format_version), by the farm's own code in the headstart module: the installed
-    one, else this checkout's build. fail() with report's message when one fails; a warning on
-    stderr when no module is built (the file is then read unchecked)."""
+    file; /jobs; format_version), by the farm's own code in the headstart module: this checkout's
+    build, else an installed one. fail() with report's message when one fails; a warning on stderr
+    when there is no module (the file is then read unchecked)."""
+    # This checkout's build first (the tools belong to it; an older installed module would refuse
+    # a newer format), else an installed one.
+    build = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir,
+                                          "build", "release", "python"))
+    if os.path.isdir(os.path.join(build, "headstart")) and build not in sys.path:
+        sys.path.insert(0, build)
     try:
         from headstart import _headstart
-    except ImportError:
-        build = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "build",
-                             "release", "python")
-        sys.path.insert(0, os.path.normpath(build))
-        try:
-            from headstart import _headstart
-        except ImportError as error:
-            print(f"{os.path.basename(sys.argv[0])}: warning: {path}: checksum not verified "
-                  f"(no headstart Python module: {error})", file=sys.stderr)
-            return
+    except ImportError as error:
+        print(f"{os.path.basename(sys.argv[0])}: warning: {path}: checksum not verified "
+              f"(no headstart Python module: {error})", file=sys.stderr)
+        return
     try:
         _headstart.check_results_file(path)
     except ValueError as error:
@@ -62,12 +62,17 @@ def open_results(run_dir):
         fail(f"{path}: not a readable HDF5 results file ({error})")
 
 
-def save(fig, out):
-    """Writes OUT (a .png, 200 dpi) and the same name with .pdf; returns both paths. Another
-    extension is refused (fig.svg wrote fig.png and fig.pdf without a word)."""
-    stem, extension = os.path.splitext(out)
-    if extension.lower() not in (".png", ""):
+def check_png(out):
+    """fail() unless OUT (None: the tool's default) names a .png: fig.svg wrote fig.png and fig.pdf
+    without a word. Called before any work, and again by save()."""
+    if out is not None and os.path.splitext(out)[1].lower() not in (".png", ""):
         fail(f"--out {out}: give a .png (a .pdf of the same name is written beside it)")
+
+
+def save(fig, out):
+    """Writes OUT (a .png, 200 dpi) and the same name with .pdf; returns both paths."""
+    check_png(out)
+    stem, _ = os.path.splitext(out)
     png, pdf = stem + ".png", stem + ".pdf"
     try:
         fig.savefig(png, dpi=200, bbox_inches="tight")

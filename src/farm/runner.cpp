@@ -460,9 +460,27 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
     // What the run would refuse in its --out is refused by the dry run too (nothing is made).
     if (!options.out_dir.empty()) {
       const fs::path out = options.out_dir;
+      const fs::path dir = shard.sharded() ? out / ShardFolderName(shard) : out;
+      // The lock's own checks, without taking it: the path fits, and is a folder if it exists.
+      CheckPathFits(dir, LongestFileName(experiment), "--out " + dir.string());
+      std::error_code error;
+      for (const fs::path& folder : {out, dir}) {
+        if (fs::exists(folder, error) && !fs::is_directory(folder, error))
+          throw InputError("--out " + folder.string() + ": not a folder");
+      }
       CheckShardParent(out, shard);
-      RunFolder::Check(shard.sharded() ? out / ShardFolderName(shard) : out, *experiment.config,
-                       mode, shard.sharded() ? kShardManifest : "results.h5");
+      RunFolder::Check(dir, *experiment.config, mode,
+                       shard.sharded() ? kShardManifest : "results.h5");
+      // The shards of this split already there must be of this run too, or the merge would
+      // refuse them after every shard ran (tools/slurm/submit dry-runs shard 1 only).
+      if (shard.sharded() && fs::is_directory(out, error)) {
+        for (const auto& entry : fs::directory_iterator(out, error)) {
+          const std::optional<ShardId> other = ShardOfFolderName(entry.path().filename().string());
+          if (other && other->count == shard.count && entry.path() != dir)
+            RunFolder::Check(entry.path(), *experiment.config, FolderMode::kResumeIfPresent,
+                             kShardManifest);
+        }
+      }
     }
     PrintDryRun(experiment, threads, shard);
     return kExitDone;

@@ -155,6 +155,22 @@ TEST(BadInput, TheDryRunAndShardsCheckTheOutFolder) {
     EXPECT_NE(run.output.find("split 2 ways is there; give --shard K/2"), std::string::npos)
         << run.output;
   }
+  // A dry run of shard 1 (tools/slurm/submit's pre-flight) also checks the other shards of its
+  // split that are there: shard 2 of another config would be refused on its node.
+  const std::string half = (dir / "half").string();
+  ASSERT_EQ(RunHeadstart("run " + ini + " --shard 2/2 --quiet --out " + half).exit_code, 0);
+  const CommandResult other = RunHeadstart("run " + ini +
+                                           " --set scripted.episodes=2 --shard 1/2 "
+                                           "--resume-if-present --dry-run --out " +
+                                           half);
+  EXPECT_EQ(other.exit_code, 2) << other.output;
+  EXPECT_NE(other.output.find("shard-2-of-2"), std::string::npos) << other.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "half" / "shard-1-of-2"));
+  // An --out that is a file is refused by the dry run as by the run.
+  const std::string file = WriteFile(dir / "a_file", "x");
+  const CommandResult on_file = RunHeadstart("run " + ini + " --dry-run --out " + file);
+  EXPECT_EQ(on_file.exit_code, 2) << on_file.output;
+  EXPECT_NE(on_file.output.find("not a folder"), std::string::npos) << on_file.output;
   // The other shard of the same split runs, and a dry run of a resume there passes.
   EXPECT_EQ(RunHeadstart("run " + ini + " --shard 2/2 --quiet --out " + split).exit_code, 0);
   EXPECT_EQ(RunHeadstart("run " + ini + " --shard 2/2 --resume --dry-run --out " + split).exit_code,

@@ -56,6 +56,9 @@ refused --shards --cpus 2 --shards 0 --out "$tmp/refused" "${smoke[@]}"
 refused nosuch --shards 2 --out "$tmp/refused" "${smoke[@]}" --set nosuch.key=1
 refused "--cpus must come before" --shards 2 --out "$tmp/refused" "${smoke[@]}" --cpus 2
 refused --threads --shards 2 --out "$tmp/refused" "${smoke[@]}" --threads 2
+# A finished run in --out: the shards would have nothing to do and the merge would refuse.
+mkdir -p "$tmp/finished" && touch "$tmp/finished/results.h5"
+refused "a finished run is already there" --shards 2 --out "$tmp/finished" "${smoke[@]}"
 # A given executable that is not one is refused, not replaced by the headstart on PATH.
 refused "--headstart $tmp/none/headstart" --headstart "$tmp/none/headstart" --shards 2 \
   --out "$tmp/refused" "${smoke[@]}"
