@@ -417,10 +417,6 @@ GraphOutcome RunJobGraph(const ExperimentSpec& experiment, const std::vector<std
   return outcome;
 }
 
-}  // namespace
-
-namespace {
-
 // A shard's folder sits in OUT beside the other shards' and, once they are merged, results.h5.
 // A shard started anew where a finished run or shards of another split are would run to the end
 // and then not merge: refused before it starts (and by the dry run tools/slurm/submit makes).
@@ -443,6 +439,30 @@ void CheckShardParent(const fs::path& out_dir, const ShardId& shard) {
   }
 }
 
+// What the run would refuse in its --out, refused by the dry run too, with nothing made or locked:
+// the lock's own checks (the path fits, and is a folder if it exists), the shard's parent, the
+// folder itself, and the shards of this split already there, which must be of this run too or
+// the merge would refuse them after every shard ran (tools/slurm/submit dry-runs shard 1 only).
+void CheckOutForDryRun(const ExperimentSpec& experiment, const fs::path& out, const ShardId& shard,
+                       FolderMode mode) {
+  const fs::path dir = shard.sharded() ? out / ShardFolderName(shard) : out;
+  CheckPathFits(dir, LongestFileName(experiment), "--out " + dir.string());
+  std::error_code error;
+  for (const fs::path& folder : {out, dir}) {
+    if (fs::exists(folder, error) && !fs::is_directory(folder, error))
+      throw InputError("--out " + folder.string() + ": not a folder");
+  }
+  CheckShardParent(out, shard);
+  RunFolder::Check(dir, *experiment.config, mode, shard.sharded() ? kShardManifest : "results.h5");
+  if (!shard.sharded() || !fs::is_directory(out, error)) return;
+  for (const auto& entry : fs::directory_iterator(out, error)) {
+    const std::optional<ShardId> other = ShardOfFolderName(entry.path().filename().string());
+    if (other && other->count == shard.count && entry.path() != dir)
+      RunFolder::Check(entry.path(), *experiment.config, FolderMode::kResumeIfPresent,
+                       kShardManifest);
+  }
+}
+
 }  // namespace
 
 int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
@@ -457,31 +477,7 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
                           : options.resume_if_present ? FolderMode::kResumeIfPresent
                                                       : FolderMode::kStart;
   if (options.dry_run) {
-    // What the run would refuse in its --out is refused by the dry run too (nothing is made).
-    if (!options.out_dir.empty()) {
-      const fs::path out = options.out_dir;
-      const fs::path dir = shard.sharded() ? out / ShardFolderName(shard) : out;
-      // The lock's own checks, without taking it: the path fits, and is a folder if it exists.
-      CheckPathFits(dir, LongestFileName(experiment), "--out " + dir.string());
-      std::error_code error;
-      for (const fs::path& folder : {out, dir}) {
-        if (fs::exists(folder, error) && !fs::is_directory(folder, error))
-          throw InputError("--out " + folder.string() + ": not a folder");
-      }
-      CheckShardParent(out, shard);
-      RunFolder::Check(dir, *experiment.config, mode,
-                       shard.sharded() ? kShardManifest : "results.h5");
-      // The shards of this split already there must be of this run too, or the merge would
-      // refuse them after every shard ran (tools/slurm/submit dry-runs shard 1 only).
-      if (shard.sharded() && fs::is_directory(out, error)) {
-        for (const auto& entry : fs::directory_iterator(out, error)) {
-          const std::optional<ShardId> other = ShardOfFolderName(entry.path().filename().string());
-          if (other && other->count == shard.count && entry.path() != dir)
-            RunFolder::Check(entry.path(), *experiment.config, FolderMode::kResumeIfPresent,
-                             kShardManifest);
-        }
-      }
-    }
+    if (!options.out_dir.empty()) CheckOutForDryRun(experiment, options.out_dir, shard, mode);
     PrintDryRun(experiment, threads, shard);
     return kExitDone;
   }

@@ -717,14 +717,16 @@ Config LoadConfig(const ConfigSchema& schema, const std::vector<std::string>& fi
                   const std::vector<std::string>& set_overrides) {
   Config config = DefaultConfig(schema);
   std::map<std::string, SweepAxis> sweep;
-  // Where each key was last set and last swept, with the index of the file: a later file
-  // overrides an earlier one, so a value set after its key's sweep would be ignored. A value in the
-  // sweep's own file (as config.ini writes them) or before it is the base the sweep replaces.
+  // Where each key was last set and the file of its last sweep (the axis keeps where): a later
+  // file overrides an earlier one, so a value set after its key's sweep would be ignored. A value
+  // in the sweep's own file (as config.ini writes them) or before it is the base the sweep
+  // replaces.
   struct Place {
     std::size_t file = 0;
     std::string where;
   };
-  std::map<std::string, Place> last_value, last_sweep;
+  std::map<std::string, Place> last_value;
+  std::map<std::string, std::size_t> sweep_file;
   for (std::size_t file = 0; file < files.size(); ++file) {
     const std::string& path = files[file];
     std::map<std::string, int> first_line;
@@ -740,18 +742,18 @@ Config LoadConfig(const ConfigSchema& schema, const std::vector<std::string>& fi
       if (StartsWith(entry.name, kSweepPrefix)) {
         const std::string key = entry.name.substr(std::string(kSweepPrefix).size());
         sweep[key] = ParseSweep(schema, key, entry.value, where);
-        last_sweep[key] = {file, where};
+        sweep_file[key] = file;
         continue;
       }
       config = config.With(entry.name, entry.value, where);
       last_value[entry.name] = {file, where};
     }
   }
-  for (const auto& [key, swept] : last_sweep) {
+  for (const auto& [key, file] : sweep_file) {
     const auto value = last_value.find(key);
-    if (value != last_value.end() && value->second.file > swept.file) {
+    if (value != last_value.end() && value->second.file > file) {
       throw InputError(value->second.where + ": " + key + " is swept by [sweep] " + key + " (" +
-                       swept.where +
+                       sweep.at(key).origin +
                        "), an earlier file, so this value would be ignored: give this file "
                        "before the sweep's, or pin the key here with a one-value [sweep] " +
                        key);
