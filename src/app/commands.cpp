@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <boost/program_options.hpp>
 #include <cctype>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -286,8 +287,11 @@ int RunCommand(const std::vector<std::string>& args) {
   // kept (without --record a resume records no replays).
   std::error_code no_cwd;
   const std::filesystem::path cwd = std::filesystem::current_path(no_cwd);
-  run.resume_hint =
-      (no_cwd ? std::string() : "cd " + farm::ShellWord(cwd.string()) + " && ") + "headstart run";
+  run.resume_hint = no_cwd ? std::string() : "cd " + farm::ShellWord(cwd.string()) + " && ";
+  // The robots' URDFs may come from $HEADSTART_ASSETS, which another shell may not have set.
+  if (const char* assets = std::getenv("HEADSTART_ASSETS"); assets && *assets)
+    run.resume_hint += "HEADSTART_ASSETS=" + farm::ShellWord(assets) + " ";
+  run.resume_hint += "headstart run";
   for (const auto& file : files) run.resume_hint += " " + farm::ShellWord(file);
   for (const auto& set : sets) run.resume_hint += " --set " + farm::ShellWord(set);
   if (vm.count("record")) {

@@ -78,8 +78,14 @@ TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   // shell would read them otherwise: patterns hold '*').
   // Double quotes: the command runs inside bash -c '...' (single quotes would end that quote).
   const std::string args = Args(kSignalledEpisodes) + " --record \"scripted-chase-s*:0\"";
+  // The URDFs from $HEADSTART_ASSETS (a path with a space, so it must be quoted), which the
+  // resume below does not have: the printed command must carry it.
+  const fs::path assets = FreshDir("second_signal_assets") / "my assets";
+  fs::create_directories(assets);
+  fs::copy(fs::path(HEADSTART_SOURCE_DIR) / "assets" / "robots", assets / "robots");
   const CommandResult run =
-      RunCommand("bash -c '" + StartInBackground(out, args) +
+      RunCommand("bash -c 'export HEADSTART_ASSETS=\"" + assets.string() + "\"; " +
+                 StartInBackground(out, args) +
                  "sleep 0.1; kill -TERM $pid; kill -TERM $pid; wait $pid; echo rc=$?'");
   if (ExitCodeIn(run.output, "rc") == 0) GTEST_SKIP() << "the run finished before the signals";
   ASSERT_EQ(ExitCodeIn(run.output, "rc"), 130) << run.output;
@@ -96,11 +102,14 @@ TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   ASSERT_NE(hint, std::string::npos);
   const std::string command = text.substr(hint + 13, text.find('\n', hint) - hint - 13);
   ASSERT_EQ(command.rfind("cd ", 0), 0u) << "it runs from the run's folder: " << command;
-  const auto at = command.find(" && headstart run ");
+  const std::string env = " && HEADSTART_ASSETS=" + farm::ShellWord(assets.string()) + " ";
+  const auto at = command.find(env + "headstart run ");
   ASSERT_NE(at, std::string::npos) << command;
-  const CommandResult resume = RunCommand(
-      "cd / && bash -c " + farm::ShellWord(command.substr(0, at) + " && " + HeadstartExecutable() +
-                                           command.substr(at + 13)));
+  const std::size_t run_at = at + env.size() + 9;  // after "headstart"
+  const CommandResult resume =
+      RunCommand("cd / && env -u HEADSTART_ASSETS bash -c " +
+                 farm::ShellWord(command.substr(0, at + env.size()) + HeadstartExecutable() +
+                                 command.substr(run_at)));
   EXPECT_EQ(resume.exit_code, 0) << resume.output;
 }
 
