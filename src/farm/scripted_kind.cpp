@@ -1,10 +1,13 @@
 // Scripted play as a farm task: the smoke job, and the world/camera/filter figures without
 // learning.
 
+#include <algorithm>
+
 #include "agents/scripted_agents.hpp"
 #include "core/error.hpp"
 #include "farm/job_world.hpp"
 #include "farm/task_kinds.hpp"
+#include "sim/robot_model.hpp"
 #include "tasks/episode_loop.hpp"
 #include "tasks/scripted_play.hpp"
 
@@ -62,8 +65,14 @@ void AddScriptedKeys(io::ConfigSchema& s) {
   s.Add(io::IntKey("scripted.episodes", 4, "1", "Episodes per scripted job.", 1, 1000000));
   s.Add(io::DoubleKey("scripted.episode_seconds", d.episode_seconds, "s",
                       "Simulated seconds per scripted episode.", 0.1, 3600));
+  // A robot decides at a camera frame (the task steps frame by frame), so no faster than the
+  // cameras run: above that it would decide at their rate, silently.
+  const double camera_hz = std::min(sim::DefaultCamera(sim::RobotKind::kHumanoid).rate_hz,
+                                    sim::DefaultCamera(sim::RobotKind::kRoboSapien).rate_hz);
   s.Add(io::DoubleKey("scripted.decision_hz", d.decision_hz, "Hz",
-                      "Behaviour updates per simulated second.", 0.1, 240));
+                      "Behaviour updates per simulated second, each at a camera frame (a rate "
+                      "that is not the cameras' rate / n keeps its mean on the nearest frames).",
+                      0.1, camera_hz));
 }
 
 void ExpandScripted(ExperimentSpec& spec) {

@@ -50,6 +50,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"negative_count", kOk + "[run]\nseeds = -1\n", "", {"bad.ini", "run.seeds"}},
         BadInput{
             "out_of_range", kOk + "[physics]\nhz = 1e9\n", "", {"bad.ini", "physics.hz", "10000"}},
+        // A scripted robot decides at a camera frame: faster than the cameras is refused.
+        BadInput{"scripted_rate_above_camera",
+                 kOk + "decision_hz = 60\n",
+                 "",
+                 {"bad.ini", "scripted.decision_hz", "0.1 .. 30"}},
         BadInput{"bad_agent",
                  "[scripted]\nenabled = true\nagents = chase, dance\n",
                  "",
