@@ -2,6 +2,8 @@
 // learning.
 
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 
 #include "agents/scripted_agents.hpp"
 #include "core/error.hpp"
@@ -75,11 +77,33 @@ void AddScriptedKeys(io::ConfigSchema& s) {
                       0.1, camera_hz));
 }
 
+// The cameras' frame rate in scripted play: a frame is the next whole number of physics steps
+// at or above 1 / camera rate (World::Advance), e.g. 25 Hz at physics.hz = 100.
+double ScriptedFrameHz(double physics_hz) {
+  const double camera_hz = sim::DefaultCamera(sim::RobotKind::kHumanoid).rate_hz;
+  return physics_hz / std::ceil(physics_hz / camera_hz - 1e-9);
+}
+
+// A scripted robot decides at a camera frame: a faster rate would run at the frames' rate.
+void CheckScriptedRate(const io::Config& c) {
+  const double frame_hz = ScriptedFrameHz(c.GetDouble("physics.hz"));
+  if (c.GetDouble("scripted.decision_hz") <= frame_hz * (1.0 + 1e-12)) return;
+  std::ostringstream error;
+  error.precision(6);
+  error << c.PlaceOf({"scripted.decision_hz", "physics.hz"})
+        << ": scripted.decision_hz = " << c.GetText("scripted.decision_hz") << " ("
+        << c.Origin("scripted.decision_hz") << ") exceeds the cameras' " << frame_hz
+        << " Hz at physics.hz = " << c.GetText("physics.hz") << " (" << c.Origin("physics.hz")
+        << "): a scripted robot decides at a camera frame; allowed 0.1 .. " << frame_hz;
+  throw InputError(error.str());
+}
+
 void ExpandScripted(ExperimentSpec& spec) {
   const io::Config& c = *spec.config;
   if (!c.GetBool("scripted.enabled")) return;
   ExpandTask(spec, "scripted", ListValue(c, "scripted.agents", tasks::ScriptedBehaviourNames()),
              [](JobSpec& job) {
+               CheckScriptedRate(*job.config);
                job.robot = "both";
                job.episodes = job.config->GetInt("scripted.episodes");
                job.cost_estimate = static_cast<double>(job.episodes) *

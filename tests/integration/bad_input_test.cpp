@@ -55,6 +55,11 @@ INSTANTIATE_TEST_SUITE_P(
                  kOk + "decision_hz = 60\n",
                  "",
                  {"bad.ini", "scripted.decision_hz", "0.1 .. 30"}},
+        // At 100 Hz physics a camera frame is 4 steps: 25 Hz.
+        BadInput{"scripted_rate_above_frames",
+                 kOk + "decision_hz = 30\n[physics]\nhz = 100\n",
+                 "",
+                 {"bad.ini:5", "scripted.decision_hz", "cameras' 25 Hz", "allowed 0.1 .. 25"}},
         BadInput{"bad_agent",
                  "[scripted]\nenabled = true\nagents = chase, dance\n",
                  "",
