@@ -105,7 +105,20 @@ tasks::DribbleSpec DribbleSpecFromConfig(const io::Config& c) {
     throw InputError(where + ": " + problem);
   };
   check("dribble.decision_hz", s.decision_hz);
-  if (s.action_set == tasks::DribbleActionSet::kMacro) check("dribble.macro_hz", s.macro_hz);
+  if (s.action_set == tasks::DribbleActionSet::kMacro) {
+    check("dribble.macro_hz", s.macro_hz);
+    // A decision is a whole number of controller updates: no short last one.
+    const io::KeySpec* spec = ExperimentSchema().Find("dribble.macro_hz");
+    const std::string problem = tasks::MacroRateProblem(
+        tasks::PhysicsStepsPer(s.decision_hz, physics_hz),
+        tasks::PhysicsStepsPer(s.macro_hz, physics_hz), physics_hz, value("dribble.macro_hz"),
+        value("dribble.decision_hz"), spec && spec->min ? *spec->min : 0.0,
+        spec && spec->max ? *spec->max : physics_hz);
+    if (!problem.empty()) {
+      throw InputError(c.PlaceOf({"dribble.macro_hz", "dribble.decision_hz", "physics.hz"}) + ": " +
+                       problem);
+    }
+  }
   return s;
 }
 

@@ -387,7 +387,8 @@ void AddDribbleKeys(io::ConfigSchema& s) {
                       0.1, 60));
   s.Add(io::DoubleKey("dribble.macro_hz", d.macro_hz, "Hz",
                       "Controller updates inside a macro-action (dribble.actions = macro): "
-                      "physics.hz / n for a whole number n of physics steps per update.",
+                      "physics.hz / n for a whole number n of physics steps per update, n dividing "
+                      "a decision's steps.",
                       0.5, 240));
   s.Add(io::DoubleKey("dribble.episode_seconds", d.episode_seconds, "s",
                       "Time limit of an episode (simulated).", 1, 3600));

@@ -323,6 +323,37 @@ std::string StepRateProblem(double hz, double physics_hz, const std::string& rat
   return text.str();
 }
 
+std::string MacroRateProblem(std::int64_t decision_steps, std::int64_t macro_steps,
+                             double physics_hz, const std::string& macro,
+                             const std::string& decision, double min_hz, double max_hz) {
+  if (decision_steps % macro_steps == 0) return "";
+  std::ostringstream text;
+  text << macro << " does not divide the decisions of " << decision << " ("
+       << StepsText(decision_steps) << " a decision, " << StepsText(macro_steps)
+       << " a controller update";
+  if (macro_steps > decision_steps) {
+    text << ": it would update once a decision, at " << HzText(physics_hz / decision_steps);
+  } else {
+    text << ": a decision's last update would be " << StepsText(decision_steps % macro_steps);
+  }
+  text << "): allowed physics.hz / n for a whole number n of physics steps dividing a decision";
+  // The divisors of a decision nearest the rate asked for, one below it and one above.
+  std::vector<std::string> nearest;
+  for (std::int64_t n = std::min(macro_steps, decision_steps); n >= 1; --n) {
+    if (decision_steps % n != 0 || physics_hz / n < min_hz || physics_hz / n > max_hz) continue;
+    nearest.push_back(HzText(physics_hz / n) + " (" + StepsText(n) + ")");
+    break;
+  }
+  for (std::int64_t n = macro_steps + 1; n <= decision_steps; ++n) {
+    if (decision_steps % n != 0 || physics_hz / n < min_hz || physics_hz / n > max_hz) continue;
+    nearest.insert(nearest.begin(), HzText(physics_hz / n) + " (" + StepsText(n) + ")");
+    break;
+  }
+  for (std::size_t i = 0; i < nearest.size(); ++i)
+    text << (i == 0 ? ", the nearest " : " and ") << nearest[i];
+  return text.str();
+}
+
 void ValidateDribbleRates(const DribbleSpec& spec, double physics_hz) {
   std::ostringstream physics;
   physics << "physics.hz = " << physics_hz;
@@ -333,7 +364,15 @@ void ValidateDribbleRates(const DribbleSpec& spec, double physics_hz) {
     if (!problem.empty()) throw InputError(problem);
   };
   check(spec.decision_hz, "dribble.decision_hz");
-  if (spec.action_set == DribbleActionSet::kMacro) check(spec.macro_hz, "dribble.macro_hz");
+  if (spec.action_set != DribbleActionSet::kMacro) return;
+  check(spec.macro_hz, "dribble.macro_hz");
+  std::ostringstream macro, decision;
+  macro << "dribble.macro_hz = " << spec.macro_hz;
+  decision << "dribble.decision_hz = " << spec.decision_hz;
+  const std::string problem = MacroRateProblem(PhysicsStepsPer(spec.decision_hz, physics_hz),
+                                               PhysicsStepsPer(spec.macro_hz, physics_hz),
+                                               physics_hz, macro.str(), decision.str());
+  if (!problem.empty()) throw InputError(problem);
 }
 
 VecX DribbleRaw(const DribbleObservation& o) {

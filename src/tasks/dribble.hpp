@@ -139,8 +139,16 @@ std::int64_t PhysicsStepsPer(double hz, double physics_hz);
 std::string StepRateProblem(double hz, double physics_hz, const std::string& rate,
                             const std::string& physics, double min_hz = 0.0,
                             double max_hz = std::numeric_limits<double>::infinity());
+/// Empty when a decision of decision_steps physics steps is a whole number of macro controller
+/// updates of macro_steps each; otherwise "<macro> does not divide ..." naming what a decision's
+/// last update would be and the nearest macro rates that divide it within [min_hz, max_hz].
+std::string MacroRateProblem(std::int64_t decision_steps, std::int64_t macro_steps,
+                             double physics_hz, const std::string& macro,
+                             const std::string& decision, double min_hz = 0.0,
+                             double max_hz = std::numeric_limits<double>::infinity());
 /// Throws InputError naming dribble.decision_hz (and dribble.macro_hz with macro-actions, the only
-/// ones that read it) when one is not a whole number of physics steps at physics_hz.
+/// ones that read it) when one is not a whole number of physics steps at physics_hz, or a decision
+/// is not a whole number of macro updates.
 void ValidateDribbleRates(const DribbleSpec& spec, double physics_hz);
 /// The humanoid's head tilt for decision `decision`: ball and goal tilt alternate.
 inline double HumanoidHeadTilt(const DribbleSpec& spec, std::int64_t decision) {

@@ -60,6 +60,11 @@ INSTANTIATE_TEST_SUITE_P(
                  kOk + "decision_hz = 30\n[physics]\nhz = 100\n",
                  "",
                  {"bad.ini:5", "scripted.decision_hz", "cameras' 25 Hz", "allowed 0.1 .. 25"}},
+        // A decision of 120 steps is no whole number of 48-step controller updates.
+        BadInput{"macro_rate_not_dividing_decisions",
+                 "[dribble]\nenabled = true\nactions = macro\nmacro_hz = 5\n",
+                 "",
+                 {"bad.ini:4", "dribble.macro_hz = 5", "does not divide", "4 Hz (60 steps)"}},
         BadInput{"bad_agent",
                  "[scripted]\nenabled = true\nagents = chase, dance\n",
                  "",

@@ -218,6 +218,36 @@ TEST(DribbleRates, EnvironmentsRefuseARateThatIsNoWholeNumberOfSteps) {
   EXPECT_THROW(DribbleEnv(world, spec, DribbleProtocol{}), InputError);
   spec.macro_hz = 10;
   EXPECT_NO_THROW(DribbleEnv(world, spec, DribbleProtocol{}));
+  // 20 steps a controller update do not divide a decision of 50: its last update would be 10.
+  spec.macro_hz = 5;
+  try {
+    DribbleEnv env(world, spec, DribbleProtocol{});
+    FAIL() << "5 Hz macro updates in 2 Hz decisions at 100 Hz physics were accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("dribble.macro_hz = 5 does not divide the decisions of "
+                                         "dribble.decision_hz = 2"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// A decision runs as whole controller updates of a macro-action: none is cut short, and none is
+// slower than the decisions (it would update once a decision, at their rate).
+TEST(DribbleRates, MacroUpdatesDivideADecision) {
+  EXPECT_EQ(MacroRateProblem(120, 30, 240, "m", "d"), "");
+  EXPECT_EQ(MacroRateProblem(120, 120, 240, "m", "d"), "");
+  EXPECT_EQ(MacroRateProblem(120, 1, 240, "m", "d"), "");
+  EXPECT_EQ(MacroRateProblem(120, 48, 240, "dribble.macro_hz = 5", "dribble.decision_hz = 2"),
+            "dribble.macro_hz = 5 does not divide the decisions of dribble.decision_hz = 2 (120 "
+            "steps a decision, 48 steps a controller update: a decision's last update would be 24 "
+            "steps): allowed physics.hz / n for a whole number n of physics steps dividing a "
+            "decision, the nearest 4 Hz (60 steps) and 6 Hz (40 steps)");
+  const std::string slower = MacroRateProblem(120, 240, 240, "m", "d");
+  EXPECT_NE(slower.find("it would update once a decision, at 2 Hz"), std::string::npos) << slower;
+  EXPECT_EQ(slower.substr(slower.find("the nearest")), "the nearest 2 Hz (120 steps)");
+  // Only rates inside the key's range are offered: 6 Hz (40 steps) is above 5.
+  const std::string ranged = MacroRateProblem(120, 48, 240, "m", "d", 0.5, 5);
+  EXPECT_EQ(ranged.substr(ranged.find("the nearest")), "the nearest 4 Hz (60 steps)");
 }
 
 // An expert's test passes replay the same learners' starts: episode T + k E + i starts where
