@@ -223,19 +223,21 @@ void CheckRecordSpecs(const std::vector<RecordSpec>& specs, const ExperimentSpec
                        (experiment.jobs.empty() ? std::string("none") : experiment.jobs[0].id) +
                        "; --dry-run lists them)");
     }
-    const bool any = std::any_of(matched.begin(), matched.end(), [&](const JobSpec* job) {
-      if (job->episodes < 1) return false;
-      return spec.all || spec.last ||
-             std::any_of(spec.ranges.begin(), spec.ranges.end(),
-                         [&](const auto& range) { return range.first < job->episodes; });
-    });
-    if (!any) {
-      std::int64_t most = 0;
-      for (const JobSpec* job : matched) most = std::max(most, job->episodes);
-      throw InputError("--record " + spec.text + ": no job it matches has such an episode (" +
+    // Every index or range it lists must be in some job it matches: "0,1000" on jobs of 100
+    // episodes would otherwise record episode 0 and drop 1000 without a word.
+    std::int64_t most = 0;
+    for (const JobSpec* job : matched) most = std::max(most, job->episodes);
+    const auto missing = [&](std::int64_t first, const std::string& what) {
+      if (first < most) return;
+      throw InputError("--record " + spec.text + ": no job it matches has episode " + what + " (" +
                        std::to_string(matched.size()) + " matched; the longest has " +
-                       std::to_string(most) + (most == 1 ? " episode" : " episodes") + ", 0.." +
-                       std::to_string(most - 1) + ")");
+                       std::to_string(most) + (most == 1 ? " episode" : " episodes") +
+                       (most > 0 ? ", 0.." + std::to_string(most - 1) : std::string()) + ")");
+    };
+    if (spec.all || spec.last) missing(0, spec.all ? "all" : "last");
+    for (const auto& [first, last] : spec.ranges) {
+      missing(first, first == last ? std::to_string(first)
+                                   : std::to_string(first) + "-" + std::to_string(last));
     }
   }
 }

@@ -54,8 +54,8 @@ struct RecordSpec {
 /// Throws InputError naming the --record value and what is allowed.
 RecordSpec ParseRecordSpec(const std::string& text);
 /// Throws InputError naming the --record value when it matches no job of the experiment, or when
-/// none of the jobs it matches has an episode it names (an overnight run would otherwise end with
-/// the replays silently missing).
+/// an index or range it lists is in none of the jobs it matches (an overnight run would otherwise
+/// end with those replays silently missing).
 void CheckRecordSpecs(const std::vector<RecordSpec>& specs, const ExperimentSpec& experiment);
 
 /// A re-simulated episode: the stored and the replayed rows of every episode 0..N of the job

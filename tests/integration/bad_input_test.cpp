@@ -130,7 +130,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"record_no_episode",
                  kOk,
                  "--record 'scripted-chase-s00:5'",
-                 {"--record scripted-chase-s00:5", "the longest has 1 episode, 0..0"}}),
+                 {"--record scripted-chase-s00:5", "the longest has 1 episode, 0..0"}},
+        // One listed episode that exists does not let another that does not pass.
+        BadInput{"record_one_episode_missing",
+                 kOk,
+                 "--record 'scripted-*:0,7-9'",
+                 {"--record scripted-*:0,7-9", "has episode 7-9", "0..0"}}),
     [](const ::testing::TestParamInfo<BadInput>& param_info) { return param_info.param.name; });
 
 // An empty --out is refused, not read as no --out (which would write runs/NAME-TIME instead).
