@@ -8,6 +8,7 @@
 #include <libfccp/csv.h>
 #pragma GCC diagnostic pop
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -79,6 +80,18 @@ bool Flag(const Cells& cells, std::size_t c, const RowError& fail) {
   fail(c, Quoted(t) + "; allowed: 0 or 1");
 }
 
+// Whether line `line` (1-based) of text holds only blanks (spaces, tabs, a CR), or is past its end.
+bool BlankLine(const std::string& text, int line) {
+  std::size_t start = 0;
+  for (int l = 1; l < line; ++l) {
+    start = text.find('\n', start);
+    if (start == std::string::npos) return true;
+    ++start;
+  }
+  const std::size_t end = std::min(text.find('\n', start), text.size());
+  return text.find_first_not_of(" \t\r", start) >= end;
+}
+
 // The first 8 bytes of every HDF5 file.
 constexpr std::string_view kHdf5Signature{"\x89HDF\r\n\x1a\n", 8};
 
@@ -99,9 +112,23 @@ std::vector<DemoCsvEpisode> ReadDemoCsv(const std::string& path) {
   if (bytes.find('\0') != std::string::npos) {
     throw InputError(path + ": holds NUL bytes: a binary file, not a demonstrations CSV (text)");
   }
+  if (bytes.find('\r') != std::string::npos && bytes.find('\n') == std::string::npos) {
+    throw InputError(path +
+                     ": its lines end in CR alone (old Mac text); allowed: LF or CRLF line ends");
+  }
+  if (bytes.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw InputError(path + ": empty; allowed: a header line naming the columns, then rows");
+  }
+  if (BlankLine(bytes, 1)) {
+    throw InputError(path + ":1: a blank line; the header must be the first line");
+  }
+  // Blank lines at the end (an editor's or exporter's extra newline) are no rows: the parser is
+  // given the text up to the last non-blank character, so every earlier line keeps its number.
+  const std::size_t last = bytes.find_last_not_of(" \t\r\n");
+  const std::size_t used = last == std::string::npos ? 0 : last + 1;
   std::vector<DemoCsvEpisode> episodes;
   try {
-    Reader reader(path, bytes.data(), bytes.data() + bytes.size());
+    Reader reader(path, bytes.data(), bytes.data() + used);
     try {
       std::apply([&](auto... names) { reader.read_header(::io::ignore_extra_column, names...); },
                  kDemoCsvColumns);
@@ -141,6 +168,15 @@ std::vector<DemoCsvEpisode> ReadDemoCsv(const std::string& path) {
       std::array<double, 4> observation{};
       for (std::size_t k = 0; k < 4; ++k)
         observation[k] = Observation(cells, kObservation + k, /*is_range=*/k % 2 == 0, fail);
+      // An object is seen (range and bearing) or not (both empty): the robot never logs half a
+      // sighting, and the encoding would give half of one a bin no learner's state can reach.
+      for (const std::size_t range : {kObservation, kObservation + 2}) {
+        if (cells.Empty(range) == cells.Empty(range + 1)) continue;
+        const std::size_t empty = cells.Empty(range) ? range : range + 1;
+        const std::size_t given = empty == range ? range + 1 : range;
+        fail(empty, std::string("empty but ") + kDemoCsvColumns[given] +
+                        " is not; allowed: both empty (not seen) or both given");
+      }
       if (e.final_observation) {
         fail(kAction, "a row after episode " + std::to_string(label) +
                           "'s final observation (line " + std::to_string(e.final_line) +
@@ -180,8 +216,25 @@ std::vector<DemoCsvEpisode> ReadDemoCsv(const std::string& path) {
       if (e.goal && !d.terminal) fail(kGoal, "1 needs terminal 1 (a goal ends the episode)");
       e.decisions.push_back(std::move(d));
     }
+  } catch (const ::io::error::too_few_columns& error) {
+    const std::string at = path + ":" + std::to_string(error.file_line) + ": ";
+    if (BlankLine(bytes, error.file_line)) {
+      throw InputError(at + "a blank line; allowed: rows only, one cell per header column " +
+                       "(blank lines at the end of the file are skipped)");
+    }
+    throw InputError(at + "fewer cells than the header has columns; allowed: one cell per " +
+                     "header column, empty ones included (e.g. 0,,,1.2,0.3,stop,0,0,0,0)");
+  } catch (const ::io::error::too_many_columns& error) {
+    throw InputError(path + ":" + std::to_string(error.file_line) +
+                     ": more cells than the header has columns (a comma too many, or a comma "
+                     "inside a cell that is not in double quotes); allowed: one cell per header "
+                     "column");
+  } catch (const ::io::error::escaped_string_not_closed& error) {
+    throw InputError(path + ":" + std::to_string(error.file_line) +
+                     ": a double quote opened in this row is not closed; allowed: a cell "
+                     "wholly in double quotes, with \"\" for a quote inside it");
   } catch (const ::io::error::base& error) {
-    // The library's messages name the file, the line and the column.
+    // The library's other messages name the file and the line.
     throw InputError(path + ": " + error.what());
   }
   if (episodes.empty()) throw InputError(path + ": no decision rows after the header");

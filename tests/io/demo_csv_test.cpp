@@ -136,14 +136,35 @@ TEST_F(DemoCsvTest, BadCellsNameLineAndColumn) {
        ":3: column reward: must be empty on a final-observation row"},
       {h + "0,1,0,1,0,stop,0,0,1,0\n0,1,0,1,0,,,,,\n0,1,0,1,0,stop,0,0,0,0\n",
        ":4: column action: a row after episode 0's final observation (line 3"},
-      {h + "0,1,0,1,0,stop,0,0,0\n", "Too few columns in line 2"},
-      {h + "0,1,0,1,0,\"stop,0,0,0,0\n", "Escaped string was not closed in line 2"},
+      {h + "0,1,0,1,0,stop,0,0,0\n", ":2: fewer cells than the header has columns"},
+      {h + "0,1,0,1,0,stop,0,0,0,0,\n", ":2: more cells than the header has columns"},
+      {h + "0,1,0,1,0,\"stop,0,0,0,0\n", ":2: a double quote opened in this row is not closed"},
+      {h + "0,1,0,1,0,stop,0,0,0,0\n\n0,1,0,1,0,stop,0,0,0,0\n", ":3: a blank line"},
+      {"\n" + h + "0,1,0,1,0,stop,0,0,0,0\n", ":1: a blank line; the header must be the first"},
+      {"episode,ball_range_m\r0,1\r", ": its lines end in CR alone"},
+      // Half a sighting: range without bearing or the reverse.
+      {h + "0,,0.1,1,0,stop,0,0,0,0\n",
+       ":2: column ball_range_m: empty but ball_bearing_rad is not; allowed: both empty"},
+      {h + "0,1,0,1,,stop,0,0,0,0\n", ":2: column goal_bearing_rad: empty but goal_range_m"},
       {h, ": no decision rows after the header"},
-      {"", "Header missing"},
+      {h + "\n \n", ": no decision rows after the header"},
+      {"", ": empty; allowed: a header line"},
   };
   for (const auto& [text, expected] : cases) {
     const std::string message = ErrorOf(text);
     EXPECT_NE(message.find(expected), std::string::npos) << message << "\nexpected: " << expected;
+  }
+}
+
+// An extra newline at the end (editors, exporters) or trailing blanks are no rows.
+TEST_F(DemoCsvTest, BlankLinesAtTheEndAreSkipped) {
+  const std::string rows = std::string(kHeader) + "0,1,0,1,0,stop,0,0,0,0\n0,,,1,0,stop,1,1,0,0";
+  for (const std::string tail : {"", "\n", "\n\n", "\r\n\r\n", "\n \t\n  "}) {
+    const auto episodes = ReadDemoCsv(Write(rows + tail));
+    ASSERT_EQ(episodes.size(), 1u);
+    EXPECT_EQ(episodes[0].decisions.size(), 2u);
+    EXPECT_TRUE(episodes[0].decisions[1].terminal);
+    EXPECT_EQ(episodes[0].decisions[1].line, 3);
   }
 }
 
