@@ -527,6 +527,11 @@ int ReplayCommand(const std::vector<std::string>& args) {
     if (teleop::IsDemoFile(run_or_file)) {
       if (!vm.count("out") || !vm.count("episode"))
         throw InputError("replay DEMO_DIR/demos.h5 needs --episode N and --out FILE");
+      if (vm.count("job")) {
+        throw InputError(run_or_file + ": --job " + vm["job"].as<std::string>() +
+                         ": a demonstrations file holds one job's episodes; give --episode N "
+                         "alone (headstart demos inspect lists them)");
+      }
       return ReplayDemoCommand(run_or_file, episode, vm["out"].as<std::string>(), format);
     }
     if (vm.count("job")) {
@@ -537,6 +542,16 @@ int ReplayCommand(const std::vector<std::string>& args) {
     // A stored replay (--format h5, or headstart run --record) turned into a page.
     if (!vm.count("out") || implied == "h5")
       throw InputError("replay FILE.h5 needs --out FILE.html (a stored replay becomes a page)");
+    if (!vm["format"].defaulted() && format != "html") {
+      throw InputError(run_or_file + ": --format " + format +
+                       ": a stored replay is HDF5 already and only becomes a page; allowed "
+                       "--format html or none");
+    }
+    if (vm.count("episode")) {
+      throw InputError(run_or_file + ": --episode " + std::to_string(episode) +
+                       ": a stored replay holds one episode (its name says which); give no "
+                       "--episode, or the run's folder with --job and --episode");
+    }
     const std::string out = vm["out"].as<std::string>();
     io::RequireOutputFile(out, "replay", {run_or_file});
     io::RequireOutputFolder(out, "--out");
@@ -549,7 +564,14 @@ int ReplayCommand(const std::vector<std::string>& args) {
   const std::string out = vm.count("out") ? vm["out"].as<std::string>()
                                           : farm::ReplayPath(folder.dir, job, episode, format);
   io::RequireOutputFile(out, "replay", {folder.results_path, folder.config_path});
-  if (vm.count("out")) io::RequireOutputFolder(out, "--out");  // the default's folder is made
+  if (vm.count("out")) {
+    io::RequireOutputFolder(out, "--out");
+  } else if (const std::filesystem::path replays = std::filesystem::path(out).parent_path();
+             std::filesystem::exists(replays) && !std::filesystem::is_directory(replays)) {
+    // The default's folder is made after the re-simulation: refused before it, not after.
+    throw InputError(replays.string() +
+                     " is not a folder, so the replay cannot go there; give --out FILE");
+  }
   farm::Resimulation result = farm::Resimulate(folder, job, episode, true);
   if (result.first_difference >= 0) {
     std::cerr << "headstart: replay of " << job << " episode " << result.first_difference
@@ -562,8 +584,15 @@ int ReplayCommand(const std::vector<std::string>& args) {
   farm::DescribeReplay(replay, std::filesystem::path(folder.dir).filename().string(), result.job,
                        row);
   // Only now, with everything checked, anything is written (the default lands in RUN_DIR/replays).
-  if (!vm.count("out"))
-    std::filesystem::create_directories(std::filesystem::path(out).parent_path());
+  if (!vm.count("out")) {
+    std::error_code error;
+    std::filesystem::create_directories(std::filesystem::path(out).parent_path(), error);
+    if (error) {
+      throw InputError(std::filesystem::path(out).parent_path().string() +
+                       ": cannot make the replays folder (" + error.message() +
+                       "); give --out FILE");
+    }
+  }
   if (format == "html")
     io::WriteReplayHtml(out, replay);
   else

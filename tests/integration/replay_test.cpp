@@ -197,6 +197,25 @@ TEST_F(ReplayIntegration, BadInputExitsTwoAndWritesNothingInTheRun) {
   const fs::path page = *dir_ / "implied.html";  // it is a stored replay: it becomes a page
   EXPECT_EQ(RunHeadstart("replay " + implied.string() + " --out " + page.string()).exit_code, 0);
   EXPECT_EQ(ReadBytes(page).rfind("<!DOCTYPE html>", 0), 0u);
+  // Options a stored replay or a demonstrations file cannot use are refused, not ignored.
+  const std::string demos = std::string(HEADSTART_SOURCE_DIR) + "/assets/demos/fsm_robosapien.h5";
+  const fs::path unused = *dir_ / "unused.html";
+  const struct {
+    std::string args, message;
+  } ignored[] = {
+      {"replay " + implied.string() + " --format h5 --out " + unused.string(),
+       "--format h5: a stored replay is HDF5 already"},
+      {"replay " + implied.string() + " --episode 7 --out " + unused.string(),
+       "--episode 7: a stored replay holds one episode"},
+      {"replay " + demos + " --episode 0 --job dribble-fsm-s00 --out " + unused.string(),
+       "--job dribble-fsm-s00: a demonstrations file holds one job's episodes"},
+  };
+  for (const auto& c : ignored) {
+    const CommandResult r = RunHeadstart(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+  }
+  EXPECT_FALSE(fs::exists(unused));
 
   // A config that no longer validates (here: a key this headstart does not know).
   const fs::path copy = *dir_ / "stale";
@@ -212,6 +231,20 @@ TEST_F(ReplayIntegration, BadInputExitsTwoAndWritesNothingInTheRun) {
   EXPECT_NE(r.output.find("beta_typo"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("no longer validates"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(copy / "replays"));
+
+  // The default output's folder is a file: refused before the re-simulation, exit 2.
+  const fs::path blocked = *dir_ / "blocked";
+  fs::remove_all(blocked);
+  fs::create_directories(blocked);
+  fs::copy(RunDir() + "/config.ini", blocked / "config.ini");
+  fs::copy(RunDir() + "/results.h5", blocked / "results.h5");
+  WriteFile(blocked / "replays", "not a folder");
+  const CommandResult b =
+      RunHeadstart("replay " + blocked.string() + " --job dribble-fsm-s00 --episode 1");
+  EXPECT_EQ(b.exit_code, 2) << b.output;
+  EXPECT_NE(b.output.find((blocked / "replays").string() + " is not a folder"), std::string::npos)
+      << b.output;
+  EXPECT_EQ(b.output.find("replayed"), std::string::npos) << b.output;
 }
 
 }  // namespace
