@@ -95,9 +95,9 @@ void BallFilter::Predict(double dt_s) {
     return;
   }
   const int resets = ukf_.counters().resets;
-  ukf_.Predict(
-      [this](const VecX& x, const VecX& /*u*/, double dt) -> VecX { return Roll(Vec4(x), dt); },
-      VecX(), dt_s, ProcessNoise(dt_s));
+  ukf_.Predict([this](const VecX& x, const InputVector& /*u*/, double dt,
+                      VecX& next) { next = Roll(Vec4(x), dt); },
+               VecX(), dt_s, ProcessNoise(dt_s));
   if (ukf_.counters().resets != resets) initialised_ = false;
 }
 
@@ -133,9 +133,9 @@ void BallFilter::InitialiseFrom(const Detection& detection, const Eigen::Matrix2
 }
 
 MeasurementModel BallFilter::SightingModel(const Pose2& p) {
-  return {2, {1}, [p](const VecX& x) -> VecX {
+  return {2, {1}, [p](const VecX& x, VecX& z) {
             const double dx = x[0] - p.x, dy = x[1] - p.y;
-            return Vec2(std::hypot(dx, dy), std::atan2(dy, dx) - p.phi);
+            z = Vec2(std::hypot(dx, dy), std::atan2(dy, dx) - p.phi);
           }};
 }
 
@@ -172,7 +172,8 @@ Mat4 BallFilter::CovarianceAfterSighting(const PoseEstimate& robot, double range
   }
   UnscentedKalmanFilter ukf = ukf_;
   const MeasurementModel model = SightingModel(robot.mean);
-  const VecX z = model.h(ukf.mean());
+  VecX z(2);
+  model.h(ukf.mean(), z);
   if (ukf.Update(model, z, MatX(InflatedNoise(noise, robot))) != UpdateStatus::kAccepted)
     return now;
   return ukf.covariance();

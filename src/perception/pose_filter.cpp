@@ -18,9 +18,9 @@ MatX Diagonal3(double sx, double sy, double sphi) {
 }
 
 // Odometry is the motion in the body frame at the previous reading.
-VecX MoveByOdometry(const VecX& x, const VecX& u, double /*dt*/) {
+void MoveByOdometry(const VecX& x, const InputVector& u, double /*dt*/, VecX& next) {
   const double c = std::cos(x[2]), s = std::sin(x[2]);
-  return Vec3(x[0] + c * u[0] - s * u[1], x[1] + s * u[0] + c * u[1], x[2] + u[2]);
+  next = Vec3(x[0] + c * u[0] - s * u[1], x[1] + s * u[0] + c * u[1], x[2] + u[2]);
 }
 
 void CheckNonNegative(const char* key, double value) {
@@ -103,7 +103,7 @@ void PoseFilter::Predict(const Odometry& odometry, double dt_s) {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   rotation.topLeftCorner<2, 2>() << std::cos(phi), -std::sin(phi), std::sin(phi), std::cos(phi);
   Eigen::Matrix3d body_noise = OdometryNoise(odometry, std::max(dt_s, 1e-3));
-  const MatX process_noise = rotation * body_noise * rotation.transpose();
+  const Eigen::Matrix3d process_noise = rotation * body_noise * rotation.transpose();
   const int resets_before = ukf_.counters().resets;
   ukf_.Predict(MoveByOdometry, Vec3(odometry.dx_m, odometry.dy_m, odometry.dphi_rad), dt_s,
                process_noise);
@@ -133,9 +133,9 @@ void PoseFilter::HandOffIfTight() {
 
 MeasurementModel PoseFilter::PostModel(int post) const {
   const Vec2 landmark = field_.PostPosition(post);
-  return {2, {1}, [landmark](const VecX& x) -> VecX {
+  return {2, {1}, [landmark](const VecX& x, VecX& z) {
             const double dx = landmark.x() - x[0], dy = landmark.y() - x[1];
-            return Vec2(std::hypot(dx, dy), std::atan2(dy, dx) - x[2]);
+            z = Vec2(std::hypot(dx, dy), std::atan2(dy, dx) - x[2]);
           }};
 }
 
@@ -153,7 +153,8 @@ Eigen::Matrix3d PoseFilter::CovarianceAfterSighting(int post, double range_sigma
   predicted.range_sigma_m = range_sigma_m;
   predicted.bearing_sigma_rad = bearing_sigma_rad;
   const MeasurementModel model = PostModel(post);
-  const VecX z = model.h(ukf.mean());
+  VecX z(2);
+  model.h(ukf.mean(), z);
   if (ukf.Update(model, z, RangeBearingNoise(predicted, params_.noise_floor)) !=
       UpdateStatus::kAccepted) {
     return now.covariance;

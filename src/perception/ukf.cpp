@@ -172,8 +172,8 @@ bool UnscentedKalmanFilter::KeepHealthy() {
   return false;
 }
 
-void UnscentedKalmanFilter::Predict(const ProcessFunction& f, const VecX& u, double dt,
-                                    const MatX& process_noise) {
+void UnscentedKalmanFilter::Predict(const ProcessFunction& f, const InputVector& u, double dt,
+                                    const Eigen::Ref<const MatX>& process_noise) {
   const int n = state_dim();
   HEADSTART_DEMAND(process_noise.rows() == n && process_noise.cols() == n,
                    "process noise must be n x n");
@@ -190,9 +190,11 @@ void UnscentedKalmanFilter::Predict(const ProcessFunction& f, const VecX& u, dou
   const MatX& points = work_.points;
   MatX& propagated = work_.propagated;
   propagated.resize(n, points.cols());
+  VecX& next = work_.image;
   for (int k = 0; k < points.cols(); ++k) {
     work_.x = points.col(k);
-    const VecX next = f(work_.x, u, dt);
+    next.resize(n);
+    f(work_.x, u, dt, next);
     HEADSTART_DEMAND(next.size() == n, "process model returned a state of the wrong size");
     propagated.col(k) = next;
   }
@@ -224,9 +226,11 @@ std::optional<Innovation> UnscentedKalmanFilter::Innovate(const MeasurementModel
   const MatX& points = work_.points;
   MatX& predicted = work_.predicted;
   predicted.resize(m, points.cols());
+  VecX& zk = work_.image;
   for (int k = 0; k < points.cols(); ++k) {
     work_.x = points.col(k);
-    const VecX zk = model.h(work_.x);
+    zk.resize(m);
+    model.h(work_.x, zk);
     HEADSTART_DEMAND(zk.size() == m, "measurement model returned the wrong size");
     predicted.col(k) = zk;
   }

@@ -26,14 +26,21 @@ struct SigmaPointParams {
 /// Throws InputError naming the parameter when alpha is not in (0, 1], beta < 0 or n + kappa <= 0.
 void ValidateSigmaPointParams(const SigmaPointParams& params, int state_dim);
 
-/// x' = f(x, u, dt). Angle components of the result need not be wrapped.
-using ProcessFunction = std::function<VecX(const VecX& x, const VecX& u, double dt)>;
+/// Input of a process model: any contiguous vector (a Vec3, a VecX), without a copy.
+using InputVector = Eigen::Ref<const VecX>;
 
-/// z = h(x), with the list of z components that are angles (residuals and means wrap them).
+/// next = f(x, u, dt), written into next (of the state's size already, so that assigning a
+/// fixed-size result allocates nothing: a filter predicts every camera frame). Angle components of
+/// the result need not be wrapped.
+using ProcessFunction =
+    std::function<void(const VecX& x, const InputVector& u, double dt, VecX& next)>;
+
+/// z = h(x), written into z (of the measurement's size already), with the list of z components
+/// that are angles (residuals and means wrap them).
 struct MeasurementModel {
   int dimension = 0;
   std::vector<int> angle_components;
-  std::function<VecX(const VecX& x)> h;
+  std::function<void(const VecX& x, VecX& z)> h;
 };
 
 /// What a measurement would do to the current state: residual z - h(x) (angles wrapped), its
@@ -77,7 +84,8 @@ class UnscentedKalmanFilter {
 
   /// Propagates the sigma points through f and adds process_noise. A NaN/inf in u, dt or the noise,
   /// or a result that is not finite or SPD, resets the filter to its prior (counted).
-  void Predict(const ProcessFunction& f, const VecX& u, double dt, const MatX& process_noise);
+  void Predict(const ProcessFunction& f, const InputVector& u, double dt,
+               const Eigen::Ref<const MatX>& process_noise);
 
   /// The innovation of measurement z with noise covariance r against the current state, or nullopt
   /// when z or r is not finite, h gives NaN, or S is not positive definite.
@@ -137,7 +145,7 @@ class UnscentedKalmanFilter {
     Workspace& operator=(const Workspace& /*other*/) { return *this; }
     Eigen::LLT<MatX> llt_state, llt_measurement;
     MatX root, points, propagated, predicted;  // predicted: measurements of the sigma points
-    VecX x, mean, measurement_mean, difference, measurement_difference;
+    VecX x, image, mean, measurement_mean, difference, measurement_difference;  // image: f or h
   };
   mutable Workspace work_;
 };

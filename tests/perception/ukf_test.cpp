@@ -36,11 +36,12 @@ struct LinearModel {
     sensor_noise(0, 1) = sensor_noise(1, 0) = 0.01;
   }
   ProcessFunction Process() const {
-    return
-        [this](const VecX& x, const VecX& u, double) -> VecX { return transition * x + input * u; };
+    return [this](const VecX& x, const InputVector& u, double, VecX& next) {
+      next = transition * x + input * u;
+    };
   }
   MeasurementModel Measurement() const {
-    return {3, {}, [this](const VecX& x) -> VecX { return sensor * x; }};
+    return {3, {}, [this](const VecX& x, VecX& z) { z = sensor * x; }};
   }
 };
 
@@ -122,14 +123,14 @@ TEST(Ukf, NonFiniteModelOutputOrInputResetsToThePrior) {
   const VecX prior_mean = Eigen::Vector2d(1.0, 2.0);
   const MatX prior_cov = Diagonal({0.5, 0.5});
   UnscentedKalmanFilter ukf(prior_mean, prior_cov, {});
-  const ProcessFunction drift = [](const VecX& x, const VecX& u, double dt) -> VecX {
-    return x + u * dt;
+  const ProcessFunction drift = [](const VecX& x, const InputVector& u, double dt, VecX& next) {
+    next = x + u * dt;
   };
   ukf.Predict(drift, Eigen::Vector2d(1.0, 0.0), 1.0, Diagonal({0.1, 0.1}));
   EXPECT_NEAR(ukf.mean()[0], 2.0, 1e-12);
 
-  const ProcessFunction blow_up = [](const VecX& x, const VecX&, double) -> VecX {
-    return x.array() / (x.array() - x.array());  // 0/0 at every sigma point
+  const ProcessFunction blow_up = [](const VecX& x, const InputVector&, double, VecX& next) {
+    next = x.array() / (x.array() - x.array());  // 0/0 at every sigma point
   };
   ukf.Predict(blow_up, Eigen::Vector2d::Zero(), 1.0, Diagonal({0.1, 0.1}));
   EXPECT_EQ(ukf.counters().resets, 1);
@@ -143,7 +144,9 @@ TEST(Ukf, NonFiniteModelOutputOrInputResetsToThePrior) {
 
 TEST(Ukf, IndefiniteCovarianceIsDetectedAndResets) {
   UnscentedKalmanFilter ukf(Eigen::Vector2d(0.0, 0.0), Diagonal({1.0, 1.0}), {});
-  const ProcessFunction identity = [](const VecX& x, const VecX&, double) -> VecX { return x; };
+  const ProcessFunction identity = [](const VecX& x, const InputVector&, double, VecX& next) {
+    next = x;
+  };
   ukf.SetState(Eigen::Vector2d(3.0, 3.0), Diagonal({0.2, 0.2}));
   ukf.Predict(identity, VecX(), 0.1, Diagonal({-1.0, 0.1}));  // a broken noise model
   EXPECT_EQ(ukf.counters().resets, 1);
@@ -152,7 +155,7 @@ TEST(Ukf, IndefiniteCovarianceIsDetectedAndResets) {
 }
 
 TEST(Ukf, MahalanobisGateRejectsOutliersAndCountsThem) {
-  const MeasurementModel direct{1, {}, [](const VecX& x) -> VecX { return x.head(1); }};
+  const MeasurementModel direct{1, {}, [](const VecX& x, VecX& z) { z = x.head(1); }};
   UnscentedKalmanFilter ukf(Eigen::Vector2d(0.0, 0.0), Diagonal({1.0, 1.0}), {});
   const MatX r = Diagonal({0.01});
   // S = 1.01: z = 10 is ~10 sigma away, z = 1 is ~1 sigma away.
@@ -173,14 +176,16 @@ TEST(Ukf, AngleMeansAndResidualsWrapAtPi) {
   // Heading just below +pi with sigma points on both sides of the wrap.
   const double heading = kPi - 0.05;
   UnscentedKalmanFilter ukf(Eigen::Vector2d(0.0, heading), Diagonal({0.01, 0.04}), {1});
-  const ProcessFunction identity = [](const VecX& x, const VecX&, double) -> VecX { return x; };
+  const ProcessFunction identity = [](const VecX& x, const InputVector&, double, VecX& next) {
+    next = x;
+  };
   const MatX q = Diagonal({1e-4, 1e-4});
   ukf.Predict(identity, VecX(), 0.1, q);
   EXPECT_NEAR(AngleDifference(ukf.mean()[1], heading), 0.0, 1e-9);
   EXPECT_NEAR(ukf.covariance()(1, 1), 0.04 + 1e-4, 1e-9);
 
   // A measured heading just past the wrap pulls the estimate the short way round.
-  const MeasurementModel compass{1, {0}, [](const VecX& x) -> VecX { return x.tail(1); }};
+  const MeasurementModel compass{1, {0}, [](const VecX& x, VecX& z) { z = x.tail(1); }};
   const double measured = -kPi + 0.05;
   ASSERT_EQ(ukf.Update(compass, VecX::Constant(1, measured), Diagonal({0.04}), kChiSquare2Dof99),
             UpdateStatus::kAccepted);
@@ -193,14 +198,16 @@ TEST(Ukf, AngleMeansAndResidualsWrapAtPi) {
 
 TEST(Ukf, CovarianceStaysSymmetricPositiveDefiniteThroughALongNonlinearRun) {
   // A unicycle seen through range and bearing to a beacon at the origin.
-  const ProcessFunction unicycle = [](const VecX& x, const VecX& u, double dt) -> VecX {
+  const auto move = [](const VecX& x, const InputVector& u, double dt) -> VecX {
     return Eigen::Vector3d(x[0] + u[0] * dt * std::cos(x[2]), x[1] + u[0] * dt * std::sin(x[2]),
                            x[2] + u[1] * dt);
   };
-  const MeasurementModel beacon{2, {1}, [](const VecX& x) -> VecX {
-                                  return Eigen::Vector2d(std::hypot(x[0], x[1]),
-                                                         std::atan2(-x[1], -x[0]) - x[2]);
-                                }};
+  const ProcessFunction unicycle = [&move](const VecX& x, const InputVector& u, double dt,
+                                           VecX& next) { next = move(x, u, dt); };
+  const auto sense = [](const VecX& x) -> VecX {
+    return Eigen::Vector2d(std::hypot(x[0], x[1]), std::atan2(-x[1], -x[0]) - x[2]);
+  };
+  const MeasurementModel beacon{2, {1}, [&sense](const VecX& x, VecX& z) { z = sense(x); }};
   UnscentedKalmanFilter ukf(Eigen::Vector3d(2.0, 0.0, 1.5), Diagonal({0.1, 0.1, 0.1}), {2});
   RandomStream random(3);
   Eigen::Vector3d truth(2.0, 0.0, 1.5);
@@ -208,10 +215,10 @@ TEST(Ukf, CovarianceStaysSymmetricPositiveDefiniteThroughALongNonlinearRun) {
   const MatX r = Diagonal({0.01, 0.001});
   for (int step = 0; step < 5000; ++step) {
     const Eigen::Vector2d u(1.0, 0.5);
-    truth = unicycle(truth, u, 0.1);
+    truth = move(truth, u, 0.1);
     ukf.Predict(unicycle, u, 0.1, q);
     ASSERT_TRUE(IsSymmetricPositiveDefinite(ukf.covariance())) << "after predict " << step;
-    const VecX z = beacon.h(truth) + Eigen::Vector2d(random.Normal(0, 0.1), random.Normal(0, 0.03));
+    const VecX z = sense(truth) + Eigen::Vector2d(random.Normal(0, 0.1), random.Normal(0, 0.03));
     ukf.Update(beacon, z, r, kChiSquare2Dof999);
     ASSERT_TRUE(IsSymmetricPositiveDefinite(ukf.covariance())) << "after update " << step;
     ASSERT_TRUE(ukf.mean().allFinite());
