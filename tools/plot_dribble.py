@@ -24,16 +24,13 @@ def text(value):
 
 
 def key_value(group, key):
-    for word in group.split()[1:]:
-        if word.startswith(key + "="):
-            return word.split("=", 1)[1]
-    return None
+    return dict(plot_style.group_parts(group)[1]).get(key)
 
 
 def short_label(group, drop=("dribble.expert",)):
-    words = [group.split()[0]]
-    for word in group.split()[1:]:
-        key, value = word.split("=", 1)
+    agent, values = plot_style.group_parts(group)
+    words = [agent]
+    for key, value in values:
         if key in drop:
             continue
         key = key.split(".")[-1]

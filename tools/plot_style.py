@@ -4,6 +4,7 @@ and a line style per line, so lines stay apart in grey print too, and PNG (200 d
 and their handling of bad input: one message and exit code 2, as the farm's own commands."""
 
 import os
+import re
 import sys
 
 # Okabe-Ito: distinguishable under the common colour-vision deficiencies.
@@ -16,6 +17,24 @@ def line_style(k):
     """Colour, marker and line style of the k-th line (no two of the first 32 alike)."""
     return dict(color=PALETTE[k % len(PALETTE)], marker=MARKERS[k % len(MARKERS)],
                 linestyle=LINESTYLES[(k // len(PALETTE)) % len(LINESTYLES)], markersize=4)
+
+
+# A swept key in a group label: a dotted config key at the start of a word, followed by "=".
+_GROUP_KEY = re.compile(r"(?:^| )([A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z0-9_]+)+)=")
+
+
+def group_parts(label):
+    """A summary row's group label "agent key=value key=value ..." as (agent, [(key, value)]),
+    as `headstart report` reads it: a value runs up to the next " key=", so values may hold
+    spaces ("-180, -60, 60, 180", "robosapien 1.5 -1 180 1")."""
+    agent, _, rest = label.partition(" ")
+    rest = " " + rest if rest else ""
+    keys = list(_GROUP_KEY.finditer(rest))
+    values = []
+    for k, match in enumerate(keys):
+        end = keys[k + 1].start() if k + 1 < len(keys) else len(rest)
+        values.append((match.group(1), rest[match.end():end]))
+    return agent, values
 
 
 def fail(message):

@@ -13,6 +13,7 @@
 #include <functional>
 #include <iomanip>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -422,25 +423,42 @@ std::string FormatInterval(double value, double lo, double hi) {
   return Fixed(value, decimals) + " [" + Fixed(lo, decimals) + ", " + Fixed(hi, decimals) + "]";
 }
 
+GroupLabelParts ParseGroupLabel(const std::string& label) {
+  // Labels are "agent key=value key=value ..." (farm::GroupLabel), and a value may hold spaces
+  // ("-180, -60, 60, 180", "robosapien 1.5 -1 180 1"): a value runs up to the next " key=", a
+  // key being a dotted config key, which no value of a swept key starts a word with.
+  static const std::regex kKey(R"((?:^| )([A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z0-9_]+)+)=)");
+  GroupLabelParts parts;
+  const std::size_t space = label.find(' ');
+  parts.agent = label.substr(0, space);
+  if (space == std::string::npos) return parts;
+  const std::string rest = label.substr(space);
+  std::vector<std::smatch> keys;
+  for (auto it = std::sregex_iterator(rest.begin(), rest.end(), kKey); it != std::sregex_iterator();
+       ++it)
+    keys.push_back(*it);
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const auto from = static_cast<std::size_t>(keys[k].position(0) + keys[k].length(0));
+    const auto to =
+        k + 1 < keys.size() ? static_cast<std::size_t>(keys[k + 1].position(0)) : rest.size();
+    parts.values.emplace_back(keys[k][1].str(), rest.substr(from, to - from));
+  }
+  return parts;
+}
+
 Table TidyTable(const Table& table) {
   const Column* group = table.Find("group");
   if (!group || !std::holds_alternative<std::vector<std::string>>(group->values)) return table;
   const auto& labels = std::get<std::vector<std::string>>(group->values);
-  // Labels are "agent key=value key=value ..." (farm::GroupLabel).
   std::vector<std::string> agents;
   std::vector<std::string> keys;
   std::vector<std::map<std::string, std::string>> values(labels.size());
   for (std::size_t r = 0; r < labels.size(); ++r) {
-    std::istringstream words(labels[r]);
-    std::string word;
-    words >> word;
-    agents.push_back(word);
-    while (words >> word) {
-      const auto eq = word.find('=');
-      if (eq == std::string::npos) continue;
-      const std::string key = word.substr(0, eq);
+    GroupLabelParts parts = ParseGroupLabel(labels[r]);
+    agents.push_back(parts.agent);
+    for (auto& [key, value] : parts.values) {
       if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
-      values[r][key] = word.substr(eq + 1);
+      values[r][key] = std::move(value);
     }
   }
   Table tidy;

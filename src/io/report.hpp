@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "io/h5.hpp"
@@ -45,6 +46,13 @@ struct NamedTable {
 
 /// Width of the terminal on stdout, else $COLUMNS, else 100.
 std::size_t TerminalWidth();
+
+/// A summary row's group label "agent key=value key=value ..." in parts; values may hold spaces.
+struct GroupLabelParts {
+  std::string agent;
+  std::vector<std::pair<std::string, std::string>> values;  // swept key, its value
+};
+GroupLabelParts ParseGroupLabel(const std::string& label);
 
 /// The table with its "group" column split into "agent" and one column per swept key (named by
 /// the key without its section unless that clashes); a key column whose values are all numbers

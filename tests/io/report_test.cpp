@@ -61,6 +61,27 @@ TEST(TidyTable, SplitsTheGroupIntoAgentAndNumericKeyColumns) {
   EXPECT_NE(tidy.Find("seeds"), nullptr);
 }
 
+// Swept values may hold spaces (edge lists, robots.extra): a value runs to the next " key=".
+TEST(ParseGroupLabel, ValuesKeepTheirSpaces) {
+  const GroupLabelParts parts = ParseGroupLabel(
+      "rl dribble.ball_bearing_edges=-180, -60,  60, 180 robots.extra=robosapien 1.5 -1 180 1 "
+      "dribble.beta=0.5");
+  EXPECT_EQ(parts.agent, "rl");
+  ASSERT_EQ(parts.values.size(), 3u);
+  EXPECT_EQ(parts.values[0], std::make_pair(std::string("dribble.ball_bearing_edges"),
+                                            std::string("-180, -60,  60, 180")));
+  EXPECT_EQ(parts.values[1],
+            std::make_pair(std::string("robots.extra"), std::string("robosapien 1.5 -1 180 1")));
+  EXPECT_EQ(parts.values[2], std::make_pair(std::string("dribble.beta"), std::string("0.5")));
+  EXPECT_EQ(ParseGroupLabel("scratch").agent, "scratch");
+  EXPECT_TRUE(ParseGroupLabel("scratch").values.empty());
+  // An empty value (robots.extra = "") stays a value.
+  const GroupLabelParts empty = ParseGroupLabel("chase robots.extra= physics.hz=100");
+  ASSERT_EQ(empty.values.size(), 2u);
+  EXPECT_EQ(empty.values[0].second, "");
+  EXPECT_EQ(empty.values[1].second, "100");
+}
+
 TEST(RenderTable, CsvIsOneHeaderAndTypedFieldsWithEmptyMissingValues) {
   ReportOptions options;
   options.format = ReportFormat::kCsv;

@@ -250,3 +250,22 @@ def test_run_hands_its_arguments_over_as_they_are(run_copy, args, expected):
     cwd, *passed = result.stdout.splitlines()
     assert os.path.realpath(cwd) == os.path.realpath(run_copy / "elsewhere")  # paths stay the caller's
     assert passed == ["run"] + [e.format(reproduce=reproduce) for e in expected] + args
+
+
+def test_group_labels_keep_values_with_spaces(monkeypatch):
+    """The plot tools read a group label as `headstart report` does: a swept value may hold spaces
+    (an edge list, robots.extra), so points that differ after the first space stay apart."""
+    monkeypatch.syspath_prepend(str(TOOLS))
+    plot_style = importlib.import_module("plot_style")
+    plot_dribble = importlib.import_module("plot_dribble")
+    label = "rl dribble.ball_bearing_edges=-180, -60, 60, 180 robots.extra=robosapien 1.5 -1 180 1"
+    assert plot_style.group_parts(label) == (
+        "rl", [("dribble.ball_bearing_edges", "-180, -60, 60, 180"),
+               ("robots.extra", "robosapien 1.5 -1 180 1")])
+    assert plot_style.group_parts("scratch") == ("scratch", [])
+    assert plot_dribble.key_value(label, "robots.extra") == "robosapien 1.5 -1 180 1"
+    assert plot_dribble.key_value(label, "dribble.beta") is None
+    assert (plot_dribble.short_label("imitative dribble.beta=0.5 dribble.expert=fsm")
+            == "imitative β=0.5")
+    assert (plot_dribble.short_label(label, ()) ==
+            "rl ball_bearing_edges=-180, -60, 60, 180 extra=robosapien 1.5 -1 180 1")
