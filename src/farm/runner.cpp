@@ -427,6 +427,14 @@ void CheckShardParent(const fs::path& out_dir, const ShardId& shard) {
                      ": a finished run is already there (merged shards or one process), so this "
                      "shard could not be merged; choose another --out (nothing was changed)");
   }
+  // A run of one process leaves config.ini (and its checkpoints) long before results.h5; shards
+  // write nothing beside their folders until the merge.
+  if (fs::exists(out_dir / "config.ini")) {
+    throw InputError((out_dir / "config.ini").string() +
+                     ": an unfinished run of one process is there (resume it with --resume, "
+                     "without --shard), so this shard could not be merged; choose another --out "
+                     "(nothing was changed)");
+  }
   std::error_code error;
   for (const auto& entry : fs::directory_iterator(out_dir, error)) {
     const std::optional<ShardId> other = ShardOfFolderName(entry.path().filename().string());

@@ -166,6 +166,19 @@ TEST(BadInput, TheDryRunAndShardsCheckTheOutFolder) {
     EXPECT_NE(run.output.find("a finished run is already there"), std::string::npos) << run.output;
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "finished" / "shard-1-of-2"));
+  // An unfinished run of one process (its config.ini and checkpoints, no results.h5 yet): a shard
+  // there would strand its checkpoints and leave its resume to report the shards' results.
+  const std::string unfinished = (dir / "unfinished").string();
+  std::filesystem::copy(finished, unfinished, std::filesystem::copy_options::recursive);
+  std::filesystem::remove(dir / "unfinished" / "results.h5");
+  for (const std::string& extra :
+       {std::string(" --shard 1/2"), std::string(" --shard 2/2 --dry-run")}) {
+    const CommandResult run = RunHeadstart("run " + ini + extra + " --quiet --out " + unfinished);
+    EXPECT_EQ(run.exit_code, 2) << extra << ": " << run.output;
+    EXPECT_NE(run.output.find("an unfinished run of one process is there"), std::string::npos)
+        << run.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "unfinished" / "shard-1-of-2"));
   const std::string split = (dir / "split").string();
   ASSERT_EQ(RunHeadstart("run " + ini + " --shard 1/2 --quiet --out " + split).exit_code, 0);
   for (const std::string& extra :
