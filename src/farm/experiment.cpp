@@ -338,6 +338,27 @@ std::string SectionOf(const std::string& key) { return key.substr(0, key.find('.
 
 // The sweep points that apply to `task`: the grid over axes in the task's own section or a shared
 // one.
+// The number of sweep points that apply to `task`, counted without building them (saturating at
+// kMaxJobs + 1), and the axes that make them, as "key (N)" for a message.
+std::int64_t CountSweepPoints(const io::Config& config, const std::string& task,
+                              std::string& axes) {
+  const bool one_at_a_time = config.GetString("run.sweep_design") == "one_at_a_time";
+  std::int64_t points = 1;
+  for (const io::SweepAxis& axis : config.sweep()) {
+    const std::string section = SectionOf(axis.key);
+    if (section != task && !IsSharedSection(section)) continue;
+    const auto values = static_cast<std::int64_t>(axis.values.size());
+    // One at a time: the baseline plus each axis's other values.
+    points = one_at_a_time
+                 ? points + values - 1
+                 : (points > (kMaxJobs + 1) / std::max<std::int64_t>(values, 1) ? kMaxJobs + 1
+                                                                                : points * values);
+    points = std::min(points, kMaxJobs + 1);
+    axes += (axes.empty() ? "" : " x ") + axis.key + " (" + std::to_string(values) + ")";
+  }
+  return points;
+}
+
 std::vector<std::vector<std::pair<std::string, std::string>>> SweepPoints(const io::Config& config,
                                                                           const std::string& task) {
   std::vector<std::vector<std::pair<std::string, std::string>>> points{{}};
@@ -588,6 +609,20 @@ std::string StreamKey(const std::string& task, const std::string& agent,
 
 void ExpandTask(ExperimentSpec& spec, const std::string& task,
                 const std::vector<std::string>& agents, const std::function<void(JobSpec&)>& fill) {
+  std::string axes;
+  const std::int64_t points = CountSweepPoints(*spec.config, task, axes);
+  const std::int64_t per_point = static_cast<std::int64_t>(agents.size()) * spec.seeds;
+  const auto existing = static_cast<std::int64_t>(spec.jobs.size());
+  if (points > (kMaxJobs - existing) / std::max<std::int64_t>(per_point, 1)) {
+    throw InputError(
+        "[sweep] makes more jobs than an experiment may hold: " + task + " has " +
+        (points > kMaxJobs ? "over " + std::to_string(kMaxJobs) : std::to_string(points)) +
+        " sweep points (" + (axes.empty() ? std::string("none") : axes) + ") x " +
+        std::to_string(agents.size()) + " agents x " + std::to_string(spec.seeds) +
+        " seeds, beside " + std::to_string(existing) + " jobs of other tasks; allowed at most " +
+        std::to_string(kMaxJobs) +
+        " jobs: split the sweep into several runs, or use run.sweep_design = one_at_a_time");
+  }
   for (const auto& point : SweepPoints(*spec.config, task)) {
     io::Config point_config = *spec.config;
     for (const auto& [key, value] : point) {

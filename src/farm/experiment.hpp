@@ -86,9 +86,15 @@ std::string StreamKey(const std::string& task, const std::string& agent,
                       const std::vector<std::pair<std::string, std::string>>& sweep_point,
                       std::int64_t seed_index);
 
+/// The most jobs one experiment may hold: every job is a JobSpec in memory (and a row of the dry
+/// run's list), so a grid that multiplies to millions is refused before it is built, not left to
+/// exhaust the machine. overnight.ini at 10x its seeds is 4200 jobs.
+inline constexpr std::int64_t kMaxJobs = 100000;
+
 /// Appends the jobs of one task: sweep points (the grid over [sweep] axes in the task's section or
 /// a shared one: field, physics, humanoid, robosapien, camera, perception) x agents x seeds, with
 /// ids task-agent[-key=value...]-sNN (JobId). `fill` sets robot, episodes, cost and dependencies.
+/// Throws InputError when the experiment would exceed kMaxJobs.
 void ExpandTask(ExperimentSpec& spec, const std::string& task,
                 const std::vector<std::string>& agents, const std::function<void(JobSpec&)>& fill);
 

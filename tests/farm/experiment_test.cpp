@@ -94,6 +94,34 @@ TEST(Experiment, RunCheckpointAndTaskSwitchKeysAreNoSweepAxes) {
   }
 }
 
+// A grid that multiplies to more jobs than kMaxJobs is refused before a point is built (it ran
+// out of memory, in the dry run too); one at a time, the same axes are a few hundred points.
+TEST(Experiment, AGridBeyondTheJobLimitIsRefusedBeforeItIsBuilt) {
+  std::string values;
+  for (int v = 1; v <= 100; ++v) {
+    if (v > 1) values += ',';
+    values += std::to_string(v);
+  }
+  const std::vector<std::string> axes = {"sweep.scripted.episodes=" + values,
+                                         "sweep.scripted.episode_seconds=" + values,
+                                         "sweep.physics.solver_iterations=" + values};
+  try {
+    (void)Build("[scripted]\nenabled = true\n", axes);
+    ADD_FAILURE() << "a grid of 1e6 points x 2 agents was accepted";
+  } catch (const InputError& error) {
+    const std::string what = error.what();
+    EXPECT_NE(what.find("scripted has over 100000 sweep points (physics.solver_iterations (100) "
+                        "x scripted.episode_seconds (100) x scripted.episodes (100)) x 2 agents x "
+                        "1 seeds"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("allowed at most 100000 jobs"), std::string::npos) << what;
+  }
+  std::vector<std::string> one_at_a_time = axes;
+  one_at_a_time.push_back("run.sweep_design=one_at_a_time");
+  EXPECT_EQ(Build("[scripted]\nenabled = true\n", one_at_a_time).jobs.size(), 2u * 298u);
+}
+
 TEST(Experiment, ASweepOverTheExtraRobotsGivesEachPointItsWorld) {
   const ExperimentSpec spec = Build(
       "[scripted]\nenabled = true\nagents = chase\n[sweep]\nrobots.extra = \"\", "
