@@ -291,7 +291,11 @@ int RunCommand(const std::vector<std::string>& args) {
   // The robots' URDFs may come from $HEADSTART_ASSETS, which another shell may not have set.
   if (const char* assets = std::getenv("HEADSTART_ASSETS"); assets && *assets)
     run.resume_hint += "HEADSTART_ASSETS=" + farm::ShellWord(assets) + " ";
-  run.resume_hint += "headstart run";
+  // This executable by its absolute path: a build tree's (tools/run) is not on PATH, and another
+  // headstart there would be refused as a different build.
+  std::error_code no_exe;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", no_exe);
+  run.resume_hint += (no_exe ? std::string("headstart") : farm::ShellWord(exe.string())) + " run";
   for (const auto& file : files) run.resume_hint += " " + farm::ShellWord(file);
   for (const auto& set : sets) run.resume_hint += " --set " + farm::ShellWord(set);
   if (vm.count("record")) {
@@ -300,6 +304,8 @@ int RunCommand(const std::vector<std::string>& args) {
   }
   if (vm.count("threads")) run.resume_hint += " --threads " + std::to_string(run.threads);
   if (run.quiet) run.resume_hint += " --quiet";
+  // A forced resume's checkpoints of unfinished jobs are still the other build's.
+  if (run.force) run.resume_hint += " --force";
   return farm::RunExperiment(experiment, run);
 }
 

@@ -102,14 +102,12 @@ TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   ASSERT_NE(hint, std::string::npos);
   const std::string command = text.substr(hint + 13, text.find('\n', hint) - hint - 13);
   ASSERT_EQ(command.rfind("cd ", 0), 0u) << "it runs from the run's folder: " << command;
-  const std::string env = " && HEADSTART_ASSETS=" + farm::ShellWord(assets.string()) + " ";
-  const auto at = command.find(env + "headstart run ");
-  ASSERT_NE(at, std::string::npos) << command;
-  const std::size_t run_at = at + env.size() + 9;  // after "headstart"
-  const CommandResult resume =
-      RunCommand("cd / && env -u HEADSTART_ASSETS bash -c " +
-                 farm::ShellWord(command.substr(0, at + env.size()) + HeadstartExecutable() +
-                                 command.substr(run_at)));
+  // This executable by its absolute path (a build tree's is on no PATH), with the assets.
+  const std::string env = " && HEADSTART_ASSETS=" + farm::ShellWord(assets.string()) + " " +
+                          farm::ShellWord(fs::canonical(HeadstartExecutable()).string()) + " run ";
+  ASSERT_NE(command.find(env), std::string::npos) << command;
+  const CommandResult resume = RunCommand(
+      "cd / && env -u HEADSTART_ASSETS PATH=/usr/bin:/bin bash -c " + farm::ShellWord(command));
   EXPECT_EQ(resume.exit_code, 0) << resume.output;
 }
 
