@@ -284,13 +284,23 @@ std::string DefaultOutDir(const std::string& name) {
   return (fs::path("runs") / (name + "-" + UtcNow("%Y%m%dT%H%M%SZ"))).string();
 }
 
+namespace {
+
+// The default folder's path must fit the run's longest file name, with room for the longest
+// suffix ClaimDefaultOutDir may add; checked before anything is made (and by the dry run).
+std::string CheckDefaultOutDir(const std::string& name, std::size_t longest_file_name) {
+  const std::string base = DefaultOutDir(name);
+  CheckPathFits(fs::path(base + "-1000"), longest_file_name,
+                "the default output folder " + base + " (no --out given)");
+  return base;
+}
+
+}  // namespace
+
 fs::path ClaimDefaultOutDir(const std::string& name, std::size_t longest_file_name) {
   // Runs started within one second (a shell loop over seeds, or two at once) get folders of their
   // own: making a folder is atomic, so each takes the first name of -2, -3, ... that it creates.
-  const std::string base = DefaultOutDir(name);
-  // Checked before anything is made (with room for the longest suffix).
-  CheckPathFits(fs::path(base + "-1000"), longest_file_name,
-                "the default output folder " + base + " (no --out given)");
+  const std::string base = CheckDefaultOutDir(name, longest_file_name);
   std::error_code error;
   fs::create_directories(fs::path(base).parent_path(), error);
   for (int k = 1; k <= 1000 && !error; ++k) {
@@ -485,7 +495,11 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
                           : options.resume_if_present ? FolderMode::kResumeIfPresent
                                                       : FolderMode::kStart;
   if (options.dry_run) {
-    if (!options.out_dir.empty()) CheckOutForDryRun(experiment, options.out_dir, shard, mode);
+    if (!options.out_dir.empty()) {
+      CheckOutForDryRun(experiment, options.out_dir, shard, mode);
+    } else {
+      CheckDefaultOutDir(experiment.name, LongestFileName(experiment));
+    }
     PrintDryRun(experiment, threads, shard);
     return kExitDone;
   }

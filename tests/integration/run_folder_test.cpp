@@ -158,7 +158,26 @@ TEST(RunFolderPaths, OverLongOutOrRunNameExitTwoWithTheReason) {
                                          " run " + Args() + " --set run.name=" + name);
   EXPECT_EQ(named.exit_code, 2) << named.output;
   EXPECT_NE(named.output.find("--set: run.name"), std::string::npos) << named.output;
+  // A swept value long enough that a job's checkpoint name exceeds 255 bytes (seven extra robots,
+  // their spaces escaped in the job id): the dry run refuses it as the run would, with or without
+  // --out.
+  const std::string robots =
+      "'sweep.robots.extra=\"\", \"robosapien 2 1.5 0 0, robosapien 2 -1.5 0 0, robosapien -2 1.5 "
+      "0 "
+      "0, robosapien -2 -1.5 0 0, robosapien 1 1.5 0 1, robosapien 1 -1.5 0 1, robosapien -1 1.5 0 "
+      "1\"'";
+  for (const std::string& where : {std::string(), " --out " + (base / "o").string()}) {
+    const CommandResult dry =
+        RunCommand("cd " + base.string() + " && " + HeadstartExecutable() + " run " + Args() +
+                   " --set " + robots + " --dry-run" + where);
+    EXPECT_EQ(dry.exit_code, 2) << where << ": " << dry.output;
+    EXPECT_NE(dry.output.find(where.empty() ? "the default output folder runs/" : "--out "),
+              std::string::npos)
+        << dry.output;
+    EXPECT_NE(dry.output.find("allows 255"), std::string::npos) << dry.output;
+  }
   EXPECT_FALSE(fs::exists(base / "runs"));
+  EXPECT_FALSE(fs::exists(base / "o"));
 }
 
 // A new run writes its resolved config.ini into --out: never over a file of the user's (here the
