@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "app/unchecked_read.hpp"
 #include "core/error.hpp"
 #include "farm/experiment.hpp"
 #include "farm/provenance.hpp"
@@ -387,34 +388,37 @@ int ReportCommand(const std::vector<std::string>& args) {
     path = (dir / "results.h5").string();
     if (!std::filesystem::exists(path)) ExplainNoResults(dir);
   }
-  io::ReportOptions report;
-  report.format = io::ParseReportFormat(vm["format"].as<std::string>());
-  if (vm.count("table")) report.tables = vm["table"].as<std::vector<std::string>>();
-  if (vm.count("columns")) {
-    std::stringstream list(vm["columns"].as<std::string>());
-    for (std::string item; std::getline(list, item, ',');) {
-      if (!item.empty()) report.columns.push_back(item);
+  // A file without the checksum block is read in a child process (app/unchecked_read.hpp).
+  return ReadPossiblyUncheckedHdf5(path, [&] {
+    io::ReportOptions report;
+    report.format = io::ParseReportFormat(vm["format"].as<std::string>());
+    if (vm.count("table")) report.tables = vm["table"].as<std::vector<std::string>>();
+    if (vm.count("columns")) {
+      std::stringstream list(vm["columns"].as<std::string>());
+      for (std::string item; std::getline(list, item, ',');) {
+        if (!item.empty()) report.columns.push_back(item);
+      }
     }
-  }
-  if (vm.count("width")) {
-    const int width = vm["width"].as<int>();
-    if (width < 20 || width > 10000)
-      throw InputError("--width " + std::to_string(width) +
-                       " is out of range: allowed 20 .. 10000");
-    report.width = static_cast<std::size_t>(width);
-  }
-  if (vm.count("csv-dir")) {
-    // The files are CSV and only their paths are printed: another --format would be ignored.
-    if (!vm["format"].defaulted() && vm["format"].as<std::string>() != "csv") {
-      throw InputError("--csv-dir writes CSV files and prints their paths; --format " +
-                       vm["format"].as<std::string>() + " does not apply: give one of the two");
+    if (vm.count("width")) {
+      const int width = vm["width"].as<int>();
+      if (width < 20 || width > 10000)
+        throw InputError("--width " + std::to_string(width) +
+                         " is out of range: allowed 20 .. 10000");
+      report.width = static_cast<std::size_t>(width);
     }
-    for (const auto& written : io::WriteCsvTables(path, report, vm["csv-dir"].as<std::string>()))
-      std::cout << written << "\n";
+    if (vm.count("csv-dir")) {
+      // The files are CSV and only their paths are printed: another --format would be ignored.
+      if (!vm["format"].defaulted() && vm["format"].as<std::string>() != "csv") {
+        throw InputError("--csv-dir writes CSV files and prints their paths; --format " +
+                         vm["format"].as<std::string>() + " does not apply: give one of the two");
+      }
+      for (const auto& written : io::WriteCsvTables(path, report, vm["csv-dir"].as<std::string>()))
+        std::cout << written << "\n";
+      return farm::kExitDone;
+    }
+    std::cout << io::ReportText(path, report);
     return farm::kExitDone;
-  }
-  std::cout << io::ReportText(path, report);
-  return farm::kExitDone;
+  });
 }
 
 int ExportCommand(const std::vector<std::string>& args) {
@@ -441,12 +445,14 @@ int ExportCommand(const std::vector<std::string>& args) {
     path = (std::filesystem::path(path) / "results.h5").string();
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
   const std::string out = vm["out"].as<std::string>();
-  io::ExportPolicy(path, vm["job"].as<std::string>(), out);
-  std::cout << "wrote " << out << "\n" << io::InspectPolicyText(out);
-  if (const std::string note = io::ActedByNoteOfJob(path, vm["job"].as<std::string>());
-      !note.empty())
-    std::cout << "note: " << note << "\n";
-  return farm::kExitDone;
+  return ReadPossiblyUncheckedHdf5(path, [&] {
+    io::ExportPolicy(path, vm["job"].as<std::string>(), out);
+    std::cout << "wrote " << out << "\n" << io::InspectPolicyText(out);
+    if (const std::string note = io::ActedByNoteOfJob(path, vm["job"].as<std::string>());
+        !note.empty())
+      std::cout << "note: " << note << "\n";
+    return farm::kExitDone;
+  });
 }
 
 int InspectCommand(const std::vector<std::string>& args) {
@@ -469,15 +475,17 @@ int InspectCommand(const std::vector<std::string>& args) {
     std::cout << io::InspectPolicyText(path);
     return farm::kExitDone;
   }
-  try {
-    std::cout << io::InspectResultsText(path) << io::ExportableJobsText(path);
-  } catch (const InputError& error) {
-    if (std::string(error.what()).find("not an HDF5 file") == std::string::npos) throw;
-    throw InputError(path +
-                     ": neither a headstart policy file (it does not start with HSPOLICY) nor a "
-                     "results.h5 (it is not an HDF5 file)");
-  }
-  return farm::kExitDone;
+  return ReadPossiblyUncheckedHdf5(path, [&] {
+    try {
+      std::cout << io::InspectResultsText(path) << io::ExportableJobsText(path);
+    } catch (const InputError& error) {
+      if (std::string(error.what()).find("not an HDF5 file") == std::string::npos) throw;
+      throw InputError(path +
+                       ": neither a headstart policy file (it does not start with HSPOLICY) nor a "
+                       "results.h5 (it is not an HDF5 file)");
+    }
+    return farm::kExitDone;
+  });
 }
 
 int ReplayCommand(const std::vector<std::string>& args) {

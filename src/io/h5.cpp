@@ -153,6 +153,17 @@ void VerifySeal(const std::string& path, std::uint64_t file_bytes) {
   }
 }
 
+}  // namespace
+
+bool IsUncheckedHdf5(const std::string& path) {
+  Descriptor file(path, O_RDONLY);
+  unsigned char head[8] = {};
+  return file.get() >= 0 && ReadAt(file.get(), head, sizeof head, 0) &&
+         std::memcmp(head, kHdf5Signature, sizeof head) == 0;
+}
+
+namespace {
+
 // An HDF5 failure as it was reported: the error stack (innermost first) and the errno behind it.
 struct Failure {
   std::vector<std::string> stack;

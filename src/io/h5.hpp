@@ -92,6 +92,11 @@ class H5File {
   std::unique_ptr<Impl> impl_;
 };
 
+/// True when `path` is an HDF5 file without headstart's checksum block (it starts with the HDF5
+/// signature itself: written by another tool, or its block stripped), which H5File opens
+/// unchecked; false for a checksummed file, anything else, or a file that cannot be read.
+bool IsUncheckedHdf5(const std::string& path);
+
 /// Writes `path` through a temporary file in the same directory: `fill` writes the file, which is
 /// then closed, given its whole-file checksum (HDF5 user block, see h5.cpp), reopened (which
 /// checks the checksum) and checked by `verify` (if given), fsynced, renamed over `path`, and the

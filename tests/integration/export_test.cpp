@@ -160,6 +160,41 @@ TEST_F(ExportIntegration, RandomlyDamagedResultsExitTwoNamingTheFileAndNeverCras
   EXPECT_FALSE(fs::exists(dir_ / "x.policy"));
 }
 
+// Without the checksum block (stripped by h5unjam, or written by another tool) libhdf5 parses a
+// damaged file unchecked and can crash inside it: such reads run in a child process, so a crash
+// is exit 2 naming the file. Every outcome is 0 (the flip hit unused bytes) or 2, never a signal.
+TEST_F(ExportIntegration, DamagedFilesWithoutTheChecksumBlockNeverCrash) {
+  const std::string unchecked = (dir_ / "unchecked.h5").string();
+  const CommandResult unjam = RunCommand("h5unjam -i " + results_ + " -o " + unchecked);
+  ASSERT_EQ(unjam.exit_code, 0) << unjam.output;
+  ASSERT_TRUE(io::IsUncheckedHdf5(unchecked));
+  ASSERT_FALSE(io::IsUncheckedHdf5(results_));
+  EXPECT_EQ(RunHeadstart("inspect " + unchecked).exit_code, 0) << "undamaged, it reads";
+  std::ifstream in(unchecked, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  RandomStream random(61);
+  int refused = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    std::string damaged = bytes;
+    const std::size_t at = random.Index(damaged.size());
+    damaged[at] = static_cast<char>(damaged[at] ^ (1 + random.Index(255)));
+    const std::string copy = (dir_ / ("unchecked" + std::to_string(trial) + ".h5")).string();
+    std::ofstream(copy, std::ios::binary) << damaged;
+    const std::string command = trial % 2 == 0
+                                    ? "inspect " + copy
+                                    : "export " + copy + " --job dribble-q-s0 --out " +
+                                          (dir_ / ("y" + std::to_string(trial))).string();
+    const CommandResult r = RunHeadstart(command);
+    ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 2) << command << "\n" << r.output;
+    if (r.exit_code == 2) {
+      ++refused;
+      ExpectParts(r, {copy});
+    }
+    fs::remove(copy);
+  }
+  EXPECT_GT(refused, 0) << "no flip was noticed: the damage did not reach the metadata";
+}
+
 TEST_F(ExportIntegration, ForeignHdf5AndUnknownFormatVersionsExitTwo) {
   const std::string foreign = (dir_ / "foreign.h5").string();
   io::WriteFileAtomically(foreign, [](io::H5File& file) {
