@@ -112,7 +112,7 @@ tasks::DribbleSpec DribbleSpecFromConfig(const io::Config& c) {
     const std::string problem = tasks::MacroRateProblem(
         tasks::PhysicsStepsPer(s.decision_hz, physics_hz),
         tasks::PhysicsStepsPer(s.macro_hz, physics_hz), physics_hz, value("dribble.macro_hz"),
-        value("dribble.decision_hz"), spec && spec->min ? *spec->min : 0.0,
+        value("dribble.decision_hz"), value("physics.hz"), spec && spec->min ? *spec->min : 0.0,
         spec && spec->max ? *spec->max : physics_hz);
     if (!problem.empty()) {
       throw InputError(c.PlaceOf({"dribble.macro_hz", "dribble.decision_hz", "physics.hz"}) + ": " +

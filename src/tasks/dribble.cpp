@@ -325,10 +325,11 @@ std::string StepRateProblem(double hz, double physics_hz, const std::string& rat
 
 std::string MacroRateProblem(std::int64_t decision_steps, std::int64_t macro_steps,
                              double physics_hz, const std::string& macro,
-                             const std::string& decision, double min_hz, double max_hz) {
+                             const std::string& decision, const std::string& physics, double min_hz,
+                             double max_hz) {
   if (decision_steps % macro_steps == 0) return "";
   std::ostringstream text;
-  text << macro << " does not divide the decisions of " << decision << " ("
+  text << macro << " does not divide the decisions of " << decision << " at " << physics << " ("
        << StepsText(decision_steps) << " a decision, " << StepsText(macro_steps)
        << " a controller update";
   if (macro_steps > decision_steps) {
@@ -369,9 +370,9 @@ void ValidateDribbleRates(const DribbleSpec& spec, double physics_hz) {
   std::ostringstream macro, decision;
   macro << "dribble.macro_hz = " << spec.macro_hz;
   decision << "dribble.decision_hz = " << spec.decision_hz;
-  const std::string problem = MacroRateProblem(PhysicsStepsPer(spec.decision_hz, physics_hz),
-                                               PhysicsStepsPer(spec.macro_hz, physics_hz),
-                                               physics_hz, macro.str(), decision.str());
+  const std::string problem = MacroRateProblem(
+      PhysicsStepsPer(spec.decision_hz, physics_hz), PhysicsStepsPer(spec.macro_hz, physics_hz),
+      physics_hz, macro.str(), decision.str(), physics.str());
   if (!problem.empty()) throw InputError(problem);
 }
 

@@ -144,7 +144,8 @@ std::string StepRateProblem(double hz, double physics_hz, const std::string& rat
 /// last update would be and the nearest macro rates that divide it within [min_hz, max_hz].
 std::string MacroRateProblem(std::int64_t decision_steps, std::int64_t macro_steps,
                              double physics_hz, const std::string& macro,
-                             const std::string& decision, double min_hz = 0.0,
+                             const std::string& decision, const std::string& physics,
+                             double min_hz = 0.0,
                              double max_hz = std::numeric_limits<double>::infinity());
 /// Throws InputError naming dribble.decision_hz (and dribble.macro_hz with macro-actions, the only
 /// ones that read it) when one is not a whole number of physics steps at physics_hz, or a decision

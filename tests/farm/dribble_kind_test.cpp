@@ -232,7 +232,17 @@ TEST(DribbleRates, ARateThatIsNoWholeNumberOfPhysicsStepsIsRefusedNamingBothOrig
       << m;
   EXPECT_NO_THROW(Build(ini, {"physics.hz=100", "dribble.decision_hz=4"}));
   EXPECT_NO_THROW(Build(ini, {"physics.hz=100", "dribble.decision_hz=4", "dribble.actions=macro",
-                              "dribble.macro_hz=12.5"}));
+                              "dribble.macro_hz=20"}));
+  // 12.5 Hz is a whole 8 steps, but 25-step decisions would end on an update of 1 step.
+  m = refused(ini, {"physics.hz=100", "dribble.decision_hz=4", "dribble.actions=macro",
+                    "dribble.macro_hz=12.5"});
+  EXPECT_EQ(m.rfind("--set: dribble.macro_hz = 12.5 (--set) does not divide the decisions of "
+                    "dribble.decision_hz = 4 (--set) at physics.hz = 100 (--set) (25 steps a "
+                    "decision, 8 steps a controller update: a decision's last update would be 1 "
+                    "step)",
+                    0),
+            0u)
+      << m;
   // Every value of a swept physics.hz is checked.
   const std::string sweep =
       WriteIni("sweep_hz.ini", kBase + "decision_hz = 4\n[sweep]\nphysics.hz = 240, 100, 90\n");

@@ -234,19 +234,21 @@ TEST(DribbleRates, EnvironmentsRefuseARateThatIsNoWholeNumberOfSteps) {
 // A decision runs as whole controller updates of a macro-action: none is cut short, and none is
 // slower than the decisions (it would update once a decision, at their rate).
 TEST(DribbleRates, MacroUpdatesDivideADecision) {
-  EXPECT_EQ(MacroRateProblem(120, 30, 240, "m", "d"), "");
-  EXPECT_EQ(MacroRateProblem(120, 120, 240, "m", "d"), "");
-  EXPECT_EQ(MacroRateProblem(120, 1, 240, "m", "d"), "");
-  EXPECT_EQ(MacroRateProblem(120, 48, 240, "dribble.macro_hz = 5", "dribble.decision_hz = 2"),
-            "dribble.macro_hz = 5 does not divide the decisions of dribble.decision_hz = 2 (120 "
-            "steps a decision, 48 steps a controller update: a decision's last update would be 24 "
+  EXPECT_EQ(MacroRateProblem(120, 30, 240, "m", "d", "p"), "");
+  EXPECT_EQ(MacroRateProblem(120, 120, 240, "m", "d", "p"), "");
+  EXPECT_EQ(MacroRateProblem(120, 1, 240, "m", "d", "p"), "");
+  EXPECT_EQ(MacroRateProblem(120, 48, 240, "dribble.macro_hz = 5", "dribble.decision_hz = 2",
+                             "physics.hz = 240"),
+            "dribble.macro_hz = 5 does not divide the decisions of dribble.decision_hz = 2 at "
+            "physics.hz = 240 (120 steps a decision, 48 steps a controller update: a decision's "
+            "last update would be 24 "
             "steps): allowed physics.hz / n for a whole number n of physics steps dividing a "
             "decision, the nearest 4 Hz (60 steps) and 6 Hz (40 steps)");
-  const std::string slower = MacroRateProblem(120, 240, 240, "m", "d");
+  const std::string slower = MacroRateProblem(120, 240, 240, "m", "d", "p");
   EXPECT_NE(slower.find("it would update once a decision, at 2 Hz"), std::string::npos) << slower;
   EXPECT_EQ(slower.substr(slower.find("the nearest")), "the nearest 2 Hz (120 steps)");
   // Only rates inside the key's range are offered: 6 Hz (40 steps) is above 5.
-  const std::string ranged = MacroRateProblem(120, 48, 240, "m", "d", 0.5, 5);
+  const std::string ranged = MacroRateProblem(120, 48, 240, "m", "d", "p", 0.5, 5);
   EXPECT_EQ(ranged.substr(ranged.find("the nearest")), "the nearest 4 Hz (60 steps)");
 }
 
