@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -72,6 +75,58 @@ void ValidateGridLocaliserParams(const GridLocaliserParams& params) {
   CheckPositive("noise_floor.bearing_sigma_rad", params.noise_floor.bearing_sigma_rad);
 }
 
+// The geometry of a carpet, cell size and number of heading bins: what every grid with them
+// shares. Built once per process and shape (a lost robot's grid is built every episode, and these
+// tables cost as much as hundreds of physics steps), held while some grid uses it.
+std::shared_ptr<const GridLocaliser::Geometry> GridLocaliser::SharedGeometry(const FieldSpec& field,
+                                                                             double cell, int nx,
+                                                                             int ny, int nh) {
+  std::vector<double> key = {cell, static_cast<double>(nx), static_cast<double>(ny),
+                             static_cast<double>(nh)};
+  std::vector<Vec2> posts;
+  for (int post = 0; post < kPostCount; ++post) {
+    posts.push_back(field.PostPosition(post));
+    key.push_back(posts.back().x());
+    key.push_back(posts.back().y());
+  }
+  static std::mutex mutex;
+  static std::map<std::vector<double>, std::weak_ptr<const Geometry>> built;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (const auto found = built.find(key); found != built.end()) {
+    if (auto geometry = found->second.lock()) return geometry;
+  }
+  std::erase_if(built, [](const auto& entry) { return entry.second.expired(); });
+  auto geometry = std::make_shared<Geometry>();
+  Geometry& g = *geometry;
+  const double x0 = -0.5 * nx * cell, y0 = -0.5 * ny * cell, bin = 2.0 * kPi / nh;
+  for (int i = 0; i < nx; ++i) g.xs.push_back(x0 + (i + 0.5) * cell);
+  for (int j = 0; j < ny; ++j) g.ys.push_back(y0 + (j + 0.5) * cell);
+  for (int h = 0; h < nh; ++h) {
+    g.cos.push_back(std::cos(h * bin));
+    g.sin.push_back(std::sin(h * bin));
+  }
+  const int plane = nx * ny;
+  g.column_centres.resize(plane, 2);
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) g.column_centres.row(j * nx + i) << g.xs[i], g.ys[j];
+  }
+  g.posts = posts;
+  const double cell_var = cell * cell / 6.0;
+  g.post_cells.reserve(static_cast<std::size_t>(kPostCount) * plane);
+  for (const Vec2& landmark : g.posts) {
+    for (int j = 0; j < ny; ++j) {
+      for (int i = 0; i < nx; ++i) {
+        const double dx = landmark.x() - g.xs[i], dy = landmark.y() - g.ys[j];
+        const double range = std::hypot(dx, dy);
+        g.post_cells.push_back(
+            {range, std::atan2(dy, dx), cell_var / std::max(range * range, 0.01)});
+      }
+    }
+  }
+  built[key] = geometry;
+  return geometry;
+}
+
 GridLocaliser::GridLocaliser(const FieldSpec& field, GridLocaliserParams params)
     : params_((ValidateGridLocaliserParams(params), params)) {
   const double cell = params_.cell_size_m;
@@ -86,30 +141,8 @@ GridLocaliser::GridLocaliser(const FieldSpec& field, GridLocaliserParams params)
   x0_ = -0.5 * nx_ * cell;
   y0_ = -0.5 * ny_ * cell;
   bin_ = 2.0 * kPi / nh_;
-  for (int i = 0; i < nx_; ++i) xs_.push_back(x0_ + (i + 0.5) * cell);
-  for (int j = 0; j < ny_; ++j) ys_.push_back(y0_ + (j + 0.5) * cell);
-  for (int h = 0; h < nh_; ++h) {
-    cos_.push_back(std::cos(h * bin_));
-    sin_.push_back(std::sin(h * bin_));
-  }
+  geometry_ = SharedGeometry(field, cell, nx_, ny_, nh_);
   const int plane = nx_ * ny_;
-  column_centres_.resize(plane, 2);
-  for (int j = 0; j < ny_; ++j) {
-    for (int i = 0; i < nx_; ++i) column_centres_.row(j * nx_ + i) << xs_[i], ys_[j];
-  }
-  for (int post = 0; post < kPostCount; ++post) posts_.push_back(field.PostPosition(post));
-  const double cell_var = cell * cell / 6.0;
-  post_cells_.reserve(static_cast<std::size_t>(kPostCount) * plane);
-  for (const Vec2& landmark : posts_) {
-    for (int j = 0; j < ny_; ++j) {
-      for (int i = 0; i < nx_; ++i) {
-        const double dx = landmark.x() - xs_[i], dy = landmark.y() - ys_[j];
-        const double range = std::hypot(dx, dy);
-        post_cells_.push_back(
-            {range, std::atan2(dy, dx), cell_var / std::max(range * range, 0.01)});
-      }
-    }
-  }
   marginal_.assign(static_cast<std::size_t>(plane), 0.0);
   line_.assign(static_cast<std::size_t>(plane), 0.0);
   plane_mass_.setZero(nh_);
@@ -132,9 +165,9 @@ void GridLocaliser::Reset(const Pose2& pose, double sigma_xy_m, double sigma_phi
   for (int h = 0; h < nh_; ++h) {
     const double eh = AngleDifference(h * bin_, pose.phi) / sphi;
     for (int j = 0; j < ny_; ++j) {
-      const double ey = (ys_[j] - pose.y) / sxy;
+      const double ey = (geometry_->ys[j] - pose.y) / sxy;
       for (int i = 0; i < nx_; ++i) {
-        const double ex = (xs_[i] - pose.x) / sxy;
+        const double ex = (geometry_->xs[i] - pose.x) / sxy;
         p_[Index(i, j, h)] = std::exp(-0.5 * (ex * ex + ey * ey + eh * eh));
       }
     }
@@ -289,8 +322,10 @@ void GridLocaliser::ApplyMotion() {
   Span target_rows{ny_, -1}, target_columns{nx_, -1};
   shifted_.assign(static_cast<std::size_t>(plane), 0.0);
   for (int h = 0; h < nh_; ++h) {
-    const Kernel along_x = ShiftAndBlur((cos_[h] * dx - sin_[h] * dy) / cell, sigma_xy * sigma_xy);
-    const Kernel along_y = ShiftAndBlur((sin_[h] * dx + cos_[h] * dy) / cell, sigma_xy * sigma_xy);
+    const Kernel along_x =
+        ShiftAndBlur((geometry_->cos[h] * dx - geometry_->sin[h] * dy) / cell, sigma_xy * sigma_xy);
+    const Kernel along_y =
+        ShiftAndBlur((geometry_->sin[h] * dx + geometry_->cos[h] * dy) / cell, sigma_xy * sigma_xy);
     const Span to_rows = Targets(along_y, rows, ny_), to_columns = Targets(along_x, columns, nx_);
     target_rows = Union(target_rows, to_rows);
     target_columns = Union(target_columns, to_columns);
@@ -409,15 +444,15 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
     return static_cast<int>(std::clamp(shift + (x - x0_) / cell_m - 0.5, -1.0, double(nx_)));
   };
   for (const int post : candidates) {
-    const PostCell* cells = &post_cells_[static_cast<std::size_t>(post) * plane];
+    const PostCell* cells = &geometry_->post_cells[static_cast<std::size_t>(post) * plane];
     if (!all) {
       for (std::size_t a = 0; a < columns; ++a) visit(cells, active_[a]);
       continue;
     }
     if (!(outer >= 0.0)) continue;  // no range is that short
-    const Vec2& at = posts_[static_cast<std::size_t>(post)];
+    const Vec2& at = geometry_->posts[static_cast<std::size_t>(post)];
     for (int j = 0; j < ny_; ++j) {
-      const double dy = at.y() - ys_[j];
+      const double dy = at.y() - geometry_->ys[j];
       const double reach_sq = outer * outer - dy * dy;
       if (!(reach_sq >= 0.0)) continue;
       const double reach = std::sqrt(reach_sq);
@@ -484,7 +519,8 @@ UpdateStatus GridLocaliser::Update(const Detection& detection) {
   const std::ptrdiff_t wrap = static_cast<std::ptrdiff_t>(nh_) * plane;
   // take(d, cell) is the likelihood of the span's d-th cell.
   const auto multiply_in = [&](const HeadingSpan& span, auto&& take) {
-    const double x = column_centres_(span.column, 0), y = column_centres_(span.column, 1);
+    const double x = geometry_->column_centres(span.column, 0),
+                 y = geometry_->column_centres(span.column, 1);
     double column_added = 0.0;
     double* cell =
         p_.data() + span.column + static_cast<std::ptrdiff_t>(span.first_heading) * plane;
@@ -625,8 +661,8 @@ void GridLocaliser::Summarise(double scale, double prune) {
   // y; every other sum of the estimate runs over a plane or the headings.
   const int plane = nx_ * ny_;
   const bool all = AllActive();
-  const double* centre_x = column_centres_.col(0).data();
-  const double* centre_y = column_centres_.col(1).data();
+  const double* centre_x = geometry_->column_centres.col(0).data();
+  const double* centre_y = geometry_->column_centres.col(1).data();
   if (all) {
     std::fill(marginal_.begin(), marginal_.end(), 0.0);
   } else {
@@ -669,14 +705,15 @@ void GridLocaliser::EstimateFromMoments() {
   const double mx = plane_first_.col(0).sum() * scale, my = plane_first_.col(1).sum() * scale;
   double sum_sin = 0.0, sum_cos = 0.0;
   for (int h = 0; h < nh_; ++h) {
-    sum_sin += plane_mass_[h] * sin_[h];
-    sum_cos += plane_mass_[h] * cos_[h];
+    sum_sin += plane_mass_[h] * geometry_->sin[h];
+    sum_cos += plane_mass_[h] * geometry_->cos[h];
   }
   const double mphi = std::atan2(sum_sin, sum_cos);
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (const int k : active_) {
     const double m = marginal_[static_cast<std::size_t>(k)];
-    const double ex = column_centres_(k, 0) - mx, ey = column_centres_(k, 1) - my;
+    const double ex = geometry_->column_centres(k, 0) - mx,
+                 ey = geometry_->column_centres(k, 1) - my;
     cov(0, 0) += m * ex * ex;
     cov(0, 1) += m * ex * ey;
     cov(1, 1) += m * ey * ey;
@@ -717,7 +754,7 @@ Pose2 GridLocaliser::MapPose() const {
   const int i = static_cast<int>(best % nx_);
   const int j = static_cast<int>((best / nx_) % ny_);
   const int h = static_cast<int>(best / (static_cast<std::ptrdiff_t>(nx_) * ny_));
-  return WithPending(Pose2{xs_[i], ys_[j], WrapAngle(h * bin_)});
+  return WithPending(Pose2{geometry_->xs[i], geometry_->ys[j], WrapAngle(h * bin_)});
 }
 
 Pose2 GridLocaliser::WithPending(const Pose2& pose) const {

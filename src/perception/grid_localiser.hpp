@@ -5,6 +5,7 @@
 // sighting changes only the cells its likelihood reaches, so the cells stay unnormalised between
 // full normalisations (every few sightings) and the sums the estimate needs move with them.
 
+#include <memory>
 #include <vector>
 
 #include "core/field.hpp"
@@ -99,12 +100,9 @@ class GridLocaliser {
   void ActivateAll();
 
   GridLocaliserParams params_;
-  std::vector<Vec2> posts_;
   int nx_ = 0, ny_ = 0, nh_ = 0;
   double x0_ = 0.0, y0_ = 0.0;  // lower corner of the grid
   double bin_ = 0.0;            // heading bin width, rad
-  std::vector<double> xs_, ys_, cos_, sin_;
-  Eigen::MatrixXd column_centres_;  // per (x, y) column j * nx + i: its centre's x and y, m
   // The cells, unnormalised between full normalisations: their sum is total_. scratch_ (the
   // motion update's output) is 0 between motion updates; shifted_ is a plane of working space.
   std::vector<double> p_, scratch_, shifted_;
@@ -118,7 +116,17 @@ class GridLocaliser {
     double bearing_rad;       // atan2 of the post in the field frame, from the cell centre
     double cell_bearing_var;  // the cell's extent seen as bearing variance at that range
   };
-  std::vector<PostCell> post_cells_;
+  // What depends only on the carpet's posts, the cell size and the bin count: shared by every
+  // grid of that shape in the process (SharedGeometry), never changed.
+  struct Geometry {
+    std::vector<Vec2> posts;
+    std::vector<double> xs, ys, cos, sin;  // cell centres, m; cos and sin of each heading bin
+    Eigen::MatrixXd column_centres;        // per (x, y) column j * nx + i: its centre's x and y, m
+    std::vector<PostCell> post_cells;
+  };
+  static std::shared_ptr<const Geometry> SharedGeometry(const FieldSpec& field, double cell_m,
+                                                        int nx, int ny, int nh);
+  std::shared_ptr<const Geometry> geometry_;
   std::vector<int> active_;  // columns (j * nx + i) with mass in some heading
   // Sighting update, per (candidate post, column): exponents (then their exp) of the likelihood
   // at the best-matching heading and of the ratios between neighbouring headings.

@@ -69,6 +69,13 @@ PoseFilter::PoseFilter(const FieldSpec& field, PoseFilterParams params, Pose2 st
     : field_(field),
       params_((ValidatePoseFilterParams(params), params)),
       ukf_(Vec3::Zero(), WidePrior(field), {2}, params.sigma_points) {
+  for (int post = 0; post < kPostCount; ++post) {
+    const Vec2 landmark = field_.PostPosition(post);
+    post_models_[post] = {2, {1}, [landmark](const VecX& x, VecX& z) {
+                            const double dx = landmark.x() - x[0], dy = landmark.y() - x[1];
+                            z = Vec2(std::hypot(dx, dy), std::atan2(dy, dx) - x[2]);
+                          }};
+  }
   ukf_.SetState(PoseVector(start), Diagonal3(params_.prior_sigma_xy_m, params_.prior_sigma_xy_m,
                                              params_.prior_sigma_phi_rad));
 }
@@ -131,14 +138,6 @@ void PoseFilter::HandOffIfTight() {
   ++counters_.handoffs;
 }
 
-MeasurementModel PoseFilter::PostModel(int post) const {
-  const Vec2 landmark = field_.PostPosition(post);
-  return {2, {1}, [landmark](const VecX& x, VecX& z) {
-            const double dx = landmark.x() - x[0], dy = landmark.y() - x[1];
-            z = Vec2(std::hypot(dx, dy), std::atan2(dy, dx) - x[2]);
-          }};
-}
-
 Eigen::Matrix3d PoseFilter::CovarianceAfterSighting(int post, double range_sigma_m,
                                                     double bearing_sigma_rad) const {
   const PoseEstimate now = Estimate();
@@ -152,7 +151,7 @@ Eigen::Matrix3d PoseFilter::CovarianceAfterSighting(int post, double range_sigma
   predicted.object = static_cast<ObjectId>(post);
   predicted.range_sigma_m = range_sigma_m;
   predicted.bearing_sigma_rad = bearing_sigma_rad;
-  const MeasurementModel model = PostModel(post);
+  const MeasurementModel& model = PostModel(post);
   VecX z(2);
   model.h(ukf.mean(), z);
   if (ukf.Update(model, z, RangeBearingNoise(predicted, params_.noise_floor)) !=

@@ -9,6 +9,7 @@
 // covariance. A UKF that gates sighting after sighting, or fails numerically, becomes lost too.
 
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 
 #include "core/field.hpp"
@@ -111,13 +112,15 @@ class PoseFilter {
   const PoseFilterParams& params() const { return params_; }
 
  private:
-  MeasurementModel PostModel(int post) const;
+  const MeasurementModel& PostModel(int post) const { return post_models_[post]; }
   void BecomeLost();
   void CheckNumericalReset(int resets_before);
   void HandOffIfTight();
 
   FieldSpec field_;
   PoseFilterParams params_;
+  // Range and bearing of each post from a pose: built once, as the posts never move.
+  std::array<MeasurementModel, kPostCount> post_models_;
   UnscentedKalmanFilter ukf_;
   PoseFilterCounters counters_;
   double rejection_score_ = 0.0;
