@@ -59,7 +59,8 @@ TaskEnv::TaskEnv(const EnvSource& source)
   HEADSTART_DEMAND(env_ != nullptr, "no env for task " + source.job->task);
 }
 
-void TaskEnv::Reset(std::uint64_t run_seed, std::int64_t seed_index, std::int64_t episode) {
+void TaskEnv::CheckReset(std::uint64_t run_seed, std::int64_t seed_index,
+                         std::int64_t episode) const {
   if (seed_index < 0) {
     throw UsageError{UsageError::Kind::kValue,
                      "seed_index = " + std::to_string(seed_index) + ": allowed 0 or more"};
@@ -68,10 +69,17 @@ void TaskEnv::Reset(std::uint64_t run_seed, std::int64_t seed_index, std::int64_
     throw UsageError{UsageError::Kind::kValue,
                      "episode = " + std::to_string(episode) + ": allowed 0 or more"};
   }
-  key_ = tasks::EpisodeKey{run_seed, seed_index, episode};
+  env_->CheckReset(tasks::EpisodeKey{run_seed, seed_index, episode});
+}
+
+void TaskEnv::Reset(std::uint64_t run_seed, std::int64_t seed_index, std::int64_t episode) {
+  // Refused before anything changes (a head job's schedule ends): the running episode stays.
+  CheckReset(run_seed, seed_index, episode);
+  const tasks::EpisodeKey key{run_seed, seed_index, episode};
+  env_->Reset(key);
+  key_ = key;
   record_.reset();
   last_reward_ = 0.0;
-  env_->Reset(key_);
   HEADSTART_DEMAND(env_->controlled() == 1,
                    "the Python env drives tasks with one controlled robot");
   started_ = true;

@@ -42,6 +42,9 @@ class TaskEnv {
 
   /// Starts episode (run seed, seed index, episode); UsageError for a negative index.
   void Reset(std::uint64_t run_seed, std::int64_t seed_index, std::int64_t episode);
+  /// Throws what Reset would for these arguments (UsageError, or InputError for an episode the
+  /// job has not), changing nothing.
+  void CheckReset(std::uint64_t run_seed, std::int64_t seed_index, std::int64_t episode) const;
   /// Throws UsageError when Step(index) may not be called: before Reset, after the episode
   /// ended, for an index out of range or an action the current state does not allow.
   void CheckStep(std::int64_t index) const;

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "core/error.hpp"
+
 namespace headstart::python {
 
 VectorTaskEnv::VectorTaskEnv(const EnvSource& source, int num_envs, int threads)
@@ -14,11 +16,25 @@ VectorTaskEnv::VectorTaskEnv(const EnvSource& source, int num_envs, int threads)
   for (int i = 0; i < num_envs; ++i) envs_.push_back(std::make_unique<TaskEnv>(source));
 }
 
+void VectorTaskEnv::CheckWorld(std::size_t i, const std::function<void()>& check) const {
+  try {
+    check();
+  } catch (const UsageError& error) {
+    throw UsageError{error.kind, "world " + std::to_string(i) + ": " + error.message};
+  } catch (const InputError& error) {
+    throw InputError("world " + std::to_string(i) + ": " + error.what());
+  }
+}
+
 void VectorTaskEnv::Reset(std::uint64_t run_seed, std::int64_t seed_index) {
   run_seed_ = run_seed;
   seed_index_ = seed_index;
-  records_.clear();
   const std::int64_t n = size();
+  // Every world's first episode is checked first (a head job may have fewer than num_envs).
+  for (std::size_t i = 0; i < envs_.size(); ++i)
+    CheckWorld(i,
+               [&] { envs_[i]->CheckReset(run_seed, seed_index, static_cast<std::int64_t>(i)); });
+  records_.clear();
   pool_.Run(envs_.size(), [&](std::size_t i) {
     const auto episode = static_cast<std::int64_t>(i);
     envs_[i]->Reset(run_seed_, seed_index_, episode);
@@ -34,14 +50,15 @@ void VectorTaskEnv::Step(const std::int64_t* actions) {
   if (!started_)
     throw UsageError{UsageError::Kind::kValue, "step() before reset(): call reset() first"};
   const std::int64_t n = size();
-  // Check every action first so that a bad one leaves every world where it was.
+  // Check every action, and every world's next episode where one starts, first, so that a bad
+  // one leaves every world where it was.
   for (std::size_t i = 0; i < envs_.size(); ++i) {
-    if (restart_[i]) continue;
-    try {
-      envs_[i]->CheckStep(actions[i]);
-    } catch (const UsageError& error) {
-      throw UsageError{error.kind, "world " + std::to_string(i) + ": " + error.message};
-    }
+    CheckWorld(i, [&] {
+      if (restart_[i])
+        envs_[i]->CheckReset(run_seed_, seed_index_, next_episode_[i]);
+      else
+        envs_[i]->CheckStep(actions[i]);
+    });
   }
   pool_.Run(envs_.size(), [&](std::size_t i) {
     TaskEnv& env = *envs_[i];

@@ -4,6 +4,7 @@
 // Every world writes only its own slots, so the outputs do not depend on the thread count.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -23,8 +24,9 @@ class VectorTaskEnv {
   /// Starts world i at episode i of (run seed, seed index).
   void Reset(std::uint64_t run_seed, std::int64_t seed_index);
   /// One step of every world: a world whose episode ended at the previous step starts its next
-  /// episode instead (reward 0, neither terminated nor truncated). Every action is checked before
-  /// any world moves (UsageError naming the world). Call with the GIL released.
+  /// episode instead (reward 0, neither terminated nor truncated). Every action, and every next
+  /// episode (a head job's schedule ends), is checked before any world moves (UsageError or
+  /// InputError naming the world). Call with the GIL released.
   void Step(const std::int64_t* actions);
 
   const std::vector<double>& rewards() const { return rewards_; }
@@ -34,6 +36,9 @@ class VectorTaskEnv {
   std::vector<std::pair<int, tasks::EpisodeRecord>> TakeRecords();
 
  private:
+  // Runs a check of world i, its message prefixed with the world.
+  void CheckWorld(std::size_t i, const std::function<void()>& check) const;
+
   std::vector<std::unique_ptr<TaskEnv>> envs_;
   StepPool pool_;
   std::uint64_t run_seed_ = 1;

@@ -93,6 +93,9 @@ class Env {
   /// Starts the episode `key` in a fresh world. Throws InputError for parameters that cannot
   /// make an episode.
   virtual void Reset(const EpisodeKey& key) = 0;
+  /// Throws the InputError Reset(key) would for a key this env has no episode for (a head job's
+  /// schedule ends), changing nothing; tasks whose episodes never run out accept every key.
+  virtual void CheckReset(const EpisodeKey& /*key*/) const {}
   /// Robots the agents control this episode, in the order of Observe and of Step's actions.
   virtual int controlled() const = 0;
   virtual const Observation& Observe(int agent) const = 0;

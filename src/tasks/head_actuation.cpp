@@ -496,9 +496,21 @@ HeadEnv::HeadEnv(std::shared_ptr<const sim::WorldSpec> world_spec, const HeadTas
 
 HeadEnv::~HeadEnv() = default;
 
-void HeadEnv::Reset(const EpisodeKey& key) {
-  key_ = key;
+void HeadEnv::CheckReset(const EpisodeKey& key) const {
   const HeadSchedule& s = schedule_;
+  if (key.episode < 0 || key.episode >= s.total()) {
+    throw InputError("episode = " + std::to_string(key.episode) + ": a head job has " +
+                     std::to_string(s.total()) + " episodes (" + std::to_string(s.soccer_episodes) +
+                     " soccer, " + std::to_string(s.fixed_episodes) + " fixed-start, " +
+                     std::to_string(s.test_positions) + " test positions): allowed 0 .. " +
+                     std::to_string(s.total() - 1));
+  }
+}
+
+void HeadEnv::Reset(const EpisodeKey& key) {
+  const HeadSchedule& s = schedule_;
+  CheckReset(key);  // before anything changes: a refused reset leaves the running episode
+  key_ = key;
   const FieldSpec& field = world_spec_->field;
   test_index_ = -1;
   if (key.episode < s.soccer_episodes) {

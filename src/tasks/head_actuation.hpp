@@ -239,6 +239,7 @@ class HeadEnv final : public Env {
 
   const EnvSpec& spec() const override { return env_spec_; }
   void Reset(const EpisodeKey& key) override;
+  void CheckReset(const EpisodeKey& key) const override;
   int controlled() const override { return 1; }
   const Observation& Observe(int agent) const override;
   const StepOutcome& Step(std::span<const Action> actions) override;

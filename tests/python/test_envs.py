@@ -260,3 +260,22 @@ def test_bad_counts_and_overrides_are_clear_python_errors():
         headstart.load_config(SMALL_RUN_INI, ["run.seeds=3"])
     with pytest.raises(TypeError, match=r"overrides: give a dict"):
         headstart.make("dribble", config=SMALL_RUN_INI, overrides=["run.seeds=3"])
+
+
+def test_head_env_past_its_schedule_is_a_value_error_that_changes_nothing():
+    """A head job has a fixed schedule (small_run.ini: 1 soccer, 2 fixed-start, 3 test positions):
+    a reset past it names the allowed episodes, and the episode that was running goes on."""
+    env = headstart.make("head", config=SMALL_RUN_INI)
+    _, info = env.reset(seed=3, options={"episode": 5})
+    before = env.render()
+    with pytest.raises(ValueError, match=r"episode = 6: a head job has 6 episodes .*allowed 0 \.\. 5"):
+        env.reset()
+    with pytest.raises(ValueError, match="episode = 1000000"):
+        env.reset(options={"episode": 10**6})
+    assert env.episode == 5
+    assert env.render()["time_s"] == before["time_s"]
+    _, _, _, _, info = env.step(int(np.flatnonzero(info["action_mask"])[0]))
+    assert info["episode"] == 5
+    # A VectorEnv checks every world's next episode before any world moves.
+    with pytest.raises(ValueError, match="world 6: episode = 6"):
+        headstart.VectorEnv("head", num_envs=8, threads=1, config=SMALL_RUN_INI).reset(seed=1)
