@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "core/error.hpp"
@@ -24,6 +25,41 @@ namespace {
   if (error.kind == UsageError::Kind::kUnknownName)
     throw py::key_error(PythonMessage(error.message));
   throw py::value_error(PythonMessage(error.message));
+}
+
+// Envs that some thread is resetting or stepping with the GIL released. Read and changed only with
+// the GIL held, so it needs no lock of its own.
+std::unordered_set<const void*>& BusyEnvs() {
+  static std::unordered_set<const void*> busy;
+  return busy;
+}
+
+// A second thread on one env (its worlds are not made to be shared) is refused, not a crash.
+void RequireIdle(const void* env) {
+  if (BusyEnvs().count(env)) {
+    throw py::value_error(
+        "this env is being reset or stepped by another thread; give each thread an env of its "
+        "own (or one VectorEnv with threads=N)");
+  }
+}
+
+// Runs `f` with the GIL released and the env marked busy. The GIL is taken back in the body, not
+// in a destructor as a scoped release does: at interpreter exit a daemon thread still stepping is
+// ended there by a forced unwind, which a noexcept destructor would turn into abort.
+template <typename F>
+void WithoutGil(const void* env, F&& f) {
+  RequireIdle(env);
+  BusyEnvs().insert(env);
+  PyThreadState* state = PyEval_SaveThread();
+  try {
+    f();
+  } catch (...) {
+    PyEval_RestoreThread(state);
+    BusyEnvs().erase(env);
+    throw;
+  }
+  PyEval_RestoreThread(state);
+  BusyEnvs().erase(env);
 }
 
 // Runs `f`, turning the project's errors into Python's: UsageError and InputError (the config,
@@ -144,6 +180,7 @@ py::dict SnapshotDict(const tasks::Env& env) {
 
 // Batched observations of every world: the tabular state index (N,) or the state (N, d).
 py::object Observations(const VectorTaskEnv& v) {
+  RequireIdle(&v);
   const int n = v.size();
   const tasks::EnvSpec& spec = v.env(0).spec();
   if (spec.states > 0) {
@@ -192,24 +229,21 @@ void BindEnvs(py::module_& m) {
   env.def(
          "reset",
          [](TaskEnv& e, std::uint64_t run_seed, std::int64_t seed_index, std::int64_t episode) {
-           Guard([&] {
-             py::gil_scoped_release release;
-             e.Reset(run_seed, seed_index, episode);
-           });
+           Guard([&] { WithoutGil(&e, [&] { e.Reset(run_seed, seed_index, episode); }); });
          },
          py::arg("run_seed"), py::arg("seed_index"), py::arg("episode"))
       .def(
           "step",
           [](TaskEnv& e, std::int64_t action) {
             return Guard([&] {
+              RequireIdle(&e);
               e.CheckStep(action);
               bool terminal = false, truncated = false;
-              {
-                py::gil_scoped_release release;
+              WithoutGil(&e, [&] {
                 const tasks::StepOutcome& outcome = e.Step(static_cast<int>(action));
                 terminal = outcome.terminal;
                 truncated = outcome.truncated;
-              }
+              });
               return py::make_tuple(e.last_reward(), terminal, truncated);
             });
           },
@@ -218,17 +252,34 @@ void BindEnvs(py::module_& m) {
       .def_property_readonly("diverged", &TaskEnv::diverged)
       .def_property_readonly("episode", [](const TaskEnv& e) { return e.key().episode; })
       .def_property_readonly("state_index",
-                             [](const TaskEnv& e) { return e.observation().state_index; })
-      .def_property_readonly("state", [](const TaskEnv& e) { return Array(e.observation().state); })
-      .def_property_readonly("raw", [](const TaskEnv& e) { return Array(e.observation().raw); })
+                             [](const TaskEnv& e) {
+                               RequireIdle(&e);
+                               return e.observation().state_index;
+                             })
+      .def_property_readonly("state",
+                             [](const TaskEnv& e) {
+                               RequireIdle(&e);
+                               return Array(e.observation().state);
+                             })
+      .def_property_readonly("raw",
+                             [](const TaskEnv& e) {
+                               RequireIdle(&e);
+                               return Array(e.observation().raw);
+                             })
       .def_property_readonly("allowed",
                              [](const TaskEnv& e) {
+                               RequireIdle(&e);
                                return Mask(e.observation().allowed, e.spec().action_names.size());
                              })
       .def(
-          "record", [](TaskEnv& e) { return Guard([&] { return RecordDict(e.Record()); }); },
+          "record",
+          [](TaskEnv& e) {
+            RequireIdle(&e);
+            return Guard([&] { return RecordDict(e.Record()); });
+          },
           "The finished episode's record (the farm's episodes row without the agent's columns)")
       .def("snapshot", [](const TaskEnv& e) {
+        RequireIdle(&e);
         return Guard([&] {
           if (!e.started())
             throw UsageError{UsageError::Kind::kValue,
@@ -242,12 +293,13 @@ void BindEnvs(py::module_& m) {
       [](TaskEnv& e,
          const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& actions) {
         return Guard([&] {
-          py::gil_scoped_release release;
-          const std::int64_t* a = actions.data();
-          for (py::ssize_t i = 0; i < actions.size(); ++i) {
-            if (e.done()) e.Reset(e.key().run_seed, e.key().seed_index, e.key().episode + 1);
-            e.Step(static_cast<int>(a[i]));
-          }
+          WithoutGil(&e, [&] {
+            const std::int64_t* a = actions.data();
+            for (py::ssize_t i = 0; i < actions.size(); ++i) {
+              if (e.done()) e.Reset(e.key().run_seed, e.key().seed_index, e.key().episode + 1);
+              e.Step(static_cast<int>(a[i]));
+            }
+          });
           return actions.size();
         });
       },
@@ -269,10 +321,7 @@ void BindEnvs(py::module_& m) {
   CommonSpec<VectorTaskEnv>(vec, [](const VectorTaskEnv& v) -> const TaskEnv& { return v.env(0); });
   vec.def("reset",
           [](VectorTaskEnv& v, std::uint64_t run_seed, std::int64_t seed_index) {
-            Guard([&] {
-              py::gil_scoped_release release;
-              v.Reset(run_seed, seed_index);
-            });
+            Guard([&] { WithoutGil(&v, [&] { v.Reset(run_seed, seed_index); }); });
           })
       .def("step",
            [](VectorTaskEnv& v,
@@ -281,10 +330,7 @@ void BindEnvs(py::module_& m) {
                throw py::value_error("actions: give " + std::to_string(v.size()) +
                                      " action indices");
              }
-             Guard([&] {
-               py::gil_scoped_release release;
-               v.Step(actions.data());
-             });
+             Guard([&] { WithoutGil(&v, [&] { v.Step(actions.data()); }); });
              const auto n = static_cast<py::ssize_t>(v.size());
              py::array_t<double> rewards(n);
              py::array_t<bool> terminated(n), truncated(n);
@@ -298,6 +344,7 @@ void BindEnvs(py::module_& m) {
       .def("observations", &Observations)
       .def("allowed",
            [](const VectorTaskEnv& v) {
+             RequireIdle(&v);
              const auto actions = static_cast<py::ssize_t>(v.env(0).spec().action_names.size());
              py::array_t<bool> out({static_cast<py::ssize_t>(v.size()), actions});
              for (int i = 0; i < v.size(); ++i) {
@@ -310,6 +357,7 @@ void BindEnvs(py::module_& m) {
            })
       .def("raw",
            [](const VectorTaskEnv& v) {
+             RequireIdle(&v);
              const auto width = static_cast<py::ssize_t>(v.env(0).spec().raw_names.size());
              py::array_t<double> out({static_cast<py::ssize_t>(v.size()), width});
              for (int i = 0; i < v.size(); ++i) {
@@ -320,12 +368,14 @@ void BindEnvs(py::module_& m) {
            })
       .def("episodes",
            [](const VectorTaskEnv& v) {
+             RequireIdle(&v);
              py::array_t<std::int64_t> out(v.size());
              for (int i = 0; i < v.size(); ++i) out.mutable_at(i) = v.env(i).key().episode;
              return out;
            })
       .def("take_records",
            [](VectorTaskEnv& v) {
+             RequireIdle(&v);
              py::list out;
              for (const auto& [world, record] : v.TakeRecords()) {
                py::dict d = RecordDict(record);

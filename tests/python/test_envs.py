@@ -279,3 +279,54 @@ def test_head_env_past_its_schedule_is_a_value_error_that_changes_nothing():
     # A VectorEnv checks every world's next episode before any world moves.
     with pytest.raises(ValueError, match="world 6: episode = 6"):
         headstart.VectorEnv("head", num_envs=8, threads=1, config=SMALL_RUN_INI).reset(seed=1)
+
+
+def test_one_env_used_from_two_threads_is_refused_not_a_crash():
+    """The worlds of one env are not made to be stepped at once: a second thread gets a ValueError
+    (it crashed the process with a double free before), and the first goes on undisturbed."""
+    import threading
+
+    envs = headstart.VectorEnv("dribble", num_envs=4, threads=2, config=SMALL_RUN_INI)
+    envs.reset(seed=1)
+    refused, stepped = [], []
+
+    def run():
+        for _ in range(100):
+            try:
+                envs.step(np.zeros(4, dtype=np.int64))
+                stepped.append(1)
+            except ValueError as error:
+                refused.append(str(error))
+
+    threads = [threading.Thread(target=run) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=120)
+    assert len(stepped) + len(refused) == 200
+    assert stepped, "neither thread stepped"
+    assert all("being reset or stepped by another thread" in m for m in refused)
+
+
+def test_interpreter_exit_with_a_thread_inside_step_is_clean(tmp_path):
+    """A daemon thread still stepping when Python exits is ended by the interpreter; that must not
+    abort the process (it did in 9 of 10 runs: 'terminate called without an active exception')."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "daemon.py"
+    script.write_text(
+        "import threading, time, headstart\n"
+        f"env = headstart.make('dribble', config={str(SMALL_RUN_INI)!r})\n"
+        "env.reset(seed=1)\n"
+        "def run():\n"
+        "    while True:\n"
+        "        _, _, terminated, truncated, _ = env.step(0)\n"
+        "        if terminated or truncated:\n"
+        "            env.reset()\n"
+        "threading.Thread(target=run, daemon=True).start()\n"
+        "time.sleep(0.3)\n")
+    for _ in range(3):
+        done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                              timeout=120, env=dict(os.environ))
+        assert done.returncode == 0, done.stderr[-500:]
