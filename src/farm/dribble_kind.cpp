@@ -473,19 +473,23 @@ void ExpandDribble(ExperimentSpec& spec) {
   for (const io::SweepAxis& axis : c.sweep()) first_value[axis.key] = axis.values.front();
 
   ExperimentSpec grid = spec;
-  grid.jobs.clear();
-  ExpandTask(grid, "dribble", agents, [](JobSpec& job) {
-    const io::Config& jc = *job.config;
-    job.robot = jc.GetString("dribble.robot");
-    job.episodes =
-        IsExpertAgent(job.agent)
-            ? jc.GetInt("dribble.expert_episodes") +
-                  jc.GetInt("dribble.eval_episodes") *
-                      static_cast<std::int64_t>(
-                          ExpertTestPhases(agents::ParseDribbleAgentKind(job.agent)).size())
-            : jc.GetInt("dribble.episodes");
-    job.cost_estimate = static_cast<double>(job.episodes) * jc.GetDouble("dribble.episode_seconds");
-  });
+  grid.jobs.clear();  // the grid's jobs alone; spec's others count against the job limit
+  ExpandTask(
+      grid, "dribble", agents,
+      [](JobSpec& job) {
+        const io::Config& jc = *job.config;
+        job.robot = jc.GetString("dribble.robot");
+        job.episodes =
+            IsExpertAgent(job.agent)
+                ? jc.GetInt("dribble.expert_episodes") +
+                      jc.GetInt("dribble.eval_episodes") *
+                          static_cast<std::int64_t>(
+                              ExpertTestPhases(agents::ParseDribbleAgentKind(job.agent)).size())
+                : jc.GetInt("dribble.episodes");
+        job.cost_estimate =
+            static_cast<double>(job.episodes) * jc.GetDouble("dribble.episode_seconds");
+      },
+      spec.jobs.size());
   std::vector<JobSpec> experts, learners;
   std::set<std::string> expert_ids;
   for (JobSpec& job : grid.jobs) {

@@ -542,17 +542,20 @@ void ExpandDuel(ExperimentSpec& spec) {
   std::map<std::string, std::string> first_value;
   for (const io::SweepAxis& axis : c.sweep()) first_value[axis.key] = axis.values.front();
   ExperimentSpec grid = spec;
-  grid.jobs.clear();
-  ExpandTask(grid, "duel", pairings, [](JobSpec& job) {
-    const io::Config& jc = *job.config;
-    job.robot = jc.GetString("duel.robot") + "," + jc.GetString("duel.opponent_robot");
-    job.episodes =
-        jc.GetInt(IsExpertPairing(job.agent) ? "duel.expert_episodes" : "duel.episodes") +
-        jc.GetInt("duel.eval_episodes");
-    // Two robots and two cameras: about twice a dribble episode of the same length.
-    job.cost_estimate =
-        2.0 * static_cast<double>(job.episodes) * jc.GetDouble("duel.episode_seconds");
-  });
+  grid.jobs.clear();  // the grid's jobs alone; spec's others count against the job limit
+  ExpandTask(
+      grid, "duel", pairings,
+      [](JobSpec& job) {
+        const io::Config& jc = *job.config;
+        job.robot = jc.GetString("duel.robot") + "," + jc.GetString("duel.opponent_robot");
+        job.episodes =
+            jc.GetInt(IsExpertPairing(job.agent) ? "duel.expert_episodes" : "duel.episodes") +
+            jc.GetInt("duel.eval_episodes");
+        // Two robots and two cameras: about twice a dribble episode of the same length.
+        job.cost_estimate =
+            2.0 * static_cast<double>(job.episodes) * jc.GetDouble("duel.episode_seconds");
+      },
+      spec.jobs.size());
   std::vector<JobSpec> experts, learners;
   std::set<std::string> expert_ids;
   for (JobSpec& job : grid.jobs) {

@@ -336,8 +336,6 @@ bool IsSharedSection(const std::string& section) {
 
 std::string SectionOf(const std::string& key) { return key.substr(0, key.find('.')); }
 
-// The sweep points that apply to `task`: the grid over axes in the task's own section or a shared
-// one.
 // The number of sweep points that apply to `task`, counted without building them (saturating at
 // kMaxJobs + 1), and the axes that make them, as "key (N)" for a message.
 std::int64_t CountSweepPoints(const io::Config& config, const std::string& task,
@@ -359,6 +357,8 @@ std::int64_t CountSweepPoints(const io::Config& config, const std::string& task,
   return points;
 }
 
+// The sweep points that apply to `task`: the grid over axes in the task's own section or a shared
+// one.
 std::vector<std::vector<std::pair<std::string, std::string>>> SweepPoints(const io::Config& config,
                                                                           const std::string& task) {
   std::vector<std::vector<std::pair<std::string, std::string>>> points{{}};
@@ -608,11 +608,12 @@ std::string StreamKey(const std::string& task, const std::string& agent,
 }
 
 void ExpandTask(ExperimentSpec& spec, const std::string& task,
-                const std::vector<std::string>& agents, const std::function<void(JobSpec&)>& fill) {
+                const std::vector<std::string>& agents, const std::function<void(JobSpec&)>& fill,
+                std::size_t jobs_elsewhere) {
   std::string axes;
   const std::int64_t points = CountSweepPoints(*spec.config, task, axes);
   const std::int64_t per_point = static_cast<std::int64_t>(agents.size()) * spec.seeds;
-  const auto existing = static_cast<std::int64_t>(spec.jobs.size());
+  const auto existing = static_cast<std::int64_t>(spec.jobs.size() + jobs_elsewhere);
   if (points > (kMaxJobs - existing) / std::max<std::int64_t>(per_point, 1)) {
     throw InputError(
         "[sweep] makes more jobs than an experiment may hold: " + task + " has " +
@@ -730,6 +731,12 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
   spec.world = BuildWorldSpec(c);
 
   for (const TaskKind& kind : TaskKinds()) kind.expand(spec);
+  // Each task's grid was checked before it was built; the experiment as a whole is checked too.
+  if (static_cast<std::int64_t>(spec.jobs.size()) > kMaxJobs) {
+    throw InputError("the experiment makes " + std::to_string(spec.jobs.size()) +
+                     " jobs; allowed at most " + std::to_string(kMaxJobs) +
+                     ": split it into several runs (a task's [sweep] points, agents or run.seeds)");
+  }
   // After the kinds have settled each job's sweep point (an expert drops the keys it ignores).
   for (JobSpec& job : spec.jobs)
     job.stream_key = StreamKey(job.task, job.agent, job.sweep_point, job.seed_index);

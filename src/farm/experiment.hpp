@@ -94,9 +94,12 @@ inline constexpr std::int64_t kMaxJobs = 100000;
 /// Appends the jobs of one task: sweep points (the grid over [sweep] axes in the task's section or
 /// a shared one: field, physics, humanoid, robosapien, camera, perception) x agents x seeds, with
 /// ids task-agent[-key=value...]-sNN (JobId). `fill` sets robot, episodes, cost and dependencies.
-/// Throws InputError when the experiment would exceed kMaxJobs.
+/// Throws InputError when the task's grid (points x agents x seeds, counted before any job is
+/// made) and the `jobs_elsewhere` jobs of other tasks (those of spec.jobs when it is the
+/// experiment's own list) would exceed kMaxJobs.
 void ExpandTask(ExperimentSpec& spec, const std::string& task,
-                const std::vector<std::string>& agents, const std::function<void(JobSpec&)>& fill);
+                const std::vector<std::string>& agents, const std::function<void(JobSpec&)>& fill,
+                std::size_t jobs_elsewhere = 0);
 
 /// Splits a comma-separated list key into trimmed items; each must be one of `allowed` (if not
 /// empty), and none may repeat. Throws InputError naming the key, its origin and the allowed items.

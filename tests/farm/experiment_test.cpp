@@ -122,6 +122,29 @@ TEST(Experiment, AGridBeyondTheJobLimitIsRefusedBeforeItIsBuilt) {
   EXPECT_EQ(Build("[scripted]\nenabled = true\n", one_at_a_time).jobs.size(), 2u * 298u);
 }
 
+// The limit is the experiment's: a task's grid counts the jobs of the tasks expanded before it
+// (dribble's grid is built on a copy of the experiment without them).
+TEST(Experiment, TheJobLimitCountsTheOtherTasksJobs) {
+  std::string betas;
+  for (int v = 1; v <= 50000; ++v) {
+    if (v > 1) betas += ',';
+    betas += std::to_string(v) + "e-5";
+  }
+  try {
+    (void)Build(
+        "[run]\nseeds = 2\n[scripted]\nenabled = true\nagents = chase\n[dribble]\n"
+        "enabled = true\nagents = scratch\n",
+        {"sweep.dribble.beta=" + betas});
+    ADD_FAILURE() << "100 000 dribble jobs beside 2 scripted ones were accepted";
+  } catch (const InputError& error) {
+    const std::string what = error.what();
+    EXPECT_NE(what.find("dribble has 50000 sweep points (dribble.beta (50000)) x 1 agents x 2 "
+                        "seeds, beside 2 jobs of other tasks"),
+              std::string::npos)
+        << what.substr(0, 400);
+  }
+}
+
 TEST(Experiment, ASweepOverTheExtraRobotsGivesEachPointItsWorld) {
   const ExperimentSpec spec = Build(
       "[scripted]\nenabled = true\nagents = chase\n[sweep]\nrobots.extra = \"\", "
