@@ -291,7 +291,7 @@ int RunCommand(const std::vector<std::string>& args) {
   run.resume_hint = no_cwd ? std::string() : "cd " + farm::ShellWord(cwd.string()) + " && ";
   // The robots' URDFs may come from $HEADSTART_ASSETS, which another shell may not have set.
   if (const char* assets = std::getenv("HEADSTART_ASSETS"); assets && *assets)
-    run.resume_hint += "HEADSTART_ASSETS=" + farm::ShellWord(assets) + " ";
+    run.resume_hint += "env HEADSTART_ASSETS=" + farm::ShellWord(assets) + " ";  // csh too
   // This executable by its absolute path: a build tree's (tools/run) is not on PATH, and another
   // headstart there would be refused as a different build.
   std::error_code no_exe;
@@ -580,8 +580,10 @@ int ReplayCommand(const std::vector<std::string>& args) {
   io::RequireOutputFile(out, "replay", {folder.results_path, folder.config_path});
   if (vm.count("out")) {
     io::RequireOutputFolder(out, "--out");
-  } else if (const std::filesystem::path replays = std::filesystem::path(out).parent_path();
-             std::filesystem::exists(replays) && !std::filesystem::is_directory(replays)) {
+  } else if (std::error_code unreadable;
+             std::filesystem::exists(std::filesystem::path(out).parent_path(), unreadable) &&
+             !std::filesystem::is_directory(std::filesystem::path(out).parent_path(), unreadable)) {
+    const std::filesystem::path replays = std::filesystem::path(out).parent_path();
     // The default's folder is made after the re-simulation: refused before it, not after.
     throw InputError(replays.string() +
                      " is not a folder, so the replay cannot go there; give --out FILE");

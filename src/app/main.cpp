@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "app/errors.hpp"
 #include "core/error.hpp"
 #include "farm/runner.hpp"
 #include "io/config.hpp"
@@ -89,14 +90,7 @@ int main(int argc, char** argv) {
               << (suggestion.empty() ? "" : ": did you mean '" + suggestion + "'?") << "\n\n"
               << kUsage;
     return farm::kExitBadInput;
-  } catch (const InputError& error) {
-    std::cerr << "headstart: error: " << error.what() << "\n";
-    return farm::kExitBadInput;
-  } catch (const po::error& error) {
-    std::cerr << "headstart: error: " << error.what() << " (see --help)\n";
-    return farm::kExitBadInput;
-  } catch (const std::exception& error) {
-    std::cerr << "headstart: " << error.what() << "\n";
-    return farm::kExitInternal;
+  } catch (...) {
+    return app::ReportCurrentException();
   }
 }

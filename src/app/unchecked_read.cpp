@@ -9,6 +9,7 @@
 #include <cstring>
 #include <iostream>
 
+#include "app/errors.hpp"
 #include "core/error.hpp"
 #include "farm/runner.hpp"
 #include "io/h5.hpp"
@@ -27,11 +28,8 @@ int ReadPossiblyUncheckedHdf5(const std::string& path, const std::function<int()
     int code = farm::kExitInternal;
     try {
       code = read();
-    } catch (const InputError& error) {
-      std::cerr << "headstart: error: " << error.what() << "\n";
-      code = farm::kExitBadInput;
-    } catch (const std::exception& error) {
-      std::cerr << "headstart: " << error.what() << "\n";
+    } catch (...) {
+      code = ReportCurrentException();  // as main() would
     }
     std::cout.flush();
     std::cerr.flush();

@@ -10,6 +10,7 @@
 #include "farm/job_world.hpp"
 #include "farm/task_kinds.hpp"
 #include "sim/robot_model.hpp"
+#include "sim/world.hpp"
 #include "tasks/episode_loop.hpp"
 #include "tasks/scripted_play.hpp"
 
@@ -77,11 +78,11 @@ void AddScriptedKeys(io::ConfigSchema& s) {
                       0.1, camera_hz));
 }
 
-// The cameras' frame rate in scripted play: a frame is the next whole number of physics steps
-// at or above 1 / camera rate (World::Advance), e.g. 25 Hz at physics.hz = 100.
+// The cameras' frame rate in scripted play (ScriptedPlayEnv::Frame advances the world by the
+// humanoid camera's period): the whole physics steps covering it, e.g. 25 Hz at physics.hz = 100.
 double ScriptedFrameHz(double physics_hz) {
   const double camera_hz = sim::DefaultCamera(sim::RobotKind::kHumanoid).rate_hz;
-  return physics_hz / std::ceil(physics_hz / camera_hz - 1e-9);
+  return physics_hz / static_cast<double>(sim::StepsCovering(1.0 / camera_hz, 1.0 / physics_hz));
 }
 
 // A scripted robot decides at a camera frame: a faster rate would run at the frames' rate.
@@ -94,7 +95,8 @@ void CheckScriptedRate(const io::Config& c) {
         << ": scripted.decision_hz = " << c.GetText("scripted.decision_hz") << " ("
         << c.Origin("scripted.decision_hz") << ") exceeds the cameras' " << frame_hz
         << " Hz at physics.hz = " << c.GetText("physics.hz") << " (" << c.Origin("physics.hz")
-        << "): a scripted robot decides at a camera frame; allowed 0.1 .. " << frame_hz;
+        << "): a scripted robot decides at a camera frame; allowed "
+        << *ExperimentSchema().Find("scripted.decision_hz")->min << " .. " << frame_hz;
   throw InputError(error.str());
 }
 

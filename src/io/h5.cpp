@@ -156,10 +156,12 @@ void VerifySeal(const std::string& path, std::uint64_t file_bytes) {
 }  // namespace
 
 bool IsUncheckedHdf5(const std::string& path) {
+  // Anything but a checksum block: libhdf5 also finds a superblock after another tool's user
+  // block (at 512, 1024, 2048, ... bytes), and parses it unchecked.
   Descriptor file(path, O_RDONLY);
   unsigned char head[8] = {};
   return file.get() >= 0 && ReadAt(file.get(), head, sizeof head, 0) &&
-         std::memcmp(head, kHdf5Signature, sizeof head) == 0;
+         std::memcmp(head, kSealMagic, sizeof head) != 0;
 }
 
 namespace {

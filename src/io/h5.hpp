@@ -92,9 +92,9 @@ class H5File {
   std::unique_ptr<Impl> impl_;
 };
 
-/// True when `path` is an HDF5 file without headstart's checksum block (it starts with the HDF5
-/// signature itself: written by another tool, or its block stripped), which H5File opens
-/// unchecked; false for a checksummed file, anything else, or a file that cannot be read.
+/// True when `path` (a readable file of 8 bytes or more) does not start with headstart's checksum
+/// block: written by another tool, its block stripped, or no HDF5 at all, so H5File would open it
+/// unchecked; false for a checksummed file or one that cannot be read.
 bool IsUncheckedHdf5(const std::string& path);
 
 /// Writes `path` through a temporary file in the same directory: `fill` writes the file, which is

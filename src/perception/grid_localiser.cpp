@@ -77,7 +77,7 @@ void ValidateGridLocaliserParams(const GridLocaliserParams& params) {
 
 // The geometry of a carpet, cell size and number of heading bins: what every grid with them
 // shares. Built once per process and shape (a lost robot's grid is built every episode, and these
-// tables cost as much as hundreds of physics steps), held while some grid uses it.
+// tables cost as much as hundreds of physics steps).
 std::shared_ptr<const GridLocaliser::Geometry> GridLocaliser::SharedGeometry(const FieldSpec& field,
                                                                              double cell, int nx,
                                                                              int ny, int nh) {
@@ -89,13 +89,15 @@ std::shared_ptr<const GridLocaliser::Geometry> GridLocaliser::SharedGeometry(con
     key.push_back(posts.back().x());
     key.push_back(posts.back().y());
   }
+  // Kept while unused too (grids come and go between episodes), up to a few shapes: a sweep over
+  // field sizes drops those no grid holds.
+  constexpr std::size_t kKeptUnused = 8;
   static std::mutex mutex;
-  static std::map<std::vector<double>, std::weak_ptr<const Geometry>> built;
+  static std::map<std::vector<double>, std::shared_ptr<const Geometry>> built;
   const std::lock_guard<std::mutex> lock(mutex);
-  if (const auto found = built.find(key); found != built.end()) {
-    if (auto geometry = found->second.lock()) return geometry;
-  }
-  std::erase_if(built, [](const auto& entry) { return entry.second.expired(); });
+  if (const auto found = built.find(key); found != built.end()) return found->second;
+  if (built.size() >= kKeptUnused)
+    std::erase_if(built, [](const auto& entry) { return entry.second.use_count() == 1; });
   auto geometry = std::make_shared<Geometry>();
   Geometry& g = *geometry;
   const double x0 = -0.5 * nx * cell, y0 = -0.5 * ny * cell, bin = 2.0 * kPi / nh;

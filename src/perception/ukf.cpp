@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <utility>
 
@@ -178,7 +179,7 @@ void UnscentedKalmanFilter::Predict(const ProcessFunction& f, const InputVector&
   HEADSTART_DEMAND(process_noise.rows() == n && process_noise.cols() == n,
                    "process noise must be n x n");
   ++counters_.predictions;
-  if (!u.allFinite() || !std::isfinite(dt) || !AllFinite(process_noise)) {
+  if (!u.allFinite() || !std::isfinite(dt) || !process_noise.allFinite()) {
     ResetToPrior();
     ++counters_.resets;
     return;
@@ -193,7 +194,9 @@ void UnscentedKalmanFilter::Predict(const ProcessFunction& f, const InputVector&
   VecX& next = work_.image;
   for (int k = 0; k < points.cols(); ++k) {
     work_.x = points.col(k);
-    next.resize(n);
+    // NaN until written: a model that leaves a component unset resets the filter below rather
+    // than passing on the previous sigma point's value.
+    next.setConstant(n, std::numeric_limits<double>::quiet_NaN());
     f(work_.x, u, dt, next);
     HEADSTART_DEMAND(next.size() == n, "process model returned a state of the wrong size");
     propagated.col(k) = next;
@@ -229,7 +232,7 @@ std::optional<Innovation> UnscentedKalmanFilter::Innovate(const MeasurementModel
   VecX& zk = work_.image;
   for (int k = 0; k < points.cols(); ++k) {
     work_.x = points.col(k);
-    zk.resize(m);
+    zk.setConstant(m, std::numeric_limits<double>::quiet_NaN());
     model.h(work_.x, zk);
     HEADSTART_DEMAND(zk.size() == m, "measurement model returned the wrong size");
     predicted.col(k) = zk;

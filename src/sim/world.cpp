@@ -971,8 +971,12 @@ void World::Step() {
   if (impl_->step_hook) impl_->step_hook();
 }
 
+std::int64_t StepsCovering(double seconds, double dt_s) {
+  return static_cast<std::int64_t>(std::ceil(seconds / dt_s - 1e-9));
+}
+
 void World::Advance(double seconds) {
-  const auto n = static_cast<std::int64_t>(std::ceil(seconds / impl_->dt - 1e-9));
+  const std::int64_t n = StepsCovering(seconds, impl_->dt);
   for (std::int64_t i = 0; i < n; ++i) Step();
 }
 

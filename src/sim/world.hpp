@@ -117,6 +117,9 @@ void ValidateWorldSpec(const WorldSpec& spec);
 /// like LoadRobotModel.
 WorldSpec DefaultWorldSpec(const std::string& assets_dir);
 
+/// The whole physics steps of `dt_s` that World::Advance takes to cover at least `seconds`.
+std::int64_t StepsCovering(double seconds, double dt_s);
+
 class World {
  public:
   /// Builds the world: field, ball, then the robots in id order (start.robots, then
@@ -130,7 +133,7 @@ class World {
 
   /// Advances one fixed physics step (1 / physics_hz). After a divergence it does nothing.
   void Step();
-  /// Advances whole steps covering at least `seconds`.
+  /// Advances whole steps covering at least `seconds` (StepsCovering).
   void Advance(double seconds);
   /// Called after every physics step (Step and Advance), for recorders that want the world at
   /// physics-step resolution; empty (the default) calls nothing. It must not change the world.

@@ -103,7 +103,7 @@ TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   const std::string command = text.substr(hint + 13, text.find('\n', hint) - hint - 13);
   ASSERT_EQ(command.rfind("cd ", 0), 0u) << "it runs from the run's folder: " << command;
   // This executable by its absolute path (a build tree's is on no PATH), with the assets.
-  const std::string env = " && HEADSTART_ASSETS=" + farm::ShellWord(assets.string()) + " " +
+  const std::string env = " && env HEADSTART_ASSETS=" + farm::ShellWord(assets.string()) + " " +
                           farm::ShellWord(fs::canonical(HeadstartExecutable()).string()) + " run ";
   ASSERT_NE(command.find(env), std::string::npos) << command;
   const CommandResult resume = RunCommand(
