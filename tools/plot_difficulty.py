@@ -61,9 +61,12 @@ def main():
         plot_style.fail(f"--profile-scale {args.profile_scale:g}: allowed a finite number (a value of {KEY})")
     path = os.path.join(args.run_dir, "results.h5")
     with plot_style.open_results(args.run_dir) as f:
-        if "summary/head_table2" not in f:
-            plot_style.fail(f"{path}: no /summary/head_table2 (was head.enabled true?)")
-        table = f["summary/head_table2"][()]
+        table = plot_style.summary_table(
+            f, path, "head_table2",
+            ["group", "cases_r08_within4_mean", "cases_r08_within4_ci95", "actions_to_mean_r08_mean",
+             "actions_to_mean_r08_ci95", "seeds_reached", "improvement_over_uniform_pct_mean",
+             "improvement_over_uniform_pct_ci95"],
+            "was head.enabled true?")
         seeds = int(f.attrs.get("seeds", 0))
         positions = test_positions(f)
     rows = {}
@@ -75,6 +78,9 @@ def main():
         agent = group.split(" ")[0]
         rows[(agent, float(match.group(1)))] = row
     agents = list(dict.fromkeys(a for a, _ in rows))
+    if "uniform" not in agents:
+        plot_style.fail(f"{path}: no uniform rows: the map is each agent's improvement over Uniform "
+                        "(add uniform to head.agents)")
     scales = sorted({s for _, s in rows})
     others = [a for a in agents if a != "uniform"]
     of = f" (of {positions})" if positions else ""

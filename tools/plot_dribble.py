@@ -46,10 +46,12 @@ def main():
     plot_style.check_png(args.out)
     path = os.path.join(args.dir, "results.h5")
     with plot_style.open_results(args.dir) as f:
-        if "summary/dribble_curve" not in f:
-            plot_style.fail(f"{path}: no /summary/dribble_curve (did the run enable dribble?)")
-        curve = f["summary/dribble_curve"][()]
-        experts = f["summary/dribble_experts"][()] if "summary/dribble_experts" in f else None
+        curve = plot_style.summary_table(
+            f, path, "dribble_curve",
+            ["group", "episode_end", "goal_rate_mean", "goal_rate_mean_lo", "goal_rate_mean_hi"],
+            "did the run enable dribble?")
+        experts = (plot_style.summary_table(f, path, "dribble_experts", ["group"], "")
+                   if "summary/dribble_experts" in f else None)
         seeds = int(f.attrs.get("seeds", 0))
     groups = list(dict.fromkeys(text(g) for g in curve["group"]))
     expert_groups = [text(g) for g in experts["group"]] if experts is not None else []
@@ -62,10 +64,30 @@ def main():
                 for rate in ("goal_rate", "qhat_goal_rate", "random_goal_rate")
                 if rate + "_mean" in names}
     learners = [g for g in groups if g not in expert_groups]
-    # One panel per expert a learner reads; learners that read none (scratch) appear in each as
-    # the baseline. The experts' training curves get their own panel.
-    panels = list(dict.fromkeys(key_value(g, "dribble.expert") for g in learners
-                                if key_value(g, "dribble.expert") is not None))
+
+    def agrees(group, expert_group):
+        """Whether the expert GROUP reads was swept to EXPERT_GROUP's values: the learners of
+        dribble.robot=humanoid read the humanoid's expert, with dribble.expert_robot=other the
+        RoboSapien's."""
+        values = dict(plot_style.group_parts(group)[1])
+        if values.get("dribble.expert_robot") == "other" and "dribble.robot" in values:
+            values["dribble.robot"] = {"humanoid": "robosapien",
+                                       "robosapien": "humanoid"}.get(values["dribble.robot"])
+        return all(values.get(k, v) == v for k, v in plot_style.group_parts(expert_group)[1])
+
+    def expert_of(group):
+        """The expert group a learner reads: its dribble.expert (or the run's one expert when that
+        is not swept) among the experts whose swept values agree with its own; None if not one."""
+        wanted = key_value(group, "dribble.expert")
+        found = [e for e in expert_groups
+                 if (wanted is None or plot_style.group_parts(e)[0] == wanted) and agrees(group, e)]
+        return found[0] if len(found) == 1 else None
+
+    # One panel per expert a learner reads, with the learners that read it and those that read
+    # none (scratch) of the same swept values as the baseline. The experts' training curves get
+    # their own panel.
+    readers = [g for g in learners if plot_style.group_parts(g)[0] != "scratch"]
+    panels = list(dict.fromkeys(expert_of(g) for g in readers))
     if not panels and learners:
         panels = [None]
     trained_experts = [g for g in groups if g in expert_groups]
@@ -88,12 +110,10 @@ def main():
         ax.grid(alpha=0.3)
 
     for ax, panel in zip(axes, panels):
-        members = [g for g in learners if key_value(g, "dribble.expert") in (panel, None)]
+        members = [g for g in learners
+                   if (expert_of(g) == panel if g in readers else panel is None or agrees(g, panel))]
         draw(ax, members, ("dribble.expert",))
         key = panel if panel in expert_rates else None
-        if panel is None and len(expert_rates) == 1:
-            # dribble.expert not swept: the learners read the run's one expert.
-            key = next(iter(expert_rates))
         lines = (("goal_rate", "--", "black", "expert's own play"),
                  ("qhat_goal_rate", ":", "black", "its Qhat, greedy"),
                  ("random_goal_rate", "-.", "grey", "uniform play"))
@@ -106,7 +126,7 @@ def main():
             interval = "" if lo != lo else f" [{lo:.2f}, {hi:.2f}]"
             ax.axhline(rate, linestyle=style, color=colour, linewidth=1,
                        label=f"{short_label(key, ())}: {what} ({rate:.2f}{interval})")
-        expert = panel or (short_label(key, ()) if key is not None else None)
+        expert = short_label(panel, ()) if panel is not None else None
         ax.set_title(f"learners, expert: {expert}" if expert else "learners", fontsize=10)
         ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
     if trained_experts:

@@ -32,9 +32,9 @@ def main():
     plot_style.check_png(args.out)
     path = os.path.join(args.run_dir, "results.h5")
     with plot_style.open_results(args.run_dir) as f:
-        if "summary/head_curve" not in f:
-            plot_style.fail(f"{path}: no /summary/head_curve (was head.enabled true?)")
-        curve = f["summary/head_curve"][()]
+        curve = plot_style.summary_table(
+            f, path, "head_curve", ["group", "action", "reward_mean", "reward_mean_lo", "reward_mean_hi"],
+            "was head.enabled true?")
         seeds = int(f.attrs.get("seeds", 0))
     groups = [text(g) for g in curve["group"]]
     fig, ax = plt.subplots(figsize=(7, 4.5))

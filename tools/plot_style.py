@@ -81,10 +81,29 @@ def open_results(run_dir):
         fail(f"{path}: not a readable HDF5 results file ({error})")
 
 
+def summary_table(f, path, name, columns, hint):
+    """/summary/NAME of the open results file F (at PATH) as a numpy table, or fail() naming what
+    is missing: the dataset (HINT says which run makes it) or one of COLUMNS the tool reads."""
+    if f"summary/{name}" not in f:
+        fail(f"{path}: no /summary/{name} ({hint})")
+    table = f[f"summary/{name}"][()]
+    have = table.dtype.names or ()
+    missing = [c for c in columns if c not in have]
+    if missing:
+        fail(f"{path}: /summary/{name} has no column {', '.join(missing)} "
+             "(not a table headstart wrote, or from another version)")
+    return table
+
+
 def check_png(out):
-    """fail() unless OUT (None: the tool's default) names a .png: fig.svg wrote fig.png and fig.pdf
-    without a word. Called before any work, and again by save()."""
-    if out is not None and os.path.splitext(out)[1].lower() not in (".png", ""):
+    """fail() unless OUT (None: the tool's default) names a .png file: fig.svg wrote fig.png and
+    fig.pdf without a word, and a folder (DIR/) wrote DIR/.png. Called before any work, and again
+    by save()."""
+    if out is None:
+        return
+    if out.endswith(os.sep) or os.path.isdir(out) or not os.path.basename(os.path.splitext(out)[0]):
+        fail(f"--out {out}: give a file name ending in .png, not a folder")
+    if os.path.splitext(out)[1].lower() not in (".png", ""):
         fail(f"--out {out}: give a .png (a .pdf of the same name is written beside it)")
 
 

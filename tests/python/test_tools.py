@@ -12,6 +12,7 @@ import subprocess
 import sys
 
 import h5py
+import numpy as np
 import pytest
 
 from conftest import EXECUTABLE, SOURCE_DIR
@@ -269,3 +270,36 @@ def test_group_labels_keep_values_with_spaces(monkeypatch):
             == "imitative β=0.5")
     assert (plot_dribble.short_label(label, ()) ==
             "rl ball_bearing_edges=-180, -60, 60, 180 extra=robosapien 1.5 -1 180 1")
+
+
+def test_plots_refuse_a_folder_as_out_and_tables_without_their_columns(sweep, tmp_path):
+    """--out DIR/ wrote DIR/.png and a PNG named .pdf.png; a summary table without the columns a
+    tool reads gave a traceback; a map without Uniform rows an empty plot and exit 0."""
+    folder = tmp_path / "plots"
+    folder.mkdir()
+    for out in (f"{folder}{os.sep}", folder):
+        refused(tool("plot_head.py", sweep, "--out", out), "plot_head.py", "not a folder")
+    assert list(folder.iterdir()) == []
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    with h5py.File(foreign / "results.h5", "w") as f:
+        f.attrs["format_version"] = 1
+        f.create_group("jobs")
+        for name in ("head_curve", "dribble_curve", "head_table2"):
+            f.create_dataset(f"summary/{name}", data=np.array([(b"uniform",)], dtype=[("group", "S8")]))
+    for name, column in (("plot_head.py", "action"), ("plot_dribble.py", "episode_end"),
+                         ("plot_difficulty.py", "cases_r08_within4_mean")):
+        refused(tool(name, foreign, "--out", tmp_path / "x.png"), name, f"has no column {column}")
+    no_uniform = tmp_path / "no_uniform"
+    no_uniform.mkdir()
+    with h5py.File(sweep / "results.h5", "r") as f:
+        table = f["summary/head_table2"][()]
+        attrs = dict(f.attrs)
+    # Written by h5py, the file has no checksum block: read unchecked, as another tool's would be.
+    with h5py.File(no_uniform / "results.h5", "w") as f:
+        f.attrs.update(attrs)
+        f.create_group("jobs")
+        f.create_dataset("summary/head_table2",
+                         data=table[[not g.startswith(b"uniform") for g in table["group"]]])
+    refused(tool("plot_difficulty.py", no_uniform, "--out", tmp_path / "m.png"), "plot_difficulty.py",
+            "no uniform rows")
