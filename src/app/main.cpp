@@ -49,8 +49,8 @@ constexpr const char* kUsage =
     "them).\n"
     "\n"
     "exit codes: 0 done, 2 bad input, 1 internal error, 130 interrupted after a checkpoint.\n"
-    "environment: HEADSTART_ASSETS (robots/*.urdf when run.assets is empty), COLUMNS (report width "
-    "off a terminal).\n";
+    "environment: HEADSTART_ASSETS (the assets folder when run.assets is empty: robots/*.urdf and\n"
+    "relative expert files), COLUMNS (report width off a terminal).\n";
 
 }  // namespace
 
