@@ -615,14 +615,16 @@ void ExpandTask(ExperimentSpec& spec, const std::string& task,
   const std::int64_t per_point = static_cast<std::int64_t>(agents.size()) * spec.seeds;
   const auto existing = static_cast<std::int64_t>(spec.jobs.size() + jobs_elsewhere);
   if (points > (kMaxJobs - existing) / std::max<std::int64_t>(per_point, 1)) {
+    const io::Config& c = *spec.config;
     throw InputError(
-        "[sweep] makes more jobs than an experiment may hold: " + task + " has " +
+        "the experiment would hold more jobs than allowed: " + task + " makes " +
         (points > kMaxJobs ? "over " + std::to_string(kMaxJobs) : std::to_string(points)) +
-        " sweep points (" + (axes.empty() ? std::string("none") : axes) + ") x " +
-        std::to_string(agents.size()) + " agents x " + std::to_string(spec.seeds) +
-        " seeds, beside " + std::to_string(existing) + " jobs of other tasks; allowed at most " +
-        std::to_string(kMaxJobs) +
-        " jobs: split the sweep into several runs, or use run.sweep_design = one_at_a_time");
+        " sweep points (" + (axes.empty() ? std::string("no [sweep] axis") : axes) + ") x " +
+        std::to_string(agents.size()) + " agents x run.seeds = " + c.GetText("run.seeds") + " (" +
+        c.Origin("run.seeds") + "), beside " + std::to_string(existing) +
+        " jobs of other tasks; allowed at most " + std::to_string(kMaxJobs) +
+        " jobs: fewer seeds, agents or sweep values, several runs, or run.sweep_design = "
+        "one_at_a_time");
   }
   for (const auto& point : SweepPoints(*spec.config, task)) {
     io::Config point_config = *spec.config;

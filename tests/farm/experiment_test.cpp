@@ -110,9 +110,9 @@ TEST(Experiment, AGridBeyondTheJobLimitIsRefusedBeforeItIsBuilt) {
     ADD_FAILURE() << "a grid of 1e6 points x 2 agents was accepted";
   } catch (const InputError& error) {
     const std::string what = error.what();
-    EXPECT_NE(what.find("scripted has over 100000 sweep points (physics.solver_iterations (100) "
+    EXPECT_NE(what.find("scripted makes over 100000 sweep points (physics.solver_iterations (100) "
                         "x scripted.episode_seconds (100) x scripted.episodes (100)) x 2 agents x "
-                        "1 seeds"),
+                        "run.seeds = 1 (default)"),
               std::string::npos)
         << what;
     EXPECT_NE(what.find("allowed at most 100000 jobs"), std::string::npos) << what;
@@ -138,10 +138,11 @@ TEST(Experiment, TheJobLimitCountsTheOtherTasksJobs) {
     ADD_FAILURE() << "100 000 dribble jobs beside 2 scripted ones were accepted";
   } catch (const InputError& error) {
     const std::string what = error.what();
-    EXPECT_NE(what.find("dribble has 50000 sweep points (dribble.beta (50000)) x 1 agents x 2 "
-                        "seeds, beside 2 jobs of other tasks"),
+    EXPECT_NE(what.find("dribble makes 50000 sweep points (dribble.beta (50000)) x 1 agents x "
+                        "run.seeds = 2 ("),
               std::string::npos)
         << what.substr(0, 400);
+    EXPECT_NE(what.find("beside 2 jobs of other tasks"), std::string::npos) << what.substr(0, 400);
   }
 }
 
