@@ -1,7 +1,6 @@
 // Scripted play as a farm task: the smoke job, and the world/camera/filter figures without
 // learning.
 
-#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -57,6 +56,17 @@ class ScriptedJob final : public Job {
   std::vector<tasks::AgentSlot> slots_;
 };
 
+// The camera rate scripted play steps by: ScriptedPlayEnv::Frame advances the world by the
+// humanoid camera's period.
+double ScriptedCameraHz() { return sim::DefaultCamera(sim::RobotKind::kHumanoid).rate_hz; }
+
+// Its frame rate at a physics rate: the whole physics steps covering a camera period (World's
+// StepsCovering), e.g. 25 Hz at physics.hz = 100.
+double ScriptedFrameHz(double physics_hz) {
+  return physics_hz /
+         static_cast<double>(sim::StepsCovering(1.0 / ScriptedCameraHz(), 1.0 / physics_hz));
+}
+
 void AddScriptedKeys(io::ConfigSchema& s) {
   const tasks::ScriptedPlaySpec d;
   AddTaskSwitchKeys(s, "scripted",
@@ -70,19 +80,10 @@ void AddScriptedKeys(io::ConfigSchema& s) {
                       "Simulated seconds per scripted episode.", 0.1, 3600));
   // A robot decides at a camera frame (the task steps frame by frame), so no faster than the
   // cameras run: above that it would decide at their rate, silently.
-  const double camera_hz = std::min(sim::DefaultCamera(sim::RobotKind::kHumanoid).rate_hz,
-                                    sim::DefaultCamera(sim::RobotKind::kRoboSapien).rate_hz);
   s.Add(io::DoubleKey("scripted.decision_hz", d.decision_hz, "Hz",
                       "Behaviour updates per simulated second, each at a camera frame (a rate "
                       "that is not the cameras' rate / n keeps its mean on the nearest frames).",
-                      0.1, camera_hz));
-}
-
-// The cameras' frame rate in scripted play (ScriptedPlayEnv::Frame advances the world by the
-// humanoid camera's period): the whole physics steps covering it, e.g. 25 Hz at physics.hz = 100.
-double ScriptedFrameHz(double physics_hz) {
-  const double camera_hz = sim::DefaultCamera(sim::RobotKind::kHumanoid).rate_hz;
-  return physics_hz / static_cast<double>(sim::StepsCovering(1.0 / camera_hz, 1.0 / physics_hz));
+                      0.1, ScriptedCameraHz()));
 }
 
 // A scripted robot decides at a camera frame: a faster rate would run at the frames' rate.

@@ -59,8 +59,7 @@ TaskEnv::TaskEnv(const EnvSource& source)
   HEADSTART_DEMAND(env_ != nullptr, "no env for task " + source.job->task);
 }
 
-void TaskEnv::CheckReset(std::uint64_t run_seed, std::int64_t seed_index,
-                         std::int64_t episode) const {
+void TaskEnv::CheckKey(std::int64_t seed_index, std::int64_t episode) {
   if (seed_index < 0) {
     throw UsageError{UsageError::Kind::kValue,
                      "seed_index = " + std::to_string(seed_index) + ": allowed 0 or more"};
@@ -69,12 +68,18 @@ void TaskEnv::CheckReset(std::uint64_t run_seed, std::int64_t seed_index,
     throw UsageError{UsageError::Kind::kValue,
                      "episode = " + std::to_string(episode) + ": allowed 0 or more"};
   }
+}
+
+void TaskEnv::CheckReset(std::uint64_t run_seed, std::int64_t seed_index,
+                         std::int64_t episode) const {
+  CheckKey(seed_index, episode);
   env_->CheckReset(tasks::EpisodeKey{run_seed, seed_index, episode});
 }
 
 void TaskEnv::Reset(std::uint64_t run_seed, std::int64_t seed_index, std::int64_t episode) {
-  // Refused before anything changes (a head job's schedule ends): the running episode stays.
-  CheckReset(run_seed, seed_index, episode);
+  CheckKey(seed_index, episode);
+  // The env refuses an episode it has not (a head job's schedule ends) before it changes; this
+  // one changes only after it, so a refused reset leaves the running episode as it was.
   const tasks::EpisodeKey key{run_seed, seed_index, episode};
   env_->Reset(key);
   key_ = key;

@@ -65,6 +65,9 @@ class TaskEnv {
   const tasks::Env& env() const { return *env_; }
 
  private:
+  // UsageError for a negative seed index or episode.
+  static void CheckKey(std::int64_t seed_index, std::int64_t episode);
+
   EnvSource source_;
   std::unique_ptr<tasks::Env> env_;
   tasks::EpisodeKey key_;

@@ -294,6 +294,19 @@ std::string StepsText(std::int64_t steps) {
   return std::to_string(steps) + (steps == 1 ? " step" : " steps");
 }
 
+// An allowed rate of `steps` physics steps a period, as "12 Hz (20 steps)".
+std::string AllowedRateText(double physics_hz, std::int64_t steps) {
+  return HzText(physics_hz / static_cast<double>(steps)) + " (" + StepsText(steps) + ")";
+}
+
+// ", the nearest A and B" (or nothing) after a rate message.
+std::string NearestText(const std::vector<std::string>& nearest) {
+  std::string text;
+  for (std::size_t i = 0; i < nearest.size(); ++i)
+    text += (i == 0 ? ", the nearest " : " and ") + nearest[i];
+  return text;
+}
+
 }  // namespace
 
 std::string StepRateProblem(double hz, double physics_hz, const std::string& rate,
@@ -316,10 +329,9 @@ std::string StepRateProblem(double hz, double physics_hz, const std::string& rat
   for (const double n : {std::floor(steps), std::ceil(steps)}) {
     const double allowed = physics_hz / n;
     if (n < 1.0 || allowed < min_hz || allowed > max_hz) continue;
-    nearest.push_back(HzText(allowed) + " (" + StepsText(static_cast<std::int64_t>(n)) + ")");
+    nearest.push_back(AllowedRateText(physics_hz, static_cast<std::int64_t>(n)));
   }
-  for (std::size_t i = 0; i < nearest.size(); ++i)
-    text << (i == 0 ? ", the nearest " : " and ") << nearest[i];
+  text << NearestText(nearest);
   return text.str();
 }
 
@@ -338,20 +350,24 @@ std::string MacroRateProblem(std::int64_t decision_steps, std::int64_t macro_ste
     text << ": a decision's last update would be " << StepsText(decision_steps % macro_steps);
   }
   text << "): allowed physics.hz / n for a whole number n of physics steps dividing a decision";
-  // The divisors of a decision nearest the rate asked for, one below it and one above.
+  // The divisors of a decision nearest the rate asked for: the first more steps (a slower
+  // rate, named first) and the first as many or fewer.
+  const auto allowed = [&](std::int64_t n) {
+    const double hz = physics_hz / static_cast<double>(n);
+    return decision_steps % n == 0 && hz >= min_hz && hz <= max_hz;
+  };
   std::vector<std::string> nearest;
-  for (std::int64_t n = std::min(macro_steps, decision_steps); n >= 1; --n) {
-    if (decision_steps % n != 0 || physics_hz / n < min_hz || physics_hz / n > max_hz) continue;
-    nearest.push_back(HzText(physics_hz / n) + " (" + StepsText(n) + ")");
-    break;
-  }
   for (std::int64_t n = macro_steps + 1; n <= decision_steps; ++n) {
-    if (decision_steps % n != 0 || physics_hz / n < min_hz || physics_hz / n > max_hz) continue;
-    nearest.insert(nearest.begin(), HzText(physics_hz / n) + " (" + StepsText(n) + ")");
+    if (!allowed(n)) continue;
+    nearest.push_back(AllowedRateText(physics_hz, n));
     break;
   }
-  for (std::size_t i = 0; i < nearest.size(); ++i)
-    text << (i == 0 ? ", the nearest " : " and ") << nearest[i];
+  for (std::int64_t n = std::min(macro_steps, decision_steps); n >= 1; --n) {
+    if (!allowed(n)) continue;
+    nearest.push_back(AllowedRateText(physics_hz, n));
+    break;
+  }
+  text << NearestText(nearest);
   return text.str();
 }
 

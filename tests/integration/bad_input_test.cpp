@@ -157,37 +157,32 @@ TEST(BadInput, AnEmptyOptionIsRefused) {
 TEST(BadInput, TheDryRunAndShardsCheckTheOutFolder) {
   const auto dir = FreshDir("bad_out_folder");
   const std::string ini = WriteFile(dir / "ok.ini", kOk);
+  // Each of these runs into `out` exits 2 with `message`.
+  const auto refused = [&](const std::string& out, const std::vector<std::string>& extras,
+                           const std::string& message) {
+    for (const std::string& extra : extras) {
+      const CommandResult run = RunHeadstart("run " + ini + extra + " --quiet --out " + out);
+      EXPECT_EQ(run.exit_code, 2) << extra << ": " << run.output;
+      EXPECT_NE(run.output.find(message), std::string::npos) << run.output;
+    }
+  };
   const std::string finished = (dir / "finished").string();
   ASSERT_EQ(RunHeadstart("run " + ini + " --quiet --out " + finished).exit_code, 0);
-  for (const std::string& extra : {std::string(" --dry-run"), std::string(" --shard 1/2"),
-                                   std::string(" --shard 2/2 --dry-run")}) {
-    const CommandResult run = RunHeadstart("run " + ini + extra + " --quiet --out " + finished);
-    EXPECT_EQ(run.exit_code, 2) << extra << ": " << run.output;
-    EXPECT_NE(run.output.find("a finished run is already there"), std::string::npos) << run.output;
-  }
+  refused(finished, {" --dry-run", " --shard 1/2", " --shard 2/2 --dry-run"},
+          "a finished run is already there");
   EXPECT_FALSE(std::filesystem::exists(dir / "finished" / "shard-1-of-2"));
   // An unfinished run of one process (its config.ini and checkpoints, no results.h5 yet): a shard
   // there would strand its checkpoints and leave its resume to report the shards' results.
   const std::string unfinished = (dir / "unfinished").string();
   std::filesystem::copy(finished, unfinished, std::filesystem::copy_options::recursive);
   std::filesystem::remove(dir / "unfinished" / "results.h5");
-  for (const std::string& extra :
-       {std::string(" --shard 1/2"), std::string(" --shard 2/2 --dry-run")}) {
-    const CommandResult run = RunHeadstart("run " + ini + extra + " --quiet --out " + unfinished);
-    EXPECT_EQ(run.exit_code, 2) << extra << ": " << run.output;
-    EXPECT_NE(run.output.find("an unfinished run of one process is there"), std::string::npos)
-        << run.output;
-  }
+  refused(unfinished, {" --shard 1/2", " --shard 2/2 --dry-run"},
+          "an unfinished run of one process is there");
   EXPECT_FALSE(std::filesystem::exists(dir / "unfinished" / "shard-1-of-2"));
   const std::string split = (dir / "split").string();
   ASSERT_EQ(RunHeadstart("run " + ini + " --shard 1/2 --quiet --out " + split).exit_code, 0);
-  for (const std::string& extra :
-       {std::string(" --shard 1/3"), std::string(" --shard 3/3 --dry-run")}) {
-    const CommandResult run = RunHeadstart("run " + ini + extra + " --quiet --out " + split);
-    EXPECT_EQ(run.exit_code, 2) << extra << ": " << run.output;
-    EXPECT_NE(run.output.find("split 2 ways is there; give --shard K/2"), std::string::npos)
-        << run.output;
-  }
+  refused(split, {" --shard 1/3", " --shard 3/3 --dry-run"},
+          "split 2 ways is there; give --shard K/2");
   // A dry run of shard 1 (tools/slurm/submit's pre-flight) also checks the other shards of its
   // split that are there: shard 2 of another config would be refused on its node.
   const std::string half = (dir / "half").string();

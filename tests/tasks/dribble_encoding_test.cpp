@@ -196,6 +196,16 @@ TEST(DribbleRates, ARateIsAWholeNumberOfPhysicsStepsOrRefused) {
   EXPECT_EQ(ranged.substr(ranged.find("the nearest")), "the nearest 43.3333333333 Hz (3 steps)");
 }
 
+// The message a DribbleEnv of these specs refuses to be built with ("" if it is built).
+std::string RefusalOf(const std::shared_ptr<sim::WorldSpec>& world, const DribbleSpec& spec) {
+  try {
+    DribbleEnv env(world, spec, DribbleProtocol{});
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(DribbleRates, EnvironmentsRefuseARateThatIsNoWholeNumberOfSteps) {
   auto world = std::make_shared<sim::WorldSpec>(
       sim::DefaultWorldSpec(std::string(HEADSTART_SOURCE_DIR) + "/assets"));
@@ -204,15 +214,11 @@ TEST(DribbleRates, EnvironmentsRefuseARateThatIsNoWholeNumberOfSteps) {
   spec.macro_hz = 8;  // 12.5 steps, but primitives do not read it
   EXPECT_NO_THROW(DribbleEnv(world, spec, DribbleProtocol{}));
   spec.decision_hz = 7;
-  try {
-    DribbleEnv env(world, spec, DribbleProtocol{});
-    FAIL() << "7 Hz at 100 Hz physics was accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("dribble.decision_hz = 7 is not a whole number of "
-                                         "physics steps at physics.hz = 100"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::string seven = RefusalOf(world, spec);
+  EXPECT_NE(seven.find("dribble.decision_hz = 7 is not a whole number of physics steps at "
+                       "physics.hz = 100"),
+            std::string::npos)
+      << "7 Hz at 100 Hz physics: " << seven;
   spec.decision_hz = 2;
   spec.action_set = DribbleActionSet::kMacro;
   EXPECT_THROW(DribbleEnv(world, spec, DribbleProtocol{}), InputError);
@@ -220,15 +226,11 @@ TEST(DribbleRates, EnvironmentsRefuseARateThatIsNoWholeNumberOfSteps) {
   EXPECT_NO_THROW(DribbleEnv(world, spec, DribbleProtocol{}));
   // 20 steps a controller update do not divide a decision of 50: its last update would be 10.
   spec.macro_hz = 5;
-  try {
-    DribbleEnv env(world, spec, DribbleProtocol{});
-    FAIL() << "5 Hz macro updates in 2 Hz decisions at 100 Hz physics were accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("dribble.macro_hz = 5 does not divide the decisions of "
-                                         "dribble.decision_hz = 2"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::string five = RefusalOf(world, spec);
+  EXPECT_NE(five.find("dribble.macro_hz = 5 does not divide the decisions of "
+                      "dribble.decision_hz = 2"),
+            std::string::npos)
+      << "5 Hz macro updates in 2 Hz decisions at 100 Hz physics: " << five;
 }
 
 // A decision runs as whole controller updates of a macro-action: none is cut short, and none is
