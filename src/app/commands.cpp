@@ -282,6 +282,7 @@ int RunCommand(const std::vector<std::string>& args) {
       std::make_shared<const io::Config>(io::LoadConfig(farm::ExperimentSchema(), files, sets));
   farm::ExperimentSpec experiment = farm::BuildExperiment(config);
   farm::CheckRecordSpecs(run.record, experiment);
+  for (const std::string& note : experiment.notes) std::cerr << "note: " << note << "\n";
   if (!run.dry_run) experiment.provenance = farm::RunProvenance(experiment, files);
   // The command a user copies to resume, from any folder (a Slurm script, another shell): run
   // from this folder, since config files, run.assets and expert files may be relative to it;

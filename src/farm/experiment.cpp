@@ -733,6 +733,22 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
   spec.world = BuildWorldSpec(c);
 
   for (const TaskKind& kind : TaskKinds()) kind.expand(spec);
+  // An axis of a task the config does not run makes no job: said, since the run is then no sweep
+  // over it (a note, not an error: running one task of a config with --set TASK.enabled=false
+  // keeps the other tasks' axes).
+  for (const io::SweepAxis& axis : c.sweep()) {
+    const std::string task = SectionOf(axis.key);
+    const bool is_task = std::any_of(TaskKinds().begin(), TaskKinds().end(),
+                                     [&](const TaskKind& kind) { return kind.name == task; });
+    const bool runs = std::any_of(spec.jobs.begin(), spec.jobs.end(),
+                                  [&](const JobSpec& job) { return job.task == task; });
+    if (!is_task || runs) continue;
+    const std::string enabled = task + ".enabled";
+    spec.notes.push_back("[sweep] " + axis.key +
+                         (axis.origin.empty() ? std::string() : " (" + axis.origin + ")") +
+                         " is ignored: the " + task + " task does not run (" + enabled + " = " +
+                         c.GetText(enabled) + ", " + c.Origin(enabled) + ")");
+  }
   // Each task's grid was checked before it was built; the experiment as a whole is checked too.
   if (static_cast<std::int64_t>(spec.jobs.size()) > kMaxJobs) {
     throw InputError("the experiment makes " + std::to_string(spec.jobs.size()) +

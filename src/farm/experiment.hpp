@@ -33,6 +33,8 @@ struct ExperimentSpec {
   std::shared_ptr<const sim::WorldSpec> world;
   std::vector<JobSpec> jobs;  // in a fixed, readable order; dependencies point backwards
   io::Provenance provenance;  // the build and input files (set by the command line; empty in tests)
+  // What the config sets that the experiment ignores, for the command line to print as notes.
+  std::vector<std::string> notes;
 
   std::int64_t total_episodes() const;
   const JobSpec* FindJob(const std::string& id) const;

@@ -311,6 +311,23 @@ TEST(Experiment, AnUnknownAgentIsRefusedNamingTheKey) {
   }
 }
 
+// It made no job and swept nothing, silently: the run looked like a sweep over it and was not.
+TEST(Experiment, AnAxisOfATaskTheConfigDoesNotRunIsANoteNamingTheSwitch) {
+  const ExperimentSpec spec = Build(
+      "[run]\nseeds = 1\n[scripted]\nenabled = true\nagents = chase\n[sweep]\n"
+      "duel.robot = robosapien, humanoid\nfield.ball_mass = 0.3, 0.4\n"
+      "scripted.decision_hz = 2, 5\n");
+  ASSERT_EQ(spec.notes.size(), 1u);
+  const std::string& note = spec.notes[0];
+  EXPECT_EQ(note.find("[sweep] duel.robot ("), 0u) << note;
+  EXPECT_NE(note.find(".ini:7) is ignored"), std::string::npos) << note;
+  EXPECT_NE(note.find("is ignored: the duel task does not run (duel.enabled = false, default)"),
+            std::string::npos)
+      << note;
+  // The axes of a shared section and of the task that runs sweep it.
+  EXPECT_EQ(spec.jobs.size(), 4u);
+}
+
 TEST(Experiment, NoEnabledTaskIsRefused) { EXPECT_THROW(Build("[run]\nseeds = 1\n"), InputError); }
 
 TEST(Experiment, EveryKeyHasAUnitOrIsTextAndAHelp) {
