@@ -109,6 +109,13 @@ def main():
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
 
+    def legend_below(ax):
+        """The panel's legend under it: two columns while its labels fit half a panel, else one
+        (two columns of long labels ran into the next panel's legend)."""
+        labels = ax.get_legend_handles_labels()[1]
+        ncol = 2 if max((len(label) for label in labels), default=0) <= 40 else 1
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=ncol, frameon=False)
+
     for ax, panel in zip(axes, panels):
         members = [g for g in learners
                    if (expert_of(g) == panel if g in readers else panel is None or agrees(g, panel))]
@@ -128,12 +135,12 @@ def main():
                        label=f"{short_label(key, ())}: {what} ({rate:.2f}{interval})")
         expert = short_label(panel, ()) if panel is not None else None
         ax.set_title(f"learners, expert: {expert}" if expert else "learners", fontsize=10)
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
+        legend_below(ax)
     if trained_experts:
         ax = axes[-1]
         draw(ax, trained_experts, ())
         ax.set_title("experts' own training", fontsize=10)
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
+        legend_below(ax)
     axes[0].set_ylabel("goal rate per block (goals per episode)")
     fig.suptitle(f"dribble: learning curves, mean and 95% bootstrap interval over {seeds} seeds", fontsize=11)
     out = args.out or os.path.join(args.dir, "dribble_curves.png")

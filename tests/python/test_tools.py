@@ -1,7 +1,7 @@
 """The user-facing scripts of tools/: tools/calibrate_profile.py and tools/plot_difficulty.py on a
 small difficulty sweep of their own (bad input is one message and exit code 2, and writes nothing;
-the difficulty map looks like the other plots), and how tools/run hands its arguments to
-`headstart run` (with its build stubbed out)."""
+the difficulty map looks like the other plots), tools/plot_dribble.py's legends on a transfer run,
+and how tools/run hands its arguments to `headstart run` (with its build stubbed out)."""
 
 import importlib
 import os
@@ -303,3 +303,37 @@ def test_plots_refuse_a_folder_as_out_and_tables_without_their_columns(sweep, tm
                          data=table[[not g.startswith(b"uniform") for g in table["group"]]])
     refused(tool("plot_difficulty.py", no_uniform, "--out", tmp_path / "m.png"), "plot_difficulty.py",
             "no uniform rows")
+
+
+# --- tools/plot_dribble.py ---------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def transfer_run(tmp_path_factory):
+    """configs/transfer.ini cut to a few episodes, one seed and one learner: learners of both
+    robots, each panel holding both robots' labels (well under a second)."""
+    out = tmp_path_factory.mktemp("transfer") / "run"
+    sets = ["run.seeds=1", "dribble.agents=rl,imitative", "sweep.dribble.beta=0.5", "dribble.episodes=4",
+            "dribble.expert_episodes=4", "dribble.eval_episodes=2", "dribble.decay_episodes=2",
+            "dribble.block=2"]
+    subprocess.run([str(EXECUTABLE), "run", str(SOURCE_DIR / "configs" / "transfer.ini"),
+                    *[a for s in sets for a in ("--set", s)], "--quiet", "--out", str(out)],
+                   check=True, capture_output=True, timeout=120)
+    return out
+
+
+def test_plot_dribble_legends_stay_under_their_own_panels(transfer_run, tmp_path, monkeypatch):
+    """Two columns of long labels ran into the next panel's legend."""
+    monkeypatch.syspath_prepend(str(TOOLS))
+    plot_style = importlib.import_module("plot_style")
+    plot_dribble = importlib.import_module("plot_dribble")
+    saved = {}
+    monkeypatch.setattr(plot_style, "save", lambda fig, out: saved.update(fig=fig) or ())
+    monkeypatch.setattr(sys, "argv", ["plot_dribble.py", str(transfer_run), "--out", str(tmp_path / "c.png")])
+    plot_dribble.main()
+    fig = saved["fig"]
+    fig.canvas.draw()
+    legends = [ax.get_legend().get_window_extent() for ax in fig.axes if ax.get_legend()]
+    assert len(legends) == 3  # two learner panels (one per expert read) and the experts'
+    assert max(len(t.get_text()) for t in fig.axes[0].get_legend().get_texts()) > 40
+    for left, right in zip(legends, legends[1:]):
+        assert left.x1 <= right.x0, (left, right)
