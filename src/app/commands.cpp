@@ -1,6 +1,7 @@
 #include "app/commands.hpp"
 
 #include <algorithm>
+#include <boost/algorithm/string/trim.hpp>
 #include <boost/program_options.hpp>
 #include <cctype>
 #include <cstdlib>
@@ -283,7 +284,9 @@ int RunCommand(const std::vector<std::string>& args) {
   farm::ExperimentSpec experiment = farm::BuildExperiment(config);
   farm::CheckRecordSpecs(run.record, experiment);
   for (const std::string& note : experiment.notes) std::cerr << "note: " << note << "\n";
-  if (!run.dry_run) experiment.provenance = farm::RunProvenance(experiment, files);
+  // The dry run of a run into an existing folder checks the builds a resume and the merge would.
+  if (!run.dry_run || !run.out_dir.empty())
+    experiment.provenance = farm::RunProvenance(experiment, files);
   // The command a user copies to resume, from any folder (a Slurm script, another shell): run
   // from this folder, since config files, run.assets and expert files may be relative to it;
   // every argument quoted for the shell where it needs it, and the options that shape the run
@@ -398,6 +401,7 @@ int ReportCommand(const std::vector<std::string>& args) {
     if (vm.count("columns")) {
       std::stringstream list(vm["columns"].as<std::string>());
       for (std::string item; std::getline(list, item, ',');) {
+        boost::algorithm::trim(item);  // "goal_rate, qhat_goal_rate" as written in a shell
         if (!item.empty()) report.columns.push_back(item);
       }
     }

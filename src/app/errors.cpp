@@ -1,6 +1,8 @@
 #include "app/errors.hpp"
 
 #include <boost/program_options/errors.hpp>
+#include <cerrno>
+#include <cstring>
 #include <exception>
 #include <iostream>
 
@@ -25,6 +27,17 @@ int ReportCurrentException() {
     std::cerr << "headstart: an unknown internal error\n";
     return farm::kExitInternal;
   }
+}
+
+int WithOutputWritten(int code) {
+  errno = 0;
+  std::cout.flush();
+  if (!std::cout.fail()) return code;
+  const int error = errno;
+  std::cerr << "headstart: error: cannot write the output to stdout"
+            << (error != 0 ? std::string(" (") + std::strerror(error) + ")" : std::string())
+            << ": a full disk or a closed file; what the command printed is incomplete\n";
+  return code == farm::kExitDone ? farm::kExitBadInput : code;
 }
 
 }  // namespace headstart::app

@@ -9,4 +9,9 @@ namespace headstart::app {
 /// returns the exit code, 2 for bad input and 1 otherwise.
 int ReportCurrentException();
 
+/// Flushes stdout and returns `code`, unless the output could not be written (a full disk, a
+/// closed stream): then says so on stderr and returns 2 for a command that would have returned 0,
+/// so that a report redirected into a full disk does not pass for done.
+int WithOutputWritten(int code);
+
 }  // namespace headstart::app

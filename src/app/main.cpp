@@ -54,43 +54,53 @@ constexpr const char* kUsage =
 
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace {
+
+int RunCommandLine(int argc, char** argv) {
   using namespace headstart;
-  try {
-    if (argc < 2) {
-      std::cerr << kUsage;
-      return farm::kExitBadInput;
-    }
-    const std::string command = argv[1];
-    if (command == "--help" || command == "-h" || command == "help") {
-      std::cout << kUsage;
-      return farm::kExitDone;
-    }
-    if (command == "--man") {
-      std::cout << app::ManPage(kUsage, HEADSTART_VERSION);
-      return farm::kExitDone;
-    }
-    if (command == "--version") {
-      std::cout << "headstart " << HEADSTART_VERSION << "\n";
-      return farm::kExitDone;
-    }
-    std::vector<std::string> args(argv + 2, argv + argc);
-    if (command == "run") return app::RunCommand(args);
-    if (command == "merge") return app::MergeCommand(args);
-    if (command == "report") return app::ReportCommand(args);
-    if (command == "export") return app::ExportCommand(args);
-    if (command == "inspect") return app::InspectCommand(args);
-    if (command == "replay") return app::ReplayCommand(args);
-    if (command == "demos") return app::DemosCommand(args);
-    if (command == "teleop") return app::TeleopCommand(args);
-    const std::string suggestion = io::ClosestName(
-        command,
-        {"run", "merge", "report", "export", "inspect", "replay", "demos", "teleop", "help"});
-    std::cerr << "headstart: unknown command '" << command << "'"
-              << (suggestion.empty() ? "" : ": did you mean '" + suggestion + "'?") << "\n\n"
-              << kUsage;
+  if (argc < 2) {
+    std::cerr << kUsage;
     return farm::kExitBadInput;
-  } catch (...) {
-    return app::ReportCurrentException();
   }
+  const std::string command = argv[1];
+  if (command == "--help" || command == "-h" || command == "help") {
+    std::cout << kUsage;
+    return farm::kExitDone;
+  }
+  if (command == "--man") {
+    std::cout << app::ManPage(kUsage, HEADSTART_VERSION);
+    return farm::kExitDone;
+  }
+  if (command == "--version") {
+    std::cout << "headstart " << HEADSTART_VERSION << "\n";
+    return farm::kExitDone;
+  }
+  std::vector<std::string> args(argv + 2, argv + argc);
+  if (command == "run") return app::RunCommand(args);
+  if (command == "merge") return app::MergeCommand(args);
+  if (command == "report") return app::ReportCommand(args);
+  if (command == "export") return app::ExportCommand(args);
+  if (command == "inspect") return app::InspectCommand(args);
+  if (command == "replay") return app::ReplayCommand(args);
+  if (command == "demos") return app::DemosCommand(args);
+  if (command == "teleop") return app::TeleopCommand(args);
+  const std::string suggestion = io::ClosestName(
+      command,
+      {"run", "merge", "report", "export", "inspect", "replay", "demos", "teleop", "help"});
+  std::cerr << "headstart: unknown command '" << command << "'"
+            << (suggestion.empty() ? "" : ": did you mean '" + suggestion + "'?") << "\n\n"
+            << kUsage;
+  return farm::kExitBadInput;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int code = headstart::farm::kExitInternal;
+  try {
+    code = RunCommandLine(argc, argv);
+  } catch (...) {
+    code = headstart::app::ReportCurrentException();
+  }
+  return headstart::app::WithOutputWritten(code);
 }

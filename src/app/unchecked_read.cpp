@@ -31,7 +31,7 @@ int ReadPossiblyUncheckedHdf5(const std::string& path, const std::function<int()
     } catch (...) {
       code = ReportCurrentException();  // as main() would
     }
-    std::cout.flush();
+    code = WithOutputWritten(code);
     std::cerr.flush();
     std::fflush(nullptr);
     ::_exit(code);

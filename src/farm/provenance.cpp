@@ -42,15 +42,11 @@ void WriteRunProvenance(const std::string& out_dir, const ExperimentSpec& experi
                       io::ProvenanceText(experiment.provenance));
 }
 
-namespace {
-
-// The robots and experts a run started with must be the ones it resumes with, byte for byte
-// (compared by role and checksum: a folder may move). Config files are not compared here: the
-// results-affecting keys are (CheckSameConfig), so that an edited comment does not block a resume.
-void CheckResumeInputs(const fs::path& path, const io::Provenance& before,
-                       const io::Provenance& now) {
-  // Only roles the run's own file records: one started by a build that did not record experts
-  // yet is judged by its robots.
+std::vector<std::string> ChangedInputFiles(const io::Provenance& before, const io::Provenance& now,
+                                           const std::string& before_label,
+                                           const std::string& now_label) {
+  // Only roles the earlier file records: a run started by a build that did not record experts yet
+  // is judged by its robots.
   std::vector<std::string> roles;
   for (const auto& f : before.files) {
     if (f.role != "config" && std::find(roles.begin(), roles.end(), f.role) == roles.end())
@@ -66,19 +62,39 @@ void CheckResumeInputs(const fs::path& path, const io::Provenance& before,
     return out;
   };
   const auto was = inputs(before), is = inputs(now);
-  if (was == is) return;
-  // Only what changed: a file of the start the run no longer has, and one it has now instead.
-  std::string list;
-  const auto describe = [&](const io::Provenance& p, const auto& other, const char* when) {
+  std::vector<std::string> changed;
+  if (was == is) return changed;
+  // Only what changed: a file the first has that the second does not, and the other way round.
+  const auto describe = [&](const io::Provenance& p, const auto& other, const std::string& label) {
     for (const auto& f : p.files) {
       if (std::find(roles.begin(), roles.end(), f.role) == roles.end()) continue;
       if (std::find(other.begin(), other.end(), std::pair(f.role, f.sha256)) != other.end())
         continue;
-      list += "\n  " + std::string(when) + ": " + f.role + " " + f.path + " " + f.sha256;
+      changed.push_back(label + ": " + f.role + " " + f.path + " " + f.sha256);
     }
   };
-  describe(before, is, "started with");
-  describe(now, was, "now");
+  describe(before, is, before_label);
+  describe(now, was, now_label);
+  return changed;
+}
+
+io::Provenance WithoutResumeHistory(io::Provenance provenance) {
+  std::erase_if(provenance.build,
+                [](const auto& entry) { return entry.first == kResumedByOtherBuilds; });
+  return provenance;
+}
+
+namespace {
+
+// The robots and experts a run started with must be the ones it resumes with, byte for byte.
+// Config files are not compared here: the results-affecting keys are (CheckSameConfig), so that
+// an edited comment does not block a resume.
+void CheckResumeInputs(const fs::path& path, const io::Provenance& before,
+                       const io::Provenance& now) {
+  const std::vector<std::string> changed = ChangedInputFiles(before, now, "started with", "now");
+  if (changed.empty()) return;
+  std::string list;
+  for (const std::string& line : changed) list += "\n  " + line;
   throw InputError(path.string() +
                    ": the run's robot or expert files have changed since it started, so resuming "
                    "would mix results of two experiments; restore them, or start a new --out:" +

@@ -28,6 +28,17 @@ void WriteRunProvenance(const std::string& out_dir, const ExperimentSpec& experi
 /// the build that started it, one " | "-separated item per forced resume).
 inline constexpr const char* kResumedByOtherBuilds = "resumed_by_other_builds";
 
+/// The robot and expert files (not config files: their results-affecting keys are compared
+/// instead) that differ between two provenances, by role and checksum (paths may differ), one line
+/// per file: "<before_label>: role path sha256" for a file only `before` has, "<now_label>: ..."
+/// for one only `now` has. Only the roles `before` records count. Empty when they agree.
+std::vector<std::string> ChangedInputFiles(const io::Provenance& before, const io::Provenance& now,
+                                           const std::string& before_label,
+                                           const std::string& now_label);
+
+/// `provenance` without its kResumedByOtherBuilds entry.
+io::Provenance WithoutResumeHistory(io::Provenance provenance);
+
 struct ResumeBuildCheck {
   // The kResumedByOtherBuilds entry for the results ("" when no other build ever resumed the run),
   // this resume included.

@@ -429,9 +429,25 @@ GraphOutcome RunJobGraph(const ExperimentSpec& experiment, const std::vector<std
 
 // A shard's folder sits in OUT beside the other shards' and, once they are merged, results.h5.
 // A shard started anew where a finished run or shards of another split are would run to the end
-// and then not merge: refused before it starts (and by the dry run tools/slurm/submit makes).
+// and then not merge, and so would a run of one process started among shards: refused before
+// they start (and by the dry run tools/slurm/submit makes).
 void CheckShardParent(const fs::path& out_dir, const ShardId& shard) {
-  if (!shard.sharded() || fs::exists(out_dir / ShardFolderName(shard))) return;
+  std::error_code error;
+  if (!shard.sharded()) {
+    // A merged folder holds results.h5 beside its shards: the run folder's own checks apply.
+    if (fs::exists(out_dir / "results.h5", error)) return;
+    for (const auto& entry : fs::directory_iterator(out_dir, error)) {
+      if (!ShardOfFolderName(entry.path().filename().string())) continue;
+      throw InputError(entry.path().string() +
+                       ": shards of a run are there (run the others with --shard, then headstart "
+                       "merge " +
+                       out_dir.string() +
+                       "), so a run of one process here would block their merge; choose another "
+                       "--out (nothing was changed)");
+    }
+    return;
+  }
+  if (fs::exists(out_dir / ShardFolderName(shard))) return;
   if (fs::exists(out_dir / "results.h5")) {
     throw InputError((out_dir / "results.h5").string() +
                      ": a finished run is already there (merged shards or one process), so this "
@@ -445,7 +461,6 @@ void CheckShardParent(const fs::path& out_dir, const ShardId& shard) {
                      "without --shard), so this shard could not be merged; choose another --out "
                      "(nothing was changed)");
   }
-  std::error_code error;
   for (const auto& entry : fs::directory_iterator(out_dir, error)) {
     const std::optional<ShardId> other = ShardOfFolderName(entry.path().filename().string());
     if (other && other->count != shard.count) {
@@ -457,12 +472,40 @@ void CheckShardParent(const fs::path& out_dir, const ShardId& shard) {
   }
 }
 
+// The other shards of this split already in OUT must be of this run too, and started by this
+// build, or the merge would refuse them after every shard ran (it compares the builds that
+// started the shards: a --force of this one would not help it). Nothing is made or locked.
+void CheckSiblingShards(const ExperimentSpec& experiment, const fs::path& out,
+                        const ShardId& shard) {
+  std::error_code error;
+  if (!shard.sharded() || !fs::is_directory(out, error)) return;
+  const fs::path own = out / ShardFolderName(shard);
+  for (const auto& entry : fs::directory_iterator(out, error)) {
+    const std::optional<ShardId> other = ShardOfFolderName(entry.path().filename().string());
+    if (!other || other->count != shard.count || entry.path() == own) continue;
+    RunFolder::Check(entry.path(), *experiment.config, FolderMode::kResumeIfPresent,
+                     kShardManifest);
+    const std::optional<io::Provenance> started = ReadRunProvenance(entry.path().string());
+    if (!started || experiment.provenance.build.empty()) continue;
+    std::string list;
+    for (const std::string& d : io::BuildDifferences(WithoutResumeHistory(*started),
+                                                     WithoutResumeHistory(experiment.provenance)))
+      list += "\n  " + d;
+    if (list.empty()) continue;
+    throw InputError((entry.path() / "provenance.txt").string() +
+                     ": that shard was started by a different build of headstart, and the merge "
+                     "needs every shard of a run started by one build: run this shard with that "
+                     "build, or start the whole sweep in another --out (nothing was changed):" +
+                     list);
+  }
+}
+
 // What the run would refuse in its --out, refused by the dry run too, with nothing made or locked:
 // the lock's own checks (the path fits, and is a folder if it exists), the shard's parent, the
-// folder itself, and the shards of this split already there, which must be of this run too or
-// the merge would refuse them after every shard ran (tools/slurm/submit dry-runs shard 1 only).
+// folder itself and, for a resume, the build that started it; the shards of this split already
+// there (tools/slurm/submit dry-runs shard 1 only).
 void CheckOutForDryRun(const ExperimentSpec& experiment, const fs::path& out, const ShardId& shard,
-                       FolderMode mode) {
+                       FolderMode mode, bool force) {
   const fs::path dir = shard.sharded() ? out / ShardFolderName(shard) : out;
   CheckPathFits(dir, LongestFileName(experiment), "--out " + dir.string());
   std::error_code error;
@@ -472,13 +515,9 @@ void CheckOutForDryRun(const ExperimentSpec& experiment, const fs::path& out, co
   }
   CheckShardParent(out, shard);
   RunFolder::Check(dir, *experiment.config, mode, shard.sharded() ? kShardManifest : "results.h5");
-  if (!shard.sharded() || !fs::is_directory(out, error)) return;
-  for (const auto& entry : fs::directory_iterator(out, error)) {
-    const std::optional<ShardId> other = ShardOfFolderName(entry.path().filename().string());
-    if (other && other->count == shard.count && entry.path() != dir)
-      RunFolder::Check(entry.path(), *experiment.config, FolderMode::kResumeIfPresent,
-                       kShardManifest);
-  }
+  if (mode != FolderMode::kStart && fs::exists(dir / "config.ini", error))
+    (void)CheckResumeBuild(dir.string(), experiment, force);
+  CheckSiblingShards(experiment, out, shard);
 }
 
 }  // namespace
@@ -496,7 +535,7 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
                                                       : FolderMode::kStart;
   if (options.dry_run) {
     if (!options.out_dir.empty()) {
-      CheckOutForDryRun(experiment, options.out_dir, shard, mode);
+      CheckOutForDryRun(experiment, options.out_dir, shard, mode, options.force);
     } else {
       CheckDefaultOutDir(experiment.name, LongestFileName(experiment));
     }
@@ -508,6 +547,7 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
                                ? fs::path(options.out_dir)
                                : ClaimDefaultOutDir(experiment.name, LongestFileName(experiment));
   CheckShardParent(out_dir, shard);
+  CheckSiblingShards(experiment, out_dir, shard);
   const RunFolder folder(shard.sharded() ? out_dir / ShardFolderName(shard) : out_dir,
                          *experiment.config, mode, LongestFileName(experiment),
                          shard.sharded() ? kShardManifest : "results.h5");

@@ -147,36 +147,38 @@ void WriteShardManifest(const fs::path& shard_dir, const ShardManifest& manifest
 namespace {
 
 // The merged run's provenance: the shards' build and inputs, which must be one build's (as a
-// resume must); hosts may differ (a cluster's nodes) and are all listed. Empty when the shards
-// predate provenance.txt. What differs is added to problems.
+// resume must); hosts may differ (a cluster's nodes) and are all listed, and so are the builds
+// that resumed a shard with --force (that shard's results mix programs, as a forced resume's
+// do). Config files are not compared here: their results-affecting keys are (CheckSameConfig),
+// so that a comment edited between two shards' starts does not block the merge. Empty when the
+// shards predate provenance.txt. What differs is added to problems.
 io::Provenance MergedProvenance(const std::map<int, fs::path>& shards,
                                 std::vector<std::string>& problems) {
   std::optional<io::Provenance> merged;
   std::vector<std::string> hosts;
-  std::string first_name;
+  std::string first_name, forced;
   for (const auto& [k, folder] : shards) {
     const std::optional<io::Provenance> read = ReadRunProvenance(folder.string());
     if (!read) continue;
-    const io::Provenance& p = *read;
-    if (const std::string* host = p.Find("host");
+    const std::string name = folder.filename().string();
+    if (const std::string* host = read->Find("host");
         host && std::find(hosts.begin(), hosts.end(), *host) == hosts.end()) {
       hosts.push_back(*host);
     }
+    if (const std::string* history = read->Find(kResumedByOtherBuilds))
+      forced += (forced.empty() ? "" : " | ") + name + ": " + *history;
+    const io::Provenance p = WithoutResumeHistory(*read);
     if (!merged) {
       merged = p;
-      first_name = folder.filename().string();
+      first_name = name;
       continue;
     }
     std::vector<std::string> differences = io::BuildDifferences(*merged, p);
-    const auto inputs = [](const io::Provenance& q) {
-      std::vector<std::pair<std::string, std::string>> out;  // role and checksum: paths may differ
-      for (const auto& f : q.files) out.emplace_back(f.role, f.sha256);
-      return out;
-    };
-    if (inputs(*merged) != inputs(p)) differences.push_back("the checksums of the input files");
+    for (const std::string& file : ChangedInputFiles(*merged, p, first_name, name))
+      differences.push_back("input file of " + file);
     for (const std::string& d : differences) {
-      problems.push_back(folder.filename().string() + " was run by another build or with other " +
-                         "inputs than " + first_name + ": " + d);
+      problems.push_back(name + " was run by another build or with other inputs than " +
+                         first_name + ": " + d);
     }
   }
   if (!merged) return {};
@@ -185,6 +187,7 @@ io::Provenance MergedProvenance(const std::map<int, fs::path>& shards,
   for (auto& [name, value] : merged->build) {
     if (name == "host") value = host_list;
   }
+  if (!forced.empty()) merged->build.emplace_back(kResumedByOtherBuilds, forced);
   return *merged;
 }
 
@@ -329,6 +332,19 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
   }
 
   const fs::path out = out_dir.empty() ? dir : out_dir;
+  // Another folder must hold no run of its own: results.h5 beside an unfinished run's config.ini
+  // and checkpoints (or beside other shards) would be reported as theirs and block their resume.
+  if (!out_dir.empty() && fs::is_directory(out, error) && !fs::equivalent(out, dir, error) &&
+      !fs::exists(out / "results.h5", error)) {  // that one is named below
+    for (const auto& entry : fs::directory_iterator(out, error)) {
+      const std::string name = entry.path().filename().string();
+      if (name == "config.ini" || name == "provenance.txt" || name == "jobs" ||
+          ShardOfFolderName(name)) {
+        throw InputError(out.string() + ": holds a run of its own (" + name +
+                         "); merge into a new or empty --out (nothing was written)");
+      }
+    }
+  }
   fs::create_directories(out, error);
   if (!fs::is_directory(out))
     throw InputError(out.string() + ": cannot create the output folder: " + error.message());

@@ -99,6 +99,21 @@ TEST(ReportIntegration, TextFitsTheWidthAndUnknownNamesAreRefused) {
       RunHeadstart("report " + SmokeRun().string() + " --columns pose_error_m --width 200");
   EXPECT_NE(picked.output.find("pose_error_m"), std::string::npos) << picked.output;
   EXPECT_EQ(picked.output.find("ball_error_m"), std::string::npos) << picked.output;
+  // A list as written with spaces after its commas.
+  const CommandResult spaced = RunHeadstart("report " + SmokeRun().string() +
+                                            " --columns 'pose_error_m, ball_error_m' --width 200");
+  EXPECT_EQ(spaced.exit_code, 0) << spaced.output;
+  EXPECT_NE(spaced.output.find("ball_error_m"), std::string::npos) << spaced.output;
+  // Output that cannot be written (a full disk) is no success: exit 2, said on stderr.
+  for (const std::string& command : {"report " + SmokeRun().string(), std::string("--help"),
+                                     "inspect " + (SmokeRun() / "results.h5").string()}) {
+    const CommandResult full =
+        RunCommand("(" + HeadstartExecutable() + " " + command + " > /dev/full)");
+    EXPECT_EQ(full.exit_code, 2) << command << ": " << full.output;
+    EXPECT_NE(full.output.find("cannot write the output to stdout (No space left on device)"),
+              std::string::npos)
+        << full.output;
+  }
   const CommandResult table = RunHeadstart("report " + SmokeRun().string() + " --table nope");
   EXPECT_EQ(table.exit_code, 2);
   EXPECT_NE(table.output.find("allowed scripted_episodes"), std::string::npos) << table.output;

@@ -127,11 +127,20 @@ TEST(Shards, MergeRefusesIncompleteOrMismatchedShardsAndWritesNothing) {
   EXPECT_EQ(merge.exit_code, 2) << merge.output;
   EXPECT_NE(merge.output.find("different runs"), std::string::npos) << merge.output;
   fs::remove_all(out / "shard-1-of-4");
-  // Mismatched: shard 3 of another config.
+  // Mismatched: shard 3 of another config. Started beside the others it is refused before it runs;
+  // run elsewhere (another machine's folder) and moved in, the merge refuses it.
   fs::remove_all(out / "shard-3-of-3");
-  ASSERT_EQ(RunHeadstart("run " + Args() + " --set run.seed=99 --shard 3/3 --out " + out.string())
-                .exit_code,
-            0);
+  const CommandResult beside =
+      RunHeadstart("run " + Args() + " --set run.seed=99 --shard 3/3 --out " + out.string());
+  EXPECT_EQ(beside.exit_code, 2) << beside.output;
+  EXPECT_NE(beside.output.find("run.seed"), std::string::npos) << beside.output;
+  EXPECT_FALSE(fs::exists(out / "shard-3-of-3"));
+  const fs::path elsewhere = FreshDir("shards_refuse_elsewhere");
+  ASSERT_EQ(
+      RunHeadstart("run " + Args() + " --set run.seed=99 --shard 3/3 --out " + elsewhere.string())
+          .exit_code,
+      0);
+  fs::rename(elsewhere / "shard-3-of-3", out / "shard-3-of-3");
   merge = RunHeadstart("merge " + out.string());
   EXPECT_EQ(merge.exit_code, 2) << merge.output;
   EXPECT_NE(merge.output.find("shard-3-of-3"), std::string::npos) << merge.output;
@@ -159,6 +168,89 @@ TEST(Shards, MergeRefusesIncompleteOrMismatchedShardsAndWritesNothing) {
   ASSERT_EQ(merge.exit_code, 0) << merge.output;
   EXPECT_EQ(CompareResults(Reference() / "results.h5", out / "merged" / "results.h5").exit_code, 0);
   EXPECT_EQ(ReadBytes(out / "merged" / "provenance.txt"), original);
+}
+
+// A shard resumed with --force by another build records what differed (resumed_by_other_builds);
+// the merge accepted that only when the shard came first (it compared the later shards' entries
+// with the first's), and carries it into the merged run whichever shard it is.
+TEST(Shards, AForceResumedShardMergesWhereverItIsAndItsHistoryIsKept) {
+  const fs::path out = FreshDir("shards_forced");
+  RunShards(out, 3);
+  const fs::path provenance = out / "shard-2-of-3" / "provenance.txt";
+  WriteFile(provenance, ReadBytes(provenance) + "resumed_by_other_builds = git_commit: a -> b\n");
+  const CommandResult merge = RunHeadstart("merge " + out.string() + " --quiet");
+  ASSERT_EQ(merge.exit_code, 0) << merge.output;
+  EXPECT_NE(ReadBytes(out / "provenance.txt")
+                .find("resumed_by_other_builds = shard-2-of-3: git_commit: a -> b"),
+            std::string::npos)
+      << ReadBytes(out / "provenance.txt");
+}
+
+// Merging compares the shards' configs by their results-affecting keys, as a resume does: a
+// comment added to the config file between two shards' starts is no mismatch.
+TEST(Shards, AConfigFileEditedOnlyInACommentBetweenShardsStillMerges) {
+  const fs::path out = FreshDir("shards_comment");
+  const fs::path ini = out.parent_path() / (out.filename().string() + ".ini");
+  WriteFile(ini, ReadBytes(Config("smoke.ini")));
+  const std::string args = ini.string() + " --set run.seeds=1 --quiet --out " + out.string();
+  ASSERT_EQ(RunHeadstart("run " + args + " --shard 1/2").exit_code, 0);
+  WriteFile(ini, ReadBytes(ini) + "# a note added later\n");
+  ASSERT_EQ(RunHeadstart("run " + args + " --shard 2/2").exit_code, 0);
+  const CommandResult merge = RunHeadstart("merge " + out.string() + " --quiet");
+  EXPECT_EQ(merge.exit_code, 0) << merge.output;
+  fs::remove(ini);
+}
+
+// What would run to its end and then not merge is refused before it starts, by the run and by its
+// dry run (tools/slurm/submit's pre-flight): a run of one process among unmerged shards, a shard
+// beside a shard another build started, and a merge --out into a folder with a run of its own.
+TEST(Shards, WhatCouldNotBeMergedIsRefusedBeforeItRuns) {
+  const fs::path out = FreshDir("shards_early");
+  const std::string args = Config("smoke.ini") + " --set run.seeds=1 --quiet";
+  ASSERT_EQ(RunHeadstart("run " + args + " --shard 1/2 --out " + out.string()).exit_code, 0);
+  for (const char* dry : {"", " --dry-run"}) {
+    const CommandResult one = RunHeadstart("run " + args + dry + " --out " + out.string());
+    EXPECT_EQ(one.exit_code, 2) << one.output;
+    EXPECT_NE(one.output.find("shard-1-of-2: shards of a run are there"), std::string::npos)
+        << one.output;
+  }
+  EXPECT_FALSE(fs::exists(out / "config.ini"));
+  EXPECT_FALSE(fs::exists(out / "results.h5"));
+  // Shard 1 as another build started it (its recorded commit edited).
+  const fs::path provenance = out / "shard-1-of-2" / "provenance.txt";
+  const std::string original = ReadBytes(provenance);
+  std::string edited = original;
+  edited.insert(edited.find("git_commit = ") + std::string("git_commit = ").size(), "0ther");
+  WriteFile(provenance, edited);
+  for (const char* dry : {"", " --dry-run"}) {
+    const CommandResult other =
+        RunHeadstart("run " + args + dry + " --shard 2/2 --out " + out.string());
+    EXPECT_EQ(other.exit_code, 2) << other.output;
+    EXPECT_NE(other.output.find("that shard was started by a different build"), std::string::npos)
+        << other.output;
+    EXPECT_NE(other.output.find("git_commit: 0ther"), std::string::npos) << other.output;
+  }
+  EXPECT_FALSE(fs::exists(out / "shard-2-of-2"));
+  // Its own resume: the dry run refuses as the resume would, and --force passes.
+  const CommandResult resume =
+      RunHeadstart("run " + args + " --dry-run --resume --shard 1/2 --out " + out.string());
+  EXPECT_EQ(resume.exit_code, 2) << resume.output;
+  EXPECT_NE(resume.output.find("started by a different build"), std::string::npos) << resume.output;
+  EXPECT_EQ(
+      RunHeadstart("run " + args + " --dry-run --resume --force --shard 1/2 --out " + out.string())
+          .exit_code,
+      0);
+  WriteFile(provenance, original);
+  ASSERT_EQ(RunHeadstart("run " + args + " --shard 2/2 --out " + out.string()).exit_code, 0);
+  // A merge into a folder holding an unfinished run of one process.
+  const fs::path other_run = FreshDir("shards_early_other");
+  WriteFile(other_run / "config.ini", "[run]\n");
+  const CommandResult into = RunHeadstart("merge " + out.string() + " --out " + other_run.string());
+  EXPECT_EQ(into.exit_code, 2) << into.output;
+  EXPECT_NE(into.output.find("holds a run of its own (config.ini)"), std::string::npos)
+      << into.output;
+  EXPECT_FALSE(fs::exists(other_run / "results.h5"));
+  EXPECT_EQ(RunHeadstart("merge " + out.string() + " --quiet").exit_code, 0);
 }
 
 TEST(Shards, ShardNeedsOutAndAValidKOfN) {

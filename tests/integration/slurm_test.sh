@@ -62,6 +62,9 @@ refused "a finished run is already there" --shards 2 --out "$tmp/finished" "${sm
 # A given executable that is not one is refused, not replaced by the headstart on PATH.
 refused "--headstart $tmp/none/headstart" --headstart "$tmp/none/headstart" --shards 2 \
   --out "$tmp/refused" "${smoke[@]}"
+# So is a program whose dry run would pass only because it exits 0.
+refused "not a headstart executable" --headstart "$(type -P true)" --shards 2 \
+  --out "$tmp/refused" "${smoke[@]}"
 submitted=$(fake_submit --cpus 2 --shards 2 --out "$tmp/queued" "${smoke[@]}") ||
   fail "submit with a fake sbatch failed: $submitted"
 [ "$submitted" = "shards: job array 101 (1-2); merge: job 102; results: $tmp/queued/results.h5" ] ||
