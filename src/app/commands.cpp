@@ -4,6 +4,7 @@
 #include <boost/algorithm/string/trim.hpp>
 #include <boost/program_options.hpp>
 #include <cctype>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -254,6 +255,13 @@ int RunCommand(const std::vector<std::string>& args) {
     throw InputError("give one of --resume and --resume-if-present");
   if (vm.count("shard")) run.shard = farm::ParseShard(vm["shard"].as<std::string>(), "--shard");
   run.dry_run = vm.count("dry-run") > 0;
+  // A dry run makes nothing to checkpoint: a stop signal ends it at once (it times one episode
+  // per task, which the stop flag would let run to its end).
+  if (run.dry_run) {
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    std::signal(SIGUSR1, SIG_DFL);
+  }
   run.quiet = vm.count("quiet") > 0;
   if (vm.count("record")) {
     for (const std::string& spec : vm["record"].as<std::vector<std::string>>())

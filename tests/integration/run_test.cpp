@@ -156,6 +156,17 @@ TEST(RunIntegration, DryRunListsJobsAndRunsNothing) {
   EXPECT_FALSE(fs::exists(out / "x"));
 }
 
+// The dry run times one episode per task; Ctrl-C used to wait for that episode's end (the stop flag
+// a run checks between episodes) and then exit 0 as if done.
+TEST(RunIntegration, ADryRunStopsAtOnceOnCtrlC) {
+  const std::string command = HeadstartExecutable() + " run " + Config("smoke.ini") +
+                              " --set scripted.episode_seconds=3600 --dry-run";
+  const CommandResult run = RunCommand("bash -c '" + command +
+                                       " > /dev/null & pid=$!; sleep 0.5; kill -INT $pid; "
+                                       "wait $pid; echo rc=$?'");
+  EXPECT_NE(run.output.find("rc=130"), std::string::npos) << run.output;
+}
+
 TEST(RunIntegration, DryRunEstimatesTheResultsFileSize) {
   const fs::path out = FreshDir("dry_size");
   const std::string config = std::string(HEADSTART_SOURCE_DIR) + "/tests/configs/pinned.ini";
