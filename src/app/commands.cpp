@@ -21,6 +21,7 @@
 #include "farm/shard.hpp"
 #include "io/config.hpp"
 #include "io/file_system.hpp"
+#include "io/h5.hpp"
 #include "io/policy_file.hpp"
 #include "io/replay.hpp"
 #include "io/report.hpp"
@@ -519,7 +520,14 @@ int ReplayCommand(const std::vector<std::string>& args) {
   }
   if (!vm.count("run"))
     throw InputError("replay needs a run folder: headstart replay RUN_DIR --job ID --episode N");
+  if (!std::filesystem::exists(vm["run"].as<std::string>())) {
+    throw InputError(vm["run"].as<std::string>() +
+                     ": no such run folder or file (replay takes a run folder, a demos.h5 or a "
+                     "stored replay .h5)");
+  }
   const bool stored_replay = std::filesystem::is_regular_file(vm["run"].as<std::string>());
+  // A damaged or foreign file is said to be one, not taken for a file of another kind.
+  if (stored_replay) (void)io::H5File(vm["run"].as<std::string>(), io::H5File::Mode::kReadOnly);
   if (!stored_replay && !vm.count("job"))
     throw InputError("replay needs --job ID (headstart inspect RUN_DIR/results.h5 lists the jobs)");
   if (!stored_replay && !vm.count("episode"))

@@ -117,13 +117,14 @@ int TeleopCommand(const std::vector<std::string>& args) {
   const io::Config config = io::LoadConfig(farm::ExperimentSchema(), files, sets);
   const teleop::TeleopWorld world = teleop::TeleopWorldFromConfig(
       config, vm.count("job") ? vm["job"].as<std::string>() : std::string());
-  const io::DemoHeader header = teleop::TeleopDemoHeader(world, HEADSTART_VERSION);
+  io::DemoHeader header = teleop::TeleopDemoHeader(world, HEADSTART_VERSION);
 
   const fs::path dir = vm["out"].as<std::string>();
   MadeFolders made(dir);             // destroyed after the lock is released
   const farm::FolderLock lock(dir);  // one writer per demos file
   made.Locked();
-  farm::RemoveStaleTemporaries(dir);
+  // Only the demos file's own: --out may be a folder of the user's.
+  farm::RemoveStaleTemporaries(dir, "demos.h5");
   const std::string path = (dir / "demos.h5").string();
 
   // Continuing a file: it must hold this config's demonstrations; numbering goes on after it.
@@ -137,12 +138,24 @@ int TeleopCommand(const std::vector<std::string>& args) {
     }
     if (existing.header.config != header.config) {
       const teleop::TeleopWorld stored = teleop::TeleopWorldFromText(existing.header.config, path);
+      // Keys no dribble world reads (other tasks, checkpoints, the run's name and threads) may
+      // differ: the file keeps its own config, which rebuilds the same world.
+      const auto other_task = [](const std::string& key) {
+        const std::string section = key.substr(0, key.find('.'));
+        return section == "head" || section == "duel" || section == "scripted" ||
+               section == "checkpoint" || key == "run.name" || key == "run.threads";
+      };
       std::string keys;
-      for (const std::string& key : stored.config->Differences(*world.config))
-        keys += (keys.empty() ? "" : ", ") + key;
-      throw InputError(path + ": holds demonstrations of another config (attribute config; keys " +
-                       (keys.empty() ? std::string("that differ in text only") : keys) +
-                       "): give the same config, or another --out");
+      for (const std::string& key : stored.config->Differences(*world.config)) {
+        if (!other_task(key)) keys += (keys.empty() ? "" : ", ") + key;
+      }
+      if (!keys.empty() || stored.config->Differences(*world.config).empty()) {
+        throw InputError(path +
+                         ": holds demonstrations of another config (attribute config; keys " +
+                         (keys.empty() ? std::string("that differ in text only") : keys) +
+                         "): give the same config, or another --out");
+      }
+      header.config = existing.header.config;
     }
     for (const io::DemoEpisode& e : existing.episodes) {
       session_options.first_episode = std::max(session_options.first_episode, e.episode + 1);

@@ -1,5 +1,9 @@
 #include "farm/demos_expert.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
 #include "core/error.hpp"
 #include "farm/experiment.hpp"
 
@@ -75,7 +79,14 @@ DemosExpert DemosExpertFromConfig(const io::Config& c, const tasks::DribbleEncod
     q = learn::OfflineQLearning(encoding.states(), static_cast<int>(actions.size()), transitions,
                                 params);
   } catch (const InputError& e) {
-    throw InputError(where + ": " + e.what() + " (dribble.gamma)");
+    // Values diverge with gamma near 1 or with rewards too large to sum: name both.
+    double largest = 0.0;
+    for (const learn::Transition& t : transitions) largest = std::max(largest, std::abs(t.reward));
+    std::ostringstream rewards;
+    rewards << largest;
+    throw InputError(where + ": " + e.what() +
+                     " (dribble.gamma; the demonstrations' largest |reward| is " + rewards.str() +
+                     ")");
   }
   DemosExpert expert;
   expert.snapshot =

@@ -702,6 +702,9 @@ void ValidateJobsAtConfigTime(const ExperimentSpec& spec) {
       throw InputError(WithOrigins(error.what(), *job.config));
     }
   }
+}
+
+void ValidateWorldAtConfigTime(const ExperimentSpec& spec) {
   try {
     sim::ValidateWorldSpec(*spec.world);
   } catch (const InputError& error) {
@@ -711,7 +714,7 @@ void ValidateJobsAtConfigTime(const ExperimentSpec& spec) {
 
 }  // namespace
 
-ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
+ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config, JobChecks checks) {
   ExperimentSpec spec;
   const io::Config& c = *config;
   spec.config = config;
@@ -763,7 +766,8 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config) {
         "the config enables no task: set at least one of scripted.enabled, head.enabled, "
         "dribble.enabled, duel.enabled to true");
   }
-  ValidateJobsAtConfigTime(spec);
+  if (checks == JobChecks::kMakeEveryJob) ValidateJobsAtConfigTime(spec);
+  ValidateWorldAtConfigTime(spec);
   // Ids must be unique for results and checkpoints to find their jobs.
   std::vector<std::string> ids;
   for (const auto& job : spec.jobs) ids.push_back(job.id);

@@ -64,14 +64,14 @@ void CheckPathFits(const fs::path& dir, std::size_t longest_file_name, const std
   }
 }
 
-int RemoveStaleTemporaries(const fs::path& dir) {
+int RemoveStaleTemporaries(const fs::path& dir, const std::string& file) {
   int removed = 0;
   std::error_code error;
   if (!fs::is_directory(dir, error)) return 0;
   for (const auto& entry : fs::directory_iterator(dir, error)) {
     const std::string name = entry.path().filename().string();
     const auto at = name.rfind(".tmp-");
-    if (at == std::string::npos) continue;
+    if (at == std::string::npos || (!file.empty() && name.substr(0, at) != file)) continue;
     const std::string digits = name.substr(at + 5);
     if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos ||
         digits.size() > 9)

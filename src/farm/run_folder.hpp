@@ -77,8 +77,9 @@ void CheckPathFits(const std::filesystem::path& dir, std::size_t longest_file_na
                    const std::string& what);
 
 /// Removes `NAME.tmp-PID` files in `dir` whose process no longer exists (left by a kill during an
-/// atomic write). Returns how many were removed.
-int RemoveStaleTemporaries(const std::filesystem::path& dir);
+/// atomic write), only those of `file` (its NAME) when it is given: a folder of the user's own
+/// keeps theirs. Returns how many were removed.
+int RemoveStaleTemporaries(const std::filesystem::path& dir, const std::string& file = "");
 
 /// Writes a small text file atomically (temporary, fsync, rename, fsync of the folder).
 void WriteTextAtomically(const std::filesystem::path& path, const std::string& text);

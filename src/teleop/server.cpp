@@ -292,16 +292,14 @@ void TeleopServer::Impl::HandleRequest(const std::shared_ptr<beast::tcp_stream>&
   // drive the robot, recording its demonstrations. Only this server's own names are served.
   const std::string here = ":" + std::to_string(port());
   const std::string host(request[http::field::host]);
-  if (host != "127.0.0.1" && host != "localhost" && host != "127.0.0.1" + here &&
-      host != "localhost" + here) {
+  if (!IsOwnAddress(host, port(), true)) {
     return Respond(stream, buffer, http::status::forbidden, "text/plain",
                    "Host '" + host.substr(0, 100) + "' is not this server (open http://127.0.0.1" +
                        here + "/)\n",
                    false, version);
   }
   const auto origin = request.find(http::field::origin);
-  if (origin != request.end() && origin->value() != "http://127.0.0.1" + here &&
-      origin->value() != "http://localhost" + here) {
+  if (origin != request.end() && !IsOwnAddress(std::string(origin->value()), port(), false)) {
     return Respond(stream, buffer, http::status::forbidden, "text/plain",
                    "requests from pages of other origins are refused (only the teleop page at "
                    "http://127.0.0.1" +
@@ -347,6 +345,19 @@ void TeleopServer::Impl::HandleRequest(const std::shared_ptr<beast::tcp_stream>&
 void ValidatePort(int port) {
   if (port < 0 || port > 65535)
     throw InputError("--port " + std::to_string(port) + ": allowed 0 (any free port) .. 65535");
+}
+
+bool IsOwnAddress(const std::string& value, int port, bool is_host) {
+  const std::string with_port = ":" + std::to_string(port);
+  for (const char* name : {"127.0.0.1", "localhost"}) {
+    if (is_host) {
+      if (value == name || value == name + with_port) return true;
+    } else if (value == std::string("http://") + name + with_port ||
+               (port == 80 && value == std::string("http://") + name)) {
+      return true;  // browsers leave the scheme's default port out of Origin
+    }
+  }
+  return false;
 }
 
 TeleopServer::TeleopServer(TeleopSession& session, int port)

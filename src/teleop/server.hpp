@@ -20,6 +20,11 @@ std::string TeleopPageHtml();
 /// Throws InputError naming --port unless 0 (any free port) <= port <= 65535.
 void ValidatePort(int port);
 
+/// Whether a request's Host (`is_host`) or Origin header names this server on `port`: 127.0.0.1
+/// or localhost, with the port, or without it (a Host may omit it; an Origin omits it when it is
+/// the scheme's default, 80).
+bool IsOwnAddress(const std::string& value, int port, bool is_host);
+
 class TeleopServer {
  public:
   /// Binds 127.0.0.1:port (0: a free port the kernel picks). Throws InputError when the port cannot

@@ -3,8 +3,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -92,8 +94,9 @@ std::array<double, 4> RawRow(const tasks::Observation& observation) {
 // The world
 
 TeleopWorld TeleopWorldFromConfig(const io::Config& config, const std::string& job_id) {
-  const farm::ExperimentSpec experiment =
-      farm::BuildExperiment(std::make_shared<const io::Config>(config));
+  // The learners are not made: their expert may be the demonstrations this session records.
+  const farm::ExperimentSpec experiment = farm::BuildExperiment(
+      std::make_shared<const io::Config>(config), farm::JobChecks::kWorldOnly);
   const farm::JobSpec* job = nullptr;
   std::string ids;
   for (const farm::JobSpec& j : experiment.jobs) {
@@ -132,14 +135,32 @@ TeleopWorld TeleopWorldFromConfig(const io::Config& config, const std::string& j
 }
 
 TeleopWorld TeleopWorldFromText(const std::string& config_text, const std::string& what) {
-  // LoadConfig reads files: the text goes through a private temporary one.
-  const std::filesystem::path file =
-      std::filesystem::temp_directory_path() /
-      ("headstart-teleop-config-" + std::to_string(::getpid()) + ".ini");
-  {
-    std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    out << config_text;
-    if (!out.flush()) throw InputError(file.string() + ": cannot write a temporary config");
+  // LoadConfig reads files: the text goes through a temporary one of this process's own, made
+  // with O_EXCL (mkstemps), so that nothing planted under a predictable name is followed.
+  std::error_code no_folder;
+  const std::filesystem::path folder = std::filesystem::temp_directory_path(no_folder);
+  if (no_folder) {
+    const char* tmpdir = std::getenv("TMPDIR");
+    throw InputError(std::string("the temporary folder (TMPDIR=") + (tmpdir ? tmpdir : "") +
+                     "): " + no_folder.message() + ": set TMPDIR to an existing folder");
+  }
+  std::string name = (folder / "headstart-teleop-config-XXXXXX.ini").string();
+  const int fd = ::mkstemps(name.data(), 4);
+  if (fd < 0) {
+    throw InputError(name + ": cannot make a temporary config: " + std::strerror(errno) +
+                     " (set TMPDIR to a writable folder)");
+  }
+  const std::filesystem::path file = name;
+  bool written = true;
+  for (std::size_t at = 0; at < config_text.size() && written;) {
+    const ssize_t n = ::write(fd, config_text.data() + at, config_text.size() - at);
+    written = n > 0;
+    if (written) at += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  if (!written) {
+    std::filesystem::remove(file, no_folder);
+    throw InputError(file.string() + ": cannot write a temporary config (a full disk?)");
   }
   std::shared_ptr<const io::Config> config;
   try {
@@ -371,13 +392,27 @@ std::vector<json> TeleopSession::Decide(int action) {
 
 std::vector<json> TeleopSession::Handle(const std::string& text) {
   json message;
+  std::vector<std::string> fields;  // the message's own, as sent (the parser keeps a repeat's last)
   try {
-    message = json::parse(text);
+    message = json::parse(text, [&fields](int depth, json::parse_event_t event, json& parsed) {
+      if (depth == 1 && event == json::parse_event_t::key)
+        fields.push_back(parsed.get<std::string>());
+      return true;
+    });
   } catch (const json::exception&) {
     return {Error("not JSON: send {\"type\":\"key\",\"key\":K,\"down\":true|false}")};
   }
   if (!message.is_object() || !message.contains("type") || !message["type"].is_string())
     return {Error("a message is a JSON object with a string \"type\" (allowed: key)")};
+  // A misspelt "down" would otherwise read as its default, a press.
+  std::sort(fields.begin(), fields.end());
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (i > 0 && fields[i] == fields[i - 1])
+      return {Error("field \"" + Shown(fields[i]) + "\" is given twice")};
+    if (fields[i] != "type" && fields[i] != "key" && fields[i] != "down" && fields[i] != "repeat")
+      return {
+          Error("unknown field \"" + Shown(fields[i]) + "\" (allowed: type, key, down, repeat)")};
+  }
   const std::string type = message["type"].get<std::string>();
   if (type != "key") return {Error("unknown message type '" + Shown(type) + "' (allowed: key)")};
   if (!message.contains("key") || !message["key"].is_string())

@@ -110,9 +110,14 @@
   });
   socket.addEventListener("message", function (ev) { onMessage(ev.data); });
   socket.addEventListener("close", function (ev) {
+    // A refused handshake (HTTP 409 while another page drives) reaches a page only as a close
+    // before any open: the browser hides the answer's text.
+    const never = !live.connected;
     live.connected = false; live.closed = true;
-    $("teleop-connection").textContent = "disconnected" + (ev.reason ? ": " + ev.reason : "") +
-      " (reload the page to drive again)";
+    $("teleop-connection").textContent = never
+      ? "not connected: another page is driving the robot (one at a time), or the server has " +
+        "stopped; reload this page once that page is closed"
+      : "disconnected" + (ev.reason ? ": " + ev.reason : "") + " (reload the page to drive again)";
     $("teleop-connection").style.color = "#ff6b6b";
   });
 

@@ -102,6 +102,8 @@ try {
   await second.goto(url, { waitUntil: "load", timeout: 30000 });
   await second.waitForFunction(() => window.headstartTeleop && window.headstartTeleop.closed, { timeout: 60000 });
   check(await second.evaluate(() => !window.headstartTeleop.hello), "a second client is refused");
+  const refusedText = await second.evaluate(() => document.getElementById("teleop-connection").textContent);
+  check(refusedText.includes("another page is driving the robot"), "the second page says why", refusedText);
   await second.close();
 
   const pressed = [];

@@ -136,6 +136,12 @@ TEST(RunFolder, RemovesTemporariesOfDeadProcessesOnly) {
   EXPECT_FALSE(fs::exists(dir / ("results.h5.tmp-" + dead)));
   EXPECT_FALSE(fs::exists(dir / "jobs" / ("head-rl-s00.h5.tmp-" + dead)));
   EXPECT_TRUE(fs::exists(dir / "jobs" / ("head-rl-s01.h5.tmp-" + alive)));
+  // Only one file's (teleop's demos.h5 in a folder of the user's): their own stay.
+  Touch(dir / ("demos.h5.tmp-" + dead));
+  Touch(dir / ("notes.tmp-" + dead));
+  EXPECT_EQ(RemoveStaleTemporaries(dir, "demos.h5"), 1);
+  EXPECT_FALSE(fs::exists(dir / ("demos.h5.tmp-" + dead)));
+  EXPECT_TRUE(fs::exists(dir / ("notes.tmp-" + dead)));
 }
 
 TEST(RunFolder, RefusesPathsTheFileSystemCannotHold) {

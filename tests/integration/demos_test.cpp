@@ -256,6 +256,23 @@ TEST(DemosIntegration, ImportWritesAFileOnlyFromAValidLog) {
   EXPECT_NE(replay.output.find("episode 0 (import) has no episode key"), std::string::npos)
       << replay.output;
   EXPECT_FALSE(fs::exists(dir / "imported.html"));
+  // Rewards too large to sum make the expert's values diverge: the message names them as well as
+  // dribble.gamma (it blamed only the discount).
+  const std::string huge =
+      WriteFile(dir / "huge.csv", kCsvHeader +
+                                      "0,0.8,0.1,2.5,0.05,walk_fast,1e308,0,0,0\n"
+                                      "0,0.3,0.0,1.9,0.02,walk_fast,1e308,0,1,0\n");
+  ASSERT_EQ(RunHeadstart("demos import " + huge + " --config " + ini + " --out " +
+                         (dir / "huge.h5").string())
+                .exit_code,
+            0);
+  const CommandResult diverged =
+      RunHeadstart("run " + ini + " --set dribble.expert_file=" + (dir / "huge.h5").string() +
+                   " --set run.seeds=1 --quiet --out " + (dir / "huge_run").string());
+  EXPECT_EQ(diverged.exit_code, 2) << diverged.output;
+  EXPECT_NE(diverged.output.find("the demonstrations' largest |reward| is 1e+308"),
+            std::string::npos)
+      << diverged.output;
 
   const std::string row = "0,0.8,0.1,2.5,0.05,walk_fast,0,0,0,0\n";
   const std::pair<std::string, std::string> bad[] = {

@@ -162,6 +162,11 @@ TEST_F(ReplayIntegration, BadInputExitsTwoAndWritesNothingInTheRun) {
     std::string args, message;
   } cases[] = {
       {"replay " + run + "-missing --job dribble-fsm-s00 --episode 0", "no such run folder"},
+      // A missing or damaged demos file is named, not taken for a run or a stored replay.
+      {"replay " + run + "-missing/demos.h5 --episode 0 --out x.html",
+       run + "-missing/demos.h5: no such run folder or file"},
+      {"replay " + run + "/config.ini --episode 0 --out x.html",
+       run + "/config.ini: cannot open HDF5 file"},
       {"replay " + run + " --job dribble-nobody-s00 --episode 0", "no job 'dribble-nobody-s00'"},
       {"replay " + run + " --job dribble-fsm-s00 --episode 99", "has no episode 99"},
       {"replay " + run + " --job dribble-fsm-s00 --episode -1", "--episode -1"},

@@ -221,6 +221,20 @@ TEST_F(ServerTest, OnlyItsOwnPageMayDriveTheRobot) {
   EXPECT_EQ(Receive(ws)["type"], "hello");
 }
 
+// A browser's Origin leaves out the scheme's default port: on port 80 the page's own socket was
+// refused (403) and the page could not connect.
+TEST(IsOwnAddress, HostsMayOmitThePortOriginsOnlyTheDefaultOne) {
+  EXPECT_TRUE(IsOwnAddress("127.0.0.1:8765", 8765, true));
+  EXPECT_TRUE(IsOwnAddress("localhost", 8765, true));
+  EXPECT_FALSE(IsOwnAddress("evil.example:8765", 8765, true));
+  EXPECT_TRUE(IsOwnAddress("http://127.0.0.1:8765", 8765, false));
+  EXPECT_FALSE(IsOwnAddress("http://127.0.0.1", 8765, false));
+  EXPECT_TRUE(IsOwnAddress("http://127.0.0.1", 80, false));
+  EXPECT_TRUE(IsOwnAddress("http://localhost", 80, false));
+  EXPECT_TRUE(IsOwnAddress("http://127.0.0.1:80", 80, false));
+  EXPECT_FALSE(IsOwnAddress("http://evil.example", 80, false));
+}
+
 TEST_F(ServerTest, OneDrivingClientAtATime) {
   auto first = Open();
   EXPECT_EQ(Receive(*first)["type"], "hello");

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,28 @@ TEST(TeleopWorld, IsTheFirstDribbleJobsWorldAndItsTextRebuildsIt) {
   const TeleopWorld again = TeleopWorldFromText(world.config_text, "test");
   EXPECT_EQ(again.config_text, world.config_text);
   EXPECT_THROW(World({"dribble.enabled=false"}), InputError);
+  // The config the demonstrations are recorded for: its learners read the file this session
+  // makes (teleop refused to start, reading it).
+  const TeleopWorld for_learners = World({"dribble.agents=qinit,imitative", "dribble.expert=demos",
+                                          "dribble.expert_file=/nonexistent/demos.h5"});
+  EXPECT_EQ(for_learners.job_id, "dribble-qinit-s00");
+  // A TMPDIR that does not exist is bad input naming it (it was an internal error).
+  const char* tmpdir = std::getenv("TMPDIR");
+  const std::string saved = tmpdir ? tmpdir : "";
+  ::setenv("TMPDIR", "/nonexistent/headstart-tmp", 1);
+  try {
+    (void)TeleopWorldFromText(world.config_text, "test");
+    ADD_FAILURE() << "a missing TMPDIR was accepted";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("TMPDIR=/nonexistent/headstart-tmp"),
+              std::string::npos)
+        << error.what();
+  }
+  if (tmpdir) {
+    ::setenv("TMPDIR", saved.c_str(), 1);
+  } else {
+    ::unsetenv("TMPDIR");
+  }
   EXPECT_THROW(ParsePacing("fast"), InputError);
 }
 
@@ -186,7 +209,11 @@ TEST(TeleopSession, MalformedMessagesGetOneErrorEachAndChangeNothing) {
         std::string("{\"type\":\"key\",\"key\":7}"), Key("z"), Key("\xc3\xa9"),
         std::string("{\"type\":\"key\",\"key\":\"\xff\xfe\"}"),
         std::string("{\"type\":\"key\",\"key\":\"w\",\"down\":\"yes\"}"),
-        std::string("{\"type\":\"key\",\"key\":\"w\"") /* truncated */}) {
+        std::string("{\"type\":\"key\",\"key\":\"w\"") /* truncated */,
+        // A misspelt release read as the default press walked; a repeated field took its last.
+        std::string("{\"type\":\"key\",\"key\":\"w\",\"dwon\":false}"),
+        std::string("{\"type\":\"key\",\"key\":\"w\",\"Down\":false}"),
+        std::string("{\"type\":\"key\",\"key\":\"w\",\"down\":false,\"down\":true}")}) {
     const std::vector<json> out = session.Handle(bad);
     ASSERT_EQ(out.size(), 1u) << bad;
     EXPECT_EQ(out[0]["type"], "error") << bad;
