@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <ctime>
+#include <iostream>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -373,6 +374,9 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
     timing[i] = {wall, wall > 0 ? static_cast<double>(experiment.jobs[i].episodes) / wall : 0.0};
     return ResultsOf(std::move(*saved));
   });
+  // A big sweep's merge reads thousands of checkpoints (47 s for 4200 jobs): said before it starts.
+  std::cerr << "merge: writing " << results_path.string() << " from " << experiment.jobs.size()
+            << " job checkpoints of " << count << " shards\n";
   // Timing is read while the jobs are written: WriteResultsFile reads job i before writing its
   // timing.
   WriteResultsFile(results_path.string(), experiment, results, timing, run_timing);
