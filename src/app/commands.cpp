@@ -4,7 +4,6 @@
 #include <boost/algorithm/string/trim.hpp>
 #include <boost/program_options.hpp>
 #include <cctype>
-#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -256,13 +255,7 @@ int RunCommand(const std::vector<std::string>& args) {
     throw InputError("give one of --resume and --resume-if-present");
   if (vm.count("shard")) run.shard = farm::ParseShard(vm["shard"].as<std::string>(), "--shard");
   run.dry_run = vm.count("dry-run") > 0;
-  // A dry run makes nothing to checkpoint: a stop signal ends it at once (it times one episode
-  // per task, which the stop flag would let run to its end).
-  if (run.dry_run) {
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
-    std::signal(SIGUSR1, SIG_DFL);
-  }
+  if (run.dry_run) farm::InstallDryRunStopSignals();
   run.quiet = vm.count("quiet") > 0;
   if (vm.count("record")) {
     for (const std::string& spec : vm["record"].as<std::vector<std::string>>())
@@ -292,7 +285,7 @@ int RunCommand(const std::vector<std::string>& args) {
       std::make_shared<const io::Config>(io::LoadConfig(farm::ExperimentSchema(), files, sets));
   farm::ExperimentSpec experiment = farm::BuildExperiment(config);
   farm::CheckRecordSpecs(run.record, experiment);
-  for (const std::string& note : experiment.notes) std::cerr << "note: " << note << "\n";
+  for (const std::string& note : experiment.notes) std::cerr << "headstart: note: " << note << "\n";
   // The dry run of a run into an existing folder checks the builds a resume and the merge would.
   if (!run.dry_run || !run.out_dir.empty())
     experiment.provenance = farm::RunProvenance(experiment, files);

@@ -1,6 +1,7 @@
 // `headstart teleop`: a person drives the config's dribble robot from a browser page; every
 // finished episode is appended to DEMO_DIR/demos.h5 (README "Driving the robot yourself").
 
+#include <algorithm>
 #include <boost/program_options.hpp>
 #include <filesystem>
 #include <iostream>
@@ -9,8 +10,10 @@
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "farm/experiment.hpp"
+#include "farm/results_file.hpp"
 #include "farm/run_folder.hpp"
 #include "farm/runner.hpp"
+#include "farm/task_kinds.hpp"
 #include "io/config.hpp"
 #include "io/demo_file.hpp"
 #include "io/file_system.hpp"
@@ -138,22 +141,24 @@ int TeleopCommand(const std::vector<std::string>& args) {
     }
     if (existing.header.config != header.config) {
       const teleop::TeleopWorld stored = teleop::TeleopWorldFromText(existing.header.config, path);
-      // Keys no dribble world reads (other tasks, checkpoints, the run's name and threads) may
-      // differ: the file keeps its own config, which rebuilds the same world.
-      const auto other_task = [](const std::string& key) {
+      // Keys of the other tasks, those that change no result (checkpoints, threads) and the run's
+      // name may differ: the file keeps its own config, which rebuilds the same world.
+      const auto elsewhere = [](const std::string& key) {
         const std::string section = key.substr(0, key.find('.'));
-        return section == "head" || section == "duel" || section == "scripted" ||
-               section == "checkpoint" || key == "run.name" || key == "run.threads";
+        const bool other_task =
+            section != "dribble" &&
+            std::any_of(farm::TaskKinds().begin(), farm::TaskKinds().end(),
+                        [&](const farm::TaskKind& kind) { return kind.name == section; });
+        return other_task || !farm::AffectsResults(key) || key == "run.name";  // names folders
       };
       std::string keys;
       for (const std::string& key : stored.config->Differences(*world.config)) {
-        if (!other_task(key)) keys += (keys.empty() ? "" : ", ") + key;
+        if (!elsewhere(key)) keys += (keys.empty() ? "" : ", ") + key;
       }
-      if (!keys.empty() || stored.config->Differences(*world.config).empty()) {
+      if (!keys.empty()) {
         throw InputError(path +
                          ": holds demonstrations of another config (attribute config; keys " +
-                         (keys.empty() ? std::string("that differ in text only") : keys) +
-                         "): give the same config, or another --out");
+                         keys + "): give the same config, or another --out");
       }
       header.config = existing.header.config;
     }

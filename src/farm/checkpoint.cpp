@@ -143,15 +143,7 @@ void RequireCheckpointOf(const JobCheckpoint& checkpoint, const JobSpec& spec,
 
 std::optional<JobCheckpoint> ReadJobCheckpoint(const std::string& path, const std::string& job_id) {
   if (!std::filesystem::exists(path)) return std::nullopt;
-  const io::H5File file = [&] {
-    try {
-      return io::H5File(path, io::H5File::Mode::kReadOnly);
-    } catch (const InputError& error) {
-      throw InputError(std::string(error.what()) +
-                       " (a job's checkpoint: remove it, and the job runs again from its first "
-                       "episode)");
-    }
-  }();
+  const io::H5File file(path, io::H5File::Mode::kReadOnly);
   JobCheckpoint checkpoint;
   try {
     const auto version = std::get<std::int64_t>(file.GetAttribute("/", "format_version"));

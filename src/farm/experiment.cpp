@@ -689,10 +689,16 @@ std::string WithOrigins(const std::string& message, const io::Config& config) {
 
 // Makes one job of every task, agent and sweep point that needs no other job's results, so that
 // every value their constructors reject is reported now, once, before any folder is touched.
-void ValidateJobsAtConfigTime(const ExperimentSpec& spec) {
+void ValidateJobsAtConfigTime(const ExperimentSpec& spec, JobChecks checks) {
   std::set<std::string> seen;
   for (const JobSpec& job : spec.jobs) {
     if (!job.depends_on.empty()) continue;
+    if (checks == JobChecks::kSkipMissingExpertFiles) {
+      const TaskKind* kind = FindTaskKind(job.task);
+      const std::string file = kind && kind->expert_file ? kind->expert_file(job) : "";
+      std::error_code ec;
+      if (!file.empty() && !std::filesystem::exists(file, ec)) continue;
+    }
     std::string point = job.task + "|" + job.agent;
     for (const auto& [key, value] : job.sweep_point) point += "|" + key + "=" + value;
     if (!seen.insert(point).second) continue;
@@ -766,7 +772,7 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config, JobChec
         "the config enables no task: set at least one of scripted.enabled, head.enabled, "
         "dribble.enabled, duel.enabled to true");
   }
-  if (checks == JobChecks::kMakeEveryJob) ValidateJobsAtConfigTime(spec);
+  ValidateJobsAtConfigTime(spec, checks);
   ValidateWorldAtConfigTime(spec);
   // Ids must be unique for results and checkpoints to find their jobs.
   std::vector<std::string> ids;

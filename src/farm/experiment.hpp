@@ -67,10 +67,10 @@ perception::UncertaintyWeights UncertaintyWeightsFrom(const io::Config& config);
 /// Builds the world spec from a config (loads and validates the URDFs: InputError on a bad one).
 std::shared_ptr<const sim::WorldSpec> BuildWorldSpec(const io::Config& config);
 
-/// How much BuildExperiment checks: every job made once (each agent's and expert's values, the
-/// expert files read), or only the keys, the grid and the world (for a driver that runs one job's
-/// world without its learners: teleop records the demonstrations a learner will read later).
-enum class JobChecks { kMakeEveryJob, kWorldOnly };
+/// How BuildExperiment checks the jobs: every job made once (each agent's and expert's values,
+/// the expert files read), or every job but those whose expert file does not exist yet (teleop
+/// records the demonstrations such a learner will read).
+enum class JobChecks { kMakeEveryJob, kSkipMissingExpertFiles };
 
 /// Validates cross-key constraints and expands the jobs. Throws InputError naming the key.
 ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config,

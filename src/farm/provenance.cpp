@@ -84,6 +84,21 @@ io::Provenance WithoutResumeHistory(io::Provenance provenance) {
   return provenance;
 }
 
+std::string ShardStartMismatch(const io::Provenance& first, const std::string& first_name,
+                               const io::Provenance& other, const std::string& other_name) {
+  std::vector<std::string> items =
+      io::BuildDifferences(WithoutResumeHistory(first), WithoutResumeHistory(other));
+  for (const std::string& file : ChangedInputFiles(first, other, first_name, other_name))
+    items.push_back("input file of " + file);
+  if (items.empty()) return "";
+  std::string text = other_name +
+                     " was started by another build or with other robot or expert "
+                     "files than " +
+                     first_name + ": ";
+  for (std::size_t i = 0; i < items.size(); ++i) text += (i ? "; " : "") + items[i];
+  return text;
+}
+
 namespace {
 
 // The robots and experts a run started with must be the ones it resumes with, byte for byte.
@@ -104,7 +119,7 @@ void CheckResumeInputs(const fs::path& path, const io::Provenance& before,
 }  // namespace
 
 ResumeBuildCheck CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment,
-                                  bool force) {
+                                  bool force, bool dry_run) {
   const fs::path path = fs::path(out_dir) / "provenance.txt";
   std::optional<io::Provenance> read = ReadRunProvenance(out_dir);
   if (!read || experiment.provenance.build.empty()) return {};
@@ -127,8 +142,8 @@ ResumeBuildCheck CheckResumeBuild(const std::string& out_dir, const ExperimentSp
         "mix results of two programs; resume with that build, or add --force to resume anyway:" +
         list);
   }
-  std::cerr << "headstart: warning: resuming a run started by a different build (--force):" << list
-            << "\n";
+  std::cerr << "headstart: warning: " << (dry_run ? "the resume would resume" : "resuming")
+            << " a run started by a different build (--force):" << list << "\n";
   // Kept in the folder for every later resume and in results.h5: the results mix two programs.
   check.history += (check.history.empty() ? "" : " | ") + item;
   if (earlier) {

@@ -39,6 +39,12 @@ std::vector<std::string> ChangedInputFiles(const io::Provenance& before, const i
 /// `provenance` without its kResumedByOtherBuilds entry.
 io::Provenance WithoutResumeHistory(io::Provenance provenance);
 
+/// What keeps two shards of one run from being merged: the builds that started them (host and
+/// forced-resume history aside) and their robot and expert files, as one line ("" when they
+/// agree) naming `other` against `first`.
+std::string ShardStartMismatch(const io::Provenance& first, const std::string& first_name,
+                               const io::Provenance& other, const std::string& other_name);
+
 struct ResumeBuildCheck {
   // The kResumedByOtherBuilds entry for the results ("" when no other build ever resumed the run),
   // this resume included.
@@ -52,9 +58,10 @@ struct ResumeBuildCheck {
 /// started, or when DIR/provenance.txt names another build (commit, dirty flag, build type,
 /// compiler, library versions, executable checksum) unless `force`, in which case it warns on
 /// stderr and returns the file with what differs added to its kResumedByOtherBuilds entry. A
-/// folder without the file (an older run) passes. Writes nothing.
+/// folder without the file (an older run) passes. Writes nothing. `dry_run` words the warning
+/// as what the resume would do.
 ResumeBuildCheck CheckResumeBuild(const std::string& out_dir, const ExperimentSpec& experiment,
-                                  bool force);
+                                  bool force, bool dry_run = false);
 
 /// Writes a forced resume's provenance.txt (ResumeBuildCheck::forced) into DIR.
 void RecordForcedResume(const std::string& out_dir, const io::Provenance& provenance);

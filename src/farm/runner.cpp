@@ -280,6 +280,25 @@ void InstallStopSignals() {
   sigaction(SIGUSR1, &action, nullptr);  // the warning many Slurm sites send before preempting
 }
 
+namespace {
+
+void OnDryRunStopSignal(int) {
+  constexpr char kText[] = "\nheadstart: dry run interrupted (it writes nothing)\n";
+  WriteAll(kText, sizeof kText - 1);
+  _exit(kExitInterrupted);
+}
+
+}  // namespace
+
+void InstallDryRunStopSignals() {
+  struct sigaction action {};
+  action.sa_handler = OnDryRunStopSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGUSR1, &action, nullptr);
+}
+
 std::string DefaultOutDir(const std::string& name) {
   return (fs::path("runs") / (name + "-" + UtcNow("%Y%m%dT%H%M%SZ"))).string();
 }
@@ -437,7 +456,7 @@ void CheckShardParent(const fs::path& out_dir, const ShardId& shard) {
     // A merged folder holds results.h5 beside its shards: the run folder's own checks apply.
     if (fs::exists(out_dir / "results.h5", error)) return;
     for (const auto& entry : fs::directory_iterator(out_dir, error)) {
-      if (!ShardOfFolderName(entry.path().filename().string())) continue;
+      if (!entry.is_directory() || !ShardOfFolderName(entry.path().filename().string())) continue;
       throw InputError(entry.path().string() +
                        ": shards of a run are there (run the others with --shard, then headstart "
                        "merge " +
@@ -472,31 +491,33 @@ void CheckShardParent(const fs::path& out_dir, const ShardId& shard) {
   }
 }
 
-// The other shards of this split already in OUT must be of this run too, and started by this
-// build, or the merge would refuse them after every shard ran (it compares the builds that
-// started the shards: a --force of this one would not help it). Nothing is made or locked.
+// The other shards of this split already in OUT must be of this run too, started by the build
+// (and with the robot and expert files) this shard was started by, or the merge would refuse them
+// after every shard ran: the merge compares the builds that started the shards, so a shard that
+// exists is judged by its own provenance.txt (its resume checks this build against it), a new one
+// by this build. Nothing is made or locked.
 void CheckSiblingShards(const ExperimentSpec& experiment, const fs::path& out,
                         const ShardId& shard) {
   std::error_code error;
   if (!shard.sharded() || !fs::is_directory(out, error)) return;
   const fs::path own = out / ShardFolderName(shard);
+  const std::optional<io::Provenance> own_start = ReadRunProvenance(own.string());
+  const io::Provenance& reference = own_start ? *own_start : experiment.provenance;
   for (const auto& entry : fs::directory_iterator(out, error)) {
     const std::optional<ShardId> other = ShardOfFolderName(entry.path().filename().string());
-    if (!other || other->count != shard.count || entry.path() == own) continue;
+    if (!other || other->count != shard.count || entry.path() == own || !entry.is_directory())
+      continue;
     RunFolder::Check(entry.path(), *experiment.config, FolderMode::kResumeIfPresent,
                      kShardManifest);
     const std::optional<io::Provenance> started = ReadRunProvenance(entry.path().string());
-    if (!started || experiment.provenance.build.empty()) continue;
-    std::string list;
-    for (const std::string& d : io::BuildDifferences(WithoutResumeHistory(*started),
-                                                     WithoutResumeHistory(experiment.provenance)))
-      list += "\n  " + d;
-    if (list.empty()) continue;
-    throw InputError((entry.path() / "provenance.txt").string() +
-                     ": that shard was started by a different build of headstart, and the merge "
-                     "needs every shard of a run started by one build: run this shard with that "
-                     "build, or start the whole sweep in another --out (nothing was changed):" +
-                     list);
+    if (!started || reference.build.empty()) continue;
+    const std::string mismatch = ShardStartMismatch(reference, own.filename().string(), *started,
+                                                    entry.path().filename().string());
+    if (mismatch.empty()) continue;
+    throw InputError((entry.path() / "provenance.txt").string() + ": " + mismatch +
+                     ", and the merge needs every shard of a run started by one build with the "
+                     "same files: run this shard with that build and those files, or start the "
+                     "whole sweep in another --out (nothing was changed)");
   }
 }
 
@@ -516,7 +537,7 @@ void CheckOutForDryRun(const ExperimentSpec& experiment, const fs::path& out, co
   CheckShardParent(out, shard);
   RunFolder::Check(dir, *experiment.config, mode, shard.sharded() ? kShardManifest : "results.h5");
   if (mode != FolderMode::kStart && fs::exists(dir / "config.ini", error))
-    (void)CheckResumeBuild(dir.string(), experiment, force);
+    (void)CheckResumeBuild(dir.string(), experiment, force, /*dry_run=*/true);
   CheckSiblingShards(experiment, out, shard);
 }
 
@@ -584,7 +605,15 @@ int RunExperiment(const ExperimentSpec& experiment, const RunOptions& options) {
   if (folder.resuming()) {
     for (const std::size_t i : selected) {
       const std::string path = folder.checkpoint_path(experiment.jobs[i].id).string();
-      const auto saved = ReadJobCheckpoint(path, experiment.jobs[i].id);
+      const auto saved = [&] {
+        try {
+          return ReadJobCheckpoint(path, experiment.jobs[i].id);
+        } catch (const InputError& error) {
+          throw InputError(std::string(error.what()) +
+                           " (a job's checkpoint: remove it, and the job runs again from its "
+                           "first episode)");
+        }
+      }();
       if (!saved) continue;
       RequireCheckpointOf(*saved, experiment.jobs[i], path);
       counters.episodes_done.fetch_add(static_cast<std::int64_t>(saved->episodes.size()));

@@ -39,6 +39,10 @@ std::atomic<bool>& StopRequested();
 /// First SIGINT/SIGTERM/SIGUSR1 requests a stop; a second one ends the process at once, printing
 /// the same "interrupted" and "resume with:" lines (the last checkpoints stay valid).
 void InstallStopSignals();
+/// For a dry run, which makes nothing to checkpoint: the first SIGINT/SIGTERM/SIGUSR1 ends the
+/// process at once with kExitInterrupted (it times one episode per task, which the stop flag
+/// would let run to its end).
+void InstallDryRunStopSignals();
 
 /// Runs the experiment and returns the exit code. Throws InputError for bad input (existing
 /// output folder without --resume, unwritable folder, ...).

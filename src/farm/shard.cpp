@@ -174,13 +174,9 @@ io::Provenance MergedProvenance(const std::map<int, fs::path>& shards,
       first_name = name;
       continue;
     }
-    std::vector<std::string> differences = io::BuildDifferences(*merged, p);
-    for (const std::string& file : ChangedInputFiles(*merged, p, first_name, name))
-      differences.push_back("input file of " + file);
-    for (const std::string& d : differences) {
-      problems.push_back(name + " was run by another build or with other inputs than " +
-                         first_name + ": " + d);
-    }
+    if (const std::string mismatch = ShardStartMismatch(*merged, first_name, p, name);
+        !mismatch.empty())
+      problems.push_back(mismatch);
   }
   if (!merged) return {};
   std::string host_list;
@@ -337,13 +333,19 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
   // and checkpoints (or beside other shards) would be reported as theirs and block their resume.
   if (!out_dir.empty() && fs::is_directory(out, error) && !fs::equivalent(out, dir, error) &&
       !fs::exists(out / "results.h5", error)) {  // that one is named below
+    // An earlier merge of this run (its results.h5 removed to merge again) left its config.ini
+    // and provenance.txt: that folder is this run's.
     for (const auto& entry : fs::directory_iterator(out, error)) {
       const std::string name = entry.path().filename().string();
-      if (name == "config.ini" || name == "provenance.txt" || name == "jobs" ||
-          ShardOfFolderName(name)) {
+      if (name == "jobs" || ShardOfFolderName(name)) {
         throw InputError(out.string() + ": holds a run of its own (" + name +
                          "); merge into a new or empty --out (nothing was written)");
       }
+    }
+    if (fs::exists(out / "config.ini", error)) {
+      CheckSameConfig(out / "config.ini", *config,
+                      "merge --out " + out.string() +
+                          " holds another run (its config.ini; nothing was written):");
     }
   }
   fs::create_directories(out, error);
@@ -366,7 +368,20 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
     run_timing.threads = std::max(run_timing.threads, m.threads);
   }
   const JobResultsView results(experiment.jobs.size(), [&](std::size_t i) {
-    auto saved = ReadJobCheckpoint(checkpoint_of(i).string(), experiment.jobs[i].id);
+    auto saved = [&] {
+      try {
+        return ReadJobCheckpoint(checkpoint_of(i).string(), experiment.jobs[i].id);
+      } catch (const InputError& damaged) {
+        const fs::path& shard_dir = shards.at(partition[i] + 1);
+        throw InputError(std::string(damaged.what()) + " (remove it and " +
+                         (shard_dir / kShardManifest).string() +
+                         ", then run that shard again "
+                         "with --shard " +
+                         std::to_string(partition[i] + 1) + "/" + std::to_string(count) +
+                         " --resume: the job runs again; nothing was "
+                         "written)");
+      }
+    }();
     if (saved) RequireCheckpointOf(*saved, experiment.jobs[i], checkpoint_of(i).string());
     if (!saved || !saved->finished)
       throw InputError(checkpoint_of(i).string() + ": the job has not finished");

@@ -94,9 +94,10 @@ std::array<double, 4> RawRow(const tasks::Observation& observation) {
 // The world
 
 TeleopWorld TeleopWorldFromConfig(const io::Config& config, const std::string& job_id) {
-  // The learners are not made: their expert may be the demonstrations this session records.
+  // Learners whose expert file does not exist yet are not made: it may be the demonstrations
+  // this session records.
   const farm::ExperimentSpec experiment = farm::BuildExperiment(
-      std::make_shared<const io::Config>(config), farm::JobChecks::kWorldOnly);
+      std::make_shared<const io::Config>(config), farm::JobChecks::kSkipMissingExpertFiles);
   const farm::JobSpec* job = nullptr;
   std::string ids;
   for (const farm::JobSpec& j : experiment.jobs) {
@@ -151,6 +152,14 @@ TeleopWorld TeleopWorldFromText(const std::string& config_text, const std::strin
                      " (set TMPDIR to a writable folder)");
   }
   const std::filesystem::path file = name;
+  // Removed however this function ends (an error while loading too).
+  struct RemovedAtExit {
+    std::filesystem::path path;
+    ~RemovedAtExit() {
+      std::error_code ignored;
+      std::filesystem::remove(path, ignored);
+    }
+  } const removed{file};
   bool written = true;
   for (std::size_t at = 0; at < config_text.size() && written;) {
     const ssize_t n = ::write(fd, config_text.data() + at, config_text.size() - at);
@@ -158,19 +167,15 @@ TeleopWorld TeleopWorldFromText(const std::string& config_text, const std::strin
     if (written) at += static_cast<std::size_t>(n);
   }
   ::close(fd);
-  if (!written) {
-    std::filesystem::remove(file, no_folder);
+  if (!written)
     throw InputError(file.string() + ": cannot write a temporary config (a full disk?)");
-  }
   std::shared_ptr<const io::Config> config;
   try {
     config = std::make_shared<const io::Config>(
         io::LoadConfig(farm::ExperimentSchema(), {file.string()}, {}));
   } catch (const InputError& e) {
-    std::filesystem::remove(file);
     throw InputError(what + ": its config does not load with this headstart: " + e.what());
   }
-  std::filesystem::remove(file);
   TeleopWorld world;
   world.config = config;
   world.config_text = config->ToIni();

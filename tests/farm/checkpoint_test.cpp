@@ -111,10 +111,6 @@ TEST(Checkpoint, EverySingleBitFlipIsRefusedNamingTheFile) {
       ADD_FAILURE() << "a flipped bit at byte " << at << " was read silently";
     } catch (const InputError& error) {
       EXPECT_NE(std::string(error.what()).find(damaged_path), std::string::npos) << error.what();
-      // And what to do about it.
-      EXPECT_NE(std::string(error.what()).find("remove it, and the job runs again"),
-                std::string::npos)
-          << error.what();
     }
   }
   fs::remove_all(dir);

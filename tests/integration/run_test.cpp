@@ -161,10 +161,14 @@ TEST(RunIntegration, DryRunListsJobsAndRunsNothing) {
 TEST(RunIntegration, ADryRunStopsAtOnceOnCtrlC) {
   const std::string command = HeadstartExecutable() + " run " + Config("smoke.ini") +
                               " --set scripted.episode_seconds=3600 --dry-run";
-  const CommandResult run = RunCommand("bash -c '" + command +
-                                       " > /dev/null & pid=$!; sleep 0.5; kill -INT $pid; "
-                                       "wait $pid; echo rc=$?'");
-  EXPECT_NE(run.output.find("rc=130"), std::string::npos) << run.output;
+  for (const char* signal : {"INT", "TERM"}) {
+    const CommandResult run =
+        RunCommand("bash -c '" + command + " > /dev/null & pid=$!; sleep 0.5; kill -" + signal +
+                   " $pid; wait $pid; echo rc=$?'");
+    // The documented exit code, not a death by the signal (143 for SIGTERM).
+    EXPECT_NE(run.output.find("rc=130"), std::string::npos) << signal << ": " << run.output;
+    EXPECT_NE(run.output.find("dry run interrupted"), std::string::npos) << run.output;
+  }
 }
 
 TEST(RunIntegration, DryRunEstimatesTheResultsFileSize) {

@@ -158,7 +158,7 @@ TEST(Shards, MergeRefusesIncompleteOrMismatchedShardsAndWritesNothing) {
   WriteFile(provenance, edited);
   merge = RunHeadstart("merge " + out.string());
   EXPECT_EQ(merge.exit_code, 2) << merge.output;
-  EXPECT_NE(merge.output.find("shard-3-of-3 was run by another build"), std::string::npos)
+  EXPECT_NE(merge.output.find("shard-3-of-3 was started by another build"), std::string::npos)
       << merge.output;
   EXPECT_NE(merge.output.find("git_commit"), std::string::npos) << merge.output;
   EXPECT_FALSE(fs::exists(out / "results.h5"));
@@ -226,11 +226,21 @@ TEST(Shards, WhatCouldNotBeMergedIsRefusedBeforeItRuns) {
     const CommandResult other =
         RunHeadstart("run " + args + dry + " --shard 2/2 --out " + out.string());
     EXPECT_EQ(other.exit_code, 2) << other.output;
-    EXPECT_NE(other.output.find("that shard was started by a different build"), std::string::npos)
+    EXPECT_NE(other.output.find("shard-1-of-2 was started by another build"), std::string::npos)
         << other.output;
-    EXPECT_NE(other.output.find("git_commit: 0ther"), std::string::npos) << other.output;
+    EXPECT_NE(other.output.find("-> 0ther"), std::string::npos) << other.output;
   }
   EXPECT_FALSE(fs::exists(out / "shard-2-of-2"));
+  // Or with another robot file (its recorded checksum edited): the merge compares those too.
+  std::string other_urdf = original;
+  const auto urdf = other_urdf.find("file urdf ") + std::string("file urdf ").size();
+  other_urdf[urdf] = other_urdf[urdf] == '0' ? '1' : '0';
+  WriteFile(provenance, other_urdf);
+  const CommandResult files =
+      RunHeadstart("run " + args + " --dry-run --shard 2/2 --out " + out.string());
+  EXPECT_EQ(files.exit_code, 2) << files.output;
+  EXPECT_NE(files.output.find("input file of"), std::string::npos) << files.output;
+  WriteFile(provenance, edited);
   // Its own resume: the dry run refuses as the resume would, and --force passes.
   const CommandResult resume =
       RunHeadstart("run " + args + " --dry-run --resume --shard 1/2 --out " + out.string());
@@ -242,14 +252,55 @@ TEST(Shards, WhatCouldNotBeMergedIsRefusedBeforeItRuns) {
       0);
   WriteFile(provenance, original);
   ASSERT_EQ(RunHeadstart("run " + args + " --shard 2/2 --out " + out.string()).exit_code, 0);
+  // Both shards started by one other build (a rebuild since): a forced resume of one is judged
+  // against the build that started it, as the merge judges them, not against this build.
+  const fs::path provenance2 = out / "shard-2-of-2" / "provenance.txt";
+  const std::string original2 = ReadBytes(provenance2);
+  std::string edited2 = original2;
+  edited2.insert(edited2.find("git_commit = ") + std::string("git_commit = ").size(), "0ther");
+  WriteFile(provenance, edited);
+  WriteFile(provenance2, edited2);
+  for (const char* dry : {" --dry-run", ""}) {
+    const CommandResult forced =
+        RunHeadstart("run " + args + dry + " --resume --force --shard 1/2 --out " + out.string());
+    EXPECT_EQ(forced.exit_code, 0) << forced.output;
+  }
+  WriteFile(provenance, original);
+  WriteFile(provenance2, original2);
   // A merge into a folder holding an unfinished run of one process.
   const fs::path other_run = FreshDir("shards_early_other");
   WriteFile(other_run / "config.ini", "[run]\n");
   const CommandResult into = RunHeadstart("merge " + out.string() + " --out " + other_run.string());
   EXPECT_EQ(into.exit_code, 2) << into.output;
-  EXPECT_NE(into.output.find("holds a run of its own (config.ini)"), std::string::npos)
+  EXPECT_NE(into.output.find("holds another run (its config.ini"), std::string::npos)
       << into.output;
   EXPECT_FALSE(fs::exists(other_run / "results.h5"));
+  fs::create_directories(other_run / "jobs");
+  WriteFile(other_run / "config.ini", ReadBytes(out / "shard-1-of-2" / "config.ini"));
+  const CommandResult checkpoints =
+      RunHeadstart("merge " + out.string() + " --out " + other_run.string());
+  EXPECT_EQ(checkpoints.exit_code, 2) << checkpoints.output;
+  EXPECT_NE(checkpoints.output.find("holds a run of its own (jobs)"), std::string::npos)
+      << checkpoints.output;
+  // A folder an earlier merge of this run left (its results.h5 removed) takes the merge again.
+  const fs::path again = FreshDir("shards_early_again");
+  ASSERT_EQ(RunHeadstart("merge " + out.string() + " --quiet --out " + again.string()).exit_code,
+            0);
+  fs::remove(again / "results.h5");
+  EXPECT_EQ(RunHeadstart("merge " + out.string() + " --quiet --out " + again.string()).exit_code,
+            0);
+  // A damaged checkpoint of a finished shard: the merge says how to run its job again.
+  const fs::path jobs = out / "shard-2-of-2" / "jobs";
+  const fs::path checkpoint = fs::directory_iterator(jobs)->path();
+  const std::string bytes = ReadBytes(checkpoint);
+  WriteFile(checkpoint, bytes.substr(0, bytes.size() / 2));
+  const CommandResult damaged = RunHeadstart("merge " + out.string());
+  EXPECT_EQ(damaged.exit_code, 2) << damaged.output;
+  EXPECT_NE(damaged.output.find("shard.h5, then run that shard again with --shard 2/2 --resume"),
+            std::string::npos)
+      << damaged.output;
+  EXPECT_FALSE(fs::exists(out / "results.h5"));
+  WriteFile(checkpoint, bytes);
   EXPECT_EQ(RunHeadstart("merge " + out.string() + " --quiet").exit_code, 0);
 }
 
