@@ -269,18 +269,14 @@ void PrintDryRun(const ExperimentSpec& experiment, int threads, const ShardId& s
   }
 }
 
-}  // namespace
-
-void InstallStopSignals() {
+// The stop signals: SIGINT, SIGTERM and SIGUSR1 (the warning many Slurm sites send before
+// preempting).
+void OnStopSignals(void (*handler)(int)) {
   struct sigaction action {};
-  action.sa_handler = OnStopSignal;
+  action.sa_handler = handler;
   sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-  sigaction(SIGUSR1, &action, nullptr);  // the warning many Slurm sites send before preempting
+  for (const int number : {SIGINT, SIGTERM, SIGUSR1}) sigaction(number, &action, nullptr);
 }
-
-namespace {
 
 void OnDryRunStopSignal(int) {
   constexpr char kText[] = "\nheadstart: dry run interrupted (it writes nothing)\n";
@@ -290,14 +286,9 @@ void OnDryRunStopSignal(int) {
 
 }  // namespace
 
-void InstallDryRunStopSignals() {
-  struct sigaction action {};
-  action.sa_handler = OnDryRunStopSignal;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-  sigaction(SIGUSR1, &action, nullptr);
-}
+void InstallStopSignals() { OnStopSignals(OnStopSignal); }
+
+void InstallDryRunStopSignals() { OnStopSignals(OnDryRunStopSignal); }
 
 std::string DefaultOutDir(const std::string& name) {
   return (fs::path("runs") / (name + "-" + UtcNow("%Y%m%dT%H%M%SZ"))).string();
