@@ -245,6 +245,13 @@ std::string ClosestName(const std::string& word, const std::vector<std::string>&
   return Closest(word, candidates);
 }
 
+// One INI source: a file read when it is parsed, or a text already in memory named `path` in
+// messages.
+struct ConfigSource {
+  std::string path;
+  const std::string* text = nullptr;
+};
+
 namespace {
 
 std::vector<std::string> Sections(const ConfigSchema& schema) {
@@ -353,8 +360,9 @@ po::options_description Description(const ConfigSchema& schema) {
   return description;
 }
 
-std::vector<Entry> ParseFile(const ConfigSchema& schema, const std::string& path) {
-  std::string text = ReadFileText(path);
+std::vector<Entry> ParseFile(const ConfigSchema& schema, const ConfigSource& source) {
+  const std::string& path = source.path;
+  std::string text = source.text ? *source.text : ReadFileText(path);
   // Editors on Windows start UTF-8 files with a byte order mark; it is no part of the first line.
   if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);
   const ScannedLines scanned = ScanLines(text);
@@ -715,6 +723,18 @@ Config DefaultConfig(const ConfigSchema& schema) {
 
 Config LoadConfig(const ConfigSchema& schema, const std::vector<std::string>& files,
                   const std::vector<std::string>& set_overrides) {
+  std::vector<ConfigSource> sources;
+  for (const std::string& path : files) sources.push_back({path});
+  return LoadConfigSources(schema, sources, set_overrides);
+}
+
+Config LoadConfigText(const ConfigSchema& schema, const std::string& text,
+                      const std::string& name) {
+  return LoadConfigSources(schema, {{name, &text}}, {});
+}
+
+Config LoadConfigSources(const ConfigSchema& schema, const std::vector<ConfigSource>& files,
+                         const std::vector<std::string>& set_overrides) {
   Config config = DefaultConfig(schema);
   std::map<std::string, SweepAxis> sweep;
   // Where each key was last set and the file of its last sweep (the axis keeps where): a later
@@ -728,9 +748,9 @@ Config LoadConfig(const ConfigSchema& schema, const std::vector<std::string>& fi
   std::map<std::string, Place> last_value;
   std::map<std::string, std::size_t> sweep_file;
   for (std::size_t file = 0; file < files.size(); ++file) {
-    const std::string& path = files[file];
+    const std::string& path = files[file].path;
     std::map<std::string, int> first_line;
-    for (const auto& entry : ParseFile(schema, path)) {
+    for (const auto& entry : ParseFile(schema, files[file])) {
       const std::string where = Where(path, entry.line);
       if (const auto [previous, inserted] = first_line.emplace(entry.name, entry.line); !inserted) {
         throw InputError(where + ": duplicate key " + ShownValue(entry.name) +

@@ -68,6 +68,8 @@ std::string SweepListText(const std::vector<std::string>& values);
 /// The origin of a key no file or --set gave a value.
 inline constexpr const char* kDefaultOrigin = "default";
 
+struct ConfigSource;  // a file or an in-memory text (config.cpp)
+
 /// Resolved values of every schema key. Getters throw InternalError for an unknown key or a type
 /// mismatch (a programming error, not the user's).
 class Config {
@@ -97,8 +99,8 @@ class Config {
   bool operator==(const Config& other) const;
 
  private:
-  friend Config LoadConfig(const ConfigSchema&, const std::vector<std::string>&,
-                           const std::vector<std::string>&);
+  friend Config LoadConfigSources(const ConfigSchema&, const std::vector<ConfigSource>&,
+                                  const std::vector<std::string>&);
   friend Config DefaultConfig(const ConfigSchema&);
   const ConfigSchema* schema_ = nullptr;
   std::map<std::string, std::string> values_;  // normalised text
@@ -125,6 +127,14 @@ Config DefaultConfig(const ConfigSchema& schema);
 /// what is allowed. The schema must outlive the Config.
 Config LoadConfig(const ConfigSchema& schema, const std::vector<std::string>& files,
                   const std::vector<std::string>& set_overrides);
+
+/// As LoadConfig for one INI text held in memory (a config stored in a file's attribute), named
+/// `name` in its messages.
+Config LoadConfigText(const ConfigSchema& schema, const std::string& text, const std::string& name);
+
+/// LoadConfig's body, over files and in-memory texts (config.cpp).
+Config LoadConfigSources(const ConfigSchema& schema, const std::vector<ConfigSource>& sources,
+                         const std::vector<std::string>& set_overrides);
 
 /// The candidate within a plausible typo's distance of `word` (case-insensitive), else "".
 std::string ClosestName(const std::string& word, const std::vector<std::string>& candidates);

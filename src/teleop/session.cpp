@@ -1,15 +1,9 @@
 #include "teleop/session.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -136,43 +130,10 @@ TeleopWorld TeleopWorldFromConfig(const io::Config& config, const std::string& j
 }
 
 TeleopWorld TeleopWorldFromText(const std::string& config_text, const std::string& what) {
-  // LoadConfig reads files: the text goes through a temporary one of this process's own, made
-  // with O_EXCL (mkstemps), so that nothing planted under a predictable name is followed.
-  std::error_code no_folder;
-  const std::filesystem::path folder = std::filesystem::temp_directory_path(no_folder);
-  if (no_folder) {
-    const char* tmpdir = std::getenv("TMPDIR");
-    throw InputError(std::string("the temporary folder (TMPDIR=") + (tmpdir ? tmpdir : "") +
-                     "): " + no_folder.message() + ": set TMPDIR to an existing folder");
-  }
-  std::string name = (folder / "headstart-teleop-config-XXXXXX.ini").string();
-  const int fd = ::mkstemps(name.data(), 4);
-  if (fd < 0) {
-    throw InputError(name + ": cannot make a temporary config: " + std::strerror(errno) +
-                     " (set TMPDIR to a writable folder)");
-  }
-  const std::filesystem::path file = name;
-  // Removed however this function ends (an error while loading too).
-  struct RemovedAtExit {
-    std::filesystem::path path;
-    ~RemovedAtExit() {
-      std::error_code ignored;
-      std::filesystem::remove(path, ignored);
-    }
-  } const removed{file};
-  bool written = true;
-  for (std::size_t at = 0; at < config_text.size() && written;) {
-    const ssize_t n = ::write(fd, config_text.data() + at, config_text.size() - at);
-    written = n > 0;
-    if (written) at += static_cast<std::size_t>(n);
-  }
-  ::close(fd);
-  if (!written)
-    throw InputError(file.string() + ": cannot write a temporary config (a full disk?)");
   std::shared_ptr<const io::Config> config;
   try {
     config = std::make_shared<const io::Config>(
-        io::LoadConfig(farm::ExperimentSchema(), {file.string()}, {}));
+        io::LoadConfigText(farm::ExperimentSchema(), config_text, what + " (its config)"));
   } catch (const InputError& e) {
     throw InputError(what + ": its config does not load with this headstart: " + e.what());
   }

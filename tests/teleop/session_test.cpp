@@ -80,22 +80,24 @@ TEST(TeleopWorld, IsTheFirstDribbleJobsWorldAndItsTextRebuildsIt) {
   const TeleopWorld for_learners = World({"dribble.agents=qinit,imitative", "dribble.expert=demos",
                                           "dribble.expert_file=/nonexistent/demos.h5"});
   EXPECT_EQ(for_learners.job_id, "dribble-qinit-s00");
-  // A TMPDIR that does not exist is bad input naming it (it was an internal error).
+  // The stored text is loaded as it is, through no temporary file: a TMPDIR that does not exist
+  // (an internal error once, then bad input naming it) is no concern of it.
   const char* tmpdir = std::getenv("TMPDIR");
   const std::string saved = tmpdir ? tmpdir : "";
   ::setenv("TMPDIR", "/nonexistent/headstart-tmp", 1);
-  try {
-    (void)TeleopWorldFromText(world.config_text, "test");
-    ADD_FAILURE() << "a missing TMPDIR was accepted";
-  } catch (const InputError& error) {
-    EXPECT_NE(std::string(error.what()).find("TMPDIR=/nonexistent/headstart-tmp"),
-              std::string::npos)
-        << error.what();
-  }
+  EXPECT_EQ(TeleopWorldFromText(world.config_text, "test").config_text, world.config_text);
   if (tmpdir) {
     ::setenv("TMPDIR", saved.c_str(), 1);
   } else {
     ::unsetenv("TMPDIR");
+  }
+  // A stored text that does not load names where it came from.
+  try {
+    (void)TeleopWorldFromText("[run]\nnosuch = 1\n", "demos.h5");
+    ADD_FAILURE() << "an unknown key was accepted";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("demos.h5 (its config):2"), std::string::npos)
+        << error.what();
   }
   EXPECT_THROW(ParsePacing("fast"), InputError);
 }
