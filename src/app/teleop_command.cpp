@@ -1,7 +1,6 @@
 // `headstart teleop`: a person drives the config's dribble robot from a browser page; every
 // finished episode is appended to DEMO_DIR/demos.h5 (README "Driving the robot yourself").
 
-#include <algorithm>
 #include <boost/program_options.hpp>
 #include <filesystem>
 #include <iostream>
@@ -145,10 +144,7 @@ int TeleopCommand(const std::vector<std::string>& args) {
       // name may differ: the file keeps its own config, which rebuilds the same world.
       const auto elsewhere = [](const std::string& key) {
         const std::string section = key.substr(0, key.find('.'));
-        const bool other_task =
-            section != "dribble" &&
-            std::any_of(farm::TaskKinds().begin(), farm::TaskKinds().end(),
-                        [&](const farm::TaskKind& kind) { return kind.name == section; });
+        const bool other_task = section != "dribble" && farm::FindTaskKind(section) != nullptr;
         return other_task || !farm::AffectsResults(key) || key == "run.name";  // names folders
       };
       std::string keys;

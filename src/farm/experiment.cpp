@@ -560,12 +560,20 @@ std::vector<std::string> UsedUrdfFiles(const ExperimentSpec& experiment) {
   return files;
 }
 
+namespace {
+
+// The file of expert values `job` reads (TaskKind::expert_file), "" when it reads none.
+std::string ExpertFileOf(const JobSpec& job) {
+  const TaskKind* kind = FindTaskKind(job.task);
+  return kind && kind->expert_file ? kind->expert_file(job) : "";
+}
+
+}  // namespace
+
 std::vector<std::string> UsedExpertFiles(const ExperimentSpec& experiment) {
   std::vector<std::string> files;
   for (const JobSpec& job : experiment.jobs) {
-    const TaskKind* kind = FindTaskKind(job.task);
-    if (kind == nullptr || !kind->expert_file) continue;
-    const std::string path = kind->expert_file(job);
+    const std::string path = ExpertFileOf(job);
     std::error_code ec;
     if (path.empty() || !std::filesystem::is_regular_file(path, ec)) continue;
     if (std::find(files.begin(), files.end(), path) == files.end()) files.push_back(path);
@@ -694,8 +702,7 @@ void ValidateJobsAtConfigTime(const ExperimentSpec& spec, JobChecks checks) {
   for (const JobSpec& job : spec.jobs) {
     if (!job.depends_on.empty()) continue;
     if (checks == JobChecks::kSkipMissingExpertFiles) {
-      const TaskKind* kind = FindTaskKind(job.task);
-      const std::string file = kind && kind->expert_file ? kind->expert_file(job) : "";
+      const std::string file = ExpertFileOf(job);
       std::error_code ec;
       if (!file.empty() && !std::filesystem::exists(file, ec)) continue;
     }
@@ -747,11 +754,9 @@ ExperimentSpec BuildExperiment(std::shared_ptr<const io::Config> config, JobChec
   // keeps the other tasks' axes).
   for (const io::SweepAxis& axis : c.sweep()) {
     const std::string task = SectionOf(axis.key);
-    const bool is_task = std::any_of(TaskKinds().begin(), TaskKinds().end(),
-                                     [&](const TaskKind& kind) { return kind.name == task; });
     const bool runs = std::any_of(spec.jobs.begin(), spec.jobs.end(),
                                   [&](const JobSpec& job) { return job.task == task; });
-    if (!is_task || runs) continue;
+    if (FindTaskKind(task) == nullptr || runs) continue;
     const std::string enabled = task + ".enabled";
     spec.notes.push_back("[sweep] " + axis.key +
                          (axis.origin.empty() ? std::string() : " (" + axis.origin + ")") +

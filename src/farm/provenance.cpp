@@ -91,10 +91,8 @@ std::string ShardStartMismatch(const io::Provenance& first, const std::string& f
   for (const std::string& file : ChangedInputFiles(first, other, first_name, other_name))
     items.push_back("input file of " + file);
   if (items.empty()) return "";
-  std::string text = other_name +
-                     " was started by another build or with other robot or expert "
-                     "files than " +
-                     first_name + ": ";
+  std::string text = other_name + " was started by another build or with other robot or " +
+                     "expert files than " + first_name + ": ";
   for (std::size_t i = 0; i < items.size(); ++i) text += (i ? "; " : "") + items[i];
   return text;
 }

@@ -375,11 +375,9 @@ fs::path MergeShards(const fs::path& dir, const fs::path& out_dir) {
         const fs::path& shard_dir = shards.at(partition[i] + 1);
         throw InputError(std::string(damaged.what()) + " (remove it and " +
                          (shard_dir / kShardManifest).string() +
-                         ", then run that shard again "
-                         "with --shard " +
+                         ", then run that shard again with --shard " +
                          std::to_string(partition[i] + 1) + "/" + std::to_string(count) +
-                         " --resume: the job runs again; nothing was "
-                         "written)");
+                         " --resume: the job runs again; nothing was written)");
       }
     }();
     if (saved) RequireCheckpointOf(*saved, experiment.jobs[i], checkpoint_of(i).string());
