@@ -34,7 +34,17 @@ po::variables_map ParseArguments(const std::vector<std::string>& args,
                                  const po::options_description& options,
                                  const po::positional_options_description& positional) {
   po::variables_map vm;
-  po::store(po::command_line_parser(args).options(options).positional(positional).run(), vm);
+  try {
+    po::store(po::command_line_parser(args).options(options).positional(positional).run(), vm);
+  } catch (const po::invalid_option_value& error) {
+    // Boost names the option but not what it takes: the option's own help line says that.
+    const std::string name = error.get_option_name();
+    const po::option_description* described =
+        options.find_nothrow(name.substr(name.find_first_not_of('-')), false);
+    throw InputError(std::string(error.what()) +
+                     (described != nullptr ? ": " + name + " takes " + described->description()
+                                           : std::string(" (see --help)")));
+  }
   po::notify(vm);
   std::set<std::string> positional_names;
   for (unsigned i = 0; i < positional.max_total_count() && i < 16; ++i)

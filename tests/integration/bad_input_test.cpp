@@ -112,6 +112,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"set_unknown", kOk, "--set physics.hzz=3", {"physics.hzz"}},
         BadInput{"missing_file", "", "/nonexistent/x.ini", {"/nonexistent/x.ini"}},
         BadInput{"bad_threads", kOk, "--threads -3", {"--threads"}},
+        // Not a number: Boost's message, then what the option takes (its range).
+        BadInput{"threads_not_a_number", kOk, "--threads abc", {"'abc'", "--threads", "0 .. 1024"}},
         BadInput{"missing_urdf",
                  kOk + "[humanoid]\nurdf = /nonexistent/robot.urdf\n",
                  "",

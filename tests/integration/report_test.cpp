@@ -114,6 +114,12 @@ TEST(ReportIntegration, TextFitsTheWidthAndUnknownNamesAreRefused) {
               std::string::npos)
         << full.output;
   }
+  // A width that is no number names its range, as an out-of-range one does.
+  const CommandResult wordy = RunHeadstart("report " + SmokeRun().string() + " --width wide");
+  EXPECT_EQ(wordy.exit_code, 2);
+  EXPECT_NE(wordy.output.find("--width takes text: longest line in characters, 20 .. 10000"),
+            std::string::npos)
+      << wordy.output;
   const CommandResult table = RunHeadstart("report " + SmokeRun().string() + " --table nope");
   EXPECT_EQ(table.exit_code, 2);
   EXPECT_NE(table.output.find("allowed scripted_episodes"), std::string::npos) << table.output;
