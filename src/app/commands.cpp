@@ -265,7 +265,8 @@ int RunCommand(const std::vector<std::string>& args) {
     throw InputError("give one of --resume and --resume-if-present");
   if (vm.count("shard")) run.shard = farm::ParseShard(vm["shard"].as<std::string>(), "--shard");
   run.dry_run = vm.count("dry-run") > 0;
-  if (run.dry_run) farm::InstallDryRunStopSignals();
+  if (run.dry_run)
+    farm::InstallImmediateStopSignals("\nheadstart: dry run interrupted (it writes nothing)\n");
   run.quiet = vm.count("quiet") > 0;
   if (vm.count("record")) {
     for (const std::string& spec : vm["record"].as<std::vector<std::string>>())
@@ -341,6 +342,11 @@ int MergeCommand(const std::vector<std::string>& args) {
     return farm::kExitDone;
   }
   if (!vm.count("dir")) throw InputError("merge needs the shards' folder: headstart merge DIR");
+  // results.h5 appears only complete (written to a temporary, then renamed), and the shards are
+  // only read: an interrupted merge loses nothing and is run again.
+  farm::InstallImmediateStopSignals(
+      "\nheadstart: merge interrupted: results.h5 is written only when complete and the shards "
+      "are as they were; run the merge again\n");
   const std::string out = vm.count("out") ? vm["out"].as<std::string>() : std::string();
   const std::filesystem::path results = farm::MergeShards(vm["dir"].as<std::string>(), out);
   if (!vm.count("quiet")) std::cout << io::ReportText(results.string(), io::ReportFormat::kText);

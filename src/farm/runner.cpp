@@ -278,9 +278,11 @@ void OnStopSignals(void (*handler)(int)) {
   for (const int number : {SIGINT, SIGTERM, SIGUSR1}) sigaction(number, &action, nullptr);
 }
 
-void OnDryRunStopSignal(int) {
-  constexpr char kText[] = "\nheadstart: dry run interrupted (it writes nothing)\n";
-  WriteAll(kText, sizeof kText - 1);
+std::atomic<const char*> g_immediate_stop_text{""};
+
+void OnImmediateStopSignal(int) {
+  const char* text = g_immediate_stop_text.load();
+  WriteAll(text, std::strlen(text));  // strlen is async-signal-safe
   _exit(kExitInterrupted);
 }
 
@@ -288,7 +290,10 @@ void OnDryRunStopSignal(int) {
 
 void InstallStopSignals() { OnStopSignals(OnStopSignal); }
 
-void InstallDryRunStopSignals() { OnStopSignals(OnDryRunStopSignal); }
+void InstallImmediateStopSignals(const char* text) {
+  g_immediate_stop_text.store(text);
+  OnStopSignals(OnImmediateStopSignal);
+}
 
 std::string DefaultOutDir(const std::string& name) {
   return (fs::path("runs") / (name + "-" + UtcNow("%Y%m%dT%H%M%SZ"))).string();

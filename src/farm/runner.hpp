@@ -39,10 +39,11 @@ std::atomic<bool>& StopRequested();
 /// First SIGINT/SIGTERM/SIGUSR1 requests a stop; a second one ends the process at once, printing
 /// the same "interrupted" and "resume with:" lines (the last checkpoints stay valid).
 void InstallStopSignals();
-/// For a dry run, which makes nothing to checkpoint: the first SIGINT/SIGTERM/SIGUSR1 ends the
-/// process at once with kExitInterrupted (it times one episode per task, which the stop flag
-/// would let run to its end).
-void InstallDryRunStopSignals();
+/// For commands with nothing to checkpoint (a dry run, which times one episode per task that the
+/// stop flag would let run to its end; a merge): the first SIGINT/SIGTERM/SIGUSR1 writes text
+/// (a string that lives as long as the process) to stderr and ends the process at once with
+/// kExitInterrupted.
+void InstallImmediateStopSignals(const char* text);
 
 /// Runs the experiment and returns the exit code. Throws InputError for bad input (existing
 /// output folder without --resume, unwritable folder, ...).

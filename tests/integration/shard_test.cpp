@@ -304,6 +304,38 @@ TEST(Shards, WhatCouldNotBeMergedIsRefusedBeforeItRuns) {
   EXPECT_EQ(RunHeadstart("merge " + out.string() + " --quiet").exit_code, 0);
 }
 
+// Merge wrote nothing on Ctrl-C but died of the signal without a word (its temporary left for the
+// next merge to remove): it says what is left and exits 130 like a run.
+TEST(Shards, AnInterruptedMergeSaysSoAndWritesNothing) {
+  const fs::path out = FreshDir("shard_merge_interrupted");
+  // Enough jobs that writing them takes a while (about 1.5 s on an idle machine).
+  const std::string args = Config("smoke.ini") +
+                           " --set scripted.episodes=1 --set scripted.episode_seconds=0.1"
+                           " --set run.seeds=1000 --quiet --threads 1";
+  for (const char* shard : {"1/2", "2/2"}) {
+    ASSERT_EQ(RunHeadstart("run " + args + " --shard " + shard + " --out " + out.string()).exit_code,
+              0);
+  }
+  // The signal is sent once merge says it is writing, so its handler is installed; polled for at
+  // most 20 s.
+  const fs::path log = out / "merge.log";
+  const CommandResult merge = RunCommand(
+      "bash -c '" + HeadstartExecutable() + " merge " + out.string() + " --quiet 2> " +
+      log.string() + " & pid=$!; for i in $(seq 400); do grep -q \"merge: writing\" " +
+      log.string() + " && break; sleep 0.05; done; kill -INT $pid; wait $pid; echo rc=$?; cat " +
+      log.string() + "'");
+  EXPECT_NE(merge.output.find("rc=130"), std::string::npos) << merge.output;
+  EXPECT_NE(merge.output.find("merge interrupted: results.h5 is written only when complete"),
+            std::string::npos)
+      << merge.output;
+  EXPECT_FALSE(fs::exists(out / "results.h5"));
+  // Run again, it merges (and removes the interrupted one's temporary).
+  EXPECT_EQ(RunHeadstart("merge " + out.string() + " --quiet").exit_code, 0);
+  EXPECT_TRUE(fs::exists(out / "results.h5"));
+  for (const auto& entry : fs::directory_iterator(out))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+}
+
 TEST(Shards, ShardNeedsOutAndAValidKOfN) {
   EXPECT_EQ(RunHeadstart("run " + Args() + " --shard 1/2").exit_code, 2);
   const CommandResult bad =
