@@ -141,11 +141,15 @@ int TeleopCommand(const std::vector<std::string>& args) {
     if (existing.header.config != header.config) {
       const teleop::TeleopWorld stored = teleop::TeleopWorldFromText(existing.header.config, path);
       // Keys of the other tasks, those that change no result (checkpoints, threads) and the run's
-      // name may differ: the file keeps its own config, which rebuilds the same world.
-      const auto elsewhere = [](const std::string& key) {
+      // name may differ, and the learners' dribble keys (alpha, agents, ...) when the dribble
+      // spec, all the episodes are played from besides the shared sections, is the file's: the
+      // file keeps its own config, which rebuilds the same world.
+      const bool same_dribble_spec = stored.spec == world.spec;
+      const auto elsewhere = [same_dribble_spec](const std::string& key) {
         const std::string section = key.substr(0, key.find('.'));
         const bool other_task = section != "dribble" && farm::FindTaskKind(section) != nullptr;
-        return other_task || !farm::AffectsResults(key) || key == "run.name";  // names folders
+        return other_task || (section == "dribble" && same_dribble_spec) ||
+               !farm::AffectsResults(key) || key == "run.name";  // names folders
       };
       std::string keys;
       for (const std::string& key : stored.config->Differences(*world.config)) {

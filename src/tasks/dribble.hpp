@@ -75,6 +75,8 @@ struct DribbleSpec {
   std::vector<double> ball_distance_edges_m{0.0, 0.35, 1.0, 20.0};
   std::vector<double> goal_bearing_edges_rad{-kPi, -0.698132, -0.174533, 0.174533, 0.698132, kPi};
   std::vector<double> goal_distance_edges_m{};  // empty: goal distance is not part of the state
+
+  bool operator==(const DribbleSpec&) const = default;
 };
 
 /// What the robot believes, relative to its body: NaN ranges and bearings when not known.

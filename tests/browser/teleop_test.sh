@@ -138,12 +138,14 @@ if [ "$rc" -ne 2 ]; then echo "FAIL another config: exit $rc, not 2"; cat "$work
 grep -q "dribble.episode_seconds" "$work/other.err"
 [ "$(sha256sum "$demos/demos.h5")" == "$sum" ]
 echo "ok   another config exits 2 naming the key, demos.h5 unchanged"
-# Keys no dribble world reads (another task's, the run's name) may differ: the session serves.
+# Keys no dribble world reads (another task's, the run's name, the learners' alpha) may differ: the
+# session serves.
 rc=0
 timeout --preserve-status -s INT 3 "$headstart" teleop "$config" --set "run.assets=$source/assets" \
-  --set head.agents=uniform --set run.name=later --out "$demos" --port 0 \
+  --set head.agents=uniform --set run.name=later --set dribble.alpha=0.3 \
+  --set dribble.eval_episodes=7 --out "$demos" --port 0 \
   >"$work/other_task.out" 2>"$work/other_task.err" || rc=$?
 if [ "$rc" -ne 0 ]; then echo "FAIL another task's keys: exit $rc, not 0"; cat "$work/other_task.err"; exit 1; fi
 grep -q "^http://127.0.0.1:" "$work/other_task.out"
 [ "$(sha256sum "$demos/demos.h5")" == "$sum" ]
-echo "ok   another task's keys may differ: the session serves, demos.h5 unchanged"
+echo "ok   another task's keys and the learners' may differ: the session serves, demos.h5 unchanged"
