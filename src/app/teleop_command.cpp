@@ -98,7 +98,7 @@ int TeleopCommand(const std::vector<std::string>& args) {
   if (vm.count("help")) {
     std::cout << options
               << "\nServes the teleop page on 127.0.0.1 (one driving client at a time) and appends "
-                 "every finished\nepisode to DEMO_DIR/demos.h5; Ctrl-C or SIGTERM stops (the "
+                 "every finished\nepisode to DEMO_DIR/demos.h5; Ctrl-C, SIGTERM or SIGHUP stops (the "
                  "episode in progress is dropped).\nExit codes: 0 stopped, 2 bad input (also a "
                  "demos.h5 of another config), 1 internal error.\n";
     return farm::kExitDone;

@@ -269,13 +269,17 @@ void PrintDryRun(const ExperimentSpec& experiment, int threads, const ShardId& s
   }
 }
 
-// The stop signals: SIGINT, SIGTERM and SIGUSR1 (the warning many Slurm sites send before
-// preempting).
+// The stop signals: SIGINT, SIGTERM, SIGUSR1 (the warning many Slurm sites send before
+// preempting) and SIGHUP (the terminal closed: an ssh session dropped), unless SIGHUP is ignored
+// (nohup), which is left as the user asked.
 void OnStopSignals(void (*handler)(int)) {
   struct sigaction action {};
   action.sa_handler = handler;
   sigemptyset(&action.sa_mask);
   for (const int number : {SIGINT, SIGTERM, SIGUSR1}) sigaction(number, &action, nullptr);
+  struct sigaction hangup {};
+  if (sigaction(SIGHUP, nullptr, &hangup) == 0 && hangup.sa_handler != SIG_IGN)
+    sigaction(SIGHUP, &action, nullptr);
 }
 
 std::atomic<const char*> g_immediate_stop_text{""};

@@ -1,5 +1,7 @@
 #include "teleop/server.hpp"
 
+#include <signal.h>
+
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -56,6 +58,10 @@ class TeleopServer::Impl {
     std::optional<asio::signal_set> signals;
     if (stop_on_signals) {
       signals.emplace(ioc_, SIGINT, SIGTERM);
+      // A closed terminal stops it the same way, unless SIGHUP is ignored (nohup).
+      struct sigaction hangup {};
+      if (sigaction(SIGHUP, nullptr, &hangup) == 0 && hangup.sa_handler != SIG_IGN)
+        signals->add(SIGHUP);
       signals->async_wait([this](const beast::error_code& ec, int) {
         if (!ec) ioc_.stop();
       });

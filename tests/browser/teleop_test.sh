@@ -141,7 +141,8 @@ echo "ok   another config exits 2 naming the key, demos.h5 unchanged"
 # Keys no dribble world reads (another task's, the run's name, the learners' alpha) may differ: the
 # session serves.
 rc=0
-timeout --preserve-status -s INT 3 "$headstart" teleop "$config" --set "run.assets=$source/assets" \
+# Stopped by SIGHUP (a closed terminal), which ends it as SIGTERM does: exit 0.
+timeout --preserve-status -s HUP 3 "$headstart" teleop "$config" --set "run.assets=$source/assets" \
   --set head.agents=uniform --set run.name=later --set dribble.alpha=0.3 \
   --set dribble.eval_episodes=7 --out "$demos" --port 0 \
   >"$work/other_task.out" 2>"$work/other_task.err" || rc=$?

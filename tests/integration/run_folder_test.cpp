@@ -147,6 +147,26 @@ TEST(RunFolderLock, UsrOneStopsLikeTermAndTemporariesOfTheDeadGoOnResume) {
   EXPECT_EQ(CompareResults(reference / "results.h5", out / "results.h5").exit_code, 0);
 }
 
+// A closed terminal (an ssh session dropped) killed the run, losing the episodes since each job's
+// last checkpoint: SIGHUP stops like SIGTERM, unless it is ignored (nohup), which is respected.
+TEST(RunFolderLock, HangupStopsLikeTermButNotUnderNohup) {
+  const std::string args = Args(kSignalledEpisodes);
+  const fs::path out = FreshDir("hup") / "run";
+  const CommandResult run = RunCommand("bash -c '" + StartInBackground(out, args) +
+                                       "sleep 0.1; kill -HUP $pid; wait $pid; echo rc=$?'");
+  if (ExitCodeIn(run.output, "rc") == 0) GTEST_SKIP() << "the run finished before the signal";
+  EXPECT_EQ(ExitCodeIn(run.output, "rc"), 130) << run.output;
+  std::ifstream log(out.string() + ".log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("resume with:"), std::string::npos) << text;
+  const fs::path kept = FreshDir("hup_nohup") / "run";
+  const CommandResult ignored =
+      RunCommand("bash -c 'nohup " + StartInBackground(kept, Args(2)) +
+                 "kill -HUP $pid; wait $pid; echo rc=$?'");
+  EXPECT_EQ(ExitCodeIn(ignored.output, "rc"), 0) << ignored.output;
+  EXPECT_TRUE(fs::exists(kept / "results.h5"));
+}
+
 TEST(RunFolderPaths, OverLongOutOrRunNameExitTwoWithTheReason) {
   const fs::path base = FreshDir("long");
   const CommandResult out =
