@@ -424,6 +424,9 @@ std::vector<json> TeleopSession::Tick() {
   if (held_) {
     action = *held_;
   } else {
+    // Until the driver's first key the episode waits: a page left open would otherwise record
+    // an episode of stops every episode_seconds, a demonstration of standing still.
+    if (decisions() == 0) return {};
     const auto stop = std::find(action_names_.begin(), action_names_.end(), "stop");
     if (stop == action_names_.end()) return {};  // the macro set: wait for a key
     action = static_cast<int>(stop - action_names_.begin());

@@ -113,7 +113,8 @@ class TeleopSession {
   std::vector<nlohmann::json> Handle(const std::string& text);
 
   /// Real time: one decision with the held key's action (stop if none is held; the macro set has
-  /// no stop: nothing happens until a key is held). Returns the messages to send (none when idle).
+  /// no stop: nothing happens until a key is held). An episode starts with its first held key:
+  /// before it, nothing happens. Returns the messages to send (none when idle).
   std::vector<nlohmann::json> Tick();
   /// Wall-clock seconds between Ticks: one decision period (1 / dribble.decision_hz).
   double decision_period_s() const;

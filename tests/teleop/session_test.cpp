@@ -167,9 +167,18 @@ TEST(TeleopSession, RealTimeActsWithTheHeldKeyEveryTickAndStopsWhenReleased) {
   session.Disconnected();
   EXPECT_EQ(session.decisions(), 0);
   EXPECT_EQ(session.episode(), 7);
-  for (int k = 0; k < 4; ++k) session.Tick();
+  // A page open but idle records nothing: the episode waits for its first key (it recorded an
+  // episode of stops every episode_seconds).
+  for (int k = 0; k < 10; ++k) EXPECT_TRUE(session.Tick().empty());
+  EXPECT_EQ(session.decisions(), 0);
+  EXPECT_TRUE(sink.episodes.empty());
+  // Once driven, a released key is a stop the driver chose, and the clock runs on.
+  session.Handle(Key("r"));
+  session.Tick();
+  session.Handle(Key("r", false));
+  for (int k = 0; k < 3; ++k) session.Tick();
   ASSERT_EQ(sink.episodes.size(), 1u);
-  EXPECT_EQ(sink.episodes[0].action, (std::vector<std::int64_t>{4, 4, 4, 4}));
+  EXPECT_EQ(sink.episodes[0].action, (std::vector<std::int64_t>{1, 4, 4, 4}));
   EXPECT_EQ(sink.episodes[0].pacing, "realtime");
   EXPECT_EQ(sink.episodes[0].episode, 7);
   EXPECT_EQ(session.episode(), 8);
