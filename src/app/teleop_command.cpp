@@ -54,17 +54,23 @@ class MadeFolders {
     }
     if (!fs::is_directory(dir)) throw InputError("--out " + dir.string() + ": not a folder");
   }
+  /// Removes the folders it made that hold nothing (the lock file aside): a session that
+  /// recorded nothing leaves nothing behind; one that recorded keeps its folder and lock file.
   ~MadeFolders() {
     if (made_.empty()) return;
     std::error_code ignored;
-    if (locked_) fs::remove(made_.front() / ".lock", ignored);
+    if (locked_) {
+      bool only_lock = true;
+      for (const auto& entry : fs::directory_iterator(made_.front(), ignored))
+        only_lock = only_lock && entry.path().filename() == ".lock";
+      if (only_lock) fs::remove(made_.front() / ".lock", ignored);
+    }
     for (const fs::path& p : made_) fs::remove(p, ignored);  // fails, as meant, unless empty
   }
   MadeFolders(const MadeFolders&) = delete;
   MadeFolders& operator=(const MadeFolders&) = delete;
   /// This process holds the folder's lock: its lock file may go with the folder.
   void Locked() { locked_ = true; }
-  void Keep() { made_.clear(); }
 
  private:
   std::vector<fs::path> made_;  // the --out folder first, if this process made it
@@ -184,7 +190,6 @@ int TeleopCommand(const std::vector<std::string>& args) {
     return static_cast<std::int64_t>(index) + 1;
   });
   teleop::TeleopServer server(session, vm["port"].as<int>());
-  made.Keep();
   std::cout << server.url() << std::endl;
   std::cerr << "teleop: driving " << world.job_id << "'s world (" << header.robot << ", "
             << teleop::PacingName(pacing) << " pacing), episode " << session.episode()

@@ -226,6 +226,30 @@ TEST(DemosIntegration, TeleopOnATakenPortLeavesNoFolder) {
   ::close(taken);
 }
 
+// A session stopped before it recorded anything left DEMO_DIR behind holding only its lock file;
+// a folder that was there before keeps its lock file and the user's files.
+TEST(DemosIntegration, TeleopThatRecordedNothingLeavesNoFolder) {
+  const std::string config = std::string(HEADSTART_SOURCE_DIR) + "/tests/configs/teleop.ini";
+  const fs::path dir = FreshDir("teleop_idle");
+  for (const fs::path& out : {dir / "new" / "demos", dir / "kept"}) {
+    if (out == dir / "kept") {
+      fs::create_directories(out);
+      WriteFile(out / "notes.txt", "mine\n");
+    }
+    // Stopped once the URL is printed (the server is up), polled for at most 30 s.
+    const fs::path log = dir / "teleop.out";
+    const CommandResult run = RunCommand(
+        "bash -c '" + HeadstartExecutable() + " teleop " + config + " --out " + out.string() +
+        " --port 0 > " + log.string() + " 2>&1 & pid=$!; for i in $(seq 600); do grep -q " +
+        "^http:// " + log.string() + " && break; sleep 0.05; done; kill -TERM $pid; wait $pid; " +
+        "echo rc=$?; cat " + log.string() + "'");
+    EXPECT_NE(run.output.find("rc=0"), std::string::npos) << run.output;
+    EXPECT_NE(run.output.find("http://127.0.0.1:"), std::string::npos) << run.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "new")) << "the folders teleop made";
+  EXPECT_EQ(ReadBytes(dir / "kept" / "notes.txt"), "mine\n");
+}
+
 TEST(DemosIntegration, ImportWritesAFileOnlyFromAValidLog) {
   const fs::path dir = FreshDir("demos_import");
   const std::string ini = WriteFile(dir / "tiny.ini", kTiny);
