@@ -1,6 +1,7 @@
 """The user-facing scripts of tools/: tools/calibrate_profile.py and tools/plot_difficulty.py on a
 small difficulty sweep of their own (bad input is one message and exit code 2, and writes nothing;
-the difficulty map looks like the other plots), tools/plot_dribble.py's legends on a transfer run,
+the difficulty map looks like the other plots; tools/plot_head.py draws a panel per sweep point),
+tools/plot_dribble.py's legends on a transfer run,
 and how tools/run hands its arguments to `headstart run` (with its build stubbed out)."""
 
 import importlib
@@ -213,6 +214,29 @@ def test_plot_difficulty_looks_like_the_other_plots(sweep, tmp_path, monkeypatch
     legend = ax.get_legend().get_window_extent()
     assert legend.x0 >= ax.get_window_extent().x1  # outside the data
     assert not list(tmp_path.iterdir())
+
+
+def test_plot_head_draws_a_panel_per_sweep_point(sweep, tmp_path, monkeypatch):
+    """A sweep drew every (agent, point) as one line of one panel: 2 x 3 curves here, 30 for the
+    difficulty map. Now a panel per point, each agent drawn alike in all, one legend."""
+    monkeypatch.syspath_prepend(str(TOOLS))
+    plot_style = importlib.import_module("plot_style")
+    plot_head = importlib.import_module("plot_head")
+    saved = {}
+    monkeypatch.setattr(plot_style, "save", lambda fig, out: saved.update(fig=fig) or ())
+    monkeypatch.setattr(sys, "argv", ["plot_head.py", str(sweep), "--out", str(tmp_path / "f.png")])
+    plot_head.main()
+    panels = [ax for ax in saved["fig"].axes if ax.get_visible()]
+    assert [ax.get_title() for ax in panels] == [f"humanoid.difficulty_scale={v}" for v in ("0", "0.5", "1")]
+    styles = []
+    for ax in panels:
+        lines = [line for line in ax.get_lines() if line.get_label() in ("uniform", "rl")]
+        assert [line.get_label() for line in lines] == ["uniform", "rl"]
+        styles.append([(line.get_color(), line.get_marker()) for line in lines])
+    assert styles[0] != [] and all(s == styles[0] for s in styles)  # an agent looks alike everywhere
+    legends = [ax.get_legend() for ax in panels if ax.get_legend()]
+    assert len(legends) == 1
+    assert [t.get_text() for t in legends[0].get_texts()] == ["uniform", "rl", "R = 0.8 (Table 2 threshold)"]
 
 
 # --- tools/run ---------------------------------------------------------------------------------
