@@ -33,15 +33,16 @@ inline constexpr int kExitInternal = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitInterrupted = 130;
 
-/// Set by SIGINT/SIGTERM/SIGUSR1 (installed by InstallStopSignals); jobs stop at their next
+/// Set by SIGINT/SIGTERM/SIGUSR1/SIGHUP (installed by InstallStopSignals); jobs stop at their next
 /// episode boundary.
 std::atomic<bool>& StopRequested();
-/// First SIGINT/SIGTERM/SIGUSR1 requests a stop; a second one ends the process at once, printing
-/// the same "interrupted" and "resume with:" lines (the last checkpoints stay valid).
+/// The first stop signal (SIGINT, SIGTERM, SIGUSR1; SIGHUP unless ignored) requests a stop; a
+/// second one ends the process at once, printing the same "interrupted" and "resume with:" lines
+/// (the last checkpoints stay valid).
 void InstallStopSignals();
 /// For commands with nothing to checkpoint (a dry run, which times one episode per task that the
-/// stop flag would let run to its end; a merge): the first SIGINT/SIGTERM/SIGUSR1 writes text
-/// (a string that lives as long as the process) to stderr and ends the process at once with
+/// stop flag would let run to its end; a merge): the first stop signal writes text (a string
+/// that lives as long as the process) to stderr and ends the process at once with
 /// kExitInterrupted.
 void InstallImmediateStopSignals(const char* text);
 
