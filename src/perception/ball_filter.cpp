@@ -170,7 +170,12 @@ Mat4 BallFilter::CovarianceAfterSighting(const PoseEstimate& robot, double range
     InitialState(predicted, noise, robot, mean, covariance);
     return covariance;
   }
-  UnscentedKalmanFilter ukf = ukf_;
+  if (lookahead_) {
+    *lookahead_ = ukf_;
+  } else {
+    lookahead_.emplace(ukf_);
+  }
+  UnscentedKalmanFilter& ukf = *lookahead_;
   const MeasurementModel model = SightingModel(robot.mean);
   VecX z(2);
   model.h(ukf.mean(), z);

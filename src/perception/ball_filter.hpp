@@ -12,6 +12,7 @@
 // (README "Sensor difficulty", measured in tests/tasks/filters_in_world_test.cpp).
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "core/observation.hpp"
 #include "perception/estimate.hpp"
@@ -104,6 +105,11 @@ class BallFilter {
 
   BallFilterParams params_;
   UnscentedKalmanFilter ukf_;
+  // The copy of ukf_ that CovarianceAfterSighting updates, kept between calls so that assigning
+  // ukf_ to it reuses its matrices and working space (an infogain decision asks for five). It
+  // holds nothing between calls; mutable as the UKF's own working space is, so a filter must not
+  // be asked from two threads at once.
+  mutable std::optional<UnscentedKalmanFilter> lookahead_;
   BallFilterCounters counters_;
   bool initialised_ = false;
   int consecutive_rejections_ = 0;

@@ -154,8 +154,9 @@ GridLocaliser::GridLocaliser(const FieldSpec& field, GridLocaliserParams params)
 
 void GridLocaliser::ResetUniform() {
   p_.assign(static_cast<std::size_t>(CellCount()), 1.0 / CellCount());
-  likelihood_.assign(p_.size(), 0.0);
-  scratch_.assign(p_.size(), 0.0);
+  // Both are 0 everywhere between updates: only a new grid needs them filled.
+  if (likelihood_.size() != p_.size()) likelihood_.assign(p_.size(), 0.0);
+  if (scratch_.size() != p_.size()) scratch_.assign(p_.size(), 0.0);
   pending_ = {};
   ActivateAll();
   Summarise(1.0, 0.0);

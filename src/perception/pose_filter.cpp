@@ -122,8 +122,11 @@ void PoseFilter::CheckNumericalReset(int resets_before) {
 }
 
 void PoseFilter::BecomeLost() {
-  if (!grid_) grid_.emplace(field_, params_.lost_grid);
-  grid_->ResetUniform();
+  if (grid_) {
+    grid_->ResetUniform();
+  } else {
+    grid_.emplace(field_, params_.lost_grid);  // built uniform
+  }
   lost_estimate_ = grid_->Estimate();
   lost_ = true;
   rejection_score_ = 0.0;
@@ -142,7 +145,12 @@ Eigen::Matrix3d PoseFilter::CovarianceAfterSighting(int post, double range_sigma
                                                     double bearing_sigma_rad) const {
   const PoseEstimate now = Estimate();
   if (post < 0 || post >= kPostCount) return now.covariance;
-  UnscentedKalmanFilter ukf = ukf_;
+  if (lookahead_) {
+    *lookahead_ = ukf_;
+  } else {
+    lookahead_.emplace(ukf_);
+  }
+  UnscentedKalmanFilter& ukf = *lookahead_;
   if (lost_) {
     if (!IsSymmetricPositiveDefinite(now.covariance)) return now.covariance;
     ukf.SetState(PoseVector(now.mean), now.covariance);

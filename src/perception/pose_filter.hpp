@@ -122,6 +122,11 @@ class PoseFilter {
   // Range and bearing of each post from a pose: built once, as the posts never move.
   std::array<MeasurementModel, kPostCount> post_models_;
   UnscentedKalmanFilter ukf_;
+  // The copy of ukf_ that CovarianceAfterSighting updates, kept between calls so that assigning
+  // ukf_ to it reuses its matrices and working space (an infogain decision asks for five). It
+  // holds nothing between calls; mutable as the UKF's own working space is, so a filter must not
+  // be asked from two threads at once.
+  mutable std::optional<UnscentedKalmanFilter> lookahead_;
   PoseFilterCounters counters_;
   double rejection_score_ = 0.0;
   bool lost_ = false;
