@@ -25,6 +25,9 @@ int ReadPossiblyUncheckedHdf5(const std::string& path, const std::function<int()
   const pid_t child = ::fork();
   if (child < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
   if (child == 0) {
+    // A crash must end the child by its signal, which is how the parent tells it from an exit:
+    // a sanitizer's handler (the asan-ubsan build) would turn it into exit code 1.
+    for (const int crash : {SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL}) std::signal(crash, SIG_DFL);
     int code = farm::kExitInternal;
     try {
       code = read();
