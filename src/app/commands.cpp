@@ -493,6 +493,17 @@ int InspectCommand(const std::vector<std::string>& args) {
   if (std::filesystem::is_directory(path))
     path = (std::filesystem::path(path) / "results.h5").string();
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
+  // Typed and sized before it is opened: a pipe would block the open.
+  if (!std::filesystem::is_regular_file(path)) {
+    throw InputError(path +
+                     ": not a regular file (a device, pipe or socket), neither a headstart policy "
+                     "file nor a results.h5");
+  }
+  std::error_code size_error;
+  if (std::filesystem::file_size(path, size_error) == 0 && !size_error) {
+    throw InputError(path +
+                     ": the file is empty, neither a headstart policy file nor a results.h5");
+  }
   // Chosen by content, not by the file name: a policy starts with its magic, anything else must
   // be a results.h5 (H5File names the file when it is not HDF5).
   if (io::IsPolicyFile(path)) {

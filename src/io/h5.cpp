@@ -158,7 +158,8 @@ void VerifySeal(const std::string& path, std::uint64_t file_bytes) {
 bool IsUncheckedHdf5(const std::string& path) {
   // Anything but a checksum block: libhdf5 also finds a superblock after another tool's user
   // block (at 512, 1024, 2048, ... bytes), and parses it unchecked.
-  Descriptor file(path, O_RDONLY);
+  // Non-blocking: a pipe's open would wait for a writer (and a pipe is no HDF5 file anyway).
+  Descriptor file(path, O_RDONLY | O_NONBLOCK);
   unsigned char head[8] = {};
   return file.get() >= 0 && ReadAt(file.get(), head, sizeof head, 0) &&
          std::memcmp(head, kSealMagic, sizeof head) != 0;

@@ -401,6 +401,9 @@ PolicyData DecodePolicy(const std::vector<std::uint8_t>& bytes, const std::strin
 }
 
 bool IsPolicyFile(const std::string& path) {
+  // Only a regular file is opened: a pipe would block the open until a writer came.
+  std::error_code ignored;
+  if (!std::filesystem::is_regular_file(path, ignored)) return false;
   std::ifstream in(path, std::ios::binary);
   std::array<char, 8> head{};
   if (!in.read(head.data(), static_cast<std::streamsize>(head.size()))) return false;

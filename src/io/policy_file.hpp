@@ -95,7 +95,8 @@ std::vector<std::uint8_t> EncodePolicy(const PolicyData& policy);
 /// checksum, truncation, any invalid field).
 PolicyData DecodePolicy(const std::vector<std::uint8_t>& bytes, const std::string& source);
 
-/// True when the file starts with the policy magic (false for a missing or short file).
+/// True when the file is a regular file that starts with the policy magic (false for a missing,
+/// short or non-regular one, such as a pipe, which is not opened).
 bool IsPolicyFile(const std::string& path);
 /// Reads and decodes a policy file (InputError for a missing, unreadable or invalid file).
 PolicyData ReadPolicyFile(const std::string& path);

@@ -224,6 +224,16 @@ TEST_F(ExportIntegration, InspectOfAFileThatIsNeitherSaysWhatItExpected) {
   const CommandResult r = RunHeadstart("inspect " + text);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   ExpectParts(r, {text, "neither a headstart policy file", "nor a results.h5"});
+  // An empty file was called an empty HDF5 file; a pipe blocked inspect in its open.
+  const std::string empty = WriteFile(dir_ / "empty.policy", "");
+  const CommandResult nothing = RunHeadstart("inspect " + empty);
+  EXPECT_EQ(nothing.exit_code, 2) << nothing.output;
+  ExpectParts(nothing, {empty, "the file is empty", "neither a headstart policy file"});
+  const std::string fifo = (dir_ / "pipe.policy").string();
+  ASSERT_EQ(RunCommand("mkfifo " + fifo).exit_code, 0);
+  const CommandResult pipe = RunCommand("timeout 20 " + HeadstartExecutable() + " inspect " + fifo);
+  EXPECT_EQ(pipe.exit_code, 2) << pipe.output;
+  ExpectParts(pipe, {fifo, "not a regular file"});
 }
 
 TEST_F(ExportIntegration, HelpDescribesTheOptions) {
