@@ -366,6 +366,14 @@ void BindEnvs(py::module_& m) {
              }
              return out;
            })
+      .def("exhausted",
+           [](const VectorTaskEnv& v) {
+             RequireIdle(&v);
+             py::array_t<bool> out(v.size());
+             for (int i = 0; i < v.size(); ++i)
+               out.mutable_at(i) = v.exhausted()[static_cast<std::size_t>(i)] != 0;
+             return out;
+           })
       .def("episodes",
            [](const VectorTaskEnv& v) {
              RequireIdle(&v);

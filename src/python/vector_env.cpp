@@ -1,5 +1,6 @@
 #include "python/vector_env.hpp"
 
+#include <algorithm>
 #include <string>
 
 #include "core/error.hpp"
@@ -10,6 +11,7 @@ VectorTaskEnv::VectorTaskEnv(const EnvSource& source, int num_envs, int threads)
     : pool_(threads),
       next_episode_(static_cast<std::size_t>(num_envs), 0),
       restart_(static_cast<std::size_t>(num_envs), 0),
+      exhausted_(static_cast<std::size_t>(num_envs), 0),
       rewards_(static_cast<std::size_t>(num_envs), 0.0),
       terminated_(static_cast<std::size_t>(num_envs), 0),
       truncated_(static_cast<std::size_t>(num_envs), 0) {
@@ -40,6 +42,7 @@ void VectorTaskEnv::Reset(std::uint64_t run_seed, std::int64_t seed_index) {
     envs_[i]->Reset(run_seed_, seed_index_, episode);
     next_episode_[i] = episode + n;
     restart_[i] = 0;
+    exhausted_[i] = 0;
     rewards_[i] = 0.0;
     terminated_[i] = truncated_[i] = 0;
   });
@@ -50,18 +53,36 @@ void VectorTaskEnv::Step(const std::int64_t* actions) {
   if (!started_)
     throw UsageError{UsageError::Kind::kValue, "step() before reset(): call reset() first"};
   const std::int64_t n = size();
-  // Check every action, and every world's next episode where one starts, first, so that a bad
-  // one leaves every world where it was.
+  // A world whose job has no next episode (a head job's schedule ends) is exhausted: it stays as
+  // its last episode ended while the others go on. The run seed and seed index were checked by
+  // Reset, so an episode refused here can only be one past the schedule.
+  std::vector<std::uint8_t> exhausted = exhausted_;
   for (std::size_t i = 0; i < envs_.size(); ++i) {
-    CheckWorld(i, [&] {
-      if (restart_[i])
-        envs_[i]->CheckReset(run_seed_, seed_index_, next_episode_[i]);
-      else
-        envs_[i]->CheckStep(actions[i]);
-    });
+    if (!restart_[i] || exhausted[i]) continue;
+    try {
+      envs_[i]->CheckReset(run_seed_, seed_index_, next_episode_[i]);
+    } catch (const InputError&) {
+      exhausted[i] = 1;
+    }
   }
+  if (std::find(exhausted.begin(), exhausted.end(), 0) == exhausted.end()) {
+    exhausted_ = exhausted;  // true, though nothing else moves
+    throw UsageError{UsageError::Kind::kValue,
+                     "every world has played its last episode of job " + envs_[0]->job().id +
+                         ": call reset() to start over"};
+  }
+  // Check every action first, so that a bad one leaves every world where it was.
+  for (std::size_t i = 0; i < envs_.size(); ++i) {
+    if (!restart_[i] && !exhausted[i]) CheckWorld(i, [&] { envs_[i]->CheckStep(actions[i]); });
+  }
+  exhausted_ = exhausted;
   pool_.Run(envs_.size(), [&](std::size_t i) {
     TaskEnv& env = *envs_[i];
+    if (exhausted_[i]) {
+      rewards_[i] = 0.0;
+      terminated_[i] = truncated_[i] = 0;
+      return;
+    }
     if (restart_[i]) {
       env.Reset(run_seed_, seed_index_, next_episode_[i]);
       next_episode_[i] += n;

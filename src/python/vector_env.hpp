@@ -24,14 +24,18 @@ class VectorTaskEnv {
   /// Starts world i at episode i of (run seed, seed index).
   void Reset(std::uint64_t run_seed, std::int64_t seed_index);
   /// One step of every world: a world whose episode ended at the previous step starts its next
-  /// episode instead (reward 0, neither terminated nor truncated). Every action, and every next
-  /// episode (a head job's schedule ends), is checked before any world moves (UsageError or
-  /// InputError naming the world). Call with the GIL released.
+  /// episode instead (reward 0, neither terminated nor truncated), or, when its job has none
+  /// (a head job's schedule ends), becomes exhausted. Every action is checked before any world
+  /// moves (UsageError naming the world); UsageError when every world is exhausted. Call with the
+  /// GIL released.
   void Step(const std::int64_t* actions);
 
   const std::vector<double>& rewards() const { return rewards_; }
   const std::vector<std::uint8_t>& terminated() const { return terminated_; }
   const std::vector<std::uint8_t>& truncated() const { return truncated_; }
+  /// Worlds whose job has no next episode for them (head jobs: a world plays episodes i, i + N,
+  /// ...): they are not reset, ignore their actions and return reward 0, neither flag set.
+  const std::vector<std::uint8_t>& exhausted() const { return exhausted_; }
   /// Records of the episodes that ended, in order of (step, world); TakeRecords empties it.
   std::vector<std::pair<int, tasks::EpisodeRecord>> TakeRecords();
 
@@ -45,6 +49,8 @@ class VectorTaskEnv {
   std::int64_t seed_index_ = 0;
   std::vector<std::int64_t> next_episode_;
   std::vector<std::uint8_t> restart_;  // the world's episode ended at the last step
+  // The world's job has no next episode for it: it stays as its last episode ended.
+  std::vector<std::uint8_t> exhausted_;
   std::vector<double> rewards_;
   std::vector<std::uint8_t> terminated_, truncated_;
   std::vector<std::pair<int, tasks::EpisodeRecord>> records_;

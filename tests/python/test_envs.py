@@ -281,6 +281,41 @@ def test_head_env_past_its_schedule_is_a_value_error_that_changes_nothing():
         headstart.VectorEnv("head", num_envs=8, threads=1, config=SMALL_RUN_INI).reset(seed=1)
 
 
+def test_a_head_vector_env_plays_every_episode_of_its_job():
+    """A world with no next episode refused every later step of the batch, so a head job's
+    episodes could not all be collected (small_run.ini: 6 episodes; 6 and 4 worlds). Such a world
+    is exhausted now: it waits, reward 0, while the others finish theirs; then step() refuses."""
+    single = headstart.make("head", config=SMALL_RUN_INI)
+    single.reset(seed=2)
+    expected = {}
+    for episode in range(6):
+        _, info = single.reset(seed=2, options={"episode": episode})
+        done = False
+        while not done:
+            _, _, term, trunc, info = single.step(int(np.flatnonzero(info["action_mask"])[0]))
+            done = term or trunc
+        expected[episode] = info["record"]
+    for worlds in (6, 4):
+        envs = headstart.VectorEnv("head", num_envs=worlds, threads=1, config=SMALL_RUN_INI)
+        _, info = envs.reset(seed=2)
+        assert not info["exhausted"].any()
+        records, steps = [], 0
+        with pytest.raises(ValueError, match="every world has played its last episode of job"):
+            for steps in range(10_000):
+                actions = np.array([np.flatnonzero(m)[0] for m in info["action_mask"]])
+                _, rewards, term, trunc, info = envs.step(actions)
+                assert not (rewards[info["exhausted"]] != 0).any()
+                assert not (term | trunc)[info["exhausted"]].any()
+                records += envs.records()
+        assert steps < 10_000
+        with pytest.raises(ValueError, match="call reset"):  # and stays so until a reset
+            envs.step(np.zeros(worlds, dtype=np.int64))
+        assert sorted(r["episode"] for r in records) == list(range(6))
+        for r in records:  # the same episodes as one env plays them
+            assert r["world"] == r["episode"] % worlds
+            assert r["return"] == expected[r["episode"]]["return"], (worlds, r["episode"])
+
+
 def test_one_env_used_from_two_threads_is_refused_not_a_crash():
     """The worlds of one env are not made to be stepped at once: a second thread gets a ValueError
     (it crashed the process with a double free before), and the first goes on undisturbed."""

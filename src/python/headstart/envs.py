@@ -173,7 +173,10 @@ class VectorEnv:
     batched numpy arrays in and out; Gymnasium's next-step autoreset: the step after an episode
     ended resets that world (its reward 0, terminated and truncated False) and returns the new
     episode's first observation. World i of a job's seed index runs episodes i, i + N, i + 2N, ...;
-    results do not depend on `threads` (0 .. MAX_THREADS as the CLI's --threads, 0 = all cores; the
+    where the job has no more (a head job's schedule ends) the world is exhausted
+    (info["exhausted"]): it stays as its last episode ended, its action is ignored, its reward is 0
+    and neither flag is set, while the others go on; once every world is, step() raises ValueError.
+    Results do not depend on `threads` (0 .. MAX_THREADS as the CLI's --threads, 0 = all cores; the
     count used is `.threads`). Spaces follow Gymnasium's VectorEnv: single_action_space and
     single_observation_space are one world's, action_space and observation_space the batch's
     (a Box of shape (num_envs,) + the world's shape; int64 where the world's is Discrete)."""
@@ -224,7 +227,7 @@ class VectorEnv:
 
     def _info(self):
         return {"action_mask": self._core.allowed(), "raw": self._core.raw(),
-                "episode": self._core.episodes()}
+                "episode": self._core.episodes(), "exhausted": self._core.exhausted()}
 
     def records(self):
         """Records of the episodes finished so far (one dict per episode, in order of finishing),
