@@ -231,6 +231,13 @@ PYBIND11_MODULE(_headstart, m) {
       "Raises ValueError with the command line's message unless `path` is an undamaged results "
       "file this build reads (checksum, /jobs, format_version)");
 
+  m.def(
+      "is_unchecked_hdf5",
+      [](const std::filesystem::path& path) { return headstart::io::IsUncheckedHdf5(path.string()); },
+      py::arg("path"),
+      "True for an HDF5 file without the farm's checksum block (libhdf5 parses it unchecked and "
+      "may crash on damaged metadata)");
+
   headstart::python::BindEnvs(m);
 
   py::class_<hp::Policy>(

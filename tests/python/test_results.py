@@ -156,6 +156,27 @@ def test_bad_files_raise_the_command_lines_messages(tmp_path, results_path):
     assert cli.returncode == 2 and str(raised.value) in cli.stderr
 
 
+def test_a_damaged_file_without_the_checksum_block_is_a_value_error_not_a_crash(tmp_path, results_path):
+    """A copy written by h5py (no checksum block) with one length field of a root attribute
+    damaged: libhdf5 segfaulted inside headstart.open, killing the interpreter. It is read in a
+    child process first now, as `headstart report` reads it."""
+    copy = tmp_path / "copy.h5"
+    with h5py.File(results_path, "r") as source, h5py.File(copy, "w") as target:
+        for key, value in source.attrs.items():
+            target.attrs[key] = value
+        for key in source:
+            source.copy(key, target)
+    data = bytearray(copy.read_bytes())
+    at = data.find(b"name\x00", 0, 4096) - 6  # the length field of the root attribute 'name'
+    assert at > 0
+    data[at] = 105
+    damaged = tmp_path / "damaged.h5"
+    damaged.write_bytes(bytes(data))
+    with pytest.raises(ValueError, match=r"damaged.h5: (reading it crashed libhdf5|cannot)"):
+        headstart.open(damaged)
+    assert headstart.open(copy).jobs.equals(headstart.open(results_path).jobs)  # undamaged: read
+
+
 def test_files_of_another_layout_and_jobs_without_tables_raise_value_and_key_errors(tmp_path):
     # Written by another tool (no checksum, so read unchecked): the farm's layout is not assumed.
     path = tmp_path / "odd.h5"

@@ -43,10 +43,19 @@ class Results:
             path = os.path.join(path, "results.h5")
         if not os.path.exists(path):
             raise FileNotFoundError(f"{path}: no such results file")
+        self.path = path
+        if _headstart.is_unchecked_hdf5(path):
+            # No checksum block (written by another tool): libhdf5 parses it unchecked and can
+            # crash on damaged metadata, so the checks and the index are read in a child first,
+            # as `headstart report` reads such a file.
+            _in_child(path, self._open_checked)
+        self._open_checked()
+
+    def _open_checked(self):
+        path = self.path
         # The checks `headstart report` makes, with its messages: the file's checksum (a damaged
         # or truncated file), the /jobs group and format_version.
         _headstart.check_results_file(path)
-        self.path = path
         try:
             self._read_index()
         except (KeyError, TypeError, AttributeError, ValueError, configparser.Error) as error:
@@ -188,6 +197,42 @@ class Results:
             if name not in group or not isinstance(group[name], h5py.Dataset):
                 raise KeyError(f"{self.path}: job {job!r} has no array {name!r}")
             return group[name][()]
+
+
+def _in_child(path, read):
+    """Runs read() in a forked child: its ValueError is raised here with its message, and a crash
+    (a signal) becomes a ValueError naming the file instead of killing the interpreter."""
+    import signal
+
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: nothing but the read, then _exit (no atexit, no buffers flushed)
+        os.close(r)
+        code = 0
+        for crash in (signal.SIGSEGV, signal.SIGBUS, signal.SIGABRT, signal.SIGFPE, signal.SIGILL):
+            signal.signal(crash, signal.SIG_DFL)
+        try:
+            read()
+        except ValueError as error:
+            os.write(w, str(error).encode(errors="replace"))
+            code = 2
+        except BaseException as error:  # noqa: BLE001 (reported by the parent, whatever it was)
+            os.write(w, f"{type(error).__name__}: {error}".encode(errors="replace"))
+            code = 1
+        os._exit(code)
+    os.close(w)
+    with os.fdopen(r, "rb") as pipe:
+        message = pipe.read().decode(errors="replace")
+    _, status = os.waitpid(pid, 0)
+    if os.WIFSIGNALED(status):
+        raise ValueError(f"{path}: reading it crashed libhdf5 (signal {os.WTERMSIG(status)}): it has "
+                         "no checksum block to be checked by first (written by another tool, or its "
+                         "block stripped), and its HDF5 metadata is damaged")
+    code = os.WEXITSTATUS(status)
+    if code == 2:
+        raise ValueError(message)
+    if code != 0:
+        raise RuntimeError(f"{path}: reading it failed in the checking process: {message}")
 
 
 def _strings(values):
