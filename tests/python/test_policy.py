@@ -85,6 +85,22 @@ def test_q_values_and_greedy_follow_the_stored_encoding(dribble, results_path):
                                   [1 + int(np.argmax(q[1:])) for q in batch])
 
 
+def test_an_envs_raw_observation_reordered_as_the_readme_says_gives_its_state(dribble):
+    """A dribble env's info["raw"] is (ball range, ball bearing, goal range, goal bearing); the
+    policy's inputs are (ball bearing, ball distance, goal bearing): the README's reorder gives the
+    env's own state, the raw order does not (here with 3 dimensions it would be refused)."""
+    assert dribble.dimensions == ["ball_bearing", "ball_distance", "goal_bearing"]
+    env = headstart.make("dribble", config=SMALL_RUN_INI)
+    assert env.raw_names == ["ball_range_m", "ball_bearing_rad", "goal_range_m", "goal_bearing_rad"]
+    obs, info = env.reset(seed=4)
+    for _ in range(60):
+        raw = info["raw"]
+        assert dribble.state(list(raw[[1, 0, 3, 2][:len(dribble.dimensions)]])) == obs
+        obs, _, terminated, truncated, info = env.step(int(np.flatnonzero(info["action_mask"])[-1]))
+        if terminated or truncated:
+            obs, info = env.reset()
+
+
 def test_fourier_policy(small_run):
     head = headstart.load_policy(small_run / "head.policy")
     assert head.kind == "fourier" and head.order == 6 and head.features == 10 * 6 + 1
