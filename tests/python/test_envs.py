@@ -122,6 +122,12 @@ def test_bad_input_raises_the_cli_messages(dribble):
         dribble.step(7)
     with pytest.raises(ValueError, match="action index"):
         dribble.step(1.5)
+    # Beyond int64: out of range, as 7 is (it was pybind's TypeError about argument types).
+    for huge in (2**70, np.uint64(2**64 - 1)):
+        with pytest.raises(ValueError, match=f"action {int(huge)} is out of range"):
+            dribble.step(huge)
+    with pytest.raises(ValueError, match=r"episode = 9223372036854775807: allowed an integer"):
+        dribble.reset(options={"episode": 2**63 - 1})  # its next reset() would overflow
     with pytest.raises(ValueError, match="seed_index = -1"):
         dribble.reset(options={"seed_index": -1})
     # Bad seeds and episodes are ValueErrors naming them, and leave the env as it was.
@@ -208,6 +214,8 @@ def test_vector_env_autoresets_on_the_next_step_and_matches_single_envs():
         envs.step(np.array([9, 0]))
     with pytest.raises(ValueError, match="give 2 action indices"):
         envs.step(np.array([0, 0, 0]))
+    with pytest.raises(ValueError, match=r"world 1: action 18446744073709551615 is out of range"):
+        envs.step(np.array([0, 2**64 - 1], dtype=np.uint64))  # was wrapped to -1
 
 
 def test_vector_env_threads_are_checked_before_any_world_is_built(monkeypatch):
@@ -260,6 +268,8 @@ def test_bad_counts_and_overrides_are_clear_python_errors():
         headstart.load_config(SMALL_RUN_INI, ["run.seeds=3"])
     with pytest.raises(TypeError, match=r"overrides: give a dict"):
         headstart.make("dribble", config=SMALL_RUN_INI, overrides=["run.seeds=3"])
+    with pytest.raises(TypeError, match=r"overrides: keys are 'section.key' strings, got int 3"):
+        headstart.load_config(None, {3: 3})
 
 
 def test_head_env_past_its_schedule_is_a_value_error_that_changes_nothing():

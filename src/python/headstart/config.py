@@ -25,6 +25,10 @@ def _pairs(overrides):
     if not isinstance(overrides, Mapping):
         raise TypeError(f"overrides: give a dict {{'section.key': value}}, got "
                         f"{type(overrides).__name__} {overrides!r:.80}")
+    for key in overrides:
+        if not isinstance(key, str):
+            raise TypeError(f"overrides: keys are 'section.key' strings, got {type(key).__name__} "
+                            f"{key!r:.80}")
     return [(k, _text(v)) for k, v in overrides.items()]
 
 
@@ -65,7 +69,8 @@ class Config:
 
 
 def load_config(config=None, overrides=None):
-    """Resolves INI files (a path or a list, later ones override earlier ones; None: defaults) and
+    """Resolves INI files (a path or a list, later ones override earlier ones; None: the defaults
+    alone, which enable no task, so overrides must enable one, e.g. {"dribble.enabled": True}) and
     overrides ({"section.key": value}, like --set) exactly as `headstart run` does. Raises
     FileNotFoundError for a missing file, KeyError for an override naming an unknown key (with
     the CLI's "did you mean") and ValueError for any other bad value, with the CLI's message."""

@@ -117,7 +117,8 @@ class Env:
         if "seed_index" in options:
             seed_index = _whole("seed_index", options["seed_index"], _INT64_MAX)
         if "episode" in options:
-            episode = _whole("episode", options["episode"], _INT64_MAX)
+            # One less than int64's top: the next reset() takes episode + 1.
+            episode = _whole("episode", options["episode"], _INT64_MAX - 1)
         self._core.reset(run_seed, seed_index, episode)
         self.run_seed, self.seed_index, self._next_episode = run_seed, seed_index, episode + 1
         self._started = True
@@ -154,6 +155,9 @@ def _action_index(action):
     if isinstance(action, np.ndarray) and action.shape == ():
         action = action.item()
     if isinstance(action, (int, np.integer)):
+        # The C++ side takes an int64: a larger one is out of range, not a type error.
+        if not -2**63 <= int(action) <= _INT64_MAX:
+            raise ValueError(f"action {int(action)} is out of range: give an action index (int)")
         return int(action)
     raise ValueError(f"action {action!r}: give an action index (int)")
 
@@ -162,8 +166,9 @@ def make(task, config=None, overrides=None, robot=None, job=None, render_mode=No
     """An Env of the farm's task "head" or "dribble". `config`: INI files (a path or a list, as
     `headstart run`), `overrides`: {"section.key": value} (as --set), `robot`: the dribbling robot
     (robosapien | humanoid), `job`: a job id of that config whose protocol to follow (default:
-    the task's first learner job, e.g. dribble-scratch-s00; the first expert job only when the
-    config has no dribble learner). Bad keys and values raise the CLI's messages (KeyError for an
+    dribbling's first learner job, e.g. dribble-scratch-s00, its first expert job only when the
+    config has no dribble learner; the head task's first job, e.g. head-uniform-s00, whose
+    protocol every head agent of the config shares). Bad keys and values raise the CLI's messages (KeyError for an
     unknown key, ValueError for a bad value)."""
     return Env(task, config, overrides, robot, job, render_mode)
 
@@ -222,6 +227,9 @@ class VectorEnv:
         if actions.shape != (self.num_envs,) or actions.dtype.kind not in "iu":
             raise ValueError(f"actions: give {self.num_envs} action indices (an int array of "
                              f"shape ({self.num_envs},)), got shape {actions.shape} of {actions.dtype}")
+        if actions.dtype.kind == "u" and actions.size and int(actions.max()) > _INT64_MAX:
+            world = int(np.argmax(actions))  # as int64 it would wrap to a negative index
+            raise ValueError(f"world {world}: action {int(actions[world])} is out of range")
         rewards, terminated, truncated = self._core.step(actions.astype(np.int64, copy=False))
         return self._core.observations(), rewards, terminated, truncated, self._info()
 
