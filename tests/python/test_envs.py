@@ -44,6 +44,11 @@ def test_api_types_and_spaces(dribble):
     assert set(info) >= {"action_mask", "raw", "episode", "seed_index", "run_seed", "diverged"}
     assert info["action_mask"].dtype == bool and info["action_mask"].shape == (5,)
     assert info["raw"].shape == (len(dribble.raw_names),) and info["episode"] == 0
+    # The README's sample: the mask as int8 (what gymnasium's Discrete.sample takes), only allowed
+    # actions drawn.
+    mask = np.zeros(5, dtype=bool)
+    mask[[1, 3]] = True
+    assert {int(dribble.action_space.sample(mask.astype(np.int8))) for _ in range(50)} == {1, 3}
     result = dribble.step(0)
     assert len(result) == 5
     obs, reward, terminated, truncated, info = result

@@ -2,7 +2,8 @@
 
     env = headstart.make("dribble", config="configs/dribble_imitation.ini", robot="robosapien")
     obs, info = env.reset(seed=11)                 # run seed 11, seed index 0, episode 0
-    obs, reward, terminated, truncated, info = env.step(env.action_space.sample(info["action_mask"]))
+    mask = info["action_mask"].astype(np.int8)       # bools; gymnasium's sample() takes int8
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample(mask))
 
 An episode is named as in the farm by (run seed, seed index, episode): `reset(seed=S)` sets the run
 seed and restarts at episode 0; every later `reset()` takes the next episode; `options` may name
