@@ -338,15 +338,18 @@ int MergeCommand(const std::vector<std::string>& args) {
         << options
         << "\nChecks that every shard of one run (same config, same headstart version, same N) is "
            "there and\n"
-           "finished, then writes results.h5 with the summaries, equal to a one-process run's.\n";
+           "finished, then writes results.h5 with the summaries, equal to a one-process run's.\n"
+           "Exit codes: 0 merged, 2 bad input (missing, unfinished or mismatched shards; nothing "
+           "written), 1 internal error, 130 interrupted (the shards as they were; merge again).\n";
     return farm::kExitDone;
   }
   if (!vm.count("dir")) throw InputError("merge needs the shards' folder: headstart merge DIR");
   // results.h5 appears only complete (written to a temporary, then renamed), and the shards are
-  // only read: an interrupted merge loses nothing and is run again.
+  // only read: an interrupted merge loses nothing. True at any moment, also once it is written.
   farm::InstallImmediateStopSignals(
-      "\nheadstart: merge interrupted: results.h5 is written only when complete and the shards "
-      "are as they were; run the merge again\n");
+      "\nheadstart: merge interrupted; the shards are as they were, and a results.h5 in the "
+      "output folder is complete (it is written whole, then renamed); without one, run the merge "
+      "again\n");
   const std::string out = vm.count("out") ? vm["out"].as<std::string>() : std::string();
   const std::filesystem::path results = farm::MergeShards(vm["dir"].as<std::string>(), out);
   if (!vm.count("quiet")) std::cout << io::ReportText(results.string(), io::ReportFormat::kText);

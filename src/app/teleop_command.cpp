@@ -4,6 +4,7 @@
 #include <boost/program_options.hpp>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <vector>
 
 #include "app/commands.hpp"
@@ -31,10 +32,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The folders teleop makes for --out (the folder and the parents it lacked), removed again unless
-// the server started: a teleop that could not start (the port in use, a demos file of another
-// config) leaves nothing of its own behind. Only folders this process created are removed, only
-// when empty, and the lock file only once this process held the lock.
+// The folders teleop makes for --out (the folder and the parents it lacked), removed again when
+// they hold nothing but the lock file: a teleop that could not start (the port in use, a demos
+// file of another config) or recorded nothing leaves nothing of its own behind. Only folders this
+// process created are removed, only when empty, and the lock file only while this process holds
+// the lock.
 class MadeFolders {
  public:
   /// Creates dir and its missing parents, remembering each level this process created.
@@ -61,9 +63,10 @@ class MadeFolders {
     std::error_code ignored;
     if (locked_) {
       bool only_lock = true;
-      for (const auto& entry : fs::directory_iterator(made_.front(), ignored))
-        only_lock = only_lock && entry.path().filename() == ".lock";
-      if (only_lock) fs::remove(made_.front() / ".lock", ignored);
+      fs::directory_iterator entry(made_.front(), ignored), end;
+      for (; !ignored && entry != end; entry.increment(ignored))  // no throwing in a destructor
+        only_lock = only_lock && entry->path().filename() == ".lock";
+      if (only_lock && !ignored) fs::remove(made_.front() / ".lock", ignored);
     }
     for (const fs::path& p : made_) fs::remove(p, ignored);  // fails, as meant, unless empty
   }
@@ -104,8 +107,10 @@ int TeleopCommand(const std::vector<std::string>& args) {
   if (vm.count("help")) {
     std::cout << options
               << "\nServes the teleop page on 127.0.0.1 (one driving client at a time) and appends "
-                 "every finished\nepisode to DEMO_DIR/demos.h5; Ctrl-C, SIGTERM or SIGHUP stops (the "
-                 "episode in progress is dropped).\nExit codes: 0 stopped, 2 bad input (also a "
+                 "every finished\nepisode to DEMO_DIR/demos.h5; Ctrl-C, SIGTERM or SIGHUP (unless "
+                 "ignored, as "
+                 "under nohup) stops\nit (the episode in progress is dropped).\nExit codes: 0 "
+                 "stopped, 2 bad input (also a "
                  "demos.h5 of another config), 1 internal error.\n";
     return farm::kExitDone;
   }
@@ -128,8 +133,11 @@ int TeleopCommand(const std::vector<std::string>& args) {
   io::DemoHeader header = teleop::TeleopDemoHeader(world, HEADSTART_VERSION);
 
   const fs::path dir = vm["out"].as<std::string>();
-  MadeFolders made(dir);             // destroyed after the lock is released
-  const farm::FolderLock lock(dir);  // one writer per demos file
+  // The lock outlives the folders' cleanup (destroyed in reverse order): an empty folder and its
+  // lock file go while this process still holds the lock, so no other session can be inside it.
+  std::optional<farm::FolderLock> lock;
+  MadeFolders made(dir);
+  lock.emplace(dir);  // one writer per demos file
   made.Locked();
   // Only the demos file's own: --out may be a folder of the user's.
   farm::RemoveStaleTemporaries(dir, "demos.h5");
@@ -190,12 +198,14 @@ int TeleopCommand(const std::vector<std::string>& args) {
     return static_cast<std::int64_t>(index) + 1;
   });
   teleop::TeleopServer server(session, vm["port"].as<int>());
-  std::cout << server.url() << std::endl;
-  std::cerr << "teleop: driving " << world.job_id << "'s world (" << header.robot << ", "
-            << teleop::PacingName(pacing) << " pacing), episode " << session.episode()
-            << " next; demonstrations go to " << path << " (" << session_options.recorded
-            << " there); open " << server.url() << " in a browser; Ctrl-C stops\n";
-  server.Run(true);
+  // Printed once the stop signals are caught: whoever reads the URL may signal at once.
+  server.Run(true, [&] {
+    std::cout << server.url() << std::endl;
+    std::cerr << "teleop: driving " << world.job_id << "'s world (" << header.robot << ", "
+              << teleop::PacingName(pacing) << " pacing), episode " << session.episode()
+              << " next; demonstrations go to " << path << " (" << session_options.recorded
+              << " there); open " << server.url() << " in a browser; Ctrl-C stops\n";
+  });
   std::cerr << "teleop: stopped; " << session.recorded() << " episodes in " << path << " ("
             << session.summaries().size() << " recorded now)\n";
   return farm::kExitDone;

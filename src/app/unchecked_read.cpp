@@ -3,6 +3,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -16,6 +18,13 @@
 
 namespace headstart::app {
 
+namespace {
+
+// The signals of a crash (a parser's bad read, an abort, ...): any other is not the file's fault.
+constexpr std::array<int, 5> kCrashSignals = {SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL};
+
+}  // namespace
+
 int ReadPossiblyUncheckedHdf5(const std::string& path, const std::function<int()>& read) {
   if (!io::IsUncheckedHdf5(path)) return read();
   // Nothing buffered may be printed twice (once by each process).
@@ -27,7 +36,7 @@ int ReadPossiblyUncheckedHdf5(const std::string& path, const std::function<int()
   if (child == 0) {
     // A crash must end the child by its signal, which is how the parent tells it from an exit:
     // a sanitizer's handler (the asan-ubsan build) would turn it into exit code 1.
-    for (const int crash : {SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL}) std::signal(crash, SIG_DFL);
+    for (const int crash : kCrashSignals) std::signal(crash, SIG_DFL);
     int code = farm::kExitInternal;
     try {
       code = read();
@@ -46,8 +55,7 @@ int ReadPossiblyUncheckedHdf5(const std::string& path, const std::function<int()
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   const int signal = WTERMSIG(status);
   // A reader closing the pipe (report | head), or a stop signal: not the file's fault.
-  if (signal != SIGSEGV && signal != SIGBUS && signal != SIGABRT && signal != SIGFPE &&
-      signal != SIGILL)
+  if (std::find(kCrashSignals.begin(), kCrashSignals.end(), signal) == kCrashSignals.end())
     return 128 + signal;
   throw InputError(path + ": reading it crashed libhdf5 (signal " + std::to_string(signal) +
                    "): it has no checksum block to be checked by first (written by another tool, "

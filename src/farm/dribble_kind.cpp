@@ -616,7 +616,8 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       "dribble: experts on the learners' starts: goal rate of the expert's own behaviour "
       "(greedy), of the greedy policy of the Qhat it hands over (qhat; the RL expert's behaviour "
       "is that policy) and of uniform play on the same starts (random); mean with 95% percentile "
-      "bootstrap interval over seeds; IQM: interquartile mean over seeds, bootstrap interval";
+      "bootstrap interval over seeds; " +
+      std::string(kIqmTitleNote);
   std::vector<std::string> e_group;
   std::vector<std::int64_t> e_seeds;
   SeedFigureColumns e_rate("goal_rate", FigureKind::kRate),
@@ -630,10 +631,9 @@ void AddDribbleSummaries(const ExperimentSpec& experiment, const JobResultsView&
       "the greedy policy of the Qhat it handed over (qhat), censored at the run's episodes, mean "
       "± 95% Student-t CI; shares of seeds (reached, surpassed) with 95% Wilson intervals; rates "
       "(goal rates, "
-      "auc, expert weight) with 95% percentile bootstrap intervals; IQM: interquartile mean over "
-      "seeds with "
-      "a 95% percentile bootstrap interval; scratch reads no expert: one run per seed, a row per "
-      "expert it is compared with";
+      "auc, expert weight) with 95% percentile bootstrap intervals; " +
+      std::string(kIqmTitleNote) +
+      "; scratch reads no expert: one run per seed, a row per expert it is compared with";
   std::vector<std::string> l_group;
   std::vector<std::int64_t> l_seeds;
   const std::vector<std::pair<std::string, FigureKind>> figures = {

@@ -657,8 +657,8 @@ void AddDuelSummaries(const ExperimentSpec& experiment, const JobResultsView& re
   experts.title =
       "duel: experts (robot 1) in greedy test episodes against a greedy FSM at robot 0: win and "
       "draw "
-      "rates, mean with 95% percentile bootstrap interval over seeds; IQM: interquartile mean "
-      "over seeds, bootstrap interval";
+      "rates, mean with 95% percentile bootstrap interval over seeds; " +
+      std::string(kIqmTitleNote);
   std::vector<std::string> e_group;
   std::vector<std::int64_t> e_seeds;
   SeedFigureColumns e_win("win_rate", FigureKind::kRate), e_draw("draw_rate", FigureKind::kRate);
@@ -669,8 +669,9 @@ void AddDuelSummaries(const ExperimentSpec& experiment, const JobResultsView& re
       "duel: learners (robot 0) over seeds: greedy test win/draw/loss rates against the fixed "
       "expert and "
       "the final training win rate (95% percentile bootstrap), episodes to a 50% training win rate "
-      "(censored at the training episodes; 95% Student-t), share of seeds reaching it (95% Wilson); "
-      "IQM: interquartile mean over seeds, bootstrap interval";
+      "(censored at the training episodes; 95% Student-t), share of seeds reaching it (95% "
+      "Wilson); " +
+      std::string(kIqmTitleNote);
   std::vector<std::string> l_group, l_expert;
   std::vector<std::int64_t> l_seeds;
   const std::vector<std::pair<std::string, FigureKind>> figures = {
@@ -689,8 +690,8 @@ void AddDuelSummaries(const ExperimentSpec& experiment, const JobResultsView& re
   cross.title =
       "duel: the cross-table, every learner (robot 0, greedy) against each expert of its seed "
       "(duel.cross_episodes episodes on the same starts): win/draw/loss rates, mean with 95% "
-      "percentile bootstrap interval over seeds; IQM: interquartile mean over seeds, bootstrap "
-      "interval";
+      "percentile bootstrap interval over seeds; " +
+      std::string(kIqmTitleNote);
   std::vector<std::string> x_group, x_opponent;
   std::vector<std::int64_t> x_seeds;
   SeedFigureColumns x_win("win_rate", FigureKind::kRate), x_draw("draw_rate", FigureKind::kRate),

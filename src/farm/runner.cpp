@@ -21,6 +21,7 @@
 #include <set>
 
 #include "core/error.hpp"
+#include "core/signals.hpp"
 #include "farm/checkpoint.hpp"
 #include "farm/job_world.hpp"
 #include "farm/jobs.hpp"
@@ -72,6 +73,7 @@ bool RecordsEpisode(const std::vector<RecordSpec>& record, const JobSpec& job,
 }
 
 std::atomic<int> g_signals{0};  // lock-free, so safe to touch in a signal handler
+static_assert(std::atomic<int>::is_always_lock_free && std::atomic<bool>::is_always_lock_free);
 
 // What a second signal prints before ending the process at once: a handler may only write(2), so
 // the text is prepared when the run folder is known ("interrupted: " COUNT kInterruptTail).
@@ -89,7 +91,13 @@ void WriteAll(const char* text, std::size_t length) {
   }
 }
 
-void OnStopSignal(int) {
+void OnStopSignal(int number) {
+  // One hangup often arrives twice (the shell forwards it, then the kernel sends its own to the
+  // foreground group): SIGHUP only ever asks for the orderly stop, never for the one at once.
+  if (number == SIGHUP) {
+    StopRequested().store(true);
+    return;
+  }
   if (g_signals.fetch_add(1) > 0) {
     // Second signal: stop at once (the last checkpoints stay valid), saying so like the first.
     char count[24];
@@ -277,12 +285,11 @@ void OnStopSignals(void (*handler)(int)) {
   action.sa_handler = handler;
   sigemptyset(&action.sa_mask);
   for (const int number : {SIGINT, SIGTERM, SIGUSR1}) sigaction(number, &action, nullptr);
-  struct sigaction hangup {};
-  if (sigaction(SIGHUP, nullptr, &hangup) == 0 && hangup.sa_handler != SIG_IGN)
-    sigaction(SIGHUP, &action, nullptr);
+  if (!SignalIgnored(SIGHUP)) sigaction(SIGHUP, &action, nullptr);
 }
 
 std::atomic<const char*> g_immediate_stop_text{""};
+static_assert(std::atomic<const char*>::is_always_lock_free, "read in a signal handler");
 
 void OnImmediateStopSignal(int) {
   const char* text = g_immediate_stop_text.load();

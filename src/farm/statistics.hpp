@@ -51,6 +51,10 @@ enum class FigureKind {
   kShare,    // 0 or 1 per seed: NAME_mean, NAME_mean_lo, NAME_mean_hi (Wilson)
 };
 
+/// What a table with NAME_iqm columns says of them in its title.
+inline constexpr const char* kIqmTitleNote =
+    "IQM: interquartile mean over seeds, bootstrap interval";
+
 /// Columns of per-seed figures, one row per group: the kind's columns, then NAME_iqm, NAME_iqm_lo,
 /// NAME_iqm_hi (bootstrap) unless `with_iqm` is false.
 class SeedFigureColumns {

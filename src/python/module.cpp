@@ -233,7 +233,9 @@ PYBIND11_MODULE(_headstart, m) {
 
   m.def(
       "is_unchecked_hdf5",
-      [](const std::filesystem::path& path) { return headstart::io::IsUncheckedHdf5(path.string()); },
+      [](const std::filesystem::path& path) {
+        return headstart::io::IsUncheckedHdf5(path.string());
+      },
       py::arg("path"),
       "True for an HDF5 file without the farm's checksum block (libhdf5 parses it unchecked and "
       "may crash on damaged metadata)");

@@ -67,9 +67,9 @@ void VectorTaskEnv::Step(const std::int64_t* actions) {
   }
   if (std::find(exhausted.begin(), exhausted.end(), 0) == exhausted.end()) {
     exhausted_ = exhausted;  // true, though nothing else moves
-    throw UsageError{UsageError::Kind::kValue,
-                     "every world has played its last episode of job " + envs_[0]->job().id +
-                         ": call reset() to start over"};
+    throw UsageError{UsageError::Kind::kValue, "every world has played its last episode of job " +
+                                                   envs_[0]->job().id +
+                                                   ": call reset() to start over"};
   }
   // Check every action first, so that a bad one leaves every world where it was.
   for (std::size_t i = 0; i < envs_.size(); ++i) {

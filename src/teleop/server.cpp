@@ -1,7 +1,5 @@
 #include "teleop/server.hpp"
 
-#include <signal.h>
-
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -14,6 +12,7 @@
 #include <iostream>
 
 #include "core/error.hpp"
+#include "core/signals.hpp"
 
 namespace headstart::teleop {
 
@@ -54,18 +53,21 @@ class TeleopServer::Impl {
 
   int port() const { return acceptor_.local_endpoint().port(); }
 
-  void Run(bool stop_on_signals) {
+  void Run(bool stop_on_signals, const std::function<void()>& ready) {
     std::optional<asio::signal_set> signals;
     if (stop_on_signals) {
       signals.emplace(ioc_, SIGINT, SIGTERM);
-      // A closed terminal stops it the same way, unless SIGHUP is ignored (nohup).
-      struct sigaction hangup {};
-      if (sigaction(SIGHUP, nullptr, &hangup) == 0 && hangup.sa_handler != SIG_IGN)
-        signals->add(SIGHUP);
-      signals->async_wait([this](const beast::error_code& ec, int) {
-        if (!ec) ioc_.stop();
+      // A closed terminal stops it the same way, unless SIGHUP is ignored (nohup). One hangup
+      // often arrives twice: once the set is gone, a second one must not kill the process before
+      // it has cleaned up.
+      if (!SignalIgnored(SIGHUP)) signals->add(SIGHUP);
+      signals->async_wait([this](const beast::error_code& ec, int number) {
+        if (ec) return;
+        if (number == SIGHUP) std::signal(SIGHUP, SIG_IGN);
+        ioc_.stop();
       });
     }
+    if (ready) ready();  // the signals are caught from here on
     Accept();
     if (session_.pacing() == Pacing::kRealtime) ScheduleTick(std::chrono::steady_clock::now());
     // A handler that throws (a bug, not bad input: that gets error messages) is reported and the
@@ -371,7 +373,9 @@ TeleopServer::TeleopServer(TeleopSession& session, int port)
 TeleopServer::~TeleopServer() = default;
 int TeleopServer::port() const { return impl_->port(); }
 std::string TeleopServer::url() const { return "http://127.0.0.1:" + std::to_string(port()) + "/"; }
-void TeleopServer::Run(bool stop_on_signals) { impl_->Run(stop_on_signals); }
+void TeleopServer::Run(bool stop_on_signals, const std::function<void()>& ready) {
+  impl_->Run(stop_on_signals, ready);
+}
 void TeleopServer::Stop() { impl_->Stop(); }
 
 }  // namespace headstart::teleop

@@ -7,6 +7,7 @@
 // that breaks the WebSocket protocol (or a message over 64 KiB) closes that connection; the server
 // goes on serving in every case.
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -36,8 +37,10 @@ class TeleopServer {
 
   int port() const;
   std::string url() const;  // http://127.0.0.1:PORT/
-  /// Serves until Stop() or, with `stop_on_signals`, SIGINT or SIGTERM.
-  void Run(bool stop_on_signals);
+  /// Serves until Stop() or, with `stop_on_signals`, SIGINT, SIGTERM or SIGHUP (unless ignored).
+  /// `ready` is called once the signals are caught, before the first request is served: a caller
+  /// prints the URL there, so that whoever reads it may signal at once.
+  void Run(bool stop_on_signals, const std::function<void()>& ready = {});
   /// Ends Run (thread-safe); the episode in progress is dropped, recorded ones stay.
   void Stop();
 

@@ -46,15 +46,18 @@ TEST(DuelIntegration, TinyRunWritesEpisodesTablesAndRepeatsOnAnyThreadCount) {
     EXPECT_TRUE(file.Exists(std::string("/summary/") + table)) << table;
   }
   // A table with IQM columns says what they are in its title (the report prints the title).
+  int with_iqm = 0;
   for (const std::string& table : file.Children("/summary")) {
     bool iqm = false;
     for (const io::Column& column : file.ReadTable("/summary/" + table).columns)
       iqm = iqm || column.name.find("_iqm") != std::string::npos;
     const auto title = std::get<std::string>(file.GetAttribute("/summary/" + table, "title"));
     if (iqm) {
+      ++with_iqm;
       EXPECT_NE(title.find("IQM: interquartile mean"), std::string::npos) << table;
     }
   }
+  EXPECT_GE(with_iqm, 3);  // experts, learners, cross
   double contacts = 0.0;
   for (const std::string& job : jobs) {
     const io::Table episodes = file.ReadTable("/jobs/" + job + "/episodes");

@@ -149,20 +149,26 @@ TEST(RunFolderLock, UsrOneStopsLikeTermAndTemporariesOfTheDeadGoOnResume) {
 
 // A closed terminal (an ssh session dropped) killed the run, losing the episodes since each job's
 // last checkpoint: SIGHUP stops like SIGTERM, unless it is ignored (nohup), which is respected.
+// One hangup often arrives twice (the shell forwards it, the kernel sends its own): the second
+// must not turn the orderly stop into the one at once.
 TEST(RunFolderLock, HangupStopsLikeTermButNotUnderNohup) {
   const std::string args = Args(kSignalledEpisodes);
   const fs::path out = FreshDir("hup") / "run";
-  const CommandResult run = RunCommand("bash -c '" + StartInBackground(out, args) +
-                                       "sleep 0.1; kill -HUP $pid; wait $pid; echo rc=$?'");
+  const CommandResult run =
+      RunCommand("bash -c '" + StartInBackground(out, args) +
+                 "sleep 0.1; kill -HUP $pid; kill -HUP $pid; wait $pid; echo rc=$?'");
   if (ExitCodeIn(run.output, "rc") == 0) GTEST_SKIP() << "the run finished before the signal";
   EXPECT_EQ(ExitCodeIn(run.output, "rc"), 130) << run.output;
   std::ifstream log(out.string() + ".log");
   const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("those started are checkpointed in"), std::string::npos) << text;
+  EXPECT_EQ(text.find("keep their last checkpoints"), std::string::npos) << text;  // not at once
   EXPECT_NE(text.find("resume with:"), std::string::npos) << text;
+  // Under nohup the hangup is ignored: the run, still running when it is sent, finishes.
   const fs::path kept = FreshDir("hup_nohup") / "run";
-  const CommandResult ignored =
-      RunCommand("bash -c 'nohup " + StartInBackground(kept, Args(2)) +
-                 "kill -HUP $pid; wait $pid; echo rc=$?'");
+  const CommandResult ignored = RunCommand("bash -c 'nohup " + StartInBackground(kept, args) +
+                                           "kill -HUP $pid && echo sent=1; wait $pid; echo rc=$?'");
+  if (ExitCodeIn(ignored.output, "sent") != 1) GTEST_SKIP() << "the run ended before the signal";
   EXPECT_EQ(ExitCodeIn(ignored.output, "rc"), 0) << ignored.output;
   EXPECT_TRUE(fs::exists(kept / "results.h5"));
 }

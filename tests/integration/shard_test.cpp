@@ -313,8 +313,8 @@ TEST(Shards, AnInterruptedMergeSaysSoAndWritesNothing) {
                            " --set scripted.episodes=1 --set scripted.episode_seconds=0.1"
                            " --set run.seeds=1000 --quiet --threads 1";
   for (const char* shard : {"1/2", "2/2"}) {
-    ASSERT_EQ(RunHeadstart("run " + args + " --shard " + shard + " --out " + out.string()).exit_code,
-              0);
+    ASSERT_EQ(
+        RunHeadstart("run " + args + " --shard " + shard + " --out " + out.string()).exit_code, 0);
   }
   // The signal is sent once merge says it is writing, so its handler is installed; polled for at
   // most 20 s.
@@ -324,9 +324,9 @@ TEST(Shards, AnInterruptedMergeSaysSoAndWritesNothing) {
       log.string() + " & pid=$!; for i in $(seq 400); do grep -q \"merge: writing\" " +
       log.string() + " && break; sleep 0.05; done; kill -INT $pid; wait $pid; echo rc=$?; cat " +
       log.string() + "'");
+  if (merge.output.find("rc=0") != std::string::npos) GTEST_SKIP() << "merged before the signal";
   EXPECT_NE(merge.output.find("rc=130"), std::string::npos) << merge.output;
-  EXPECT_NE(merge.output.find("merge interrupted: results.h5 is written only when complete"),
-            std::string::npos)
+  EXPECT_NE(merge.output.find("merge interrupted; the shards are as they were"), std::string::npos)
       << merge.output;
   EXPECT_FALSE(fs::exists(out / "results.h5"));
   // Run again, it merges (and removes the interrupted one's temporary).

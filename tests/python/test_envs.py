@@ -291,7 +291,7 @@ def test_head_env_past_its_schedule_is_a_value_error_that_changes_nothing():
     assert env.render()["time_s"] == before["time_s"]
     _, _, _, _, info = env.step(int(np.flatnonzero(info["action_mask"])[0]))
     assert info["episode"] == 5
-    # A VectorEnv checks every world's next episode before any world moves.
+    # A VectorEnv's reset checks every world's first episode before any world moves.
     with pytest.raises(ValueError, match="world 6: episode = 6"):
         headstart.VectorEnv("head", num_envs=8, threads=1, config=SMALL_RUN_INI).reset(seed=1)
 
@@ -310,25 +310,34 @@ def test_a_head_vector_env_plays_every_episode_of_its_job():
             _, _, term, trunc, info = single.step(int(np.flatnonzero(info["action_mask"])[0]))
             done = term or trunc
         expected[episode] = info["record"]
-    for worlds in (6, 4):
-        envs = headstart.VectorEnv("head", num_envs=worlds, threads=1, config=SMALL_RUN_INI)
+    def play(envs):
         _, info = envs.reset(seed=2)
         assert not info["exhausted"].any()
-        records, steps = [], 0
+        records = []
         with pytest.raises(ValueError, match="every world has played its last episode of job"):
-            for steps in range(10_000):
+            for _ in range(10_000):  # bounded; the episodes end long before
                 actions = np.array([np.flatnonzero(m)[0] for m in info["action_mask"]])
                 _, rewards, term, trunc, info = envs.step(actions)
                 assert not (rewards[info["exhausted"]] != 0).any()
                 assert not (term | trunc)[info["exhausted"]].any()
                 records += envs.records()
-        assert steps < 10_000
         with pytest.raises(ValueError, match="call reset"):  # and stays so until a reset
-            envs.step(np.zeros(worlds, dtype=np.int64))
+            envs.step(np.zeros(envs.num_envs, dtype=np.int64))
+        return records
+
+    for worlds in (6, 4):
+        envs = headstart.VectorEnv("head", num_envs=worlds, threads=1, config=SMALL_RUN_INI)
+        records = play(envs)
         assert sorted(r["episode"] for r in records) == list(range(6))
         for r in records:  # the same episodes as one env plays them
             assert r["world"] == r["episode"] % worlds
             assert r["return"] == expected[r["episode"]]["return"], (worlds, r["episode"])
+        # A reset starts over: nothing is exhausted, and the same episodes come again; on two
+        # threads too.
+        assert [r["return"] for r in play(envs)] == [r["return"] for r in records]
+        threaded = headstart.VectorEnv("head", num_envs=worlds, threads=2, config=SMALL_RUN_INI)
+        assert [(r["world"], r["return"]) for r in play(threaded)] == \
+            [(r["world"], r["return"]) for r in records]
 
 
 def test_one_env_used_from_two_threads_is_refused_not_a_crash():

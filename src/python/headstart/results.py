@@ -8,6 +8,9 @@ dribble_curve (which holds only the mean and CI over seeds).
 
 import configparser
 import os
+import signal
+import subprocess
+import sys
 
 import h5py
 import numpy as np
@@ -46,9 +49,9 @@ class Results:
         self.path = path
         if _headstart.is_unchecked_hdf5(path):
             # No checksum block (written by another tool): libhdf5 parses it unchecked and can
-            # crash on damaged metadata, so the checks and the index are read in a child first,
-            # as `headstart report` reads such a file.
-            _in_child(path, self._open_checked)
+            # crash on damaged metadata, so the checks and the index are read in a child process
+            # first, as `headstart report` reads such a file.
+            _in_child(path)
         self._open_checked()
 
     def _open_checked(self):
@@ -199,40 +202,41 @@ class Results:
             return group[name][()]
 
 
-def _in_child(path, read):
-    """Runs read() in a forked child: its ValueError is raised here with its message, and a crash
-    (a signal) becomes a ValueError naming the file instead of killing the interpreter."""
-    import signal
+# Signals of a crash, as src/app/unchecked_read.cpp (kCrashSignals) counts them; any other is not
+# the file's fault.
+_CRASH_SIGNALS = (signal.SIGSEGV, signal.SIGBUS, signal.SIGABRT, signal.SIGFPE, signal.SIGILL)
 
-    r, w = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # the child: nothing but the read, then _exit (no atexit, no buffers flushed)
-        os.close(r)
-        code = 0
-        for crash in (signal.SIGSEGV, signal.SIGBUS, signal.SIGABRT, signal.SIGFPE, signal.SIGILL):
-            signal.signal(crash, signal.SIG_DFL)
-        try:
-            read()
-        except ValueError as error:
-            os.write(w, str(error).encode(errors="replace"))
-            code = 2
-        except BaseException as error:  # noqa: BLE001 (reported by the parent, whatever it was)
-            os.write(w, f"{type(error).__name__}: {error}".encode(errors="replace"))
-            code = 1
-        os._exit(code)
-    os.close(w)
-    with os.fdopen(r, "rb") as pipe:
-        message = pipe.read().decode(errors="replace")
-    _, status = os.waitpid(pid, 0)
-    if os.WIFSIGNALED(status):
-        raise ValueError(f"{path}: reading it crashed libhdf5 (signal {os.WTERMSIG(status)}): it has "
-                         "no checksum block to be checked by first (written by another tool, or its "
-                         "block stripped), and its HDF5 metadata is damaged")
-    code = os.WEXITSTATUS(status)
-    if code == 2:
-        raise ValueError(message)
-    if code != 0:
-        raise RuntimeError(f"{path}: reading it failed in the checking process: {message}")
+_CHILD = """import sys
+from headstart.results import Results
+run = Results.__new__(Results)
+run.path = sys.argv[1]
+try:
+    run._open_checked()
+except ValueError as error:
+    sys.stderr.write(str(error))
+    sys.exit(2)
+"""
+
+
+def _in_child(path):
+    """Opens `path` as Results does, in a separate interpreter: its ValueError is raised here with
+    its message, and a crash (libhdf5 on damaged metadata) becomes a ValueError naming the file
+    instead of killing this interpreter. A new process, not a fork, so that this one's threads
+    and locks play no part."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+    child = subprocess.run([sys.executable, "-c", _CHILD, path], capture_output=True, text=True,
+                           env=env, check=False)
+    if child.returncode < 0:
+        number = -child.returncode
+        if number in _CRASH_SIGNALS:
+            raise ValueError(f"{path}: reading it crashed libhdf5 (signal {number}): it has no "
+                             "checksum block to be checked by first (written by another tool, or "
+                             "its block stripped), and its HDF5 metadata is damaged")
+        raise RuntimeError(f"{path}: the process checking it was ended by signal {number}")
+    if child.returncode == 2:
+        raise ValueError(child.stderr.strip())
+    if child.returncode != 0:
+        raise RuntimeError(f"{path}: checking it failed: {child.stderr.strip()[-2000:]}")
 
 
 def _strings(values):
