@@ -177,6 +177,17 @@ def test_a_damaged_file_without_the_checksum_block_is_a_value_error_not_a_crash(
     assert headstart.open(copy).jobs.equals(headstart.open(results_path).jobs)  # undamaged: read
 
 
+def test_a_results_file_of_no_jobs_opens_with_an_empty_index(tmp_path):
+    """An empty /jobs group raised 'not laid out as a headstart results file (KeyError: None of
+    ['job'] are in the columns)'."""
+    path = tmp_path / "none.h5"
+    with h5py.File(path, "w") as f:
+        f.attrs["format_version"] = 1
+        f.create_group("jobs")
+    run = headstart.open(path)
+    assert len(run.jobs) == 0 and run.jobs.index.name == "job"
+
+
 def test_files_of_another_layout_and_jobs_without_tables_raise_value_and_key_errors(tmp_path):
     # Written by another tool (no checksum, so read unchecked): the farm's layout is not assumed.
     path = tmp_path / "odd.h5"
@@ -196,6 +207,12 @@ def test_files_of_another_layout_and_jobs_without_tables_raise_value_and_key_err
     with pytest.raises(KeyError, match=r"job 'dribble-rl-s00' has no episodes table"):
         run.episodes()
     with h5py.File(path, "a") as f:
+        f["jobs/dribble-rl-s00/episodes"] = np.zeros(3)  # a plain array where the table belongs
+    with pytest.raises(ValueError, match=r"odd.h5: /jobs/dribble-rl-s00/episodes: a float64 array "
+                                         r"of shape \(3,\), not a table"):
+        headstart.open(path).episodes()
+    with h5py.File(path, "a") as f:
+        del f["jobs/dribble-rl-s00/episodes"]
         f["jobs/dribble-rl-s00/episodes"] = np.zeros(2, dtype=[("phase", "S5"), ("goals", "<i8")])
     with pytest.raises(ValueError, match=r"has no dribble.block of 1 or more"):
         headstart.open(path).curves()

@@ -28,8 +28,12 @@ def _value(v):
     return v
 
 
-def _frame(table):
-    """A compound dataset (numpy structured array) as a DataFrame, strings decoded."""
+def _frame(table, where):
+    """A compound dataset (numpy structured array) as a DataFrame, strings decoded; `where` names
+    it in the ValueError raised for a plain array."""
+    if table.dtype.names is None:  # written by another tool: a plain array where a table belongs
+        raise ValueError(f"{where}: a {table.dtype} array of shape {table.shape}, not a table (a "
+                         "compound dataset)")
     frame = pd.DataFrame({name: table[name] for name in table.dtype.names})
     for name in frame.columns:
         if frame[name].dtype == object:
@@ -80,7 +84,8 @@ class Results:
             self.summaries = sorted(f["summary"].keys(),
                                     key=lambda n: f["summary"][n].attrs.get("order", 0)) \
                 if "summary" in f else []
-        self.jobs = pd.DataFrame(rows).set_index("job")
+        # A run of no jobs is an empty index, not a frame without its "job" column.
+        self.jobs = pd.DataFrame(rows, columns=None if rows else ["job"]).set_index("job")
         self.config_text = self.attrs.get("config", "")
         parser = configparser.ConfigParser(interpolation=None, delimiters=("=",))
         parser.optionxform = str  # keys are case-sensitive in the farm
@@ -131,7 +136,7 @@ class Results:
             for j in ids:
                 if "episodes" not in f["jobs"][j]:
                     raise KeyError(f"{self.path}: job {j!r} has no episodes table")
-                frame = _frame(f["jobs"][j]["episodes"][()])
+                frame = _frame(f["jobs"][j]["episodes"][()], f"{self.path}: /jobs/{j}/episodes")
                 frame.insert(0, "job", j)
                 frames.append(frame)
         return self._with_job_columns(frames, ids)
@@ -182,7 +187,7 @@ class Results:
                            f"(tables: {', '.join(self.summaries) or 'none'})")
         with self._file() as f:
             dataset = f["summary"][name]
-            frame = _frame(dataset[()])
+            frame = _frame(dataset[()], f"{self.path}: /summary/{name}")
             frame.attrs["title"] = _value(dataset.attrs.get("title", ""))
         return frame
 
