@@ -36,6 +36,18 @@ def refused(result, name, argument):
     assert argument in lines[0], result.stderr
 
 
+def drawn_figure(name, run, tmp_path, monkeypatch):
+    """The matplotlib figure tools/NAME.py draws for `run`, caught before it is saved."""
+    monkeypatch.syspath_prepend(str(TOOLS))
+    plot_style = importlib.import_module("plot_style")
+    script = importlib.import_module(name)
+    saved = {}
+    monkeypatch.setattr(plot_style, "save", lambda fig, out: saved.update(fig=fig) or ())
+    monkeypatch.setattr(sys, "argv", [f"{name}.py", str(run), "--out", str(tmp_path / "f.png")])
+    script.main()
+    return saved["fig"]
+
+
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory):
     """Uniform and RL over three difficulty scales, two seeds, a reduced protocol (about a second)."""
@@ -197,14 +209,8 @@ def test_plot_difficulty_refuses_a_run_without_the_sweep(empty_run, tmp_path):
 
 def test_plot_difficulty_looks_like_the_other_plots(sweep, tmp_path, monkeypatch):
     """Okabe-Ito colours with markers, the legend outside the axes, saved by plot_style.save."""
-    monkeypatch.syspath_prepend(str(TOOLS))
+    fig = drawn_figure("plot_difficulty", sweep, tmp_path, monkeypatch)
     plot_style = importlib.import_module("plot_style")
-    plot_difficulty = importlib.import_module("plot_difficulty")
-    saved = {}
-    monkeypatch.setattr(plot_style, "save", lambda fig, out: saved.update(fig=fig, out=out) or ())
-    monkeypatch.setattr(sys, "argv", ["plot_difficulty.py", str(sweep), "--out", str(tmp_path / "m.png")])
-    plot_difficulty.main()
-    fig = saved["fig"]
     ax = fig.axes[0]
     bars = [c for c in ax.containers if c.get_label() == "rl"]
     assert len(bars) == 1
@@ -219,14 +225,7 @@ def test_plot_difficulty_looks_like_the_other_plots(sweep, tmp_path, monkeypatch
 def test_plot_head_draws_a_panel_per_sweep_point(sweep, tmp_path, monkeypatch):
     """A sweep drew every (agent, point) as one line of one panel: 2 x 3 curves here, 30 for the
     difficulty map. Now a panel per point, each agent drawn alike in all, one legend."""
-    monkeypatch.syspath_prepend(str(TOOLS))
-    plot_style = importlib.import_module("plot_style")
-    plot_head = importlib.import_module("plot_head")
-    saved = {}
-    monkeypatch.setattr(plot_style, "save", lambda fig, out: saved.update(fig=fig) or ())
-    monkeypatch.setattr(sys, "argv", ["plot_head.py", str(sweep), "--out", str(tmp_path / "f.png")])
-    plot_head.main()
-    panels = [ax for ax in saved["fig"].axes if ax.get_visible()]
+    panels = [ax for ax in drawn_figure("plot_head", sweep, tmp_path, monkeypatch).axes if ax.get_visible()]
     assert [ax.get_title() for ax in panels] == [f"humanoid.difficulty_scale={v}" for v in ("0", "0.5", "1")]
     styles = []
     for ax in panels:
@@ -347,14 +346,7 @@ def transfer_run(tmp_path_factory):
 
 def test_plot_dribble_legends_stay_under_their_own_panels(transfer_run, tmp_path, monkeypatch):
     """Two columns of long labels ran into the next panel's legend."""
-    monkeypatch.syspath_prepend(str(TOOLS))
-    plot_style = importlib.import_module("plot_style")
-    plot_dribble = importlib.import_module("plot_dribble")
-    saved = {}
-    monkeypatch.setattr(plot_style, "save", lambda fig, out: saved.update(fig=fig) or ())
-    monkeypatch.setattr(sys, "argv", ["plot_dribble.py", str(transfer_run), "--out", str(tmp_path / "c.png")])
-    plot_dribble.main()
-    fig = saved["fig"]
+    fig = drawn_figure("plot_dribble", transfer_run, tmp_path, monkeypatch)
     fig.canvas.draw()
     legends = [ax.get_legend().get_window_extent() for ax in fig.axes if ax.get_legend()]
     assert len(legends) == 3  # two learner panels (one per expert read) and the experts'
