@@ -1,5 +1,7 @@
 #include "teleop/server.hpp"
 
+#include <signal.h>
+
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -57,16 +59,28 @@ class TeleopServer::Impl {
     std::optional<asio::signal_set> signals;
     if (stop_on_signals) {
       signals.emplace(ioc_, SIGINT, SIGTERM);
-      // A closed terminal stops it the same way, unless SIGHUP is ignored (nohup). One hangup
-      // often arrives twice: once the set is gone, a second one must not kill the process before
-      // it has cleaned up.
+      // A closed terminal stops it the same way, unless SIGHUP is ignored (nohup).
       if (!SignalIgnored(SIGHUP)) signals->add(SIGHUP);
-      signals->async_wait([this](const beast::error_code& ec, int number) {
-        if (ec) return;
-        if (number == SIGHUP) std::signal(SIGHUP, SIG_IGN);
-        ioc_.stop();
+      signals->async_wait([this](const beast::error_code& ec, int) {
+        if (!ec) ioc_.stop();
       });
     }
+    // One hangup often arrives twice (the shell forwards it, the kernel sends its own): once the
+    // set is gone (Asio then restores SIG_DFL), a second one must not kill the process before it
+    // has cleaned up. Blocked while the set goes and SIGHUP becomes ignored, so none slips in.
+    struct IgnoreHangupsAfter {
+      std::optional<asio::signal_set>& signals;
+      ~IgnoreHangupsAfter() {
+        if (!signals) return;
+        sigset_t hangup, before;
+        sigemptyset(&hangup);
+        sigaddset(&hangup, SIGHUP);
+        pthread_sigmask(SIG_BLOCK, &hangup, &before);
+        signals.reset();
+        std::signal(SIGHUP, SIG_IGN);
+        pthread_sigmask(SIG_SETMASK, &before, nullptr);
+      }
+    } ignore_hangups_after{signals};
     if (ready) ready();  // the signals are caught from here on
     Accept();
     if (session_.pacing() == Pacing::kRealtime) ScheduleTick(std::chrono::steady_clock::now());

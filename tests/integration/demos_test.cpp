@@ -232,16 +232,19 @@ TEST(DemosIntegration, TeleopThatRecordedNothingLeavesNoFolder) {
   const std::string config = std::string(HEADSTART_SOURCE_DIR) + "/tests/configs/teleop.ini";
   const fs::path dir = FreshDir("teleop_idle");
   for (const fs::path& out : {dir / "new" / "demos", dir / "kept"}) {
+    // A closed terminal's hangup, which often arrives twice; SIGTERM for the kept folder.
+    std::string stop = "kill -HUP $pid; kill -HUP $pid";
     if (out == dir / "kept") {
       fs::create_directories(out);
       WriteFile(out / "notes.txt", "mine\n");
+      stop = "kill -TERM $pid";
     }
-    // Stopped once the URL is printed (the server is up), polled for at most 30 s.
+    // Stopped once the URL is printed (the signals are caught by then), polled for at most 30 s.
     const fs::path log = dir / "teleop.out";
     const CommandResult run = RunCommand(
         "bash -c '" + HeadstartExecutable() + " teleop " + config + " --out " + out.string() +
         " --port 0 > " + log.string() + " 2>&1 & pid=$!; for i in $(seq 600); do grep -q " +
-        "^http:// " + log.string() + " && break; sleep 0.05; done; kill -TERM $pid; wait $pid; " +
+        "^http:// " + log.string() + " && break; sleep 0.05; done; " + stop + "; wait $pid; " +
         "echo rc=$?; cat " + log.string() + "'");
     EXPECT_NE(run.output.find("rc=0"), std::string::npos) << run.output;
     EXPECT_NE(run.output.find("http://127.0.0.1:"), std::string::npos) << run.output;
