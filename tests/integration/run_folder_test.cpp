@@ -6,8 +6,6 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
 #include "cli.hpp"
 #include "farm/runner.hpp"
@@ -39,6 +37,14 @@ std::string StartInBackground(const fs::path& out, const std::string& args = Arg
          (out / "config.ini").string() + " ] && break; sleep 0.05; done; ";
 }
 
+// Starts the run in the background, sends it `signals` (shell commands naming $pid) 0.1 s in and
+// waits: the output ends with rc=EXIT; the run's stderr is in OUT.log.
+CommandResult SignalWhileRunning(const fs::path& out, const std::string& args,
+                                 const std::string& signals, const std::string& before = "") {
+  return RunCommand("bash -c '" + before + StartInBackground(out, args) + "sleep 0.1; " + signals +
+                    "; wait $pid; echo rc=$?'");
+}
+
 int ExitCodeIn(const std::string& output, const std::string& tag) {
   const auto at = output.rfind(tag + "=");
   return at == std::string::npos ? -1 : std::stoi(output.substr(at + tag.size() + 1));
@@ -61,9 +67,7 @@ TEST(RunFolderLock, ASecondRunAndAResumeOfAFolderInUseAreRefused) {
   const int first = ExitCodeIn(run.output, "first");
   EXPECT_TRUE(first == 130 || first == 0) << run.output;
   // The refused runs changed nothing: config.ini is still the first run's.
-  std::ifstream config(out / "config.ini");
-  const std::string text((std::istreambuf_iterator<char>(config)),
-                         std::istreambuf_iterator<char>());
+  const std::string text = ReadBytes(out / "config.ini");
   EXPECT_NE(text.find("[run]"), std::string::npos) << text;
   EXPECT_EQ(text.find("4242"), std::string::npos) << text;
 }
@@ -84,13 +88,11 @@ TEST(RunFolderLock, ASecondSignalStopsAtOnceAndSaysHowToResume) {
   fs::create_directories(assets);
   fs::copy(fs::path(HEADSTART_SOURCE_DIR) / "assets" / "robots", assets / "robots");
   const CommandResult run =
-      RunCommand("bash -c 'export HEADSTART_ASSETS=\"" + assets.string() + "\"; " +
-                 StartInBackground(out, args) +
-                 "sleep 0.1; kill -TERM $pid; kill -TERM $pid; wait $pid; echo rc=$?'");
+      SignalWhileRunning(out, args, "kill -TERM $pid; kill -TERM $pid",
+                         "export HEADSTART_ASSETS=\"" + assets.string() + "\"; ");
   if (ExitCodeIn(run.output, "rc") == 0) GTEST_SKIP() << "the run finished before the signals";
   ASSERT_EQ(ExitCodeIn(run.output, "rc"), 130) << run.output;
-  std::ifstream log(out.string() + ".log");
-  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  const std::string text = ReadBytes(out.string() + ".log");
   EXPECT_NE(text.find("interrupted: "), std::string::npos) << text;
   EXPECT_NE(text.find("resume with: cd "), std::string::npos) << text;
   EXPECT_NE(text.find("--record 'scripted-chase-s*:0' --threads 1 --quiet --resume --out " +
@@ -154,13 +156,10 @@ TEST(RunFolderLock, UsrOneStopsLikeTermAndTemporariesOfTheDeadGoOnResume) {
 TEST(RunFolderLock, HangupStopsLikeTermButNotUnderNohup) {
   const std::string args = Args(kSignalledEpisodes);
   const fs::path out = FreshDir("hup") / "run";
-  const CommandResult run =
-      RunCommand("bash -c '" + StartInBackground(out, args) +
-                 "sleep 0.1; kill -HUP $pid; kill -HUP $pid; wait $pid; echo rc=$?'");
+  const CommandResult run = SignalWhileRunning(out, args, "kill -HUP $pid; kill -HUP $pid");
   if (ExitCodeIn(run.output, "rc") == 0) GTEST_SKIP() << "the run finished before the signal";
   EXPECT_EQ(ExitCodeIn(run.output, "rc"), 130) << run.output;
-  std::ifstream log(out.string() + ".log");
-  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  const std::string text = ReadBytes(out.string() + ".log");
   EXPECT_NE(text.find("those started are checkpointed in"), std::string::npos) << text;
   EXPECT_EQ(text.find("keep their last checkpoints"), std::string::npos) << text;  // not at once
   EXPECT_NE(text.find("resume with:"), std::string::npos) << text;
